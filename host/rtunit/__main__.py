@@ -1,0 +1,3 @@
+from rtunit.cli import main
+
+raise SystemExit(main())

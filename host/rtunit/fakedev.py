@@ -1,0 +1,389 @@
+"""A pure-Python fake rtunit device on a TCP socket, for testing the host without Verilator.
+
+It speaks the device's side of the protocol (fw/protocol.toml) on ``socket://127.0.0.1:PORT``
+from a background thread, one client at a time, keeping its state across reconnects like a
+board. Rays are traced by a pluggable ``trace_fn(ray_records) -> hit_records`` (numpy
+RAY_DTYPE in, HIT_DTYPE out; default :func:`miss_all`); to trace against the uploaded scene,
+close over the fake: ``fake.trace_fn = lambda r: golden.trace(*fake.scene()[:2], r, fmt)``.
+
+What it checks and records (for tests):
+
+- frame parsing like the RTL's frame_rx: hunt for SYNC; a LEN above ``max_payload`` is
+  answered ``ERROR [TOO_LONG]``; a CRC mismatch ``ERROR [BAD_CRC]``; a wrong length for the
+  command ``ERROR [BAD_LENGTH]``; an unknown command ``ERROR [UNKNOWN_CMD]`` (each echoing seq);
+- WRITE outside the memory -> ``[OUT_OF_RANGE]``; SCENE beyond capacity -> ``[TOO_BIG]``
+  (WRITE and SCENE answers carry ``[status u8]``);
+- ray credits: ``outstanding`` = rays accepted minus results sent; ``max_outstanding`` is the
+  largest value seen and ``credit_violations`` counts RAYS frames that pushed it above
+  ``ray_queue`` (the real queue would have lost bytes);
+- ``frames`` counts good frames per command name; ``errors`` lists ``(status, seq)`` sent;
+  ``max_payload_seen`` is the longest good payload received.
+
+Faults (``inject``): corrupt or drop one byte of the next frame(s) of a command, on the way in
+("rx": as line noise to the device) or out ("tx": noise to the host), or answer the next frame
+of a command with an ERROR frame.
+"""
+
+from __future__ import annotations
+
+import collections
+import select
+import socket
+import threading
+import time
+
+import numpy as np
+
+from . import protocol as P
+
+__all__ = ["FakeDevice", "miss_all", "default_info"]
+
+_ST = P.STATUS
+_CMD_NAME = {v: k for k, v in P.CMD.items()}
+_RESP_NAME = {v: k for k, v in P.RESP.items()}
+INF_BITS = 0x7F800000
+
+
+def miss_all(rays: np.ndarray) -> np.ndarray:
+    """Default trace function: every ray misses (t = +inf, prim = 0xFFFFFFFF, 1 node visit)."""
+    hits = np.zeros(len(rays), P.HIT_DTYPE)
+    hits["id"] = rays["id"]
+    hits["t"] = INF_BITS
+    hits["prim"] = 0xFFFFFFFF
+    hits["nodes"] = 1
+    return hits
+
+
+def default_info(**overrides) -> dict:
+    """INFO fields of the fake (ints, ``name`` a str); keyword arguments override them."""
+    info = dict(version=P.VERSION, exp_w=8, man_w=23, intersector=P.INTERSECTOR["mt"],
+                stack_depth=32, node_capacity=2000, tri_capacity=2700, clock_hz=12_000_000,
+                baud=3_000_000, ray_queue=32, hit_queue=32, max_payload=P.MAX_PAYLOAD,
+                name="fake")
+    unknown = set(overrides) - set(info)
+    if unknown:
+        raise ValueError(f"unknown INFO fields {sorted(unknown)}; known: {sorted(info)}")
+    info.update(overrides)
+    return info
+
+
+class FakeDevice:
+    """A fake device serving the rtunit protocol on 127.0.0.1 (context manager).
+
+    Parameters
+    ----------
+    info : dict, optional
+        INFO overrides (see :func:`default_info`), e.g. ``{"ray_queue": 8}``.
+    trace_fn : callable, optional
+        ``trace_fn(rays: RAY_DTYPE array) -> HIT_DTYPE array`` of the same length, results
+        carrying the rays' ids. Default :func:`miss_all`.
+    ray_latency : float
+        Seconds between a ray's arrival and its result (so rays pile up to the credit limit).
+    shuffle : bool
+        Send each batch of results in random order, in HITS frames of random sizes.
+    seed : int
+        Seed for ``shuffle``.
+
+    Attributes
+    ----------
+    url : str
+        ``socket://127.0.0.1:PORT`` (after ``start()``).
+    node_mem, tri_mem : numpy.ndarray of uint32
+        Scene memories, ``node_capacity * NODE_WORDS`` and ``tri_capacity * TRI_WORDS`` words.
+    scene_nodes, scene_tris : int
+        What the last accepted SCENE declared.
+    """
+
+    def __init__(self, info: dict | None = None, trace_fn=None, *, ray_latency: float = 0.0,
+                 shuffle: bool = False, seed: int = 0) -> None:
+        self.info = default_info(**(info or {}))
+        self.trace_fn = trace_fn or miss_all
+        self.ray_latency = float(ray_latency)
+        self.shuffle = shuffle
+        self._rng = np.random.default_rng(seed)
+        self.node_mem = np.zeros(self.info["node_capacity"] * P.NODE_WORDS, np.uint32)
+        self.tri_mem = np.zeros(self.info["tri_capacity"] * P.TRI_WORDS, np.uint32)
+        self.scene_nodes = 0
+        self.scene_tris = 0
+        self.outstanding = 0
+        self.max_outstanding = 0
+        self.credit_violations = 0
+        self.frames: collections.Counter = collections.Counter()
+        self.errors: list[tuple[int, int]] = []
+        self.connections = 0
+        self.max_payload_seen = 0
+        self.counters = {n: 0 for n in P.STATS_DTYPE.names}
+        self._t_clear = time.monotonic()
+        self._faults: list[dict] = []
+        self._lock = threading.Lock()
+        self._rx = bytearray()
+        self._queue: collections.deque = collections.deque()   # (due time, RAY record bytes)
+        self._client: socket.socket | None = None
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._listen: socket.socket | None = None
+        self.url: str | None = None
+        self.thread_error: BaseException | None = None
+
+    # ------------------------------------------------------------------ control
+    def start(self) -> "FakeDevice":
+        """Bind 127.0.0.1 on a free port and serve from a daemon thread."""
+        self._listen = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self._listen.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self._listen.bind(("127.0.0.1", 0))
+        self._listen.listen(4)
+        self.url = f"socket://127.0.0.1:{self._listen.getsockname()[1]}"
+        self._thread = threading.Thread(target=self._serve, name="fakedev", daemon=True)
+        self._thread.start()
+        return self
+
+    def stop(self) -> None:
+        """Stop serving and close the sockets; re-raises an error from the server thread."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(5)
+            self._thread = None
+        for s in (self._client, self._listen):
+            if s is not None:
+                s.close()
+        self._client = self._listen = None
+        if self.thread_error is not None:
+            raise RuntimeError(f"fake device thread failed: {self.thread_error!r}")
+
+    def __enter__(self) -> "FakeDevice":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+    def scene(self):
+        """``(node_words, tri_words, n_nodes, n_tris)`` of the declared scene (views)."""
+        return (self.node_mem[:self.scene_nodes * P.NODE_WORDS],
+                self.tri_mem[:self.scene_tris * P.TRI_WORDS], self.scene_nodes, self.scene_tris)
+
+    def inject(self, kind: str, cmd: str, direction: str = "rx", count: int = 1,
+               status: str = "BAD_CRC") -> None:
+        """Arm a fault for the next ``count`` frames whose command is ``cmd``.
+
+        Parameters
+        ----------
+        kind : {"corrupt", "drop", "error"}
+            "corrupt" flips the bits of one payload byte (the CRC byte for an empty payload);
+            "drop" removes one byte; "error" answers with ``ERROR [status]`` instead of
+            executing the command (``direction`` must be "rx").
+        cmd : str
+            Command name ("INFO", "WRITE", "SCENE", "RAYS", "STATS"); for direction "tx" the
+            answer of that name ("HITS" for RAYS results).
+        direction : {"rx", "tx"}
+            Host-to-device ("rx") or device-to-host ("tx").
+        """
+        if kind not in ("corrupt", "drop", "error"):
+            raise ValueError(f"unknown fault kind {kind!r}")
+        if direction not in ("rx", "tx") or (kind == "error" and direction != "rx"):
+            raise ValueError(f"bad fault direction {direction!r} for {kind!r}")
+        table = P.CMD if direction == "rx" else P.RESP
+        if cmd not in table:
+            raise ValueError(f"unknown {'command' if direction == 'rx' else 'answer'} {cmd!r}")
+        with self._lock:
+            self._faults.append(dict(kind=kind, code=table[cmd], direction=direction,
+                                     left=int(count), status=_ST[status]))
+
+    def _take_fault(self, direction: str, code: int):
+        with self._lock:
+            for f in self._faults:
+                if f["direction"] == direction and f["code"] == code and f["left"] > 0:
+                    f["left"] -= 1
+                    if f["left"] == 0:
+                        self._faults.remove(f)
+                    return f
+        return None
+
+    # ------------------------------------------------------------------ server thread
+    def _serve(self) -> None:
+        try:
+            while not self._stop.is_set():
+                if self._client is None:
+                    r, _, _ = select.select([self._listen], [], [], 0.02)
+                    if r:
+                        self._client, _ = self._listen.accept()
+                        self._client.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+                        self.connections += 1
+                    self._run_rays()
+                    continue
+                timeout = 0.02
+                if self._queue:
+                    timeout = min(timeout, max(0.0, self._queue[0][0] - time.monotonic()))
+                r, _, _ = select.select([self._client], [], [], timeout)
+                if r:
+                    try:
+                        data = self._client.recv(65536)
+                    except OSError:
+                        data = b""
+                    if not data:
+                        self._client.close()
+                        self._client = None
+                        continue
+                    self._rx += data
+                    self._parse()
+                self._run_rays()
+        except BaseException as e:  # surfaced by stop()
+            self.thread_error = e
+
+    def _send(self, code: int, seq: int, payload: bytes = b"") -> None:
+        frame = bytearray(P.encode_frame(code, seq, payload))
+        f = self._take_fault("tx", code)
+        if f is not None:
+            pos = P.HEADER_BYTES if payload else len(frame) - 1
+            if f["kind"] == "corrupt":
+                frame[pos] ^= 0xFF
+            else:
+                del frame[pos]
+        if self._client is None:
+            return   # like a TX pin with nobody listening
+        try:
+            self._client.sendall(bytes(frame))
+        except OSError:
+            pass
+
+    def _error(self, status: int, seq: int) -> None:
+        self.errors.append((status, seq))
+        self._send(P.RESP["ERROR"], seq, bytes([status]))
+
+    def _parse(self) -> None:
+        buf = self._rx
+        max_pl = int(self.info["max_payload"])
+        while True:
+            i = buf.find(bytes([P.SYNC]))
+            if i < 0:
+                buf.clear()
+                return
+            del buf[:i]
+            if len(buf) < P.HEADER_BYTES:
+                return
+            cmd, seq = buf[1], buf[2]
+            n = buf[3] | (buf[4] << 8)
+            if n > max_pl:
+                self._error(_ST["TOO_LONG"], seq)
+                del buf[:1]
+                continue
+            total = P.HEADER_BYTES + n + P.CRC_BYTES
+            if len(buf) < total:
+                return
+            f = self._take_fault("rx", cmd) if cmd in _CMD_NAME else None
+            if f is not None and f["kind"] in ("corrupt", "drop"):
+                pos = P.HEADER_BYTES if n else total - 1
+                if f["kind"] == "corrupt":
+                    buf[pos] ^= 0xFF
+                else:
+                    del buf[pos]
+                    continue   # the frame is now one byte short: wait for more
+            body = bytes(buf[1:P.HEADER_BYTES + n])
+            crc = buf[total - 2] | (buf[total - 1] << 8)
+            del buf[:total]
+            if P.crc16(body) != crc:
+                self._error(_ST["BAD_CRC"], seq)
+                continue
+            self.max_payload_seen = max(self.max_payload_seen, n)
+            if f is not None:   # kind "error"
+                self._error(f["status"], seq)
+                continue
+            self._execute(cmd, seq, body[4:])
+
+    def _execute(self, cmd: int, seq: int, pay: bytes) -> None:
+        name = _CMD_NAME.get(cmd)
+        if name is None:
+            self._error(_ST["UNKNOWN_CMD"], seq)
+            return
+        n = len(pay)
+        if name == "INFO":
+            if n:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            rec = np.zeros(1, P.INFO_DTYPE)
+            for k, v in self.info.items():
+                if k == "name":
+                    rec["name"][0] = np.frombuffer(v.encode("ascii")[:16].ljust(16, b"\0"), np.uint8)
+                else:
+                    rec[k] = v
+            self._send(P.RESP["INFO"], seq, rec.tobytes())
+        elif name == "WRITE":
+            hb = P.WRITE_HDR_DTYPE.itemsize
+            if n <= hb or (n - hb) % 4:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            hdr = np.frombuffer(pay[:hb], P.WRITE_HDR_DTYPE)[0]
+            words = np.frombuffer(pay[hb:], "<u4")
+            mems = {P.MEM["NODE"]: self.node_mem, P.MEM["TRI"]: self.tri_mem}
+            mem = mems.get(int(hdr["mem"]))
+            addr = int(hdr["addr"])
+            if mem is None or addr + words.size > mem.size:
+                status = _ST["OUT_OF_RANGE"]
+            else:
+                mem[addr:addr + words.size] = words
+                status = _ST["OK"]
+            self._send(P.RESP["WRITE"], seq, bytes([status]))
+        elif name == "SCENE":
+            if n != P.SCENE_DTYPE.itemsize:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            rec = np.frombuffer(pay, P.SCENE_DTYPE)[0]
+            nodes, tris = int(rec["nodes"]), int(rec["tris"])
+            if nodes > self.info["node_capacity"] or tris > self.info["tri_capacity"]:
+                status = _ST["TOO_BIG"]
+            else:
+                self.scene_nodes, self.scene_tris = nodes, tris
+                status = _ST["OK"]
+            self._send(P.RESP["SCENE"], seq, bytes([status]))
+        elif name == "RAYS":
+            rb = P.RAY_DTYPE.itemsize
+            if n == 0 or n % rb:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            k = n // rb
+            self.outstanding += k
+            self.counters["rays_in"] += k
+            if self.outstanding > self.info["ray_queue"]:
+                self.credit_violations += 1
+            self.max_outstanding = max(self.max_outstanding, self.outstanding)
+            due = time.monotonic() + self.ray_latency
+            self._queue.append((due, pay))
+        elif name == "STATS":
+            if n != 1:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            rec = np.zeros(1, P.STATS_DTYPE)
+            self.counters["cycles"] = int((time.monotonic() - self._t_clear)
+                                          * self.info["clock_hz"])
+            for k, v in self.counters.items():
+                rec[k] = v & 0xFFFFFFFF
+            self._send(P.RESP["STATS"], seq, rec.tobytes())
+            if pay[0]:
+                self.counters = {k: 0 for k in self.counters}
+                self._t_clear = time.monotonic()
+
+    def _run_rays(self) -> None:
+        now = time.monotonic()
+        chunks = []
+        while self._queue and self._queue[0][0] <= now:
+            chunks.append(self._queue.popleft()[1])
+        if not chunks:
+            return
+        rays = np.frombuffer(b"".join(chunks), P.RAY_DTYPE)
+        hits = np.asarray(self.trace_fn(rays.copy()))
+        if hits.dtype != P.HIT_DTYPE or hits.shape != rays.shape:
+            raise TypeError(f"trace_fn returned {hits.dtype} {hits.shape}, expected HIT_DTYPE "
+                            f"{rays.shape}")
+        self.counters["node_visits"] += int(hits["nodes"].astype(np.int64).sum())
+        self.counters["tri_tests"] += int(hits["tris"].astype(np.int64).sum())
+        if self.shuffle:
+            hits = hits[self._rng.permutation(hits.size)]
+        i = 0
+        while i < hits.size:
+            k = P.HITS_PER_FRAME
+            if self.shuffle:
+                k = int(self._rng.integers(1, P.HITS_PER_FRAME + 1))
+            part = hits[i:i + k]
+            self.outstanding -= part.size
+            self.counters["hits_out"] += part.size
+            self._send(P.RESP["HITS"], 0, part.tobytes())
+            i += part.size

@@ -1,0 +1,276 @@
+"""Bit-exact golden model of rt_core: traversal and intersection as the RTL runs them.
+
+Every arithmetic step is one rounded operation of the device's float format
+(:class:`rtunit.softfloat.FloatFormat`), applied in the order docs/architecture.md specifies,
+so results (hit, t, u, v, prim) and the per-ray step counts (node records visited, triangle
+tests run) match the RTL bit for bit. Rays are processed as a wavefront: every loop iteration
+advances all active rays by one traversal step with numpy array operations.
+
+Functions
+---------
+trace(node_words, tri_words, rays, fmt) -> dict
+    Trace a batch of rays given as device words.
+rays_to_words(rays, fmt, any_hit=False) -> structured RAY_DTYPE array
+hits_from_words(hits, fmt) -> dict of float arrays
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import protocol as P
+from .softfloat import FP32, FloatFormat
+
+U64 = np.uint64
+
+
+def rays_to_words(rays: np.ndarray, fmt: FloatFormat = FP32, any_hit: bool = False,
+                  ids: np.ndarray | None = None) -> np.ndarray:
+    """Convert float rays to wire records.
+
+    Parameters
+    ----------
+    rays : (N, 8) float array
+        ox oy oz dx dy dz tmin tmax.
+    fmt : FloatFormat
+        Device float format (values are rounded to nearest-even, subnormals flushed).
+    any_hit : bool
+        Set the ANY_HIT flag on every ray.
+    ids : (N,) int array, optional
+        Ray ids; defaults to 0..N-1.
+
+    Returns
+    -------
+    (N,) ndarray of RAY_DTYPE
+    """
+    rays = np.asarray(rays, dtype=np.float64)
+    if rays.ndim != 2 or rays.shape[1] != 8:
+        raise ValueError(f"rays must have shape (N, 8), got {rays.shape}")
+    out = np.zeros(len(rays), dtype=P.RAY_DTYPE)
+    bits = fmt.from_float(rays).astype(np.uint32)
+    for k, name in enumerate(("ox", "oy", "oz", "dx", "dy", "dz", "tmin", "tmax")):
+        out[name] = bits[:, k]
+    out["id"] = np.arange(len(rays), dtype=np.uint32) if ids is None else ids
+    out["flags"] = P.RAY_ANY_HIT if any_hit else 0
+    return out
+
+
+def hits_from_words(hits: np.ndarray, fmt: FloatFormat = FP32) -> dict:
+    """Decode HIT_DTYPE records into user arrays.
+
+    Returns
+    -------
+    dict with ``hit`` (N,) bool, ``t``/``u``/``v`` (N,) float32 (t = inf on a miss),
+    ``prim`` (N,) int64 (-1 on a miss), ``nodes``/``tris`` (N,) int64, ``overflow`` (N,) bool.
+    """
+    hit = (hits["flags"] & P.HIT_FLAG) != 0
+    res = {"hit": hit}
+    for name in ("t", "u", "v"):
+        res[name] = fmt.to_float(hits[name].astype(U64)).astype(np.float32)
+    res["t"] = np.where(hit, res["t"], np.float32(np.inf))
+    res["prim"] = np.where(hit, hits["prim"].astype(np.int64), -1)
+    res["nodes"] = hits["nodes"].astype(np.int64)
+    res["tris"] = hits["tris"].astype(np.int64)
+    res["overflow"] = (hits["flags"] & P.SPEC["hit_flags"]["OVERFLOW"]) != 0
+    return res
+
+
+class _Ray:
+    """Per-ray state arrays of a wavefront (all (N,) or (N, k))."""
+
+
+def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
+          fmt: FloatFormat = FP32, stack_depth: int = 32) -> np.ndarray:
+    """Trace rays exactly as rt_core does.
+
+    Parameters
+    ----------
+    node_words : (14*R,) uint32
+        Node memory image (R records).
+    tri_words : (13*T,) uint32
+        Triangle memory image.
+    rays : (N,) RAY_DTYPE
+        Ray records (float fields hold device-format bit patterns).
+    fmt : FloatFormat
+    stack_depth : int
+        Traversal stack entries (the core's STACK_DEPTH).
+
+    Returns
+    -------
+    (N,) HIT_DTYPE
+        One result per ray, in input order.
+    """
+    f = fmt
+    nodes_mem = np.asarray(node_words, dtype=np.uint32).reshape(-1, P.NODE_WORDS).astype(U64)
+    tris_mem = np.asarray(tri_words, dtype=np.uint32).reshape(-1, P.TRI_WORDS).astype(U64)
+    n = len(rays)
+    g = lambda k: rays[k].astype(U64)  # noqa: E731
+    o = np.stack([g("ox"), g("oy"), g("oz")], axis=1)
+    d = np.stack([g("dx"), g("dy"), g("dz")], axis=1)
+    tmin = g("tmin")
+    tbest = g("tmax").copy()
+    any_hit = (rays["flags"].astype(np.int64) & P.RAY_ANY_HIT) != 0
+    one = U64(f.one)
+    inv = f.div(np.full((n, 3), one, dtype=U64), d)
+    inv_neg = (inv >> U64(f.width - 1)) & U64(1) == 1
+
+    hit = np.zeros(n, dtype=bool)
+    overflow = np.zeros(n, dtype=bool)
+    res_t = np.zeros(n, dtype=U64)
+    res_u = np.zeros(n, dtype=U64)
+    res_v = np.zeros(n, dtype=U64)
+    res_prim = np.zeros(n, dtype=U64)
+    cnt_nodes = np.zeros(n, dtype=np.int64)
+    cnt_tris = np.zeros(n, dtype=np.int64)
+    stack_node = np.zeros((n, stack_depth), dtype=np.int64)
+    stack_tn = np.zeros((n, stack_depth), dtype=U64)
+    sp = np.zeros(n, dtype=np.int64)
+    node = np.zeros(n, dtype=np.int64)
+    active = np.ones(n, dtype=bool)
+    leaf_bit = U64(P.META_LEAF)
+    idx_mask = U64(P.META_INDEX_MASK)
+
+    while active.any():
+        a = np.nonzero(active)[0]
+        rec = nodes_mem[node[a]]                      # (A, 14)
+        cnt_nodes[a] += 1
+        tn_c, hit_c = [], []
+        for c in range(2):
+            tn = tmin[a].copy()
+            tf = tbest[a].copy()
+            for ax in range(3):
+                lo = rec[:, 6 * c + 2 * ax]
+                hi = rec[:, 6 * c + 2 * ax + 1]
+                t0 = f.mul(f.sub(lo, o[a, ax]), inv[a, ax])
+                t1 = f.mul(f.sub(hi, o[a, ax]), inv[a, ax])
+                sw = inv_neg[a, ax]
+                t0, t1 = np.where(sw, t1, t0), np.where(sw, t0, t1)
+                tn = np.where(f.lt(tn, t0), t0, tn)
+                tf = np.where(f.lt(t1, tf), t1, tf)
+            meta = rec[:, 12 + c]
+            is_leaf = (meta & leaf_bit) != 0
+            count = ((meta >> U64(P.META_COUNT_LSB)) & U64(P.META_COUNT_MAX)).astype(np.int64)
+            nonempty = ~is_leaf | (count > 0)
+            hit_c.append(~f.lt(tf, tn) & nonempty)
+            tn_c.append(tn)
+        meta0, meta1 = rec[:, 12], rec[:, 13]
+        first1 = f.lt(tn_c[1], tn_c[0])               # child 1 is nearer (ties: child 0)
+        metas = (np.where(first1, meta1, meta0), np.where(first1, meta0, meta1))
+        hits_o = (np.where(first1, hit_c[1], hit_c[0]), np.where(first1, hit_c[0], hit_c[1]))
+        tns_o = (np.where(first1, tn_c[1], tn_c[0]), np.where(first1, tn_c[0], tn_c[1]))
+
+        done = np.zeros(len(a), dtype=bool)
+        # Leaves, nearer first.
+        for k in range(2):
+            m = metas[k]
+            leaf = hits_o[k] & ((m & leaf_bit) != 0)
+            first = (m & idx_mask).astype(np.int64)
+            count = ((m >> U64(P.META_COUNT_LSB)) & U64(P.META_COUNT_MAX)).astype(np.int64)
+            count = np.where(leaf, count, 0)
+            for j in range(int(count.max()) if len(count) else 0):
+                sel = np.nonzero((j < count) & ~done)[0]
+                if len(sel) == 0:
+                    break
+                ra = a[sel]
+                cnt_tris[ra] += 1
+                tri = tris_mem[first[sel] + j]
+                h, t, u, v = _tri_test(f, tri, o[ra], d[ra], tmin[ra], tbest[ra])
+                hs = sel[h]
+                rh = a[hs]
+                tbest[rh] = t[h]
+                res_t[rh] = t[h]
+                res_u[rh] = u[h]
+                res_v[rh] = v[h]
+                res_prim[rh] = tri[h, 12]
+                hit[rh] = True
+                done[hs[any_hit[rh]]] = True
+        # Inner children.
+        inner0 = hits_o[0] & ((metas[0] & leaf_bit) == 0) & ~done
+        inner1 = hits_o[1] & ((metas[1] & leaf_bit) == 0) & ~done
+        both = inner0 & inner1
+        # push the farther one
+        pb = np.nonzero(both)[0]
+        full = sp[a[pb]] >= stack_depth
+        overflow[a[pb[full]]] = True
+        ok = pb[~full]
+        ro = a[ok]
+        stack_node[ro, sp[ro]] = (metas[1][ok] & idx_mask).astype(np.int64)
+        stack_tn[ro, sp[ro]] = tns_o[1][ok]
+        sp[ro] += 1
+        nxt = np.where(inner0, (metas[0] & idx_mask).astype(np.int64),
+                       (metas[1] & idx_mask).astype(np.int64))
+        descend = inner0 | inner1
+        node[a[descend]] = nxt[descend]
+        # rays that neither descend nor finished pop
+        popping = a[~descend & ~done]
+        active[a[done]] = False
+        while len(popping):
+            empty = sp[popping] == 0
+            active[popping[empty]] = False
+            p = popping[~empty]
+            sp[p] -= 1
+            ent_node = stack_node[p, sp[p]]
+            ent_tn = stack_tn[p, sp[p]]
+            cull = f.lt(tbest[p], ent_tn)
+            node[p[~cull]] = ent_node[~cull]
+            popping = p[cull]
+
+    out = np.zeros(n, dtype=P.HIT_DTYPE)
+    out["id"] = rays["id"]
+    out["flags"] = np.where(hit, P.HIT_FLAG, 0) | np.where(overflow, P.SPEC["hit_flags"]["OVERFLOW"], 0)
+    out["t"] = np.where(hit, res_t, U64(f.pos_inf)).astype(np.uint32)
+    out["u"] = np.where(hit, res_u, 0).astype(np.uint32)
+    out["v"] = np.where(hit, res_v, 0).astype(np.uint32)
+    out["prim"] = np.where(hit, res_prim, U64(0xFFFFFFFF)).astype(np.uint32)
+    out["nodes"] = np.minimum(cnt_nodes, 0xFFFF)
+    out["tris"] = np.minimum(cnt_tris, 0xFFFF)
+    return out
+
+
+def _dot(f: FloatFormat, a: list, b: list) -> np.ndarray:
+    """(a0*b0 + a1*b1) + a2*b2, each step rounded."""
+    return f.add(f.add(f.mul(a[0], b[0]), f.mul(a[1], b[1])), f.mul(a[2], b[2]))
+
+
+def tri_test(f: FloatFormat, tri: np.ndarray, o: np.ndarray, d: np.ndarray,
+             tmin: np.ndarray, tbest: np.ndarray):
+    """Moller-Trumbore on stored (p0, e1, e2, n), exactly as rt_tri computes it.
+
+    Parameters
+    ----------
+    tri : (M, 13) uint64  triangle records
+    o, d : (M, 3) uint64  ray origin and direction bits
+    tmin, tbest : (M,) uint64  the accepted interval [tmin, tbest)
+
+    Returns
+    -------
+    hit : (M,) bool; t, u, v : (M,) uint64 bit patterns (meaningful where hit)
+    """
+    return _tri_test(f, tri, o, d, tmin, tbest)
+
+
+def _tri_test(f, tri, o, d, tmin, tbest):
+    p0 = [tri[:, 0], tri[:, 1], tri[:, 2]]
+    e1 = [tri[:, 3], tri[:, 4], tri[:, 5]]
+    e2 = [tri[:, 6], tri[:, 7], tri[:, 8]]
+    nn = [tri[:, 9], tri[:, 10], tri[:, 11]]
+    dd = [d[:, 0], d[:, 1], d[:, 2]]
+    c = [f.sub(p0[k], o[:, k]) for k in range(3)]
+    r = [f.sub(f.mul(c[1], dd[2]), f.mul(c[2], dd[1])),
+         f.sub(f.mul(c[2], dd[0]), f.mul(c[0], dd[2])),
+         f.sub(f.mul(c[0], dd[1]), f.mul(c[1], dd[0]))]
+    det = _dot(f, dd, nn)
+    tnum = _dot(f, c, nn)
+    unum = _dot(f, e2, r)
+    vnum = f.neg(_dot(f, e1, r))
+    zero = np.zeros_like(det)
+    one = np.full_like(det, f.one)
+    ok = ~f.eq(det, zero) & ~f.is_nan(det)
+    inv = f.div(one, det)
+    t = f.mul(tnum, inv)
+    u = f.mul(unum, inv)
+    v = f.mul(vnum, inv)
+    s = f.add(u, v)
+    hit = (ok & f.le(zero, u) & f.le(zero, v) & f.le(s, one)
+           & f.le(tmin, t) & f.lt(t, tbest))
+    return hit, t, u, v

@@ -1,0 +1,217 @@
+"""Wire protocol and scene-memory layout, loaded from the single source ``fw/protocol.toml``.
+
+The same file generates the Verilog header the RTL includes (``python -m rtunit.protocol
+verilog OUT.vh``), so host and device cannot disagree on a constant.
+
+Exports
+-------
+SPEC : dict
+    The parsed TOML.
+CMD, RESP, STATUS, MEM : dict[str, int]
+    Command, response, status and memory ids.
+RAY_DTYPE, HIT_DTYPE, INFO_DTYPE, STATS_DTYPE : numpy.dtype
+    Packed little-endian structured dtypes of the wire records; ``RAY_DTYPE.itemsize`` is the
+    ray record size in bytes.
+crc16(data) -> int
+    CRC-16/CCITT-FALSE of a bytes-like object.
+encode_frame(cmd, seq, payload) -> bytes
+FrameDecoder
+    Incremental decoder: feed bytes, get (cmd, seq, payload, crc_ok) tuples.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+try:  # Python 3.11+
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib  # type: ignore
+
+
+def _spec_path() -> Path:
+    here = Path(__file__).resolve().parent
+    for cand in (here / "protocol.toml", here.parent.parent / "fw" / "protocol.toml"):
+        if cand.is_file():
+            return cand
+    raise FileNotFoundError("fw/protocol.toml not found next to the rtunit package")
+
+
+SPEC: dict = tomllib.loads(_spec_path().read_text())
+
+VERSION: int = SPEC["version"]
+FRAME = SPEC["frame"]
+SYNC: int = FRAME["sync"]
+HEADER_BYTES: int = FRAME["header_bytes"]
+CRC_BYTES: int = FRAME["crc_bytes"]
+MAX_PAYLOAD: int = FRAME["max_payload"]
+CMD: dict = SPEC["cmd"]
+RESP: dict = SPEC["resp"]
+STATUS: dict = SPEC["status"]
+STATUS_NAME: dict = {v: k for k, v in STATUS.items()}
+MEM: dict = SPEC["mem"]
+LAYOUT: dict = SPEC["layout"]
+NODE_WORDS: int = LAYOUT["node_words"]
+TRI_WORDS: int = LAYOUT["tri_words"]
+META_LEAF: int = 1 << LAYOUT["meta_leaf_bit"]
+META_COUNT_LSB: int = LAYOUT["meta_count_lsb"]
+META_COUNT_MAX: int = (1 << LAYOUT["meta_count_bits"]) - 1
+META_INDEX_MASK: int = (1 << LAYOUT["meta_index_bits"]) - 1
+RAY_ANY_HIT: int = SPEC["ray_flags"]["ANY_HIT"]
+HIT_FLAG: int = SPEC["hit_flags"]["HIT"]
+INTERSECTOR: dict = SPEC["intersector"]
+
+_NP_TYPES = {"u8": "<u1", "u16": "<u2", "u32": "<u4", "f32": "<u4", "u8x16": ("<u1", (16,))}
+_SIZES = {"u8": 1, "u16": 2, "u32": 4, "f32": 4, "u8x16": 16}
+
+
+def _dtype(fields) -> np.dtype:
+    # f32 fields travel as raw 32-bit words: the device format is not necessarily IEEE.
+    return np.dtype([(name, _NP_TYPES[typ]) for name, typ in fields])
+
+
+RAY_DTYPE = _dtype(SPEC["ray"]["fields"])
+HIT_DTYPE = _dtype(SPEC["hit"]["fields"])
+INFO_DTYPE = _dtype(SPEC["info"]["fields"])
+STATS_DTYPE = _dtype(SPEC["stats"]["fields"])
+WRITE_HDR_DTYPE = _dtype(SPEC["write"]["fields"])
+SCENE_DTYPE = _dtype(SPEC["scene"]["fields"])
+RAYS_PER_FRAME: int = MAX_PAYLOAD // RAY_DTYPE.itemsize
+HITS_PER_FRAME: int = MAX_PAYLOAD // HIT_DTYPE.itemsize
+
+
+def _crc_table() -> np.ndarray:
+    poly = FRAME["crc_poly"]
+    table = np.zeros(256, dtype=np.uint16)
+    for b in range(256):
+        c = b << 8
+        for _ in range(8):
+            c = ((c << 1) ^ poly) if c & 0x8000 else (c << 1)
+        table[b] = c & 0xFFFF
+    return table
+
+
+_CRC_TABLE = [int(x) for x in _crc_table()]
+
+
+def crc16(data: bytes, crc: int | None = None) -> int:
+    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no final xor).
+
+    Parameters
+    ----------
+    data : bytes-like
+    crc : int, optional
+        Running value to continue from; defaults to the init value.
+    """
+    c = FRAME["crc_init"] if crc is None else crc
+    tab = _CRC_TABLE
+    for b in bytes(data):
+        c = ((c << 8) & 0xFFFF) ^ tab[((c >> 8) ^ b) & 0xFF]
+    return c
+
+
+def encode_frame(cmd: int, seq: int, payload: bytes = b"") -> bytes:
+    """Build one frame: sync, cmd, seq, len (u16 LE), payload, crc16 (u16 LE)."""
+    payload = bytes(payload)
+    if len(payload) > MAX_PAYLOAD:
+        raise ValueError(f"payload of {len(payload)} bytes exceeds max {MAX_PAYLOAD}")
+    body = bytes([cmd & 0xFF, seq & 0xFF, len(payload) & 0xFF, len(payload) >> 8]) + payload
+    c = crc16(body)
+    return bytes([SYNC]) + body + bytes([c & 0xFF, c >> 8])
+
+
+class FrameDecoder:
+    """Incremental frame decoder (the host's mirror of the device's frame parser).
+
+    Bytes before a sync byte are skipped and counted in ``skipped``. A frame whose LEN exceeds
+    MAX_PAYLOAD is dropped (the decoder resynchronises on the next sync byte).
+    """
+
+    def __init__(self) -> None:
+        self.buf = bytearray()
+        self.skipped = 0
+
+    def feed(self, data: bytes) -> list[tuple[int, int, bytes, bool]]:
+        """Add bytes; return the complete frames as (cmd, seq, payload, crc_ok)."""
+        self.buf += data
+        out = []
+        while True:
+            i = self.buf.find(bytes([SYNC]))
+            if i < 0:
+                self.skipped += len(self.buf)
+                self.buf.clear()
+                break
+            if i:
+                self.skipped += i
+                del self.buf[:i]
+            if len(self.buf) < HEADER_BYTES:
+                break
+            n = self.buf[3] | (self.buf[4] << 8)
+            if n > MAX_PAYLOAD:
+                self.skipped += 1
+                del self.buf[:1]
+                continue
+            total = HEADER_BYTES + n + CRC_BYTES
+            if len(self.buf) < total:
+                break
+            body = bytes(self.buf[1:HEADER_BYTES + n])
+            got = self.buf[total - 2] | (self.buf[total - 1] << 8)
+            out.append((body[0], body[1], body[4:], crc16(body) == got))
+            del self.buf[:total]
+        return out
+
+
+def _verilog_header() -> str:
+    lines = [
+        "// Generated from fw/protocol.toml by `python -m rtunit.protocol verilog`. Do not edit.",
+        "// Module-scoped localparams: include it inside every module that uses them (no guard).",
+        "// verilator lint_off UNUSEDPARAM",
+        f"localparam integer PROTO_VERSION = {VERSION};",
+        f"localparam [7:0] PROTO_SYNC = 8'h{SYNC:02X};",
+        f"localparam integer PROTO_MAX_PAYLOAD = {MAX_PAYLOAD};",
+    ]
+    for group, prefix in ((CMD, "CMD"), (RESP, "RESP")):
+        for k, v in group.items():
+            lines.append(f"localparam [7:0] {prefix}_{k} = 8'h{v:02X};")
+    for k, v in STATUS.items():
+        lines.append(f"localparam [7:0] ST_{k} = 8'd{v};")
+    for k, v in MEM.items():
+        lines.append(f"localparam [7:0] MEM_{k} = 8'd{v};")
+    lines.append(f"localparam [7:0] RAY_FLAG_ANY_HIT = 8'h{RAY_ANY_HIT:02X};")
+    lines.append(f"localparam [7:0] HIT_FLAG_HIT = 8'h{HIT_FLAG:02X};")
+    for rec, dt in (("RAY", RAY_DTYPE), ("HIT", HIT_DTYPE), ("INFO", INFO_DTYPE),
+                    ("STATS", STATS_DTYPE), ("WRITE_HDR", WRITE_HDR_DTYPE), ("SCENE", SCENE_DTYPE)):
+        lines.append(f"localparam integer {rec}_BYTES = {dt.itemsize};")
+        for name in dt.names:
+            lines.append(f"localparam integer {rec}_OFF_{name.upper()} = {dt.fields[name][1]};")
+    lines.append(f"localparam integer NODE_WORDS = {NODE_WORDS};")
+    lines.append(f"localparam integer TRI_WORDS = {TRI_WORDS};")
+    lines.append(f"localparam integer META_LEAF_BIT = {LAYOUT['meta_leaf_bit']};")
+    lines.append(f"localparam integer META_COUNT_LSB = {META_COUNT_LSB};")
+    lines.append(f"localparam integer META_COUNT_BITS = {LAYOUT['meta_count_bits']};")
+    lines.append(f"localparam integer META_INDEX_BITS = {LAYOUT['meta_index_bits']};")
+    for k, v in INTERSECTOR.items():
+        lines.append(f"localparam [7:0] ISECT_{k.upper()} = 8'd{v};")
+    lines.append("// verilator lint_on UNUSEDPARAM")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m rtunit.protocol verilog OUT.vh``: write the Verilog header."""
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2 or argv[0] != "verilog":
+        print("usage: python -m rtunit.protocol verilog OUT.vh", file=sys.stderr)
+        return 2
+    out = Path(argv[1])
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(out.suffix + ".tmp")
+    tmp.write_text(_verilog_header())
+    tmp.replace(out)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,447 @@
+`default_nettype none
+// cmd_exec: executes the frames presented by frame_rx.
+//
+// Takes one presented frame at a time (frame_valid_i), reads its payload through the frame
+// buffer read port (one byte every two cycles; address in one cycle, data the next), acts on
+// it and acknowledges it with frame_ready_o (one cycle) as soon as it no longer needs the
+// buffer; then it sends the response, if any, as one byte stream on rsp_* holding the frame
+// body cmd, seq, len (u16 LE), payload (rsp_last_o on its final byte; frame_tx adds the sync
+// byte and the CRC). Nothing is acted on unless the frame's CRC matched.
+//
+//   too long         -> ERROR (0xFF) [TOO_LONG]
+//   bad CRC          -> ERROR [BAD_CRC]                         (nothing else happens)
+//   INFO   (LEN 0)   -> INFO|0x80 with the INFO record built from the parameters
+//   WRITE  mem u8, addr u32, words u32...: (LEN-5) must be a positive multiple of 4
+//                       (else [BAD_LENGTH]); mem must be NODE/TRI and addr..addr+n-1 must lie
+//                       inside NODE_CAP*NODE_WORDS / TRI_CAP*TRI_WORDS words (else
+//                       [OUT_OF_RANGE]); only then are the words written, one mem_we_o pulse
+//                       per word, then WRITE|0x80 [OK]
+//   SCENE  nodes u32, tris u32 (LEN 8, else [BAD_LENGTH]) -> SCENE|0x80 [OK] or [TOO_BIG]
+//   RAYS   k*37 bytes, k >= 1 (else ERROR [BAD_LENGTH]): each record is unpacked into the
+//                       296-bit ray word (record byte i = word bits 8i+7..8i) and pushed on the
+//                       ray stream (waiting for ray_ready_i); no response on success
+//   STATS  clear u8 (LEN 1, else ERROR [BAD_LENGTH]) -> STATS|0x80 with a snapshot of stats_i
+//                       taken in one cycle; stats_clear_o pulses in that same cycle if clear
+//   other cmd        -> ERROR [UNKNOWN_CMD]
+// Every response echoes the request's seq. INFO and STATS errors use ERROR frames because
+// their normal response carries a record, not a status.
+module cmd_exec #(
+    parameter integer        MAX_PAYLOAD = 1024,      // must equal PROTO_MAX_PAYLOAD
+    // INFO record contents (each is reported, not used, except the capacities)
+    parameter integer        EXP_W       = 8,         // float exponent bits (1..255)
+    parameter integer        MAN_W       = 23,        // float fraction bits (1..255)
+    parameter integer        INTERSECTOR = 0,         // 0 = Moller-Trumbore
+    parameter integer        STACK_DEPTH = 32,        // traversal stack entries (1..255)
+    parameter integer        NODE_CAP    = 1024,      // node records that fit (1..2^24)
+    parameter integer        TRI_CAP     = 1024,      // triangle records that fit (1..2^24)
+    parameter integer        CLOCK_HZ    = 12000000,  // core clock, Hz
+    parameter integer        BAUD        = 3000000,   // UART baud rate
+    parameter integer        RAY_QUEUE   = 32,        // ray credits (1..65535)
+    parameter integer        HIT_QUEUE   = 32,        // hit queue entries (1..65535)
+    parameter [127:0]        NAME        = "fp32-mt"  // configuration name, <= 16 ASCII chars
+) (
+    input  wire                           clk,
+    input  wire                           rst,            // synchronous, active high
+    // presented frame (from frame_rx)
+    input  wire                           frame_valid_i,
+    output wire                           frame_ready_o,  // done with frame and buffer
+    input  wire [7:0]                     frame_cmd_i,
+    input  wire [7:0]                     frame_seq_i,
+    input  wire [15:0]                    frame_len_i,
+    input  wire                           frame_crc_ok_i,
+    input  wire                           frame_too_long_i,
+    // frame buffer read port (data one cycle after the address)
+    output wire [$clog2(MAX_PAYLOAD)-1:0] buf_rd_addr_o,
+    input  wire [7:0]                     buf_rd_data_i,
+    // response frame body (to frame_tx): cmd, seq, len lo, len hi, payload
+    output wire                           rsp_valid_o,
+    input  wire                           rsp_ready_i,
+    output reg  [7:0]                     rsp_data_o,
+    output wire                           rsp_last_o,
+    // ray stream
+    output wire                           ray_valid_o,
+    input  wire                           ray_ready_i,
+    output wire [295:0]                   ray_data_o,
+    // scene memory write port (word address, already range-checked)
+    output reg                            mem_we_o,
+    output reg                            mem_sel_o,      // 0 node memory, 1 triangle memory
+    output reg  [31:0]                    mem_addr_o,
+    output reg  [31:0]                    mem_wdata_o,
+    // statistics: the STATS record as laid out on the wire (byte i = bits 8i+7..8i)
+    input  wire [191:0]                   stats_i,
+    output reg                            stats_clear_o,
+    // status
+    output wire                           busy_o          // a frame or response in progress
+);
+    // verilator lint_off UNUSEDPARAM
+    // (the shared protocol header defines every protocol constant; each module uses a few)
+`undef RT_PROTOCOL_VH
+`include "rt_protocol.vh"
+    // verilator lint_on UNUSEDPARAM
+
+    localparam integer AW = $clog2(MAX_PAYLOAD);
+
+    // ---- elaboration-time parameter checks ----
+    generate
+        if (MAX_PAYLOAD != PROTO_MAX_PAYLOAD) begin : g_bad_max
+            rtunit_param_error_cmd_exec_max_payload u_err ();
+        end
+        if (RAY_BYTES * 8 != 296 || HIT_BYTES * 8 != 200 || STATS_BYTES * 8 != 192) begin : g_bad_rec
+            rtunit_param_error_cmd_exec_record_sizes u_err ();
+        end
+        if (EXP_W < 1 || EXP_W > 255 || MAN_W < 1 || MAN_W > 255) begin : g_bad_fmt
+            rtunit_param_error_cmd_exec_float_format u_err ();
+        end
+        if (INTERSECTOR < 0 || INTERSECTOR > 255 || STACK_DEPTH < 1 || STACK_DEPTH > 255) begin : g_bad_core
+            rtunit_param_error_cmd_exec_core_params u_err ();
+        end
+        if (NODE_CAP < 1 || NODE_CAP > (1 << 24) || TRI_CAP < 1 || TRI_CAP > (1 << 24)) begin : g_bad_cap
+            rtunit_param_error_cmd_exec_capacity u_err ();
+        end
+        if (RAY_QUEUE < 1 || RAY_QUEUE > 65535 || HIT_QUEUE < 1 || HIT_QUEUE > 65535) begin : g_bad_q
+            rtunit_param_error_cmd_exec_queue u_err ();
+        end
+        if (CLOCK_HZ < 1 || BAUD < 1) begin : g_bad_clk
+            rtunit_param_error_cmd_exec_clock u_err ();
+        end
+    endgenerate
+
+    // ---- INFO record (constant) ----
+    // NAME arrives right-justified (Verilog string in a 128-bit vector); find its length and
+    // place its characters in string order, zero padded.
+    function integer name_len;
+        input [127:0] s;
+        integer k;
+        begin
+            name_len = 0;
+            for (k = 0; k < 16; k = k + 1)
+                if (s[8*k +: 8] != 8'h00)
+                    name_len = k + 1;
+        end
+    endfunction
+    localparam integer NAME_LEN = name_len(NAME);
+
+    localparam [31:0] P_VERSION_32 = PROTO_VERSION;
+    localparam [15:0] P_VERSION = P_VERSION_32[15:0];
+    localparam [31:0] P_EXP_W_32 = EXP_W;
+    localparam [7:0] P_EXP_W = P_EXP_W_32[7:0];
+    localparam [31:0] P_MAN_W_32 = MAN_W;
+    localparam [7:0] P_MAN_W = P_MAN_W_32[7:0];
+    localparam [31:0] P_ISECT_32 = INTERSECTOR;
+    localparam [7:0] P_ISECT = P_ISECT_32[7:0];
+    localparam [31:0] P_STACK_32 = STACK_DEPTH;
+    localparam [7:0] P_STACK = P_STACK_32[7:0];
+    localparam [31:0] P_NODES   = NODE_CAP;
+    localparam [31:0] P_TRIS    = TRI_CAP;
+    localparam [31:0] P_CLOCK   = CLOCK_HZ;
+    localparam [31:0] P_BAUD    = BAUD;
+    localparam [31:0] P_RQ_32 = RAY_QUEUE;
+    localparam [15:0] P_RQ = P_RQ_32[15:0];
+    localparam [31:0] P_HQ_32 = HIT_QUEUE;
+    localparam [15:0] P_HQ = P_HQ_32[15:0];
+    localparam [31:0] P_MAXP_32 = PROTO_MAX_PAYLOAD;
+    localparam [15:0] P_MAXP = P_MAXP_32[15:0];
+
+    wire [8*INFO_BYTES-1:0] info_rec;
+    assign info_rec[8*INFO_OFF_VERSION       +: 16] = P_VERSION;
+    assign info_rec[8*INFO_OFF_EXP_W         +: 8]  = P_EXP_W;
+    assign info_rec[8*INFO_OFF_MAN_W         +: 8]  = P_MAN_W;
+    assign info_rec[8*INFO_OFF_INTERSECTOR   +: 8]  = P_ISECT;
+    assign info_rec[8*INFO_OFF_STACK_DEPTH   +: 8]  = P_STACK;
+    assign info_rec[8*INFO_OFF_NODE_CAPACITY +: 32] = P_NODES;
+    assign info_rec[8*INFO_OFF_TRI_CAPACITY  +: 32] = P_TRIS;
+    assign info_rec[8*INFO_OFF_CLOCK_HZ      +: 32] = P_CLOCK;
+    assign info_rec[8*INFO_OFF_BAUD          +: 32] = P_BAUD;
+    assign info_rec[8*INFO_OFF_RAY_QUEUE     +: 16] = P_RQ;
+    assign info_rec[8*INFO_OFF_HIT_QUEUE     +: 16] = P_HQ;
+    assign info_rec[8*INFO_OFF_MAX_PAYLOAD   +: 16] = P_MAXP;
+    genvar gj;
+    generate
+        for (gj = 0; gj < 16; gj = gj + 1) begin : g_name
+            if (gj < NAME_LEN) begin : g_chr
+                assign info_rec[8*(INFO_OFF_NAME + gj) +: 8] = NAME[8*(NAME_LEN - 1 - gj) +: 8];
+            end else begin : g_pad
+                assign info_rec[8*(INFO_OFF_NAME + gj) +: 8] = 8'h00;
+            end
+        end
+    endgenerate
+
+    // capacities in words, 33 bits so that addr + count cannot wrap
+    localparam [32:0] NODE_WORDS_CAP = NODE_CAP * NODE_WORDS;
+    localparam [32:0] TRI_WORDS_CAP  = TRI_CAP * TRI_WORDS;
+    localparam [31:0] RAYB32         = RAY_BYTES;
+    localparam [31:0] INFO_LEN32     = INFO_BYTES;
+    localparam [31:0] STATS_LEN32    = STATS_BYTES;
+    localparam [15:0] INFO_LEN       = INFO_LEN32[15:0];
+    localparam [15:0] STATS_LEN      = STATS_LEN32[15:0];
+    localparam [15:0] RAYB           = RAYB32[15:0];
+    localparam [31:0] NODE_CAP_W     = NODE_CAP;
+    localparam [31:0] TRI_CAP_W      = TRI_CAP;
+
+    // ---- state ----
+    localparam [3:0] X_IDLE   = 4'd0,   // waiting for a frame
+                     X_WHDR   = 4'd1,   // WRITE: reading mem and addr
+                     X_WCHK   = 4'd2,   // WRITE: range check
+                     X_WDATA  = 4'd3,   // WRITE: reading and writing words
+                     X_SCENE  = 4'd4,   // SCENE: reading and checking counts
+                     X_STATS  = 4'd5,   // STATS: reading the clear flag
+                     X_RCHK   = 4'd6,   // RAYS: LEN divisible by 37?
+                     X_RLOAD  = 4'd7,   // RAYS: reading one 37-byte record
+                     X_RPUSH  = 4'd8,   // RAYS: pushing the ray word
+                     X_REL    = 4'd9,   // acknowledging the frame
+                     X_EMIT   = 4'd10;  // sending the response body
+
+    localparam [1:0] K_STATUS = 2'd0,   // payload [status u8]
+                     K_INFO   = 2'd1,   // payload INFO record
+                     K_STATS  = 2'd2;   // payload STATS snapshot
+
+    reg [3:0]   state;
+    reg [7:0]   seq;          // request seq (echoed)
+    reg [15:0]  len;          // request LEN
+    reg [15:0]  rd_idx;       // next payload byte to read
+    reg         rd_ph;        // 0: address presented, 1: buf_rd_data_i is byte rd_idx
+    reg [31:0]  word_sr;      // little-endian word assembly
+    reg [7:0]   wmem;         // WRITE mem byte
+    reg         too_big;      // SCENE verdict
+    reg [15:0]  rem;          // RAYS length check remainder
+    reg [5:0]   rbyte;        // byte within the current ray record
+    reg [295:0] ray_sr;       // ray word assembly (record byte i -> bits 8i+7..8i)
+    reg [191:0] snap;         // STATS snapshot
+    reg         rsp_pend;     // a response follows the acknowledge
+    reg [7:0]   rsp_cmd;
+    reg [1:0]   rsp_kind;
+    reg [7:0]   rsp_status;
+    reg [5:0]   rsp_idx;      // byte of the response body being offered
+
+    wire        byte_ok = rd_ph;                  // payload byte rd_idx on buf_rd_data_i
+    wire [7:0]  b       = buf_rd_data_i;
+    wire [31:0] word_in = {b, word_sr[31:8]};     // word completed by this byte
+    wire        last_byte = (rd_idx == len - 1'b1);
+
+    assign buf_rd_addr_o = rd_idx[AW-1:0];
+    assign frame_ready_o = (state == X_REL);
+    assign ray_valid_o   = (state == X_RPUSH);
+    assign ray_data_o    = ray_sr;
+    assign rsp_valid_o   = (state == X_EMIT);
+    assign busy_o        = (state != X_IDLE);
+
+    // WRITE range check
+    wire [15:0] wcount   = (len - 16'd5) >> 2;
+    wire [32:0] wend     = {1'b0, word_sr} + {17'd0, wcount};
+    wire        wmem_ok  = (wmem == MEM_NODE) || (wmem == MEM_TRI);
+    wire        wrange_ok = (wmem == MEM_NODE) ? (wend <= NODE_WORDS_CAP)
+                                               : (wend <= TRI_WORDS_CAP);
+
+    // ---- response body ----
+    reg  [15:0] rsp_plen;
+    always @* begin
+        case (rsp_kind)
+            K_INFO:  rsp_plen = INFO_LEN;
+            K_STATS: rsp_plen = STATS_LEN;
+            default: rsp_plen = 16'd1;
+        endcase
+    end
+    wire [5:0] pidx = rsp_idx - 6'd4;
+    assign rsp_last_o = ({10'd0, rsp_idx} == rsp_plen + 16'd3);
+    always @* begin
+        rsp_data_o = 8'h00;
+        case (rsp_idx)
+            6'd0: rsp_data_o = rsp_cmd;
+            6'd1: rsp_data_o = seq;
+            6'd2: rsp_data_o = rsp_plen[7:0];
+            6'd3: rsp_data_o = rsp_plen[15:8];
+            default: begin
+                case (rsp_kind)
+                    K_INFO:  rsp_data_o = info_rec[8*pidx +: 8];
+                    K_STATS: rsp_data_o = snap[8*pidx[4:0] +: 8];
+                    default: rsp_data_o = rsp_status;
+                endcase
+            end
+        endcase
+    end
+
+    // ---- control ----
+    always @(posedge clk) begin
+        if (rst) begin
+            state         <= X_IDLE;
+            seq           <= 8'h00;
+            len           <= 16'd0;
+            rd_idx        <= 16'd0;
+            rd_ph         <= 1'b0;
+            word_sr       <= 32'd0;
+            wmem          <= 8'h00;
+            too_big       <= 1'b0;
+            rem           <= 16'd0;
+            rbyte         <= 6'd0;
+            rsp_pend      <= 1'b0;
+            rsp_cmd       <= 8'h00;
+            rsp_kind      <= K_STATUS;
+            rsp_status    <= 8'h00;
+            rsp_idx       <= 6'd0;
+            mem_we_o      <= 1'b0;
+            mem_sel_o     <= 1'b0;
+            mem_addr_o    <= 32'd0;
+            mem_wdata_o   <= 32'd0;
+            stats_clear_o <= 1'b0;
+        end else begin
+            mem_we_o      <= 1'b0;
+            stats_clear_o <= 1'b0;
+            if (mem_we_o)
+                mem_addr_o <= mem_addr_o + 1'b1;
+            // payload reader: every byte-consuming state alternates address / data cycles
+            if (state == X_WHDR || state == X_WDATA || state == X_SCENE ||
+                state == X_STATS || state == X_RLOAD) begin
+                rd_ph <= !rd_ph;
+                if (rd_ph) begin
+                    rd_idx  <= rd_idx + 1'b1;
+                    word_sr <= word_in;
+                end
+            end
+            case (state)
+                X_IDLE: begin
+                    rd_idx   <= 16'd0;
+                    rd_ph    <= 1'b0;
+                    rsp_idx  <= 6'd0;
+                    rsp_kind <= K_STATUS;
+                    rsp_pend <= 1'b1;
+                    too_big  <= 1'b0;
+                    rbyte    <= 6'd0;
+                    if (frame_valid_i) begin
+                        seq   <= frame_seq_i;
+                        len   <= frame_len_i;
+                        rem   <= frame_len_i;
+                        state <= X_REL;
+                        rsp_cmd <= RESP_ERROR;
+                        if (frame_too_long_i) begin
+                            rsp_status <= ST_TOO_LONG;
+                        end else if (!frame_crc_ok_i) begin
+                            rsp_status <= ST_BAD_CRC;
+                        end else begin
+                            case (frame_cmd_i)
+                                CMD_INFO: begin
+                                    if (frame_len_i == 16'd0) begin
+                                        rsp_cmd  <= RESP_INFO;
+                                        rsp_kind <= K_INFO;
+                                    end else begin
+                                        rsp_status <= ST_BAD_LENGTH;
+                                    end
+                                end
+                                CMD_WRITE: begin
+                                    rsp_cmd <= RESP_WRITE;
+                                    if (frame_len_i >= 16'd9 && frame_len_i[1:0] == 2'b01)
+                                        state <= X_WHDR;
+                                    else
+                                        rsp_status <= ST_BAD_LENGTH;
+                                end
+                                CMD_SCENE: begin
+                                    rsp_cmd <= RESP_SCENE;
+                                    if (frame_len_i == 16'd8)
+                                        state <= X_SCENE;
+                                    else
+                                        rsp_status <= ST_BAD_LENGTH;
+                                end
+                                CMD_RAYS: begin
+                                    state <= X_RCHK;
+                                end
+                                CMD_STATS: begin
+                                    if (frame_len_i == 16'd1)
+                                        state <= X_STATS;
+                                    else
+                                        rsp_status <= ST_BAD_LENGTH;
+                                end
+                                default: begin
+                                    rsp_status <= ST_UNKNOWN_CMD;
+                                end
+                            endcase
+                        end
+                    end
+                end
+                X_WHDR: begin
+                    if (byte_ok) begin
+                        if (rd_idx == 16'd0)
+                            wmem <= b;
+                        if (rd_idx == 16'd4)
+                            state <= X_WCHK;
+                    end
+                end
+                X_WCHK: begin
+                    if (wmem_ok && wrange_ok) begin
+                        mem_sel_o  <= (wmem == MEM_TRI);
+                        mem_addr_o <= word_sr;
+                        state      <= X_WDATA;
+                    end else begin
+                        rsp_status <= ST_OUT_OF_RANGE;
+                        state      <= X_REL;
+                    end
+                end
+                X_WDATA: begin
+                    if (byte_ok) begin
+                        if (rd_idx[1:0] == 2'b00) begin   // bytes 5+4j..8+4j: word j ends at 8+4j
+                            mem_we_o    <= 1'b1;
+                            mem_wdata_o <= word_in;
+                        end
+                        if (last_byte) begin
+                            rsp_status <= ST_OK;
+                            state      <= X_REL;
+                        end
+                    end
+                end
+                X_SCENE: begin
+                    if (byte_ok) begin
+                        if (rd_idx == 16'd3 && word_in > NODE_CAP_W)
+                            too_big <= 1'b1;
+                        if (rd_idx == 16'd7) begin
+                            rsp_status <= (too_big || word_in > TRI_CAP_W) ? ST_TOO_BIG : ST_OK;
+                            state      <= X_REL;
+                        end
+                    end
+                end
+                X_STATS: begin
+                    if (byte_ok) begin
+                        snap          <= stats_i;
+                        stats_clear_o <= (b != 8'h00);
+                        rsp_cmd       <= RESP_STATS;
+                        rsp_kind      <= K_STATS;
+                        state         <= X_REL;
+                    end
+                end
+                X_RCHK: begin
+                    if (rem >= RAYB) begin
+                        rem <= rem - RAYB;
+                    end else if (rem == 16'd0 && len != 16'd0) begin
+                        rsp_pend <= 1'b0;
+                        state    <= X_RLOAD;
+                    end else begin
+                        rsp_status <= ST_BAD_LENGTH;
+                        state      <= X_REL;
+                    end
+                end
+                X_RLOAD: begin
+                    if (byte_ok) begin
+                        ray_sr <= {b, ray_sr[295:8]};
+                        rbyte  <= rbyte + 1'b1;
+                        if (rbyte == RAYB[5:0] - 1'b1)
+                            state <= X_RPUSH;
+                    end
+                end
+                X_RPUSH: begin
+                    rbyte <= 6'd0;
+                    if (ray_ready_i)
+                        state <= (rd_idx == len) ? X_REL : X_RLOAD;
+                end
+                X_REL: begin
+                    state <= rsp_pend ? X_EMIT : X_IDLE;
+                end
+                X_EMIT: begin
+                    if (rsp_ready_i) begin
+                        rsp_idx <= rsp_idx + 1'b1;
+                        if (rsp_last_o)
+                            state <= X_IDLE;
+                    end
+                end
+                default: state <= X_IDLE;
+            endcase
+        end
+    end
+endmodule
+`default_nettype wire

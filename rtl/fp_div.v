@@ -1,0 +1,192 @@
+`default_nettype none
+// fp_div - iterative floating-point divider: y = a / b, one quotient bit per cycle.
+//
+// Arithmetic (docs/arithmetic.md, identical to host/rtunit/softfloat.py FloatFormat.div):
+// inputs with a zero exponent field read as signed zero (DAZ); the exact quotient is rounded
+// to MAN_W+1 significant bits, round-to-nearest-even, with an unbounded exponent; then a
+// biased exponent >= 2^EXP_W-1 gives infinity and <= 0 gives zero (FTZ after rounding). The
+// sign is the xor of the operand signs. x/0 = inf, x/inf = 0, and NaN inputs, 0/0 and
+// inf/inf give the canonical NaN (sign 0, exponent all ones, fraction MSB set).
+//
+// Datapath (restoring division on the significands ma, mb in [2^MAN_W, 2^(MAN_W+1))):
+// on acceptance the first quotient bit is known to be 1 once the dividend is normalized
+// (r0 = ma if ma >= mb, else 2*ma, so that r0/mb lies in [1, 2)), so the load cycle stores
+// r = 2*(r0 - mb) and q = 1. Each of the following MAN_W+2 cycles compares r with mb,
+// appends the quotient bit, subtracts if it was 1 and doubles r. That yields MAN_W+3
+// quotient bits (hidden bit, MAN_W fraction bits, a round bit and one more) and a remainder
+// whose non-zero-ness is the sticky bit. One more cycle rounds to nearest even by a single
+// increment of {exponent, fraction}, applies overflow / FTZ and registers the result.
+// Special operands (zero, subnormal, inf, NaN) skip the iteration: their result is known
+// at acceptance and is registered directly.
+//
+// Driving it: a valid/ready stream that holds one operation at a time. An operation
+// (a_i, b_i, tag_i) transfers on a rising edge with in_valid_i && in_ready_o. The result
+// then appears on y_o/tag_o with out_valid_o, MAN_W+4 cycles later for finite non-zero
+// operands and 1 cycle later for special ones, and is held until a rising edge with
+// out_ready_i. in_ready_o is high while the unit is idle, and also in the cycle its result
+// is being taken (out_valid_o && out_ready_i, so in_ready_o depends combinationally on
+// out_ready_i): back to back, one division every MAN_W+4 cycles.
+module fp_div #(
+    parameter integer EXP_W = 8,    // exponent field width (3..15)
+    parameter integer MAN_W = 23,   // fraction field width, hidden bit not counted (2..52)
+    parameter integer TAG_W = 1     // width of the tag carried along with each operation
+) (
+    input  wire                 clk,
+    input  wire                 rst,          // synchronous, active high: drops any operation
+    // operation stream in
+    input  wire                 in_valid_i,
+    output wire                 in_ready_o,
+    input  wire [EXP_W+MAN_W:0] a_i,          // dividend: sign | exponent | fraction
+    input  wire [EXP_W+MAN_W:0] b_i,          // divisor
+    input  wire [TAG_W-1:0]     tag_i,        // returned unchanged with the result
+    // result stream out
+    output wire                 out_valid_o,
+    input  wire                 out_ready_i,
+    output wire [EXP_W+MAN_W:0] y_o,
+    output wire [TAG_W-1:0]     tag_o
+);
+    localparam integer W   = 1 + EXP_W + MAN_W;
+    localparam integer P   = MAN_W + 1;                 // significand bits
+    localparam integer QW  = MAN_W + 3;                 // quotient bits produced
+    localparam integer RW  = P + 2;                     // partial remainder (< 2*mb) + borrow
+    localparam integer XW  = EXP_W + 2;                 // signed exponent width
+    localparam integer CW  = $clog2(QW);                // iteration counter width
+    localparam [EXP_W-1:0] EMAX = {EXP_W{1'b1}};
+    // bias - 1: the exponent of r0/mb in [1, 2) is ea - eb + bias, minus 1 if ma < mb.
+    localparam [XW-1:0]    BIAS_M1 = {3'b000, {(EXP_W-2){1'b1}}, 1'b0};
+    localparam integer     LAST = QW - 2;               // counter value of the final bit
+
+    localparam [1:0] S_IDLE  = 2'd0;                    // waiting for an operation
+    localparam [1:0] S_ITER  = 2'd1;                    // producing quotient bits
+    localparam [1:0] S_ROUND = 2'd2;                    // rounding, result register loads
+    localparam [1:0] S_DONE  = 2'd3;                    // result valid, waiting for ready
+
+    generate
+        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
+            rtunit_param_error_fp_div_exp_w u_err();
+        end
+        if (MAN_W < 2 || MAN_W > 52) begin : g_bad_man
+            rtunit_param_error_fp_div_man_w u_err();
+        end
+        if (TAG_W < 1) begin : g_bad_tag
+            rtunit_param_error_fp_div_tag_w u_err();
+        end
+    endgenerate
+
+    reg  [1:0]       state_q;
+    reg  [RW-1:0]    r_q;            // partial remainder, always < 2*mb
+    reg  [P-1:0]     d_q;            // divisor significand mb
+    reg  [QW-2:0]    q_q;            // quotient bits after the leading 1 (shifted in at the LSB)
+    reg  [CW-1:0]    cnt_q;          // quotient bits produced after the first, minus one
+    reg  [XW-1:0]    e_q;            // biased exponent of the quotient's leading bit
+    reg              s_q;            // result sign
+    reg  [W-1:0]     y_q;
+    reg  [TAG_W-1:0] tag_q;
+
+    wire take  = (state_q == S_DONE) && out_ready_i;
+    wire ready = (state_q == S_IDLE) || take;
+    wire start = in_valid_i && ready;
+
+    assign in_ready_o  = ready;
+    assign out_valid_o = (state_q == S_DONE);
+    assign y_o         = y_q;
+    assign tag_o       = tag_q;
+
+    // ------------------------------------------------------- acceptance: decode, load
+    wire [EXP_W-1:0] ea = a_i[W-2:MAN_W];
+    wire [EXP_W-1:0] eb = b_i[W-2:MAN_W];
+    wire             za = ~(|ea);                                   // zero or subnormal
+    wire             zb = ~(|eb);
+    wire             ta = &ea;                                      // inf or NaN
+    wire             tb = &eb;
+    wire             na = ta & (|a_i[MAN_W-1:0]);
+    wire             nb = tb & (|b_i[MAN_W-1:0]);
+    wire             in_s    = a_i[W-1] ^ b_i[W-1];
+    wire             in_nan  = na | nb | (za & zb) | (ta & tb);
+    wire             in_inf  = ta | zb;                             // x/0, inf/x
+    wire             in_zero = za | tb;                             // 0/x, x/inf
+    wire             in_spec = in_nan | in_inf | in_zero;
+
+    wire [P-1:0]     ma = {1'b1, a_i[MAN_W-1:0]};
+    wire [P-1:0]     mb = {1'b1, b_i[MAN_W-1:0]};
+    // ma - mb (borrow in the top bit) and 2*ma - mb; the borrow tells which one is r0 - mb.
+    // 2*ma - mb is only used when ma < mb, where it lies in (0, mb), so P bits hold it.
+    wire [P:0]       d1 = {1'b0, ma} - {1'b0, mb};
+    wire [P-1:0]     d2 = {ma[P-2:0], 1'b0} - mb;
+    wire             hi = ~d1[P];                                   // ma >= mb
+    wire [P-1:0]     r1 = hi ? d1[P-1:0] : d2;                      // r0 - mb, in [0, mb)
+    wire [XW-1:0]    e_in = {2'b00, ea} - {2'b00, eb} + BIAS_M1 + {{(XW-1){1'b0}}, hi};
+
+    reg [W-1:0] spec_y;
+    always @* begin
+        if (in_nan) begin
+            spec_y = {1'b0, EMAX, 1'b1, {(MAN_W-1){1'b0}}};
+        end else if (in_inf) begin
+            spec_y = {in_s, EMAX, {MAN_W{1'b0}}};
+        end else begin
+            spec_y = {in_s, {(W-1){1'b0}}};
+        end
+    end
+
+    // ------------------------------------------------------- iteration: one bit per cycle
+    wire [RW-1:0] diff = r_q - {2'b00, d_q};
+    wire          qbit = ~diff[RW-1];                               // r >= mb
+    wire [RW-1:0] r_nx = qbit ? {diff[RW-2:0], 1'b0} : {r_q[RW-2:0], 1'b0};
+
+    // ------------------------------------------------------- rounding
+    // quotient = {1, q_q} = {1, fraction[MAN_W], round, last}; the remainder is the sticky.
+    wire             rb  = q_q[1];
+    wire             st  = q_q[0] | (|r_q);
+    wire             up  = rb & (st | q_q[2]);
+    wire [XW+MAN_W-1:0] rnd = {e_q, q_q[QW-2:2]} + {{(XW+MAN_W-1){1'b0}}, up};
+    wire [XW-1:0]    e_fin = rnd[XW+MAN_W-1:MAN_W];
+    wire             ovf = $signed(e_fin) >= $signed({2'b00, EMAX});
+    wire             unf = e_fin[XW-1] | (e_fin == {XW{1'b0}});
+
+    reg [W-1:0] rnd_y;
+    always @* begin
+        if (ovf) begin
+            rnd_y = {s_q, EMAX, {MAN_W{1'b0}}};
+        end else if (unf) begin
+            rnd_y = {s_q, {(W-1){1'b0}}};
+        end else begin
+            rnd_y = {s_q, e_fin[EXP_W-1:0], rnd[MAN_W-1:0]};
+        end
+    end
+
+    // ------------------------------------------------------- control
+    always @(posedge clk) begin
+        if (rst) begin
+            state_q <= S_IDLE;
+        end else begin
+            case (state_q)
+                S_IDLE:  if (start) state_q <= in_spec ? S_DONE : S_ITER;
+                S_ITER:  if (cnt_q == LAST[CW-1:0]) state_q <= S_ROUND;
+                S_ROUND: state_q <= S_DONE;
+                S_DONE:  if (take) state_q <= start ? (in_spec ? S_DONE : S_ITER) : S_IDLE;
+                default: state_q <= S_IDLE;
+            endcase
+        end
+    end
+
+    // datapath registers (no reset needed: qualified by state_q)
+    always @(posedge clk) begin
+        if (start) begin
+            r_q   <= {1'b0, r1, 1'b0};
+            d_q   <= mb;
+            q_q   <= {(QW-1){1'b0}};
+            cnt_q <= {CW{1'b0}};
+            e_q   <= e_in;
+            s_q   <= in_s;
+            tag_q <= tag_i;
+            if (in_spec) y_q <= spec_y;
+        end else if (state_q == S_ITER) begin
+            r_q   <= r_nx;
+            q_q   <= {q_q[QW-3:0], qbit};
+            cnt_q <= cnt_q + {{(CW-1){1'b0}}, 1'b1};
+        end else if (state_q == S_ROUND) begin
+            y_q   <= rnd_y;
+        end
+    end
+endmodule
+`default_nettype wire

@@ -1,0 +1,320 @@
+`default_nettype none
+// frame_rx: host frame parser with a payload buffer.
+//
+// Consumes the received byte stream, finds a sync byte (PROTO_SYNC), reads cmd, seq and LEN
+// (u16 LE), stores the LEN payload bytes at buffer addresses 0..LEN-1, reads the CRC (u16 LE)
+// and compares it with CRC-16/CCITT-FALSE over cmd..payload. Then it presents the frame
+// (frame_valid_o with cmd/seq/len/crc_ok) and holds it, consuming no input, until the consumer
+// acknowledges with frame_ready_i (valid/ready semantics: the handshake cycle means "done with
+// the frame and its buffer"); the buffer is never written while a frame is presented. The
+// consumer reads payload bytes through buf_rd_addr_i / buf_rd_data_o (data one cycle after the
+// address; the read port is free-running).
+//
+// A LEN above MAX_PAYLOAD is not stored: the frame is presented at once with
+// frame_too_long_o = 1 (crc_ok = 0, len = the received LEN), and after the acknowledge the
+// parser resynchronizes by rescanning the four header bytes after the sync byte (cmd, seq,
+// len) before taking new input, exactly like the host's FrameDecoder. A frame with a bad CRC
+// is presented with frame_crc_ok_o = 0 and its bytes are not rescanned.
+module frame_rx #(
+    parameter integer MAX_PAYLOAD = 1024   // payload buffer bytes (2..PROTO_MAX_PAYLOAD)
+) (
+    input  wire                           clk,
+    input  wire                           rst,            // synchronous, active high
+    // received bytes (from the RX FIFO)
+    input  wire                           in_valid_i,
+    output wire                           in_ready_o,
+    input  wire [7:0]                     in_data_i,
+    // presented frame; held stable from frame_valid_o until frame_ready_i
+    output wire                           frame_valid_o,
+    input  wire                           frame_ready_i,
+    output reg  [7:0]                     frame_cmd_o,
+    output reg  [7:0]                     frame_seq_o,
+    output reg  [15:0]                    frame_len_o,
+    output reg                            frame_crc_ok_o,  // CRC matched (never with too_long)
+    output reg                            frame_too_long_o,// LEN > MAX_PAYLOAD, nothing stored
+    // payload buffer read port (registered: data for the address of the previous cycle)
+    input  wire [$clog2(MAX_PAYLOAD)-1:0] buf_rd_addr_i,
+    output reg  [7:0]                     buf_rd_data_o,
+    // status: a frame is presented or header bytes are being rescanned
+    output wire                           busy_o
+);
+    // verilator lint_off UNUSEDPARAM
+    // (the shared protocol header defines every protocol constant; each module uses a few)
+`undef RT_PROTOCOL_VH
+`include "rt_protocol.vh"
+    // verilator lint_on UNUSEDPARAM
+
+    localparam integer AW = $clog2(MAX_PAYLOAD);
+    generate
+        if (MAX_PAYLOAD < 2 || MAX_PAYLOAD > PROTO_MAX_PAYLOAD) begin : g_bad_max
+            rtunit_param_error_frame_rx_max_payload u_err ();
+        end
+    endgenerate
+    localparam [31:0] MAXP32 = MAX_PAYLOAD;
+    localparam [15:0] MAXP   = MAXP32[15:0];
+
+    localparam [3:0] S_HUNT    = 4'd0,  // looking for the sync byte
+                     S_CMD     = 4'd1,
+                     S_SEQ     = 4'd2,
+                     S_LEN0    = 4'd3,
+                     S_LEN1    = 4'd4,
+                     S_PAY     = 4'd5,  // storing payload bytes
+                     S_CRC0    = 4'd6,
+                     S_CRC1    = 4'd7,
+                     S_PRESENT = 4'd8;  // frame presented, waiting for frame_ready_i
+
+    reg [3:0]  state;
+    reg [15:0] crc;         // running CRC over cmd..payload
+    reg [7:0]  crc_lo;      // received CRC low byte
+    reg [15:0] idx;         // payload bytes stored so far
+    reg [31:0] replay_sr;   // header bytes to rescan after TOO_LONG, next in [7:0]
+    reg [2:0]  replay_cnt;  // header bytes left to rescan
+
+    reg [7:0]  fbuf [0:MAX_PAYLOAD-1];
+
+    wire       replaying = (replay_cnt != 3'd0);
+    wire       src_valid = replaying || in_valid_i;
+    wire [7:0] src_data  = replaying ? replay_sr[7:0] : in_data_i;
+    wire       take      = src_valid && (state != S_PRESENT);
+    wire [15:0] crc_next;
+    wire [15:0] len_full = {src_data, frame_len_o[7:0]};   // LEN, valid in S_LEN1
+    wire       buf_we    = take && (state == S_PAY);
+
+    assign in_ready_o    = !replaying && (state != S_PRESENT);
+    assign frame_valid_o = (state == S_PRESENT);
+    assign busy_o        = (state == S_PRESENT) || replaying;
+
+    crc16 u_crc (
+        .crc_i  (crc),
+        .byte_i (src_data),
+        .crc_o  (crc_next)
+    );
+
+    // payload buffer (block RAM)
+    always @(posedge clk) begin
+        if (buf_we)
+            fbuf[idx[AW-1:0]] <= src_data;
+    end
+    always @(posedge clk) begin
+        buf_rd_data_o <= fbuf[buf_rd_addr_i];
+    end
+
+    always @(posedge clk) begin
+        if (rst) begin
+            state            <= S_HUNT;
+            crc              <= 16'hFFFF;
+            crc_lo           <= 8'h00;
+            idx              <= 16'd0;
+            replay_sr        <= 32'd0;
+            replay_cnt       <= 3'd0;
+            frame_cmd_o      <= 8'h00;
+            frame_seq_o      <= 8'h00;
+            frame_len_o      <= 16'd0;
+            frame_crc_ok_o   <= 1'b0;
+            frame_too_long_o <= 1'b0;
+        end else begin
+            if (take && replaying) begin
+                replay_sr  <= {8'h00, replay_sr[31:8]};
+                replay_cnt <= replay_cnt - 1'b1;
+            end
+            case (state)
+                S_HUNT: begin
+                    if (take && src_data == PROTO_SYNC) begin
+                        state <= S_CMD;
+                        crc   <= 16'hFFFF;
+                    end
+                end
+                S_CMD: begin
+                    if (take) begin
+                        frame_cmd_o <= src_data;
+                        crc         <= crc_next;
+                        state       <= S_SEQ;
+                    end
+                end
+                S_SEQ: begin
+                    if (take) begin
+                        frame_seq_o <= src_data;
+                        crc         <= crc_next;
+                        state       <= S_LEN0;
+                    end
+                end
+                S_LEN0: begin
+                    if (take) begin
+                        frame_len_o[7:0] <= src_data;
+                        crc              <= crc_next;
+                        state            <= S_LEN1;
+                    end
+                end
+                S_LEN1: begin
+                    if (take) begin
+                        frame_len_o[15:8] <= src_data;
+                        crc               <= crc_next;
+                        idx               <= 16'd0;
+                        if (len_full > MAXP) begin
+                            frame_too_long_o <= 1'b1;
+                            frame_crc_ok_o   <= 1'b0;
+                            state            <= S_PRESENT;
+                            replay_sr        <= {src_data, frame_len_o[7:0], frame_seq_o,
+                                                 frame_cmd_o};
+                            replay_cnt       <= 3'd4;
+                        end else if (len_full == 16'd0) begin
+                            state <= S_CRC0;
+                        end else begin
+                            state <= S_PAY;
+                        end
+                    end
+                end
+                S_PAY: begin
+                    if (take) begin
+                        crc <= crc_next;
+                        idx <= idx + 1'b1;
+                        if (idx == frame_len_o - 1'b1)
+                            state <= S_CRC0;
+                    end
+                end
+                S_CRC0: begin
+                    if (take) begin
+                        crc_lo <= src_data;
+                        state  <= S_CRC1;
+                    end
+                end
+                S_CRC1: begin
+                    if (take) begin
+                        frame_crc_ok_o   <= ({src_data, crc_lo} == crc);
+                        frame_too_long_o <= 1'b0;
+                        state            <= S_PRESENT;
+                    end
+                end
+                S_PRESENT: begin
+                    if (frame_ready_i)
+                        state <= S_HUNT;
+                end
+                default: state <= S_HUNT;
+            endcase
+        end
+    end
+
+`ifdef FORMAL
+    // ---------------------------------------------------------------------------------------
+    // Properties (formal/frame_rx.sby, run with a small MAX_PAYLOAD).
+    //  * a frame presented with crc_ok carries a CRC (the last two input bytes, LE) equal to
+    //    CRC-16 over the presented cmd, seq, len and the buffer's first len bytes;
+    //  * the buffer is written only at addresses < MAX_PAYLOAD, only while storing a payload
+    //    whose LEN <= MAX_PAYLOAD, and never while a frame is presented;
+    //  * handshake: a presented frame stays presented with stable fields until frame_ready_i;
+    //    no input is taken while presenting or rescanning.
+    // f_crc_* is an independent bit-serial CRC; the remaining asserts are the inductive
+    // invariants that let k-induction close.
+    // ---------------------------------------------------------------------------------------
+    reg f_past_valid = 1'b0;
+    always @(posedge clk) f_past_valid <= 1'b1;
+    always @* if (!f_past_valid) assume(rst);
+
+    function [15:0] f_crc_byte;
+        input [15:0] c;
+        input [7:0]  b;
+        integer k;
+        begin
+            f_crc_byte = c;
+            for (k = 7; k >= 0; k = k - 1)
+                f_crc_byte = (f_crc_byte[15] ^ b[k]) ? ({f_crc_byte[14:0], 1'b0} ^ 16'h1021)
+                                                     : {f_crc_byte[14:0], 1'b0};
+        end
+    endfunction
+
+    wire [8*MAX_PAYLOAD-1:0] f_buf;
+    genvar gi;
+    generate
+        for (gi = 0; gi < MAX_PAYLOAD; gi = gi + 1) begin : g_fbuf
+            assign f_buf[8*gi +: 8] = fbuf[gi];
+        end
+    endgenerate
+
+    function [15:0] f_crc_prefix;
+        input [15:0]              c;
+        input [8*MAX_PAYLOAD-1:0] data;
+        input [15:0]              n;
+        integer k;
+        begin
+            f_crc_prefix = c;
+            for (k = 0; k < MAX_PAYLOAD; k = k + 1)
+                if (k < n)
+                    f_crc_prefix = f_crc_byte(f_crc_prefix, data[8*k +: 8]);
+        end
+    endfunction
+
+    wire [15:0] f_c1  = f_crc_byte(16'hFFFF, frame_cmd_o);
+    wire [15:0] f_c2  = f_crc_byte(f_c1, frame_seq_o);
+    wire [15:0] f_c3  = f_crc_byte(f_c2, frame_len_o[7:0]);
+    wire [15:0] f_c4  = f_crc_byte(f_c3, frame_len_o[15:8]);
+    wire [15:0] f_cp  = f_crc_prefix(f_c4, f_buf, idx);
+    wire [15:0] f_all = f_crc_prefix(f_c4, f_buf, frame_len_o);
+
+    // last two bytes taken from the input port
+    reg [7:0] f_b1, f_b2;   // most recent, the one before
+    always @(posedge clk) begin
+        if (in_valid_i && in_ready_o) begin
+            f_b1 <= in_data_i;
+            f_b2 <= f_b1;
+        end
+    end
+
+    always @* begin
+        if (f_past_valid && !rst) begin
+            // the main property
+            if (frame_valid_o && frame_crc_ok_o)
+                assert(!frame_too_long_o && frame_len_o <= MAXP && f_all == {f_b1, f_b2});
+            // never stored past the buffer, never for a too-long LEN, never while presenting
+            if (buf_we) begin
+                assert(idx < MAXP);
+                assert(frame_len_o <= MAXP);
+                assert(state != S_PRESENT);
+            end
+            if (frame_valid_o && frame_too_long_o)
+                assert(frame_len_o > MAXP && !frame_crc_ok_o);
+            // no input while presenting or rescanning
+            if (frame_valid_o || replaying)
+                assert(!in_ready_o);
+            // inductive invariants
+            assert(state <= S_PRESENT);
+            assert(replay_cnt <= 3'd4);
+            case (state)
+                S_CMD:  assert(crc == 16'hFFFF && replay_cnt <= 3'd3);
+                S_SEQ:  assert(crc == f_c1 && replay_cnt <= 3'd2);
+                S_LEN0: assert(crc == f_c2 && replay_cnt <= 3'd1);
+                S_LEN1: assert(crc == f_c3 && replay_cnt == 3'd0);
+                S_PAY:  assert(crc == f_cp && replay_cnt == 3'd0 && frame_len_o <= MAXP &&
+                               frame_len_o != 16'd0 && idx < frame_len_o);
+                S_CRC0: assert(crc == f_all && replay_cnt == 3'd0 && frame_len_o <= MAXP);
+                S_CRC1: assert(crc == f_all && replay_cnt == 3'd0 && frame_len_o <= MAXP &&
+                               crc_lo == f_b1);
+                S_PRESENT: begin
+                    if (frame_too_long_o)
+                        assert(replay_cnt == 3'd4);
+                    else
+                        assert(replay_cnt == 3'd0 && frame_len_o <= MAXP &&
+                               frame_crc_ok_o == (crc == {f_b1, f_b2}) && crc == f_all);
+                end
+                default: ;
+            endcase
+        end
+    end
+
+    always @(posedge clk) begin
+        if (f_past_valid && !rst && !$past(rst)) begin
+            if ($past(frame_valid_o && !frame_ready_i)) begin
+                assert(frame_valid_o);
+                assert(frame_cmd_o == $past(frame_cmd_o));
+                assert(frame_seq_o == $past(frame_seq_o));
+                assert(frame_len_o == $past(frame_len_o));
+                assert(frame_crc_ok_o == $past(frame_crc_ok_o));
+                assert(frame_too_long_o == $past(frame_too_long_o));
+            end
+            // the buffer contents do not change while a frame is presented
+            if ($past(frame_valid_o) && frame_valid_o)
+                assert(f_buf == $past(f_buf));
+        end
+    end
+`endif
+endmodule
+`default_nettype wire

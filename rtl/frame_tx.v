@@ -1,0 +1,189 @@
+`default_nettype none
+// frame_tx: serializes device frames onto the TX byte stream, CRC appended.
+//
+// Two sources, arbitrated only between frames, responses first:
+//  * rsp_*: a response frame body (cmd, seq, len u16 LE, payload; rsp_last_i on its final
+//    byte) from cmd_exec. frame_tx sends the sync byte, passes the body through and appends
+//    CRC-16/CCITT-FALSE over it (u16 LE).
+//  * hit_*: results. When hit_valid_i is high at a frame boundary and no response waits,
+//    one HITS frame is sent carrying k = min(max(hits_avail_i, 1), MAX_PAYLOAD/HIT_BYTES)
+//    records (LEN = 25k fixed at frame start), each the 200-bit hit word serialized LSB byte
+//    first (byte i = bits 8i+7..8i: id, flags, t, u, v, prim, nodes, tris). The hit word is
+//    read in place from the source and acknowledged (hit_ready_o) with its last byte, so no
+//    staging buffer is needed. hits_avail_i must never exceed the number of hits the source
+//    will deliver without further input (a FIFO occupancy count qualifies); tie it to 0 to
+//    send one hit per frame. HITS frames carry a running 8-bit frame counter as seq.
+// tx_valid_o never depends on tx_ready_i; tx_data_o is stable while tx_valid_o waits.
+module frame_tx #(
+    parameter integer MAX_PAYLOAD = 1024   // frame payload limit (PROTO_MAX_PAYLOAD)
+) (
+    input  wire         clk,
+    input  wire         rst,          // synchronous, active high
+    // response frame bodies (from cmd_exec)
+    input  wire         rsp_valid_i,
+    output wire         rsp_ready_o,
+    input  wire [7:0]   rsp_data_i,
+    input  wire         rsp_last_i,
+    // hit results (from the hit queue)
+    input  wire         hit_valid_i,
+    output wire         hit_ready_o,
+    input  wire [199:0] hit_data_i,
+    input  wire [15:0]  hits_avail_i, // hits the source holds now (0 = unknown: send 1)
+    // TX byte stream (to the TX FIFO)
+    output wire         tx_valid_o,
+    input  wire         tx_ready_i,
+    output reg  [7:0]   tx_data_o,
+    // status
+    output wire         busy_o        // a frame is being sent
+);
+    // verilator lint_off UNUSEDPARAM
+    // (the shared protocol header defines every protocol constant; each module uses a few)
+`undef RT_PROTOCOL_VH
+`include "rt_protocol.vh"
+    // verilator lint_on UNUSEDPARAM
+
+    localparam integer HPF = MAX_PAYLOAD / HIT_BYTES;   // records per HITS frame
+    generate
+        if (HPF < 1 || HPF > 255 || HIT_BYTES != 25) begin : g_bad_hpf
+            rtunit_param_error_frame_tx_hits_per_frame u_err ();
+        end
+    endgenerate
+    localparam [31:0] HPF32     = HPF;
+    localparam [31:0] HB_LAST32 = HIT_BYTES - 1;
+    localparam [31:0] HB32      = HIT_BYTES;
+    localparam [15:0] HPF16     = HPF32[15:0];
+    localparam [4:0]  HB_LAST   = HB_LAST32[4:0];
+    localparam [15:0] HB16      = HB32[15:0];
+
+    localparam [2:0] T_IDLE = 3'd0,   // between frames
+                     T_SYNC = 3'd1,   // sending the sync byte
+                     T_RSP  = 3'd2,   // passing a response body through
+                     T_HHDR = 3'd3,   // HITS header: cmd, seq, len lo, len hi
+                     T_HREC = 3'd4,   // HITS records
+                     T_CRC0 = 3'd5,
+                     T_CRC1 = 3'd6;
+
+    reg [2:0]  state;
+    reg        src_rsp;     // current frame is a response
+    reg [15:0] crc;
+    reg [7:0]  hseq;        // HITS frame counter
+    reg [7:0]  nrec;        // HITS records left in this frame
+    reg [15:0] hlen;        // HITS LEN
+    reg [1:0]  hidx;        // header byte
+    reg [4:0]  bidx;        // byte within the current hit record
+
+    wire [15:0] k_raw = (hits_avail_i == 16'd0) ? 16'd1 : hits_avail_i;
+    wire [15:0] k     = (k_raw > HPF16) ? HPF16 : k_raw;
+    wire [15:0] k_len = k * HB16;
+
+    wire [15:0] crc_next;
+    crc16 u_crc (
+        .crc_i  (crc),
+        .byte_i (tx_data_o),
+        .crc_o  (crc_next)
+    );
+
+    assign tx_valid_o  = (state == T_SYNC) || (state == T_HHDR) || (state == T_CRC0) ||
+                         (state == T_CRC1) || (state == T_RSP && rsp_valid_i) ||
+                         (state == T_HREC && hit_valid_i);
+    assign rsp_ready_o = (state == T_RSP) && tx_ready_i;
+    assign hit_ready_o = (state == T_HREC) && (bidx == HB_LAST) && tx_ready_i;
+    assign busy_o      = (state != T_IDLE);
+    wire   fire        = tx_valid_o && tx_ready_i;
+
+    always @* begin
+        tx_data_o = 8'h00;
+        case (state)
+            T_SYNC: tx_data_o = PROTO_SYNC;
+            T_RSP:  tx_data_o = rsp_data_i;
+            T_HHDR: begin
+                case (hidx)
+                    2'd0:    tx_data_o = RESP_HITS;
+                    2'd1:    tx_data_o = hseq;
+                    2'd2:    tx_data_o = hlen[7:0];
+                    default: tx_data_o = hlen[15:8];
+                endcase
+            end
+            T_HREC: tx_data_o = hit_data_i[8*bidx +: 8];
+            T_CRC0: tx_data_o = crc[7:0];
+            T_CRC1: tx_data_o = crc[15:8];
+            default: tx_data_o = 8'h00;
+        endcase
+    end
+
+    always @(posedge clk) begin
+        if (rst) begin
+            state   <= T_IDLE;
+            src_rsp <= 1'b0;
+            crc     <= 16'hFFFF;
+            hseq    <= 8'h00;
+            nrec    <= 8'd0;
+            hlen    <= 16'd0;
+            hidx    <= 2'd0;
+            bidx    <= 5'd0;
+        end else begin
+            case (state)
+                T_IDLE: begin
+                    hidx <= 2'd0;
+                    bidx <= 5'd0;
+                    if (rsp_valid_i) begin
+                        src_rsp <= 1'b1;
+                        state   <= T_SYNC;
+                    end else if (hit_valid_i) begin
+                        src_rsp <= 1'b0;
+                        nrec    <= k[7:0];
+                        hlen    <= k_len;
+                        state   <= T_SYNC;
+                    end
+                end
+                T_SYNC: begin
+                    if (fire) begin
+                        crc   <= 16'hFFFF;
+                        state <= src_rsp ? T_RSP : T_HHDR;
+                    end
+                end
+                T_RSP: begin
+                    if (fire) begin
+                        crc <= crc_next;
+                        if (rsp_last_i)
+                            state <= T_CRC0;
+                    end
+                end
+                T_HHDR: begin
+                    if (fire) begin
+                        crc  <= crc_next;
+                        hidx <= hidx + 1'b1;
+                        if (hidx == 2'd3)
+                            state <= T_HREC;
+                    end
+                end
+                T_HREC: begin
+                    if (fire) begin
+                        crc <= crc_next;
+                        if (bidx == HB_LAST) begin
+                            bidx <= 5'd0;
+                            nrec <= nrec - 1'b1;
+                            if (nrec == 8'd1)
+                                state <= T_CRC0;
+                        end else begin
+                            bidx <= bidx + 1'b1;
+                        end
+                    end
+                end
+                T_CRC0: begin
+                    if (fire)
+                        state <= T_CRC1;
+                end
+                T_CRC1: begin
+                    if (fire) begin
+                        state <= T_IDLE;
+                        if (!src_rsp)
+                            hseq <= hseq + 1'b1;
+                    end
+                end
+                default: state <= T_IDLE;
+            endcase
+        end
+    end
+endmodule
+`default_nettype wire

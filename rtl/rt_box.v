@@ -1,0 +1,200 @@
+`default_nettype none
+// verilator lint_off PINCONNECTEMPTY
+// (unused outputs of the shared FP units are left open on purpose)
+// rt_box: streaming slab test of the two child boxes of one BVH node record.
+//
+// Feed the 12 bound words of a node record, in record order (c0.lo_x c0.hi_x c0.lo_y c0.hi_y
+// c0.lo_z c0.hi_z, then the same for c1), on the word stream. Each word flows through one
+// fp_add (bound - origin) and one fp_mul (* 1/d of its axis); the slab accumulator pairs the
+// lo/hi distances of each axis, swaps them when 1/d is negative, and narrows the running
+// interval NaN-safely: tn = (t0 > tn) ? t0 : tn, tf = (t1 < tf) ? t1 : tf, starting from
+// [tmin, tbest]. After the 12th word has passed the pipeline, one result carries both
+// children's entry distances and hit flags (hit = !(tf < tn)); emptiness of a child (leaf with
+// zero triangles) is the caller's business, its inverted box already misses.
+//
+// Drive: hold the ray inputs (origin, 1/d, tmin, tbest) stable from the first word of a node
+// until its result is taken. The word stream is valid/ready; word_ready_o only drops while a
+// finished result waits for res_ready_i, so a caller that takes each result before sending the
+// next node may stream words at one per cycle from a memory that cannot be stalled.
+module rt_box #(
+    parameter integer EXP_W      = 8,   // float exponent bits
+    parameter integer MAN_W      = 23,  // float fraction bits
+    parameter integer ADD_STAGES = 2,   // pipeline stages of the fp_add
+    parameter integer MUL_STAGES = 2    // pipeline stages of the fp_mul
+) (
+    input  wire                   clk,
+    input  wire                   rst,
+    // ray, stable while a node is in flight
+    input  wire [EXP_W+MAN_W:0]   o_x_i,
+    input  wire [EXP_W+MAN_W:0]   o_y_i,
+    input  wire [EXP_W+MAN_W:0]   o_z_i,
+    input  wire [EXP_W+MAN_W:0]   inv_x_i,
+    input  wire [EXP_W+MAN_W:0]   inv_y_i,
+    input  wire [EXP_W+MAN_W:0]   inv_z_i,
+    input  wire [EXP_W+MAN_W:0]   tmin_i,
+    input  wire [EXP_W+MAN_W:0]   tbest_i,
+    // bound word stream, 12 words per node
+    input  wire                   word_valid_i,
+    output wire                   word_ready_o,
+    input  wire [EXP_W+MAN_W:0]   word_i,
+    // result stream, one per node
+    output wire                   res_valid_o,
+    input  wire                   res_ready_i,
+    output wire                   hit0_o,
+    output wire                   hit1_o,
+    output wire [EXP_W+MAN_W:0]   tn0_o,
+    output wire [EXP_W+MAN_W:0]   tn1_o
+);
+    localparam integer W = 1 + EXP_W + MAN_W;
+
+    generate
+        if (ADD_STAGES < 1 || MUL_STAGES < 1) begin : g_bad_stages
+            rtunit_param_error_rt_box_stages_must_be_positive u_err();
+        end
+    endgenerate
+
+    // ---------------------------------------------------------------- word index and axis
+    reg  [3:0] widx_q;               // index of the next word accepted (0..11)
+    wire       in_fire = word_valid_i && word_ready_o;
+
+    always @(posedge clk) begin
+        if (rst) widx_q <= 4'd0;
+        else if (in_fire) widx_q <= (widx_q == 4'd11) ? 4'd0 : widx_q + 4'd1;
+    end
+
+    // axis of word k: (k mod 6) / 2
+    function [1:0] axis_of;
+        input [3:0] k;
+        begin
+            case (k)
+                4'd0, 4'd1, 4'd6, 4'd7:   axis_of = 2'd0;
+                4'd2, 4'd3, 4'd8, 4'd9:   axis_of = 2'd1;
+                default:                  axis_of = 2'd2;
+            endcase
+        end
+    endfunction
+
+    reg [W-1:0] org_sel;
+    always @* begin
+        case (axis_of(widx_q))
+            2'd0:    org_sel = o_x_i;
+            2'd1:    org_sel = o_y_i;
+            default: org_sel = o_z_i;
+        endcase
+    end
+
+    // ---------------------------------------------------------------- bound - origin
+    wire         sub_valid, sub_ready;
+    wire [W-1:0] sub_y;
+    wire [3:0]   sub_tag;
+
+    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(4)) u_sub (
+        .clk(clk), .rst(rst),
+        .in_valid_i(word_valid_i), .in_ready_o(word_ready_o),
+        .a_i(word_i), .b_i(org_sel), .sub_i(1'b1), .tag_i(widx_q),
+        .out_valid_o(sub_valid), .out_ready_i(sub_ready), .y_o(sub_y), .tag_o(sub_tag)
+    );
+
+    // ---------------------------------------------------------------- * 1/d
+    reg [W-1:0] inv_sel;
+    always @* begin
+        case (axis_of(sub_tag))
+            2'd0:    inv_sel = inv_x_i;
+            2'd1:    inv_sel = inv_y_i;
+            default: inv_sel = inv_z_i;
+        endcase
+    end
+
+    wire         t_valid;
+    wire         t_ready;
+    wire [W-1:0] t_y;
+    wire [3:0]   t_tag;
+
+    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(4)) u_mul (
+        .clk(clk), .rst(rst),
+        .in_valid_i(sub_valid), .in_ready_o(sub_ready),
+        .a_i(sub_y), .b_i(inv_sel), .tag_i(sub_tag),
+        .out_valid_o(t_valid), .out_ready_i(t_ready), .y_o(t_y), .tag_o(t_tag)
+    );
+
+    // ---------------------------------------------------------------- slab accumulator
+    reg  [W-1:0] tlo_q;              // distance to the lo plane of the current axis
+    reg  [W-1:0] tn_q, tf_q;         // running interval of the current child
+    reg  [W-1:0] tn0_q, tf0_q;       // finished child 0
+    reg  [W-1:0] tn1_q, tf1_q;       // finished child 1
+    reg          res_valid_q;
+
+    assign t_ready = !res_valid_q || res_ready_i;
+    wire t_fire = t_valid && t_ready;
+
+    reg inv_neg;
+    always @* begin
+        case (axis_of(t_tag))
+            2'd0:    inv_neg = inv_x_i[W-1];
+            2'd1:    inv_neg = inv_y_i[W-1];
+            default: inv_neg = inv_z_i[W-1];
+        endcase
+    end
+
+    // first axis of a child starts from [tmin, tbest]
+    wire         first_axis = (t_tag == 4'd1) || (t_tag == 4'd7);
+    wire [W-1:0] run_tn = first_axis ? tmin_i  : tn_q;
+    wire [W-1:0] run_tf = first_axis ? tbest_i : tf_q;
+    wire [W-1:0] t0 = inv_neg ? t_y   : tlo_q;
+    wire [W-1:0] t1 = inv_neg ? tlo_q : t_y;
+
+    wire lt_tn_t0, lt_t1_tf;
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_near (
+        .a_i(run_tn), .b_i(t0), .lt_o(lt_tn_t0), .eq_o(), .unord_o()
+    );
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_far (
+        .a_i(t1), .b_i(run_tf), .lt_o(lt_t1_tf), .eq_o(), .unord_o()
+    );
+    wire [W-1:0] new_tn = lt_tn_t0 ? t0 : run_tn;
+    wire [W-1:0] new_tf = lt_t1_tf ? t1 : run_tf;
+
+    always @(posedge clk) begin
+        if (rst) begin
+            res_valid_q <= 1'b0;
+        end else begin
+            if (res_valid_q && res_ready_i) res_valid_q <= 1'b0;
+            if (t_fire && t_tag == 4'd11) res_valid_q <= 1'b1;
+        end
+    end
+
+    always @(posedge clk) begin
+        if (t_fire) begin
+            if (!t_tag[0]) begin
+                tlo_q <= t_y;
+            end else begin
+                tn_q <= new_tn;
+                tf_q <= new_tf;
+                if (t_tag == 4'd5) begin
+                    tn0_q <= new_tn;
+                    tf0_q <= new_tf;
+                end
+                if (t_tag == 4'd11) begin
+                    tn1_q <= new_tn;
+                    tf1_q <= new_tf;
+                end
+            end
+        end
+    end
+
+    // ---------------------------------------------------------------- result
+    wire miss0, miss1;
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_hit0 (
+        .a_i(tf0_q), .b_i(tn0_q), .lt_o(miss0), .eq_o(), .unord_o()
+    );
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_hit1 (
+        .a_i(tf1_q), .b_i(tn1_q), .lt_o(miss1), .eq_o(), .unord_o()
+    );
+
+    assign res_valid_o = res_valid_q;
+    assign hit0_o = !miss0;
+    assign hit1_o = !miss1;
+    assign tn0_o = tn0_q;
+    assign tn1_o = tn1_q;
+endmodule
+// verilator lint_on PINCONNECTEMPTY
+`default_nettype wire

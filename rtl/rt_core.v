@@ -1,0 +1,422 @@
+`default_nettype none
+// verilator lint_off PINCONNECTEMPTY
+// (unused outputs of the shared FP units are left open on purpose)
+// rt_core: BVH traversal and ray/triangle intersection for one ray at a time.
+//
+// Takes ray records on the ray stream and returns one result per ray on the hit stream, in
+// order. The traversal is exactly docs/architecture.md "Traversal": ray setup (1/d on fp_div),
+// then per node record: fetch 14 words (the 12 bounds stream straight into rt_box, the two
+// meta words are kept), test the hit leaf children's triangles nearer-first with rt_tri
+// (13 words each, the 13th is the primitive id), descend into the nearer hit inner child and
+// push the farther one with its entry distance, pop (skipping entries beyond the closest hit)
+// when nothing is left. Any-hit rays end at their first accepted hit.
+//
+// Drive: connect two scene memories through the request/response ports (responses in order,
+// any latency >= 1, always accepted: at most 14 requests are outstanding and every response
+// is consumed the cycle it arrives). Memory contents must not change while rays are in flight.
+//
+// Ray record (ray_data_i, LSB first): ox oy oz dx dy dz tmin tmax as 32-bit words holding the
+// float in their low W bits, id[31:0], flags[7:0] (bit 0 any-hit).
+// Result (hit_data_o, LSB first): id[31:0], flags[7:0] (bit 0 hit, bit 1 stack overflow),
+// t, u, v (32-bit words, float in the low W bits; t = +inf, u = v = 0 on a miss),
+// prim[31:0] (all ones on a miss), nodes[15:0], tris[15:0] (saturating step counts).
+module rt_core #(
+    parameter integer EXP_W       = 8,    // float exponent bits
+    parameter integer MAN_W       = 23,   // float fraction bits
+    parameter integer NODE_AW     = 21,   // node memory word-address bits
+    parameter integer TRI_AW      = 21,   // triangle memory word-address bits
+    parameter integer STACK_DEPTH = 32,   // traversal stack entries
+    parameter integer ADD_STAGES  = 2,    // fp_add pipeline stages
+    parameter integer MUL_STAGES  = 2     // fp_mul pipeline stages
+) (
+    input  wire                 clk,
+    input  wire                 rst,
+    // ray stream in
+    input  wire                 ray_valid_i,
+    output wire                 ray_ready_o,
+    input  wire [295:0]         ray_data_i,
+    // result stream out
+    output wire                 hit_valid_o,
+    input  wire                 hit_ready_i,
+    output wire [199:0]         hit_data_o,
+    // node memory read port
+    output wire                 node_req_valid_o,
+    input  wire                 node_req_ready_i,
+    output wire [NODE_AW-1:0]   node_req_addr_o,
+    input  wire                 node_resp_valid_i,
+    input  wire [31:0]          node_resp_data_i,
+    // triangle memory read port
+    output wire                 tri_req_valid_o,
+    input  wire                 tri_req_ready_i,
+    output wire [TRI_AW-1:0]    tri_req_addr_o,
+    input  wire                 tri_resp_valid_i,
+    input  wire [31:0]          tri_resp_data_i,
+    // status
+    output wire                 busy_o,         // a ray is in flight
+    output wire                 node_visit_o,   // one-cycle pulse per node record fetched
+    output wire                 tri_test_o      // one-cycle pulse per triangle test
+);
+    `include "rt_protocol.vh"
+
+    localparam integer W     = 1 + EXP_W + MAN_W;
+    localparam integer IDX_W = META_INDEX_BITS;
+    localparam integer SP_W  = $clog2(STACK_DEPTH + 1);
+    localparam [W-1:0] ONE     = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
+    localparam [W-1:0] POS_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
+
+    generate
+        if (EXP_W < 4 || EXP_W > 8 || MAN_W < 4 || MAN_W > 23) begin : g_bad_fmt
+            rtunit_param_error_rt_core_float_format_out_of_range u_err();
+        end
+        if (STACK_DEPTH < 2) begin : g_bad_stack
+            rtunit_param_error_rt_core_stack_depth_below_2 u_err();
+        end
+        if (NODE_AW > IDX_W + 4 || TRI_AW > IDX_W + 4) begin : g_bad_aw
+            rtunit_param_error_rt_core_address_wider_than_index u_err();
+        end
+    endgenerate
+
+    // ---------------------------------------------------------------- states
+    localparam [3:0] S_IDLE      = 4'd0,
+                     S_SETUP     = 4'd1,   // 1/d_x, 1/d_y, 1/d_z
+                     S_FETCH     = 4'd2,   // node record -> rt_box + metas
+                     S_BOXWAIT   = 4'd3,
+                     S_DECIDE    = 4'd4,
+                     S_LEAF      = 4'd5,   // pick the next leaf to test (near, far)
+                     S_TRI_FETCH = 4'd6,   // triangle record -> rt_tri + prim
+                     S_TRI_WAIT  = 4'd7,
+                     S_INNER     = 4'd8,
+                     S_POP       = 4'd9,
+                     S_POP_WAIT  = 4'd10,
+                     S_DONE      = 4'd11;
+    reg [3:0] state_q;
+
+    // ---------------------------------------------------------------- ray registers
+    reg [W-1:0] o_q [0:2];
+    reg [W-1:0] d_q [0:2];
+    reg [W-1:0] inv_q [0:2];
+    reg [W-1:0] tmin_q, tbest_q;
+    reg [31:0]  id_q;
+    reg         any_hit_q;
+    // result
+    reg         hit_q, overflow_q;
+    reg [W-1:0] res_t_q, res_u_q, res_v_q;
+    reg [31:0]  res_prim_q;
+    reg [15:0]  cnt_nodes_q, cnt_tris_q;
+    // traversal
+    reg [IDX_W-1:0] node_q;
+    reg [3:0]       req_cnt_q, resp_cnt_q;
+    reg [31:0]      meta_q [0:1];
+    reg             box_hit_q [0:1];
+    reg [W-1:0]     box_tn_q [0:1];
+    reg             first1_q;               // child 1 is the nearer one
+    reg             leaf_k_q;               // 0: nearer child's leaf, 1: farther's
+    reg [IDX_W-1:0] tri_idx_q;
+    reg [6:0]       tri_left_q;
+    reg [31:0]      prim_q;
+    reg [1:0]       axis_q;
+    reg             div_busy_q;
+    // stack
+    reg [IDX_W+W-1:0] stack_mem [0:STACK_DEPTH-1];
+    reg [IDX_W+W-1:0] stack_rd_q;
+    reg [SP_W-1:0]    sp_q;
+
+    // ---------------------------------------------------------------- ray setup divider
+    wire         div_in_ready, div_out_valid;
+    wire [W-1:0] div_y;
+    wire         div_issue = (state_q == S_SETUP) && !div_busy_q;
+    reg  [W-1:0] d_sel;
+    always @* begin
+        case (axis_q)
+            2'd0:    d_sel = d_q[0];
+            2'd1:    d_sel = d_q[1];
+            default: d_sel = d_q[2];
+        endcase
+    end
+    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(1)) u_div (
+        .clk(clk), .rst(rst),
+        .in_valid_i(div_issue), .in_ready_o(div_in_ready),
+        .a_i(ONE), .b_i(d_sel), .tag_i(1'b0),
+        .out_valid_o(div_out_valid), .out_ready_i(1'b1), .y_o(div_y), .tag_o()
+    );
+
+    // ---------------------------------------------------------------- box unit
+    wire         box_word_valid = (state_q == S_FETCH) && node_resp_valid_i && (resp_cnt_q < 4'd12);
+    wire         box_word_ready;
+    wire         box_res_valid, box_hit0, box_hit1;
+    wire [W-1:0] box_tn0, box_tn1;
+    rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES)) u_box (
+        .clk(clk), .rst(rst),
+        .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
+        .inv_x_i(inv_q[0]), .inv_y_i(inv_q[1]), .inv_z_i(inv_q[2]),
+        .tmin_i(tmin_q), .tbest_i(tbest_q),
+        .word_valid_i(box_word_valid), .word_ready_o(box_word_ready), .word_i(node_resp_data_i[W-1:0]),
+        .res_valid_o(box_res_valid), .res_ready_i(state_q == S_BOXWAIT),
+        .hit0_o(box_hit0), .hit1_o(box_hit1), .tn0_o(box_tn0), .tn1_o(box_tn1)
+    );
+
+    // ---------------------------------------------------------------- triangle unit
+    wire         tri_word_valid = (state_q == S_TRI_FETCH) && tri_resp_valid_i && (resp_cnt_q < 4'd12);
+    wire         tri_word_ready;
+    wire         tri_res_valid, tri_res_hit;
+    wire [W-1:0] tri_t, tri_u, tri_v;
+    rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES)) u_tri (
+        .clk(clk), .rst(rst),
+        .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
+        .d_x_i(d_q[0]), .d_y_i(d_q[1]), .d_z_i(d_q[2]),
+        .tmin_i(tmin_q), .tbest_i(tbest_q),
+        .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready), .word_i(tri_resp_data_i[W-1:0]),
+        .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
+        .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v)
+    );
+
+    // ---------------------------------------------------------------- comparators
+    wire tn1_lt_tn0, tbest_lt_entry;
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_order (
+        .a_i(box_tn_q[1]), .b_i(box_tn_q[0]), .lt_o(tn1_lt_tn0), .eq_o(), .unord_o()
+    );
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_pop (
+        .a_i(tbest_q), .b_i(stack_rd_q[W-1:0]), .lt_o(tbest_lt_entry), .eq_o(), .unord_o()
+    );
+
+    // ---------------------------------------------------------------- meta decode
+    // verilator lint_off UNUSEDSIGNAL
+    function is_leaf;
+        input [31:0] m;
+        is_leaf = m[META_LEAF_BIT];
+    endfunction
+    function [6:0] leaf_count;
+        input [31:0] m;
+        leaf_count = m[META_COUNT_LSB +: 7];
+    endfunction
+    // verilator lint_on UNUSEDSIGNAL
+
+    wire        near_c = first1_q;                  // index of the nearer child
+    wire [31:0] m_near = meta_q[near_c];
+    wire [31:0] m_far  = meta_q[~near_c];
+    wire        h_near = box_hit_q[near_c];
+    wire        h_far  = box_hit_q[~near_c];
+    wire [31:0] m_leaf = leaf_k_q ? m_far : m_near;
+    wire        h_leaf = leaf_k_q ? h_far : h_near;
+    wire        in_near = h_near && !is_leaf(m_near);
+    wire        in_far  = h_far && !is_leaf(m_far);
+
+    // ---------------------------------------------------------------- memory requests
+    localparam [3:0] NODE_WORDS_4 = NODE_WORDS[3:0];
+    localparam [3:0] TRI_WORDS_4  = TRI_WORDS[3:0];
+    wire [NODE_AW-1:0] node_base = node_q[NODE_AW-1:0] * NODE_WORDS_4;
+    wire [TRI_AW-1:0]  tri_base  = tri_idx_q[TRI_AW-1:0] * TRI_WORDS_4;
+    assign node_req_valid_o = (state_q == S_FETCH) && (req_cnt_q < NODE_WORDS_4);
+    assign node_req_addr_o  = node_base + {{(NODE_AW-4){1'b0}}, req_cnt_q};
+    assign tri_req_valid_o  = (state_q == S_TRI_FETCH) && (req_cnt_q < TRI_WORDS_4);
+    assign tri_req_addr_o   = tri_base + {{(TRI_AW-4){1'b0}}, req_cnt_q};
+    wire node_req_fire = node_req_valid_o && node_req_ready_i;
+    wire tri_req_fire  = tri_req_valid_o && tri_req_ready_i;
+
+    // ---------------------------------------------------------------- control
+    integer k;
+    always @(posedge clk) begin
+        if (rst) begin
+            state_q    <= S_IDLE;
+            div_busy_q <= 1'b0;
+            sp_q       <= {SP_W{1'b0}};
+            req_cnt_q  <= 4'd0;
+            resp_cnt_q <= 4'd0;
+        end else begin
+            case (state_q)
+                S_IDLE: begin
+                    if (ray_valid_i) begin
+                        for (k = 0; k < 3; k = k + 1) begin
+                            o_q[k] <= ray_data_i[32*k +: W];
+                            d_q[k] <= ray_data_i[32*(k+3) +: W];
+                        end
+                        tmin_q      <= ray_data_i[32*6 +: W];
+                        tbest_q     <= ray_data_i[32*7 +: W];
+                        id_q        <= ray_data_i[256 +: 32];
+                        any_hit_q   <= ray_data_i[288];
+                        hit_q       <= 1'b0;
+                        overflow_q  <= 1'b0;
+                        res_t_q     <= POS_INF;
+                        res_u_q     <= {W{1'b0}};
+                        res_v_q     <= {W{1'b0}};
+                        res_prim_q  <= 32'hFFFF_FFFF;
+                        cnt_nodes_q <= 16'd0;
+                        cnt_tris_q  <= 16'd0;
+                        axis_q      <= 2'd0;
+                        div_busy_q  <= 1'b0;
+                        sp_q        <= {SP_W{1'b0}};
+                        node_q      <= {IDX_W{1'b0}};
+                        state_q     <= S_SETUP;
+                    end
+                end
+                S_SETUP: begin
+                    if (div_issue && div_in_ready) div_busy_q <= 1'b1;
+                    if (div_out_valid) begin
+                        if (axis_q == 2'd0) inv_q[0] <= div_y;
+                        if (axis_q == 2'd1) inv_q[1] <= div_y;
+                        if (axis_q == 2'd2) inv_q[2] <= div_y;
+                        div_busy_q    <= 1'b0;
+                        axis_q        <= axis_q + 2'd1;
+                        if (axis_q == 2'd2) begin
+                            state_q    <= S_FETCH;
+                            req_cnt_q  <= 4'd0;
+                            resp_cnt_q <= 4'd0;
+                            if (cnt_nodes_q != 16'hFFFF) cnt_nodes_q <= cnt_nodes_q + 16'd1;
+                        end
+                    end
+                end
+                S_FETCH: begin
+                    if (node_req_fire) req_cnt_q <= req_cnt_q + 4'd1;
+                    if (node_resp_valid_i) begin
+                        resp_cnt_q <= resp_cnt_q + 4'd1;
+                        if (resp_cnt_q == 4'd12) meta_q[0] <= node_resp_data_i;
+                        if (resp_cnt_q == 4'd13) begin
+                            meta_q[1] <= node_resp_data_i;
+                            state_q   <= S_BOXWAIT;
+                        end
+                    end
+                end
+                S_BOXWAIT: begin
+                    if (box_res_valid) begin
+                        box_hit_q[0] <= box_hit0 && (!is_leaf(meta_q[0]) || leaf_count(meta_q[0]) != 7'd0);
+                        box_hit_q[1] <= box_hit1 && (!is_leaf(meta_q[1]) || leaf_count(meta_q[1]) != 7'd0);
+                        box_tn_q[0]  <= box_tn0;
+                        box_tn_q[1]  <= box_tn1;
+                        state_q      <= S_DECIDE;
+                    end
+                end
+                S_DECIDE: begin
+                    first1_q <= tn1_lt_tn0;
+                    leaf_k_q <= 1'b0;
+                    state_q  <= S_LEAF;
+                end
+                S_LEAF: begin
+                    if (h_leaf && is_leaf(m_leaf)) begin
+                        tri_idx_q  <= m_leaf[IDX_W-1:0];
+                        tri_left_q <= leaf_count(m_leaf);
+                        req_cnt_q  <= 4'd0;
+                        resp_cnt_q <= 4'd0;
+                        state_q    <= S_TRI_FETCH;
+                        if (cnt_tris_q != 16'hFFFF) cnt_tris_q <= cnt_tris_q + 16'd1;
+                    end else if (leaf_k_q) begin
+                        state_q <= S_INNER;
+                    end else begin
+                        leaf_k_q <= 1'b1;
+                    end
+                end
+                S_TRI_FETCH: begin
+                    if (tri_req_fire) req_cnt_q <= req_cnt_q + 4'd1;
+                    if (tri_resp_valid_i) begin
+                        resp_cnt_q <= resp_cnt_q + 4'd1;
+                        if (resp_cnt_q == 4'd12) begin
+                            prim_q  <= tri_resp_data_i;
+                            state_q <= S_TRI_WAIT;
+                        end
+                    end
+                end
+                S_TRI_WAIT: begin
+                    if (tri_res_valid) begin
+                        if (tri_res_hit) begin
+                            hit_q      <= 1'b1;
+                            tbest_q    <= tri_t;
+                            res_t_q    <= tri_t;
+                            res_u_q    <= tri_u;
+                            res_v_q    <= tri_v;
+                            res_prim_q <= prim_q;
+                        end
+                        if (tri_res_hit && any_hit_q) begin
+                            state_q <= S_DONE;
+                        end else if (tri_left_q > 7'd1) begin
+                            tri_left_q <= tri_left_q - 7'd1;
+                            tri_idx_q  <= tri_idx_q + {{(IDX_W-1){1'b0}}, 1'b1};
+                            req_cnt_q  <= 4'd0;
+                            resp_cnt_q <= 4'd0;
+                            state_q    <= S_TRI_FETCH;
+                            if (cnt_tris_q != 16'hFFFF) cnt_tris_q <= cnt_tris_q + 16'd1;
+                        end else if (leaf_k_q) begin
+                            state_q <= S_INNER;
+                        end else begin
+                            leaf_k_q <= 1'b1;
+                            state_q  <= S_LEAF;
+                        end
+                    end
+                end
+                S_INNER: begin
+                    if (in_near || in_far) begin
+                        node_q     <= in_near ? m_near[IDX_W-1:0] : m_far[IDX_W-1:0];
+                        req_cnt_q  <= 4'd0;
+                        resp_cnt_q <= 4'd0;
+                        state_q    <= S_FETCH;
+                        if (cnt_nodes_q != 16'hFFFF) cnt_nodes_q <= cnt_nodes_q + 16'd1;
+                        if (in_near && in_far) begin
+                            if (sp_q == STACK_DEPTH[SP_W-1:0]) overflow_q <= 1'b1;
+                            else sp_q <= sp_q + {{(SP_W-1){1'b0}}, 1'b1};
+                        end
+                    end else begin
+                        state_q <= S_POP;
+                    end
+                end
+                S_POP: begin
+                    if (sp_q == {SP_W{1'b0}}) begin
+                        state_q <= S_DONE;
+                    end else begin
+                        sp_q    <= sp_q - {{(SP_W-1){1'b0}}, 1'b1};
+                        state_q <= S_POP_WAIT;
+                    end
+                end
+                S_POP_WAIT: begin
+                    if (tbest_lt_entry) begin
+                        state_q <= S_POP;
+                    end else begin
+                        node_q     <= stack_rd_q[W +: IDX_W];
+                        req_cnt_q  <= 4'd0;
+                        resp_cnt_q <= 4'd0;
+                        state_q    <= S_FETCH;
+                        if (cnt_nodes_q != 16'hFFFF) cnt_nodes_q <= cnt_nodes_q + 16'd1;
+                    end
+                end
+                default: begin // S_DONE
+                    if (hit_ready_i) state_q <= S_IDLE;
+                end
+            endcase
+        end
+    end
+
+    // stack memory: one write (push) and one registered read (pop) port
+    wire push = (state_q == S_INNER) && in_near && in_far && (sp_q != STACK_DEPTH[SP_W-1:0]);
+    wire [SP_W-1:0] sp_dec = sp_q - {{(SP_W-1){1'b0}}, 1'b1};
+    always @(posedge clk) begin
+        if (push) stack_mem[sp_q[$clog2(STACK_DEPTH)-1:0]] <= {m_far[IDX_W-1:0], box_tn_q[~near_c]};
+        if (state_q == S_POP) stack_rd_q <= stack_mem[sp_dec[$clog2(STACK_DEPTH)-1:0]];
+    end
+
+    // rt_box and rt_tri take a word on every cycle of a fetch (their headers guarantee it while
+    // no result is pending), which is what lets memory responses arrive without backpressure.
+    // Node indices above the memory's address range and the borrow of sp_dec are never used.
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_ok = &{1'b0, box_word_ready, tri_word_ready, node_q, sp_dec};
+    // verilator lint_on UNUSEDSIGNAL
+
+    // ---------------------------------------------------------------- outputs
+    assign ray_ready_o  = (state_q == S_IDLE);
+    assign hit_valid_o  = (state_q == S_DONE);
+    wire [31:0] t32, u32, v32;
+    generate
+        if (W < 32) begin : g_pad
+            assign t32 = {{(32-W){1'b0}}, res_t_q};
+            assign u32 = {{(32-W){1'b0}}, res_u_q};
+            assign v32 = {{(32-W){1'b0}}, res_v_q};
+        end else begin : g_nopad
+            assign t32 = res_t_q;
+            assign u32 = res_u_q;
+            assign v32 = res_v_q;
+        end
+    endgenerate
+    assign hit_data_o   = {cnt_tris_q, cnt_nodes_q, res_prim_q, v32, u32, t32,
+                           6'd0, overflow_q, hit_q, id_q};
+    assign busy_o       = (state_q != S_IDLE);
+    assign node_visit_o = node_req_fire && (req_cnt_q == 4'd0);
+    assign tri_test_o   = tri_req_fire && (req_cnt_q == 4'd0);
+endmodule
+// verilator lint_on PINCONNECTEMPTY
+`default_nettype wire

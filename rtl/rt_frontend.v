@@ -1,0 +1,285 @@
+`default_nettype none
+// rt_frontend: the device's command front end, UART <-> frames <-> streams.
+//
+//   uart_rx -> RX byte FIFO -> frame_rx (sync/LEN/CRC into the frame buffer) -> cmd_exec
+//   cmd_exec -> ray stream, scene memory write port, responses -> frame_tx -> TX FIFO -> uart_tx
+//   hit stream -> frame_tx (HITS frames)
+//
+// Every received byte is written into the RX FIFO in the cycle it arrives (a UART cannot be
+// held off); if the FIFO is full the byte is lost and rx_overflow_o is set (sticky until
+// reset). The host's credit rule (at most RAY_QUEUE rays outstanding, one non-RAYS command
+// outstanding; docs/protocol.md) keeps that from happening: the RX FIFO holds at least two
+// maximum payloads, the frame buffer a third.
+//
+// Statistics counters (32 bits, wrapping; zeroed by reset and by STATS with clear != 0):
+// cycles, busy_cycles (core_busy_i high), node_visits and tri_tests (pulses), rays_in (ray
+// stream transfers), hits_out (hit stream transfers). A clear loses no event: the counters
+// restart from the events of the clearing cycle, which the reported snapshot excludes.
+//
+// idle_o is high when no character is being received or sent, the RX and TX FIFOs are empty,
+// no frame is presented or executed, no response or HITS frame is being built and the hit
+// source is empty (hit_valid_i low, hits_avail_i zero). A partially received frame waiting
+// for its remaining bytes does not hold idle_o low.
+module rt_frontend #(
+    parameter integer CLKS_PER_BIT  = 4,         // UART clock cycles per bit (>= 4)
+    parameter integer CLOCK_HZ      = 12000000,  // reported in INFO
+    parameter integer BAUD          = 3000000,   // reported in INFO
+    // core configuration, reported in INFO; NODE_CAP/TRI_CAP also bound WRITE and SCENE
+    parameter integer EXP_W         = 8,
+    parameter integer MAN_W         = 23,
+    parameter integer INTERSECTOR   = 0,
+    parameter integer STACK_DEPTH   = 32,
+    parameter integer NODE_CAP      = 1024,      // node records (each NODE_WORDS words)
+    parameter integer TRI_CAP       = 1024,      // triangle records (each TRI_WORDS words)
+    parameter integer RAY_QUEUE     = 32,        // ray queue entries = host credits
+    parameter integer HIT_QUEUE     = 32,        // hit queue entries
+    // front end sizing
+    parameter integer RX_FIFO_DEPTH = 2048,      // power of two >= 2*PROTO_MAX_PAYLOAD
+    parameter [127:0] NAME          = "fp32-mt"  // configuration name for INFO
+) (
+    input  wire         clk,
+    input  wire         rst,           // synchronous, active high
+    // UART pins
+    input  wire         uart_rx_i,
+    output wire         uart_tx_o,
+    // ray stream to the ray queue: 296-bit ray word (docs/architecture.md)
+    output wire         ray_valid_o,
+    input  wire         ray_ready_i,
+    output wire [295:0] ray_data_o,
+    // hit stream from the hit queue: 200-bit hit word
+    input  wire         hit_valid_i,
+    output wire         hit_ready_o,
+    input  wire [199:0] hit_data_i,
+    input  wire [15:0]  hits_avail_i,  // hit queue occupancy (0 if unknown)
+    // scene memory write port
+    output wire         mem_we_o,
+    output wire         mem_sel_o,     // 0 node memory, 1 triangle memory
+    output wire [31:0]  mem_addr_o,    // word address, range-checked
+    output wire [31:0]  mem_wdata_o,
+    // statistics inputs
+    input  wire         core_busy_i,   // level: the core has a ray in flight
+    input  wire         node_visit_i,  // pulse: one node record fetched
+    input  wire         tri_test_i,    // pulse: one ray/triangle test
+    // status
+    output wire         idle_o,
+    output reg          rx_overflow_o  // sticky: a received byte found the RX FIFO full
+);
+    // verilator lint_off UNUSEDPARAM
+    // (the shared protocol header defines every protocol constant; each module uses a few)
+`undef RT_PROTOCOL_VH
+`include "rt_protocol.vh"
+    // verilator lint_on UNUSEDPARAM
+
+    localparam integer TX_FIFO_DEPTH = 16;
+    localparam integer BAW = $clog2(PROTO_MAX_PAYLOAD);
+    localparam integer RXC = $clog2(RX_FIFO_DEPTH) + 1;
+    localparam integer TXC = $clog2(TX_FIFO_DEPTH) + 1;
+
+    generate
+        if (RX_FIFO_DEPTH < 2 * PROTO_MAX_PAYLOAD) begin : g_bad_rxd
+            rtunit_param_error_rt_frontend_rx_fifo_depth u_err ();
+        end
+    endgenerate
+
+    // ---------------- receive path ----------------
+    wire       rxb_valid, rx_busy;
+    wire [7:0] rxb_data;
+    // A character with a bad stop bit is dropped by uart_rx; the frame it belonged to then
+    // fails its CRC (or its LEN), which is how the host learns about it.
+    // verilator lint_off UNUSEDSIGNAL
+    wire       rx_frame_err;
+    // verilator lint_on UNUSEDSIGNAL
+
+    uart_rx #(.CLKS_PER_BIT(CLKS_PER_BIT)) u_uart_rx (
+        .clk          (clk),
+        .rst          (rst),
+        .rx_i         (uart_rx_i),
+        .data_valid_o (rxb_valid),
+        .data_o       (rxb_data),
+        .frame_err_o  (rx_frame_err),
+        .busy_o       (rx_busy)
+    );
+
+    wire           rxf_in_ready, rxf_valid, rxf_ready;
+    wire [7:0]     rxf_data;
+    wire [RXC-1:0] rxf_count;
+
+    sync_fifo #(.WIDTH(8), .DEPTH(RX_FIFO_DEPTH)) u_rx_fifo (
+        .clk         (clk),
+        .rst         (rst),
+        .in_valid_i  (rxb_valid),
+        .in_ready_o  (rxf_in_ready),
+        .in_data_i   (rxb_data),
+        .out_valid_o (rxf_valid),
+        .out_ready_i (rxf_ready),
+        .out_data_o  (rxf_data),
+        .count_o     (rxf_count)
+    );
+
+    always @(posedge clk) begin
+        if (rst)
+            rx_overflow_o <= 1'b0;
+        else if (rxb_valid && !rxf_in_ready)
+            rx_overflow_o <= 1'b1;
+    end
+
+    wire           fr_valid, fr_ready, fr_crc_ok, fr_too_long, frx_busy;
+    wire [7:0]     fr_cmd, fr_seq, buf_data;
+    wire [15:0]    fr_len;
+    wire [BAW-1:0] buf_addr;
+
+    frame_rx #(.MAX_PAYLOAD(PROTO_MAX_PAYLOAD)) u_frame_rx (
+        .clk              (clk),
+        .rst              (rst),
+        .in_valid_i       (rxf_valid),
+        .in_ready_o       (rxf_ready),
+        .in_data_i        (rxf_data),
+        .frame_valid_o    (fr_valid),
+        .frame_ready_i    (fr_ready),
+        .frame_cmd_o      (fr_cmd),
+        .frame_seq_o      (fr_seq),
+        .frame_len_o      (fr_len),
+        .frame_crc_ok_o   (fr_crc_ok),
+        .frame_too_long_o (fr_too_long),
+        .buf_rd_addr_i    (buf_addr),
+        .buf_rd_data_o    (buf_data),
+        .busy_o           (frx_busy)
+    );
+
+    // ---------------- statistics ----------------
+    reg  [31:0]  c_cycles, c_busy, c_nodes, c_tris, c_rays, c_hits;
+    wire         stats_clear;
+    wire         ray_fire = ray_valid_o && ray_ready_i;
+    wire         hit_fire = hit_valid_i && hit_ready_o;
+    wire [191:0] stats_vec;
+
+    assign stats_vec[8*STATS_OFF_CYCLES      +: 32] = c_cycles;
+    assign stats_vec[8*STATS_OFF_BUSY_CYCLES +: 32] = c_busy;
+    assign stats_vec[8*STATS_OFF_NODE_VISITS +: 32] = c_nodes;
+    assign stats_vec[8*STATS_OFF_TRI_TESTS   +: 32] = c_tris;
+    assign stats_vec[8*STATS_OFF_RAYS_IN     +: 32] = c_rays;
+    assign stats_vec[8*STATS_OFF_HITS_OUT    +: 32] = c_hits;
+
+    always @(posedge clk) begin
+        if (rst) begin
+            c_cycles <= 32'd0;
+            c_busy   <= 32'd0;
+            c_nodes  <= 32'd0;
+            c_tris   <= 32'd0;
+            c_rays   <= 32'd0;
+            c_hits   <= 32'd0;
+        end else if (stats_clear) begin
+            c_cycles <= 32'd1;
+            c_busy   <= {31'd0, core_busy_i};
+            c_nodes  <= {31'd0, node_visit_i};
+            c_tris   <= {31'd0, tri_test_i};
+            c_rays   <= {31'd0, ray_fire};
+            c_hits   <= {31'd0, hit_fire};
+        end else begin
+            c_cycles <= c_cycles + 1'b1;
+            c_busy   <= c_busy + {31'd0, core_busy_i};
+            c_nodes  <= c_nodes + {31'd0, node_visit_i};
+            c_tris   <= c_tris + {31'd0, tri_test_i};
+            c_rays   <= c_rays + {31'd0, ray_fire};
+            c_hits   <= c_hits + {31'd0, hit_fire};
+        end
+    end
+
+    // ---------------- command execution ----------------
+    wire       rsp_valid, rsp_ready, rsp_last, cx_busy;
+    wire [7:0] rsp_data;
+
+    cmd_exec #(
+        .MAX_PAYLOAD (PROTO_MAX_PAYLOAD),
+        .EXP_W       (EXP_W),
+        .MAN_W       (MAN_W),
+        .INTERSECTOR (INTERSECTOR),
+        .STACK_DEPTH (STACK_DEPTH),
+        .NODE_CAP    (NODE_CAP),
+        .TRI_CAP     (TRI_CAP),
+        .CLOCK_HZ    (CLOCK_HZ),
+        .BAUD        (BAUD),
+        .RAY_QUEUE   (RAY_QUEUE),
+        .HIT_QUEUE   (HIT_QUEUE),
+        .NAME        (NAME)
+    ) u_cmd_exec (
+        .clk              (clk),
+        .rst              (rst),
+        .frame_valid_i    (fr_valid),
+        .frame_ready_o    (fr_ready),
+        .frame_cmd_i      (fr_cmd),
+        .frame_seq_i      (fr_seq),
+        .frame_len_i      (fr_len),
+        .frame_crc_ok_i   (fr_crc_ok),
+        .frame_too_long_i (fr_too_long),
+        .buf_rd_addr_o    (buf_addr),
+        .buf_rd_data_i    (buf_data),
+        .rsp_valid_o      (rsp_valid),
+        .rsp_ready_i      (rsp_ready),
+        .rsp_data_o       (rsp_data),
+        .rsp_last_o       (rsp_last),
+        .ray_valid_o      (ray_valid_o),
+        .ray_ready_i      (ray_ready_i),
+        .ray_data_o       (ray_data_o),
+        .mem_we_o         (mem_we_o),
+        .mem_sel_o        (mem_sel_o),
+        .mem_addr_o       (mem_addr_o),
+        .mem_wdata_o      (mem_wdata_o),
+        .stats_i          (stats_vec),
+        .stats_clear_o    (stats_clear),
+        .busy_o           (cx_busy)
+    );
+
+    // ---------------- transmit path ----------------
+    wire       txb_valid, txb_ready, ftx_busy;
+    wire [7:0] txb_data;
+
+    frame_tx #(.MAX_PAYLOAD(PROTO_MAX_PAYLOAD)) u_frame_tx (
+        .clk          (clk),
+        .rst          (rst),
+        .rsp_valid_i  (rsp_valid),
+        .rsp_ready_o  (rsp_ready),
+        .rsp_data_i   (rsp_data),
+        .rsp_last_i   (rsp_last),
+        .hit_valid_i  (hit_valid_i),
+        .hit_ready_o  (hit_ready_o),
+        .hit_data_i   (hit_data_i),
+        .hits_avail_i (hits_avail_i),
+        .tx_valid_o   (txb_valid),
+        .tx_ready_i   (txb_ready),
+        .tx_data_o    (txb_data),
+        .busy_o       (ftx_busy)
+    );
+
+    wire           txf_valid, txf_ready;
+    wire [7:0]     txf_data;
+    wire [TXC-1:0] txf_count;
+
+    sync_fifo #(.WIDTH(8), .DEPTH(TX_FIFO_DEPTH)) u_tx_fifo (
+        .clk         (clk),
+        .rst         (rst),
+        .in_valid_i  (txb_valid),
+        .in_ready_o  (txb_ready),
+        .in_data_i   (txb_data),
+        .out_valid_o (txf_valid),
+        .out_ready_i (txf_ready),
+        .out_data_o  (txf_data),
+        .count_o     (txf_count)
+    );
+
+    wire tx_busy;
+    uart_tx #(.CLKS_PER_BIT(CLKS_PER_BIT)) u_uart_tx (
+        .clk        (clk),
+        .rst        (rst),
+        .in_valid_i (txf_valid),
+        .in_ready_o (txf_ready),
+        .in_data_i  (txf_data),
+        .tx_o       (uart_tx_o),
+        .busy_o     (tx_busy)
+    );
+
+    assign idle_o = !rx_busy && !tx_busy && (rxf_count == {RXC{1'b0}}) &&
+                    (txf_count == {TXC{1'b0}}) && !frx_busy && !cx_busy && !ftx_busy &&
+                    !hit_valid_i && (hits_avail_i == 16'd0);
+endmodule
+`default_nettype wire

@@ -1,0 +1,286 @@
+`default_nettype none
+// verilator lint_off PINCONNECTEMPTY
+// (unused outputs of the shared FP units are left open on purpose)
+// rt_tri: Moller-Trumbore ray/triangle test on a stored (p0, e1, e2, n) record.
+//
+// A small micro-sequencer runs a fixed program (the ROM below) over a register file, issuing
+// one operation at a time to one fp_add and one fp_mul; the one division, 1/det, is started on
+// fp_div as soon as det is known and runs while the dot products continue. The arithmetic is
+// exactly docs/architecture.md "Triangle test":
+//   c = p0 - o; r = c x d; det = d.n; tn = c.n; un = e2.r; vn = -(e1.r)
+//   inv = 1/det; t = tn*inv; u = un*inv; v = vn*inv
+//   hit = det != 0 && det not NaN && u >= 0 && v >= 0 && u+v <= 1 && t >= tmin && t < tbest
+// with dot products associated as (a0*b0 + a1*b1) + a2*b2.
+//
+// Drive: hold the ray inputs stable from the first word to the result. Send the 12 float
+// words of a triangle record (p0.xyz e1.xyz e2.xyz n.xyz) on the word stream; the result
+// stream then presents hit/t/u/v once (t, u, v are meaningful when hit). word_ready_o is high
+// only while the unit is loading, so a new triangle may start as soon as the result is taken.
+module rt_tri #(
+    parameter integer EXP_W      = 8,   // float exponent bits
+    parameter integer MAN_W      = 23,  // float fraction bits
+    parameter integer ADD_STAGES = 2,   // pipeline stages of the fp_add
+    parameter integer MUL_STAGES = 2    // pipeline stages of the fp_mul
+) (
+    input  wire                   clk,
+    input  wire                   rst,
+    // ray, stable during a test
+    input  wire [EXP_W+MAN_W:0]   o_x_i,
+    input  wire [EXP_W+MAN_W:0]   o_y_i,
+    input  wire [EXP_W+MAN_W:0]   o_z_i,
+    input  wire [EXP_W+MAN_W:0]   d_x_i,
+    input  wire [EXP_W+MAN_W:0]   d_y_i,
+    input  wire [EXP_W+MAN_W:0]   d_z_i,
+    input  wire [EXP_W+MAN_W:0]   tmin_i,
+    input  wire [EXP_W+MAN_W:0]   tbest_i,
+    // triangle word stream, 12 words per triangle
+    input  wire                   word_valid_i,
+    output wire                   word_ready_o,
+    input  wire [EXP_W+MAN_W:0]   word_i,
+    // result stream
+    output wire                   res_valid_o,
+    input  wire                   res_ready_i,
+    output wire                   res_hit_o,
+    output wire [EXP_W+MAN_W:0]   res_t_o,
+    output wire [EXP_W+MAN_W:0]   res_u_o,
+    output wire [EXP_W+MAN_W:0]   res_v_o
+);
+    localparam integer W = 1 + EXP_W + MAN_W;
+    localparam [W-1:0] ONE = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
+
+    generate
+        if (ADD_STAGES < 1 || MUL_STAGES < 1) begin : g_bad_stages
+            rtunit_param_error_rt_tri_stages_must_be_positive u_err();
+        end
+    endgenerate
+
+    // ---------------------------------------------------------------- register names
+    // 0..11 are loaded from the record; c overwrites p0.
+    localparam [4:0] R_CX = 5'd0,  R_CY = 5'd1,  R_CZ = 5'd2;
+    localparam [4:0] R_E1X = 5'd3, R_E1Y = 5'd4, R_E1Z = 5'd5;
+    localparam [4:0] R_E2X = 5'd6, R_E2Y = 5'd7, R_E2Z = 5'd8;
+    localparam [4:0] R_NX = 5'd9,  R_NY = 5'd10, R_NZ = 5'd11;
+    localparam [4:0] R_RX = 5'd12, R_RY = 5'd13, R_RZ = 5'd14;
+    localparam [4:0] R_T1 = 5'd15, R_T2 = 5'd16;
+    localparam [4:0] R_TN = 5'd17, R_UN = 5'd18, R_VN = 5'd19;   // later t, u, v
+    localparam [4:0] R_S  = 5'd20;                               // u + v
+    localparam integer NREGS = 21;
+    // read-only sources
+    localparam [4:0] S_INV = 5'd21;
+    localparam [4:0] S_OX = 5'd22, S_OY = 5'd23, S_OZ = 5'd24;
+    localparam [4:0] S_DX = 5'd25, S_DY = 5'd26, S_DZ = 5'd27;
+    localparam [4:0] S_ONE = 5'd28;
+
+    // ---------------------------------------------------------------- micro-ops
+    localparam [2:0] OP_ADD = 3'd0, OP_SUB = 3'd1, OP_MUL = 3'd2, OP_DIV = 3'd3,
+                     OP_ADDN = 3'd4, OP_END = 3'd7;
+
+    reg [5:0]  upc_q;
+    reg [2:0]  u_op;
+    reg [4:0]  u_dst, u_a, u_b;
+    reg        u_set_det;            // this op's result is det: latch det_ok
+
+    always @* begin
+        u_op = OP_END; u_dst = 5'd0; u_a = 5'd0; u_b = 5'd0; u_set_det = 1'b0;
+        case (upc_q)
+            // c = p0 - o
+            6'd0:  begin u_op = OP_SUB; u_dst = R_CX; u_a = R_CX; u_b = S_OX; end
+            6'd1:  begin u_op = OP_SUB; u_dst = R_CY; u_a = R_CY; u_b = S_OY; end
+            6'd2:  begin u_op = OP_SUB; u_dst = R_CZ; u_a = R_CZ; u_b = S_OZ; end
+            // det = (dx*nx + dy*ny) + dz*nz ; then start 1/det
+            6'd3:  begin u_op = OP_MUL; u_dst = R_T1; u_a = S_DX; u_b = R_NX; end
+            6'd4:  begin u_op = OP_MUL; u_dst = R_T2; u_a = S_DY; u_b = R_NY; end
+            6'd5:  begin u_op = OP_ADD; u_dst = R_T1; u_a = R_T1; u_b = R_T2; end
+            6'd6:  begin u_op = OP_MUL; u_dst = R_T2; u_a = S_DZ; u_b = R_NZ; end
+            6'd7:  begin u_op = OP_ADD; u_dst = R_T1; u_a = R_T1; u_b = R_T2; u_set_det = 1'b1; end
+            6'd8:  begin u_op = OP_DIV; u_a = S_ONE; u_b = R_T1; end
+            // r = c x d
+            6'd9:  begin u_op = OP_MUL; u_dst = R_T1; u_a = R_CY; u_b = S_DZ; end
+            6'd10: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_CZ; u_b = S_DY; end
+            6'd11: begin u_op = OP_SUB; u_dst = R_RX; u_a = R_T1; u_b = R_T2; end
+            6'd12: begin u_op = OP_MUL; u_dst = R_T1; u_a = R_CZ; u_b = S_DX; end
+            6'd13: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_CX; u_b = S_DZ; end
+            6'd14: begin u_op = OP_SUB; u_dst = R_RY; u_a = R_T1; u_b = R_T2; end
+            6'd15: begin u_op = OP_MUL; u_dst = R_T1; u_a = R_CX; u_b = S_DY; end
+            6'd16: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_CY; u_b = S_DX; end
+            6'd17: begin u_op = OP_SUB; u_dst = R_RZ; u_a = R_T1; u_b = R_T2; end
+            // tn = c.n
+            6'd18: begin u_op = OP_MUL; u_dst = R_T1; u_a = R_CX; u_b = R_NX; end
+            6'd19: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_CY; u_b = R_NY; end
+            6'd20: begin u_op = OP_ADD; u_dst = R_T1; u_a = R_T1; u_b = R_T2; end
+            6'd21: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_CZ; u_b = R_NZ; end
+            6'd22: begin u_op = OP_ADD; u_dst = R_TN; u_a = R_T1; u_b = R_T2; end
+            // un = e2.r
+            6'd23: begin u_op = OP_MUL; u_dst = R_T1; u_a = R_E2X; u_b = R_RX; end
+            6'd24: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_E2Y; u_b = R_RY; end
+            6'd25: begin u_op = OP_ADD; u_dst = R_T1; u_a = R_T1; u_b = R_T2; end
+            6'd26: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_E2Z; u_b = R_RZ; end
+            6'd27: begin u_op = OP_ADD; u_dst = R_UN; u_a = R_T1; u_b = R_T2; end
+            // vn = -(e1.r)
+            6'd28: begin u_op = OP_MUL; u_dst = R_T1; u_a = R_E1X; u_b = R_RX; end
+            6'd29: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_E1Y; u_b = R_RY; end
+            6'd30: begin u_op = OP_ADD; u_dst = R_T1; u_a = R_T1; u_b = R_T2; end
+            6'd31: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_E1Z; u_b = R_RZ; end
+            6'd32: begin u_op = OP_ADDN; u_dst = R_VN; u_a = R_T1; u_b = R_T2; end
+            // t, u, v, u + v
+            6'd33: begin u_op = OP_MUL; u_dst = R_TN; u_a = R_TN; u_b = S_INV; end
+            6'd34: begin u_op = OP_MUL; u_dst = R_UN; u_a = R_UN; u_b = S_INV; end
+            6'd35: begin u_op = OP_MUL; u_dst = R_VN; u_a = R_VN; u_b = S_INV; end
+            6'd36: begin u_op = OP_ADD; u_dst = R_S;  u_a = R_UN; u_b = R_VN; end
+            default: begin u_op = OP_END; end
+        endcase
+    end
+
+    // ---------------------------------------------------------------- state
+    localparam [1:0] ST_LOAD = 2'd0, ST_RUN = 2'd1, ST_WAIT = 2'd2, ST_DONE = 2'd3;
+    reg [1:0]   state_q;
+    reg [3:0]   widx_q;              // words loaded
+    reg [W-1:0] rf_q [0:NREGS-1];
+    reg [W-1:0] inv_q;
+    reg         inv_valid_q;         // 1/det has arrived
+    reg         det_ok_q;
+    reg         res_hit_q;
+
+    // operand read
+    function [W-1:0] rd;
+        input [4:0] idx;
+        begin
+            case (idx)
+                S_INV:   rd = inv_q;
+                S_OX:    rd = o_x_i;
+                S_OY:    rd = o_y_i;
+                S_OZ:    rd = o_z_i;
+                S_DX:    rd = d_x_i;
+                S_DY:    rd = d_y_i;
+                S_DZ:    rd = d_z_i;
+                S_ONE:   rd = ONE;
+                default: rd = ({27'd0, idx} < NREGS) ? rf_q[idx] : {W{1'b0}};
+            endcase
+        end
+    endfunction
+
+    wire [W-1:0] opa = rd(u_a);
+    wire [W-1:0] opb = rd(u_b);
+    wire uses_inv = (u_a == S_INV) || (u_b == S_INV);
+
+    // ---------------------------------------------------------------- units
+    wire         is_addsub = (u_op == OP_ADD) || (u_op == OP_SUB) || (u_op == OP_ADDN);
+    wire         is_mul    = (u_op == OP_MUL);
+    wire         is_div    = (u_op == OP_DIV);
+    wire         can_issue = (state_q == ST_RUN) && !(uses_inv && !inv_valid_q);
+
+    wire add_in_ready, add_out_valid;
+    wire mul_in_ready, mul_out_valid;
+    wire div_in_ready, div_out_valid;
+    wire [W-1:0] add_y, mul_y, div_y;
+
+    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(1)) u_add (
+        .clk(clk), .rst(rst),
+        .in_valid_i(can_issue && is_addsub), .in_ready_o(add_in_ready),
+        .a_i(opa), .b_i(opb), .sub_i(u_op == OP_SUB), .tag_i(1'b0),
+        .out_valid_o(add_out_valid), .out_ready_i(1'b1), .y_o(add_y), .tag_o()
+    );
+    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(1)) u_mul (
+        .clk(clk), .rst(rst),
+        .in_valid_i(can_issue && is_mul), .in_ready_o(mul_in_ready),
+        .a_i(opa), .b_i(opb), .tag_i(1'b0),
+        .out_valid_o(mul_out_valid), .out_ready_i(1'b1), .y_o(mul_y), .tag_o()
+    );
+    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(1)) u_div (
+        .clk(clk), .rst(rst),
+        .in_valid_i(can_issue && is_div), .in_ready_o(div_in_ready),
+        .a_i(opa), .b_i(opb), .tag_i(1'b0),
+        .out_valid_o(div_out_valid), .out_ready_i(1'b1), .y_o(div_y), .tag_o()
+    );
+
+    wire issue_fire = can_issue && ((is_addsub && add_in_ready) || (is_mul && mul_in_ready)
+                                    || (is_div && div_in_ready));
+    wire res_back   = add_out_valid || mul_out_valid;
+    wire [W-1:0] res_y = add_out_valid ? (u_op == OP_ADDN ? {~add_y[W-1], add_y[W-2:0]} : add_y)
+                                       : mul_y;
+
+    // det tests on the raw adder output
+    wire det_zero = (add_y[W-2:MAN_W] == {EXP_W{1'b0}});
+    wire det_nan  = (add_y[W-2:MAN_W] == {EXP_W{1'b1}}) && (add_y[MAN_W-1:0] != {MAN_W{1'b0}});
+
+    // ---------------------------------------------------------------- final compare
+    // le(a, b) = lt(a, b) || eq(a, b): ordered, so any NaN fails the test.
+    wire u_lt, u_eq, v_lt, v_eq, s_lt, s_eq, tmin_lt, tmin_eq, tb_lt;
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_u (          // 0 <= u
+        .a_i({W{1'b0}}), .b_i(rf_q[R_UN]), .lt_o(u_lt), .eq_o(u_eq), .unord_o()
+    );
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_v (          // 0 <= v
+        .a_i({W{1'b0}}), .b_i(rf_q[R_VN]), .lt_o(v_lt), .eq_o(v_eq), .unord_o()
+    );
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_s (          // u + v <= 1
+        .a_i(rf_q[R_S]), .b_i(ONE), .lt_o(s_lt), .eq_o(s_eq), .unord_o()
+    );
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tmin (       // tmin <= t
+        .a_i(tmin_i), .b_i(rf_q[R_TN]), .lt_o(tmin_lt), .eq_o(tmin_eq), .unord_o()
+    );
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tb (         // t < tbest
+        .a_i(rf_q[R_TN]), .b_i(tbest_i), .lt_o(tb_lt), .eq_o(), .unord_o()
+    );
+    wire hit_now = det_ok_q && (u_lt || u_eq) && (v_lt || v_eq) && (s_lt || s_eq)
+                   && (tmin_lt || tmin_eq) && tb_lt;
+
+    // ---------------------------------------------------------------- sequencer
+    always @(posedge clk) begin
+        if (rst) begin
+            state_q     <= ST_LOAD;
+            widx_q      <= 4'd0;
+            upc_q       <= 6'd0;
+            inv_valid_q <= 1'b0;
+            det_ok_q    <= 1'b0;
+            res_hit_q   <= 1'b0;
+        end else begin
+            if (div_out_valid) inv_valid_q <= 1'b1;
+            case (state_q)
+                ST_LOAD: begin
+                    if (word_valid_i) begin
+                        widx_q <= (widx_q == 4'd11) ? 4'd0 : widx_q + 4'd1;
+                        if (widx_q == 4'd11) begin
+                            state_q     <= ST_RUN;
+                            upc_q       <= 6'd0;
+                            inv_valid_q <= 1'b0;
+                        end
+                    end
+                end
+                ST_RUN: begin
+                    if (u_op == OP_END) begin
+                        state_q   <= ST_DONE;
+                        res_hit_q <= hit_now;
+                    end else if (issue_fire) begin
+                        if (is_div) upc_q <= upc_q + 6'd1;
+                        else        state_q <= ST_WAIT;
+                    end
+                end
+                ST_WAIT: begin
+                    if (res_back) begin
+                        state_q <= ST_RUN;
+                        upc_q   <= upc_q + 6'd1;
+                        if (u_set_det) det_ok_q <= !det_zero && !det_nan;
+                    end
+                end
+                default: begin // ST_DONE
+                    if (res_ready_i) state_q <= ST_LOAD;
+                end
+            endcase
+        end
+    end
+
+    always @(posedge clk) begin
+        if (state_q == ST_LOAD && word_valid_i) rf_q[{1'b0, widx_q}] <= word_i;
+        if (state_q == ST_WAIT && res_back) rf_q[u_dst] <= res_y;
+        if (div_out_valid) inv_q <= div_y;
+    end
+
+    assign word_ready_o = (state_q == ST_LOAD);
+    assign res_valid_o  = (state_q == ST_DONE);
+    assign res_hit_o    = res_hit_q;
+    assign res_t_o      = rf_q[R_TN];
+    assign res_u_o      = rf_q[R_UN];
+    assign res_v_o      = rf_q[R_VN];
+endmodule
+// verilator lint_on PINCONNECTEMPTY
+`default_nettype wire

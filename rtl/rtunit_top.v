@@ -1,0 +1,162 @@
+`default_nettype none
+// rtunit_top: the whole device behind one UART - front end, ray and hit queues, the traversal
+// core and the two scene memories. Board tops (boards/*.v) add only clocking, reset
+// synchronization and pins; the simulator (sim/) Verilates this module as the board.
+//
+//   uart_rx_i -> rt_frontend -> ray queue (RAY_QUEUE) -> rt_core -> hit queue (HIT_QUEUE)
+//                     |                                   |  ^          |
+//                     +-- scene writes --> node / triangle scene_ram    +--> rt_frontend -> uart_tx_o
+//
+// Driving it: hold rst high for at least one clock after power-up, then talk the protocol of
+// docs/protocol.md on the UART pins (8N1, CLKS_PER_BIT clocks per bit). idle_o is high when a
+// further clock can change nothing until a new character arrives (the simulator uses it to
+// stop clocking); led_o shows activity for a board's LEDs.
+module rtunit_top #(
+    // UART timing and what INFO reports about the clock
+    parameter integer CLKS_PER_BIT = 4,          // clock cycles per UART bit (>= 4)
+    parameter integer CLOCK_HZ     = 12000000,   // core clock, reported in INFO
+    parameter integer BAUD         = 3000000,    // UART rate, reported in INFO
+    // arithmetic configuration (docs/arithmetic.md)
+    parameter integer EXP_W        = 8,          // float exponent bits
+    parameter integer MAN_W        = 23,         // float fraction bits
+    parameter integer INTERSECTOR  = 0,          // 0: Moller-Trumbore
+    parameter [127:0] NAME         = "fp32",     // configuration name reported in INFO
+    // capacities
+    parameter integer NODE_CAP     = 1024,       // BVH node records
+    parameter integer TRI_CAP      = 1024,       // triangle records
+    parameter integer RAY_QUEUE    = 32,         // ray queue entries (the host's credits)
+    parameter integer HIT_QUEUE    = 32,         // hit queue entries
+    parameter integer STACK_DEPTH  = 32,         // traversal stack entries
+    // core pipelining
+    parameter integer ADD_STAGES   = 2,          // fp_add latency
+    parameter integer MUL_STAGES   = 2           // fp_mul latency
+) (
+    input  wire       clk,
+    input  wire       rst,          // synchronous, active high
+    // UART pins (idle high)
+    input  wire       uart_rx_i,
+    output wire       uart_tx_o,
+    // status
+    output wire       idle_o,       // nothing to do until the next received character
+    output wire [3:0] led_o         // {heartbeat, rx overflow, link active, core busy}
+);
+    `include "rt_protocol.vh"
+
+    localparam integer NODE_WORDS_ALL = NODE_CAP * NODE_WORDS;
+    localparam integer TRI_WORDS_ALL  = TRI_CAP * TRI_WORDS;
+    localparam integer NODE_AW = $clog2(NODE_WORDS_ALL);
+    localparam integer TRI_AW  = $clog2(TRI_WORDS_ALL);
+    localparam integer RQ_CW   = $clog2(RAY_QUEUE) + 1;
+    localparam integer HQ_CW   = $clog2(HIT_QUEUE) + 1;
+
+    generate
+        if (NODE_CAP < 1 || TRI_CAP < 1) begin : g_bad_cap
+            rtunit_param_error_rtunit_top_capacity u_err();
+        end
+        if (HQ_CW > 16) begin : g_bad_hq
+            rtunit_param_error_rtunit_top_hit_queue_too_deep u_err();
+        end
+    endgenerate
+
+    // ------------------------------------------------------------------ front end
+    wire         fe_ray_valid, fe_ray_ready;
+    wire [295:0] fe_ray_data;
+    wire         fe_hit_valid, fe_hit_ready;
+    wire [199:0] fe_hit_data;
+    wire         mem_we, mem_sel;
+    wire [31:0]  mem_addr, mem_wdata;
+    wire         core_busy, node_visit, tri_test;
+    wire         fe_idle, rx_overflow;
+    wire [HQ_CW-1:0] hq_count;
+    wire [15:0]  hits_avail = {{(16-HQ_CW){1'b0}}, hq_count};
+
+    rt_frontend #(
+        .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD),
+        .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .STACK_DEPTH(STACK_DEPTH),
+        .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
+        .NAME(NAME)
+    ) u_frontend (
+        .clk(clk), .rst(rst),
+        .uart_rx_i(uart_rx_i), .uart_tx_o(uart_tx_o),
+        .ray_valid_o(fe_ray_valid), .ray_ready_i(fe_ray_ready), .ray_data_o(fe_ray_data),
+        .hit_valid_i(fe_hit_valid), .hit_ready_o(fe_hit_ready), .hit_data_i(fe_hit_data),
+        .hits_avail_i(hits_avail),
+        .mem_we_o(mem_we), .mem_sel_o(mem_sel), .mem_addr_o(mem_addr), .mem_wdata_o(mem_wdata),
+        .core_busy_i(core_busy), .node_visit_i(node_visit), .tri_test_i(tri_test),
+        .idle_o(fe_idle), .rx_overflow_o(rx_overflow)
+    );
+
+    // ------------------------------------------------------------------ queues
+    wire         rq_valid, rq_ready;
+    wire [295:0] rq_data;
+    wire [RQ_CW-1:0] rq_count;
+    sync_fifo #(.WIDTH(296), .DEPTH(RAY_QUEUE)) u_ray_queue (
+        .clk(clk), .rst(rst),
+        .in_valid_i(fe_ray_valid), .in_ready_o(fe_ray_ready), .in_data_i(fe_ray_data),
+        .out_valid_o(rq_valid), .out_ready_i(rq_ready), .out_data_o(rq_data),
+        .count_o(rq_count)
+    );
+
+    wire         core_hit_valid, core_hit_ready;
+    wire [199:0] core_hit_data;
+    sync_fifo #(.WIDTH(200), .DEPTH(HIT_QUEUE)) u_hit_queue (
+        .clk(clk), .rst(rst),
+        .in_valid_i(core_hit_valid), .in_ready_o(core_hit_ready), .in_data_i(core_hit_data),
+        .out_valid_o(fe_hit_valid), .out_ready_i(fe_hit_ready), .out_data_o(fe_hit_data),
+        .count_o(hq_count)
+    );
+
+    // ------------------------------------------------------------------ core
+    wire              node_req_valid, node_req_ready, node_resp_valid;
+    wire [NODE_AW-1:0] node_req_addr;
+    wire [31:0]       node_resp_data;
+    wire              tri_req_valid, tri_req_ready, tri_resp_valid;
+    wire [TRI_AW-1:0] tri_req_addr;
+    wire [31:0]       tri_resp_data;
+
+    rt_core #(
+        .EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NODE_AW), .TRI_AW(TRI_AW),
+        .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES)
+    ) u_core (
+        .clk(clk), .rst(rst),
+        .ray_valid_i(rq_valid), .ray_ready_o(rq_ready), .ray_data_i(rq_data),
+        .hit_valid_o(core_hit_valid), .hit_ready_i(core_hit_ready), .hit_data_o(core_hit_data),
+        .node_req_valid_o(node_req_valid), .node_req_ready_i(node_req_ready),
+        .node_req_addr_o(node_req_addr),
+        .node_resp_valid_i(node_resp_valid), .node_resp_data_i(node_resp_data),
+        .tri_req_valid_o(tri_req_valid), .tri_req_ready_i(tri_req_ready),
+        .tri_req_addr_o(tri_req_addr),
+        .tri_resp_valid_i(tri_resp_valid), .tri_resp_data_i(tri_resp_data),
+        .busy_o(core_busy), .node_visit_o(node_visit), .tri_test_o(tri_test)
+    );
+
+    // ------------------------------------------------------------------ scene memories
+    // The front end range-checks addresses against NODE_CAP/TRI_CAP before writing.
+    scene_ram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (
+        .clk(clk), .rst(rst),
+        .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
+        .req_valid_i(node_req_valid), .req_ready_o(node_req_ready), .req_addr_i(node_req_addr),
+        .resp_valid_o(node_resp_valid), .resp_data_o(node_resp_data)
+    );
+    scene_ram #(.WORDS(TRI_WORDS_ALL), .AW(TRI_AW)) u_tri_ram (
+        .clk(clk), .rst(rst),
+        .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
+        .req_valid_i(tri_req_valid), .req_ready_o(tri_req_ready), .req_addr_i(tri_req_addr),
+        .resp_valid_o(tri_resp_valid), .resp_data_o(tri_resp_data)
+    );
+
+    // ------------------------------------------------------------------ status
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_addr_bits = &{1'b0, mem_addr[31:NODE_AW], mem_addr[31:TRI_AW]};
+    // verilator lint_on UNUSEDSIGNAL
+    assign idle_o = fe_idle && (rq_count == {RQ_CW{1'b0}}) && (hq_count == {HQ_CW{1'b0}})
+                    && !core_busy;
+
+    reg [23:0] beat_q;
+    always @(posedge clk) begin
+        if (rst) beat_q <= 24'd0;
+        else     beat_q <= beat_q + 24'd1;
+    end
+    assign led_o = {beat_q[23], rx_overflow, !fe_idle, core_busy};
+endmodule
+`default_nettype wire

@@ -1,0 +1,49 @@
+`default_nettype none
+// scene_ram: one scene memory (node or triangle records) of 32-bit words.
+//
+// A simple dual-port RAM: a write port driven by the command front end (scene upload) and a
+// request/response read port for rt_core. A read request is always accepted and answered one
+// cycle later, in order. On FPGAs this infers block RAM (iCE40 EBR, ECP5 DP16KD); an external
+// memory controller with a cache can replace this module behind the same read port.
+module scene_ram #(
+    parameter integer WORDS = 1024,   // capacity in 32-bit words
+    parameter integer AW    = 10      // address bits, >= clog2(WORDS)
+) (
+    input  wire          clk,
+    input  wire          rst,
+    // write port (scene upload)
+    input  wire          we_i,
+    input  wire [AW-1:0] waddr_i,
+    input  wire [31:0]   wdata_i,
+    // read port: request
+    input  wire          req_valid_i,
+    output wire          req_ready_o,
+    input  wire [AW-1:0] req_addr_i,
+    // read port: response, one cycle after the request
+    output reg           resp_valid_o,
+    output reg  [31:0]   resp_data_o
+);
+    generate
+        if (WORDS < 1 || (1 << AW) < WORDS) begin : g_bad_aw
+            rtunit_param_error_scene_ram_address_too_narrow u_err();
+        end
+    endgenerate
+
+    reg [31:0] mem [0:WORDS-1];
+
+    always @(posedge clk) begin
+        if (we_i) mem[waddr_i] <= wdata_i;
+    end
+
+    always @(posedge clk) begin
+        resp_data_o <= mem[req_addr_i];
+    end
+
+    always @(posedge clk) begin
+        if (rst) resp_valid_o <= 1'b0;
+        else     resp_valid_o <= req_valid_i;
+    end
+
+    assign req_ready_o = 1'b1;
+endmodule
+`default_nettype wire

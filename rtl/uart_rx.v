@@ -1,0 +1,128 @@
+`default_nettype none
+// uart_rx: 8N1 UART receiver.
+//
+// The pin passes a 2-flop synchronizer. A low level seen in idle starts a character; the
+// start bit is re-sampled at its middle (a high level there is a false start: ignored) and
+// each data bit (LSB first) and the stop bit are sampled one bit time apart from there. The
+// receiver is back in idle right after the stop-bit sample (mid stop bit), so a sender that is
+// a few percent fast is still followed. At large CLKS_PER_BIT the sample point is centred, which
+// tolerates well over +-2% baud mismatch; CLKS_PER_BIT = 4 works with a matched clock.
+//
+// Outputs: a UART cannot be backpressured, so a received byte is a one-cycle strobe:
+// data_valid_o is high for exactly one cycle with data_o valid in that cycle (data_o holds
+// until the next character's data bits arrive). The consumer must take it in that cycle (the
+// front end writes it into a FIFO unconditionally). A stop bit sampled low drops the byte and
+// pulses frame_err_o for one cycle instead; the receiver then waits for the line to return
+// high before looking for the next start bit.
+module uart_rx #(
+    parameter integer CLKS_PER_BIT = 104   // clock cycles per bit (>= 4)
+) (
+    input  wire       clk,
+    input  wire       rst,            // synchronous, active high
+    input  wire       rx_i,           // serial input pin (asynchronous)
+    // received characters
+    output reg        data_valid_o,   // one-cycle strobe: data_o holds a received byte
+    output wire [7:0] data_o,
+    output reg        frame_err_o,    // one-cycle strobe: a character had a low stop bit
+    // status
+    output wire       busy_o          // a character is being received (or just delivered)
+);
+    generate
+        if (CLKS_PER_BIT < 4) begin : g_bad_cpb
+            rtunit_param_error_uart_rx_clks_per_bit u_err ();
+        end
+    endgenerate
+
+    localparam integer CW = $clog2(CLKS_PER_BIT);
+    // sample offset inside a bit, counted from the first cycle the synchronized line is low
+    localparam integer OFF = (CLKS_PER_BIT - 1) / 2;
+    localparam [31:0]   CNT_LAST32  = CLKS_PER_BIT - 1;
+    localparam [31:0]   CNT_START32 = CLKS_PER_BIT - OFF;
+    localparam [CW-1:0] CNT_LAST    = CNT_LAST32[CW-1:0];
+    localparam [CW-1:0] CNT_START   = CNT_START32[CW-1:0];
+
+    localparam [2:0] S_IDLE  = 3'd0,  // waiting for a start bit
+                     S_START = 3'd1,  // timing to the middle of the start bit
+                     S_DATA  = 3'd2,  // sampling 8 data bits
+                     S_STOP  = 3'd3,  // sampling the stop bit
+                     S_WAIT  = 3'd4;  // after a framing error: wait for the line to go high
+
+    reg          rx_meta, rx_s;      // synchronizer
+    reg [2:0]    state;
+    reg [CW-1:0] cnt;                // cycles within the current bit
+    reg [2:0]    bit_idx;
+    reg [7:0]    sr;                 // data shift register, LSB first
+
+    assign data_o = sr;
+    assign busy_o = (state != S_IDLE) || data_valid_o;
+
+    always @(posedge clk) begin
+        if (rst) begin
+            rx_meta      <= 1'b1;
+            rx_s         <= 1'b1;
+            state        <= S_IDLE;
+            cnt          <= {CW{1'b0}};
+            bit_idx      <= 3'd0;
+            sr           <= 8'h00;
+            data_valid_o <= 1'b0;
+            frame_err_o  <= 1'b0;
+        end else begin
+            rx_meta      <= rx_i;
+            rx_s         <= rx_meta;
+            data_valid_o <= 1'b0;
+            frame_err_o  <= 1'b0;
+            case (state)
+                S_IDLE: begin
+                    if (!rx_s) begin
+                        state <= S_START;
+                        cnt   <= CNT_START;   // reaches CNT_LAST after OFF cycles
+                    end
+                end
+                S_START: begin
+                    if (cnt == CNT_LAST) begin
+                        cnt <= {CW{1'b0}};
+                        if (rx_s) begin
+                            state <= S_IDLE;  // false start (glitch)
+                        end else begin
+                            state   <= S_DATA;
+                            bit_idx <= 3'd0;
+                        end
+                    end else begin
+                        cnt <= cnt + 1'b1;
+                    end
+                end
+                S_DATA: begin
+                    if (cnt == CNT_LAST) begin
+                        cnt     <= {CW{1'b0}};
+                        sr      <= {rx_s, sr[7:1]};
+                        bit_idx <= bit_idx + 1'b1;
+                        if (bit_idx == 3'd7)
+                            state <= S_STOP;
+                    end else begin
+                        cnt <= cnt + 1'b1;
+                    end
+                end
+                S_STOP: begin
+                    if (cnt == CNT_LAST) begin
+                        cnt <= {CW{1'b0}};
+                        if (rx_s) begin
+                            data_valid_o <= 1'b1;
+                            state        <= S_IDLE;
+                        end else begin
+                            frame_err_o <= 1'b1;
+                            state       <= S_WAIT;
+                        end
+                    end else begin
+                        cnt <= cnt + 1'b1;
+                    end
+                end
+                S_WAIT: begin
+                    if (rx_s)
+                        state <= S_IDLE;
+                end
+                default: state <= S_IDLE;
+            endcase
+        end
+    end
+endmodule
+`default_nettype wire

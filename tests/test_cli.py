@@ -1,0 +1,251 @@
+"""The ``rtunit`` command line (rtunit.cli) against the pure-Python fake device.
+
+Every device command runs with ``--port`` pointing at a FakeDevice whose trace function is the
+golden model on the scene the CLI uploaded, so trace/render go through the real upload, credit
+and HITS path in well under a second. The error tests check the contract: one line on stderr,
+a non-zero exit status, and no output file (not even a temporary one) left behind.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from rtunit import golden
+from rtunit import protocol as P
+from rtunit.bvh import scene_words
+from rtunit.camera import frame_mesh, random_rays
+from rtunit.cli import main
+from rtunit.fakedev import FakeDevice
+from rtunit.mesh import builtin
+from rtunit.shade import normal_image
+from rtunit.softfloat import FP32
+
+
+@pytest.fixture
+def fake():
+    """A fake device that traces with the golden model against what was uploaded."""
+    with FakeDevice() as f:
+        f.trace_fn = lambda rays: golden.trace(f.scene()[0], f.scene()[1], rays, FP32)
+        yield f
+
+
+@pytest.fixture(autouse=True)
+def no_progress(monkeypatch):
+    monkeypatch.setenv("RTUNIT_PROGRESS", "0")
+
+
+def run(capsys, *argv):
+    """Run the CLI in-process; return (exit status, stdout, stderr)."""
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as e:          # argparse usage errors
+        code = e.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def assert_one_line_error(code, err, *words):
+    assert code not in (0, None)
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("rtunit: error:"), lines[0]
+    for w in words:
+        assert w in lines[0], lines[0]
+
+
+def save_rays(tmp_path, rays, name="rays.npy"):
+    p = tmp_path / name
+    np.save(p, rays)
+    return p
+
+
+def expected(mesh, rays, any_hit=False):
+    packed = scene_words(mesh, FP32)
+    recs = golden.rays_to_words(rays, FP32, any_hit=any_hit)
+    return golden.hits_from_words(golden.trace(packed.node_words, packed.tri_words, recs, FP32))
+
+
+# ------------------------------------------------------------------------------ error paths
+
+
+def test_bad_mesh_path(tmp_path, capsys, fake):
+    rays = save_rays(tmp_path, random_rays(builtin("cube"), 8))
+    out = tmp_path / "hits.npz"
+    code, _, err = run(capsys, "trace", tmp_path / "nope.ply", "--rays", rays, "--out", out,
+                       "--port", fake.url)
+    assert_one_line_error(code, err, "nope.ply")
+    assert not out.exists()
+    assert fake.frames["WRITE"] == 0 and fake.frames["RAYS"] == 0
+
+
+def test_unknown_builtin_scene(tmp_path, capsys, fake):
+    out = tmp_path / "img.png"
+    code, _, err = run(capsys, "render", "no_such_scene", "--size", "8x8", "--out", out,
+                       "--port", fake.url)
+    assert_one_line_error(code, err, "no_such_scene")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("bad", [np.zeros((5, 7)), np.zeros(8), np.zeros((4, 8), np.int32),
+                                 np.zeros((0, 8))], ids=["5x7", "1d", "int32", "empty"])
+def test_bad_rays_array(tmp_path, capsys, fake, bad):
+    rays = save_rays(tmp_path, bad)
+    out = tmp_path / "hits.npz"
+    code, _, err = run(capsys, "trace", "cube", "--rays", rays, "--out", out, "--port", fake.url)
+    assert_one_line_error(code, err, "rays")
+    assert not out.exists()
+    assert fake.frames["RAYS"] == 0
+
+
+def test_rays_file_missing_or_not_npy(tmp_path, capsys, fake):
+    out = tmp_path / "hits.npz"
+    code, _, err = run(capsys, "trace", "cube", "--rays", tmp_path / "none.npy", "--out", out,
+                       "--port", fake.url)
+    assert_one_line_error(code, err, "none.npy")
+    junk = tmp_path / "junk.npy"
+    junk.write_bytes(b"this is not numpy")
+    code, _, err = run(capsys, "trace", "cube", "--rays", junk, "--out", out, "--port", fake.url)
+    assert_one_line_error(code, err, "junk.npy")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("size", ["100", "0x10", "10x0", "axb", "10x10x10", "9000x10", "-4x4"])
+def test_bad_size(tmp_path, capsys, fake, size):
+    out = tmp_path / "img.png"
+    code, _, err = run(capsys, "render", "cube", "--size", size, "--out", out, "--port", fake.url)
+    assert_one_line_error(code, err, "--size")
+    assert not out.exists()
+    assert fake.connections == 0
+
+
+def test_usage_error_is_one_line(tmp_path, capsys):
+    code, _, err = run(capsys, "trace", "cube", "--out", tmp_path / "x.npz")   # no --rays
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and "--rays" in err
+
+
+def test_unreachable_port(tmp_path, capsys):
+    import socket
+
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()                                         # nothing listens there now
+    out = tmp_path / "img.png"
+    code, _, err = run(capsys, "render", "cube", "--size", "4x4", "--out", out,
+                       "--port", f"socket://127.0.0.1:{port}")
+    assert_one_line_error(code, err, str(port))
+    assert not out.exists()
+
+
+def test_scene_too_big_for_device(tmp_path, capsys):
+    with FakeDevice(info={"tri_capacity": 100}) as f:
+        out = tmp_path / "img.png"
+        code, _, err = run(capsys, "render", "sphere:2", "--size", "4x4", "--out", out,
+                           "--port", f.url)
+        assert f.frames["WRITE"] == 0
+    assert_one_line_error(code, err, "320 triangles", "100 triangles")
+    assert not out.exists()
+
+
+def test_device_error_during_trace_writes_nothing(tmp_path, capsys, fake):
+    fake.inject("error", "RAYS", status="BAD_LENGTH")
+    rays = save_rays(tmp_path, random_rays(builtin("cube"), 50))
+    out = tmp_path / "hits.npz"
+    code, _, err = run(capsys, "trace", "cube", "--rays", rays, "--out", out, "--port", fake.url)
+    assert_one_line_error(code, err, "BAD_LENGTH")
+    assert not out.exists()
+    assert [p.name for p in tmp_path.iterdir()] == ["rays.npy"]
+
+
+def test_precision_mismatch_is_refused(tmp_path, capsys):
+    with FakeDevice(info={"exp_w": 5, "man_w": 10}) as f:
+        code, _, err = run(capsys, "render", "cube", "--size", "4x4", "--out",
+                           tmp_path / "i.png", "--port", f.url)
+    assert_one_line_error(code, err, "fp32")
+
+
+# ------------------------------------------------------------------------------ working paths
+
+
+def test_info(capsys, fake):
+    code, out, err = run(capsys, "info", "--port", fake.url)
+    assert code == 0, err
+    fields = dict(line.split(None, 1) for line in out.strip().splitlines())
+    assert fields["name"] == "fake"
+    assert int(fields["node_capacity"]) == fake.info["node_capacity"]
+    assert int(fields["ray_queue"]) == fake.info["ray_queue"]
+    assert int(fields["version"]) == P.VERSION
+
+
+@pytest.mark.parametrize("any_hit", [False, True])
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_trace_matches_golden(tmp_path, capsys, fake, any_hit, dtype):
+    mesh = builtin("sphere:1")
+    rays = random_rays(mesh, 300, seed=3).astype(dtype)
+    path = save_rays(tmp_path, rays)
+    out = tmp_path / "sub" / "hits.npz"
+    argv = ["trace", "sphere:1", "--rays", path, "--out", out, "--port", fake.url]
+    code, stdout, err = run(capsys, *(argv + (["--any-hit"] if any_hit else [])))
+    assert code == 0, err
+    assert str(out) in stdout and "300 rays" in err
+    assert fake.frames["RAYS"] >= 300 // P.RAYS_PER_FRAME
+    got = np.load(out)
+    assert set(got.files) >= {"hit", "t", "u", "v", "prim"}
+    assert got["hit"].dtype == bool and got["prim"].dtype == np.int64
+    for k in ("t", "u", "v"):
+        assert got[k].dtype == np.float32 and got[k].shape == (300,)
+    want = expected(mesh, rays.astype(np.float64), any_hit)
+    for k in ("hit", "t", "u", "v", "prim", "nodes", "tris"):
+        np.testing.assert_array_equal(got[k], want[k], err_msg=k)
+    assert 0 < got["hit"].sum() < 300
+    assert np.all(np.isinf(got["t"][~got["hit"]])) and np.all(got["prim"][~got["hit"]] == -1)
+    assert np.all(np.isfinite(got["t"][got["hit"]]))
+
+
+def test_trace_overwrites_atomically(tmp_path, capsys, fake):
+    mesh = builtin("cube")
+    path = save_rays(tmp_path, random_rays(mesh, 20, seed=1))
+    out = tmp_path / "hits.npz"
+    out.write_bytes(b"old")
+    code, _, err = run(capsys, "trace", "cube", "--rays", path, "--out", out, "--port", fake.url)
+    assert code == 0, err
+    assert np.load(out)["hit"].shape == (20,)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["hits.npz", "rays.npy"]
+
+
+def test_render_matches_golden_image(tmp_path, capsys, fake):
+    mesh = builtin("sphere:2")
+    out = tmp_path / "img.png"
+    code, _, err = run(capsys, "render", "sphere:2", "--size", "24x16", "--out", out,
+                       "--port", fake.url)
+    assert code == 0, err
+    img = np.asarray(Image.open(out))
+    assert img.shape == (16, 24, 3) and img.dtype == np.uint8
+    rays = frame_mesh(mesh, aspect=24 / 16).rays(24, 16)
+    want = expected(mesh, rays)
+    np.testing.assert_array_equal(img, normal_image(want["hit"], want["prim"], mesh, 24, 16))
+    bg = ~want["hit"].reshape(16, 24)
+    assert bg.any() and (~bg).any()
+    assert np.all(img[bg] == 0)                        # black background
+    assert np.all(img[~bg].max(axis=1) > 0)
+
+
+def test_progress_bar_when_enabled(tmp_path, capsys, fake, monkeypatch):
+    monkeypatch.setenv("RTUNIT_PROGRESS", "1")
+    code, _, err = run(capsys, "render", "cube", "--size", "8x8", "--out", tmp_path / "c.png",
+                       "--port", fake.url)
+    assert code == 0
+    assert "render rays:" in err and "64/64" in err and "upload words:" in err
+
+
+def test_golden_mode_needs_no_device(tmp_path, capsys):
+    mesh = builtin("cube")
+    rays = random_rays(mesh, 40, seed=2)
+    path = save_rays(tmp_path, rays)
+    out = tmp_path / "g.npz"
+    code, _, err = run(capsys, "trace", "cube", "--rays", path, "--out", out, "--golden")
+    assert code == 0, err
+    np.testing.assert_array_equal(np.load(out)["t"], expected(mesh, rays)["t"])

@@ -1,0 +1,151 @@
+"""rt_core (traversal + intersection) against the bit-exact golden model.
+
+Every field of every result (hit flags, t, u, v, prim) and the per-ray step counts (node
+records visited, triangle tests) must match rtunit.golden.trace bit for bit, with random gaps
+on the ray stream, random backpressure on the results and random stalls on both memory ports.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import vsim
+from rtunit import camera, golden, mesh as meshmod, protocol as P
+from rtunit.bvh import scene_words
+from rtunit.softfloat import FP32
+
+BUNNY = Path(__file__).resolve().parents[1].parent / "shared" / "scenes" / "bunny.ply"
+
+SOURCES = ["tests/tb/tb_rt_core.v", "rtl/rt_core.v", "rtl/rt_box.v", "rtl/rt_tri.v",
+           "rtl/scene_ram.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
+
+
+def ray_words_to_ints(recs: np.ndarray) -> list[int]:
+    """Pack RAY_DTYPE records into the 296-bit stream word (LSB first: floats, id, flags)."""
+    out = []
+    fields = ("ox", "oy", "oz", "dx", "dy", "dz", "tmin", "tmax", "id")
+    cols = [recs[f].astype(object) for f in fields]
+    fl = recs["flags"].astype(object)
+    for i in range(len(recs)):
+        v = 0
+        for k, c in enumerate(cols):
+            v |= int(c[i]) << (32 * k)
+        v |= int(fl[i]) << 288
+        out.append(v)
+    return out
+
+
+def hit_ints_to_records(words: list[int]) -> np.ndarray:
+    out = np.zeros(len(words), dtype=P.HIT_DTYPE)
+    for i, w in enumerate(words):
+        out[i] = (w & 0xFFFFFFFF, (w >> 32) & 0xFF, (w >> 40) & 0xFFFFFFFF, (w >> 72) & 0xFFFFFFFF,
+                  (w >> 104) & 0xFFFFFFFF, (w >> 136) & 0xFFFFFFFF, (w >> 168) & 0xFFFF,
+                  (w >> 184) & 0xFFFF)
+    return out
+
+
+def run_core(tmp_path: Path, packed, recs: np.ndarray, seed=1, idle=0, bp=0, mem=0,
+             params: dict | None = None):
+    """Run rays through the RTL core; return (HIT_DTYPE results, counters dict)."""
+    nw = 1 << max(10, int(np.ceil(np.log2(max(len(packed.node_words), 2)))))
+    tw = 1 << max(10, int(np.ceil(np.log2(max(len(packed.tri_words), 2)))))
+    prm = {"NODE_WORDS_CAP": nw, "TRI_WORDS_CAP": tw}
+    prm.update(params or {})
+    binary = vsim.build("rt_core", "tb_rt_core", SOURCES, params=prm)
+    vsim.write_hex(tmp_path / "nodes.hex", packed.node_words, 32)
+    vsim.write_hex(tmp_path / "tris.hex", packed.tri_words, 32)
+    vsim.write_hex(tmp_path / "rays.hex", ray_words_to_ints(recs), 296)
+    out = tmp_path / "hits.hex"
+    vsim.run(binary, {"rays": tmp_path / "rays.hex", "nodes": tmp_path / "nodes.hex",
+                      "tris": tmp_path / "tris.hex", "out": out, "n": len(recs), "seed": seed,
+                      "idle": idle, "bp": bp, "mem": mem})
+    lines = out.read_text().split("\n")
+    words = [int(x, 16) for x in lines if x and not x.startswith("cycles")]
+    tail = [x for x in lines if x.startswith("cycles")][0].split()
+    counters = {tail[i]: int(tail[i + 1]) for i in range(0, len(tail), 2)}
+    return hit_ints_to_records(words), counters
+
+
+def assert_same(got: np.ndarray, want: np.ndarray):
+    assert len(got) == len(want)
+    for name in P.HIT_DTYPE.names:
+        bad = np.nonzero(got[name] != want[name])[0]
+        assert len(bad) == 0, (
+            f"field {name} differs on {len(bad)} of {len(got)} rays; first ray {bad[0]}: "
+            f"rtl {got[bad[0]]} golden {want[bad[0]]}")
+
+
+def directed_rays(m) -> np.ndarray:
+    """Hard cases: axis-parallel rays, zero components, origins inside the scene, tmin/tmax
+    cuts, rays through vertices and edges, degenerate directions."""
+    lo, hi = m.vertices.min(0), m.vertices.max(0)
+    c = (lo + hi) / 2
+    ext = float((hi - lo).max())
+    rays = []
+    for ax in range(3):
+        for s in (-1.0, 1.0):
+            d = np.zeros(3)
+            d[ax] = s
+            o = c - d * 2 * ext
+            rays.append([*o, *d, 0.0, np.inf])
+            rays.append([*c, *d, 0.0, np.inf])            # from inside
+            rays.append([*(o + 0.01 * ext), *d, 0.0, ext])  # short tmax
+    for v in m.vertices[m.faces[:8, 0]]:
+        d = v - (c + 2 * ext)
+        rays.append([*(c + 2 * ext), *d, 0.0, np.inf])        # through a vertex
+        rays.append([*(c + 2 * ext), *d, 0.5, 2.0])           # tmin cut
+    p = m.vertices[m.faces[:8, 0]] * 0.5 + m.vertices[m.faces[:8, 1]] * 0.5
+    for v in p:
+        d = v - (c - 2 * ext)
+        rays.append([*(c - 2 * ext), *d, 0.0, np.inf])        # through an edge midpoint
+    rays.append([*c, 0.0, 0.0, 0.0, 0.0, np.inf])             # zero direction
+    rays.append([*c, 1e-30, 1.0, 1e-30, 0.0, np.inf])         # subnormal components
+    rays.append([*(c + 2 * ext), -1.0, -1.0, -1.0, 0.0, np.inf])
+    return np.array(rays, dtype=np.float64)
+
+
+@pytest.mark.parametrize("scene", ["sphere", "random", "cube"])
+def test_core_matches_golden_builtin(tmp_path, scene):
+    m = meshmod.builtin(scene)
+    packed = scene_words(m, FP32)
+    rays = np.concatenate([camera.random_rays(m, 1500, seed=7), directed_rays(m)])
+    recs = golden.rays_to_words(rays, FP32)
+    recs["flags"][::5] = P.RAY_ANY_HIT
+    want = golden.trace(packed.node_words, packed.tri_words, recs, FP32)
+    got, counters = run_core(tmp_path, packed, recs, seed=3, idle=30, bp=30, mem=20)
+    assert_same(got, want)
+    assert counters["visits"] == int(want["nodes"].sum())
+    assert counters["tests"] == int(want["tris"].sum())
+    assert want["flags"].astype(bool).any() and not want["flags"].astype(bool).all()
+
+
+def test_core_stack_depth_and_pipeline_params(tmp_path):
+    """Other pipeline depths and a small stack (overflow flagged, never silent)."""
+    m = meshmod.builtin("random")
+    packed = scene_words(m, FP32)
+    rays = camera.random_rays(m, 400, seed=11)
+    recs = golden.rays_to_words(rays, FP32)
+    for prm in ({"ADD_STAGES": 1, "MUL_STAGES": 1}, {"ADD_STAGES": 3, "MUL_STAGES": 3, "STACK_DEPTH": 2}):
+        want = golden.trace(packed.node_words, packed.tri_words, recs, FP32,
+                            stack_depth=prm.get("STACK_DEPTH", 32))
+        got, _ = run_core(tmp_path, packed, recs, seed=5, idle=10, bp=50, mem=30, params=prm)
+        assert_same(got, want)
+    assert (want["flags"] & P.SPEC["hit_flags"]["OVERFLOW"]).any()
+
+
+def test_core_matches_golden_bunny(tmp_path):
+    """10,000 random rays over the bunny, bit for bit."""
+    if not BUNNY.exists():
+        pytest.skip(f"bunny not found at {BUNNY} (shared test data)")
+    m = meshmod.load_mesh(BUNNY)
+    packed = scene_words(m, FP32)
+    rays = camera.random_rays(m, 10000, seed=2026)
+    recs = golden.rays_to_words(rays, FP32)
+    want = golden.trace(packed.node_words, packed.tri_words, recs, FP32)
+    got, counters = run_core(tmp_path, packed, recs, seed=9, idle=5, bp=10, mem=5)
+    assert_same(got, want)
+    hit = (want["flags"] & 1) != 0
+    assert 0.2 < hit.mean() < 0.95

@@ -1,0 +1,87 @@
+"""Build and run Verilator testbenches for the RTL unit tests.
+
+Every RTL unit test follows one pattern: Python (the golden model) writes stimulus vectors to a
+hex file, a small self-checking-free Verilog testbench in ``tests/tb/`` streams them through the
+device under test with random idle cycles and backpressure, writes what comes out to another hex
+file, and Python compares it bit for bit with the golden model.
+
+``build`` caches binaries under ``build/vsim/<name>-<hash>/`` keyed on the sources, defines and
+parameters, so a parameter sweep builds each point once.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+BUILD = ROOT / "build"
+VERILATOR = os.environ.get("VERILATOR", str(ROOT / ".venv" / "bin" / "verilator-cli"))
+GEN = BUILD / "gen"
+
+
+def ensure_protocol_header() -> Path:
+    """Generate build/gen/rt_protocol.vh if missing (make does this too)."""
+    from rtunit import protocol
+
+    out = GEN / "rt_protocol.vh"
+    if not out.exists() or out.stat().st_mtime < (ROOT / "fw" / "protocol.toml").stat().st_mtime:
+        protocol.main(["verilog", str(out)])
+    return out
+
+
+def build(name: str, top: str, sources: list[str], params: dict | None = None,
+          defines: dict | None = None, extra: list[str] | None = None) -> Path:
+    """Verilate ``sources`` (paths relative to the repo root) with ``top`` as top module.
+
+    Returns the path of the built binary.
+    """
+    ensure_protocol_header()
+    params = params or {}
+    defines = defines or {}
+    srcs = [ROOT / s for s in sources]
+    h = hashlib.sha1()
+    for s in srcs:
+        h.update(s.read_bytes())
+    h.update((GEN / "rt_protocol.vh").read_bytes())
+    h.update(repr((top, sorted(params.items()), sorted(defines.items()), extra)).encode())
+    out = BUILD / "vsim" / f"{name}-{h.hexdigest()[:12]}"
+    binary = out / "Vsim"
+    if binary.exists():
+        return binary
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = [VERILATOR, "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
+           "-Wno-style", "--top-module", top, "-o", "Vsim", "--Mdir", str(out),
+           f"-I{GEN}", f"-I{ROOT / 'rtl'}"]
+    cmd += [f"-G{k}={v}" for k, v in params.items()]
+    cmd += [f"+define+{k}={v}" for k, v in defines.items()]
+    cmd += extra or []
+    cmd += [str(s) for s in srcs]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0 or not binary.exists():
+        raise RuntimeError(f"verilator failed for {name}:\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")
+    return binary
+
+
+def run(binary: Path, plusargs: dict | None = None, timeout: float = 600) -> str:
+    """Run a built testbench with ``+key=value`` plusargs; return its stdout."""
+    args = [str(binary)] + [f"+{k}={v}" for k, v in (plusargs or {}).items()]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=timeout)
+    if r.returncode != 0:
+        raise RuntimeError(f"{binary} failed ({r.returncode}):\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")
+    return r.stdout
+
+
+def write_hex(path: Path, rows, width_bits: int) -> None:
+    """Write an iterable of ints, one zero-padded hex word per line ($readmemh format)."""
+    digits = (width_bits + 3) // 4
+    with open(path, "w") as f:
+        for r in rows:
+            f.write(f"{int(r):0{digits}x}\n")
+
+
+def read_hex(path: Path) -> list[int]:
+    """Read hex words, one per line, as written by a testbench's $fwrite."""
+    return [int(line, 16) for line in Path(path).read_text().split() if line.strip()]
