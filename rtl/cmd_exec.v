@@ -8,15 +8,19 @@
 // body cmd, seq, len (u16 LE), payload (rsp_last_o on its final byte; frame_tx adds the sync
 // byte and the CRC). Nothing is acted on unless the frame's CRC matched.
 //
+// Problems with the frame itself (TOO_LONG, BAD_CRC, BAD_LENGTH, UNKNOWN_CMD) are answered
+// with an ERROR frame; the outcome of a well-formed WRITE or SCENE is the status byte of its
+// own answer (OK, OUT_OF_RANGE, TOO_BIG), as rtunit.fakedev models it.
 //   too long         -> ERROR (0xFF) [TOO_LONG]
 //   bad CRC          -> ERROR [BAD_CRC]                         (nothing else happens)
 //   INFO   (LEN 0)   -> INFO|0x80 with the INFO record built from the parameters
 //   WRITE  mem u8, addr u32, words u32...: (LEN-5) must be a positive multiple of 4
-//                       (else [BAD_LENGTH]); mem must be NODE/TRI and addr..addr+n-1 must lie
-//                       inside NODE_CAP*NODE_WORDS / TRI_CAP*TRI_WORDS words (else
-//                       [OUT_OF_RANGE]); only then are the words written, one mem_we_o pulse
-//                       per word, then WRITE|0x80 [OK]
-//   SCENE  nodes u32, tris u32 (LEN 8, else [BAD_LENGTH]) -> SCENE|0x80 [OK] or [TOO_BIG]
+//                       (else ERROR [BAD_LENGTH]); mem must be NODE/TRI and addr..addr+n-1
+//                       must lie inside NODE_CAP*NODE_WORDS / TRI_CAP*TRI_WORDS words (else
+//                       WRITE|0x80 [OUT_OF_RANGE]); only then are the words written, one
+//                       mem_we_o pulse per word, then WRITE|0x80 [OK]
+//   SCENE  nodes u32, tris u32 (LEN 8, else ERROR [BAD_LENGTH]) -> SCENE|0x80 [OK] or
+//                       [TOO_BIG] (nodes > NODE_CAP or tris > TRI_CAP)
 //   RAYS   k*37 bytes, k >= 1 (else ERROR [BAD_LENGTH]): each record is unpacked into the
 //                       296-bit ray word (record byte i = word bits 8i+7..8i) and pushed on the
 //                       ray stream (waiting for ray_ready_i); no response on success
@@ -327,18 +331,20 @@ module cmd_exec #(
                                     end
                                 end
                                 CMD_WRITE: begin
-                                    rsp_cmd <= RESP_WRITE;
-                                    if (frame_len_i >= 16'd9 && frame_len_i[1:0] == 2'b01)
-                                        state <= X_WHDR;
-                                    else
+                                    if (frame_len_i >= 16'd9 && frame_len_i[1:0] == 2'b01) begin
+                                        rsp_cmd <= RESP_WRITE;
+                                        state   <= X_WHDR;
+                                    end else begin
                                         rsp_status <= ST_BAD_LENGTH;
+                                    end
                                 end
                                 CMD_SCENE: begin
-                                    rsp_cmd <= RESP_SCENE;
-                                    if (frame_len_i == 16'd8)
-                                        state <= X_SCENE;
-                                    else
+                                    if (frame_len_i == 16'd8) begin
+                                        rsp_cmd <= RESP_SCENE;
+                                        state   <= X_SCENE;
+                                    end else begin
                                         rsp_status <= ST_BAD_LENGTH;
+                                    end
                                 end
                                 CMD_RAYS: begin
                                     state <= X_RCHK;

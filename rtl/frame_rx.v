@@ -250,6 +250,19 @@ module frame_rx #(
     wire [15:0] f_cp  = f_crc_prefix(f_c4, f_buf, idx);
     wire [15:0] f_all = f_crc_prefix(f_c4, f_buf, frame_len_o);
 
+    // bytes taken (input or rescan) since the sync byte that started the current frame
+    reg [15:0] f_nb;
+    always @(posedge clk) begin
+        if (rst)
+            f_nb <= 16'd0;
+        else if (take) begin
+            if (state == S_HUNT)
+                f_nb <= 16'd0;
+            else
+                f_nb <= f_nb + 1'b1;
+        end
+    end
+
     // last two bytes taken from the input port
     reg [7:0] f_b1, f_b2;   // most recent, the one before
     always @(posedge clk) begin
@@ -261,6 +274,12 @@ module frame_rx #(
 
     always @* begin
         if (f_past_valid && !rst) begin
+            // a frame is presented only once complete: cmd, seq, len, LEN payload bytes and
+            // the two CRC bytes were taken after its sync byte (a too-long one after LEN)
+            if (frame_valid_o && !frame_too_long_o)
+                assert(f_nb == 16'd6 + frame_len_o);
+            if (frame_valid_o && frame_too_long_o)
+                assert(f_nb == 16'd4);
             // the main property
             if (frame_valid_o && frame_crc_ok_o)
                 assert(!frame_too_long_o && frame_len_o <= MAXP && f_all == {f_b1, f_b2});
@@ -279,15 +298,17 @@ module frame_rx #(
             assert(state <= S_PRESENT);
             assert(replay_cnt <= 3'd4);
             case (state)
-                S_CMD:  assert(crc == 16'hFFFF && replay_cnt <= 3'd3);
-                S_SEQ:  assert(crc == f_c1 && replay_cnt <= 3'd2);
-                S_LEN0: assert(crc == f_c2 && replay_cnt <= 3'd1);
-                S_LEN1: assert(crc == f_c3 && replay_cnt == 3'd0);
+                S_CMD:  assert(crc == 16'hFFFF && replay_cnt <= 3'd3 && f_nb == 16'd0);
+                S_SEQ:  assert(crc == f_c1 && replay_cnt <= 3'd2 && f_nb == 16'd1);
+                S_LEN0: assert(crc == f_c2 && replay_cnt <= 3'd1 && f_nb == 16'd2);
+                S_LEN1: assert(crc == f_c3 && replay_cnt == 3'd0 && f_nb == 16'd3);
                 S_PAY:  assert(crc == f_cp && replay_cnt == 3'd0 && frame_len_o <= MAXP &&
-                               frame_len_o != 16'd0 && idx < frame_len_o);
-                S_CRC0: assert(crc == f_all && replay_cnt == 3'd0 && frame_len_o <= MAXP);
+                               frame_len_o != 16'd0 && idx < frame_len_o &&
+                               f_nb == 16'd4 + idx);
+                S_CRC0: assert(crc == f_all && replay_cnt == 3'd0 && frame_len_o <= MAXP &&
+                               f_nb == 16'd4 + frame_len_o);
                 S_CRC1: assert(crc == f_all && replay_cnt == 3'd0 && frame_len_o <= MAXP &&
-                               crc_lo == f_b1);
+                               crc_lo == f_b1 && f_nb == 16'd5 + frame_len_o);
                 S_PRESENT: begin
                     if (frame_too_long_o)
                         assert(replay_cnt == 3'd4);

@@ -20,7 +20,7 @@ module rtunit_top #(
     parameter integer EXP_W        = 8,          // float exponent bits
     parameter integer MAN_W        = 23,         // float fraction bits
     parameter integer INTERSECTOR  = 0,          // 0: Moller-Trumbore
-    parameter [127:0] NAME         = "fp32",     // configuration name reported in INFO
+    parameter [127:0] NAME         = "fp32-mt",  // configuration name reported in INFO
     // capacities
     parameter integer NODE_CAP     = 1024,       // BVH node records
     parameter integer TRI_CAP      = 1024,       // triangle records

@@ -25,8 +25,11 @@ from rtunit.softfloat import FP32
 
 @pytest.fixture
 def fake():
-    """A fake device that traces with the golden model against what was uploaded."""
-    with FakeDevice() as f:
+    """A fake device that traces with the golden model against what was uploaded.
+
+    A deep ray queue lets the host send full RAYS frames, so the golden model runs on fewer,
+    larger batches (it is the slow part of these tests)."""
+    with FakeDevice(info={"ray_queue": 128}) as f:
         f.trace_fn = lambda rays: golden.trace(f.scene()[0], f.scene()[1], rays, FP32)
         yield f
 
@@ -249,3 +252,9 @@ def test_golden_mode_needs_no_device(tmp_path, capsys):
     code, _, err = run(capsys, "trace", "cube", "--rays", path, "--out", out, "--golden")
     assert code == 0, err
     np.testing.assert_array_equal(np.load(out)["t"], expected(mesh, rays)["t"])
+
+
+def test_sim_unknown_board_is_usage_error(capsys):
+    code, out, err = run(capsys, "sim", "--board", "no-such-board")
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and "no-such-board" in err

@@ -146,3 +146,16 @@ def test_clks_per_bit_mismatch_is_refused(binary):
 def test_bad_option_is_reported(binary):
     with pytest.raises(SimulatorError, match="unknown option"):
         Simulator(binary, extra_args=["--bogus"]).start()
+
+
+def test_port_in_use_is_one_line_reason(binary):
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        with pytest.raises(SimulatorError) as e:
+            Simulator(binary, port=port).start()
+    first = str(e.value).splitlines()[0]
+    assert "exited with code 2" in first and f"bind 127.0.0.1:{port}" in first

@@ -280,7 +280,10 @@ class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (``rtunit: error: ...``), exit status 2."""
 
     def error(self, message: str):  # noqa: D401 - argparse API
-        self.exit(2, f"{self.prog}: error: {message} (try --help)\n")
+        sub = self.prog.split()[1:]
+        where = f"{' '.join(sub)}: " if sub else ""
+        self.exit(2, f"rtunit: error: {where}{message} (try rtunit {' '.join(sub)} --help)\n"
+                  .replace("rtunit  --help", "rtunit --help"))
 
 
 def _parser() -> argparse.ArgumentParser:

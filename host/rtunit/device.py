@@ -378,13 +378,33 @@ class Device:
             raise too_big
         self.write_mem(P.MEM["NODE"], 0, nodes, progress)
         self.write_mem(P.MEM["TRI"], 0, tris, progress)
+        self.declare_scene(n_records, n_tris)
+
+    def declare_scene(self, n_records: int, n_tris: int) -> None:
+        """Send SCENE: the first ``n_records`` node and ``n_tris`` triangle records are the scene.
+
+        The device checks the counts against its capacity itself (``upload`` has already
+        checked them against INFO before writing).
+
+        Raises
+        ------
+        SceneTooBig
+            The device answered TOO_BIG.
+        DeviceError
+            Any other non-OK answer.
+        """
+        n_records, n_tris = int(n_records), int(n_tris)
         rec = np.zeros(1, P.SCENE_DTYPE)
         rec["nodes"] = n_records
         rec["tris"] = n_tris
         pay = self._transact(P.CMD["SCENE"], rec.tobytes())
         status = pay[0] if pay else P.STATUS["OK"]
         if status == P.STATUS["TOO_BIG"]:
-            raise too_big
+            info = self.last_info
+            cap = (f" (INFO said it holds {info.tri_capacity} triangles / "
+                   f"{info.node_capacity} nodes)" if info is not None else "")
+            raise SceneTooBig(f"scene needs {n_tris} triangles / {n_records} nodes; the device "
+                              f"answered TOO_BIG{cap}")
         if status != P.STATUS["OK"]:
             raise DeviceError(f"SCENE refused by device: {_status_name(status)}")
 

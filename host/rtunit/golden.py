@@ -112,7 +112,6 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     any_hit = (rays["flags"].astype(np.int64) & P.RAY_ANY_HIT) != 0
     one = U64(f.one)
     inv = f.div(np.full((n, 3), one, dtype=U64), d)
-    inv_neg = (inv >> U64(f.width - 1)) & U64(1) == 1
 
     hit = np.zeros(n, dtype=bool)
     overflow = np.zeros(n, dtype=bool)
@@ -134,25 +133,13 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
         a = np.nonzero(active)[0]
         rec = nodes_mem[node[a]]                      # (A, 14)
         cnt_nodes[a] += 1
-        tn_c, hit_c = [], []
+        tn_c, box_c = box_test(f, rec, o[a], inv[a], tmin[a], tbest[a])
+        hit_c = []
         for c in range(2):
-            tn = tmin[a].copy()
-            tf = tbest[a].copy()
-            for ax in range(3):
-                lo = rec[:, 6 * c + 2 * ax]
-                hi = rec[:, 6 * c + 2 * ax + 1]
-                t0 = f.mul(f.sub(lo, o[a, ax]), inv[a, ax])
-                t1 = f.mul(f.sub(hi, o[a, ax]), inv[a, ax])
-                sw = inv_neg[a, ax]
-                t0, t1 = np.where(sw, t1, t0), np.where(sw, t0, t1)
-                tn = np.where(f.lt(tn, t0), t0, tn)
-                tf = np.where(f.lt(t1, tf), t1, tf)
             meta = rec[:, 12 + c]
             is_leaf = (meta & leaf_bit) != 0
             count = ((meta >> U64(P.META_COUNT_LSB)) & U64(P.META_COUNT_MAX)).astype(np.int64)
-            nonempty = ~is_leaf | (count > 0)
-            hit_c.append(~f.lt(tf, tn) & nonempty)
-            tn_c.append(tn)
+            hit_c.append(box_c[c] & (~is_leaf | (count > 0)))   # an empty leaf is never hit
         meta0, meta1 = rec[:, 12], rec[:, 13]
         first1 = f.lt(tn_c[1], tn_c[0])               # child 1 is nearer (ties: child 0)
         metas = (np.where(first1, meta1, meta0), np.where(first1, meta0, meta1))
@@ -225,6 +212,45 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     out["nodes"] = np.minimum(cnt_nodes, 0xFFFF)
     out["tris"] = np.minimum(cnt_tris, 0xFFFF)
     return out
+
+
+def box_test(f: FloatFormat, rec: np.ndarray, o: np.ndarray, inv: np.ndarray,
+             tmin: np.ndarray, tbest: np.ndarray):
+    """Slab test of a node record's two child boxes, exactly as rt_box computes it.
+
+    Parameters
+    ----------
+    rec : (M, >=12) uint64
+        Node records; words 0..11 are c0.lo_x c0.hi_x c0.lo_y ... c1.hi_z.
+    o, inv : (M, 3) uint64
+        Ray origin and 1/d bit patterns.
+    tmin, tbest : (M,) uint64
+        The interval the boxes are clipped to.
+
+    Returns
+    -------
+    tn : tuple of two (M,) uint64
+        Entry distance of child 0 and child 1.
+    hit : tuple of two (M,) bool
+        ``!(tf < tn)`` per child (a NaN interval end counts as a hit).
+    """
+    inv_neg = ((inv >> U64(f.width - 1)) & U64(1)) == 1
+    tn_c, hit_c = [], []
+    for c in range(2):
+        tn = np.array(tmin, dtype=U64, copy=True)
+        tf = np.array(tbest, dtype=U64, copy=True)
+        for ax in range(3):
+            lo = rec[:, 6 * c + 2 * ax]
+            hi = rec[:, 6 * c + 2 * ax + 1]
+            t0 = f.mul(f.sub(lo, o[:, ax]), inv[:, ax])
+            t1 = f.mul(f.sub(hi, o[:, ax]), inv[:, ax])
+            sw = inv_neg[:, ax]
+            t0, t1 = np.where(sw, t1, t0), np.where(sw, t0, t1)
+            tn = np.where(f.lt(tn, t0), t0, tn)
+            tf = np.where(f.lt(t1, tf), t1, tf)
+        hit_c.append(~f.lt(tf, tn))
+        tn_c.append(tn)
+    return tuple(tn_c), tuple(hit_c)
 
 
 def _dot(f: FloatFormat, a: list, b: list) -> np.ndarray:

@@ -303,12 +303,17 @@ class Simulator:
         return line
 
     def _stderr_tail(self) -> str:
+        """The harness's stderr for an error message: its last line first (so a one-line
+        report shows the reason), then the rest."""
         try:
             self._stderr.flush()
             text = self._stderr_path.read_text(errors="replace").strip()
         except (OSError, AttributeError):
             return ""
-        return (":\n" + text[-2000:]) if text else ""
+        if not text:
+            return ""
+        lines = text.splitlines()
+        return f": {lines[-1]}" + ("\n" + "\n".join(lines[-30:]) if len(lines) > 1 else "")
 
     @property
     def running(self) -> bool:

@@ -1,0 +1,433 @@
+"""rt_frontend as a unit: host frames in on the UART pin, everything that comes out checked.
+
+The testbench (tests/tb/tb_rt_frontend.v) serializes a host script of bytes built here with
+protocol.encode_frame, models the core side (ray queue, a toy core computing each result from
+its ray, hit queue) and logs the TX line, the scene-memory writes and the ray words. Python
+decodes the TX line (8N1) with protocol.FrameDecoder and checks:
+
+* every answer frame: command, seq and payload, both against explicit expectations written
+  next to each request and against rtunit.fakedev (the host-side model of the device's
+  protocol behaviour) fed the same byte stream; INFO fields equal the RTL parameters;
+* the memory writes, word for word, and that refused WRITEs write nothing;
+* the ray words and the results (ids, order, every field), HITS framing and seq;
+* STATS counters against what the testbench counted, and clearing;
+* credit flow: the script never has more than RAY_QUEUE rays outstanding and the RX FIFO
+  never overflows, even with the core stalled until the ray queue is full; sending far beyond
+  the credit with the core stalled does raise rx_overflow_o.
+
+Also crc16 against protocol.crc16.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import vsim
+from rtunit import fakedev, protocol as P
+from test_uart import line_levels
+
+SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/rt_frontend.v", "rtl/uart_rx.v", "rtl/uart_tx.v",
+           "rtl/sync_fifo.v", "rtl/crc16.v", "rtl/frame_rx.v", "rtl/frame_tx.v",
+           "rtl/cmd_exec.v"]
+
+# testbench defaults (tb_rt_frontend.v) and a second configuration
+CONF_A = dict(CLKS_PER_BIT=4, CLOCK_HZ=48000000, BAUD=12000000, EXP_W=8, MAN_W=23,
+              INTERSECTOR=0, STACK_DEPTH=24, NODE_CAP=20, TRI_CAP=30, RAY_QUEUE=32,
+              HIT_QUEUE=8, NAME="tb-frontend")
+CONF_B = dict(CLKS_PER_BIT=5, CLOCK_HZ=25000000, BAUD=5000000, EXP_W=5, MAN_W=10,
+              INTERSECTOR=0, STACK_DEPTH=7, NODE_CAP=3, TRI_CAP=2, RAY_QUEUE=8,
+              HIT_QUEUE=2, NAME="b")
+
+ERR = P.RESP["ERROR"]
+ST = P.STATUS
+
+
+class Script:
+    """A host script for the testbench plus the answers each request must get.
+
+    ``items`` are the testbench's 32-bit script words; ``stream`` the bytes sent;
+    ``expect`` a list of (resp cmd, seq, payload or None) in answer order (None: checked
+    elsewhere, i.e. INFO/STATS records).
+    """
+
+    def __init__(self, conf: dict) -> None:
+        self.conf = conf
+        self.items: list[int] = []
+        self.stream = bytearray()
+        self.expect: list[tuple[int, int, bytes | None]] = []
+        self.seq = 0
+        self.rays: list[np.ndarray] = []
+        self.n_rays = 0
+        self.writes: list[tuple[int, int, np.ndarray]] = []   # accepted WRITEs
+
+    def raw(self, data: bytes) -> None:
+        self.items += list(data)
+        self.stream += data
+
+    def frame(self, cmd: int, payload: bytes = b"", answer=None, status: int | None = None,
+              seq: int | None = None) -> int:
+        """Send a frame; ``answer`` = expected resp cmd (payload [status] if ``status``)."""
+        s = self.seq if seq is None else seq
+        self.seq = (self.seq + 1) & 0xFF
+        self.raw(P.encode_frame(cmd, s, payload))
+        if answer is not None:
+            self.expect.append((answer, s, None if status is None else bytes([status])))
+        return s
+
+    def write(self, mem: int, addr: int, words: np.ndarray, status: int = ST["OK"]) -> None:
+        hdr = np.zeros(1, P.WRITE_HDR_DTYPE)
+        hdr["mem"], hdr["addr"] = mem, addr
+        w = np.asarray(words, dtype="<u4")
+        self.frame(P.CMD["WRITE"], hdr.tobytes() + w.tobytes(), P.RESP["WRITE"], status)
+        if status == ST["OK"]:
+            self.writes.append((mem, addr, w))
+
+    def scene(self, nodes: int, tris: int, status: int) -> None:
+        rec = np.zeros(1, P.SCENE_DTYPE)
+        rec["nodes"], rec["tris"] = nodes, tris
+        self.frame(P.CMD["SCENE"], rec.tobytes(), P.RESP["SCENE"], status)
+
+    def info(self) -> None:
+        self.frame(P.CMD["INFO"], b"", P.RESP["INFO"])
+
+    def stats(self, clear: int) -> None:
+        self.frame(P.CMD["STATS"], bytes([clear]), P.RESP["STATS"])
+
+    def send_rays(self, rays: np.ndarray, rng: np.random.Generator, max_k: int) -> None:
+        """RAYS frames of random size, each sent only when within the credit."""
+        credits = self.conf["RAY_QUEUE"]
+        i = 0
+        while i < len(rays):
+            k = int(min(rng.integers(1, max_k + 1), len(rays) - i))
+            need = self.n_rays + k - credits
+            if need > 0:
+                self.wait_hits(need)
+            part = rays[i:i + k]
+            self.frame(P.CMD["RAYS"], part.tobytes())
+            self.rays.append(part)
+            self.n_rays += k
+            i += k
+
+    def wait_hits(self, n: int) -> None:
+        self.items.append(0x1000_0000 | n)
+
+    def wait(self, cycles: int) -> None:
+        self.items.append(0x2000_0000 | cycles)
+
+    def quiet(self) -> None:
+        self.items.append(0x3000_0000)
+
+    def stall(self, on: bool) -> None:
+        self.items.append(0x4000_0000 | int(on))
+
+
+def random_rays(rng: np.random.Generator, n: int, first_id: int) -> np.ndarray:
+    """RAY_DTYPE records with random words (the front end never looks inside the floats)."""
+    r = np.zeros(n, P.RAY_DTYPE)
+    for name in P.RAY_DTYPE.names:
+        hi = 256 if name == "flags" else 1 << 32
+        r[name] = rng.integers(0, hi, n, dtype=np.uint64)
+    r["id"] = np.arange(first_id, first_id + n, dtype=np.uint32)
+    return r
+
+
+def toy_results(rays: np.ndarray) -> np.ndarray:
+    """What the testbench's toy core returns for ``rays`` (RAY_DTYPE, shape (n,))."""
+    u = lambda a: rays[a].astype(np.uint64)  # noqa: E731
+    m = np.uint64(0xFFFFFFFF)
+    h = np.zeros(len(rays), P.HIT_DTYPE)
+    h["id"] = rays["id"]
+    h["flags"] = (rays["flags"] & 1) ^ (rays["id"] & 1)
+    h["t"] = rays["ox"] ^ rays["dx"]
+    h["u"] = (u("oy") + u("dy")) & m
+    h["v"] = (u("oz") - u("dz") + np.uint64(1 << 32)) & m
+    h["prim"] = rays["tmin"] ^ rays["tmax"] ^ rays["id"]
+    h["nodes"] = (u("id") + np.uint64(1)) & np.uint64(0xFFFF)
+    h["tris"] = u("flags") * np.uint64(3)
+    return h
+
+
+def expected_info(conf: dict) -> bytes:
+    rec = np.zeros(1, P.INFO_DTYPE)
+    rec["version"] = P.VERSION
+    for f, k in (("exp_w", "EXP_W"), ("man_w", "MAN_W"), ("intersector", "INTERSECTOR"),
+                 ("stack_depth", "STACK_DEPTH"), ("node_capacity", "NODE_CAP"),
+                 ("tri_capacity", "TRI_CAP"), ("clock_hz", "CLOCK_HZ"), ("baud", "BAUD"),
+                 ("ray_queue", "RAY_QUEUE"), ("hit_queue", "HIT_QUEUE")):
+        rec[f] = conf[k]
+    rec["max_payload"] = P.MAX_PAYLOAD
+    rec["name"][0] = np.frombuffer(conf["NAME"].encode().ljust(16, b"\0"), np.uint8)
+    return rec.tobytes()
+
+
+def decode_uart(levels: np.ndarray, cpb: int) -> bytes:
+    """8N1 bytes on a per-cycle line (sampled mid-bit); asserts every stop bit is high."""
+    out = bytearray()
+    i = 0
+    n = len(levels)
+    falls = np.nonzero((levels[1:] == 0) & (levels[:-1] == 1))[0] + 1
+    for f in falls:
+        if f < i:
+            continue
+        mids = f + cpb // 2 + cpb * np.arange(10)
+        assert mids[-1] < n, "line ends inside a character"
+        bits = levels[mids]
+        assert bits[0] == 0 and bits[9] == 1, f"bad character at cycle {f}"
+        out.append(int(sum(int(b) << k for k, b in enumerate(bits[1:9]))))
+        i = f + 10 * cpb - cpb // 2   # after the middle of the stop bit
+    return bytes(out)
+
+
+def run_frontend(tmp_path: Path, conf: dict, script: Script, *, seed: int = 1, corebp: int = 0,
+                 lat: int = 1, tag: str = "") -> dict:
+    params = {k: (f'"{v}"' if k == "NAME" else v) for k, v in conf.items()}
+    binary = vsim.build("rt_frontend", "tb_rt_frontend", SOURCES, params=params)
+    inp = tmp_path / f"script{tag}.hex"
+    out = tmp_path / f"events{tag}.txt"
+    vsim.write_hex(inp, script.items, 32)
+    vsim.run(binary, {"in": inp, "out": out, "n": len(script.items), "seed": seed,
+                      "corebp": corebp, "lat": lat}, timeout=300)
+    ev: dict = {"tx": [], "mem": [], "ray": [], "ovf": [], "end": None, "timeout": None}
+    for ln in out.read_text().split("\n"):
+        f = ln.split()
+        if not f:
+            continue
+        if f[0] == "tx":
+            ev["tx"].append((int(f[1]), int(f[2])))
+        elif f[0] == "mem":
+            ev["mem"].append((int(f[2]), int(f[3], 16), int(f[4], 16)))
+        elif f[0] == "ray":
+            ev["ray"].append(int(f[2], 16))
+        elif f[0] == "ovf":
+            ev["ovf"].append(int(f[1]))
+        elif f[0] in ("end", "timeout"):
+            ev[f[0]] = [int(x) for x in f[1:]]
+    assert ev["timeout"] is None, f"testbench timed out at cycle {ev['timeout']}"
+    end = ev["end"][0] + 1
+    ev["bytes"] = decode_uart(line_levels(ev["tx"], end), conf["CLKS_PER_BIT"])
+    dec = P.FrameDecoder()
+    ev["frames"] = dec.feed(ev["bytes"])
+    ev["skipped"] = dec.skipped
+    ev["leftover"] = bytes(dec.buf)
+    return ev
+
+
+def fake_answers(conf: dict, stream: bytes) -> tuple[list, fakedev.FakeDevice]:
+    """The answers rtunit.fakedev gives to ``stream`` (RAYS are queued there, not answered)."""
+    info = dict(exp_w=conf["EXP_W"], man_w=conf["MAN_W"], intersector=conf["INTERSECTOR"],
+                stack_depth=conf["STACK_DEPTH"], node_capacity=conf["NODE_CAP"],
+                tri_capacity=conf["TRI_CAP"], clock_hz=conf["CLOCK_HZ"], baud=conf["BAUD"],
+                ray_queue=conf["RAY_QUEUE"], hit_queue=conf["HIT_QUEUE"], name=conf["NAME"])
+    fake = fakedev.FakeDevice(info=info)
+    sent = []
+    fake._send = lambda code, seq, payload=b"": sent.append((code, seq, bytes(payload)))
+    fake._rx += stream
+    fake._parse()
+    return sent, fake
+
+
+def check_common(ev: dict, script: Script, conf: dict) -> list:
+    """Checks every run shares; returns the non-HITS frames."""
+    assert not ev["ovf"], "RX FIFO overflowed within the credit"
+    assert ev["skipped"] == 0 and ev["leftover"] == b"", "stray bytes on TX"
+    assert all(ok for *_, ok in ev["frames"]), "a device frame failed its CRC"
+    hits_f = [f for f in ev["frames"] if f[0] == P.RESP["HITS"]]
+    other = [f[:3] for f in ev["frames"] if f[0] != P.RESP["HITS"]]
+    # answers: explicit expectations
+    assert len(other) == len(script.expect), (other, script.expect)
+    for (cmd, seq, pay), (wcmd, wseq, wpay) in zip(other, script.expect):
+        assert (cmd, seq) == (wcmd, wseq), ((cmd, seq, pay), (wcmd, wseq, wpay))
+        if wpay is not None:
+            assert pay == wpay, (cmd, seq, pay, wpay)
+        if cmd == P.RESP["INFO"]:
+            assert pay == expected_info(conf)
+        if cmd == P.RESP["STATS"]:
+            assert len(pay) == P.STATS_DTYPE.itemsize
+    # answers: same as the host's model of the device (STATS values differ: counters)
+    fake, fk = fake_answers(conf, bytes(script.stream))
+    assert [f[:2] for f in fake] == [f[:2] for f in other]
+    for a, b in zip(fake, other):
+        if a[0] != P.RESP["STATS"]:
+            assert a[2] == b[2], (a, b)
+    # memory writes, in order, exactly the accepted WRITEs
+    want = [(mem, addr + i, int(x)) for mem, addr, w in script.writes for i, x in enumerate(w)]
+    assert ev["mem"] == want
+    node = np.zeros_like(fk.node_mem)
+    tri = np.zeros_like(fk.tri_mem)
+    for sel, a, d in ev["mem"]:
+        (tri if sel else node)[a] = d
+    np.testing.assert_array_equal(node, fk.node_mem)
+    np.testing.assert_array_equal(tri, fk.tri_mem)
+    # rays and results
+    rays = np.concatenate(script.rays) if script.rays else np.zeros(0, P.RAY_DTYPE)
+    assert ev["ray"] == [int.from_bytes(r.tobytes(), "little") for r in rays]
+    got = np.frombuffer(b"".join(f[2] for f in hits_f), P.HIT_DTYPE)
+    assert all(len(f[2]) % P.HIT_DTYPE.itemsize == 0 and 0 < len(f[2]) <= P.MAX_PAYLOAD
+               for f in hits_f)
+    np.testing.assert_array_equal(got, toy_results(rays))
+    assert [f[1] for f in hits_f] == [i & 0xFF for i in range(len(hits_f))]
+    n_rays, n_hits, n_nodes, n_tris, idle = ev["end"][1:]
+    assert n_rays == n_hits == n_nodes == len(rays) and idle == 1
+    assert n_tris == int((rays["id"] & 1).sum())
+    return other
+
+
+def stats_of(pay: bytes) -> dict:
+    rec = np.frombuffer(pay, P.STATS_DTYPE)[0]
+    return {n: int(rec[n]) for n in P.STATS_DTYPE.names}
+
+
+def build_main_script(conf: dict, rng: np.random.Generator) -> Script:
+    s = Script(conf)
+    nw = conf["NODE_CAP"] * P.NODE_WORDS        # 280 words
+    tw = conf["TRI_CAP"] * P.TRI_WORDS          # 390 words
+    per = (P.MAX_PAYLOAD - P.WRITE_HDR_DTYPE.itemsize) // 4
+    w = lambda n: rng.integers(0, 1 << 32, n, dtype=np.uint64).astype(np.uint32)  # noqa: E731
+    node_m, tri_m = P.MEM["NODE"], P.MEM["TRI"]
+
+    s.raw(bytes([0x00, 0x13, 0x5A]))                      # line noise before the first sync
+    s.info()
+    s.stats(0)                                            # counters after reset
+    s.frame(P.CMD["INFO"], b"\x00", ERR, ST["BAD_LENGTH"])
+    # scene upload in chunks, boundaries exact
+    s.write(node_m, 0, w(per))                            # a full 1024-byte payload
+    s.write(node_m, per, w(nw - per))                     # ends exactly at the capacity
+    s.write(tri_m, 0, w(per))
+    s.write(tri_m, per, w(tw - per - 1))
+    s.write(tri_m, tw - 1, w(1))
+    s.write(tri_m, tw - 1, w(2), ST["OUT_OF_RANGE"])      # one word past the end
+    s.write(node_m, nw, w(1), ST["OUT_OF_RANGE"])
+    s.write(node_m, 0xFFFFFFFF, w(2), ST["OUT_OF_RANGE"])  # addr + count wraps 32 bits
+    s.write(2, 0, w(1), ST["OUT_OF_RANGE"])               # no such memory
+    s.frame(P.CMD["WRITE"], bytes(5), ERR, ST["BAD_LENGTH"])       # no words
+    s.frame(P.CMD["WRITE"], bytes(5 + 6), ERR, ST["BAD_LENGTH"])   # not whole words
+    s.write(node_m, 3, w(5))                              # overwrite inside
+    # a damaged WRITE: answered BAD_CRC, writes nothing; then its good resend
+    hdr = np.zeros(1, P.WRITE_HDR_DTYPE)
+    hdr["mem"], hdr["addr"] = tri_m, 7
+    words = w(3)
+    bad = bytearray(P.encode_frame(P.CMD["WRITE"], s.seq, hdr.tobytes() + words.tobytes()))
+    bad[P.HEADER_BYTES + 6] ^= 0x10
+    s.raw(bytes(bad))
+    s.expect.append((ERR, s.seq, bytes([ST["BAD_CRC"]])))
+    s.write(tri_m, 7, words)
+    # over-long LEN: answered at once, the header rescanned, noise skipped
+    s.raw(bytes([P.SYNC, 0x02, 0x33, 0x01, 0x04]))        # LEN 1025
+    s.expect.append((ERR, 0x33, bytes([ST["TOO_LONG"]])))
+    s.raw(bytes(rng.integers(0, 0xA5, 300, dtype=np.uint8)))
+    # an over-long header whose bytes hold a sync: the rescan finds the next real frame
+    s.raw(bytes([P.SYNC, P.SYNC, 0x44, 0xFF, 0xFF]))
+    s.expect.append((ERR, 0x44, bytes([ST["TOO_LONG"]])))    # A5 A5 44 FFFF
+    s.expect.append((ERR, 0xFF, bytes([ST["TOO_LONG"]])))    # A5 44 FF FF A5 (next sync)
+    s.info()
+    s.frame(0x42, b"xyz", ERR, ST["UNKNOWN_CMD"])
+    s.frame(0x82, b"", ERR, ST["UNKNOWN_CMD"])            # an answer code is not a command
+    # scene declarations
+    s.scene(conf["NODE_CAP"], conf["TRI_CAP"], ST["OK"])
+    s.scene(conf["NODE_CAP"] + 1, 1, ST["TOO_BIG"])
+    s.scene(1, conf["TRI_CAP"] + 1, ST["TOO_BIG"])
+    s.scene(0xFFFFFFFF, 0xFFFFFFFF, ST["TOO_BIG"])
+    s.frame(P.CMD["SCENE"], bytes(7), ERR, ST["BAD_LENGTH"])
+    s.frame(P.CMD["STATS"], b"", ERR, ST["BAD_LENGTH"])
+    s.frame(P.CMD["RAYS"], b"", ERR, ST["BAD_LENGTH"])
+    s.frame(P.CMD["RAYS"], bytes(2 * P.RAY_DTYPE.itemsize + 1), ERR, ST["BAD_LENGTH"])
+    s.quiet()
+    # rays within the credit, random frame sizes up to a full frame
+    s.send_rays(random_rays(rng, 150, 0), rng, P.RAYS_PER_FRAME)
+    s.info()                                              # an answer among HITS frames
+    s.send_rays(random_rays(rng, 60, 150), rng, P.RAYS_PER_FRAME)
+    s.quiet()
+    # the core stalls while the host uses its whole credit: the ray queue fills exactly
+    s.stall(True)
+    s.send_rays(random_rays(rng, conf["RAY_QUEUE"], 210), rng, P.RAYS_PER_FRAME)
+    s.wait(20000)
+    s.stall(False)
+    s.quiet()
+    s.stats(1)                                            # report, then clear
+    s.stats(0)
+    s.quiet()
+    return s
+
+
+def test_frontend_protocol(tmp_path):
+    conf = CONF_A
+    rng = np.random.default_rng(2024)
+    s = build_main_script(conf, rng)
+    ev = run_frontend(tmp_path, conf, s, seed=5, corebp=30, lat=40)
+    other = check_common(ev, s, conf)
+    stats = [stats_of(p) for c, _, p in other if c == P.RESP["STATS"]]
+    assert len(stats) == 3
+    first, full, after = stats
+    assert first["rays_in"] == first["hits_out"] == first["node_visits"] == 0
+    assert first["busy_cycles"] == 0 and 0 < first["cycles"] < 40000
+    n = s.n_rays
+    assert full["rays_in"] == full["hits_out"] == full["node_visits"] == n
+    assert full["tri_tests"] == int((np.concatenate(s.rays)["id"] & 1).sum())
+    assert 0 < full["busy_cycles"] < full["cycles"]
+    # every byte takes 10 bit times: the cycle counter saw at least the whole stream
+    cpb = conf["CLKS_PER_BIT"]
+    assert full["cycles"] >= 10 * cpb * (len(s.stream) - 8)
+    # cleared: only the STATS frame in between (8 bytes) and the answer's turnaround
+    assert after["rays_in"] == after["hits_out"] == after["node_visits"] == 0
+    assert 10 * cpb * 8 <= after["cycles"] < 10 * cpb * 60
+
+
+def test_frontend_other_parameters(tmp_path):
+    """Another configuration: INFO follows the parameters, capacities bound WRITE/SCENE."""
+    conf = CONF_B
+    rng = np.random.default_rng(7)
+    s = Script(conf)
+    s.info()
+    s.write(P.MEM["NODE"], 0, np.arange(3 * P.NODE_WORDS, dtype=np.uint32))
+    s.write(P.MEM["NODE"], 1, np.arange(3 * P.NODE_WORDS, dtype=np.uint32), ST["OUT_OF_RANGE"])
+    s.write(P.MEM["TRI"], 0, np.arange(2 * P.TRI_WORDS, dtype=np.uint32) + 7)
+    s.scene(3, 2, ST["OK"])
+    s.scene(3, 3, ST["TOO_BIG"])
+    s.scene(4, 2, ST["TOO_BIG"])
+    s.send_rays(random_rays(rng, 40, 0), rng, 8)
+    s.quiet()
+    s.stats(0)
+    ev = run_frontend(tmp_path, conf, s, seed=9, corebp=50, lat=100)
+    other = check_common(ev, s, conf)
+    st = stats_of(other[-1][2])
+    assert st["rays_in"] == st["hits_out"] == 40
+
+
+def test_frontend_overflow_beyond_credit(tmp_path):
+    """Far beyond the credit with the core stalled, bytes are lost and rx_overflow_o says so."""
+    conf = CONF_A
+    rng = np.random.default_rng(3)
+    s = Script(conf)
+    s.stall(True)
+    for i in range(6):
+        s.frame(P.CMD["RAYS"], random_rays(rng, P.RAYS_PER_FRAME, 27 * i).tobytes())
+    s.wait(2000)
+    ev = run_frontend(tmp_path, conf, s, tag="ovf")
+    assert len(ev["ovf"]) == 1
+    # what was held when the first byte was lost: the ray queue, the frame being executed
+    # and a full RX FIFO; nothing before that point was lost
+    cpb = conf["CLKS_PER_BIT"]
+    bytes_in = ev["ovf"][0] // (10 * cpb)
+    frame_bytes = P.HEADER_BYTES + P.RAYS_PER_FRAME * P.RAY_DTYPE.itemsize + P.CRC_BYTES
+    assert bytes_in >= 2048 + frame_bytes
+    assert len(ev["ray"]) == conf["RAY_QUEUE"]
+
+
+def test_crc16_matches_protocol(tmp_path):
+    rng = np.random.default_rng(1)
+    msgs = [b"", b"123456789", bytes(range(256)), rng.bytes(1500)] + \
+           [rng.bytes(int(rng.integers(1, 40))) for _ in range(50)]
+    items, want = [], []
+    for m in msgs:
+        for i, b in enumerate(m):
+            items.append((0x100 if i == 0 else 0) | b)
+            want.append(P.crc16(m[:i + 1]))
+    assert P.crc16(b"123456789") == 0x29B1                # the CCITT-FALSE check value
+    binary = vsim.build("crc16", "tb_crc16", ["tests/tb/tb_crc16.v", "rtl/crc16.v"])
+    vsim.write_hex(tmp_path / "crc_in.hex", items, 12)
+    vsim.run(binary, {"in": tmp_path / "crc_in.hex", "out": tmp_path / "crc_out.hex",
+                      "n": len(items)})
+    assert vsim.read_hex(tmp_path / "crc_out.hex") == want
