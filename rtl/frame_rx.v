@@ -196,21 +196,25 @@ module frame_rx #(
 
 `ifdef FORMAL
     // ---------------------------------------------------------------------------------------
-    // Properties (formal/frame_rx.sby, run with a small MAX_PAYLOAD).
-    //  * a frame presented with crc_ok carries a CRC (the last two input bytes, LE) equal to
-    //    CRC-16 over the presented cmd, seq, len and the buffer's first len bytes;
-    //  * the buffer is written only at addresses < MAX_PAYLOAD, only while storing a payload
-    //    whose LEN <= MAX_PAYLOAD, and never while a frame is presented;
-    //  * handshake: a presented frame stays presented with stable fields until frame_ready_i;
-    //    no input is taken while presenting or rescanning.
-    // f_crc_* is an independent bit-serial CRC; the remaining asserts are the inductive
-    // invariants that let k-induction close.
+    // Properties (formal/frame_rx.sby, run with a small MAX_PAYLOAD), all by k-induction:
+    //  * complete frames only: a presented frame took exactly cmd, seq, len, LEN payload bytes
+    //    and two CRC bytes after its sync byte (a too-long one exactly the four header bytes);
+    //  * CRC: frame_crc_ok_o is set exactly when the two CRC bytes taken (LE) equal an
+    //    independent bit-serial CRC-16 (f_crc) over the bytes taken from cmd to the payload's
+    //    end; a too-long frame never has crc_ok;
+    //  * the buffer holds the payload: an arbitrary tracked position f_i < LEN holds the byte
+    //    taken there (f_byte) while the frame is presented; the buffer is written only below
+    //    MAX_PAYLOAD, only while storing a payload with LEN <= MAX_PAYLOAD, never while a
+    //    frame is presented, and not at all (f_buf stable) while presenting;
+    //  * handshake: presented fields are held until frame_ready_i; no input is taken while
+    //    presenting or rescanning.
+    // The per-state asserts are the inductive invariants.
     // ---------------------------------------------------------------------------------------
     reg f_past_valid = 1'b0;
     always @(posedge clk) f_past_valid <= 1'b1;
     always @* if (!f_past_valid) assume(rst);
 
-    function [15:0] f_crc_byte;
+    function [15:0] f_crc_byte;   // MSB-first bit-serial CRC-16/CCITT step
         input [15:0] c;
         input [7:0]  b;
         integer k;
@@ -222,6 +226,40 @@ module frame_rx #(
         end
     endfunction
 
+    (* anyconst *) reg [AW-1:0] f_i;      // tracked payload position
+    reg [15:0] f_nb;                       // bytes taken since the current frame's sync
+    reg [15:0] f_crc;                      // shadow CRC over cmd..payload
+    reg [7:0]  f_b1, f_b2;                 // last two bytes taken (most recent first)
+    reg [7:0]  f_byte;                     // payload byte taken at position f_i
+    reg        f_have;                     // ... in the current frame
+    wire       f_in_crc = (state == S_CMD) || (state == S_SEQ) || (state == S_LEN0) ||
+                          (state == S_LEN1) || (state == S_PAY);
+    wire [15:0] f_fi = {{(16 - AW){1'b0}}, f_i};
+
+    always @(posedge clk) begin
+        if (rst) begin
+            f_nb   <= 16'd0;
+            f_crc  <= 16'hFFFF;
+            f_have <= 1'b0;
+        end else if (take) begin
+            f_b1 <= src_data;
+            f_b2 <= f_b1;
+            if (state == S_HUNT) begin
+                f_nb   <= 16'd0;
+                f_crc  <= 16'hFFFF;
+                f_have <= 1'b0;
+            end else begin
+                f_nb <= f_nb + 1'b1;
+                if (f_in_crc)
+                    f_crc <= f_crc_byte(f_crc, src_data);
+                if (state == S_PAY && idx == f_fi) begin
+                    f_byte <= src_data;
+                    f_have <= 1'b1;
+                end
+            end
+        end
+    end
+
     wire [8*MAX_PAYLOAD-1:0] f_buf;
     genvar gi;
     generate
@@ -230,91 +268,60 @@ module frame_rx #(
         end
     endgenerate
 
-    function [15:0] f_crc_prefix;
-        input [15:0]              c;
-        input [8*MAX_PAYLOAD-1:0] data;
-        input [15:0]              n;
-        integer k;
-        begin
-            f_crc_prefix = c;
-            for (k = 0; k < MAX_PAYLOAD; k = k + 1)
-                if (k < n)
-                    f_crc_prefix = f_crc_byte(f_crc_prefix, data[8*k +: 8]);
-        end
-    endfunction
-
-    wire [15:0] f_c1  = f_crc_byte(16'hFFFF, frame_cmd_o);
-    wire [15:0] f_c2  = f_crc_byte(f_c1, frame_seq_o);
-    wire [15:0] f_c3  = f_crc_byte(f_c2, frame_len_o[7:0]);
-    wire [15:0] f_c4  = f_crc_byte(f_c3, frame_len_o[15:8]);
-    wire [15:0] f_cp  = f_crc_prefix(f_c4, f_buf, idx);
-    wire [15:0] f_all = f_crc_prefix(f_c4, f_buf, frame_len_o);
-
-    // bytes taken (input or rescan) since the sync byte that started the current frame
-    reg [15:0] f_nb;
-    always @(posedge clk) begin
-        if (rst)
-            f_nb <= 16'd0;
-        else if (take) begin
-            if (state == S_HUNT)
-                f_nb <= 16'd0;
-            else
-                f_nb <= f_nb + 1'b1;
-        end
-    end
-
-    // last two bytes taken from the input port
-    reg [7:0] f_b1, f_b2;   // most recent, the one before
-    always @(posedge clk) begin
-        if (in_valid_i && in_ready_o) begin
-            f_b1 <= in_data_i;
-            f_b2 <= f_b1;
-        end
-    end
-
     always @* begin
         if (f_past_valid && !rst) begin
-            // a frame is presented only once complete: cmd, seq, len, LEN payload bytes and
-            // the two CRC bytes were taken after its sync byte (a too-long one after LEN)
+            // complete frames only
+            if (frame_valid_o && !frame_too_long_o) assert(f_nb == 16'd6 + frame_len_o);
+            if (frame_valid_o && frame_too_long_o)  assert(f_nb == 16'd4);
+            // the CRC verdict
             if (frame_valid_o && !frame_too_long_o)
-                assert(f_nb == 16'd6 + frame_len_o);
+                assert(frame_crc_ok_o == (f_crc == {f_b1, f_b2}));
             if (frame_valid_o && frame_too_long_o)
-                assert(f_nb == 16'd4);
-            // the main property
+                assert(frame_len_o > MAXP && !frame_crc_ok_o);
             if (frame_valid_o && frame_crc_ok_o)
-                assert(!frame_too_long_o && frame_len_o <= MAXP && f_all == {f_b1, f_b2});
-            // never stored past the buffer, never for a too-long LEN, never while presenting
+                assert(!frame_too_long_o && frame_len_o <= MAXP);
+            // the presented buffer holds the payload
+            if (frame_valid_o && !frame_too_long_o && f_fi < frame_len_o)
+                assert(f_have && fbuf[f_i] == f_byte);
+            // buffer writes
             if (buf_we) begin
                 assert(idx < MAXP);
                 assert(frame_len_o <= MAXP);
                 assert(state != S_PRESENT);
             end
-            if (frame_valid_o && frame_too_long_o)
-                assert(frame_len_o > MAXP && !frame_crc_ok_o);
             // no input while presenting or rescanning
             if (frame_valid_o || replaying)
                 assert(!in_ready_o);
             // inductive invariants
             assert(state <= S_PRESENT);
             assert(replay_cnt <= 3'd4);
+            if (state != S_HUNT)
+                assert(crc == f_crc);
             case (state)
-                S_CMD:  assert(crc == 16'hFFFF && replay_cnt <= 3'd3 && f_nb == 16'd0);
-                S_SEQ:  assert(crc == f_c1 && replay_cnt <= 3'd2 && f_nb == 16'd1);
-                S_LEN0: assert(crc == f_c2 && replay_cnt <= 3'd1 && f_nb == 16'd2);
-                S_LEN1: assert(crc == f_c3 && replay_cnt == 3'd0 && f_nb == 16'd3);
-                S_PAY:  assert(crc == f_cp && replay_cnt == 3'd0 && frame_len_o <= MAXP &&
-                               frame_len_o != 16'd0 && idx < frame_len_o &&
-                               f_nb == 16'd4 + idx);
-                S_CRC0: assert(crc == f_all && replay_cnt == 3'd0 && frame_len_o <= MAXP &&
-                               f_nb == 16'd4 + frame_len_o);
-                S_CRC1: assert(crc == f_all && replay_cnt == 3'd0 && frame_len_o <= MAXP &&
-                               crc_lo == f_b1 && f_nb == 16'd5 + frame_len_o);
+                S_CMD:  assert(replay_cnt <= 3'd3 && f_nb == 16'd0 && !f_have);
+                S_SEQ:  assert(replay_cnt <= 3'd2 && f_nb == 16'd1 && !f_have);
+                S_LEN0: assert(replay_cnt <= 3'd1 && f_nb == 16'd2 && !f_have);
+                S_LEN1: assert(replay_cnt == 3'd0 && f_nb == 16'd3 && !f_have);
+                S_PAY: begin
+                    assert(replay_cnt == 3'd0 && frame_len_o <= MAXP && frame_len_o != 16'd0 &&
+                           idx < frame_len_o && f_nb == 16'd4 + idx);
+                    assert(f_have == (f_fi < idx));
+                    if (f_have) assert(fbuf[f_i] == f_byte);
+                end
+                S_CRC0, S_CRC1: begin
+                    assert(replay_cnt == 3'd0 && frame_len_o <= MAXP);
+                    assert(f_nb == ((state == S_CRC0) ? 16'd4 : 16'd5) + frame_len_o);
+                    assert(f_have == (f_fi < frame_len_o));
+                    if (f_have) assert(fbuf[f_i] == f_byte);
+                    if (state == S_CRC1) assert(crc_lo == f_b1);
+                end
                 S_PRESENT: begin
-                    if (frame_too_long_o)
-                        assert(replay_cnt == 3'd4);
-                    else
-                        assert(replay_cnt == 3'd0 && frame_len_o <= MAXP &&
-                               frame_crc_ok_o == (crc == {f_b1, f_b2}) && crc == f_all);
+                    if (frame_too_long_o) begin
+                        assert(replay_cnt == 3'd4 && !f_have);
+                    end else begin
+                        assert(replay_cnt == 3'd0 && frame_len_o <= MAXP);
+                        assert(f_have == (f_fi < frame_len_o));
+                    end
                 end
                 default: ;
             endcase
@@ -331,7 +338,7 @@ module frame_rx #(
                 assert(frame_crc_ok_o == $past(frame_crc_ok_o));
                 assert(frame_too_long_o == $past(frame_too_long_o));
             end
-            // the buffer contents do not change while a frame is presented
+            // the buffer does not change while a frame is presented
             if ($past(frame_valid_o) && frame_valid_o)
                 assert(f_buf == $past(f_buf));
         end

@@ -7,9 +7,12 @@
 //
 // Every received byte is written into the RX FIFO in the cycle it arrives (a UART cannot be
 // held off); if the FIFO is full the byte is lost and rx_overflow_o is set (sticky until
-// reset). The host's credit rule (at most RAY_QUEUE rays outstanding, one non-RAYS command
-// outstanding; docs/protocol.md) keeps that from happening: the RX FIFO holds at least two
-// maximum payloads, the frame buffer a third.
+// reset). The host's credit rule (docs/protocol.md) keeps that from happening: with at most
+// RAY_QUEUE rays outstanding the ray queue always has room, so a RAYS frame is only ever held
+// for the few cycles its rays take to unpack, and every other command is executed several
+// times faster than its bytes arrive (two cycles per payload byte against 10*CLKS_PER_BIT);
+// the only long wait is an answer queued behind a HITS frame on TX, which the RX FIFO (at
+// least two maximum frames) plus the frame buffer (a third) absorbs.
 //
 // Statistics counters (32 bits, wrapping; zeroed by reset and by STATS with clear != 0):
 // cycles, busy_cycles (core_busy_i high), node_visits and tri_tests (pulses), rays_in (ray

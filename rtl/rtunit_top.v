@@ -69,6 +69,10 @@ module rtunit_top #(
     wire         fe_idle, rx_overflow;
     wire [HQ_CW-1:0] hq_count;
     wire [15:0]  hits_avail = {{(16-HQ_CW){1'b0}}, hq_count};
+    // STATS busy_cycles counts the cycles the core works on a ray: a finished result waiting
+    // for room in the hit queue (the link is the bottleneck) is not work.
+    wire         core_hit_valid, core_hit_ready;
+    wire         core_working = core_busy && !(core_hit_valid && !core_hit_ready);
 
     rt_frontend #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD),
@@ -82,7 +86,7 @@ module rtunit_top #(
         .hit_valid_i(fe_hit_valid), .hit_ready_o(fe_hit_ready), .hit_data_i(fe_hit_data),
         .hits_avail_i(hits_avail),
         .mem_we_o(mem_we), .mem_sel_o(mem_sel), .mem_addr_o(mem_addr), .mem_wdata_o(mem_wdata),
-        .core_busy_i(core_busy), .node_visit_i(node_visit), .tri_test_i(tri_test),
+        .core_busy_i(core_working), .node_visit_i(node_visit), .tri_test_i(tri_test),
         .idle_o(fe_idle), .rx_overflow_o(rx_overflow)
     );
 
@@ -97,7 +101,6 @@ module rtunit_top #(
         .count_o(rq_count)
     );
 
-    wire         core_hit_valid, core_hit_ready;
     wire [199:0] core_hit_data;
     sync_fifo #(.WIDTH(200), .DEPTH(HIT_QUEUE)) u_hit_queue (
         .clk(clk), .rst(rst),

@@ -24,7 +24,8 @@ SOURCES = ["tests/tb/tb_uart.v", "rtl/uart_tx.v", "rtl/uart_rx.v"]
 
 def uart_line(data: bytes, cpb: int, rng: np.random.Generator | None = None, *,
               rate: float = 0.0, jitter: int = 0, max_gap: int = 0,
-              bad_stop: set[int] | None = None) -> list[tuple[int, int]]:
+              bad_stop: set[int] | None = None,
+              stats: dict | None = None) -> list[tuple[int, int]]:
     """8N1 waveform of ``data`` as (level, cycles) runs.
 
     Parameters
@@ -42,6 +43,9 @@ def uart_line(data: bytes, cpb: int, rng: np.random.Generator | None = None, *,
         Idle (high) cycles between characters, drawn in 0..max_gap.
     bad_stop : set of int, optional
         Indices of characters whose stop bit is sent low (followed by 2 idle bit times).
+    stats : dict, optional
+        Filled with ``max_dev``: the largest distance (cycles) of any edge from its ideal
+        place k*cpb after its character's start edge.
 
     Returns
     -------
@@ -56,6 +60,9 @@ def uart_line(data: bytes, cpb: int, rng: np.random.Generator | None = None, *,
         for k in range(1, 11):
             e = k * cpb * (1.0 + r) + (int(rng.integers(-jitter, jitter + 1)) if jitter else 0)
             edges.append(int(round(e)))
+        if stats is not None:
+            dev = max(abs(edges[k] - k * cpb) for k in range(11))
+            stats["max_dev"] = max(stats.get("max_dev", 0), dev)
         for k in range(10):
             runs.append((bits[k], edges[k + 1] - edges[k]))
         gap = int(rng.integers(0, max_gap + 1)) if max_gap else 0
@@ -147,14 +154,14 @@ def test_rx_tolerates_rate_error_and_jitter(tmp_path, cpb, rate):
     assert jit >= 0
     rng = np.random.default_rng(100 + cpb)
     data = bytes([0x00, 0xFF, 0x55, 0xAA]) + rng.bytes(300)
-    runs = uart_line(data, cpb, rng, rate=rate, jitter=jit, max_gap=2 * cpb)
-    # the waveform really stays inside the tolerance and really uses it
-    bounds = np.cumsum([0] + [n for _, n in runs])
+    st: dict = {}
+    runs = uart_line(data, cpb, rng, rate=rate, jitter=jit, max_gap=2 * cpb, stats=st)
+    # the waveform stays inside the tolerance and uses (nearly) all of it
     assert min(n for _, n in runs) >= 1
+    assert tol - 1 <= st["max_dev"] <= tol, st
     ev = run_tb(tmp_path, cpb, waveform_items(runs), mode=1, tag=f"j{rate}")
     assert bytes(b for _, b in ev["rx"]) == data
     assert not ev["ferr"]
-    assert bounds[-1] < ev["end"] + 40 * cpb
 
 
 def test_rx_exact_timing_cpb4_random_gaps(tmp_path):

@@ -36,6 +36,9 @@ class Precision:
 
 PRECISIONS: dict[str, Precision] = {
     "fp32": Precision("fp32", 8, 23, doc="IEEE binary32 (DAZ/FTZ, round to nearest even)"),
+    "fp24": Precision("fp24", 8, 15, doc="24-bit float: fp32's exponent, 16-bit significand"),
+    "fp20": Precision("fp20", 6, 13, doc="20-bit float: 6-bit exponent, 14-bit significand"),
+    "fp16": Precision("fp16", 5, 10, doc="binary16 layout: 5-bit exponent, 11-bit significand"),
 }
 
 
@@ -72,6 +75,7 @@ class Board:
             "RAY_QUEUE": self.ray_queue,
             "HIT_QUEUE": self.hit_queue,
             "STACK_DEPTH": self.stack_depth,
+            "NAME": p.device_name,
         }
 
 

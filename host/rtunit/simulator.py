@@ -128,7 +128,8 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
               "-CFLAGS", f"-DSIM_CLKS_PER_BIT={cpb}", "-MAKEFLAGS", "OPT_FAST=-O2"]
     if trace:
         vflags.append("--trace")
-    vflags += [f"-G{k}={v}" for k, v in sorted(params.items())]
+    vflags += [f'-G{k}="{v}"' if isinstance(v, str) else f"-G{k}={v}"
+               for k, v in sorted(params.items())]
 
     h = hashlib.sha256()
     for p in paths:
