@@ -32,6 +32,8 @@ RTL_SRC    := $(sort $(wildcard rtl/*.v))
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
 SYNTH_TOPS   := rt_core rtunit_top
 SYNTH_FAMS   := ice40 ecp5
+SYNTH_FLAGS_ice40 := -dsp
+SYNTH_FLAGS_ecp5  :=
 SYNTH_PARAMS_rt_core    :=
 SYNTH_PARAMS_rtunit_top := -chparam NODE_CAP 256 -chparam TRI_CAP 256
 SYNTH_STATS  := $(foreach f,$(SYNTH_FAMS),$(foreach t,$(SYNTH_TOPS),$(BUILD)/synth/$(f)/$(t).stat))
@@ -60,7 +62,7 @@ define synth_rule
 $(BUILD)/synth/$(1)/%.stat: $(RTL_SRC) $(GEN_VH) $(STAMP_VENV)
 	@mkdir -p $$(@D)
 	$(YOSYS) -q -l $$(basename $$@).log -p "read_verilog -I$(BUILD)/gen $(RTL_SRC); \
-	  hierarchy -top $$* $$(SYNTH_PARAMS_$$*); synth_$(1) -top $$*; tee -q -o $$@.tmp stat"
+	  hierarchy -top $$* $$(SYNTH_PARAMS_$$*); synth_$(1) $$(SYNTH_FLAGS_$(1)) -top $$*; tee -q -o $$@.tmp stat"
 	mv $$@.tmp $$@
 endef
 $(foreach f,$(SYNTH_FAMS),$(eval $(call synth_rule,$(f))))
