@@ -36,19 +36,35 @@ def pack_vectors(cols: list[np.ndarray]) -> list[int]:
     return out
 
 
-def run_tb(tmp_path: Path, tb: str, dut: list[str], vectors: list[int], fmt_name: str,
-           seed: int, idle: int, bp: int, params: dict | None = None) -> list[int]:
+UNIT_SOURCES = ["tests/tb/tb_rt_unit.v"] + [f"rtl/{s}.v" for s in
+                                             ("rt_box", "rt_tri", "fp_add", "fp_mul", "fp_div", "fp_cmp")]
+UNITS = {"rt_box": 0, "rt_tri": 1}
+
+
+def run_tb(tmp_path: Path, unit: str, vectors: list[int], fmt_name: str, stages: int,
+           seed: int, idle: int, bp: int) -> list[int]:
+    """Stream ``vectors`` through ``unit`` in tests/tb/tb_rt_unit.v; return the result lines."""
     e, m = FORMATS[fmt_name]
-    prm = {"EXP_W": e, "MAN_W": m}
-    prm.update(params or {})
-    sources = [f"tests/tb/{tb}.v"] + [f"rtl/{s}.v" for s in dut]
-    binary = vsim.build(tb, tb, sources, params=prm)
+    prm = {"UNIT": UNITS[unit], "EXP_W": e, "MAN_W": m, "ADD_STAGES": stages, "MUL_STAGES": stages}
+    binary = vsim.build(unit, "tb_rt_unit", UNIT_SOURCES, params=prm)
     vsim.write_hex(tmp_path / "in.hex", vectors, 640)
     vsim.run(binary, {"in": tmp_path / "in.hex", "out": tmp_path / "out.hex",
                       "n": len(vectors), "seed": seed, "idle": idle, "bp": bp})
     got = vsim.read_hex(tmp_path / "out.hex")
     assert len(got) == len(vectors)
     return got
+
+
+def check_unit(tmp_path, unit: str, make_vectors, fmt_name: str, stages: int, seed: int,
+               hit_range: tuple[float, float]) -> None:
+    """Run one unit on golden-model vectors (random idle and backpressure), compare bit for bit."""
+    f = FloatFormat(*FORMATS[fmt_name])
+    vectors, want, hit_rate = make_vectors(f, np.random.default_rng(seed))
+    assert hit_range[0] < hit_rate < hit_range[1]      # the vectors exercise both outcomes
+    got = run_tb(tmp_path, unit, vectors, fmt_name, stages, seed=stages, idle=30, bp=40)
+    bad = [i for i, (g, w) in enumerate(zip(got, want)) if g != w]
+    assert not bad, (f"{len(bad)} of {len(want)} differ; first {bad[0]}: "
+                     f"rtl {got[bad[0]]:x} golden {want[bad[0]]:x}")
 
 
 def scene_and_rays(f: FloatFormat, n: int, seed: int):
@@ -100,15 +116,7 @@ def box_vectors(f: FloatFormat, rng: np.random.Generator):
 
 @pytest.mark.parametrize("fmt_name,stages", [("fp32", 2), ("fp32", 1), ("fp20", 3)])
 def test_rt_box_matches_golden(tmp_path, fmt_name, stages):
-    f = FloatFormat(*FORMATS[fmt_name])
-    rng = np.random.default_rng(10 + stages)
-    vectors, want, hit_rate = box_vectors(f, rng)
-    assert 0.05 < hit_rate < 0.95           # the vectors exercise both outcomes
-    got = run_tb(tmp_path, "tb_rt_box", ["rt_box", "fp_add", "fp_mul", "fp_cmp"], vectors,
-                 fmt_name, seed=stages, idle=30, bp=40,
-                 params={"ADD_STAGES": stages, "MUL_STAGES": stages})
-    bad = [i for i, (g, w) in enumerate(zip(got, want)) if g != w]
-    assert not bad, f"{len(bad)} of {len(want)} differ; first {bad[0]}: rtl {got[bad[0]]:x} golden {want[bad[0]]:x}"
+    check_unit(tmp_path, "rt_box", box_vectors, fmt_name, stages, 10 + stages, (0.05, 0.95))
 
 
 # ------------------------------------------------------------------------------------ rt_tri
@@ -157,12 +165,4 @@ def tri_vectors(f: FloatFormat, rng: np.random.Generator):
 
 @pytest.mark.parametrize("fmt_name,stages", [("fp32", 2), ("fp32", 3), ("fp20", 1)])
 def test_rt_tri_matches_golden(tmp_path, fmt_name, stages):
-    f = FloatFormat(*FORMATS[fmt_name])
-    rng = np.random.default_rng(20 + stages)
-    vectors, want, hit_rate = tri_vectors(f, rng)
-    assert 0.1 < hit_rate < 0.9
-    got = run_tb(tmp_path, "tb_rt_tri", ["rt_tri", "fp_add", "fp_mul", "fp_div", "fp_cmp"],
-                 vectors, fmt_name, seed=stages, idle=30, bp=40,
-                 params={"ADD_STAGES": stages, "MUL_STAGES": stages})
-    bad = [i for i, (g, w) in enumerate(zip(got, want)) if g != w]
-    assert not bad, f"{len(bad)} of {len(want)} differ; first {bad[0]}: rtl {got[bad[0]]:x} golden {want[bad[0]]:x}"
+    check_unit(tmp_path, "rt_tri", tri_vectors, fmt_name, stages, 20 + stages, (0.1, 0.9))
