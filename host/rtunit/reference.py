@@ -4,6 +4,8 @@
 - :func:`traverse_f64` — the device's traversal algorithm on a packed scene, in float64.
 - :func:`brute_f64` — every ray against every triangle record of a packed scene, in float64
   (the same triangle arithmetic as :func:`traverse_f64`, so both give identical t).
+- :func:`mesh_f64` — every ray against every face of the mesh itself, in float64 (the
+  accuracy reference).
 - :func:`t_f64` — the exact float64 Moller-Trumbore t of a given face of the mesh.
 - :func:`ulp_diff_f32` — distance in float32 ulps.
 
@@ -167,8 +169,35 @@ def brute_f64(packed, rays, chunk: int = 1 << 22) -> dict:
     -------
     dict: hit, t, u, v, prim (N,)
     """
-    r = _check_rays(rays)
     _, _, tri, prim = _scene_arrays(packed)
+    return _brute(tri, prim, _check_rays(rays), chunk)
+
+
+def mesh_f64(mesh, rays, chunk: int = 1 << 22) -> dict:
+    """Closest hit against the mesh's own float64 geometry: the accuracy reference.
+
+    Every ray against every face, Moller-Trumbore in float64 with edges and normals computed
+    in float64 from the vertices (nothing rounded to a device format). Among equal t the lowest
+    face index wins.
+
+    Parameters
+    ----------
+    mesh : rtunit.mesh.Mesh
+    rays : (N, 8) float
+
+    Returns
+    -------
+    dict: hit, t, u, v, prim (N,)
+    """
+    c = np.asarray(mesh.vertices, dtype=np.float64)[np.asarray(mesh.faces)]
+    e1 = c[:, 1] - c[:, 0]
+    e2 = c[:, 2] - c[:, 0]
+    tri = np.concatenate([c[:, 0], e1, e2, np.cross(e1, e2)], axis=1)
+    return _brute(tri, np.arange(len(tri), dtype=np.int64), _check_rays(rays), chunk)
+
+
+def _brute(tri: np.ndarray, prim: np.ndarray, r: np.ndarray, chunk: int) -> dict:
+    """Brute-force closest hit of rays ``r`` (N, 8) against triangles ``tri`` (F, >=12)."""
     n, m = r.shape[0], tri.shape[0]
     out = _miss(n)
     step = max(1, chunk // max(m, 1))

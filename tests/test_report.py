@@ -1,0 +1,29 @@
+"""The accuracy/time report end to end in its quick form: every configuration is built as a
+simulated board, traced, checked bit for bit against the golden model (report.cycles raises
+otherwise) and measured against the float64 reference."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtunit import config as cfg
+from rtunit import report
+
+
+def test_quick_report_covers_every_configuration(tmp_path):
+    md, png = tmp_path / "accuracy.md", tmp_path / "accuracy.png"
+    isects = ["mt", "watertight"] if "intersector" in report.inspect.signature(
+        report.golden.trace).parameters else ["mt"]
+    rows = report.run(True, list(cfg.PRECISIONS), isects, [], md, png, n_cycle_rays=64,
+                      log=print)
+    sim_rows = [r for r in rows if r["board"] == "sim"]
+    assert {(r["precision"], r["intersector"]) for r in sim_rows} == \
+        {(p, i) for p in cfg.PRECISIONS for i in isects}
+    for r in sim_rows:
+        assert np.isfinite(r["cycles_primary"]) and r["cycles_primary"] > 0
+        assert 0 <= r["hit_disagree"] < 0.05          # every configuration renders the scene
+        assert r["grid_rays"] > 0
+    text = md.read_text()
+    for p in cfg.PRECISIONS:
+        assert f"| {p} |" in text
+    assert png.stat().st_size > 1000
