@@ -8,9 +8,12 @@
 // fp_add (bound - origin) and one fp_mul (* 1/d of its axis); the slab accumulator pairs the
 // lo/hi distances of each axis, swaps them when 1/d is negative, and narrows the running
 // interval NaN-safely: tn = (t0 > tn) ? t0 : tn, tf = (t1 < tf) ? t1 : tf, starting from
-// [tmin, tbest]. After the 12th word has passed the pipeline, one result carries both
-// children's entry distances and hit flags (hit = !(tf < tn)); emptiness of a child (leaf with
-// zero triangles) is the caller's business, its inverted box already misses.
+// [tmin, tbest]. The test is conservative: each child's final tf goes through the same fp_mul
+// once more, times K = 1 + 4*2^-MAN_W (1 + 2*gamma(3) rounded up, docs/arithmetic.md), in a
+// slot the word stream leaves free, and hit = !(tf*K < tn). After the widened tf of child 1
+// has left the multiplier, one result carries both children's entry distances and hit flags;
+// emptiness of a child (leaf with zero triangles) is the caller's business, its inverted box
+// already misses.
 //
 // Drive: hold the ray inputs (origin, 1/d, tmin, tbest) stable from the first word of a node
 // until its result is taken. The word stream is valid/ready; word_ready_o only drops while a
@@ -51,7 +54,17 @@ module rt_box #(
         if (ADD_STAGES < 1 || MUL_STAGES < 1) begin : g_bad_stages
             rtunit_param_error_rt_box_stages_must_be_positive u_err();
         end
+        if (MAN_W < 3) begin : g_bad_man
+            rtunit_param_error_rt_box_man_w_below_3 u_err();
+        end
     endgenerate
+
+    // Widening constant K = 1 + 4 ulp(1): 2*gamma(3) = 6u/(1-3u) with u = 2^-(MAN_W+1) is
+    // 3/(1-3u) ulps of 1, strictly between 3 and 4 for MAN_W >= 3, so rounding 1 + 2*gamma(3)
+    // up to the format gives the fraction field 4.
+    localparam [W-1:0] K_WIDEN = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {(MAN_W-3){1'b0}}, 3'b100};
+    // multiplier tags: 0..11 bound words, 12/13 the widening of child 0/1
+    localparam [3:0] TAG_W0 = 4'd12, TAG_W1 = 4'd13;
 
     // ---------------------------------------------------------------- word index and axis
     reg  [3:0] widx_q;               // index of the next word accepted (0..11)
@@ -95,7 +108,14 @@ module rt_box #(
         .out_valid_o(sub_valid), .out_ready_i(sub_ready), .y_o(sub_y), .tag_o(sub_tag)
     );
 
-    // ---------------------------------------------------------------- * 1/d
+    // ---------------------------------------------------------------- * 1/d, or tf * K
+    // The multiplier takes the bound words from the subtractor; in a cycle without one it
+    // takes a pending widening (child 0 first), so the word stream is never held up.
+    reg          wpend0_q, wpend1_q;  // tf of child 0 / 1 is final and waits for * K
+    reg  [W-1:0] tn_q, tf_q;         // running interval of the current child
+    reg  [W-1:0] tn0_q, tf0_q;       // finished child 0 (tf0 widened once tag 12 is back)
+    reg  [W-1:0] tn1_q, tf1_q;       // finished child 1 (tf1 widened once tag 13 is back)
+    wire         widen_issue = !sub_valid && (wpend0_q || wpend1_q);
     reg [W-1:0] inv_sel;
     always @* begin
         case (axis_of(sub_tag))
@@ -109,19 +129,22 @@ module rt_box #(
     wire         t_ready;
     wire [W-1:0] t_y;
     wire [3:0]   t_tag;
+    wire         mul_in_ready;
+    wire [W-1:0] mul_a   = sub_valid ? sub_y   : (wpend0_q ? tf0_q : tf1_q);
+    wire [W-1:0] mul_b   = sub_valid ? inv_sel : K_WIDEN;
+    wire [3:0]   mul_tag = sub_valid ? sub_tag : (wpend0_q ? TAG_W0 : TAG_W1);
+    wire         widen_fire = widen_issue && mul_in_ready;
+    assign sub_ready = mul_in_ready;
 
     fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(4)) u_mul (
         .clk(clk), .rst(rst),
-        .in_valid_i(sub_valid), .in_ready_o(sub_ready),
-        .a_i(sub_y), .b_i(inv_sel), .tag_i(sub_tag),
+        .in_valid_i(sub_valid || widen_issue), .in_ready_o(mul_in_ready),
+        .a_i(mul_a), .b_i(mul_b), .tag_i(mul_tag),
         .out_valid_o(t_valid), .out_ready_i(t_ready), .y_o(t_y), .tag_o(t_tag)
     );
 
     // ---------------------------------------------------------------- slab accumulator
     reg  [W-1:0] tlo_q;              // distance to the lo plane of the current axis
-    reg  [W-1:0] tn_q, tf_q;         // running interval of the current child
-    reg  [W-1:0] tn0_q, tf0_q;       // finished child 0
-    reg  [W-1:0] tn1_q, tf1_q;       // finished child 1
     reg          res_valid_q;
 
     assign t_ready = !res_valid_q || res_ready_i;
@@ -156,14 +179,22 @@ module rt_box #(
     always @(posedge clk) begin
         if (rst) begin
             res_valid_q <= 1'b0;
+            wpend0_q    <= 1'b0;
+            wpend1_q    <= 1'b0;
         end else begin
             if (res_valid_q && res_ready_i) res_valid_q <= 1'b0;
-            if (t_fire && t_tag == 4'd11) res_valid_q <= 1'b1;
+            if (t_fire && t_tag == TAG_W1) res_valid_q <= 1'b1;
+            if (t_fire && t_tag == 4'd5) wpend0_q <= 1'b1;
+            else if (widen_fire && wpend0_q) wpend0_q <= 1'b0;
+            if (t_fire && t_tag == 4'd11) wpend1_q <= 1'b1;
+            else if (widen_fire && !wpend0_q) wpend1_q <= 1'b0;
         end
     end
 
     always @(posedge clk) begin
-        if (t_fire) begin
+        if (t_fire && t_tag == TAG_W0) tf0_q <= t_y;
+        if (t_fire && t_tag == TAG_W1) tf1_q <= t_y;
+        if (t_fire && t_tag < TAG_W0) begin
             if (!t_tag[0]) begin
                 tlo_q <= t_y;
             end else begin

@@ -6,8 +6,11 @@
 // Takes ray records on the ray stream and returns one result per ray on the hit stream, in
 // order. The traversal is exactly docs/architecture.md "Traversal": ray setup (1/d on fp_div),
 // then per node record: fetch 14 words (the 12 bounds stream straight into rt_box, the two
-// meta words are kept), test the hit leaf children's triangles nearer-first with rt_tri
-// (13 words each, the 13th is the primitive id), descend into the nearer hit inner child and
+// meta words are kept), test the hit leaf children's triangles nearer-first with the
+// intersector (13 words each, the 13th is the primitive id): rt_tri (Moller-Trumbore on
+// p0 e1 e2 n records) or rt_tri_wt (watertight, on p0 p1 p2 n records; its per-ray shear setup
+// is started by a pulse when the ray is accepted and runs during the first node visits),
+// descend into the nearer hit inner child and
 // push the farther one with its entry distance, pop (skipping entries beyond the closest hit)
 // when nothing is left. Any-hit rays end at their first accepted hit.
 //
@@ -27,7 +30,8 @@ module rt_core #(
     parameter integer TRI_AW      = 21,   // triangle memory word-address bits
     parameter integer STACK_DEPTH = 32,   // traversal stack entries
     parameter integer ADD_STAGES  = 2,    // fp_add pipeline stages
-    parameter integer MUL_STAGES  = 2     // fp_mul pipeline stages
+    parameter integer MUL_STAGES  = 2,    // fp_mul pipeline stages
+    parameter integer INTERSECTOR = 0     // ISECT_MT (0): rt_tri, ISECT_WATERTIGHT (1): rt_tri_wt
 ) (
     input  wire                 clk,
     input  wire                 rst,
@@ -61,6 +65,8 @@ module rt_core #(
     localparam integer W     = 1 + EXP_W + MAN_W;
     localparam integer IDX_W = META_INDEX_BITS;
     localparam integer SP_W  = $clog2(STACK_DEPTH + 1);
+    localparam integer IS_MT = {24'd0, ISECT_MT};             // intersector codes
+    localparam integer IS_WT = {24'd0, ISECT_WATERTIGHT};
     localparam [W-1:0] ONE     = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
     localparam [W-1:0] POS_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
 
@@ -73,6 +79,9 @@ module rt_core #(
         end
         if (NODE_AW > IDX_W + 4 || TRI_AW > IDX_W + 4) begin : g_bad_aw
             rtunit_param_error_rt_core_address_wider_than_index u_err();
+        end
+        if (INTERSECTOR != IS_MT && INTERSECTOR != IS_WT) begin : g_bad_isect
+            rtunit_param_error_rt_core_unknown_intersector u_err();
         end
     endgenerate
 
@@ -98,6 +107,7 @@ module rt_core #(
     reg [W-1:0] tmin_q, tbest_q;
     reg [31:0]  id_q;
     reg         any_hit_q;
+    reg         ray_start_q;            // first cycle of a ray (its o, d are in o_q, d_q)
     // result
     reg         hit_q, overflow_q;
     reg [W-1:0] res_t_q, res_u_q, res_v_q;
@@ -160,15 +170,34 @@ module rt_core #(
     wire         tri_word_ready;
     wire         tri_res_valid, tri_res_hit;
     wire [W-1:0] tri_t, tri_u, tri_v;
-    rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES)) u_tri (
-        .clk(clk), .rst(rst),
-        .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
-        .d_x_i(d_q[0]), .d_y_i(d_q[1]), .d_z_i(d_q[2]),
-        .tmin_i(tmin_q), .tbest_i(tbest_q),
-        .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready), .word_i(tri_resp_data_i[W-1:0]),
-        .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
-        .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v)
-    );
+    generate
+        if (INTERSECTOR == IS_WT) begin : g_wt
+            rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
+                        .MUL_STAGES(MUL_STAGES)) u_tri (
+                .clk(clk), .rst(rst),
+                .ray_start_i(ray_start_q),
+                .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
+                .d_x_i(d_q[0]), .d_y_i(d_q[1]), .d_z_i(d_q[2]),
+                .tmin_i(tmin_q), .tbest_i(tbest_q),
+                .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
+                .word_i(tri_resp_data_i[W-1:0]),
+                .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
+                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v)
+            );
+        end else begin : g_mt
+            rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
+                     .MUL_STAGES(MUL_STAGES)) u_tri (
+                .clk(clk), .rst(rst),
+                .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
+                .d_x_i(d_q[0]), .d_y_i(d_q[1]), .d_z_i(d_q[2]),
+                .tmin_i(tmin_q), .tbest_i(tbest_q),
+                .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
+                .word_i(tri_resp_data_i[W-1:0]),
+                .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
+                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v)
+            );
+        end
+    endgenerate
 
     // ---------------------------------------------------------------- comparators
     wire tn1_lt_tn0, tbest_lt_entry;
@@ -215,6 +244,11 @@ module rt_core #(
 
     // ---------------------------------------------------------------- control
     integer k;
+    always @(posedge clk) begin
+        if (rst) ray_start_q <= 1'b0;
+        else     ray_start_q <= (state_q == S_IDLE) && ray_valid_i;
+    end
+
     always @(posedge clk) begin
         if (rst) begin
             state_q    <= S_IDLE;
@@ -394,7 +428,8 @@ module rt_core #(
     // no result is pending), which is what lets memory responses arrive without backpressure.
     // Node indices above the memory's address range and the borrow of sp_dec are never used.
     // verilator lint_off UNUSEDSIGNAL
-    wire unused_ok = &{1'b0, box_word_ready, tri_word_ready, node_q, sp_dec};
+    // (ray_start_q only drives the watertight intersector)
+    wire unused_ok = &{1'b0, box_word_ready, tri_word_ready, node_q, sp_dec, ray_start_q};
     // verilator lint_on UNUSEDSIGNAL
 
     // ---------------------------------------------------------------- outputs

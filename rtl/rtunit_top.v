@@ -19,7 +19,7 @@ module rtunit_top #(
     // arithmetic configuration (docs/arithmetic.md)
     parameter integer EXP_W        = 8,          // float exponent bits
     parameter integer MAN_W        = 23,         // float fraction bits
-    parameter integer INTERSECTOR  = 0,          // 0: Moller-Trumbore
+    parameter integer INTERSECTOR  = 0,          // 0: Moller-Trumbore, 1: watertight
     parameter [127:0] NAME         = "fp32-mt",  // configuration name reported in INFO
     // capacities
     parameter integer NODE_CAP     = 1024,       // BVH node records
@@ -27,6 +27,10 @@ module rtunit_top #(
     parameter integer RAY_QUEUE    = 32,         // ray queue entries (the host's credits)
     parameter integer HIT_QUEUE    = 32,         // hit queue entries
     parameter integer STACK_DEPTH  = 32,         // traversal stack entries
+    // scene memory implementation (same request/response port either way)
+    parameter integer MEM_STYLE    = 0,          // 0: inferred RAM (scene_ram; EBR/DP16KD)
+                                                 // 1: an iCE40 UP SPRAM pair per memory
+                                                 //    (scene_ram_spram, <= 16384 words each)
     // core pipelining
     parameter integer ADD_STAGES   = 2,          // fp_add latency
     parameter integer MUL_STAGES   = 2           // fp_mul latency
@@ -52,6 +56,9 @@ module rtunit_top #(
     generate
         if (NODE_CAP < 1 || TRI_CAP < 1) begin : g_bad_cap
             rtunit_param_error_rtunit_top_capacity u_err();
+        end
+        if (MEM_STYLE != 0 && MEM_STYLE != 1) begin : g_bad_mem_style
+            rtunit_param_error_rtunit_top_mem_style u_err();
         end
         if (HQ_CW > 16) begin : g_bad_hq
             rtunit_param_error_rtunit_top_hit_queue_too_deep u_err();
@@ -119,7 +126,8 @@ module rtunit_top #(
 
     rt_core #(
         .EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NODE_AW), .TRI_AW(TRI_AW),
-        .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES)
+        .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+        .INTERSECTOR(INTERSECTOR)
     ) u_core (
         .clk(clk), .rst(rst),
         .ray_valid_i(rq_valid), .ray_ready_o(rq_ready), .ray_data_i(rq_data),
@@ -135,18 +143,37 @@ module rtunit_top #(
 
     // ------------------------------------------------------------------ scene memories
     // The front end range-checks addresses against NODE_CAP/TRI_CAP before writing.
-    scene_ram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (
-        .clk(clk), .rst(rst),
-        .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
-        .req_valid_i(node_req_valid), .req_ready_o(node_req_ready), .req_addr_i(node_req_addr),
-        .resp_valid_o(node_resp_valid), .resp_data_o(node_resp_data)
-    );
-    scene_ram #(.WORDS(TRI_WORDS_ALL), .AW(TRI_AW)) u_tri_ram (
-        .clk(clk), .rst(rst),
-        .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
-        .req_valid_i(tri_req_valid), .req_ready_o(tri_req_ready), .req_addr_i(tri_req_addr),
-        .resp_valid_o(tri_resp_valid), .resp_data_o(tri_resp_data)
-    );
+    generate
+        if (MEM_STYLE == 1) begin : g_spram
+            scene_ram_spram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (
+                .clk(clk), .rst(rst),
+                .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
+                .req_valid_i(node_req_valid), .req_ready_o(node_req_ready),
+                .req_addr_i(node_req_addr),
+                .resp_valid_o(node_resp_valid), .resp_data_o(node_resp_data)
+            );
+            scene_ram_spram #(.WORDS(TRI_WORDS_ALL), .AW(TRI_AW)) u_tri_ram (
+                .clk(clk), .rst(rst),
+                .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
+                .req_valid_i(tri_req_valid), .req_ready_o(tri_req_ready),
+                .req_addr_i(tri_req_addr),
+                .resp_valid_o(tri_resp_valid), .resp_data_o(tri_resp_data)
+            );
+        end else begin : g_infer
+            scene_ram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (
+                .clk(clk), .rst(rst),
+                .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
+                .req_valid_i(node_req_valid), .req_ready_o(node_req_ready), .req_addr_i(node_req_addr),
+                .resp_valid_o(node_resp_valid), .resp_data_o(node_resp_data)
+            );
+            scene_ram #(.WORDS(TRI_WORDS_ALL), .AW(TRI_AW)) u_tri_ram (
+                .clk(clk), .rst(rst),
+                .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
+                .req_valid_i(tri_req_valid), .req_ready_o(tri_req_ready), .req_addr_i(tri_req_addr),
+                .resp_valid_o(tri_resp_valid), .resp_data_o(tri_resp_data)
+            );
+        end
+    endgenerate
 
     // ------------------------------------------------------------------ status
     // verilator lint_off UNUSEDSIGNAL

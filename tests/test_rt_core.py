@@ -3,6 +3,8 @@
 Every field of every result (hit flags, t, u, v, prim) and the per-ray step counts (node
 records visited, triangle tests) must match rtunit.golden.trace bit for bit, with random gaps
 on the ray stream, random backpressure on the results and random stalls on both memory ports.
+Both intersectors: Moller-Trumbore (INTERSECTOR 0) and watertight (INTERSECTOR 1, scenes
+packed with watertight triangle records).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from rtunit.softfloat import FP32
 BUNNY = Path(__file__).resolve().parents[1].parent / "shared" / "scenes" / "bunny.ply"
 
 SOURCES = ["tests/tb/tb_rt_core.v", "rtl/rt_core.v", "rtl/rt_box.v", "rtl/rt_tri.v",
-           "rtl/scene_ram.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
+           "rtl/rt_tri_wt.v", "rtl/scene_ram.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
 
 
 def ray_words_to_ints(recs: np.ndarray) -> list[int]:
@@ -49,7 +51,12 @@ def hit_ints_to_records(words: list[int]) -> np.ndarray:
 
 def run_core(tmp_path: Path, packed, recs: np.ndarray, seed=1, idle=0, bp=0, mem=0,
              params: dict | None = None):
-    """Run rays through the RTL core; return (HIT_DTYPE results, counters dict)."""
+    """Run rays through the RTL core; return (HIT_DTYPE results, counters dict).
+
+    ``params`` override the testbench parameters (EXP_W, MAN_W, INTERSECTOR, STACK_DEPTH,
+    ADD_STAGES, MUL_STAGES, NODE_WORDS_CAP, TRI_WORDS_CAP; the capacities default to the
+    scene's size rounded up to a power of two, at least 1024 words).
+    """
     nw = 1 << max(10, int(np.ceil(np.log2(max(len(packed.node_words), 2)))))
     tw = 1 << max(10, int(np.ceil(np.log2(max(len(packed.tri_words), 2)))))
     prm = {"NODE_WORDS_CAP": nw, "TRI_WORDS_CAP": tw}
@@ -149,3 +156,24 @@ def test_core_matches_golden_bunny(tmp_path):
     assert_same(got, want)
     hit = (want["flags"] & 1) != 0
     assert 0.2 < hit.mean() < 0.95
+
+
+WT_PARAMS = {"INTERSECTOR": 1, "NODE_WORDS_CAP": 1 << 15, "TRI_WORDS_CAP": 1 << 15}
+"""One watertight fp32 build for every scene below (and tests/test_watertight.py)."""
+
+
+@pytest.mark.parametrize("scene", ["sphere", "random", "cube", "grid"])
+def test_core_watertight_matches_golden(tmp_path, scene):
+    """The watertight core, bit for bit, on watertight-packed scenes (one build for all)."""
+    m = meshmod.builtin(scene)
+    packed = scene_words(m, FP32, intersector="watertight")
+    rays = np.concatenate([camera.random_rays(m, 1000, seed=17), directed_rays(m)])
+    recs = golden.rays_to_words(rays, FP32)
+    recs["flags"][::7] = P.RAY_ANY_HIT
+    want = golden.trace(packed.node_words, packed.tri_words, recs, FP32, intersector="watertight")
+    got, counters = run_core(tmp_path, packed, recs, seed=4, idle=20, bp=30, mem=20,
+                             params=WT_PARAMS)
+    assert_same(got, want)
+    assert counters["visits"] == int(want["nodes"].sum())
+    assert counters["tests"] == int(want["tris"].sum())
+    assert want["flags"].astype(bool).any() and not want["flags"].astype(bool).all()

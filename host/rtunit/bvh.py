@@ -27,8 +27,12 @@ bound for a device stack of ``STACK_DEPTH`` entries.
 Packer
 ------
 ``pack`` writes node records and triangle records (docs/architecture.md, "Scene memory").
-Boxes are computed in float64 from the triangle corners (both the mesh's and the corners the
-device's rounded ``p0 + e1``/``p0 + e2`` describe) and rounded outward to the device format.
+The triangle record depends on the intersector: ``"mt"`` stores ``p0 e1 e2 n`` (edges from
+the float64 mesh, each rounded once), ``"watertight"`` stores ``p0 p1 p2 n`` (every vertex
+rounded once, so triangles that share a vertex store identical bits for it). Boxes are
+computed in float64 from the triangle corners (both the mesh's and the corners the device's
+record describes: ``p0 + e1``/``p0 + e2`` or ``p1``/``p2``) and rounded outward to the device
+format.
 """
 
 from __future__ import annotations
@@ -505,8 +509,12 @@ def record_order(bvh: BVH) -> np.ndarray:
     return rec
 
 
-def pack(bvh: BVH, vertices: np.ndarray, faces: np.ndarray, fmt=None
-         ) -> tuple[np.ndarray, np.ndarray]:
+INTERSECTORS = ("mt", "watertight")
+"""Triangle record layouts :func:`pack` writes (the device's INFO ``intersector``)."""
+
+
+def pack(bvh: BVH, vertices: np.ndarray, faces: np.ndarray, fmt=None,
+         intersector: str = "mt") -> tuple[np.ndarray, np.ndarray]:
     """Pack a BVH and its triangles into device words.
 
     Parameters
@@ -517,12 +525,17 @@ def pack(bvh: BVH, vertices: np.ndarray, faces: np.ndarray, fmt=None
     fmt : float format, optional
         Object with ``from_float(float64 array) -> bits``, ``exp_w`` and ``man_w``; defaults to
         :func:`default_format`.
+    intersector : {"mt", "watertight"}
+        Triangle record layout: ``p0 e1 e2 n prim`` for Moller-Trumbore, ``p0 p1 p2 n prim``
+        for the watertight test (n = e1 x e2 of the device's vertices either way).
 
     Returns
     -------
     node_words : (n_records * NODE_WORDS,) uint32
     tri_words : (F * TRI_WORDS,) uint32
     """
+    if intersector not in INTERSECTORS:
+        raise BVHError(f"unknown intersector {intersector!r}; choose from {', '.join(INTERSECTORS)}")
     fmt = default_format() if fmt is None else fmt
     ew, mw = fmt.exp_w, fmt.man_w
     v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
@@ -536,20 +549,28 @@ def pack(bvh: BVH, vertices: np.ndarray, faces: np.ndarray, fmt=None
     # Triangle records, in BVH order.
     c = v[f[bvh.order]]                                   # (F, 3, 3)
     p0 = encode(fmt, c[:, 0])
-    e1 = encode(fmt, c[:, 1] - c[:, 0])
-    e2 = encode(fmt, c[:, 2] - c[:, 0])
-    p0f, e1f, e2f = decode(p0, ew, mw), decode(e1, ew, mw), decode(e2, ew, mw)
-    if not (np.isfinite(p0f).all() and np.isfinite(e1f).all() and np.isfinite(e2f).all()):
+    if intersector == "mt":
+        w1 = encode(fmt, c[:, 1] - c[:, 0])                # e1
+        w2 = encode(fmt, c[:, 2] - c[:, 0])                # e2
+    else:
+        w1 = encode(fmt, c[:, 1])                          # p1
+        w2 = encode(fmt, c[:, 2])                          # p2
+    p0f, w1f, w2f = decode(p0, ew, mw), decode(w1, ew, mw), decode(w2, ew, mw)
+    if not (np.isfinite(p0f).all() and np.isfinite(w1f).all() and np.isfinite(w2f).all()):
         raise BVHError(f"vertex coordinates overflow the device float format "
                        f"(exp_w={ew}, man_w={mw})")
-    n = encode(fmt, np.cross(e1f, e2f))
+    if intersector == "mt":
+        dev = np.stack([p0f, p0f + w1f, p0f + w2f], axis=1)   # the corners the device sees
+        n = encode(fmt, np.cross(w1f, w2f))
+    else:
+        dev = np.stack([p0f, w1f, w2f], axis=1)
+        n = encode(fmt, np.cross(w1f - p0f, w2f - p0f))
     tri = np.empty((n_tris, TRI_WORDS), dtype=np.uint64)
-    tri[:, 0:3], tri[:, 3:6], tri[:, 6:9], tri[:, 9:12] = p0, e1, e2, n
+    tri[:, 0:3], tri[:, 3:6], tri[:, 6:9], tri[:, 9:12] = p0, w1, w2, n
     tri[:, 12] = bvh.order.astype(np.uint64)
     tri_words = tri.astype(np.uint32).reshape(-1)
 
-    # Per-record-triangle bounds: the mesh corners and the device's p0 + e1, p0 + e2.
-    dev = np.stack([p0f, p0f + e1f, p0f + e2f], axis=1)
+    # Per-record-triangle bounds: the mesh corners and the device's corners.
     allc = np.concatenate([c, dev], axis=1)
     with np.errstate(invalid="ignore"):
         tlo = np.nanmin(allc, axis=1)
@@ -608,6 +629,8 @@ class PackedScene:
     build_seconds : float
         BVH build plus packing time.
     fmt : the float format packed into
+    intersector : str
+        The triangle record layout (``"mt"`` or ``"watertight"``).
     stats : dict
         :meth:`BVH.stats` of the tree.
     bvh : BVH
@@ -622,11 +645,12 @@ class PackedScene:
     fmt: object = None
     stats: dict = field(default_factory=dict)
     bvh: BVH | None = None
+    intersector: str = "mt"
 
 
 def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
-                stack_depth: int = DEFAULT_STACK_DEPTH, max_depth: int | None = None
-                ) -> PackedScene:
+                stack_depth: int = DEFAULT_STACK_DEPTH, max_depth: int | None = None,
+                intersector: str = "mt") -> PackedScene:
     """Build and pack a mesh for a device.
 
     Parameters
@@ -639,6 +663,8 @@ def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
         The device's traversal stack depth; the tree depth is bounded so it never overflows.
     max_depth : int, optional
         Explicit depth bound (overrides ``stack_depth``).
+    intersector : {"mt", "watertight"}
+        Triangle record layout of the device's intersector (see :func:`pack`).
 
     Returns
     -------
@@ -648,11 +674,11 @@ def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
     t0 = time.perf_counter()
     md = max_depth_for_stack(stack_depth) if max_depth is None else max_depth
     bvh = build_bvh(mesh.vertices, mesh.faces, max_leaf=max_leaf, bins=bins, max_depth=md)
-    nw, tw = pack(bvh, mesh.vertices, mesh.faces, fmt)
+    nw, tw = pack(bvh, mesh.vertices, mesh.faces, fmt, intersector=intersector)
     return PackedScene(node_words=nw, tri_words=tw, n_records=nw.size // NODE_WORDS,
                        n_tris=tw.size // TRI_WORDS, depth=bvh.max_depth,
                        build_seconds=time.perf_counter() - t0, fmt=fmt, stats=bvh.stats(),
-                       bvh=bvh)
+                       bvh=bvh, intersector=intersector)
 
 
 def main(argv: list[str] | None = None) -> int:

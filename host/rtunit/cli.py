@@ -8,7 +8,7 @@ files are written atomically (temporary file + rename), so a failed run leaves n
 
 Commands
 --------
-``rtunit sim [--board NAME] [--precision P] [--tcp-port N]``
+``rtunit sim [--board NAME] [--precision P] [--intersector mt|watertight] [--tcp-port N]``
     Start a simulated board; its URL is the first line on stdout. Runs until Ctrl-C.
 ``rtunit info [--port URL]``
     Print the device's INFO record.
@@ -16,6 +16,8 @@ Commands
     RAYS: (N, 8) float32/float64 ``ox oy oz dx dy dz tmin tmax``. HITS.npz: ``hit`` bool,
     ``t u v`` float32 (t = inf on a miss), ``prim`` int64 (-1 on a miss), ``nodes``/``tris``
     int64 per-ray step counts.
+    ``--precision`` and ``--intersector`` select the arithmetic configuration (the simulated
+    board is built for it; a device must report it in INFO, or the command refuses to run).
 ``rtunit render [MESH_OR_SCENE] --size WxH --out FILE.png [--port URL]``
     Normal-shaded image, ``rgb = (n/|n| + 1)/2`` of the hit face, black background.
 """
@@ -64,16 +66,33 @@ def open_device(args):
     from .simulator import Simulator
 
     board = cfg.board(args.board)
-    with Simulator(board=board, precision=args.precision) as sim:
+    with Simulator(board=board, precision=_sim_precision(args)) as sim:
         _eprint(f"started simulated board '{board.name}' at {sim.url}")
         with Device(sim.url, baud=board.baud, timeout=args.timeout) as dev:
             yield dev, sim
+
+
+def _precision(args) -> cfg.Precision:
+    """The configuration ``--precision`` / ``--intersector`` select."""
+    return cfg.precision(args.precision, getattr(args, "intersector", None))
+
+
+def _sim_precision(args) -> str:
+    """Precision name for the Simulator: ``fp32`` for MT (the board's usual build), else
+    ``fp32-watertight`` and so on (config.precision understands both)."""
+    p = _precision(args)
+    return p.name if p.intersector == "mt" else p.device_name
 
 
 def _check_format(info, prec: cfg.Precision) -> None:
     if (info.exp_w, info.man_w) != (prec.exp_w, prec.man_w):
         raise CliError(f"device runs a {info.exp_w}-bit-exponent/{info.man_w}-bit-fraction format "
                        f"({info.name}), not {prec.name}; pass the matching --precision")
+    if info.intersector != prec.intersector_id:
+        names = {v: k for k, v in cfg.INTERSECTORS.items()}
+        theirs = names.get(info.intersector, f"code {info.intersector}")
+        raise CliError(f"device runs the {theirs} intersector ({info.name}), not "
+                       f"{prec.intersector}; pass the matching --intersector")
 
 
 def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
@@ -94,19 +113,21 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
     from .bvh import scene_words
     from .progress import Progress
 
-    prec = cfg.precision(args.precision)
+    prec = _precision(args)
     fmt = prec.fmt
     report = {"rays": len(rays)}
     t_wall = time.perf_counter()
     recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
     if args.golden:
-        packed = scene_words(mesh, fmt)
-        hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt)
+        packed = scene_words(mesh, fmt, intersector=prec.intersector)
+        hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
+                            intersector=prec.intersector)
     else:
         with open_device(args) as (dev, sim):
             info = dev.info()
             _check_format(info, prec)
-            packed = scene_words(mesh, fmt, stack_depth=info.stack_depth)
+            packed = scene_words(mesh, fmt, stack_depth=info.stack_depth,
+                                 intersector=prec.intersector)
             with Progress(len(packed.node_words) + len(packed.tri_words), "upload words") as bar:
                 dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris,
                            progress=bar)
@@ -181,12 +202,13 @@ def cmd_sim(args) -> int:
     from .simulator import Simulator
 
     board = cfg.board(args.board)
-    sim = Simulator(board=board, precision=args.precision, port=args.tcp_port,
+    sim = Simulator(board=board, precision=_sim_precision(args), port=args.tcp_port,
                     max_seconds=args.max_seconds)
     with sim:
         print(sim.url, flush=True)
         _eprint(f"simulating board '{board.name}' ({board.clock_hz / 1e6:g} MHz, "
-                f"{board.baud} baud = {board.clks_per_bit} clocks/bit, {args.precision}); "
+                f"{board.baud} baud = {board.clks_per_bit} clocks/bit, "
+                f"{_precision(args).device_name}); "
                 f"Ctrl-C stops")
         try:
             sim.wait()
@@ -299,6 +321,9 @@ def _parser() -> argparse.ArgumentParser:
                         help="board the automatic simulator models (default sim)")
         sp.add_argument("--precision", default="fp32", choices=sorted(cfg.PRECISIONS),
                         help="arithmetic configuration (default fp32)")
+        sp.add_argument("--intersector", default="mt", choices=list(cfg.INTERSECTORS),
+                        help="ray/triangle test: mt (Moller-Trumbore) or watertight "
+                             "(default mt)")
         sp.add_argument("--timeout", type=float, default=10.0,
                         help="seconds without an answer before giving up (default 10)")
         if golden:
@@ -308,6 +333,8 @@ def _parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("sim", help="start a simulated board; prints its URL first")
     sp.add_argument("--board", default="sim", choices=sorted(cfg.BOARDS))
     sp.add_argument("--precision", default="fp32", choices=sorted(cfg.PRECISIONS))
+    sp.add_argument("--intersector", default="mt", choices=list(cfg.INTERSECTORS),
+                    help="ray/triangle test the simulated board is built with (default mt)")
     sp.add_argument("--tcp-port", type=int, default=0, help="TCP port (default: any free one)")
     sp.add_argument("--max-seconds", type=float, default=None,
                     help="exit after this many wall seconds (default: run until Ctrl-C)")

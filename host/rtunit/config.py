@@ -9,8 +9,9 @@ name to its clock, baud rate, memory capacity, queue depths and default precisio
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+from . import protocol as _protocol
 from .softfloat import FloatFormat
 
 
@@ -30,8 +31,28 @@ class Precision:
 
     @property
     def device_name(self) -> str:
-        """The name the device reports in INFO (e.g. ``fp32-mt``)."""
+        """The name the device reports in INFO (e.g. ``fp32-mt``, ``fp20-watertight``)."""
         return f"{self.name}-{self.intersector}"
+
+    @property
+    def intersector_id(self) -> int:
+        """The RTL ``INTERSECTOR`` parameter / INFO ``intersector`` code of this configuration."""
+        return INTERSECTORS[self.intersector]
+
+    def with_intersector(self, intersector: str | None) -> "Precision":
+        """The same float format with another intersector (``None`` keeps this one)."""
+        if intersector is None or intersector == self.intersector:
+            return self
+        if intersector not in INTERSECTORS:
+            raise ValueError(f"unknown intersector {intersector!r}; choose from "
+                             f"{', '.join(INTERSECTORS)}")
+        return replace(self, intersector=intersector)
+
+
+INTERSECTORS: dict[str, int] = dict(_protocol.INTERSECTOR)
+"""Ray/triangle intersectors by name, with their ``INTERSECTOR`` code (fw/protocol.toml
+``[intersector]``): ``mt`` = Moller-Trumbore on (p0, e1, e2, n) records (rtl/rt_tri.v),
+``watertight`` = Woop/Benthin/Wald watertight test on (p0, p1, p2, n) records (rtl/rt_tri_wt.v)."""
 
 
 PRECISIONS: dict[str, Precision] = {
@@ -63,13 +84,14 @@ class Board:
 
     def rtl_params(self, precision: str | None = None) -> dict:
         """Parameters of ``rtunit_top`` for this board (and precision)."""
-        p = PRECISIONS[precision or self.precision]
+        p = _lookup_precision(precision or self.precision)
         return {
             "CLKS_PER_BIT": self.clks_per_bit,
             "CLOCK_HZ": self.clock_hz,
             "BAUD": self.baud,
             "EXP_W": p.exp_w,
             "MAN_W": p.man_w,
+            "INTERSECTOR": p.intersector_id,
             "NODE_CAP": self.node_cap,
             "TRI_CAP": self.tri_cap,
             "RAY_QUEUE": self.ray_queue,
@@ -79,19 +101,60 @@ class Board:
         }
 
 
+def _ecp5_caps(ebr: int, reserved: int = 8) -> dict:
+    """Node / triangle capacity of an ECP5 whose EBR (512 x 32-bit words per DP16KD) holds
+    the scene: ``reserved`` blocks stay for the front end (byte FIFO, frame buffer) and the
+    core (stack, register file) - 6 at fp32 - plus spare; the
+    rest is split ~27 % nodes / 73 % triangles (a BVH of up to 4 triangles per leaf needs
+    about one node record per three triangles)."""
+    blocks = ebr - reserved
+    nb = round(blocks * 0.27)
+    return {"node_cap": nb * 512 // NODE_WORDS, "tri_cap": (blocks - nb) * 512 // TRI_WORDS}
+
+
+NODE_WORDS, TRI_WORDS = 14, 13   # words per record (fw/protocol.toml [layout])
+
 BOARDS: dict[str, Board] = {
     "sim": Board("sim", clock_hz=12_000_000, baud=3_000_000, node_cap=131072, tri_cap=131072,
                  doc="default simulated board: iCEBreaker clocking, 128 Ki node and triangle "
                      "records of scene memory"),
+    # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp16, short queues
+    "icebreaker": Board("icebreaker", clock_hz=12_000_000, baud=3_000_000,
+                        node_cap=16384 // NODE_WORDS, tri_cap=16384 // TRI_WORDS,
+                        precision="fp16", ray_queue=8, hit_queue=2,
+                        doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
+    # ECP5 on the ULX3S: 25 MHz oscillator -> PLL 30 MHz = 10 clocks per bit at 3 Mbaud
+    # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md)
+    "ulx3s-12f": Board("ulx3s-12f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(32),
+                       doc="ULX3S with LFE5U-12F: 32 EBR"),
+    "ulx3s-25f": Board("ulx3s-25f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(56),
+                       doc="ULX3S with LFE5U-25F: 56 EBR"),
+    "ulx3s-45f": Board("ulx3s-45f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(108),
+                       doc="ULX3S with LFE5U-45F: 108 EBR"),
+    "ulx3s-85f": Board("ulx3s-85f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(208),
+                       doc="ULX3S with LFE5U-85F: 208 EBR"),
 }
 
 
-def precision(name: str) -> Precision:
-    """Look up a precision by name (one-line ValueError listing the names)."""
+def precision(name: str, intersector: str | None = None) -> Precision:
+    """Look up a precision by name (one-line ValueError listing the names).
+
+    ``name`` is a ``PRECISIONS`` key (MT intersector unless ``intersector`` says otherwise) or
+    a device name ``<precision>-<intersector>`` such as ``fp20-watertight``; an explicit
+    ``intersector`` overrides the one in the name.
+    """
+    base, _, isect = name.partition("-")
     try:
-        return PRECISIONS[name]
+        p = PRECISIONS[base]
     except KeyError:
         raise ValueError(f"unknown precision {name!r}; choose from {', '.join(PRECISIONS)}") from None
+    if isect and isect not in INTERSECTORS:
+        raise ValueError(f"unknown intersector {isect!r} in {name!r}; choose from "
+                         f"{', '.join(INTERSECTORS)}")
+    return p.with_intersector(intersector or isect or None)
+
+
+_lookup_precision = precision
 
 
 def board(name: str) -> Board:

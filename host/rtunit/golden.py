@@ -6,10 +6,18 @@ so results (hit, t, u, v, prim) and the per-ray step counts (node records visite
 tests run) match the RTL bit for bit. Rays are processed as a wavefront: every loop iteration
 advances all active rays by one traversal step with numpy array operations.
 
+Two intersectors share the traversal: ``intersector="mt"`` (Moller-Trumbore on
+``p0 e1 e2 n`` records, rtl/rt_tri.v) and ``intersector="watertight"`` (Woop, Benthin and
+Wald's watertight test on ``p0 p1 p2 n`` records, rtl/rt_tri_wt.v). The box test is
+conservative: each child's exit distance is multiplied by :func:`box_widen` before the
+comparison (docs/arithmetic.md, "Conservative box test").
+
 Functions
 ---------
-trace(node_words, tri_words, rays, fmt) -> dict
+trace(node_words, tri_words, rays, fmt, intersector="mt") -> HIT_DTYPE array
     Trace a batch of rays given as device words.
+box_test, tri_test, tri_test_wt, shear_setup
+    The units on their own (what tests/test_rt_units.py compares the RTL units with).
 rays_to_words(rays, fmt, any_hit=False) -> structured RAY_DTYPE array
 hits_from_words(hits, fmt) -> dict of float arrays
 """
@@ -79,8 +87,12 @@ class _Ray:
     """Per-ray state arrays of a wavefront (all (N,) or (N, k))."""
 
 
+INTERSECTORS = ("mt", "watertight")
+
+
 def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
-          fmt: FloatFormat = FP32, stack_depth: int = 32) -> np.ndarray:
+          fmt: FloatFormat = FP32, stack_depth: int = 32, intersector: str = "mt",
+          widen_boxes: bool = True) -> np.ndarray:
     """Trace rays exactly as rt_core does.
 
     Parameters
@@ -94,12 +106,21 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     fmt : FloatFormat
     stack_depth : int
         Traversal stack entries (the core's STACK_DEPTH).
+    intersector : {"mt", "watertight"}
+        The core's INTERSECTOR (0 = mt, 1 = watertight); the triangle memory must be packed
+        for the same one (:func:`rtunit.bvh.pack`).
+    widen_boxes : bool
+        Multiply box exit distances by :func:`box_widen` (what the RTL does). ``False`` runs
+        the plain, non-conservative slab test; it exists only to measure what the widening
+        buys and matches no RTL configuration.
 
     Returns
     -------
     (N,) HIT_DTYPE
         One result per ray, in input order.
     """
+    if intersector not in INTERSECTORS:
+        raise ValueError(f"unknown intersector {intersector!r}; choose from {', '.join(INTERSECTORS)}")
     f = fmt
     nodes_mem = np.asarray(node_words, dtype=np.uint32).reshape(-1, P.NODE_WORDS).astype(U64)
     tris_mem = np.asarray(tri_words, dtype=np.uint32).reshape(-1, P.TRI_WORDS).astype(U64)
@@ -112,6 +133,7 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     any_hit = (rays["flags"].astype(np.int64) & P.RAY_ANY_HIT) != 0
     one = U64(f.one)
     inv = f.div(np.full((n, 3), one, dtype=U64), d)
+    shear = shear_setup(f, d) if intersector == "watertight" else None
 
     hit = np.zeros(n, dtype=bool)
     overflow = np.zeros(n, dtype=bool)
@@ -133,7 +155,7 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
         a = np.nonzero(active)[0]
         rec = nodes_mem[node[a]]                      # (A, 14)
         cnt_nodes[a] += 1
-        tn_c, box_c = box_test(f, rec, o[a], inv[a], tmin[a], tbest[a])
+        tn_c, box_c = box_test(f, rec, o[a], inv[a], tmin[a], tbest[a], widen=widen_boxes)
         hit_c = []
         for c in range(2):
             meta = rec[:, 12 + c]
@@ -161,7 +183,11 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
                 ra = a[sel]
                 cnt_tris[ra] += 1
                 tri = tris_mem[first[sel] + j]
-                h, t, u, v = _tri_test(f, tri, o[ra], d[ra], tmin[ra], tbest[ra])
+                if shear is None:
+                    h, t, u, v = _tri_test(f, tri, o[ra], d[ra], tmin[ra], tbest[ra])
+                else:
+                    h, t, u, v = _tri_test_wt(f, tri, o[ra], tmin[ra], tbest[ra],
+                                              tuple(x[ra] for x in shear))
                 hs = sel[h]
                 rh = a[hs]
                 tbest[rh] = t[h]
@@ -214,8 +240,21 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     return out
 
 
+def box_widen(f: FloatFormat) -> int:
+    """Bit pattern of the box widening constant ``K = 1 + 4 * 2**-man_w``.
+
+    ``K`` is ``1 + 2*gamma(3)`` rounded up to the format, with ``u = 2**-(man_w+1)`` and
+    ``gamma(n) = n*u / (1 - n*u)``: ``2*gamma(3) = 6u / (1 - 3u)`` is ``3 / (1 - 3u)`` units of
+    ``ulp(1) = 2u``, strictly between 3 and 4 for every ``man_w >= 3``, so the smallest
+    representable value at or above it is ``1 + 4 ulp(1)`` (fraction field 4).
+    """
+    if f.man_w < 3:
+        raise ValueError("box widening needs man_w >= 3")
+    return int(f.one) + 4
+
+
 def box_test(f: FloatFormat, rec: np.ndarray, o: np.ndarray, inv: np.ndarray,
-             tmin: np.ndarray, tbest: np.ndarray):
+             tmin: np.ndarray, tbest: np.ndarray, widen: bool = True):
     """Slab test of a node record's two child boxes, exactly as rt_box computes it.
 
     Parameters
@@ -226,14 +265,18 @@ def box_test(f: FloatFormat, rec: np.ndarray, o: np.ndarray, inv: np.ndarray,
         Ray origin and 1/d bit patterns.
     tmin, tbest : (M,) uint64
         The interval the boxes are clipped to.
+    widen : bool
+        Conservative test (the RTL's): the exit distance ``tf`` is multiplied by
+        :func:`box_widen` before the comparison. ``False`` only for comparisons.
 
     Returns
     -------
     tn : tuple of two (M,) uint64
         Entry distance of child 0 and child 1.
     hit : tuple of two (M,) bool
-        ``!(tf < tn)`` per child (a NaN interval end counts as a hit).
+        ``!(tf*K < tn)`` per child (a NaN interval end counts as a hit).
     """
+    kw = np.full(len(tmin), U64(box_widen(f)), dtype=U64)
     inv_neg = ((inv >> U64(f.width - 1)) & U64(1)) == 1
     tn_c, hit_c = [], []
     for c in range(2):
@@ -248,6 +291,8 @@ def box_test(f: FloatFormat, rec: np.ndarray, o: np.ndarray, inv: np.ndarray,
             t0, t1 = np.where(sw, t1, t0), np.where(sw, t0, t1)
             tn = np.where(f.lt(tn, t0), t0, tn)
             tf = np.where(f.lt(t1, tf), t1, tf)
+        if widen:
+            tf = f.mul(tf, kw)
         hit_c.append(~f.lt(tf, tn))
         tn_c.append(tn)
     return tuple(tn_c), tuple(hit_c)
@@ -299,4 +344,94 @@ def _tri_test(f, tri, o, d, tmin, tbest):
     s = f.add(u, v)
     hit = (ok & f.le(zero, u) & f.le(zero, v) & f.le(s, one)
            & f.le(tmin, t) & f.lt(t, tbest))
+    return hit, t, u, v
+
+
+# -------------------------------------------------------------------------- watertight test
+
+
+def shear_setup(f: FloatFormat, d: np.ndarray):
+    """Per-ray constants of the watertight test, exactly as rt_tri_wt computes them.
+
+    ``kz`` is the axis of the largest ``|d|`` (ordered compares of the magnitudes in axis
+    order, so ties and NaNs keep the lower axis), ``kx = (kz+1) % 3``, ``ky = (kx+1) % 3``,
+    swapped when ``d[kz] < 0`` (ordered compare) so the winding is preserved; then
+    ``Sx = d[kx]/d[kz]``, ``Sy = d[ky]/d[kz]``, ``Sz = 1/d[kz]`` (one rounded division each).
+
+    Parameters
+    ----------
+    d : (M, 3) uint64
+        Ray direction bit patterns.
+
+    Returns
+    -------
+    kx, ky, kz : (M,) int64
+    sx, sy, sz : (M,) uint64
+    """
+    d = np.asarray(d, dtype=U64)
+    mag = d & U64((1 << (f.width - 1)) - 1)
+    kz = np.zeros(len(d), dtype=np.int64)
+    m = mag[:, 0]
+    for ax in (1, 2):
+        c = f.lt(m, mag[:, ax])
+        kz = np.where(c, ax, kz)
+        m = np.where(c, mag[:, ax], m)
+    rows = np.arange(len(d))
+    dkz = d[rows, kz]
+    neg = f.lt(dkz, np.zeros_like(dkz))
+    kx = (kz + 1) % 3
+    ky = (kx + 1) % 3
+    kx, ky = np.where(neg, ky, kx), np.where(neg, kx, ky)
+    sx = f.div(d[rows, kx], dkz)
+    sy = f.div(d[rows, ky], dkz)
+    sz = f.div(np.full_like(dkz, f.one), dkz)
+    return kx, ky, kz, sx, sy, sz
+
+
+def tri_test_wt(f: FloatFormat, tri: np.ndarray, o: np.ndarray, d: np.ndarray,
+                tmin: np.ndarray, tbest: np.ndarray):
+    """Watertight test on stored (p0, p1, p2) records, exactly as rt_tri_wt computes it.
+
+    Parameters
+    ----------
+    tri : (M, >=9) uint64  triangle records (words 0..8 = p0, p1, p2)
+    o, d : (M, 3) uint64  ray origin and direction bits
+    tmin, tbest : (M,) uint64  the accepted interval [tmin, tbest)
+
+    Returns
+    -------
+    hit : (M,) bool; t, u, v : (M,) uint64 bit patterns (meaningful where hit; u is the weight
+    of p1, v of p2, as for Moller-Trumbore)
+    """
+    return _tri_test_wt(f, tri, o, tmin, tbest, shear_setup(f, d))
+
+
+def _tri_test_wt(f, tri, o, tmin, tbest, shear):
+    kx, ky, kz, sx, sy, sz = shear
+    rows = np.arange(len(tri))
+    zero = np.zeros(len(tri), dtype=U64)
+    one = np.full(len(tri), U64(f.one), dtype=U64)
+    ox, oy, oz = o[rows, kx], o[rows, ky], o[rows, kz]
+
+    def vert(j):
+        # vertex j minus the origin, in (kx, ky, kz) order, then sheared
+        px = f.sub(tri[rows, 3 * j + kx], ox)
+        py = f.sub(tri[rows, 3 * j + ky], oy)
+        pz = f.sub(tri[rows, 3 * j + kz], oz)
+        return f.sub(px, f.mul(sx, pz)), f.sub(py, f.mul(sy, pz)), f.mul(sz, pz)
+
+    (ax, ay, az), (bx, by, bz), (cx, cy, cz) = vert(0), vert(1), vert(2)
+    eu = f.sub(f.mul(cx, by), f.mul(cy, bx))
+    ev = f.sub(f.mul(ax, cy), f.mul(ay, cx))
+    ew = f.sub(f.mul(bx, ay), f.mul(by, ax))
+    neg = f.lt(eu, zero) | f.lt(ev, zero) | f.lt(ew, zero)
+    pos = f.lt(zero, eu) | f.lt(zero, ev) | f.lt(zero, ew)
+    det = f.add(f.add(eu, ev), ew)
+    ok = ~(neg & pos) & ~f.eq(det, zero) & ~f.is_nan(det)
+    tt = f.add(f.add(f.mul(eu, az), f.mul(ev, bz)), f.mul(ew, cz))
+    inv = f.div(one, det)
+    t = f.mul(tt, inv)
+    u = f.mul(ev, inv)
+    v = f.mul(ew, inv)
+    hit = ok & f.le(tmin, t) & f.lt(t, tbest)
     return hit, t, u, v

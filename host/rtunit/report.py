@@ -199,17 +199,39 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int) -> 
 
 
 # ------------------------------------------------------------------------------- boards
+_LUT_KEYS = ("TRELLIS_COMB", "ICESTORM_LC")
+_DSP_KEYS = ("MULT18X18D", "ICESTORM_DSP")
+_BRAM_KEYS = ("DP16KD", "ICESTORM_RAM")
+
+
 def board_results(board: str, prec: cfg.Precision, intersector: str) -> dict | None:
-    """The board build's report for a configuration, if it was built (else None)."""
-    for cand in (BOARD_BUILD / board / f"{prec.name}-{intersector}" / "report.json",
-                 BOARD_BUILD / board / prec.name / "report.json",
-                 BOARD_BUILD / board / "report.json"):
-        if cand.is_file():
-            rep = json.loads(cand.read_text())
-            if rep.get("precision", prec.name) == prec.name and \
-                    rep.get("intersector", intersector) == intersector:
-                return rep
-    return None
+    """The board build's figures for a configuration, or None.
+
+    Reads ``build/boards/BOARD/summary.json`` (written by ``make bitstream BOARD=...`` after
+    nextpnr fit and met timing). A board build carries the board's own configuration
+    (``config.BOARDS[board].precision``, Moller-Trumbore), so only that configuration gets
+    board figures.
+    """
+    try:
+        b = cfg.board(board)
+    except ValueError:
+        return None
+    bp = cfg.precision(b.precision)
+    if (bp.exp_w, bp.man_w, getattr(bp, "intersector", "mt")) != \
+            (prec.exp_w, prec.man_w, intersector) or bp.name != prec.name:
+        return None
+    path = BOARD_BUILD / board / "summary.json"
+    if not path.is_file():
+        return None
+    rep = json.loads(path.read_text())
+    if not rep.get("ok"):
+        return None
+    res = rep.get("resources", {})
+
+    def used(keys):
+        return next((res[k][0] for k in keys if k in res), None)
+    return {"lut": used(_LUT_KEYS), "dsp": used(_DSP_KEYS), "bram": used(_BRAM_KEYS),
+            "fmax_mhz": rep.get("fmax_mhz"), "clock_hz": b.clock_hz, "tri_capacity": b.tri_cap}
 
 
 # ------------------------------------------------------------------------------- output

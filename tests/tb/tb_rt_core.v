@@ -11,6 +11,7 @@ module tb_rt_core;
     parameter integer STACK_DEPTH = 32;
     parameter integer ADD_STAGES = 2;
     parameter integer MUL_STAGES = 2;
+    parameter integer INTERSECTOR = 0;     // 0 Moller-Trumbore, 1 watertight
     localparam integer NAW = $clog2(NODE_WORDS_CAP);
     localparam integer TAW = $clog2(TRI_WORDS_CAP);
 
@@ -36,7 +37,8 @@ module tb_rt_core;
     wire         busy, nvis, ttest;
 
     rt_core #(.EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NAW), .TRI_AW(TAW),
-              .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES)) dut (
+              .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+              .INTERSECTOR(INTERSECTOR)) dut (
         .clk(clk), .rst(rst),
         .ray_valid_i(ray_valid), .ray_ready_o(ray_ready), .ray_data_i(ray_data),
         .hit_valid_o(hit_valid), .hit_ready_i(hit_ready), .hit_data_o(hit_data),

@@ -1,0 +1,534 @@
+"""FPGA builds of the boards in ``rtunit.config.BOARDS`` and the docs/boards.md report.
+
+``config.BOARDS`` says what a board runs (clock, baud, capacity, precision: the same
+``Board.rtl_params()`` the simulator models). This module adds what only the FPGA build needs
+-- family, nextpnr device options, board top, pin file, PLL settings, the device's resources
+-- and drives the Makefile's steps::
+
+    python -m rtunit.boardreport yosys  BOARD OUT.ys [--baud N]   # synthesis script
+    python -m rtunit.boardreport pnr    BOARD NEXTPNR OUT         # place + route, then check
+    python -m rtunit.boardreport check  BOARD                     # fit + timing from the report
+    python -m rtunit.boardreport report OUT.md                    # docs/boards.md
+
+The build of board ``B`` lives in ``build/boards/B/``: ``synth.ys``, ``synth.json`` and
+``synth.log`` (Yosys), ``netlist.v`` (post-synthesis Verilog, for tests/test_postsynth.py),
+``pnr.asc`` / ``pnr.config``, ``pnr.log``, ``pnr.seconds`` and ``report.json`` (nextpnr),
+``rtunit.bin`` / ``rtunit.bit`` (the bitstream) and ``summary.json`` (``check``: resources,
+Fmax, pass/fail).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import re
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import config
+from . import protocol as P
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+BUILD = ROOT / "build" / "boards"
+BUNNY = ROOT.parent / "shared" / "scenes" / "bunny.ply"
+
+
+@dataclass(frozen=True)
+class Fpga:
+    """What the FPGA build of a board needs beyond ``config.Board``."""
+
+    family: str                    # "ice40" or "ecp5"
+    device: str                    # human-readable part
+    top: str                       # board top module (boards/<top>.v)
+    constraints: str               # pin file, relative to the repository root
+    pnr_args: tuple                # nextpnr device options
+    # device resources the build may use (nextpnr's bel types -> count); a key here caps
+    # nextpnr's own "available" (the 12F is a 25F die that must stay within 12F limits)
+    limits: dict = field(default_factory=dict)
+    osc_hz: int = 0                # board oscillator
+    # PLL settings per core clock: Hz -> parameters of the board top
+    plls: dict = field(default_factory=dict)
+    # extra rtunit_top parameters the board top does not take from config (informational)
+    mem: str = ""
+
+    @property
+    def bitstream_ext(self) -> str:
+        return "bin" if self.family == "ice40" else "bit"
+
+
+_ECP5_PLLS = {
+    # Hz: ulx3s_top parameters (25 MHz * FB / IN, VCO = clock * OUT in 400..800 MHz)
+    25_000_000: dict(PLL_IN_DIV=1, PLL_FB_DIV=1, PLL_OUT_DIV=24),
+    30_000_000: dict(PLL_IN_DIV=5, PLL_FB_DIV=6, PLL_OUT_DIV=20),
+    36_000_000: dict(PLL_IN_DIV=25, PLL_FB_DIV=36, PLL_OUT_DIV=16),
+    48_000_000: dict(PLL_IN_DIV=25, PLL_FB_DIV=48, PLL_OUT_DIV=12),
+    60_000_000: dict(PLL_IN_DIV=5, PLL_FB_DIV=12, PLL_OUT_DIV=10),
+    75_000_000: dict(PLL_IN_DIV=1, PLL_FB_DIV=3, PLL_OUT_DIV=8),
+}
+_ICE40_PLLS = {
+    # Hz: icebreaker_top parameters (from icepll -i 12 -o MHz); 12 MHz runs without the PLL
+    12_000_000: dict(PLL=0),
+    18_000_000: dict(PLL=1, PLL_DIVR=0, PLL_DIVF=47, PLL_DIVQ=5, PLL_FILTER=1),
+    24_000_000: dict(PLL=1, PLL_DIVR=0, PLL_DIVF=63, PLL_DIVQ=5, PLL_FILTER=1),
+}
+
+
+def _ulx3s(die: str, luts: int, ebr: int, dsp: int) -> Fpga:
+    return Fpga(family="ecp5", device=f"LFE5U-{die}F-6BG381C", top="ulx3s_top",
+                constraints="constraints/ulx3s.lpf",
+                pnr_args=(f"--{die}k", "--package", "CABGA381", "--speed", "6"),
+                limits={"TRELLIS_COMB": luts, "DP16KD": ebr, "MULT18X18D": dsp},
+                osc_hz=25_000_000, plls=_ECP5_PLLS, mem="EBR (DP16KD)")
+
+
+FPGAS: dict[str, Fpga] = {
+    "icebreaker": Fpga(family="ice40", device="iCE40UP5K-SG48", top="icebreaker_top",
+                       constraints="constraints/icebreaker.pcf",
+                       pnr_args=("--up5k", "--package", "sg48"),
+                       limits={"ICESTORM_LC": 5280, "ICESTORM_RAM": 30, "ICESTORM_DSP": 8,
+                               "ICESTORM_SPRAM": 4},
+                       osc_hz=12_000_000, plls=_ICE40_PLLS, mem="SPRAM (2 x 2 SB_SPRAM256KA)"),
+    # datasheet resources (LUT4, EBR, 18x18 multipliers) of each die
+    "ulx3s-12f": _ulx3s("12", 12_288, 32, 28),
+    "ulx3s-25f": _ulx3s("25", 24_288, 56, 28),
+    "ulx3s-45f": _ulx3s("45", 43_848, 108, 72),
+    "ulx3s-85f": _ulx3s("85", 83_640, 208, 156),
+}
+
+# what docs/boards.md calls each resource
+_RESOURCE_NAMES = {
+    "ice40": {"ICESTORM_LC": "LC (LUT4+FF)", "ICESTORM_DSP": "DSP (SB_MAC16)",
+              "ICESTORM_RAM": "EBR (4 Kbit)", "ICESTORM_SPRAM": "SPRAM (256 Kbit)"},
+    "ecp5": {"TRELLIS_COMB": "LUT4", "MULT18X18D": "DSP (18x18)", "DP16KD": "EBR (18 Kbit)"},
+}
+
+
+def board_names() -> list[str]:
+    """The boards that have an FPGA build, in build order."""
+    return list(FPGAS)
+
+
+def board_for(name: str, baud: int | None = None) -> config.Board:
+    """``config.BOARDS[name]``, with the baud rate replaced by ``baud`` if given.
+
+    Raises ValueError (one line) when the clock is not a usable multiple of the baud rate:
+    CLKS_PER_BIT = clock // baud must be >= 4 and clock / CLKS_PER_BIT within 2 % of baud.
+    """
+    b = config.board(name)
+    if baud:
+        b = dataclasses.replace(b, baud=int(baud))
+    cpb = b.clks_per_bit
+    err = abs(b.clock_hz / max(cpb, 1) - b.baud) / b.baud
+    if cpb < 4 or err > 0.02:
+        raise ValueError(f"board {name}: {b.clock_hz / 1e6:g} MHz / {b.baud} baud gives "
+                         f"{b.clock_hz / b.baud:.3f} clocks per bit; need an integer >= 4 "
+                         f"within 2 % (e.g. {b.clock_hz // 4} baud)")
+    return b
+
+
+def top_params(name: str, baud: int | None = None) -> dict:
+    """All parameters of the board top: ``Board.rtl_params()`` plus the PLL settings."""
+    b = board_for(name, baud)
+    f = FPGAS[name]
+    if b.clock_hz not in f.plls:
+        raise ValueError(f"board {name}: no PLL setting for {b.clock_hz} Hz; add one to "
+                         f"rtunit.boardreport.FPGAS (have {sorted(f.plls)})")
+    return {**b.rtl_params(), **f.plls[b.clock_hz]}
+
+
+def rtl_sources() -> list[str]:
+    """The RTL a board build reads: sorted rtl/*.v (relative to the repository root)."""
+    return sorted(str(p.relative_to(ROOT)) for p in (ROOT / "rtl").glob("*.v"))
+
+
+def yosys_script(name: str, baud: int | None = None, gen_dir: str = "build/gen") -> str:
+    """The Yosys script that synthesizes board ``name`` into build/boards/NAME/NAME.json.
+
+    Parameters are set with ``chparam`` before synthesis (``hierarchy -chparam`` trips an
+    assertion in this Yosys build). The post-synthesis netlist (``netlist.v``) is written too.
+    """
+    f = FPGAS[name]
+    out = f"build/boards/{name}"
+    srcs = " ".join(rtl_sources() + [f"boards/{f.top}.v"])
+    sets = []
+    for k, v in sorted(top_params(name, baud).items()):
+        sets.append(f'-set {k} "{v}"' if isinstance(v, str) else f"-set {k} {int(v)}")
+    synth = (f"synth_ice40 -dsp -top {f.top}" if f.family == "ice40"
+             else f"synth_ecp5 -top {f.top}")
+    return "\n".join([
+        f"# generated by python -m rtunit.boardreport yosys {name}; do not edit",
+        f"read_verilog -I{gen_dir} {srcs}",
+        f"chparam {' '.join(sets)} {f.top}",
+        synth,
+        f"tee -q -o {out}/synth.stat stat",
+        f"write_json {out}/synth.json",
+        f"write_verilog -noattr {out}/netlist.v",
+        "",
+    ])
+
+
+def _write_if_changed(path: Path, text: str) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not path.exists() or path.read_text() != text:
+        path.write_text(text)
+
+
+# ------------------------------------------------------------------------------ nextpnr
+
+
+def pnr_results(name: str, build: Path = BUILD) -> dict:
+    """Resources and timing of board ``name`` from nextpnr's report.json and log.
+
+    Returns
+    -------
+    dict
+        ``resources``: {bel type: [used, available]} (available capped by ``Fpga.limits``);
+        ``fmax_mhz``: achieved Fmax of the core clock; ``target_mhz``: its constraint;
+        ``pnr_seconds``: wall time nextpnr took (from its log timestamps if present);
+        ``critical``: the first lines of the critical path from the log.
+    """
+    d = build / name
+    rep = json.loads((d / "report.json").read_text())
+    f = FPGAS[name]
+    res = {}
+    for k, v in rep.get("utilization", {}).items():
+        avail = int(v["available"])
+        if k in f.limits:
+            avail = min(avail, int(f.limits[k]))
+        res[k] = [int(v["used"]), avail]
+    fm = rep.get("fmax", {})
+    # the core clock is the one with the highest constraint (the PLL output)
+    clk = max(fm, key=lambda c: fm[c]["constraint"]) if fm else None
+    log = (d / "pnr.log").read_text(errors="replace") if (d / "pnr.log").exists() else ""
+    crit = []
+    m = re.search(r"Critical path report for clock '[^']*'.*?\n((?:.*\n){1,12})", log)
+    if m:
+        crit = [ln.split("Info:", 1)[-1].rstrip() for ln in m.group(1).splitlines()]
+    secs = None
+    t = d / "pnr.seconds"
+    if t.exists():
+        secs = float(t.read_text().strip())
+    return {"resources": res, "clock_net": clk,
+            "fmax_mhz": float(fm[clk]["achieved"]) if clk else None,
+            "target_mhz": float(fm[clk]["constraint"]) if clk else None,
+            "pnr_seconds": secs, "critical": crit}
+
+
+def pnr(name: str, nextpnr: str, out: Path, build: Path = BUILD) -> dict:
+    """Place and route board ``name`` with ``nextpnr`` (never --timing-allow-fail), then check.
+
+    Writes ``out`` (the .asc / Trellis text config), report.json, pnr.log and pnr.seconds in
+    build/boards/NAME/; raises SystemExit with nextpnr's first error line when it fails.
+    """
+    import shlex
+    import subprocess
+
+    f, b = FPGAS[name], config.board(name)
+    d = build / name
+    cons = str(ROOT / f.constraints)
+    args = list(f.pnr_args) + (["--pcf", cons] if f.family == "ice40" else ["--lpf", cons])
+    args += ["--freq", f"{b.clock_hz / 1e6:g}", "--json", str(d / "synth.json"),
+             "--asc" if f.family == "ice40" else "--textcfg", str(out),
+             "--report", str(d / "report.json"), "-l", str(d / "pnr.log"), "-q"]
+    cmd = shlex.split(nextpnr) + args
+    print(" ".join(cmd), flush=True)
+    t0 = time.monotonic()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    (d / "pnr.seconds").write_text(f"{time.monotonic() - t0:.1f}\n")
+    if r.returncode != 0:
+        Path(out).unlink(missing_ok=True)
+        text = r.stdout + r.stderr
+        errs = [ln for ln in text.splitlines() if "ERROR" in ln]
+        raise SystemExit(f"board {name}: nextpnr failed: {errs[0] if errs else text[-500:]} "
+                         f"(log: {d / 'pnr.log'})")
+    return check(name, build)
+
+
+def check(name: str, build: Path = BUILD) -> dict:
+    """Fail (SystemExit with a one-line reason) unless board ``name`` fits and meets timing.
+
+    nextpnr already stops on an over-full device and on missed timing (it runs without
+    --timing-allow-fail); this re-checks both from its report, applies the datasheet limits
+    of ``Fpga.limits`` and writes build/boards/NAME/summary.json.
+    """
+    r = pnr_results(name, build)
+    b = config.board(name)
+    problems = []
+    for k, (used, avail) in r["resources"].items():
+        if used > avail:
+            problems.append(f"{k} {used} > {avail}")
+    if r["fmax_mhz"] is None:
+        problems.append("no clock in nextpnr's report")
+    elif r["fmax_mhz"] < r["target_mhz"] or r["target_mhz"] * 1e6 < b.clock_hz * 0.999:
+        problems.append(f"Fmax {r['fmax_mhz']:.2f} MHz < {b.clock_hz / 1e6:g} MHz")
+    r["board"] = name
+    r["ok"] = not problems
+    (build / name / "summary.json").write_text(json.dumps(r, indent=1) + "\n")
+    if problems:
+        raise SystemExit(f"board {name}: " + "; ".join(problems))
+    used = ", ".join(f"{k} {u}/{a}" for k, (u, a) in r["resources"].items() if u)
+    print(f"board {name}: fits ({used}); Fmax {r['fmax_mhz']:.2f} MHz >= "
+          f"{r['target_mhz']:g} MHz")
+    return r
+
+
+# ------------------------------------------------------------------------------ scenes
+
+
+def cluster_decimate(mesh, cell: float):
+    """Simplify ``mesh`` by vertex clustering on a grid of ``cell``-sized cubes.
+
+    Every vertex moves to the mean of the vertices in its cell; faces whose corners collapse
+    into fewer than three cells are dropped, and so are duplicate faces.
+
+    Parameters
+    ----------
+    mesh : rtunit.mesh.Mesh
+        Vertices (V, 3), faces (F, 3).
+    cell : float
+        Grid spacing, in the mesh's units.
+
+    Returns
+    -------
+    rtunit.mesh.Mesh
+        (V', 3) cluster centres, (F', 3) surviving faces (F' <= F), same name + "@cell".
+    """
+    from .mesh import Mesh
+
+    v = mesh.vertices
+    key = np.floor((v - v.min(axis=0)) / cell).astype(np.int64)
+    _, cluster, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    cluster = cluster.reshape(-1)
+    centres = np.zeros((counts.size, 3))
+    np.add.at(centres, cluster, v)
+    centres /= counts[:, None]
+    f = cluster[mesh.faces]                                   # (F, 3) cluster per corner
+    keep = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])
+    f = f[keep]
+    _, first = np.unique(np.sort(f, axis=1), axis=0, return_index=True)
+    f = f[np.sort(first)]
+    return Mesh(centres, f, name=f"{mesh.name}@{cell:.4g}")
+
+
+def fit_scene(mesh, node_cap: int, tri_cap: int, fmt, stack_depth: int = 32):
+    """The finest vertex clustering of ``mesh`` whose BVH fits the capacities.
+
+    Returns ``(mesh, packed)``: the mesh itself if it fits, else the decimated mesh with the
+    smallest grid cell (bisection over the cell size) whose ``scene_words`` fit.
+    """
+    from .bvh import scene_words
+
+    def fits(m):
+        p = scene_words(m, fmt, stack_depth=stack_depth)
+        return (p.n_tris <= tri_cap and p.n_records <= node_cap), p
+
+    ok, p = fits(mesh)
+    if ok:
+        return mesh, p
+    ext = float((mesh.vertices.max(axis=0) - mesh.vertices.min(axis=0)).max())
+    lo, hi = 0.0, ext / 4          # hi: a few dozen triangles at most
+    best = None
+    for _ in range(14):
+        mid = 0.5 * (lo + hi)
+        m = cluster_decimate(mesh, mid) if mid > 0 else mesh
+        ok, p = fits(m)
+        if ok:
+            best, hi = (m, p), mid
+        else:
+            lo = mid
+    if best is None:
+        m = cluster_decimate(mesh, hi)
+        ok, p = fits(m)
+        if not ok:
+            raise ValueError(f"{mesh.name} does not fit {tri_cap} triangles / {node_cap} nodes")
+        best = (m, p)
+    return best
+
+
+def link_rays_per_second(board: config.Board) -> float:
+    """Rays/s the UART carries at ``board.baud`` (8N1: 10 bits a byte), full duplex.
+
+    Each direction is counted separately and the slower wins: a RAYS frame carries at most
+    min(RAYS_PER_FRAME, RAY_QUEUE) 37-byte rays plus header and CRC; a HITS frame at most
+    HITS_PER_FRAME 25-byte hits plus header and CRC.
+    """
+    ray_b, hit_b = P.RAY_DTYPE.itemsize, P.HIT_DTYPE.itemsize
+    over = P.HEADER_BYTES + P.CRC_BYTES
+    per_up = max(1, min(P.RAYS_PER_FRAME, board.ray_queue))
+    per_down = max(1, min(P.HITS_PER_FRAME, board.hit_queue))
+    up = ray_b + over / per_up
+    down = hit_b + over / per_down
+    return board.baud / 10 / max(up, down)
+
+
+def measure_bunny(name: str, size: int = 100) -> dict:
+    """Render the bunny (decimated to fit) at size x size in board ``name``'s simulator.
+
+    Returns the cycles per ray (device STATS busy cycles / rays), the cycles per ray including
+    the link, the scene actually used and the simulator's wall time.
+    """
+    from . import golden
+    from .camera import frame_mesh
+    from .device import Device
+    from .mesh import load_mesh
+    from .simulator import Simulator
+
+    b = config.board(name)
+    prec = config.precision(b.precision)
+    mesh = load_mesh(BUNNY)
+    scene, packed = fit_scene(mesh, b.node_cap, b.tri_cap, prec.fmt, b.stack_depth)
+    rays = frame_mesh(mesh).rays(size, size)
+    recs = golden.rays_to_words(rays, prec.fmt)
+    t0 = time.monotonic()
+    with Simulator(board=b) as sim, Device(sim.url, baud=b.baud, timeout=60) as dev:
+        dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+        dev.stats(clear=True)
+        hits = dev.trace(recs)
+        st = dev.stats()
+    want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
+                        stack_depth=b.stack_depth)
+    exact = all(np.array_equal(hits[k], want[k]) for k in P.HIT_DTYPE.names)
+    n = len(recs)
+    return {"board": name, "scene": scene.name, "tris": packed.n_tris,
+            "nodes": packed.n_records, "full_tris": mesh.n_tris, "rays": n,
+            "cycles_per_ray": st["busy_cycles"] / n, "link_cycles_per_ray": st["cycles"] / n,
+            "nodes_per_ray": st["node_visits"] / n, "tris_per_ray": st["tri_tests"] / n,
+            "bit_exact": bool(exact), "wall_seconds": time.monotonic() - t0}
+
+
+# ------------------------------------------------------------------------------ report
+
+
+def _summary_or_failure(name: str, build: Path = BUILD) -> dict:
+    """summary.json of a passed build, else what nextpnr's log says about the failure:
+    ``{"ok": False, "error": first ERROR line, "resources": {type: [used, avail]}}``."""
+    d = build / name
+    if (d / "summary.json").exists():
+        s = json.loads((d / "summary.json").read_text())
+        if s.get("ok"):
+            return s
+    log = d / "pnr.log"
+    if not log.exists():
+        return {"ok": False, "error": f"not built (make bitstream BOARD={name})",
+                "resources": {}, "fmax_mhz": None, "pnr_seconds": None, "critical": []}
+    text = log.read_text(errors="replace")
+    res = {}
+    for m in re.finditer(r"Info:\s+(\w+):\s+(\d+)/\s*(\d+)\s+\d+%", text):
+        k = m.group(1)
+        avail = min(int(m.group(3)), int(FPGAS[name].limits.get(k, 1 << 30)))
+        res[k] = [int(m.group(2)), avail]
+    errs = [ln.split("ERROR:", 1)[1].strip() for ln in text.splitlines() if "ERROR:" in ln]
+    return {"ok": False, "error": errs[0] if errs else "see pnr.log", "resources": res,
+            "fmax_mhz": None, "pnr_seconds": None, "critical": []}
+
+
+
+def report(out: Path, build: Path = BUILD, measure: bool = True) -> str:
+    """Write docs/boards.md from the builds' summary.json files and simulator runs."""
+    rows, notes = [], []
+    for name in board_names():
+        f, b = FPGAS[name], config.board(name)
+        s = _summary_or_failure(name, build)
+        m_path = build / name / "bunny.json"
+        if measure or not m_path.exists():
+            m = measure_bunny(name)
+            m_path.parent.mkdir(parents=True, exist_ok=True)
+            m_path.write_text(json.dumps(m, indent=1) + "\n")
+        m = json.loads(m_path.read_text())
+        res = "<br>".join(f"{_RESOURCE_NAMES[f.family].get(k, k)} {u} / {a}"
+                          + (" **(over)**" if u > a else "")
+                          for k, (u, a) in s["resources"].items()
+                          if k in _RESOURCE_NAMES[f.family])
+        if not s["ok"]:
+            res = (f"**{s['error']}**" if s["error"].startswith("not built")
+                   else f"**build fails: {s['error']}**<br>" + res)
+        cpr = m["cycles_per_ray"]
+        rows.append([
+            f"**{name}**<br>{f.device}", res, f"{b.clock_hz / 1e6:g} MHz",
+            f"{s['fmax_mhz']:.1f} MHz" if s.get("fmax_mhz") else "-",
+            f"{b.baud:,} ({b.clks_per_bit} clk/bit)",
+            f"{b.tri_cap:,} tris<br>{b.node_cap:,} nodes<br>{f.mem}",
+            f"{b.precision} ({config.PRECISIONS[b.precision].exp_w},"
+            f"{config.PRECISIONS[b.precision].man_w})",
+            f"{cpr:,.0f}<br>({m['tris']:,} tris{'' if m['tris'] == m['full_tris'] else ', decimated'})",
+            f"{b.clock_hz / cpr:,.0f}",
+            f"{link_rays_per_second(b):,.0f}<br>(sim: {b.clock_hz / m['link_cycles_per_ray']:,.0f})",
+        ])
+        t = f"{s['pnr_seconds']:.0f} s" if s.get("pnr_seconds") else "n/a"
+        crit = " / ".join(x.strip() for x in s.get("critical", [])[:3] if x.strip())
+        notes.append(f"- **{name}**: nextpnr {t}; bunny render bit-exact with the golden model: "
+                     f"{'yes' if m['bit_exact'] else 'NO'}; {m['nodes_per_ray']:.1f} nodes and "
+                     f"{m['tris_per_ray']:.1f} triangle tests per ray."
+                     + (f" Critical path starts: `{crit}`" if crit else ""))
+    head = ["board", "used / available", "clock", "Fmax (nextpnr)", "baud",
+            "scene capacity", "arithmetic", "cycles/ray, bunny 100x100", "projected rays/s",
+            "link-bound rays/s"]
+    lines = [
+        "# Boards",
+        "",
+        "Generated by `make boards-report` (`python -m rtunit.boardreport report`) from the",
+        "nextpnr reports under `build/boards/` and simulator runs; do not edit by hand.",
+        "",
+        "- *cycles/ray*: the device's STATS busy cycles per ray (core working, link excluded)",
+        "  rendering the Stanford bunny at 100x100 primary rays in `rtunit sim --board NAME`",
+        "  (that board's clock-to-baud ratio, capacity and arithmetic). Where the full bunny "
+        f"({json.loads((build / board_names()[0] / 'bunny.json').read_text())['full_tris']:,}",
+        "  triangles) does not fit the board's scene memory it is simplified by vertex "
+        "clustering",
+        "  (`rtunit.boardreport.cluster_decimate`) to the finest grid whose BVH fits.",
+        "- *projected rays/s* = clock / cycles per ray: what the core sustains when rays are "
+        "queued.",
+        "- *link-bound rays/s*: what the UART carries at that baud (37-byte rays and 25-byte "
+        "hits,",
+        "  8N1, frame header and CRC shared by the rays of a frame); in brackets the rate the",
+        "  simulator measured with the host streaming over its modelled link.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "| " + " | ".join("---" for _ in head) + " |",
+    ] + ["| " + " | ".join(r) + " |" for r in rows] + ["", "## Notes", ""] + notes + [""]
+    text = "\n".join(lines)
+    _write_if_changed(Path(out), text)
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m rtunit.boardreport", description=__doc__
+                                 .split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    sp = sub.add_parser("yosys", help="write the Yosys script of a board build")
+    sp.add_argument("board", choices=board_names())
+    sp.add_argument("out")
+    sp.add_argument("--baud", type=int, default=None)
+    sp = sub.add_parser("pnr", help="run nextpnr for a board, then check fit and timing")
+    sp.add_argument("board", choices=board_names())
+    sp.add_argument("nextpnr")
+    sp.add_argument("out")
+    sp = sub.add_parser("check", help="check fit and timing from nextpnr's report")
+    sp.add_argument("board", choices=board_names())
+    sp = sub.add_parser("report", help="write docs/boards.md")
+    sp.add_argument("out")
+    sp.add_argument("--no-measure", action="store_true",
+                    help="reuse build/boards/*/bunny.json instead of running the simulator")
+    a = ap.parse_args(argv)
+    try:
+        if a.cmd == "yosys":
+            _write_if_changed(Path(a.out), yosys_script(a.board, a.baud))
+        elif a.cmd == "pnr":
+            pnr(a.board, a.nextpnr, Path(a.out))
+        elif a.cmd == "check":
+            check(a.board)
+        elif a.cmd == "report":
+            report(Path(a.out), measure=not a.no_measure)
+    except ValueError as e:
+        print(f"rtunit.boardreport: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
