@@ -166,8 +166,25 @@ def test_device_error_during_trace_writes_nothing(tmp_path, capsys, fake):
 def test_precision_mismatch_is_refused(tmp_path, capsys):
     with FakeDevice(info={"exp_w": 5, "man_w": 10}) as f:
         code, _, err = run(capsys, "render", "cube", "--size", "4x4", "--out",
-                           tmp_path / "i.png", "--port", f.url)
+                           tmp_path / "i.png", "--port", f.url, "--precision", "fp32")
     assert_one_line_error(code, err, "fp32")
+    assert not (tmp_path / "i.png").exists()
+
+
+def test_device_configuration_is_adopted_without_precision(tmp_path, capsys):
+    """A board running fp16 (the iCEBreaker) renders without naming its precision."""
+    with FakeDevice(info={"exp_w": 5, "man_w": 10}) as f:
+        code, out, err = run(capsys, "render", "cube", "--size", "4x4", "--out",
+                             tmp_path / "i.png", "--port", f.url)
+    assert code == 0, err
+    assert (tmp_path / "i.png").exists()
+
+
+def test_unknown_device_format_is_one_line(tmp_path, capsys):
+    with FakeDevice(info={"exp_w": 7, "man_w": 9}) as f:
+        code, _, err = run(capsys, "render", "cube", "--size", "4x4", "--out",
+                           tmp_path / "i.png", "--port", f.url)
+    assert_one_line_error(code, err, "7-bit-exponent")
 
 
 # ------------------------------------------------------------------------------ working paths

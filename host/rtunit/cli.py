@@ -72,9 +72,24 @@ def open_device(args):
             yield dev, sim
 
 
-def _precision(args) -> cfg.Precision:
-    """The configuration ``--precision`` / ``--intersector`` select."""
-    return cfg.precision(args.precision, getattr(args, "intersector", None))
+def _precision(args, info=None) -> cfg.Precision:
+    """The configuration ``--precision`` / ``--intersector`` select.
+
+    Without ``--precision``: the connected device's own configuration (from its INFO, when
+    ``info`` is given), else the configuration of ``--board``. Without ``--intersector``: the
+    device's, else Moller-Trumbore.
+    """
+    isect = getattr(args, "intersector", None)
+    if args.precision:
+        return cfg.precision(args.precision, isect)
+    if info is not None:
+        names = {v: k for k, v in cfg.INTERSECTORS.items()}
+        for p in cfg.PRECISIONS.values():
+            if (p.exp_w, p.man_w) == (info.exp_w, info.man_w):
+                return p.with_intersector(isect or names.get(info.intersector, "mt"))
+        raise CliError(f"device runs a {info.exp_w}-bit-exponent/{info.man_w}-bit-fraction "
+                       f"format ({info.name}) this host does not know")
+    return cfg.precision(cfg.board(getattr(args, "board", "sim")).precision, isect)
 
 
 def _sim_precision(args) -> str:
@@ -113,18 +128,21 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
     from .bvh import scene_words
     from .progress import Progress
 
-    prec = _precision(args)
-    fmt = prec.fmt
     report = {"rays": len(rays)}
     t_wall = time.perf_counter()
-    recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
     if args.golden:
+        prec = _precision(args)
+        fmt = prec.fmt
+        recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
         packed = scene_words(mesh, fmt, intersector=prec.intersector)
         hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
                             intersector=prec.intersector)
     else:
         with open_device(args) as (dev, sim):
             info = dev.info()
+            prec = _precision(args, info)
+            fmt = prec.fmt
+            recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
             _check_format(info, prec)
             packed = scene_words(mesh, fmt, stack_depth=info.stack_depth,
                                  intersector=prec.intersector)
@@ -319,11 +337,12 @@ def _parser() -> argparse.ArgumentParser:
         sp.add_argument("--baud", type=int, default=3_000_000, help="baud rate for a serial port")
         sp.add_argument("--board", default="sim", choices=sorted(cfg.BOARDS),
                         help="board the automatic simulator models (default sim)")
-        sp.add_argument("--precision", default="fp32", choices=sorted(cfg.PRECISIONS),
-                        help="arithmetic configuration (default fp32)")
-        sp.add_argument("--intersector", default="mt", choices=list(cfg.INTERSECTORS),
+        sp.add_argument("--precision", default=None, choices=sorted(cfg.PRECISIONS),
+                        help="arithmetic configuration (default: the device's own, or for "
+                             "an automatic simulator the board's)")
+        sp.add_argument("--intersector", default=None, choices=list(cfg.INTERSECTORS),
                         help="ray/triangle test: mt (Moller-Trumbore) or watertight "
-                             "(default mt)")
+                             "(default: the device's, else mt)")
         sp.add_argument("--timeout", type=float, default=10.0,
                         help="seconds without an answer before giving up (default 10)")
         if golden:
@@ -332,8 +351,9 @@ def _parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("sim", help="start a simulated board; prints its URL first")
     sp.add_argument("--board", default="sim", choices=sorted(cfg.BOARDS))
-    sp.add_argument("--precision", default="fp32", choices=sorted(cfg.PRECISIONS))
-    sp.add_argument("--intersector", default="mt", choices=list(cfg.INTERSECTORS),
+    sp.add_argument("--precision", default=None, choices=sorted(cfg.PRECISIONS),
+                    help="arithmetic configuration (default: the board's)")
+    sp.add_argument("--intersector", default=None, choices=list(cfg.INTERSECTORS),
                     help="ray/triangle test the simulated board is built with (default mt)")
     sp.add_argument("--tcp-port", type=int, default=0, help="TCP port (default: any free one)")
     sp.add_argument("--max-seconds", type=float, default=None,
