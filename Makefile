@@ -38,6 +38,11 @@ SYNTH_TOPS   := rt_core rtunit_top
 SYNTH_FAMS   := ice40 ecp5
 SYNTH_FLAGS_ice40 := -dsp
 SYNTH_FLAGS_ecp5  :=
+# Yosys' ice40_dsp drops a whole register when it packs only part of it into an SB_MAC16
+# (fp_mul's stage register holds the product and its flags): split registers by their readers
+# first (see rtunit.boardreport.yosys_script, which the board builds use)
+SYNTH_PRE_ice40   := proc; opt_clean; splitcells t:\$$dff t:\$$dffe;
+SYNTH_PRE_ecp5    :=
 SYNTH_PARAMS_rt_core    :=
 SYNTH_PARAMS_rtunit_top := -chparam NODE_CAP 256 -chparam TRI_CAP 256
 SYNTH_STATS  := $(foreach f,$(SYNTH_FAMS),$(foreach t,$(SYNTH_TOPS),$(BUILD)/synth/$(f)/$(t).stat))
@@ -66,7 +71,7 @@ define synth_rule
 $(BUILD)/synth/$(1)/%.stat: $(RTL_SRC) $(GEN_VH) $(STAMP_VENV)
 	@mkdir -p $$(@D)
 	$(YOSYS) -q -l $$(basename $$@).log -p "read_verilog -I$(BUILD)/gen $(RTL_SRC); \
-	  hierarchy -top $$* $$(SYNTH_PARAMS_$$*); synth_$(1) $$(SYNTH_FLAGS_$(1)) -top $$*; tee -q -o $$@.tmp stat"
+	  hierarchy -top $$* $$(SYNTH_PARAMS_$$*); $$(SYNTH_PRE_$(1)) synth_$(1) $$(SYNTH_FLAGS_$(1)) -top $$*; tee -q -o $$@.tmp stat"
 	mv $$@.tmp $$@
 endef
 $(foreach f,$(SYNTH_FAMS),$(eval $(call synth_rule,$(f))))

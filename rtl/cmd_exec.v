@@ -70,7 +70,7 @@ module cmd_exec #(
     output reg                            mem_we_o,
     output reg                            mem_sel_o,      // 0 node memory, 1 triangle memory
     output reg  [31:0]                    mem_addr_o,
-    output reg  [31:0]                    mem_wdata_o,
+    output wire [31:0]                    mem_wdata_o,    // valid with mem_we_o
     // statistics: the STATS record as laid out on the wire (byte i = bits 8i+7..8i)
     input  wire [191:0]                   stats_i,
     output reg                            stats_clear_o,
@@ -84,6 +84,9 @@ module cmd_exec #(
     // verilator lint_on UNUSEDPARAM
 
     localparam integer AW = $clog2(MAX_PAYLOAD);
+    // LEN, payload index and the RAYS remainder need only AW+1 bits: the payload is read
+    // only from frames with a good CRC, and frame_rx never gives those LEN > MAX_PAYLOAD.
+    localparam integer LW = AW + 1;
 
     // ---- elaboration-time parameter checks ----
     generate
@@ -173,6 +176,10 @@ module cmd_exec #(
     // capacities in words, 33 bits so that addr + count cannot wrap
     localparam [32:0] NODE_WORDS_CAP = NODE_CAP * NODE_WORDS;
     localparam [32:0] TRI_WORDS_CAP  = TRI_CAP * TRI_WORDS;
+    localparam integer MAX_WORDS     = (NODE_CAP * NODE_WORDS > TRI_CAP * TRI_WORDS)
+                                       ? NODE_CAP * NODE_WORDS : TRI_CAP * TRI_WORDS;
+    localparam integer CAPB          = $clog2(MAX_WORDS + 1);   // bits of the larger capacity
+    localparam integer EW            = ((CAPB > LW) ? CAPB : LW) + 1;
     localparam [31:0] RAYB32         = RAY_BYTES;
     localparam [31:0] INFO_LEN32     = INFO_BYTES;
     localparam [31:0] STATS_LEN32    = STATS_BYTES;
@@ -201,15 +208,16 @@ module cmd_exec #(
 
     reg [3:0]   state;
     reg [7:0]   seq;          // request seq (echoed)
-    reg [15:0]  len;          // request LEN
-    reg [15:0]  rd_idx;       // next payload byte to read
+    reg [LW-1:0] len;         // request LEN (good-CRC frames: <= MAX_PAYLOAD)
+    reg [LW-1:0] rd_idx;      // next payload byte to read
     reg         rd_ph;        // 0: address presented, 1: buf_rd_data_i is byte rd_idx
     reg [31:0]  word_sr;      // little-endian word assembly
     reg [7:0]   wmem;         // WRITE mem byte
     reg         too_big;      // SCENE verdict
-    reg [15:0]  rem;          // RAYS length check remainder
+    reg [LW-1:0] rem;         // RAYS length check remainder
     reg [5:0]   rbyte;        // byte within the current ray record
-    reg [295:0] ray_sr;       // ray word assembly (record byte i -> bits 8i+7..8i)
+    reg [295:0] ray_sr;       // ray word assembly (record byte i -> bits 8i+7..8i, written
+                              // in place so that bits nobody reads synthesize away)
     reg [191:0] snap;         // STATS snapshot
     reg         rsp_pend;     // a response follows the acknowledge
     reg [7:0]   rsp_cmd;
@@ -221,20 +229,25 @@ module cmd_exec #(
     wire [7:0]  b       = buf_rd_data_i;
     wire [31:0] word_in = {b, word_sr[31:8]};     // word completed by this byte
     wire        last_byte = (rd_idx == len - 1'b1);
+    wire [LW-1:0] len_in  = frame_len_i[LW-1:0];
 
     assign buf_rd_addr_o = rd_idx[AW-1:0];
     assign frame_ready_o = (state == X_REL);
     assign ray_valid_o   = (state == X_RPUSH);
     assign ray_data_o    = ray_sr;
+    assign mem_wdata_o   = word_sr;   // the word completed in the cycle before mem_we_o
     assign rsp_valid_o   = (state == X_EMIT);
     assign busy_o        = (state != X_IDLE);
 
     // WRITE range check
-    wire [15:0] wcount   = (len - 16'd5) >> 2;
-    wire [32:0] wend     = {1'b0, word_sr} + {17'd0, wcount};
+    wire [LW-1:0] wcount = (len - 5) >> 2;
+    // an address at or above 2^CAPB is beyond both memories; below it, addr + count is
+    // formed in EW bits, which cannot wrap
+    wire          addr_hi = |word_sr[31:CAPB];
+    wire [EW-1:0] wend    = {{(EW-CAPB){1'b0}}, word_sr[CAPB-1:0]} + {{(EW-LW){1'b0}}, wcount};
     wire        wmem_ok  = (wmem == MEM_NODE) || (wmem == MEM_TRI);
-    wire        wrange_ok = (wmem == MEM_NODE) ? (wend <= NODE_WORDS_CAP)
-                                               : (wend <= TRI_WORDS_CAP);
+    wire        wrange_ok = !addr_hi && ((wmem == MEM_NODE) ? (wend <= NODE_WORDS_CAP[EW-1:0])
+                                                            : (wend <= TRI_WORDS_CAP[EW-1:0]));
 
     // ---- response body ----
     reg  [15:0] rsp_plen;
@@ -264,18 +277,29 @@ module cmd_exec #(
         endcase
     end
 
+    // RAYS: record byte rbyte goes straight to its place in the ray word
+    genvar gr;
+    generate
+        for (gr = 0; gr < 37; gr = gr + 1) begin : g_ray_byte
+            always @(posedge clk) begin
+                if (state == X_RLOAD && byte_ok && rbyte == gr)
+                    ray_sr[8*gr +: 8] <= b;
+            end
+        end
+    endgenerate
+
     // ---- control ----
     always @(posedge clk) begin
         if (rst) begin
             state         <= X_IDLE;
             seq           <= 8'h00;
-            len           <= 16'd0;
-            rd_idx        <= 16'd0;
+            len           <= {LW{1'b0}};
+            rd_idx        <= {LW{1'b0}};
             rd_ph         <= 1'b0;
             word_sr       <= 32'd0;
             wmem          <= 8'h00;
             too_big       <= 1'b0;
-            rem           <= 16'd0;
+            rem           <= {LW{1'b0}};
             rbyte         <= 6'd0;
             rsp_pend      <= 1'b0;
             rsp_cmd       <= 8'h00;
@@ -285,7 +309,6 @@ module cmd_exec #(
             mem_we_o      <= 1'b0;
             mem_sel_o     <= 1'b0;
             mem_addr_o    <= 32'd0;
-            mem_wdata_o   <= 32'd0;
             stats_clear_o <= 1'b0;
         end else begin
             mem_we_o      <= 1'b0;
@@ -303,7 +326,7 @@ module cmd_exec #(
             end
             case (state)
                 X_IDLE: begin
-                    rd_idx   <= 16'd0;
+                    rd_idx   <= {LW{1'b0}};
                     rd_ph    <= 1'b0;
                     rsp_idx  <= 6'd0;
                     rsp_kind <= K_STATUS;
@@ -312,8 +335,8 @@ module cmd_exec #(
                     rbyte    <= 6'd0;
                     if (frame_valid_i) begin
                         seq   <= frame_seq_i;
-                        len   <= frame_len_i;
-                        rem   <= frame_len_i;
+                        len   <= len_in;
+                        rem   <= len_in;
                         state <= X_REL;
                         rsp_cmd <= RESP_ERROR;
                         if (frame_too_long_i) begin
@@ -364,9 +387,9 @@ module cmd_exec #(
                 end
                 X_WHDR: begin
                     if (byte_ok) begin
-                        if (rd_idx == 16'd0)
+                        if (rd_idx == 0)
                             wmem <= b;
-                        if (rd_idx == 16'd4)
+                        if (rd_idx == 4)
                             state <= X_WCHK;
                     end
                 end
@@ -384,7 +407,6 @@ module cmd_exec #(
                     if (byte_ok) begin
                         if (rd_idx[1:0] == 2'b00) begin   // bytes 5+4j..8+4j: word j ends at 8+4j
                             mem_we_o    <= 1'b1;
-                            mem_wdata_o <= word_in;
                         end
                         if (last_byte) begin
                             rsp_status <= ST_OK;
@@ -394,9 +416,9 @@ module cmd_exec #(
                 end
                 X_SCENE: begin
                     if (byte_ok) begin
-                        if (rd_idx == 16'd3 && word_in > NODE_CAP_W)
+                        if (rd_idx == 3 && word_in > NODE_CAP_W)
                             too_big <= 1'b1;
-                        if (rd_idx == 16'd7) begin
+                        if (rd_idx == 7) begin
                             rsp_status <= (too_big || word_in > TRI_CAP_W) ? ST_TOO_BIG : ST_OK;
                             state      <= X_REL;
                         end
@@ -412,9 +434,9 @@ module cmd_exec #(
                     end
                 end
                 X_RCHK: begin
-                    if (rem >= RAYB) begin
-                        rem <= rem - RAYB;
-                    end else if (rem == 16'd0 && len != 16'd0) begin
+                    if (rem >= RAYB[LW-1:0]) begin
+                        rem <= rem - RAYB[LW-1:0];
+                    end else if (rem == 0 && len != 0) begin
                         rsp_pend <= 1'b0;
                         state    <= X_RLOAD;
                     end else begin
@@ -424,7 +446,6 @@ module cmd_exec #(
                 end
                 X_RLOAD: begin
                     if (byte_ok) begin
-                        ray_sr <= {b, ray_sr[295:8]};
                         rbyte  <= rbyte + 1'b1;
                         if (rbyte == RAYB[5:0] - 1'b1)
                             state <= X_RPUSH;

@@ -98,21 +98,64 @@ module rtunit_top #(
     );
 
     // ------------------------------------------------------------------ queues
+    // The queues store only the bits the core reads or writes: the low W bits of each float
+    // word, the id, the ray's any-hit flag and the result's two flag bits and 16-bit counts
+    // (RQ_W = 8W+33, HQ_W = 3W+98 instead of 296 and 200). The dropped bits are zero
+    // (result) or ignored by the core (ray), so the words are zero-extended on the way out.
+    localparam integer W    = 1 + EXP_W + MAN_W;
+    localparam integer RQ_W = 8 * W + 33;
+    localparam integer HQ_W = 3 * W + 98;
+    wire [RQ_W-1:0]  rq_in, rq_out;
+    wire [HQ_W-1:0]  hq_in, hq_out;
+    wire [295:0]     rq_data;
+    wire [199:0]     core_hit_data;
+    genvar gf;
+    generate
+        if (W > 32) begin : g_bad_w
+            rtunit_param_error_rtunit_top_float_wider_than_32 u_err();
+        end
+        for (gf = 0; gf < 8; gf = gf + 1) begin : g_rq_f
+            assign rq_in[W*gf +: W] = fe_ray_data[32*gf +: W];
+            if (W < 32) begin : g_pad
+                assign rq_data[32*gf +: 32] = {{(32-W){1'b0}}, rq_out[W*gf +: W]};
+            end else begin : g_nopad
+                assign rq_data[32*gf +: 32] = rq_out[W*gf +: W];
+            end
+        end
+        for (gf = 0; gf < 3; gf = gf + 1) begin : g_hq_f
+            assign hq_in[34 + W*gf +: W] = core_hit_data[40 + 32*gf +: W];
+            if (W < 32) begin : g_pad
+                assign fe_hit_data[40 + 32*gf +: 32] = {{(32-W){1'b0}}, hq_out[34 + W*gf +: W]};
+            end else begin : g_nopad
+                assign fe_hit_data[40 + 32*gf +: 32] = hq_out[34 + W*gf +: W];
+            end
+        end
+    endgenerate
+    // ray: 8 floats, id, any-hit flag
+    assign rq_in[8*W +: 33]    = {fe_ray_data[288], fe_ray_data[256 +: 32]};
+    assign rq_data[256 +: 40]  = {7'd0, rq_out[8*W + 32], rq_out[8*W +: 32]};
+    // result: id, flags[1:0], t u v, prim, nodes, tris
+    assign hq_in[33:0]         = core_hit_data[33:0];
+    assign hq_in[34 + 3*W +: 64] = core_hit_data[136 +: 64];
+    assign fe_hit_data[39:0]   = {6'd0, hq_out[33:0]};
+    assign fe_hit_data[136 +: 64] = hq_out[34 + 3*W +: 64];
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_q_bits = &{1'b0, fe_ray_data, core_hit_data};
+    // verilator lint_on UNUSEDSIGNAL
+
     wire         rq_valid, rq_ready;
-    wire [295:0] rq_data;
     wire [RQ_CW-1:0] rq_count;
-    sync_fifo #(.WIDTH(296), .DEPTH(RAY_QUEUE)) u_ray_queue (
+    sync_fifo #(.WIDTH(RQ_W), .DEPTH(RAY_QUEUE)) u_ray_queue (
         .clk(clk), .rst(rst),
-        .in_valid_i(fe_ray_valid), .in_ready_o(fe_ray_ready), .in_data_i(fe_ray_data),
-        .out_valid_o(rq_valid), .out_ready_i(rq_ready), .out_data_o(rq_data),
+        .in_valid_i(fe_ray_valid), .in_ready_o(fe_ray_ready), .in_data_i(rq_in),
+        .out_valid_o(rq_valid), .out_ready_i(rq_ready), .out_data_o(rq_out),
         .count_o(rq_count)
     );
 
-    wire [199:0] core_hit_data;
-    sync_fifo #(.WIDTH(200), .DEPTH(HIT_QUEUE)) u_hit_queue (
+    sync_fifo #(.WIDTH(HQ_W), .DEPTH(HIT_QUEUE)) u_hit_queue (
         .clk(clk), .rst(rst),
-        .in_valid_i(core_hit_valid), .in_ready_o(core_hit_ready), .in_data_i(core_hit_data),
-        .out_valid_o(fe_hit_valid), .out_ready_i(fe_hit_ready), .out_data_o(fe_hit_data),
+        .in_valid_i(core_hit_valid), .in_ready_o(core_hit_ready), .in_data_i(hq_in),
+        .out_valid_o(fe_hit_valid), .out_ready_i(fe_hit_ready), .out_data_o(hq_out),
         .count_o(hq_count)
     );
 

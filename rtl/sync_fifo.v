@@ -43,6 +43,10 @@ module sync_fifo #(
         end
     endgenerate
 
+    // The memory is never read at the address being written (a read needs a word in memory,
+    // a write needs count < DEPTH), so read-during-write behaviour is irrelevant: no_rw_check
+    // keeps Yosys from adding bypass registers and muxes around a block RAM.
+    (* no_rw_check *)
     reg [WIDTH-1:0] mem [0:DEPTH-1];
     reg [AW:0]      wptr;        // memory write pointer, one wrap bit
     reg [AW:0]      rptr;        // memory read pointer, one wrap bit

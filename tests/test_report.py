@@ -23,6 +23,8 @@ def test_quick_report_covers_every_configuration(tmp_path):
         assert np.isfinite(r["cycles_primary"]) and r["cycles_primary"] > 0
         assert 0 <= r["hit_disagree"] < 0.05          # every configuration renders the scene
         assert r["grid_rays"] > 0
+        if r["intersector"] == "watertight":
+            assert r["grid_misses"] == 0, r          # no cracks between shared edges
     text = md.read_text()
     for p in cfg.PRECISIONS:
         assert f"| {p} |" in text

@@ -121,7 +121,7 @@ BOARDS: dict[str, Board] = {
     # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp16, short queues
     "icebreaker": Board("icebreaker", clock_hz=12_000_000, baud=3_000_000,
                         node_cap=16384 // NODE_WORDS, tri_cap=16384 // TRI_WORDS,
-                        precision="fp16", ray_queue=8, hit_queue=2,
+                        precision="fp16", ray_queue=8, hit_queue=8,
                         doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
     # ECP5 on the ULX3S: 25 MHz oscillator -> PLL 30 MHz = 10 clocks per bit at 3 Mbaud
     # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md)

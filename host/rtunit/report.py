@@ -8,8 +8,9 @@
    :func:`rtunit.reference.mesh_f64`, every ray against every face in float64 on the mesh's own
    geometry. Metrics: hit/miss disagreement rate, wrong-primitive rate (among rays both call a
    hit), relative t error (median, 99th percentile), PSNR of the normal image, and misses on a
-   shared-edge grid (rays aimed at interior edges and vertices of the built-in ``grid`` scene,
-   which the float64 reference hits by construction: a miss is a crack).
+   shared-edge grid (rays aimed at interior edges and vertices of the built-in ``grid`` scene:
+   each meets the inside of the covered square, so a miss is a crack; even float64
+   Moller-Trumbore misses a few).
 2. **Time**: the same primary and random rays through the simulated board built for that
    configuration (cycles per ray from the device's busy-cycle counter).
 3. **Boards**: LUT/DSP/BRAM/Fmax from the board builds (``make bitstream``; the report reads their
@@ -62,7 +63,10 @@ class Workload:
 
 def grid_edge_rays(grid, n: int, seed: int) -> np.ndarray:
     """Rays from random points above the ``grid`` scene aimed exactly at interior shared edges
-    (random points along them) and interior vertices.
+    (random points along them) and at interior vertices.
+
+    Only edges shared by two faces and vertices off the grid's border are targets, so every
+    ray meets the inside of the covered square: a miss is a crack between triangles.
 
     Returns
     -------
@@ -74,10 +78,12 @@ def grid_edge_rays(grid, n: int, seed: int) -> np.ndarray:
     e = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
     e.sort(axis=1)
     uniq, count = np.unique(e, axis=0, return_counts=True)
-    shared = uniq[count == 2]                          # interior edges: two faces each
+    border = np.zeros(len(v), dtype=bool)
+    border[uniq[count == 1].ravel()] = True
+    shared = uniq[(count == 2) & ~border[uniq[:, 0]] & ~border[uniq[:, 1]]]
     k = rng.integers(0, len(shared), n)
-    s = rng.random(n)
-    s[: n // 4] = 0.0                                  # a quarter through vertices
+    s = rng.uniform(0.001, 0.999, n)
+    s[: n // 4] = 0.0                                  # a quarter through (interior) vertices
     target = v[shared[k, 0]] * (1 - s[:, None]) + v[shared[k, 1]] * s[:, None]
     lo, hi = v.min(0), v.max(0)
     ext = float((hi - lo).max())
@@ -151,8 +157,9 @@ def accuracy(wl: Workload, prec: cfg.Precision, intersector: str) -> dict:
     img = normal_image(res_p["hit"], res_p["prim"], wl.mesh, w, h)
     ref_img = normal_image(wl.ref_primary["hit"], wl.ref_primary["prim"], wl.mesh, w, h)
     out["psnr_db"] = psnr(img, ref_img)
-    out["grid_rays"] = int(wl.ref_grid["hit"].sum())
-    out["grid_misses"] = int((wl.ref_grid["hit"] & ~res_g["hit"]).sum())
+    # every grid ray meets the inside of the covered square: each miss is a crack
+    out["grid_rays"] = len(wl.grid_rays)
+    out["grid_misses"] = int((~res_g["hit"]).sum())
     out["image"] = img
     return out
 
@@ -251,7 +258,9 @@ def markdown(rows: list[dict], wl: Workload, cmd: str, seconds: float) -> str:
         f"{wl.name} ({wl.mesh.n_tris:,} triangles); {w}x{h} primary rays and "
         f"{len(wl.random):,} random rays (the same rays for every configuration), plus "
         f"{len(wl.grid_rays):,} rays aimed at the shared interior edges and vertices of the "
-        f"`grid` scene. Reference: every ray against every face in float64 on the mesh's own "
+        f"`grid` scene (each meets the covered square, so every miss is a crack; float64 "
+        f"Moller-Trumbore itself misses {len(wl.grid_rays) - int(wl.ref_grid['hit'].sum())} "
+        f"of them). Reference: every ray against every face in float64 on the mesh's own "
         f"geometry (`rtunit.reference.mesh_f64`). Results come from the bit-exact golden model, "
         f"which the RTL matches bit for bit (tests/test_rt_core.py); cycles per ray from the "
         f"simulated board (the device's busy-cycle counter).",
