@@ -285,7 +285,8 @@ def markdown(rows: list[dict], wl: Workload, cmd: str, seconds: float) -> str:
     lines += [
         "",
         "Columns: *projected rays/s* = board clock / primary cycles per ray (core-bound; the "
-        "UART bounds a board far lower, see docs/boards.md); *board* `sim` rows have no "
+        "UART bounds a board far lower, see docs/boards.md); PSNR `inf`: the image equals the "
+        "float64 one (plotted at 99 dB); *board* `sim` rows have no "
         "synthesis figures (the simulated board models any precision); a `—` means the board "
         "build for that configuration is not there (not built, or it does not fit).",
         "",
