@@ -118,3 +118,31 @@ def test_resolve_scene(tmp_path):
         M.resolve_scene("nothing-here")
     with pytest.raises(M.MeshError, match="no such file"):
         M.resolve_scene(str(tmp_path / "nope.ply"))
+
+
+def test_device_frame_keeps_t_and_prim_and_rescues_fp16():
+    """Narrow-exponent formats trace a rescaled scene; hits (t, prim) stay the same."""
+    from rtunit import camera, golden
+    from rtunit.bvh import scene_words
+    from rtunit.reference import mesh_f64
+    from rtunit.softfloat import FloatFormat
+
+    from rtunit import mesh as meshmod
+
+    m = meshmod.builtin("sphere", 3)
+    small = meshmod.Mesh(m.vertices * 0.01, m.faces)          # a 2 cm sphere
+    rays = camera.random_rays(small, 500, seed=4)
+    assert small.device_frame(rays, 8)[0] is small             # fp32's exponent: untouched
+    m2, r2 = small.device_frame(rays, 5)
+    a, b = mesh_f64(small, rays), mesh_f64(m2, r2)
+    assert (a["hit"] == b["hit"]).all() and (a["prim"] == b["prim"]).all()
+    assert np.allclose(a["t"][a["hit"]], b["t"][b["hit"]], rtol=1e-12)
+    f16 = FloatFormat(5, 10)
+
+    def hits(mesh, r):
+        p = scene_words(mesh, f16)
+        h = golden.trace(p.node_words, p.tri_words, golden.rays_to_words(r, f16), f16)
+        return (h["flags"] & 1) != 0
+
+    assert hits(small, rays).sum() < 0.5 * a["hit"].sum()       # underflow: most hits lost
+    assert np.mean(hits(m2, r2) == a["hit"]) > 0.99             # rescaled: they are back

@@ -133,6 +133,7 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
     if args.golden:
         prec = _precision(args)
         fmt = prec.fmt
+        mesh, rays = mesh.device_frame(rays, fmt.exp_w)
         recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
         packed = scene_words(mesh, fmt, intersector=prec.intersector)
         hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
@@ -142,6 +143,7 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
             info = dev.info()
             prec = _precision(args, info)
             fmt = prec.fmt
+            mesh, rays = mesh.device_frame(rays, fmt.exp_w)
             recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
             _check_format(info, prec)
             packed = scene_words(mesh, fmt, stack_depth=info.stack_depth,

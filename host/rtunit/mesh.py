@@ -61,6 +61,41 @@ class Mesh:
         """(F, 3, 3) float64: the corner positions of every face."""
         return self.vertices[self.faces]
 
+    def device_frame(self, rays: np.ndarray, exp_w: int) -> tuple["Mesh", np.ndarray]:
+        """The mesh and rays in the coordinates a narrow-exponent device format needs.
+
+        A format with fewer than 8 exponent bits (fp20, fp16) underflows on a small scene: the
+        bunny is 0.15 units wide, its edges ~1e-3, their cross products ~1e-6, below fp16's
+        smallest normal 6.1e-5 (flushed to zero: every triangle degenerate). Such formats get
+        the scene centred and scaled by a power of two to about 32 units; rays move with it
+        (``o' = (o - c) k``, ``d' = d k``), so every ray's t, u, v and primitive are unchanged:
+        ``o' + t d' = (o + t d - c) k``. Formats with 8 or more exponent bits get the inputs as
+        they are.
+
+        Parameters
+        ----------
+        rays : (N, 8) float64
+        exp_w : int
+            Exponent bits of the device format.
+
+        Returns
+        -------
+        mesh : Mesh (``self`` when unchanged)
+        rays : (N, 8) float64
+        """
+        if exp_w >= 8 or self.n_tris == 0:
+            return self, rays
+        lo, hi = self.bounds()
+        ext = float((hi - lo).max())
+        if not np.isfinite(ext) or ext <= 0:
+            return self, rays
+        k = 2.0 ** np.round(np.log2(32.0 / ext))
+        c = (lo + hi) / 2
+        r = np.array(rays, dtype=np.float64, copy=True)
+        r[:, 0:3] = (r[:, 0:3] - c) * k
+        r[:, 3:6] = r[:, 3:6] * k
+        return Mesh((self.vertices - c) * k, self.faces, name=self.name), r
+
     def bounds(self) -> np.ndarray:
         """(2, 3) float64: min and max corner of the vertices the faces use."""
         used = self.vertices[np.unique(self.faces)] if self.faces.size else self.vertices
