@@ -12,8 +12,7 @@ from rtunit import report
 
 def test_quick_report_covers_every_configuration(tmp_path):
     md, png = tmp_path / "accuracy.md", tmp_path / "accuracy.png"
-    isects = ["mt", "watertight"] if "intersector" in report.inspect.signature(
-        report.golden.trace).parameters else ["mt"]
+    isects = list(cfg.INTERSECTORS)
     rows = report.run(True, list(cfg.PRECISIONS), isects, [], md, png, n_cycle_rays=64,
                       log=print)
     sim_rows = [r for r in rows if r["board"] == "sim"]

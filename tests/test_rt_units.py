@@ -72,6 +72,11 @@ def check_unit(tmp_path, unit: str, make_vectors, fmt_name: str, stages: int, se
                      f"rtl {got[bad[0]]:x} golden {want[bad[0]]:x}")
 
 
+def random_bits(rng: np.random.Generator, f: FloatFormat, shape: tuple) -> np.ndarray:
+    """Uniformly random ``f``-format bit patterns (NaNs, infinities, subnormals included)."""
+    return rng.integers(0, 1 << 62, shape, dtype=np.int64).astype(U64) & U64((1 << f.width) - 1)
+
+
 def scene_and_rays(f: FloatFormat, n: int, seed: int):
     m = meshmod.builtin("random", 300)
     packed = scene_words(m, f)
@@ -107,10 +112,9 @@ def box_vectors(f: FloatFormat, rng: np.random.Generator):
     tmin[c] = f.from_float(rng.uniform(0, 1, k))
     # uniformly random bit patterns (NaNs, infinities, subnormals included)
     r = slice(3 * k, 4 * k)
-    mask = U64((1 << f.width) - 1)
-    rec[r] = rng.integers(0, 1 << 62, (k, 12), dtype=np.int64).astype(U64) & mask
-    o[r] = rng.integers(0, 1 << 62, (k, 3), dtype=np.int64).astype(U64) & mask
-    inv[r] = rng.integers(0, 1 << 62, (k, 3), dtype=np.int64).astype(U64) & mask
+    rec[r] = random_bits(rng, f, (k, 12))
+    o[r] = random_bits(rng, f, (k, 3))
+    inv[r] = random_bits(rng, f, (k, 3))
     cols = [o[:, 0], o[:, 1], o[:, 2], inv[:, 0], inv[:, 1], inv[:, 2], tmin, tbest]
     cols += [rec[:, j] for j in range(12)]
     (tn0, tn1), (h0, h1) = golden.box_test(f, rec, o, inv, tmin, tbest)
@@ -156,10 +160,9 @@ def tri_vectors(f: FloatFormat, rng: np.random.Generator):
     tmin[c] = f.from_float(rng.uniform(0, 1.0, k))
     # uniformly random bit patterns
     r = slice(5 * k, 6 * k)
-    mask = U64((1 << f.width) - 1)
-    tri[r] = rng.integers(0, 1 << 62, (k, 12), dtype=np.int64).astype(U64) & mask
-    o[r] = rng.integers(0, 1 << 62, (k, 3), dtype=np.int64).astype(U64) & mask
-    d[r] = rng.integers(0, 1 << 62, (k, 3), dtype=np.int64).astype(U64) & mask
+    tri[r] = random_bits(rng, f, (k, 12))
+    o[r] = random_bits(rng, f, (k, 3))
+    d[r] = random_bits(rng, f, (k, 3))
     cols = [o[:, 0], o[:, 1], o[:, 2], d[:, 0], d[:, 1], d[:, 2], tmin, tbest]
     cols += [tri[:, j] for j in range(12)]
     h, t, u, v = golden.tri_test(f, tri, o, d, tmin, tbest)
@@ -336,10 +339,9 @@ def wt_vectors(f: FloatFormat, rng: np.random.Generator):
     tbest[c] = f.from_float(rng.uniform(0, 1.5, k))
     tmin[c] = f.from_float(rng.uniform(0, 1.0, k))
     r = slice(5 * k, 6 * k)                                      # random bit patterns
-    mask = U64((1 << f.width) - 1)
-    tri[r] = rng.integers(0, 1 << 62, (k, 12), dtype=np.int64).astype(U64) & mask
-    o[r] = rng.integers(0, 1 << 62, (k, 3), dtype=np.int64).astype(U64) & mask
-    d[r] = rng.integers(0, 1 << 62, (k, 3), dtype=np.int64).astype(U64) & mask
+    tri[r] = random_bits(rng, f, (k, 12))
+    o[r] = random_bits(rng, f, (k, 3))
+    d[r] = random_bits(rng, f, (k, 3))
     z = slice(6 * k, 6 * k + k // 4)                             # zero / axis directions
     d[z] = 0
     d[z, 1] = f.from_float(rng.choice([-1.0, 1.0], k // 4))

@@ -112,7 +112,7 @@ def _ecp5_caps(ebr: int, reserved: int = 8) -> dict:
     return {"node_cap": nb * 512 // NODE_WORDS, "tri_cap": (blocks - nb) * 512 // TRI_WORDS}
 
 
-NODE_WORDS, TRI_WORDS = 14, 13   # words per record (fw/protocol.toml [layout])
+NODE_WORDS, TRI_WORDS = _protocol.NODE_WORDS, _protocol.TRI_WORDS   # words per record
 
 BOARDS: dict[str, Board] = {
     "sim": Board("sim", clock_hz=12_000_000, baud=3_000_000, node_cap=131072, tri_cap=131072,

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import inspect
 import json
 import sys
 import time
@@ -119,20 +118,13 @@ def make_workload(quick: bool, progress=print) -> Workload:
 
 
 # ------------------------------------------------------------------------------- accuracy
-def _kw(fn, intersector: str) -> dict:
-    """Pass ``intersector=`` to a function that takes it (MT is every function's default)."""
-    return {"intersector": intersector} if "intersector" in inspect.signature(fn).parameters \
-        else ({} if intersector == "mt" else {"intersector": intersector})
-
-
 def golden_trace(mesh, rays: np.ndarray, prec: cfg.Precision, intersector: str) -> dict:
     """Trace ``rays`` (N, 8) with the bit-exact model of a configuration; decoded results."""
     fmt = prec.fmt
     mesh, rays = mesh.device_frame(rays, fmt.exp_w)
-    packed = scene_words(mesh, fmt, **_kw(scene_words, intersector))
+    packed = scene_words(mesh, fmt, intersector=intersector)
     recs = golden.rays_to_words(rays, fmt)
-    hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
-                        **_kw(golden.trace, intersector))
+    hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt, intersector=intersector)
     return golden.hits_from_words(hits, fmt)
 
 
@@ -183,8 +175,7 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int) -> 
         with Device(sim.url, baud=board.baud, timeout=30.0) as dev:
             info = dev.info()
             m, _ = wl.mesh.device_frame(wl.primary[:1], fmt.exp_w)
-            packed = scene_words(m, fmt, stack_depth=info.stack_depth,
-                                 **_kw(scene_words, intersector))
+            packed = scene_words(m, fmt, stack_depth=info.stack_depth, intersector=intersector)
             dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
             for key, rays in (("primary", wl.primary), ("random", wl.random)):
                 sub = rays[:: max(1, len(rays) // n_rays)][:n_rays]
@@ -196,7 +187,7 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int) -> 
                 out[f"cycles_{key}"] = st["busy_cycles"] / len(sub)
                 # The device must be the golden model, bit for bit, or no figure is reported.
                 want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
-                                    stack_depth=info.stack_depth, **_kw(golden.trace, intersector))
+                                    stack_depth=info.stack_depth, intersector=intersector)
                 for name in want.dtype.names:
                     bad = np.flatnonzero(got[name] != want[name])
                     if bad.size:
