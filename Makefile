@@ -23,14 +23,16 @@ SBY        ?= $(VENV)/bin/yowasp-sby
 OPENFPGALOADER ?= $(VENV)/bin/openfpgaloader-cli
 PYTEST_ARGS ?=
 BOARD      ?= icebreaker
+PRECISION  ?=
 BAUD       ?=
 PROG_ARGS  ?=
 
 STAMP_VENV := $(VENV)/.installed
 GEN_VH     := $(BUILD)/gen/rt_protocol.vh
 RTL_SRC    := $(sort $(wildcard rtl/*.v))
+RTL_INC    := $(wildcard rtl/*.vh)
 
-.PHONY: help venv test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report FORCE
+.PHONY: help venv test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -61,16 +63,16 @@ $(STAMP_VENV): requirements.txt pyproject.toml
 $(GEN_VH): fw/protocol.toml host/rtunit/protocol.py $(STAMP_VENV)
 	$(PY) -m rtunit.protocol verilog $@
 
-lint: $(GEN_VH) ## verilator --lint-only -Wall on all RTL
+lint: $(GEN_VH) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen -Irtl --top-module rtunit_top $(RTL_SRC)
 
 synth: $(SYNTH_STATS) ## Yosys synth_ice40/synth_ecp5 of rt_core and rtunit_top; prints cell counts
 	@for f in $^; do echo "== $$f"; grep -E '^ +[0-9]+ +(SB_LUT4|SB_MAC16|SB_RAM40_4K|SB_SPRAM256KA|LUT4|MULT18X18D|DP16KD|TRELLIS_DPR16X4)$$' $$f || true; done
 
 define synth_rule
-$(BUILD)/synth/$(1)/%.stat: $(RTL_SRC) $(GEN_VH) $(STAMP_VENV)
+$(BUILD)/synth/$(1)/%.stat: $(RTL_SRC) $(RTL_INC) $(GEN_VH) $(STAMP_VENV)
 	@mkdir -p $$(@D)
-	$(YOSYS) -q -l $$(basename $$@).log -p "read_verilog -I$(BUILD)/gen $(RTL_SRC); \
+	$(YOSYS) -q -l $$(basename $$@).log -p "read_verilog -I$(BUILD)/gen -Irtl $(RTL_SRC); \
 	  hierarchy -top $$* $$(SYNTH_PARAMS_$$*); $$(SYNTH_PRE_$(1)) synth_$(1) $$(SYNTH_FLAGS_$(1)) -top $$*; tee -q -o $$@.tmp stat"
 	mv $$@.tmp $$@
 endef
@@ -92,25 +94,29 @@ BOARD_DIR    := $(BUILD)/boards
 BOARDS_ICE40 := icebreaker
 BOARDS_ECP5  := ulx3s-12f ulx3s-25f ulx3s-45f ulx3s-85f
 BOARDS_ALL   := $(BOARDS_ICE40) $(BOARDS_ECP5)
-# built by `make test` (CI); icebreaker joins once the core fits the UP5K (see docs/boards.md)
-CI_BOARDS    ?= ulx3s-85f
-BOARD_SRC    := $(RTL_SRC) $(wildcard boards/*.v)
+# built by `make test` (CI): both ends of the range, each in its own configuration
+CI_BOARDS    ?= icebreaker ulx3s-85f
+# A build is a board in its own configuration (config.BOARDS[B].precision, Moller-Trumbore) or
+# B@CONFIG in another (make bitstream BOARD=B PRECISION=fp20-watertight), in build/boards/B@CONFIG/.
+BUILD_NAME   := $(BOARD)$(if $(PRECISION),@$(PRECISION))
+board_of      = $(firstword $(subst @, ,$(1)))
+BOARD_SRC    := $(RTL_SRC) $(RTL_INC) $(wildcard boards/*.v)
 BOARD_PY     := host/rtunit/config.py host/rtunit/boardreport.py
 BOARDREPORT  := $(PY) -m rtunit.boardreport
-bitfile       = $(BOARD_DIR)/$(1)/rtunit.$(if $(filter $(BOARDS_ICE40),$(1)),bin,bit)
+bitfile       = $(BOARD_DIR)/$(1)/rtunit.$(if $(filter $(BOARDS_ICE40),$(call board_of,$(1))),bin,bit)
 PROG_BOARD_icebreaker := icebreaker
 PROG_BOARD_ulx3s-12f  := ulx3s
 PROG_BOARD_ulx3s-25f  := ulx3s
 PROG_BOARD_ulx3s-45f  := ulx3s
 PROG_BOARD_ulx3s-85f  := ulx3s
 
-bitstream: $(call bitfile,$(BOARD)) ## build BOARD's bitstream (BOARD=icebreaker|ulx3s-12f|-25f|-45f|-85f, BAUD=...)
+bitstream: $(call bitfile,$(BUILD_NAME)) ## build BOARD's bitstream (BOARD=icebreaker|ulx3s-12f|-25f|-45f|-85f, PRECISION=..., BAUD=...)
 
 bitstreams: $(foreach b,$(BOARDS_ALL),$(call bitfile,$(b))) ## build all five board bitstreams
 
 ci-bitstreams: $(foreach b,$(CI_BOARDS),$(call bitfile,$(b))) ## the bitstreams `make test` builds (CI_BOARDS)
 
-prog: $(call bitfile,$(BOARD)) ## program BOARD with openFPGALoader (PROG_ARGS=-f writes flash)
+prog: $(call bitfile,$(BUILD_NAME)) ## program BOARD with openFPGALoader (PROG_ARGS=-f writes flash)
 	$(OPENFPGALOADER) -b $(PROG_BOARD_$(BOARD)) $(PROG_ARGS) $<
 
 boards-report: $(STAMP_VENV) ## regenerate docs/boards.md: try every bitstream, run each board's simulator
@@ -119,8 +125,8 @@ boards-report: $(STAMP_VENV) ## regenerate docs/boards.md: try every bitstream, 
 
 FORCE:
 
-# keep the intermediate steps (make would delete files only pattern rules mention)
-.SECONDARY: $(foreach b,$(BOARDS_ALL),$(BOARD_DIR)/$(b)/synth.ys $(BOARD_DIR)/$(b)/synth.json)
+# keep the intermediate steps of every build (make would delete files only pattern rules mention)
+.SECONDARY:
 
 # the synthesis script is regenerated on every run but rewritten only when its text changes
 $(BOARD_DIR)/%/synth.ys: FORCE $(STAMP_VENV)
@@ -130,10 +136,11 @@ $(BOARD_DIR)/%/synth.ys: FORCE $(STAMP_VENV)
 $(BOARD_DIR)/%/synth.json: $(BOARD_DIR)/%/synth.ys $(BOARD_SRC) $(GEN_VH)
 	$(YOSYS) -q -l $(@D)/synth.log -s $<
 
-$(foreach b,$(BOARDS_ICE40),$(BOARD_DIR)/$(b)/pnr.asc): $(BOARD_DIR)/%/pnr.asc: $(BOARD_DIR)/%/synth.json $(BOARD_PY) $(wildcard constraints/*)
+# .asc is what iCE40 builds place and route into, the Trellis text config ECP5 builds
+$(BOARD_DIR)/%/pnr.asc: $(BOARD_DIR)/%/synth.json $(BOARD_PY) $(wildcard constraints/*)
 	$(BOARDREPORT) pnr $* "$(NEXTPNR_ICE40)" $@
 
-$(foreach b,$(BOARDS_ECP5),$(BOARD_DIR)/$(b)/pnr.config): $(BOARD_DIR)/%/pnr.config: $(BOARD_DIR)/%/synth.json $(BOARD_PY) $(wildcard constraints/*)
+$(BOARD_DIR)/%/pnr.config: $(BOARD_DIR)/%/synth.json $(BOARD_PY) $(wildcard constraints/*)
 	$(BOARDREPORT) pnr $* "$(NEXTPNR_ECP5)" $@
 
 $(BOARD_DIR)/%/rtunit.bin: $(BOARD_DIR)/%/pnr.asc
@@ -143,9 +150,15 @@ $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 	$(ECPPACK) --compress --input $< --bit $@
 
 # ------------------------------------------------------------------ accuracy report
-REPORT_ARGS ?=
+REPORT_ARGS   ?=
+REPORT_BOARDS ?= icebreaker ulx3s-85f
+# every configuration build of REPORT_BOARDS (a board's own configuration is its plain build)
+REPORT_BUILDS  = $(shell $(PY) -m rtunit.boardreport builds $(REPORT_BOARDS))
+report-bitstreams: $(STAMP_VENV) $(GEN_VH) ## every configuration for REPORT_BOARDS (those that do not fit fail; -k goes on)
+	-$(MAKE) -k -j2 $(foreach n,$(REPORT_BUILDS),$(call bitfile,$(n)))
+
 report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration -> docs/accuracy.md + .png (QUICK=1: small)
-	$(if $(QUICK),,-$(MAKE) ci-bitstreams)
+	$(if $(QUICK),,$(MAKE) report-bitstreams)
 	$(PY) -m rtunit.report $(if $(QUICK),--quick --out $(BUILD)/report-quick/accuracy.md,) $(REPORT_ARGS)
 
 render: $(STAMP_VENV) ## render the built-in demo scene in the simulator

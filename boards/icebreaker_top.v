@@ -28,6 +28,8 @@ module icebreaker_top #(
     parameter integer NODE_CAP     = 1170,       // 16384 words / 14: one SPRAM pair
     parameter integer TRI_CAP      = 1260,       // 16384 words / 13: one SPRAM pair
     parameter integer RAY_QUEUE    = 8,
+    parameter integer RAY_FIFO     = 0,          // rtunit_top RAY_FIFO (0: no ray queue, saves EBR)
+    parameter integer TRI_RF       = 1,          // rtunit_top TRI_RF (1: register file in EBR)
     parameter integer HIT_QUEUE    = 8,
     parameter integer STACK_DEPTH  = 32
 ) (
@@ -89,7 +91,8 @@ module icebreaker_top #(
     rtunit_top #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD),
         .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .NAME(NAME),
-        .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
+        .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .RAY_FIFO(RAY_FIFO),
+        .TRI_RF(TRI_RF), .HIT_QUEUE(HIT_QUEUE),
         .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(1)
     ) u_rtunit (
         .clk(clk), .rst(rst),

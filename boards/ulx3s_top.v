@@ -26,6 +26,8 @@ module ulx3s_top #(
     parameter integer NODE_CAP     = 1024,
     parameter integer TRI_CAP      = 1024,
     parameter integer RAY_QUEUE    = 32,
+    parameter integer RAY_FIFO     = 1,          // rtunit_top RAY_FIFO (ray queue in EBR)
+    parameter integer TRI_RF       = 0,          // rtunit_top TRI_RF (flip-flops)
     parameter integer HIT_QUEUE    = 32,
     parameter integer STACK_DEPTH  = 32
 ) (
@@ -82,7 +84,8 @@ module ulx3s_top #(
     rtunit_top #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD),
         .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .NAME(NAME),
-        .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
+        .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .RAY_FIFO(RAY_FIFO),
+        .TRI_RF(TRI_RF), .HIT_QUEUE(HIT_QUEUE),
         .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(0)
     ) u_rtunit (
         .clk(clk), .rst(rst),

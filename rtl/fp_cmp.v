@@ -42,10 +42,13 @@ module fp_cmp #(
     // Effective sign: zeros count as positive so that -0 == +0.
     wire            ea = sa && !za;
     wire            eb = sb && !zb;
-    wire [MW-1:0]   ka = za ? {MW{1'b0}} : ma;
-    wire [MW-1:0]   kb = zb ? {MW{1'b0}} : mb;
-    wire            mag_lt = (ka < kb);
-    wire            mag_eq = (ka == kb);
+    // |a| < |b| and |a| == |b| with zeros (and subnormals) read as 0, without masking the
+    // magnitudes: a zero side decides on its own (a nonzero exponent means a magnitude > 0),
+    // so the raw comparison is needed only when neither side is zero.
+    wire            raw_lt = (ma < mb);
+    wire            raw_eq = (ma == mb);
+    wire            mag_lt = za ? !zb : (!zb && raw_lt);
+    wire            mag_eq = za ? zb  : (!zb && raw_eq);
 
     // a < b: a negative and b not; or both positive and |a| < |b|; or both negative and
     // |a| > |b|.

@@ -1,11 +1,12 @@
 `default_nettype none
 // verilator lint_off PINCONNECTEMPTY
-// (unused outputs of the shared FP units are left open on purpose)
+// (unused outputs of the comparators are left open on purpose)
 // rt_box: streaming slab test of the two child boxes of one BVH node record.
 //
 // Feed the 12 bound words of a node record, in record order (c0.lo_x c0.hi_x c0.lo_y c0.hi_y
-// c0.lo_z c0.hi_z, then the same for c1), on the word stream. Each word flows through one
-// fp_add (bound - origin) and one fp_mul (* 1/d of its axis); the slab accumulator pairs the
+// c0.lo_z c0.hi_z, then the same for c1), on the word stream. Each word flows through the
+// adder (bound - origin) and the multiplier (* 1/d of its axis) of an rt_fpu connected to the
+// add_* / mul_* ports (tags 0..13; any latency, results in order); the slab accumulator pairs the
 // lo/hi distances of each axis, swaps them when 1/d is negative, and narrows the running
 // interval NaN-safely: tn = (t0 > tn) ? t0 : tn, tf = (t1 < tf) ? t1 : tf, starting from
 // [tmin, tbest]. The test is conservative: each child's final tf goes through the same fp_mul
@@ -18,12 +19,11 @@
 // Drive: hold the ray inputs (origin, 1/d, tmin, tbest) stable from the first word of a node
 // until its result is taken. The word stream is valid/ready; word_ready_o only drops while a
 // finished result waits for res_ready_i, so a caller that takes each result before sending the
-// next node may stream words at one per cycle from a memory that cannot be stalled.
+// next node may stream words at one per cycle from a memory that cannot be stalled (with
+// pipelined units that accept an operation per cycle, as rt_fpu's do).
 module rt_box #(
     parameter integer EXP_W      = 8,   // float exponent bits
-    parameter integer MAN_W      = 23,  // float fraction bits
-    parameter integer ADD_STAGES = 2,   // pipeline stages of the fp_add
-    parameter integer MUL_STAGES = 2    // pipeline stages of the fp_mul
+    parameter integer MAN_W      = 23   // float fraction bits
 ) (
     input  wire                   clk,
     input  wire                   rst,
@@ -46,14 +46,13 @@ module rt_box #(
     output wire                   hit0_o,
     output wire                   hit1_o,
     output wire [EXP_W+MAN_W:0]   tn0_o,
-    output wire [EXP_W+MAN_W:0]   tn1_o
+    output wire [EXP_W+MAN_W:0]   tn1_o,
+    // rt_fpu adder (always a - b) and multiplier; 5-bit tags, the top bit always 0
+    `include "rt_fpu_addmul_ports.vh"
 );
     localparam integer W = 1 + EXP_W + MAN_W;
 
     generate
-        if (ADD_STAGES < 1 || MUL_STAGES < 1) begin : g_bad_stages
-            rtunit_param_error_rt_box_stages_must_be_positive u_err();
-        end
         if (MAN_W < 3) begin : g_bad_man
             rtunit_param_error_rt_box_man_w_below_3 u_err();
         end
@@ -101,12 +100,16 @@ module rt_box #(
     wire [W-1:0] sub_y;
     wire [3:0]   sub_tag;
 
-    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(4)) u_sub (
-        .clk(clk), .rst(rst),
-        .in_valid_i(word_valid_i), .in_ready_o(word_ready_o),
-        .a_i(word_i), .b_i(org_sel), .sub_i(1'b1), .tag_i(widx_q),
-        .out_valid_o(sub_valid), .out_ready_i(sub_ready), .y_o(sub_y), .tag_o(sub_tag)
-    );
+    assign add_valid_o     = word_valid_i;
+    assign word_ready_o    = add_ready_i;
+    assign add_a_o         = word_i;
+    assign add_b_o         = org_sel;
+    assign add_sub_o       = 1'b1;
+    assign add_tag_o       = {1'b0, widx_q};
+    assign sub_valid       = add_res_valid_i;
+    assign add_res_ready_o = sub_ready;
+    assign sub_y           = add_res_i;
+    assign sub_tag         = add_res_tag_i[3:0];
 
     // ---------------------------------------------------------------- * 1/d, or tf * K
     // The multiplier takes the bound words from the subtractor; in a cycle without one it
@@ -136,12 +139,15 @@ module rt_box #(
     wire         widen_fire = widen_issue && mul_in_ready;
     assign sub_ready = mul_in_ready;
 
-    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(4)) u_mul (
-        .clk(clk), .rst(rst),
-        .in_valid_i(sub_valid || widen_issue), .in_ready_o(mul_in_ready),
-        .a_i(mul_a), .b_i(mul_b), .tag_i(mul_tag),
-        .out_valid_o(t_valid), .out_ready_i(t_ready), .y_o(t_y), .tag_o(t_tag)
-    );
+    assign mul_valid_o     = sub_valid || widen_issue;
+    assign mul_in_ready    = mul_ready_i;
+    assign mul_a_o         = mul_a;
+    assign mul_b_o         = mul_b;
+    assign mul_tag_o       = {1'b0, mul_tag};
+    assign t_valid         = mul_res_valid_i;
+    assign mul_res_ready_o = t_ready;
+    assign t_y             = mul_res_i;
+    assign t_tag           = mul_res_tag_i[3:0];
 
     // ---------------------------------------------------------------- slab accumulator
     reg  [W-1:0] tlo_q;              // distance to the lo plane of the current axis
@@ -226,6 +232,10 @@ module rt_box #(
     assign hit1_o = !miss1;
     assign tn0_o = tn0_q;
     assign tn1_o = tn1_q;
+    // the tags' top bits are 0 by construction (unused on the way back)
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_tag_msb = &{1'b0, add_res_tag_i[4], mul_res_tag_i[4]};
+    // verilator lint_on UNUSEDSIGNAL
 endmodule
 // verilator lint_on PINCONNECTEMPTY
 `default_nettype wire

@@ -1,6 +1,6 @@
 `default_nettype none
 // verilator lint_off PINCONNECTEMPTY
-// (unused outputs of the shared FP units are left open on purpose)
+// (unused outputs of the comparators are left open on purpose)
 // rt_core: BVH traversal and ray/triangle intersection for one ray at a time.
 //
 // Takes ray records on the ray stream and returns one result per ray on the hit stream, in
@@ -14,9 +14,20 @@
 // push the farther one with its entry distance, pop (skipping entries beyond the closest hit)
 // when nothing is left. Any-hit rays end at their first accepted hit.
 //
+// Shared units: the ray setup, rt_box and the intersector own no arithmetic; one rt_fpu (one
+// fp_add, fp_mul and fp_div) serves them all. The adder and multiplier belong to rt_box while
+// a node record is fetched and tested (S_FETCH, S_BOXWAIT) and to the intersector otherwise;
+// neither leaves work in flight when its result is taken, so the hand-over needs no draining.
+// The divider is arbitrated: the ray setup first, then the intersector (1/det, and the
+// watertight shear setup that runs beside the first node visits); the top tag bit routes
+// each quotient back.
+//
 // Drive: connect two scene memories through the request/response ports (responses in order,
 // any latency >= 1, always accepted: at most 14 requests are outstanding and every response
 // is consumed the cycle it arrives). Memory contents must not change while rays are in flight.
+// The ray stream is read in place: a ray starts as soon as ray_valid_i is high, its record must
+// stay stable (as AXI-Stream requires) and it is taken (ray_ready_o) in the cycle its result is
+// taken, so a queue in front holds the ray being traced in its head entry.
 //
 // Ray record (ray_data_i, LSB first): ox oy oz dx dy dz tmin tmax as 32-bit words holding the
 // float in their low W bits, id[31:0], flags[7:0] (bit 0 any-hit).
@@ -31,7 +42,8 @@ module rt_core #(
     parameter integer STACK_DEPTH = 32,   // traversal stack entries
     parameter integer ADD_STAGES  = 2,    // fp_add pipeline stages
     parameter integer MUL_STAGES  = 2,    // fp_mul pipeline stages
-    parameter integer INTERSECTOR = 0     // ISECT_MT (0): rt_tri, ISECT_WATERTIGHT (1): rt_tri_wt
+    parameter integer INTERSECTOR = 0,    // ISECT_MT (0): rt_tri, ISECT_WATERTIGHT (1): rt_tri_wt
+    parameter integer TRI_RF      = 0     // rt_tri's register file: 0 flip-flops, 1 block RAM
 ) (
     input  wire                 clk,
     input  wire                 rst,
@@ -101,13 +113,23 @@ module rt_core #(
     reg [3:0] state_q;
 
     // ---------------------------------------------------------------- ray registers
-    reg [W-1:0] o_q [0:2];
-    reg [W-1:0] d_q [0:2];
+    // The ray stays on ray_data_i (AXI-Stream: stable until taken) for its whole traversal: it
+    // is taken (ray_ready_o) only together with its result, so only tbest needs a register.
+    wire [W-1:0] o_q [0:2];
+    wire [W-1:0] d_q [0:2];
+    genvar ga;
+    generate
+        for (ga = 0; ga < 3; ga = ga + 1) begin : g_ray
+            assign o_q[ga] = ray_data_i[32*ga +: W];
+            assign d_q[ga] = ray_data_i[32*(ga+3) +: W];
+        end
+    endgenerate
+    wire [W-1:0] tmin_q    = ray_data_i[32*6 +: W];
+    wire [31:0]  id_q      = ray_data_i[256 +: 32];
+    wire         any_hit_q = ray_data_i[288];
     reg [W-1:0] inv_q [0:2];
-    reg [W-1:0] tmin_q, tbest_q;
-    reg [31:0]  id_q;
-    reg         any_hit_q;
-    reg         ray_start_q;            // first cycle of a ray (its o, d are in o_q, d_q)
+    reg [W-1:0] tbest_q;
+    reg         ray_start_q;            // first cycle of a ray
     // result
     reg         hit_q, overflow_q;
     reg [W-1:0] res_t_q, res_u_q, res_v_q;
@@ -131,9 +153,24 @@ module rt_core #(
     reg [IDX_W+W-1:0] stack_rd_q;
     reg [SP_W-1:0]    sp_q;
 
-    // ---------------------------------------------------------------- ray setup divider
+    // ---------------------------------------------------------------- shared units
+    // client ports: rt_box (bx_*), intersector (tr_*); the core's own 1/d uses the divider
+    wire         bx_add_valid, bx_add_sub, bx_add_rready, bx_mul_valid, bx_mul_rready;
+    wire [W-1:0] bx_add_a, bx_add_b, bx_mul_a, bx_mul_b;
+    wire [4:0]   bx_add_tag, bx_mul_tag;
+    wire         tr_add_valid, tr_add_sub, tr_add_rready, tr_mul_valid, tr_mul_rready;
+    wire [W-1:0] tr_add_a, tr_add_b, tr_mul_a, tr_mul_b;
+    wire [4:0]   tr_add_tag, tr_mul_tag;
+    wire         tr_div_valid, tr_div_tag, tr_div_rready;
+    wire [W-1:0] tr_div_a, tr_div_b;
+    // unit side
+    wire         u_add_ready, u_add_rvalid, u_mul_ready, u_mul_rvalid;
+    wire [W-1:0] u_add_y, u_mul_y;
+    wire [4:0]   u_add_rtag, u_mul_rtag;
     wire         div_in_ready, div_out_valid;
     wire [W-1:0] div_y;
+    wire [1:0]   div_rtag;
+    wire         box_owns  = (state_q == S_FETCH) || (state_q == S_BOXWAIT);
     wire         div_issue = (state_q == S_SETUP) && !div_busy_q;
     reg  [W-1:0] d_sel;
     always @* begin
@@ -143,26 +180,55 @@ module rt_core #(
             default: d_sel = d_q[2];
         endcase
     end
-    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(1)) u_div (
+    wire core_div_done = div_out_valid && div_rtag[1];     // a 1/d quotient is back
+
+    rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+             .TAG_W(5), .DTAG_W(2)) u_fpu (
         .clk(clk), .rst(rst),
-        .in_valid_i(div_issue), .in_ready_o(div_in_ready),
-        .a_i(ONE), .b_i(d_sel), .tag_i(1'b0),
-        .out_valid_o(div_out_valid), .out_ready_i(1'b1), .y_o(div_y), .tag_o()
+        .add_valid_i(box_owns ? bx_add_valid : tr_add_valid), .add_ready_o(u_add_ready),
+        .add_a_i(box_owns ? bx_add_a : tr_add_a), .add_b_i(box_owns ? bx_add_b : tr_add_b),
+        .add_sub_i(box_owns ? bx_add_sub : tr_add_sub),
+        .add_tag_i(box_owns ? bx_add_tag : tr_add_tag),
+        .add_res_valid_o(u_add_rvalid),
+        .add_res_ready_i(box_owns ? bx_add_rready : tr_add_rready),
+        .add_res_o(u_add_y), .add_res_tag_o(u_add_rtag),
+        .mul_valid_i(box_owns ? bx_mul_valid : tr_mul_valid), .mul_ready_o(u_mul_ready),
+        .mul_a_i(box_owns ? bx_mul_a : tr_mul_a), .mul_b_i(box_owns ? bx_mul_b : tr_mul_b),
+        .mul_tag_i(box_owns ? bx_mul_tag : tr_mul_tag),
+        .mul_res_valid_o(u_mul_rvalid),
+        .mul_res_ready_i(box_owns ? bx_mul_rready : tr_mul_rready),
+        .mul_res_o(u_mul_y), .mul_res_tag_o(u_mul_rtag),
+        .div_valid_i(div_issue || tr_div_valid), .div_ready_o(div_in_ready),
+        .div_a_i(div_issue ? ONE : tr_div_a), .div_b_i(div_issue ? d_sel : tr_div_b),
+        .div_tag_i(div_issue ? 2'b10 : {1'b0, tr_div_tag}),
+        .div_res_valid_o(div_out_valid),
+        .div_res_ready_i(div_rtag[1] || tr_div_rready),
+        .div_res_o(div_y), .div_res_tag_o(div_rtag)
     );
+    wire tr_div_ready  = div_in_ready && !div_issue;
+    wire tr_div_rvalid = div_out_valid && !div_rtag[1];
 
     // ---------------------------------------------------------------- box unit
     wire         box_word_valid = (state_q == S_FETCH) && node_resp_valid_i && (resp_cnt_q < 4'd12);
     wire         box_word_ready;
     wire         box_res_valid, box_hit0, box_hit1;
     wire [W-1:0] box_tn0, box_tn1;
-    rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES)) u_box (
+    rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_box (
         .clk(clk), .rst(rst),
         .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
         .inv_x_i(inv_q[0]), .inv_y_i(inv_q[1]), .inv_z_i(inv_q[2]),
         .tmin_i(tmin_q), .tbest_i(tbest_q),
         .word_valid_i(box_word_valid), .word_ready_o(box_word_ready), .word_i(node_resp_data_i[W-1:0]),
         .res_valid_o(box_res_valid), .res_ready_i(state_q == S_BOXWAIT),
-        .hit0_o(box_hit0), .hit1_o(box_hit1), .tn0_o(box_tn0), .tn1_o(box_tn1)
+        .hit0_o(box_hit0), .hit1_o(box_hit1), .tn0_o(box_tn0), .tn1_o(box_tn1),
+        .add_valid_o(bx_add_valid), .add_ready_i(u_add_ready && box_owns),
+        .add_a_o(bx_add_a), .add_b_o(bx_add_b), .add_sub_o(bx_add_sub), .add_tag_o(bx_add_tag),
+        .add_res_valid_i(u_add_rvalid && box_owns), .add_res_ready_o(bx_add_rready),
+        .add_res_i(u_add_y), .add_res_tag_i(u_add_rtag),
+        .mul_valid_o(bx_mul_valid), .mul_ready_i(u_mul_ready && box_owns),
+        .mul_a_o(bx_mul_a), .mul_b_o(bx_mul_b), .mul_tag_o(bx_mul_tag),
+        .mul_res_valid_i(u_mul_rvalid && box_owns), .mul_res_ready_o(bx_mul_rready),
+        .mul_res_i(u_mul_y), .mul_res_tag_i(u_mul_rtag)
     );
 
     // ---------------------------------------------------------------- triangle unit
@@ -172,8 +238,7 @@ module rt_core #(
     wire [W-1:0] tri_t, tri_u, tri_v;
     generate
         if (INTERSECTOR == IS_WT) begin : g_wt
-            rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                        .MUL_STAGES(MUL_STAGES)) u_tri (
+            rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tri (
                 .clk(clk), .rst(rst),
                 .ray_start_i(ray_start_q),
                 .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
@@ -182,11 +247,23 @@ module rt_core #(
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
-                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v)
+                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v),
+                .add_valid_o(tr_add_valid), .add_ready_i(u_add_ready && !box_owns),
+                .add_a_o(tr_add_a), .add_b_o(tr_add_b), .add_sub_o(tr_add_sub),
+                .add_tag_o(tr_add_tag),
+                .add_res_valid_i(u_add_rvalid && !box_owns), .add_res_ready_o(tr_add_rready),
+                .add_res_i(u_add_y), .add_res_tag_i(u_add_rtag),
+                .mul_valid_o(tr_mul_valid), .mul_ready_i(u_mul_ready && !box_owns),
+                .mul_a_o(tr_mul_a), .mul_b_o(tr_mul_b), .mul_tag_o(tr_mul_tag),
+                .mul_res_valid_i(u_mul_rvalid && !box_owns), .mul_res_ready_o(tr_mul_rready),
+                .mul_res_i(u_mul_y), .mul_res_tag_i(u_mul_rtag),
+                .div_valid_o(tr_div_valid), .div_ready_i(tr_div_ready),
+                .div_a_o(tr_div_a), .div_b_o(tr_div_b), .div_tag_o(tr_div_tag),
+                .div_res_valid_i(tr_div_rvalid), .div_res_ready_o(tr_div_rready),
+                .div_res_i(div_y), .div_res_tag_i(div_rtag[0])
             );
         end else begin : g_mt
-            rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                     .MUL_STAGES(MUL_STAGES)) u_tri (
+            rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(TRI_RF)) u_tri (
                 .clk(clk), .rst(rst),
                 .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
                 .d_x_i(d_q[0]), .d_y_i(d_q[1]), .d_z_i(d_q[2]),
@@ -194,7 +271,20 @@ module rt_core #(
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
-                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v)
+                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v),
+                .add_valid_o(tr_add_valid), .add_ready_i(u_add_ready && !box_owns),
+                .add_a_o(tr_add_a), .add_b_o(tr_add_b), .add_sub_o(tr_add_sub),
+                .add_tag_o(tr_add_tag),
+                .add_res_valid_i(u_add_rvalid && !box_owns), .add_res_ready_o(tr_add_rready),
+                .add_res_i(u_add_y), .add_res_tag_i(u_add_rtag),
+                .mul_valid_o(tr_mul_valid), .mul_ready_i(u_mul_ready && !box_owns),
+                .mul_a_o(tr_mul_a), .mul_b_o(tr_mul_b), .mul_tag_o(tr_mul_tag),
+                .mul_res_valid_i(u_mul_rvalid && !box_owns), .mul_res_ready_o(tr_mul_rready),
+                .mul_res_i(u_mul_y), .mul_res_tag_i(u_mul_rtag),
+                .div_valid_o(tr_div_valid), .div_ready_i(tr_div_ready),
+                .div_a_o(tr_div_a), .div_b_o(tr_div_b), .div_tag_o(tr_div_tag),
+                .div_res_valid_i(tr_div_rvalid), .div_res_ready_o(tr_div_rready),
+                .div_res_i(div_y), .div_res_tag_i(div_rtag[0])
             );
         end
     endgenerate
@@ -243,7 +333,6 @@ module rt_core #(
     wire tri_req_fire  = tri_req_valid_o && tri_req_ready_i;
 
     // ---------------------------------------------------------------- control
-    integer k;
     always @(posedge clk) begin
         if (rst) ray_start_q <= 1'b0;
         else     ray_start_q <= (state_q == S_IDLE) && ray_valid_i;
@@ -260,14 +349,7 @@ module rt_core #(
             case (state_q)
                 S_IDLE: begin
                     if (ray_valid_i) begin
-                        for (k = 0; k < 3; k = k + 1) begin
-                            o_q[k] <= ray_data_i[32*k +: W];
-                            d_q[k] <= ray_data_i[32*(k+3) +: W];
-                        end
-                        tmin_q      <= ray_data_i[32*6 +: W];
                         tbest_q     <= ray_data_i[32*7 +: W];
-                        id_q        <= ray_data_i[256 +: 32];
-                        any_hit_q   <= ray_data_i[288];
                         hit_q       <= 1'b0;
                         overflow_q  <= 1'b0;
                         res_t_q     <= POS_INF;
@@ -285,7 +367,7 @@ module rt_core #(
                 end
                 S_SETUP: begin
                     if (div_issue && div_in_ready) div_busy_q <= 1'b1;
-                    if (div_out_valid) begin
+                    if (core_div_done) begin
                         if (axis_q == 2'd0) inv_q[0] <= div_y;
                         if (axis_q == 2'd1) inv_q[1] <= div_y;
                         if (axis_q == 2'd2) inv_q[2] <= div_y;
@@ -429,11 +511,12 @@ module rt_core #(
     // Node indices above the memory's address range and the borrow of sp_dec are never used.
     // verilator lint_off UNUSEDSIGNAL
     // (ray_start_q only drives the watertight intersector)
-    wire unused_ok = &{1'b0, box_word_ready, tri_word_ready, node_q, sp_dec, ray_start_q};
+    wire unused_ok = &{1'b0, box_word_ready, tri_word_ready, node_q, sp_dec, ray_start_q,
+                        ray_data_i};
     // verilator lint_on UNUSEDSIGNAL
 
     // ---------------------------------------------------------------- outputs
-    assign ray_ready_o  = (state_q == S_IDLE);
+    assign ray_ready_o  = (state_q == S_DONE) && hit_ready_i;   // ray and result leave together
     assign hit_valid_o  = (state_q == S_DONE);
     wire [31:0] t32, u32, v32;
     generate

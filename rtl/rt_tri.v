@@ -1,11 +1,12 @@
 `default_nettype none
 // verilator lint_off PINCONNECTEMPTY
-// (unused outputs of the shared FP units are left open on purpose)
+// (unused outputs of the comparators are left open on purpose)
 // rt_tri: Moller-Trumbore ray/triangle test on a stored (p0, e1, e2, n) record.
 //
 // A small micro-sequencer runs a fixed program (the ROM below) over a register file, issuing
-// one operation at a time to one fp_add and one fp_mul; the one division, 1/det, is started on
-// fp_div as soon as det is known and runs while the dot products continue. The arithmetic is
+// one operation at a time to the adder and the multiplier of an rt_fpu connected to the
+// add_* / mul_* / div_* ports (any latency); the one division, 1/det, is started on the
+// divider as soon as det is known and runs while the dot products continue. The arithmetic is
 // exactly docs/architecture.md "Triangle test":
 //   c = p0 - o; r = c x d; det = d.n; tn = c.n; un = e2.r; vn = -(e1.r)
 //   inv = 1/det; t = tn*inv; u = un*inv; v = vn*inv
@@ -16,11 +17,15 @@
 // words of a triangle record (p0.xyz e1.xyz e2.xyz n.xyz) on the word stream; the result
 // stream then presents hit/t/u/v once (t, u, v are meaningful when hit). word_ready_o is high
 // only while the unit is loading, so a new triangle may start as soon as the result is taken.
+//
+// Register file (RF_STYLE): 0 = flip-flops, read combinationally; 1 = two block RAMs (one per
+// operand, written together) with a registered read, which costs one read cycle per
+// operation (37 more cycles per test) and saves about 500 logic cells on an iCE40; the four
+// registers the final compare and the result read (t, u, v, u+v) are mirrored in flip-flops.
 module rt_tri #(
     parameter integer EXP_W      = 8,   // float exponent bits
     parameter integer MAN_W      = 23,  // float fraction bits
-    parameter integer ADD_STAGES = 2,   // pipeline stages of the fp_add
-    parameter integer MUL_STAGES = 2    // pipeline stages of the fp_mul
+    parameter integer RF_STYLE   = 0    // register file: 0 flip-flops, 1 block RAM
 ) (
     input  wire                   clk,
     input  wire                   rst,
@@ -43,16 +48,13 @@ module rt_tri #(
     output wire                   res_hit_o,
     output wire [EXP_W+MAN_W:0]   res_t_o,
     output wire [EXP_W+MAN_W:0]   res_u_o,
-    output wire [EXP_W+MAN_W:0]   res_v_o
+    output wire [EXP_W+MAN_W:0]   res_v_o,
+    // rt_fpu adder, multiplier and divider (tags unused: one operation in flight at a time)
+    `include "rt_fpu_addmul_ports.vh",
+    `include "rt_fpu_div_ports.vh"
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ONE = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
-
-    generate
-        if (ADD_STAGES < 1 || MUL_STAGES < 1) begin : g_bad_stages
-            rtunit_param_error_rt_tri_stages_must_be_positive u_err();
-        end
-    endgenerate
 
     // ---------------------------------------------------------------- register names
     // 0..11 are loaded from the record; c overwrites p0.
@@ -132,10 +134,12 @@ module rt_tri #(
     end
 
     // ---------------------------------------------------------------- state
-    localparam [1:0] ST_LOAD = 2'd0, ST_RUN = 2'd1, ST_WAIT = 2'd2, ST_DONE = 2'd3;
-    reg [1:0]   state_q;
+    localparam [2:0] ST_LOAD = 3'd0, ST_RUN = 3'd1, ST_WAIT = 3'd2, ST_DONE = 3'd3,
+                     ST_READ = 3'd4;   // RF_STYLE 1: the operands are being read
+    // the state in which the next operation starts
+    localparam [2:0] ST_NEXT = (RF_STYLE == 1) ? ST_READ : ST_RUN;
+    reg [2:0]   state_q;
     reg [3:0]   widx_q;              // words loaded
-    reg [W-1:0] rf_q [0:NREGS-1];
     reg [W-1:0] inv_q;
     reg         inv_valid_q;         // 1/det has arrived
     reg         det_ok_q;
@@ -154,13 +158,64 @@ module rt_tri #(
                 S_DY:    rd = d_y_i;
                 S_DZ:    rd = d_z_i;
                 S_ONE:   rd = ONE;
-                default: rd = ({27'd0, idx} < NREGS) ? rf_q[idx] : {W{1'b0}};
+                default: rd = {W{1'b0}};
             endcase
         end
     endfunction
 
-    wire [W-1:0] opa = rd(u_a);
-    wire [W-1:0] opb = rd(u_b);
+    wire         res_back;           // an add/mul result is back (defined with the units)
+    wire [W-1:0] res_y;
+    // ---------------------------------------------------------------- register file
+    // one write port: record words while loading, results while waiting
+    wire         rf_we    = (state_q == ST_LOAD && word_valid_i) || (state_q == ST_WAIT && res_back);
+    wire [4:0]   rf_waddr = (state_q == ST_LOAD) ? {1'b0, widx_q} : u_dst;
+    wire [W-1:0] rf_wdata = (state_q == ST_LOAD) ? word_i : res_y;
+    wire [W-1:0] rf_a, rf_b;         // registers u_a, u_b
+    wire [W-1:0] rf_tn, rf_un, rf_vn, rf_s;
+    generate
+        if (RF_STYLE == 1) begin : g_rf_ram
+            (* ram_style = "block" *) reg [W-1:0] ram_a [0:31];
+            (* ram_style = "block" *) reg [W-1:0] ram_b [0:31];
+            reg [W-1:0] qa, qb, tn_q, un_q, vn_q, s_q;
+            always @(posedge clk) begin
+                if (rf_we) begin
+                    ram_a[rf_waddr] <= rf_wdata;
+                    ram_b[rf_waddr] <= rf_wdata;
+                end
+                if (state_q == ST_READ) begin
+                    qa <= ram_a[u_a];
+                    qb <= ram_b[u_b];
+                end
+                if (rf_we && rf_waddr == R_TN) tn_q <= rf_wdata;
+                if (rf_we && rf_waddr == R_UN) un_q <= rf_wdata;
+                if (rf_we && rf_waddr == R_VN) vn_q <= rf_wdata;
+                if (rf_we && rf_waddr == R_S)  s_q  <= rf_wdata;
+            end
+            assign rf_a = qa;
+            assign rf_b = qb;
+            assign rf_tn = tn_q;
+            assign rf_un = un_q;
+            assign rf_vn = vn_q;
+            assign rf_s  = s_q;
+        end else begin : g_rf_ff
+            reg [W-1:0] rf_q [0:NREGS-1];
+            always @(posedge clk) begin
+                if (rf_we) rf_q[rf_waddr] <= rf_wdata;
+            end
+            assign rf_a  = ({27'd0, u_a} < NREGS) ? rf_q[u_a] : {W{1'b0}};
+            assign rf_b  = ({27'd0, u_b} < NREGS) ? rf_q[u_b] : {W{1'b0}};
+            assign rf_tn = rf_q[R_TN];
+            assign rf_un = rf_q[R_UN];
+            assign rf_vn = rf_q[R_VN];
+            assign rf_s  = rf_q[R_S];
+        end
+        if (RF_STYLE != 0 && RF_STYLE != 1) begin : g_bad_rf
+            rtunit_param_error_rt_tri_rf_style u_err();
+        end
+    endgenerate
+
+    wire [W-1:0] opa = ({27'd0, u_a} < NREGS) ? rf_a : rd(u_a);
+    wire [W-1:0] opb = ({27'd0, u_b} < NREGS) ? rf_b : rd(u_b);
     wire uses_inv = (u_a == S_INV) || (u_b == S_INV);
 
     // ---------------------------------------------------------------- units
@@ -174,29 +229,39 @@ module rt_tri #(
     wire div_in_ready, div_out_valid;
     wire [W-1:0] add_y, mul_y, div_y;
 
-    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(1)) u_add (
-        .clk(clk), .rst(rst),
-        .in_valid_i(can_issue && is_addsub), .in_ready_o(add_in_ready),
-        .a_i(opa), .b_i(opb), .sub_i(u_op == OP_SUB), .tag_i(1'b0),
-        .out_valid_o(add_out_valid), .out_ready_i(1'b1), .y_o(add_y), .tag_o()
-    );
-    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(1)) u_mul (
-        .clk(clk), .rst(rst),
-        .in_valid_i(can_issue && is_mul), .in_ready_o(mul_in_ready),
-        .a_i(opa), .b_i(opb), .tag_i(1'b0),
-        .out_valid_o(mul_out_valid), .out_ready_i(1'b1), .y_o(mul_y), .tag_o()
-    );
-    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(1)) u_div (
-        .clk(clk), .rst(rst),
-        .in_valid_i(can_issue && is_div), .in_ready_o(div_in_ready),
-        .a_i(opa), .b_i(opb), .tag_i(1'b0),
-        .out_valid_o(div_out_valid), .out_ready_i(1'b1), .y_o(div_y), .tag_o()
-    );
+    assign add_valid_o     = can_issue && is_addsub;
+    assign add_in_ready    = add_ready_i;
+    assign add_a_o         = opa;
+    assign add_b_o         = opb;
+    assign add_sub_o       = (u_op == OP_SUB);
+    assign add_tag_o       = 5'd0;
+    assign add_out_valid   = add_res_valid_i;
+    assign add_res_ready_o = 1'b1;
+    assign add_y           = add_res_i;
+    assign mul_valid_o     = can_issue && is_mul;
+    assign mul_in_ready    = mul_ready_i;
+    assign mul_a_o         = opa;
+    assign mul_b_o         = opb;
+    assign mul_tag_o       = 5'd0;
+    assign mul_out_valid   = mul_res_valid_i;
+    assign mul_res_ready_o = 1'b1;
+    assign mul_y           = mul_res_i;
+    assign div_valid_o     = can_issue && is_div;
+    assign div_in_ready    = div_ready_i;
+    assign div_a_o         = opa;
+    assign div_b_o         = opb;
+    assign div_tag_o       = 1'b0;
+    assign div_out_valid   = div_res_valid_i;
+    assign div_res_ready_o = 1'b1;
+    assign div_y           = div_res_i;
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_tags = &{1'b0, add_res_tag_i, mul_res_tag_i, div_res_tag_i};
+    // verilator lint_on UNUSEDSIGNAL
 
     wire issue_fire = can_issue && ((is_addsub && add_in_ready) || (is_mul && mul_in_ready)
                                     || (is_div && div_in_ready));
-    wire res_back   = add_out_valid || mul_out_valid;
-    wire [W-1:0] res_y = add_out_valid ? (u_op == OP_ADDN ? {~add_y[W-1], add_y[W-2:0]} : add_y)
+    assign res_back = add_out_valid || mul_out_valid;
+    assign res_y    = add_out_valid ? (u_op == OP_ADDN ? {~add_y[W-1], add_y[W-2:0]} : add_y)
                                        : mul_y;
 
     // det tests on the raw adder output
@@ -207,19 +272,19 @@ module rt_tri #(
     // le(a, b) = lt(a, b) || eq(a, b): ordered, so any NaN fails the test.
     wire u_lt, u_eq, v_lt, v_eq, s_lt, s_eq, tmin_lt, tmin_eq, tb_lt;
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_u (          // 0 <= u
-        .a_i({W{1'b0}}), .b_i(rf_q[R_UN]), .lt_o(u_lt), .eq_o(u_eq), .unord_o()
+        .a_i({W{1'b0}}), .b_i(rf_un), .lt_o(u_lt), .eq_o(u_eq), .unord_o()
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_v (          // 0 <= v
-        .a_i({W{1'b0}}), .b_i(rf_q[R_VN]), .lt_o(v_lt), .eq_o(v_eq), .unord_o()
+        .a_i({W{1'b0}}), .b_i(rf_vn), .lt_o(v_lt), .eq_o(v_eq), .unord_o()
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_s (          // u + v <= 1
-        .a_i(rf_q[R_S]), .b_i(ONE), .lt_o(s_lt), .eq_o(s_eq), .unord_o()
+        .a_i(rf_s), .b_i(ONE), .lt_o(s_lt), .eq_o(s_eq), .unord_o()
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tmin (       // tmin <= t
-        .a_i(tmin_i), .b_i(rf_q[R_TN]), .lt_o(tmin_lt), .eq_o(tmin_eq), .unord_o()
+        .a_i(tmin_i), .b_i(rf_tn), .lt_o(tmin_lt), .eq_o(tmin_eq), .unord_o()
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tb (         // t < tbest
-        .a_i(rf_q[R_TN]), .b_i(tbest_i), .lt_o(tb_lt), .eq_o(), .unord_o()
+        .a_i(rf_tn), .b_i(tbest_i), .lt_o(tb_lt), .eq_o(), .unord_o()
     );
     wire hit_now = det_ok_q && (u_lt || u_eq) && (v_lt || v_eq) && (s_lt || s_eq)
                    && (tmin_lt || tmin_eq) && tb_lt;
@@ -240,7 +305,7 @@ module rt_tri #(
                     if (word_valid_i) begin
                         widx_q <= (widx_q == 4'd11) ? 4'd0 : widx_q + 4'd1;
                         if (widx_q == 4'd11) begin
-                            state_q     <= ST_RUN;
+                            state_q     <= ST_NEXT;
                             upc_q       <= 6'd0;
                             inv_valid_q <= 1'b0;
                         end
@@ -251,13 +316,20 @@ module rt_tri #(
                         state_q   <= ST_DONE;
                         res_hit_q <= hit_now;
                     end else if (issue_fire) begin
-                        if (is_div) upc_q <= upc_q + 6'd1;
-                        else        state_q <= ST_WAIT;
+                        if (is_div) begin
+                            upc_q   <= upc_q + 6'd1;
+                            state_q <= ST_NEXT;
+                        end else begin
+                            state_q <= ST_WAIT;
+                        end
                     end
+                end
+                ST_READ: begin
+                    state_q <= ST_RUN;
                 end
                 ST_WAIT: begin
                     if (res_back) begin
-                        state_q <= ST_RUN;
+                        state_q <= ST_NEXT;
                         upc_q   <= upc_q + 6'd1;
                         if (u_set_det) det_ok_q <= !det_zero && !det_nan;
                     end
@@ -270,17 +342,15 @@ module rt_tri #(
     end
 
     always @(posedge clk) begin
-        if (state_q == ST_LOAD && word_valid_i) rf_q[{1'b0, widx_q}] <= word_i;
-        if (state_q == ST_WAIT && res_back) rf_q[u_dst] <= res_y;
         if (div_out_valid) inv_q <= div_y;
     end
 
     assign word_ready_o = (state_q == ST_LOAD);
     assign res_valid_o  = (state_q == ST_DONE);
     assign res_hit_o    = res_hit_q;
-    assign res_t_o      = rf_q[R_TN];
-    assign res_u_o      = rf_q[R_UN];
-    assign res_v_o      = rf_q[R_VN];
+    assign res_t_o      = rf_tn;
+    assign res_u_o      = rf_un;
+    assign res_v_o      = rf_vn;
 endmodule
 // verilator lint_on PINCONNECTEMPTY
 `default_nettype wire

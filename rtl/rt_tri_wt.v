@@ -1,6 +1,6 @@
 `default_nettype none
 // verilator lint_off PINCONNECTEMPTY
-// (unused outputs of the shared FP units are left open on purpose)
+// (unused outputs of the comparators are left open on purpose)
 // rt_tri_wt: watertight ray/triangle test (Woop, Benthin, Wald, JCGT 2013) on a stored
 // (p0, p1, p2, n) record.
 //
@@ -19,8 +19,9 @@
 // neighbour that runs the edge the other way computes the same two products and the exactly
 // negated difference: a ray through a shared edge or vertex cannot fall between triangles.
 //
-// Micro-architecture: a fixed program (the ROM below) over a register file, one fp_add, one
-// fp_mul, one fp_div. Operations issue in order, at most one per cycle, as soon as their
+// Micro-architecture: a fixed program (the ROM below) over a register file, issuing to the
+// adder, multiplier and divider of an rt_fpu on the add_* / mul_* / div_* ports (any latency,
+// results in order per unit; the divider may be shared, its grant arriving as div_ready_i). Operations issue in order, at most one per cycle, as soon as their
 // sources are written (a pending bit per register; results return tagged with their
 // destination), so independent operations overlap in the pipelines. A check step after det
 // ends a miss early (most tests), before the division.
@@ -35,9 +36,7 @@
 // presents hit/t/u/v once; t, u, v are meaningful only when hit.
 module rt_tri_wt #(
     parameter integer EXP_W      = 8,   // float exponent bits
-    parameter integer MAN_W      = 23,  // float fraction bits
-    parameter integer ADD_STAGES = 2,   // pipeline stages of the fp_add
-    parameter integer MUL_STAGES = 2    // pipeline stages of the fp_mul
+    parameter integer MAN_W      = 23   // float fraction bits
 ) (
     input  wire                   clk,
     input  wire                   rst,
@@ -61,17 +60,15 @@ module rt_tri_wt #(
     output wire                   res_hit_o,
     output wire [EXP_W+MAN_W:0]   res_t_o,
     output wire [EXP_W+MAN_W:0]   res_u_o,
-    output wire [EXP_W+MAN_W:0]   res_v_o
+    output wire [EXP_W+MAN_W:0]   res_v_o,
+    // rt_fpu adder and multiplier (tag = destination register), divider (tag 1: shear setup,
+    // 0: 1/det)
+    `include "rt_fpu_addmul_ports.vh",
+    `include "rt_fpu_div_ports.vh"
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ONE  = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
     localparam [W-1:0] ZERO = {W{1'b0}};
-
-    generate
-        if (ADD_STAGES < 1 || MUL_STAGES < 1) begin : g_bad_stages
-            rtunit_param_error_rt_tri_wt_stages_must_be_positive u_err();
-        end
-    endgenerate
 
     // ---------------------------------------------------------------- register names
     // 0..8 are loaded from the record in (kx, ky, kz) order: p0 -> A, p1 -> B, p2 -> C.
@@ -259,28 +256,37 @@ module rt_tri_wt #(
     wire [4:0]   add_tag, mul_tag;
     wire         div_tag;
 
-    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(5)) u_add (
-        .clk(clk), .rst(rst),
-        .in_valid_i(add_valid), .in_ready_o(add_in_ready),
-        .a_i(opa), .b_i(opb), .sub_i(u_op == OP_SUB), .tag_i(u_dst),
-        .out_valid_o(add_out_valid), .out_ready_i(1'b1), .y_o(add_y), .tag_o(add_tag)
-    );
-    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(5)) u_mul (
-        .clk(clk), .rst(rst),
-        .in_valid_i(mul_valid), .in_ready_o(mul_in_ready),
-        .a_i(opa), .b_i(opb), .tag_i(u_dst),
-        .out_valid_o(mul_out_valid), .out_ready_i(1'b1), .y_o(mul_y), .tag_o(mul_tag)
-    );
+    assign add_valid_o     = add_valid;
+    assign add_in_ready    = add_ready_i;
+    assign add_a_o         = opa;
+    assign add_b_o         = opb;
+    assign add_sub_o       = (u_op == OP_SUB);
+    assign add_tag_o       = u_dst;
+    assign add_out_valid   = add_res_valid_i;
+    assign add_res_ready_o = 1'b1;
+    assign add_y           = add_res_i;
+    assign add_tag         = add_res_tag_i;
+    assign mul_valid_o     = mul_valid;
+    assign mul_in_ready    = mul_ready_i;
+    assign mul_a_o         = opa;
+    assign mul_b_o         = opb;
+    assign mul_tag_o       = u_dst;
+    assign mul_out_valid   = mul_res_valid_i;
+    assign mul_res_ready_o = 1'b1;
+    assign mul_y           = mul_res_i;
+    assign mul_tag         = mul_res_tag_i;
     // fp_div: the shear quotients (tag 1) and 1/det (tag 0); never both (det needs the shear)
     wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? d_axis(kx_q)
                         : (sh_step_q == 2'd1) ? d_axis(ky_q) : ONE;
-    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(1)) u_div (
-        .clk(clk), .rst(rst),
-        .in_valid_i(det_div || sh_issue), .in_ready_o(div_in_ready),
-        .a_i(sh_issue ? sh_num : ONE), .b_i(sh_issue ? d_axis(kz_q) : opb),
-        .tag_i(sh_issue),
-        .out_valid_o(div_out_valid), .out_ready_i(1'b1), .y_o(div_y), .tag_o(div_tag)
-    );
+    assign div_valid_o     = det_div || sh_issue;
+    assign div_in_ready    = div_ready_i;
+    assign div_a_o         = sh_issue ? sh_num : ONE;
+    assign div_b_o         = sh_issue ? d_axis(kz_q) : opb;
+    assign div_tag_o       = sh_issue;
+    assign div_out_valid   = div_res_valid_i;
+    assign div_res_ready_o = 1'b1;
+    assign div_y           = div_res_i;
+    assign div_tag         = div_res_tag_i;
 
     wire add_fire = add_valid && add_in_ready;
     wire mul_fire = mul_valid && mul_in_ready;

@@ -24,10 +24,16 @@ module rtunit_top #(
     // capacities
     parameter integer NODE_CAP     = 1024,       // BVH node records
     parameter integer TRI_CAP      = 1024,       // triangle records
-    parameter integer RAY_QUEUE    = 32,         // ray queue entries (the host's credits)
+    parameter integer RAY_QUEUE    = 32,         // rays the host may have outstanding (credits)
+    parameter integer RAY_FIFO     = 1,          // 1: a RAY_QUEUE-entry ray queue in block RAM;
+                                                 // 0: none - the front end's ray register feeds
+                                                 //    the core and outstanding rays wait in the
+                                                 //    RX FIFO (RAY_QUEUE rays <= one frame)
     parameter integer HIT_QUEUE    = 32,         // hit queue entries
     parameter integer STACK_DEPTH  = 32,         // traversal stack entries
     // scene memory implementation (same request/response port either way)
+    parameter integer TRI_RF       = 0,          // rt_tri register file: 0 flip-flops, 1 block
+                                                 // RAM (one cycle more per operation, fewer LUTs)
     parameter integer MEM_STYLE    = 0,          // 0: inferred RAM (scene_ram; EBR/DP16KD)
                                                  // 1: an iCE40 UP SPRAM pair per memory
                                                  //    (scene_ram_spram, <= 16384 words each)
@@ -59,6 +65,12 @@ module rtunit_top #(
         end
         if (MEM_STYLE != 0 && MEM_STYLE != 1) begin : g_bad_mem_style
             rtunit_param_error_rtunit_top_mem_style u_err();
+        end
+        if (RAY_FIFO != 0 && RAY_FIFO != 1) begin : g_bad_ray_fifo
+            rtunit_param_error_rtunit_top_ray_fifo u_err();
+        end
+        if (RAY_FIFO == 0 && RAY_QUEUE * RAY_BYTES > PROTO_MAX_PAYLOAD) begin : g_bad_rq_nofifo
+            rtunit_param_error_rtunit_top_ray_credits_exceed_one_frame u_err();
         end
         if (HQ_CW > 16) begin : g_bad_hq
             rtunit_param_error_rtunit_top_hit_queue_too_deep u_err();
@@ -144,13 +156,26 @@ module rtunit_top #(
     // verilator lint_on UNUSEDSIGNAL
 
     wire         rq_valid, rq_ready;
-    wire [RQ_CW-1:0] rq_count;
-    sync_fifo #(.WIDTH(RQ_W), .DEPTH(RAY_QUEUE)) u_ray_queue (
-        .clk(clk), .rst(rst),
-        .in_valid_i(fe_ray_valid), .in_ready_o(fe_ray_ready), .in_data_i(rq_in),
-        .out_valid_o(rq_valid), .out_ready_i(rq_ready), .out_data_o(rq_out),
-        .count_o(rq_count)
-    );
+    wire         rq_empty;
+    generate
+        if (RAY_FIFO == 1) begin : g_ray_queue
+            wire [RQ_CW-1:0] rq_count;
+            sync_fifo #(.WIDTH(RQ_W), .DEPTH(RAY_QUEUE)) u_ray_queue (
+                .clk(clk), .rst(rst),
+                .in_valid_i(fe_ray_valid), .in_ready_o(fe_ray_ready), .in_data_i(rq_in),
+                .out_valid_o(rq_valid), .out_ready_i(rq_ready), .out_data_o(rq_out),
+                .count_o(rq_count)
+            );
+            assign rq_empty = (rq_count == {RQ_CW{1'b0}});
+        end else begin : g_no_ray_queue
+            // the front end holds one ray in its assembly register (stable until taken, as
+            // AXI-Stream requires), which the core reads in place
+            assign rq_valid     = fe_ray_valid;
+            assign fe_ray_ready = rq_ready;
+            assign rq_out       = rq_in;
+            assign rq_empty     = !fe_ray_valid;
+        end
+    endgenerate
 
     sync_fifo #(.WIDTH(HQ_W), .DEPTH(HIT_QUEUE)) u_hit_queue (
         .clk(clk), .rst(rst),
@@ -170,7 +195,7 @@ module rtunit_top #(
     rt_core #(
         .EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NODE_AW), .TRI_AW(TRI_AW),
         .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-        .INTERSECTOR(INTERSECTOR)
+        .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF)
     ) u_core (
         .clk(clk), .rst(rst),
         .ray_valid_i(rq_valid), .ray_ready_o(rq_ready), .ray_data_i(rq_data),
@@ -222,7 +247,7 @@ module rtunit_top #(
     // verilator lint_off UNUSEDSIGNAL
     wire unused_addr_bits = &{1'b0, mem_addr[31:NODE_AW], mem_addr[31:TRI_AW]};
     // verilator lint_on UNUSEDSIGNAL
-    assign idle_o = fe_idle && (rq_count == {RQ_CW{1'b0}}) && (hq_count == {HQ_CW{1'b0}})
+    assign idle_o = fe_idle && rq_empty && (hq_count == {HQ_CW{1'b0}})
                     && !core_busy;
 
     reg [23:0] beat_q;

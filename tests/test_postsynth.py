@@ -128,11 +128,10 @@ def test_netlist_is_gate_level(netlist):
     for cell in ("SB_LUT4", "SB_SPRAM256KA", "SB_RAM40_4K", "SB_MAC16"):
         assert cell in text, f"{cell} missing from the synthesized netlist"
     assert "module rt_core" not in text          # flattened: no behavioural RTL left
-    # both fp_mul significand products are DSPs (Yosys's ice40_dsp once deleted the rest of
-    # rt_tri's fp_mul stage register and the multiplier was optimized into a constant)
+    # the shared fp_mul's significand product is a DSP (Yosys's ice40_dsp once deleted the
+    # rest of fp_mul's stage register and the multiplier was optimized into a constant)
     macs = re.findall(r"SB_MAC16 #\((?:.|\n)*?\n  \) (\S+)", text)
-    for unit in ("u_box.u_mul.", "u_tri.u_mul."):
-        assert any(unit in m for m in macs), f"no SB_MAC16 for {unit} in {macs}"
+    assert any("u_fpu.u_mul." in m for m in macs), f"no SB_MAC16 for the fp_mul in {macs}"
 
 
 def test_postsynth_netlist_traces_bit_exact(netlist_sim):

@@ -22,7 +22,7 @@ from rtunit.softfloat import FP32
 BUNNY = Path(__file__).resolve().parents[1].parent / "shared" / "scenes" / "bunny.ply"
 
 SOURCES = ["tests/tb/tb_rt_core.v", "rtl/rt_core.v", "rtl/rt_box.v", "rtl/rt_tri.v",
-           "rtl/rt_tri_wt.v", "rtl/scene_ram.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
+           "rtl/rt_tri_wt.v", "rtl/rt_fpu.v", "rtl/scene_ram.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
 
 
 def ray_words_to_ints(recs: np.ndarray) -> list[int]:
@@ -130,12 +130,14 @@ def test_core_matches_golden_builtin(tmp_path, scene):
 
 
 def test_core_stack_depth_and_pipeline_params(tmp_path):
-    """Other pipeline depths and a small stack (overflow flagged, never silent)."""
+    """Other pipeline depths, the block-RAM register file of rt_tri and a small stack
+    (overflow flagged, never silent)."""
     m = meshmod.builtin("random")
     packed = scene_words(m, FP32)
     rays = camera.random_rays(m, 400, seed=11)
     recs = golden.rays_to_words(rays, FP32)
-    for prm in ({"ADD_STAGES": 1, "MUL_STAGES": 1}, {"ADD_STAGES": 3, "MUL_STAGES": 3, "STACK_DEPTH": 2}):
+    for prm in ({"ADD_STAGES": 1, "MUL_STAGES": 1, "TRI_RF": 1},
+                {"ADD_STAGES": 3, "MUL_STAGES": 3, "STACK_DEPTH": 2}):
         want = golden.trace(packed.node_words, packed.tri_words, recs, FP32,
                             stack_depth=prm.get("STACK_DEPTH", 32))
         got, _ = run_core(tmp_path, packed, recs, seed=5, idle=10, bp=50, mem=30, params=prm)

@@ -27,7 +27,7 @@ from rtunit.bvh import scene_words
 from rtunit.softfloat import FloatFormat
 
 U64 = np.uint64
-FORMATS = {"fp32": (8, 23), "fp20": (6, 13)}
+FORMATS = {"fp32": (8, 23), "fp20": (6, 13), "fp16": (5, 10)}
 
 
 def pack_vectors(cols: list[np.ndarray]) -> list[int]:
@@ -42,15 +42,16 @@ def pack_vectors(cols: list[np.ndarray]) -> list[int]:
 
 
 UNIT_SOURCES = ["tests/tb/tb_rt_unit.v"] + [f"rtl/{s}.v" for s in
-                                             ("rt_box", "rt_tri", "fp_add", "fp_mul", "fp_div", "fp_cmp")]
+                                             ("rt_box", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div", "fp_cmp")]
 UNITS = {"rt_box": 0, "rt_tri": 1}
 
 
 def run_tb(tmp_path: Path, unit: str, vectors: list[int], fmt_name: str, stages: int,
-           seed: int, idle: int, bp: int) -> list[int]:
+           seed: int, idle: int, bp: int, rf_style: int = 0) -> list[int]:
     """Stream ``vectors`` through ``unit`` in tests/tb/tb_rt_unit.v; return the result lines."""
     e, m = FORMATS[fmt_name]
-    prm = {"UNIT": UNITS[unit], "EXP_W": e, "MAN_W": m, "ADD_STAGES": stages, "MUL_STAGES": stages}
+    prm = {"UNIT": UNITS[unit], "EXP_W": e, "MAN_W": m, "ADD_STAGES": stages, "MUL_STAGES": stages,
+           "RF_STYLE": rf_style}
     binary = vsim.build(unit, "tb_rt_unit", UNIT_SOURCES, params=prm)
     vsim.write_hex(tmp_path / "in.hex", vectors, 640)
     vsim.run(binary, {"in": tmp_path / "in.hex", "out": tmp_path / "out.hex",
@@ -61,12 +62,13 @@ def run_tb(tmp_path: Path, unit: str, vectors: list[int], fmt_name: str, stages:
 
 
 def check_unit(tmp_path, unit: str, make_vectors, fmt_name: str, stages: int, seed: int,
-               hit_range: tuple[float, float]) -> None:
+               hit_range: tuple[float, float], rf_style: int = 0) -> None:
     """Run one unit on golden-model vectors (random idle and backpressure), compare bit for bit."""
     f = FloatFormat(*FORMATS[fmt_name])
     vectors, want, hit_rate = make_vectors(f, np.random.default_rng(seed))
     assert hit_range[0] < hit_rate < hit_range[1]      # the vectors exercise both outcomes
-    got = run_tb(tmp_path, unit, vectors, fmt_name, stages, seed=stages, idle=30, bp=40)
+    got = run_tb(tmp_path, unit, vectors, fmt_name, stages, seed=stages, idle=30, bp=40,
+                 rf_style=rf_style)
     bad = [i for i, (g, w) in enumerate(zip(got, want)) if g != w]
     assert not bad, (f"{len(bad)} of {len(want)} differ; first {bad[0]}: "
                      f"rtl {got[bad[0]]:x} golden {want[bad[0]]:x}")
@@ -171,9 +173,12 @@ def tri_vectors(f: FloatFormat, rng: np.random.Generator):
     return pack_vectors(cols), want, h.mean()
 
 
-@pytest.mark.parametrize("fmt_name,stages", [("fp32", 2), ("fp32", 3), ("fp20", 1)])
-def test_rt_tri_matches_golden(tmp_path, fmt_name, stages):
-    check_unit(tmp_path, "rt_tri", tri_vectors, fmt_name, stages, 20 + stages, (0.1, 0.9))
+@pytest.mark.parametrize("fmt_name,stages,rf_style", [("fp32", 2, 0), ("fp32", 3, 0), ("fp20", 1, 0),
+                                                    ("fp16", 2, 1), ("fp32", 1, 1)])
+def test_rt_tri_matches_golden(tmp_path, fmt_name, stages, rf_style):
+    """rt_tri on golden vectors; RF_STYLE 1 is the block-RAM register file (iCEBreaker)."""
+    check_unit(tmp_path, "rt_tri", tri_vectors, fmt_name, stages, 20 + stages, (0.1, 0.9),
+               rf_style=rf_style)
 
 
 # --------------------------------------------------------------- conservative box test
@@ -258,7 +263,7 @@ def test_rt_box_grazing_matches_golden(tmp_path, fmt_name, stages):
 
 # ------------------------------------------------------------------------------------ rt_tri_wt
 ISECT_SOURCES = ["tests/tb/tb_rt_isect.v"] + [f"rtl/{s}.v" for s in
-                                               ("rt_tri_wt", "rt_tri", "fp_add", "fp_mul", "fp_div",
+                                               ("rt_tri_wt", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div",
                                                 "fp_cmp")]
 
 

@@ -46,6 +46,8 @@ def build(name: str, top: str, sources: list[str], params: dict | None = None,
     for s in srcs:
         h.update(s.read_bytes())
     h.update((GEN / "rt_protocol.vh").read_bytes())
+    for inc in sorted([*(ROOT / "tests" / "tb").glob("*.vh"), *(ROOT / "rtl").glob("*.vh")]):
+        h.update(inc.read_bytes())
     h.update(repr((top, sorted(params.items()), sorted(defines.items()), extra)).encode())
     out = BUILD / "vsim" / f"{name}-{h.hexdigest()[:12]}"
     binary = out / "Vsim"
@@ -54,7 +56,7 @@ def build(name: str, top: str, sources: list[str], params: dict | None = None,
     out.mkdir(parents=True, exist_ok=True)
     cmd = [VERILATOR, "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
            "-Wno-style", "--top-module", top, "-o", "Vsim", "--Mdir", str(out),
-           f"-I{GEN}", f"-I{ROOT / 'rtl'}"]
+           f"-I{GEN}", f"-I{ROOT / 'rtl'}", f"-I{ROOT / 'tests' / 'tb'}"]
     cmd += [f"-G{k}={v}" for k, v in params.items()]
     cmd += [f"+define+{k}={v}" for k, v in defines.items()]
     cmd += extra or []

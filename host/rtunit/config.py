@@ -74,6 +74,8 @@ class Board:
     tri_cap: int           # triangle records the triangle memory holds
     precision: str = "fp32"
     ray_queue: int = 32
+    ray_fifo: int = 1      # 0: no ray queue, outstanding rays wait in the RX FIFO (saves EBR)
+    tri_rf: int = 0        # 1: rt_tri's register file in block RAM (saves LUTs, +1 cycle/op)
     hit_queue: int = 32
     stack_depth: int = 32
     doc: str = ""
@@ -95,6 +97,8 @@ class Board:
             "NODE_CAP": self.node_cap,
             "TRI_CAP": self.tri_cap,
             "RAY_QUEUE": self.ray_queue,
+            "RAY_FIFO": self.ray_fifo,
+            "TRI_RF": self.tri_rf,
             "HIT_QUEUE": self.hit_queue,
             "STACK_DEPTH": self.stack_depth,
             "NAME": p.device_name,
@@ -121,7 +125,7 @@ BOARDS: dict[str, Board] = {
     # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp16, short queues
     "icebreaker": Board("icebreaker", clock_hz=12_000_000, baud=3_000_000,
                         node_cap=16384 // NODE_WORDS, tri_cap=16384 // TRI_WORDS,
-                        precision="fp16", ray_queue=8, hit_queue=8,
+                        precision="fp16", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
                         doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
     # ECP5 on the ULX3S: 25 MHz oscillator -> PLL 30 MHz = 10 clocks per bit at 3 Mbaud
     # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md)

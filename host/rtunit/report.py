@@ -158,15 +158,20 @@ def accuracy(wl: Workload, prec: cfg.Precision, intersector: str) -> dict:
 
 
 # ------------------------------------------------------------------------------- cycles
-def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int) -> dict:
+def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int,
+           tri_rf: int = 0) -> dict:
     """Busy cycles per ray on the simulated board for primary and random rays.
 
     Uses ``n_rays`` of each set (evenly strided, so the primary subset still covers the image).
+    ``tri_rf`` selects rt_tri's register file as a board does (``Board.tri_rf``; the only board
+    parameter that changes the core's cycle count).
     """
+    import dataclasses
+
     from .device import Device
     from .simulator import Simulator
 
-    board = cfg.board("sim")
+    board = dataclasses.replace(cfg.board("sim"), tri_rf=tri_rf)
     # "fp20-watertight" selects the intersector too; plain "fp20" is Moller-Trumbore
     device_name = prec.name if intersector == "mt" else f"{prec.name}-{intersector}"
     fmt = prec.fmt
@@ -206,33 +211,39 @@ _BRAM_KEYS = ("DP16KD", "ICESTORM_RAM")
 
 
 def board_results(board: str, prec: cfg.Precision, intersector: str) -> dict | None:
-    """The board build's figures for a configuration, or None.
+    """The board build's figures for a configuration: None if it was not built, ``{"fits":
+    False, "error": ...}`` if it does not fit or misses timing.
 
-    Reads ``build/boards/BOARD/summary.json`` (written by ``make bitstream BOARD=...`` after
-    nextpnr fit and met timing). A board build carries the board's own configuration
-    (``config.BOARDS[board].precision``, Moller-Trumbore), so only that configuration gets
-    board figures.
+    Reads ``build/boards/BOARD@CONFIG/summary.json`` (``make bitstream BOARD=... PRECISION=...``;
+    ``make report`` builds them all) or, for the board's own configuration, the plain
+    ``build/boards/BOARD/`` build.
     """
+    from .boardreport import _summary_or_failure
+
     try:
         b = cfg.board(board)
     except ValueError:
         return None
-    bp = cfg.precision(b.precision)
-    if (bp.exp_w, bp.man_w, getattr(bp, "intersector", "mt")) != \
-            (prec.exp_w, prec.man_w, intersector) or bp.name != prec.name:
+    name = f"{board}@{prec.name}-{intersector}"
+    dirs = [name]
+    if b.precision == prec.name and intersector == "mt":
+        dirs.append(board)
+    built = [d for d in dirs if (BOARD_BUILD / d / "pnr.log").is_file()
+             or (BOARD_BUILD / d / "summary.json").is_file()]
+    if not built:
         return None
-    path = BOARD_BUILD / board / "summary.json"
-    if not path.is_file():
-        return None
-    rep = json.loads(path.read_text())
-    if not rep.get("ok"):
-        return None
+    rep = next((s for s in (_summary_or_failure(d, BOARD_BUILD) for d in built) if s.get("ok")),
+               None)
+    if rep is None:
+        return {"fits": False, "error": _summary_or_failure(built[0], BOARD_BUILD)["error"],
+                "clock_hz": b.clock_hz, "tri_capacity": b.tri_cap, "tri_rf": b.tri_rf}
     res = rep.get("resources", {})
 
     def used(keys):
         return next((res[k][0] for k in keys if k in res), None)
-    return {"lut": used(_LUT_KEYS), "dsp": used(_DSP_KEYS), "bram": used(_BRAM_KEYS),
-            "fmax_mhz": rep.get("fmax_mhz"), "clock_hz": b.clock_hz, "tri_capacity": b.tri_cap}
+    return {"fits": True, "lut": used(_LUT_KEYS), "dsp": used(_DSP_KEYS),
+            "bram": used(_BRAM_KEYS), "fmax_mhz": rep.get("fmax_mhz"), "clock_hz": b.clock_hz,
+            "tri_capacity": b.tri_cap, "tri_rf": b.tri_rf}
 
 
 # ------------------------------------------------------------------------------- output
@@ -268,8 +279,12 @@ def markdown(rows: list[dict], wl: Workload, cmd: str, seconds: float) -> str:
         def g(k, fmt="{}", none="—"):
             v = r.get(k)
             return none if v is None else fmt.format(v)
+        lut = g('lut', '{:,}')
+        if r.get("fits") is False:
+            err = r["error"]
+            lut = "fails timing" if ("Fmax" in err or "timing" in err.lower()) else "does not fit"
         lines.append(
-            f"| {r['precision']} | {r['intersector']} | {r['board']} | {g('lut', '{:,}')} | "
+            f"| {r['precision']} | {r['intersector']} | {r['board']} | {lut} | "
             f"{g('dsp')} | {g('bram')} | {g('fmax_mhz', '{:.1f}')} | "
             f"{g('cycles_primary', '{:.0f}')} | {g('cycles_random', '{:.0f}')} | "
             f"{g('rays_per_s', '{:,.0f}')} | {g('tri_capacity', '{:,}')} | "
@@ -281,8 +296,11 @@ def markdown(rows: list[dict], wl: Workload, cmd: str, seconds: float) -> str:
         "Columns: *projected rays/s* = board clock / primary cycles per ray (core-bound; the "
         "UART bounds a board far lower, see docs/boards.md); PSNR `inf`: the image equals the "
         "float64 one (plotted at 99 dB); *board* `sim` rows have no "
-        "synthesis figures (the simulated board models any precision); a `—` means the board "
-        "build for that configuration is not there (not built, or it does not fit).",
+        "synthesis figures (the simulated board models any precision); *does not fit*: "
+        "nextpnr could not place that configuration on the board (`make bitstream "
+        "BOARD=B PRECISION=NAME` says why). Board rows take their cycles from a simulation "
+        "of that board's core (the iCEBreaker keeps rt_tri's register file in block RAM, "
+        "one cycle more per operation).",
         "",
         "![accuracy against rays/s](accuracy.png)",
         "",
@@ -361,11 +379,18 @@ def run(quick: bool, precisions: list[str], intersectors: list[str], boards: lis
                 rep = board_results(b, prec, isect)
                 if rep is None:
                     continue
-                clock = rep.get("clock_hz") or cfg.board(b).clock_hz
-                rows.append({**base, "board": b, "lut": rep.get("lut"), "dsp": rep.get("dsp"),
-                             "bram": rep.get("bram"), "fmax_mhz": rep.get("fmax_mhz"),
-                             "tri_capacity": rep.get("tri_capacity"),
-                             "rays_per_s": clock / cyc["cycles_primary"]})
+                bcyc = cyc
+                if rep["tri_rf"] and isect == "mt":     # the board's core takes other cycles
+                    bcyc = cycles(wl, prec, isect, n_cycle_rays, tri_rf=rep["tri_rf"])
+                clock = rep["clock_hz"]
+                row = {**base, **bcyc, "board": b, "tri_capacity": rep["tri_capacity"]}
+                if rep["fits"]:
+                    row.update(lut=rep["lut"], dsp=rep["dsp"], bram=rep["bram"],
+                               fmax_mhz=rep["fmax_mhz"],
+                               rays_per_s=clock / bcyc["cycles_primary"])
+                else:
+                    row.update(fits=False, error=rep["error"], rays_per_s=None)
+                rows.append(row)
     cmd = "make report" + (" QUICK=1" if quick else "")
     out_md.parent.mkdir(parents=True, exist_ok=True)
     text = markdown(rows, wl, cmd, time.perf_counter() - t0)

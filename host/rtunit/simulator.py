@@ -135,6 +135,8 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
     for p in paths:
         h.update(p.name.encode() + b"\0" + p.read_bytes())
     h.update(header.read_bytes())
+    for inc in sorted((ROOT / "rtl").glob("*.vh")):               # included port lists
+        h.update(inc.name.encode() + b"\0" + inc.read_bytes())
     h.update(repr((top, vflags, srcs)).encode())
     out = SIM_DIR / f"{name}-{h.hexdigest()[:12]}"
     binary = out / "Vsim"

@@ -17,6 +17,7 @@ module tb_rt_isect;
     parameter integer MAN_W = 23;
     parameter integer ADD_STAGES = 2;
     parameter integer MUL_STAGES = 2;
+    parameter integer RF_STYLE = 0;     // rt_tri's register file (0 flip-flops, 1 block RAM)
     localparam integer W = 1 + EXP_W + MAN_W;
 
     reg clk = 0, rst = 1;
@@ -35,28 +36,35 @@ module tb_rt_isect;
     wire [31:0]  u32 = u;
     wire [31:0]  v32 = v;
 
+    // the unit under test's arithmetic: one rt_fpu, as rt_core connects it
+    `include "tb_fpu.vh"
+
     always @(posedge clk) cyc <= cyc + 1;
 
     generate
         if (ISECT == 1) begin : g_wt
-            rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                        .MUL_STAGES(MUL_STAGES)) dut (
+            rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W)) dut (
                 .clk(clk), .rst(rst), .ray_start_i(start),
                 .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .d_x_i(dx), .d_y_i(dy), .d_z_i(dz),
                 .tmin_i(tmin), .tbest_i(tbest),
                 .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                 .res_valid_o(res_valid), .res_ready_i(res_ready),
-                .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v)
+                .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
+                `include "tb_fpu_addmul_ports.vh"
+                ,`include "tb_fpu_div_ports.vh"
+
             );
         end else begin : g_mt
-            rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                     .MUL_STAGES(MUL_STAGES)) dut (
+            rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(RF_STYLE)) dut (
                 .clk(clk), .rst(rst),
                 .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .d_x_i(dx), .d_y_i(dy), .d_z_i(dz),
                 .tmin_i(tmin), .tbest_i(tbest),
                 .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                 .res_valid_o(res_valid), .res_ready_i(res_ready),
-                .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v)
+                .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
+                `include "tb_fpu_addmul_ports.vh"
+                ,`include "tb_fpu_div_ports.vh"
+
             );
         end
     endgenerate

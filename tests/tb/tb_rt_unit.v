@@ -11,6 +11,7 @@ module tb_rt_unit;
     parameter integer MAN_W = 23;
     parameter integer ADD_STAGES = 2;
     parameter integer MUL_STAGES = 2;
+    parameter integer RF_STYLE = 0;     // rt_tri's register file (0 flip-flops, 1 block RAM)
     localparam integer W = 1 + EXP_W + MAN_W;
 
     reg clk = 0, rst = 1;
@@ -25,36 +26,47 @@ module tb_rt_unit;
     wire         word_ready, res_valid;
     wire [127:0] result;       // the output line, formatted per unit
 
+    // the unit under test's arithmetic: one rt_fpu, as rt_core connects it
+    `include "tb_fpu.vh"
+
     generate
         if (UNIT == 0) begin : g_box
             wire         hit0, hit1;
             wire [W-1:0] tn0, tn1;
             wire [31:0]  tn0_32 = tn0;   // zero-extended
             wire [31:0]  tn1_32 = tn1;
-            rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                     .MUL_STAGES(MUL_STAGES)) dut (
+            rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W)) dut (
                 .clk(clk), .rst(rst),
                 .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .inv_x_i(rx), .inv_y_i(ry), .inv_z_i(rz),
                 .tmin_i(tmin), .tbest_i(tbest),
                 .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                 .res_valid_o(res_valid), .res_ready_i(res_ready),
-                .hit0_o(hit0), .hit1_o(hit1), .tn0_o(tn0), .tn1_o(tn1)
+                .hit0_o(hit0), .hit1_o(hit1), .tn0_o(tn0), .tn1_o(tn1),
+                `include "tb_fpu_addmul_ports.vh"
+
             );
             assign result = {62'd0, hit1, hit0, tn1_32, tn0_32};
+            assign f_div_valid = 1'b0;  // rt_box divides nothing
+            assign f_div_a = {W{1'b0}};
+            assign f_div_b = {W{1'b0}};
+            assign f_div_tag = 1'b0;
+            assign f_div_rready = 1'b1;
         end else begin : g_tri
             wire         hit;
             wire [W-1:0] t, u, v;
             wire [31:0]  t32 = t;        // zero-extended
             wire [31:0]  u32 = u;
             wire [31:0]  v32 = v;
-            rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                     .MUL_STAGES(MUL_STAGES)) dut (
+            rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(RF_STYLE)) dut (
                 .clk(clk), .rst(rst),
                 .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .d_x_i(rx), .d_y_i(ry), .d_z_i(rz),
                 .tmin_i(tmin), .tbest_i(tbest),
                 .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                 .res_valid_o(res_valid), .res_ready_i(res_ready),
-                .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v)
+                .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
+                `include "tb_fpu_addmul_ports.vh"
+                ,`include "tb_fpu_div_ports.vh"
+
             );
             assign result = {31'd0, hit, v32, u32, t32};
         end
