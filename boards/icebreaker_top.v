@@ -24,6 +24,7 @@ module icebreaker_top #(
     parameter integer EXP_W        = 5,
     parameter integer MAN_W        = 10,
     parameter integer INTERSECTOR  = 0,          // rtunit_top INTERSECTOR
+    parameter integer QBOX         = 0,          // rtunit_top QBOX (quantized boxes, fp32)
     parameter [127:0] NAME         = "fp16-mt",
     parameter integer NODE_CAP     = 1170,       // 16384 words / 14: one SPRAM pair
     parameter integer TRI_CAP      = 1260,       // 16384 words / 13: one SPRAM pair
@@ -92,7 +93,7 @@ module icebreaker_top #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD),
         .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .NAME(NAME),
         .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .RAY_FIFO(RAY_FIFO),
-        .TRI_RF(TRI_RF), .HIT_QUEUE(HIT_QUEUE),
+        .TRI_RF(TRI_RF), .QBOX(QBOX), .HIT_QUEUE(HIT_QUEUE),
         .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(1)
     ) u_rtunit (
         .clk(clk), .rst(rst),

@@ -16,7 +16,7 @@
 //   INFO   (LEN 0)   -> INFO|0x80 with the INFO record built from the parameters
 //   WRITE  mem u8, addr u32, words u32...: (LEN-5) must be a positive multiple of 4
 //                       (else ERROR [BAD_LENGTH]); mem must be NODE/TRI and addr..addr+n-1
-//                       must lie inside NODE_CAP*NODE_WORDS / TRI_CAP*TRI_WORDS words (else
+//                       must lie inside NODE_CAP*NODE_REC_W+NODE_HDR_W / TRI_CAP*TRI_WORDS words (else
 //                       WRITE|0x80 [OUT_OF_RANGE]); only then are the words written, one
 //                       mem_we_o pulse per word, then WRITE|0x80 [OK]
 //   SCENE  nodes u32, tris u32 (LEN 8, else ERROR [BAD_LENGTH]) -> SCENE|0x80 [OK] or
@@ -37,6 +37,9 @@ module cmd_exec #(
     parameter integer        INTERSECTOR = 0,         // 0 = Moller-Trumbore
     parameter integer        STACK_DEPTH = 32,        // traversal stack entries (1..255)
     parameter integer        NODE_CAP    = 1024,      // node records that fit (1..2^24)
+    parameter integer        NODE_REC_W  = 14,        // words per node record (NODE_WORDS,
+                                                      // or QNODE_WORDS for quantized boxes)
+    parameter integer        NODE_HDR_W  = 0,         // header words before the records
     parameter integer        TRI_CAP     = 1024,      // triangle records that fit (1..2^24)
     parameter integer        CLOCK_HZ    = 12000000,  // core clock, Hz
     parameter integer        BAUD        = 3000000,   // UART baud rate
@@ -174,10 +177,10 @@ module cmd_exec #(
     endgenerate
 
     // capacities in words, 33 bits so that addr + count cannot wrap
-    localparam [32:0] NODE_WORDS_CAP = NODE_CAP * NODE_WORDS;
+    localparam [32:0] NODE_WORDS_CAP = NODE_CAP * NODE_REC_W + NODE_HDR_W;
     localparam [32:0] TRI_WORDS_CAP  = TRI_CAP * TRI_WORDS;
-    localparam integer MAX_WORDS     = (NODE_CAP * NODE_WORDS > TRI_CAP * TRI_WORDS)
-                                       ? NODE_CAP * NODE_WORDS : TRI_CAP * TRI_WORDS;
+    localparam integer MAX_WORDS     = (NODE_CAP * NODE_REC_W + NODE_HDR_W > TRI_CAP * TRI_WORDS)
+                                       ? NODE_CAP * NODE_REC_W + NODE_HDR_W : TRI_CAP * TRI_WORDS;
     localparam integer CAPB          = $clog2(MAX_WORDS + 1);   // bits of the larger capacity
     localparam integer EW            = ((CAPB > LW) ? CAPB : LW) + 1;
     localparam [31:0] RAYB32         = RAY_BYTES;

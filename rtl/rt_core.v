@@ -14,6 +14,14 @@
 // push the farther one with its entry distance, pop (skipping entries beyond the closest hit)
 // when nothing is left. Any-hit rays end at their first accepted hit.
 //
+// Quantized boxes (QBOX = 1, docs/architecture.md "Quantized boxes"): the node memory starts
+// with QHEADER_WORDS scene-header words, which the ray setup reads while it divides, and a node
+// record is QNODE_WORDS words: six packed pairs of Q_BITS grid indices (child 0 x y z, child 1
+// x y z; q_hi << 16 | q_lo), then the two meta words. Each pair becomes two fp32 bounds (lo,
+// then hi) through rt_q2f, exactly (no rounding), one per cycle into rt_box; the requests for
+// the pairs are paced so that at most two are requested and not yet sent on (a two-word
+// buffer takes every response as it arrives).
+//
 // Shared units: the ray setup, rt_box and the intersector own no arithmetic; one rt_fpu (one
 // fp_add, fp_mul and fp_div) serves them all. The adder and multiplier belong to rt_box while
 // a node record is fetched and tested (S_FETCH, S_BOXWAIT) and to the intersector otherwise;
@@ -43,7 +51,8 @@ module rt_core #(
     parameter integer ADD_STAGES  = 2,    // fp_add pipeline stages
     parameter integer MUL_STAGES  = 2,    // fp_mul pipeline stages
     parameter integer INTERSECTOR = 0,    // ISECT_MT (0): rt_tri, ISECT_WATERTIGHT (1): rt_tri_wt
-    parameter integer TRI_RF      = 0     // rt_tri's register file: 0 flip-flops, 1 block RAM
+    parameter integer TRI_RF      = 0,    // rt_tri's register file: 0 flip-flops, 1 block RAM
+    parameter integer QBOX        = 0     // 1: quantized node records (precision q16, fp32 only)
 ) (
     input  wire                 clk,
     input  wire                 rst,
@@ -91,6 +100,9 @@ module rt_core #(
         end
         if (NODE_AW > IDX_W + 4 || TRI_AW > IDX_W + 4) begin : g_bad_aw
             rtunit_param_error_rt_core_address_wider_than_index u_err();
+        end
+        if (QBOX != 0 && (QBOX != 1 || EXP_W != 8 || MAN_W != 23)) begin : g_bad_qbox
+            rtunit_param_error_rt_core_qbox_needs_fp32 u_err();
         end
         if (INTERSECTOR != IS_MT && INTERSECTOR != IS_WT) begin : g_bad_isect
             rtunit_param_error_rt_core_unknown_intersector u_err();
@@ -171,7 +183,7 @@ module rt_core #(
     wire [W-1:0] div_y;
     wire [1:0]   div_rtag;
     wire         box_owns  = (state_q == S_FETCH) || (state_q == S_BOXWAIT);
-    wire         div_issue = (state_q == S_SETUP) && !div_busy_q;
+    wire         div_issue = (state_q == S_SETUP) && !div_busy_q && (axis_q != 2'd3);
     reg  [W-1:0] d_sel;
     always @* begin
         case (axis_q)
@@ -208,9 +220,76 @@ module rt_core #(
     wire tr_div_ready  = div_in_ready && !div_issue;
     wire tr_div_rvalid = div_out_valid && !div_rtag[1];
 
+    // ---------------------------------------------------------------- node record layout
+    localparam integer NREC   = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;    // words per node record
+    localparam integer NHDR   = (QBOX == 1) ? QHEADER_WORDS : 0;          // scene header words
+    localparam integer NBOUND = (QBOX == 1) ? 6 : 12;                    // words before the metas
+    localparam [3:0] NREC_4   = NREC[3:0];
+    localparam [3:0] NBOUND_4 = NBOUND[3:0];
+    localparam [3:0] NHDR_4   = NHDR[3:0];
+
     // ---------------------------------------------------------------- box unit
-    wire         box_word_valid = (state_q == S_FETCH) && node_resp_valid_i && (resp_cnt_q < 4'd12);
+    wire         box_word_valid;
+    wire [W-1:0] box_word;
     wire         box_word_ready;
+    wire         hdr_done;            // the scene header is read (always, without QBOX)
+    wire         qpace_ok;            // a packed bound pair may be requested
+    generate
+        if (QBOX == 1) begin : g_qbox
+            // scene header, read during the ray setup: {E, m} per axis
+            reg [31:0] hdr_q [0:2];
+            always @(posedge clk) begin
+                if (state_q == S_SETUP && node_resp_valid_i && resp_cnt_q < NHDR_4)
+                    hdr_q[resp_cnt_q[1:0]] <= node_resp_data_i;
+            end
+            assign hdr_done = (resp_cnt_q == NHDR_4);
+            // two-word buffer of packed pairs; pair k of the record is axis k mod 3
+            reg [31:0] qb0_q, qb1_q;
+            reg [1:0]  qcnt_q;
+            reg        half_q;                // 0: send the lo bound of qb0, 1: the hi bound
+            reg [2:0]  pop_q;                 // pairs sent on in this record
+            wire       in_box = (state_q == S_FETCH) || (state_q == S_BOXWAIT);
+            wire       push   = (state_q == S_FETCH) && node_resp_valid_i && (resp_cnt_q < NBOUND_4);
+            wire       send   = box_word_valid && box_word_ready;
+            wire       pop    = send && half_q;
+            always @(posedge clk) begin
+                if (rst || (state_q != S_FETCH && state_q != S_BOXWAIT)) begin
+                    qcnt_q <= 2'd0;
+                    half_q <= 1'b0;
+                    pop_q  <= 3'd0;
+                end else begin
+                    if (send) half_q <= !half_q;
+                    if (pop) pop_q <= pop_q + 3'd1;
+                    case ({push, pop})
+                        2'b10: qcnt_q <= qcnt_q + 2'd1;
+                        2'b01: qcnt_q <= qcnt_q - 2'd1;
+                        default: qcnt_q <= qcnt_q;
+                    endcase
+                end
+                // data: a push lands in the first free slot after a pop's shift
+                if (pop) qb0_q <= (qcnt_q == 2'd2) ? qb1_q : node_resp_data_i;
+                if (push) begin
+                    if (qcnt_q == 2'd0 || (qcnt_q == 2'd1 && pop)) qb0_q <= node_resp_data_i;
+                    else                                           qb1_q <= node_resp_data_i;
+                end
+            end
+            wire [1:0] q_axis = (pop_q == 3'd0 || pop_q == 3'd3) ? 2'd0 :
+                                (pop_q == 3'd1 || pop_q == 3'd4) ? 2'd1 : 2'd2;
+            wire [31:0] hdr_sel = hdr_q[q_axis];
+            rt_q2f #(.EXP_W(EXP_W), .MAN_W(MAN_W), .Q_W(Q_BITS)) u_q2f (
+                .header_i(hdr_sel), .q_i(half_q ? qb0_q[31:16] : qb0_q[15:0]), .y_o(box_word)
+            );
+            assign box_word_valid = in_box && (qcnt_q != 2'd0);
+            // pairs requested but not yet sent on: at most two (the buffer's size)
+            assign qpace_ok = (req_cnt_q >= NBOUND_4) || ((req_cnt_q - {1'b0, pop_q}) < 4'd2);
+        end else begin : g_fbox
+            assign hdr_done       = 1'b1;
+            assign qpace_ok       = 1'b1;
+            assign box_word_valid = (state_q == S_FETCH) && node_resp_valid_i && (resp_cnt_q < 4'd12);
+            assign box_word       = node_resp_data_i[W-1:0];
+        end
+    endgenerate
+
     wire         box_res_valid, box_hit0, box_hit1;
     wire [W-1:0] box_tn0, box_tn1;
     rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_box (
@@ -218,7 +297,7 @@ module rt_core #(
         .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
         .inv_x_i(inv_q[0]), .inv_y_i(inv_q[1]), .inv_z_i(inv_q[2]),
         .tmin_i(tmin_q), .tbest_i(tbest_q),
-        .word_valid_i(box_word_valid), .word_ready_o(box_word_ready), .word_i(node_resp_data_i[W-1:0]),
+        .word_valid_i(box_word_valid), .word_ready_o(box_word_ready), .word_i(box_word),
         .res_valid_o(box_res_valid), .res_ready_i(state_q == S_BOXWAIT),
         .hit0_o(box_hit0), .hit1_o(box_hit1), .tn0_o(box_tn0), .tn1_o(box_tn1),
         .add_valid_o(bx_add_valid), .add_ready_i(u_add_ready && box_owns),
@@ -321,12 +400,14 @@ module rt_core #(
     wire        in_far  = h_far && !is_leaf(m_far);
 
     // ---------------------------------------------------------------- memory requests
-    localparam [3:0] NODE_WORDS_4 = NODE_WORDS[3:0];
     localparam [3:0] TRI_WORDS_4  = TRI_WORDS[3:0];
-    wire [NODE_AW-1:0] node_base = node_q[NODE_AW-1:0] * NODE_WORDS_4;
+    wire [NODE_AW-1:0] node_base = node_q[NODE_AW-1:0] * NREC_4 + {{(NODE_AW-4){1'b0}}, NHDR_4};
     wire [TRI_AW-1:0]  tri_base  = tri_idx_q[TRI_AW-1:0] * TRI_WORDS_4;
-    assign node_req_valid_o = (state_q == S_FETCH) && (req_cnt_q < NODE_WORDS_4);
-    assign node_req_addr_o  = node_base + {{(NODE_AW-4){1'b0}}, req_cnt_q};
+    // S_SETUP reads the scene header (QBOX), S_FETCH the node record
+    wire hdr_req = (state_q == S_SETUP) && (req_cnt_q != NHDR_4);
+    assign node_req_valid_o = hdr_req || ((state_q == S_FETCH) && (req_cnt_q < NREC_4) && qpace_ok);
+    assign node_req_addr_o  = hdr_req ? {{(NODE_AW-4){1'b0}}, req_cnt_q}
+                                      : node_base + {{(NODE_AW-4){1'b0}}, req_cnt_q};
     assign tri_req_valid_o  = (state_q == S_TRI_FETCH) && (req_cnt_q < TRI_WORDS_4);
     assign tri_req_addr_o   = tri_base + {{(TRI_AW-4){1'b0}}, req_cnt_q};
     wire node_req_fire = node_req_valid_o && node_req_ready_i;
@@ -362,31 +443,36 @@ module rt_core #(
                         div_busy_q  <= 1'b0;
                         sp_q        <= {SP_W{1'b0}};
                         node_q      <= {IDX_W{1'b0}};
+                        req_cnt_q   <= 4'd0;
+                        resp_cnt_q  <= 4'd0;
                         state_q     <= S_SETUP;
                     end
                 end
                 S_SETUP: begin
                     if (div_issue && div_in_ready) div_busy_q <= 1'b1;
+                    if (node_req_fire) req_cnt_q <= req_cnt_q + 4'd1;        // header (QBOX)
+                    if (node_resp_valid_i) resp_cnt_q <= resp_cnt_q + 4'd1;
                     if (core_div_done) begin
                         if (axis_q == 2'd0) inv_q[0] <= div_y;
                         if (axis_q == 2'd1) inv_q[1] <= div_y;
                         if (axis_q == 2'd2) inv_q[2] <= div_y;
                         div_busy_q    <= 1'b0;
                         axis_q        <= axis_q + 2'd1;
-                        if (axis_q == 2'd2) begin
-                            state_q    <= S_FETCH;
-                            req_cnt_q  <= 4'd0;
-                            resp_cnt_q <= 4'd0;
-                            if (cnt_nodes_q != 16'hFFFF) cnt_nodes_q <= cnt_nodes_q + 16'd1;
-                        end
+                    end
+                    // 1/d done (axis 3, or the third quotient now) and the header read
+                    if ((axis_q == 2'd3 || (axis_q == 2'd2 && core_div_done)) && hdr_done) begin
+                        state_q    <= S_FETCH;
+                        req_cnt_q  <= 4'd0;
+                        resp_cnt_q <= 4'd0;
+                        if (cnt_nodes_q != 16'hFFFF) cnt_nodes_q <= cnt_nodes_q + 16'd1;
                     end
                 end
                 S_FETCH: begin
                     if (node_req_fire) req_cnt_q <= req_cnt_q + 4'd1;
                     if (node_resp_valid_i) begin
                         resp_cnt_q <= resp_cnt_q + 4'd1;
-                        if (resp_cnt_q == 4'd12) meta_q[0] <= node_resp_data_i;
-                        if (resp_cnt_q == 4'd13) begin
+                        if (resp_cnt_q == NBOUND_4) meta_q[0] <= node_resp_data_i;
+                        if (resp_cnt_q == NBOUND_4 + 4'd1) begin
                             meta_q[1] <= node_resp_data_i;
                             state_q   <= S_BOXWAIT;
                         end
@@ -533,7 +619,7 @@ module rt_core #(
     assign hit_data_o   = {cnt_tris_q, cnt_nodes_q, res_prim_q, v32, u32, t32,
                            6'd0, overflow_q, hit_q, id_q};
     assign busy_o       = (state_q != S_IDLE);
-    assign node_visit_o = node_req_fire && (req_cnt_q == 4'd0);
+    assign node_visit_o = node_req_fire && (req_cnt_q == 4'd0) && (state_q == S_FETCH);
     assign tri_test_o   = tri_req_fire && (req_cnt_q == 4'd0);
 endmodule
 // verilator lint_on PINCONNECTEMPTY

@@ -32,7 +32,9 @@ module rt_frontend #(
     parameter integer MAN_W         = 23,
     parameter integer INTERSECTOR   = 0,
     parameter integer STACK_DEPTH   = 32,
-    parameter integer NODE_CAP      = 1024,      // node records (each NODE_WORDS words)
+    parameter integer NODE_CAP      = 1024,      // node records (each NODE_REC_W words)
+    parameter integer NODE_REC_W    = 14,        // words per node record
+    parameter integer NODE_HDR_W    = 0,         // node memory header words (quantized boxes)
     parameter integer TRI_CAP       = 1024,      // triangle records (each TRI_WORDS words)
     parameter integer RAY_QUEUE     = 32,        // ray queue entries = host credits
     parameter integer HIT_QUEUE     = 32,        // hit queue entries
@@ -199,6 +201,8 @@ module rt_frontend #(
         .INTERSECTOR (INTERSECTOR),
         .STACK_DEPTH (STACK_DEPTH),
         .NODE_CAP    (NODE_CAP),
+        .NODE_REC_W  (NODE_REC_W),
+        .NODE_HDR_W  (NODE_HDR_W),
         .TRI_CAP     (TRI_CAP),
         .CLOCK_HZ    (CLOCK_HZ),
         .BAUD        (BAUD),

@@ -20,9 +20,11 @@ module rtunit_top #(
     parameter integer EXP_W        = 8,          // float exponent bits
     parameter integer MAN_W        = 23,         // float fraction bits
     parameter integer INTERSECTOR  = 0,          // 0: Moller-Trumbore, 1: watertight
+    parameter integer QBOX         = 0,          // 1: quantized node records (q16; fp32 only)
     parameter [127:0] NAME         = "fp32-mt",  // configuration name reported in INFO
     // capacities
-    parameter integer NODE_CAP     = 1024,       // BVH node records
+    parameter integer NODE_CAP     = 1024,       // node memory size in NODE_WORDS-word records
+                                                 // (QBOX: holds more, smaller records)
     parameter integer TRI_CAP      = 1024,       // triangle records
     parameter integer RAY_QUEUE    = 32,         // rays the host may have outstanding (credits)
     parameter integer RAY_FIFO     = 1,          // 1: a RAY_QUEUE-entry ray queue in block RAM;
@@ -55,6 +57,10 @@ module rtunit_top #(
     localparam integer NODE_WORDS_ALL = NODE_CAP * NODE_WORDS;
     localparam integer TRI_WORDS_ALL  = TRI_CAP * TRI_WORDS;
     localparam integer NODE_AW = $clog2(NODE_WORDS_ALL);
+    // node records the memory holds in this layout, and their size (INFO, WRITE/SCENE checks)
+    localparam integer NODE_REC_W   = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;
+    localparam integer NODE_HDR_W   = (QBOX == 1) ? QHEADER_WORDS : 0;
+    localparam integer NODE_REC_CAP = (NODE_WORDS_ALL - NODE_HDR_W) / NODE_REC_W;
     localparam integer TRI_AW  = $clog2(TRI_WORDS_ALL);
     localparam integer RQ_CW   = $clog2(RAY_QUEUE) + 1;
     localparam integer HQ_CW   = $clog2(HIT_QUEUE) + 1;
@@ -96,7 +102,8 @@ module rtunit_top #(
     rt_frontend #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD),
         .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .STACK_DEPTH(STACK_DEPTH),
-        .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
+        .NODE_CAP(NODE_REC_CAP), .NODE_REC_W(NODE_REC_W), .NODE_HDR_W(NODE_HDR_W),
+        .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
         .NAME(NAME)
     ) u_frontend (
         .clk(clk), .rst(rst),
@@ -195,7 +202,7 @@ module rtunit_top #(
     rt_core #(
         .EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NODE_AW), .TRI_AW(TRI_AW),
         .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-        .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF)
+        .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF), .QBOX(QBOX)
     ) u_core (
         .clk(clk), .rst(rst),
         .ray_valid_i(rq_valid), .ray_ready_o(rq_ready), .ray_data_i(rq_data),

@@ -38,13 +38,13 @@ def test_quantized_boxes_contain_fp32_boxes_and_lose_no_hit(scene):
 
 
 def test_grid_choice_far_from_origin_and_flat_axes():
-    lo = np.array([1000.0, -5.0, 3.0])
-    hi = np.array([1000.5, 5.0, 3.0])                      # flat z axis
-    s, m = quant.choose_grid(lo, hi)
-    step = np.ldexp(1.0, s)
-    assert (m * step <= lo).all()
-    assert (np.ceil(hi / step) - m <= quant.Q_MAX).all()
-    assert (np.abs(m) + quant.Q_MAX < 1 << 24).all()
+    for lo, hi in ((np.array([1000.0, -5.0, 3.0]), np.array([1000.5, 5.0, 3.0])),   # flat z
+                   (np.array([-1.0, 0.0, 2.0]), np.array([1.0, 0.0, 3.0]))):        # flat at 0
+        s, m = quant.choose_grid(lo, hi)
+        step = np.ldexp(1.0, s)
+        assert (m * step <= lo).all()
+        assert (np.ceil(hi / step) - m <= quant.Q_MAX).all()
+        assert (np.abs(m) + quant.Q_MAX < 1 << 24).all()
 
 
 def test_rt_q2f_matches_dequantization(tmp_path):

@@ -13,8 +13,8 @@ from rtunit import report
 def test_quick_report_covers_every_configuration(tmp_path):
     md, png = tmp_path / "accuracy.md", tmp_path / "accuracy.png"
     isects = list(cfg.INTERSECTORS)
-    rows = report.run(True, list(cfg.PRECISIONS), isects, [], md, png, n_cycle_rays=64,
-                      log=print)
+    rows = report.run(True, list(cfg.PRECISIONS), isects, ["icebreaker"], md, png,
+                      n_cycle_rays=64, log=print)
     sim_rows = [r for r in rows if r["board"] == "sim"]
     assert {(r["precision"], r["intersector"]) for r in sim_rows} == \
         {(p, i) for p in cfg.PRECISIONS for i in isects}
@@ -28,3 +28,11 @@ def test_quick_report_covers_every_configuration(tmp_path):
     for p in cfg.PRECISIONS:
         assert f"| {p} |" in text
     assert png.stat().st_size > 1000
+    # the iCEBreaker's own build (make test builds it before pytest) gives its row board
+    # figures and cycles from a simulation of its core (block-RAM register file: slower)
+    ice = [r for r in rows if r["board"] == "icebreaker"]
+    if (report.BOARD_BUILD / "icebreaker" / "summary.json").is_file():
+        own = [r for r in ice if (r["precision"], r["intersector"]) == ("fp16", "mt")]
+        assert len(own) == 1 and own[0]["lut"] > 0 and own[0]["fmax_mhz"] >= 12.0
+        sim_own = [r for r in sim_rows if (r["precision"], r["intersector"]) == ("fp16", "mt")]
+        assert own[0]["cycles_primary"] > sim_own[0]["cycles_primary"]

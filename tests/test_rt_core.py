@@ -22,7 +22,7 @@ from rtunit.softfloat import FP32
 BUNNY = Path(__file__).resolve().parents[1].parent / "shared" / "scenes" / "bunny.ply"
 
 SOURCES = ["tests/tb/tb_rt_core.v", "rtl/rt_core.v", "rtl/rt_box.v", "rtl/rt_tri.v",
-           "rtl/rt_tri_wt.v", "rtl/rt_fpu.v", "rtl/scene_ram.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
+           "rtl/rt_tri_wt.v", "rtl/rt_fpu.v", "rtl/rt_q2f.v", "rtl/scene_ram.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
 
 
 def ray_words_to_ints(recs: np.ndarray) -> list[int]:
@@ -179,3 +179,28 @@ def test_core_watertight_matches_golden(tmp_path, scene):
     assert counters["visits"] == int(want["nodes"].sum())
     assert counters["tests"] == int(want["tris"].sum())
     assert want["flags"].astype(bool).any() and not want["flags"].astype(bool).all()
+
+
+def test_core_quantized_boxes_match_golden(tmp_path):
+    """q16 (QBOX=1): quantized node records through rt_q2f, paced fetches and the scene header,
+    bit for bit against the golden model on the dequantized boxes, with memory stalls; every
+    ray that hits in the fp32 scene still hits (outward rounding loses nothing)."""
+    from rtunit import quant
+
+    for name in ("sphere", "random"):
+        m = meshmod.builtin(name)
+        packed = scene_words(m, FP32)
+        rays = np.concatenate([camera.random_rays(m, 600, seed=13), directed_rays(m)])
+        recs = golden.rays_to_words(rays, FP32)
+        recs["flags"][::7] = P.RAY_ANY_HIT
+        qnodes = quant.quantize_nodes(packed.node_words)
+        assert len(qnodes) == P.QHEADER_WORDS + P.QNODE_WORDS * packed.n_records
+        want = golden.trace(quant.dequantize_nodes(qnodes), packed.tri_words, recs, FP32)
+        qpacked = type("Q", (), {"node_words": qnodes, "tri_words": packed.tri_words})
+        got, counters = run_core(tmp_path, qpacked, recs, seed=9, idle=20, bp=30, mem=40,
+                                 params={"QBOX": 1})
+        assert_same(got, want)
+        assert counters["visits"] == int(want["nodes"].sum())
+        exact = golden.trace(packed.node_words, packed.tri_words, recs, FP32)
+        hit = exact["flags"] & P.HIT_FLAG
+        assert (want["flags"][hit > 0] & P.HIT_FLAG).all()       # outward rounding loses no hit

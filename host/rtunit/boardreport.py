@@ -384,7 +384,8 @@ def cluster_decimate(mesh, cell: float):
     return Mesh(centres, f, name=f"{mesh.name}@{cell:.4g}")
 
 
-def fit_scene(mesh, node_cap: int, tri_cap: int, fmt, stack_depth: int = 32):
+def fit_scene(mesh, node_cap: int, tri_cap: int, fmt, stack_depth: int = 32,
+              quantized: bool = False):
     """The finest vertex clustering of ``mesh`` whose BVH fits the capacities.
 
     Returns ``(mesh, packed)``: the mesh itself if it fits, else the decimated mesh with the
@@ -393,7 +394,7 @@ def fit_scene(mesh, node_cap: int, tri_cap: int, fmt, stack_depth: int = 32):
     from .bvh import scene_words
 
     def fits(m):
-        p = scene_words(m, fmt, stack_depth=stack_depth)
+        p = scene_words(m, fmt, stack_depth=stack_depth, quantized=quantized)
         return (p.n_tris <= tri_cap and p.n_records <= node_cap), p
 
     ok, p = fits(mesh)

@@ -631,6 +631,8 @@ class PackedScene:
     fmt : the float format packed into
     intersector : str
         The triangle record layout (``"mt"`` or ``"watertight"``).
+    quantized : bool
+        ``node_words`` is the q16 layout (3 + 8 * n_records words, rtunit.quant).
     stats : dict
         :meth:`BVH.stats` of the tree.
     bvh : BVH
@@ -646,11 +648,12 @@ class PackedScene:
     stats: dict = field(default_factory=dict)
     bvh: BVH | None = None
     intersector: str = "mt"
+    quantized: bool = False
 
 
 def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
                 stack_depth: int = DEFAULT_STACK_DEPTH, max_depth: int | None = None,
-                intersector: str = "mt") -> PackedScene:
+                intersector: str = "mt", quantized: bool = False) -> PackedScene:
     """Build and pack a mesh for a device.
 
     Parameters
@@ -665,6 +668,9 @@ def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
         Explicit depth bound (overrides ``stack_depth``).
     intersector : {"mt", "watertight"}
         Triangle record layout of the device's intersector (see :func:`pack`).
+    quantized : bool
+        Store the node boxes as q16 grid indices (:func:`rtunit.quant.quantize_nodes`: a
+        3-word scene header, then 8-word records); needs ``fmt`` fp32.
 
     Returns
     -------
@@ -675,10 +681,16 @@ def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
     md = max_depth_for_stack(stack_depth) if max_depth is None else max_depth
     bvh = build_bvh(mesh.vertices, mesh.faces, max_leaf=max_leaf, bins=bins, max_depth=md)
     nw, tw = pack(bvh, mesh.vertices, mesh.faces, fmt, intersector=intersector)
-    return PackedScene(node_words=nw, tri_words=tw, n_records=nw.size // NODE_WORDS,
+    n_records = nw.size // NODE_WORDS
+    if quantized:
+        from . import quant
+        if (fmt.exp_w, fmt.man_w) != (8, 23):
+            raise ValueError("quantized boxes need the fp32 format")
+        nw = quant.quantize_nodes(nw)
+    return PackedScene(node_words=nw, tri_words=tw, n_records=n_records,
                        n_tris=tw.size // TRI_WORDS, depth=bvh.max_depth,
                        build_seconds=time.perf_counter() - t0, fmt=fmt, stats=bvh.stats(),
-                       bvh=bvh, intersector=intersector)
+                       bvh=bvh, intersector=intersector, quantized=quantized)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -84,6 +84,10 @@ def _precision(args, info=None) -> cfg.Precision:
         return cfg.precision(args.precision, isect)
     if info is not None:
         names = {v: k for k, v in cfg.INTERSECTORS.items()}
+        own = info.name.partition("-")[0]           # the name the device reports, e.g. q16-mt
+        if own in cfg.PRECISIONS and (cfg.PRECISIONS[own].exp_w, cfg.PRECISIONS[own].man_w) == \
+                (info.exp_w, info.man_w):
+            return cfg.PRECISIONS[own].with_intersector(isect or names.get(info.intersector, "mt"))
         for p in cfg.PRECISIONS.values():
             if (p.exp_w, p.man_w) == (info.exp_w, info.man_w):
                 return p.with_intersector(isect or names.get(info.intersector, "mt"))
@@ -103,6 +107,9 @@ def _check_format(info, prec: cfg.Precision) -> None:
     if (info.exp_w, info.man_w) != (prec.exp_w, prec.man_w):
         raise CliError(f"device runs a {info.exp_w}-bit-exponent/{info.man_w}-bit-fraction format "
                        f"({info.name}), not {prec.name}; pass the matching --precision")
+    if prec.quantized != info.name.startswith("q16"):
+        raise CliError(f"device runs {info.name}, not {prec.device_name} (quantized boxes "
+                       f"{'off' if prec.quantized else 'on'} there); pass the matching --precision")
     if info.intersector != prec.intersector_id:
         names = {v: k for k, v in cfg.INTERSECTORS.items()}
         theirs = names.get(info.intersector, f"code {info.intersector}")
@@ -135,9 +142,9 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
         fmt = prec.fmt
         mesh, rays = mesh.device_frame(rays, fmt.exp_w)
         recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
-        packed = scene_words(mesh, fmt, intersector=prec.intersector)
+        packed = scene_words(mesh, fmt, intersector=prec.intersector, quantized=prec.quantized)
         hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
-                            intersector=prec.intersector)
+                            intersector=prec.intersector, quantized=prec.quantized)
     else:
         with open_device(args) as (dev, sim):
             info = dev.info()
@@ -147,7 +154,7 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
             recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
             _check_format(info, prec)
             packed = scene_words(mesh, fmt, stack_depth=info.stack_depth,
-                                 intersector=prec.intersector)
+                                 intersector=prec.intersector, quantized=prec.quantized)
             with Progress(len(packed.node_words) + len(packed.tri_words), "upload words") as bar:
                 dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris,
                            progress=bar)

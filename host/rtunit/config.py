@@ -24,6 +24,7 @@ class Precision:
     man_w: int
     intersector: str = "mt"
     doc: str = ""
+    quantized: bool = False    # node boxes as q16 grid indices (rtunit.quant; RTL QBOX=1)
 
     @property
     def fmt(self) -> FloatFormat:
@@ -60,6 +61,9 @@ PRECISIONS: dict[str, Precision] = {
     "fp24": Precision("fp24", 8, 15, doc="24-bit float: fp32's exponent, 16-bit significand"),
     "fp20": Precision("fp20", 6, 13, doc="20-bit float: 6-bit exponent, 14-bit significand"),
     "fp16": Precision("fp16", 5, 10, doc="binary16 layout: 5-bit exponent, 11-bit significand"),
+    "q16": Precision("q16", 8, 23, quantized=True,
+                     doc="fp32 arithmetic, BVH boxes as 16-bit grid indices on a per-axis "
+                         "power-of-two scene grid, rounded outward (8-word node records)"),
 }
 
 
@@ -80,6 +84,14 @@ class Board:
     stack_depth: int = 32
     doc: str = ""
 
+    def node_records(self, precision: str | None = None) -> int:
+        """Node records the node memory holds in ``precision``'s layout (INFO's node_capacity):
+        ``node_cap`` 14-word records, or as many 8-word quantized ones after the header."""
+        p = _lookup_precision(precision or self.precision)
+        if not p.quantized:
+            return self.node_cap
+        return (self.node_cap * NODE_WORDS - _protocol.QHEADER_WORDS) // _protocol.QNODE_WORDS
+
     @property
     def clks_per_bit(self) -> int:
         return self.clock_hz // self.baud
@@ -94,6 +106,7 @@ class Board:
             "EXP_W": p.exp_w,
             "MAN_W": p.man_w,
             "INTERSECTOR": p.intersector_id,
+            "QBOX": int(p.quantized),
             "NODE_CAP": self.node_cap,
             "TRI_CAP": self.tri_cap,
             "RAY_QUEUE": self.ray_queue,

@@ -349,7 +349,8 @@ class Device:
 
         Parameters
         ----------
-        node_words : array_like of uint32, shape (n_records * NODE_WORDS,) or (n_records, 14)
+        node_words : array_like of uint32, shape (n_records * NODE_WORDS,) or (n_records, 14),
+            or (QHEADER_WORDS + n_records * QNODE_WORDS,) for a quantized (q16) device
         tri_words : array_like of uint32, shape (n_tris * TRI_WORDS,) or (n_tris, 13)
         n_records, n_tris : int
             Node records and triangle records in the scene.
@@ -365,9 +366,11 @@ class Device:
         nodes = np.asarray(node_words).reshape(-1)
         tris = np.asarray(tri_words).reshape(-1)
         n_records, n_tris = int(n_records), int(n_tris)
-        if nodes.size != n_records * P.NODE_WORDS:
+        layouts = (n_records * P.NODE_WORDS,                          # float boxes
+                   P.QHEADER_WORDS + n_records * P.QNODE_WORDS)       # quantized (q16)
+        if nodes.size not in layouts:
             raise ValueError(f"{nodes.size} node words for {n_records} records "
-                             f"(expected {n_records * P.NODE_WORDS})")
+                             f"(expected {layouts[0]}, or {layouts[1]} quantized)")
         if tris.size != n_tris * P.TRI_WORDS:
             raise ValueError(f"{tris.size} triangle words for {n_tris} triangles "
                              f"(expected {n_tris * P.TRI_WORDS})")

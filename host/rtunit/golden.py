@@ -92,7 +92,7 @@ INTERSECTORS = ("mt", "watertight")
 
 def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
           fmt: FloatFormat = FP32, stack_depth: int = 32, intersector: str = "mt",
-          widen_boxes: bool = True) -> np.ndarray:
+          widen_boxes: bool = True, quantized: bool = False) -> np.ndarray:
     """Trace rays exactly as rt_core does.
 
     Parameters
@@ -109,6 +109,9 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     intersector : {"mt", "watertight"}
         The core's INTERSECTOR (0 = mt, 1 = watertight); the triangle memory must be packed
         for the same one (:func:`rtunit.bvh.pack`).
+    quantized : bool
+        ``node_words`` is a q16 image (rt_core QBOX=1): traced on the exact fp32 boxes it
+        stands for (:func:`rtunit.quant.dequantize_nodes`, what rt_q2f computes).
     widen_boxes : bool
         Multiply box exit distances by :func:`box_widen` (what the RTL does). ``False`` runs
         the plain, non-conservative slab test; it exists only to measure what the widening
@@ -122,6 +125,9 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     if intersector not in INTERSECTORS:
         raise ValueError(f"unknown intersector {intersector!r}; choose from {', '.join(INTERSECTORS)}")
     f = fmt
+    if quantized:
+        from .quant import dequantize_nodes
+        node_words = dequantize_nodes(node_words)
     nodes_mem = np.asarray(node_words, dtype=np.uint32).reshape(-1, P.NODE_WORDS).astype(U64)
     tris_mem = np.asarray(tri_words, dtype=np.uint32).reshape(-1, P.TRI_WORDS).astype(U64)
     n = len(rays)

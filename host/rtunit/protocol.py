@@ -60,6 +60,10 @@ META_LEAF: int = 1 << LAYOUT["meta_leaf_bit"]
 META_COUNT_LSB: int = LAYOUT["meta_count_lsb"]
 META_COUNT_MAX: int = (1 << LAYOUT["meta_count_bits"]) - 1
 META_INDEX_MASK: int = (1 << LAYOUT["meta_index_bits"]) - 1
+QLAYOUT: dict = SPEC["qlayout"]
+QHEADER_WORDS: int = QLAYOUT["qheader_words"]
+QNODE_WORDS: int = QLAYOUT["qnode_words"]
+Q_BITS: int = QLAYOUT["q_bits"]
 RAY_ANY_HIT: int = SPEC["ray_flags"]["ANY_HIT"]
 HIT_FLAG: int = SPEC["hit_flags"]["HIT"]
 INTERSECTOR: dict = SPEC["intersector"]
@@ -193,6 +197,9 @@ def _verilog_header() -> str:
     lines.append(f"localparam integer META_COUNT_LSB = {META_COUNT_LSB};")
     lines.append(f"localparam integer META_COUNT_BITS = {LAYOUT['meta_count_bits']};")
     lines.append(f"localparam integer META_INDEX_BITS = {LAYOUT['meta_index_bits']};")
+    lines.append(f"localparam integer QHEADER_WORDS = {QHEADER_WORDS};")
+    lines.append(f"localparam integer QNODE_WORDS = {QNODE_WORDS};")
+    lines.append(f"localparam integer Q_BITS = {Q_BITS};")
     for k, v in INTERSECTOR.items():
         lines.append(f"localparam [7:0] ISECT_{k.upper()} = 8'd{v};")
     lines.append("// verilator lint_on UNUSEDPARAM")

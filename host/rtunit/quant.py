@@ -23,10 +23,10 @@ import numpy as np
 from . import protocol as P
 from .softfloat import FP32
 
-Q_BITS = 16
+Q_BITS = P.Q_BITS                     # fw/protocol.toml [qlayout]
 Q_MAX = (1 << Q_BITS) - 1
-HEADER_WORDS = 3
-QNODE_WORDS = 8
+HEADER_WORDS = P.QHEADER_WORDS
+QNODE_WORDS = P.QNODE_WORDS
 _N_LIMIT = 1 << 24          # |m + q| must stay below this for exact fp32 bounds
 
 
@@ -51,8 +51,10 @@ def choose_grid(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     m = np.zeros(3, dtype=np.int64)
     for a in range(3):
         ext = float(hi[a] - lo[a])
+        if ext == 0:        # a flat axis: any step fits it; pick one near the bound's size
+            ext = abs(float(lo[a])) * 2.0 ** -16 if lo[a] != 0 else 1.0
         # smallest step with the extent (plus the two outward roundings) inside Q_MAX steps
-        e = -149 if ext == 0 else int(np.ceil(np.log2(ext / (Q_MAX - 2))))
+        e = int(np.ceil(np.log2(ext / (Q_MAX - 2))))
         while True:
             step = np.ldexp(1.0, e)
             mm = int(np.floor(lo[a] / step))

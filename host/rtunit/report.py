@@ -122,9 +122,10 @@ def golden_trace(mesh, rays: np.ndarray, prec: cfg.Precision, intersector: str) 
     """Trace ``rays`` (N, 8) with the bit-exact model of a configuration; decoded results."""
     fmt = prec.fmt
     mesh, rays = mesh.device_frame(rays, fmt.exp_w)
-    packed = scene_words(mesh, fmt, intersector=intersector)
+    packed = scene_words(mesh, fmt, intersector=intersector, quantized=prec.quantized)
     recs = golden.rays_to_words(rays, fmt)
-    hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt, intersector=intersector)
+    hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt, intersector=intersector,
+                        quantized=prec.quantized)
     return golden.hits_from_words(hits, fmt)
 
 
@@ -180,7 +181,8 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int,
         with Device(sim.url, baud=board.baud, timeout=30.0) as dev:
             info = dev.info()
             m, _ = wl.mesh.device_frame(wl.primary[:1], fmt.exp_w)
-            packed = scene_words(m, fmt, stack_depth=info.stack_depth, intersector=intersector)
+            packed = scene_words(m, fmt, stack_depth=info.stack_depth, intersector=intersector,
+                                 quantized=prec.quantized)
             dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
             for key, rays in (("primary", wl.primary), ("random", wl.random)):
                 sub = rays[:: max(1, len(rays) // n_rays)][:n_rays]
@@ -192,7 +194,8 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int,
                 out[f"cycles_{key}"] = st["busy_cycles"] / len(sub)
                 # The device must be the golden model, bit for bit, or no figure is reported.
                 want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
-                                    stack_depth=info.stack_depth, intersector=intersector)
+                                    stack_depth=info.stack_depth, intersector=intersector,
+                                    quantized=prec.quantized)
                 for name in want.dtype.names:
                     bad = np.flatnonzero(got[name] != want[name])
                     if bad.size:
