@@ -21,11 +21,11 @@ module icebreaker_top #(
     parameter integer PLL_DIVQ     = 0,          // PLL output divider, log2 (1..6)
     parameter integer PLL_FILTER   = 1,          // PLL loop filter range (icepll)
     // arithmetic and capacity (rtunit_top)
-    parameter integer EXP_W        = 5,
-    parameter integer MAN_W        = 10,
+    parameter integer EXP_W        = 6,          // fp20 (rtunit.config.BOARDS["icebreaker"])
+    parameter integer MAN_W        = 13,
     parameter integer INTERSECTOR  = 0,          // rtunit_top INTERSECTOR
     parameter integer QBOX         = 0,          // rtunit_top QBOX (quantized boxes, fp32)
-    parameter [127:0] NAME         = "fp16-mt",
+    parameter [127:0] NAME         = "fp20-mt",
     parameter integer NODE_CAP     = 1170,       // 16384 words / 14: one SPRAM pair
     parameter integer TRI_CAP      = 1260,       // 16384 words / 13: one SPRAM pair
     parameter integer RAY_QUEUE    = 8,

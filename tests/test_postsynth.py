@@ -1,7 +1,7 @@
 """Post-synthesis check: the iCEBreaker top as Yosys synthesized it, run as the simulated board.
 
 ``make build/boards/icebreaker/synth.json`` runs the board's own synthesis script
-(``synth_ice40 -dsp`` with the parameters of ``config.BOARDS["icebreaker"]``: fp16, SPRAM
+(``synth_ice40 -dsp`` with the parameters of ``config.BOARDS["icebreaker"]``: fp20, SPRAM
 scene memory; see ``rtunit.boardreport.yosys_script``) and writes the gate-level netlist
 ``netlist.v`` of SB_LUT4, SB_CARRY, SB_DFF*, SB_RAM40_4K, SB_MAC16 and SB_SPRAM256KA cells. That
 netlist is Verilated with Yosys's own simulation models of those cells

@@ -32,7 +32,8 @@ def test_quick_report_covers_every_configuration(tmp_path):
     # figures and cycles from a simulation of its core (block-RAM register file: slower)
     ice = [r for r in rows if r["board"] == "icebreaker"]
     if (report.BOARD_BUILD / "icebreaker" / "summary.json").is_file():
-        own = [r for r in ice if (r["precision"], r["intersector"]) == ("fp16", "mt")]
+        mine = (cfg.board("icebreaker").precision, "mt")
+        own = [r for r in ice if (r["precision"], r["intersector"]) == mine]
         assert len(own) == 1 and own[0]["lut"] > 0 and own[0]["fmax_mhz"] >= 12.0
-        sim_own = [r for r in sim_rows if (r["precision"], r["intersector"]) == ("fp16", "mt")]
+        sim_own = [r for r in sim_rows if (r["precision"], r["intersector"]) == mine]
         assert own[0]["cycles_primary"] > sim_own[0]["cycles_primary"]

@@ -278,3 +278,35 @@ def test_bunny_render_matches_embree(dev, sim, bunny_path, tmp_path):
     assert_bit_exact(hits, golden.trace(packed.node_words, packed.tri_words, recs, FMT))
     img = normal_image(res["hit"], res["prim"], mesh, w, h)
     assert np.all(img[~res["hit"].reshape(h, w)] == 0)
+
+
+@pytest.mark.parametrize("board_name", ["icebreaker", "ulx3s-85f"])
+def test_board_models_are_the_boards(board_name):
+    """``rtunit sim --board NAME`` is that board: its clock-to-baud ratio, capacities, queues
+    and arithmetic in INFO, its core options (the iCEBreaker: no ray queue, rt_tri's register
+    file in block RAM) in the RTL, and results bit for bit with the golden model; a scene
+    over its capacity is refused with both numbers."""
+    b = config.BOARDS[board_name]
+    prec = config.precision(b.precision)
+    with Simulator(board=b) as s, Device(s.url, baud=b.baud, timeout=30) as d:
+        info = d.info()
+        assert (info.clock_hz, info.baud) == (b.clock_hz, b.baud)
+        assert (info.node_capacity, info.tri_capacity) == (b.node_records(), b.tri_cap)
+        assert (info.ray_queue, info.hit_queue) == (b.ray_queue, b.hit_queue)
+        assert (info.exp_w, info.man_w, info.name) == (prec.exp_w, prec.man_w, prec.device_name)
+        mesh = builtin("sphere:2")                      # fits the smallest board
+        m, rays = mesh.device_frame(random_rays(mesh, 120, seed=21), prec.exp_w)
+        packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth)
+        d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+        recs = golden.rays_to_words(rays, prec.fmt)
+        recs["flags"][::6] = P.RAY_ANY_HIT
+        got = d.trace(recs)
+        want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
+                            stack_depth=info.stack_depth)
+        for k in P.HIT_DTYPE.names:
+            assert np.array_equal(got[k], want[k]), k
+        assert (want["flags"] & P.HIT_FLAG).any()
+        with pytest.raises(SceneTooBig, match=f"{info.tri_capacity} triangles"):
+            big = info.tri_capacity + 1                 # refused before anything is written
+            d.upload(packed.node_words, np.zeros(big * P.TRI_WORDS, np.uint32),
+                     packed.n_records, big)

@@ -135,10 +135,11 @@ BOARDS: dict[str, Board] = {
     "sim": Board("sim", clock_hz=12_000_000, baud=3_000_000, node_cap=131072, tri_cap=131072,
                  doc="default simulated board: iCEBreaker clocking, 128 Ki node and triangle "
                      "records of scene memory"),
-    # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp16, short queues
+    # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp20 (the widest format
+    # that fits: 5,207 of 5,280 logic cells; docs/boards.md), short queues, no ray queue
     "icebreaker": Board("icebreaker", clock_hz=12_000_000, baud=3_000_000,
                         node_cap=16384 // NODE_WORDS, tri_cap=16384 // TRI_WORDS,
-                        precision="fp16", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
+                        precision="fp20", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
                         doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
     # ECP5 on the ULX3S: 25 MHz oscillator -> PLL 30 MHz = 10 clocks per bit at 3 Mbaud
     # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md)

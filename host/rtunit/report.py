@@ -239,14 +239,16 @@ def board_results(board: str, prec: cfg.Precision, intersector: str) -> dict | N
                None)
     if rep is None:
         return {"fits": False, "error": _summary_or_failure(built[0], BOARD_BUILD)["error"],
-                "clock_hz": b.clock_hz, "tri_capacity": b.tri_cap, "tri_rf": b.tri_rf}
+                "clock_hz": b.clock_hz, "tri_capacity": b.tri_cap,
+                "node_capacity": b.node_records(prec.name), "tri_rf": b.tri_rf}
     res = rep.get("resources", {})
 
     def used(keys):
         return next((res[k][0] for k in keys if k in res), None)
     return {"fits": True, "lut": used(_LUT_KEYS), "dsp": used(_DSP_KEYS),
             "bram": used(_BRAM_KEYS), "fmax_mhz": rep.get("fmax_mhz"), "clock_hz": b.clock_hz,
-            "tri_capacity": b.tri_cap, "tri_rf": b.tri_rf}
+            "tri_capacity": b.tri_cap, "node_capacity": b.node_records(prec.name),
+            "tri_rf": b.tri_rf}
 
 
 # ------------------------------------------------------------------------------- output
@@ -274,7 +276,7 @@ def markdown(rows: list[dict], wl: Workload, cmd: str, seconds: float) -> str:
         f"simulated board (the device's busy-cycle counter).",
         "",
         "| config | intersector | board | LUT | DSP | BRAM | Fmax MHz | cycles/ray primary | "
-        "cycles/ray random | projected rays/s | capacity (triangles) | hit/miss disagree | "
+        "cycles/ray random | projected rays/s | capacity (triangles / nodes) | hit/miss disagree | "
         "wrong prim | t rel err median | t rel err p99 | PSNR dB | grid misses |",
         "|" + "---|" * 17,
     ]
@@ -290,7 +292,8 @@ def markdown(rows: list[dict], wl: Workload, cmd: str, seconds: float) -> str:
             f"| {r['precision']} | {r['intersector']} | {r['board']} | {lut} | "
             f"{g('dsp')} | {g('bram')} | {g('fmax_mhz', '{:.1f}')} | "
             f"{g('cycles_primary', '{:.0f}')} | {g('cycles_random', '{:.0f}')} | "
-            f"{g('rays_per_s', '{:,.0f}')} | {g('tri_capacity', '{:,}')} | "
+            f"{g('rays_per_s', '{:,.0f}')} | {g('tri_capacity', '{:,}')} / "
+            f"{g('node_capacity', '{:,}')} | "
             f"{_fmt_rate(r['hit_disagree'])} | {_fmt_rate(r['wrong_prim'])} | "
             f"{r['t_rel_median']:.1e} | {r['t_rel_p99']:.1e} | {r['psnr_db']:.1f} | "
             f"{r['grid_misses']} / {r['grid_rays']} |")
@@ -346,12 +349,22 @@ def plot(rows: list[dict], path: Path, size=(900, 560)) -> None:
         d.text((left - 40, y - 6), f"{yv:.0f}", fill="black")
     d.text((W // 2 - 60, H - 22), "projected rays/s (log)", fill="black")
     colors = {"icebreaker": (200, 40, 40), "ulx3s-85f": (40, 90, 200)}
+    placed = []                     # label boxes so far: a label that would overlap moves down
     for r, x, y in zip(pts, xs, ys):
         cx, cy = px(x, y)
         c = colors.get(r["board"], (60, 140, 60))
         mark = d.ellipse if r["intersector"] == "mt" else d.rectangle
         mark([cx - 5, cy - 5, cx + 5, cy + 5], fill=c)
-        d.text((cx + 8, cy - 6), f"{r['precision']}-{r['intersector']} {r['board']}", fill=c)
+        label = f"{r['precision']}-{r['intersector']} {r['board']}"
+        lx, ly = cx + 8, cy - 6
+        lw = int(d.textlength(label))
+        while any(lx < bx1 and bx0 < lx + lw and ly < by1 and by0 < ly + 12
+                  for bx0, by0, bx1, by1 in placed):
+            ly += 12
+        placed.append((lx, ly, lx + lw, ly + 12))
+        if ly != cy - 6:
+            d.line([cx + 5, cy, lx - 2, ly + 6], fill=c)
+        d.text((lx, ly), label, fill=c)
     d.text((W - 330, top + 8), "circle: mt, square: watertight; red iCEBreaker, blue ULX3S-85F",
            fill="black")
     img.save(path)
@@ -377,16 +390,20 @@ def run(quick: bool, precisions: list[str], intersectors: list[str], boards: lis
             base.pop("image")
             sim_board = cfg.board("sim")
             rows.append({**base, "board": "sim", "tri_capacity": sim_board.tri_cap,
+                         "node_capacity": sim_board.node_records(pname),
                          "rays_per_s": sim_board.clock_hz / cyc["cycles_primary"]})
             for b in boards:
                 rep = board_results(b, prec, isect)
                 if rep is None:
                     continue
                 bcyc = cyc
-                if rep["tri_rf"] and isect == "mt":     # the board's core takes other cycles
+                if rep["fits"] and rep["tri_rf"] and isect == "mt":   # the board's core
                     bcyc = cycles(wl, prec, isect, n_cycle_rays, tri_rf=rep["tri_rf"])
                 clock = rep["clock_hz"]
-                row = {**base, **bcyc, "board": b, "tri_capacity": rep["tri_capacity"]}
+                row = {**base, **bcyc, "board": b, "tri_capacity": rep["tri_capacity"],
+                       "node_capacity": rep["node_capacity"]}
+                if not rep["fits"]:         # no such board: no cycles of it either
+                    row.update(cycles_primary=None, cycles_random=None)
                 if rep["fits"]:
                     row.update(lut=rep["lut"], dsp=rep["dsp"], bram=rep["bram"],
                                fmax_mhz=rep["fmax_mhz"],
