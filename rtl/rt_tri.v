@@ -224,49 +224,37 @@ module rt_tri #(
     wire         is_div    = (u_op == OP_DIV);
     wire         can_issue = (state_q == ST_RUN) && !(uses_inv && !inv_valid_q);
 
-    wire add_in_ready, add_out_valid;
-    wire mul_in_ready, mul_out_valid;
-    wire div_in_ready, div_out_valid;
-    wire [W-1:0] add_y, mul_y, div_y;
 
     assign add_valid_o     = can_issue && is_addsub;
-    assign add_in_ready    = add_ready_i;
     assign add_a_o         = opa;
     assign add_b_o         = opb;
     assign add_sub_o       = (u_op == OP_SUB);
     assign add_tag_o       = 5'd0;
-    assign add_out_valid   = add_res_valid_i;
     assign add_res_ready_o = 1'b1;
-    assign add_y           = add_res_i;
     assign mul_valid_o     = can_issue && is_mul;
-    assign mul_in_ready    = mul_ready_i;
     assign mul_a_o         = opa;
     assign mul_b_o         = opb;
     assign mul_tag_o       = 5'd0;
-    assign mul_out_valid   = mul_res_valid_i;
     assign mul_res_ready_o = 1'b1;
-    assign mul_y           = mul_res_i;
     assign div_valid_o     = can_issue && is_div;
-    assign div_in_ready    = div_ready_i;
     assign div_a_o         = opa;
     assign div_b_o         = opb;
     assign div_tag_o       = 1'b0;
-    assign div_out_valid   = div_res_valid_i;
     assign div_res_ready_o = 1'b1;
-    assign div_y           = div_res_i;
     // verilator lint_off UNUSEDSIGNAL
     wire unused_tags = &{1'b0, add_res_tag_i, mul_res_tag_i, div_res_tag_i};
     // verilator lint_on UNUSEDSIGNAL
 
-    wire issue_fire = can_issue && ((is_addsub && add_in_ready) || (is_mul && mul_in_ready)
-                                    || (is_div && div_in_ready));
-    assign res_back = add_out_valid || mul_out_valid;
-    assign res_y    = add_out_valid ? (u_op == OP_ADDN ? {~add_y[W-1], add_y[W-2:0]} : add_y)
-                                       : mul_y;
+    wire issue_fire = can_issue && ((is_addsub && add_ready_i) || (is_mul && mul_ready_i)
+                                    || (is_div && div_ready_i));
+    assign res_back = add_res_valid_i || mul_res_valid_i;
+    assign res_y    = !add_res_valid_i  ? mul_res_i :
+                      (u_op == OP_ADDN) ? {~add_res_i[W-1], add_res_i[W-2:0]} : add_res_i;
 
     // det tests on the raw adder output
-    wire det_zero = (add_y[W-2:MAN_W] == {EXP_W{1'b0}});
-    wire det_nan  = (add_y[W-2:MAN_W] == {EXP_W{1'b1}}) && (add_y[MAN_W-1:0] != {MAN_W{1'b0}});
+    wire det_zero = (add_res_i[W-2:MAN_W] == {EXP_W{1'b0}});
+    wire det_nan  = (add_res_i[W-2:MAN_W] == {EXP_W{1'b1}})
+                    && (add_res_i[MAN_W-1:0] != {MAN_W{1'b0}});
 
     // ---------------------------------------------------------------- final compare
     // le(a, b) = lt(a, b) || eq(a, b): ordered, so any NaN fails the test.
@@ -299,7 +287,7 @@ module rt_tri #(
             det_ok_q    <= 1'b0;
             res_hit_q   <= 1'b0;
         end else begin
-            if (div_out_valid) inv_valid_q <= 1'b1;
+            if (div_res_valid_i) inv_valid_q <= 1'b1;
             case (state_q)
                 ST_LOAD: begin
                     if (word_valid_i) begin
@@ -342,7 +330,7 @@ module rt_tri #(
     end
 
     always @(posedge clk) begin
-        if (div_out_valid) inv_q <= div_y;
+        if (div_res_valid_i) inv_q <= div_res_i;
     end
 
     assign word_ready_o = (state_q == ST_LOAD);

@@ -21,7 +21,8 @@
 //
 // Micro-architecture: a fixed program (the ROM below) over a register file, issuing to the
 // adder, multiplier and divider of an rt_fpu on the add_* / mul_* / div_* ports (any latency,
-// results in order per unit; the divider may be shared, its grant arriving as div_ready_i). Operations issue in order, at most one per cycle, as soon as their
+// results in order per unit; the divider may be shared, its grant arriving as div_ready_i).
+// Operations issue in order, at most one per cycle, as soon as their
 // sources are written (a pending bit per register; results return tagged with their
 // destination), so independent operations overlap in the pipelines. A check step after det
 // ends a miss early (most tests), before the division.
@@ -244,55 +245,35 @@ module rt_tri_wt #(
 
     // ---------------------------------------------------------------- units
     wire is_addsub = (u_op == OP_ADD) || (u_op == OP_SUB);
-    wire add_valid = run && is_addsub && srcs_ok && !busy(u_dst);
-    wire mul_valid = run && (u_op == OP_MUL) && srcs_ok && !busy(u_dst);
+    assign add_valid_o = run && is_addsub && srcs_ok && !busy(u_dst);
+    assign mul_valid_o = run && (u_op == OP_MUL) && srcs_ok && !busy(u_dst);
     wire det_div   = run && (u_op == OP_DIV) && srcs_ok && sh_done_q;
     wire sh_issue  = !sh_done_q && !sh_busy_q && !ray_start_i && (sh_step_q != 2'd3);
 
-    wire add_in_ready, add_out_valid;
-    wire mul_in_ready, mul_out_valid;
-    wire div_in_ready, div_out_valid;
-    wire [W-1:0] add_y, mul_y, div_y;
-    wire [4:0]   add_tag, mul_tag;
-    wire         div_tag;
 
-    assign add_valid_o     = add_valid;
-    assign add_in_ready    = add_ready_i;
     assign add_a_o         = opa;
     assign add_b_o         = opb;
     assign add_sub_o       = (u_op == OP_SUB);
     assign add_tag_o       = u_dst;
-    assign add_out_valid   = add_res_valid_i;
     assign add_res_ready_o = 1'b1;
-    assign add_y           = add_res_i;
-    assign add_tag         = add_res_tag_i;
-    assign mul_valid_o     = mul_valid;
-    assign mul_in_ready    = mul_ready_i;
     assign mul_a_o         = opa;
     assign mul_b_o         = opb;
     assign mul_tag_o       = u_dst;
-    assign mul_out_valid   = mul_res_valid_i;
     assign mul_res_ready_o = 1'b1;
-    assign mul_y           = mul_res_i;
-    assign mul_tag         = mul_res_tag_i;
     // fp_div: the shear quotients (tag 1) and 1/det (tag 0); never both (det needs the shear)
     wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? d_axis(kx_q)
                         : (sh_step_q == 2'd1) ? d_axis(ky_q) : ONE;
     assign div_valid_o     = det_div || sh_issue;
-    assign div_in_ready    = div_ready_i;
     assign div_a_o         = sh_issue ? sh_num : ONE;
     assign div_b_o         = sh_issue ? d_axis(kz_q) : opb;
     assign div_tag_o       = sh_issue;
-    assign div_out_valid   = div_res_valid_i;
     assign div_res_ready_o = 1'b1;
-    assign div_y           = div_res_i;
-    assign div_tag         = div_res_tag_i;
 
-    wire add_fire = add_valid && add_in_ready;
-    wire mul_fire = mul_valid && mul_in_ready;
-    wire div_fire = det_div && div_in_ready;
-    wire sh_fire  = sh_issue && div_in_ready;
-    wire sh_res   = div_out_valid && div_tag;
+    wire add_fire = add_valid_o && add_ready_i;
+    wire mul_fire = mul_valid_o && mul_ready_i;
+    wire div_fire = det_div && div_ready_i;
+    wire sh_fire  = sh_issue && div_ready_i;
+    wire sh_res   = div_res_valid_i && div_res_tag_i;
     wire sh_keep  = sh_res && !sh_drop_q && !ray_start_i;
 
     // ---------------------------------------------------------------- checks and compare
@@ -355,8 +336,8 @@ module rt_tri_wt #(
         pend_clr = {NREGS{1'b0}};
         for (j = 0; j < NREGS; j = j + 1) begin
             if ((add_fire || mul_fire) && u_dst == j[4:0]) pend_set[j] = 1'b1;
-            if (add_out_valid && add_tag == j[4:0]) pend_clr[j] = 1'b1;
-            if (mul_out_valid && mul_tag == j[4:0]) pend_clr[j] = 1'b1;
+            if (add_res_valid_i && add_res_tag_i == j[4:0]) pend_clr[j] = 1'b1;
+            if (mul_res_valid_i && mul_res_tag_i == j[4:0]) pend_clr[j] = 1'b1;
         end
     end
 
@@ -375,7 +356,7 @@ module rt_tri_wt #(
             sh_done_q   <= 1'b0;
         end else begin
             pend_q <= (pend_q & ~pend_clr) | pend_set;
-            if (div_out_valid && !div_tag) inv_valid_q <= 1'b1;
+            if (div_res_valid_i && !div_res_tag_i) inv_valid_q <= 1'b1;
             // per-ray setup
             if (sh_fire) sh_busy_q <= 1'b1;
             else if (sh_res) sh_busy_q <= 1'b0;
@@ -434,13 +415,13 @@ module rt_tri_wt #(
             kx_q <= dkz_neg ? ky_rot : kx_rot;
             ky_q <= dkz_neg ? kx_rot : ky_rot;
         end
-        if (sh_keep && sh_step_q == 2'd0) sx_q <= div_y;
-        if (sh_keep && sh_step_q == 2'd1) sy_q <= div_y;
-        if (sh_keep && sh_step_q == 2'd2) sz_q <= div_y;
-        if (div_out_valid && !div_tag) inv_q <= div_y;
+        if (sh_keep && sh_step_q == 2'd0) sx_q <= div_res_i;
+        if (sh_keep && sh_step_q == 2'd1) sy_q <= div_res_i;
+        if (sh_keep && sh_step_q == 2'd2) sz_q <= div_res_i;
+        if (div_res_valid_i && !div_res_tag_i) inv_q <= div_res_i;
         if (ld_we) rf_q[ld_idx] <= word_i;
-        if (add_out_valid) rf_q[add_tag] <= add_y;
-        if (mul_out_valid) rf_q[mul_tag] <= mul_y;
+        if (add_res_valid_i) rf_q[add_res_tag_i] <= add_res_i;
+        if (mul_res_valid_i) rf_q[mul_res_tag_i] <= mul_res_i;
     end
 
     assign word_ready_o = (state_q == ST_LOAD);

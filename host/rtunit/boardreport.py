@@ -127,27 +127,23 @@ def split_build(name: str) -> tuple[str, str | None]:
     return board, (prec or None)
 
 
-def build_precision(name: str) -> config.Precision:
-    """The arithmetic configuration build ``name`` runs (the board's own unless named)."""
-    board, prec = split_build(name)
-    return config.precision(prec or config.board(board).precision)
-
-
 def fpga_of(name: str) -> "Fpga":
     """The FPGA of build ``name``."""
     return FPGAS[split_build(name)[0]]
 
 
-def build_names(board: str) -> list[str]:
-    """Every configuration build of ``board``: BOARD@NAME for each precision and intersector,
-    except the board's own configuration, which is the plain BOARD build."""
+def build_name(board: str, config_name: str) -> str:
+    """The build of ``board`` in ``config_name`` (a ``--precision`` name such as
+    ``fp20-watertight``): the plain BOARD build for the board's own configuration, else
+    BOARD@NAME."""
     own = config.precision(config.board(board).precision)
-    names = []
-    for p in config.PRECISIONS:
-        for i in config.INTERSECTORS:
-            mine = p == own.name and i == own.intersector
-            names.append(board if mine else f"{board}@{p}-{i}")
-    return names
+    p = config.precision(config_name)
+    return board if (p.name, p.intersector) == (own.name, own.intersector) else f"{board}@{p.device_name}"
+
+
+def build_names(board: str) -> list[str]:
+    """Every configuration build of ``board``, one per precision and intersector."""
+    return [build_name(board, f"{p}-{i}") for p in config.PRECISIONS for i in config.INTERSECTORS]
 
 
 def board_for(name: str, baud: int | None = None) -> config.Board:

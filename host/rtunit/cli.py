@@ -72,6 +72,11 @@ def open_device(args):
             yield dev, sim
 
 
+def _reported_precision(info) -> cfg.Precision | None:
+    """The precision named in the device's INFO name (``q16-mt`` -> q16), if this host knows it."""
+    return cfg.PRECISIONS.get(info.name.partition("-")[0])
+
+
 def _precision(args, info=None) -> cfg.Precision:
     """The configuration ``--precision`` / ``--intersector`` select.
 
@@ -84,10 +89,9 @@ def _precision(args, info=None) -> cfg.Precision:
         return cfg.precision(args.precision, isect)
     if info is not None:
         names = {v: k for k, v in cfg.INTERSECTORS.items()}
-        own = info.name.partition("-")[0]           # the name the device reports, e.g. q16-mt
-        if own in cfg.PRECISIONS and (cfg.PRECISIONS[own].exp_w, cfg.PRECISIONS[own].man_w) == \
-                (info.exp_w, info.man_w):
-            return cfg.PRECISIONS[own].with_intersector(isect or names.get(info.intersector, "mt"))
+        own = _reported_precision(info)
+        if own is not None and (own.exp_w, own.man_w) == (info.exp_w, info.man_w):
+            return own.with_intersector(isect or names.get(info.intersector, "mt"))
         for p in cfg.PRECISIONS.values():
             if (p.exp_w, p.man_w) == (info.exp_w, info.man_w):
                 return p.with_intersector(isect or names.get(info.intersector, "mt"))
@@ -107,7 +111,8 @@ def _check_format(info, prec: cfg.Precision) -> None:
     if (info.exp_w, info.man_w) != (prec.exp_w, prec.man_w):
         raise CliError(f"device runs a {info.exp_w}-bit-exponent/{info.man_w}-bit-fraction format "
                        f"({info.name}), not {prec.name}; pass the matching --precision")
-    if prec.quantized != info.name.startswith("q16"):
+    own = _reported_precision(info)
+    if prec.quantized != bool(own is not None and own.quantized):
         raise CliError(f"device runs {info.name}, not {prec.device_name} (quantized boxes "
                        f"{'off' if prec.quantized else 'on'} there); pass the matching --precision")
     if info.intersector != prec.intersector_id:

@@ -217,38 +217,30 @@ def board_results(board: str, prec: cfg.Precision, intersector: str) -> dict | N
     """The board build's figures for a configuration: None if it was not built, ``{"fits":
     False, "error": ...}`` if it does not fit or misses timing.
 
-    Reads ``build/boards/BOARD@CONFIG/summary.json`` (``make bitstream BOARD=... PRECISION=...``;
-    ``make report`` builds them all) or, for the board's own configuration, the plain
-    ``build/boards/BOARD/`` build.
+    Reads the build ``rtunit.boardreport.build_name`` names: ``build/boards/BOARD@CONFIG/``
+    (``make bitstream BOARD=... PRECISION=...``; ``make report`` builds them all), or for the
+    board's own configuration the plain ``build/boards/BOARD/``.
     """
-    from .boardreport import _summary_or_failure
+    from .boardreport import _summary_or_failure, build_name
 
     try:
         b = cfg.board(board)
     except ValueError:
         return None
-    name = f"{board}@{prec.name}-{intersector}"
-    dirs = [name]
-    if b.precision == prec.name and intersector == "mt":
-        dirs.append(board)
-    built = [d for d in dirs if (BOARD_BUILD / d / "pnr.log").is_file()
-             or (BOARD_BUILD / d / "summary.json").is_file()]
-    if not built:
+    name = build_name(board, f"{prec.name}-{intersector}")
+    if not any((BOARD_BUILD / name / f).is_file() for f in ("pnr.log", "summary.json")):
         return None
-    rep = next((s for s in (_summary_or_failure(d, BOARD_BUILD) for d in built) if s.get("ok")),
-               None)
-    if rep is None:
-        return {"fits": False, "error": _summary_or_failure(built[0], BOARD_BUILD)["error"],
-                "clock_hz": b.clock_hz, "tri_capacity": b.tri_cap,
-                "node_capacity": b.node_records(prec.name), "tri_rf": b.tri_rf}
+    rep = _summary_or_failure(name, BOARD_BUILD)
+    out = {"fits": bool(rep.get("ok")), "clock_hz": b.clock_hz, "tri_capacity": b.tri_cap,
+           "node_capacity": b.node_records(prec.name), "tri_rf": b.tri_rf}
+    if not out["fits"]:
+        return {**out, "error": rep["error"]}
     res = rep.get("resources", {})
 
     def used(keys):
         return next((res[k][0] for k in keys if k in res), None)
-    return {"fits": True, "lut": used(_LUT_KEYS), "dsp": used(_DSP_KEYS),
-            "bram": used(_BRAM_KEYS), "fmax_mhz": rep.get("fmax_mhz"), "clock_hz": b.clock_hz,
-            "tri_capacity": b.tri_cap, "node_capacity": b.node_records(prec.name),
-            "tri_rf": b.tri_rf}
+    return {**out, "lut": used(_LUT_KEYS), "dsp": used(_DSP_KEYS), "bram": used(_BRAM_KEYS),
+            "fmax_mhz": rep.get("fmax_mhz")}
 
 
 # ------------------------------------------------------------------------------- output
