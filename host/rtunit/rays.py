@@ -1,0 +1,82 @@
+"""Rays spawned from surfaces: the self-intersection offset.
+
+A ray that starts at a hit point (a shadow, reflection, refraction or ambient-occlusion ray)
+must not hit the surface it starts on again. The hit point the host computes from the device's
+``t`` carries the device's rounding error, and the device then rounds the new origin into its
+own float format; both errors are relative to the magnitude of the coordinates, and in the
+narrow formats (fp20/fp16) they are larger. :func:`spawn_origin` moves the origin off the
+surface along the geometric normal by an amount that covers both, following Wächter and
+Binder, *A Fast and Robust Method for Avoiding Self-Intersection* (Ray Tracing Gems, 2019):
+a fixed number of units in the last place of each coordinate far from the origin, and a small
+absolute offset (relative to the scene's extent) near it, where ulps become tiny.
+
+Functions
+---------
+spawn_origin(p, ng, precision="fp32", extent=None) -> (N, 3) float64
+    Hit points pushed off their surfaces along the geometric normal.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import config as _config
+
+#: units in the last place of the device format moved per coordinate (Wächter & Binder's
+#: ``int_scale`` is 256 ulps of binary32; the narrow formats scale it by their own ulp).
+ULPS = 256
+#: coordinates smaller than this fraction of the scene extent use the absolute offset
+#: (Wächter & Binder's ``origin`` = 1/32 for scenes of unit size).
+ORIGIN_FRACTION = 1.0 / 32.0
+
+
+def _ulps(precision) -> float:
+    """The per-coordinate offset in ulps of ``precision``'s format."""
+    man_w = precision.man_w
+    # fp32: 256 ulps = 2^-15 relative. Narrow formats round the origin more coarsely but the
+    # relative error of a hit point grows only like 2^-man_w, so keep 2^(8 - 23 + man_w) ulps
+    # but never fewer than 8.
+    return max(8.0, ULPS * 2.0 ** (man_w - 23)) if man_w < 23 else float(ULPS)
+
+
+def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) -> np.ndarray:
+    """Offset hit points along their geometric normals so spawned rays miss their own surface.
+
+    Parameters
+    ----------
+    p : (N, 3) float array
+        Hit points in the scene frame (``o + t * d`` with the device's ``t``).
+    ng : (N, 3) float array
+        Geometric normals, any length, pointing to the side the spawned ray leaves into (flip
+        a normal that faces away from the new direction before calling: ``ng * sign(dot(ng,
+        d_new))``).
+    precision : str
+        The device configuration's precision name (``fp32``, ``fp20-watertight``, ...); the
+        offset is scaled to its format.
+    extent : float, optional
+        Size of the scene (for example the largest side of its bounding box). Near the
+        origin coordinates have tiny ulps, so an absolute offset of about ``extent`` times
+        the format's relative precision is used there. Default: the largest coordinate of
+        ``p``.
+
+    Returns
+    -------
+    (N, 3) float64
+        The offset origins.
+    """
+    p = np.asarray(p, dtype=np.float64)
+    ng = np.asarray(ng, dtype=np.float64)
+    if p.shape != ng.shape or p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"p and ng must both have shape (N, 3), got {p.shape} and {ng.shape}")
+    prec = _config.precision(precision) if isinstance(precision, str) else precision
+    length = np.linalg.norm(ng, axis=1, keepdims=True)
+    n = np.divide(ng, length, out=np.zeros_like(ng), where=length > 0)
+    if extent is None:
+        extent = float(np.max(np.abs(p))) if p.size else 1.0
+    extent = max(float(extent), np.finfo(np.float64).tiny)
+    ulps = _ulps(prec)
+    man_w = prec.man_w
+    # one ulp of each coordinate in the device format: 2^(exponent - man_w)
+    mag = np.maximum(np.abs(p), extent * ORIGIN_FRACTION)
+    ulp = np.exp2(np.floor(np.log2(mag)) - man_w)
+    return p + n * (ulps * ulp)
