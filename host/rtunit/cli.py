@@ -29,7 +29,6 @@ import contextlib
 import os
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -49,139 +48,30 @@ def _eprint(*a) -> None:
 # ------------------------------------------------------------------------------------ device
 
 
-@contextlib.contextmanager
-def open_device(args):
-    """Yield ``(device, simulator)``: a connected Device; the Simulator if one was started.
+def open_session(args, check: bool = True):
+    """:func:`rtunit.api.open` with the command's device options (``--port``, ``--board``,
+    ``--precision``, ``--intersector``, ``--timeout``, ``--baud``, ``--golden``); notes a
+    simulator it started on stderr."""
+    from . import api
 
-    With ``args.port`` the device at that URL is opened and ``simulator`` is None; otherwise
-    a simulated board of ``args.board`` / ``args.precision`` is started (built first if its
-    binary is not cached) and stopped on exit.
-    """
-    from .device import Device
-
-    if args.port:
-        with Device(args.port, baud=args.baud, timeout=args.timeout) as dev:
-            yield dev, None
-        return
-    from .simulator import Simulator
-
-    board = cfg.board(args.board)
-    with Simulator(board=board, precision=_sim_precision(args)) as sim:
-        _eprint(f"started simulated board '{board.name}' at {sim.url}")
-        with Device(sim.url, baud=board.baud, timeout=args.timeout) as dev:
-            yield dev, sim
+    s = api.open(port=args.port, board=args.board, precision=args.precision,
+                 intersector=getattr(args, "intersector", None), timeout=args.timeout,
+                 baud=args.baud, golden=getattr(args, "golden", False), check=check)
+    if s.simulator is not None:
+        _eprint(f"started simulated board '{s.board.name}' at {s.simulator.url}")
+    return s
 
 
-def _reported_precision(info) -> cfg.Precision | None:
-    """The precision named in the device's INFO name (``q16-mt`` -> q16), if this host knows it."""
-    return cfg.PRECISIONS.get(info.name.partition("-")[0])
+def _report(session) -> dict:
+    """The figures :func:`summary` prints: the last trace and the uploaded scene."""
+    return {**session.last_trace, **session.scene_figures()}
 
 
-def _precision(args, info=None) -> cfg.Precision:
-    """The configuration ``--precision`` / ``--intersector`` select.
-
-    Without ``--precision``: the connected device's own configuration (from its INFO, when
-    ``info`` is given), else the configuration of ``--board``. Without ``--intersector``: the
-    device's, else Moller-Trumbore.
-    """
-    isect = getattr(args, "intersector", None)
-    if args.precision:
-        return cfg.precision(args.precision, isect)
-    if info is not None:
-        names = {v: k for k, v in cfg.INTERSECTORS.items()}
-        own = _reported_precision(info)
-        if own is not None and (own.exp_w, own.man_w) == (info.exp_w, info.man_w):
-            return own.with_intersector(isect or names.get(info.intersector, "mt"))
-        for p in cfg.PRECISIONS.values():
-            if (p.exp_w, p.man_w) == (info.exp_w, info.man_w):
-                return p.with_intersector(isect or names.get(info.intersector, "mt"))
-        raise CliError(f"device runs a {info.exp_w}-bit-exponent/{info.man_w}-bit-fraction "
-                       f"format ({info.name}) this host does not know")
-    return cfg.precision(cfg.board(getattr(args, "board", "sim")).precision, isect)
-
-
-def _sim_precision(args) -> str:
-    """Precision name for the Simulator: ``fp32`` for MT (the board's usual build), else
-    ``fp32-watertight`` and so on (config.precision understands both)."""
-    p = _precision(args)
-    return p.name if p.intersector == "mt" else p.device_name
-
-
-def _check_format(info, prec: cfg.Precision) -> None:
-    if (info.exp_w, info.man_w) != (prec.exp_w, prec.man_w):
-        raise CliError(f"device runs a {info.exp_w}-bit-exponent/{info.man_w}-bit-fraction format "
-                       f"({info.name}), not {prec.name}; pass the matching --precision")
-    own = _reported_precision(info)
-    if prec.quantized != bool(own is not None and own.quantized):
-        raise CliError(f"device runs {info.name}, not {prec.device_name} (quantized boxes "
-                       f"{'off' if prec.quantized else 'on'} there); pass the matching --precision")
-    if info.intersector != prec.intersector_id:
-        names = {v: k for k, v in cfg.INTERSECTORS.items()}
-        theirs = names.get(info.intersector, f"code {info.intersector}")
-        raise CliError(f"device runs the {theirs} intersector ({info.name}), not "
-                       f"{prec.intersector}; pass the matching --intersector")
-
-
-def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
-    """Build the BVH, upload it, trace ``rays``; return (decoded results, report dict).
-
-    Parameters
-    ----------
-    rays : (N, 8) float64
-
-    Returns
-    -------
-    res : dict of (N,) arrays (see :func:`rtunit.golden.hits_from_words`)
-    report : dict with ``rays``, ``build_s``, ``wall_s``, ``n_tris``, ``n_records`` and, on a
-        device, ``stats`` (device counters of the trace), ``clock_hz``, ``trace_wall_s`` and
-        ``sim`` (the simulator's own stats, when one was started).
-    """
-    from . import golden
-    from .bvh import scene_words
-    from .progress import Progress
-
-    report = {"rays": len(rays)}
-    t_wall = time.perf_counter()
-    if args.golden:
-        prec = _precision(args)
-        fmt = prec.fmt
-        mesh, rays = mesh.device_frame(rays, fmt.exp_w)
-        recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
-        packed = scene_words(mesh, fmt, intersector=prec.intersector, quantized=prec.quantized)
-        hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
-                            intersector=prec.intersector, quantized=prec.quantized)
-    else:
-        with open_device(args) as (dev, sim):
-            info = dev.info()
-            prec = _precision(args, info)
-            fmt = prec.fmt
-            mesh, rays = mesh.device_frame(rays, fmt.exp_w)
-            recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
-            _check_format(info, prec)
-            packed = scene_words(mesh, fmt, stack_depth=info.stack_depth,
-                                 intersector=prec.intersector, quantized=prec.quantized)
-            with Progress(len(packed.node_words) + len(packed.tri_words), "upload words") as bar:
-                dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris,
-                           progress=bar)
-            dev.stats(clear=True)
-            t0 = time.perf_counter()
-            with Progress(len(recs), f"{label} rays") as bar:
-                hits = dev.trace(recs, progress=bar)
-            report["trace_wall_s"] = time.perf_counter() - t0
-            report.update(stats=dev.stats(), clock_hz=info.clock_hz)
-            if sim is not None:
-                report["sim"] = sim.poll_stats()
-    report["build_s"] = packed.build_seconds
-    report["wall_s"] = time.perf_counter() - t_wall
-    report["n_tris"] = packed.n_tris
-    report["n_records"] = packed.n_records
-    return golden.hits_from_words(hits, fmt), report
-
-
-def summary(res: dict, rep: dict) -> str:
-    """One line describing a trace: counts, device cycles in board time, wall time."""
+def summary(rep: dict) -> str:
+    """One line describing a trace (:attr:`rtunit.api.Session.last_trace` plus the scene's
+    figures): counts, device cycles in board time, wall time."""
     n = rep["rays"]
-    s = (f"{n} rays, {int(res['hit'].sum())} hits; {rep['n_tris']} triangles, "
+    s = (f"{n} rays, {rep['hits']} hits; {rep['n_tris']} triangles, "
          f"{rep['n_records']} node records (BVH {rep['build_s']:.2f} s)")
     st = rep.get("stats")
     if st and n:
@@ -191,7 +81,7 @@ def summary(res: dict, rep: dict) -> str:
               f"{st['node_visits'] / n:.1f} nodes + {st['tri_tests'] / n:.1f} triangle tests "
               f"per ray; board time {board_s:.3f} s at {hz / 1e6:g} MHz "
               f"({n / board_s if board_s > 0 else float('inf'):,.0f} rays/s incl. link), "
-              f"wall {rep['trace_wall_s']:.1f} s")
+              f"wall {rep['wall_s']:.1f} s")
     sim = rep.get("sim")
     if sim:
         s += f"; simulator {sim['cycles_per_second'] / 1e6:.2f} M cycles/s"
@@ -231,16 +121,18 @@ def _check_out(path: str, suffix: str) -> Path:
 
 
 def cmd_sim(args) -> int:
+    from .api import resolve_precision, sim_precision_name
     from .simulator import Simulator
 
     board = cfg.board(args.board)
-    sim = Simulator(board=board, precision=_sim_precision(args), port=args.tcp_port,
+    prec = resolve_precision(args.precision, args.intersector, board=args.board)
+    sim = Simulator(board=board, precision=sim_precision_name(prec), port=args.tcp_port,
                     max_seconds=args.max_seconds)
     with sim:
         print(sim.url, flush=True)
         _eprint(f"simulating board '{board.name}' ({board.clock_hz / 1e6:g} MHz, "
                 f"{board.baud} baud = {board.clks_per_bit} clocks/bit, "
-                f"{_precision(args).device_name}); "
+                f"{prec.device_name}); "
                 f"Ctrl-C stops")
         try:
             sim.wait()
@@ -257,8 +149,8 @@ def cmd_sim(args) -> int:
 def cmd_info(args) -> int:
     import dataclasses
 
-    with open_device(args) as (dev, _sim):
-        info = dev.info()
+    with open_session(args, check=False) as s:
+        info = s.info
     for k, v in dataclasses.asdict(info).items():
         print(f"{k:16s} {v}")
     return 0
@@ -266,6 +158,8 @@ def cmd_info(args) -> int:
 
 def load_rays(path: Path) -> np.ndarray:
     """Load and check an (N, 8) float32/float64 ray array; returns float64."""
+    from .api import check_rays
+
     if not path.is_file():
         raise CliError(f"rays file not found: {path}")
     try:
@@ -275,12 +169,13 @@ def load_rays(path: Path) -> np.ndarray:
         raise CliError(f"cannot read rays from {path}: {msg}") from None
     if not isinstance(rays, np.ndarray):
         raise CliError(f"{path}: expected one .npy array, not an .npz archive")
-    if rays.ndim != 2 or rays.shape[1] != 8 or rays.dtype not in (np.float32, np.float64):
-        raise CliError(f"{path}: rays must be an (N, 8) float32/float64 array "
-                       f"(ox oy oz dx dy dz tmin tmax), got shape {rays.shape} {rays.dtype}")
+    try:
+        rays = check_rays(rays)
+    except ValueError as e:
+        raise CliError(f"{path}: {e}") from None
     if len(rays) == 0:
         raise CliError(f"{path}: no rays")
-    return rays.astype(np.float64)
+    return rays
 
 
 def cmd_trace(args) -> int:
@@ -289,9 +184,12 @@ def cmd_trace(args) -> int:
     out = _check_out(args.out, ".npz")
     rays = load_rays(Path(args.rays))
     mesh = resolve_scene(args.mesh)
-    res, rep = _trace_on(args, mesh, rays, args.any_hit, "trace")
+    with open_session(args) as s:
+        s.upload(mesh)
+        res = s.trace(rays, args.any_hit)
+        rep = _report(s)
     save_hits(out, res)
-    _eprint(summary(res, rep))
+    _eprint(summary(rep))
     print(f"wrote {out}")
     return 0
 
@@ -311,18 +209,17 @@ def parse_size(s: str) -> tuple[int, int]:
 
 
 def cmd_render(args) -> int:
-    from .camera import frame_mesh
     from .mesh import resolve_scene
-    from .shade import normal_image, save_png
+    from .shade import save_png
 
-    w, h = parse_size(args.size)
+    size = parse_size(args.size)
     out = _check_out(args.out, ".png")
     mesh = resolve_scene(args.scene)
-    rays = frame_mesh(mesh, aspect=w / h).rays(w, h)
-    res, rep = _trace_on(args, mesh, rays, False, "render")
-    img = normal_image(res["hit"], res["prim"], mesh, w, h)
+    with open_session(args) as s:
+        img, _stats = s.render(mesh, size)
+        rep = _report(s)
     save_png(img, out)
-    _eprint(summary(res, rep))
+    _eprint(summary(rep))
     print(f"wrote {out}")
     return 0
 

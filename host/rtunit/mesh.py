@@ -83,18 +83,23 @@ class Mesh:
         mesh : Mesh (``self`` when unchanged)
         rays : (N, 8) float64
         """
-        if exp_w >= 8 or self.n_tris == 0:
+        tf = self.device_transform(exp_w)
+        if tf is None:
             return self, rays
+        c, k = tf
+        return Mesh((self.vertices - c) * k, self.faces, name=self.name), transform_rays(rays, tf)
+
+    def device_transform(self, exp_w: int) -> tuple[np.ndarray, float] | None:
+        """The centre ``c`` (3,) and power-of-two scale ``k`` of :meth:`device_frame`, or
+        None when the format needs no change (8 or more exponent bits, or an empty or
+        degenerate mesh)."""
+        if exp_w >= 8 or self.n_tris == 0:
+            return None
         lo, hi = self.bounds()
         ext = float((hi - lo).max())
         if not np.isfinite(ext) or ext <= 0:
-            return self, rays
-        k = 2.0 ** np.round(np.log2(32.0 / ext))
-        c = (lo + hi) / 2
-        r = np.array(rays, dtype=np.float64, copy=True)
-        r[:, 0:3] = (r[:, 0:3] - c) * k
-        r[:, 3:6] = r[:, 3:6] * k
-        return Mesh((self.vertices - c) * k, self.faces, name=self.name), r
+            return None
+        return (lo + hi) / 2, float(2.0 ** np.round(np.log2(32.0 / ext)))
 
     def bounds(self) -> np.ndarray:
         """(2, 3) float64: min and max corner of the vertices the faces use."""
@@ -110,6 +115,28 @@ class Mesh:
         if not np.isfinite(self.vertices).all():
             raise MeshError(f"{self.name}: vertex coordinates are not all finite")
         return self
+
+
+def transform_rays(rays: np.ndarray, tf: tuple[np.ndarray, float] | None) -> np.ndarray:
+    """Rays moved into a device frame ``tf = (c, k)`` (:meth:`Mesh.device_transform`):
+    ``o' = (o - c) k``, ``d' = d k``; t, tmin and tmax are unchanged. ``tf`` None: ``rays``.
+
+    Parameters
+    ----------
+    rays : (N, 8) float64
+    tf : ((3,) float64, float) or None
+
+    Returns
+    -------
+    (N, 8) float64 (a new array unless ``tf`` is None)
+    """
+    if tf is None:
+        return rays
+    c, k = tf
+    r = np.array(rays, dtype=np.float64, copy=True)
+    r[:, 0:3] = (r[:, 0:3] - c) * k
+    r[:, 3:6] = r[:, 3:6] * k
+    return r
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,13 +1,12 @@
-"""A dependency-free progress bar on stderr.
+"""Progress bars on stderr (tqdm), shown only where someone watches.
 
-Shown only when stderr is a terminal or the environment sets ``RTUNIT_PROGRESS=1``
-(``RTUNIT_PROGRESS=0`` silences it even on a terminal); otherwise every call is a no-op.
+A bar is drawn when stderr is a terminal or the environment sets ``RTUNIT_PROGRESS=1``;
+``RTUNIT_PROGRESS=0`` silences it even on a terminal. Otherwise the bar is a silent no-op.
 
 Example
 -------
->>> with Progress(n_rays, "rays") as bar:      # doctest: +SKIP
+>>> with progress_bar(n_rays, "rays") as bar:      # doctest: +SKIP
 ...     for chunk in chunks:
-...         ...
 ...         bar.update(len(chunk))
 """
 
@@ -15,106 +14,37 @@ from __future__ import annotations
 
 import os
 import sys
-import time
 
 
-def _enabled(stream) -> bool:
-    env = os.environ.get("RTUNIT_PROGRESS")
-    if env is not None and env.strip() != "":
-        return env.strip() not in ("0", "no", "false", "off")
+def is_enabled(stream=None) -> bool:
+    """Whether progress output goes to ``stream`` (default stderr): RTUNIT_PROGRESS decides
+    when set (``0``/``no``/``false``/``off`` disable), else whether it is a terminal."""
+    env = os.environ.get("RTUNIT_PROGRESS", "").strip()
+    if env:
+        return env not in ("0", "no", "false", "off")
+    stream = sys.stderr if stream is None else stream
     try:
         return stream.isatty()
-    except Exception:
+    except (AttributeError, ValueError, OSError):
         return False
 
 
-def _fmt_time(s: float) -> str:
-    if s != s or s == float("inf"):
-        return "--:--"
-    s = int(round(s))
-    h, rem = divmod(s, 3600)
-    m, sec = divmod(rem, 60)
-    return f"{h}:{m:02d}:{sec:02d}" if h else f"{m:02d}:{sec:02d}"
-
-
-def _fmt_rate(r: float) -> str:
-    for scale, suffix in ((1e9, "G"), (1e6, "M"), (1e3, "k")):
-        if r >= scale:
-            return f"{r / scale:.1f}{suffix}"
-    return f"{r:.1f}"
-
-
-class Progress:
-    """Progress bar: count, percent, rate and ETA.
+def progress_bar(total: int | None, desc: str = "", enabled: bool | None = None, **kw):
+    """A ``tqdm`` bar on stderr (context manager; ``update(n)`` advances it).
 
     Parameters
     ----------
-    total : int
-        Expected number of items (0 or None: unknown, no percent/ETA).
+    total : int or None
+        Expected count (None: unknown, no percentage).
     desc : str
-        Label in front of the bar.
-    stream : file, optional
-        Default ``sys.stderr``.
-    min_interval : float
-        Seconds between redraws.
+        Label in front of the bar (``desc: 40%|####  | 4/10 [...]``).
+    enabled : bool, optional
+        Draw it; default :func:`is_enabled`.
+    **kw
+        More ``tqdm`` options (``unit``, ``bar_format``, ...).
     """
+    from tqdm import tqdm
 
-    def __init__(self, total: int | None, desc: str = "", stream=None, min_interval: float = 0.1):
-        self.total = int(total) if total else 0
-        self.desc = desc
-        self.stream = sys.stderr if stream is None else stream
-        self.enabled = _enabled(self.stream)
-        self.n = 0
-        self.min_interval = min_interval
-        self._t0 = time.monotonic()
-        self._last = 0.0
-        self._width = 0
-
-    def __enter__(self) -> "Progress":
-        self._t0 = time.monotonic()
-        self._draw(force=True)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        self.close()
-
-    def update(self, n: int = 1) -> None:
-        """Advance by ``n`` items."""
-        self.n += int(n)
-        self._draw()
-
-    def line(self) -> str:
-        """The current progress text (also available when the bar is disabled)."""
-        el = max(time.monotonic() - self._t0, 1e-9)
-        rate = self.n / el
-        head = f"{self.desc}: " if self.desc else ""
-        if self.total:
-            frac = min(self.n / self.total, 1.0)
-            bar_w = 24
-            fill = int(frac * bar_w)
-            bar = "#" * fill + "-" * (bar_w - fill)
-            eta = (self.total - self.n) / rate if rate > 0 else float("inf")
-            return (f"{head}[{bar}] {self.n}/{self.total} {100 * frac:5.1f}% "
-                    f"{_fmt_rate(rate)}/s ETA {_fmt_time(eta)}")
-        return f"{head}{self.n} {_fmt_rate(rate)}/s {_fmt_time(el)}"
-
-    def _draw(self, force: bool = False) -> None:
-        if not self.enabled:
-            return
-        now = time.monotonic()
-        if not force and now - self._last < self.min_interval and self.n < self.total:
-            return
-        self._last = now
-        text = self.line()
-        pad = max(self._width - len(text), 0)
-        self._width = len(text)
-        self.stream.write("\r" + text + " " * pad)
-        self.stream.flush()
-
-    def close(self) -> None:
-        """Draw the final state and end the line."""
-        if self.enabled:
-            self._draw(force=True)
-            self.stream.write("\n")
-            self.stream.flush()
-            self.enabled = False
+    on = is_enabled() if enabled is None else bool(enabled)
+    return tqdm(total=total, desc=desc, file=sys.stderr, disable=not on, dynamic_ncols=True,
+                mininterval=0.1, **kw)

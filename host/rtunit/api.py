@@ -1,0 +1,604 @@
+"""rtunit's Python API: open a device, upload a scene, trace rays, render images.
+
+The same calls drive a board on a serial port, a simulated board (started, and stopped again,
+for you when no port is given) and the bit-exact golden model (``golden=True``, no device at
+all)::
+
+    import rtunit, trimesh
+
+    with rtunit.open() as dev:                     # no port: a simulated board
+        dev.upload(trimesh.creation.icosphere())
+        hits = dev.trace(rays)                     # rays (N, 8): ox oy oz dx dy dz tmin tmax
+        hits["hit"], hits["t"], hits["prim"]       # numpy arrays, one entry per ray
+
+    img, stats = rtunit.render("demo", size=(320, 240))   # (240, 320, 3) uint8
+
+Everything here works in the caller's coordinates: a narrow float format (fp20, fp16) gets the
+scene and rays moved into a device frame inside :meth:`Session.upload` / :meth:`Session.trace`
+(:meth:`rtunit.mesh.Mesh.device_transform`), which leaves every ray's t, u, v and primitive
+unchanged. See docs/api.md.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+from . import config as cfg
+from . import protocol as P
+from .device import DeviceError
+
+__all__ = ["open", "Session", "trace", "render", "as_mesh", "check_rays",
+           "resolve_precision", "ConfigurationError", "DEFAULT_TIMEOUT", "DEFAULT_BAUD"]
+
+DEFAULT_TIMEOUT = 10.0
+"""Seconds without an answer from a device before giving up."""
+DEFAULT_BAUD = 3_000_000
+"""Line rate for a serial port (a ``socket://`` URL ignores it)."""
+HIT_KEYS = ("hit", "t", "u", "v", "prim", "flags", "nodes", "tris", "overflow")
+"""The arrays :meth:`Session.trace` returns, in this order."""
+
+
+class ConfigurationError(DeviceError):
+    """The device runs another arithmetic configuration than asked for, or one this host
+    does not know."""
+
+
+# ------------------------------------------------------------------------------ configuration
+
+_ISECT_NAMES = {v: k for k, v in cfg.INTERSECTORS.items()}
+
+
+def _reported_precision(info) -> cfg.Precision | None:
+    """The precision named in the device's INFO name (``q16-mt`` -> q16), if this host knows it."""
+    return cfg.PRECISIONS.get(info.name.partition("-")[0])
+
+
+def resolve_precision(precision: str | None = None, intersector: str | None = None, info=None,
+                      board: str = "sim") -> cfg.Precision:
+    """The arithmetic configuration to use.
+
+    Parameters
+    ----------
+    precision : str, optional
+        A :data:`rtunit.config.PRECISIONS` name (or a device name such as ``fp20-watertight``).
+        Default: the device's own configuration (from ``info``), else ``board``'s.
+    intersector : {"mt", "watertight"}, optional
+        Default: the device's, else the one in ``precision``, else Moller-Trumbore.
+    info : rtunit.device.DeviceInfo, optional
+        The connected device's INFO record.
+    board : str
+        A :data:`rtunit.config.BOARDS` name, for the default without ``info``.
+
+    Returns
+    -------
+    rtunit.config.Precision
+
+    Raises
+    ------
+    ConfigurationError
+        ``info`` names a float format this host does not know.
+    ValueError
+        Unknown precision, intersector or board name.
+    """
+    if precision:
+        return cfg.precision(precision, intersector)
+    if info is not None:
+        own = _reported_precision(info)
+        isect = intersector or _ISECT_NAMES.get(info.intersector, "mt")
+        if own is not None and (own.exp_w, own.man_w) == (info.exp_w, info.man_w):
+            return own.with_intersector(isect)
+        for p in cfg.PRECISIONS.values():
+            if (p.exp_w, p.man_w) == (info.exp_w, info.man_w):
+                return p.with_intersector(isect)
+        raise ConfigurationError(f"device runs a {info.exp_w}-bit-exponent/{info.man_w}-bit-"
+                                 f"fraction format ({info.name}) this host does not know")
+    return cfg.precision(cfg.board(board).precision, intersector)
+
+
+def check_configuration(info, prec: cfg.Precision) -> None:
+    """Raise :class:`ConfigurationError` (one line) unless the device reporting ``info``
+    runs ``prec``: float format, quantized boxes and intersector."""
+    if (info.exp_w, info.man_w) != (prec.exp_w, prec.man_w):
+        raise ConfigurationError(
+            f"device runs a {info.exp_w}-bit-exponent/{info.man_w}-bit-fraction format "
+            f"({info.name}), not {prec.name}; pass the matching --precision")
+    own = _reported_precision(info)
+    if prec.quantized != bool(own is not None and own.quantized):
+        raise ConfigurationError(
+            f"device runs {info.name}, not {prec.device_name} (quantized boxes "
+            f"{'off' if prec.quantized else 'on'} there); pass the matching --precision")
+    if info.intersector != prec.intersector_id:
+        theirs = _ISECT_NAMES.get(info.intersector, f"code {info.intersector}")
+        raise ConfigurationError(f"device runs the {theirs} intersector ({info.name}), not "
+                                 f"{prec.intersector}; pass the matching --intersector")
+
+
+def sim_precision_name(prec: cfg.Precision) -> str:
+    """The precision name a simulated board is built for: ``fp32`` for Moller-Trumbore (the
+    board's usual build name), else ``fp32-watertight`` and so on."""
+    return prec.name if prec.intersector == "mt" else prec.device_name
+
+
+def golden_info(board: cfg.Board, prec: cfg.Precision):
+    """The INFO record a ``board`` built for ``prec`` reports (what the golden model models)."""
+    from .device import DeviceInfo
+
+    return DeviceInfo(version=P.VERSION, exp_w=prec.exp_w, man_w=prec.man_w,
+                      intersector=prec.intersector_id, stack_depth=board.stack_depth,
+                      node_capacity=board.node_records(prec.name), tri_capacity=board.tri_cap,
+                      clock_hz=board.clock_hz, baud=board.baud, ray_queue=board.ray_queue,
+                      hit_queue=board.hit_queue, max_payload=P.MAX_PAYLOAD,
+                      name=prec.device_name, rays_per_frame=P.RAYS_PER_FRAME)
+
+
+# ------------------------------------------------------------------------------ inputs
+
+
+def as_mesh(scene):
+    """A :class:`rtunit.mesh.Mesh` from what a user may hold.
+
+    Parameters
+    ----------
+    scene : Mesh, str or path-like, object with ``vertices`` and ``faces``, or (V, F) pair
+        A mesh file or built-in scene name (:func:`rtunit.mesh.resolve_scene`), a
+        ``trimesh.Trimesh`` (or anything with ``vertices`` (V, 3) and ``faces`` (F, 3)),
+        or a ``(vertices, faces)`` tuple. Face order is kept: hit ``prim`` indexes it.
+
+    Returns
+    -------
+    rtunit.mesh.Mesh
+        Validated (raises :class:`rtunit.mesh.MeshError` on no triangles, bad indices,
+        non-finite vertices).
+    """
+    from .mesh import Mesh, MeshError, resolve_scene
+
+    if isinstance(scene, Mesh):
+        return scene.validate()
+    if isinstance(scene, (str, os.PathLike)):
+        return resolve_scene(scene)
+    if isinstance(scene, tuple) and len(scene) == 2:
+        return Mesh(*scene).validate()
+    if hasattr(scene, "vertices") and hasattr(scene, "faces"):
+        name = getattr(scene, "metadata", {}).get("file_name") if hasattr(scene, "metadata") \
+            else None
+        return Mesh(np.asarray(scene.vertices), np.asarray(scene.faces),
+                    name=str(name or type(scene).__name__)).validate()
+    raise MeshError(f"cannot use a {type(scene).__name__} as a scene: pass a mesh file, a "
+                    f"built-in scene name, a trimesh.Trimesh or (vertices, faces)")
+
+
+def check_rays(rays, what: str = "rays") -> np.ndarray:
+    """Check an (N, 8) float32/float64 ray array ``ox oy oz dx dy dz tmin tmax``.
+
+    Returns
+    -------
+    (N, 8) float64
+
+    Raises
+    ------
+    ValueError
+        Another shape or dtype (one line, starting with ``what``).
+    """
+    arr = np.asarray(rays)
+    if arr.ndim != 2 or arr.shape[1] != 8 or arr.dtype not in (np.float32, np.float64):
+        raise ValueError(f"{what} must be an (N, 8) float32/float64 array "
+                         f"(ox oy oz dx dy dz tmin tmax), got shape {arr.shape} {arr.dtype}")
+    return arr.astype(np.float64)
+
+
+def _check_size(size) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in size)
+    except (TypeError, ValueError):
+        raise ValueError(f"size must be (width, height), got {size!r}") from None
+    if not (1 <= w <= 8192 and 1 <= h <= 8192):
+        raise ValueError(f"size {w}x{h}: width and height must be 1..8192")
+    return w, h
+
+
+def _bar(progress, total: int, desc: str):
+    """A context manager giving the ``progress`` argument for Device.upload/trace."""
+    import contextlib
+
+    from .progress import progress_bar
+
+    if progress is None or isinstance(progress, bool):
+        return progress_bar(total, desc, enabled=progress)
+    return contextlib.nullcontext(progress)
+
+
+# ------------------------------------------------------------------------------ session
+
+
+class Session:
+    """An open device: a board, a simulated board, or the golden model. Context manager.
+
+    Made by :func:`open`; closing it (``with`` or :meth:`close`) closes the port and stops a
+    simulator :func:`open` started, on exceptions too.
+
+    Attributes
+    ----------
+    info : rtunit.device.DeviceInfo
+        The device's INFO record (capacities, float format, clock, baud, name). For the
+        golden model: what the board it models reports.
+    precision : rtunit.config.Precision
+        The arithmetic configuration in use (the device's, unless :func:`open` was asked for
+        another, in which case the device was checked to run it).
+    device : rtunit.device.Device or None
+        The protocol driver (None for the golden model).
+    simulator : rtunit.simulator.Simulator or None
+        The simulated board :func:`open` started, if any.
+    board : rtunit.config.Board
+        The board a simulator or the golden model models (for a port: the ``board`` given).
+    mesh : rtunit.mesh.Mesh or None
+        The uploaded scene, in the caller's coordinates.
+    scene : rtunit.bvh.PackedScene or None
+        The uploaded BVH and triangle records (``n_tris``, ``n_records``, ``build_seconds``).
+    last_trace : dict or None
+        Figures of the last :meth:`trace`: ``rays``, ``hits``, ``wall_s``; on a device also
+        ``stats`` (the device counters that trace moved, see :meth:`stats`) and ``clock_hz``;
+        with a simulator ``sim`` (the simulator's own stats, e.g. ``cycles_per_second``).
+    """
+
+    def __init__(self, *, info, precision: cfg.Precision, board: cfg.Board, device=None,
+                 simulator=None) -> None:
+        self.info = info
+        self._precision = precision
+        self.board = board
+        self.device = device
+        self.simulator = simulator
+        self.mesh = None
+        self.scene = None
+        self.last_trace: dict | None = None
+        self._frame = None
+        self._golden_stats = dict.fromkeys(P.STATS_DTYPE.names, 0)
+
+    @property
+    def precision(self) -> cfg.Precision:
+        if isinstance(self._precision, Exception):
+            raise self._precision
+        return self._precision
+
+    @property
+    def golden(self) -> bool:
+        """True for the golden model (no device)."""
+        return self.device is None
+
+    # ------------------------------------------------------------------ scene
+    def upload(self, scene, *, progress=None, max_leaf: int = 4, bins: int = 16):
+        """Build the scene's BVH for this device's configuration and upload it.
+
+        Parameters
+        ----------
+        scene : mesh-like
+            See :func:`as_mesh`: a ``trimesh.Trimesh``, an :class:`rtunit.mesh.Mesh`, a mesh
+            file or built-in scene name, or ``(vertices (V, 3), faces (F, 3))``.
+        progress : None, bool, callable or object with ``update(n)``
+            None: a progress bar on stderr when it is a terminal or ``RTUNIT_PROGRESS=1``;
+            True/False: always/never; else given the words each WRITE frame stored.
+        max_leaf, bins : int
+            BVH builder parameters (:func:`rtunit.bvh.build_bvh`).
+
+        Returns
+        -------
+        rtunit.bvh.PackedScene
+            ``n_tris``, ``n_records``, ``build_seconds``, the packed words.
+
+        Raises
+        ------
+        rtunit.device.SceneTooBig
+            The scene does not fit the device's memories (nothing is written).
+        rtunit.mesh.MeshError, rtunit.bvh.BVHError
+            The scene cannot be used or built.
+        """
+        from .bvh import scene_words
+        from .mesh import Mesh
+
+        mesh = as_mesh(scene)
+        prec = self.precision
+        frame = mesh.device_transform(prec.exp_w)
+        dev_mesh = mesh if frame is None else Mesh((mesh.vertices - frame[0]) * frame[1],
+                                                   mesh.faces, name=mesh.name)
+        packed = scene_words(dev_mesh, prec.fmt, max_leaf=max_leaf, bins=bins,
+                             stack_depth=self.info.stack_depth, intersector=prec.intersector,
+                             quantized=prec.quantized)
+        self.mesh = self.scene = None
+        if self.device is not None:
+            total = len(packed.node_words) + len(packed.tri_words)
+            with _bar(progress, total, "upload words") as bar:
+                self.device.upload(packed.node_words, packed.tri_words, packed.n_records,
+                                   packed.n_tris, progress=bar)
+        self.mesh, self.scene, self._frame = mesh, packed, frame
+        return packed
+
+    # ------------------------------------------------------------------ rays
+    def trace(self, rays, any_hit: bool = False, *, progress=None,
+              desc: str = "trace rays") -> dict:
+        """Trace rays against the uploaded scene.
+
+        Parameters
+        ----------
+        rays : (N, 8) float32 or float64
+            ``ox oy oz dx dy dz tmin tmax`` per ray, in the scene's coordinates.
+        any_hit : bool
+            Stop each ray at its first hit (shadow rays) instead of finding the closest.
+        progress : None, bool, callable or object with ``update(n)``
+            As for :meth:`upload`, counting results.
+        desc : str
+            Label of the progress bar.
+
+        Returns
+        -------
+        dict of (N,) numpy arrays
+            ``hit`` bool; ``t``, ``u``, ``v`` float32 (t = inf on a miss; barycentrics of
+            the hit); ``prim`` int64 face index into the uploaded mesh (-1 on a miss);
+            ``flags`` uint8 raw hit flags (``protocol.SPEC["hit_flags"]``); ``nodes``,
+            ``tris`` int64 node visits and triangle tests of the ray; ``overflow`` bool
+            (traversal stack overflowed). Entry i belongs to ray i.
+
+        Raises
+        ------
+        ValueError
+            ``rays`` is not an (N, 8) float array.
+        RuntimeError
+            No scene was uploaded.
+        rtunit.device.DeviceError
+            The device reported an error or stopped answering.
+        """
+        from . import golden
+
+        rays = check_rays(rays)
+        if self.scene is None:
+            raise RuntimeError("no scene uploaded: call upload() before trace()")
+        from .mesh import transform_rays
+
+        prec, packed = self.precision, self.scene
+        recs = golden.rays_to_words(transform_rays(rays, self._frame), prec.fmt, any_hit=any_hit)
+        t0 = time.perf_counter()
+        rep: dict = {"rays": len(rays)}
+        if self.device is None:
+            hits = (golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
+                                 stack_depth=self.info.stack_depth,
+                                 intersector=prec.intersector, quantized=prec.quantized)
+                    if len(recs) else np.zeros(0, P.HIT_DTYPE))
+            g = self._golden_stats
+            g["rays_in"] += len(hits)
+            g["hits_out"] += len(hits)
+            g["node_visits"] += int(hits["nodes"].sum())
+            g["tri_tests"] += int(hits["tris"].sum())
+        else:
+            before = self.device.stats()
+            with _bar(progress, len(recs), desc) as bar:
+                hits = self.device.trace(recs, progress=bar)
+            after = self.device.stats()
+            rep["stats"] = {k: (after[k] - before[k]) % (1 << 32) for k in after}
+            rep["clock_hz"] = self.info.clock_hz
+        rep["wall_s"] = time.perf_counter() - t0
+        res = golden.hits_from_words(hits, prec.fmt)
+        res["flags"] = hits["flags"].astype(np.uint8)
+        res = {k: res[k] for k in HIT_KEYS}
+        rep["hits"] = int(res["hit"].sum())
+        if self.simulator is not None:
+            rep["sim"] = self.simulator.poll_stats()
+        self.last_trace = rep
+        return res
+
+    def stats(self, clear: bool = False) -> dict:
+        """The device counters (``protocol.STATS_DTYPE`` fields: ``cycles``, ``busy_cycles``,
+        ``node_visits``, ``tri_tests``, ``rays_in``, ``hits_out``) as a dict of ints.
+
+        ``clear=True`` zeroes them after reading. The golden model counts only what it
+        models (node visits, triangle tests, rays); its ``cycles`` stay 0.
+        """
+        if self.device is not None:
+            return self.device.stats(clear=clear)
+        out = dict(self._golden_stats)
+        if clear:
+            self._golden_stats = dict.fromkeys(P.STATS_DTYPE.names, 0)
+        return out
+
+    # ------------------------------------------------------------------ images
+    def render(self, scene=None, size=(100, 100), *, camera=None, progress=None):
+        """Render a normal-shaded image: ``rgb = (n/|n| + 1)/2`` of the hit face, black
+        background.
+
+        Parameters
+        ----------
+        scene : mesh-like, optional
+            Uploaded first when given (see :meth:`upload`); default: the uploaded scene.
+        size : (width, height)
+        camera : object with ``rays(width, height) -> (H*W, 8)``, optional
+            E.g. :class:`rtunit.camera.Camera`; default :func:`rtunit.camera.frame_mesh`
+            of the scene.
+        progress : as for :meth:`trace`
+
+        Returns
+        -------
+        img : (height, width, 3) uint8
+        stats : dict
+            ``width``, ``height``, ``n_tris``, ``n_records``, ``build_s`` (BVH build),
+            ``wall_s`` and ``passes``: one dict per ray pass (here one, ``name`` "primary")
+            with the figures of :attr:`last_trace`.
+        """
+        from .camera import frame_mesh
+        from .shade import normal_image
+
+        w, h = _check_size(size)
+        t0 = time.perf_counter()
+        if scene is not None:
+            self.upload(scene, progress=progress)
+        if self.scene is None:
+            raise RuntimeError("no scene: pass one or call upload() first")
+        cam = camera if camera is not None else frame_mesh(self.mesh, aspect=w / h)
+        res = self.trace(cam.rays(w, h), progress=progress, desc="render rays")
+        img = normal_image(res["hit"], res["prim"], self.mesh, w, h)
+        stats = {"width": w, "height": h, **self.scene_figures(),
+                 "wall_s": time.perf_counter() - t0,
+                 "passes": [{"name": "primary", **self.last_trace}]}
+        return img, stats
+
+    def scene_figures(self) -> dict:
+        """``n_tris``, ``n_records`` and ``build_s`` of the uploaded scene."""
+        s = self.scene
+        return {"n_tris": s.n_tris, "n_records": s.n_records, "build_s": s.build_seconds}
+
+    # ------------------------------------------------------------------ lifecycle
+    def close(self) -> None:
+        """Close the port and stop a simulator :func:`open` started (idempotent)."""
+        dev, sim = self.device, self.simulator
+        try:
+            if dev is not None:
+                dev.close()
+        finally:
+            if sim is not None:
+                sim.stop()
+
+    def __enter__(self) -> "Session":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        what = ("golden model" if self.device is None else
+                f"simulated {self.board.name}" if self.simulator is not None else self.device.url)
+        return f"<rtunit.Session {what} {self.info.name}>"
+
+
+def open(port: str | None = None, board: str = "sim", precision: str | None = None,
+         intersector: str | None = None, timeout: float = DEFAULT_TIMEOUT,
+         baud: int = DEFAULT_BAUD, *, golden: bool = False, check: bool = True) -> Session:
+    """Open a device session (use it as a context manager).
+
+    Parameters
+    ----------
+    port : str, optional
+        Device URL: ``/dev/ttyUSB1`` (a board), ``socket://127.0.0.1:PORT`` (``rtunit sim``).
+        Default: start a simulated ``board`` (its Verilator build is cached; the first one
+        takes a minute or two) and stop it when the session closes.
+    board : str
+        :data:`rtunit.config.BOARDS` name the simulator or golden model models.
+    precision, intersector : str, optional
+        Arithmetic configuration (:func:`resolve_precision`). Default: the device's own, or
+        ``board``'s. With a port, a device running another configuration is refused.
+    timeout : float
+        Seconds without an answer before a command gives up.
+    baud : int
+        Line rate of a serial port (ignored for ``socket://`` and the simulator).
+    golden : bool
+        No device: the bit-exact golden model of ``board`` traces in numpy (slow: use for
+        checks and small jobs; results equal the hardware's bit for bit).
+    check : bool
+        Refuse a device whose configuration is not the requested one (or unknown) now; with
+        False the session opens anyway (to read ``info``) and the error is raised when the
+        configuration is first needed.
+
+    Returns
+    -------
+    Session
+
+    Raises
+    ------
+    rtunit.device.DeviceError
+        The port cannot be opened or the device does not answer.
+    ConfigurationError
+        The device does not run the requested configuration.
+    rtunit.simulator.SimulatorError
+        The simulator failed to build or start.
+    """
+    b = cfg.board(board)
+    if golden:
+        prec = resolve_precision(precision, intersector, board=board)
+        return Session(info=golden_info(b, prec), precision=prec, board=b)
+    from .device import Device
+
+    sim = None
+    if port is None:
+        from .simulator import Simulator
+
+        prec = resolve_precision(precision, intersector, board=board)
+        sim = Simulator(board=b, precision=sim_precision_name(prec)).start()
+        port, baud = sim.url, b.baud
+    dev = None
+    try:
+        dev = Device(port, baud=baud, timeout=timeout)
+        info = dev.info()
+        try:
+            prec = resolve_precision(precision, intersector, info=info, board=board)
+            check_configuration(info, prec)
+        except ConfigurationError as e:
+            if check:
+                raise
+            prec = e                          # raised when the precision is first needed
+        return Session(info=info, precision=prec, board=b, device=dev, simulator=sim)
+    except BaseException:
+        if dev is not None:
+            dev.close()
+        if sim is not None:
+            sim.stop()
+        raise
+
+
+# ------------------------------------------------------------------------------ one-shot calls
+
+
+def _open_kw(kw: dict) -> dict:
+    names = ("port", "board", "precision", "intersector", "timeout", "baud", "golden")
+    bad = set(kw) - set(names)
+    if bad:
+        raise TypeError(f"unexpected keyword arguments {sorted(bad)}; open() takes {names}")
+    return kw
+
+
+def trace(scene, rays, any_hit: bool = False, *, progress=None, **open_kw) -> tuple[dict, dict]:
+    """Open a device, upload ``scene``, trace ``rays``, close.
+
+    Parameters
+    ----------
+    scene : mesh-like (see :func:`as_mesh`)
+    rays : (N, 8) float32/float64
+    any_hit : bool
+    progress : see :meth:`Session.trace`
+    **open_kw
+        ``port``, ``board``, ``precision``, ``intersector``, ``timeout``, ``baud``,
+        ``golden`` of :func:`open`.
+
+    Returns
+    -------
+    hits : dict of (N,) arrays (see :meth:`Session.trace`)
+    report : dict
+        :attr:`Session.last_trace` plus ``n_tris``, ``n_records``, ``build_s``.
+    """
+    rays = check_rays(rays)
+    with open(**_open_kw(open_kw)) as s:
+        s.upload(scene, progress=progress)
+        hits = s.trace(rays, any_hit, progress=progress)
+        return hits, {**s.last_trace, **s.scene_figures()}
+
+
+def render(scene, size=(100, 100), *, camera=None, progress=None, **open_kw):
+    """Open a device, render ``scene`` (normal shading), close.
+
+    Parameters
+    ----------
+    scene : mesh-like (see :func:`as_mesh`)
+    size : (width, height)
+    camera : see :meth:`Session.render`
+    progress : see :meth:`Session.trace`
+    **open_kw
+        ``port``, ``board``, ``precision``, ``intersector``, ``timeout``, ``baud``,
+        ``golden`` of :func:`open`.
+
+    Returns
+    -------
+    img : (height, width, 3) uint8
+    stats : dict (see :meth:`Session.render`)
+    """
+    size = _check_size(size)
+    mesh = as_mesh(scene)
+    with open(**_open_kw(open_kw)) as s:
+        return s.render(mesh, size, camera=camera, progress=progress)
+
