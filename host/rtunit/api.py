@@ -356,7 +356,8 @@ class Session:
         from .mesh import transform_rays
 
         prec, packed = self.precision, self.scene
-        recs = golden.rays_to_words(transform_rays(rays, self._frame), prec.fmt, any_hit=any_hit)
+        dev_rays, t_scale = transform_rays(rays, self._frame, unit_dirs=True)
+        recs = golden.rays_to_words(dev_rays, prec.fmt, any_hit=any_hit)
         t0 = time.perf_counter()
         rep: dict = {"rays": len(rays)}
         if self.device is None:
@@ -378,6 +379,8 @@ class Session:
             rep["clock_hz"] = self.info.clock_hz
         rep["wall_s"] = time.perf_counter() - t0
         res = golden.hits_from_words(hits, prec.fmt)
+        if t_scale is not None:                   # device t -> the caller's (exact: 2**n)
+            res["t"] = (res["t"] * t_scale).astype(np.float32)
         res["flags"] = hits["flags"].astype(np.uint8)
         res = {k: res[k] for k in HIT_KEYS}
         rep["hits"] = int(res["hit"].sum())

@@ -87,7 +87,7 @@ class Mesh:
         if tf is None:
             return self, rays
         c, k = tf
-        return Mesh((self.vertices - c) * k, self.faces, name=self.name), transform_rays(rays, tf)
+        return Mesh((self.vertices - c) * k, self.faces, name=self.name), transform_rays(rays, tf)[0]
 
     def device_transform(self, exp_w: int) -> tuple[np.ndarray, float] | None:
         """The centre ``c`` (3,) and power-of-two scale ``k`` of :meth:`device_frame`, or
@@ -117,26 +117,45 @@ class Mesh:
         return self
 
 
-def transform_rays(rays: np.ndarray, tf: tuple[np.ndarray, float] | None) -> np.ndarray:
-    """Rays moved into a device frame ``tf = (c, k)`` (:meth:`Mesh.device_transform`):
-    ``o' = (o - c) k``, ``d' = d k``; t, tmin and tmax are unchanged. ``tf`` None: ``rays``.
+def transform_rays(rays: np.ndarray, tf: tuple[np.ndarray, float] | None,
+                   unit_dirs: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
+    """Rays moved into a device frame ``tf = (c, k)`` (:meth:`Mesh.device_transform`).
+
+    ``o' = (o - c) k`` and ``d' = d k``, so ``o' + t d' = (o + t d - c) k`` and every t is
+    unchanged. With ``unit_dirs`` each direction is further scaled by a power of two ``s``
+    to a length in [0.7, 1.4) and its ``tmin``/``tmax`` by ``1/s``: a device t is then the
+    caller's t divided by ``s`` (exactly), and the returned scales multiply it back. That
+    keeps the intersector's determinant, which grows with ``|d'|``, and its reciprocal
+    inside a narrow format's range (fp16: 1/det underflows for ``|d'|`` in the thousands).
 
     Parameters
     ----------
     rays : (N, 8) float64
     tf : ((3,) float64, float) or None
+        None: the rays are returned as they are.
+    unit_dirs : bool
 
     Returns
     -------
-    (N, 8) float64 (a new array unless ``tf`` is None)
+    rays : (N, 8) float64 (a new array unless ``tf`` is None)
+    t_scale : (N,) float64 powers of two, or None
+        Multiply the device's t by these to get the caller's (None: t is unchanged).
     """
     if tf is None:
-        return rays
+        return rays, None
     c, k = tf
     r = np.array(rays, dtype=np.float64, copy=True)
     r[:, 0:3] = (r[:, 0:3] - c) * k
     r[:, 3:6] = r[:, 3:6] * k
-    return r
+    if not unit_dirs:
+        return r, None
+    ln = np.linalg.norm(r[:, 3:6], axis=1)
+    ok = np.isfinite(ln) & (ln > 0)
+    s = np.ones(len(r))
+    s[ok] = 2.0 ** -np.round(np.log2(ln[ok]))
+    r[:, 3:6] *= s[:, None]
+    r[:, 6:8] /= s[:, None]
+    return r, s
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,0 +1,96 @@
+"""rtunit's Python API (rtunit.api): sessions on the simulator, a fake device and the golden
+model; the device frame of narrow formats; the names the package exports."""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+
+import numpy as np
+import pytest
+
+import rtunit
+from rtunit import api
+from rtunit.camera import frame_mesh, random_rays
+from rtunit.fakedev import FakeDevice
+from rtunit.mesh import builtin
+
+
+def test_exports_survive_importing_every_submodule():
+    """``rtunit.open``/``render``/``trace`` stay the API functions even after every submodule
+    (and subpackage) is imported: a submodule named like one would replace it."""
+    for m in pkgutil.walk_packages(rtunit.__path__, "rtunit."):
+        if not m.name.endswith("__main__"):
+            importlib.import_module(m.name)
+    assert rtunit.open is api.open and rtunit.render is api.render and rtunit.trace is api.trace
+
+
+def test_simulator_is_stopped_on_exception():
+    with pytest.raises(ZeroDivisionError):
+        with rtunit.open() as s:
+            sim = s.simulator
+            assert sim.running and s.info.name == "fp32-mt"
+            1 / 0
+    assert not sim.running
+
+
+def test_mismatched_device_is_refused_and_closed():
+    with FakeDevice(info={"exp_w": 5, "man_w": 10}) as f:
+        with pytest.raises(api.ConfigurationError, match="fp32"):
+            rtunit.open(f.url, precision="fp32")
+        with rtunit.open(f.url) as s:                       # adopted: the device's own format
+            assert s.precision.name == "fp16"
+        assert f.connections == 2
+
+
+def test_bad_inputs_are_one_line_errors():
+    with rtunit.open(golden=True) as s:
+        with pytest.raises(RuntimeError, match="upload"):
+            s.trace(np.zeros((1, 8)))
+        s.upload(builtin("cube"))
+        for bad in (np.zeros((3, 7)), np.zeros((2, 8), np.int64)):
+            with pytest.raises(ValueError, match=r"\(N, 8\)"):
+                s.trace(bad)
+        assert s.trace(np.zeros((0, 8)))["t"].shape == (0,)
+    with pytest.raises(rtunit.MeshError):
+        rtunit.as_mesh(42)
+    with pytest.raises(ValueError, match="size"):
+        rtunit.render("cube", size=(0, 4), golden=True)
+    with pytest.raises(TypeError, match="open"):
+        rtunit.trace("cube", np.zeros((1, 8)), prot="x")
+
+
+@pytest.mark.parametrize("prec", ["fp16", "fp20"])
+def test_narrow_format_frame_keeps_t_and_honours_tmax(prec):
+    """A 2 cm scene in fp16/fp20: hits, primitives and t in the caller's units agree with fp32;
+    a tmax just short of each hit turns it into a miss in both."""
+    small = builtin("sphere:2")
+    small.vertices *= 0.01
+    rays = frame_mesh(small).rays(12, 12)
+    with rtunit.open(golden=True, precision=prec) as n, rtunit.open(golden=True) as w:
+        n.upload(small)
+        w.upload(small)
+        hn, hw = n.trace(rays), w.trace(rays)
+        hit = hw["hit"]
+        assert hit.sum() > 30 and (hn["hit"] == hit).all()
+        assert (hn["prim"][hit] == hw["prim"][hit]).mean() > 0.95
+        np.testing.assert_allclose(hn["t"][hit], hw["t"][hit], rtol=2 ** -7)
+        short = rays.copy()
+        short[hit, 7] = hw["t"][hit] * 0.9
+        assert not n.trace(short)["hit"].any() and not w.trace(short)["hit"].any()
+
+
+def test_one_shot_trace_and_golden_stats():
+    mesh = builtin("sphere:1")
+    rays = random_rays(mesh, 100, seed=5)
+    hits, rep = rtunit.trace(mesh, rays, golden=True)
+    assert rep["rays"] == 100 and rep["hits"] == int(hits["hit"].sum()) > 0
+    assert rep["n_tris"] == mesh.n_tris
+    with rtunit.open(golden=True) as s:
+        s.upload((mesh.vertices, mesh.faces))
+        again = s.trace(rays.astype(np.float32).astype(np.float64))
+        st = s.stats(clear=True)
+        assert st["node_visits"] == int(again["nodes"].sum()) and st["rays_in"] == 100
+        assert s.stats()["rays_in"] == 0
+    for k in api.HIT_KEYS:
+        np.testing.assert_array_equal(hits[k], again[k], err_msg=k)
