@@ -12,7 +12,7 @@ import pytest
 import rtunit
 from rtunit import api
 from rtunit.camera import frame_mesh, random_rays
-from rtunit.fakedev import FakeDevice
+from fakedev import FakeDevice
 from rtunit.mesh import builtin
 
 

@@ -17,7 +17,7 @@ from rtunit import protocol as P
 from rtunit.bvh import scene_words
 from rtunit.camera import frame_mesh, random_rays
 from rtunit.cli import main
-from rtunit.fakedev import FakeDevice
+from fakedev import FakeDevice
 from rtunit.mesh import builtin
 from rtunit.shade import normal_image
 from rtunit.softfloat import FP32

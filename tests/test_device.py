@@ -1,4 +1,4 @@
-"""rtunit.device.Device against the pure-Python fake device (rtunit.fakedev) over TCP."""
+"""rtunit.device.Device against the pure-Python fake device (tests/fakedev.py) over TCP."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 
 from rtunit import protocol as P
 from rtunit.device import Device, DeviceError, DeviceInfo, SceneTooBig
-from rtunit.fakedev import FakeDevice
+from fakedev import FakeDevice
 
 WORDS_PER_WRITE = (P.MAX_PAYLOAD - P.WRITE_HDR_DTYPE.itemsize) // 4
 

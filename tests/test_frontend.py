@@ -6,7 +6,7 @@ its ray, hit queue) and logs the TX line, the scene-memory writes and the ray wo
 decodes the TX line (8N1) with protocol.FrameDecoder and checks:
 
 * every answer frame: command, seq and payload, both against explicit expectations written
-  next to each request and against rtunit.fakedev (the host-side model of the device's
+  next to each request and against tests/fakedev.py (the host-side model of the device's
   protocol behaviour) fed the same byte stream; INFO fields equal the RTL parameters;
 * the memory writes, word for word, and that refused WRITEs write nothing;
 * the ray words and the results (ids, order, every field), HITS framing and seq;
@@ -26,7 +26,8 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit import fakedev, protocol as P
+import fakedev
+from rtunit import protocol as P
 from test_uart import line_levels
 
 SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/rt_frontend.v", "rtl/uart_rx.v", "rtl/uart_tx.v",
@@ -216,7 +217,7 @@ def run_frontend(tmp_path: Path, conf: dict, script: Script, *, seed: int = 1, c
 
 
 def fake_answers(conf: dict, stream: bytes) -> tuple[list, fakedev.FakeDevice]:
-    """The answers rtunit.fakedev gives to ``stream`` (RAYS are queued there, not answered)."""
+    """The answers tests/fakedev.py gives to ``stream`` (RAYS are queued there, not answered)."""
     info = dict(exp_w=conf["EXP_W"], man_w=conf["MAN_W"], intersector=conf["INTERSECTOR"],
                 stack_depth=conf["STACK_DEPTH"], node_capacity=conf["NODE_CAP"],
                 tri_capacity=conf["TRI_CAP"], clock_hz=conf["CLOCK_HZ"], baud=conf["BAUD"],

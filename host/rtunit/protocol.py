@@ -21,6 +21,7 @@ FrameDecoder
 
 from __future__ import annotations
 
+import binascii
 import sys
 from pathlib import Path
 
@@ -87,18 +88,12 @@ RAYS_PER_FRAME: int = MAX_PAYLOAD // RAY_DTYPE.itemsize
 HITS_PER_FRAME: int = MAX_PAYLOAD // HIT_DTYPE.itemsize
 
 
-def _crc_table() -> np.ndarray:
-    poly = FRAME["crc_poly"]
-    table = np.zeros(256, dtype=np.uint16)
-    for b in range(256):
-        c = b << 8
-        for _ in range(8):
-            c = ((c << 1) ^ poly) if c & 0x8000 else (c << 1)
-        table[b] = c & 0xFFFF
-    return table
-
-
-_CRC_TABLE = [int(x) for x in _crc_table()]
+# CRC-16/CCITT-FALSE, as fw/protocol.toml defines it (poly, init; MSB first, no final xor):
+# binascii.crc_hqx computes exactly this polynomial, MSB first, from a given start value.
+if FRAME["crc_poly"] != 0x1021 or FRAME["crc_bytes"] != 2:
+    raise ValueError(f"fw/protocol.toml crc_poly {FRAME['crc_poly']:#x}: binascii.crc_hqx "
+                     f"computes only CRC-16 with poly 0x1021")
+CRC_INIT: int = FRAME["crc_init"]
 
 
 def crc16(data: bytes, crc: int | None = None) -> int:
@@ -110,11 +105,7 @@ def crc16(data: bytes, crc: int | None = None) -> int:
     crc : int, optional
         Running value to continue from; defaults to the init value.
     """
-    c = FRAME["crc_init"] if crc is None else crc
-    tab = _CRC_TABLE
-    for b in bytes(data):
-        c = ((c << 8) & 0xFFFF) ^ tab[((c >> 8) ^ b) & 0xFF]
-    return c
+    return binascii.crc_hqx(bytes(data), CRC_INIT if crc is None else crc)
 
 
 def encode_frame(cmd: int, seq: int, payload: bytes = b"") -> bytes:

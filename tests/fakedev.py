@@ -34,7 +34,7 @@ import time
 
 import numpy as np
 
-from . import protocol as P
+from rtunit import protocol as P
 
 __all__ = ["FakeDevice", "miss_all", "default_info"]
 

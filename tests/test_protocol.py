@@ -1,0 +1,36 @@
+"""protocol.crc16 (binascii.crc_hqx) is the CRC fw/protocol.toml defines; tests/test_frontend.py
+checks the RTL's crc16 against the same function."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rtunit import protocol as P
+
+
+def crc_from_spec(data: bytes, crc: int) -> int:
+    """Bit-serial CRC straight from the [frame] fields: MSB first, no reflection, no xorout."""
+    poly = P.FRAME["crc_poly"]
+    for b in data:
+        crc ^= b << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ poly if crc & 0x8000 else crc << 1) & 0xFFFF
+    return crc
+
+
+def test_crc16_is_the_spec_crc():
+    assert P.crc16(b"123456789") == 0x29B1                # CRC-16/CCITT-FALSE check value
+    rng = np.random.default_rng(3)
+    for n in (0, 1, 2, 7, 64, 1000):
+        data = rng.integers(0, 256, n, dtype=np.uint8).tobytes()
+        assert P.crc16(data) == crc_from_spec(data, P.FRAME["crc_init"])
+        start = int(rng.integers(0, 1 << 16))
+        assert P.crc16(data, start) == crc_from_spec(data, start)
+        assert P.crc16(data[n // 2:], P.crc16(data[:n // 2])) == P.crc16(data)   # continues
+
+
+def test_frames_carry_it():
+    f = P.encode_frame(P.CMD["INFO"], 5, b"\x01\x02")
+    assert P.FrameDecoder().feed(f) == [(P.CMD["INFO"], 5, b"\x01\x02", True)]
+    bad = f[:-1] + bytes([f[-1] ^ 1])
+    assert P.FrameDecoder().feed(bad)[0][3] is False
