@@ -32,7 +32,7 @@ GEN_VH     := $(BUILD)/gen/rt_protocol.vh
 RTL_SRC    := $(sort $(wildcard rtl/*.v))
 RTL_INC    := $(wildcard rtl/*.vh)
 
-.PHONY: help venv test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams FORCE
+.PHONY: help venv lock test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -54,11 +54,19 @@ help: ## list the targets
 
 venv: $(STAMP_VENV) ## create .venv/ with the pinned toolchain and the rtunit package
 
+# requirements.txt is the lock (every package with the hashes of its files), compiled from
+# requirements.in by `make lock`; pip refuses any file whose hash is not in it
 $(STAMP_VENV): requirements.txt pyproject.toml
 	$(PYTHON_SYS) -m venv $(VENV)
-	$(PIP) install --disable-pip-version-check -q -r requirements.txt
+	$(PIP) install --disable-pip-version-check -q --require-hashes -r requirements.txt
 	$(PIP) install --disable-pip-version-check -q --no-deps --no-build-isolation -e .
 	touch $@
+
+lock: ## recompile requirements.txt (pins + hashes, from PyPI) from requirements.in
+	$(PYTHON_SYS) -m venv $(BUILD)/piptools
+	$(BUILD)/piptools/bin/pip install --disable-pip-version-check -q pip-tools
+	$(BUILD)/piptools/bin/pip-compile -q --generate-hashes --allow-unsafe --strip-extras \
+	  --no-emit-index-url --no-emit-find-links -o requirements.txt requirements.in
 
 $(GEN_VH): fw/protocol.toml host/rtunit/protocol.py $(STAMP_VENV)
 	$(PY) -m rtunit.protocol verilog $@

@@ -195,9 +195,25 @@ def test_info(capsys, fake):
     assert code == 0, err
     fields = dict(line.split(None, 1) for line in out.strip().splitlines())
     assert fields["name"] == "fake"
-    assert int(fields["node_capacity"]) == fake.info["node_capacity"]
-    assert int(fields["ray_queue"]) == fake.info["ray_queue"]
-    assert int(fields["version"]) == P.VERSION
+    assert fields["node_capacity"] == f"{fake.info['node_capacity']} node records"
+    assert fields["ray_queue"].split()[0] == str(fake.info["ray_queue"])
+    assert fields["precision"].startswith("fp32 (8-bit exponent, 23-bit fraction)")
+    assert fields["intersector"] == "mt (Moller-Trumbore)"
+    assert fields["clock_hz"] == "12000000 Hz (12 MHz)"
+    assert int(fields["version"].split()[0]) == P.VERSION
+
+
+def test_info_json(capsys):
+    import json
+
+    with FakeDevice(info={"exp_w": 6, "man_w": 13, "intersector": 1, "name": "fp20-watertight"}) \
+            as f:
+        code, out, err = run(capsys, "info", "--json", "--port", f.url)
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["precision"] == "fp20" and d["intersector"] == "watertight"
+    assert d["tri_capacity"] == f.info["tri_capacity"] and d["baud"] == f.info["baud"]
+    assert d["rays_per_frame"] == P.RAYS_PER_FRAME
 
 
 @pytest.mark.parametrize("any_hit", [False, True])

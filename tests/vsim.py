@@ -11,6 +11,7 @@ parameters, so a parameter sweep builds each point once.
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
 import subprocess
@@ -54,6 +55,15 @@ def build(name: str, top: str, sources: list[str], params: dict | None = None,
     if binary.exists():
         return binary
     out.mkdir(parents=True, exist_ok=True)
+    with open(out.parent / f".{out.name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)    # another pytest worker may be building it
+        if not binary.exists():
+            _verilate(name, top, srcs, out, params, defines, extra)
+    return binary
+
+
+def _verilate(name, top, srcs, out, params, defines, extra) -> None:
+    binary = out / "Vsim"
     cmd = [VERILATOR, "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
            "-Wno-style", "--top-module", top, "-o", "Vsim", "--Mdir", str(out),
            f"-I{GEN}", f"-I{ROOT / 'rtl'}", f"-I{ROOT / 'tests' / 'tb'}"]
@@ -64,7 +74,6 @@ def build(name: str, top: str, sources: list[str], params: dict | None = None,
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0 or not binary.exists():
         raise RuntimeError(f"verilator failed for {name}:\n{r.stdout[-4000:]}\n{r.stderr[-4000:]}")
-    return binary
 
 
 def run(binary: Path, plusargs: dict | None = None, timeout: float = 600) -> str:

@@ -31,7 +31,7 @@ from . import protocol as P
 from .device import DeviceError
 
 __all__ = ["open", "Session", "trace", "render", "as_mesh", "check_rays",
-           "resolve_precision", "ConfigurationError", "DEFAULT_TIMEOUT", "DEFAULT_BAUD"]
+           "resolve_precision", "info_dict", "ConfigurationError", "DEFAULT_TIMEOUT", "DEFAULT_BAUD"]
 
 DEFAULT_TIMEOUT = 10.0
 """Seconds without an answer from a device before giving up."""
@@ -132,6 +132,23 @@ def golden_info(board: cfg.Board, prec: cfg.Precision):
                       clock_hz=board.clock_hz, baud=board.baud, ray_queue=board.ray_queue,
                       hit_queue=board.hit_queue, max_payload=P.MAX_PAYLOAD,
                       name=prec.device_name, rays_per_frame=P.RAYS_PER_FRAME)
+
+
+def info_dict(info) -> dict:
+    """The INFO record as a JSON-ready dict: every field, the intersector by name (its code
+    as ``intersector_code``) and ``precision``, the name of the host's configuration with
+    that float format (None if this host knows none)."""
+    d = {k: getattr(info, k) for k in ("name", "version", "exp_w", "man_w")}
+    try:
+        prec = resolve_precision(info=info).name
+    except ConfigurationError:
+        prec = None
+    d.update(precision=prec, intersector=_ISECT_NAMES.get(info.intersector),
+             intersector_code=info.intersector)
+    d.update({k: getattr(info, k) for k in ("stack_depth", "node_capacity", "tri_capacity",
+                                            "clock_hz", "baud", "ray_queue", "hit_queue",
+                                            "max_payload", "rays_per_frame")})
+    return d
 
 
 # ------------------------------------------------------------------------------ inputs

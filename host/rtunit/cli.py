@@ -10,8 +10,8 @@ Commands
 --------
 ``rtunit sim [--board NAME] [--precision P] [--intersector mt|watertight] [--tcp-port N]``
     Start a simulated board; its URL is the first line on stdout. Runs until Ctrl-C.
-``rtunit info [--port URL]``
-    Print the device's INFO record.
+``rtunit info [--port URL] [--json]``
+    Print the device's INFO record: names and units, or one JSON object.
 ``rtunit trace MESH --rays RAYS.npy --out HITS.npz [--port URL] [--any-hit]``
     RAYS: (N, 8) float32/float64 ``ox oy oz dx dy dz tmin tmax``. HITS.npz: ``hit`` bool,
     ``t u v`` float32 (t = inf on a miss), ``prim`` int64 (-1 on a miss), ``nodes``/``tris``
@@ -146,13 +146,40 @@ def cmd_sim(args) -> int:
     return 0
 
 
+_ISECT_DOC = {"mt": "Moller-Trumbore", "watertight": "watertight, Woop/Benthin/Wald"}
+
+
+def info_lines(d: dict) -> list[str]:
+    """``rtunit info`` text: one ``field  value unit`` line per :func:`rtunit.api.info_dict`
+    entry (the value is the first word after the field name)."""
+    hz, baud = d["clock_hz"], d["baud"]
+    prec = d["precision"] or "unknown to this host"
+    isect = d["intersector"] or "unknown"
+    shown = {
+        "name": d["name"],
+        "precision": f"{prec} ({d['exp_w']}-bit exponent, {d['man_w']}-bit fraction)",
+        "intersector": f"{isect} ({_ISECT_DOC.get(isect, 'code ' + str(d['intersector_code']))})",
+        "node_capacity": f"{d['node_capacity']} node records",
+        "tri_capacity": f"{d['tri_capacity']} triangles",
+        "stack_depth": f"{d['stack_depth']} entries",
+        "clock_hz": f"{hz} Hz ({hz / 1e6:g} MHz)",
+        "baud": f"{baud} baud ({hz // baud if baud else 0} clocks per bit)",
+        "ray_queue": f"{d['ray_queue']} rays (credits)",
+        "hit_queue": f"{d['hit_queue']} results",
+        "max_payload": f"{d['max_payload']} bytes ({d['rays_per_frame']} rays per frame)",
+        "version": f"{d['version']} (protocol)",
+    }
+    return [f"{k:16s} {v}" for k, v in shown.items()]
+
+
 def cmd_info(args) -> int:
-    import dataclasses
+    import json
+
+    from .api import info_dict
 
     with open_session(args, check=False) as s:
-        info = s.info
-    for k, v in dataclasses.asdict(info).items():
-        print(f"{k:16s} {v}")
+        d = info_dict(s.info)
+    print(json.dumps(d) if args.json else "\n".join(info_lines(d)))
     return 0
 
 
@@ -272,6 +299,7 @@ def _parser() -> argparse.ArgumentParser:
     sp.set_defaults(func=cmd_sim)
 
     sp = sub.add_parser("info", help="print the device's INFO record")
+    sp.add_argument("--json", action="store_true", help="print one JSON object")
     device_opts(sp, golden=False)
     sp.set_defaults(func=cmd_info)
 

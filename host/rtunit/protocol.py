@@ -203,11 +203,18 @@ def main(argv: list[str] | None = None) -> int:
     if len(argv) != 2 or argv[0] != "verilog":
         print("usage: python -m rtunit.protocol verilog OUT.vh", file=sys.stderr)
         return 2
+    import tempfile
+
     out = Path(argv[1])
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(out.suffix + ".tmp")
-    tmp.write_text(_verilog_header())
-    tmp.replace(out)
+    text = _verilog_header()
+    if out.is_file() and out.read_text() == text:
+        out.touch()                    # unchanged: not rewritten (parallel builds read it)
+        return 0
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+    with open(fd, "w") as fh:          # a unique name: concurrent writers cannot collide
+        fh.write(text)
+    Path(tmp).replace(out)
     return 0
 
 
