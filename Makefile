@@ -22,6 +22,9 @@ ECPPACK    ?= $(VENV)/bin/yowasp-ecppack
 SBY        ?= $(VENV)/bin/yowasp-sby
 OPENFPGALOADER ?= $(VENV)/bin/openfpgaloader-cli
 PYTEST_ARGS ?=
+# pytest-xdist workers for `make test` (0: one process); builds are locked and cached, so
+# tests that share a simulator or testbench build wait for one another instead of racing
+PYTEST_WORKERS ?= 2
 BOARD      ?= icebreaker
 PRECISION  ?=
 BAUD       ?=
@@ -90,7 +93,7 @@ test: $(STAMP_VENV) $(GEN_VH) ## run the whole test suite (lint, synthesis, bits
 	$(MAKE) lint
 	$(MAKE) synth
 	$(MAKE) ci-bitstreams
-	$(PYTEST) $(PYTEST_ARGS)
+	$(PYTEST) -n $(PYTEST_WORKERS) $(PYTEST_ARGS)
 
 # ------------------------------------------------------------------ boards
 # Board B builds in $(BUILD)/boards/B/: synth.ys (generated from rtunit.config.BOARDS[B] and
