@@ -211,8 +211,8 @@ def test_cli_against_simulated_board(binary, tmp_path):
                            env=env, timeout=60)
         assert r.returncode == 0, r.stderr
         fields = dict(line.split(None, 1) for line in r.stdout.strip().splitlines())
-        assert int(fields["tri_capacity"]) == BOARD.tri_cap
-        assert int(fields["baud"]) == BOARD.baud
+        assert int(fields["tri_capacity"].split()[0]) == BOARD.tri_cap
+        assert int(fields["baud"].split()[0]) == BOARD.baud
         out = tmp_path / "sphere.png"
         r = subprocess.run(RTUNIT + ["render", "sphere:2", "--size", "32x24", "--out", str(out),
                                      "--port", url], capture_output=True, text=True, env=env,

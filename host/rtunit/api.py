@@ -366,11 +366,11 @@ class Session:
             The device reported an error or stopped answering.
         """
         from . import golden
+        from .mesh import transform_rays
 
         rays = check_rays(rays)
         if self.scene is None:
             raise RuntimeError("no scene uploaded: call upload() before trace()")
-        from .mesh import transform_rays
 
         prec, packed = self.precision, self.scene
         dev_rays, t_scale = transform_rays(rays, self._frame, unit_dirs=True)
@@ -392,7 +392,8 @@ class Session:
             with _bar(progress, len(recs), desc) as bar:
                 hits = self.device.trace(recs, progress=bar)
             after = self.device.stats()
-            rep["stats"] = {k: (after[k] - before[k]) % (1 << 32) for k in after}
+            rep["stats"] = {k: (after[k] - before[k]) % (1 << 8 * P.STATS_DTYPE[k].itemsize)
+                            for k in after}          # the counters wrap
             rep["clock_hz"] = self.info.clock_hz
         rep["wall_s"] = time.perf_counter() - t0
         res = golden.hits_from_words(hits, prec.fmt)
