@@ -491,7 +491,8 @@ class Session:
 
 def open(port: str | None = None, board: str = "sim", precision: str | None = None,
          intersector: str | None = None, timeout: float = DEFAULT_TIMEOUT,
-         baud: int = DEFAULT_BAUD, *, golden: bool = False, check: bool = True) -> Session:
+         baud: int = DEFAULT_BAUD, *, golden: bool = False, check: bool = True,
+         device_options: dict | None = None, simulator_options: dict | None = None) -> Session:
     """Open a device session (use it as a context manager).
 
     Parameters
@@ -512,6 +513,12 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
     golden : bool
         No device: the bit-exact golden model of ``board`` traces in numpy (slow: use for
         checks and small jobs; results equal the hardware's bit for bit).
+    device_options : dict, optional
+        More keyword arguments for :class:`rtunit.device.Device` (``retries``,
+        ``write_window``, ...).
+    simulator_options : dict, optional
+        More keyword arguments for the :class:`rtunit.simulator.Simulator` started without a
+        port (``extra_args``, ``max_seconds``, ...).
     check : bool
         Refuse a device whose configuration is not the requested one (or unknown) now; with
         False the session opens anyway (to read ``info``) and the error is raised when the
@@ -541,11 +548,12 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
         from .simulator import Simulator
 
         prec = resolve_precision(precision, intersector, board=board)
-        sim = Simulator(board=b, precision=sim_precision_name(prec)).start()
+        sim = Simulator(board=b, precision=sim_precision_name(prec),
+                        **(simulator_options or {})).start()
         port, baud = sim.url, b.baud
     dev = None
     try:
-        dev = Device(port, baud=baud, timeout=timeout)
+        dev = Device(port, baud=baud, timeout=timeout, **(device_options or {}))
         info = dev.info()
         try:
             prec = resolve_precision(precision, intersector, info=info, board=board)
@@ -567,7 +575,8 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
 
 
 def _open_kw(kw: dict) -> dict:
-    names = ("port", "board", "precision", "intersector", "timeout", "baud", "golden")
+    names = ("port", "board", "precision", "intersector", "timeout", "baud", "golden",
+             "device_options", "simulator_options")
     bad = set(kw) - set(names)
     if bad:
         raise TypeError(f"unexpected keyword arguments {sorted(bad)}; open() takes {names}")
@@ -585,7 +594,7 @@ def trace(scene, rays, any_hit: bool = False, *, progress=None, **open_kw) -> tu
     progress : see :meth:`Session.trace`
     **open_kw
         ``port``, ``board``, ``precision``, ``intersector``, ``timeout``, ``baud``,
-        ``golden`` of :func:`open`.
+        ``golden``, ``device_options``, ``simulator_options`` of :func:`open`.
 
     Returns
     -------
@@ -611,7 +620,7 @@ def render(scene, size=(100, 100), *, camera=None, progress=None, **open_kw):
     progress : see :meth:`Session.trace`
     **open_kw
         ``port``, ``board``, ``precision``, ``intersector``, ``timeout``, ``baud``,
-        ``golden`` of :func:`open`.
+        ``golden``, ``device_options``, ``simulator_options`` of :func:`open`.
 
     Returns
     -------

@@ -51,12 +51,19 @@ def _eprint(*a) -> None:
 def open_session(args, check: bool = True):
     """:func:`rtunit.api.open` with the command's device options (``--port``, ``--board``,
     ``--precision``, ``--intersector``, ``--timeout``, ``--baud``, ``--golden``); notes a
-    simulator it started on stderr."""
+    simulator it started on stderr.
+
+    A new device or simulator flag (added in ``device_opts``) goes into ``device_options``
+    (keyword arguments of rtunit.device.Device) or ``simulator_options`` (of
+    rtunit.simulator.Simulator) here, in one place."""
     from . import api
 
+    device_options: dict = {}
+    simulator_options: dict = {}
     s = api.open(port=args.port, board=args.board, precision=args.precision,
                  intersector=getattr(args, "intersector", None), timeout=args.timeout,
-                 baud=args.baud, golden=getattr(args, "golden", False), check=check)
+                 baud=args.baud, golden=getattr(args, "golden", False), check=check,
+                 device_options=device_options, simulator_options=simulator_options)
     if s.simulator is not None:
         _eprint(f"started simulated board '{s.board.name}' at {s.simulator.url}")
     return s
