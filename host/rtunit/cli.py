@@ -6,6 +6,9 @@ e.g. ``/dev/ttyUSB1`` for an iCEBreaker or ``socket://127.0.0.1:PORT`` for ``rtu
 The same code path serves both. Errors are one line on stderr and a non-zero exit; output
 files are written atomically (temporary file + rename), so a failed run leaves none behind.
 
+This module is a thin layer over the Python API (:mod:`rtunit.api`, docs/api.md): argument
+parsing, file input/output and messages; sessions, uploads, traces and images come from there.
+
 Commands
 --------
 ``rtunit sim [--board NAME] [--precision P] [--intersector mt|watertight] [--tcp-port N]``
