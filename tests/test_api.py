@@ -58,6 +58,8 @@ def test_bad_inputs_are_one_line_errors():
         rtunit.render("cube", size=(0, 4), golden=True)
     with pytest.raises(TypeError, match="open"):
         rtunit.trace("cube", np.zeros((1, 8)), prot="x")
+    with pytest.raises(ValueError, match="no port"):
+        rtunit.open("socket://127.0.0.1:1", golden=True)
 
 
 @pytest.mark.parametrize("prec", ["fp16", "fp20"])

@@ -275,6 +275,8 @@ class Session:
 
     @property
     def precision(self) -> cfg.Precision:
+        """The arithmetic configuration in use (raises :class:`ConfigurationError` for a
+        device opened with ``check=False`` whose format this host does not know)."""
         if isinstance(self._precision, Exception):
             raise self._precision
         return self._precision
@@ -539,6 +541,8 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
     """
     b = cfg.board(board)
     if golden:
+        if port is not None:
+            raise ValueError("golden=True runs the model on this host: it takes no port")
         prec = resolve_precision(precision, intersector, board=board)
         return Session(info=golden_info(b, prec), precision=prec, board=b)
     from .device import Device
