@@ -67,7 +67,7 @@ $(STAMP_VENV): requirements.txt pyproject.toml
 
 lock: ## recompile requirements.txt (pins + hashes, from PyPI) from requirements.in
 	$(PYTHON_SYS) -m venv $(BUILD)/piptools
-	$(BUILD)/piptools/bin/pip install --disable-pip-version-check -q pip-tools
+	$(BUILD)/piptools/bin/pip install --disable-pip-version-check -q pip-tools==7.7.0
 	$(BUILD)/piptools/bin/pip-compile -q --generate-hashes --allow-unsafe --strip-extras \
 	  --no-emit-index-url --no-emit-find-links -o requirements.txt requirements.in
 
