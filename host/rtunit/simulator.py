@@ -200,7 +200,7 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
         log_path = out / "build.log"
         with open(log_path, "w") as log:
             proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=out)
-            _show_build_status(proc, t0, est, quiet)
+            _show_build_status(proc, est, quiet)
         text = log_path.read_text(errors="replace")
         if proc.returncode != 0 or not binary.exists():
             errs = [ln for ln in text.splitlines() if ln.startswith("%Error")]
@@ -211,7 +211,7 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
     return binary
 
 
-def _show_build_status(proc: subprocess.Popen, t0: float, est: float, quiet: bool) -> None:
+def _show_build_status(proc: subprocess.Popen, est: float, quiet: bool) -> None:
     """Wait for the build ``proc``; on a terminal (or RTUNIT_PROGRESS=1) show the elapsed
     time against the estimate, redrawn once a second."""
     from .progress import progress_bar
