@@ -161,8 +161,8 @@ report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration
 	$(if $(QUICK),,$(MAKE) report-bitstreams)
 	$(PY) -m rtunit.report $(if $(QUICK),--quick --out $(BUILD)/report-quick/accuracy.md,) $(REPORT_ARGS)
 
-render: $(STAMP_VENV) ## render the built-in demo scene in the simulator
-	$(RTUNIT) render demo --size 64x64 --out $(BUILD)/demo.png
+render: $(STAMP_VENV) ## render the cornell effect scene (area light, mirror, glass) in the simulator
+	$(RTUNIT) render cornell --size 80x60 --out $(BUILD)/demo.png
 
 clean: ## remove build outputs (keeps .venv)
 	rm -rf $(BUILD)

@@ -315,8 +315,14 @@ def cmd_render(args) -> int:
     from .mesh import resolve_scene
     from .shade import normal_image, save_png
 
-    w, h = parse_size(args.size)
-    out = _check_out(args.out, ".png")
+    from .scenes import is_effect_scene
+
+    if args.plan or is_effect_scene(args.scene):     # lights and materials: rtunit.render
+        from .render.command import render_command
+
+        return render_command(args, open_device, _precision, _check_format)
+    w, h = parse_size(args.size or "100x100")
+    out = _check_out(args.out or "", ".png")
     mesh = resolve_scene(args.scene)
     rays = frame_mesh(mesh, aspect=w / h).rays(w, h)
     res, rep = _trace_on(args, mesh, rays, False, "render")
@@ -389,8 +395,10 @@ def _parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("render", help="render a normal-shaded image")
     sp.add_argument("scene", nargs="?", default="demo",
                     help="mesh file or built-in scene (default demo)")
-    sp.add_argument("--size", default="100x100", help="WxH (default 100x100)")
-    sp.add_argument("--out", required=True, help="output PNG")
+    sp.add_argument("--size", default=None, help="WxH (default: the scene's, else 100x100)")
+    sp.add_argument("--out", help="output PNG (required unless --plan)")
+    sp.add_argument("--plan", action="store_true", help="print the passes with estimated rays "
+                    "and board time for --board and --size; trace nothing on a device")
     device_opts(sp)
     sp.set_defaults(func=cmd_render)
     return p

@@ -62,12 +62,12 @@ class PassRecord:
 
     name: str
     rays: int = 0
-    batches: int = 0
     stats: dict = field(default_factory=dict)
+    batches: list = field(default_factory=list)     # (rays, stats) of every batch
 
     def add(self, n: int, stats: dict | None) -> None:
         self.rays += n
-        self.batches += 1
+        self.batches.append((n, dict(stats or {})))
         for k, v in (stats or {}).items():
             self.stats[k] = self.stats.get(k, 0) + v
 
@@ -178,7 +178,8 @@ class Renderer:
             if not parts:
                 break
             paths = _Paths.cat(parts)
-            res = {k: np.concatenate([r[k] for r in results]) for k in ("hit", "t", "u", "v", "prim")}
+            res = {k: np.concatenate([r[k] for r in results])
+                   for k in ("hit", "t", "u", "v", "prim")}
             wave = self._shade(paths, res, depth)
         return self.L.reshape(self.h, self.w, 3)
 

@@ -39,7 +39,8 @@ def read_gltf_json(path: Path) -> dict:
         doc = json.loads(data)
     except (ValueError, UnicodeDecodeError) as e:
         raise SceneError(f"{path}: JSON: {e}") from None
-    if not isinstance(doc, dict) or not str(doc.get("asset", {}).get("version", "")).startswith("2"):
+    version = str(doc.get("asset", {}).get("version", "")) if isinstance(doc, dict) else ""
+    if not version.startswith("2"):
         raise SceneError(f"{path}: asset.version: not a glTF 2.0 file")
     return doc
 

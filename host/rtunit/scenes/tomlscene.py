@@ -193,8 +193,9 @@ def load_toml_scene(path) -> "Scene":  # noqa: F821 - forward name for the docs
             raise c.err(f"{where}.source", str(e)) from None
         if "material" in mt:
             if mt["material"] not in names:
-                raise c.err(f"{where}.material", f"no material {mt['material']!r} in "
-                                                 f"[materials] (have: {', '.join(names) or 'none'})")
+                have = ", ".join(names) or "none"
+                raise c.err(f"{where}.material",
+                            f"no material {mt['material']!r} in [materials] (have: {have})")
             mi = names[mt["material"]]
         else:
             if default_mat is None:

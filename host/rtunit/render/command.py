@@ -1,0 +1,171 @@
+"""``rtunit render`` for scenes with lights and materials, and ``--plan``.
+
+The CLI calls :func:`render_command` for an effect scene (TOML, glTF, ``cornell``,
+``ground``) or with ``--plan``; a plain mesh or classic built-in keeps the normal-shaded path.
+The device comes in through the callables the CLI passes (``open_device(args)`` yielding
+``(device, simulator)``, ``precision_of(args, info)``, ``check_format(info, prec)``), so
+this module does not depend on how the CLI is organised.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .. import config as cfg
+from ..scenes import load_scene
+from . import cost
+from .passes import Renderer, plan, to_srgb8
+from .tracers import EmbreeTracer, GoldenTracer
+
+#: --plan counts rays at no more than this many pixels and scales up
+PLAN_MAX_PIXELS = 320 * 240
+#: rays per pass the golden model traces to count node visits and triangle tests in --plan
+PLAN_SAMPLE = 384
+
+
+def _eprint(*a) -> None:
+    print(*a, file=sys.stderr, flush=True)
+
+
+def size_of(args, scene) -> tuple[int, int]:
+    """``--size`` if given, else the scene's own size."""
+    if getattr(args, "size", None):
+        from ..cli import parse_size
+
+        return parse_size(args.size)
+    return scene.options.width, scene.options.height
+
+
+class _Sampling:
+    """Tracer wrapper keeping an evenly spaced sample of every pass's rays."""
+
+    def __init__(self, inner, keep: int):
+        self.inner, self.keep, self.kept = inner, keep, {}
+
+    def trace(self, rays, any_hit, label=""):
+        self.kept.setdefault(label, []).append(np.asarray(rays))
+        return self.inner.trace(rays, any_hit, label)
+
+    def sample(self, label) -> np.ndarray:
+        r = np.concatenate(self.kept[label])
+        step = max(1, len(r) // self.keep)
+        return r[::step][:self.keep]
+
+
+def plan_table(scene, board: cfg.Board, width: int, height: int,
+               precision: str | None = None) -> str:
+    """The passes ``scene`` calls for with estimated rays and projected board time.
+
+    Traces nothing on a device: the plan runs with the Embree tracer on the host (at most
+    PLAN_MAX_PIXELS pixels, scaled up) to count rays per pass, and the golden model traces
+    PLAN_SAMPLE rays of each pass to count node visits and triangle tests per ray.
+    """
+    prec = cfg.precision(precision or board.precision)
+    k = min(1.0, (PLAN_MAX_PIXELS / (width * height)) ** 0.5)
+    w, h = max(1, round(width * k)), max(1, round(height * k))
+    tr = _Sampling(EmbreeTracer(scene.mesh), PLAN_SAMPLE)
+    r = Renderer(scene, tr, prec.device_name, w, h)
+    r.render()
+    gold = GoldenTracer(scene.mesh, prec)
+    counts = {}
+    for name in r.records:
+        res, _ = gold.trace(tr.sample(name), name in ("shadow", "ao"), name)
+        counts[name] = (float(res["nodes"].mean()), float(res["tris"].mean()))
+    rs = cost.rows(r.records.values(), board, scale=(width * height) / (w * h),
+                   counts_from=counts)
+    title = (f"plan for {scene.name} at {width}x{height} on board {board.name} "
+             f"({prec.device_name}, {board.clock_hz / 1e6:g} MHz, {board.baud:,} baud): "
+             f"passes {', '.join(plan(scene))}\n(nothing traced on a device: rays counted by "
+             f"the Embree reference at {w}x{h}, node/triangle counts from the golden model "
+             f"on {PLAN_SAMPLE} rays per pass)")
+    return cost.format_table(rs, width, height, title)
+
+
+def check_counts(records) -> None:
+    """Raise RuntimeError unless the device's STATS rays_in equals the rays sent, per pass."""
+    for r in records:
+        got = r.stats.get("rays_in")
+        if got is not None and got != r.rays:
+            raise RuntimeError(f"pass {r.name}: device STATS counted {got} rays, "
+                               f"host sent {r.rays}")
+
+
+def render_command(args, open_device, precision_of, check_format) -> int:
+    """Render (or with ``args.plan`` plan) ``args.scene``; prints the per-pass table."""
+    from ..progress import Progress
+    from ..shade import save_png
+
+    scene = load_scene(args.scene)
+    w, h = size_of(args, scene)
+    if getattr(args, "plan", False):
+        board = cfg.board(args.board)
+        print(plan_table(scene, board, w, h, args.precision))
+        return 0
+    if not args.out or Path(args.out).suffix.lower() != ".png":
+        raise ValueError(f"--out {args.out}: expected a .png file name")
+    t0 = time.perf_counter()
+    if args.golden:
+        prec = precision_of(args, None)
+        r = Renderer(scene, GoldenTracer(scene.mesh, prec), prec.device_name, w, h)
+        img = r.render()
+        rs = cost.rows(r.records.values(), cfg.board(args.board))
+        where = f"golden model ({prec.device_name}), board time projected for {args.board}"
+    else:
+        from .device_tracer import DeviceTracer
+
+        with open_device(args) as (dev, _sim):
+            info = dev.info()
+            prec = precision_of(args, info)
+            check_format(info, prec)
+            tracer = DeviceTracer(dev, scene.mesh, prec, progress=Progress)
+            r = Renderer(scene, tracer, prec.device_name, w, h)
+            img = r.render()
+        check_counts(r.records.values())
+        rs = cost.rows(r.records.values(), cfg.board(args.board), clock_hz=info.clock_hz)
+        where = f"device {info.name} at {info.clock_hz / 1e6:g} MHz"
+    save_png(to_srgb8(img), args.out)
+    print(cost.format_table(rs, w, h, f"{scene.name} {w}x{h} on {where}: "
+                                      f"passes {', '.join(r.records)}"))
+    _eprint(f"rendered in {time.perf_counter() - t0:.1f} s wall")
+    print(f"wrote {args.out}")
+    return 0
+
+
+def main(argv=None) -> int:
+    """``python -m rtunit.render.command --fit BOARD``: fit cost.CORE_MODEL on a simulated
+    board from the STATS of every batch of the --scenes renders."""
+    import argparse
+
+    from ..device import Device
+    from ..simulator import Simulator
+    from .device_tracer import DeviceTracer
+
+    p = argparse.ArgumentParser(description="fit the busy-cycle model on a simulated board")
+    p.add_argument("--fit", default="sim", help="board to simulate (default sim)")
+    p.add_argument("--size", default="48x36")
+    p.add_argument("--scenes", default="cornell,ground:mirror",
+                   help="comma-separated scenes (they must fit the board)")
+    a = p.parse_args(argv)
+    board = cfg.board(a.fit)
+    prec = cfg.precision(board.precision)
+    w, h = (int(x) for x in a.size.split("x"))
+    recs = []
+    with Simulator(board=board, precision=prec.name) as sim, \
+            Device(sim.url, baud=board.baud, timeout=60) as dev:
+        for name in a.scenes.split(","):
+            s = load_scene(name)
+            r = Renderer(s, DeviceTracer(dev, s.mesh, prec), prec.device_name, w, h)
+            r.render()
+            recs.extend(r.records.values())
+            print(cost.format_table(cost.rows(r.records.values(), board,
+                                              clock_hz=board.clock_hz), w, h, name))
+    print("per_ray, per_node, per_tri =", cost.fit(recs))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

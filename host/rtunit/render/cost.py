@@ -1,0 +1,129 @@
+"""What each pass costs in board time: the per-pass table and the projection to boards.
+
+Measured (a device render): a pass's board time is the device's STATS ``cycles`` over the
+batches of the pass divided by its clock: the board's own time from the first ray received to
+the last hit sent, link and core together. ``busy_cycles`` is the part the core worked.
+
+Projected (``--plan``, the golden model, other boards): the core time is the estimated busy
+cycles over the clock, the link time is rays over the UART's rays/s
+(rtunit.boardreport.link_rays_per_second: 37-byte rays up, 25-byte hits down, 8N1); the
+device overlaps the two (credits keep rays queued while the core works), so the board time
+is the larger of them and the table says which one bounds it.
+
+Busy cycles are estimated from the golden model's node visits and triangle tests per ray
+(bit-exact with the device's counters) with the linear model :data:`CORE_MODEL`, fitted by
+least squares to the STATS of the simulated boards (``python -m rtunit.render.command --fit``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import config as cfg
+from ..boardreport import link_rays_per_second
+
+#: busy cycles per ray ~= per_ray + per_node * node visits + per_tri * triangle tests, by the
+#: core's configuration (fp32 default core: sim and ULX3S boards; fp20 with TRI_RF=1:
+#: iCEBreaker). Fitted by ``python -m rtunit.render.command --fit sim`` (cornell and
+#: ground:mirror, 32x24) and ``--fit icebreaker --scenes cornell``.
+CORE_MODEL: dict[str, tuple[float, float, float]] = {
+    "fp32": (84.0, 25.4, 124.2),
+    "icebreaker": (52.2, 25.3, 162.6),
+}
+
+
+def core_model(board: cfg.Board) -> tuple[float, float, float]:
+    """The busy-cycle model of ``board``'s core."""
+    return CORE_MODEL["icebreaker" if board.tri_rf else "fp32"]
+
+
+def estimate_busy(board: cfg.Board, rays: int, node_visits: float, tri_tests: float) -> float:
+    """Estimated busy cycles of ``rays`` rays doing ``node_visits`` and ``tri_tests`` in all."""
+    a, b, c = core_model(board)
+    return a * rays + b * node_visits + c * tri_tests
+
+
+@dataclass
+class CostRow:
+    """One pass in the table (rays_in is the device's own count; None when not measured)."""
+
+    name: str
+    rays: int
+    rays_in: int | None
+    node_visits: float
+    tri_tests: float
+    busy_cycles: float
+    link_s: float
+    core_s: float
+    board_s: float
+    measured: bool
+
+    @property
+    def bound(self) -> str:
+        return "link" if self.link_s >= self.core_s else "core"
+
+
+def rows(records, board: cfg.Board, clock_hz: float | None = None, scale: float = 1.0,
+         counts_from=None) -> list[CostRow]:
+    """Cost rows from a Renderer's PassRecords.
+
+    Parameters
+    ----------
+    records : iterable of rtunit.render.passes.PassRecord
+    board : rtunit.config.Board, the board the times are for
+    clock_hz : float, optional, the clock of the device that measured ``cycles`` (measured
+        board time is used when the records carry STATS ``cycles`` and this is given)
+    scale : float, multiplies the ray counts (a plan made at a smaller size)
+    counts_from : dict name -> (node visits per ray, tri tests per ray), optional; overrides
+        the records' counters (a plan's golden-model sample)
+    """
+    out = []
+    lrate = link_rays_per_second(board)
+    for r in records:
+        n = int(round(r.rays * scale))
+        st = r.stats
+        if counts_from and r.name in counts_from:
+            nv, tt = (x * n for x in counts_from[r.name])
+        else:
+            nv, tt = st.get("node_visits", 0) * scale, st.get("tri_tests", 0) * scale
+        measured = clock_hz is not None and "cycles" in st
+        busy = st["busy_cycles"] if measured else estimate_busy(board, n, nv, tt)
+        link_s = n / lrate
+        core_s = busy / (clock_hz if measured else board.clock_hz)
+        board_s = st["cycles"] / clock_hz if measured else max(link_s, core_s)
+        out.append(CostRow(r.name, n, st.get("rays_in") if measured else None, nv, tt, busy,
+                           link_s, core_s, board_s, measured))
+    return out
+
+
+def format_table(rs: list[CostRow], width: int, height: int, title: str) -> str:
+    """The per-pass table: rays, rays/pixel, busy cycles, link, core and board time, share."""
+    total = sum(r.board_s for r in rs) or float("nan")
+    px = width * height
+    head = (f"{title}\n{'pass':<11}{'rays':>10}{'rays/px':>9}{'STATS rays_in':>15}"
+            f"{'busy cycles':>14}{'link s':>9}{'core s':>9}{'board s':>9}{'share':>7}  bound")
+    lines = [head]
+    for r in rs:
+        lines.append(f"{r.name:<11}{r.rays:>10,}{r.rays / px:>9.2f}"
+                     f"{'' if r.rays_in is None else f'{r.rays_in:,}':>15}"
+                     f"{r.busy_cycles:>14,.0f}{r.link_s:>9.3f}{r.core_s:>9.3f}{r.board_s:>9.3f}"
+                     f"{r.board_s / total:>7.1%}  {r.bound}")
+    n = sum(r.rays for r in rs)
+    lines.append(f"{'total':<11}{n:>10,}{n / px:>9.2f}{'':>15}"
+                 f"{sum(r.busy_cycles for r in rs):>14,.0f}{sum(r.link_s for r in rs):>9.3f}"
+                 f"{sum(r.core_s for r in rs):>9.3f}{total:>9.3f}{1:>7.0%}")
+    kind = "measured (device STATS cycles / clock)" if rs and rs[0].measured else \
+        "projected: max(link, core); core from the golden model's node/triangle counts"
+    lines.append(f"board time {kind}")
+    return "\n".join(lines)
+
+
+def fit(records) -> tuple[float, float, float]:
+    """Least-squares (per_ray, per_node, per_tri) over the batches of measured PassRecords."""
+    st = [s for r in records for _, s in r.batches if s.get("rays_in")]
+    a = np.array([[s["rays_in"], s["node_visits"], s["tri_tests"]] for s in st], dtype=np.float64)
+    b = np.array([s["busy_cycles"] for s in st], dtype=np.float64)
+    sol, *_ = np.linalg.lstsq(a, b, rcond=None)
+    return tuple(float(x) for x in sol)

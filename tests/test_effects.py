@@ -1,0 +1,519 @@
+"""Scenes with lights and materials, the pass planner, and the effects (rtunit.scenes,
+rtunit.render).
+
+Most tests trace with the float64 Embree reference or the bit-exact golden model (which the
+RTL matches bit for bit, tests/test_rt_core.py); the tests marked by the ``sim`` fixture run
+the real RTL in the simulated board and check the passes against the device's STATS counters.
+Images are small (32x24 .. 64x48) to keep the suite short.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import textwrap
+
+import numpy as np
+import pytest
+
+from rtunit import config
+from rtunit.cli import main
+from rtunit.render import cost
+from rtunit.render.command import check_counts
+from rtunit.render.passes import MIN_WEIGHT, Renderer, plan, to_srgb8
+from rtunit.render.tracers import EmbreeTracer, GoldenTracer
+from rtunit.scenes import SceneError, load_scene
+from rtunit.scenes.model import face_normals
+from rtunit.shade import psnr
+from rtunit.simulator import ROOT
+
+W, H = 32, 24
+
+
+def render(scene, tracer=None, w=W, h=H, precision="fp32"):
+    r = Renderer(scene, tracer or EmbreeTracer(scene.mesh), precision, w, h)
+    return r.render(), r
+
+
+def toml_scene(tmp_path, text, name="s.toml"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+NO_LIGHT = """
+    [options]
+    size = [32, 24]
+    ambient = 1.0
+    [materials.red]
+    base_color = [0.8, 0.2, 0.2]
+    [[mesh]]
+    source = "cube"
+    material = "red"
+    [[mesh]]
+    source = "grid:4"
+    scale = 4
+    translate = [0, -1, 0]
+"""
+
+
+def primary_hits(scene, w=W, h=H):
+    """Embree primary hits: (camera rays, result)."""
+    rays = scene.camera.rays(w, h)
+    res, _ = EmbreeTracer(scene.mesh).trace(rays, False)
+    return rays, res
+
+
+# ------------------------------------------------------------------------------- planning
+
+
+def test_plan_follows_the_scene(tmp_path):
+    assert plan(load_scene("cornell")) == ["primary", "shadow", "reflection", "refraction"]
+    assert plan(load_scene("ground")) == ["primary", "shadow"]
+    assert plan(load_scene("ground:mirror")) == ["primary", "shadow", "reflection"]
+    assert plan(load_scene(toml_scene(tmp_path, NO_LIGHT))) == ["primary"]
+    s = load_scene("cornell")
+    s.options.ao_samples, s.options.indirect = 2, True
+    assert plan(s) == ["primary", "shadow", "reflection", "refraction", "ao", "indirect"]
+    s.options.max_depth = 0
+    assert plan(s) == ["primary", "shadow", "ao"]
+
+
+def test_no_light_and_no_specular_trace_only_what_is_planned(tmp_path):
+    img, r = render(load_scene(toml_scene(tmp_path, NO_LIGHT)), GoldenTracer(
+        load_scene(toml_scene(tmp_path, NO_LIGHT)).mesh))
+    assert list(r.records) == ["primary"] and r.records["primary"].rays == W * H
+    _, r = render(load_scene("ground"))
+    assert set(r.records) == {"primary", "shadow"}
+
+
+def test_secondary_rays_only_from_hits_that_need_them():
+    """max_depth 1: one reflection ray per mirror or glass primary hit, one refraction ray per
+    glass hit without total internal reflection, shadow rays only from surfaces facing a
+    light sample."""
+    s = load_scene("cornell")
+    s.options.max_depth = 1
+    rays, res = primary_hits(s)
+    kinds = s.kinds()[np.where(res["hit"], res["prim"], 0)]
+    mirror = res["hit"] & (kinds == "mirror")
+    glass = res["hit"] & (kinds == "glass")
+    _, r = render(s)
+    assert r.records["reflection"].rays == mirror.sum() + glass.sum()
+    assert 0 < r.records["refraction"].rays <= glass.sum()
+    # primary only: shadow rays at most one per light sample from each diffuse hit below
+    # the light (the ceiling faces away from the downward-emitting area light; mirror and
+    # glass hits have no diffuse part)
+    diffuse = res["hit"] & (kinds == "diffuse")
+    n = s.lights[0].n_samples
+    s2 = load_scene("cornell")
+    s2.options.max_depth = 0
+    _, r0 = render(s2)
+    p = rays[:, 0:3] + res["t"][:, None] * rays[:, 3:6]
+    below_light = diffuse & (p[:, 1] < 0.995)
+    assert r0.records["shadow"].rays <= n * below_light.sum()
+    assert r0.records["shadow"].rays >= 0.5 * n * below_light.sum()
+
+
+# ------------------------------------------------------------------------------- effects
+
+
+def test_shadowed_ground_is_darker_than_lit_ground_at_the_same_distance():
+    s = load_scene("ground")
+    img, _ = render(s, w=64, h=48)
+    rays, res = primary_hits(s, 64, 48)
+    ground = res["hit"] & (s.face_material[np.where(res["hit"], res["prim"], 0)] == 0)
+    p = rays[:, 0:3] + res["t"][:, None] * rays[:, 3:6]
+    light = s.lights[0].position
+    p = np.where(ground[:, None], p, 0.0)
+    to_l = light - p
+    dist = np.linalg.norm(to_l, axis=1)
+    sh = np.concatenate([p + 1e-4 * np.array([0, 1, 0]), to_l / dist[:, None],
+                         np.zeros((len(p), 1)), dist[:, None]], axis=1)
+    blocked, _ = EmbreeTracer(s.mesh).trace(np.where(ground[:, None], sh, rays), True)
+    lum = img.reshape(-1, 3).mean(axis=1)
+    lit, shadowed = ground & ~blocked["hit"], ground & blocked["hit"]
+    assert shadowed.sum() > 10 and lit.sum() > 10
+    bins = np.digitize(dist, np.linspace(dist[ground].min(), dist[ground].max(), 8))
+    compared = 0
+    for b in np.unique(bins[shadowed]):
+        a, c = shadowed & (bins == b), lit & (bins == b)
+        if a.sum() >= 2 and c.sum() >= 2:
+            assert lum[a].mean() < 0.5 * lum[c].mean(), b
+            compared += 1
+    assert compared >= 1
+
+
+def test_mirror_shows_the_reflected_wall_colour():
+    s = load_scene("cornell")
+    img, _ = render(s, w=64, h=48)
+    rays, res = primary_hits(s, 64, 48)
+    prim = np.where(res["hit"], res["prim"], 0)
+    mirror = res["hit"] & (s.kinds()[prim] == "mirror")
+    d = rays[:, 3:6]
+    n = face_normals(s.mesh.vertices, s.mesh.faces)[prim]
+    refl = d - 2 * np.einsum("ij,ij->i", d, n)[:, None] * n
+    p = rays[:, 0:3] + res["t"][:, None] * d + 1e-4 * n
+    r2 = np.concatenate([p, refl, np.zeros((len(p), 1)), np.full((len(p), 1), np.inf)], axis=1)
+    sec, _ = EmbreeTracer(s.mesh).trace(r2, False)
+    names = np.array([m.name for m in s.materials])[s.face_material[np.where(sec["hit"],
+                                                                           sec["prim"], 0)]]
+    px = img.reshape(-1, 3)
+    sees_red = mirror & sec["hit"] & (names == "red")
+    sees_green = mirror & sec["hit"] & (names == "green")
+    assert sees_red.sum() >= 3 and sees_green.sum() >= 3
+    assert (px[sees_red, 0] > 1.5 * px[sees_red, 1]).mean() > 0.8
+    assert (px[sees_green, 1] > 1.5 * px[sees_green, 0]).mean() > 0.8
+
+
+def test_glass_carries_light_through_refraction():
+    s = load_scene("cornell")
+    _, res = primary_hits(s)
+    glass = (res["hit"] & (s.kinds()[np.where(res["hit"], res["prim"], 0)] == "glass"))
+    img, r = render(s)
+    s.options.max_depth = 0
+    flat, _ = render(s)
+    lum, lum0 = img.reshape(-1, 3).mean(1), flat.reshape(-1, 3).mean(1)
+    assert glass.sum() > 5 and r.records["refraction"].rays > 0
+    assert lum0[glass].max() < 0.02 and lum[glass].mean() > 0.05
+
+
+def test_soft_shadow_from_area_light_samples():
+    """One sample gives a hard shadow (two levels per surface point); 16 give a penumbra."""
+    def shadow_fractions(n):
+        s = load_scene(f"cornell:{n}")
+        s.options.max_depth = 0
+        s.options.ambient = 0.0
+        img, r = render(s, w=48, h=36)
+        return img, r
+    hard, rh = shadow_fractions(1)
+    soft, rs = shadow_fractions(16)
+    assert rs.records["shadow"].rays > 10 * rh.records["shadow"].rays
+    floor_dark_hard = (hard.mean(axis=2) == 0).sum()
+    floor_dark_soft = (soft.mean(axis=2) == 0).sum()
+    assert floor_dark_soft < floor_dark_hard          # the umbra shrinks, a penumbra appears
+
+
+def test_ambient_occlusion_darkens_near_contact(tmp_path):
+    p = toml_scene(tmp_path, NO_LIGHT.replace("ambient = 1.0", "ambient = 1.0\nao_samples = 8\n"
+                                              "ao_radius = 0.8"))
+    s = load_scene(p)
+    img, r = render(s, w=48, h=36)
+    rays, res = primary_hits(s, 48, 36)
+    pt = rays[:, 0:3] + res["t"][:, None] * rays[:, 3:6]
+    ground = res["hit"] & (np.abs(pt[:, 1] + 1) < 1e-6)
+    gap = np.max(np.abs(pt[:, [0, 2]]), axis=1) - 1          # distance outside the cube base
+    lum = img.reshape(-1, 3).mean(1)
+    near, far = ground & (gap > 0) & (gap < 0.3), ground & (gap > 1.5)
+    assert near.sum() > 3 and far.sum() > 3
+    assert lum[near].mean() < 0.8 * lum[far].mean()
+    assert r.records["ao"].rays <= 8 * res["hit"].sum()
+
+
+def test_indirect_light_reaches_the_ceiling():
+    s = load_scene("cornell")
+    s.options.ambient = 0.0
+    s.options.max_depth = 1
+    base, _ = render(s)
+    s.options.indirect, s.options.spp = True, 4
+    ind, r = render(s)
+    rays, res = primary_hits(s)
+    pt = rays[:, 0:3] + res["t"][:, None] * rays[:, 3:6]
+    ceiling = res["hit"] & (pt[:, 1] > 0.999)
+    assert ceiling.sum() > 5
+    assert base.reshape(-1, 3)[ceiling].max() == 0           # no direct light up there
+    assert ind.reshape(-1, 3)[ceiling].mean() > 0.005
+    assert r.records["indirect"].rays > 0
+
+
+@pytest.mark.parametrize("name", ["cornell", "ground:mirror"])
+def test_golden_fp32_image_against_the_reference(name):
+    s = load_scene(name)
+    ref, _ = render(s)
+    img, r = render(s, GoldenTracer(s.mesh, "fp32"))
+    assert psnr(to_srgb8(img), to_srgb8(ref)) >= 40.0
+    assert set(r.records) == set(plan(s))
+
+
+def test_random_sequences_do_not_depend_on_ray_order():
+    """Same keys -> same samples: the reference and a tracer returning hits for reversed
+    batches agree exactly."""
+    s = load_scene("cornell:2")
+
+    class Reversed(EmbreeTracer):
+        def trace(self, rays, any_hit, label=""):
+            res, st = super().trace(rays[::-1], any_hit, label)
+            return {k: v[::-1] for k, v in res.items()}, st
+    a, _ = render(s)
+    b, _ = render(s, Reversed(s.mesh))
+    assert np.array_equal(a, b)
+
+
+def test_min_weight_culls_paths():
+    assert 0 < MIN_WEIGHT < 1 / 255
+
+
+# ------------------------------------------------------------------------------- formats
+
+
+def test_toml_scene_renders_through_the_cli(tmp_path, capsys):
+    p = toml_scene(tmp_path, """
+        [options]
+        size = [32, 24]
+        max_depth = 2
+        background = [0.1, 0.1, 0.2]
+        [camera]
+        eye = [0, 2, 5]
+        target = [0, 0, 0]
+        fov = 40
+        [materials.chrome]
+        base_color = [0.9, 0.9, 0.9]
+        metallic = 1.0
+        roughness = 0.0
+        [materials.floor]
+        base_color = [0.5, 0.6, 0.5]
+        [[mesh]]
+        source = "sphere:2"
+        material = "chrome"
+        smooth = true
+        [[mesh]]
+        source = "grid:4"
+        material = "floor"
+        scale = 3
+        translate = [0, -1, 0]
+        [[light]]
+        type = "spot"
+        position = [0, 4, 0]
+        direction = [0, -1, 0]
+        inner_angle = 20
+        outer_angle = 35
+        intensity = 30
+        [[light]]
+        type = "directional"
+        direction = [-1, -1, -1]
+        intensity = 0.5
+        [[light]]
+        type = "sphere"
+        position = [2, 2, 2]
+        radius = 0.3
+        samples = 2
+    """)
+    s = load_scene(p)
+    assert [li.kind for li in s.lights] == ["spot", "directional", "sphere"]
+    assert s.options.width == 32 and s.materials[0].kind == "mirror"
+    out = tmp_path / "t.png"
+    code = main(["render", str(p), "--golden", "--out", str(out)])
+    text = capsys.readouterr().out
+    assert code == 0 and out.exists()
+    for name in ("primary", "shadow", "reflection"):
+        assert name in text
+    assert "refraction" not in text
+
+
+def _gltf(tmp_path, light_index=0, extra_nodes=()):
+    """A hand-written glTF 2.0 file: a ground quad and a glass triangle pair, a camera node
+    and a point light under a translated parent node."""
+    pos = np.array([[-2, 0, -2], [2, 0, -2], [2, 0, 2], [-2, 0, 2]], dtype=np.float32)
+    idx = np.array([0, 2, 1, 0, 3, 2], dtype=np.uint16)
+    blob = pos.tobytes() + idx.tobytes()
+    doc = {
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_transmission"],
+        "extensions": {"KHR_lights_punctual": {"lights": [
+            {"type": "point", "color": [1, 0.9, 0.8], "intensity": 3.0}]}},
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 3, 4] + list(extra_nodes)}],
+        "nodes": [
+            {"name": "ground", "mesh": 0},
+            {"name": "lift", "translation": [0, 1, 0], "children": [2]},
+            {"name": "lamp", "translation": [0.5, 1, 0],
+             "extensions": {"KHR_lights_punctual": {"light": light_index}}},
+            {"name": "cam", "camera": 0, "translation": [0, 1, 4]},
+            {"name": "pane", "mesh": 1, "translation": [0, 0.5, 0], "scale": [0.2, 1, 0.2],
+             "rotation": [0.7071068, 0, 0, 0.7071068]},
+        ],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}],
+        "meshes": [{"name": "quad", "primitives": [
+                        {"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]},
+                   {"name": "quad2", "primitives": [
+                        {"attributes": {"POSITION": 0}, "indices": 1, "material": 1}]}],
+        "materials": [
+            {"name": "floor", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.6, 0.2, 1],
+                                                       "metallicFactor": 0.0}},
+            {"name": "glass", "pbrMetallicRoughness": {"metallicFactor": 0.0,
+                                                       "roughnessFactor": 0.0},
+             "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
+                            "KHR_materials_ior": {"ior": 1.45}}}],
+        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64,"
+                     + base64.b64encode(blob).decode()}],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
+                        {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                       "min": [-2, 0, -2], "max": [2, 0, 2]},
+                      {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}],
+    }
+    p = tmp_path / "scene.gltf"
+    p.write_text(json.dumps(doc))
+    return p
+
+
+def test_gltf_scene_with_a_point_light(tmp_path, capsys):
+    s = load_scene(_gltf(tmp_path))
+    assert len(s.lights) == 1 and s.lights[0].kind == "point"
+    assert np.allclose(s.lights[0].position, [0.5, 2, 0])       # parent translation applied
+    assert np.allclose(s.camera.eye, [0, 1, 4]) and np.allclose(s.camera.target, [0, 1, 3])
+    assert s.camera.yfov_deg == pytest.approx(np.rad2deg(0.8))
+    kinds = sorted(m.kind for m in s.materials)
+    assert kinds == ["diffuse", "glass"]
+    floor = next(m for m in s.materials if m.name == "floor")
+    assert np.allclose(floor.base_color, [0.2, 0.6, 0.2], atol=0.01)
+    glass = next(m for m in s.materials if m.name == "glass")
+    assert glass.ior == pytest.approx(1.45)
+    lo, hi = s.mesh.bounds()
+    assert hi[1] == pytest.approx(0.5 + 0.2 * 2, abs=1e-6)     # pane rotated upright, scaled
+    img, r = render(s)
+    assert set(r.records) == {"primary", "shadow", "reflection", "refraction"}
+    lum = img.mean(axis=2)
+    assert lum.max() > 0.05
+    out = tmp_path / "g.png"
+    assert main(["render", str(tmp_path / "scene.gltf"), "--golden", "--size", "24x16",
+                 "--out", str(out)]) == 0
+    assert out.exists()
+
+
+@pytest.mark.parametrize("text, words", [
+    ("[[mesh]]\nsource = 'cube'\n[[light]]\ntype = 'laser'\nposition = [0, 1, 0]\n",
+     ["light[0].type", "laser"]),
+    ("[[mesh]]\nsource = 'nosuch.ply'\n", ["mesh[0].source", "nosuch.ply"]),
+    ("[[mesh]]\nsource = 'cube'\nmaterial = 'gold'\n", ["mesh[0].material", "gold"]),
+    ("[options]\nsize = [0, 3]\n[[mesh]]\nsource = 'cube'\n", ["options.size"]),
+    ("[[mesh]]\nsource = 'cube'\ncolour = 1\n", ["mesh[0]", "unknown key 'colour'"]),
+    ("[materials.m]\nmetallic = 2\n[[mesh]]\nsource = 'cube'\n", ["materials.m.metallic"]),
+    ("[[light]]\ntype = 'point'\n", ["mesh", "at least one"]),
+    ("[[mesh]]\nsource = 'cube'\n[[light]]\ntype = 'point'\n", ["light[0]", "position"]),
+    ("[camera]\neye = [1, 2]\ntarget = [0, 0, 0]\n[[mesh]]\nsource = 'cube'\n",
+     ["camera.eye", "3"]),
+    ("this is not toml = = \n", ["not valid TOML"]),
+])
+def test_toml_errors_name_file_element_problem(tmp_path, capsys, text, words):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(SceneError) as e:
+        load_scene(p)
+    msg = str(e.value)
+    assert msg.startswith(str(p)) and "\n" not in msg
+    for w in words:
+        assert w in msg, msg
+    code = main(["render", str(p), "--golden", "--out", str(tmp_path / "x.png")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1 and "bad.toml" in err[0]
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_gltf_errors_name_file_element_problem(tmp_path):
+    with pytest.raises(SceneError, match=r"scene\.gltf: nodes\[2\]\.extensions"
+                                         r"\.KHR_lights_punctual: light index 5"):
+        load_scene(_gltf(tmp_path, light_index=5))
+    p = tmp_path / "v1.gltf"
+    p.write_text(json.dumps({"asset": {"version": "1.0"}}))
+    with pytest.raises(SceneError, match=r"v1\.gltf: asset\.version"):
+        load_scene(p)
+    with pytest.raises(SceneError, match=r"nodes\[9\]: node index out of range"):
+        load_scene(_gltf(tmp_path, extra_nodes=[9]))
+
+
+def test_plain_mesh_stays_normal_shaded(tmp_path):
+    s = load_scene("sphere:1")
+    assert s.plain and not s.lights
+
+
+# ------------------------------------------------------------------------------- --plan
+
+
+def test_plan_prints_passes_and_opens_no_device(tmp_path, capsys):
+    # a port nobody listens on: --plan must not open it
+    code = main(["render", "cornell", "--plan", "--board", "icebreaker", "--size", "40x30",
+                 "--port", "socket://127.0.0.1:9"])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    for name in ("primary", "shadow", "reflection", "refraction"):
+        assert f"\n{name} " in out
+    assert "ao " not in out and "indirect" not in out
+    assert "icebreaker" in out and "fp20" in out and "link" in out
+
+
+def test_cost_rows_are_link_or_core_bound():
+    board = config.BOARDS["ulx3s-85f"]
+    from rtunit.render.passes import PassRecord
+
+    rec = PassRecord("primary")
+    rec.add(1000, {"rays_in": 1000, "node_visits": 6000, "tri_tests": 2000})
+    row = cost.rows([rec], board)[0]
+    assert row.link_s == pytest.approx(1000 / cost.link_rays_per_second(board))
+    assert row.board_s == max(row.link_s, row.core_s)
+    assert row.bound == "link"
+
+
+# ------------------------------------------------------------------------------- device
+
+TOP = ROOT / "rtl" / "rtunit_top.v"
+
+
+@pytest.fixture(scope="module")
+def dev():
+    from rtunit.device import Device
+    from rtunit.simulator import Simulator
+
+    board = config.BOARDS["sim"]
+    with Simulator(board=board, precision=board.precision) as sim, \
+            Device(sim.url, baud=board.baud, timeout=60) as d:
+        yield d
+
+
+def device_render(dev, scene, w=W, h=H):
+    from rtunit.render.device_tracer import DeviceTracer
+
+    prec = config.precision("fp32")
+    r = Renderer(scene, DeviceTracer(dev, scene.mesh, prec), prec.device_name, w, h)
+    img = r.render()
+    check_counts(r.records.values())
+    return img, r
+
+
+def test_device_no_lights_means_no_shadow_rays(dev, tmp_path):
+    s = load_scene(toml_scene(tmp_path, NO_LIGHT))
+    dev.stats(clear=True)
+    _, r = device_render(dev, s)
+    assert list(r.records) == ["primary"]
+    assert r.records["primary"].stats["rays_in"] == W * H
+    # the tracer clears the counters before each batch: still the primary batch's count, so
+    # no shadow (or any other) batch reached the device after it
+    assert dev.stats()["rays_in"] == W * H
+
+
+def test_device_no_mirror_or_glass_means_no_secondary_rays(dev, tmp_path):
+    s = load_scene(toml_scene(tmp_path, NO_LIGHT + """
+        [[light]]
+        type = "point"
+        position = [2, 3, 2]
+        intensity = 20
+    """))
+    img, r = device_render(dev, s, 24, 18)
+    assert set(r.records) == {"primary", "shadow"}
+    assert r.records["primary"].stats["rays_in"] == 24 * 18
+    assert r.records["shadow"].stats["rays_in"] == r.records["shadow"].rays > 0
+
+
+def test_device_cornell_matches_the_reference(dev):
+    s = load_scene("cornell")
+    img, r = device_render(dev, s)
+    ref, rr = render(s)
+    db = psnr(to_srgb8(img), to_srgb8(ref))
+    print(f"\n[effects] cornell {W}x{H} fp32 device vs float64 reference: {db:.1f} dB")
+    assert db >= 40.0
+    assert set(r.records) == {"primary", "shadow", "reflection", "refraction"}
+    for name, rec in r.records.items():
+        assert rec.stats["rays_in"] == rec.rays
+        assert rec.stats["busy_cycles"] > 0 and rec.stats["cycles"] >= rec.stats["busy_cycles"]
+    table = cost.format_table(cost.rows(r.records.values(), config.BOARDS["sim"],
+                                        clock_hz=12e6), W, H, "cornell")
+    assert "measured" in table
