@@ -56,15 +56,14 @@ class _Sampling:
         return r[::step][:self.keep]
 
 
-def plan_table(scene, board: cfg.Board, width: int, height: int,
-               precision: str | None = None) -> str:
-    """The passes ``scene`` calls for with estimated rays and projected board time.
+def plan_rows(scene, board: cfg.Board, width: int, height: int, prec: cfg.Precision):
+    """Projected cost rows of ``scene``'s passes on ``board`` (see :func:`plan_table`).
 
-    Traces nothing on a device: the plan runs with the Embree tracer on the host (at most
-    PLAN_MAX_PIXELS pixels, scaled up) to count rays per pass, and the golden model traces
-    PLAN_SAMPLE rays of each pass to count node visits and triangle tests per ray.
+    Returns
+    -------
+    rows : list of cost.CostRow
+    (w, h) : the size the rays were counted at
     """
-    prec = cfg.precision(precision or board.precision)
     k = min(1.0, (PLAN_MAX_PIXELS / (width * height)) ** 0.5)
     w, h = max(1, round(width * k)), max(1, round(height * k))
     tr = _Sampling(EmbreeTracer(scene.mesh), PLAN_SAMPLE)
@@ -77,6 +76,19 @@ def plan_table(scene, board: cfg.Board, width: int, height: int,
         counts[name] = (float(res["nodes"].mean()), float(res["tris"].mean()))
     rs = cost.rows(r.records.values(), board, scale=(width * height) / (w * h),
                    counts_from=counts)
+    return rs, (w, h)
+
+
+def plan_table(scene, board: cfg.Board, width: int, height: int,
+               precision: str | None = None) -> str:
+    """The passes ``scene`` calls for with estimated rays and projected board time.
+
+    Traces nothing on a device: the plan runs with the Embree tracer on the host (at most
+    PLAN_MAX_PIXELS pixels, scaled up) to count rays per pass, and the golden model traces
+    PLAN_SAMPLE rays of each pass to count node visits and triangle tests per ray.
+    """
+    prec = cfg.precision(precision or board.precision)
+    rs, (w, h) = plan_rows(scene, board, width, height, prec)
     title = (f"plan for {scene.name} at {width}x{height} on board {board.name} "
              f"({prec.device_name}, {board.clock_hz / 1e6:g} MHz, {board.baud:,} baud): "
              f"passes {', '.join(plan(scene))}\n(nothing traced on a device: rays counted by "

@@ -192,10 +192,12 @@ class Renderer:
         if not len(hp):
             return {}
         prim = np.asarray(res["prim"])[hit].astype(np.int64)
-        t = np.asarray(res["t"], dtype=np.float64)[hit]
         u = np.asarray(res["u"], dtype=np.float64)[hit]
         v = np.asarray(res["v"], dtype=np.float64)[hit]
-        p = hp.o + t[:, None] * hp.d
+        # the hit point from the barycentrics lies on the triangle: the error of the device's
+        # t (large in the narrow formats) moves it along the surface, never off it
+        c = sc.mesh.vertices[sc.mesh.faces[prim]]
+        p = (1 - u - v)[:, None] * c[:, 0] + u[:, None] * c[:, 1] + v[:, None] * c[:, 2]
         ng = self.ng[prim]
         front = np.einsum("ij,ij->i", ng, hp.d) < 0
         ngf = np.where(front[:, None], ng, -ng)                 # faces the incoming ray
