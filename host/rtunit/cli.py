@@ -392,7 +392,8 @@ def _parser() -> argparse.ArgumentParser:
     device_opts(sp)
     sp.set_defaults(func=cmd_trace)
 
-    sp = sub.add_parser("render", help="render a normal-shaded image")
+    sp = sub.add_parser("render", help="render a mesh normal-shaded, or a scene with lights "
+                        "and materials (docs/effects.md)")
     sp.add_argument("scene", nargs="?", default="demo",
                     help="mesh file or built-in scene (default demo)")
     sp.add_argument("--size", default=None, help="WxH (default: the scene's, else 100x100)")

@@ -5,7 +5,8 @@ the planner. The scene is uploaded once; each ``trace`` clears the device's STAT
 streams the batch (credits, ids and the any-hit flag as rtunit.device.Device does) and reads
 the counters back, so every pass's cost is what the device measured. Narrow formats (fp20,
 fp16) trace in the device frame of rtunit.mesh.Mesh.device_frame (centred, scaled by a power
-of two); t, u, v and prim are unchanged by it.
+of two; rtunit.render.tracers.to_device_frame also makes the directions unit there and
+scales t back).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 
 from .. import golden
 from ..bvh import scene_words
+from .tracers import from_device_frame, to_device_frame
 
 
 class DeviceTracer:
@@ -41,7 +43,7 @@ class DeviceTracer:
         self.n_tris, self.n_records = packed.n_tris, packed.n_records
 
     def trace(self, rays, any_hit: bool, label: str = "") -> tuple[dict, dict]:
-        _, r = self.mesh.device_frame(np.asarray(rays, dtype=np.float64), self.fmt.exp_w)
+        r, scale = to_device_frame(self.mesh, rays, self.fmt.exp_w)
         recs = golden.rays_to_words(r, self.fmt, any_hit=any_hit)
         self.dev.stats(clear=True)
         if self.progress is not None:
@@ -50,4 +52,4 @@ class DeviceTracer:
         else:
             hits = self.dev.trace(recs)
         stats = self.dev.stats()
-        return golden.hits_from_words(hits, self.fmt), stats
+        return from_device_frame(golden.hits_from_words(hits, self.fmt), scale), stats

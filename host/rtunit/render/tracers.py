@@ -22,6 +22,35 @@ from .. import golden
 from ..bvh import scene_words
 
 
+def to_device_frame(mesh, rays: np.ndarray, exp_w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rays in the device frame of ``mesh`` (rtunit.mesh.Mesh.device_frame) for a format with
+    ``exp_w`` exponent bits, with unit directions there.
+
+    The device frame scales a narrow format's scene to about 32 units; unit directions keep
+    the intersector's products (about position x direction x edge) inside fp16's range,
+    which directions scaled with the scene overflow. t then scales too.
+
+    Returns
+    -------
+    rays : (N, 8) float64 in the device frame
+    scale : (N,) float64, device t = scene t * scale
+    """
+    _, r = mesh.device_frame(np.asarray(rays, dtype=np.float64), exp_w)
+    if exp_w >= 8:
+        return r, np.ones(len(r))
+    s = np.linalg.norm(r[:, 3:6], axis=1)
+    s = np.where(s > 0, s, 1.0)
+    r[:, 3:6] /= s[:, None]
+    r[:, 6:8] *= s[:, None]
+    return r, s
+
+
+def from_device_frame(res: dict, scale: np.ndarray) -> dict:
+    """Undo :func:`to_device_frame`'s scaling of t in a decoded result."""
+    res["t"] = np.asarray(res["t"], dtype=np.float64) / scale
+    return res
+
+
 class EmbreeTracer:
     """The reference: Embree finds the hit triangle, float64 gives its t, u, v."""
 
@@ -32,8 +61,12 @@ class EmbreeTracer:
         self._scene = None
 
     def trace(self, rays, any_hit: bool, label: str = "") -> tuple[dict, dict]:
-        from embreex import rtcore_scene as rtcs
-        from embreex.mesh_construction import TriangleMesh
+        try:
+            from embreex import rtcore_scene as rtcs
+            from embreex.mesh_construction import TriangleMesh
+        except ImportError:
+            raise RuntimeError("the reference tracer (and --plan) needs embreex: "
+                               "pip install embreex") from None
 
         r = np.asarray(rays, dtype=np.float64)
         n = len(r)
@@ -86,10 +119,10 @@ class GoldenTracer:
                                   quantized=self.prec.quantized)
 
     def trace(self, rays, any_hit: bool, label: str = "") -> tuple[dict, dict]:
-        _, r = self.mesh.device_frame(np.asarray(rays, dtype=np.float64), self.fmt.exp_w)
+        r, scale = to_device_frame(self.mesh, rays, self.fmt.exp_w)
         recs = golden.rays_to_words(r, self.fmt, any_hit=any_hit)
         hits = golden.trace(self.packed.node_words, self.packed.tri_words, recs, self.fmt,
                             intersector=self.prec.intersector, quantized=self.prec.quantized)
-        res = golden.hits_from_words(hits, self.fmt)
+        res = from_device_frame(golden.hits_from_words(hits, self.fmt), scale)
         return res, {"rays_in": len(r), "node_visits": int(res["nodes"].sum()),
                      "tri_tests": int(res["tris"].sum())}

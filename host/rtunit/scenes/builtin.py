@@ -27,11 +27,18 @@ RED = np.array([0.63, 0.065, 0.05])
 GREEN = np.array([0.14, 0.45, 0.091])
 
 
-def _quad(p, eu, ev) -> tuple[np.ndarray, np.ndarray]:
-    """Two triangles ``p, p + eu, p + eu + ev, p + ev`` (normal along eu x ev)."""
+def _quad(p, eu, ev, n: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """The parallelogram ``p + a eu + b ev`` (a, b in [0, 1]) as an n x n grid of cells, two
+    triangles each, normal along eu x ev. Small triangles keep fp16's products (edge x edge x
+    distance) in range in the device frame."""
     p, eu, ev = (np.asarray(x, dtype=np.float64) for x in (p, eu, ev))
-    v = np.array([p, p + eu, p + eu + ev, p + ev])
-    return v, np.array([[0, 1, 2], [0, 2, 3]], dtype=np.int64)
+    s = np.linspace(0.0, 1.0, n + 1)
+    a, b = np.meshgrid(s, s, indexing="ij")
+    v = p + a.reshape(-1, 1) * eu + b.reshape(-1, 1) * ev
+    i, j = np.meshgrid(np.arange(n), np.arange(n), indexing="ij")
+    q = (i * (n + 1) + j).reshape(-1)
+    f = np.concatenate([np.stack([q, q + n + 1, q + n + 2], 1), np.stack([q, q + n + 2, q + 1], 1)])
+    return v, f.astype(np.int64)
 
 
 def cornell(samples: int | None = None) -> Scene:
