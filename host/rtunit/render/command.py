@@ -94,6 +94,9 @@ def plan_table(scene, board: cfg.Board, width: int, height: int,
              f"passes {', '.join(plan(scene))}\n(nothing traced on a device: rays counted by "
              f"the Embree reference at {w}x{h}, node/triangle counts from the golden model "
              f"on {PLAN_SAMPLE} rays per pass)")
+    if scene.mesh.n_tris > board.tri_cap:
+        title += (f"\nnote: {scene.mesh.n_tris:,} triangles do not fit {board.name}'s "
+                  f"{board.tri_cap:,}-triangle scene memory (decimate the mesh to render there)")
     return cost.format_table(rs, width, height, title)
 
 
