@@ -517,3 +517,51 @@ def test_device_cornell_matches_the_reference(dev):
     table = cost.format_table(cost.rows(r.records.values(), config.BOARDS["sim"],
                                         clock_hz=12e6), W, H, "cornell")
     assert "measured" in table
+
+
+def test_spot_light_lights_only_its_cone(tmp_path):
+    s = load_scene(toml_scene(tmp_path, """
+        [options]
+        ambient = 0.0
+        [camera]
+        eye = [0, 6, 0.01]
+        target = [0, 0, 0]
+        fov = 60
+        [[mesh]]
+        source = "grid:8"
+        scale = 4
+        [[light]]
+        type = "spot"
+        position = [0, 2, 0]
+        direction = [0, -1, 0]
+        inner_angle = 20
+        outer_angle = 30
+        intensity = 4
+    """))
+    img, _ = render(s, w=32, h=32)
+    rays, res = primary_hits(s, 32, 32)
+    p = rays[:, 0:3] + res["t"][:, None] * rays[:, 3:6]
+    ang = np.degrees(np.arctan2(np.hypot(p[:, 0], p[:, 2]), 2.0))
+    lum = img.reshape(-1, 3).mean(1)
+    inside, outside = res["hit"] & (ang < 18), res["hit"] & (ang > 32)
+    assert inside.sum() > 5 and outside.sum() > 5
+    assert lum[inside].min() > 0.01 and lum[outside].max() == 0
+
+
+def test_glb_scene_loads_like_the_gltf(tmp_path):
+    import struct
+
+    doc = json.loads(_gltf(tmp_path).read_text())
+    js = json.dumps(doc).encode()
+    js += b" " * (-len(js) % 4)
+    glb = struct.pack("<III", 0x46546C67, 2, 12 + 8 + len(js)) + \
+        struct.pack("<II", len(js), 0x4E4F534A) + js
+    p = tmp_path / "scene.glb"
+    p.write_bytes(glb)
+    a, b = load_scene(tmp_path / "scene.gltf"), load_scene(p)
+    assert np.allclose(a.lights[0].position, b.lights[0].position)
+    assert a.mesh.n_tris == b.mesh.n_tris and sorted(m.kind for m in b.materials) == \
+        ["diffuse", "glass"]
+    (tmp_path / "bad.glb").write_bytes(b"glTF" + b"\0" * 30)
+    with pytest.raises(SceneError, match=r"bad\.glb: header"):
+        load_scene(tmp_path / "bad.glb")
