@@ -77,6 +77,19 @@ def test_plan_follows_the_scene(tmp_path):
     assert plan(s) == ["primary", "shadow", "reflection", "refraction", "ao", "indirect"]
     s.options.max_depth = 0
     assert plan(s) == ["primary", "shadow", "ao"]
+    # a perfect mirror has no diffuse part: a light alone calls for no shadow pass
+    chrome = toml_scene(tmp_path, """
+        [materials.chrome]
+        metallic = 1.0
+        roughness = 0.0
+        [[mesh]]
+        source = "sphere:1"
+        material = "chrome"
+        [[light]]
+        type = "point"
+        position = [0, 3, 0]
+    """, "chrome.toml")
+    assert plan(load_scene(chrome)) == ["primary", "reflection"]
 
 
 def test_no_light_and_no_specular_trace_only_what_is_planned(tmp_path):

@@ -46,14 +46,23 @@ def plan(scene: Scene) -> list[str]:
     """The pass names the scene calls for, in :data:`PASS_NAMES` order."""
     kinds = {m.kind for m in scene.materials}
     o = scene.options
-    diffuse = "diffuse" in kinds or "mirror" in kinds
+    diffuse = any(diffuse_fraction(m) > 0 for m in scene.materials)
     want = {"primary": True,
-            "shadow": bool(scene.lights) and (diffuse or "glass" in kinds),
+            "shadow": bool(scene.lights) and diffuse,
             "reflection": o.max_depth > 0 and bool(kinds & {"mirror", "glass"}),
             "refraction": o.max_depth > 0 and "glass" in kinds,
             "ao": o.ao_samples > 0 and diffuse,
             "indirect": o.indirect and o.max_depth > 0 and diffuse}
     return [p for p in PASS_NAMES if want[p]]
+
+
+def diffuse_fraction(m) -> float:
+    """The part of a material's hits shaded as diffuse (direct light, AO, indirect)."""
+    if m.kind == "mirror":
+        return 1.0 - m.metallic
+    if m.kind == "glass":
+        return 1.0 - m.transmission
+    return 1.0
 
 
 @dataclass
@@ -142,6 +151,7 @@ class Renderer:
         self.m_metal = np.array([m.metallic for m in mats], dtype=np.float64)
         self.m_trans = np.array([m.transmission for m in mats], dtype=np.float64)
         self.m_ior = np.array([m.ior for m in mats], dtype=np.float64)
+        self.m_diffuse = np.array([diffuse_fraction(m) for m in mats], dtype=np.float64)
         kind = np.array([m.kind for m in mats])
         self.m_mirror = kind == "mirror"
         self.m_glass = kind == "glass"
@@ -213,8 +223,7 @@ class Renderer:
 
         # diffuse part: all of a diffuse material, (1 - metallic) of a mirror, (1 -
         # transmission) of glass
-        frac = np.where(mirror, 1 - metal, np.where(glass, 1 - self.m_trans[mat], 1.0))
-        wd = hp.w * base * frac[:, None]
+        wd = hp.w * base * self.m_diffuse[mat][:, None]
         dm = wd.max(axis=1) > MIN_WEIGHT
         self._direct(p[dm], ngf[dm], ns[dm], wd[dm], hp.pix[dm], hp.key[dm])
         self._ambient(p[dm], ngf[dm], ns[dm], wd[dm], hp.pix[dm], hp.key[dm], depth)
