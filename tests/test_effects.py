@@ -578,3 +578,18 @@ def test_glb_scene_loads_like_the_gltf(tmp_path):
     (tmp_path / "bad.glb").write_bytes(b"glTF" + b"\0" * 30)
     with pytest.raises(SceneError, match=r"bad\.glb: header"):
         load_scene(tmp_path / "bad.glb")
+
+
+def test_cli_renders_cornell_on_a_simulated_board(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("RTUNIT_PROGRESS", "0")
+    out = tmp_path / "x.png"
+    code = main(["render", "cornell", "--size", "16x12", "--out", str(out)])
+    text = capsys.readouterr().out
+    assert code == 0 and out.exists(), text
+    rows = {ln.split()[0]: ln.split() for ln in text.splitlines()
+            if ln.split() and ln.split()[0] in ("primary", "shadow", "reflection", "refraction")}
+    assert set(rows) == {"primary", "shadow", "reflection", "refraction"}
+    for r in rows.values():
+        assert r[1] == r[3]                     # host rays == device STATS rays_in
+    assert rows["primary"][1] == f"{16 * 12}"
+    assert "measured" in text
