@@ -26,7 +26,8 @@ class DeviceTracer:
     dev : rtunit.device.Device
     mesh : rtunit.mesh.Mesh, in the scene frame
     prec : rtunit.config.Precision, the device's configuration (already checked against INFO)
-    progress : callable(label, n) -> context manager with update(k), optional
+    progress : callable(total, label) -> context manager with update(k), optional
+        (rtunit.progress.Progress)
     """
 
     name = "device"

@@ -132,7 +132,7 @@ class Renderer:
     """
 
     def __init__(self, scene: Scene, tracer, precision: str = "fp32",
-                 width: int | None = None, height: int | None = None, progress=None):
+                 width: int | None = None, height: int | None = None):
         self.scene = scene
         self.tracer = tracer
         self.precision = precision
@@ -140,7 +140,6 @@ class Renderer:
         self.h = int(height or scene.options.height)
         self.records: dict[str, PassRecord] = {}
         self.planned = plan(scene)
-        self.progress = progress
         o = scene.options
         self.extent = scene.extent()
         self.ao_radius = o.ao_radius if o.ao_radius is not None else 0.25 * self.extent
@@ -166,6 +165,7 @@ class Renderer:
         return res
 
     def spawn(self, p, ng_side) -> np.ndarray:
+        """Origins (N, 3) of rays leaving hit points ``p`` to the side of ``ng_side``."""
         return spawn_origin(p, ng_side, self.precision, self.extent)
 
     # ---------------------------------------------------------------- render
