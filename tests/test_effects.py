@@ -593,3 +593,16 @@ def test_cli_renders_cornell_on_a_simulated_board(tmp_path, capsys, monkeypatch)
         assert r[1] == r[3]                     # host rays == device STATS rays_in
     assert rows["primary"][1] == f"{16 * 12}"
     assert "measured" in text
+
+
+def test_device_counts_every_pass_kind(dev):
+    """All six passes on the device, each confirmed by STATS, image equal to the golden one."""
+    s = load_scene("cornell:1")
+    s.options.ao_samples, s.options.indirect, s.options.spp, s.options.max_depth = 1, True, 1, 1
+    img, r = device_render(dev, s, 16, 12)
+    assert list(sorted(r.records)) == sorted(["primary", "shadow", "reflection", "refraction",
+                                              "ao", "indirect"])
+    for rec in r.records.values():
+        assert rec.stats["rays_in"] == rec.rays > 0
+    gold, _ = render(s, GoldenTracer(s.mesh, "fp32"), 16, 12)
+    assert np.array_equal(to_srgb8(img), to_srgb8(gold))
