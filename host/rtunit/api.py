@@ -174,6 +174,8 @@ def as_mesh(scene):
 
     if isinstance(scene, Mesh):
         return scene.validate()
+    if isinstance(getattr(scene, "mesh", None), Mesh):      # an rtunit.scenes.Scene
+        return scene.mesh.validate()
     if isinstance(scene, (str, os.PathLike)):
         return resolve_scene(scene)
     if isinstance(scene, tuple) and len(scene) == 2:
@@ -425,17 +427,22 @@ class Session:
 
     # ------------------------------------------------------------------ images
     def render(self, scene=None, size=(100, 100), *, camera=None, progress=None):
-        """Render a normal-shaded image: ``rgb = (n/|n| + 1)/2`` of the hit face, black
-        background.
+        """Render an image.
+
+        A scene with lights and materials (an :class:`rtunit.scenes.Scene` that is not
+        ``plain``, or a TOML/glTF file or effect built-in such as ``"cornell"``) is rendered
+        with its effects as planned passes (rtunit.effects, docs/effects.md): only the passes
+        the scene calls for are traced. Anything else is a mesh, rendered normal-shaded:
+        ``rgb = (n/|n| + 1)/2`` of the hit face on a black background.
 
         Parameters
         ----------
-        scene : mesh-like, optional
-            Uploaded first when given (see :meth:`upload`); default: the uploaded scene.
+        scene : Scene, scene name/file or mesh-like, optional
+            Uploaded first when given (see :meth:`upload`); default: the uploaded mesh.
         size : (width, height)
         camera : object with ``rays(width, height) -> (H*W, 8)``, optional
-            E.g. :class:`rtunit.camera.Camera`; default :func:`rtunit.camera.frame_mesh`
-            of the scene.
+            Mesh rendering only: e.g. :class:`rtunit.camera.Camera`; default
+            :func:`rtunit.camera.frame_mesh` of the scene (an effect scene has its own).
         progress : as for :meth:`trace`
 
         Returns
@@ -443,24 +450,36 @@ class Session:
         img : (height, width, 3) uint8
         stats : dict
             ``width``, ``height``, ``n_tris``, ``n_records``, ``build_s`` (BVH build),
-            ``wall_s`` and ``passes``: one dict per ray pass (here one, ``name`` "primary")
-            with the figures of :attr:`last_trace`.
+            ``wall_s`` and ``passes``: one dict per ray pass traced (``name``: ``primary``,
+            ``shadow``, ``reflection``, ``refraction``, ``ao``, ``indirect``) with ``rays``
+            and the device counters the pass moved (``stats``).
         """
-        from .camera import frame_mesh
-        from .shade import normal_image
-
         w, h = _check_size(size)
         t0 = time.perf_counter()
-        if scene is not None:
-            self.upload(scene, progress=progress)
-        if self.scene is None:
-            raise RuntimeError("no scene: pass one or call upload() first")
-        cam = camera if camera is not None else frame_mesh(self.mesh, aspect=w / h)
-        res = self.trace(cam.rays(w, h), progress=progress, desc="render rays")
-        img = normal_image(res["hit"], res["prim"], self.mesh, w, h)
+        effect = _effect_scene(scene)
+        if effect is not None:
+            from .effects import Renderer, to_srgb8
+            from .effects.tracers import SessionTracer
+
+            tracer = SessionTracer(self, effect.mesh, progress=progress)
+            r = Renderer(effect, tracer, self.precision.device_name, w, h)
+            img = to_srgb8(r.render())
+            passes = [{"name": k, "rays": rec.rays, "stats": dict(rec.stats)}
+                      for k, rec in r.records.items()]
+        else:
+            from .camera import frame_mesh
+            from .shade import normal_image
+
+            if scene is not None:
+                self.upload(scene, progress=progress)
+            if self.scene is None:
+                raise RuntimeError("no scene: pass one or call upload() first")
+            cam = camera if camera is not None else frame_mesh(self.mesh, aspect=w / h)
+            res = self.trace(cam.rays(w, h), progress=progress, desc="render rays")
+            img = normal_image(res["hit"], res["prim"], self.mesh, w, h)
+            passes = [{"name": "primary", **self.last_trace}]
         stats = {"width": w, "height": h, **self.scene_figures(),
-                 "wall_s": time.perf_counter() - t0,
-                 "passes": [{"name": "primary", **self.last_trace}]}
+                 "wall_s": time.perf_counter() - t0, "passes": passes}
         return img, stats
 
     def scene_figures(self) -> dict:
@@ -578,6 +597,18 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
 # ------------------------------------------------------------------------------ one-shot calls
 
 
+def _effect_scene(scene):
+    """``scene`` as an :class:`rtunit.scenes.Scene` with lights and materials, or None for a
+    mesh (or a plain scene, which is rendered as its mesh)."""
+    from . import scenes
+
+    if isinstance(scene, scenes.Scene):
+        return None if scene.plain else scene
+    if isinstance(scene, (str, os.PathLike)) and scenes.is_effect_scene(scene):
+        return scenes.load_scene(scene)
+    return None
+
+
 def _open_kw(kw: dict) -> dict:
     names = ("port", "board", "precision", "intersector", "timeout", "baud", "golden",
              "device_options", "simulator_options")
@@ -614,11 +645,13 @@ def trace(scene, rays, any_hit: bool = False, *, progress=None, **open_kw) -> tu
 
 
 def render(scene, size=(100, 100), *, camera=None, progress=None, **open_kw):
-    """Open a device, render ``scene`` (normal shading), close.
+    """Open a device, render ``scene``, close.
 
     Parameters
     ----------
-    scene : mesh-like (see :func:`as_mesh`)
+    scene : Scene, scene name/file or mesh-like
+        A scene with lights and materials is rendered with its effects, a mesh normal-shaded
+        (see :meth:`Session.render`).
     size : (width, height)
     camera : see :meth:`Session.render`
     progress : see :meth:`Session.trace`
@@ -632,7 +665,8 @@ def render(scene, size=(100, 100), *, camera=None, progress=None, **open_kw):
     stats : dict (see :meth:`Session.render`)
     """
     size = _check_size(size)
-    mesh = as_mesh(scene)
+    effect = _effect_scene(scene)
+    target = effect if effect is not None else as_mesh(scene)   # errors before a device opens
     with open(**_open_kw(open_kw)) as s:
-        return s.render(mesh, size, camera=camera, progress=progress)
+        return s.render(target, size, camera=camera, progress=progress)
 

@@ -249,8 +249,14 @@ def cmd_render(args) -> int:
     from .mesh import resolve_scene
     from .shade import save_png
 
-    size = parse_size(args.size)
-    out = _check_out(args.out, ".png")
+    from .scenes import is_effect_scene
+
+    if args.plan or is_effect_scene(args.scene):     # lights and materials: rtunit.effects
+        from .effects.command import render_command
+
+        return render_command(args, open_session)
+    size = parse_size(args.size or "100x100")
+    out = _check_out(args.out or "", ".png")
     mesh = resolve_scene(args.scene)
     with open_session(args) as s:
         img, _stats = s.render(mesh, size)
@@ -321,11 +327,14 @@ def _parser() -> argparse.ArgumentParser:
     device_opts(sp)
     sp.set_defaults(func=cmd_trace)
 
-    sp = sub.add_parser("render", help="render a normal-shaded image")
+    sp = sub.add_parser("render", help="render a mesh normal-shaded, or a scene with lights "
+                        "and materials (docs/effects.md)")
     sp.add_argument("scene", nargs="?", default="demo",
                     help="mesh file or built-in scene (default demo)")
-    sp.add_argument("--size", default="100x100", help="WxH (default 100x100)")
-    sp.add_argument("--out", required=True, help="output PNG")
+    sp.add_argument("--size", default=None, help="WxH (default: the scene's, else 100x100)")
+    sp.add_argument("--out", help="output PNG (required unless --plan)")
+    sp.add_argument("--plan", action="store_true", help="print the passes with estimated rays "
+                    "and board time for --board and --size; trace nothing on a device")
     device_opts(sp)
     sp.set_defaults(func=cmd_render)
     return p
