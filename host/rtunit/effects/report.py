@@ -93,17 +93,15 @@ def psnr_table(width=64, height=48, precisions=("fp32", "fp24", "fp20", "fp16"))
 
 def measured_vs_projected(width=48, height=36) -> str:
     """Render cornell on the simulated sim board; compare with the projection and golden."""
-    from ..device import Device
-    from ..simulator import Simulator
+    from .. import api
     from . import cost
-    from .device_tracer import DeviceTracer
+    from .tracers import SessionTracer
 
     board = cfg.board("sim")
     prec = cfg.precision(board.precision)
     s = load_scene("cornell")
-    with Simulator(board=board, precision=prec.name) as sim, \
-            Device(sim.url, baud=board.baud, timeout=60) as dev:
-        r = Renderer(s, DeviceTracer(dev, s.mesh, prec), prec.device_name, width, height)
+    with api.open(board=board.name, precision=prec.device_name, timeout=60) as session:
+        r = Renderer(s, SessionTracer(session, s.mesh), prec.device_name, width, height)
         img = to_srgb8(r.render())
     gold = to_srgb8(Renderer(s, GoldenTracer(s.mesh, prec), prec.device_name, width,
                              height).render())
