@@ -32,7 +32,7 @@ GEN_VH     := $(BUILD)/gen/rt_protocol.vh
 RTL_SRC    := $(sort $(wildcard rtl/*.v))
 RTL_INC    := $(wildcard rtl/*.vh)
 
-.PHONY: help venv test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams FORCE
+.PHONY: help venv test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -148,6 +148,16 @@ $(BOARD_DIR)/%/rtunit.bin: $(BOARD_DIR)/%/pnr.asc
 
 $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 	$(ECPPACK) --compress --input $< --bit $@
+
+# ------------------------------------------------------------------ post-synthesis simulation
+# tests/test_postsynth.py simulates a build's synth netlist (build/boards/B/netlist.v) with the
+# FPGA cell models through the simulated link; `make test` runs the iCEBreaker and ULX3S-85F in
+# their own configurations, this target every configuration `make report` builds for
+# POSTSYNTH_BOARDS (~5 min each: synthesis, Verilator build, run; cached afterwards).
+POSTSYNTH_BOARDS ?= ulx3s-85f
+POSTSYNTH_BUILDS  = $(shell $(PY) -m rtunit.boardreport builds $(POSTSYNTH_BOARDS))
+test-postsynth: $(STAMP_VENV) $(GEN_VH) ## post-synthesis simulation of every report configuration of POSTSYNTH_BOARDS (long)
+	RTUNIT_POSTSYNTH_BUILDS="$(POSTSYNTH_BUILDS)" $(PYTEST) -q -s tests/test_postsynth.py $(PYTEST_ARGS)
 
 # ------------------------------------------------------------------ accuracy report
 REPORT_ARGS   ?=
