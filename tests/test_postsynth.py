@@ -85,7 +85,7 @@ class Family:
     mul_cell: str           # the DSP cell that must carry fp_mul's significand product
     vflags: tuple = ()      # extra Verilator flags
     # C++ optimization of the per-cycle code: the ECP5 netlist's (twice the iCE40's, 206
-    # DP16KD) runs ~1.5 k cycles/s at -O0 and ~8 k at -O1, for ~1 more minute of compiling
+    # DP16KD) ran 1.5 k cycles/s at -O0 and 5-10 k at -O1 here, for ~1 more minute of compiling
     opt_fast: str = "-O0"
     # the test scene and ray count: the link costs 10 bits x CLKS_PER_BIT cycles a byte (40 on
     # the iCEBreaker, 100 on the ULX3S), so the ULX3S gets the smaller sphere (20 triangles)

@@ -195,6 +195,9 @@ def yosys_script(name: str, baud: int | None = None, gen_dir: str = "build/gen")
     ``opt -undriven`` turns them into constants and the multiplier's result into a constant
     (tests/test_postsynth.py checks the netlist bit for bit). A split register only packs
     when its slice is exactly the product, which the pass handles correctly.
+
+    ECP5 builds run ``synth_ecp5`` unchanged: tests/test_postsynth.py simulates their netlist
+    too (``make test-postsynth``: every configuration of the 85F) and found no mapping problem.
     """
     f = fpga_of(name)
     out = f"build/boards/{name}"
@@ -563,6 +566,13 @@ def report(out: Path, build: Path = BUILD, measure: bool = True) -> str:
         "  (fp_mul's sign, special-value flags and exponent) became constants and rt_tri's",
         "  multiplier a constant. `tests/test_postsynth.py` simulates the iCEBreaker netlist",
         "  with Yosys's cell models and compares it bit for bit with the golden model.",
+        "- *ECP5 synthesis*: `synth_ecp5` as it comes; `tests/test_postsynth.py` runs the",
+        "  ULX3S-85F netlist the same way (Yosys's LUT4, PFUMX, L6MUX21, CCU2C, TRELLIS_FF and",
+        "  TRELLIS_DPR16X4 models; our models of DP16KD, MULT18X18D and EHXPLLL in",
+        "  `tests/tb/ecp5/`, which Yosys has only as blackboxes; the PLL model passes the clock",
+        "  through, so the link runs at the board's 10 clocks per bit); `make test-postsynth`",
+        "  runs every configuration of the 85F. Bit-exact in fp32-mt, fp16-watertight and",
+        "  q16-mt: no mapping problem found, so no workaround.",
         "",
         "| " + " | ".join(head) + " |",
         "| " + " | ".join("---" for _ in head) + " |",
