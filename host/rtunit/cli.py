@@ -21,6 +21,9 @@ Commands
     int64 per-ray step counts.
     ``--precision`` and ``--intersector`` select the arithmetic configuration (the simulated
     board is built for it; a device must report it in INFO, or the command refuses to run).
+``rtunit fit MESH --board NAME --out SMALLER.ply [--precision P] [--triangles N]``
+    Decimate a mesh (quadric edge collapse) until its packed BVH fits the board's node and
+    triangle memories in that configuration (:mod:`rtunit.fit`).
 ``rtunit render [MESH_OR_SCENE] --size WxH --out FILE.png [--port URL]``
     Normal-shaded image, ``rgb = (n/|n| + 1)/2`` of the hit face, black background.
 """
@@ -231,6 +234,21 @@ def cmd_trace(args) -> int:
     return 0
 
 
+def cmd_fit(args) -> int:
+    import trimesh
+
+    from .fit import fit_mesh
+    from .mesh import resolve_scene
+
+    out = _check_out(args.out, ".ply")
+    res = fit_mesh(resolve_scene(args.mesh), args.board, args.precision, target=args.triangles)
+    tm = trimesh.Trimesh(res.mesh.vertices, res.mesh.faces, process=False)
+    _atomic_write(out, lambda fh: tm.export(file_obj=fh, file_type="ply"))
+    print(res.summary())
+    print(f"wrote {out}")
+    return 0
+
+
 def parse_size(s: str) -> tuple[int, int]:
     """``"WxH"`` -> (W, H), each 1..8192; CliError otherwise."""
     parts = s.lower().split("x")
@@ -337,6 +355,16 @@ def _parser() -> argparse.ArgumentParser:
                     "and board time for --board and --size; trace nothing on a device")
     device_opts(sp)
     sp.set_defaults(func=cmd_render)
+
+    sp = sub.add_parser("fit", help="decimate a mesh to what a board holds (quadric decimation)")
+    sp.add_argument("mesh", help="mesh file (OBJ, PLY, STL, GLB) or built-in scene name")
+    sp.add_argument("--board", required=True, choices=sorted(cfg.BOARDS))
+    sp.add_argument("--out", required=True, help="output .ply")
+    sp.add_argument("--precision", default=None, choices=sorted(cfg.PRECISIONS),
+                    help="configuration whose capacity counts (default: the board's)")
+    sp.add_argument("--triangles", type=int, default=None,
+                    help="at most this many triangles (default: the board's capacity)")
+    sp.set_defaults(func=cmd_fit)
     return p
 
 
