@@ -1,4 +1,5 @@
 `default_nettype none
+`include "sdram_timing.vh"
 // sdram_ctrl: controller for the ULX3S's 16-bit SDR SDRAM, 32-bit word accesses.
 //
 // The ULX3S carries one x16 SDR SDRAM, 4 banks x 8192 rows: 32 MB parts with 512 columns
@@ -38,18 +39,18 @@ module sdram_ctrl #(
     parameter integer ROW_W       = 13,
     parameter integer COL_W       = 9,          // 9: 32 MB parts; 10: AS4C32M16SB (64 MB)
     parameter integer BANK_W      = 2,
-    parameter integer T_RCD_NS    = 21,
-    parameter integer T_RP_NS     = 21,
-    parameter integer T_RAS_NS    = 42,
-    parameter integer T_RC_NS     = 63,
-    parameter integer T_RRD_NS    = 14,
-    parameter integer T_WR_NS     = 14,
-    parameter integer T_RFC_NS    = 63,
-    parameter integer T_MRD_NS    = 14,
+    parameter integer T_RCD_NS    = `SDRAM_T_RCD_NS,
+    parameter integer T_RP_NS     = `SDRAM_T_RP_NS,
+    parameter integer T_RAS_NS    = `SDRAM_T_RAS_NS,
+    parameter integer T_RC_NS     = `SDRAM_T_RC_NS,
+    parameter integer T_RRD_NS    = `SDRAM_T_RRD_NS,
+    parameter integer T_WR_NS     = `SDRAM_T_WR_NS,
+    parameter integer T_RFC_NS    = `SDRAM_T_RFC_NS,
+    parameter integer T_MRD_NS    = `SDRAM_T_MRD_NS,
     parameter integer T_CK_CL2_NS = 10,         // minimum clock period at CAS 2
     parameter integer T_CK_CL3_NS = 7,          // minimum clock period at CAS 3
-    parameter integer T_REFI_NS   = 7800,
-    parameter integer T_INIT_NS   = 200_000,    // power-up NOP time
+    parameter integer T_REFI_NS   = `SDRAM_T_REFI_NS,
+    parameter integer T_INIT_NS   = `SDRAM_T_INIT_NS,    // power-up NOP time
     parameter integer INIT_REFS   = 8,          // auto refreshes before the mode register set
     parameter integer REF_SLACK   = 32,         // clocks the refresh may wait for a bank
     parameter integer RSP_DEPTH   = 8,          // outstanding reads; a power of two >= 2

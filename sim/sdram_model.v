@@ -1,4 +1,5 @@
 `default_nettype none
+`include "sdram_timing.vh"
 // sdram_model: cycle-level model of a x16 SDR SDRAM (simulation only) that checks timing.
 //
 // Models what a controller can observe: banks with one open row each, burst length 1/2/4/8
@@ -30,16 +31,16 @@ module sdram_model #(
     parameter integer COL_W      = 9,
     parameter integer BANK_W     = 2,
     parameter integer MEM_AW     = 16,          // log2 of the halfwords stored
-    parameter integer T_RCD_NS   = 21,
-    parameter integer T_RP_NS    = 21,
-    parameter integer T_RAS_NS   = 42,
-    parameter integer T_RC_NS    = 63,
-    parameter integer T_RRD_NS   = 14,
-    parameter integer T_WR_NS    = 14,
-    parameter integer T_RFC_NS   = 63,
-    parameter integer T_MRD_NS   = 14,
-    parameter integer T_REFI_NS  = 7800,
-    parameter integer T_INIT_NS  = 200_000,
+    parameter integer T_RCD_NS   = `SDRAM_T_RCD_NS,
+    parameter integer T_RP_NS    = `SDRAM_T_RP_NS,
+    parameter integer T_RAS_NS   = `SDRAM_T_RAS_NS,
+    parameter integer T_RC_NS    = `SDRAM_T_RC_NS,
+    parameter integer T_RRD_NS   = `SDRAM_T_RRD_NS,
+    parameter integer T_WR_NS    = `SDRAM_T_WR_NS,
+    parameter integer T_RFC_NS   = `SDRAM_T_RFC_NS,
+    parameter integer T_MRD_NS   = `SDRAM_T_MRD_NS,
+    parameter integer T_REFI_NS  = `SDRAM_T_REFI_NS,
+    parameter integer T_INIT_NS  = `SDRAM_T_INIT_NS,
     parameter integer INIT_REFS  = 2,
     parameter integer VERBOSE    = 1            // print each violation (the first 20)
 ) (
