@@ -11,11 +11,12 @@ the controller gives (run-time plusargs of the model).
 Streams: random reads/writes with gaps and back-pressure; directed row hits, row misses in one
 bank, bank interleaving, and a long back-to-back stream that refresh must interrupt. The read
 figures (cycles per random / sequential 32-bit read, no gaps, no back-pressure) print with -s
-and are quoted in docs/sdram.md.
+and are quoted in docs/sdram.md (SDRAM_FIGURES=all adds two more clock/CAS configurations).
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -31,10 +32,20 @@ COLW_BITS, BANK_BITS = 8, 2       # word address = {row, bank, column/2}: 8 + 2 
 ROW_SHIFT = COLW_BITS + BANK_BITS
 
 
+# the read figures' configurations (clock, CAS latency): the tests' own in `make test`;
+# SDRAM_FIGURES=all adds today's ULX3S core clock and a CAS-3 clock (one build each)
+FIGURE_CONFIGS = [(CLOCK_HZ, 2)] + ([(30_000_000, 2), (133_000_000, 3)]
+                                    if os.environ.get("SDRAM_FIGURES") == "all" else [])
+
+
+def build(clock_hz: int = CLOCK_HZ, cas: int = 2) -> Path:
+    return vsim.build("sdram", "tb_sdram", SOURCES,
+                      params={"CLOCK_HZ": clock_hz, "CAS": cas, "MEM_AW": MEM_AW})
+
+
 @pytest.fixture(scope="module")
 def binary() -> Path:
-    return vsim.build("sdram", "tb_sdram", SOURCES,
-                      params={"CLOCK_HZ": CLOCK_HZ, "CAS": 2, "MEM_AW": MEM_AW})
+    return build()
 
 
 def encode(reqs) -> list[int]:
@@ -139,8 +150,10 @@ def test_refresh_collision(binary, tmp_path):
     assert res["refreshes"] >= 8 + (res["cycles"] - 20_100) // 780
 
 
-def test_read_figures(binary, tmp_path):
+@pytest.mark.parametrize("clock_hz,cas", FIGURE_CONFIGS)
+def test_read_figures(tmp_path, clock_hz, cas):
     """Cycles per 32-bit read, back to back, no back-pressure (printed with -s)."""
+    binary = build(clock_hz, cas)
     rng = np.random.default_rng(4)
     n = 2000
     rnd = [(0, 0, 0, int(x), 0) for x in rng.integers(0, WORDS, n)]
@@ -148,7 +161,7 @@ def test_read_figures(binary, tmp_path):
     r_rnd = check(binary, tmp_path, rnd, tag="fig_rnd")
     r_seq = check(binary, tmp_path, seq, tag="fig_seq")
     c_rnd, c_seq = r_rnd["span"] / n, r_seq["span"] / n
-    print(f"\nsdram_ctrl @ {CLOCK_HZ / 1e6:g} MHz CL2: {c_rnd:.2f} cycles per random 32-bit "
+    print(f"\nsdram_ctrl @ {clock_hz / 1e6:g} MHz CL{cas}: {c_rnd:.2f} cycles per random 32-bit "
           f"read, {c_seq:.2f} per sequential read ({n} reads each)")
     assert c_seq < c_rnd
     assert c_seq >= 2.0                       # two beats per word on a 16-bit bus
