@@ -143,7 +143,8 @@ module sdram_ctrl #(
         if (C_REFI < 4 * (C_RAS + C_WR + C_RP + C_RFC) || C_REFI > 65535) begin : g_bad_refi
             rtunit_param_error_sdram_ctrl_refresh_interval u_err ();
         end
-        if (RD_DELAY < 0 || INIT_REFS < 2 || INIT_REFS > 15 || REF_SLACK < C_RAS + C_WR + C_RP + BL) begin : g_bad_p
+        if (RD_DELAY < 0 || INIT_REFS < 2 || INIT_REFS > 15 ||
+            REF_SLACK < C_RAS + C_WR + C_RP + BL) begin : g_bad_p
             rtunit_param_error_sdram_ctrl_params u_err ();
         end
     endgenerate

@@ -5,7 +5,8 @@
 `define SDRAM_TIMING_VH
 `define SDRAM_T_RCD_NS   21       // ACT -> READ/WRITE, same bank
 `define SDRAM_T_RP_NS    21       // PRE -> ACT/REF, same bank
-`define SDRAM_T_RAS_NS   42       // ACT -> PRE, same bank (max 120 us)
+`define SDRAM_T_RAS_NS   42       // ACT -> PRE, same bank
+`define SDRAM_T_RAS_MAX_NS 120000 // longest a row may stay open
 `define SDRAM_T_RC_NS    63       // ACT -> ACT, same bank
 `define SDRAM_T_RRD_NS   14       // ACT -> ACT, other bank
 `define SDRAM_T_WR_NS    14       // last write data -> PRE

@@ -9,19 +9,21 @@
 // controller's (in phase).
 //
 // Checks, each against the datasheet value in ns (elapsed clocks * 1e9 >= t_ns * CLOCK_HZ):
-// tRCD (ACT -> READ/WRITE), tRP (PRE -> ACT/REF/MRS), tRAS (ACT -> PRE), tRC (ACT -> ACT,
-// same bank), tRRD (ACT -> ACT, other bank), tWR (last write beat -> PRE), tRFC (REF -> any
-// command but NOP), tMRD (MRS -> any), the refresh interval (no more than tREFI between two
-// REFs once initialised), the power-up wait, and protocol errors: ACT on an open bank,
-// READ/WRITE on a closed bank, REF/MRS with a bank open, a command before initialisation
-// (precharge all, INIT_REFS refreshes, mode register set), a read or write interrupting a
-// burst, a PRE cutting a burst short, the bus driven by both sides, write data not driven,
-// an access outside the modelled storage. Every violation is printed ("sdram_model:
-// VIOLATION <name> ...") and counted in errors_o; refreshes_o counts REF commands.
+// tRCD (ACT -> READ/WRITE), tRP (PRE -> ACT/REF/MRS), tRAS (ACT -> PRE; a row open no
+// longer than tRAS max), tRC (ACT -> ACT, same bank), tRRD (ACT -> ACT, other bank), tWR
+// (last write beat -> PRE), tRFC (REF -> any command but NOP), tMRD (MRS -> any), the
+// refresh interval (no more than tREFI between two REFs once initialised), the power-up
+// wait, and protocol errors: ACT on an open bank, READ/WRITE on a closed bank, REF/MRS with
+// a bank open, a command before initialisation (precharge all, INIT_REFS refreshes, mode
+// register set), a read or write interrupting a burst, a PRE cutting a burst short, the bus
+// driven by both sides, write data not driven, an access outside the modelled storage.
+// Every violation is printed ("sdram_model: VIOLATION <name> ...") and counted in errors_o;
+// refreshes_o counts REF commands.
 //
 // The checked timings can be changed at run time (plusargs sdram_trcd_ns=, sdram_trp_ns=,
-// sdram_tras_ns=, sdram_trc_ns=, sdram_twr_ns=, sdram_trfc_ns=, sdram_trefi_ns=) so a test
-// can demand more than a controller gives and see the checker fire.
+// sdram_tras_ns=, sdram_trasmax_ns=, sdram_trc_ns=, sdram_twr_ns=, sdram_trfc_ns=,
+// sdram_trefi_ns=) so a test can demand more than a controller gives and see the checker
+// fire.
 //
 // Storage: 2**MEM_AW halfwords, indexed {row, bank, column} (low bits of the row); an access
 // to a row beyond it is a violation (storage), not an alias.
@@ -41,6 +43,7 @@ module sdram_model #(
     parameter integer T_MRD_NS   = `SDRAM_T_MRD_NS,
     parameter integer T_REFI_NS  = `SDRAM_T_REFI_NS,
     parameter integer T_INIT_NS  = `SDRAM_T_INIT_NS,
+    parameter integer T_RAS_MAX_NS = `SDRAM_T_RAS_MAX_NS,
     parameter integer INIT_REFS  = 2,
     parameter integer VERBOSE    = 1            // print each violation (the first 20)
 ) (
@@ -74,13 +77,15 @@ module sdram_model #(
     reg [15:0] mem [0:(1 << MEM_AW) - 1];
 
     // checked timings (ns), plusargs may override
-    integer t_rcd, t_rp, t_ras, t_rc, t_rrd, t_wr, t_rfc, t_mrd, t_refi;
+    integer t_rcd, t_rp, t_ras, t_rc, t_rrd, t_wr, t_rfc, t_mrd, t_refi, t_ras_max;
     initial begin
         t_rcd = T_RCD_NS; t_rp = T_RP_NS; t_ras = T_RAS_NS; t_rc = T_RC_NS; t_rrd = T_RRD_NS;
         t_wr = T_WR_NS; t_rfc = T_RFC_NS; t_mrd = T_MRD_NS; t_refi = T_REFI_NS;
+        t_ras_max = T_RAS_MAX_NS;
         if ($value$plusargs("sdram_trcd_ns=%d", t_rcd)) ;
         if ($value$plusargs("sdram_trp_ns=%d", t_rp)) ;
         if ($value$plusargs("sdram_tras_ns=%d", t_ras)) ;
+        if ($value$plusargs("sdram_trasmax_ns=%d", t_ras_max)) ;
         if ($value$plusargs("sdram_trc_ns=%d", t_rc)) ;
         if ($value$plusargs("sdram_twr_ns=%d", t_wr)) ;
         if ($value$plusargs("sdram_trfc_ns=%d", t_rfc)) ;
@@ -194,6 +199,13 @@ module sdram_model #(
             wr_left <= wr_left - 1;
             wr_beat <= wr_beat + 1;
         end
+        // a row open for longer than tRAS(max)
+        for (i = 0; i < NB; i = i + 1)
+            if (open[i] && (now - last_act[i]) * 64'd1_000_000_000 >
+                           {32'd0, t_ras_max} * CLOCK_HZ &&
+                (now - 1 - last_act[i]) * 64'd1_000_000_000 <=
+                           {32'd0, t_ras_max} * CLOCK_HZ)      // reported once per row
+                violation("tRAS_max", i[BANK_W-1:0]);
         // refresh interval: no more than tREFI from one REF to the next
         if (init_done_o && !refi_flag && last_ref != NEVER &&
             (now - last_ref) * 64'd1_000_000_000 > {32'd0, t_refi} * CLOCK_HZ) begin
@@ -250,7 +262,8 @@ module sdram_model #(
                 PRE: begin
                     for (i = 0; i < NB; i = i + 1) begin
                         if (a[10] || ba == i[BANK_W-1:0]) begin
-                            if (open[i] && !ok(now, last_act[i], t_ras)) violation("tRAS", i[BANK_W-1:0]);
+                            if (open[i] && !ok(now, last_act[i], t_ras))
+                                violation("tRAS", i[BANK_W-1:0]);
                             if (!ok(now, last_wr[i], t_wr)) violation("tWR", i[BANK_W-1:0]);
                             if (last_rw != NEVER && rw_is_read && rw_bank == i[BANK_W-1:0] &&
                                 now - last_rw < bl)

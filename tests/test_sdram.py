@@ -4,9 +4,9 @@ tests/tb/tb_sdram.v streams requests from a hex file into the controller, with t
 gaps the file gives and random response back-pressure, the controller drives the model's pins,
 and every read response is logged. Here a Python array is the reference memory: each read must
 return what the writes before it (byte masks applied) left there, in request order. The model
-counts every timing or protocol violation (tRCD, tRP, tRAS, tRC, tRRD, tWR, tRFC, tMRD, tREFI,
-init, bus); a run passes with none. The checker itself is shown to fire by demanding more than
-the controller gives (run-time plusargs of the model).
+counts every timing or protocol violation (tRCD, tRP, tRAS and its maximum, tRC, tRRD, tWR,
+tRFC, tMRD, tREFI, init, bus); a run passes with none. The checker itself is shown to fire
+by demanding more than the controller gives (run-time plusargs of the model).
 
 Streams: random reads/writes with gaps and back-pressure; directed row hits, row misses in one
 bank, bank interleaving, and a long back-to-back stream that refresh must interrupt. The read
@@ -165,17 +165,24 @@ def test_read_figures(tmp_path, clock_hz, cas):
           f"read, {c_seq:.2f} per sequential read ({n} reads each)")
     assert c_seq < c_rnd
     assert c_seq >= 2.0                       # two beats per word on a 16-bit bus
+    # one read takes CAS + 3 clocks from issue to response: fewer clocks per read than that
+    # means reads were outstanding together (the response port does not serialise them)
+    assert c_seq < cas + 2
 
 
 @pytest.mark.parametrize("timing,ns", [("trcd", 60), ("trp", 60), ("tras", 120), ("trc", 150),
-                                       ("twr", 80), ("trfc", 150), ("trefi", 5000)])
+                                       ("twr", 80), ("trfc", 150), ("trefi", 5000),
+                                       ("trasmax", 2000)])
 def test_model_flags_violations(binary, tmp_path, timing, ns):
     """The model demands more than the controller gives: it must report that timing."""
     rng = np.random.default_rng(9)
-    n = 1500 if timing == "trefi" else 400
-    reqs = random_stream(rng, n, gaps=False, addrs=rng.integers(0, WORDS, n))
+    n = 1500 if timing in ("trefi", "trasmax") else 400
+    # tRAS max: sequential reads keep one row open until the next refresh closes it
+    addrs = np.arange(n) % 256 if timing == "trasmax" else rng.integers(0, WORDS, n)
+    reqs = random_stream(rng, n, gaps=False, addrs=addrs, writes=0.0 if timing == "trasmax"
+                         else 0.5)
     res = run(binary, tmp_path, reqs, plusargs={f"sdram_{timing}_ns": ns}, tag=timing)
     name = {"trcd": "tRCD", "trp": "tRP", "tras": "tRAS", "trc": "tRC", "twr": "tWR",
-            "trfc": "tRFC", "trefi": "tREFI"}[timing]
+            "trfc": "tRFC", "trefi": "tREFI", "trasmax": "tRAS_max"}[timing]
     assert res["errors"] > 0
     assert f"VIOLATION {name} " in res["stdout"]
