@@ -105,3 +105,12 @@ def test_cli_fit(tmp_path, capsys, big_mesh):
 def test_bunny_fits_icebreaker(bunny_path):
     res = fit_mesh(load_mesh(bunny_path), "icebreaker")
     assert res.tris_after <= res.tri_capacity and res.nodes <= res.node_capacity
+
+
+def test_golden_session_refuses_a_scene_its_board_cannot_hold():
+    import rtunit
+    from rtunit.device import SceneTooBig
+
+    with rtunit.open(golden=True, board="icebreaker") as s:
+        with pytest.raises(SceneTooBig, match="icebreaker holds"):
+            s.upload("sphere:5")                 # 20,480 triangles > 1,260

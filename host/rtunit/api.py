@@ -315,6 +315,41 @@ class Session:
         rtunit.mesh.MeshError, rtunit.bvh.BVHError
             The scene cannot be used or built.
         """
+        mesh, packed, frame = self._pack(scene, max_leaf, bins)
+        self.mesh = self.scene = None
+        if self.device is None:                       # the golden model holds what its board does
+            from .device import SceneTooBig
+
+            cap = self.info
+            if packed.n_tris > cap.tri_capacity or packed.n_records > cap.node_capacity:
+                raise SceneTooBig(f"scene needs {packed.n_tris} triangles / {packed.n_records} "
+                                  f"nodes; {self.board.name} holds {cap.tri_capacity} triangles "
+                                  f"/ {cap.node_capacity} nodes")
+        else:
+            total = len(packed.node_words) + len(packed.tri_words)
+            with _bar(progress, total, "upload words") as bar:
+                self.device.upload(packed.node_words, packed.tri_words, packed.n_records,
+                                   packed.n_tris, progress=bar)
+        self.mesh, self.scene, self._frame = mesh, packed, frame
+        return packed
+
+    def pack(self, scene, *, max_leaf: int = 4, bins: int = 16):
+        """Build and pack the scene exactly as :meth:`upload` would, without uploading it or
+        checking it against the device's capacity (to see whether, and how well, it fits).
+
+        Parameters
+        ----------
+        scene : mesh-like (see :func:`as_mesh`)
+        max_leaf, bins : int
+            BVH builder parameters (:func:`rtunit.bvh.build_bvh`).
+
+        Returns
+        -------
+        rtunit.bvh.PackedScene
+        """
+        return self._pack(scene, max_leaf, bins)[1]
+
+    def _pack(self, scene, max_leaf: int, bins: int):
         from .bvh import scene_words
         from .mesh import Mesh
 
@@ -326,14 +361,7 @@ class Session:
         packed = scene_words(dev_mesh, prec.fmt, max_leaf=max_leaf, bins=bins,
                              stack_depth=self.info.stack_depth, intersector=prec.intersector,
                              quantized=prec.quantized)
-        self.mesh = self.scene = None
-        if self.device is not None:
-            total = len(packed.node_words) + len(packed.tri_words)
-            with _bar(progress, total, "upload words") as bar:
-                self.device.upload(packed.node_words, packed.tri_words, packed.n_records,
-                                   packed.n_tris, progress=bar)
-        self.mesh, self.scene, self._frame = mesh, packed, frame
-        return packed
+        return mesh, packed, frame
 
     # ------------------------------------------------------------------ rays
     def trace(self, rays, any_hit: bool = False, *, progress=None,

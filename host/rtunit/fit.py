@@ -4,9 +4,10 @@ A board holds ``tri_capacity`` triangle records and ``node_capacity`` node recor
 configuration it runs (:meth:`rtunit.config.Board.node_records`, ``Board.tri_cap``; the INFO
 record reports the same two numbers). The triangle count of a decimated mesh is what the
 decimator is asked for; its node count is not: it depends on the tree the builder makes. So
-:func:`fit_mesh` builds and packs every candidate exactly as an upload does (a golden session's
-:meth:`rtunit.api.Session.upload`: the device frame of narrow formats, the board's stack depth,
-q16 node layouts) and lowers the target until the packed scene fits both memories.
+:func:`fit_mesh` builds and packs every candidate exactly as an upload does (a golden
+session's :meth:`rtunit.api.Session.pack`: the device frame of narrow formats, the board's
+stack depth, q16 node layouts) and lowers the target until the packed scene fits both
+memories.
 
 Decimation is quadric edge collapse (Garland and Heckbert), through trimesh's
 ``simplify_quadric_decimation`` (the fast-simplification package).
@@ -135,7 +136,7 @@ def fit_mesh(mesh, board: str, precision: str | None = None, *, target: int | No
         if last is not None and cand.n_tris >= last:
             raise FitError(f"{mesh.name}: decimation stops at {cand.n_tris} triangles; "
                            f"{board} ({prec}) holds {tri_cap} triangles / {node_cap} nodes")
-        packed = session.upload(cand, progress=False, max_leaf=max_leaf, bins=bins)
+        packed = session.pack(cand, max_leaf=max_leaf, bins=bins)
         if packed.n_tris <= tri_cap and packed.n_records <= node_cap:
             return FitResult(mesh=cand, tris_before=mesh.n_tris, tris_after=packed.n_tris,
                              nodes=packed.n_records, tri_capacity=tri_cap,
