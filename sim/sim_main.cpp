@@ -12,7 +12,7 @@
 //
 // Run:
 //   Vsim [--port N] [--clks-per-bit N] [--max-seconds S] [--stats FILE] [--poll-cycles N]
-//        [--watch-stdin] [--vcd FILE]
+//        [--watch-stdin] [--vcd FILE] [--link-faults SPEC]
 // It prints exactly one line `socket://127.0.0.1:PORT` on stdout when listening (everything
 // else goes to stderr) and then serves one client at a time; a new client is accepted after
 // the previous one disconnects, and the device keeps its state (like a board when the host
@@ -30,6 +30,18 @@
 // poll() (up to 10 ms) instead of clocking; otherwise it runs clock cycles in a tight loop and
 // services the socket (non-blocking) every --poll-cycles cycles. Client bytes are buffered on
 // the harness side in both directions: a full TCP send buffer never loses a byte.
+//
+// Link faults: --link-faults drop=P,flip=P,dup=P,garbage=P,stall=MS,stall_rate=P,seed=S damages
+// the byte streams in both directions between the socket and the UART model, so the device's
+// own parser sees the damage (and the host's decoder sees damage the device did not cause).
+// Each direction has its own random stream (xorshift64*, seeded from S and the direction) and
+// decides per byte, independently: stall (with probability stall_rate, default 1e-4 when
+// stall is given: the direction pauses for MS wall milliseconds before this byte; host ->
+// device the device keeps clocking meanwhile, so its inter-byte timeout can fire), drop (the
+// byte is lost), garbage (1..16 random bytes are inserted before it), flip (one random bit of
+// it is inverted), dup (it is delivered twice). Host -> device the decision is made when the
+// serializer starts the byte, device -> host when the sampler completes it. The counts of
+// every kind go into the stats JSON ("faults": {...}).
 //
 // Stats: --stats FILE gets one JSON line at exit (SIGTERM, SIGINT, --max-seconds, $finish,
 // stdin EOF with --watch-stdin) and whenever SIGUSR1 arrives: cycles simulated, wall seconds,
@@ -179,6 +191,101 @@ struct UartDeserializer {
     }
 };
 
+// Seeded byte-stream damage for one direction (see "Link faults" above).
+struct LinkFaults {
+    double drop = 0, flip = 0, dup = 0, garbage = 0, stall_rate = 0;
+    double stall_s = 0;
+    uint64_t seed = 1;
+    bool any() const { return drop > 0 || flip > 0 || dup > 0 || garbage > 0 || stall_s > 0; }
+};
+
+class FaultInjector {
+  public:
+    uint64_t n_drop = 0, n_flip = 0, n_dup = 0, n_garbage = 0, n_stall = 0, n_bytes = 0;
+    double hold_until = 0;   // wall time before which this direction is paused
+
+    void configure(const LinkFaults& f, uint64_t stream) {
+        f_ = f;
+        s_ = f.seed * 0x9E3779B97F4A7C15ull + stream * 0xD1B54A32D192ED03ull + 1;
+        if (!s_) s_ = 1;
+    }
+    bool active() const { return f_.any(); }
+    bool held(double now) const { return now < hold_until; }
+    // Decide the fate of byte b; appends what is delivered to out (0..18 bytes). Returns false
+    // when a stall starts before b: b is not consumed and must be offered again later.
+    bool apply(uint8_t b, double now, std::vector<uint8_t>& out) {
+        if (f_.stall_s > 0 && !stall_done_ && chance(f_.stall_rate)) {
+            ++n_stall;
+            hold_until = now + f_.stall_s;
+            stall_done_ = true;   // this byte goes through when the stall ends
+            return false;
+        }
+        stall_done_ = false;
+        ++n_bytes;
+        if (chance(f_.drop)) { ++n_drop; return true; }
+        if (chance(f_.garbage)) {
+            ++n_garbage;
+            unsigned k = 1 + static_cast<unsigned>(next() % 16);
+            for (unsigned i = 0; i < k; ++i) out.push_back(static_cast<uint8_t>(next()));
+        }
+        if (chance(f_.flip)) { ++n_flip; b ^= static_cast<uint8_t>(1u << (next() % 8)); }
+        out.push_back(b);
+        if (chance(f_.dup)) { ++n_dup; out.push_back(b); }
+        return true;
+    }
+
+  private:
+    uint64_t next() {   // xorshift64*
+        s_ ^= s_ >> 12;
+        s_ ^= s_ << 25;
+        s_ ^= s_ >> 27;
+        return s_ * 0x2545F4914F6CDD1Dull;
+    }
+    bool chance(double p) { return p > 0 && (next() >> 11) * (1.0 / 9007199254740992.0) < p; }
+    LinkFaults f_;
+    uint64_t s_ = 1;
+    bool stall_done_ = false;
+};
+
+LinkFaults parse_faults(const std::string& spec) {
+    LinkFaults f;
+    bool rate_given = false;
+    size_t pos = 0;
+    while (pos <= spec.size()) {
+        size_t end = spec.find(',', pos);
+        if (end == std::string::npos) end = spec.size();
+        std::string item = spec.substr(pos, end - pos);
+        pos = end + 1;
+        if (item.empty()) { if (end == spec.size()) break; continue; }
+        size_t eq = item.find('=');
+        if (eq == std::string::npos) die("--link-faults: '" + item + "' is not KEY=VALUE");
+        std::string k = item.substr(0, eq), v = item.substr(eq + 1);
+        char* e = nullptr;
+        double d = std::strtod(v.c_str(), &e);
+        if (v.empty() || *e) die("--link-faults: bad number for " + k + ": " + v);
+        bool prob = (k == "drop" || k == "flip" || k == "dup" || k == "garbage" || k == "stall_rate");
+        if (prob && (d < 0 || d > 1)) die("--link-faults: " + k + " must be a probability 0..1");
+        if (k == "drop") f.drop = d;
+        else if (k == "flip") f.flip = d;
+        else if (k == "dup") f.dup = d;
+        else if (k == "garbage") f.garbage = d;
+        else if (k == "stall_rate") { f.stall_rate = d; rate_given = true; }
+        else if (k == "stall") {
+            if (d < 0 || d > 60000) die("--link-faults: stall must be 0..60000 ms");
+            f.stall_s = d * 1e-3;
+        } else if (k == "seed") {
+            if (d < 0) die("--link-faults: seed must be >= 0");
+            f.seed = static_cast<uint64_t>(d);
+        } else {
+            die("--link-faults: unknown key '" + k + "' (drop, flip, dup, garbage, stall, "
+                "stall_rate, seed)");
+        }
+        if (end == spec.size()) break;
+    }
+    if (f.stall_s > 0 && !rate_given) f.stall_rate = 1e-4;
+    return f;
+}
+
 struct Options {
     int port = 0;
     long clks_per_bit = -1;
@@ -187,6 +294,7 @@ struct Options {
     std::string vcd_path;
     long poll_cycles = 2048;
     bool watch_stdin = false;
+    LinkFaults faults;
 };
 
 Options parse_args(int argc, char** argv) {
@@ -211,10 +319,12 @@ Options parse_args(int argc, char** argv) {
         else if (a == "--vcd") o.vcd_path = value("--vcd");
         else if (a == "--poll-cycles") o.poll_cycles = static_cast<long>(number("--poll-cycles"));
         else if (a == "--watch-stdin") o.watch_stdin = true;
+        else if (a == "--link-faults") o.faults = parse_faults(value("--link-faults"));
         else if (a == "-h" || a == "--help") {
             std::fprintf(stderr,
                          "usage: %s [--port N] [--clks-per-bit N] [--max-seconds S] [--stats FILE]"
-                         " [--poll-cycles N] [--watch-stdin] [--vcd FILE]\n", argv[0]);
+                         " [--poll-cycles N] [--watch-stdin] [--vcd FILE]"
+                         " [--link-faults drop=P,flip=P,dup=P,garbage=P,stall=MS,seed=S]\n", argv[0]);
             std::exit(0);
         } else if (a.rfind("+verilator", 0) == 0) {
             // Verilator runtime options are passed through to the context.
@@ -247,6 +357,9 @@ class Harness {
         : opt_(opt), ctx_(ctx), top_(new Vtop{ctx, "top"}) {
         ser_.cpb = static_cast<unsigned>(opt.clks_per_bit);
         des_.cpb = static_cast<unsigned>(opt.clks_per_bit);
+        inj_in_.configure(opt.faults, 1);
+        inj_out_.configure(opt.faults, 2);
+        faults_ = opt.faults.any();
     }
 
     int run() {
@@ -290,7 +403,8 @@ class Harness {
   private:
     // Nothing in flight anywhere: more clock cycles would change nothing observable.
     bool quiet() const {
-        return top_->idle_o && !ser_.busy && rxq_.empty() && des_.idle() && top_->uart_tx_o;
+        return top_->idle_o && !ser_.busy && rxq_.empty() && rxd_.empty() && des_.idle() &&
+               top_->uart_tx_o;
     }
 
     void half_cycle(uint8_t clk) {
@@ -302,16 +416,38 @@ class Harness {
 #endif
     }
 
+    // With link faults, bytes pass from rxq_ through the injector into rxd_ one at a time, as
+    // the serializer needs them (a stall holds rxq_ while the device keeps clocking).
+    void feed_faulty() {
+        if (ser_.busy || !rxd_.empty() || rxq_.empty()) return;
+        double now = now_s();
+        if (inj_in_.held(now)) return;
+        scratch_.clear();
+        if (!inj_in_.apply(rxq_.data()[0], now, scratch_)) return;
+        rxq_.pop();
+        if (!scratch_.empty()) rxd_.push(scratch_.data(), scratch_.size());
+    }
+
     void tick() {
-        top_->uart_rx_i = ser_.step(rxq_, bytes_to_dev_);
+        if (faults_) feed_faulty();
+        top_->uart_rx_i = ser_.step(faults_ ? rxd_ : rxq_, bytes_to_dev_);
         half_cycle(0);
         half_cycle(1);
         ++cycles_;
         int b = des_.step(top_->uart_tx_o);
         if (b >= 0) {
             ++bytes_from_dev_;
-            if (client_ >= 0) txq_.push(static_cast<uint8_t>(b));
-            else ++dropped_;
+            if (client_ < 0) {
+                ++dropped_;
+            } else if (faults_) {
+                scratch_.clear();
+                double now = now_s();
+                if (!inj_out_.apply(static_cast<uint8_t>(b), now, scratch_))
+                    inj_out_.apply(static_cast<uint8_t>(b), now, scratch_);  // after the stall
+                if (!scratch_.empty()) txq_.push(scratch_.data(), scratch_.size());
+            } else {
+                txq_.push(static_cast<uint8_t>(b));
+            }
         }
     }
 
@@ -365,11 +501,14 @@ class Harness {
 
     // Non-blocking socket work; if wait_ms > 0, first block in poll() until something happens.
     void service(int wait_ms) {
+        bool tx_held = faults_ && inj_out_.held(now_s());
         if (wait_ms > 0) {
             pollfd fds[2];
             int nfds = 0;
+            if (tx_held) wait_ms = 1;   // wake up when the stall may be over
             if (client_ >= 0) {
-                fds[nfds++] = {client_, static_cast<short>(POLLIN | (txq_.empty() ? 0 : POLLOUT)), 0};
+                bool want_out = !txq_.empty() && !tx_held;
+                fds[nfds++] = {client_, static_cast<short>(POLLIN | (want_out ? POLLOUT : 0)), 0};
             } else {
                 fds[nfds++] = {listen_, POLLIN, 0};
             }
@@ -406,7 +545,7 @@ class Harness {
             break;
         }
         // Send what the device produced; keep the rest for later.
-        while (!txq_.empty()) {
+        while (!txq_.empty() && !tx_held) {
             ssize_t w = send(client_, txq_.data(), txq_.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
             if (w > 0) {
                 txq_.consume(static_cast<size_t>(w));
@@ -447,7 +586,7 @@ class Harness {
                      "\"cycles_per_second\": %.1f, \"cycles_per_wall_second\": %.1f, "
                      "\"clks_per_bit\": %ld, \"bytes_from_host\": %llu, \"bytes_to_device\": %llu, "
                      "\"bytes_from_device\": %llu, \"bytes_to_host\": %llu, \"bytes_dropped\": %llu, "
-                     "\"framing_errors\": %llu, \"connections\": %llu}\n",
+                     "\"framing_errors\": %llu, \"connections\": %llu, \"faults\": {%s, %s}}\n",
                      static_cast<unsigned long long>(cycles_), wall, idle_s_,
                      busy > 0 ? c / busy : 0.0, wall > 0 ? c / wall : 0.0, opt_.clks_per_bit,
                      static_cast<unsigned long long>(bytes_from_host_),
@@ -456,10 +595,25 @@ class Harness {
                      static_cast<unsigned long long>(bytes_to_host_),
                      static_cast<unsigned long long>(dropped_),
                      static_cast<unsigned long long>(des_.framing_errors),
-                     static_cast<unsigned long long>(connections_));
+                     static_cast<unsigned long long>(connections_),
+                     fault_json("to_device", inj_in_).c_str(), fault_json("to_host", inj_out_).c_str());
         std::fclose(f);
         if (std::rename(tmp.c_str(), opt_.stats_path.c_str()) != 0)
             std::fprintf(stderr, "sim: cannot rename %s: %s\n", tmp.c_str(), std::strerror(errno));
+    }
+
+    static std::string fault_json(const char* name, const FaultInjector& f) {
+        char b[320];
+        std::snprintf(b, sizeof b,
+                      "\"%s\": {\"bytes\": %llu, \"drop\": %llu, \"flip\": %llu, \"dup\": %llu, "
+                      "\"garbage\": %llu, \"stall\": %llu}", name,
+                      static_cast<unsigned long long>(f.n_bytes),
+                      static_cast<unsigned long long>(f.n_drop),
+                      static_cast<unsigned long long>(f.n_flip),
+                      static_cast<unsigned long long>(f.n_dup),
+                      static_cast<unsigned long long>(f.n_garbage),
+                      static_cast<unsigned long long>(f.n_stall));
+        return b;
     }
 
     const Options opt_;
@@ -470,7 +624,10 @@ class Harness {
 #endif
     UartSerializer ser_;
     UartDeserializer des_;
-    ByteQueue rxq_, txq_;
+    ByteQueue rxq_, txq_, rxd_;   // rxd_: rxq_ after the fault injector
+    FaultInjector inj_in_, inj_out_;
+    bool faults_ = false;
+    std::vector<uint8_t> scratch_;
     int listen_ = -1, client_ = -1, port_ = 0;
     bool finished_ = false, stdin_closed_ = false;
     double t_start_ = 0, idle_s_ = 0;

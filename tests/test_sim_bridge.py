@@ -159,3 +159,53 @@ def test_port_in_use_is_one_line_reason(binary):
             Simulator(binary, port=port).start()
     first = str(e.value).splitlines()[0]
     assert "exited with code 2" in first and f"bind 127.0.0.1:{port}" in first
+
+
+def _faulty_echo(binary, spec, data):
+    with Simulator(binary, link_faults=spec) as sim:
+        with open_port(sim.url) as port:
+            port.timeout = 0.3
+            port.write(data)
+            got = bytearray()
+            while True:
+                c = port.read(65536)
+                if not c:
+                    break
+                got += c
+    return bytes(got), sim.stats["faults"]
+
+
+def test_link_faults_damage_both_directions_reproducibly(binary):
+    data = bytes(range(256)) * 40
+    spec = "drop=0.01,flip=0.01,dup=0.01,garbage=0.002,seed=3"
+    got, f = _faulty_echo(binary, spec, data)
+    again, f2 = _faulty_echo(binary, spec, data)
+    assert got == again and f == f2                  # the seed fixes the damage
+    other, _ = _faulty_echo(binary, spec.replace("seed=3", "seed=4"), data)
+    assert other != got
+    for d in ("to_device", "to_host"):
+        n = f[d]["bytes"]
+        assert n >= len(data) * 0.97
+        for k, p in (("drop", 0.01), ("flip", 0.01), ("dup", 0.01)):
+            assert 0.5 * p * n < f[d][k] < 1.6 * p * n, (d, k, f[d])
+        assert f[d]["garbage"] > 0
+    assert got != scrambled(data, 0)
+    # every delivered byte is accounted for: drops remove one, dups and garbage add
+    assert f["to_device"]["bytes"] == len(data)
+
+
+def test_link_faults_stall_delays_but_keeps_bytes(binary):
+    data = os.urandom(4000)
+    got, f = _faulty_echo(binary, "stall=20,stall_rate=0.002,seed=1", data)
+    assert got == scrambled(data, 0)
+    assert f["to_device"]["stall"] + f["to_host"]["stall"] > 0
+
+
+def test_bad_link_fault_spec_is_one_line():
+    from rtunit.simulator import link_fault_spec
+
+    assert link_fault_spec({"drop": 1e-3, "seed": 5}) == "drop=0.001,seed=5"
+    for bad, msg in (("drop=2", "probability"), ("bogus=1", "unknown link fault"),
+                     ("drop", "KEY=VALUE"), ("seed=-1", "non-negative")):
+        with pytest.raises(ValueError, match=msg):
+            link_fault_spec(bad)

@@ -231,11 +231,15 @@ def _check_out(path: str, suffix: str) -> Path:
 
 
 def cmd_sim(args) -> int:
-    from .simulator import Simulator
+    from .simulator import Simulator, link_fault_spec
 
     board = cfg.board(args.board)
+    try:
+        faults = link_fault_spec(args.link_faults)
+    except ValueError as e:
+        raise CliError(f"--link-faults: {e}") from None
     sim = Simulator(board=board, precision=_sim_precision(args), port=args.tcp_port,
-                    max_seconds=args.max_seconds)
+                    max_seconds=args.max_seconds, link_faults=faults)
     with sim:
         print(sim.url, flush=True)
         _eprint(f"simulating board '{board.name}' ({board.clock_hz / 1e6:g} MHz, "
@@ -372,6 +376,9 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--tcp-port", type=int, default=0, help="TCP port (default: any free one)")
     sp.add_argument("--max-seconds", type=float, default=None,
                     help="exit after this many wall seconds (default: run until Ctrl-C)")
+    sp.add_argument("--link-faults", default=None, metavar="SPEC",
+                    help="damage the link both ways: drop=P,flip=P,dup=P,garbage=P,stall=MS,"
+                         "seed=S (probabilities per byte; docs/reliability.md)")
     sp.set_defaults(func=cmd_sim)
 
     sp = sub.add_parser("info", help="print the device's INFO record")

@@ -197,6 +197,65 @@ class SimulatorError(RuntimeError):
     """The simulator binary failed to start or died."""
 
 
+LINK_FAULT_KEYS = ("drop", "flip", "dup", "garbage", "stall", "stall_rate", "seed")
+
+
+def link_fault_spec(faults) -> str:
+    """Normalise link faults to the harness's ``--link-faults`` string.
+
+    Parameters
+    ----------
+    faults : str or dict or None
+        ``"drop=1e-3,flip=1e-3,seed=5"`` or ``{"drop": 1e-3, "seed": 5}``. Keys: drop, flip,
+        dup, garbage (probabilities per byte, each direction), stall (milliseconds),
+        stall_rate (probability per byte of a stall; default 1e-4 when stall is given), seed.
+
+    Returns
+    -------
+    str
+        The canonical ``key=value,...`` string ("" for no faults).
+
+    Raises
+    ------
+    ValueError
+        One line naming the bad key or value.
+    """
+    if not faults:
+        return ""
+    if isinstance(faults, str):
+        items = {}
+        for part in faults.split(","):
+            part = part.strip()
+            if not part:
+                continue
+            if "=" not in part:
+                raise ValueError(f"link fault {part!r} is not KEY=VALUE "
+                                 f"(keys: {', '.join(LINK_FAULT_KEYS)})")
+            k, v = part.split("=", 1)
+            items[k.strip()] = v.strip()
+    else:
+        items = dict(faults)
+    out = []
+    for k, v in items.items():
+        if k not in LINK_FAULT_KEYS:
+            raise ValueError(f"unknown link fault {k!r} (keys: {', '.join(LINK_FAULT_KEYS)})")
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            raise ValueError(f"link fault {k}={v!r} is not a number") from None
+        if k in ("drop", "flip", "dup", "garbage", "stall_rate") and not 0 <= x <= 1:
+            raise ValueError(f"link fault {k}={v} must be a probability in 0..1")
+        if k == "stall" and not 0 <= x <= 60000:
+            raise ValueError(f"link fault stall={v} must be 0..60000 milliseconds")
+        if k == "seed":
+            if x < 0 or x != int(x):
+                raise ValueError(f"link fault seed={v} must be a non-negative integer")
+            out.append(f"seed={int(x)}")
+        else:
+            out.append(f"{k}={x:.17g}")
+    return ",".join(out)
+
+
 class Simulator:
     """A running simulated board; context manager.
 
@@ -221,6 +280,10 @@ class Simulator:
         Precision name for ``board`` (default: the board's).
     port : int
         TCP port to listen on (0: a free one).
+    link_faults : str or dict, optional
+        Damage the link in both directions between the socket and the UART model (see
+        ``link_fault_spec``; e.g. ``"drop=1e-3,flip=1e-3,seed=5"``). The counts of injected
+        faults are in ``stats["faults"]``.
 
     Attributes
     ----------
@@ -235,7 +298,7 @@ class Simulator:
                  sources: list[str] | None = None, clks_per_bit: int | None = None,
                  max_seconds: float | None = None, startup_timeout: float = 30.0,
                  extra_args: list[str] | None = None, board=None, precision: str | None = None,
-                 port: int = 0) -> None:
+                 port: int = 0, link_faults=None) -> None:
         if board is not None:
             prec = precision or board.precision
             params = {**board.rtl_params(prec), **(params or {})}
@@ -251,6 +314,7 @@ class Simulator:
         self.max_seconds = max_seconds
         self.startup_timeout = startup_timeout
         self.extra_args = list(extra_args or [])
+        self.link_faults = link_fault_spec(link_faults)
         self.url: str | None = None
         self.stats: dict | None = None
         self.returncode: int | None = None
@@ -272,6 +336,8 @@ class Simulator:
             cmd += ["--clks-per-bit", str(self.clks_per_bit)]
         if self.max_seconds:
             cmd += ["--max-seconds", str(self.max_seconds)]
+        if self.link_faults:
+            cmd += ["--link-faults", self.link_faults]
         cmd += self.extra_args
         self._stderr = open(self._stderr_path, "wb")
         # stdin stays open as a pipe: the harness exits when it closes (e.g. we die).
