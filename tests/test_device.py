@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -226,7 +227,7 @@ def test_write_gives_up_after_retries(fake):
     with Device(fake.url, timeout=2, retries=3) as dev:
         with pytest.raises(DeviceError, match="after 4 attempts: device reported BAD_CRC"):
             dev.write_mem("node", 0, np.arange(10, dtype=np.uint32))
-    assert len(fake.errors) == 4
+    assert len(fake.errors) >= 4
 
 
 def test_write_recovers_from_lost_answer(fake):
@@ -307,30 +308,58 @@ def test_trace_empty(fake):
     assert fake.frames["RAYS"] == 0
 
 
-def test_trace_error_frame_raises_with_count(fake):
+def test_trace_error_frame_resends_that_frame(fake):
     rng = np.random.default_rng(8)
-    fake.inject("error", "RAYS", status="BAD_LENGTH")
+    fake.trace_fn = echo_trace
+    fake.inject("error", "RAYS", status="BAD_CRC", count=2)
+    rays = random_rays(rng, 500)
     with Device(fake.url, timeout=2) as dev:
+        check_echo(rays, dev.trace(rays))
+        assert dev.retried >= 2
+    assert fake.outstanding == 0
+
+
+def test_trace_persistent_error_gives_one_line_within_timeout(fake):
+    rng = np.random.default_rng(8)
+    fake.inject("error", "RAYS", status="BAD_LENGTH", count=10**6)
+    t0 = time.monotonic()
+    with Device(fake.url, timeout=1.0) as dev:
         with pytest.raises(DeviceError) as e:
-            dev.trace(random_rays(rng, 500))
-    msg = str(e.value)
-    assert "BAD_LENGTH" in msg and "results arrived" in msg and "\n" not in msg
-
-
-def test_trace_stall_times_out_with_count(fake):
-    rng = np.random.default_rng(9)
-    fake.inject("drop", "RAYS")                 # the first RAYS frame never completes
-    with Device(fake.url, timeout=0.4) as dev:
-        with pytest.raises(DeviceError, match=r"trace stalled.*0/100 results arrived"):
             dev.trace(random_rays(rng, 100))
+    assert time.monotonic() - t0 < 2.5
+    msg = str(e.value)
+    assert "BAD_LENGTH" in msg and "0/100 results arrived" in msg and "\n" not in msg
 
 
-def test_trace_damaged_hits_frame_raises(fake):
-    rng = np.random.default_rng(10)
-    fake.inject("corrupt", "HITS", direction="tx")
+def test_trace_recovers_from_a_truncated_rays_frame(fake):
+    rng = np.random.default_rng(9)
+    fake.trace_fn = echo_trace
+    fake.inject("drop", "RAYS")                 # the first RAYS frame never completes
+    rays = random_rays(rng, 100)
     with Device(fake.url, timeout=2) as dev:
-        with pytest.raises(DeviceError, match="failed its CRC during trace"):
-            dev.trace(random_rays(rng, 50))
+        check_echo(rays, dev.trace(rays))
+        assert dev.retried >= 1
+
+
+def test_trace_silent_device_fails_within_timeout(fake):
+    rng = np.random.default_rng(9)
+    fake.inject("drop", "RAYS", count=10**6)    # no RAYS frame ever completes
+    t0 = time.monotonic()
+    with Device(fake.url, timeout=0.8) as dev:
+        with pytest.raises(DeviceError, match=r"no new result .* for --timeout 0.8 s; "
+                                              r"0/100 results arrived"):
+            dev.trace(random_rays(rng, 100))
+    assert time.monotonic() - t0 < 0.8 + 0.5    # --timeout is the limit, no multiplier
+
+
+def test_trace_recovers_damaged_hits_frames(fake):
+    rng = np.random.default_rng(10)
+    fake.trace_fn = echo_trace
+    fake.inject("corrupt", "HITS", direction="tx", count=3)
+    rays = random_rays(rng, 50)
+    with Device(fake.url, timeout=2) as dev:
+        check_echo(rays, dev.trace(rays))
+        assert dev.bad_frames >= 1 and dev.retried >= 1
 
 
 def test_trace_rejects_unknown_result_ids(fake):
@@ -340,7 +369,7 @@ def test_trace_rejects_unknown_result_ids(fake):
         return hits
 
     fake.trace_fn = wrong_ids
-    with Device(fake.url, timeout=2) as dev:
+    with Device(fake.url, timeout=1) as dev:
         with pytest.raises(DeviceError, match="ids not outstanding"):
             dev.trace(random_rays(np.random.default_rng(11), 30))
 

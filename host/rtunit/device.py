@@ -14,12 +14,21 @@ frame; answers echo it and are matched by it. Every command except RAYS gets one
 ``[status u8]`` payload. RAYS are answered by HITS frames, matched to rays by id; the host keeps
 at most ``info.ray_queue`` rays outstanding (rays sent minus results received: the credits).
 
-Error handling: every failure raises :class:`DeviceError` (or :class:`SceneTooBig`) with a
-one-line message. INFO, WRITE, SCENE and STATS are idempotent and are retried (up to
-``retries`` times) when the device reports the frame damaged (BAD_CRC, TOO_LONG), when the
-answer fails its CRC, or when no answer comes within ``timeout``; after a timeout the link is
-resynchronised first (a frame's worth of zero bytes completes any frame the device's parser is
-stuck in). RAYS are not retried: an ERROR frame or a stall during ``trace`` raises.
+Error handling (docs/protocol.md "Guarantees"): every failure raises :class:`DeviceError` (or
+:class:`SceneTooBig`) with a one-line message. The link may drop, corrupt, duplicate or insert
+bytes in both directions; every command is retried until it is answered:
+
+- INFO, WRITE, SCENE, STATS, MEMCRC are idempotent and are resent when the device reports the
+  frame damaged (BAD_CRC, TOO_LONG), when the answer fails its CRC, or when no answer comes
+  within the retransmission timeout (a few measured round trips); a chunk of a WRITE stream is
+  charged only for its own failures, and chunks shrink while the link is bad;
+- ``trace`` resends a RAYS frame the device reported damaged (by seq -> ray range) and re-traces
+  the rays whose results did not come back (a result is a function of the ray and the scene,
+  so a repeated ray is harmless); duplicate results are dropped, ray credits of lost rays are
+  recovered, and the ray window shrinks while frames are being lost.
+
+``timeout`` is the time without progress (no answer, no new result) after which the device is
+declared gone; there is no hidden multiplier.
 """
 
 from __future__ import annotations
@@ -103,10 +112,11 @@ class Device:
     baud : int
         Line rate for a real serial port (ignored by ``socket://``).
     timeout : float
-        Seconds to wait for an answer, and during ``trace`` the longest stretch without a
-        single result before giving up.
+        Seconds without progress (no answer to a command, no new result during ``trace``)
+        before giving up with DeviceError.
     retries : int
-        Extra attempts for a damaged or unanswered INFO/WRITE/SCENE/STATS frame.
+        Extra attempts for one damaged or unanswered INFO/WRITE/SCENE/STATS frame (or WRITE
+        chunk) before giving up, on top of the ``timeout`` rule.
     write_window : int
         WRITE frames kept in flight before waiting for answers (hides the link's turnaround).
 
@@ -119,13 +129,16 @@ class Device:
     stray_frames : int
         Well-formed frames that answered nothing pending (late answers after a retry).
     retried : int
-        Frames sent again after a damaged or missing answer.
+        Frames sent again after a damaged or missing answer (and, during ``trace``, RAYS
+        frames resent or rays re-traced).
+    duplicates : int
+        Results that arrived for a ray that already had one (dropped).
     max_outstanding : int
         The largest number of rays outstanding during the last ``trace``.
     """
 
     def __init__(self, url: str, baud: int = 3_000_000, timeout: float = 5.0, *,
-                 retries: int = 3, write_window: int = 4) -> None:
+                 retries: int = 8, write_window: int = 4) -> None:
         self.url = url
         self.timeout = float(timeout)
         self.retries = int(retries)
@@ -142,6 +155,9 @@ class Device:
         self.stray_frames = 0
         self.retried = 0
         self.max_outstanding = 0
+        self.duplicates = 0
+        self._rtts: dict[int, deque] = {}    # command -> recent round trips (s)
+        self._last_rx = time.monotonic()
         try:
             self.port.reset_input_buffer()
         except (serial.SerialException, OSError):
@@ -167,15 +183,41 @@ class Device:
                 data = self.port.read(65536)
         except (serial.SerialException, OSError) as e:
             raise DeviceError(f"read from {self.url} failed: {e}") from None
+        now = time.monotonic()
         if not data:
+            # the line went quiet: a half-received frame will not be completed
+            if self._dec.pending() and now - self._last_rx > self._quiet():
+                self._decoded(self._dec.flush())
             return False
-        for cmd, seq, payload, ok in self._dec.feed(data):
+        self._last_rx = now
+        self._decoded(self._dec.feed(data))
+        return True
+
+    def _decoded(self, frames) -> None:
+        for cmd, seq, payload, ok in frames:
             if ok:
                 self._frames.append((cmd, seq, payload))
             else:
                 self.bad_frames += 1
                 self._frames.append((None, seq, payload))  # marker: a frame was damaged
-        return True
+
+    def _quiet(self) -> float:
+        """Silence after which a half-received frame is given up (a few frame times)."""
+        return min(0.1, max(0.02, self._rto(P.CMD["INFO"]) / 4))
+
+    def _rto(self, cmd: int) -> float:
+        """Retransmission timeout for ``cmd``: three times its slowest recent round trip."""
+        r = self._rtts.get(cmd)
+        if not r:
+            return min(self.timeout / 4, 1.0)
+        return min(self.timeout / 2, max(0.03, 3.0 * max(r)))
+
+    def _rtt(self, cmd: int, seconds: float) -> None:
+        self._rtts.setdefault(cmd, deque(maxlen=16)).append(seconds)
+
+    def flush_input(self) -> None:
+        """Give up on any half-received frame in the host's decoder (after a timeout)."""
+        self._decoded(self._dec.flush())
 
     def _wait_readable(self, wait: float) -> None:
         try:
@@ -197,7 +239,8 @@ class Device:
         return self._frames.popleft()
 
     def resync(self) -> None:
-        """Complete any frame the device's parser is stuck in, then drop what comes back."""
+        """Flush the host's decoder and complete any frame the device's parser is stuck in."""
+        self.flush_input()
         try:
             self.port.write(bytes(_RESYNC_BYTES))
         except (serial.SerialException, OSError) as e:
@@ -208,15 +251,17 @@ class Device:
         name = _CMD_NAME.get(cmd, hex(cmd))
         want = _RESP_OF[cmd]
         why = ""
+        t_start = time.monotonic()
         for attempt in range(self.retries + 1):
             if attempt:
                 self.retried += 1
             seq = self._send(cmd, payload)
-            deadline = time.monotonic() + self.timeout
+            t0 = time.monotonic()
+            deadline = min(t0 + self._rto(cmd), t_start + self.timeout)
             while True:
                 f = self._next_frame(deadline)
                 if f is None:
-                    why = f"no answer within {self.timeout:g} s"
+                    why = f"no answer within {time.monotonic() - t0:.2g} s"
                     self.resync()
                     break
                 rcmd, rseq, rpay = f
@@ -227,12 +272,16 @@ class Device:
                     self.stray_frames += 1
                     continue
                 if rcmd == want:
+                    self._rtt(cmd, time.monotonic() - t0)
                     return rpay
                 status = rpay[0] if rpay else -1
                 if status in _RETRY_STATUS:
                     why = f"device reported {_status_name(status)}"
                     break
                 raise DeviceError(f"{name} refused by device: {_status_name(status)}")
+            if time.monotonic() - t_start >= self.timeout:
+                raise DeviceError(f"{name}: no answer from {self.url} within --timeout "
+                                  f"{self.timeout:g} s ({attempt + 1} attempts; last: {why})")
         raise DeviceError(f"{name} failed after {self.retries + 1} attempts: {why}")
 
     # ------------------------------------------------------------------ commands
@@ -296,36 +345,67 @@ class Device:
         tick = _make_progress(progress)
         max_pl = min(int(self.last_info.max_payload), P.MAX_PAYLOAD) if self.last_info else P.MAX_PAYLOAD
         per = (max_pl - P.WRITE_HDR_DTYPE.itemsize) // 4
-        chunks = [(addr + i, w[i:i + per]) for i in range(0, w.size, per)]
-        todo = deque(range(len(chunks)))
-        tries = [0] * len(chunks)
-        pending: dict[int, tuple[int, float]] = {}   # seq -> (chunk, deadline)
+        self._write_words(mem, int(addr), w, per, tick)
+
+    def _write_words(self, mem: int, addr: int, w: np.ndarray, per: int, tick) -> None:
+        """WRITE ``w`` at ``addr``: a window of chunks, each retried on its own failures only.
+
+        Chunks start at ``per`` words; a chunk that fails is resent in halves and later chunks
+        use the smaller size, which grows back while answers come (a bad link loses fewer
+        bytes per retry with short frames).
+        """
+        memname = _MEM_NAME.get(mem, str(mem))
+        todo: deque = deque()          # (first word offset, words, failed attempts so far)
+        size = per
+        off0 = 0
+        pending: dict[int, tuple[int, int, int, float, float]] = {}  # seq -> (off, n, tries, t0, dl)
         hdr = np.zeros(1, P.WRITE_HDR_DTYPE)
         hdr["mem"] = mem
-        memname = _MEM_NAME.get(mem, str(mem))
+        last_progress = time.monotonic()
+        why = ""
 
-        def again(i: int, why: str) -> None:
-            tries[i] += 1
-            if tries[i] > self.retries:
-                a, c = chunks[i]
-                raise DeviceError(f"WRITE {memname}[{a}..{a + c.size - 1}] failed after "
-                                  f"{self.retries + 1} attempts: {why}")
+        def span(off: int, k: int) -> str:
+            return f"WRITE {memname}[{addr + off}..{addr + off + k - 1}]"
+
+        def again(off: int, k: int, tries: int, reason: str) -> None:
+            nonlocal size, why
+            why = reason
+            if tries > self.retries:
+                raise DeviceError(f"{span(off, k)} failed after {tries} attempts: {reason}")
             self.retried += 1
-            todo.appendleft(i)
+            size = max(4, min(size, k) // 2)
+            h = max(1, k // 2) if k > size else k
+            if h < k:
+                todo.appendleft((off + h, k - h, tries))
+            todo.appendleft((off, h, tries))
 
-        while todo or pending:
-            while todo and len(pending) < self.write_window:
-                i = todo.popleft()
-                a, c = chunks[i]
-                hdr["addr"] = a
-                seq = self._send(P.CMD["WRITE"], hdr.tobytes() + c.tobytes())
-                pending[seq] = (i, time.monotonic() + self.timeout)
-            f = self._next_frame(min(d for _, d in pending.values()))
-            if f is None:   # oldest timed out: resync and resend everything in flight
-                self.resync()
-                for i, _ in sorted(pending.values(), reverse=True):
-                    again(i, f"no answer within {self.timeout:g} s")
-                pending.clear()
+        while todo or pending or off0 < w.size:
+            while len(pending) < self.write_window and (todo or off0 < w.size):
+                if todo:
+                    off, k, tries = todo.popleft()
+                else:
+                    off, k, tries = off0, min(size, w.size - off0), 0
+                    off0 += k
+                hdr["addr"] = addr + off
+                seq = self._send(P.CMD["WRITE"], hdr.tobytes() + w[off:off + k].tobytes())
+                if seq in pending:   # seq wrapped onto a chunk still waiting: give that one up
+                    o2, k2, t2, _, _ = pending.pop(seq)
+                    again(o2, k2, t2 + 1, "answer overtaken")
+                now = time.monotonic()
+                pending[seq] = (off, k, tries, now, now + self._rto(P.CMD["WRITE"]))
+            now = time.monotonic()
+            if now - last_progress > self.timeout:
+                raise DeviceError(f"WRITE {memname}: no answer from {self.url} for --timeout "
+                                  f"{self.timeout:g} s (last: {why or 'nothing'})")
+            f = self._next_frame(min(min(p[4] for p in pending.values()), last_progress + self.timeout))
+            if f is None:   # only the chunks whose own deadline passed are charged
+                now = time.monotonic()
+                late = [q for q, p in pending.items() if p[4] <= now]
+                if late:
+                    self.flush_input()
+                for q in sorted(late, key=lambda q: pending[q][0], reverse=True):
+                    off, k, tries, t0, _ = pending.pop(q)
+                    again(off, k, tries + 1, f"no answer within {now - t0:.2g} s")
                 continue
             rcmd, rseq, rpay = f
             if rcmd is None:
@@ -333,16 +413,18 @@ class Device:
             if rseq not in pending or rcmd not in (P.RESP["WRITE"], P.RESP["ERROR"]):
                 self.stray_frames += 1
                 continue
-            i, _ = pending.pop(rseq)
+            off, k, tries, t0, _ = pending.pop(rseq)
             status = rpay[0] if rpay else P.STATUS["OK"]
             if status == P.STATUS["OK"] and rcmd == P.RESP["WRITE"]:
-                tick(int(chunks[i][1].size))
+                now = time.monotonic()
+                self._rtt(P.CMD["WRITE"], now - t0)
+                last_progress = now
+                size = min(per, size + max(1, size // 4))
+                tick(int(k))
             elif status in _RETRY_STATUS:
-                again(i, f"device reported {_status_name(status)}")
+                again(off, k, tries + 1, f"device reported {_status_name(status)}")
             else:
-                a, c = chunks[i]
-                raise DeviceError(f"WRITE {memname}[{a}..{a + c.size - 1}] refused by device: "
-                                  f"{_status_name(status)}")
+                raise DeviceError(f"{span(off, k)} refused by device: {_status_name(status)}")
 
     def upload(self, node_words, tri_words, n_records: int, n_tris: int, progress=None) -> None:
         """Check capacity, write node and triangle memory, then declare the scene (SCENE).
@@ -429,8 +511,11 @@ class Device:
             the rays carry their index as id, so caller ids need not be unique.
 
         Streams RAYS frames while at most ``info.ray_queue`` rays are outstanding and reads
-        HITS frames as they arrive. Raises DeviceError on an ERROR frame, a damaged or
-        inconsistent HITS frame, or ``timeout`` seconds without any result.
+        HITS frames as they arrive. Every ray gets exactly one result, whatever the link
+        loses: a RAYS frame the device reports damaged is resent, rays whose results do not
+        come back within a few measured latencies are traced again, duplicate results are
+        dropped (counted in ``duplicates``) and their credits recovered. Raises DeviceError
+        after ``timeout`` seconds without a new result.
         """
         rays = np.asarray(rays)
         if rays.dtype.names is None or set(rays.dtype.names) != set(P.RAY_DTYPE.names):
@@ -449,57 +534,7 @@ class Device:
         per = int(info.rays_per_frame)
         if credits < 1 or per < 1:
             raise DeviceError(f"device offers {credits} ray credits and {per} rays per frame")
-        # Do not send tiny frames the moment one credit frees up: wait for a quarter queue.
-        batch = max(1, min(per, credits // 4))
-        raw = wire.tobytes()
-        rb = P.RAY_DTYPE.itemsize
-        tick = _make_progress(progress)
-        got = np.zeros(n, dtype=bool)
-        sent = received = 0
-        self.max_outstanding = 0
-        last = time.monotonic()
-        hits_cmd, err_cmd = P.RESP["HITS"], P.RESP["ERROR"]
-        while received < n:
-            free = credits - (sent - received)
-            while sent < n and free >= min(batch, n - sent):
-                k = min(per, n - sent, free)
-                self._send(P.CMD["RAYS"], raw[sent * rb:(sent + k) * rb])
-                sent += k
-                free -= k
-            self.max_outstanding = max(self.max_outstanding, sent - received)
-            if not self._frames:
-                self._pump(0.05)
-            while self._frames:
-                rcmd, rseq, rpay = self._frames.popleft()
-                if rcmd == hits_cmd:
-                    if len(rpay) % P.HIT_DTYPE.itemsize:
-                        raise DeviceError(f"HITS frame of {len(rpay)} bytes is not a whole number "
-                                          f"of results; {received}/{n} results arrived")
-                    h = np.frombuffer(rpay, P.HIT_DTYPE)
-                    idx = h["id"].astype(np.int64)
-                    if idx.size and (idx.max() >= sent or got[idx].any()
-                                     or np.unique(idx).size != idx.size):
-                        raise DeviceError(f"HITS frame has ids not outstanding (max id "
-                                          f"{int(idx.max())}, {sent} rays sent); "
-                                          f"{received}/{n} results arrived")
-                    hits[idx] = h
-                    got[idx] = True
-                    received += idx.size
-                    last = time.monotonic()
-                    if idx.size:
-                        tick(int(idx.size))
-                elif rcmd == err_cmd:
-                    status = rpay[0] if rpay else -1
-                    raise DeviceError(f"device reported {_status_name(status)} for frame "
-                                      f"{rseq} during trace; {received}/{n} results arrived")
-                elif rcmd is None:
-                    raise DeviceError(f"a frame from the device failed its CRC during trace; "
-                                      f"{received}/{n} results arrived")
-                else:
-                    self.stray_frames += 1
-            if received < n and time.monotonic() - last > self.timeout:
-                raise DeviceError(f"trace stalled: no result for {self.timeout:g} s; "
-                                  f"{received}/{n} results arrived, {sent} rays sent")
+        _TraceRun(self, wire, hits, credits, per, _make_progress(progress)).run()
         hits["id"] = rays["id"]
         return hits
 
@@ -519,3 +554,167 @@ class Device:
 
     def __repr__(self) -> str:
         return f"Device({self.url!r})"
+
+
+class _TraceRun:
+    """One ``Device.trace``: the exactly-once bookkeeping between RAYS sent and HITS received.
+
+    ``copies[i]`` counts the copies of ray i sent and not yet resolved (by a result or by
+    being written off as lost); their sum is the host's estimate of the rays the device holds,
+    which the credit rule keeps within ``window`` (at most the device's ray queue). A RAYS
+    frame is remembered by seq with its ray ids; it is written off (its unanswered rays queued
+    to be sent again) when the device reports it damaged or when it is older than a few
+    measured result latencies.
+    """
+
+    def __init__(self, dev: "Device", wire, hits, credits: int, per: int, tick) -> None:
+        self.dev, self.wire, self.hits = dev, wire, hits
+        self.credits, self.per, self.tick = credits, per, tick
+        n = wire.size
+        self.n = n
+        self.got = np.zeros(n, bool)
+        self.copies = np.zeros(n, np.int32)
+        self.sent_at = np.zeros(n)
+        self.frames: dict[int, tuple[np.ndarray, float]] = {}
+        self.redo: deque = deque()
+        self.next_new = 0
+        self.out = 0
+        self.received = 0
+        self.window = credits
+        self.lat: deque = deque(maxlen=64)
+        self.last_shrink = 0.0
+        self.why = ""
+
+    # -- bookkeeping
+    def stale_after(self) -> float:
+        if not self.lat:
+            return min(self.dev.timeout / 4, 0.25)
+        return min(self.dev.timeout / 2, max(0.05, 4.0 * max(self.lat)))
+
+    def shrink(self, why: str) -> None:
+        if why != "results overdue" or not self.why:
+            self.why = why
+        now = time.monotonic()
+        if now - self.last_shrink > self.stale_after() / 4:
+            self.window = max(1, self.window // 2)
+            self.last_shrink = now
+
+    def write_off(self, seq: int) -> None:
+        ids, _ = self.frames.pop(seq)
+        live = ids[self.copies[ids] > 0]
+        self.copies[live] -= 1
+        self.out -= live.size
+        lost = ids[~self.got[ids] & (self.copies[ids] == 0)]
+        if lost.size:
+            self.redo.append(lost)
+            self.dev.retried += int(lost.size)
+
+    def take(self, k: int) -> np.ndarray:
+        parts, have = [], 0
+        while self.redo and have < k:
+            r = self.redo.popleft()
+            r = r[~self.got[r] & (self.copies[r] == 0)]
+            if have + r.size > k:
+                self.redo.appendleft(r[k - have:])
+                r = r[:k - have]
+            parts.append(r)
+            have += r.size
+        if have < k and self.next_new < self.n:
+            m = min(k - have, self.n - self.next_new)
+            parts.append(np.arange(self.next_new, self.next_new + m))
+            self.next_new += m
+        return np.concatenate(parts) if parts else np.zeros(0, np.int64)
+
+    def backlog(self) -> int:
+        return sum(int(r.size) for r in self.redo) + (self.n - self.next_new)
+
+    # -- the loop
+    def send(self) -> None:
+        batch = max(1, min(self.per, self.window // 4))
+        while True:
+            free = self.window - self.out
+            todo = self.backlog()
+            if todo == 0 or free < 1 or (free < min(batch, todo) and self.out > 0):
+                return
+            ids = self.take(min(self.per, free))
+            if ids.size == 0:
+                return
+            seq = self.dev._seq
+            if seq in self.frames:
+                self.write_off(seq)
+            self.dev._send(P.CMD["RAYS"], self.wire[ids].tobytes())
+            now = time.monotonic()
+            self.frames[seq] = (ids, now)
+            self.copies[ids] += 1
+            self.sent_at[ids] = now
+            self.out += ids.size
+            self.dev.max_outstanding = max(self.dev.max_outstanding, self.out)
+
+    def on_hits(self, rpay: bytes) -> bool:
+        if len(rpay) % P.HIT_DTYPE.itemsize:
+            self.shrink(f"HITS frame of {len(rpay)} bytes is not a whole number of results")
+            return False
+        h = np.frombuffer(rpay, P.HIT_DTYPE)
+        idx = h["id"].astype(np.int64)
+        if idx.size == 0:
+            return False
+        if idx.max() >= self.n or np.unique(idx).size != idx.size:
+            self.shrink(f"HITS frame has ids not outstanding (max id {int(idx.max())}, "
+                        f"{self.n} rays)")
+            return False
+        now = time.monotonic()
+        live = self.copies[idx] > 0
+        self.copies[idx[live]] -= 1
+        self.out -= int(live.sum())
+        single = live & (self.copies[idx] == 0)
+        if single.any():
+            self.lat.append(float(now - self.sent_at[idx[single]].min()))
+        new = ~self.got[idx]
+        self.dev.duplicates += int((~new).sum())
+        fresh = idx[new]
+        if fresh.size:
+            self.hits[fresh] = h[new]
+            self.got[fresh] = True
+            self.received += int(fresh.size)
+            self.tick(int(fresh.size))
+            self.window = min(self.credits, self.window + 1)
+            return True
+        return False
+
+    def run(self) -> None:
+        dev = self.dev
+        hits_cmd, err_cmd = P.RESP["HITS"], P.RESP["ERROR"]
+        dev.max_outstanding = 0
+        last_progress = time.monotonic()
+        last_scan = 0.0
+        while self.received < self.n:
+            self.send()
+            if not dev._frames:
+                dev._pump(0.01)
+            while dev._frames:
+                rcmd, rseq, rpay = dev._frames.popleft()
+                if rcmd == hits_cmd:
+                    if self.on_hits(rpay):
+                        last_progress = time.monotonic()
+                elif rcmd == err_cmd:
+                    status = rpay[0] if rpay else -1
+                    self.shrink(f"device reported {_status_name(status)} for frame {rseq}")
+                    if rseq in self.frames:
+                        self.write_off(rseq)
+                elif rcmd is None:
+                    self.shrink("a frame from the device failed its CRC")
+                else:
+                    dev.stray_frames += 1
+            now = time.monotonic()
+            if now - last_scan > 0.005:
+                last_scan = now
+                old = now - self.stale_after()
+                for q in [q for q, (_, t) in self.frames.items() if t < old]:
+                    ids = self.frames[q][0]
+                    if not self.got[ids].all():
+                        self.shrink("results overdue")
+                    self.write_off(q)
+            if self.received < self.n and now - last_progress > dev.timeout:
+                raise DeviceError(f"trace: no new result from {dev.url} for --timeout "
+                                  f"{dev.timeout:g} s; {self.received}/{self.n} results arrived"
+                                  + (f" (last problem: {self.why})" if self.why else ""))

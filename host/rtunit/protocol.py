@@ -130,20 +130,29 @@ def encode_frame(cmd: int, seq: int, payload: bytes = b"") -> bytes:
 class FrameDecoder:
     """Incremental frame decoder (the host's mirror of the device's frame parser).
 
-    Bytes before a sync byte are skipped and counted in ``skipped``. A frame whose LEN exceeds
-    MAX_PAYLOAD is dropped (the decoder resynchronises on the next sync byte).
+    Bytes before a sync byte are skipped and counted in ``skipped``. A candidate frame whose
+    LEN exceeds MAX_PAYLOAD, or whose CRC does not match, is given up and the bytes after its
+    sync byte are scanned again: a frame that starts inside a damaged one (a lost byte makes
+    a frame swallow the next frame's first bytes) is still found. A damaged candidate is
+    reported as ``(cmd, seq, payload, False)``. ``flush()`` gives up on an incomplete
+    candidate (the line went quiet: its missing bytes are not coming) the same way.
     """
 
     def __init__(self) -> None:
         self.buf = bytearray()
         self.skipped = 0
 
-    def feed(self, data: bytes) -> list[tuple[int, int, bytes, bool]]:
+    def pending(self) -> bool:
+        """True if bytes of an incomplete candidate frame are buffered."""
+        return bool(self.buf)
+
+    def feed(self, data: bytes = b"") -> list[tuple[int, int, bytes, bool]]:
         """Add bytes; return the complete frames as (cmd, seq, payload, crc_ok)."""
         self.buf += data
         out = []
+        sync = bytes([SYNC])
         while True:
-            i = self.buf.find(bytes([SYNC]))
+            i = self.buf.find(sync)
             if i < 0:
                 self.skipped += len(self.buf)
                 self.buf.clear()
@@ -163,8 +172,26 @@ class FrameDecoder:
                 break
             body = bytes(self.buf[1:HEADER_BYTES + n])
             got = self.buf[total - 2] | (self.buf[total - 1] << 8)
-            out.append((body[0], body[1], body[4:], crc16(body) == got))
-            del self.buf[:total]
+            ok = crc16(body) == got
+            out.append((body[0], body[1], body[4:], ok))
+            # a good frame is consumed; a bad one only loses its sync byte (rescan the rest)
+            del self.buf[:total if ok else 1]
+            if not ok:
+                self.skipped += 1
+        return out
+
+    def flush(self) -> list[tuple[int, int, bytes, bool]]:
+        """Give up on incomplete candidates: rescan the buffered bytes after each one's sync.
+
+        Returns the complete frames found on the way (usually none); afterwards the buffer
+        holds nothing that waits for more bytes.
+        """
+        out = []
+        while self.buf:
+            if self.buf[0] == SYNC:
+                self.skipped += 1
+                del self.buf[:1]
+            out += self.feed()
         return out
 
 
