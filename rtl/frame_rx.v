@@ -10,13 +10,21 @@
 // consumer reads payload bytes through buf_rd_addr_i / buf_rd_data_o (data one cycle after the
 // address; the read port is free-running).
 //
-// A LEN above MAX_PAYLOAD is not stored: the frame is presented at once with
-// frame_too_long_o = 1 (crc_ok = 0, len = the received LEN), and after the acknowledge the
-// parser resynchronizes by rescanning the four header bytes after the sync byte (cmd, seq,
-// len) before taking new input, exactly like the host's FrameDecoder. A frame with a bad CRC
-// is presented with frame_crc_ok_o = 0 and its bytes are not rescanned.
+// Resynchronisation (exactly like the host's FrameDecoder): the input is a rewind_fifo.
+// commit_o retires the bytes taken while hunting (up to and including a sync byte) and the
+// bytes of a frame whose CRC matched; rewind_o sends the reader back to the byte after the
+// current candidate's sync byte, so a damaged candidate's bytes are scanned again and a frame
+// that starts inside it (a lost byte makes a frame swallow the next one's head) is found:
+//  * a LEN above MAX_PAYLOAD is not stored: the candidate is presented at once with
+//    frame_too_long_o = 1 (crc_ok = 0, len = the received LEN) and rewound;
+//  * a CRC mismatch: presented with frame_crc_ok_o = 0 and rewound;
+//  * inter-byte timeout (TIMEOUT_CLKS > 0): a candidate that gets no byte for TIMEOUT_CLKS
+//    cycles (its missing bytes are not coming) is rewound without being presented.
+// busy_o is high while a frame is presented and, with a timeout, while a candidate is
+// incomplete (the timer runs; a simulator must keep clocking).
 module frame_rx #(
-    parameter integer MAX_PAYLOAD = 1024   // payload buffer bytes (2..PROTO_MAX_PAYLOAD)
+    parameter integer MAX_PAYLOAD  = 1024, // payload buffer bytes (2..PROTO_MAX_PAYLOAD)
+    parameter integer TIMEOUT_CLKS = 0     // inter-byte timeout in cycles (0: none, else >= 2)
 ) (
     input  wire                           clk,
     input  wire                           rst,            // synchronous, active high
@@ -24,6 +32,8 @@ module frame_rx #(
     input  wire                           in_valid_i,
     output wire                           in_ready_o,
     input  wire [7:0]                     in_data_i,
+    output wire                           commit_o,       // retire the bytes taken so far
+    output wire                           rewind_o,       // back to the byte after the sync
     // presented frame; held stable from frame_valid_o until frame_ready_i
     output wire                           frame_valid_o,
     input  wire                           frame_ready_i,
@@ -35,7 +45,7 @@ module frame_rx #(
     // payload buffer read port (registered: data for the address of the previous cycle)
     input  wire [$clog2(MAX_PAYLOAD)-1:0] buf_rd_addr_i,
     output reg  [7:0]                     buf_rd_data_o,
-    // status: a frame is presented or header bytes are being rescanned
+    // status: a frame is presented, or a candidate waits for bytes under the timeout
     output wire                           busy_o
 );
     // verilator lint_off UNUSEDPARAM
@@ -48,6 +58,9 @@ module frame_rx #(
     generate
         if (MAX_PAYLOAD < 2 || MAX_PAYLOAD > PROTO_MAX_PAYLOAD) begin : g_bad_max
             rtunit_param_error_frame_rx_max_payload u_err ();
+        end
+        if (TIMEOUT_CLKS < 0 || TIMEOUT_CLKS == 1) begin : g_bad_timeout
+            rtunit_param_error_frame_rx_timeout u_err ();
         end
     endgenerate
     localparam [31:0] MAXP32 = MAX_PAYLOAD;
@@ -67,22 +80,42 @@ module frame_rx #(
     reg [15:0] crc;         // running CRC over cmd..payload
     reg [7:0]  crc_lo;      // received CRC low byte
     reg [15:0] idx;         // payload bytes stored so far
-    reg [31:0] replay_sr;   // header bytes to rescan after TOO_LONG, next in [7:0]
-    reg [2:0]  replay_cnt;  // header bytes left to rescan
 
     reg [7:0]  fbuf [0:MAX_PAYLOAD-1];
 
-    wire       replaying = (replay_cnt != 3'd0);
-    wire       src_valid = replaying || in_valid_i;
-    wire [7:0] src_data  = replaying ? replay_sr[7:0] : in_data_i;
-    wire       take      = src_valid && (state != S_PRESENT);
+    wire [7:0] src_data  = in_data_i;
+    wire       take      = in_valid_i && (state != S_PRESENT);
     wire [15:0] crc_next;
     wire [15:0] len_full = {src_data, frame_len_o[7:0]};   // LEN, valid in S_LEN1
     wire       buf_we    = take && (state == S_PAY);
+    wire       too_long  = take && (state == S_LEN1) && (len_full > MAXP);
+    wire       crc_match = ({src_data, crc_lo} == crc);     // in S_CRC1
+    wire       in_frame  = (state != S_HUNT) && (state != S_PRESENT);
+    wire       timed_out;
 
-    assign in_ready_o    = !replaying && (state != S_PRESENT);
+    assign in_ready_o    = (state != S_PRESENT);
     assign frame_valid_o = (state == S_PRESENT);
-    assign busy_o        = (state == S_PRESENT) || replaying;
+    assign commit_o      = take && ((state == S_HUNT) || (state == S_CRC1 && crc_match));
+    assign rewind_o      = too_long || (take && state == S_CRC1 && !crc_match) || timed_out;
+    assign busy_o        = (state == S_PRESENT) || (in_frame && TIMEOUT_CLKS != 0);
+
+    // inter-byte timeout: cycles an incomplete candidate has waited for its next byte
+    generate
+        if (TIMEOUT_CLKS != 0) begin : g_timeout
+            localparam integer TW = $clog2(TIMEOUT_CLKS);
+            localparam [31:0] TLAST32 = TIMEOUT_CLKS - 1;
+            reg [TW-1:0] wait_q;
+            always @(posedge clk) begin
+                if (rst || !in_frame || take || timed_out)
+                    wait_q <= {TW{1'b0}};
+                else
+                    wait_q <= wait_q + 1'b1;
+            end
+            assign timed_out = in_frame && !take && (wait_q == TLAST32[TW-1:0]);
+        end else begin : g_no_timeout
+            assign timed_out = 1'b0;
+        end
+    endgenerate
 
     crc16 u_crc (
         .crc_i  (crc),
@@ -105,18 +138,14 @@ module frame_rx #(
             crc              <= 16'hFFFF;
             crc_lo           <= 8'h00;
             idx              <= 16'd0;
-            replay_sr        <= 32'd0;
-            replay_cnt       <= 3'd0;
             frame_cmd_o      <= 8'h00;
             frame_seq_o      <= 8'h00;
             frame_len_o      <= 16'd0;
             frame_crc_ok_o   <= 1'b0;
             frame_too_long_o <= 1'b0;
+        end else if (timed_out) begin
+            state <= S_HUNT;
         end else begin
-            if (take && replaying) begin
-                replay_sr  <= {8'h00, replay_sr[31:8]};
-                replay_cnt <= replay_cnt - 1'b1;
-            end
             case (state)
                 S_HUNT: begin
                     if (take && src_data == PROTO_SYNC) begin
@@ -154,9 +183,6 @@ module frame_rx #(
                             frame_too_long_o <= 1'b1;
                             frame_crc_ok_o   <= 1'b0;
                             state            <= S_PRESENT;
-                            replay_sr        <= {src_data, frame_len_o[7:0], frame_seq_o,
-                                                 frame_cmd_o};
-                            replay_cnt       <= 3'd4;
                         end else if (len_full == 16'd0) begin
                             state <= S_CRC0;
                         end else begin
@@ -180,7 +206,7 @@ module frame_rx #(
                 end
                 S_CRC1: begin
                     if (take) begin
-                        frame_crc_ok_o   <= ({src_data, crc_lo} == crc);
+                        frame_crc_ok_o   <= crc_match;
                         frame_too_long_o <= 1'b0;
                         state            <= S_PRESENT;
                     end
@@ -290,26 +316,25 @@ module frame_rx #(
                 assert(state != S_PRESENT);
             end
             // no input while presenting or rescanning
-            if (frame_valid_o || replaying)
+            if (frame_valid_o)
                 assert(!in_ready_o);
             // inductive invariants
             assert(state <= S_PRESENT);
-            assert(replay_cnt <= 3'd4);
             if (state != S_HUNT)
                 assert(crc == f_crc);
             case (state)
-                S_CMD:  assert(replay_cnt <= 3'd3 && f_nb == 16'd0 && !f_have);
-                S_SEQ:  assert(replay_cnt <= 3'd2 && f_nb == 16'd1 && !f_have);
-                S_LEN0: assert(replay_cnt <= 3'd1 && f_nb == 16'd2 && !f_have);
-                S_LEN1: assert(replay_cnt == 3'd0 && f_nb == 16'd3 && !f_have);
+                S_CMD:  assert(f_nb == 16'd0 && !f_have);
+                S_SEQ:  assert(f_nb == 16'd1 && !f_have);
+                S_LEN0: assert(f_nb == 16'd2 && !f_have);
+                S_LEN1: assert(f_nb == 16'd3 && !f_have);
                 S_PAY: begin
-                    assert(replay_cnt == 3'd0 && frame_len_o <= MAXP && frame_len_o != 16'd0 &&
+                    assert(frame_len_o <= MAXP && frame_len_o != 16'd0 &&
                            idx < frame_len_o && f_nb == 16'd4 + idx);
                     assert(f_have == (f_fi < idx));
                     if (f_have) assert(fbuf[f_i] == f_byte);
                 end
                 S_CRC0, S_CRC1: begin
-                    assert(replay_cnt == 3'd0 && frame_len_o <= MAXP);
+                    assert(frame_len_o <= MAXP);
                     assert(f_nb == ((state == S_CRC0) ? 16'd4 : 16'd5) + frame_len_o);
                     assert(f_have == (f_fi < frame_len_o));
                     if (f_have) assert(fbuf[f_i] == f_byte);
@@ -317,9 +342,9 @@ module frame_rx #(
                 end
                 S_PRESENT: begin
                     if (frame_too_long_o) begin
-                        assert(replay_cnt == 3'd4 && !f_have);
+                        assert(!f_have);
                     end else begin
-                        assert(replay_cnt == 3'd0 && frame_len_o <= MAXP);
+                        assert(frame_len_o <= MAXP);
                         assert(f_have == (f_fi < frame_len_o));
                     end
                 end

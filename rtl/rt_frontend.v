@@ -22,7 +22,8 @@
 // idle_o is high when no character is being received or sent, the RX and TX FIFOs are empty,
 // no frame is presented or executed, no response or HITS frame is being built and the hit
 // source is empty (hit_valid_i low, hits_avail_i zero). A partially received frame waiting
-// for its remaining bytes does not hold idle_o low.
+// for its remaining bytes holds idle_o low until frame_rx's inter-byte timeout
+// (RX_TIMEOUT_BYTES byte times) gives it up.
 module rt_frontend #(
     parameter integer CLKS_PER_BIT  = 4,         // UART clock cycles per bit (>= 4)
     parameter integer CLOCK_HZ      = 12000000,  // reported in INFO
@@ -40,6 +41,8 @@ module rt_frontend #(
     parameter integer HIT_QUEUE     = 32,        // hit queue entries
     // front end sizing
     parameter integer RX_FIFO_DEPTH = 2048,      // power of two >= 2*PROTO_MAX_PAYLOAD
+    // a received frame that gets no byte for this many byte times is given up (rescanned)
+    parameter integer RX_TIMEOUT_BYTES = 1024,
     parameter [127:0] NAME          = "fp32-mt"  // configuration name for INFO
 ) (
     input  wire         clk,
@@ -77,7 +80,6 @@ module rt_frontend #(
 
     localparam integer TX_FIFO_DEPTH = 16;
     localparam integer BAW = $clog2(PROTO_MAX_PAYLOAD);
-    localparam integer RXC = $clog2(RX_FIFO_DEPTH) + 1;
     localparam integer TXC = $clog2(TX_FIFO_DEPTH) + 1;
 
     generate
@@ -105,11 +107,12 @@ module rt_frontend #(
         .busy_o       (rx_busy)
     );
 
-    wire           rxf_in_ready, rxf_valid, rxf_ready;
+    wire           rxf_in_ready, rxf_valid, rxf_ready, rxf_avail, rxf_commit, rxf_rewind;
     wire [7:0]     rxf_data;
-    wire [RXC-1:0] rxf_count;
 
-    sync_fifo #(.WIDTH(8), .DEPTH(RX_FIFO_DEPTH)) u_rx_fifo (
+    // frame_rx rescans a damaged frame from the byte after its sync: the RX FIFO keeps every
+    // byte of the current candidate until frame_rx commits or rewinds
+    rewind_fifo #(.WIDTH(8), .DEPTH(RX_FIFO_DEPTH)) u_rx_fifo (
         .clk         (clk),
         .rst         (rst),
         .in_valid_i  (rxb_valid),
@@ -118,7 +121,9 @@ module rt_frontend #(
         .out_valid_o (rxf_valid),
         .out_ready_i (rxf_ready),
         .out_data_o  (rxf_data),
-        .count_o     (rxf_count)
+        .commit_i    (rxf_commit),
+        .rewind_i    (rxf_rewind),
+        .avail_o     (rxf_avail)
     );
 
     always @(posedge clk) begin
@@ -133,12 +138,17 @@ module rt_frontend #(
     wire [15:0]    fr_len;
     wire [BAW-1:0] buf_addr;
 
-    frame_rx #(.MAX_PAYLOAD(PROTO_MAX_PAYLOAD)) u_frame_rx (
+    frame_rx #(
+        .MAX_PAYLOAD  (PROTO_MAX_PAYLOAD),
+        .TIMEOUT_CLKS (RX_TIMEOUT_BYTES * 10 * CLKS_PER_BIT)
+    ) u_frame_rx (
         .clk              (clk),
         .rst              (rst),
         .in_valid_i       (rxf_valid),
         .in_ready_o       (rxf_ready),
         .in_data_i        (rxf_data),
+        .commit_o         (rxf_commit),
+        .rewind_o         (rxf_rewind),
         .frame_valid_o    (fr_valid),
         .frame_ready_i    (fr_ready),
         .frame_cmd_o      (fr_cmd),
@@ -285,7 +295,7 @@ module rt_frontend #(
         .busy_o     (tx_busy)
     );
 
-    assign idle_o = !rx_busy && !tx_busy && (rxf_count == {RXC{1'b0}}) &&
+    assign idle_o = !rx_busy && !tx_busy && !rxf_avail &&
                     (txf_count == {TXC{1'b0}}) && !frx_busy && !cx_busy && !ftx_busy &&
                     !hit_valid_i && (hits_avail_i == 16'd0);
 endmodule

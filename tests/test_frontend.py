@@ -30,7 +30,7 @@ from rtunit import fakedev, protocol as P
 from test_uart import line_levels
 
 SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/rt_frontend.v", "rtl/uart_rx.v", "rtl/uart_tx.v",
-           "rtl/sync_fifo.v", "rtl/crc16.v", "rtl/frame_rx.v", "rtl/frame_tx.v",
+           "rtl/sync_fifo.v", "rtl/rewind_fifo.v", "rtl/crc16.v", "rtl/frame_rx.v", "rtl/frame_tx.v",
            "rtl/cmd_exec.v"]
 
 # testbench defaults (tb_rt_frontend.v) and a second configuration
@@ -431,3 +431,35 @@ def test_crc16_matches_protocol(tmp_path):
     vsim.run(binary, {"in": tmp_path / "crc_in.hex", "out": tmp_path / "crc_out.hex",
                       "n": len(items)})
     assert vsim.read_hex(tmp_path / "crc_out.hex") == want
+
+
+def test_frontend_rescans_damaged_frames_and_times_out(tmp_path):
+    """A frame cut short swallows the next frame's sync: the parser rescans the bytes after
+    the damaged frame's sync and still finds it. A cut frame followed by silence is given up
+    after the inter-byte timeout (RX_TIMEOUT_BYTES = 1024 byte times) without an answer, so
+    the next frame is not swallowed at all."""
+    conf = CONF_A
+    s = Script(conf)
+    hdr = np.zeros(1, P.WRITE_HDR_DTYPE)
+    hdr["mem"], hdr["addr"] = P.MEM["NODE"], 4
+    words = (np.arange(1, 9, dtype=np.uint32) * np.uint32(0x01030507)) & np.uint32(0x7F7F7F7F)
+    cut = bytearray(P.encode_frame(P.CMD["WRITE"], 0x21, hdr.tobytes() + words.tobytes()))
+    assert P.SYNC not in cut[1:]                 # no false candidate inside: a clean rescan
+    del cut[P.HEADER_BYTES + 9]                  # one payload byte lost on the line
+    s.raw(bytes(cut))
+    s.expect.append((ERR, 0x21, bytes([ST["BAD_CRC"]])))
+    s.info()                                     # its sync became the cut frame's CRC byte
+    s.write(P.MEM["TRI"], 0, words)              # the link is in step again
+    s.raw(P.encode_frame(P.CMD["INFO"], 0x30)[:-1])   # INFO without its last CRC byte
+    s.wait(10 * conf["CLKS_PER_BIT"] * 1024 + 2000)   # silence past the timeout
+    s.info()                                     # answered; the cut INFO drew no answer
+    s.stats(0)
+    ev = run_frontend(tmp_path, conf, s, tag="rescan")
+    other = [f[:3] for f in ev["frames"]]
+    assert all(ok for *_, ok in ev["frames"])
+    assert [(c, q) for c, q, _ in other] == [(c, q) for c, q, _ in s.expect]
+    for (c, q, p), (_, _, wp) in zip(other, s.expect):
+        if wp is not None:
+            assert p == wp
+    assert ev["mem"] == [(1, i, int(x)) for i, x in enumerate(words)]
+    assert ev["end"][-1] == 1                    # idle again at the end

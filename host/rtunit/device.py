@@ -206,11 +206,11 @@ class Device:
         return min(0.1, max(0.02, self._rto(P.CMD["INFO"]) / 4))
 
     def _rto(self, cmd: int) -> float:
-        """Retransmission timeout for ``cmd``: three times its slowest recent round trip."""
+        """Retransmission timeout for ``cmd``: four times its slowest recent round trip."""
         r = self._rtts.get(cmd)
         if not r:
             return min(self.timeout / 4, 1.0)
-        return min(self.timeout / 2, max(0.03, 3.0 * max(r)))
+        return min(self.timeout / 2, max(0.15, 4.0 * max(r)))
 
     def _rtt(self, cmd: int, seconds: float) -> None:
         self._rtts.setdefault(cmd, deque(maxlen=16)).append(seconds)
@@ -589,7 +589,7 @@ class _TraceRun:
     def stale_after(self) -> float:
         if not self.lat:
             return min(self.dev.timeout / 4, 0.25)
-        return min(self.dev.timeout / 2, max(0.05, 4.0 * max(self.lat)))
+        return min(self.dev.timeout / 2, max(0.15, 4.0 * max(self.lat)))
 
     def shrink(self, why: str) -> None:
         if why != "results overdue" or not self.why:

@@ -9,7 +9,8 @@ close over the fake: ``fake.trace_fn = lambda r: golden.trace(*fake.scene()[:2],
 What it checks and records (for tests):
 
 - frame parsing like the RTL's frame_rx: hunt for SYNC; a LEN above ``max_payload`` is
-  answered ``ERROR [TOO_LONG]``; a CRC mismatch ``ERROR [BAD_CRC]``; a wrong length for the
+  answered ``ERROR [TOO_LONG]``; a CRC mismatch ``ERROR [BAD_CRC]`` (either way the bytes
+  after the sync byte are scanned again, as frame_rx does); a wrong length for the
   command ``ERROR [BAD_LENGTH]``; an unknown command ``ERROR [UNKNOWN_CMD]`` (each echoing seq);
 - WRITE outside the memory -> ``[OUT_OF_RANGE]``; SCENE beyond capacity -> ``[TOO_BIG]``
   (WRITE and SCENE answers carry ``[status u8]``);
@@ -279,10 +280,11 @@ class FakeDevice:
                     continue   # the frame is now one byte short: wait for more
             body = bytes(buf[1:P.HEADER_BYTES + n])
             crc = buf[total - 2] | (buf[total - 1] << 8)
-            del buf[:total]
-            if P.crc16(body) != crc:
+            if P.crc16(body) != crc:    # like frame_rx: rescan from the byte after the sync
+                del buf[:1]
                 self._error(_ST["BAD_CRC"], seq)
                 continue
+            del buf[:total]
             self.max_payload_seen = max(self.max_payload_seen, n)
             if f is not None:   # kind "error"
                 self._error(f["status"], seq)
