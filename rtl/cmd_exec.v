@@ -26,6 +26,14 @@
 //                       ray stream (waiting for ray_ready_i); no response on success
 //   STATS  clear u8 (LEN 1, else ERROR [BAD_LENGTH]) -> STATS|0x80 with a snapshot of stats_i
 //                       taken in one cycle; stats_clear_o pulses in that same cycle if clear
+//   ABORT  (LEN 0)   -> waits until frame_tx is between frames (tx_idle_i), pulses abort_o for
+//                       one cycle (the top resets the core, the ray and hit queues, the scene
+//                       memories' read side and frame_tx with it), then ABORT|0x80 [OK]
+//   MEMCRC mem u8, addr u32, end u32 (LEN 9) -> claims the scene memories' read side
+//                       (mrd_o), waits for core_idle_i, then reads words addr..end-1 of memory
+//                       mem (mem_rdata_i, one cycle after the address on mem_addr_o) and
+//                       answers MEMCRC|0x80 [OK, crc u16] with the CRC-16 of their bytes (LE),
+//                       or [OUT_OF_RANGE, x] for a bad mem or a word past the memory's end
 //   other cmd        -> ERROR [UNKNOWN_CMD]
 // Every response echoes the request's seq. INFO and STATS errors use ERROR frames because
 // their normal response carries a record, not a status.
@@ -77,6 +85,14 @@ module cmd_exec #(
     // statistics: the STATS record as laid out on the wire (byte i = bits 8i+7..8i)
     input  wire [191:0]                   stats_i,
     output reg                            stats_clear_o,
+    // ABORT: soft reset of the ray path, a one-cycle pulse while tx_idle_i is high
+    input  wire                           tx_idle_i,      // frame_tx is between frames
+    output wire                           abort_o,
+    // MEMCRC: scene memory read side (the top reads both memories at mem_addr_o)
+    output wire                           mrd_o,          // read at mem_addr_o, core held off
+    input  wire                           core_idle_i,    // no ray in the core
+    input  wire [31:0]                    node_rdata_i,   // word at mem_addr_o, a cycle later
+    input  wire [31:0]                    tri_rdata_i,
     // status
     output wire                           busy_o          // a frame or response in progress
 );
@@ -189,6 +205,8 @@ module cmd_exec #(
     localparam [15:0] INFO_LEN       = INFO_LEN32[15:0];
     localparam [15:0] STATS_LEN      = STATS_LEN32[15:0];
     localparam [15:0] RAYB           = RAYB32[15:0];
+    localparam [31:0] MEMCRC_LEN32   = MEMCRC_BYTES;
+    localparam [15:0] MEMCRC_LEN     = MEMCRC_LEN32[15:0];
     localparam [31:0] NODE_CAP_W     = NODE_CAP;
     localparam [31:0] TRI_CAP_W      = TRI_CAP;
 
@@ -203,11 +221,16 @@ module cmd_exec #(
                      X_RLOAD  = 4'd7,   // RAYS: reading one 37-byte record
                      X_RPUSH  = 4'd8,   // RAYS: pushing the ray word
                      X_REL    = 4'd9,   // acknowledging the frame
-                     X_EMIT   = 4'd10;  // sending the response body
+                     X_EMIT   = 4'd10,  // sending the response body
+                     X_ABORT  = 4'd11,  // ABORT: waiting for frame_tx to be between frames
+                     X_MEND   = 4'd12,  // MEMCRC: reading the end address
+                     X_MWAIT  = 4'd13,  // MEMCRC: waiting for the core to be idle
+                     X_MREAD  = 4'd14;  // MEMCRC: reading words, CRC over their bytes
 
     localparam [1:0] K_STATUS = 2'd0,   // payload [status u8]
                      K_INFO   = 2'd1,   // payload INFO record
-                     K_STATS  = 2'd2;   // payload STATS snapshot
+                     K_STATS  = 2'd2,   // payload STATS snapshot
+                     K_CRC    = 2'd3;   // payload [status u8, crc u16]
 
     reg [3:0]   state;
     reg [7:0]   seq;          // request seq (echoed)
@@ -227,6 +250,8 @@ module cmd_exec #(
     reg [1:0]   rsp_kind;
     reg [7:0]   rsp_status;
     reg [5:0]   rsp_idx;      // byte of the response body being offered
+    reg         is_crc;       // the WRITE header states serve a MEMCRC
+    reg [15:0]  mcrc;         // MEMCRC running CRC
 
     wire        byte_ok = rd_ph;                  // payload byte rd_idx on buf_rd_data_i
     wire [7:0]  b       = buf_rd_data_i;
@@ -241,6 +266,24 @@ module cmd_exec #(
     assign mem_wdata_o   = word_sr;   // the word completed in the cycle before mem_we_o
     assign rsp_valid_o   = (state == X_EMIT);
     assign busy_o        = (state != X_IDLE);
+    assign abort_o       = (state == X_ABORT) && tx_idle_i;
+    assign mrd_o         = (state == X_MWAIT) || (state == X_MREAD);
+
+    // MEMCRC: byte rbyte-1 (1..4) of the word read at mem_addr_o, CRC step over it
+    wire [63:0] mwords   = {tri_rdata_i, node_rdata_i};
+    wire [1:0]  mbyte    = rbyte[1:0] - 2'd1;
+    wire [7:0]  mdata    = mwords[{mem_sel_o, mbyte, 3'b000} +: 8];
+    wire [15:0] mcrc_next;
+    wire        mcrc_step = (state == X_MREAD) && (rbyte != 6'd0);
+    wire        mdone     = (mem_addr_o == word_sr);
+    wire        maddr_bad = |mem_addr_o[31:CAPB] ||
+                            (mem_sel_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= TRI_WORDS_CAP[CAPB:0])
+                                       : ({1'b0, mem_addr_o[CAPB-1:0]} >= NODE_WORDS_CAP[CAPB:0]));
+    crc16 u_mcrc (
+        .crc_i  (mcrc),
+        .byte_i (mdata),
+        .crc_o  (mcrc_next)
+    );
 
     // WRITE range check
     wire [LW-1:0] wcount = (len - 5) >> 2;
@@ -258,6 +301,7 @@ module cmd_exec #(
         case (rsp_kind)
             K_INFO:  rsp_plen = INFO_LEN;
             K_STATS: rsp_plen = STATS_LEN;
+            K_CRC:   rsp_plen = 16'd3;
             default: rsp_plen = 16'd1;
         endcase
     end
@@ -274,6 +318,8 @@ module cmd_exec #(
                 case (rsp_kind)
                     K_INFO:  rsp_data_o = info_rec[8*pidx +: 8];
                     K_STATS: rsp_data_o = snap[8*pidx[4:0] +: 8];
+                    K_CRC:   rsp_data_o = (pidx[1:0] == 2'd0) ? rsp_status :
+                                          (pidx[1:0] == 2'd1) ? mcrc[7:0] : mcrc[15:8];
                     default: rsp_data_o = rsp_status;
                 endcase
             end
@@ -309,6 +355,8 @@ module cmd_exec #(
             rsp_kind      <= K_STATUS;
             rsp_status    <= 8'h00;
             rsp_idx       <= 6'd0;
+            is_crc        <= 1'b0;
+            mcrc          <= 16'hFFFF;
             mem_we_o      <= 1'b0;
             mem_sel_o     <= 1'b0;
             mem_addr_o    <= 32'd0;
@@ -316,11 +364,11 @@ module cmd_exec #(
         end else begin
             mem_we_o      <= 1'b0;
             stats_clear_o <= 1'b0;
-            if (mem_we_o)
+            if (mem_we_o || (mcrc_step && rbyte == 6'd4))
                 mem_addr_o <= mem_addr_o + 1'b1;
             // payload reader: every byte-consuming state alternates address / data cycles
             if (state == X_WHDR || state == X_WDATA || state == X_SCENE ||
-                state == X_STATS || state == X_RLOAD) begin
+                state == X_STATS || state == X_RLOAD || state == X_MEND) begin
                 rd_ph <= !rd_ph;
                 if (rd_ph) begin
                     rd_idx  <= rd_idx + 1'b1;
@@ -336,6 +384,8 @@ module cmd_exec #(
                     rsp_pend <= 1'b1;
                     too_big  <= 1'b0;
                     rbyte    <= 6'd0;
+                    is_crc   <= 1'b0;
+                    mcrc     <= 16'hFFFF;
                     if (frame_valid_i) begin
                         seq   <= frame_seq_i;
                         len   <= len_in;
@@ -381,6 +431,24 @@ module cmd_exec #(
                                     else
                                         rsp_status <= ST_BAD_LENGTH;
                                 end
+                                CMD_ABORT: begin
+                                    if (frame_len_i == 16'd0) begin
+                                        rsp_cmd <= RESP_ABORT;
+                                        state   <= X_ABORT;
+                                    end else begin
+                                        rsp_status <= ST_BAD_LENGTH;
+                                    end
+                                end
+                                CMD_MEMCRC: begin
+                                    if (frame_len_i == MEMCRC_LEN) begin
+                                        rsp_cmd  <= RESP_MEMCRC;
+                                        rsp_kind <= K_CRC;
+                                        is_crc   <= 1'b1;
+                                        state    <= X_WHDR;
+                                    end else begin
+                                        rsp_status <= ST_BAD_LENGTH;
+                                    end
+                                end
                                 default: begin
                                     rsp_status <= ST_UNKNOWN_CMD;
                                 end
@@ -397,7 +465,16 @@ module cmd_exec #(
                     end
                 end
                 X_WCHK: begin
-                    if (wmem_ok && wrange_ok) begin
+                    if (is_crc) begin
+                        mem_sel_o  <= (wmem == MEM_TRI);
+                        mem_addr_o <= word_sr;
+                        if (wmem_ok) begin
+                            state <= X_MEND;
+                        end else begin
+                            rsp_status <= ST_OUT_OF_RANGE;
+                            state      <= X_REL;
+                        end
+                    end else if (wmem_ok && wrange_ok) begin
                         mem_sel_o  <= (wmem == MEM_TRI);
                         mem_addr_o <= word_sr;
                         state      <= X_WDATA;
@@ -425,6 +502,36 @@ module cmd_exec #(
                             rsp_status <= (too_big || word_in > TRI_CAP_W) ? ST_TOO_BIG : ST_OK;
                             state      <= X_REL;
                         end
+                    end
+                end
+                X_MEND: begin
+                    if (byte_ok && rd_idx == 8)
+                        state <= X_MWAIT;
+                end
+                X_MWAIT: begin          // idle for a whole cycle with the core held off
+                    rbyte <= 6'd1;
+                    if (core_idle_i && rbyte == 6'd1) begin
+                        rbyte <= 6'd0;
+                        state <= X_MREAD;
+                    end
+                end
+                X_MREAD: begin
+                    if (rbyte == 6'd0) begin
+                        if (mdone || maddr_bad) begin
+                            rsp_status <= mdone ? ST_OK : ST_OUT_OF_RANGE;
+                            state      <= X_REL;
+                        end else begin
+                            rbyte <= 6'd1;
+                        end
+                    end else begin
+                        mcrc  <= mcrc_next;
+                        rbyte <= (rbyte == 6'd4) ? 6'd0 : rbyte + 1'b1;
+                    end
+                end
+                X_ABORT: begin
+                    if (tx_idle_i) begin
+                        rsp_status <= ST_OK;
+                        state      <= X_REL;
                     end
                 end
                 X_STATS: begin

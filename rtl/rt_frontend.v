@@ -64,6 +64,13 @@ module rt_frontend #(
     output wire         mem_sel_o,     // 0 node memory, 1 triangle memory
     output wire [31:0]  mem_addr_o,    // word address, range-checked
     output wire [31:0]  mem_wdata_o,
+    // ABORT: one-cycle soft reset for the core side (frame_tx is reset with it here)
+    output wire         abort_o,
+    // MEMCRC: read both scene memories at mem_addr_o while mrd_o, core held off
+    output wire         mrd_o,
+    input  wire         core_idle_i,   // no ray in the core
+    input  wire [31:0]  node_rdata_i,  // node memory word at mem_addr_o, a cycle later
+    input  wire [31:0]  tri_rdata_i,
     // statistics inputs
     input  wire         core_busy_i,   // level: the core has a ray in flight
     input  wire         node_visit_i,  // pulse: one node record fetched
@@ -244,6 +251,12 @@ module rt_frontend #(
         .mem_wdata_o      (mem_wdata_o),
         .stats_i          (stats_vec),
         .stats_clear_o    (stats_clear),
+        .tx_idle_i        (!ftx_busy),
+        .abort_o          (abort_o),
+        .mrd_o            (mrd_o),
+        .core_idle_i      (core_idle_i),
+        .node_rdata_i     (node_rdata_i),
+        .tri_rdata_i      (tri_rdata_i),
         .busy_o           (cx_busy)
     );
 
@@ -251,9 +264,11 @@ module rt_frontend #(
     wire       txb_valid, txb_ready, ftx_busy;
     wire [7:0] txb_data;
 
+    // ABORT resets frame_tx in a cycle it is between frames (no frame is cut): the hit queue
+    // it would be reading from is emptied in the same cycle
     frame_tx #(.MAX_PAYLOAD(PROTO_MAX_PAYLOAD)) u_frame_tx (
         .clk          (clk),
-        .rst          (rst),
+        .rst          (rst || abort_o),
         .rsp_valid_i  (rsp_valid),
         .rsp_ready_o  (rsp_ready),
         .rsp_data_i   (rsp_data),

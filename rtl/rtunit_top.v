@@ -92,6 +92,14 @@ module rtunit_top #(
     wire [31:0]  mem_addr, mem_wdata;
     wire         core_busy, node_visit, tri_test;
     wire         fe_idle, rx_overflow;
+    // ABORT (a one-cycle pulse from the front end): soft reset of everything behind the front
+    // end - ray queue, core, hit queue, the scene memories' read side
+    wire         fe_abort;
+    wire         core_rst = rst || fe_abort;
+    // MEMCRC: the front end reads the scene memories at its write address; no ray enters
+    // the core meanwhile (it starts once the core is idle)
+    wire         fe_mrd;
+    wire [31:0]  node_resp_data, tri_resp_data;
     wire [HQ_CW-1:0] hq_count;
     wire [15:0]  hits_avail = {{(16-HQ_CW){1'b0}}, hq_count};
     // STATS busy_cycles counts the cycles the core works on a ray: a finished result waiting
@@ -112,6 +120,8 @@ module rtunit_top #(
         .hit_valid_i(fe_hit_valid), .hit_ready_o(fe_hit_ready), .hit_data_i(fe_hit_data),
         .hits_avail_i(hits_avail),
         .mem_we_o(mem_we), .mem_sel_o(mem_sel), .mem_addr_o(mem_addr), .mem_wdata_o(mem_wdata),
+        .abort_o(fe_abort), .mrd_o(fe_mrd), .core_idle_i(!core_busy),
+        .node_rdata_i(node_resp_data), .tri_rdata_i(tri_resp_data),
         .core_busy_i(core_working), .node_visit_i(node_visit), .tri_test_i(tri_test),
         .idle_o(fe_idle), .rx_overflow_o(rx_overflow)
     );
@@ -164,11 +174,14 @@ module rtunit_top #(
 
     wire         rq_valid, rq_ready;
     wire         rq_empty;
+    wire         core_ray_valid = rq_valid && !fe_mrd;
+    wire         core_ray_ready;
+    assign       rq_ready = core_ray_ready && !fe_mrd;
     generate
         if (RAY_FIFO == 1) begin : g_ray_queue
             wire [RQ_CW-1:0] rq_count;
             sync_fifo #(.WIDTH(RQ_W), .DEPTH(RAY_QUEUE)) u_ray_queue (
-                .clk(clk), .rst(rst),
+                .clk(clk), .rst(core_rst),
                 .in_valid_i(fe_ray_valid), .in_ready_o(fe_ray_ready), .in_data_i(rq_in),
                 .out_valid_o(rq_valid), .out_ready_i(rq_ready), .out_data_o(rq_out),
                 .count_o(rq_count)
@@ -185,7 +198,7 @@ module rtunit_top #(
     endgenerate
 
     sync_fifo #(.WIDTH(HQ_W), .DEPTH(HIT_QUEUE)) u_hit_queue (
-        .clk(clk), .rst(rst),
+        .clk(clk), .rst(core_rst),
         .in_valid_i(core_hit_valid), .in_ready_o(core_hit_ready), .in_data_i(hq_in),
         .out_valid_o(fe_hit_valid), .out_ready_i(fe_hit_ready), .out_data_o(hq_out),
         .count_o(hq_count)
@@ -194,18 +207,18 @@ module rtunit_top #(
     // ------------------------------------------------------------------ core
     wire              node_req_valid, node_req_ready, node_resp_valid;
     wire [NODE_AW-1:0] node_req_addr;
-    wire [31:0]       node_resp_data;
+
     wire              tri_req_valid, tri_req_ready, tri_resp_valid;
     wire [TRI_AW-1:0] tri_req_addr;
-    wire [31:0]       tri_resp_data;
+
 
     rt_core #(
         .EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NODE_AW), .TRI_AW(TRI_AW),
         .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
         .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF), .QBOX(QBOX)
     ) u_core (
-        .clk(clk), .rst(rst),
-        .ray_valid_i(rq_valid), .ray_ready_o(rq_ready), .ray_data_i(rq_data),
+        .clk(clk), .rst(core_rst),
+        .ray_valid_i(core_ray_valid), .ray_ready_o(core_ray_ready), .ray_data_i(rq_data),
         .hit_valid_o(core_hit_valid), .hit_ready_i(core_hit_ready), .hit_data_o(core_hit_data),
         .node_req_valid_o(node_req_valid), .node_req_ready_i(node_req_ready),
         .node_req_addr_o(node_req_addr),
@@ -221,14 +234,14 @@ module rtunit_top #(
     generate
         if (MEM_STYLE == 1) begin : g_spram
             scene_ram_spram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (
-                .clk(clk), .rst(rst),
+                .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
                 .req_valid_i(node_req_valid), .req_ready_o(node_req_ready),
                 .req_addr_i(node_req_addr),
                 .resp_valid_o(node_resp_valid), .resp_data_o(node_resp_data)
             );
             scene_ram_spram #(.WORDS(TRI_WORDS_ALL), .AW(TRI_AW)) u_tri_ram (
-                .clk(clk), .rst(rst),
+                .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
                 .req_valid_i(tri_req_valid), .req_ready_o(tri_req_ready),
                 .req_addr_i(tri_req_addr),
@@ -236,13 +249,13 @@ module rtunit_top #(
             );
         end else begin : g_infer
             scene_ram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (
-                .clk(clk), .rst(rst),
+                .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
                 .req_valid_i(node_req_valid), .req_ready_o(node_req_ready), .req_addr_i(node_req_addr),
                 .resp_valid_o(node_resp_valid), .resp_data_o(node_resp_data)
             );
             scene_ram #(.WORDS(TRI_WORDS_ALL), .AW(TRI_AW)) u_tri_ram (
-                .clk(clk), .rst(rst),
+                .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
                 .req_valid_i(tri_req_valid), .req_ready_o(tri_req_ready), .req_addr_i(tri_req_addr),
                 .resp_valid_o(tri_resp_valid), .resp_data_o(tri_resp_data)

@@ -11,6 +11,7 @@ module scene_ram #(
 ) (
     input  wire          clk,
     input  wire          rst,
+    input  wire          rd_waddr_i,   // read at waddr_i instead of req_addr_i (MEMCRC)
     // write port (scene upload)
     input  wire          we_i,
     input  wire [AW-1:0] waddr_i,
@@ -36,7 +37,7 @@ module scene_ram #(
     end
 
     always @(posedge clk) begin
-        resp_data_o <= mem[req_addr_i];
+        resp_data_o <= mem[rd_waddr_i ? waddr_i : req_addr_i];
     end
 
     always @(posedge clk) begin

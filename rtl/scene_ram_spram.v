@@ -18,6 +18,7 @@ module scene_ram_spram #(
 ) (
     input  wire          clk,
     input  wire          rst,
+    input  wire          rd_waddr_i,   // read at waddr_i instead of req_addr_i (MEMCRC)
     // write port (scene upload); wins over a read in the same cycle
     input  wire          we_i,
     input  wire [AW-1:0] waddr_i,
@@ -40,7 +41,7 @@ module scene_ram_spram #(
     endgenerate
 
     // one shared port: the write address when writing, else the read address
-    wire [AW-1:0] addr = we_i ? waddr_i : req_addr_i;
+    wire [AW-1:0] addr = (we_i || rd_waddr_i) ? waddr_i : req_addr_i;
     wire [13:0]   addr14;
     generate
         if (AW == 14) begin : g_addr_full

@@ -305,6 +305,13 @@ def build_main_script(conf: dict, rng: np.random.Generator) -> Script:
     s.frame(P.CMD["WRITE"], bytes(5), ERR, ST["BAD_LENGTH"])       # no words
     s.frame(P.CMD["WRITE"], bytes(5 + 6), ERR, ST["BAD_LENGTH"])   # not whole words
     s.write(node_m, 3, w(5))                              # overwrite inside
+    # MEMCRC: CRC-16 of memory words (compared with fakedev's CRC of what was written)
+    for mem, a0, e in ((node_m, 0, nw), (tri_m, 5, 300), (tri_m, 9, 9), (node_m, 1, nw + 1),
+                       (tri_m, tw + 2, 3), (3, 0, 1)):
+        rec = np.zeros(1, P.MEMCRC_DTYPE)
+        rec["mem"], rec["addr"], rec["end"] = mem, a0, e
+        s.frame(P.CMD["MEMCRC"], rec.tobytes(), P.RESP["MEMCRC"])
+    s.frame(P.CMD["MEMCRC"], bytes(8), ERR, ST["BAD_LENGTH"])
     # a damaged WRITE: answered BAD_CRC, writes nothing; then its good resend
     hdr = np.zeros(1, P.WRITE_HDR_DTYPE)
     hdr["mem"], hdr["addr"] = tri_m, 7
@@ -463,3 +470,34 @@ def test_frontend_rescans_damaged_frames_and_times_out(tmp_path):
             assert p == wp
     assert ev["mem"] == [(1, i, int(x)) for i, x in enumerate(words)]
     assert ev["end"][-1] == 1                    # idle again at the end
+
+
+def test_frontend_abort_clears_the_ray_path(tmp_path):
+    """ABORT with rays queued behind a stalled core: answered OK, the queued rays give no
+    results (the testbench's queues and toy core take abort_o as their reset), and rays sent
+    afterwards are traced normally."""
+    conf = CONF_A
+    rng = np.random.default_rng(11)
+    s = Script(conf)
+    s.stall(True)
+    old = random_rays(rng, 20, 0)
+    s.frame(P.CMD["RAYS"], old.tobytes())
+    s.wait(3000)
+    s.frame(P.CMD["ABORT"], b"", P.RESP["ABORT"], ST["OK"])
+    s.frame(P.CMD["ABORT"], b"x", ERR, ST["BAD_LENGTH"])
+    s.wait(2000)
+    s.stall(False)
+    new = random_rays(rng, 30, 100)
+    s.frame(P.CMD["RAYS"], new[:15].tobytes())
+    s.frame(P.CMD["RAYS"], new[15:].tobytes())
+    s.quiet()
+    s.info()
+    ev = run_frontend(tmp_path, conf, s, tag="abort")
+    assert all(ok for *_, ok in ev["frames"])
+    other = [f[:3] for f in ev["frames"] if f[0] != P.RESP["HITS"]]
+    assert [(c, q, p if w is not None else None) for (c, q, p), (_, _, w) in
+            zip(other, s.expect)] == s.expect
+    hits = np.frombuffer(b"".join(f[2] for f in ev["frames"] if f[0] == P.RESP["HITS"]),
+                         P.HIT_DTYPE)
+    np.testing.assert_array_equal(hits, toy_results(new))
+    assert ev["end"][-1] == 1

@@ -133,6 +133,8 @@ class Device:
         frames resent or rays re-traced).
     duplicates : int
         Results that arrived for a ray that already had one (dropped).
+    corrupt_blocks : int
+        Scene memory blocks whose device CRC (MEMCRC) differed after upload (rewritten).
     max_outstanding : int
         The largest number of rays outstanding during the last ``trace``.
     """
@@ -156,6 +158,7 @@ class Device:
         self.retried = 0
         self.max_outstanding = 0
         self.duplicates = 0
+        self.corrupt_blocks = 0
         self._rtts: dict[int, deque] = {}    # command -> recent round trips (s)
         self._last_rx = time.monotonic()
         try:
@@ -246,12 +249,17 @@ class Device:
         except (serial.SerialException, OSError) as e:
             raise DeviceError(f"write to {self.url} failed: {e}") from None
 
-    def _transact(self, cmd: int, payload: bytes = b"") -> bytes:
-        """Send an idempotent command and return its answer's payload (with retries)."""
+    def _transact(self, cmd: int, payload: bytes = b"", give_up: float | None = None) -> bytes:
+        """Send an idempotent command and return its answer's payload (with retries).
+
+        Gives up after ``timeout`` seconds without an answer, or at ``give_up`` (monotonic).
+        """
         name = _CMD_NAME.get(cmd, hex(cmd))
         want = _RESP_OF[cmd]
         why = ""
         t_start = time.monotonic()
+        if give_up is not None:
+            t_start = min(t_start, give_up - self.timeout)
         for attempt in range(self.retries + 1):
             if attempt:
                 self.retried += 1
@@ -298,6 +306,51 @@ class Device:
             raise DeviceError(f"device speaks protocol version {info.version}, host {P.VERSION}")
         self.last_info = info
         return info
+
+    def abort(self, give_up: float | None = None) -> None:
+        """ABORT: clear the device's ray path (core, ray and hit queues, transmitter).
+
+        After the answer no result of a ray sent before it will arrive, and the device holds
+        no rays: the credits are whole again. Scene memory and counters are kept.
+        ``give_up`` (monotonic time) bounds the attempts besides ``timeout``.
+        """
+        pay = self._transact(P.CMD["ABORT"], give_up=give_up)
+        if (pay[0] if pay else -1) != P.STATUS["OK"]:
+            raise DeviceError(f"ABORT refused by device: {_status_name(pay[0] if pay else -1)}")
+        self._frames.clear()
+
+    def memcrc(self, mem, addr: int, end: int) -> int:
+        """CRC-16 (``protocol.crc16``) the device computes over its memory words addr..end-1.
+
+        Raises DeviceError if the range is outside the memory (OUT_OF_RANGE).
+        """
+        mem = P.MEM[mem.upper()] if isinstance(mem, str) else int(mem)
+        rec = np.zeros(1, P.MEMCRC_DTYPE)
+        rec["mem"], rec["addr"], rec["end"] = mem, int(addr), int(end)
+        pay = self._transact(P.CMD["MEMCRC"], rec.tobytes())
+        if len(pay) != P.MEMCRC_ANS_DTYPE.itemsize:
+            raise DeviceError(f"MEMCRC answer has {len(pay)} bytes, expected "
+                              f"{P.MEMCRC_ANS_DTYPE.itemsize}")
+        ans = np.frombuffer(pay, P.MEMCRC_ANS_DTYPE)[0]
+        if int(ans["status"]) != P.STATUS["OK"]:
+            raise DeviceError(f"MEMCRC {_MEM_NAME.get(mem, mem)}[{addr}..{end - 1}] refused by "
+                              f"device: {_status_name(int(ans['status']))}")
+        return int(ans["crc"])
+
+    def verify_mem(self, mem, addr: int, words, block: int = 8192) -> list[tuple[int, int]]:
+        """Compare device memory with ``words`` (at ``addr``) block by block via MEMCRC.
+
+        Returns
+        -------
+        list of (first, end) word offsets (relative to ``addr``) of the blocks that differ.
+        """
+        w = np.ascontiguousarray(np.asarray(words).reshape(-1), dtype="<u4")
+        bad = []
+        for a in range(0, w.size, block):
+            e = min(w.size, a + block)
+            if self.memcrc(mem, addr + a, addr + e) != P.crc16(w[a:e].tobytes()):
+                bad.append((a, e))
+        return bad
 
     def _info(self) -> DeviceInfo:
         return self.last_info if self.last_info is not None else self.info()
@@ -439,6 +492,9 @@ class Device:
         progress : optional
             Callable ``f(n)`` or object with ``update(n)``; total = all words written.
 
+        After writing, the device's CRC of each memory (MEMCRC, in blocks) is compared with
+        the host's; a block that differs is written again.
+
         Raises
         ------
         SceneTooBig
@@ -463,6 +519,19 @@ class Device:
             raise too_big
         self.write_mem(P.MEM["NODE"], 0, nodes, progress)
         self.write_mem(P.MEM["TRI"], 0, tris, progress)
+        # The device's CRC of what it holds must match: a WRITE damaged on the way that still
+        # passed its frame CRC (about 1 in 65,536 damaged frames) is found and rewritten here.
+        for mem, words in ((P.MEM["NODE"], nodes), (P.MEM["TRI"], tris)):
+            for attempt in range(self.retries + 1):
+                bad = self.verify_mem(mem, 0, words)
+                if not bad:
+                    break
+                self.corrupt_blocks += len(bad)
+                for a, e in bad:
+                    self.write_mem(mem, a, np.asarray(words).reshape(-1)[a:e])
+            else:
+                raise DeviceError(f"{_MEM_NAME[mem]} memory still differs from the scene after "
+                                  f"{self.retries + 1} rewrites (MEMCRC)")
         self.declare_scene(n_records, n_tris)
 
     def declare_scene(self, n_records: int, n_tris: int) -> None:
@@ -583,6 +652,7 @@ class _TraceRun:
         self.window = credits
         self.lat: deque = deque(maxlen=64)
         self.last_shrink = 0.0
+        self.aborted_at = -1.0
         self.why = ""
 
     # -- bookkeeping
@@ -627,6 +697,18 @@ class _TraceRun:
 
     def backlog(self) -> int:
         return sum(int(r.size) for r in self.redo) + (self.n - self.next_new)
+
+    def recover(self, give_up: float) -> None:
+        """No result for half the timeout: ABORT, after which the device holds no rays."""
+        try:
+            self.dev.abort(give_up=give_up)
+        except DeviceError:
+            return          # the timeout rule reports it
+        for q in list(self.frames):
+            self.write_off(q)
+        self.copies[:] = 0
+        self.out = 0
+        self.window = max(1, self.window // 2)
 
     # -- the loop
     def send(self) -> None:
@@ -714,6 +796,10 @@ class _TraceRun:
                     if not self.got[ids].all():
                         self.shrink("results overdue")
                     self.write_off(q)
+            if (self.received < self.n and now - last_progress > dev.timeout / 2
+                    and last_progress > self.aborted_at):
+                self.recover(last_progress + dev.timeout)
+                self.aborted_at = time.monotonic()
             if self.received < self.n and now - last_progress > dev.timeout:
                 raise DeviceError(f"trace: no new result from {dev.url} for --timeout "
                                   f"{dev.timeout:g} s; {self.received}/{self.n} results arrived"

@@ -362,6 +362,28 @@ class FakeDevice:
             if pay[0]:
                 self.counters = {k: 0 for k in self.counters}
                 self._t_clear = time.monotonic()
+        elif name == "ABORT":
+            if n:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            self.outstanding -= sum(len(p) // P.RAY_DTYPE.itemsize for _, p in self._queue)
+            self._queue.clear()
+            self._send(P.RESP["ABORT"], seq, bytes([_ST["OK"]]))
+        elif name == "MEMCRC":
+            if n != P.MEMCRC_DTYPE.itemsize:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            rec = np.frombuffer(pay, P.MEMCRC_DTYPE)[0]
+            mem = {P.MEM["NODE"]: self.node_mem, P.MEM["TRI"]: self.tri_mem}.get(int(rec["mem"]))
+            a, e = int(rec["addr"]), int(rec["end"])
+            ans = np.zeros(1, P.MEMCRC_ANS_DTYPE)
+            if mem is None or (a < e and e > mem.size) or (a > e):
+                # like cmd_exec: the CRC of the words read before the memory's end
+                ans["status"] = _ST["OUT_OF_RANGE"]
+                ans["crc"] = P.crc16(mem[a:].astype("<u4").tobytes()) if mem is not None else 0xFFFF
+            else:
+                ans["crc"] = P.crc16(mem[a:e].astype("<u4").tobytes())
+            self._send(P.RESP["MEMCRC"], seq, ans.tobytes())
 
     def _run_rays(self) -> None:
         now = time.monotonic()

@@ -83,6 +83,8 @@ INFO_DTYPE = _dtype(SPEC["info"]["fields"])
 STATS_DTYPE = _dtype(SPEC["stats"]["fields"])
 WRITE_HDR_DTYPE = _dtype(SPEC["write"]["fields"])
 SCENE_DTYPE = _dtype(SPEC["scene"]["fields"])
+MEMCRC_DTYPE = _dtype(SPEC["memcrc"]["fields"])
+MEMCRC_ANS_DTYPE = _dtype(SPEC["memcrc_ans"]["fields"])
 RAYS_PER_FRAME: int = MAX_PAYLOAD // RAY_DTYPE.itemsize
 HITS_PER_FRAME: int = MAX_PAYLOAD // HIT_DTYPE.itemsize
 
@@ -214,7 +216,8 @@ def _verilog_header() -> str:
     lines.append(f"localparam [7:0] RAY_FLAG_ANY_HIT = 8'h{RAY_ANY_HIT:02X};")
     lines.append(f"localparam [7:0] HIT_FLAG_HIT = 8'h{HIT_FLAG:02X};")
     for rec, dt in (("RAY", RAY_DTYPE), ("HIT", HIT_DTYPE), ("INFO", INFO_DTYPE),
-                    ("STATS", STATS_DTYPE), ("WRITE_HDR", WRITE_HDR_DTYPE), ("SCENE", SCENE_DTYPE)):
+                    ("STATS", STATS_DTYPE), ("WRITE_HDR", WRITE_HDR_DTYPE), ("SCENE", SCENE_DTYPE),
+                    ("MEMCRC", MEMCRC_DTYPE), ("MEMCRC_ANS", MEMCRC_ANS_DTYPE)):
         lines.append(f"localparam integer {rec}_BYTES = {dt.itemsize};")
         for name in dt.names:
             lines.append(f"localparam integer {rec}_OFF_{name.upper()} = {dt.fields[name][1]};")

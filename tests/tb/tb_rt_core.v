@@ -51,12 +51,12 @@ module tb_rt_core;
         .busy_o(busy), .node_visit_o(nvis), .tri_test_o(ttest)
     );
     scene_ram #(.WORDS(NODE_WORDS_CAP), .AW(NAW)) u_nodes (
-        .clk(clk), .rst(rst), .we_i(1'b0), .waddr_i({NAW{1'b0}}), .wdata_i(32'd0),
+        .clk(clk), .rst(rst), .rd_waddr_i(1'b0), .we_i(1'b0), .waddr_i({NAW{1'b0}}), .wdata_i(32'd0),
         .req_valid_i(nreq_valid && nreq_gate), .req_ready_o(nreq_ready_ram), .req_addr_i(nreq_addr),
         .resp_valid_o(nresp_valid), .resp_data_o(nresp_data)
     );
     scene_ram #(.WORDS(TRI_WORDS_CAP), .AW(TAW)) u_tris (
-        .clk(clk), .rst(rst), .we_i(1'b0), .waddr_i({TAW{1'b0}}), .wdata_i(32'd0),
+        .clk(clk), .rst(rst), .rd_waddr_i(1'b0), .we_i(1'b0), .waddr_i({TAW{1'b0}}), .wdata_i(32'd0),
         .req_valid_i(treq_valid && treq_gate), .req_ready_o(treq_ready_ram), .req_addr_i(treq_addr),
         .resp_valid_o(tresp_valid), .resp_data_o(tresp_data)
     );

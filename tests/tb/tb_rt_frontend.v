@@ -57,6 +57,23 @@ module tb_rt_frontend;
     wire [31:0]  mem_addr, mem_wdata;
     reg          core_busy, node_visit, tri_test;
     wire         idle, rx_overflow;
+    wire         abort, mrd;
+    reg          in_core;
+    // scene memories for MEMCRC reads (what the WRITEs put there), read a cycle later
+    reg  [31:0]  node_m [0:NODE_CAP*14-1];
+    reg  [31:0]  tri_m [0:TRI_CAP*13-1];
+    reg  [31:0]  node_rd, tri_rd;
+    integer      mi;
+    initial begin
+        for (mi = 0; mi < NODE_CAP*14; mi = mi + 1) node_m[mi] = 32'd0;
+        for (mi = 0; mi < TRI_CAP*13; mi = mi + 1) tri_m[mi] = 32'd0;
+    end
+    always @(posedge clk) begin
+        if (mem_we && !mem_sel) node_m[mem_addr] <= mem_wdata;
+        if (mem_we && mem_sel) tri_m[mem_addr] <= mem_wdata;
+        node_rd <= (mem_addr < NODE_CAP*14) ? node_m[mem_addr] : 32'hDEADBEEF;
+        tri_rd  <= (mem_addr < TRI_CAP*13) ? tri_m[mem_addr] : 32'hDEADBEEF;
+    end
 
     rt_frontend #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD), .EXP_W(EXP_W),
@@ -69,6 +86,8 @@ module tb_rt_frontend;
         .hit_valid_i(hit_valid), .hit_ready_o(hit_ready), .hit_data_i(hit_data),
         .hits_avail_i(hits_avail),
         .mem_we_o(mem_we), .mem_sel_o(mem_sel), .mem_addr_o(mem_addr), .mem_wdata_o(mem_wdata),
+        .abort_o(abort), .mrd_o(mrd), .core_idle_i(!in_core),
+        .node_rdata_i(node_rd), .tri_rdata_i(tri_rd),
         .core_busy_i(core_busy), .node_visit_i(node_visit), .tri_test_i(tri_test),
         .idle_o(idle), .rx_overflow_o(rx_overflow)
     );
@@ -84,12 +103,12 @@ module tb_rt_frontend;
     wire [HQC-1:0] hq_count;
 
     sync_fifo #(.WIDTH(296), .DEPTH(RAY_QUEUE)) u_rq (
-        .clk(clk), .rst(rst), .in_valid_i(ray_valid), .in_ready_o(ray_ready),
+        .clk(clk), .rst(rst || abort), .in_valid_i(ray_valid), .in_ready_o(ray_ready),
         .in_data_i(ray_data), .out_valid_o(rq_valid), .out_ready_i(rq_ready),
         .out_data_o(rq_data), .count_o(rq_count)
     );
     sync_fifo #(.WIDTH(200), .DEPTH(HIT_QUEUE)) u_hq (
-        .clk(clk), .rst(rst), .in_valid_i(hq_valid), .in_ready_o(hq_ready),
+        .clk(clk), .rst(rst || abort), .in_valid_i(hq_valid), .in_ready_o(hq_ready),
         .in_data_i(hq_data), .out_valid_o(hit_valid), .out_ready_i(hit_ready),
         .out_data_o(hit_data), .count_o(hq_count)
     );
@@ -112,7 +131,6 @@ module tb_rt_frontend;
     endfunction
 
     reg          stall;
-    reg          in_core;
     integer      wait_c;
     reg [295:0]  cur;
     integer      n_rays, n_hits, n_nodes, n_tris;
@@ -185,8 +203,13 @@ module tb_rt_frontend;
                     hq_data  <= result_of(cur);
                 end
             end
+            if (abort) begin          // ABORT: the core and its result are dropped
+                in_core = 0;
+                hq_valid <= 1'b0;
+            end
             core_busy <= in_core;
-            rq_ready  <= !in_core && !rq_ready && !stall && (($urandom % 100) >= corebp);
+            rq_ready  <= !in_core && !rq_ready && !stall && !mrd && !abort &&
+                         (($urandom % 100) >= corebp);
 
             // ---- host script ----
             if (sh_bits > 0) begin
