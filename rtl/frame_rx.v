@@ -233,7 +233,13 @@ module frame_rx #(
     //    MAX_PAYLOAD, only while storing a payload with LEN <= MAX_PAYLOAD, never while a
     //    frame is presented, and not at all (f_buf stable) while presenting;
     //  * handshake: presented fields are held until frame_ready_i; no input is taken while
-    //    presenting or rescanning.
+    //    presenting;
+    //  * resynchronisation: commit_o and rewind_o never together; bytes are committed only
+    //    while hunting or with the last byte of a frame whose CRC matched; every candidate
+    //    that is presented damaged (bad CRC, too long) is rewound in the cycle it completes,
+    //    so its bytes after the sync byte are scanned again;
+    //  * timeout: an incomplete candidate never waits more than TIMEOUT_CLKS cycles for a
+    //    byte (f_wait, an independent count), and one that does is rewound, not presented.
     // The per-state asserts are the inductive invariants.
     // ---------------------------------------------------------------------------------------
     reg f_past_valid = 1'b0;
@@ -353,8 +359,40 @@ module frame_rx #(
         end
     end
 
+    // consecutive cycles an incomplete candidate has had no byte
+    reg [15:0] f_wait;
+    always @(posedge clk) begin
+        if (rst || !in_frame || take || rewind_o)
+            f_wait <= 16'd0;
+        else
+            f_wait <= f_wait + 1'b1;
+    end
+    always @* begin
+        if (f_past_valid && !rst) begin
+            assert(!(commit_o && rewind_o));
+            if (commit_o)
+                assert(state == S_HUNT || (state == S_CRC1 && take && crc_match));
+            if (rewind_o)
+                assert(in_frame);
+            if (TIMEOUT_CLKS != 0) begin
+                assert(f_wait < TIMEOUT_CLKS);
+                if (in_frame && !take && f_wait == TIMEOUT_CLKS - 1) assert(rewind_o);
+            end else begin
+                assert(!timed_out);
+            end
+        end
+    end
+
     always @(posedge clk) begin
         if (f_past_valid && !rst && !$past(rst)) begin
+            // a candidate presented damaged was rewound as it completed
+            if (frame_valid_o && !$past(frame_valid_o) && !frame_crc_ok_o)
+                assert($past(rewind_o));
+            if (frame_valid_o && !$past(frame_valid_o) && frame_crc_ok_o)
+                assert($past(commit_o));
+            // a timeout returns to hunting without presenting anything
+            if ($past(timed_out))
+                assert(state == S_HUNT);
             if ($past(frame_valid_o && !frame_ready_i)) begin
                 assert(frame_valid_o);
                 assert(frame_cmd_o == $past(frame_cmd_o));

@@ -34,6 +34,7 @@ declared gone; there is no hidden multiplier.
 from __future__ import annotations
 
 import dataclasses
+import re
 import select
 import time
 from collections import deque
@@ -58,6 +59,17 @@ class DeviceError(RuntimeError):
 
 class SceneTooBig(DeviceError):
     """The scene does not fit the device's node or triangle memory."""
+
+
+def _open_reason(url: str, e: Exception) -> str:
+    """pyserial's open error without the repetitions ("could not open port X: ... 'X'")."""
+    msg = str(e)
+    msg = re.sub(r"\[Errno \d+\]\s*", "", msg)
+    msg = re.sub(r"(?i)^could not open port\s+" + re.escape(url) + r":\s*", "", msg)
+    msg = msg.replace(f": '{url}'", "").strip()
+    if re.fullmatch(r"[\w.-]+:\d{1,5}", url) and not url.startswith("/"):
+        msg += f" (a TCP device needs a URL: socket://{url})"
+    return msg or type(e).__name__
 
 
 def _status_name(code: int) -> str:
@@ -148,7 +160,7 @@ class Device:
         try:
             self.port = serial.serial_for_url(url, baudrate=baud, timeout=timeout)
         except (serial.SerialException, OSError, ValueError) as e:
-            raise DeviceError(f"cannot open {url}: {e}") from None
+            raise DeviceError(f"cannot open {url}: {_open_reason(url, e)}") from None
         self._seq = 0
         self._dec = P.FrameDecoder()
         self._frames: deque = deque()
@@ -167,13 +179,17 @@ class Device:
             pass
 
     # ------------------------------------------------------------------ link layer
+    def _lost(self, e: Exception) -> DeviceError:
+        return DeviceError(f"lost the connection to {self.url} ({_open_reason(self.url, e)}); "
+                           f"is the device still there?")
+
     def _send(self, cmd: int, payload: bytes = b"") -> int:
         seq = self._seq
         self._seq = (seq + 1) & 0xFF
         try:
             self.port.write(P.encode_frame(cmd, seq, payload))
         except (serial.SerialException, OSError) as e:
-            raise DeviceError(f"write to {self.url} failed: {e}") from None
+            raise self._lost(e) from None
         return seq
 
     def _pump(self, wait: float) -> bool:
@@ -185,7 +201,7 @@ class Device:
                 self._wait_readable(wait)
                 data = self.port.read(65536)
         except (serial.SerialException, OSError) as e:
-            raise DeviceError(f"read from {self.url} failed: {e}") from None
+            raise self._lost(e) from None
         now = time.monotonic()
         if not data:
             # the line went quiet: a half-received frame will not be completed
@@ -247,7 +263,7 @@ class Device:
         try:
             self.port.write(bytes(_RESYNC_BYTES))
         except (serial.SerialException, OSError) as e:
-            raise DeviceError(f"write to {self.url} failed: {e}") from None
+            raise self._lost(e) from None
 
     def _transact(self, cmd: int, payload: bytes = b"", give_up: float | None = None) -> bytes:
         """Send an idempotent command and return its answer's payload (with retries).
@@ -653,6 +669,9 @@ class _TraceRun:
         self.lat: deque = deque(maxlen=64)
         self.last_shrink = 0.0
         self.aborted_at = -1.0
+        self.last_result = time.monotonic()
+        self.answered_upto = -1.0      # latest send time of a ray that has been answered
+        self.backoff = 1
         self.why = ""
 
     # -- bookkeeping
@@ -699,7 +718,7 @@ class _TraceRun:
         return sum(int(r.size) for r in self.redo) + (self.n - self.next_new)
 
     def recover(self, give_up: float) -> None:
-        """No result for half the timeout: ABORT, after which the device holds no rays."""
+        """No result for a while: ABORT, after which the device holds no rays."""
         try:
             self.dev.abort(give_up=give_up)
         except DeviceError:
@@ -745,6 +764,8 @@ class _TraceRun:
                         f"{self.n} rays)")
             return False
         now = time.monotonic()
+        self.last_result = now
+        self.answered_upto = max(self.answered_upto, float(self.sent_at[idx].max()))
         live = self.copies[idx] > 0
         self.copies[idx[live]] -= 1
         self.out -= int(live.sum())
@@ -760,6 +781,7 @@ class _TraceRun:
             self.received += int(fresh.size)
             self.tick(int(fresh.size))
             self.window = min(self.credits, self.window + 1)
+            self.backoff = 1
             return True
         return False
 
@@ -790,16 +812,24 @@ class _TraceRun:
             now = time.monotonic()
             if now - last_scan > 0.005:
                 last_scan = now
-                old = now - self.stale_after()
-                for q in [q for q, (_, t) in self.frames.items() if t < old]:
-                    ids = self.frames[q][0]
-                    if not self.got[ids].all():
-                        self.shrink("results overdue")
-                    self.write_off(q)
-            if (self.received < self.n and now - last_progress > dev.timeout / 2
-                    and last_progress > self.aborted_at):
-                self.recover(last_progress + dev.timeout)
-                self.aborted_at = time.monotonic()
+                stale = self.stale_after()
+                # overdue frames are lost only if rays sent after them were answered (the
+                # device got past them); otherwise the device may still hold them
+                for q in [q for q, (_, t) in self.frames.items() if t < now - stale]:
+                    ids, t = self.frames[q]
+                    done = self.got[ids].all()
+                    if done or t < self.answered_upto:
+                        if not done:
+                            self.shrink("results overdue")
+                        self.write_off(q)
+                # nothing at all comes back: ABORT, then the device holds no rays (backing
+                # off, so that a ray slower than the estimate still finishes eventually)
+                quiet = now - max(self.last_result, self.aborted_at)
+                if self.out > 0 and quiet > stale * self.backoff:
+                    self.shrink("results overdue")
+                    self.recover(last_progress + dev.timeout)
+                    self.aborted_at = time.monotonic()
+                    self.backoff = min(64, self.backoff * 2)
             if self.received < self.n and now - last_progress > dev.timeout:
                 raise DeviceError(f"trace: no new result from {dev.url} for --timeout "
                                   f"{dev.timeout:g} s; {self.received}/{self.n} results arrived"
