@@ -32,7 +32,7 @@ GEN_VH     := $(BUILD)/gen/rt_protocol.vh
 RTL_SRC    := $(sort $(wildcard rtl/*.v))
 RTL_INC    := $(wildcard rtl/*.vh)
 
-.PHONY: help venv test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams FORCE
+.PHONY: help venv test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams soak reliability-report FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -160,6 +160,13 @@ report-bitstreams: $(STAMP_VENV) $(GEN_VH) ## every configuration for REPORT_BOA
 report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration -> docs/accuracy.md + .png (QUICK=1: small)
 	$(if $(QUICK),,$(MAKE) report-bitstreams)
 	$(PY) -m rtunit.report $(if $(QUICK),--quick --out $(BUILD)/report-quick/accuracy.md,) $(REPORT_ARGS)
+
+# link reliability (docs/reliability.md): fault trials through the simulated link, fuzzing
+soak: $(STAMP_VENV) $(GEN_VH) ## 1e6 rays at 1e-4 per byte through the damaged simulated link (long)
+	$(PY) -m rtunit.reliability --soak 1000000 --fuzz 0
+
+reliability-report: $(STAMP_VENV) $(GEN_VH) ## regenerate docs/reliability.md (fault table, scaled soak, fuzz)
+	$(PY) -m rtunit.reliability --rays 2000 --soak 20000 --fuzz 20 --out docs/reliability.md
 
 render: $(STAMP_VENV) ## render the built-in demo scene in the simulator
 	$(RTUNIT) render demo --size 64x64 --out $(BUILD)/demo.png

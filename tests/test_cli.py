@@ -154,10 +154,11 @@ def test_scene_too_big_for_device(tmp_path, capsys):
 
 
 def test_device_error_during_trace_writes_nothing(tmp_path, capsys, fake):
-    fake.inject("error", "RAYS", status="BAD_LENGTH")
+    fake.inject("error", "RAYS", status="BAD_LENGTH", count=10**6)   # every RAYS frame
     rays = save_rays(tmp_path, random_rays(builtin("cube"), 50))
     out = tmp_path / "hits.npz"
-    code, _, err = run(capsys, "trace", "cube", "--rays", rays, "--out", out, "--port", fake.url)
+    code, _, err = run(capsys, "trace", "cube", "--rays", rays, "--out", out, "--port", fake.url,
+                       "--timeout", "1")
     assert_one_line_error(code, err, "BAD_LENGTH")
     assert not out.exists()
     assert [p.name for p in tmp_path.iterdir()] == ["rays.npy"]

@@ -28,7 +28,6 @@ import argparse
 import contextlib
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -36,6 +35,8 @@ import numpy as np
 
 from . import __version__
 from . import config as cfg
+from .files import OutputError, Terminated, atomic_write, check_output, npy_error, \
+    terminate_as_interrupt
 
 
 class CliError(Exception):
@@ -198,33 +199,17 @@ def summary(res: dict, rep: dict) -> str:
     return s
 
 
-def _atomic_write(path: Path, write) -> None:
-    """Call ``write(fileobj)`` on a temporary file next to ``path``, then rename it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
 def save_hits(path: Path, res: dict) -> None:
     """Write a trace result as .npz (hit, t, u, v, prim, nodes, tris), atomically."""
     arrays = {k: res[k] for k in ("hit", "t", "u", "v", "prim", "nodes", "tris")}
-    _atomic_write(Path(path), lambda fh: np.savez(fh, **arrays))
+    atomic_write(Path(path), lambda fh: np.savez(fh, **arrays))
 
 
 def _check_out(path: str, suffix: str) -> Path:
-    p = Path(path)
-    if p.suffix.lower() != suffix:
-        raise CliError(f"--out {path}: expected a {suffix} file name")
-    if p.is_dir():
-        raise CliError(f"--out {path}: is a directory")
-    return p
+    try:
+        return check_output(path, suffix)
+    except OutputError as e:
+        raise CliError(f"--out {e}") from None
 
 
 # ------------------------------------------------------------------------------------ commands
@@ -275,8 +260,7 @@ def load_rays(path: Path) -> np.ndarray:
     try:
         rays = np.load(path, allow_pickle=False)
     except (ValueError, OSError, EOFError) as e:
-        msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise CliError(f"cannot read rays from {path}: {msg}") from None
+        raise CliError(f"rays: {npy_error(path, e)}") from None
     if not isinstance(rays, np.ndarray):
         raise CliError(f"{path}: expected one .npy array, not an .npz archive")
     if rays.ndim != 2 or rays.shape[1] != 8 or rays.dtype not in (np.float32, np.float64):
@@ -411,8 +395,12 @@ def main(argv: list[str] | None = None) -> int:
     from .mesh import MeshError
     from .simulator import SimulatorError
 
+    terminate_as_interrupt()
     try:
         return args.func(args)
+    except Terminated:
+        _eprint("rtunit: terminated (SIGTERM)")
+        return 143
     except KeyboardInterrupt:
         _eprint("rtunit: interrupted")
         return 130

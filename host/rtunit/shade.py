@@ -9,8 +9,6 @@ psnr(a, b) -> float
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -56,17 +54,12 @@ def save_png(img: np.ndarray, path) -> None:
     """Write an (H, W, 3) or (H, W) uint8 image as PNG, atomically (temp file + rename)."""
     from PIL import Image
 
+    from .files import atomic_write
+
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            Image.fromarray(np.ascontiguousarray(img, dtype=np.uint8)).save(fh, format="PNG")
-        os.replace(tmp, p)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write(p, lambda fh: Image.fromarray(np.ascontiguousarray(img, dtype=np.uint8))
+                 .save(fh, format="PNG"))
 
 
 def psnr(a: np.ndarray, b: np.ndarray, peak: float = 255.0) -> float:

@@ -1,0 +1,106 @@
+"""Output and input files for the host: checked before work, written whole, umask respected.
+
+``check_output(path, suffix)`` says in one line why ``path`` cannot be written (wrong suffix,
+a directory, an unwritable directory) before any work starts. ``atomic_write(path,
+write)`` writes through a temporary file in the same directory and renames it into place, so
+a reader never sees half a file, and gives it the permissions a plain ``open()`` would
+(0666 & ~umask; ``tempfile.mkstemp`` alone would leave 0600). ``npy_error(path, exc)``
+turns numpy's loading errors into one line without numpy's advice to unpickle.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+
+__all__ = ["OutputError", "check_output", "atomic_write", "npy_error"]
+
+
+class OutputError(ValueError):
+    """An output path that cannot be written (one-line message)."""
+
+
+def _umask() -> int:
+    m = os.umask(0)
+    os.umask(m)
+    return m
+
+
+def check_output(path, suffix: str | None = None) -> Path:
+    """Check that ``path`` can be written, before any work is done.
+
+    Parameters
+    ----------
+    path : str or Path
+    suffix : str, optional
+        Required file name ending (e.g. ".png"), compared case-insensitively.
+
+    Raises
+    ------
+    OutputError
+    """
+    p = Path(path)
+    if suffix and p.suffix.lower() != suffix:
+        raise OutputError(f"{path}: expected a {suffix} file name")
+    if p.is_dir():
+        raise OutputError(f"{path}: is a directory")
+    parent = p.absolute().parent          # the nearest existing ancestor must be writable
+    while not parent.exists():             # (missing directories are created)
+        parent = parent.parent
+    if not parent.is_dir():
+        raise OutputError(f"{path}: {parent} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f"{path}: directory {parent} is not writable")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise OutputError(f"{path}: file is not writable")
+    return p
+
+
+def atomic_write(path, write) -> None:
+    """Call ``write(fh)`` on a temporary file next to ``path``, then rename it to ``path``.
+
+    The file gets mode 0666 & ~umask (what ``open(path, "wb")`` would give). On any error,
+    including KeyboardInterrupt, the temporary file is removed and ``path`` is untouched.
+    """
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, p)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def npy_error(path, exc: Exception) -> str:
+    """One line for a failed ``np.load(path, allow_pickle=False)``."""
+    msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    if "pickle" in msg.lower():
+        return (f"{path} is not a NumPy .npy array file (rtunit reads plain arrays only and "
+                f"never unpickles)")
+    return f"cannot read {path}: {msg}"
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that every ``with`` block cleans up."""
+
+
+def terminate_as_interrupt() -> None:
+    """Make SIGTERM raise :class:`Terminated` in the main thread (as SIGINT raises
+    KeyboardInterrupt): simulators are stopped, temporary files removed, no half file left."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+
+    def _raise(signum, frame):
+        raise Terminated()
+
+    signal.signal(signal.SIGTERM, _raise)

@@ -1,0 +1,93 @@
+"""Host hygiene: output paths checked before work, umask respected, safe .npy messages,
+SIGTERM cleaned up like Ctrl-C, one-line device open errors (rtunit.files, rtunit.device)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rtunit.device import Device, DeviceError
+from rtunit.files import OutputError, atomic_write, check_output, npy_error
+
+
+def test_output_is_checked_before_work(tmp_path):
+    with pytest.raises(OutputError, match="expected a .png"):
+        check_output(tmp_path / "x.jpg", ".png")
+    with pytest.raises(OutputError, match="is a directory"):
+        check_output(tmp_path, None)
+    (tmp_path / "f").write_text("")
+    with pytest.raises(OutputError, match="not a directory"):
+        check_output(tmp_path / "f" / "x.png", ".png")
+    assert check_output(tmp_path / "new" / "x.png", ".png").name == "x.png"
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        if os.access(ro, os.W_OK):
+            pytest.skip("running as a user who can write anywhere")
+        with pytest.raises(OutputError, match="not writable"):
+            check_output(ro / "x.png", ".png")
+    finally:
+        ro.chmod(0o755)
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077])
+def test_atomic_write_respects_umask(tmp_path, umask):
+    old = os.umask(umask)
+    try:
+        atomic_write(tmp_path / "a.bin", lambda fh: fh.write(b"x"))
+    finally:
+        os.umask(old)
+    assert (tmp_path / "a.bin").stat().st_mode & 0o777 == 0o666 & ~umask
+    assert [p.name for p in tmp_path.iterdir()] == ["a.bin"]
+
+
+def test_text_file_named_npy_gets_a_safe_message(tmp_path):
+    p = tmp_path / "r.npy"
+    p.write_text("1 2 3\n")
+    with pytest.raises(ValueError) as e:
+        np.load(p, allow_pickle=False)
+    msg = npy_error(p, e.value)
+    assert "not a NumPy .npy array file" in msg and "allow_pickle" not in msg
+
+
+def test_open_errors_are_one_line_without_repetition():
+    with pytest.raises(DeviceError) as e:
+        Device("/dev/ttyNOPE9", timeout=0.2)
+    msg = str(e.value)
+    assert msg.count("/dev/ttyNOPE9") == 1 and "\n" not in msg
+    with pytest.raises(DeviceError, match=r"socket://127\.0\.0\.1:5"):
+        Device("127.0.0.1:5", timeout=0.2)
+
+
+def test_sigterm_cleans_up_like_ctrl_c(tmp_path):
+    """SIGTERM during a render with an automatic simulator: exit 143, one line, the
+    simulator's temporary directory removed, no output file."""
+    import tempfile
+
+    tmpdir = tmp_path / "t"
+    tmpdir.mkdir()
+    env = dict(os.environ, TMPDIR=str(tmpdir))
+    out = tmp_path / "img.png"
+    p = subprocess.Popen([sys.executable, "-m", "rtunit", "render", "sphere", "--size",
+                          "64x64", "--out", str(out)], env=env, stderr=subprocess.PIPE,
+                         stdout=subprocess.DEVNULL, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not any(tmpdir.iterdir()):
+        time.sleep(0.05)                     # the simulator's temporary directory
+    assert any(tmpdir.iterdir()), "the simulator never started"
+    time.sleep(0.5)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 143, err
+    lines = [ln for ln in err.splitlines() if ln.startswith("rtunit:")]
+    assert lines == ["rtunit: terminated (SIGTERM)"], err
+    assert not list(tmpdir.iterdir()) and not out.exists()
+    assert tempfile.gettempdir()
