@@ -53,7 +53,8 @@ module cmd_exec #(
     parameter integer        BAUD        = 3000000,   // UART baud rate
     parameter integer        RAY_QUEUE   = 32,        // ray credits (1..65535)
     parameter integer        HIT_QUEUE   = 32,        // hit queue entries (1..65535)
-    parameter [127:0]        NAME        = "fp32-mt"  // configuration name, <= 16 ASCII chars
+    parameter [127:0]        NAME        = "fp32-mt", // configuration name, <= 16 ASCII chars
+    parameter integer        MEMCRC      = 1          // 1: MEMCRC command; 0: UNKNOWN_CMD
 ) (
     input  wire                           clk,
     input  wire                           rst,            // synchronous, active high
@@ -267,14 +268,14 @@ module cmd_exec #(
     assign rsp_valid_o   = (state == X_EMIT);
     assign busy_o        = (state != X_IDLE);
     assign abort_o       = (state == X_ABORT) && tx_idle_i;
-    assign mrd_o         = (state == X_MWAIT) || (state == X_MREAD);
+    assign mrd_o         = (MEMCRC != 0) && ((state == X_MWAIT) || (state == X_MREAD));
 
     // MEMCRC: byte rbyte-1 (1..4) of the word read at mem_addr_o, CRC step over it
     wire [63:0] mwords   = {tri_rdata_i, node_rdata_i};
     wire [1:0]  mbyte    = rbyte[1:0] - 2'd1;
     wire [7:0]  mdata    = mwords[{mem_sel_o, mbyte, 3'b000} +: 8];
     wire [15:0] mcrc_next;
-    wire        mcrc_step = (state == X_MREAD) && (rbyte != 6'd0);
+    wire        mcrc_step = (MEMCRC != 0) && (state == X_MREAD) && (rbyte != 6'd0);
     wire        mdone     = (mem_addr_o == word_sr);
     wire        maddr_bad = |mem_addr_o[31:CAPB] ||
                             (mem_sel_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= TRI_WORDS_CAP[CAPB:0])
@@ -440,7 +441,9 @@ module cmd_exec #(
                                     end
                                 end
                                 CMD_MEMCRC: begin
-                                    if (frame_len_i == MEMCRC_LEN) begin
+                                    if (MEMCRC == 0) begin
+                                        rsp_status <= ST_UNKNOWN_CMD;
+                                    end else if (frame_len_i == MEMCRC_LEN) begin
                                         rsp_cmd  <= RESP_MEMCRC;
                                         rsp_kind <= K_CRC;
                                         is_crc   <= 1'b1;
@@ -524,7 +527,8 @@ module cmd_exec #(
                             rbyte <= 6'd1;
                         end
                     end else begin
-                        mcrc  <= mcrc_next;
+                        if (MEMCRC != 0)
+                            mcrc <= mcrc_next;
                         rbyte <= (rbyte == 6'd4) ? 6'd0 : rbyte + 1'b1;
                     end
                 end

@@ -43,7 +43,8 @@ module rt_frontend #(
     parameter integer RX_FIFO_DEPTH = 2048,      // power of two >= 2*PROTO_MAX_PAYLOAD
     // a received frame that gets no byte for this many byte times is given up (rescanned)
     parameter integer RX_TIMEOUT_BYTES = 1024,
-    parameter [127:0] NAME          = "fp32-mt"  // configuration name for INFO
+    parameter [127:0] NAME          = "fp32-mt", // configuration name for INFO
+    parameter integer MEMCRC        = 1          // 1: the MEMCRC command (scene memory CRC)
 ) (
     input  wire         clk,
     input  wire         rst,           // synchronous, active high
@@ -225,7 +226,8 @@ module rt_frontend #(
         .BAUD        (BAUD),
         .RAY_QUEUE   (RAY_QUEUE),
         .HIT_QUEUE   (HIT_QUEUE),
-        .NAME        (NAME)
+        .NAME        (NAME),
+        .MEMCRC      (MEMCRC)
     ) u_cmd_exec (
         .clk              (clk),
         .rst              (rst),

@@ -41,7 +41,10 @@ module rtunit_top #(
                                                  //    (scene_ram_spram, <= 16384 words each)
     // core pipelining
     parameter integer ADD_STAGES   = 2,          // fp_add latency
-    parameter integer MUL_STAGES   = 2           // fp_mul latency
+    parameter integer MUL_STAGES   = 2,          // fp_mul latency
+    // link reliability
+    parameter integer MEMCRC       = 1           // 1: MEMCRC command (device CRC of scene
+                                                 //    memory, checked after upload); 0: none
 ) (
     input  wire       clk,
     input  wire       rst,          // synchronous, active high
@@ -112,7 +115,7 @@ module rtunit_top #(
         .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .STACK_DEPTH(STACK_DEPTH),
         .NODE_CAP(NODE_REC_CAP), .NODE_REC_W(NODE_REC_W), .NODE_HDR_W(NODE_HDR_W),
         .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
-        .NAME(NAME)
+        .NAME(NAME), .MEMCRC(MEMCRC)
     ) u_frontend (
         .clk(clk), .rst(rst),
         .uart_rx_i(uart_rx_i), .uart_tx_o(uart_tx_o),

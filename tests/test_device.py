@@ -395,3 +395,15 @@ def test_reconnect_keeps_device_state(fake):
         assert dev.info().name == "fake"
     assert fake.connections == 2
     np.testing.assert_array_equal(fake.node_mem[:300], words)
+
+
+def test_trace_chunks_streams_in_order(fake):
+    fake.trace_fn = echo_trace
+    rng = np.random.default_rng(13)
+    parts = [random_rays(rng, k) for k in (5, 70, 1, 33)]
+    got = []
+    with Device(fake.url, timeout=2) as dev:
+        outs = list(dev.trace_chunks(iter(parts), progress=got.append))
+    for r, h in zip(parts, outs):
+        check_echo(r, h)
+    assert sum(got) == sum(len(p) for p in parts)

@@ -147,6 +147,9 @@ class Device:
         Results that arrived for a ray that already had one (dropped).
     corrupt_blocks : int
         Scene memory blocks whose device CRC (MEMCRC) differed after upload (rewritten).
+    verified : bool or None
+        After ``upload``: True if the device's MEMCRC confirmed the scene, False if the device
+        has no MEMCRC command (built with ``MEMCRC = 0``).
     max_outstanding : int
         The largest number of rays outstanding during the last ``trace``.
     """
@@ -171,6 +174,7 @@ class Device:
         self.max_outstanding = 0
         self.duplicates = 0
         self.corrupt_blocks = 0
+        self.verified = None
         self._rtts: dict[int, deque] = {}    # command -> recent round trips (s)
         self._last_rx = time.monotonic()
         try:
@@ -302,7 +306,9 @@ class Device:
                 if status in _RETRY_STATUS:
                     why = f"device reported {_status_name(status)}"
                     break
-                raise DeviceError(f"{name} refused by device: {_status_name(status)}")
+                e = DeviceError(f"{name} refused by device: {_status_name(status)}")
+                e.status = status
+                raise e
             if time.monotonic() - t_start >= self.timeout:
                 raise DeviceError(f"{name}: no answer from {self.url} within --timeout "
                                   f"{self.timeout:g} s ({attempt + 1} attempts; last: {why})")
@@ -537,9 +543,16 @@ class Device:
         self.write_mem(P.MEM["TRI"], 0, tris, progress)
         # The device's CRC of what it holds must match: a WRITE damaged on the way that still
         # passed its frame CRC (about 1 in 65,536 damaged frames) is found and rewritten here.
+        self.verified = None
         for mem, words in ((P.MEM["NODE"], nodes), (P.MEM["TRI"], tris)):
             for attempt in range(self.retries + 1):
-                bad = self.verify_mem(mem, 0, words)
+                try:
+                    bad = self.verify_mem(mem, 0, words)
+                except DeviceError as e:
+                    if getattr(e, "status", None) != P.STATUS["UNKNOWN_CMD"]:
+                        raise
+                    self.verified = False       # a device built without MEMCRC
+                    break
                 if not bad:
                     break
                 self.corrupt_blocks += len(bad)
@@ -548,6 +561,8 @@ class Device:
             else:
                 raise DeviceError(f"{_MEM_NAME[mem]} memory still differs from the scene after "
                                   f"{self.retries + 1} rewrites (MEMCRC)")
+        if self.verified is None:
+            self.verified = True
         self.declare_scene(n_records, n_tris)
 
     def declare_scene(self, n_records: int, n_tris: int) -> None:
@@ -622,6 +637,27 @@ class Device:
         _TraceRun(self, wire, hits, credits, per, _make_progress(progress)).run()
         hits["id"] = rays["id"]
         return hits
+
+    def trace_chunks(self, chunks, progress=None):
+        """Trace an iterable of ray arrays one after another; yield each one's results.
+
+        Memory stays bounded by the largest chunk (the host keeps about 75 bytes per ray of
+        a chunk in flight), whatever the total: a caller that generates rays chunk by chunk
+        (an image row band at a time) and consumes each result before asking for the next
+        never holds all rays at once.
+
+        Parameters
+        ----------
+        chunks : iterable of numpy structured arrays, dtype ``protocol.RAY_DTYPE``
+        progress : optional
+            As for :meth:`trace`, over all chunks.
+
+        Yields
+        ------
+        numpy structured array, dtype ``protocol.HIT_DTYPE``, one per chunk, in order.
+        """
+        for rays in chunks:
+            yield self.trace(rays, progress=progress)
 
     # ------------------------------------------------------------------ lifecycle
     def close(self) -> None:

@@ -287,7 +287,7 @@ def table(n_rays: int, seed: int = 5, log=print) -> list[tuple[str, Trial]]:
 
 
 def write_page(path: Path, rows, fuzz: dict, soak: Trial | None, n_rays: int, cmd: str) -> None:
-    base = rows[0][1].seconds
+    base = rows[0][1].seconds / rows[0][1].rays      # fault-free seconds per ray
     lines = [
         "# Link reliability",
         "",
@@ -300,16 +300,20 @@ def write_page(path: Path, rows, fuzz: dict, soak: Trial | None, n_rays: int, cm
         f"{n_rays:,} random rays and compare every result bit for bit with the golden model. "
         "Rates are per byte and per direction. *lost*: rays without a result; *wrong*: results "
         "that differ from the golden model in any field (both must be 0). *time* is upload "
-        "plus trace wall time, *overhead* relative to the fault-free row. *injected* counts the "
-        "faults the harness actually applied (both directions).",
+        "plus trace wall time (simulator start included), *overhead* the time per ray relative "
+        "to the fault-free row (wall times on a shared machine: a few tens of percent of "
+        "noise). *retried* counts frames resent and rays traced again; *injected* counts the "
+        "faults actually applied (both directions; the proxy row: an independent byte-damaging "
+        "TCP proxy, rtunit.reliability.DamagingProxy, in front of a clean simulator link).",
         "",
         "| fault | spec | rays | lost | wrong | time (s) | overhead | retried | injected |",
         "|---|---|---:|---:|---:|---:|---:|---:|---|",
     ]
-    all_rows = list(rows) + ([("soak", soak)] if soak is not None else [])
+    label = "soak (scaled down: `make soak` runs 1,000,000)"
+    all_rows = list(rows) + ([(label, soak)] if soak is not None else [])
     for kind, t in all_rows:
         lines.append(f"| {kind} | `{t.faults}` | {t.rays:,} | {t.lost} | {t.wrong} | "
-                     f"{t.seconds:.1f} | {t.seconds / base:.2f}x | {t.retried} | "
+                     f"{t.seconds:.1f} | {t.seconds / t.rays / base:.2f}x | {t.retried} | "
                      f"{_injected(t)} |")
     if fuzz:
         lines += [
