@@ -32,7 +32,8 @@ module icebreaker_top #(
     parameter integer RAY_FIFO     = 0,          // rtunit_top RAY_FIFO (0: no ray queue, saves EBR)
     parameter integer TRI_RF       = 1,          // rtunit_top TRI_RF (1: register file in EBR)
     parameter integer HIT_QUEUE    = 8,
-    parameter integer STACK_DEPTH  = 32
+    parameter integer STACK_DEPTH  = 32,
+    parameter integer MEMCRC       = 0           // rtunit_top MEMCRC (0: saves ~130 LCs)
 ) (
     input  wire CLK,        // 12 MHz oscillator, pin 35
     input  wire RX,         // UART from the host, pin 6
@@ -94,7 +95,7 @@ module icebreaker_top #(
         .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .NAME(NAME),
         .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .RAY_FIFO(RAY_FIFO),
         .TRI_RF(TRI_RF), .QBOX(QBOX), .HIT_QUEUE(HIT_QUEUE),
-        .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(1)
+        .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(1), .MEMCRC(MEMCRC)
     ) u_rtunit (
         .clk(clk), .rst(rst),
         .uart_rx_i(RX), .uart_tx_o(TX),

@@ -2,14 +2,15 @@
 // rewind_fifo: single-clock first-word-fall-through byte FIFO whose reader can go back.
 //
 // Like sync_fifo (registered read, AXI-Stream output), but a word leaves the FIFO only when
-// the reader commits it: commit_i marks every word taken so far, including one taken in the
-// same cycle, as done; rewind_i makes the reader's next word the oldest uncommitted one again
+// the reader commits it: commit_i, given in a cycle that takes a word, marks every word taken
+// so far, that one included, as done; rewind_i makes the reader's next word the oldest uncommitted one again
 // (the output register is dropped and refilled from memory, one cycle later). frame_rx uses
 // it to scan a damaged frame's bytes again, from the byte after its sync, without a copy.
 //
 // Capacity is DEPTH words, counting every uncommitted word (taken or not); in_ready_o is high
 // whenever fewer are held. avail_o is high when a word not yet taken is held. rewind_i wins
 // over commit_i and over a take in the same cycle (the reader must not count on that take).
+// commit_i without a take in the same cycle is not allowed (frame_rx commits only with one).
 module rewind_fifo #(
     parameter integer WIDTH = 8,   // data bits per word (>= 1)
     parameter integer DEPTH = 16   // capacity in words; a power of two >= 2
@@ -54,11 +55,10 @@ module rewind_fifo #(
     wire          out_fire  = out_valid_q && out_ready_i;
     wire          ram_empty = (wptr_q == rptr_q);
     wire          rd_en     = !rewind_i && !ram_empty && (!out_valid_q || out_ready_i);
-    // the reader's position after this cycle: words taken so far
-    wire [AW:0]   taken_d   = rptr_q - {{AW{1'b0}}, out_valid_q} + {{AW{1'b0}}, out_fire};
-    wire [AW:0]   held      = wptr_q - cptr_q;
+    // full: DEPTH words held (write and commit pointers a wrap apart)
+    wire          full      = (wptr_q[AW] != cptr_q[AW]) && (wptr_q[AW-1:0] == cptr_q[AW-1:0]);
 
-    assign in_ready_o  = (held != DEPTH[AW:0]);
+    assign in_ready_o  = !full;
     assign out_valid_o = out_valid_q;
     assign out_data_o  = out_data_q;
     assign avail_o     = out_valid_q || !ram_empty;
@@ -92,8 +92,9 @@ module rewind_fifo #(
                     out_valid_q <= 1'b1;
                 else if (out_fire)
                     out_valid_q <= 1'b0;
+                // with a take, the words taken so far are exactly those read from memory
                 if (commit_i)
-                    cptr_q <= taken_d;
+                    cptr_q <= rptr_q;
             end
         end
     end

@@ -8,7 +8,9 @@ live inline in the RTL under `ifdef FORMAL:
   arbitrary tracked word, AXI-Stream output rules;
 * formal/uart_tx.sby: idle line high, exact 8N1 character shape, sink not ready mid-character;
 * formal/frame_rx.sby: only complete frames are presented, crc_ok exactly when the CRC matches,
-  an over-long LEN is never stored, buffer integrity and handshake stability.
+  an over-long LEN is never stored, buffer integrity and handshake stability; resynchronisation
+  (every damaged candidate is rewound to the byte after its sync, only hunted bytes and good
+  frames are committed) and the inter-byte timeout (task t2).
 
 Skipped (saying why) when the tools are missing. Work directories go to build/formal/.
 """

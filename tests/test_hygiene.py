@@ -70,8 +70,11 @@ def test_open_errors_are_one_line_without_repetition():
 def test_sigterm_cleans_up_like_ctrl_c(tmp_path):
     """SIGTERM during a render with an automatic simulator: exit 143, one line, the
     simulator's temporary directory removed, no output file."""
-    import tempfile
+    from rtunit import config
+    from rtunit.simulator import build_sim
 
+    board = config.BOARDS["sim"]
+    build_sim(f"{board.name}-{board.precision}", board.rtl_params(), quiet=True)  # no compile
     tmpdir = tmp_path / "t"
     tmpdir.mkdir()
     env = dict(os.environ, TMPDIR=str(tmpdir))
@@ -80,9 +83,10 @@ def test_sigterm_cleans_up_like_ctrl_c(tmp_path):
                           "64x64", "--out", str(out)], env=env, stderr=subprocess.PIPE,
                          stdout=subprocess.DEVNULL, text=True)
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not any(tmpdir.iterdir()):
+    sims = lambda: [q for q in tmpdir.iterdir() if q.name.startswith("rtunit-sim-")]  # noqa: E731
+    while time.monotonic() < deadline and not sims():
         time.sleep(0.05)                     # the simulator's temporary directory
-    assert any(tmpdir.iterdir()), "the simulator never started"
+    assert sims(), "the simulator never started"
     time.sleep(0.5)
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate(timeout=60)
@@ -90,4 +94,3 @@ def test_sigterm_cleans_up_like_ctrl_c(tmp_path):
     lines = [ln for ln in err.splitlines() if ln.startswith("rtunit:")]
     assert lines == ["rtunit: terminated (SIGTERM)"], err
     assert not list(tmpdir.iterdir()) and not out.exists()
-    assert tempfile.gettempdir()

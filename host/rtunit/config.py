@@ -82,6 +82,7 @@ class Board:
     tri_rf: int = 0        # 1: rt_tri's register file in block RAM (saves LUTs, +1 cycle/op)
     hit_queue: int = 32
     stack_depth: int = 32
+    memcrc: int = 1        # 0: no MEMCRC command (saves ~130 LCs; the host skips the check)
     doc: str = ""
 
     def node_records(self, precision: str | None = None) -> int:
@@ -115,6 +116,8 @@ class Board:
             "HIT_QUEUE": self.hit_queue,
             "STACK_DEPTH": self.stack_depth,
             "NAME": p.device_name,
+            # rtunit_top's MEMCRC defaults to 1; only a board without it passes the parameter
+            **({"MEMCRC": self.memcrc} if self.memcrc != 1 else {}),
         }
 
 
@@ -140,7 +143,7 @@ BOARDS: dict[str, Board] = {
     "icebreaker": Board("icebreaker", clock_hz=12_000_000, baud=3_000_000,
                         node_cap=16384 // NODE_WORDS, tri_cap=16384 // TRI_WORDS,
                         precision="fp20", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
-                        doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
+                        memcrc=0, doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
     # ECP5 on the ULX3S: 25 MHz oscillator -> PLL 30 MHz = 10 clocks per bit at 3 Mbaud
     # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md)
     "ulx3s-12f": Board("ulx3s-12f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(32),
