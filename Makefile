@@ -35,7 +35,7 @@ GEN_VH     := $(BUILD)/gen/rt_protocol.vh
 RTL_SRC    := $(sort $(wildcard rtl/*.v))
 RTL_INC    := $(wildcard rtl/*.vh)
 
-.PHONY: help venv lock test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth FORCE
+.PHONY: help venv lock test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-report FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -181,6 +181,13 @@ report-bitstreams: $(STAMP_VENV) $(GEN_VH) ## every configuration for REPORT_BOA
 report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration -> docs/accuracy.md + .png (QUICK=1: small)
 	$(if $(QUICK),,$(MAKE) report-bitstreams)
 	$(PY) -m rtunit.report $(if $(QUICK),--quick --out $(BUILD)/report-quick/accuracy.md,) $(REPORT_ARGS)
+
+# link reliability (docs/reliability.md): fault trials through the simulated link, fuzzing
+soak: $(STAMP_VENV) $(GEN_VH) ## 1e6 rays at 1e-4 per byte through the damaged simulated link (long)
+	$(PY) -m rtunit.reliability --soak 1000000 --fuzz 0
+
+reliability-report: $(STAMP_VENV) $(GEN_VH) ## regenerate docs/reliability.md (fault table, scaled soak, fuzz)
+	$(PY) -m rtunit.reliability --rays 2000 --soak 20000 --fuzz 20 --out docs/reliability.md
 
 render: $(STAMP_VENV) ## render the cornell effect scene (area light, mirror, glass) in the simulator
 	$(RTUNIT) render cornell --size 80x60 --out $(BUILD)/demo.png

@@ -31,16 +31,15 @@ Commands
 from __future__ import annotations
 
 import argparse
-import contextlib
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
 from . import config as cfg
+from .files import OutputError, Terminated, atomic_write, check_output, npy_error, \
+    terminate_as_interrupt
 
 
 class CliError(Exception):
@@ -101,33 +100,17 @@ def summary(rep: dict) -> str:
     return s
 
 
-def _atomic_write(path: Path, write) -> None:
-    """Call ``write(fileobj)`` on a temporary file next to ``path``, then rename it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
 def save_hits(path: Path, res: dict) -> None:
     """Write a trace result as .npz (hit, t, u, v, prim, nodes, tris), atomically."""
     arrays = {k: res[k] for k in ("hit", "t", "u", "v", "prim", "nodes", "tris")}
-    _atomic_write(Path(path), lambda fh: np.savez(fh, **arrays))
+    atomic_write(Path(path), lambda fh: np.savez(fh, **arrays))
 
 
 def _check_out(path: str, suffix: str) -> Path:
-    p = Path(path)
-    if p.suffix.lower() != suffix:
-        raise CliError(f"--out {path}: expected a {suffix} file name")
-    if p.is_dir():
-        raise CliError(f"--out {path}: is a directory")
-    return p
+    try:
+        return check_output(path, suffix)
+    except OutputError as e:
+        raise CliError(f"--out {e}") from None
 
 
 # ------------------------------------------------------------------------------------ commands
@@ -135,12 +118,16 @@ def _check_out(path: str, suffix: str) -> Path:
 
 def cmd_sim(args) -> int:
     from .api import resolve_precision, sim_precision_name
-    from .simulator import Simulator
+    from .simulator import Simulator, link_fault_spec
 
     board = cfg.board(args.board)
+    try:
+        faults = link_fault_spec(args.link_faults)
+    except ValueError as e:
+        raise CliError(f"--link-faults: {e}") from None
     prec = resolve_precision(args.precision, args.intersector, board=args.board)
     sim = Simulator(board=board, precision=sim_precision_name(prec), port=args.tcp_port,
-                    max_seconds=args.max_seconds)
+                    max_seconds=args.max_seconds, link_faults=faults)
     with sim:
         print(sim.url, flush=True)
         _eprint(f"simulating board '{board.name}' ({board.clock_hz / 1e6:g} MHz, "
@@ -205,8 +192,7 @@ def load_rays(path: Path) -> np.ndarray:
     try:
         rays = np.load(path, allow_pickle=False)
     except (ValueError, OSError, EOFError) as e:
-        msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise CliError(f"cannot read rays from {path}: {msg}") from None
+        raise CliError(f"rays: {npy_error(path, e)}") from None
     if not isinstance(rays, np.ndarray):
         raise CliError(f"{path}: expected one .npy array, not an .npz archive")
     try:
@@ -243,7 +229,7 @@ def cmd_fit(args) -> int:
     out = _check_out(args.out, ".ply")
     res = fit_mesh(resolve_scene(args.mesh), args.board, args.precision, target=args.triangles)
     tm = trimesh.Trimesh(res.mesh.vertices, res.mesh.faces, process=False)
-    _atomic_write(out, lambda fh: tm.export(file_obj=fh, file_type="ply"))
+    atomic_write(out, lambda fh: tm.export(file_obj=fh, file_type="ply"))
     print(res.summary())
     print(f"wrote {out}")
     return 0
@@ -330,6 +316,9 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--tcp-port", type=int, default=0, help="TCP port (default: any free one)")
     sp.add_argument("--max-seconds", type=float, default=None,
                     help="exit after this many wall seconds (default: run until Ctrl-C)")
+    sp.add_argument("--link-faults", default=None, metavar="SPEC",
+                    help="damage the link both ways: drop=P,flip=P,dup=P,garbage=P,stall=MS,"
+                         "seed=S (probabilities per byte; docs/reliability.md)")
     sp.set_defaults(func=cmd_sim)
 
     sp = sub.add_parser("info", help="print the device's INFO record")
@@ -376,8 +365,12 @@ def main(argv: list[str] | None = None) -> int:
     from .mesh import MeshError
     from .simulator import SimulatorError
 
+    terminate_as_interrupt()
     try:
         return args.func(args)
+    except Terminated:
+        _eprint("rtunit: terminated (SIGTERM)")
+        return 143
     except KeyboardInterrupt:
         _eprint("rtunit: interrupted")
         return 130
