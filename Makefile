@@ -161,6 +161,12 @@ report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration
 	$(if $(QUICK),,$(MAKE) report-bitstreams)
 	$(PY) -m rtunit.report $(if $(QUICK),--quick --out $(BUILD)/report-quick/accuracy.md,) $(REPORT_ARGS)
 
+# ------------------------------------------------------------------ throughput (rtunit.bench)
+BENCH_SCENE ?= ../shared/scenes/bunny.ply
+.PHONY: bench
+bench: $(STAMP_VENV) $(GEN_VH) ## every board's core saturated, checked against golden -> docs/performance.md
+	$(PY) -m rtunit.bench report docs/performance.md --scene $(BENCH_SCENE)
+
 render: $(STAMP_VENV) ## render the built-in demo scene in the simulator
 	$(RTUNIT) render demo --size 64x64 --out $(BUILD)/demo.png
 

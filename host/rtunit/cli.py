@@ -393,6 +393,9 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", required=True, help="output PNG")
     device_opts(sp)
     sp.set_defaults(func=cmd_render)
+
+    from .bench import add_parser as add_bench_parser      # rtunit bench (rtunit.bench)
+    add_bench_parser(sub)
     return p
 
 

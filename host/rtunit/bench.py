@@ -1,0 +1,446 @@
+"""Throughput benchmark of a board's traversal core, saturated (``rtunit bench``).
+
+The core runs alone in a Verilator testbench (``sim/bench_top.v``): the scene preloaded into
+its memories, rays offered at full rate and results always taken, no UART link. Every result
+is checked against the golden model (``bit_exact``); the figures are core cycles per ray,
+what the core's units are busy with, and the rays/s that makes at the board's clock and at
+its Fmax (docs/boards.md)::
+
+    rtunit bench bunny.ply --board ulx3s-85f --rays primary [--json [FILE]]
+    python -m rtunit.bench report docs/performance.md [--scene bunny.ply]   # make bench
+
+A scene larger than the board's memory is decimated as docs/boards.md does
+(:func:`rtunit.boardreport.fit_scene`), so every board traces what it could hold.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import config
+from . import protocol as P
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+BENCH_DIR = ROOT / "build" / "bench"
+BOARDS_MD = ROOT / "docs" / "boards.md"
+TOP = "sim/bench_top.v"
+CORE_RTL = ["rt_core", "rt_box", "rt_tri", "rt_tri_wt", "rt_fpu", "rt_q2f", "scene_ram",
+            "fp_add", "fp_mul", "fp_div", "fp_cmp"]
+CORES = {"seq": 0}
+"""Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time."""
+RAY_KINDS = ("primary", "random")
+MIN_CAP_WORDS = 1 << 17          # memory size of the testbench unless a scene needs more
+DEFAULT_SIZE = 100               # primary rays: DEFAULT_SIZE x DEFAULT_SIZE
+DEFAULT_N = 10_000               # random rays
+
+
+class BenchError(ValueError):
+    """A bad benchmark request (one line)."""
+
+
+# ------------------------------------------------------------------------------ board data
+
+
+def fmax_mhz(board: str, boards_md: Path = BOARDS_MD) -> float | None:
+    """The nextpnr Fmax of ``board`` from the table in docs/boards.md (None if not listed).
+
+    docs/boards.md (``make boards-report``) is the one place the measured Fmax lives.
+    """
+    try:
+        text = Path(boards_md).read_text()
+    except OSError:
+        return None
+    head = None
+    for line in text.splitlines():
+        if not line.startswith("|"):
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if head is None:
+            head = cells
+            continue
+        if "board" not in head or not any(h.startswith("Fmax") for h in head):
+            return None
+        name = re.sub(r"<br>.*", "", cells[head.index("board")]).strip("* ")
+        if name == board:
+            fm = cells[next(i for i, h in enumerate(head) if h.startswith("Fmax"))]
+            m = re.match(r"([0-9.]+)\s*MHz", fm)
+            return float(m.group(1)) if m else None
+    return None
+
+
+# ------------------------------------------------------------------------------ testbench
+
+
+def build(params: dict, quiet: bool = False) -> Path:
+    """Verilate bench_top with ``params`` into a cached binary under build/bench/.
+
+    The cache key covers the sources, the generated protocol header, the included port
+    lists and the parameters, so any change rebuilds.
+    """
+    from .simulator import _protocol_header, _verilator
+
+    header = _protocol_header()
+    srcs = [ROOT / TOP] + [ROOT / "rtl" / f"{m}.v" for m in CORE_RTL]
+    h = hashlib.sha256()
+    for p in srcs + sorted((ROOT / "rtl").glob("*.vh")) + [header]:
+        h.update(p.name.encode() + b"\0" + p.read_bytes())
+    h.update(repr(sorted(params.items())).encode())
+    out = BENCH_DIR / f"bench-{h.hexdigest()[:12]}"
+    binary = out / "Vbench"
+    if binary.exists():
+        return binary
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = [_verilator(), "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
+           "-Wno-style", "--top-module", "bench_top", "-o", "Vbench", "--Mdir", str(out),
+           f"-I{header.parent}", f"-I{ROOT / 'rtl'}"]
+    cmd += [f"-G{k}={int(v)}" for k, v in sorted(params.items())]
+    cmd += [str(s) for s in srcs]
+    if not quiet:
+        print(f"building bench testbench {out.name} with Verilator (cached afterwards)...",
+              file=sys.stderr, flush=True)
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    if r.returncode != 0 or not binary.exists():
+        errs = [ln for ln in (r.stdout + r.stderr).splitlines() if ln.startswith("%Error")]
+        raise RuntimeError(f"bench build failed: {errs[0] if errs else r.stderr[-2000:]}")
+    return binary
+
+
+def _pow2_at_least(n: int) -> int:
+    return 1 << max(int(n) - 1, 1).bit_length()
+
+
+def ray_hex(recs: np.ndarray) -> str:
+    """RAY_DTYPE records -> one hex line per record: the little-endian wire bytes read as one
+    integer, which is rt_core's ray stream word (ox in the low 32 bits ... flags on top)."""
+    b = np.ascontiguousarray(recs).view(np.uint8).reshape(len(recs), P.RAY_DTYPE.itemsize)
+    hx = b[:, ::-1].tobytes().hex()
+    w = 2 * P.RAY_DTYPE.itemsize
+    return "\n".join(hx[i:i + w] for i in range(0, len(hx), w)) + "\n"
+
+
+def hits_from_hex(lines: list[str]) -> np.ndarray:
+    """Hex result words (rt_core's hit stream, id in the low bits) -> (N,) HIT_DTYPE."""
+    n = P.HIT_DTYPE.itemsize
+    raw = bytes.fromhex("".join(ln.strip().rjust(2 * n, "0") for ln in lines))
+    b = np.frombuffer(raw, dtype=np.uint8).reshape(len(lines), n)[:, ::-1]
+    return np.ascontiguousarray(b).view(P.HIT_DTYPE).reshape(len(lines))
+
+
+def run_core(packed, recs: np.ndarray, params: dict, workdir: Path) -> tuple[np.ndarray, dict]:
+    """Trace ``recs`` through the bench testbench; return (results in core order, counters).
+
+    Parameters
+    ----------
+    packed : rtunit.bvh.PackedScene
+    recs : (N,) RAY_DTYPE
+    params : dict
+        bench_top parameters (core and arithmetic); memory sizes are added here.
+
+    Returns
+    -------
+    hits : (N,) HIT_DTYPE, in the order the results left the core
+    counters : dict of int (``cycles busy visits tests setup box tri``, see sim/bench_top.v)
+    """
+    prm = dict(params)
+    prm["NODE_WORDS_CAP"] = max(MIN_CAP_WORDS, _pow2_at_least(len(packed.node_words)))
+    prm["TRI_WORDS_CAP"] = max(MIN_CAP_WORDS, _pow2_at_least(len(packed.tri_words)))
+    prm["MAX_RAYS"] = max(MIN_CAP_WORDS, _pow2_at_least(len(recs)))
+    binary = build(prm)
+    workdir.mkdir(parents=True, exist_ok=True)
+    files = {k: workdir / f"{k}.hex" for k in ("nodes", "tris", "rays")}
+    files["nodes"].write_text("\n".join(f"{int(w):08x}" for w in packed.node_words) + "\n")
+    files["tris"].write_text("\n".join(f"{int(w):08x}" for w in packed.tri_words) + "\n")
+    files["rays"].write_text(ray_hex(recs))
+    out = workdir / "hits.hex"
+    args = [str(binary)] + [f"+{k}={v}" for k, v in files.items()]
+    args += [f"+n={len(recs)}", f"+out={out}"]
+    r = subprocess.run(args, capture_output=True, text=True, timeout=3600)
+    if r.returncode != 0 or not out.exists():
+        raise RuntimeError(f"bench testbench failed ({r.returncode}): {r.stderr.strip()[-500:]}")
+    lines = out.read_text().split("\n")
+    stats = [ln for ln in lines if ln.startswith("stats")]
+    if not stats:
+        raise RuntimeError("bench testbench stopped before the last result")
+    words = stats[0].split()[1:]
+    counters = {words[i]: int(words[i + 1]) for i in range(0, len(words), 2)}
+    hits = hits_from_hex([ln for ln in lines if ln and not ln.startswith("stats")])
+    return hits, counters
+
+
+# ------------------------------------------------------------------------------ the bench
+
+
+def bit_exact(hits: np.ndarray, want: np.ndarray) -> bool:
+    """Every field of every result equals the golden model's, results matched by ray id
+    (a core may return them in any order; ids are 0..N-1, one result each).
+
+    Parameters
+    ----------
+    hits, want : (N,) HIT_DTYPE
+        Core results in core order; golden results in ray order.
+    """
+    if len(hits) != len(want) or not np.array_equal(np.sort(hits["id"]), want["id"]):
+        return False
+    got = hits[np.argsort(hits["id"], kind="stable")]
+    return all(np.array_equal(got[k], want[k]) for k in P.HIT_DTYPE.names)
+
+
+def make_rays(mesh, rays: str, size: int = DEFAULT_SIZE, n: int = DEFAULT_N,
+              seed: int = 2026) -> tuple[np.ndarray, str]:
+    """The ray set ``rays`` names: ``primary`` (size x size camera rays framing the mesh),
+    ``random`` (n rays around it, half aimed at the surface) or an (N, 8) ``.npy`` file.
+
+    Returns ``(rays (N, 8) float64, description)``.
+    """
+    from .camera import frame_mesh, random_rays
+
+    if rays == "primary":
+        return frame_mesh(mesh).rays(size, size), f"primary {size}x{size}"
+    if rays == "random":
+        return random_rays(mesh, n, seed=seed), f"random {n}"
+    from .cli import load_rays
+    try:
+        arr = load_rays(Path(rays))
+    except Exception as e:          # CliError: not a usable file
+        raise BenchError(f"--rays {rays}: expected primary, random or an .npy file "
+                         f"({str(e).splitlines()[0]})") from None
+    return arr, f"{Path(rays).name} ({len(arr)} rays)"
+
+
+def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
+          precision: str | None = None, size: int = DEFAULT_SIZE, n: int = DEFAULT_N,
+          seed: int = 2026, workdir: Path | None = None) -> dict:
+    """Run ``board``'s core saturated on ``scene`` and check every result.
+
+    Parameters
+    ----------
+    scene : str
+        Mesh file or built-in scene name (decimated to fit the board's memory if needed).
+    board : str
+        A ``config.BOARDS`` name; its arithmetic, stack depth and core options are used.
+    rays : {"primary", "random"} or path to an (N, 8) .npy file
+    core : {"seq"}
+        The core (``CORES``).
+    precision : str, optional
+        Another arithmetic configuration than the board's (e.g. ``fp32-watertight``).
+
+    Returns
+    -------
+    dict
+        ``cycles_per_ray``, ``bit_exact`` (every result field of every ray equals the golden
+        model's, results matched by ray id), ``utilization`` (fractions of all cycles the core
+        spends in ray setup, box tests + node fetch, triangle tests), ``nodes_per_ray``,
+        ``tris_per_ray``, ``clock_hz``, ``rays_per_s`` (at the board's clock), ``fmax_mhz``
+        and ``rays_per_s_fmax`` (None without a build in docs/boards.md), scene and ray set
+        description, counters and wall time.
+    """
+    from . import golden
+    from .boardreport import fit_scene
+    from .mesh import resolve_scene
+
+    if core not in CORES:
+        raise BenchError(f"unknown core {core!r}; choose from {', '.join(CORES)}")
+    b = config.board(board)
+    prec = config.precision(precision or b.precision)
+    fmt = prec.fmt
+    t0 = time.monotonic()
+    mesh = resolve_scene(scene)
+    ray_arr, ray_desc = make_rays(mesh, rays, size=size, n=n, seed=seed)
+    full_tris = mesh.n_tris
+    mesh, ray_arr = mesh.device_frame(ray_arr, fmt.exp_w)
+    fitted, _ = fit_scene(mesh, b.node_records(prec.device_name), b.tri_cap, fmt, b.stack_depth,
+                          quantized=prec.quantized)
+    from .bvh import scene_words
+    packed = scene_words(fitted, fmt, stack_depth=b.stack_depth, intersector=prec.intersector,
+                         quantized=prec.quantized)
+    recs = golden.rays_to_words(ray_arr, fmt)
+    params = {"CORE": CORES[core], "EXP_W": fmt.exp_w, "MAN_W": fmt.man_w,
+              "STACK_DEPTH": b.stack_depth, "INTERSECTOR": prec.intersector_id,
+              "TRI_RF": b.tri_rf, "QBOX": int(prec.quantized)}
+    with tempfile.TemporaryDirectory(prefix="rtunit-bench-") as tmp:
+        hits, cnt = run_core(packed, recs, params, Path(workdir or tmp))
+    want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
+                        stack_depth=b.stack_depth, intersector=prec.intersector,
+                        quantized=prec.quantized)
+    exact = bit_exact(hits, want)
+    nr = len(recs)
+    cyc = cnt["cycles"]
+    cpr = cyc / nr
+    fm = fmax_mhz(board)
+    return {
+        "board": board, "core": core, "precision": prec.device_name,
+        "scene": fitted.name, "tris": int(packed.n_tris), "nodes": int(packed.n_records),
+        "full_tris": int(full_tris), "rays": ray_desc, "n_rays": nr,
+        "cycles_per_ray": cpr, "bit_exact": bool(exact),
+        "nodes_per_ray": cnt["visits"] / nr, "tris_per_ray": cnt["tests"] / nr,
+        "utilization": {"setup": cnt["setup"] / cyc, "box": cnt["box"] / cyc,
+                        "tri": cnt["tri"] / cyc, "busy": cnt["busy"] / cyc},
+        "clock_hz": b.clock_hz, "rays_per_s": b.clock_hz / cpr,
+        "fmax_mhz": fm, "rays_per_s_fmax": (fm * 1e6 / cpr) if fm else None,
+        "counters": cnt, "wall_seconds": time.monotonic() - t0,
+    }
+
+
+def summary(r: dict) -> str:
+    """A few human-readable lines of a :func:`bench` result."""
+    u = r["utilization"]
+    dec = "" if r["tris"] == r["full_tris"] else f", decimated from {r['full_tris']:,}"
+    fm = (f"; at Fmax {r['fmax_mhz']:g} MHz {r['rays_per_s_fmax']:,.0f} rays/s"
+          if r["fmax_mhz"] else "; Fmax unknown (no build in docs/boards.md)")
+    return "\n".join([
+        f"{r['board']} ({r['precision']}, core {r['core']}): {r['scene']} ({r['tris']:,} "
+        f"triangles{dec}, {r['nodes']:,} node records), {r['rays']} rays",
+        f"  {r['cycles_per_ray']:.1f} cycles/ray ({r['nodes_per_ray']:.1f} node visits + "
+        f"{r['tris_per_ray']:.1f} triangle tests per ray); bit-exact with the golden model: "
+        f"{'yes' if r['bit_exact'] else 'NO'}",
+        f"  busy: setup {u['setup']:.1%}, box test + node fetch {u['box']:.1%}, triangle "
+        f"test {u['tri']:.1%} of all cycles",
+        f"  {r['rays_per_s']:,.0f} rays/s at {r['clock_hz'] / 1e6:g} MHz{fm}",
+    ])
+
+
+# ------------------------------------------------------------------------------ CLI hook
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    """Add the ``bench`` command to the ``rtunit`` subparsers ``sub``."""
+    sp = sub.add_parser("bench", help="run a board's core saturated, check it, count cycles")
+    sp.add_argument("scene", help="mesh file or built-in scene name")
+    sp.add_argument("--board", default="ulx3s-85f", choices=sorted(config.BOARDS),
+                    help="board whose core and arithmetic to run (default ulx3s-85f)")
+    sp.add_argument("--rays", default="primary",
+                    help="primary (camera rays), random, or an (N, 8) .npy file (default primary)")
+    sp.add_argument("--precision", default=None,
+                    help="arithmetic configuration (default the board's), e.g. fp32-watertight")
+    sp.add_argument("--core", default="seq", choices=list(CORES), help="core (default seq)")
+    sp.add_argument("--size", type=int, default=DEFAULT_SIZE,
+                    help=f"primary rays: SIZE x SIZE (default {DEFAULT_SIZE})")
+    sp.add_argument("--n", type=int, default=DEFAULT_N,
+                    help=f"random rays: how many (default {DEFAULT_N})")
+    sp.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
+                    help="write the result as one JSON object (to FILE, or stdout)")
+    sp.set_defaults(func=cmd_bench)
+    return sp
+
+
+def cmd_bench(args) -> int:
+    """``rtunit bench``: exit 0 when every result is bit-exact, 1 otherwise."""
+    if args.size < 1 or args.n < 1:
+        raise BenchError("--size and --n must be at least 1")
+    r = bench(args.scene, args.board, args.rays, core=args.core, precision=args.precision,
+              size=args.size, n=args.n)
+    text = json.dumps(r, indent=1)
+    if args.json == "-":
+        print(text)
+        print(summary(r), file=sys.stderr)
+    else:
+        print(summary(r))
+        if args.json:
+            Path(args.json).write_text(text + "\n")
+    if not r["bit_exact"]:
+        print("rtunit: error: results differ from the golden model", file=sys.stderr)
+        return 1
+    return 0
+
+
+# ------------------------------------------------------------------------------ report
+
+
+def report(out: Path, scene: str, boards: list[str] | None = None,
+           ray_sets: tuple = RAY_KINDS) -> str:
+    """Bench every board (and core) on ``scene`` and write docs/performance.md."""
+    from .boardreport import board_names
+
+    boards = boards or board_names()
+    rows = []
+    for bd in boards:
+        for rays in ray_sets:
+            for core in CORES:
+                r = bench(scene, bd, rays, core=core)
+                print(summary(r), file=sys.stderr, flush=True)
+                rows.append(r)
+    head = ["board", "arithmetic", "core", "rays", "scene", "cycles/ray",
+            "nodes + tris per ray", "busy: setup / box / tri", "rays/s at clock",
+            "rays/s at Fmax", "bit-exact"]
+    lines = [
+        "# Performance",
+        "",
+        "Generated by `make bench` (`python -m rtunit.bench report`); do not edit by hand.",
+        "",
+        "Each board's core runs alone and saturated in a Verilator testbench "
+        "(`sim/bench_top.v`):",
+        "scene and rays preloaded, a ray offered every cycle the core can take one, every "
+        "result taken",
+        "at once, no UART (the link bound is in docs/boards.md). Every result is checked "
+        "bit for bit",
+        "against the golden model. The scene is decimated to the board's memory as in "
+        "docs/boards.md.",
+        "",
+        "- *cycles/ray*: cycles from the first ray offered to the last result taken, per ray.",
+        "- *busy*: fraction of those cycles the core spends in ray setup (1/d), in node fetch "
+        "plus box",
+        "  test, and in triangle fetch plus test (the sequential core does one at a time, so "
+        "they add",
+        "  up to at most 100 %; the rest is traversal control and the hand-over between rays).",
+        "- *rays/s at clock* = board clock / cycles per ray; *at Fmax*: the same at the Fmax "
+        "nextpnr",
+        "  reached for the board (docs/boards.md).",
+        "- *core*: `seq` is rt_core, one ray at a time. The many-rays-in-flight core (issue 11) "
+        "will be",
+        "  a further column value here, side by side on the same rays.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "| " + " | ".join("---" for _ in head) + " |",
+    ]
+    for r in rows:
+        u = r["utilization"]
+        dec = "" if r["tris"] == r["full_tris"] else ", decimated"
+        lines.append("| " + " | ".join([
+            r["board"], r["precision"], r["core"], r["rays"],
+            f"{r['tris']:,} tris{dec}", f"{r['cycles_per_ray']:.0f}",
+            f"{r['nodes_per_ray']:.1f} + {r['tris_per_ray']:.1f}",
+            f"{u['setup']:.0%} / {u['box']:.0%} / {u['tri']:.0%}",
+            f"{r['rays_per_s']:,.0f} ({r['clock_hz'] / 1e6:g} MHz)",
+            (f"{r['rays_per_s_fmax']:,.0f} ({r['fmax_mhz']:g} MHz)" if r["fmax_mhz"] else "-"),
+            "yes" if r["bit_exact"] else "**NO**",
+        ]) + " |")
+    lines.append("")
+    text = "\n".join(lines)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    Path(out).write_text(text)
+    BENCH_DIR.mkdir(parents=True, exist_ok=True)
+    (BENCH_DIR / "performance.json").write_text(json.dumps(rows, indent=1) + "\n")
+    return text
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m rtunit.bench", description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    sp = sub.add_parser("report", help="bench every board, write docs/performance.md")
+    sp.add_argument("out")
+    sp.add_argument("--scene", default=str(ROOT.parent / "shared" / "scenes" / "bunny.ply"))
+    sp.add_argument("--boards", nargs="+", default=None)
+    a = ap.parse_args(argv)
+    try:
+        rep = report(Path(a.out), a.scene, a.boards)
+    except (BenchError, ValueError, OSError, RuntimeError) as e:
+        print(f"rtunit.bench: {str(e).splitlines()[0]}", file=sys.stderr)
+        return 1
+    if "**NO**" in rep:
+        print("rtunit.bench: some results differ from the golden model", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,84 @@
+"""rtunit.bench (``rtunit bench``): the saturated core testbench, its golden check and figures.
+
+One small run (a built-in scene, 150 random rays, the ULX3S fp32 core) through the command
+line with --json; the figures must be consistent with each other and the results bit-exact.
+The comparison itself must catch a single flipped bit and a lost result; the Fmax comes from
+the table in docs/boards.md.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from rtunit import bench, cli, golden, protocol as P
+
+
+def test_bench_cli_json(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    rc = cli.main(["bench", "sphere", "--board", "ulx3s-85f", "--rays", "random", "--n", "150",
+                   "--json", str(out)])
+    text = capsys.readouterr().out
+    assert rc == 0, text
+    r = json.loads(out.read_text())
+    assert r["bit_exact"] is True
+    assert r["n_rays"] == 150 and r["board"] == "ulx3s-85f" and r["precision"] == "fp32-mt"
+    # a ray costs at least its setup and one cycle per node and triangle record word
+    assert r["cycles_per_ray"] > 14 * r["nodes_per_ray"] + 13 * r["tris_per_ray"]
+    assert r["cycles_per_ray"] == pytest.approx(r["counters"]["cycles"] / 150)
+    u = r["utilization"]
+    assert all(0 < u[k] < 1 for k in ("setup", "box", "tri"))
+    assert u["setup"] + u["box"] + u["tri"] <= u["busy"] <= 1.0      # one phase at a time
+    assert r["rays_per_s"] == pytest.approx(30e6 / r["cycles_per_ray"])
+    if r["fmax_mhz"] is not None:
+        assert r["rays_per_s_fmax"] == pytest.approx(r["fmax_mhz"] * 1e6 / r["cycles_per_ray"])
+    assert "cycles/ray" in text and "bit-exact with the golden model: yes" in text
+
+
+def test_bit_exact_catches_differences():
+    want = np.zeros(5, dtype=P.HIT_DTYPE)
+    want["id"] = np.arange(5)
+    want["t"] = np.arange(5) * 7
+    got = want[::-1].copy()                       # any order is fine
+    assert bench.bit_exact(got, want)
+    bad = got.copy()
+    bad["t"][2] ^= 1
+    assert not bench.bit_exact(bad, want)
+    assert not bench.bit_exact(got[:4], want)     # a lost result
+    dup = got.copy()
+    dup["id"][0] = dup["id"][1]                   # one ray twice, another never
+    assert not bench.bit_exact(dup, want)
+
+
+def test_ray_and_hit_hex_are_the_stream_words():
+    recs = golden.rays_to_words(np.array([[1.0, 2, 3, 4, 5, 6, 0, np.inf]]))
+    recs["flags"] = 1
+    word = int(bench.ray_hex(recs), 16)
+    fields = ("ox", "oy", "oz", "dx", "dy", "dz", "tmin", "tmax", "id")
+    assert word == sum(int(recs[f][0]) << (32 * k) for k, f in enumerate(fields)) | 1 << 288
+    h = np.zeros(1, dtype=P.HIT_DTYPE)
+    h[0] = (7, 1, 0x3F800000, 2, 3, 0xFFFFFFFF, 9, 4)
+    w = 7 | 1 << 32 | 0x3F800000 << 40 | 2 << 72 | 3 << 104 | 0xFFFFFFFF << 136 | 9 << 168 | 4 << 184
+    assert bench.hits_from_hex([f"{w:x}"])[0] == h[0]
+
+
+def test_fmax_from_boards_md(tmp_path):
+    md = tmp_path / "boards.md"
+    md.write_text("# Boards\n\n| board | used | Fmax (nextpnr) | x |\n| --- | --- | --- | --- |\n"
+                  "| **icebreaker**<br>iCE40UP5K | a | 14.8 MHz | 1 |\n"
+                  "| **ulx3s-85f**<br>LFE5U-85F | b | - | 2 |\n")
+    assert bench.fmax_mhz("icebreaker", md) == 14.8
+    assert bench.fmax_mhz("ulx3s-85f", md) is None          # not built
+    assert bench.fmax_mhz("nope", md) is None
+    assert bench.fmax_mhz("icebreaker", tmp_path / "missing.md") is None
+    assert bench.fmax_mhz("ulx3s-85f") is not None           # the repository's table
+
+
+def test_bench_bad_rays_is_one_line_error(tmp_path, capsys):
+    bad = tmp_path / "r.npy"
+    np.save(bad, np.zeros((3, 5)))
+    assert cli.main(["bench", "sphere", "--rays", str(bad)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "expected primary, random or an .npy file" in err[0]
