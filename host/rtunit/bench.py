@@ -39,6 +39,8 @@ CORE_RTL = ["rt_core", "rt_box", "rt_tri", "rt_tri_wt", "rt_fpu", "rt_q2f", "sce
 CORES = {"seq": 0}
 """Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time."""
 RAY_KINDS = ("primary", "random")
+REPORT_EXTRA = [("ulx3s-85f", "fp32-watertight")]
+"""Configurations ``make bench`` runs besides every board's own (issue 11's 85F target)."""
 MIN_CAP_WORDS = 1 << 17          # memory size of the testbench unless a scene needs more
 DEFAULT_SIZE = 100               # primary rays: DEFAULT_SIZE x DEFAULT_SIZE
 DEFAULT_N = 10_000               # random rays
@@ -362,11 +364,12 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
     from .boardreport import board_names
 
     boards = boards or board_names()
+    runs = [(bd, None) for bd in boards] + [x for x in REPORT_EXTRA if x[0] in boards]
     rows = []
-    for bd in boards:
+    for bd, prec in runs:
         for rays in ray_sets:
             for core in CORES:
-                r = bench(scene, bd, rays, core=core)
+                r = bench(scene, bd, rays, core=core, precision=prec)
                 print(summary(r), file=sys.stderr, flush=True)
                 rows.append(r)
     head = ["board", "arithmetic", "core", "rays", "scene", "cycles/ray",

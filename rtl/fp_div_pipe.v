@@ -1,0 +1,201 @@
+`default_nettype none
+// fp_div_pipe - pipelined floating-point divider: y = a / b, one division per cycle.
+//
+// Arithmetic: bit for bit that of fp_div (docs/arithmetic.md; host/rtunit/softfloat.py
+// FloatFormat.div): DAZ inputs, the exact quotient rounded to MAN_W+1 significant bits
+// round-to-nearest-even with an unbounded exponent, then overflow -> inf and biased
+// exponent <= 0 -> zero (FTZ after rounding); xor sign; x/0 = inf, x/inf = 0; NaN inputs,
+// 0/0 and inf/inf give the canonical NaN.
+//
+// Datapath: fp_div's restoring division unrolled into an array. The decode stage normalizes
+// the dividend (r0 = ma or 2*ma so that r0/mb is in [1, 2): the leading quotient bit is 1)
+// and registers r = 2*(r0 - mb); then MAN_W+2 restoring rows (compare r with mb, append the
+// quotient bit, subtract if it was 1, double r), ROWS rows per pipeline stage; the last
+// stage rounds to nearest even (round bit, sticky = last bit | remainder != 0) with one
+// increment of {exponent, fraction} and selects the special results the decode stage
+// classified. Latency STAGES = ceil((MAN_W+2)/ROWS) + 2 cycles.
+//
+// Driving it: exactly as fp_add/fp_mul. An operation (a_i, b_i, tag_i) transfers on a rising
+// edge with in_valid_i && in_ready_o; its result appears on y_o/tag_o with out_valid_o
+// STAGES cycles later if out_ready_i was high; results leave in order; every stage holds
+// while its successor is full and stalled (bubbles collapse), so in_ready_o = out_ready_i ||
+// some stage is empty (combinational in out_ready_i). With out_ready_i high it takes one
+// operation per cycle.
+module fp_div_pipe #(
+    parameter integer EXP_W = 8,    // exponent field width (3..15)
+    parameter integer MAN_W = 23,   // fraction field width, hidden bit not counted (2..52)
+    parameter integer ROWS  = 1,    // restoring rows (quotient bits) per pipeline stage, >= 1
+    parameter integer TAG_W = 1     // width of the tag carried along with each operation
+) (
+    input  wire                 clk,
+    input  wire                 rst,          // synchronous, active high: empties the pipe
+    // operation stream in
+    input  wire                 in_valid_i,
+    output wire                 in_ready_o,
+    input  wire [EXP_W+MAN_W:0] a_i,          // dividend: sign | exponent | fraction
+    input  wire [EXP_W+MAN_W:0] b_i,          // divisor
+    input  wire [TAG_W-1:0]     tag_i,        // returned unchanged with the result
+    // result stream out
+    output wire                 out_valid_o,
+    input  wire                 out_ready_i,
+    output wire [EXP_W+MAN_W:0] y_o,
+    output wire [TAG_W-1:0]     tag_o
+);
+    localparam integer W      = 1 + EXP_W + MAN_W;
+    localparam integer P      = MAN_W + 1;                  // significand bits
+    localparam integer QW     = MAN_W + 3;                  // quotient bits produced
+    localparam integer RW     = P + 2;                      // partial remainder (< 2*mb) + borrow
+    localparam integer XW     = EXP_W + 2;                  // signed exponent width
+    localparam integer NITER  = QW - 1;                     // rows after the leading 1
+    localparam integer NST    = (NITER + ROWS - 1) / ROWS;  // row stages
+    localparam integer STAGES = NST + 2;                    // decode, rows, round
+    localparam [EXP_W-1:0] EMAX = {EXP_W{1'b1}};
+    localparam [XW-1:0]    BIAS_M1 = {3'b000, {(EXP_W-2){1'b1}}, 1'b0};
+    // special-result classes decided at decode
+    localparam [1:0] C_NUM = 2'd0, C_ZERO = 2'd1, C_INF = 2'd2, C_NAN = 2'd3;
+    // stage bundle: remainder, divisor, quotient bits, exponent, sign, class, tag
+    localparam integer BW = RW + P + (QW - 1) + XW + 1 + 2 + TAG_W;
+
+    generate
+        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
+            rtunit_param_error_fp_div_pipe_exp_w u_err();
+        end
+        if (MAN_W < 2 || MAN_W > 52) begin : g_bad_man
+            rtunit_param_error_fp_div_pipe_man_w u_err();
+        end
+        if (ROWS < 1) begin : g_bad_rows
+            rtunit_param_error_fp_div_pipe_rows u_err();
+        end
+        if (TAG_W < 1) begin : g_bad_tag
+            rtunit_param_error_fp_div_pipe_tag_w u_err();
+        end
+    endgenerate
+
+    // ------------------------------------------------------------ pipeline control
+    // vld_q[k]: stage k holds an operation; en[k]: stage k may load (it is empty, or every
+    // stage after it can move).
+    reg  [STAGES-1:0] vld_q;
+    wire [STAGES-1:0] en;
+    wire [STAGES-1:0] vld_in;
+    genvar k;
+    generate
+        for (k = 0; k < STAGES; k = k + 1) begin : g_en
+            assign en[k] = out_ready_i | ~(&vld_q[STAGES-1:k]);
+            if (k == 0) begin : g_first
+                assign vld_in[k] = in_valid_i;
+            end else begin : g_next
+                assign vld_in[k] = vld_q[k-1];
+            end
+        end
+    endgenerate
+
+    always @(posedge clk) begin
+        if (rst) begin
+            vld_q <= {STAGES{1'b0}};
+        end else begin
+            vld_q <= (vld_q & ~en) | (vld_in & en);
+        end
+    end
+
+    assign in_ready_o  = en[0];
+    assign out_valid_o = vld_q[STAGES-1];
+
+    // ------------------------------------------------------- stage 0: decode
+    wire [EXP_W-1:0] ea = a_i[W-2:MAN_W];
+    wire [EXP_W-1:0] eb = b_i[W-2:MAN_W];
+    wire             za = ~(|ea);                                   // zero or subnormal
+    wire             zb = ~(|eb);
+    wire             ta = &ea;                                      // inf or NaN
+    wire             tb = &eb;
+    wire             na = ta & (|a_i[MAN_W-1:0]);
+    wire             nb = tb & (|b_i[MAN_W-1:0]);
+    wire             in_s = a_i[W-1] ^ b_i[W-1];
+    wire [1:0]       in_cls = (na | nb | (za & zb) | (ta & tb)) ? C_NAN :
+                              (ta | zb)                          ? C_INF :
+                              (za | tb)                          ? C_ZERO : C_NUM;
+    wire [P-1:0]     ma = {1'b1, a_i[MAN_W-1:0]};
+    wire [P-1:0]     mb = {1'b1, b_i[MAN_W-1:0]};
+    // ma - mb (borrow on top) and 2*ma - mb (used only when ma < mb, then in (0, mb))
+    wire [P:0]       d1 = {1'b0, ma} - {1'b0, mb};
+    wire [P-1:0]     d2 = {ma[P-2:0], 1'b0} - mb;
+    wire             hi = ~d1[P];                                   // ma >= mb
+    wire [P-1:0]     r1 = hi ? d1[P-1:0] : d2;                      // r0 - mb, in [0, mb)
+    wire [XW-1:0]    e_in = {2'b00, ea} - {2'b00, eb} + BIAS_M1 + {{(XW-1){1'b0}}, hi};
+    wire [BW-1:0]    dec_d = {1'b0, r1, 1'b0, mb, {(QW-1){1'b0}}, e_in, in_s, in_cls, tag_i};
+
+    // stage k's register is st_all[k*BW +: BW] (k = 0 decode, 1..NST rows)
+    wire [BW*(NST+1)-1:0] st_all;
+    reg  [BW-1:0]         dec_q;
+    always @(posedge clk) begin
+        if (en[0]) dec_q <= dec_d;
+    end
+    assign st_all[0 +: BW] = dec_q;
+
+    // ------------------------------------------------------- stages 1..NST: restoring rows
+    generate
+        for (k = 1; k <= NST; k = k + 1) begin : g_rows
+            localparam integer NR = (k * ROWS <= NITER) ? ROWS : NITER - (k - 1) * ROWS;
+            wire [BW-1:0] x = st_all[(k-1)*BW +: BW];
+            reg  [RW-1:0] r;
+            reg  [QW-2:0] q;
+            reg  [RW-1:0] diff;
+            integer j;
+            always @* begin
+                r = x[BW-1 -: RW];
+                q = x[BW-RW-P-1 -: QW-1];
+                for (j = 0; j < NR; j = j + 1) begin
+                    diff = r - {2'b00, x[BW-RW-1 -: P]};
+                    q    = {q[QW-3:0], ~diff[RW-1]};
+                    r    = diff[RW-1] ? {r[RW-2:0], 1'b0} : {diff[RW-2:0], 1'b0};
+                end
+            end
+            reg [BW-1:0] st_q;
+            always @(posedge clk) begin
+                if (en[k]) st_q <= {r, x[BW-RW-1 -: P], q, x[XW+3+TAG_W-1:0]};
+            end
+            assign st_all[k*BW +: BW] = st_q;
+        end
+    endgenerate
+
+    // ------------------------------------------------------- last stage: round, specials
+    wire [BW-1:0]    z = st_all[NST*BW +: BW];
+    wire [RW-1:0]    z_r = z[BW-1 -: RW];
+    wire [QW-2:0]    z_q = z[BW-RW-P-1 -: QW-1];
+    wire [XW-1:0]    z_e = z[TAG_W+3 +: XW];
+    wire             z_s = z[TAG_W+2];
+    wire [1:0]       z_cls = z[TAG_W +: 2];
+    wire [TAG_W-1:0] z_tag = z[TAG_W-1:0];
+    // quotient = {1, z_q} = {1, fraction[MAN_W], round, last}; the remainder is the sticky
+    wire             rb  = z_q[1];
+    wire             st  = z_q[0] | (|z_r);
+    wire             up  = rb & (st | z_q[2]);
+    wire [XW+MAN_W-1:0] rnd = {z_e, z_q[QW-2:2]} + {{(XW+MAN_W-1){1'b0}}, up};
+    wire [XW-1:0]    e_fin = rnd[XW+MAN_W-1:MAN_W];
+    wire             ovf = $signed(e_fin) >= $signed({2'b00, EMAX});
+    wire             unf = e_fin[XW-1] | (e_fin == {XW{1'b0}});
+
+    reg [W-1:0] y_d;
+    always @* begin
+        if (z_cls == C_NAN) begin
+            y_d = {1'b0, EMAX, 1'b1, {(MAN_W-1){1'b0}}};
+        end else if (z_cls == C_INF || (z_cls == C_NUM && ovf)) begin
+            y_d = {z_s, EMAX, {MAN_W{1'b0}}};
+        end else if (z_cls == C_ZERO || unf) begin
+            y_d = {z_s, {(W-1){1'b0}}};
+        end else begin
+            y_d = {z_s, e_fin[EXP_W-1:0], rnd[MAN_W-1:0]};
+        end
+    end
+
+    reg [W-1:0]     y_q;
+    reg [TAG_W-1:0] tag_q;
+    always @(posedge clk) begin
+        if (en[STAGES-1]) begin
+            y_q   <= y_d;
+            tag_q <= z_tag;
+        end
+    end
+    assign y_o   = y_q;
+    assign tag_o = tag_q;
+endmodule
+`default_nettype wire
