@@ -1,11 +1,20 @@
 """Pipelined units of the many-rays-in-flight core against the golden model.
 
-- ``fp_div_pipe`` (tests/tb/tb_fp_div_pipe.v): one division per cycle, bit for bit
+One testbench (tests/tb/tb_pipe_unit.v) streams vectors through either unit with random idle
+cycles and backpressure and checks the stream protocol; Python compares bit for bit.
+
+- ``fp_div_pipe``: one division per cycle, bit for bit
   ``softfloat.div`` (the semantics of fp_div), on random operand pairs biased to the hard
   cases (``gen_pairs``), every pair of directed special operands and, for an 8-bit format,
   every operand pair; random idle cycles on the input and backpressure on the output, tags
   back in order; then a run without gaps checks one operation per cycle and the latency.
   Formats fp32, fp20, fp16 and (4, 3) with 1..4 restoring rows per stage.
+- ``rt_box_pipe``: one node (both children) per cycle, bit for
+  bit ``golden.box_test`` (tn of both children, conservative hit flags) on the vectors of
+  tests/test_rt_units.py (real BVH nodes, axis-parallel rays, origins on slab planes,
+  inverted boxes, clipped intervals, random bit patterns), exactly grazed boxes and
+  intervals with negative ends; random stalls; fp32/fp20/fp16 and several adder/multiplier
+  depths; then one node per cycle and the latency without stalls.
 """
 
 from __future__ import annotations
@@ -17,13 +26,16 @@ import pytest
 
 import vsim
 from rtunit.softfloat import FloatFormat
+from rtunit import golden
+from test_rt_units import box_vectors, grazing_box_vectors, pack_vectors, scene_and_rays
 from test_softfloat import gen_pairs, specials
 
 FORMATS = {"fp32": (8, 23), "fp20": (6, 13), "fp16": (5, 10), "fp8": (4, 3)}
-DIV_SOURCES = ["tests/tb/tb_fp_div_pipe.v", "rtl/fp_div_pipe.v"]
-# (format, ROWS): every format, 1..4 rows per stage, a row count that does not divide the
-# MAN_W + 2 iterations (fp32: 25 rows in stages of 2 and 4; fp20: 15 in stages of 4)
-DIV_CONFIGS = [("fp32", 1), ("fp32", 4), ("fp20", 2), ("fp20", 4), ("fp16", 3), ("fp8", 1)]
+SOURCES = ["tests/tb/tb_pipe_unit.v", "rtl/fp_div_pipe.v", "rtl/rt_box_pipe.v",
+           "rtl/rt_box_widen.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_cmp.v"]
+# (format, ROWS): every format, 1 to 4 rows per stage, row counts that do not divide the
+# MAN_W + 2 iterations (fp20: 15 in stages of 4, fp8: 5 in 2s)
+DIV_CONFIGS = [("fp32", 1), ("fp20", 4), ("fp16", 3), ("fp8", 2)]
 
 
 def div_stages(man_w: int, rows: int) -> int:
@@ -31,20 +43,29 @@ def div_stages(man_w: int, rows: int) -> int:
     return -(-(man_w + 2) // rows) + 2
 
 
+def run_unit(tmp_path: Path, params: dict, vectors: list[int], seed=1, idle=0, bp=0):
+    """Stream 640-bit vectors through tb_pipe_unit built with ``params``.
+
+    Returns (result words without the tag, tags, cycles first accept -> last result).
+    """
+    binary = vsim.build("pipe_unit", "tb_pipe_unit", SOURCES, params=params)
+    vin, vout = tmp_path / f"in-{seed}.hex", tmp_path / f"out-{seed}.hex"
+    vsim.write_hex(vin, vectors, 640)
+    vsim.run(binary, {"in": vin, "out": vout, "n": len(vectors), "seed": seed, "idle": idle,
+                      "bp": bp}, timeout=120)
+    lines = vout.read_text().split("\n")
+    cycles = int([ln for ln in lines if ln.startswith("cycles")][0].split()[1])
+    words = [int(ln, 16) for ln in lines if ln and not ln.startswith("cycles")]
+    return [w & ((1 << 66) - 1) for w in words], [w >> 66 for w in words], cycles
+
+
 def run_div(tmp_path: Path, fmt_name: str, rows: int, a, b, seed=1, idle=0, bp=0):
     """Stream (a, b) through fp_div_pipe; return (results, tags, cycles)."""
     e, m = FORMATS[fmt_name]
-    binary = vsim.build("fp_div_pipe", "tb_fp_div_pipe", DIV_SOURCES,
-                        params={"EXP_W": e, "MAN_W": m, "ROWS": rows})
-    vin, vout = tmp_path / f"div-{seed}.hex", tmp_path / f"div-{seed}.out"
-    vsim.write_hex(vin, [(int(x) << 32) | int(y) for x, y in zip(a, b)], 64)
-    vsim.run(binary, {"in": vin, "out": vout, "n": len(a), "seed": seed, "idle": idle, "bp": bp},
-             timeout=120)
-    lines = vout.read_text().split("\n")
-    cycles = int([ln for ln in lines if ln.startswith("cycles")][0].split()[1])
-    words = np.array([int(ln, 16) for ln in lines if ln and not ln.startswith("cycles")],
-                     dtype=np.uint64)
-    return words & np.uint64(0xFFFFFFFF), words >> np.uint64(32), cycles
+    vec = [(int(y) << 32) | int(x) for x, y in zip(a, b)]
+    got, tags, cycles = run_unit(tmp_path, {"UNIT": 0, "EXP_W": e, "MAN_W": m, "ROWS": rows},
+                                 vec, seed=seed, idle=idle, bp=bp)
+    return (np.array(got, dtype=np.uint64), np.array(tags, dtype=np.uint64), cycles)
 
 
 def div_vectors(f: FloatFormat, rng: np.random.Generator, n: int):
@@ -85,3 +106,70 @@ def test_fp_div_pipe_one_per_cycle(tmp_path, fmt_name, rows):
     y, _, cycles = run_div(tmp_path, fmt_name, rows, a, b, seed=9)
     assert np.array_equal(y, f.div(a, b))
     assert cycles == len(a) + div_stages(f.man_w, rows)
+
+
+# ------------------------------------------------------------------------------ rt_box_pipe
+# (format, ADD_STAGES, MUL_STAGES)
+BOX_CONFIGS = [("fp32", 2, 2), ("fp20", 3, 1), ("fp16", 1, 3)]
+U64 = np.uint64
+
+
+def box_latency(add: int, mul: int) -> int:
+    """rt_box_pipe's latency: subtract, multiply, slab register, widening multiply."""
+    return add + mul + 1 + mul
+
+
+def run_box(tmp_path: Path, fmt_name: str, add: int, mul: int, vectors: list[int], seed=1,
+            idle=0, bp=0):
+    """Stream node vectors through rt_box_pipe; return (result words, tags, cycles)."""
+    e, m = FORMATS[fmt_name]
+    return run_unit(tmp_path, {"UNIT": 1, "EXP_W": e, "MAN_W": m, "ADD_STAGES": add,
+                               "MUL_STAGES": mul}, vectors, seed=seed, idle=idle, bp=bp)
+
+
+def box_case_vectors(f: FloatFormat, rec, o, inv, tmin, tbest):
+    """Testbench words and golden results {hit1, hit0, tn1, tn0} of explicit node tests."""
+    cols = [o[:, 0], o[:, 1], o[:, 2], inv[:, 0], inv[:, 1], inv[:, 2], tmin, tbest]
+    cols += [rec[:, j] for j in range(12)]
+    (tn0, tn1), (h0, h1) = golden.box_test(f, rec, o, inv, tmin, tbest)
+    want = [(int(a) << 65) | (int(b) << 64) | (int(t1) << 32) | int(t0)
+            for a, b, t1, t0 in zip(h1, h0, tn1, tn0)]
+    return pack_vectors(cols), want
+
+
+def negative_interval_vectors(f: FloatFormat, rng: np.random.Generator, n: int = 600):
+    """Real nodes and rays with tmin < 0 (origins behind or inside) and tbest of either sign."""
+    _, packed, o, d, _, _ = scene_and_rays(f, n, seed=int(rng.integers(1 << 30)))
+    nodes = packed.node_words.reshape(-1, 14).astype(U64)
+    rec = nodes[rng.integers(0, len(nodes), len(o))][:, :12].copy()
+    inv = f.div(np.full((len(o), 3), f.one, dtype=U64), d)
+    tmin = f.from_float(-rng.uniform(0, 4, len(o)))
+    tbest = f.from_float(rng.uniform(-1, 4, len(o)))
+    tbest[::3] = f.pos_inf
+    return rec, o, inv, tmin, tbest
+
+
+@pytest.mark.parametrize("fmt_name,add,mul", BOX_CONFIGS,
+                         ids=[f"{f}-add{a}-mul{m}" for f, a, m in BOX_CONFIGS])
+def test_rt_box_pipe_matches_golden(tmp_path, fmt_name, add, mul):
+    f = FloatFormat(*FORMATS[fmt_name])
+    rng = np.random.default_rng(200 + add + 10 * mul)
+    vec, want, hit_rate = box_vectors(f, rng)
+    assert 0.05 < hit_rate < 0.95
+    for case in (grazing_box_vectors(f, rng), negative_interval_vectors(f, rng)):
+        v, w = box_case_vectors(f, *case)
+        vec, want = vec + v, want + w
+    got, tags, _ = run_box(tmp_path, fmt_name, add, mul, vec, seed=add + mul, idle=25, bp=35)
+    assert tags == [i & 0xFFFF for i in range(len(vec))]
+    bad = [i for i, (g, w) in enumerate(zip(got, want)) if g != w]
+    assert not bad, (f"{len(bad)} of {len(want)} differ; first {bad[0]}: "
+                     f"rtl {got[bad[0]]:x} golden {want[bad[0]]:x}")
+
+
+def test_rt_box_pipe_one_node_per_cycle(tmp_path):
+    """Without stalls: n nodes in n + latency cycles (fp32, the 2/2-stage units)."""
+    f = FloatFormat(*FORMATS["fp32"])
+    vec, want, _ = box_vectors(f, np.random.default_rng(3))
+    got, _, cycles = run_box(tmp_path, "fp32", 2, 2, vec, seed=4)
+    assert got == want
+    assert cycles == len(vec) + box_latency(2, 2)

@@ -1,0 +1,227 @@
+`default_nettype none
+// rt_box_pipe: pipelined slab test of both child boxes of a BVH node, one node per cycle.
+//
+// Takes a whole node (the 12 bounds of its two children, as a wide fetch delivers them) with
+// the ray it is tested against (origin, 1/d, the interval [tmin, tbest]) and a tag (e.g. the
+// ray context), every cycle, and returns both children's entry distances and conservative hit
+// flags with that tag, in order. The arithmetic is golden.box_test's, operation for
+// operation: per bound, t = (bound - o_a) * inv_a (12 fp_add, then 12 fp_mul side by side);
+// per child, the slab accumulator swaps (t_lo, t_hi) when inv_a is negative and narrows
+// [tmin, tbest] axis by axis x, y, z, NaN-safely, tn = (tn < t0) ? t0 : tn and
+// tf = (t1 < tf) ? t1 : tf (fp_cmp; one registered stage); then rt_box_widen decides
+// hit = !(tf*K < tn), the one place the widening rule lives. Emptiness of a child (a leaf
+// with zero triangles) is the caller's business; its inverted box already misses.
+//
+// Pipeline: ADD_STAGES + MUL_STAGES + 1 + MUL_STAGES cycles from a node to its result. All
+// units of a stage take the same valid and ready, so they move in lockstep (one of them
+// speaks for the stage); each stage holds while its successor is full and stalled, so the
+// unit takes one node per cycle while out_ready_i is high. in_ready_o depends
+// combinationally on out_ready_i.
+//
+// Drive: present a node on in_*_i with in_valid_i and keep it stable until in_ready_o (the
+// transfer is on a rising edge with both high); take results with out_ready_i.
+// Bounds: bounds_i[W*k +: W] is word k of the node record: c0.lo_x c0.hi_x c0.lo_y c0.hi_y
+// c0.lo_z c0.hi_z, then the same for c1 (docs/architecture.md "Scene memory").
+module rt_box_pipe #(
+    parameter integer EXP_W      = 8,   // float exponent bits
+    parameter integer MAN_W      = 23,  // float fraction bits (>= 3)
+    parameter integer ADD_STAGES = 2,   // fp_add latency
+    parameter integer MUL_STAGES = 2,   // fp_mul latency
+    parameter integer TAG_W      = 8    // width of the tag carried along with each node
+) (
+    input  wire                      clk,
+    input  wire                      rst,
+    // node + ray in
+    input  wire                      in_valid_i,
+    output wire                      in_ready_o,
+    input  wire [EXP_W+MAN_W:0]      o_x_i,
+    input  wire [EXP_W+MAN_W:0]      o_y_i,
+    input  wire [EXP_W+MAN_W:0]      o_z_i,
+    input  wire [EXP_W+MAN_W:0]      inv_x_i,
+    input  wire [EXP_W+MAN_W:0]      inv_y_i,
+    input  wire [EXP_W+MAN_W:0]      inv_z_i,
+    input  wire [EXP_W+MAN_W:0]      tmin_i,
+    input  wire [EXP_W+MAN_W:0]      tbest_i,
+    input  wire [12*(EXP_W+MAN_W+1)-1:0] bounds_i,
+    input  wire [TAG_W-1:0]          tag_i,
+    // result out
+    output wire                      out_valid_o,
+    input  wire                      out_ready_i,
+    output wire                      hit0_o,
+    output wire                      hit1_o,
+    output wire [EXP_W+MAN_W:0]      tn0_o,
+    output wire [EXP_W+MAN_W:0]      tn1_o,
+    output wire [TAG_W-1:0]          tag_o
+);
+    localparam integer W = 1 + EXP_W + MAN_W;
+    localparam integer NB = 12;                     // bounds per node
+    localparam integer AT_W = 5 * W + TAG_W;        // side data through the adders
+    localparam integer MT_W = 3 + 2 * W + TAG_W;    // side data through the multipliers
+
+    generate
+        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
+            rtunit_param_error_rt_box_pipe_exp_w u_err();
+        end
+        if (MAN_W < 3 || MAN_W > 52) begin : g_bad_man
+            rtunit_param_error_rt_box_pipe_man_w u_err();
+        end
+        if (ADD_STAGES < 1 || MUL_STAGES < 1) begin : g_bad_stages
+            rtunit_param_error_rt_box_pipe_stages u_err();
+        end
+        if (TAG_W < 1) begin : g_bad_tag
+            rtunit_param_error_rt_box_pipe_tag_w u_err();
+        end
+    endgenerate
+
+    // axis of record word k: (k mod 6) / 2
+    function integer axis_of;
+        input integer kk;
+        axis_of = (kk % 6) / 2;
+    endfunction
+
+    wire [3*W-1:0] org = {o_z_i, o_y_i, o_x_i};
+
+    // ---------------------------------------------------------------- bound - origin
+    wire [NB-1:0]   add_rdy, add_vld;
+    wire [NB*W-1:0] add_y;
+    wire [AT_W-1:0] add_side;
+    wire            mul_rdy0;
+    genvar k;
+    generate
+        for (k = 0; k < NB; k = k + 1) begin : g_sub
+            if (k == 0) begin : g_lead              // carries the ray and the tag along
+                fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(AT_W)) u_add (
+                    .clk(clk), .rst(rst),
+                    .in_valid_i(in_valid_i), .in_ready_o(add_rdy[k]),
+                    .a_i(bounds_i[W*k +: W]), .b_i(org[W*axis_of(k) +: W]), .sub_i(1'b1),
+                    .tag_i({inv_z_i, inv_y_i, inv_x_i, tbest_i, tmin_i, tag_i}),
+                    .out_valid_o(add_vld[k]), .out_ready_i(mul_rdy0),
+                    .y_o(add_y[W*k +: W]), .tag_o(add_side)
+                );
+            end else begin : g_follow
+                wire unused_tag;
+                fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(1)) u_add (
+                    .clk(clk), .rst(rst),
+                    .in_valid_i(in_valid_i), .in_ready_o(add_rdy[k]),
+                    .a_i(bounds_i[W*k +: W]), .b_i(org[W*axis_of(k) +: W]), .sub_i(1'b1),
+                    .tag_i(1'b0),
+                    .out_valid_o(add_vld[k]), .out_ready_i(mul_rdy0),
+                    .y_o(add_y[W*k +: W]), .tag_o(unused_tag)
+                );
+            end
+        end
+    endgenerate
+    assign in_ready_o = add_rdy[0];
+
+    // ---------------------------------------------------------------- * 1/d
+    wire [3*W-1:0]  a_inv   = add_side[AT_W-1 -: 3*W];
+    wire [W-1:0]    a_tbest = add_side[TAG_W + W +: W];
+    wire [W-1:0]    a_tmin  = add_side[TAG_W +: W];
+    wire [TAG_W-1:0] a_tag  = add_side[TAG_W-1:0];
+    wire [NB-1:0]   mul_rdy, mul_vld;
+    wire [NB*W-1:0] mul_y;
+    wire [MT_W-1:0] mul_side;
+    wire            slab_rdy;
+    assign mul_rdy0 = mul_rdy[0];
+    generate
+        for (k = 0; k < NB; k = k + 1) begin : g_mul
+            if (k == 0) begin : g_lead
+                fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(MT_W)) u_mul (
+                    .clk(clk), .rst(rst),
+                    .in_valid_i(add_vld[0]), .in_ready_o(mul_rdy[k]),
+                    .a_i(add_y[W*k +: W]), .b_i(a_inv[W*axis_of(k) +: W]),
+                    .tag_i({a_inv[3*W-1], a_inv[2*W-1], a_inv[W-1], a_tbest, a_tmin, a_tag}),
+                    .out_valid_o(mul_vld[k]), .out_ready_i(slab_rdy),
+                    .y_o(mul_y[W*k +: W]), .tag_o(mul_side)
+                );
+            end else begin : g_follow
+                wire unused_tag;
+                fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(1)) u_mul (
+                    .clk(clk), .rst(rst),
+                    .in_valid_i(add_vld[0]), .in_ready_o(mul_rdy[k]),
+                    .a_i(add_y[W*k +: W]), .b_i(a_inv[W*axis_of(k) +: W]), .tag_i(1'b0),
+                    .out_valid_o(mul_vld[k]), .out_ready_i(slab_rdy),
+                    .y_o(mul_y[W*k +: W]), .tag_o(unused_tag)
+                );
+            end
+        end
+    endgenerate
+
+    // ---------------------------------------------------------------- slab accumulator
+    wire [2:0]       m_neg   = mul_side[MT_W-1 -: 3];        // sign of inv_z, inv_y, inv_x
+    wire [W-1:0]     m_tbest = mul_side[TAG_W + W +: W];
+    wire [W-1:0]     m_tmin  = mul_side[TAG_W +: W];
+    wire [TAG_W-1:0] m_tag   = mul_side[TAG_W-1:0];
+    // tn_c[c][a] / tf_c[c][a]: the interval of child c after axes 0..a-1 (flattened)
+    wire [2*4*W-1:0] tn_c, tf_c;
+    genvar c, a;
+    generate
+        for (c = 0; c < 2; c = c + 1) begin : g_child
+            assign tn_c[W*(4*c) +: W] = m_tmin;
+            assign tf_c[W*(4*c) +: W] = m_tbest;
+            for (a = 0; a < 3; a = a + 1) begin : g_axis
+                wire [W-1:0] t_lo = mul_y[W*(6*c + 2*a) +: W];
+                wire [W-1:0] t_hi = mul_y[W*(6*c + 2*a + 1) +: W];
+                wire [W-1:0] t0 = m_neg[a] ? t_hi : t_lo;
+                wire [W-1:0] t1 = m_neg[a] ? t_lo : t_hi;
+                wire [W-1:0] tn = tn_c[W*(4*c + a) +: W];
+                wire [W-1:0] tf = tf_c[W*(4*c + a) +: W];
+                wire lt_n, lt_f, unused_eq_n, unused_eq_f, unused_un_n, unused_un_f;
+                fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_near (
+                    .a_i(tn), .b_i(t0), .lt_o(lt_n), .eq_o(unused_eq_n), .unord_o(unused_un_n)
+                );
+                fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_far (
+                    .a_i(t1), .b_i(tf), .lt_o(lt_f), .eq_o(unused_eq_f), .unord_o(unused_un_f)
+                );
+                assign tn_c[W*(4*c + a + 1) +: W] = lt_n ? t0 : tn;
+                assign tf_c[W*(4*c + a + 1) +: W] = lt_f ? t1 : tf;
+            end
+        end
+    endgenerate
+
+    // one registered stage between the accumulator and the widening
+    wire             wid_rdy0;
+    reg              slab_vld_q;
+    reg  [W-1:0]     tn0_q, tf0_q, tn1_q, tf1_q;
+    reg  [TAG_W-1:0] slab_tag_q;
+    assign slab_rdy = !slab_vld_q || wid_rdy0;
+    always @(posedge clk) begin
+        if (rst) slab_vld_q <= 1'b0;
+        else if (slab_rdy) slab_vld_q <= mul_vld[0];
+    end
+    always @(posedge clk) begin
+        if (slab_rdy && mul_vld[0]) begin
+            tn0_q      <= tn_c[W*3 +: W];
+            tf0_q      <= tf_c[W*3 +: W];
+            tn1_q      <= tn_c[W*7 +: W];
+            tf1_q      <= tf_c[W*7 +: W];
+            slab_tag_q <= m_tag;
+        end
+    end
+
+    // ---------------------------------------------------------------- widening, hit
+    wire wid_rdy1, wid_vld1;
+    wire unused_tag1;
+    rt_box_widen #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MUL_STAGES(MUL_STAGES), .TAG_W(TAG_W)) u_wid0 (
+        .clk(clk), .rst(rst),
+        .in_valid_i(slab_vld_q), .in_ready_o(wid_rdy0),
+        .tn_i(tn0_q), .tf_i(tf0_q), .tag_i(slab_tag_q),
+        .out_valid_o(out_valid_o), .out_ready_i(out_ready_i),
+        .tn_o(tn0_o), .hit_o(hit0_o), .tag_o(tag_o)
+    );
+    rt_box_widen #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MUL_STAGES(MUL_STAGES), .TAG_W(1)) u_wid1 (
+        .clk(clk), .rst(rst),
+        .in_valid_i(slab_vld_q), .in_ready_o(wid_rdy1),
+        .tn_i(tn1_q), .tf_i(tf1_q), .tag_i(1'b0),
+        .out_valid_o(wid_vld1), .out_ready_i(out_ready_i),
+        .tn_o(tn1_o), .hit_o(hit1_o), .tag_o(unused_tag1)
+    );
+
+    // The units of a stage move in lockstep (same valid, same ready), so only the first one's
+    // handshake is used; the others' copies and the unused comparator outputs are left over.
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_ok = &{1'b0, add_rdy, add_vld, mul_rdy, mul_vld, wid_rdy1, wid_vld1,
+                       unused_tag1};
+    // verilator lint_on UNUSEDSIGNAL
+endmodule
+`default_nettype wire
