@@ -3,7 +3,7 @@
 One small run (a built-in scene, 150 random rays, the ULX3S fp32 core) through the command
 line with --json; the figures must be consistent with each other and the results bit-exact.
 The comparison itself must catch a single flipped bit and a lost result; the Fmax comes from
-the table in docs/boards.md.
+the tables in docs/boards.md and docs/accuracy.md.
 """
 
 from __future__ import annotations
@@ -64,16 +64,22 @@ def test_ray_and_hit_hex_are_the_stream_words():
     assert bench.hits_from_hex([f"{w:x}"])[0] == h[0]
 
 
-def test_fmax_from_boards_md(tmp_path):
+def test_fmax_from_the_reports(tmp_path):
     md = tmp_path / "boards.md"
     md.write_text("# Boards\n\n| board | used | Fmax (nextpnr) | x |\n| --- | --- | --- | --- |\n"
                   "| **icebreaker**<br>iCE40UP5K | a | 14.8 MHz | 1 |\n"
                   "| **ulx3s-85f**<br>LFE5U-85F | b | - | 2 |\n")
-    assert bench.fmax_mhz("icebreaker", md) == 14.8
-    assert bench.fmax_mhz("ulx3s-85f", md) is None          # not built
-    assert bench.fmax_mhz("nope", md) is None
-    assert bench.fmax_mhz("icebreaker", tmp_path / "missing.md") is None
-    assert bench.fmax_mhz("ulx3s-85f") is not None           # the repository's table
+    acc = tmp_path / "accuracy.md"
+    acc.write_text("# x\n\n| config | intersector | board | Fmax MHz |\n|---|---|---|---|\n"
+                   "| fp32 | watertight | ulx3s-85f | 33.5 |\n| fp32 | mt | ulx3s-85f | 30.8 |\n")
+    kw = {"boards_md": md, "accuracy_md": acc}
+    assert bench.fmax_mhz("icebreaker", **kw) == 14.8
+    assert bench.fmax_mhz("icebreaker", "fp20-mt", **kw) == 14.8        # its own configuration
+    assert bench.fmax_mhz("ulx3s-85f", **kw) is None                    # not built
+    assert bench.fmax_mhz("ulx3s-85f", "fp32-watertight", **kw) == 33.5  # another one
+    assert bench.fmax_mhz("ulx3s-85f", "fp16-watertight", **kw) is None
+    assert bench.fmax_mhz("icebreaker", boards_md=tmp_path / "no.md") is None
+    assert bench.fmax_mhz("ulx3s-85f") is not None                       # the repository's table
 
 
 def test_bench_bad_rays_is_one_line_error(tmp_path, capsys):

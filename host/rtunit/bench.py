@@ -4,7 +4,7 @@ The core runs alone in a Verilator testbench (``sim/bench_top.v``): the scene pr
 its memories, rays offered at full rate and results always taken, no UART link. Every result
 is checked against the golden model (``bit_exact``); the figures are core cycles per ray,
 what the core's units are busy with, and the rays/s that makes at the board's clock and at
-its Fmax (docs/boards.md)::
+its Fmax (docs/boards.md, docs/accuracy.md)::
 
     rtunit bench bunny.ply --board ulx3s-85f --rays primary [--json [FILE]]
     python -m rtunit.bench report docs/performance.md [--scene bunny.ply]   # make bench
@@ -33,6 +33,7 @@ from . import protocol as P
 ROOT = Path(__file__).resolve().parent.parent.parent
 BENCH_DIR = ROOT / "build" / "bench"
 BOARDS_MD = ROOT / "docs" / "boards.md"
+ACCURACY_MD = ROOT / "docs" / "accuracy.md"
 TOP = "sim/bench_top.v"
 CORE_RTL = ["rt_core", "rt_box", "rt_tri", "rt_tri_wt", "rt_fpu", "rt_q2f", "scene_ram",
             "fp_add", "fp_mul", "fp_div", "fp_cmp"]
@@ -53,30 +54,51 @@ class BenchError(ValueError):
 # ------------------------------------------------------------------------------ board data
 
 
-def fmax_mhz(board: str, boards_md: Path = BOARDS_MD) -> float | None:
-    """The nextpnr Fmax of ``board`` from the table in docs/boards.md (None if not listed).
-
-    docs/boards.md (``make boards-report``) is the one place the measured Fmax lives.
-    """
+def _md_rows(path: Path) -> list[dict]:
+    """The rows of the first Markdown table in ``path`` as {header: cell} (empty if none)."""
     try:
-        text = Path(boards_md).read_text()
+        text = Path(path).read_text()
     except OSError:
-        return None
-    head = None
+        return []
+    head, rows = None, []
     for line in text.splitlines():
         if not line.startswith("|"):
+            if head is not None:
+                break
             continue
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if head is None:
             head = cells
-            continue
-        if "board" not in head or not any(h.startswith("Fmax") for h in head):
-            return None
-        name = re.sub(r"<br>.*", "", cells[head.index("board")]).strip("* ")
-        if name == board:
-            fm = cells[next(i for i, h in enumerate(head) if h.startswith("Fmax"))]
-            m = re.match(r"([0-9.]+)\s*MHz", fm)
-            return float(m.group(1)) if m else None
+        elif not all(set(c) <= set("-: ") for c in cells):
+            rows.append(dict(zip(head, cells)))
+    return rows
+
+
+def _mhz(cell: str | None) -> float | None:
+    m = re.match(r"\s*([0-9]+(?:\.[0-9]+)?)", cell or "")
+    return float(m.group(1)) if m else None
+
+
+def fmax_mhz(board: str, precision: str | None = None, boards_md: Path = BOARDS_MD,
+             accuracy_md: Path = ACCURACY_MD) -> float | None:
+    """The nextpnr Fmax of ``board``'s build in configuration ``precision`` (None if unknown).
+
+    The board's own configuration comes from the table of docs/boards.md (``make
+    boards-report``), any other (e.g. ``fp32-watertight``) from docs/accuracy.md (``make
+    report``, which builds every configuration): the generated reports are where the
+    measured Fmax lives.
+    """
+    own = config.precision(config.board(board).precision)
+    p = config.precision(precision) if precision else own
+    if (p.name, p.intersector) == (own.name, own.intersector):
+        for row in _md_rows(boards_md):
+            if re.sub(r"<br>.*", "", row.get("board", "")).strip("* ") == board:
+                return _mhz(next((v for k, v in row.items() if k.startswith("Fmax")), None))
+        return None
+    for row in _md_rows(accuracy_md):
+        if (row.get("config"), row.get("intersector"), row.get("board")) == (p.name, p.intersector,
+                                                                           board):
+            return _mhz(row.get("Fmax MHz"))
     return None
 
 
@@ -243,7 +265,8 @@ def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
         model's, results matched by ray id), ``utilization`` (fractions of all cycles the core
         spends in ray setup, box tests + node fetch, triangle tests), ``nodes_per_ray``,
         ``tris_per_ray``, ``clock_hz``, ``rays_per_s`` (at the board's clock), ``fmax_mhz``
-        and ``rays_per_s_fmax`` (None without a build in docs/boards.md), scene and ray set
+        and ``rays_per_s_fmax`` (None without a build in docs/boards.md or, for another
+        configuration than the board's, docs/accuracy.md), scene and ray set
         description, counters and wall time.
     """
     from . import golden
@@ -278,7 +301,7 @@ def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
     nr = len(recs)
     cyc = cnt["cycles"]
     cpr = cyc / nr
-    fm = fmax_mhz(board)
+    fm = fmax_mhz(board, prec.device_name)
     return {
         "board": board, "core": core, "precision": prec.device_name,
         "scene": fitted.name, "tris": int(packed.n_tris), "nodes": int(packed.n_records),
@@ -298,7 +321,7 @@ def summary(r: dict) -> str:
     u = r["utilization"]
     dec = "" if r["tris"] == r["full_tris"] else f", decimated from {r['full_tris']:,}"
     fm = (f"; at Fmax {r['fmax_mhz']:g} MHz {r['rays_per_s_fmax']:,.0f} rays/s"
-          if r["fmax_mhz"] else "; Fmax unknown (no build in docs/boards.md)")
+          if r["fmax_mhz"] else "; Fmax unknown (no build in docs/boards.md / accuracy.md)")
     return "\n".join([
         f"{r['board']} ({r['precision']}, core {r['core']}): {r['scene']} ({r['tris']:,} "
         f"triangles{dec}, {r['nodes']:,} node records), {r['rays']} rays",
