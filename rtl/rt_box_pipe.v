@@ -12,9 +12,9 @@
 // hit = !(tf*K < tn), the one place the widening rule lives. Emptiness of a child (a leaf
 // with zero triangles) is the caller's business; its inverted box already misses.
 //
-// Pipeline: ADD_STAGES + MUL_STAGES + 1 + MUL_STAGES cycles from a node to its result. All
-// units of a stage take the same valid and ready, so they move in lockstep (one of them
-// speaks for the stage); each stage holds while its successor is full and stalled, so the
+// Pipeline: ADD_STAGES + MUL_STAGES + 1 + MUL_STAGES cycles from a node to its result. The
+// adders and the multipliers are fp_lanes groups (lockstep lanes, the ray riding along as
+// side data); each stage holds while its successor is full and stalled, so the
 // unit takes one node per cycle while out_ready_i is high. in_ready_o depends
 // combinationally on out_ready_i.
 //
@@ -82,70 +82,44 @@ module rt_box_pipe #(
     wire [3*W-1:0] org = {o_z_i, o_y_i, o_x_i};
 
     // ---------------------------------------------------------------- bound - origin
-    wire [NB-1:0]   add_rdy, add_vld;
-    wire [NB*W-1:0] add_y;
-    wire [AT_W-1:0] add_side;
-    wire            mul_rdy0;
+    wire [NB*W-1:0] org_k, inv_k;            // origin / 1/d component of each bound's axis
     genvar k;
     generate
-        for (k = 0; k < NB; k = k + 1) begin : g_sub
-            if (k == 0) begin : g_lead              // carries the ray and the tag along
-                fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(AT_W)) u_add (
-                    .clk(clk), .rst(rst),
-                    .in_valid_i(in_valid_i), .in_ready_o(add_rdy[k]),
-                    .a_i(bounds_i[W*k +: W]), .b_i(org[W*axis_of(k) +: W]), .sub_i(1'b1),
-                    .tag_i({inv_z_i, inv_y_i, inv_x_i, tbest_i, tmin_i, tag_i}),
-                    .out_valid_o(add_vld[k]), .out_ready_i(mul_rdy0),
-                    .y_o(add_y[W*k +: W]), .tag_o(add_side)
-                );
-            end else begin : g_follow
-                wire unused_tag;
-                fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(1)) u_add (
-                    .clk(clk), .rst(rst),
-                    .in_valid_i(in_valid_i), .in_ready_o(add_rdy[k]),
-                    .a_i(bounds_i[W*k +: W]), .b_i(org[W*axis_of(k) +: W]), .sub_i(1'b1),
-                    .tag_i(1'b0),
-                    .out_valid_o(add_vld[k]), .out_ready_i(mul_rdy0),
-                    .y_o(add_y[W*k +: W]), .tag_o(unused_tag)
-                );
-            end
+        for (k = 0; k < NB; k = k + 1) begin : g_axis_of
+            assign org_k[W*k +: W] = org[W*axis_of(k) +: W];
         end
     endgenerate
-    assign in_ready_o = add_rdy[0];
+    wire            add_vld, mul_rdy;
+    wire [NB*W-1:0] add_y;
+    wire [AT_W-1:0] add_side;
+    fp_lanes #(.OP(0), .LANES(NB), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
+               .SIDE_W(AT_W)) u_sub (
+        .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
+        .a_i(bounds_i), .b_i(org_k), .sub_i({NB{1'b1}}),
+        .side_i({inv_z_i, inv_y_i, inv_x_i, tbest_i, tmin_i, tag_i}),
+        .out_valid_o(add_vld), .out_ready_i(mul_rdy), .y_o(add_y), .side_o(add_side)
+    );
 
     // ---------------------------------------------------------------- * 1/d
     wire [3*W-1:0]  a_inv   = add_side[AT_W-1 -: 3*W];
     wire [W-1:0]    a_tbest = add_side[TAG_W + W +: W];
     wire [W-1:0]    a_tmin  = add_side[TAG_W +: W];
     wire [TAG_W-1:0] a_tag  = add_side[TAG_W-1:0];
-    wire [NB-1:0]   mul_rdy, mul_vld;
-    wire [NB*W-1:0] mul_y;
-    wire [MT_W-1:0] mul_side;
-    wire            slab_rdy;
-    assign mul_rdy0 = mul_rdy[0];
     generate
-        for (k = 0; k < NB; k = k + 1) begin : g_mul
-            if (k == 0) begin : g_lead
-                fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(MT_W)) u_mul (
-                    .clk(clk), .rst(rst),
-                    .in_valid_i(add_vld[0]), .in_ready_o(mul_rdy[k]),
-                    .a_i(add_y[W*k +: W]), .b_i(a_inv[W*axis_of(k) +: W]),
-                    .tag_i({a_inv[3*W-1], a_inv[2*W-1], a_inv[W-1], a_tbest, a_tmin, a_tag}),
-                    .out_valid_o(mul_vld[k]), .out_ready_i(slab_rdy),
-                    .y_o(mul_y[W*k +: W]), .tag_o(mul_side)
-                );
-            end else begin : g_follow
-                wire unused_tag;
-                fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(1)) u_mul (
-                    .clk(clk), .rst(rst),
-                    .in_valid_i(add_vld[0]), .in_ready_o(mul_rdy[k]),
-                    .a_i(add_y[W*k +: W]), .b_i(a_inv[W*axis_of(k) +: W]), .tag_i(1'b0),
-                    .out_valid_o(mul_vld[k]), .out_ready_i(slab_rdy),
-                    .y_o(mul_y[W*k +: W]), .tag_o(unused_tag)
-                );
-            end
+        for (k = 0; k < NB; k = k + 1) begin : g_inv_of
+            assign inv_k[W*k +: W] = a_inv[W*axis_of(k) +: W];
         end
     endgenerate
+    wire            mul_vld, slab_rdy;
+    wire [NB*W-1:0] mul_y;
+    wire [MT_W-1:0] mul_side;
+    fp_lanes #(.OP(1), .LANES(NB), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
+               .SIDE_W(MT_W)) u_mul (
+        .clk(clk), .rst(rst), .in_valid_i(add_vld), .in_ready_o(mul_rdy),
+        .a_i(add_y), .b_i(inv_k), .sub_i({NB{1'b0}}),
+        .side_i({a_inv[3*W-1], a_inv[2*W-1], a_inv[W-1], a_tbest, a_tmin, a_tag}),
+        .out_valid_o(mul_vld), .out_ready_i(slab_rdy), .y_o(mul_y), .side_o(mul_side)
+    );
 
     // ---------------------------------------------------------------- slab accumulator
     wire [2:0]       m_neg   = mul_side[MT_W-1 -: 3];        // sign of inv_z, inv_y, inv_x
@@ -187,10 +161,10 @@ module rt_box_pipe #(
     assign slab_rdy = !slab_vld_q || wid_rdy0;
     always @(posedge clk) begin
         if (rst) slab_vld_q <= 1'b0;
-        else if (slab_rdy) slab_vld_q <= mul_vld[0];
+        else if (slab_rdy) slab_vld_q <= mul_vld;
     end
     always @(posedge clk) begin
-        if (slab_rdy && mul_vld[0]) begin
+        if (slab_rdy && mul_vld) begin
             tn0_q      <= tn_c[W*3 +: W];
             tf0_q      <= tf_c[W*3 +: W];
             tn1_q      <= tn_c[W*7 +: W];
@@ -217,11 +191,9 @@ module rt_box_pipe #(
         .tn_o(tn1_o), .hit_o(hit1_o), .tag_o(unused_tag1)
     );
 
-    // The units of a stage move in lockstep (same valid, same ready), so only the first one's
-    // handshake is used; the others' copies and the unused comparator outputs are left over.
+    // The two widening units move in lockstep (same valid, same ready): u_wid0 speaks for both.
     // verilator lint_off UNUSEDSIGNAL
-    wire unused_ok = &{1'b0, add_rdy, add_vld, mul_rdy, mul_vld, wid_rdy1, wid_vld1,
-                       unused_tag1};
+    wire unused_ok = &{1'b0, wid_rdy1, wid_vld1, unused_tag1};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 `default_nettype wire

@@ -1,0 +1,276 @@
+`default_nettype none
+// rt_tri_wt_pipe: pipelined watertight ray/triangle test (Woop, Benthin, Wald), one triangle
+// per cycle.
+//
+// Takes a triangle record's three vertices with the ray it is tested against (origin, the
+// per-ray shear constants kx ky kz Sx Sy Sz of golden.shear_setup, tmin) and a tag, every
+// cycle, and returns t, u, v and hit = ok && tmin <= t, where ok is the sign and determinant
+// test: every part of golden.tri_test_wt's hit condition except t < tbest. That last compare
+// is the caller's, at retire time and in record order, so the triangles of one leaf can be
+// issued back to back while tbest is still being narrowed by the earlier ones (docs/
+// architecture.md "Many rays in flight"). Operation for operation as golden._tri_test_wt:
+//   L1  A, B, C = p - o in (kx, ky, kz) order                 9 fp_add
+//   L2  Sx*Pz, Sy*Pz, Sz*Pz per vertex                        9 fp_mul
+//   L3  Px - Sx*Pz, Py - Sy*Pz                                6 fp_add
+//   L4  the six edge products                                 6 fp_mul
+//   L5  U, V, W; sign test (mixed signs miss)                 3 fp_add
+//   L6  U*Az, V*Bz, W*Cz                                      3 fp_mul
+//   L7  U + V, U*Az + V*Bz                                    2 fp_add
+//   L8  det = (U + V) + W, T = ... + W*Cz; det == 0 or NaN    2 fp_add
+//   L9  1/det                                                 fp_div_pipe
+//   L10 t = T/det, u = V/det, v = W/det; tmin <= t            3 fp_mul
+// Latency 5*ADD_STAGES + 4*MUL_STAGES + fp_div_pipe's (DIV_ROWS); each layer is an fp_lanes
+// group (lockstep lanes, side data riding along), so the whole unit stalls as one pipeline
+// and takes one triangle per cycle while out_ready_i is high; in_ready_o depends
+// combinationally on out_ready_i.
+//
+// Drive: present the vertices (verts_i[W*k +: W] = record word k: p0.x p0.y p0.z p1.x ...
+// p2.z), the ray and the tag with in_valid_i, stable until in_ready_o; take results with
+// out_ready_i. t, u, v are defined where the test's ok holds (hit or t out of range).
+module rt_tri_wt_pipe #(
+    parameter integer EXP_W      = 8,   // float exponent bits
+    parameter integer MAN_W      = 23,  // float fraction bits
+    parameter integer ADD_STAGES = 2,   // fp_add latency
+    parameter integer MUL_STAGES = 2,   // fp_mul latency
+    parameter integer DIV_ROWS   = 1,   // fp_div_pipe rows per stage
+    parameter integer TAG_W      = 8    // width of the tag carried along
+) (
+    input  wire                     clk,
+    input  wire                     rst,
+    // triangle + ray in
+    input  wire                     in_valid_i,
+    output wire                     in_ready_o,
+    input  wire [EXP_W+MAN_W:0]     o_x_i,
+    input  wire [EXP_W+MAN_W:0]     o_y_i,
+    input  wire [EXP_W+MAN_W:0]     o_z_i,
+    input  wire [1:0]               kx_i,
+    input  wire [1:0]               ky_i,
+    input  wire [1:0]               kz_i,
+    input  wire [EXP_W+MAN_W:0]     sx_i,
+    input  wire [EXP_W+MAN_W:0]     sy_i,
+    input  wire [EXP_W+MAN_W:0]     sz_i,
+    input  wire [EXP_W+MAN_W:0]     tmin_i,
+    input  wire [9*(EXP_W+MAN_W+1)-1:0] verts_i,
+    input  wire [TAG_W-1:0]         tag_i,
+    // result out
+    output wire                     out_valid_o,
+    input  wire                     out_ready_i,
+    output wire                     hit_o,        // ok && tmin <= t (t < tbest not tested)
+    output wire [EXP_W+MAN_W:0]     t_o,
+    output wire [EXP_W+MAN_W:0]     u_o,
+    output wire [EXP_W+MAN_W:0]     v_o,
+    output wire [TAG_W-1:0]         tag_o
+);
+    localparam integer W = 1 + EXP_W + MAN_W;
+    localparam [W-1:0] ZERO = {W{1'b0}};
+    localparam [W-1:0] ONE  = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
+
+    generate
+        if (EXP_W < 3 || EXP_W > 15 || MAN_W < 2 || MAN_W > 52) begin : g_bad_fmt
+            rtunit_param_error_rt_tri_wt_pipe_format u_err();
+        end
+        if (ADD_STAGES < 1 || MUL_STAGES < 1 || DIV_ROWS < 1) begin : g_bad_stages
+            rtunit_param_error_rt_tri_wt_pipe_stages u_err();
+        end
+        if (TAG_W < 1) begin : g_bad_tag
+            rtunit_param_error_rt_tri_wt_pipe_tag_w u_err();
+        end
+    endgenerate
+
+    // component k (0, 1, 2) of a 3-vector
+    function [W-1:0] sel3;
+        input [3*W-1:0] v;
+        input [1:0]     k;
+        case (k)
+            2'd0:    sel3 = v[0 +: W];
+            2'd1:    sel3 = v[W +: W];
+            default: sel3 = v[2*W +: W];
+        endcase
+    endfunction
+
+    // ---------------------------------------------------------------- L1: p - o
+    wire [3*W-1:0] org = {o_z_i, o_y_i, o_x_i};
+    wire [9*W-1:0] l1_a, l1_b;
+    genvar j;
+    generate
+        for (j = 0; j < 3; j = j + 1) begin : g_l1
+            wire [3*W-1:0] p = verts_i[3*W*j +: 3*W];
+            assign l1_a[W*(3*j)   +: W] = sel3(p, kx_i);
+            assign l1_a[W*(3*j+1) +: W] = sel3(p, ky_i);
+            assign l1_a[W*(3*j+2) +: W] = sel3(p, kz_i);
+            assign l1_b[W*(3*j)   +: W] = sel3(org, kx_i);
+            assign l1_b[W*(3*j+1) +: W] = sel3(org, ky_i);
+            assign l1_b[W*(3*j+2) +: W] = sel3(org, kz_i);
+        end
+    endgenerate
+    localparam integer S1 = 4 * W + TAG_W;
+    wire           v1, r2;
+    wire [9*W-1:0] y1;
+    wire [S1-1:0]  s1;
+    fp_lanes #(.OP(0), .LANES(9), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
+               .SIDE_W(S1)) u_l1 (
+        .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
+        .a_i(l1_a), .b_i(l1_b), .sub_i({9{1'b1}}), .side_i({sx_i, sy_i, sz_i, tmin_i, tag_i}),
+        .out_valid_o(v1), .out_ready_i(r2), .y_o(y1), .side_o(s1)
+    );
+    wire [W-1:0] sx = s1[S1-1 -: W], sy = s1[S1-1-W -: W], sz = s1[S1-1-2*W -: W];
+    wire [W+TAG_W-1:0] tmin_tag1 = s1[W+TAG_W-1:0];
+
+    // ---------------------------------------------------------------- L2: S * Pz
+    wire [9*W-1:0] l2_a, l2_b;
+    wire [6*W-1:0] pxy;                       // px0 py0 px1 py1 px2 py2
+    generate
+        for (j = 0; j < 3; j = j + 1) begin : g_l2
+            wire [W-1:0] pz = y1[W*(3*j+2) +: W];
+            assign l2_a[W*(3*j) +: 3*W] = {sz, sy, sx};
+            assign l2_b[W*(3*j) +: 3*W] = {pz, pz, pz};
+            assign pxy[W*(2*j) +: 2*W]   = y1[W*(3*j) +: 2*W];
+        end
+    endgenerate
+    localparam integer S2 = 6 * W + W + TAG_W;
+    wire           v2, r3;
+    wire [9*W-1:0] y2;
+    wire [S2-1:0]  s2;
+    fp_lanes #(.OP(1), .LANES(9), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
+               .SIDE_W(S2)) u_l2 (
+        .clk(clk), .rst(rst), .in_valid_i(v1), .in_ready_o(r2),
+        .a_i(l2_a), .b_i(l2_b), .sub_i(9'd0), .side_i({pxy, tmin_tag1}),
+        .out_valid_o(v2), .out_ready_i(r3), .y_o(y2), .side_o(s2)
+    );
+
+    // ---------------------------------------------------------------- L3: shear
+    wire [6*W-1:0] l3_b;
+    wire [3*W-1:0] zs;                        // Az Bz Cz
+    generate
+        for (j = 0; j < 3; j = j + 1) begin : g_l3
+            assign l3_b[W*(2*j) +: 2*W] = y2[W*(3*j) +: 2*W];   // Sx*Pz, Sy*Pz
+            assign zs[W*j +: W]         = y2[W*(3*j+2) +: W];   // Sz*Pz
+        end
+    endgenerate
+    localparam integer S3 = 3 * W + W + TAG_W;
+    wire           v3, r4;
+    wire [6*W-1:0] y3;
+    wire [S3-1:0]  s3;
+    fp_lanes #(.OP(0), .LANES(6), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
+               .SIDE_W(S3)) u_l3 (
+        .clk(clk), .rst(rst), .in_valid_i(v2), .in_ready_o(r3),
+        .a_i(s2[S2-1 -: 6*W]), .b_i(l3_b), .sub_i({6{1'b1}}), .side_i({zs, s2[W+TAG_W-1:0]}),
+        .out_valid_o(v3), .out_ready_i(r4), .y_o(y3), .side_o(s3)
+    );
+
+    // ---------------------------------------------------------------- L4: edge products
+    wire [W-1:0] ax = y3[0 +: W], ay = y3[W +: W], bx = y3[2*W +: W], by = y3[3*W +: W];
+    wire [W-1:0] cx = y3[4*W +: W], cy = y3[5*W +: W];
+    wire           v4, r5;
+    wire [6*W-1:0] y4;
+    wire [S3-1:0]  s4;
+    fp_lanes #(.OP(1), .LANES(6), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
+               .SIDE_W(S3)) u_l4 (
+        .clk(clk), .rst(rst), .in_valid_i(v3), .in_ready_o(r4),
+        .a_i({by, bx, ay, ax, cy, cx}), .b_i({ax, ay, cx, cy, bx, by}), .sub_i(6'd0),
+        .side_i(s3), .out_valid_o(v4), .out_ready_i(r5), .y_o(y4), .side_o(s4)
+    );
+
+    // ---------------------------------------------------------------- L5: U V W
+    wire           v5, r6;
+    wire [3*W-1:0] y5;                        // U V W
+    wire [S3-1:0]  s5;
+    fp_lanes #(.OP(0), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
+               .SIDE_W(S3)) u_l5 (
+        .clk(clk), .rst(rst), .in_valid_i(v4), .in_ready_o(r5),
+        .a_i({y4[4*W +: W], y4[2*W +: W], y4[0 +: W]}),
+        .b_i({y4[5*W +: W], y4[3*W +: W], y4[W +: W]}), .sub_i(3'b111),
+        .side_i(s4), .out_valid_o(v5), .out_ready_i(r6), .y_o(y5), .side_o(s5)
+    );
+    // mixed signs miss: (U < 0 || V < 0 || W < 0) && (U > 0 || V > 0 || W > 0)
+    wire [2:0] neg, pos;
+    generate
+        for (j = 0; j < 3; j = j + 1) begin : g_sign
+            wire unused_eq_n, unused_un_n, unused_eq_p, unused_un_p;
+            fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_neg (
+                .a_i(y5[W*j +: W]), .b_i(ZERO), .lt_o(neg[j]), .eq_o(unused_eq_n),
+                .unord_o(unused_un_n));
+            fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_pos (
+                .a_i(ZERO), .b_i(y5[W*j +: W]), .lt_o(pos[j]), .eq_o(unused_eq_p),
+                .unord_o(unused_un_p));
+        end
+    endgenerate
+    wire mixed = (|neg) && (|pos);
+
+    // ---------------------------------------------------------------- L6: U*Az V*Bz W*Cz
+    localparam integer S6 = 3 * W + 1 + W + TAG_W;
+    wire           v6, r7;
+    wire [3*W-1:0] y6;
+    wire [S6-1:0]  s6;
+    fp_lanes #(.OP(1), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
+               .SIDE_W(S6)) u_l6 (
+        .clk(clk), .rst(rst), .in_valid_i(v5), .in_ready_o(r6),
+        .a_i(y5), .b_i(s5[S3-1 -: 3*W]), .sub_i(3'd0),
+        .side_i({y5, mixed, s5[W+TAG_W-1:0]}),
+        .out_valid_o(v6), .out_ready_i(r7), .y_o(y6), .side_o(s6)
+    );
+    wire [W-1:0] u6 = s6[S6-1-2*W -: W], v6v = s6[S6-1-W -: W], w6 = s6[S6-1 -: W];
+
+    // ---------------------------------------------------------------- L7, L8: sums
+    localparam integer S7 = 3 * W + 1 + W + TAG_W;
+    wire           v7, r8;
+    wire [2*W-1:0] y7;                        // U + V, U*Az + V*Bz
+    wire [S7-1:0]  s7;
+    fp_lanes #(.OP(0), .LANES(2), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
+               .SIDE_W(S7)) u_l7 (
+        .clk(clk), .rst(rst), .in_valid_i(v6), .in_ready_o(r7),
+        .a_i({y6[0 +: W], u6}), .b_i({y6[W +: W], v6v}), .sub_i(2'b00),
+        .side_i({w6, y6[2*W +: W], v6v, s6[W+TAG_W:0]}),
+        .out_valid_o(v7), .out_ready_i(r8), .y_o(y7), .side_o(s7)
+    );
+    localparam integer S8 = 2 * W + 1 + W + TAG_W;
+    wire           v8, r9;
+    wire [2*W-1:0] y8;                        // det, T
+    wire [S8-1:0]  s8;
+    fp_lanes #(.OP(0), .LANES(2), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
+               .SIDE_W(S8)) u_l8 (
+        .clk(clk), .rst(rst), .in_valid_i(v7), .in_ready_o(r8),
+        .a_i(y7), .b_i({s7[S7-1-W -: W], s7[S7-1 -: W]}), .sub_i(2'b00),
+        .side_i({s7[S7-1 -: W], s7[S7-1-2*W -: W], s7[W+TAG_W:0]}),   // W, V, mixed, tmin, tag
+        .out_valid_o(v8), .out_ready_i(r9), .y_o(y8), .side_o(s8)
+    );
+    wire det_zero, det_nan, unused_det_lt;
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_det (
+        .a_i(y8[0 +: W]), .b_i(ZERO), .lt_o(unused_det_lt), .eq_o(det_zero), .unord_o(det_nan)
+    );
+    wire ok8 = !s8[W+TAG_W] && !det_zero && !det_nan;
+
+    // ---------------------------------------------------------------- L9: 1/det
+    localparam integer S9 = 3 * W + 1 + W + TAG_W;
+    wire          v9, r10;
+    wire [W-1:0]  inv;
+    wire [S9-1:0] s9;
+    fp_div_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ROWS(DIV_ROWS), .TAG_W(S9)) u_l9 (
+        .clk(clk), .rst(rst), .in_valid_i(v8), .in_ready_o(r9),
+        .a_i(ONE), .b_i(y8[0 +: W]), .tag_i({y8[W +: W], s8[S8-1 -: 2*W], ok8, s8[W+TAG_W-1:0]}),
+        .out_valid_o(v9), .out_ready_i(r10), .y_o(inv), .tag_o(s9)
+    );
+
+    // ---------------------------------------------------------------- L10: t u v
+    localparam integer S10 = 1 + W + TAG_W;
+    wire [3*W-1:0] y10;
+    wire [S10-1:0] s10;
+    fp_lanes #(.OP(1), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
+               .SIDE_W(S10)) u_l10 (
+        .clk(clk), .rst(rst), .in_valid_i(v9), .in_ready_o(r10),
+        .a_i(s9[S9-1 -: 3*W]), .b_i({inv, inv, inv}), .sub_i(3'd0), .side_i(s9[S10-1:0]),
+        .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(y10), .side_o(s10)
+    );
+    // side of L9/L10 from the top: T, W, V | ok, tmin, tag
+    assign t_o   = y10[2*W +: W];
+    assign v_o   = y10[W +: W];
+    assign u_o   = y10[0 +: W];
+    assign tag_o = s10[TAG_W-1:0];
+    wire [W-1:0] tmin_o = s10[TAG_W +: W];
+    wire t_lt, t_eq, unused_t_un;
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tmin (
+        .a_i(tmin_o), .b_i(t_o), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
+    );
+    assign hit_o = s10[S10-1] && (t_lt || t_eq);
+endmodule
+`default_nettype wire
