@@ -182,6 +182,20 @@ report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration
 	$(if $(QUICK),,$(MAKE) report-bitstreams)
 	$(PY) -m rtunit.report $(if $(QUICK),--quick --out $(BUILD)/report-quick/accuracy.md,) $(REPORT_ARGS)
 
+# ------------------------------------------------------------------ throughput (rtunit.bench)
+BENCH_SCENE ?= ../shared/scenes/bunny.ply
+.PHONY: bench synth-pipe
+bench: $(STAMP_VENV) $(GEN_VH) ## every board's core saturated, checked against golden -> docs/performance.md
+	$(PY) -m rtunit.bench report docs/performance.md --scene $(BENCH_SCENE)
+
+# the pipelined units of the coming many-rays-in-flight core, alone (fp32, default stages)
+PIPE_TOPS := fp_div_pipe rt_box_pipe rt_tri_wt_pipe
+SYNTH_PARAMS_fp_div_pipe :=
+SYNTH_PARAMS_rt_box_pipe :=
+SYNTH_PARAMS_rt_tri_wt_pipe :=
+synth-pipe: $(foreach f,$(SYNTH_FAMS),$(foreach t,$(PIPE_TOPS),$(BUILD)/synth/$(f)/$(t).stat)) ## Yosys of the pipelined units alone (~15 min)
+	@for f in $^; do echo "== $$f"; grep -E '^ +[0-9]+ +(SB_LUT4|SB_MAC16|SB_CARRY|SB_DFF[A-Z]*|LUT4|CCU2C|MULT18X18D|TRELLIS_FF)$$' $$f || true; done
+
 # link reliability (docs/reliability.md): fault trials through the simulated link, fuzzing
 soak: $(STAMP_VENV) $(GEN_VH) ## 1e6 rays at 1e-4 per byte through the damaged simulated link (long)
 	$(PY) -m rtunit.reliability --soak 1000000 --fuzz 0

@@ -354,6 +354,9 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--triangles", type=int, default=None,
                     help="at most this many triangles (default: the board's capacity)")
     sp.set_defaults(func=cmd_fit)
+
+    from .bench import add_parser as add_bench_parser      # rtunit bench (rtunit.bench)
+    add_bench_parser(sub)
     return p
 
 
