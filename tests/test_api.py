@@ -96,3 +96,15 @@ def test_one_shot_trace_and_golden_stats():
         assert s.stats()["rays_in"] == 0
     for k in api.HIT_KEYS:
         np.testing.assert_array_equal(hits[k], again[k], err_msg=k)
+
+
+def test_render_in_bands_equals_render_at_once(monkeypatch):
+    """A large image is traced a band of rows at a time (bounded memory); the image and the
+    figures are those of one batch."""
+    with rtunit.open(golden=True) as s:
+        whole, st1 = s.render("sphere:1", size=(37, 23))
+        monkeypatch.setattr(api, "RENDER_BAND_RAYS", 37 * 4)       # 4 rows per band: 6 bands
+        banded, st2 = s.render("sphere:1", size=(37, 23))
+    assert np.array_equal(whole, banded)
+    assert st2["passes"][0]["rays"] == st1["passes"][0]["rays"] == 37 * 23
+    assert st2["passes"][0]["hits"] == st1["passes"][0]["hits"] > 0

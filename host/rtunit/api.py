@@ -495,7 +495,7 @@ class Session:
             passes = [{"name": k, "rays": rec.rays, "stats": dict(rec.stats)}
                       for k, rec in r.records.items()]
         else:
-            from .camera import frame_mesh
+            from .camera import Camera, frame_mesh
             from .shade import normal_image
 
             if scene is not None:
@@ -503,9 +503,20 @@ class Session:
             if self.scene is None:
                 raise RuntimeError("no scene: pass one or call upload() first")
             cam = camera if camera is not None else frame_mesh(self.mesh, aspect=w / h)
-            res = self.trace(cam.rays(w, h), progress=progress, desc="render rays")
-            img = normal_image(res["hit"], res["prim"], self.mesh, w, h)
-            passes = [{"name": "primary", **self.last_trace}]
+            img = np.zeros((h, w, 3), dtype=np.uint8)
+            # a band of rows at a time: memory stays bounded at any size (our Camera makes
+            # bands; another camera object is asked for the whole image at once)
+            step = max(1, RENDER_BAND_RAYS // w) if isinstance(cam, Camera) else h
+            total: dict = {}
+            with _bar(progress, w * h, "render rays") as bar:
+                for r0 in range(0, h, step):
+                    r1 = min(h, r0 + step)
+                    rays = cam.rays(w, h, (r0, r1)) if step < h else cam.rays(w, h)
+                    res = self.trace(rays, progress=bar if bar is not None else False)
+                    img[r0:r1] = normal_image(res["hit"], res["prim"], self.mesh, w, r1 - r0)
+                    _accumulate(total, self.last_trace)
+            self.last_trace = total
+            passes = [{"name": "primary", **total}]
         stats = {"width": w, "height": h, **self.scene_figures(),
                  "wall_s": time.perf_counter() - t0, "passes": passes}
         return img, stats
@@ -623,6 +634,24 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
 
 
 # ------------------------------------------------------------------------------ one-shot calls
+
+
+RENDER_BAND_RAYS = 1 << 16
+"""Rays per band when :meth:`Session.render` traces a large image band by band."""
+
+
+def _accumulate(total: dict, rep: dict) -> None:
+    """Add one trace's figures (:attr:`Session.last_trace`) into ``total``: counts and
+    times add up, the device counters too; the rest (clock, simulator stats) is the latest."""
+    for k, v in rep.items():
+        if k in ("rays", "hits", "wall_s"):
+            total[k] = total.get(k, 0) + v
+        elif k == "stats":
+            st = total.setdefault("stats", {})
+            for name, x in v.items():
+                st[name] = st.get(name, 0) + x
+        else:
+            total[k] = v
 
 
 def _effect_scene(scene):

@@ -19,7 +19,7 @@ def _unit(v) -> np.ndarray:
 
 
 def look_at_rays(width: int, height: int, eye, target, up=(0.0, 1.0, 0.0),
-                 fov_deg: float = 40.0) -> np.ndarray:
+                 fov_deg: float = 40.0, rows: tuple[int, int] | None = None) -> np.ndarray:
     """Primary rays of a pinhole camera.
 
     Parameters
@@ -32,12 +32,15 @@ def look_at_rays(width: int, height: int, eye, target, up=(0.0, 1.0, 0.0),
         Up direction (need not be orthogonal to the view direction, must not be parallel).
     fov_deg : float
         Vertical field of view in degrees.
+    rows : (first, stop), optional
+        Only the image rows ``first <= row < stop`` (a band of the image, so a large image
+        can be traced band by band in bounded memory). Default: all rows.
 
     Returns
     -------
-    (height * width, 8) float64
-        Rays through the pixel centres, row-major from the top-left pixel; unit directions,
-        tmin = 0, tmax = inf.
+    ((stop - first) * width, 8) float64
+        Rays through the pixel centres, row-major from the top-left pixel of the band; unit
+        directions, tmin = 0, tmax = inf.
     """
     if width < 1 or height < 1:
         raise ValueError(f"image size must be positive, got {width}x{height}")
@@ -52,8 +55,11 @@ def look_at_rays(width: int, height: int, eye, target, up=(0.0, 1.0, 0.0),
     true_up = np.cross(right, fwd)
     half_h = np.tan(np.deg2rad(fov_deg) / 2.0)
     half_w = half_h * width / height
+    first, stop = (0, height) if rows is None else (int(rows[0]), int(rows[1]))
+    if not 0 <= first < stop <= height:
+        raise ValueError(f"rows {rows} outside the image's 0..{height}")
     xs = ((np.arange(width) + 0.5) / width * 2.0 - 1.0) * half_w
-    ys = (1.0 - (np.arange(height) + 0.5) / height * 2.0) * half_h
+    ys = (1.0 - (np.arange(first, stop) + 0.5) / height * 2.0) * half_h
     px, py = np.meshgrid(xs, ys)                       # (H, W), row 0 = top
     d = fwd + px[..., None] * right + py[..., None] * true_up
     d = (d / np.linalg.norm(d, axis=-1, keepdims=True)).reshape(-1, 3)
@@ -74,9 +80,10 @@ class Camera:
     up: tuple = (0.0, 1.0, 0.0)
     fov_deg: float = 40.0
 
-    def rays(self, width: int, height: int) -> np.ndarray:
-        """(height * width, 8) float64 primary rays (see :func:`look_at_rays`)."""
-        return look_at_rays(width, height, self.eye, self.target, self.up, self.fov_deg)
+    def rays(self, width: int, height: int, rows: tuple[int, int] | None = None) -> np.ndarray:
+        """(height * width, 8) float64 primary rays, or those of the image rows
+        ``rows = (first, stop)`` (see :func:`look_at_rays`)."""
+        return look_at_rays(width, height, self.eye, self.target, self.up, self.fov_deg, rows)
 
 
 def frame_mesh(mesh, direction=(0.35, 0.3, 1.0), fov_deg: float = 40.0, margin: float = 1.08,

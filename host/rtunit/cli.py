@@ -249,6 +249,19 @@ def parse_size(s: str) -> tuple[int, int]:
     return w, h
 
 
+def estimate_line(n_rays: int, info) -> str:
+    """One line announcing a trace: rays and the time the link alone needs for them at the
+    device's baud and queue depths (the core may add to it; the summary gives the measured)."""
+    from dataclasses import replace
+
+    from .boardreport import link_rays_per_second
+
+    link = link_rays_per_second(replace(cfg.board("sim"), baud=info.baud,
+                                        ray_queue=info.ray_queue, hit_queue=info.hit_queue))
+    return (f"{n_rays:,} rays; at least {n_rays / link:,.1f} s through the "
+            f"{info.baud / 1e6:g} Mbaud link ({link:,.0f} rays/s)")
+
+
 def cmd_render(args) -> int:
     from .mesh import resolve_scene
     from .shade import save_png
@@ -263,6 +276,8 @@ def cmd_render(args) -> int:
     out = _check_out(args.out or "", ".png")
     mesh = resolve_scene(args.scene)
     with open_session(args) as s:
+        if not s.golden:
+            _eprint(estimate_line(size[0] * size[1], s.info))
         img, _stats = s.render(mesh, size)
         rep = _report(s)
     save_png(img, out)
