@@ -9,7 +9,7 @@ import pytest
 from rtunit import camera as C
 from rtunit import mesh as M
 from rtunit import shade as S
-from rtunit.progress import Progress
+from rtunit.progress import is_enabled, progress_bar
 
 BUNNY = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes" / "bunny.ply"
 
@@ -130,22 +130,19 @@ def test_psnr():
         S.psnr(a, a[:4])
 
 
-def test_progress(monkeypatch):
-    buf = io.StringIO()
+def test_progress(monkeypatch, capsys):
     monkeypatch.setenv("RTUNIT_PROGRESS", "1")
-    with Progress(200, "rays", stream=buf, min_interval=0) as bar:
+    with progress_bar(200, "rays") as bar:
         bar.update(50)
         bar.update(150)
-    out = buf.getvalue()
-    assert "rays" in out and "200/200" in out and "100.0%" in out and "ETA" in out
-    assert out.endswith("\n")
+    err = capsys.readouterr().err
+    assert "rays" in err and "200/200" in err and "100%" in err
     monkeypatch.setenv("RTUNIT_PROGRESS", "0")
-    quiet = io.StringIO()
-    with Progress(10, "x", stream=quiet) as bar:
+    with progress_bar(10, "x") as bar:
         bar.update(10)
-    assert quiet.getvalue() == ""
+    assert capsys.readouterr().err == ""
     monkeypatch.delenv("RTUNIT_PROGRESS")
-    notty = io.StringIO()              # StringIO is not a tty: silent by default
-    with Progress(10, "x", stream=notty) as bar:
+    assert not is_enabled(io.StringIO())          # not a terminal: silent by default
+    with progress_bar(10, "x", enabled=False) as bar:
         bar.update(5)
-    assert notty.getvalue() == "" and "5/10" in bar.line()
+    assert capsys.readouterr().err == "" and bar.n == 5

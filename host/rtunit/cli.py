@@ -276,9 +276,10 @@ def cmd_render(args) -> int:
     out = _check_out(args.out or "", ".png")
     mesh = resolve_scene(args.scene)
     with open_session(args) as s:
+        s.upload(mesh)                      # a scene too big is refused before anything else
         if not s.golden:
             _eprint(estimate_line(size[0] * size[1], s.info))
-        img, _stats = s.render(mesh, size)
+        img, _stats = s.render(size=size)
         rep = _report(s)
     save_png(img, out)
     _eprint(summary(rep))
