@@ -9,9 +9,11 @@
 // add_* / mul_* ports (tags 0..13; any latency, results in order); the slab accumulator pairs the
 // lo/hi distances of each axis, swaps them when 1/d is negative, and narrows the running
 // interval NaN-safely: tn = (t0 > tn) ? t0 : tn, tf = (t1 < tf) ? t1 : tf, starting from
-// [tmin, tbest]. The test is conservative: each child's final tf goes through the same fp_mul
-// once more, times K = 1 + 4*2^-MAN_W (1 + 2*gamma(3) rounded up, docs/arithmetic.md), in a
-// slot the word stream leaves free, and hit = !(tf*K < tn). After the widened tf of child 1
+// [tmin, tbest]. The test is conservative for every sign: each child's final tf goes through
+// the same fp_mul once more, in a slot the word stream leaves free, times K = 1 + 4*2^-MAN_W
+// (1 + 2*gamma(3) rounded up) when tf is positive and K_LO = 1 - 7*2^-(MAN_W+1) (1 - 2*gamma(3)
+// rounded down) when its sign bit is set, so the exit always moves away from the entry
+// (docs/arithmetic.md), and hit = !(tf*K < tn). After the widened tf of child 1
 // has left the multiplier, one result carries both children's entry distances and hit flags;
 // emptiness of a child (leaf with zero triangles) is the caller's business, its inverted box
 // already misses.
@@ -62,6 +64,10 @@ module rt_box #(
     // 3/(1-3u) ulps of 1, strictly between 3 and 4 for MAN_W >= 3, so rounding 1 + 2*gamma(3)
     // up to the format gives the fraction field 4.
     localparam [W-1:0] K_WIDEN = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {(MAN_W-3){1'b0}}, 3'b100};
+    // Negative exits: K_LO = 1 - 7u with u = 2^-(MAN_W+1), the largest value at or below
+    // 1 - 2*gamma(3) = 1 - 6u/(1-3u) (below 1 the spacing is u): exponent bias-1, fraction
+    // 2^MAN_W - 7.
+    localparam [W-1:0] K_LO = {1'b0, 1'b0, {(EXP_W-2){1'b1}}, 1'b0, {(MAN_W-3){1'b1}}, 3'b001};
     // multiplier tags: 0..11 bound words, 12/13 the widening of child 0/1
     localparam [3:0] TAG_W0 = 4'd12, TAG_W1 = 4'd13;
 
@@ -133,8 +139,9 @@ module rt_box #(
     wire [W-1:0] t_y;
     wire [3:0]   t_tag;
     wire         mul_in_ready;
-    wire [W-1:0] mul_a   = sub_valid ? sub_y   : (wpend0_q ? tf0_q : tf1_q);
-    wire [W-1:0] mul_b   = sub_valid ? inv_sel : K_WIDEN;
+    wire [W-1:0] tf_wide = wpend0_q ? tf0_q : tf1_q;
+    wire [W-1:0] mul_a   = sub_valid ? sub_y   : tf_wide;
+    wire [W-1:0] mul_b   = sub_valid ? inv_sel : (tf_wide[W-1] ? K_LO : K_WIDEN);
     wire [3:0]   mul_tag = sub_valid ? sub_tag : (wpend0_q ? TAG_W0 : TAG_W1);
     wire         widen_fire = widen_issue && mul_in_ready;
     assign sub_ready = mul_in_ready;

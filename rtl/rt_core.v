@@ -39,7 +39,10 @@
 //
 // Ray record (ray_data_i, LSB first): ox oy oz dx dy dz tmin tmax as 32-bit words holding the
 // float in their low W bits, id[31:0], flags[7:0] (bit 0 any-hit).
-// Result (hit_data_o, LSB first): id[31:0], flags[7:0] (bit 0 hit, bit 1 stack overflow),
+// Result (hit_data_o, LSB first): id[31:0], flags[7:0] (HIT_FLAG_*: hit, stack overflow,
+// invalid ray (no traversal: NaN/inf origin or direction, zero direction, NaN bound,
+// tmax < tmin; checked in S_CHECK before the setup), step budget (the ray would have visited
+// more than STEP_BUDGET node records, so a malformed scene cannot hold the core forever)),
 // t, u, v (32-bit words, float in the low W bits; t = +inf, u = v = 0 on a miss),
 // prim[31:0] (all ones on a miss), nodes[15:0], tris[15:0] (saturating step counts).
 module rt_core #(
@@ -52,7 +55,8 @@ module rt_core #(
     parameter integer MUL_STAGES  = 2,    // fp_mul pipeline stages
     parameter integer INTERSECTOR = 0,    // ISECT_MT (0): rt_tri, ISECT_WATERTIGHT (1): rt_tri_wt
     parameter integer TRI_RF      = 0,    // rt_tri's register file: 0 flip-flops, 1 block RAM
-    parameter integer QBOX        = 0     // 1: quantized node records (precision q16, fp32 only)
+    parameter integer QBOX        = 0,    // 1: quantized node records (precision q16, fp32 only)
+    parameter integer STEP_BUDGET = 65535 // node records one ray may visit (1..65535)
 ) (
     input  wire                 clk,
     input  wire                 rst,
@@ -107,6 +111,9 @@ module rt_core #(
         if (INTERSECTOR != IS_MT && INTERSECTOR != IS_WT) begin : g_bad_isect
             rtunit_param_error_rt_core_unknown_intersector u_err();
         end
+        if (STEP_BUDGET < 1 || STEP_BUDGET > 65535) begin : g_bad_budget
+            rtunit_param_error_rt_core_step_budget_out_of_range u_err();
+        end
     endgenerate
 
     // ---------------------------------------------------------------- states
@@ -121,7 +128,8 @@ module rt_core #(
                      S_INNER     = 4'd8,
                      S_POP       = 4'd9,
                      S_POP_WAIT  = 4'd10,
-                     S_DONE      = 4'd11;
+                     S_DONE      = 4'd11,
+                     S_CHECK     = 4'd12;  // invalid ray? then a miss without traversal
     reg [3:0] state_q;
 
     // ---------------------------------------------------------------- ray registers
@@ -139,11 +147,12 @@ module rt_core #(
     wire [W-1:0] tmin_q    = ray_data_i[32*6 +: W];
     wire [31:0]  id_q      = ray_data_i[256 +: 32];
     wire         any_hit_q = ray_data_i[288];
+    wire [W-1:0] tmax_q    = ray_data_i[32*7 +: W];
     reg [W-1:0] inv_q [0:2];
     reg [W-1:0] tbest_q;
     reg         ray_start_q;            // first cycle of a ray
     // result
-    reg         hit_q, overflow_q;
+    reg         hit_q, overflow_q, invalid_q, budget_q;
     reg [W-1:0] res_t_q, res_u_q, res_v_q;
     reg [31:0]  res_prim_q;
     reg [15:0]  cnt_nodes_q, cnt_tris_q;
@@ -329,13 +338,34 @@ module rt_core #(
         end
     endgenerate
 
+    // ---------------------------------------------------------------- ray validity
+    // Invalid (a miss flagged HIT_FLAG_INVALID, no node visited): a NaN or infinite origin or
+    // direction component (exponent field all ones), a zero direction (every exponent field
+    // zero: DAZ reads subnormals as zero), a NaN bound, or tmax < tmin (u_cmp_pop compares
+    // tbest = tmax with tmin in S_CHECK).
+    // verilator lint_off UNUSEDSIGNAL
+    function nonfinite;
+        input [W-1:0] x;
+        nonfinite = &x[MAN_W +: EXP_W];
+    endfunction
+    function is_nan;
+        input [W-1:0] x;
+        is_nan = (&x[MAN_W +: EXP_W]) && (|x[MAN_W-1:0]);
+    endfunction
+    // verilator lint_on UNUSEDSIGNAL
+    wire d_zero    = ~|{d_q[0][MAN_W +: EXP_W], d_q[1][MAN_W +: EXP_W], d_q[2][MAN_W +: EXP_W]};
+    wire ray_bad_f = nonfinite(o_q[0]) || nonfinite(o_q[1]) || nonfinite(o_q[2])
+                  || nonfinite(d_q[0]) || nonfinite(d_q[1]) || nonfinite(d_q[2])
+                  || d_zero || is_nan(tmin_q) || is_nan(tmax_q);
+
     // ---------------------------------------------------------------- comparators
     wire tn1_lt_tn0, tbest_lt_entry;
+    wire [W-1:0] pop_cmp_b = (state_q == S_CHECK) ? tmin_q : stack_rd_q[W-1:0];
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_order (
         .a_i(box_tn_q[1]), .b_i(box_tn_q[0]), .lt_o(tn1_lt_tn0), .eq_o(), .unord_o()
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_pop (
-        .a_i(tbest_q), .b_i(stack_rd_q[W-1:0]), .lt_o(tbest_lt_entry), .eq_o(), .unord_o()
+        .a_i(tbest_q), .b_i(pop_cmp_b), .lt_o(tbest_lt_entry), .eq_o(), .unord_o()
     );
 
     // ---------------------------------------------------------------- meta decode
@@ -375,9 +405,12 @@ module rt_core #(
     wire tri_req_fire  = tri_req_valid_o && tri_req_ready_i;
 
     // ---------------------------------------------------------------- control
+    localparam [15:0] BUDGET_16 = STEP_BUDGET[15:0];
+    wire at_budget = (cnt_nodes_q == BUDGET_16);   // the next fetch would exceed the budget
+    wire ray_bad   = ray_bad_f || tbest_lt_entry;   // in S_CHECK: tmax < tmin
     always @(posedge clk) begin
         if (rst) ray_start_q <= 1'b0;
-        else     ray_start_q <= (state_q == S_IDLE) && ray_valid_i;
+        else     ray_start_q <= (state_q == S_CHECK) && !ray_bad;
     end
 
     always @(posedge clk) begin
@@ -391,9 +424,11 @@ module rt_core #(
             case (state_q)
                 S_IDLE: begin
                     if (ray_valid_i) begin
-                        tbest_q     <= ray_data_i[32*7 +: W];
+                        tbest_q     <= tmax_q;
                         hit_q       <= 1'b0;
                         overflow_q  <= 1'b0;
+                        invalid_q   <= 1'b0;
+                        budget_q    <= 1'b0;
                         res_t_q     <= POS_INF;
                         res_u_q     <= {W{1'b0}};
                         res_v_q     <= {W{1'b0}};
@@ -406,8 +441,12 @@ module rt_core #(
                         node_q      <= {IDX_W{1'b0}};
                         req_cnt_q   <= 4'd0;
                         resp_cnt_q  <= 4'd0;
-                        state_q     <= S_SETUP;
+                        state_q     <= S_CHECK;
                     end
+                end
+                S_CHECK: begin
+                    invalid_q <= ray_bad;
+                    state_q   <= ray_bad ? S_DONE : S_SETUP;
                 end
                 S_SETUP: begin
                     if (div_issue && div_in_ready) div_busy_q <= 1'b1;
@@ -425,7 +464,7 @@ module rt_core #(
                         state_q    <= S_FETCH;
                         req_cnt_q  <= 4'd0;
                         resp_cnt_q <= 4'd0;
-                        if (cnt_nodes_q != 16'hFFFF) cnt_nodes_q <= cnt_nodes_q + 16'd1;
+                        cnt_nodes_q <= 16'd1;
                     end
                 end
                 S_FETCH: begin
@@ -509,8 +548,9 @@ module rt_core #(
                         node_q     <= in_near ? m_near[IDX_W-1:0] : m_far[IDX_W-1:0];
                         req_cnt_q  <= 4'd0;
                         resp_cnt_q <= 4'd0;
-                        state_q    <= S_FETCH;
-                        if (cnt_nodes_q != 16'hFFFF) cnt_nodes_q <= cnt_nodes_q + 16'd1;
+                        state_q    <= at_budget ? S_DONE : S_FETCH;
+                        budget_q   <= at_budget;
+                        if (!at_budget) cnt_nodes_q <= cnt_nodes_q + 16'd1;
                         if (in_near && in_far) begin
                             if (sp_q == STACK_DEPTH[SP_W-1:0]) overflow_q <= 1'b1;
                             else sp_q <= sp_q + {{(SP_W-1){1'b0}}, 1'b1};
@@ -534,8 +574,9 @@ module rt_core #(
                         node_q     <= stack_rd_q[W +: IDX_W];
                         req_cnt_q  <= 4'd0;
                         resp_cnt_q <= 4'd0;
-                        state_q    <= S_FETCH;
-                        if (cnt_nodes_q != 16'hFFFF) cnt_nodes_q <= cnt_nodes_q + 16'd1;
+                        state_q    <= at_budget ? S_DONE : S_FETCH;
+                        budget_q   <= at_budget;
+                        if (!at_budget) cnt_nodes_q <= cnt_nodes_q + 16'd1;
                     end
                 end
                 default: begin // S_DONE
@@ -577,8 +618,9 @@ module rt_core #(
             assign v32 = res_v_q;
         end
     endgenerate
-    assign hit_data_o   = {cnt_tris_q, cnt_nodes_q, res_prim_q, v32, u32, t32,
-                           6'd0, overflow_q, hit_q, id_q};
+    wire [7:0] res_flags = (hit_q ? HIT_FLAG_HIT : 8'd0) | (overflow_q ? HIT_FLAG_OVERFLOW : 8'd0)
+                         | (invalid_q ? HIT_FLAG_INVALID : 8'd0) | (budget_q ? HIT_FLAG_BUDGET : 8'd0);
+    assign hit_data_o   = {cnt_tris_q, cnt_nodes_q, res_prim_q, v32, u32, t32, res_flags, id_q};
     assign busy_o       = (state_q != S_IDLE);
     assign node_visit_o = node_req_fire && (req_cnt_q == 4'd0) && (state_q == S_FETCH);
     assign tri_test_o   = tri_req_fire && (req_cnt_q == 4'd0);

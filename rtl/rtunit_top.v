@@ -202,7 +202,9 @@ module rtunit_top #(
     rt_core #(
         .EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NODE_AW), .TRI_AW(TRI_AW),
         .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-        .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF), .QBOX(QBOX)
+        .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF), .QBOX(QBOX),
+        // a well-formed BVH visits each record at most once: the node memory bounds the steps
+        .STEP_BUDGET(NODE_REC_CAP < 65535 ? NODE_REC_CAP : 65535)
     ) u_core (
         .clk(clk), .rst(rst),
         .ray_valid_i(rq_valid), .ray_ready_o(rq_ready), .ray_data_i(rq_data),

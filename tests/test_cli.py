@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from rtunit import golden
+from rtunit import config as cfg, golden
 from rtunit import protocol as P
 from rtunit.bvh import scene_words
 from rtunit.camera import frame_mesh, random_rays
@@ -64,10 +64,11 @@ def save_rays(tmp_path, rays, name="rays.npy"):
     return p
 
 
-def expected(mesh, rays, any_hit=False):
-    packed = scene_words(mesh, FP32)
+def expected(mesh, rays, any_hit=False, intersector="mt"):
+    packed = scene_words(mesh, FP32, intersector=intersector)
     recs = golden.rays_to_words(rays, FP32, any_hit=any_hit)
-    return golden.hits_from_words(golden.trace(packed.node_words, packed.tri_words, recs, FP32))
+    return golden.hits_from_words(golden.trace(packed.node_words, packed.tri_words, recs, FP32,
+                                               intersector=intersector))
 
 
 # ------------------------------------------------------------------------------ error paths
@@ -268,7 +269,33 @@ def test_golden_mode_needs_no_device(tmp_path, capsys):
     out = tmp_path / "g.npz"
     code, _, err = run(capsys, "trace", "cube", "--rays", path, "--out", out, "--golden")
     assert code == 0, err
-    np.testing.assert_array_equal(np.load(out)["t"], expected(mesh, rays)["t"])
+    isect = cfg.precision(cfg.board("sim").precision).intersector     # the default board's
+    assert isect == "watertight"
+    np.testing.assert_array_equal(np.load(out)["t"], expected(mesh, rays, intersector=isect)["t"])
+
+
+def test_invalid_rays_counted_flagged_and_refused_with_strict(tmp_path, capsys):
+    """Invalid rays: one warning line naming them, misses flagged INVALID in the .npz, counted
+    in the summary; --strict refuses them before tracing and writes nothing."""
+    rays = random_rays(builtin("cube"), 10, seed=3)
+    rays[2, 0] = np.nan                         # NaN origin
+    rays[5, 3:6] = 0.0                          # zero direction
+    rays[7, 6:8] = (5.0, 1.0)                   # tmin > tmax
+    path = save_rays(tmp_path, rays)
+    out = tmp_path / "g.npz"
+    code, _, err = run(capsys, "trace", "cube", "--rays", path, "--out", out, "--golden")
+    assert code == 0, err
+    assert "3 invalid rays" in err and ": 2, 5, 7" in err
+    assert "flags: 3 invalid, 0 overflow, 0 budget" in err
+    got = np.load(out)
+    inv = (got["flags"] & P.SPEC["hit_flags"]["INVALID"]) != 0
+    assert inv.tolist() == [i in (2, 5, 7) for i in range(10)]
+    assert not got["hit"][inv].any() and (got["nodes"][inv] == 0).all()
+    out2 = tmp_path / "s.npz"
+    code, _, err = run(capsys, "trace", "cube", "--rays", path, "--out", out2, "--golden",
+                       "--strict")
+    assert_one_line_error(code, err, "--strict: 3 invalid rays")
+    assert not out2.exists()
 
 
 def test_sim_unknown_board_is_usage_error(capsys):

@@ -109,9 +109,31 @@ def directed_rays(m) -> np.ndarray:
         d = v - (c - 2 * ext)
         rays.append([*(c - 2 * ext), *d, 0.0, np.inf])        # through an edge midpoint
     rays.append([*c, 0.0, 0.0, 0.0, 0.0, np.inf])             # zero direction
-    rays.append([*c, 1e-30, 1.0, 1e-30, 0.0, np.inf])         # subnormal components
+    rays.append([*c, 1e-30, 1.0, 1e-30, 0.0, np.inf])         # tiny (normal) components
     rays.append([*(c + 2 * ext), -1.0, -1.0, -1.0, 0.0, np.inf])
+    rays.append([*(c + 2 * ext), -1.0, -1.0, -1.0, -10.0, np.inf])    # negative tmin
+    rays.append([*(c - 2 * ext), 1.0, 1.0, 1.0, -1e3, -1.0])          # interval behind
+    rays.append([*c, np.nan, 1.0, 0.0, 0.0, np.inf])                  # invalid: NaN direction
+    rays.append([np.inf, *c[1:], 1.0, 0.0, 0.0, 0.0, np.inf])         # invalid: inf origin
+    rays.append([*c, 1.0, 0.0, 0.0, 2.0, 1.0])                        # invalid: tmin > tmax
+    rays.append([*c, 1.0, 0.0, 0.0, 0.0, np.nan])                     # invalid: NaN tmax
     return np.array(rays, dtype=np.float64)
+
+
+def with_subnormals(recs: np.ndarray, fmt) -> np.ndarray:
+    """Extra copies of the first rays with true subnormal bit patterns in their direction
+    components (rays_to_words flushes subnormals, so they are written as bits): the core reads
+    them as zero of their sign (DAZ), and an all-subnormal direction is a zero direction."""
+    sub = recs[:8].copy()
+    tiny = np.uint32(1 << (fmt.man_w - 1))                  # exponent field 0, fraction != 0
+    sign = np.uint32(1 << (fmt.width - 1))
+    sub["dx"][0::2] = tiny
+    sub["dy"][1::2] = tiny | sign
+    sub["dx"][:2] = tiny
+    sub["dy"][:2] = tiny | sign
+    sub["dz"][:2] = tiny
+    sub["id"] += len(recs)
+    return np.concatenate([recs, sub])
 
 
 @pytest.mark.parametrize("scene", ["sphere", "random", "cube"])
@@ -119,7 +141,7 @@ def test_core_matches_golden_builtin(tmp_path, scene):
     m = meshmod.builtin(scene)
     packed = scene_words(m, FP32)
     rays = np.concatenate([camera.random_rays(m, 1500, seed=7), directed_rays(m)])
-    recs = golden.rays_to_words(rays, FP32)
+    recs = with_subnormals(golden.rays_to_words(rays, FP32), FP32)
     recs["flags"][::5] = P.RAY_ANY_HIT
     want = golden.trace(packed.node_words, packed.tri_words, recs, FP32)
     got, counters = run_core(tmp_path, packed, recs, seed=3, idle=30, bp=30, mem=20)
@@ -127,6 +149,39 @@ def test_core_matches_golden_builtin(tmp_path, scene):
     assert counters["visits"] == int(want["nodes"].sum())
     assert counters["tests"] == int(want["tris"].sum())
     assert want["flags"].astype(bool).any() and not want["flags"].astype(bool).all()
+    invalid = (want["flags"] & P.SPEC["hit_flags"]["INVALID"]) != 0
+    assert invalid.sum() == 7 and (want["nodes"][invalid] == 0).all()   # 5 directed + 2 subnormal
+
+
+def self_pointing_scene(fmt):
+    """A malformed one-record scene: record 0's child 0 is an inner node pointing back at
+    record 0 (a box around everything), child 1 empty. A ray that enters it loops forever
+    without a step budget."""
+    from types import SimpleNamespace
+
+    words = np.zeros(P.NODE_WORDS, dtype=np.uint32)
+    big = fmt.from_float(np.array([-1e3, 1e3] * 3)).astype(np.uint32)
+    words[0:6] = big
+    words[6:12] = fmt.from_float(np.array([np.inf, -np.inf] * 3)).astype(np.uint32)
+    words[12] = 0                                   # inner, child record 0
+    words[13] = P.META_LEAF                         # empty leaf
+    tris = np.zeros(P.TRI_WORDS, dtype=np.uint32)
+    return SimpleNamespace(node_words=words, tri_words=tris)
+
+
+def test_core_step_budget_ends_a_cycle(tmp_path):
+    """A self-pointing node ends every ray that enters it with the BUDGET flag after exactly
+    STEP_BUDGET node visits; the core goes on with the next ray (bit for bit with golden)."""
+    packed = self_pointing_scene(FP32)
+    rays = np.array([[0, 0, -10, 0, 0, 1, 0, np.inf], [0, 0, -2e3, 1, 0, 0, 0, np.inf],
+                     [0, 0, -10, 0, 0, 1, 0, np.inf]], dtype=np.float64)
+    recs = golden.rays_to_words(rays, FP32)
+    want = golden.trace(packed.node_words, packed.tri_words, recs, FP32, step_budget=40)
+    got, _ = run_core(tmp_path, packed, recs, params={"STEP_BUDGET": 40})
+    assert_same(got, want)
+    budget = (got["flags"] & P.SPEC["hit_flags"]["BUDGET"]) != 0
+    assert budget.tolist() == [True, False, True]
+    assert got["nodes"].tolist() == [40, 1, 40]
 
 
 def test_core_stack_depth_and_pipeline_params(tmp_path):

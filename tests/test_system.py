@@ -39,6 +39,7 @@ pytestmark = pytest.mark.skipif(not TOP.exists(),
 BOARD = config.BOARDS["sim"]
 PREC = config.precision(BOARD.precision)
 FMT = PREC.fmt
+ISECT = PREC.intersector            # the board's own (watertight on sim)
 RTUNIT = [sys.executable, "-m", "rtunit"]
 
 
@@ -71,7 +72,7 @@ def dev(sim):
 
 def upload(dev, mesh):
     info = dev.info()
-    packed = scene_words(mesh, FMT, stack_depth=info.stack_depth)
+    packed = scene_words(mesh, FMT, stack_depth=info.stack_depth, intersector=ISECT)
     dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
     return packed
 
@@ -161,7 +162,7 @@ def test_trace_bit_exact_with_golden(dev, sim, scene):
     recs["flags"][any_hit] = P.RAY_ANY_HIT
     hits, st = traced(dev, sim, recs, f"{scene} ({packed.n_tris} tris)")
     want = golden.trace(packed.node_words, packed.tri_words, recs, FMT,
-                        stack_depth=dev.last_info.stack_depth)
+                        stack_depth=dev.last_info.stack_depth, intersector=ISECT)
     assert_bit_exact(hits, want)
     hit = (hits["flags"] & P.HIT_FLAG) != 0
     assert 0.1 * len(recs) < hit.sum() < len(recs)           # the rays test something
@@ -196,7 +197,7 @@ def test_scene_too_big_is_rejected(dev, sim):
     packed = upload(dev, mesh)
     recs = golden.rays_to_words(random_rays(mesh, 50, seed=5), FMT)
     assert_bit_exact(dev.trace(recs), golden.trace(packed.node_words, packed.tri_words, recs,
-                                                   FMT))
+                                                   FMT, intersector=ISECT))
 
 
 def test_cli_against_simulated_board(binary, tmp_path):
@@ -227,9 +228,10 @@ def test_cli_against_simulated_board(binary, tmp_path):
     assert "cycles" in err
     mesh = builtin("sphere:2")
     rays = frame_mesh(mesh, aspect=32 / 24).rays(32, 24)
-    packed = scene_words(mesh, FMT)
+    packed = scene_words(mesh, FMT, intersector=ISECT)
     res = golden.hits_from_words(golden.trace(packed.node_words, packed.tri_words,
-                                              golden.rays_to_words(rays, FMT), FMT), FMT)
+                                              golden.rays_to_words(rays, FMT), FMT,
+                                              intersector=ISECT), FMT)
     np.testing.assert_array_equal(np.asarray(Image.open(out)),
                                   normal_image(res["hit"], res["prim"], mesh, 32, 24))
 
@@ -243,10 +245,11 @@ def test_cli_against_simulated_board(binary, tmp_path):
     assert r.returncode == 0, r.stderr
     assert "started simulated board" in r.stderr and "M cycles/s" in r.stderr
     got = np.load(tmp_path / "h.npz")
-    packed = scene_words(builtin("cube"), FMT)
+    packed = scene_words(builtin("cube"), FMT, intersector=ISECT)
     want = golden.hits_from_words(golden.trace(
         packed.node_words, packed.tri_words,
-        golden.rays_to_words(rays.astype(np.float32).astype(np.float64), FMT), FMT), FMT)
+        golden.rays_to_words(rays.astype(np.float32).astype(np.float64), FMT), FMT,
+        intersector=ISECT), FMT)
     for k in ("hit", "t", "u", "v", "prim"):
         np.testing.assert_array_equal(got[k], want[k], err_msg=k)
 
@@ -275,7 +278,8 @@ def test_bunny_render_matches_embree(dev, sim, bunny_path, tmp_path):
     assert same_mask >= 0.999
     assert same_prim >= 0.995
     # and the device is exactly the golden model on a real mesh
-    assert_bit_exact(hits, golden.trace(packed.node_words, packed.tri_words, recs, FMT))
+    assert_bit_exact(hits, golden.trace(packed.node_words, packed.tri_words, recs, FMT,
+                                        intersector=ISECT))
     img = normal_image(res["hit"], res["prim"], mesh, w, h)
     assert np.all(img[~res["hit"].reshape(h, w)] == 0)
 
@@ -296,13 +300,14 @@ def test_board_models_are_the_boards(board_name):
         assert (info.exp_w, info.man_w, info.name) == (prec.exp_w, prec.man_w, prec.device_name)
         mesh = builtin("sphere:2")                      # fits the smallest board
         m, rays = mesh.device_frame(random_rays(mesh, 120, seed=21), prec.exp_w)
-        packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth)
+        packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
+                             intersector=prec.intersector)
         d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
         recs = golden.rays_to_words(rays, prec.fmt)
         recs["flags"][::6] = P.RAY_ANY_HIT
         got = d.trace(recs)
         want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
-                            stack_depth=info.stack_depth)
+                            stack_depth=info.stack_depth, intersector=prec.intersector)
         for k in P.HIT_DTYPE.names:
             assert np.array_equal(got[k], want[k]), k
         assert (want["flags"] & P.HIT_FLAG).any()

@@ -519,8 +519,8 @@ def report(out: Path, build: Path = BUILD, measure: bool = True) -> str:
             f"{s['fmax_mhz']:.1f} MHz" if s.get("fmax_mhz") else "-",
             f"{b.baud:,} ({b.clks_per_bit} clk/bit)",
             f"{b.tri_cap:,} tris<br>{b.node_cap:,} nodes<br>{f.mem}",
-            f"{b.precision} ({config.PRECISIONS[b.precision].exp_w},"
-            f"{config.PRECISIONS[b.precision].man_w})",
+            f"{b.precision} ({config.precision(b.precision).exp_w},"
+            f"{config.precision(b.precision).man_w})",
             f"{cpr:,.0f}<br>({m['tris']:,} tris{'' if m['tris'] == m['full_tris'] else ', decimated'})",
             f"{b.clock_hz / cpr:,.0f}",
             f"{link_rays_per_second(b):,.0f}<br>(sim: {b.clock_hz / m['link_cycles_per_ray']:,.0f})",

@@ -693,6 +693,82 @@ def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
                        bvh=bvh, intersector=intersector, quantized=quantized)
 
 
+def validate_scene(node_words, n_records: int, n_tris: int, node_capacity: int | None = None,
+                   tri_capacity: int | None = None) -> None:
+    """Check a packed scene before it is uploaded, so a malformed one cannot mislead the core.
+
+    Checks (vectorized over the meta words): the counts are within the capacities; every inner
+    child points at a record ``1 .. n_records-1`` (never the root), every record is the child
+    of at most one parent, and the records reachable from the root form a tree (so no cycle
+    can be entered: each record is reached once at most); every leaf's triangles
+    ``first .. first+count-1`` exist. A scene this accepts visits each record at most once per
+    ray, within rt_core's step budget.
+
+    Parameters
+    ----------
+    node_words : (n_records * NODE_WORDS,) or (QHEADER_WORDS + n_records * QNODE_WORDS,) uint32
+        Float or quantized (q16) node memory image.
+    n_records, n_tris : int
+        The counts the scene will be declared with.
+    node_capacity, tri_capacity : int, optional
+        The device's capacities (INFO); not checked when None.
+
+    Raises
+    ------
+    BVHError
+        One line naming the first offending record.
+    """
+    from .protocol import QHEADER_WORDS, QNODE_WORDS
+
+    nodes = np.asarray(node_words, dtype=np.uint32).reshape(-1)
+    n_records, n_tris = int(n_records), int(n_tris)
+    if n_records < 1:
+        raise BVHError("a scene needs at least one node record")
+    if node_capacity is not None and n_records > node_capacity:
+        raise BVHError(f"{n_records} node records exceed the device's {node_capacity}")
+    if tri_capacity is not None and n_tris > tri_capacity:
+        raise BVHError(f"{n_tris} triangles exceed the device's {tri_capacity}")
+    if nodes.size == n_records * NODE_WORDS:
+        meta = nodes.reshape(n_records, NODE_WORDS)[:, 12:14]
+    elif nodes.size == QHEADER_WORDS + n_records * QNODE_WORDS:
+        meta = nodes[QHEADER_WORDS:].reshape(n_records, QNODE_WORDS)[:, 6:8]
+    else:
+        raise BVHError(f"{nodes.size} node words do not hold {n_records} records")
+    meta = meta.astype(np.int64)
+    leaf = (meta & META_LEAF) != 0
+    idx = meta & META_INDEX_MASK
+    count = (meta >> META_COUNT_LSB) & META_COUNT_MAX
+    bad_leaf = leaf & (count > 0) & (idx + count > n_tris)
+    if bad_leaf.any():
+        r = int(np.nonzero(bad_leaf.any(axis=1))[0][0])
+        raise BVHError(f"node record {r}: a leaf's triangles lie beyond the {n_tris} declared")
+    inner = ~leaf
+    bad_ptr = inner & ((idx < 1) | (idx >= n_records))
+    if bad_ptr.any():
+        r = int(np.nonzero(bad_ptr.any(axis=1))[0][0])
+        raise BVHError(f"node record {r}: a child points at record "
+                       f"{int(idx[r][bad_ptr[r]][0])} (valid: 1..{n_records - 1}; the root "
+                       f"is never a child)")
+    children = idx[inner]
+    parents = np.bincount(children, minlength=n_records)
+    if (parents > 1).any():
+        r = int(np.nonzero(parents > 1)[0][0])
+        raise BVHError(f"node record {r} is the child of {int(parents[r])} records (a BVH is a "
+                       f"tree)")
+    # every record has at most one parent and the root none: walking from the root reaches
+    # each record once, level by level; a record left over is on a cycle of its own
+    seen = np.zeros(n_records, dtype=bool)
+    frontier = np.array([0])
+    while len(frontier):
+        seen[frontier] = True
+        kids = np.where(inner[frontier], idx[frontier], -1).reshape(-1)
+        frontier = kids[kids >= 0]
+    if not seen.all():
+        r = int(np.nonzero(~seen)[0][0])
+        raise BVHError(f"node record {r} is not reachable from the root (a cycle or a detached "
+                       f"record)")
+
+
 def main(argv: list[str] | None = None) -> int:
     """``python -m rtunit.bvh SCENE... [--max-leaf N] [--bins N] [--stack-depth N]``.
 

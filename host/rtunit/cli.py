@@ -137,7 +137,7 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
         ``sim`` (the simulator's own stats, when one was started).
     """
     from . import golden
-    from .bvh import scene_words
+    from .bvh import scene_words, validate_scene
     from .progress import Progress
 
     report = {"rays": len(rays)}
@@ -147,6 +147,7 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
         fmt = prec.fmt
         mesh, rays = mesh.device_frame(rays, fmt.exp_w)
         recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
+        _check_rays(args, recs, fmt)
         packed = scene_words(mesh, fmt, intersector=prec.intersector, quantized=prec.quantized)
         hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
                             intersector=prec.intersector, quantized=prec.quantized)
@@ -158,8 +159,11 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
             mesh, rays = mesh.device_frame(rays, fmt.exp_w)
             recs = golden.rays_to_words(rays, fmt, any_hit=any_hit)
             _check_format(info, prec)
+            _check_rays(args, recs, fmt)
             packed = scene_words(mesh, fmt, stack_depth=info.stack_depth,
                                  intersector=prec.intersector, quantized=prec.quantized)
+            validate_scene(packed.node_words, packed.n_records, packed.n_tris,
+                           info.node_capacity, info.tri_capacity)
             with Progress(len(packed.node_words) + len(packed.tri_words), "upload words") as bar:
                 dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris,
                            progress=bar)
@@ -178,11 +182,23 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
     return golden.hits_from_words(hits, fmt), report
 
 
+def _check_rays(args, recs, fmt) -> None:
+    """Name the rays the device will answer INVALID in one line; ``--strict`` refuses them."""
+    from .rays import describe_invalid, validate_rays
+
+    bad = validate_rays(recs, fmt)
+    if bad.any():
+        if getattr(args, "strict", False):
+            raise CliError(f"--strict: {describe_invalid(bad)}")
+        _eprint(f"rtunit: warning: {describe_invalid(bad)}; they return misses flagged invalid")
+
+
 def summary(res: dict, rep: dict) -> str:
     """One line describing a trace: counts, device cycles in board time, wall time."""
     n = rep["rays"]
     s = (f"{n} rays, {int(res['hit'].sum())} hits; {rep['n_tris']} triangles, "
-         f"{rep['n_records']} node records (BVH {rep['build_s']:.2f} s)")
+         f"{rep['n_records']} node records (BVH {rep['build_s']:.2f} s); flags: "
+         + ", ".join(f"{int(res[k].sum())} {k}" for k in ("invalid", "overflow", "budget")))
     st = rep.get("stats")
     if st and n:
         hz = rep["clock_hz"]
@@ -213,8 +229,8 @@ def _atomic_write(path: Path, write) -> None:
 
 
 def save_hits(path: Path, res: dict) -> None:
-    """Write a trace result as .npz (hit, t, u, v, prim, nodes, tris), atomically."""
-    arrays = {k: res[k] for k in ("hit", "t", "u", "v", "prim", "nodes", "tris")}
+    """Write a trace result as .npz (hit, t, u, v, prim, nodes, tris, flags), atomically."""
+    arrays = {k: res[k] for k in ("hit", "t", "u", "v", "prim", "nodes", "tris", "flags")}
     _atomic_write(Path(path), lambda fh: np.savez(fh, **arrays))
 
 
@@ -381,8 +397,12 @@ def _parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("trace", help="trace rays from an .npy file against a mesh")
     sp.add_argument("mesh", help="mesh file (OBJ, PLY, STL, GLB) or built-in scene name")
     sp.add_argument("--rays", required=True, help="(N, 8) float array: ox oy oz dx dy dz tmin tmax")
-    sp.add_argument("--out", required=True, help="output .npz (hit, t, u, v, prim, nodes, tris)")
+    sp.add_argument("--out", required=True,
+                    help="output .npz (hit, t, u, v, prim, nodes, tris, flags)")
     sp.add_argument("--any-hit", action="store_true", help="stop each ray at its first hit")
+    sp.add_argument("--strict", action="store_true",
+                    help="refuse invalid rays (NaN/inf, zero direction, tmax < tmin) instead "
+                         "of tracing them as misses flagged invalid")
     device_opts(sp)
     sp.set_defaults(func=cmd_trace)
 

@@ -4,7 +4,10 @@ One name selects the same thing everywhere: the RTL parameters a board top or th
 built with, the golden model's float format, and what ``rtunit sim --board NAME`` models.
 
 ``PRECISIONS`` maps a ``--precision`` name to its float format; ``BOARDS`` maps a ``--board``
-name to its clock, baud rate, memory capacity, queue depths and default precision.
+name to its clock, baud rate, memory capacity, queue depths and default configuration:
+watertight fp32 on the simulated board and every ULX3S (no holes through shared edges and
+vertices, docs/numerics.md), Moller-Trumbore fp20 on the iCEBreaker (the watertight
+intersector does not fit the UP5K).
 """
 
 from __future__ import annotations
@@ -76,7 +79,7 @@ class Board:
     baud: int
     node_cap: int          # node records the node memory holds
     tri_cap: int           # triangle records the triangle memory holds
-    precision: str = "fp32"
+    precision: str = "fp32-watertight"   # config.precision name, intersector included
     ray_queue: int = 32
     ray_fifo: int = 1      # 0: no ray queue, outstanding rays wait in the RX FIFO (saves EBR)
     tri_rf: int = 0        # 1: rt_tri's register file in block RAM (saves LUTs, +1 cycle/op)
@@ -91,6 +94,12 @@ class Board:
         if not p.quantized:
             return self.node_cap
         return (self.node_cap * NODE_WORDS - _protocol.QHEADER_WORDS) // _protocol.QNODE_WORDS
+
+    def step_budget(self, precision: str | None = None) -> int:
+        """Node records one ray may visit before it ends with the BUDGET flag (rt_core
+        STEP_BUDGET, which rtunit_top sets from the node capacity): a well-formed BVH visits
+        each record at most once, so only a malformed (cyclic) scene reaches it."""
+        return min(self.node_records(precision), 0xFFFF)
 
     @property
     def clks_per_bit(self) -> int:

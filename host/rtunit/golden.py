@@ -69,7 +69,9 @@ def hits_from_words(hits: np.ndarray, fmt: FloatFormat = FP32) -> dict:
     Returns
     -------
     dict with ``hit`` (N,) bool, ``t``/``u``/``v`` (N,) float32 (t = inf on a miss),
-    ``prim`` (N,) int64 (-1 on a miss), ``nodes``/``tris`` (N,) int64, ``overflow`` (N,) bool.
+    ``prim`` (N,) int64 (-1 on a miss), ``nodes``/``tris`` (N,) int64, ``flags`` (N,) uint8
+    (the [hit_flags] bits of fw/protocol.toml) and ``overflow``, ``invalid``, ``budget`` (N,)
+    bool (its bits decoded).
     """
     hit = (hits["flags"] & P.HIT_FLAG) != 0
     res = {"hit": hit}
@@ -79,8 +81,22 @@ def hits_from_words(hits: np.ndarray, fmt: FloatFormat = FP32) -> dict:
     res["prim"] = np.where(hit, hits["prim"].astype(np.int64), -1)
     res["nodes"] = hits["nodes"].astype(np.int64)
     res["tris"] = hits["tris"].astype(np.int64)
-    res["overflow"] = (hits["flags"] & P.SPEC["hit_flags"]["OVERFLOW"]) != 0
+    res["flags"] = hits["flags"].astype(np.uint8)
+    for name in ("overflow", "invalid", "budget"):
+        res[name] = (hits["flags"] & P.SPEC["hit_flags"][name.upper()]) != 0
     return res
+
+
+def ray_fields(rays: np.ndarray):
+    """The bit patterns of RAY_DTYPE records as arrays.
+
+    Returns
+    -------
+    o, d : (N, 3) uint64; tmin, tmax : (N,) uint64
+    """
+    g = lambda k: rays[k].astype(U64)  # noqa: E731
+    return (np.stack([g("ox"), g("oy"), g("oz")], axis=1),
+            np.stack([g("dx"), g("dy"), g("dz")], axis=1), g("tmin"), g("tmax"))
 
 
 class _Ray:
@@ -92,7 +108,8 @@ INTERSECTORS = ("mt", "watertight")
 
 def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
           fmt: FloatFormat = FP32, stack_depth: int = 32, intersector: str = "mt",
-          widen_boxes: bool = True, quantized: bool = False) -> np.ndarray:
+          widen_boxes: bool = True, quantized: bool = False,
+          step_budget: int = 65535) -> np.ndarray:
     """Trace rays exactly as rt_core does.
 
     Parameters
@@ -116,6 +133,10 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
         Multiply box exit distances by :func:`box_widen` (what the RTL does). ``False`` runs
         the plain, non-conservative slab test; it exists only to measure what the widening
         buys and matches no RTL configuration.
+    step_budget : int
+        Node records one ray may visit (rt_core STEP_BUDGET; ``rtunit_top`` sets it to the
+        node capacity, at most 65535): a ray that would visit one more ends with the BUDGET
+        flag and the closest hit found so far.
 
     Returns
     -------
@@ -131,18 +152,16 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     nodes_mem = np.asarray(node_words, dtype=np.uint32).reshape(-1, P.NODE_WORDS).astype(U64)
     tris_mem = np.asarray(tri_words, dtype=np.uint32).reshape(-1, P.TRI_WORDS).astype(U64)
     n = len(rays)
-    g = lambda k: rays[k].astype(U64)  # noqa: E731
-    o = np.stack([g("ox"), g("oy"), g("oz")], axis=1)
-    d = np.stack([g("dx"), g("dy"), g("dz")], axis=1)
-    tmin = g("tmin")
-    tbest = g("tmax").copy()
+    o, d, tmin, tbest = ray_fields(rays)
     any_hit = (rays["flags"].astype(np.int64) & P.RAY_ANY_HIT) != 0
+    invalid = invalid_rays(f, o, d, tmin, tbest)
     one = U64(f.one)
     inv = f.div(np.full((n, 3), one, dtype=U64), d)
     shear = shear_setup(f, d) if intersector == "watertight" else None
 
     hit = np.zeros(n, dtype=bool)
     overflow = np.zeros(n, dtype=bool)
+    budget = np.zeros(n, dtype=bool)
     res_t = np.zeros(n, dtype=U64)
     res_u = np.zeros(n, dtype=U64)
     res_v = np.zeros(n, dtype=U64)
@@ -153,12 +172,18 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     stack_tn = np.zeros((n, stack_depth), dtype=U64)
     sp = np.zeros(n, dtype=np.int64)
     node = np.zeros(n, dtype=np.int64)
-    active = np.ones(n, dtype=bool)
+    active = ~invalid
     leaf_bit = U64(P.META_LEAF)
     idx_mask = U64(P.META_INDEX_MASK)
 
     while active.any():
         a = np.nonzero(active)[0]
+        over = cnt_nodes[a] >= step_budget          # the next fetch would exceed the budget
+        budget[a[over]] = True
+        active[a[over]] = False
+        a = a[~over]
+        if len(a) == 0:
+            break
         rec = nodes_mem[node[a]]                      # (A, 14)
         cnt_nodes[a] += 1
         tn_c, box_c = box_test(f, rec, o[a], inv[a], tmin[a], tbest[a], widen=widen_boxes)
@@ -236,7 +261,9 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
 
     out = np.zeros(n, dtype=P.HIT_DTYPE)
     out["id"] = rays["id"]
-    out["flags"] = np.where(hit, P.HIT_FLAG, 0) | np.where(overflow, P.SPEC["hit_flags"]["OVERFLOW"], 0)
+    hf = P.SPEC["hit_flags"]
+    out["flags"] = (np.where(hit, P.HIT_FLAG, 0) | np.where(overflow, hf["OVERFLOW"], 0)
+                    | np.where(invalid, hf["INVALID"], 0) | np.where(budget, hf["BUDGET"], 0))
     out["t"] = np.where(hit, res_t, U64(f.pos_inf)).astype(np.uint32)
     out["u"] = np.where(hit, res_u, 0).astype(np.uint32)
     out["v"] = np.where(hit, res_v, 0).astype(np.uint32)
@@ -244,6 +271,31 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
     out["nodes"] = np.minimum(cnt_nodes, 0xFFFF)
     out["tris"] = np.minimum(cnt_tris, 0xFFFF)
     return out
+
+
+def invalid_rays(f: FloatFormat, o: np.ndarray, d: np.ndarray, tmin: np.ndarray,
+                 tmax: np.ndarray) -> np.ndarray:
+    """Rays rt_core answers with an INVALID miss without traversing (its S_CHECK state).
+
+    Invalid: a NaN or infinite origin or direction component, a zero direction (every
+    exponent field zero: subnormals read as zero), a NaN ``tmin``/``tmax``, or
+    ``tmax < tmin`` (ordered compare).
+
+    Parameters
+    ----------
+    o, d : (N, 3) uint64
+        Origin and direction bit patterns.
+    tmin, tmax : (N,) uint64
+
+    Returns
+    -------
+    (N,) bool
+    """
+    emax = U64((1 << f.exp_w) - 1)
+    exp = lambda x: (np.asarray(x, dtype=U64) >> U64(f.man_w)) & emax  # noqa: E731
+    nonfinite = (exp(o) == emax).any(axis=1) | (exp(d) == emax).any(axis=1)
+    d_zero = (exp(d) == 0).all(axis=1)
+    return nonfinite | d_zero | f.is_nan(tmin) | f.is_nan(tmax) | f.lt(tmax, tmin)
 
 
 def box_widen(f: FloatFormat) -> int:
@@ -257,6 +309,18 @@ def box_widen(f: FloatFormat) -> int:
     if f.man_w < 3:
         raise ValueError("box widening needs man_w >= 3")
     return int(f.one) + 4
+
+
+def box_widen_lo(f: FloatFormat) -> int:
+    """Bit pattern of the widening constant for negative exit distances, ``1 - 7u``.
+
+    ``u = 2**-(man_w+1)`` is the spacing just below 1, and ``1 - 7u`` the largest value at or
+    below ``1 - 2*gamma(3) = 1 - 6u/(1-3u)``: a negative ``tf`` times it moves towards zero,
+    i.e. away from the entry, as ``tf * K`` does for a positive one.
+    """
+    if f.man_w < 3:
+        raise ValueError("box widening needs man_w >= 3")
+    return ((f.bias - 1) << f.man_w) | ((1 << f.man_w) - 7)
 
 
 def box_test(f: FloatFormat, rec: np.ndarray, o: np.ndarray, inv: np.ndarray,
@@ -273,7 +337,8 @@ def box_test(f: FloatFormat, rec: np.ndarray, o: np.ndarray, inv: np.ndarray,
         The interval the boxes are clipped to.
     widen : bool
         Conservative test (the RTL's): the exit distance ``tf`` is multiplied by
-        :func:`box_widen` before the comparison. ``False`` only for comparisons.
+        :func:`box_widen` (by :func:`box_widen_lo` when its sign bit is set) before the
+        comparison. ``False`` only for comparisons.
 
     Returns
     -------
@@ -282,7 +347,8 @@ def box_test(f: FloatFormat, rec: np.ndarray, o: np.ndarray, inv: np.ndarray,
     hit : tuple of two (M,) bool
         ``!(tf*K < tn)`` per child (a NaN interval end counts as a hit).
     """
-    kw = np.full(len(tmin), U64(box_widen(f)), dtype=U64)
+    kw, kw_lo = U64(box_widen(f)), U64(box_widen_lo(f))
+    sign = U64(1 << (f.width - 1))
     inv_neg = ((inv >> U64(f.width - 1)) & U64(1)) == 1
     tn_c, hit_c = [], []
     for c in range(2):
@@ -298,7 +364,7 @@ def box_test(f: FloatFormat, rec: np.ndarray, o: np.ndarray, inv: np.ndarray,
             tn = np.where(f.lt(tn, t0), t0, tn)
             tf = np.where(f.lt(t1, tf), t1, tf)
         if widen:
-            tf = f.mul(tf, kw)
+            tf = f.mul(tf, np.where((tf & sign) != 0, kw_lo, kw))
         hit_c.append(~f.lt(tf, tn))
         tn_c.append(tn)
     return tuple(tn_c), tuple(hit_c)

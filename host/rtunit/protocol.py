@@ -185,7 +185,8 @@ def _verilog_header() -> str:
     for k, v in MEM.items():
         lines.append(f"localparam [7:0] MEM_{k} = 8'd{v};")
     lines.append(f"localparam [7:0] RAY_FLAG_ANY_HIT = 8'h{RAY_ANY_HIT:02X};")
-    lines.append(f"localparam [7:0] HIT_FLAG_HIT = 8'h{HIT_FLAG:02X};")
+    for k, v in SPEC["hit_flags"].items():
+        lines.append(f"localparam [7:0] HIT_FLAG_{k} = 8'h{v:02X};")
     for rec, dt in (("RAY", RAY_DTYPE), ("HIT", HIT_DTYPE), ("INFO", INFO_DTYPE),
                     ("STATS", STATS_DTYPE), ("WRITE_HDR", WRITE_HDR_DTYPE), ("SCENE", SCENE_DTYPE)):
         lines.append(f"localparam integer {rec}_BYTES = {dt.itemsize};")

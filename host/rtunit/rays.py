@@ -10,10 +10,15 @@ Binder, *A Fast and Robust Method for Avoiding Self-Intersection* (Ray Tracing G
 a fixed number of units in the last place of each coordinate far from the origin, and a small
 absolute offset (relative to the scene's extent) near it, where ulps become tiny.
 
+It also holds the host's check of ray records (:func:`validate_rays`): the rays the device
+answers with an INVALID miss without traversing.
+
 Functions
 ---------
 spawn_origin(p, ng, precision="fp32", extent=None) -> (N, 3) float64
     Hit points pushed off their surfaces along the geometric normal.
+validate_rays(rays, precision="fp32") -> (N,) bool
+    Which rays the device will flag INVALID (NaN/inf, zero direction, bad interval).
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import config as _config
+from . import protocol as _protocol
 
 #: units in the last place of the device format moved per coordinate (Wächter & Binder's
 #: ``int_scale`` is 256 ulps of binary32; the narrow formats scale it by their own ulp).
@@ -80,3 +86,48 @@ def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) ->
     mag = np.maximum(np.abs(p), extent * ORIGIN_FRACTION)
     ulp = np.exp2(np.floor(np.log2(mag)) - man_w)
     return p + n * (ulps * ulp)
+
+
+def validate_rays(rays, precision="fp32") -> np.ndarray:
+    """Which rays the device answers with an INVALID miss, without tracing them.
+
+    A ray is invalid if, in the device's float format, an origin or direction component is
+    NaN or infinite (a finite float64 too large for the format rounds to infinity), every
+    direction component is zero (subnormals of the format are read as zero), ``tmin`` or
+    ``tmax`` is NaN, or ``tmax < tmin``. This is rt_core's own check
+    (:func:`rtunit.golden.invalid_rays`, on the same bits), so the count is exact.
+
+    Parameters
+    ----------
+    rays : (N, 8) float array or (N,) RAY_DTYPE records
+        ``ox oy oz dx dy dz tmin tmax`` in the scene frame the device sees, or ray records
+        as sent (:func:`rtunit.golden.rays_to_words`).
+    precision : str or Precision or FloatFormat
+        The device configuration (``fp32``, ``fp20-watertight``, ...) or its float format.
+
+    Returns
+    -------
+    (N,) bool
+        True where the ray is invalid.
+    """
+    from . import golden
+    from .softfloat import FloatFormat
+
+    if isinstance(precision, FloatFormat):
+        fmt = precision
+    else:
+        prec = _config.precision(precision) if isinstance(precision, str) else precision
+        fmt = prec.fmt
+    rays = np.asarray(rays)
+    if rays.dtype != _protocol.RAY_DTYPE:
+        rays = golden.rays_to_words(rays, fmt)
+    return golden.invalid_rays(fmt, *golden.ray_fields(rays))
+
+
+def describe_invalid(mask: np.ndarray, limit: int = 5) -> str:
+    """One line naming invalid rays: ``3 invalid rays (NaN/inf, zero direction or tmax <
+    tmin): 0, 7, 9``; the first ``limit`` indices are listed."""
+    idx = np.nonzero(np.asarray(mask))[0]
+    more = f", ... ({len(idx) - limit} more)" if len(idx) > limit else ""
+    return (f"{len(idx)} invalid ray{'s' if len(idx) != 1 else ''} (NaN/inf component, zero "
+            f"direction, NaN bound or tmax < tmin): {', '.join(map(str, idx[:limit]))}{more}")

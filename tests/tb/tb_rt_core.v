@@ -14,6 +14,7 @@ module tb_rt_core;
     parameter integer INTERSECTOR = 0;     // 0 Moller-Trumbore, 1 watertight
     parameter integer TRI_RF = 0;          // rt_tri register file: 0 flip-flops, 1 block RAM
     parameter integer QBOX = 0;            // 1: quantized node records (q16)
+    parameter integer STEP_BUDGET = 65535; // node records one ray may visit
     localparam integer NAW = $clog2(NODE_WORDS_CAP);
     localparam integer TAW = $clog2(TRI_WORDS_CAP);
 
@@ -40,7 +41,8 @@ module tb_rt_core;
 
     rt_core #(.EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NAW), .TRI_AW(TAW),
               .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-              .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF), .QBOX(QBOX)) dut (
+              .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF), .QBOX(QBOX),
+              .STEP_BUDGET(STEP_BUDGET)) dut (
         .clk(clk), .rst(rst),
         .ray_valid_i(ray_valid), .ray_ready_o(ray_ready), .ray_data_i(ray_data),
         .hit_valid_o(hit_valid), .hit_ready_i(hit_ready), .hit_data_o(hit_data),
