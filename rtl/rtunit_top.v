@@ -118,12 +118,12 @@ module rtunit_top #(
 
     // ------------------------------------------------------------------ queues
     // The queues store only the bits the core reads or writes: the low W bits of each float
-    // word, the id, the ray's any-hit flag and the result's two flag bits and 16-bit counts
-    // (RQ_W = 8W+33, HQ_W = 3W+98 instead of 296 and 200). The dropped bits are zero
+    // word, the id, the ray's any-hit flag and the result's four flag bits and 16-bit counts
+    // (RQ_W = 8W+33, HQ_W = 3W+100 instead of 296 and 200). The dropped bits are zero
     // (result) or ignored by the core (ray), so the words are zero-extended on the way out.
     localparam integer W    = 1 + EXP_W + MAN_W;
     localparam integer RQ_W = 8 * W + 33;
-    localparam integer HQ_W = 3 * W + 98;
+    localparam integer HQ_W = 3 * W + 100;
     wire [RQ_W-1:0]  rq_in, rq_out;
     wire [HQ_W-1:0]  hq_in, hq_out;
     wire [295:0]     rq_data;
@@ -142,22 +142,22 @@ module rtunit_top #(
             end
         end
         for (gf = 0; gf < 3; gf = gf + 1) begin : g_hq_f
-            assign hq_in[34 + W*gf +: W] = core_hit_data[40 + 32*gf +: W];
+            assign hq_in[36 + W*gf +: W] = core_hit_data[40 + 32*gf +: W];
             if (W < 32) begin : g_pad
-                assign fe_hit_data[40 + 32*gf +: 32] = {{(32-W){1'b0}}, hq_out[34 + W*gf +: W]};
+                assign fe_hit_data[40 + 32*gf +: 32] = {{(32-W){1'b0}}, hq_out[36 + W*gf +: W]};
             end else begin : g_nopad
-                assign fe_hit_data[40 + 32*gf +: 32] = hq_out[34 + W*gf +: W];
+                assign fe_hit_data[40 + 32*gf +: 32] = hq_out[36 + W*gf +: W];
             end
         end
     endgenerate
     // ray: 8 floats, id, any-hit flag
     assign rq_in[8*W +: 33]    = {fe_ray_data[288], fe_ray_data[256 +: 32]};
     assign rq_data[256 +: 40]  = {7'd0, rq_out[8*W + 32], rq_out[8*W +: 32]};
-    // result: id, flags[1:0], t u v, prim, nodes, tris
-    assign hq_in[33:0]         = core_hit_data[33:0];
-    assign hq_in[34 + 3*W +: 64] = core_hit_data[136 +: 64];
-    assign fe_hit_data[39:0]   = {6'd0, hq_out[33:0]};
-    assign fe_hit_data[136 +: 64] = hq_out[34 + 3*W +: 64];
+    // result: id, flags[3:0] (hit, overflow, invalid, budget), t u v, prim, nodes, tris
+    assign hq_in[35:0]         = core_hit_data[35:0];
+    assign hq_in[36 + 3*W +: 64] = core_hit_data[136 +: 64];
+    assign fe_hit_data[39:0]   = {4'd0, hq_out[35:0]};
+    assign fe_hit_data[136 +: 64] = hq_out[36 + 3*W +: 64];
     // verilator lint_off UNUSEDSIGNAL
     wire unused_q_bits = &{1'b0, fe_ray_data, core_hit_data};
     // verilator lint_on UNUSEDSIGNAL

@@ -27,8 +27,8 @@ bound for a device stack of ``STACK_DEPTH`` entries.
 Packer
 ------
 ``pack`` writes node records and triangle records (docs/architecture.md, "Scene memory").
-The triangle record depends on the intersector: ``"mt"`` stores ``p0 e1 e2 n`` (edges from
-the float64 mesh, each rounded once), ``"watertight"`` stores ``p0 p1 p2 n`` (every vertex
+The triangle record depends on the intersector: ``"mt"`` stores ``p0 e1 e2 n`` (edges as the
+float64 differences of the rounded vertices, each rounded once), ``"watertight"`` stores ``p0 p1 p2 n`` (every vertex
 rounded once, so triangles that share a vertex store identical bits for it). Boxes are
 computed in float64 from the triangle corners (both the mesh's and the corners the device's
 record describes: ``p0 + e1``/``p0 + e2`` or ``p1``/``p2``) and rounded outward to the device
@@ -550,8 +550,14 @@ def pack(bvh: BVH, vertices: np.ndarray, faces: np.ndarray, fmt=None,
     c = v[f[bvh.order]]                                   # (F, 3, 3)
     p0 = encode(fmt, c[:, 0])
     if intersector == "mt":
-        w1 = encode(fmt, c[:, 1] - c[:, 0])                # e1
-        w2 = encode(fmt, c[:, 2] - c[:, 0])                # e2
+        # edges of the rounded vertices (float64 difference, rounded once): every triangle
+        # sees a shared vertex at the same rounded position, so neighbours' corners agree
+        # (exactly wherever the difference of the rounded vertices is representable, as far
+        # from the origin); edges of the unrounded vertices left gaps of up to an ulp of the
+        # coordinates along every shared edge (docs/numerics.md)
+        cr = decode(encode(fmt, c), ew, mw)
+        w1 = encode(fmt, cr[:, 1] - cr[:, 0])              # e1
+        w2 = encode(fmt, cr[:, 2] - cr[:, 0])              # e2
     else:
         w1 = encode(fmt, c[:, 1])                          # p1
         w2 = encode(fmt, c[:, 2])                          # p2
