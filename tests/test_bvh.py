@@ -220,14 +220,15 @@ def test_pack_round_trip(scene):
     assert got == want
     assert max(d for *_, d in leaves) == ps.depth == b.max_depth
     assert ps.n_records == int((~b.is_leaf).sum()) or (ps.n_records == 1 and b.is_leaf[0])
-    # Triangle records: p0, e1, e2 rounded once from float64, n from the rounded edges.
+    # Triangle records: p0 rounded once, e1/e2 the float64 differences of the rounded
+    # vertices rounded once, n from the rounded edges.
     tri, prim = decode_tris(ps.tri_words)
     assert np.array_equal(prim, b.order)
     c = m.vertices[m.faces[prim]]
     r32 = lambda a: a.astype(np.float32).astype(np.float64)  # noqa: E731
     assert np.array_equal(tri[:, 0], r32(c[:, 0]))
-    assert np.array_equal(tri[:, 1], r32(c[:, 1] - c[:, 0]))
-    assert np.array_equal(tri[:, 2], r32(c[:, 2] - c[:, 0]))
+    assert np.array_equal(tri[:, 1], r32(r32(c[:, 1]) - r32(c[:, 0])))
+    assert np.array_equal(tri[:, 2], r32(r32(c[:, 2]) - r32(c[:, 0])))
     assert np.array_equal(tri[:, 3], r32(np.cross(tri[:, 1], tri[:, 2])))
     # Every child box contains all its triangles' vertices (mesh and device corners).
     dev = np.stack([tri[:, 0], tri[:, 0] + tri[:, 1], tri[:, 0] + tri[:, 2]], axis=1)
