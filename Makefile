@@ -32,7 +32,7 @@ GEN_VH     := $(BUILD)/gen/rt_protocol.vh
 RTL_SRC    := $(sort $(wildcard rtl/*.v))
 RTL_INC    := $(wildcard rtl/*.vh)
 
-.PHONY: help venv test lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams FORCE
+.PHONY: help venv test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -156,6 +156,9 @@ REPORT_BOARDS ?= icebreaker ulx3s-85f
 REPORT_BUILDS  = $(shell $(PY) -m rtunit.boardreport builds $(REPORT_BOARDS))
 report-bitstreams: $(STAMP_VENV) $(GEN_VH) ## every configuration for REPORT_BOARDS (those that do not fit fail; -k goes on)
 	-$(MAKE) -k -j2 $(foreach n,$(REPORT_BUILDS),$(call bitfile,$(n)))
+
+test-numerics: $(STAMP_VENV) $(GEN_VH) ## hard numerical cases, every configuration x intersector, real path (~30 min) -> docs/numerics.md
+	RTUNIT_NUMERICS=full $(PYTEST) -q -s tests/test_numerics.py
 
 report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration -> docs/accuracy.md + .png (QUICK=1: small)
 	$(if $(QUICK),,$(MAKE) report-bitstreams)

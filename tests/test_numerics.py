@@ -1,0 +1,178 @@
+"""Hard numerical cases through the real path (rtunit.numerics; docs/numerics.md).
+
+Host -> simulated serial link -> Verilated rtunit_top, closest-hit and any-hit, per case and
+configuration. What must hold everywhere (every configuration and intersector, every case the
+format can resolve): no NaN, no false hit, no wrong primitive, flags exactly as the host's
+validate_rays predicts (INVALID with 0 node visits, never OVERFLOW or BUDGET), any-hit and
+closest-hit agree on hit/miss. With the watertight intersector also no hole.
+
+By default (``make test``) a reduced set runs: a few cases on the default board's own build
+(fp32 watertight, shared with tests/test_system.py). ``make test-numerics``
+(RTUNIT_NUMERICS=full) runs every case on every configuration x intersector and regenerates
+docs/numerics.md from the measured table.
+
+Also here: the host's scene validation, ray validation, and a self-pointing node sent by
+hand (past the host's validation, through the low-level Device writes) that must end with the
+BUDGET flag while the device keeps answering INFO.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rtunit import config as cfg, golden, numerics, protocol as P
+from rtunit.bvh import BVHError, scene_words, validate_scene
+from rtunit.mesh import builtin
+from rtunit.rays import validate_rays
+from rtunit.softfloat import FP32
+
+FULL = os.environ.get("RTUNIT_NUMERICS") == "full"
+DOC = Path(__file__).resolve().parents[1] / "docs" / "numerics.md"
+DEFAULT = cfg.BOARDS["sim"].precision                    # fp32-watertight
+QUICK_CASES = ("edges_origin", "edges_1e5", "tmin_tmax", "zero_subnormal_dir", "invalid",
+               "spawned")
+CONFIGS = numerics.config_names() if FULL else [DEFAULT]
+RESULTS: dict[str, dict] = {}
+
+
+def check(name: str, res: dict) -> None:
+    prec = cfg.precision(name)
+    bad = []
+    for case, m in res.items():
+        if m is None:
+            continue
+        for k in ("false", "nan", "wrong", "flags", "anyhit"):
+            if m[k]:
+                bad.append(f"{case}: {k} = {m[k]}")
+        if prec.intersector == "watertight" and m["holes"]:
+            bad.append(f"{case}: holes = {m['holes']}")
+    assert not bad, f"{name}: " + "; ".join(bad)
+
+
+@pytest.mark.parametrize("name", CONFIGS)
+def test_hard_cases(name):
+    cases = numerics.all_cases(240 if FULL else 60)
+    if not FULL:
+        cases = {k: cases[k] for k in QUICK_CASES}
+    t0 = time.monotonic()
+    res = numerics.run_config(name, cases)
+    RESULTS[name] = res
+    print(f"\n[numerics] {name}: {time.monotonic() - t0:.0f} s")
+    for case, m in res.items():
+        print(f"  {case:20s} {numerics._cell(m)}")
+    assert res["invalid"]["invalid"] == res["invalid"]["rays"]   # every one of them flagged
+    check(name, res)
+
+
+@pytest.mark.skipif(not FULL, reason="the full suite writes docs/numerics.md (make test-numerics)")
+def test_write_numerics_doc():
+    assert set(RESULTS) == set(CONFIGS), "run the whole file: every configuration first"
+    cases = numerics.all_cases(240)
+    DOC.write_text(numerics.markdown(RESULTS, cases, seconds=0.0))
+
+
+def test_quick_cases_exist():
+    assert set(QUICK_CASES) <= set(numerics.all_cases(12))
+
+
+# ------------------------------------------------------------------------------ host checks
+
+
+def test_validate_rays_matches_the_core_rule():
+    """validate_rays flags exactly NaN/inf components, zero (or all-subnormal) directions, NaN
+    bounds and tmax < tmin, after rounding to the format; golden marks the same rays."""
+    r = np.tile([0.0, 0.0, -5.0, 0.0, 0.0, 1.0, 0.0, np.inf], (10, 1))
+    r[1, 0] = np.nan
+    r[2, 4] = -np.inf
+    r[3, 3:6] = 0.0
+    r[4, 3:6] = (1e-40, -1e-40, 0.0)          # subnormal in fp32: a zero direction
+    r[5, 6:8] = (3.0, 2.0)
+    r[6, 7] = np.nan
+    r[7, 5] = 1e39                            # finite in float64, inf in fp32
+    r[8, 6] = -np.inf                         # valid: tmin = -inf
+    r[9, 6:8] = (2.0, 2.0)                    # valid: empty but ordered interval
+    want = [False, True, True, True, True, True, True, True, False, False]
+    assert validate_rays(r, "fp32").tolist() == want
+    m = builtin("cube")
+    packed = scene_words(m, FP32)
+    hits = golden.trace(packed.node_words, packed.tri_words, golden.rays_to_words(r), FP32)
+    inv = (hits["flags"] & P.SPEC["hit_flags"]["INVALID"]) != 0
+    assert inv.tolist() == want and (hits["nodes"][inv] == 0).all()
+    assert validate_rays(np.array([[0, 0, 0, 1e5, 0, 0, 0, 1.0]]), "fp16").tolist() == [True]
+
+
+def test_validate_scene_refuses_malformed_scenes():
+    packed = scene_words(builtin("sphere", 2), FP32)
+    nw, nr, nt = packed.node_words, packed.n_records, packed.n_tris
+    validate_scene(nw, nr, nt, nr, nt)                 # a packed scene passes
+    q = scene_words(builtin("sphere", 2), FP32, quantized=True)
+    validate_scene(q.node_words, q.n_records, q.n_tris)
+    meta = lambda w, r, c: r * P.NODE_WORDS + 12 + c   # noqa: E731
+    inner = [(r, c) for r in range(nr) for c in range(2)
+             if not nw[meta(nw, r, c)] & P.META_LEAF]
+    r, c = inner[-1]
+    assert r != 0
+    for target, msg in ((0, "points at record 0"), (nr, f"points at record {nr}"),
+                        (r, "is the child of 2 records")):
+        bad = nw.copy()
+        bad[meta(bad, r, c)] = target
+        with pytest.raises(BVHError, match=msg) as e:
+            validate_scene(bad, nr, nt)
+        assert "\n" not in str(e.value)
+    leaf = [(r, c) for r in range(nr) for c in range(2) if nw[meta(nw, r, c)] & P.META_LEAF][0]
+    bad = nw.copy()
+    bad[meta(bad, *leaf)] = P.META_LEAF | (5 << P.META_COUNT_LSB) | (nt - 2)
+    with pytest.raises(BVHError, match="beyond"):
+        validate_scene(bad, nr, nt)
+    with pytest.raises(BVHError, match="exceed"):
+        validate_scene(nw, nr, nt, node_capacity=nr - 1)
+
+
+def self_pointing_node() -> np.ndarray:
+    """One node record whose child 0 is an inner node pointing at record 0 itself."""
+    w = np.zeros(P.NODE_WORDS, dtype=np.uint32)
+    w[0:6] = FP32.from_float(np.array([-1e3, 1e3] * 3)).astype(np.uint32)
+    w[6:12] = FP32.from_float(np.array([np.inf, -np.inf] * 3)).astype(np.uint32)
+    w[12] = 0
+    w[13] = P.META_LEAF
+    return w
+
+
+def test_self_pointing_node_cannot_wedge_the_device():
+    """Sent by hand (write_mem + declare_scene, which do not validate), a self-pointing node
+    ends each ray that enters it with the BUDGET flag after STEP_BUDGET node visits; the
+    device keeps answering INFO and traces a valid scene afterwards."""
+    from rtunit.device import Device
+    from rtunit.simulator import Simulator
+
+    b = cfg.BOARDS["sim"]
+    nodes = self_pointing_node()
+    with pytest.raises(BVHError):
+        validate_scene(nodes, 1, 0)
+    with Simulator(board=b) as sim, Device(sim.url, baud=b.baud, timeout=30) as dev:
+        dev.write_mem("node", 0, nodes)
+        dev.declare_scene(1, 0)
+        rays = golden.rays_to_words(np.array([[0, 0, -10, 0, 0, 1, 0, np.inf],
+                                              [0, 0, -2e3, 1, 0, 0, 0, np.inf]]), FP32)
+        t0 = time.monotonic()
+        hits = dev.trace(rays)
+        dt = time.monotonic() - t0
+        bud = (hits["flags"] & P.SPEC["hit_flags"]["BUDGET"]) != 0
+        assert bud.tolist() == [True, False]
+        assert hits["nodes"].tolist() == [b.step_budget(), 1]
+        t1 = time.monotonic()
+        assert dev.info().node_capacity == b.node_records()
+        assert time.monotonic() - t1 < 1.0
+        print(f"\n[numerics] self-pointing node: BUDGET after {b.step_budget()} visits, "
+              f"{dt:.1f} s wall for both rays; INFO answers")
+        m = builtin("cube")
+        prec = cfg.precision(b.precision)
+        packed = scene_words(m, prec.fmt, intersector=prec.intersector)
+        dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+        recs = golden.rays_to_words(np.array([[0, 0, -5, 0, 0, 1, 0, np.inf]]), prec.fmt)
+        assert (dev.trace(recs)["flags"] & P.HIT_FLAG).all()
