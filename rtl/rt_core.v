@@ -341,31 +341,27 @@ module rt_core #(
     // ---------------------------------------------------------------- ray validity
     // Invalid (a miss flagged HIT_FLAG_INVALID, no node visited): a NaN or infinite origin or
     // direction component (exponent field all ones), a zero direction (every exponent field
-    // zero: DAZ reads subnormals as zero), a NaN bound, or tmax < tmin (u_cmp_pop compares
-    // tbest = tmax with tmin in S_CHECK).
+    // zero: DAZ reads subnormals as zero), or bounds that are not ordered tmin <= tmax: in
+    // S_CHECK u_cmp_pop compares tbest (= tmax) with tmin, and tmax < tmin or an unordered
+    // pair (a NaN bound) is invalid.
     // verilator lint_off UNUSEDSIGNAL
     function nonfinite;
         input [W-1:0] x;
         nonfinite = &x[MAN_W +: EXP_W];
     endfunction
-    function is_nan;
-        input [W-1:0] x;
-        is_nan = (&x[MAN_W +: EXP_W]) && (|x[MAN_W-1:0]);
-    endfunction
     // verilator lint_on UNUSEDSIGNAL
     wire d_zero    = ~|{d_q[0][MAN_W +: EXP_W], d_q[1][MAN_W +: EXP_W], d_q[2][MAN_W +: EXP_W]};
     wire ray_bad_f = nonfinite(o_q[0]) || nonfinite(o_q[1]) || nonfinite(o_q[2])
-                  || nonfinite(d_q[0]) || nonfinite(d_q[1]) || nonfinite(d_q[2])
-                  || d_zero || is_nan(tmin_q) || is_nan(tmax_q);
+                  || nonfinite(d_q[0]) || nonfinite(d_q[1]) || nonfinite(d_q[2]) || d_zero;
 
     // ---------------------------------------------------------------- comparators
-    wire tn1_lt_tn0, tbest_lt_entry;
+    wire tn1_lt_tn0, tbest_lt_entry, pop_unord;
     wire [W-1:0] pop_cmp_b = (state_q == S_CHECK) ? tmin_q : stack_rd_q[W-1:0];
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_order (
         .a_i(box_tn_q[1]), .b_i(box_tn_q[0]), .lt_o(tn1_lt_tn0), .eq_o(), .unord_o()
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_pop (
-        .a_i(tbest_q), .b_i(pop_cmp_b), .lt_o(tbest_lt_entry), .eq_o(), .unord_o()
+        .a_i(tbest_q), .b_i(pop_cmp_b), .lt_o(tbest_lt_entry), .eq_o(), .unord_o(pop_unord)
     );
 
     // ---------------------------------------------------------------- meta decode
@@ -407,7 +403,7 @@ module rt_core #(
     // ---------------------------------------------------------------- control
     localparam [15:0] BUDGET_16 = STEP_BUDGET[15:0];
     wire at_budget = (cnt_nodes_q == BUDGET_16);   // the next fetch would exceed the budget
-    wire ray_bad   = ray_bad_f || tbest_lt_entry;   // in S_CHECK: tmax < tmin
+    wire ray_bad   = ray_bad_f || tbest_lt_entry || pop_unord;   // in S_CHECK: !(tmin <= tmax)
     always @(posedge clk) begin
         if (rst) ray_start_q <= 1'b0;
         else     ray_start_q <= (state_q == S_CHECK) && !ray_bad;

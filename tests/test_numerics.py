@@ -73,7 +73,11 @@ def test_hard_cases(name):
 def test_write_numerics_doc():
     assert set(RESULTS) == set(CONFIGS), "run the whole file: every configuration first"
     cases = numerics.all_cases(240)
-    DOC.write_text(numerics.markdown(RESULTS, cases, seconds=0.0))
+    rows = numerics.edge_holes_vs_embree()
+    far = [r for r in rows if r["shift"] >= 1e4]
+    assert all(r["watertight"] == 0 for r in rows)
+    assert all(r["mt"] <= r["embree"] for r in far)          # translated: MT at Embree's level
+    DOC.write_text(numerics.markdown(RESULTS, cases, seconds=0.0, embree_rows=rows))
 
 
 def test_quick_cases_exist():

@@ -600,6 +600,34 @@ def run_config(name: str, cases: dict[str, Case], board: str = "sim") -> dict[st
     return out
 
 
+def edge_holes_vs_embree(n: int = 6000, seed: int = 5) -> list[dict]:
+    """Holes on rays through shared edges and vertices of the jittered grid, per offset:
+    the golden model (bit-exact with the RTL) for fp32 Moller-Trumbore and watertight, and
+    Embree (embreex, its default float32 intersector) on the same float32 rays.
+
+    Returns
+    -------
+    list of dicts: shift, rays (must-hit rays), mt, watertight, embree
+    """
+    from .bvh import scene_words
+
+    rows = []
+    for shift in (0.0, 1e4, 1e5):
+        case = case_edges("e", shift, n, seed)
+        recs = golden.rays_to_words(case.rays, cfg.precision("fp32").fmt)
+        seen = _seen(recs, cfg.precision("fp32").fmt, 1.0, np.zeros(3))
+        must = case.expect(seen) == HIT
+        row = {"shift": shift, "rays": int(must.sum())}
+        for isect in ("mt", "watertight"):
+            pk = scene_words(case.mesh, cfg.precision("fp32").fmt, intersector=isect)
+            h = golden.trace(pk.node_words, pk.tri_words, recs, cfg.precision("fp32").fmt,
+                             intersector=isect)
+            row[isect] = int((((h["flags"] & P.HIT_FLAG) == 0) & must).sum())
+        row["embree"] = int((~reference.embree_trace(case.mesh, seen)["hit"] & must).sum())
+        rows.append(row)
+    return rows
+
+
 def _cell(m: dict | None) -> str:
     if m is None:
         return "n/a"
@@ -607,8 +635,9 @@ def _cell(m: dict | None) -> str:
     return " / ".join(parts) + f" / {m['cycles']:.0f}"
 
 
-def markdown(results: dict[str, dict[str, dict]], cases: dict[str, Case], seconds: float) -> str:
-    """docs/numerics.md from ``{config: {case: metrics}}``."""
+def markdown(results: dict[str, dict[str, dict]], cases: dict[str, Case], seconds: float,
+             embree_rows: list[dict] | None = None) -> str:
+    """docs/numerics.md from ``{config: {case: metrics}}`` (and :func:`edge_holes_vs_embree`)."""
     cfgs = list(results)
     lines = [
         "# Numerical hard cases",
@@ -632,8 +661,58 @@ def markdown(results: dict[str, dict[str, dict]], cases: dict[str, Case], second
     for cname, case in cases.items():
         n = next((results[c][cname]["rays"] for c in cfgs if results[c].get(cname)), len(case.rays))
         lines.append(f"- **{cname}** ({n} rays): {case.doc}.")
-    lines += ["", f"Suite time: {seconds / 60:.1f} min on this machine.", ""]
+    if embree_rows:
+        lines += ["", "## Shared-edge holes against Embree", "",
+                  f"{embree_rows[0]['rays']:,}-ray version of `edges_*` (rays exactly through "
+                  "shared vertices and edges of the jittered grid; must-hit rays only), fp32, "
+                  "golden model (bit-exact with the RTL) and Embree's default intersector on "
+                  "the same float32 rays:", "",
+                  "| grid offset | must-hit rays | Moller-Trumbore | watertight | Embree |",
+                  "| --- | --- | --- | --- | --- |"]
+        for r in embree_rows:
+            lines.append(f"| {r['shift']:g} | {r['rays']:,} | {r['mt']} | {r['watertight']} | "
+                         f"{r['embree']} |")
+    lines += ["", RULES, ""]
+    if seconds:
+        lines += [f"Suite time: {seconds / 60:.1f} min on this machine.", ""]
     return "\n".join(lines)
+
+
+RULES = """## What decides, and what was fixed
+
+- **Double hits.** The watertight test counts an edge value of exactly 0 as inside on both
+  sides, so a ray exactly through a shared edge or vertex hits every triangle around it (the
+  `double` column: a property, not an error). The closest-hit query still reports one
+  primitive: the traversal tests leaves nearer-box first (ties: child 0) and triangles in
+  record order, and a later hit must have `t < tbest` strictly, so among hits at the same `t`
+  the first one tested wins, deterministically and identically in the RTL and the golden
+  model. An any-hit query reports whichever it tests first; any-hit and closest-hit always
+  agree on hit or miss (`anyhit` column).
+- **Moller-Trumbore edge holes: the cause.** The host stored `e1 = p1 - p0` and
+  `e2 = p2 - p0` of the *unrounded* float64 vertices, each rounded once, while `p0` was rounded
+  on its own. The corners the device used, `p0 + e1` and `p0 + e2`, then differed between
+  neighbouring triangles by up to an ulp of the coordinates, leaving slits along every shared
+  edge: on main, 489 / 679 / 685 holes of the about 5,470 must-hit rays of the table above at
+  offsets 0 / 1e4 / 1e5 (Embree 34 / 0 / 0). The records now hold the differences of the
+  *rounded* vertices (rtunit.bvh `pack`), so neighbours agree on their corners wherever the
+  difference is exact, which it is far from the origin: 0 holes at 1e4 and 1e5, as Embree.
+  Near the origin Moller-Trumbore still leaves more holes than Embree (table above): its
+  barycentrics are computed relative to `p0 - o`, with a rounding error proportional to the
+  distance to the ray origin over the triangle size, and neighbours compute a shared edge in
+  different ways (testing `U, V >= 0, U + V <= |det|` before the division, as some
+  implementations do, measured no better here). Only an edge-function formulation removes
+  that, which is the watertight test; it is the default on every board it fits (everything
+  but the iCEBreaker).
+- **Negative tmin.** The box test widens a negative exit by `1 - 7u` instead of `1 + 4 ulp`
+  (docs/arithmetic.md), so `tmin < 0` is traced correctly (`tmin_tmax`: rays starting past the
+  sheet and pointing away with tmin = -10 hit it at t = -1).
+- **Invalid rays and runaway traversals.** Invalid rays are misses flagged INVALID after one
+  cycle (the `invalid` case costs 2 busy cycles per ray); a cyclic scene ends each ray with
+  the BUDGET flag after the node capacity's worth of visits (tests/test_numerics.py sends a
+  self-pointing node by hand), and `bvh.validate_scene` refuses such scenes before upload.
+- **Spawned rays** use `rays.spawn_origin` (Wachter and Binder's offset scaled to the
+  format); in every configuration none re-hits its own surface (`spawned*`: reflected rays off
+  a convex sphere must miss, inward rays must hit the far side)."""
 
 
 def main(argv: list[str] | None = None) -> int:
