@@ -158,6 +158,7 @@ report-bitstreams: $(STAMP_VENV) $(GEN_VH) ## every configuration for REPORT_BOA
 	-$(MAKE) -k -j2 $(foreach n,$(REPORT_BUILDS),$(call bitfile,$(n)))
 
 test-numerics: $(STAMP_VENV) $(GEN_VH) ## hard numerical cases, every configuration x intersector, real path (~30 min) -> docs/numerics.md
+	rm -rf $(BUILD)/numerics
 	RTUNIT_NUMERICS=full $(PYTEST) -q -s tests/test_numerics.py
 
 report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration -> docs/accuracy.md + .png (QUICK=1: small)

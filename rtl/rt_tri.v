@@ -10,7 +10,8 @@
 // exactly docs/architecture.md "Triangle test":
 //   c = p0 - o; r = c x d; det = d.n; tn = c.n; un = e2.r; vn = -(e1.r)
 //   inv = 1/det; t = tn*inv; u = un*inv; v = vn*inv
-//   hit = det != 0 && det not NaN && u >= 0 && v >= 0 && u+v <= 1 && t >= tmin && t < tbest
+//   hit = det != 0 && det not NaN && inv != 0 && u >= 0 && v >= 0 && u+v <= 1
+//         && t >= tmin && t < tbest
 // with dot products associated as (a0*b0 + a1*b1) + a2*b2.
 //
 // Drive: hold the ray inputs stable from the first word to the result. Send the 12 float
@@ -274,7 +275,10 @@ module rt_tri #(
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tb (         // t < tbest
         .a_i(rf_tn), .b_i(tbest_i), .lt_o(tb_lt), .eq_o(), .unord_o()
     );
-    wire hit_now = det_ok_q && (u_lt || u_eq) && (v_lt || v_eq) && (s_lt || s_eq)
+    // 1/det flushed to zero (|det| beyond the format's range: narrow formats) makes t, u and v
+    // zero, which would pass every test: such a triangle misses
+    wire inv_ok  = |inv_q[W-2:MAN_W];
+    wire hit_now = det_ok_q && inv_ok && (u_lt || u_eq) && (v_lt || v_eq) && (s_lt || s_eq)
                    && (tmin_lt || tmin_eq) && tb_lt;
 
     // ---------------------------------------------------------------- sequencer

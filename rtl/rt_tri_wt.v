@@ -14,7 +14,7 @@
 //   U = Cx*By - Cy*Bx, V = Ax*Cy - Ay*Cx, W = Bx*Ay - By*Ax
 //   miss if some of U, V, W are < 0 and some > 0; det = (U+V)+W; miss if det is 0 or NaN
 //   T = (U*Az + V*Bz) + W*Cz; inv = 1/det; t = T*inv, u = V*inv, v = W*inv
-//   hit = tmin <= t && t < tbest
+//   hit = inv != 0 && tmin <= t && t < tbest
 // The edge function of a directed edge X->Y is always RNE(RNE(Y.x*X.y) - RNE(Y.y*X.x)), so the
 // neighbour that runs the edge the other way computes the same two products and the exactly
 // negated difference: a ray through a shared edge or vertex cannot fall between triangles.
@@ -304,7 +304,8 @@ module rt_tri_wt #(
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tb (         // t < tbest
         .a_i(rf_q[R_T3]), .b_i(tbest_i), .lt_o(tb_lt), .eq_o(), .unord_o()
     );
-    wire t_ok = (tmin_lt || tmin_eq) && tb_lt;
+    // and 1/det not flushed to zero (t = 0 would pass; |det| beyond the format's range)
+    wire t_ok = (tmin_lt || tmin_eq) && tb_lt && (|inv_q[W-2:MAN_W]);
 
     // ---------------------------------------------------------------- load permutation
     // word k: vertex k/3, axis k%3 -> register 3*(k/3) + role(axis), role kx=0, ky=1, kz=2

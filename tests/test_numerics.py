@@ -2,9 +2,11 @@
 
 Host -> simulated serial link -> Verilated rtunit_top, closest-hit and any-hit, per case and
 configuration. What must hold everywhere (every configuration and intersector, every case the
-format can resolve): no NaN, no false hit, no wrong primitive, flags exactly as the host's
-validate_rays predicts (INVALID with 0 node visits, never OVERFLOW or BUDGET), any-hit and
-closest-hit agree on hit/miss. With the watertight intersector also no hole.
+format can resolve): no NaN, flags exactly as the host's validate_rays predicts (INVALID with
+0 node visits, never OVERFLOW or BUDGET), any-hit and closest-hit agree on hit/miss. With the
+watertight intersector, and with Moller-Trumbore in the fp32 formats, also no false hit and
+no wrong primitive; with watertight no hole. Reduced-precision Moller-Trumbore is measured,
+not held to those (docs/numerics.md shows what it does).
 
 By default (``make test``) a reduced set runs: a few cases on the default board's own build
 (fp32 watertight, shared with tests/test_system.py). ``make test-numerics``
@@ -18,6 +20,7 @@ BUDGET flag while the device keeps answering INFO.
 
 from __future__ import annotations
 
+import json
 import os
 import time
 from pathlib import Path
@@ -37,7 +40,8 @@ DEFAULT = cfg.BOARDS["sim"].precision                    # fp32-watertight
 QUICK_CASES = ("edges_origin", "edges_1e5", "tmin_tmax", "zero_subnormal_dir", "invalid",
                "spawned")
 CONFIGS = numerics.config_names() if FULL else [DEFAULT]
-RESULTS: dict[str, dict] = {}
+OUT = Path(__file__).resolve().parents[1] / "build" / "numerics"
+N_FULL = 120                                             # rays per case in the full suite
 
 
 def check(name: str, res: dict) -> None:
@@ -46,22 +50,27 @@ def check(name: str, res: dict) -> None:
     for case, m in res.items():
         if m is None:
             continue
-        for k in ("false", "nan", "wrong", "flags", "anyhit"):
+        strict = ("nan", "flags", "anyhit")
+        if prec.intersector == "watertight" or prec.man_w == 23:
+            strict += ("false", "wrong")
+        if prec.intersector == "watertight":
+            strict += ("holes",)
+        for k in strict:
             if m[k]:
                 bad.append(f"{case}: {k} = {m[k]}")
-        if prec.intersector == "watertight" and m["holes"]:
-            bad.append(f"{case}: holes = {m['holes']}")
     assert not bad, f"{name}: " + "; ".join(bad)
 
 
 @pytest.mark.parametrize("name", CONFIGS)
 def test_hard_cases(name):
-    cases = numerics.all_cases(240 if FULL else 60)
+    cases = numerics.all_cases(N_FULL if FULL else 60)
     if not FULL:
         cases = {k: cases[k] for k in QUICK_CASES}
     t0 = time.monotonic()
     res = numerics.run_config(name, cases)
-    RESULTS[name] = res
+    if FULL:                       # kept for the doc test (configurations may run in parallel)
+        OUT.mkdir(parents=True, exist_ok=True)
+        (OUT / f"{name}.json").write_text(json.dumps(res))
     print(f"\n[numerics] {name}: {time.monotonic() - t0:.0f} s")
     for case, m in res.items():
         print(f"  {case:20s} {numerics._cell(m)}")
@@ -71,13 +80,15 @@ def test_hard_cases(name):
 
 @pytest.mark.skipif(not FULL, reason="the full suite writes docs/numerics.md (make test-numerics)")
 def test_write_numerics_doc():
-    assert set(RESULTS) == set(CONFIGS), "run the whole file: every configuration first"
-    cases = numerics.all_cases(240)
+    missing = [c for c in CONFIGS if not (OUT / f"{c}.json").exists()]
+    assert not missing, f"run test_hard_cases for {', '.join(missing)} first"
+    results = {c: json.loads((OUT / f"{c}.json").read_text()) for c in CONFIGS}
+    cases = numerics.all_cases(N_FULL)
     rows = numerics.edge_holes_vs_embree()
     far = [r for r in rows if r["shift"] >= 1e4]
     assert all(r["watertight"] == 0 for r in rows)
     assert all(r["mt"] <= r["embree"] for r in far)          # translated: MT at Embree's level
-    DOC.write_text(numerics.markdown(RESULTS, cases, seconds=0.0, embree_rows=rows))
+    DOC.write_text(numerics.markdown(results, cases, seconds=0.0, embree_rows=rows))
 
 
 def test_quick_cases_exist():

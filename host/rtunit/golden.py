@@ -414,6 +414,7 @@ def _tri_test(f, tri, o, d, tmin, tbest):
     u = f.mul(unum, inv)
     v = f.mul(vnum, inv)
     s = f.add(u, v)
+    ok &= ~f.eq(inv, zero)            # 1/det flushed to zero: t = u = v = 0 would pass
     hit = (ok & f.le(zero, u) & f.le(zero, v) & f.le(s, one)
            & f.le(tmin, t) & f.lt(t, tbest))
     return hit, t, u, v
@@ -505,5 +506,5 @@ def _tri_test_wt(f, tri, o, tmin, tbest, shear):
     t = f.mul(tt, inv)
     u = f.mul(ev, inv)
     v = f.mul(ew, inv)
-    hit = ok & f.le(tmin, t) & f.lt(t, tbest)
+    hit = ok & ~f.eq(inv, zero) & f.le(tmin, t) & f.lt(t, tbest)
     return hit, t, u, v

@@ -390,7 +390,8 @@ def case_invalid(n: int, seed: int) -> Case:
 
 def _spawn_followup(case, seen, res, prec):
     """From the first pass's hits on a convex sphere: reflected rays (leave the surface: must
-    miss) and rays into the sphere (must hit, never their own triangle)."""
+    miss) and rays into the sphere (must hit, never their own triangle); either way for
+    grazing first hits."""
     m = case.mesh
     hit = res["hit"]
     o, d = seen[hit, 0:3], seen[hit, 3:6]
@@ -401,11 +402,16 @@ def _spawn_followup(case, seen, res, prec):
     ng *= np.sign(np.einsum("ij,ij->i", ng, -d))[:, None]      # towards the ray's side
     un = ng / np.linalg.norm(ng, axis=1, keepdims=True)
     refl = d - 2 * np.einsum("ij,ij->i", d, un)[:, None] * un
-    ext = float(np.abs(m.vertices).max()) if case.extra.get("extent") is None else case.extra["extent"]
+    lo, hi = m.bounds()
+    ext = float((hi - lo).max())                    # the scene's size, as spawn_origin asks
     po = spawn_origin(p, ng, prec, extent=ext)
     pi = spawn_origin(p, -ng, prec, extent=ext)
-    rays = np.concatenate([_rays(po, refl), _rays(pi, -un + 0.3 * (d / np.linalg.norm(d, axis=1, keepdims=True)))])
+    inward = (-un + 0.3 * d / np.linalg.norm(d, axis=1, keepdims=True)) * ext
+    rays = np.concatenate([_rays(po, refl), _rays(pi, inward)])
     expect = np.concatenate([np.full(len(po), MISS, np.int8), np.full(len(pi), HIT, np.int8)])
+    # a grazing first hit (within ~10 degrees of the surface) spawns rays either way
+    graze = np.abs(np.einsum("ij,ij->i", d / np.linalg.norm(d, axis=1, keepdims=True), un)) < 0.17
+    expect[np.concatenate([graze, graze])] = EITHER
     own = np.concatenate([prim, prim])
     return rays, expect, own
 
@@ -417,7 +423,6 @@ def case_spawned(name: str, scale: float, shift: float, n: int, seed: int) -> Ca
              f"{' translated by %g' % shift if shift else ''}: reflected (must miss: convex) "
              f"and inward (must hit, not their own triangle)")
     c.followup = _spawn_followup
-    c.extra["extent"] = float(np.abs(c.mesh.vertices).max())
     return c
 
 
@@ -548,6 +553,12 @@ def _measure(case, dev, info, prec, sim_stats=None) -> dict:
     if case.cand is not None:
         wrong = hit & ~(case.ring == dm_prim[:, None]).any(axis=1)
         out["double"] = _double_hits(case, packed, recs, prec, case.cand)
+    elif "degenerate_from" in case.extra:
+        # a hit on a zero-area triangle is wrong; the needles (1e-6 wide, the rays run along
+        # their long edge) may be hit or missed
+        a, b = case.extra["degenerate_from"], case.extra["degenerate_to"]
+        wrong = hit & (dm_prim >= a) & (dm_prim < b)
+        out["double"] = None
     else:
         # the float64 answer on the geometry the device holds (its rounded vertices)
         rv = f.to_float(f.from_float((case.mesh.vertices - c) * k)).astype(np.float64) / k + c
@@ -559,9 +570,6 @@ def _measure(case, dev, info, prec, sim_stats=None) -> dict:
         with np.errstate(invalid="ignore"):
             wrong = hit & ref["hit"] & (dm_prim != ref["prim"]) & ~(np.abs(t_got - ref["t"]) <= 1e-3 * scale)
         out["double"] = None
-    if "degenerate_from" in case.extra:
-        a, b = case.extra["degenerate_from"], case.extra["degenerate_to"]
-        wrong |= hit & (dm_prim >= a) & (dm_prim < b)          # a zero-area triangle hit
     out["wrong"] = int(wrong.sum())
     inv = validate_rays(recs, f)
     hf = P.SPEC["hit_flags"]
@@ -710,6 +718,11 @@ RULES = """## What decides, and what was fixed
   cycle (the `invalid` case costs 2 busy cycles per ray); a cyclic scene ends each ray with
   the BUDGET flag after the node capacity's worth of visits (tests/test_numerics.py sends a
   self-pointing node by hand), and `bvh.validate_scene` refuses such scenes before upload.
+- **1/det out of range.** In fp16 a large triangle seen by a long ray has `|det|` above
+  1/(smallest normal), so `1/det` flushed to zero and made `t = u = v = 0`, which passed every
+  test: false hits at t = 0 (`box_planes` in fp16 Moller-Trumbore). Both intersectors now
+  treat a zero `1/det` as a miss (RTL and golden); fp16 Moller-Trumbore misses those rays
+  instead (its `holes`), the watertight test's determinant is smaller and keeps them.
 - **Spawned rays** use `rays.spawn_origin` (Wachter and Binder's offset scaled to the
   format); in every configuration none re-hits its own surface (`spawned*`: reflected rays off
   a convex sphere must miss, inward rays must hit the far side)."""

@@ -41,8 +41,9 @@ def _ulps(precision) -> float:
     man_w = precision.man_w
     # fp32: 256 ulps = 2^-15 relative. Narrow formats round the origin more coarsely but the
     # relative error of a hit point grows only like 2^-man_w, so keep 2^(8 - 23 + man_w) ulps
-    # but never fewer than 8.
-    return max(8.0, ULPS * 2.0 ** (man_w - 23)) if man_w < 23 else float(ULPS)
+    # but never fewer than 32: the device's t carries a few ulps of error times the distance
+    # from the ray's origin (tests/test_numerics.py spawned cases: 8 let fp20 re-hit).
+    return max(32.0, ULPS * 2.0 ** (man_w - 23)) if man_w < 23 else float(ULPS)
 
 
 def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) -> np.ndarray:
@@ -62,8 +63,10 @@ def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) ->
     extent : float, optional
         Size of the scene (for example the largest side of its bounding box). Near the
         origin coordinates have tiny ulps, so an absolute offset of about ``extent`` times
-        the format's relative precision is used there. Default: the largest coordinate of
-        ``p``.
+        the format's relative precision is used there; formats with fewer than 8 exponent
+        bits (which the host runs in ``Mesh.device_frame``, centred on the scene) take the
+        ulp of at most ``extent``. Default: the largest coordinate of ``p`` (pass the size
+        for a scene far from the origin).
 
     Returns
     -------
@@ -84,6 +87,11 @@ def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) ->
     man_w = prec.man_w
     # one ulp of each coordinate in the device format: 2^(exponent - man_w)
     mag = np.maximum(np.abs(p), extent * ORIGIN_FRACTION)
+    if prec.exp_w < 8:
+        # narrow exponents run on the scene centred and scaled (Mesh.device_frame): the
+        # device's coordinates are then at most the extent from the centre, whatever the
+        # scene's offset, so that bounds the ulp
+        mag = np.minimum(mag, extent)
     ulp = np.exp2(np.floor(np.log2(mag)) - man_w)
     return p + n * (ulps * ulp)
 
