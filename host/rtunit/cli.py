@@ -162,8 +162,7 @@ def _trace_on(args, mesh, rays: np.ndarray, any_hit: bool, label: str):
             _check_rays(args, recs, fmt)
             packed = scene_words(mesh, fmt, stack_depth=info.stack_depth,
                                  intersector=prec.intersector, quantized=prec.quantized)
-            validate_scene(packed.node_words, packed.n_records, packed.n_tris,
-                           info.node_capacity, info.tri_capacity)
+            validate_scene(packed.node_words, packed.n_records, packed.n_tris)  # capacity: upload
             with Progress(len(packed.node_words) + len(packed.tri_words), "upload words") as bar:
                 dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris,
                            progress=bar)
