@@ -145,7 +145,7 @@ BOARDS: dict[str, Board] = {
                  doc="default simulated board: iCEBreaker clocking, 128 Ki node and triangle "
                      "records of scene memory"),
     # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp20 (the widest format
-    # that fits: 5,261 of 5,280 logic cells; docs/boards.md), short queues, no ray queue
+    # that fits: 5,272 of 5,280 logic cells; docs/boards.md), short queues, no ray queue
     "icebreaker": Board("icebreaker", clock_hz=12_000_000, baud=3_000_000,
                         node_cap=16384 // NODE_WORDS, tri_cap=16384 // TRI_WORDS,
                         precision="fp20", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
