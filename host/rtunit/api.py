@@ -37,7 +37,8 @@ DEFAULT_TIMEOUT = 10.0
 """Seconds without an answer from a device before giving up."""
 DEFAULT_BAUD = 3_000_000
 """Line rate for a serial port (a ``socket://`` URL ignores it)."""
-HIT_KEYS = ("hit", "t", "u", "v", "prim", "flags", "nodes", "tris", "overflow")
+HIT_KEYS = ("hit", "t", "u", "v", "prim", "flags", "nodes", "tris", "overflow", "invalid",
+            "budget")
 """The arrays :meth:`Session.trace` returns, in this order."""
 
 
@@ -315,7 +316,10 @@ class Session:
         rtunit.mesh.MeshError, rtunit.bvh.BVHError
             The scene cannot be used or built.
         """
+        from .bvh import validate_scene
+
         mesh, packed, frame = self._pack(scene, max_leaf, bins)
+        validate_scene(packed.node_words, packed.n_records, packed.n_tris)   # structure
         self.mesh = self.scene = None
         if self.device is None:                       # the golden model holds what its board does
             from .device import SceneTooBig
@@ -365,7 +369,7 @@ class Session:
 
     # ------------------------------------------------------------------ rays
     def trace(self, rays, any_hit: bool = False, *, progress=None,
-              desc: str = "trace rays") -> dict:
+              desc: str = "trace rays", strict: bool = False) -> dict:
         """Trace rays against the uploaded scene.
 
         Parameters
@@ -378,6 +382,12 @@ class Session:
             As for :meth:`upload`, counting results.
         desc : str
             Label of the progress bar.
+        strict : bool
+            Refuse invalid rays (NaN/inf components, zero direction, NaN bound, tmax <
+            tmin: :func:`rtunit.rays.validate_rays`) with a ValueError naming them, before
+            anything is sent. Default: trace them; the device answers each with a miss
+            flagged ``invalid`` at no traversal cost, and ``last_trace["invalid_rays"]``
+            names them in one line.
 
         Returns
         -------
@@ -385,8 +395,9 @@ class Session:
             ``hit`` bool; ``t``, ``u``, ``v`` float32 (t = inf on a miss; barycentrics of
             the hit); ``prim`` int64 face index into the uploaded mesh (-1 on a miss);
             ``flags`` uint8 raw hit flags (``protocol.SPEC["hit_flags"]``); ``nodes``,
-            ``tris`` int64 node visits and triangle tests of the ray; ``overflow`` bool
-            (traversal stack overflowed). Entry i belongs to ray i.
+            ``tris`` int64 node visits and triangle tests of the ray; ``overflow``,
+            ``invalid``, ``budget`` bool (traversal stack overflowed; invalid ray; the
+            per-ray step budget ended it). Entry i belongs to ray i.
 
         Raises
         ------
@@ -399,6 +410,7 @@ class Session:
         """
         from . import golden
         from .mesh import transform_rays
+        from .rays import describe_invalid, validate_rays
 
         rays = check_rays(rays)
         if self.scene is None:
@@ -407,12 +419,18 @@ class Session:
         prec, packed = self.precision, self.scene
         dev_rays, t_scale = transform_rays(rays, self._frame, unit_dirs=True)
         recs = golden.rays_to_words(dev_rays, prec.fmt, any_hit=any_hit)
-        t0 = time.perf_counter()
         rep: dict = {"rays": len(rays)}
+        bad = validate_rays(recs, prec.fmt)
+        if bad.any():
+            if strict:
+                raise ValueError(describe_invalid(bad))
+            rep["invalid_rays"] = describe_invalid(bad)
+        t0 = time.perf_counter()
         if self.device is None:
             hits = (golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
                                  stack_depth=self.info.stack_depth,
-                                 intersector=prec.intersector, quantized=prec.quantized)
+                                 intersector=prec.intersector, quantized=prec.quantized,
+                                 step_budget=self.board.step_budget(prec.device_name))
                     if len(recs) else np.zeros(0, P.HIT_DTYPE))
             g = self._golden_stats
             g["rays_in"] += len(hits)
@@ -434,6 +452,7 @@ class Session:
         res["flags"] = hits["flags"].astype(np.uint8)
         res = {k: res[k] for k in HIT_KEYS}
         rep["hits"] = int(res["hit"].sum())
+        rep["flags"] = {k: int(res[k].sum()) for k in ("invalid", "overflow", "budget")}
         if self.simulator is not None:
             rep["sim"] = self.simulator.poll_stats()
         self.last_trace = rep
@@ -646,8 +665,8 @@ def _accumulate(total: dict, rep: dict) -> None:
     for k, v in rep.items():
         if k in ("rays", "hits", "wall_s"):
             total[k] = total.get(k, 0) + v
-        elif k == "stats":
-            st = total.setdefault("stats", {})
+        elif k in ("stats", "flags"):
+            st = total.setdefault(k, {})
             for name, x in v.items():
                 st[name] = st.get(name, 0) + x
         else:

@@ -27,8 +27,8 @@ bound for a device stack of ``STACK_DEPTH`` entries.
 Packer
 ------
 ``pack`` writes node records and triangle records (docs/architecture.md, "Scene memory").
-The triangle record depends on the intersector: ``"mt"`` stores ``p0 e1 e2 n`` (edges from
-the float64 mesh, each rounded once), ``"watertight"`` stores ``p0 p1 p2 n`` (every vertex
+The triangle record depends on the intersector: ``"mt"`` stores ``p0 e1 e2 n`` (edges as the
+float64 differences of the rounded vertices, each rounded once), ``"watertight"`` stores ``p0 p1 p2 n`` (every vertex
 rounded once, so triangles that share a vertex store identical bits for it). Boxes are
 computed in float64 from the triangle corners (both the mesh's and the corners the device's
 record describes: ``p0 + e1``/``p0 + e2`` or ``p1``/``p2``) and rounded outward to the device
@@ -550,8 +550,14 @@ def pack(bvh: BVH, vertices: np.ndarray, faces: np.ndarray, fmt=None,
     c = v[f[bvh.order]]                                   # (F, 3, 3)
     p0 = encode(fmt, c[:, 0])
     if intersector == "mt":
-        w1 = encode(fmt, c[:, 1] - c[:, 0])                # e1
-        w2 = encode(fmt, c[:, 2] - c[:, 0])                # e2
+        # edges of the rounded vertices (float64 difference, rounded once): every triangle
+        # sees a shared vertex at the same rounded position, so neighbours' corners agree
+        # (exactly wherever the difference of the rounded vertices is representable, as far
+        # from the origin); edges of the unrounded vertices left gaps of up to an ulp of the
+        # coordinates along every shared edge (docs/numerics.md)
+        cr = decode(encode(fmt, c), ew, mw)
+        w1 = encode(fmt, cr[:, 1] - cr[:, 0])              # e1
+        w2 = encode(fmt, cr[:, 2] - cr[:, 0])              # e2
     else:
         w1 = encode(fmt, c[:, 1])                          # p1
         w2 = encode(fmt, c[:, 2])                          # p2
@@ -691,6 +697,82 @@ def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
                        n_tris=tw.size // TRI_WORDS, depth=bvh.max_depth,
                        build_seconds=time.perf_counter() - t0, fmt=fmt, stats=bvh.stats(),
                        bvh=bvh, intersector=intersector, quantized=quantized)
+
+
+def validate_scene(node_words, n_records: int, n_tris: int, node_capacity: int | None = None,
+                   tri_capacity: int | None = None) -> None:
+    """Check a packed scene before it is uploaded, so a malformed one cannot mislead the core.
+
+    Checks (vectorized over the meta words): the counts are within the capacities; every inner
+    child points at a record ``1 .. n_records-1`` (never the root), every record is the child
+    of at most one parent, and the records reachable from the root form a tree (so no cycle
+    can be entered: each record is reached once at most); every leaf's triangles
+    ``first .. first+count-1`` exist. A scene this accepts visits each record at most once per
+    ray, within rt_core's step budget.
+
+    Parameters
+    ----------
+    node_words : (n_records * NODE_WORDS,) or (QHEADER_WORDS + n_records * QNODE_WORDS,) uint32
+        Float or quantized (q16) node memory image.
+    n_records, n_tris : int
+        The counts the scene will be declared with.
+    node_capacity, tri_capacity : int, optional
+        The device's capacities (INFO); not checked when None.
+
+    Raises
+    ------
+    BVHError
+        One line naming the first offending record.
+    """
+    from .protocol import QHEADER_WORDS, QNODE_WORDS
+
+    nodes = np.asarray(node_words, dtype=np.uint32).reshape(-1)
+    n_records, n_tris = int(n_records), int(n_tris)
+    if n_records < 1:
+        raise BVHError("a scene needs at least one node record")
+    if node_capacity is not None and n_records > node_capacity:
+        raise BVHError(f"{n_records} node records exceed the device's {node_capacity}")
+    if tri_capacity is not None and n_tris > tri_capacity:
+        raise BVHError(f"{n_tris} triangles exceed the device's {tri_capacity}")
+    if nodes.size == n_records * NODE_WORDS:
+        meta = nodes.reshape(n_records, NODE_WORDS)[:, 12:14]
+    elif nodes.size == QHEADER_WORDS + n_records * QNODE_WORDS:
+        meta = nodes[QHEADER_WORDS:].reshape(n_records, QNODE_WORDS)[:, 6:8]
+    else:
+        raise BVHError(f"{nodes.size} node words do not hold {n_records} records")
+    meta = meta.astype(np.int64)
+    leaf = (meta & META_LEAF) != 0
+    idx = meta & META_INDEX_MASK
+    count = (meta >> META_COUNT_LSB) & META_COUNT_MAX
+    bad_leaf = leaf & (count > 0) & (idx + count > n_tris)
+    if bad_leaf.any():
+        r = int(np.nonzero(bad_leaf.any(axis=1))[0][0])
+        raise BVHError(f"node record {r}: a leaf's triangles lie beyond the {n_tris} declared")
+    inner = ~leaf
+    bad_ptr = inner & ((idx < 1) | (idx >= n_records))
+    if bad_ptr.any():
+        r = int(np.nonzero(bad_ptr.any(axis=1))[0][0])
+        raise BVHError(f"node record {r}: a child points at record "
+                       f"{int(idx[r][bad_ptr[r]][0])} (valid: 1..{n_records - 1}; the root "
+                       f"is never a child)")
+    children = idx[inner]
+    parents = np.bincount(children, minlength=n_records)
+    if (parents > 1).any():
+        r = int(np.nonzero(parents > 1)[0][0])
+        raise BVHError(f"node record {r} is the child of {int(parents[r])} records (a BVH is a "
+                       f"tree)")
+    # every record has at most one parent and the root none: walking from the root reaches
+    # each record once, level by level; a record left over is on a cycle of its own
+    seen = np.zeros(n_records, dtype=bool)
+    frontier = np.array([0])
+    while len(frontier):
+        seen[frontier] = True
+        kids = np.where(inner[frontier], idx[frontier], -1).reshape(-1)
+        frontier = kids[kids >= 0]
+    if not seen.all():
+        r = int(np.nonzero(~seen)[0][0])
+        raise BVHError(f"node record {r} is not reachable from the root (a cycle or a detached "
+                       f"record)")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -85,6 +85,9 @@ def summary(rep: dict) -> str:
     n = rep["rays"]
     s = (f"{n} rays, {rep['hits']} hits; {rep['n_tris']} triangles, "
          f"{rep['n_records']} node records (BVH {rep['build_s']:.2f} s)")
+    flags = rep.get("flags")
+    if flags is not None:
+        s += "; flags: " + ", ".join(f"{flags[k]} {k}" for k in ("invalid", "overflow", "budget"))
     st = rep.get("stats")
     if st and n:
         hz = rep["clock_hz"]
@@ -101,8 +104,8 @@ def summary(rep: dict) -> str:
 
 
 def save_hits(path: Path, res: dict) -> None:
-    """Write a trace result as .npz (hit, t, u, v, prim, nodes, tris), atomically."""
-    arrays = {k: res[k] for k in ("hit", "t", "u", "v", "prim", "nodes", "tris")}
+    """Write a trace result as .npz (hit, t, u, v, prim, nodes, tris, flags), atomically."""
+    arrays = {k: res[k] for k in ("hit", "t", "u", "v", "prim", "nodes", "tris", "flags")}
     atomic_write(Path(path), lambda fh: np.savez(fh, **arrays))
 
 
@@ -212,8 +215,13 @@ def cmd_trace(args) -> int:
     mesh = resolve_scene(args.mesh)
     with open_session(args) as s:
         s.upload(mesh)
-        res = s.trace(rays, args.any_hit)
+        try:
+            res = s.trace(rays, args.any_hit, strict=args.strict)
+        except ValueError as e:
+            raise CliError(f"--strict: {e}") from None
         rep = _report(s)
+    if "invalid_rays" in rep:
+        _eprint(f"rtunit: warning: {rep['invalid_rays']}; they return misses flagged invalid")
     save_hits(out, res)
     _eprint(summary(rep))
     print(f"wrote {out}")
@@ -345,8 +353,12 @@ def _parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("trace", help="trace rays from an .npy file against a mesh")
     sp.add_argument("mesh", help="mesh file (OBJ, PLY, STL, GLB) or built-in scene name")
     sp.add_argument("--rays", required=True, help="(N, 8) float array: ox oy oz dx dy dz tmin tmax")
-    sp.add_argument("--out", required=True, help="output .npz (hit, t, u, v, prim, nodes, tris)")
+    sp.add_argument("--out", required=True,
+                    help="output .npz (hit, t, u, v, prim, nodes, tris, flags)")
     sp.add_argument("--any-hit", action="store_true", help="stop each ray at its first hit")
+    sp.add_argument("--strict", action="store_true",
+                    help="refuse invalid rays (NaN/inf, zero direction, tmax < tmin) instead "
+                         "of tracing them as misses flagged invalid")
     device_opts(sp)
     sp.set_defaults(func=cmd_trace)
 

@@ -10,10 +10,15 @@ Binder, *A Fast and Robust Method for Avoiding Self-Intersection* (Ray Tracing G
 a fixed number of units in the last place of each coordinate far from the origin, and a small
 absolute offset (relative to the scene's extent) near it, where ulps become tiny.
 
+It also holds the host's check of ray records (:func:`validate_rays`): the rays the device
+answers with an INVALID miss without traversing.
+
 Functions
 ---------
 spawn_origin(p, ng, precision="fp32", extent=None) -> (N, 3) float64
     Hit points pushed off their surfaces along the geometric normal.
+validate_rays(rays, precision="fp32") -> (N,) bool
+    Which rays the device will flag INVALID (NaN/inf, zero direction, bad interval).
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import config as _config
+from . import protocol as _protocol
 
 #: units in the last place of the device format moved per coordinate (Wächter & Binder's
 #: ``int_scale`` is 256 ulps of binary32; the narrow formats scale it by their own ulp).
@@ -35,8 +41,9 @@ def _ulps(precision) -> float:
     man_w = precision.man_w
     # fp32: 256 ulps = 2^-15 relative. Narrow formats round the origin more coarsely but the
     # relative error of a hit point grows only like 2^-man_w, so keep 2^(8 - 23 + man_w) ulps
-    # but never fewer than 8.
-    return max(8.0, ULPS * 2.0 ** (man_w - 23)) if man_w < 23 else float(ULPS)
+    # but never fewer than 32: the device's t carries a few ulps of error times the distance
+    # from the ray's origin (tests/test_numerics.py spawned cases: 8 let fp20 re-hit).
+    return max(32.0, ULPS * 2.0 ** (man_w - 23)) if man_w < 23 else float(ULPS)
 
 
 def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) -> np.ndarray:
@@ -56,8 +63,10 @@ def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) ->
     extent : float, optional
         Size of the scene (for example the largest side of its bounding box). Near the
         origin coordinates have tiny ulps, so an absolute offset of about ``extent`` times
-        the format's relative precision is used there. Default: the largest coordinate of
-        ``p``.
+        the format's relative precision is used there; formats with fewer than 8 exponent
+        bits (which the host runs in ``Mesh.device_frame``, centred on the scene) take the
+        ulp of at most ``extent``. Default: the largest coordinate of ``p`` (pass the size
+        for a scene far from the origin).
 
     Returns
     -------
@@ -78,5 +87,55 @@ def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) ->
     man_w = prec.man_w
     # one ulp of each coordinate in the device format: 2^(exponent - man_w)
     mag = np.maximum(np.abs(p), extent * ORIGIN_FRACTION)
+    if prec.exp_w < 8:
+        # narrow exponents run on the scene centred and scaled (Mesh.device_frame): the
+        # device's coordinates are then at most the extent from the centre, whatever the
+        # scene's offset, so that bounds the ulp
+        mag = np.minimum(mag, extent)
     ulp = np.exp2(np.floor(np.log2(mag)) - man_w)
     return p + n * (ulps * ulp)
+
+
+def validate_rays(rays, precision="fp32") -> np.ndarray:
+    """Which rays the device answers with an INVALID miss, without tracing them.
+
+    A ray is invalid if, in the device's float format, an origin or direction component is
+    NaN or infinite (a finite float64 too large for the format rounds to infinity), every
+    direction component is zero (subnormals of the format are read as zero), ``tmin`` or
+    ``tmax`` is NaN, or ``tmax < tmin``. This is rt_core's own check
+    (:func:`rtunit.golden.invalid_rays`, on the same bits), so the count is exact.
+
+    Parameters
+    ----------
+    rays : (N, 8) float array or (N,) RAY_DTYPE records
+        ``ox oy oz dx dy dz tmin tmax`` in the scene frame the device sees, or ray records
+        as sent (:func:`rtunit.golden.rays_to_words`).
+    precision : str or Precision or FloatFormat
+        The device configuration (``fp32``, ``fp20-watertight``, ...) or its float format.
+
+    Returns
+    -------
+    (N,) bool
+        True where the ray is invalid.
+    """
+    from . import golden
+    from .softfloat import FloatFormat
+
+    if isinstance(precision, FloatFormat):
+        fmt = precision
+    else:
+        prec = _config.precision(precision) if isinstance(precision, str) else precision
+        fmt = prec.fmt
+    rays = np.asarray(rays)
+    if rays.dtype != _protocol.RAY_DTYPE:
+        rays = golden.rays_to_words(rays, fmt)
+    return golden.invalid_rays(fmt, *golden.ray_fields(rays))
+
+
+def describe_invalid(mask: np.ndarray, limit: int = 5) -> str:
+    """One line naming invalid rays: ``3 invalid rays (NaN/inf, zero direction or tmax <
+    tmin): 0, 7, 9``; the first ``limit`` indices are listed."""
+    idx = np.nonzero(np.asarray(mask))[0]
+    more = f", ... ({len(idx) - limit} more)" if len(idx) > limit else ""
+    return (f"{len(idx)} invalid ray{'s' if len(idx) != 1 else ''} (NaN/inf component, zero "
+            f"direction, NaN bound or tmax < tmin): {', '.join(map(str, idx[:limit]))}{more}")
