@@ -29,7 +29,7 @@ def test_simulator_is_stopped_on_exception():
     with pytest.raises(ZeroDivisionError):
         with rtunit.open() as s:
             sim = s.simulator
-            assert sim.running and s.info.name == "fp32-mt"
+            assert sim.running and s.info.name == "fp32-watertight"   # the sim board's own
             1 / 0
     assert not sim.running
 

@@ -24,7 +24,7 @@ def test_bench_cli_json(tmp_path, capsys):
     assert rc == 0, text
     r = json.loads(out.read_text())
     assert r["bit_exact"] is True
-    assert r["n_rays"] == 150 and r["board"] == "ulx3s-85f" and r["precision"] == "fp32-mt"
+    assert r["n_rays"] == 150 and r["board"] == "ulx3s-85f" and r["precision"] == "fp32-watertight"   # the 85F's own
     # a ray costs at least its setup and one cycle per node and triangle record word
     assert r["cycles_per_ray"] > 14 * r["nodes_per_ray"] + 13 * r["tris_per_ray"]
     assert r["cycles_per_ray"] == pytest.approx(r["counters"]["cycles"] / 150)
@@ -74,9 +74,10 @@ def test_fmax_from_the_reports(tmp_path):
                    "| fp32 | watertight | ulx3s-85f | 33.5 |\n| fp32 | mt | ulx3s-85f | 30.8 |\n")
     kw = {"boards_md": md, "accuracy_md": acc}
     assert bench.fmax_mhz("icebreaker", **kw) == 14.8
-    assert bench.fmax_mhz("icebreaker", "fp20-mt", **kw) == 14.8        # its own configuration
+    assert bench.fmax_mhz("icebreaker", "fp16-mt", **kw) == 14.8        # its own configuration
     assert bench.fmax_mhz("ulx3s-85f", **kw) is None                    # not built
-    assert bench.fmax_mhz("ulx3s-85f", "fp32-watertight", **kw) == 33.5  # another one
+    assert bench.fmax_mhz("ulx3s-85f", "fp32-watertight", **kw) is None  # its own: boards.md
+    assert bench.fmax_mhz("ulx3s-85f", "fp32-mt", **kw) == 30.8          # another one
     assert bench.fmax_mhz("ulx3s-85f", "fp16-watertight", **kw) is None
     assert bench.fmax_mhz("icebreaker", boards_md=tmp_path / "no.md") is None
     assert bench.fmax_mhz("ulx3s-85f") is not None                       # the repository's table

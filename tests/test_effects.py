@@ -451,7 +451,7 @@ def test_plan_prints_passes_and_opens_no_device(tmp_path, capsys):
     for name in ("primary", "shadow", "reflection", "refraction"):
         assert f"\n{name} " in out
     assert "ao " not in out and "indirect" not in out
-    assert "icebreaker" in out and "fp20" in out and "link" in out
+    assert "icebreaker" in out and "fp16" in out and "link" in out
 
 
 def test_cost_rows_are_link_or_core_bound():

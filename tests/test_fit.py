@@ -43,7 +43,7 @@ def test_fit_icebreaker_uploads(big_mesh):
     assert res.tris_after == res.mesh.n_tris
     assert res.tris_after <= b.tri_cap < big_mesh.n_tris
     assert res.tris_after >= 0.9 * b.tri_cap          # not decimated needlessly far
-    assert res.nodes <= b.node_records("fp20")
+    assert res.nodes <= b.node_records()
     with rtunit.open(golden=True, board="icebreaker") as s:
         packed = s.upload(res.mesh)
         assert packed.n_tris <= s.info.tri_capacity

@@ -42,8 +42,9 @@ CORE_RTL = ["rt_core", "rt_box", "rt_tri", "rt_tri_wt", "rt_fpu", "rt_q2f", "sce
 CORES = {"seq": 0}
 """Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time."""
 RAY_KINDS = ("primary", "random")
-REPORT_EXTRA = [("ulx3s-85f", "fp32-watertight")]
-"""Configurations ``make bench`` runs besides every board's own (issue 11's 85F target)."""
+REPORT_EXTRA = [("ulx3s-85f", "fp32-mt")]
+"""Configurations ``make bench`` runs besides every board's own (the 85F's own is watertight;
+Moller-Trumbore beside it for comparison)."""
 MIN_CAP_WORDS = 1 << 17          # memory size of the testbench unless a scene needs more
 DEFAULT_SIZE = 100               # primary rays: DEFAULT_SIZE x DEFAULT_SIZE
 DEFAULT_N = 10_000               # random rays

@@ -6,8 +6,8 @@ built with, the golden model's float format, and what ``rtunit sim --board NAME`
 ``PRECISIONS`` maps a ``--precision`` name to its float format; ``BOARDS`` maps a ``--board``
 name to its clock, baud rate, memory capacity, queue depths and default configuration:
 watertight fp32 on the simulated board and every ULX3S (no holes through shared edges and
-vertices, docs/numerics.md), Moller-Trumbore fp20 on the iCEBreaker (the watertight
-intersector does not fit the UP5K).
+vertices, docs/numerics.md), Moller-Trumbore fp16 on the iCEBreaker (fp20 needs 5,303 of the
+UP5K's 5,280 logic cells with the hardened link and ray checks; watertight does not fit).
 """
 
 from __future__ import annotations
@@ -147,11 +147,12 @@ BOARDS: dict[str, Board] = {
     "sim": Board("sim", clock_hz=12_000_000, baud=3_000_000, node_cap=131072, tri_cap=131072,
                  doc="default simulated board: iCEBreaker clocking, 128 Ki node and triangle "
                      "records of scene memory"),
-    # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp20 (the widest format
-    # that fits: 5,272 of 5,280 logic cells; docs/boards.md), short queues, no ray queue
+    # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp16, the widest format
+    # that fits (fp20 needs 5,303 of 5,280 logic cells since the rescanning frame parser, ABORT,
+    # the invalid-ray check and the step budget; docs/boards.md), short queues, no ray queue
     "icebreaker": Board("icebreaker", clock_hz=12_000_000, baud=3_000_000,
                         node_cap=16384 // NODE_WORDS, tri_cap=16384 // TRI_WORDS,
-                        precision="fp20", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
+                        precision="fp16", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
                         memcrc=0, doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
     # ECP5 on the ULX3S: 25 MHz oscillator -> PLL 30 MHz = 10 clocks per bit at 3 Mbaud
     # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md)
