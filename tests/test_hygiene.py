@@ -94,3 +94,21 @@ def test_sigterm_cleans_up_like_ctrl_c(tmp_path):
     lines = [ln for ln in err.splitlines() if ln.startswith("rtunit:")]
     assert lines == ["rtunit: terminated (SIGTERM)"], err
     assert not list(tmpdir.iterdir()) and not out.exists()
+
+
+@pytest.mark.parametrize("name, text, words", [
+    ("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "a face refers to a vertex that does not exist"),
+    ("trunc.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+     "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+     "0 0 0\n1 0\n", "malformed or truncated PLY"),
+])
+def test_broken_mesh_files_say_what_is_wrong(tmp_path, capsys, name, text, words):
+    from rtunit.cli import main
+
+    path = tmp_path / name
+    path.write_text(text)
+    out = tmp_path / "x.png"
+    code = main(["render", str(path), "--golden", "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1 and words in err[0] and name in err[0]
+    assert not out.exists()

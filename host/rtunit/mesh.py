@@ -165,6 +165,19 @@ def transform_rays(rays: np.ndarray, tf: tuple[np.ndarray, float] | None,
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".glb", ".gltf", ".off")
 
 
+def _load_problem(path: Path, exc: Exception) -> str:
+    """What went wrong reading ``path``, in words a user can act on (trimesh's own message,
+    e.g. numpy's, names no file element)."""
+    msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+    if isinstance(exc, IndexError):
+        return f"a face refers to a vertex that does not exist ({msg})"
+    if path.suffix.lower() == ".ply" and isinstance(exc, (ValueError, TypeError, IndexError,
+                                                           KeyError, EOFError)):
+        return (f"malformed or truncated PLY: the data does not match the element counts of "
+                f"its header ({msg})")
+    return f"cannot read mesh: {msg}"
+
+
 def load_mesh(path: str | os.PathLike) -> Mesh:
     """Load a triangle mesh file (OBJ, PLY, STL, GLB, ...) with trimesh, keeping face order.
 
@@ -192,8 +205,7 @@ def load_mesh(path: str | os.PathLike) -> Mesh:
 
         tm = trimesh.load(str(p), force="mesh", process=False)
     except Exception as exc:  # trimesh raises many types; report one line
-        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise MeshError(f"{p}: cannot read mesh: {msg}") from None
+        raise MeshError(f"{p}: {_load_problem(p, exc)}") from None
     verts = getattr(tm, "vertices", None)
     faces = getattr(tm, "faces", None)
     if verts is None or faces is None or len(faces) == 0:
