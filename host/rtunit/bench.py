@@ -286,11 +286,9 @@ def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
     ray_arr, ray_desc = make_rays(mesh, rays, size=size, n=n, seed=seed)
     full_tris = mesh.n_tris
     mesh, ray_arr = mesh.device_frame(ray_arr, fmt.exp_w)
-    fitted, _ = fit_scene(mesh, b.node_records(prec.device_name), b.tri_cap, fmt, b.stack_depth,
-                          quantized=prec.quantized)
-    from .bvh import scene_words
-    packed = scene_words(fitted, fmt, stack_depth=b.stack_depth, intersector=prec.intersector,
-                         quantized=prec.quantized)
+    fitted, packed = fit_scene(mesh, b.node_records(prec.device_name), b.tri_cap, fmt,
+                               b.stack_depth,
+                               quantized=prec.quantized, intersector=prec.intersector)
     recs = golden.rays_to_words(ray_arr, fmt)
     params = {"CORE": CORES[core], "EXP_W": fmt.exp_w, "MAN_W": fmt.man_w,
               "STACK_DEPTH": b.stack_depth, "INTERSECTOR": prec.intersector_id,

@@ -384,7 +384,7 @@ def cluster_decimate(mesh, cell: float):
 
 
 def fit_scene(mesh, node_cap: int, tri_cap: int, fmt, stack_depth: int = 32,
-              quantized: bool = False):
+              quantized: bool = False, intersector: str = "mt"):
     """The finest vertex clustering of ``mesh`` whose BVH fits the capacities.
 
     Returns ``(mesh, packed)``: the mesh itself if it fits, else the decimated mesh with the
@@ -393,7 +393,8 @@ def fit_scene(mesh, node_cap: int, tri_cap: int, fmt, stack_depth: int = 32,
     from .bvh import scene_words
 
     def fits(m):
-        p = scene_words(m, fmt, stack_depth=stack_depth, quantized=quantized)
+        p = scene_words(m, fmt, stack_depth=stack_depth, quantized=quantized,
+                        intersector=intersector)
         return (p.n_tris <= tri_cap and p.n_records <= node_cap), p
 
     ok, p = fits(mesh)
@@ -450,7 +451,9 @@ def measure_bunny(name: str, size: int = 100) -> dict:
     b = config.board(name)
     prec = config.precision(b.precision)
     mesh = load_mesh(BUNNY)
-    scene, packed = fit_scene(mesh, b.node_cap, b.tri_cap, prec.fmt, b.stack_depth)
+    scene, packed = fit_scene(mesh, b.node_records(b.precision), b.tri_cap, prec.fmt,
+                              b.stack_depth, quantized=prec.quantized,
+                              intersector=prec.intersector)
     rays = frame_mesh(mesh).rays(size, size)
     recs = golden.rays_to_words(rays, prec.fmt)
     t0 = time.monotonic()
@@ -460,7 +463,8 @@ def measure_bunny(name: str, size: int = 100) -> dict:
         hits = dev.trace(recs)
         st = dev.stats()
     want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
-                        stack_depth=b.stack_depth)
+                        stack_depth=b.stack_depth, intersector=prec.intersector,
+                        quantized=prec.quantized, step_budget=b.step_budget())
     exact = all(np.array_equal(hits[k], want[k]) for k in P.HIT_DTYPE.names)
     n = len(recs)
     return {"board": name, "scene": scene.name, "tris": packed.n_tris,

@@ -57,15 +57,29 @@ def _binary():
     return build_sim(f"{BOARD.name}-{BOARD.precision}", BOARD.rtl_params(), quiet=True)
 
 
+PREC = config.precision(BOARD.precision)
+"""The 'sim' board's own configuration (its float format and intersector)."""
+
+
+def _pack(mesh):
+    """``mesh`` packed for the 'sim' board's configuration."""
+    return scene_words(mesh, PREC.fmt, stack_depth=BOARD.stack_depth,
+                       intersector=PREC.intersector, quantized=PREC.quantized)
+
+
+def _want(packed, recs):
+    """The golden model's results for ``recs`` on ``packed``: what the board must answer."""
+    return golden.trace(packed.node_words, packed.tri_words, recs, PREC.fmt,
+                        stack_depth=BOARD.stack_depth, intersector=PREC.intersector,
+                        quantized=PREC.quantized, step_budget=BOARD.step_budget())
+
+
 def scene_and_rays(n_rays: int, scene: str = "sphere:2", seed: int = 1):
     """The trial's scene (packed for the 'sim' board) and ray records, with golden results."""
-    fmt = config.precision(BOARD.precision).fmt
     mesh = builtin(scene)
-    packed = scene_words(mesh, fmt, stack_depth=BOARD.stack_depth)
-    recs = golden.rays_to_words(random_rays(mesh, n_rays, seed=seed), fmt)
-    want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
-                        stack_depth=BOARD.stack_depth)
-    return packed, recs, want
+    packed = _pack(mesh)
+    recs = golden.rays_to_words(random_rays(mesh, n_rays, seed=seed), PREC.fmt)
+    return packed, recs, _want(packed, recs)
 
 
 def run_trial(faults, packed, recs, want, timeout: float = 20.0, binary=None) -> Trial:
@@ -219,9 +233,9 @@ def soak(n_rays: int, faults: str = "drop=1e-4,flip=1e-4,seed=7", chunk: int = 2
          log=print) -> Trial:
     """One simulator, one upload, ``n_rays`` rays traced in chunks (bounded memory)."""
     spec = link_fault_spec(faults)
-    fmt = config.precision(BOARD.precision).fmt
+    fmt = PREC.fmt
     mesh = builtin("sphere:2")
-    packed = scene_words(mesh, fmt, stack_depth=BOARD.stack_depth)
+    packed = _pack(mesh)
     lost = wrong = done = 0
     err = ""
     t0 = time.monotonic()
@@ -231,8 +245,7 @@ def soak(n_rays: int, faults: str = "drop=1e-4,flip=1e-4,seed=7", chunk: int = 2
             for i, a in enumerate(range(0, n_rays, chunk)):
                 k = min(chunk, n_rays - a)
                 recs = golden.rays_to_words(random_rays(mesh, k, seed=1000 + i), fmt)
-                want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
-                                    stack_depth=BOARD.stack_depth)
+                want = _want(packed, recs)
                 try:
                     hits = dev.trace(recs)
                 except DeviceError as e:
