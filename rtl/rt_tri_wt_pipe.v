@@ -18,7 +18,7 @@
 //   L7  U + V, U*Az + V*Bz                                    2 fp_add
 //   L8  det = (U + V) + W, T = ... + W*Cz; det == 0 or NaN    2 fp_add
 //   L9  1/det                                                 fp_div_pipe
-//   L10 t = T/det, u = V/det, v = W/det; tmin <= t            3 fp_mul
+//   L10 t = T/det, u = V/det, v = W/det; 1/det != 0, tmin <= t 3 fp_mul
 // Latency 5*ADD_STAGES + 4*MUL_STAGES + fp_div_pipe's (DIV_ROWS); each layer is an fp_lanes
 // group (lockstep lanes, side data riding along), so the whole unit stalls as one pipeline
 // and takes one triangle per cycle while out_ready_i is high; in_ready_o depends
@@ -255,10 +255,14 @@ module rt_tri_wt_pipe #(
     localparam integer S10 = 1 + W + TAG_W;
     wire [3*W-1:0] y10;
     wire [S10-1:0] s10;
+    // ok also needs 1/det not flushed to zero (|det| beyond the format's range: t = u = v = 0
+    // would pass every test), as rt_tri_wt and golden._tri_test_wt
+    wire           inv_nz = |inv[W-2:MAN_W];
+    wire [S10-1:0] side10 = {s9[S10-1] & inv_nz, s9[S10-2:0]};
     fp_lanes #(.OP(1), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
                .SIDE_W(S10)) u_l10 (
         .clk(clk), .rst(rst), .in_valid_i(v9), .in_ready_o(r10),
-        .a_i(s9[S9-1 -: 3*W]), .b_i({inv, inv, inv}), .sub_i(3'd0), .side_i(s9[S10-1:0]),
+        .a_i(s9[S9-1 -: 3*W]), .b_i({inv, inv, inv}), .sub_i(3'd0), .side_i(side10),
         .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(y10), .side_o(s10)
     );
     // side of L9/L10 from the top: T, W, V | ok, tmin, tag

@@ -145,4 +145,6 @@ def test_device_frame_keeps_t_and_prim_and_rescues_fp16():
         return (h["flags"] & 1) != 0
 
     assert hits(small, rays).sum() < 0.5 * a["hit"].sum()       # underflow: most hits lost
-    assert np.mean(hits(m2, r2) == a["hit"]) > 0.99             # rescaled: they are back
+    # rescaled, with unit directions there (what rtunit.api sends: 1/det stays in range)
+    ru, _ = meshmod.transform_rays(rays, small.device_transform(5), unit_dirs=True)
+    assert np.mean(hits(m2, ru) == a["hit"]) > 0.99             # they are back

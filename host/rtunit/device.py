@@ -285,7 +285,9 @@ class Device:
                 self.retried += 1
             seq = self._send(cmd, payload)
             t0 = time.monotonic()
-            deadline = min(t0 + self._rto(cmd), t_start + self.timeout)
+            # exponential backoff: a device (or simulator) slower than the first estimate of
+            # its round trip is still reached within --timeout, whatever the retry count
+            deadline = min(t0 + self._rto(cmd) * 2.0 ** attempt, t_start + self.timeout)
             while True:
                 f = self._next_frame(deadline)
                 if f is None:
