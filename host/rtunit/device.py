@@ -229,10 +229,13 @@ class Device:
         return min(0.1, max(0.02, self._rto(P.CMD["INFO"]) / 4))
 
     def _rto(self, cmd: int) -> float:
-        """Retransmission timeout for ``cmd``: four times its slowest recent round trip."""
+        """Retransmission timeout for ``cmd``: four times its slowest recent round trip;
+        before any was measured a quarter of ``timeout`` (a slow device, such as a simulated
+        gate-level netlist, must not be flooded with retries and resyncs it cannot keep up
+        with before its first answer)."""
         r = self._rtts.get(cmd)
         if not r:
-            return min(self.timeout / 4, 1.0)
+            return self.timeout / 4
         return min(self.timeout / 2, max(0.15, 4.0 * max(r)))
 
     def _rtt(self, cmd: int, seconds: float) -> None:
