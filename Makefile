@@ -45,7 +45,7 @@ SYNTH_FLAGS_ice40 := -dsp
 SYNTH_FLAGS_ecp5  :=
 # Yosys' ice40_dsp drops a whole register when it packs only part of it into an SB_MAC16
 # (fp_mul's stage register holds the product and its flags): split registers by their readers
-# first (see rtunit.boardreport.yosys_script, which the board builds use)
+# first (see rtunit.measure.boardreport.yosys_script, which the board builds use)
 SYNTH_PRE_ice40   := proc; opt_clean; splitcells t:\$$dff t:\$$dffe;
 SYNTH_PRE_ecp5    :=
 SYNTH_PARAMS_rt_core    :=
@@ -71,8 +71,8 @@ lock: ## recompile requirements.txt (pins + hashes, from PyPI) from requirements
 	$(BUILD)/piptools/bin/pip-compile -q --generate-hashes --allow-unsafe --strip-extras \
 	  --no-emit-index-url --no-emit-find-links -o requirements.txt requirements.in
 
-$(GEN_VH): fw/protocol.toml host/rtunit/protocol.py $(STAMP_VENV)
-	$(PY) -m rtunit.protocol verilog $@
+$(GEN_VH): fw/protocol.toml host/rtunit/link/protocol.py $(STAMP_VENV)
+	$(PY) -m rtunit.link.protocol verilog $@
 
 lint: $(GEN_VH) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen -Irtl --top-module rtunit_top $(RTL_SRC)
@@ -97,7 +97,7 @@ test: $(STAMP_VENV) $(GEN_VH) ## run the whole test suite (lint, synthesis, bits
 
 # ------------------------------------------------------------------ boards
 # Board B builds in $(BUILD)/boards/B/: synth.ys (generated from rtunit.config.BOARDS[B] and
-# rtunit.boardreport.FPGAS[B]; rewritten only when it changes, e.g. BAUD=...), synth.json +
+# rtunit.measure.boardreport.FPGAS[B]; rewritten only when it changes, e.g. BAUD=...), synth.json +
 # netlist.v (Yosys), pnr.asc / pnr.config + report.json + pnr.log (nextpnr, never with
 # --timing-allow-fail; the step fails when the design misses the clock or does not fit) and the
 # bitstream rtunit.bin (icepack) / rtunit.bit (ecppack).
@@ -112,8 +112,8 @@ CI_BOARDS    ?= icebreaker ulx3s-85f
 BUILD_NAME   := $(BOARD)$(if $(PRECISION),@$(PRECISION))
 board_of      = $(firstword $(subst @, ,$(1)))
 BOARD_SRC    := $(RTL_SRC) $(RTL_INC) $(wildcard boards/*.v)
-BOARD_PY     := host/rtunit/config.py host/rtunit/boardreport.py
-BOARDREPORT  := $(PY) -m rtunit.boardreport
+BOARD_PY     := host/rtunit/config.py host/rtunit/measure/boardreport.py
+BOARDREPORT  := $(PY) -m rtunit.measure.boardreport
 bitfile       = $(BOARD_DIR)/$(1)/rtunit.$(if $(filter $(BOARDS_ICE40),$(call board_of,$(1))),bin,bit)
 PROG_BOARD_icebreaker := icebreaker
 PROG_BOARD_ulx3s-12f  := ulx3s
@@ -166,7 +166,7 @@ $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 # their own configurations, this target every configuration `make report` builds for
 # POSTSYNTH_BOARDS (~5 min each: synthesis, Verilator build, run; cached afterwards).
 POSTSYNTH_BOARDS ?= ulx3s-85f
-POSTSYNTH_BUILDS  = $(shell $(PY) -m rtunit.boardreport builds $(POSTSYNTH_BOARDS))
+POSTSYNTH_BUILDS  = $(shell $(PY) -m rtunit.measure.boardreport builds $(POSTSYNTH_BOARDS))
 test-postsynth: $(STAMP_VENV) $(GEN_VH) ## post-synthesis simulation of every report configuration of POSTSYNTH_BOARDS (long)
 	RTUNIT_POSTSYNTH_BUILDS="$(POSTSYNTH_BUILDS)" $(PYTEST) -q -s tests/test_postsynth.py $(PYTEST_ARGS)
 
@@ -174,7 +174,7 @@ test-postsynth: $(STAMP_VENV) $(GEN_VH) ## post-synthesis simulation of every re
 REPORT_ARGS   ?=
 REPORT_BOARDS ?= icebreaker ulx3s-85f
 # every configuration build of REPORT_BOARDS (a board's own configuration is its plain build)
-REPORT_BUILDS  = $(shell $(PY) -m rtunit.boardreport builds $(REPORT_BOARDS))
+REPORT_BUILDS  = $(shell $(PY) -m rtunit.measure.boardreport builds $(REPORT_BOARDS))
 report-bitstreams: $(STAMP_VENV) $(GEN_VH) ## every configuration for REPORT_BOARDS (those that do not fit fail; -k goes on)
 	-$(MAKE) -k -j2 $(foreach n,$(REPORT_BUILDS),$(call bitfile,$(n)))
 
@@ -184,13 +184,13 @@ test-numerics: $(STAMP_VENV) $(GEN_VH) ## hard numerical cases, every configurat
 
 report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration -> docs/accuracy.md + .png (QUICK=1: small)
 	$(if $(QUICK),,$(MAKE) report-bitstreams)
-	$(PY) -m rtunit.report $(if $(QUICK),--quick --out $(BUILD)/report-quick/accuracy.md,) $(REPORT_ARGS)
+	$(PY) -m rtunit.measure.accuracy $(if $(QUICK),--quick --out $(BUILD)/report-quick/accuracy.md,) $(REPORT_ARGS)
 
-# ------------------------------------------------------------------ throughput (rtunit.bench)
+# ------------------------------------------------------------------ throughput (rtunit.measure.bench)
 BENCH_SCENE ?= ../shared/scenes/bunny.ply
 .PHONY: bench synth-pipe
 bench: $(STAMP_VENV) $(GEN_VH) ## every board's core saturated, checked against golden -> docs/performance.md
-	$(PY) -m rtunit.bench report docs/performance.md --scene $(BENCH_SCENE)
+	$(PY) -m rtunit.measure.bench report docs/performance.md --scene $(BENCH_SCENE)
 
 # the pipelined units of the coming many-rays-in-flight core, alone (fp32, default stages)
 PIPE_TOPS := fp_div_pipe rt_box_pipe rt_tri_wt_pipe
@@ -202,10 +202,10 @@ synth-pipe: $(foreach f,$(SYNTH_FAMS),$(foreach t,$(PIPE_TOPS),$(BUILD)/synth/$(
 
 # link reliability (docs/reliability.md): fault trials through the simulated link, fuzzing
 soak: $(STAMP_VENV) $(GEN_VH) ## 1e6 rays at 1e-4 per byte through the damaged simulated link (long)
-	$(PY) -m rtunit.reliability --soak 1000000 --fuzz 0
+	$(PY) -m rtunit.link.reliability --soak 1000000 --fuzz 0
 
 reliability-report: $(STAMP_VENV) $(GEN_VH) ## regenerate docs/reliability.md (fault table, scaled soak, fuzz)
-	$(PY) -m rtunit.reliability --rays 2000 --soak 20000 --fuzz 20 --out docs/reliability.md
+	$(PY) -m rtunit.link.reliability --rays 2000 --soak 20000 --fuzz 20 --out docs/reliability.md
 
 render: $(STAMP_VENV) ## render the cornell effect scene (area light, mirror, glass) in the simulator
 	$(RTUNIT) render cornell --size 80x60 --out $(BUILD)/demo.png

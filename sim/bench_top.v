@@ -1,5 +1,5 @@
 `default_nettype none
-// bench_top: throughput testbench of one traversal core, saturated (rtunit.bench).
+// bench_top: throughput testbench of one traversal core, saturated (rtunit.measure.bench).
 //
 // The scene is preloaded into two scene_ram memories ($readmemh), the rays are preloaded too
 // and offered at full rate (ray_valid_i is high from the first cycle until the last ray is

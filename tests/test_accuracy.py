@@ -18,11 +18,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rtunit import camera, golden, mesh as meshmod
-from rtunit.bvh import scene_words
-from rtunit.reference import embree_trace, t_f64, ulp_diff_f32
-from rtunit import protocol as P
-from rtunit.softfloat import FP32
+from rtunit.renderer import camera
+from rtunit.model import golden
+from rtunit.scenes import mesh as meshmod
+from rtunit.model.bvh import scene_words
+from rtunit.renderer.reference import embree_trace, t_f64, ulp_diff_f32
+from rtunit.link import protocol as P
+from rtunit.model.softfloat import FP32
 
 N_RAYS = 10_000
 T_ULPS = 4          # a few ulps per unit of condition number

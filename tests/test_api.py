@@ -11,9 +11,9 @@ import pytest
 
 import rtunit
 from rtunit import api
-from rtunit.camera import frame_mesh, random_rays
+from rtunit.renderer.camera import frame_mesh, random_rays
 from fakedev import FakeDevice
-from rtunit.mesh import builtin
+from rtunit.scenes.mesh import builtin
 
 
 def test_exports_survive_importing_every_submodule():

@@ -1,4 +1,4 @@
-"""rtunit.bench (``rtunit bench``): the saturated core testbench, its golden check and figures.
+"""rtunit.measure.bench (``rtunit bench``): the saturated core testbench, its golden check and figures.
 
 One small run (a built-in scene, 150 random rays, the ULX3S fp32 core) through the command
 line with --json; the figures must be consistent with each other and the results bit-exact.
@@ -13,7 +13,10 @@ import json
 import numpy as np
 import pytest
 
-from rtunit import bench, cli, golden, protocol as P
+from rtunit.measure import bench
+from rtunit import cli
+from rtunit.model import golden
+from rtunit.link import protocol as P
 
 
 def test_bench_cli_json(tmp_path, capsys):

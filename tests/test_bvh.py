@@ -5,12 +5,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtunit import bvh as B
-from rtunit import camera as C
-from rtunit import mesh as M
-from rtunit import reference as R
-from rtunit.protocol import (META_COUNT_LSB, META_COUNT_MAX, META_INDEX_MASK, META_LEAF,
-                             NODE_WORDS, TRI_WORDS)
+from rtunit.model import bvh as B
+from rtunit.renderer import camera as C
+from rtunit.scenes import mesh as M
+from rtunit.renderer import reference as R
+from rtunit.link.protocol import (
+    META_COUNT_LSB,
+    META_COUNT_MAX,
+    META_INDEX_MASK,
+    META_LEAF,
+    NODE_WORDS,
+    TRI_WORDS,
+)
 
 BUNNY = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes" / "bunny.ply"
 F32 = B.NumpyFP32()
@@ -193,9 +199,9 @@ def test_round_outward_is_tight_and_conservative():
 
 def test_numpy_fp32_matches_softfloat():
     try:
-        from rtunit.softfloat import FP32
+        from rtunit.model.softfloat import FP32
     except ImportError:
-        pytest.skip("rtunit.softfloat not present")
+        pytest.skip("rtunit.model.softfloat not present")
     rng = np.random.default_rng(2)
     x = rng.normal(size=5000) * 10.0 ** rng.integers(-45, 39, 5000)
     assert np.array_equal(B.encode(F32, x), B.encode(FP32, x))
@@ -306,9 +312,9 @@ def test_bunny():
 
 def test_reduced_format_packing_is_conservative():
     try:
-        from rtunit.softfloat import FloatFormat
+        from rtunit.model.softfloat import FloatFormat
     except ImportError:
-        pytest.skip("rtunit.softfloat not present")
+        pytest.skip("rtunit.model.softfloat not present")
     fmt = FloatFormat(6, 9)                # a narrow format: rounding is coarse
     m = M.builtin("sphere:2")
     ps = B.scene_words(m, fmt)

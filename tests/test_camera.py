@@ -6,9 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtunit import camera as C
-from rtunit import mesh as M
-from rtunit import shade as S
+from rtunit.renderer import camera as C
+from rtunit.scenes import mesh as M
+from rtunit.renderer import shade as S
 from rtunit.progress import is_enabled, progress_bar
 
 BUNNY = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes" / "bunny.ply"

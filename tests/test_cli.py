@@ -12,15 +12,16 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from rtunit import config as cfg, golden
-from rtunit import protocol as P
-from rtunit.bvh import scene_words
-from rtunit.camera import frame_mesh, random_rays
+from rtunit import config as cfg
+from rtunit.model import golden
+from rtunit.link import protocol as P
+from rtunit.model.bvh import scene_words
+from rtunit.renderer.camera import frame_mesh, random_rays
 from rtunit.cli import main
 from fakedev import FakeDevice
-from rtunit.mesh import builtin
-from rtunit.shade import normal_image
-from rtunit.softfloat import FP32
+from rtunit.scenes.mesh import builtin
+from rtunit.renderer.shade import normal_image
+from rtunit.model.softfloat import FP32
 
 
 @pytest.fixture

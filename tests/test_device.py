@@ -1,4 +1,4 @@
-"""rtunit.device.Device against the pure-Python fake device (tests/fakedev.py) over TCP."""
+"""rtunit.link.device.Device against the pure-Python fake device (tests/fakedev.py) over TCP."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import time
 import numpy as np
 import pytest
 
-from rtunit import protocol as P
-from rtunit.device import Device, DeviceError, DeviceInfo, SceneTooBig
+from rtunit.link import protocol as P
+from rtunit.link.device import Device, DeviceError, DeviceInfo, SceneTooBig
 from fakedev import FakeDevice
 
 WORDS_PER_WRITE = (P.MAX_PAYLOAD - P.WRITE_HDR_DTYPE.itemsize) // 4

@@ -1,5 +1,5 @@
 """Scenes with lights and materials, the pass planner, and the effects (rtunit.scenes,
-rtunit.effects).
+rtunit.renderer).
 
 Most tests trace with the float64 Embree reference or the bit-exact golden model (which the
 RTL matches bit for bit, tests/test_rt_core.py); the tests marked by the ``sim`` fixture run
@@ -18,14 +18,14 @@ import pytest
 
 from rtunit import config
 from rtunit.cli import main
-from rtunit.effects import cost
-from rtunit.effects.command import check_counts
-from rtunit.effects.passes import MIN_WEIGHT, Renderer, plan, to_srgb8
-from rtunit.effects.tracers import EmbreeTracer, GoldenTracer
+from rtunit.renderer import cost
+from rtunit.renderer.command import check_counts
+from rtunit.renderer.passes import MIN_WEIGHT, Renderer, plan, to_srgb8
+from rtunit.renderer.tracers import EmbreeTracer, GoldenTracer
 from rtunit.scenes import SceneError, load_scene
 from rtunit.scenes.model import face_normals
-from rtunit.shade import psnr
-from rtunit.simulator import ROOT
+from rtunit.renderer.shade import psnr
+from rtunit.link.simulator import ROOT
 
 W, H = 32, 24
 
@@ -456,7 +456,7 @@ def test_plan_prints_passes_and_opens_no_device(tmp_path, capsys):
 
 def test_cost_rows_are_link_or_core_bound():
     board = config.BOARDS["ulx3s-85f"]
-    from rtunit.effects.passes import PassRecord
+    from rtunit.renderer.passes import PassRecord
 
     rec = PassRecord("primary")
     rec.add(1000, {"rays_in": 1000, "node_visits": 6000, "tri_tests": 2000})
@@ -480,7 +480,7 @@ def session():
 
 
 def device_render(session, scene, w=W, h=H):
-    from rtunit.effects.tracers import SessionTracer
+    from rtunit.renderer.tracers import SessionTracer
 
     r = Renderer(scene, SessionTracer(session, scene.mesh), session.precision.device_name, w, h)
     img = r.render()

@@ -1,4 +1,4 @@
-"""``rtunit fit`` (rtunit.fit): decimate a mesh to a board's node and triangle capacity.
+"""``rtunit fit`` (rtunit.scenes.fit): decimate a mesh to a board's node and triangle capacity.
 
 A generated mesh larger than the iCEBreaker holds is decimated for it, and the result is
 uploaded through the real host path to a fake device reporting the iCEBreaker's INFO (the
@@ -17,8 +17,8 @@ import rtunit
 from rtunit import api
 from rtunit import config as cfg
 from rtunit.cli import main
-from rtunit.fit import FitError, fit_mesh
-from rtunit.mesh import Mesh, icosphere, load_mesh
+from rtunit.scenes.fit import FitError, fit_mesh
+from rtunit.scenes.mesh import Mesh, icosphere, load_mesh
 
 from fakedev import FakeDevice
 
@@ -59,7 +59,7 @@ def test_fake_device_refuses_the_undecimated_mesh(big_mesh):
     """The check the previous test relies on does refuse a scene over capacity."""
     with FakeDevice(info=_board_info("icebreaker")) as fake:
         with rtunit.open(port=fake.url, board="icebreaker") as s:
-            with pytest.raises(rtunit.device.SceneTooBig):
+            with pytest.raises(rtunit.link.device.SceneTooBig):
                 s.upload(big_mesh)
 
 
@@ -109,7 +109,7 @@ def test_bunny_fits_icebreaker(bunny_path):
 
 def test_golden_session_refuses_a_scene_its_board_cannot_hold():
     import rtunit
-    from rtunit.device import SceneTooBig
+    from rtunit.link.device import SceneTooBig
 
     with rtunit.open(golden=True, board="icebreaker") as s:
         with pytest.raises(SceneTooBig, match="icebreaker holds"):

@@ -1,5 +1,5 @@
 """The RTL floating-point units (rtl/fp_add.v, fp_mul.v, fp_div.v, fp_cmp.v) against the
-bit-exact golden model host/rtunit/softfloat.py.
+bit-exact golden model host/rtunit/model/softfloat.py.
 
 One testbench (tests/tb/tb_fp.v) holds all four units at one format; each Verilator build
 is one point of a parameter sweep over formats and pipeline depths. For every unit the
@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit.softfloat import FloatFormat
+from rtunit.model.softfloat import FloatFormat
 from test_softfloat import gen_pairs, specials
 
 SOURCES = ["tests/tb/tb_fp.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]

@@ -27,7 +27,7 @@ import pytest
 
 import vsim
 import fakedev
-from rtunit import protocol as P
+from rtunit.link import protocol as P
 from test_uart import line_levels
 
 SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/rt_frontend.v", "rtl/uart_rx.v", "rtl/uart_tx.v",

@@ -1,5 +1,5 @@
 """Host hygiene: output paths checked before work, umask respected, safe .npy messages,
-SIGTERM cleaned up like Ctrl-C, one-line device open errors (rtunit.files, rtunit.device)."""
+SIGTERM cleaned up like Ctrl-C, one-line device open errors (rtunit.files, rtunit.link.device)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtunit.device import Device, DeviceError
+from rtunit.link.device import Device, DeviceError
 from rtunit.files import OutputError, atomic_write, check_output, npy_error
 
 
@@ -71,7 +71,7 @@ def test_sigterm_cleans_up_like_ctrl_c(tmp_path):
     """SIGTERM during a render with an automatic simulator: exit 143, one line, the
     simulator's temporary directory removed, no output file."""
     from rtunit import config
-    from rtunit.simulator import build_sim
+    from rtunit.link.simulator import build_sim
 
     board = config.BOARDS["sim"]
     build_sim(f"{board.name}-{board.precision}", board.rtl_params(), quiet=True)  # no compile

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from rtunit import mesh as M
+from rtunit.scenes import mesh as M
 
 
 def edge_use(faces):
@@ -122,12 +122,13 @@ def test_resolve_scene(tmp_path):
 
 def test_device_frame_keeps_t_and_prim_and_rescues_fp16():
     """Narrow-exponent formats trace a rescaled scene; hits (t, prim) stay the same."""
-    from rtunit import camera, golden
-    from rtunit.bvh import scene_words
-    from rtunit.reference import mesh_f64
-    from rtunit.softfloat import FloatFormat
+    from rtunit.renderer import camera
+    from rtunit.model import golden
+    from rtunit.model.bvh import scene_words
+    from rtunit.renderer.reference import mesh_f64
+    from rtunit.model.softfloat import FloatFormat
 
-    from rtunit import mesh as meshmod
+    from rtunit.scenes import mesh as meshmod
 
     m = meshmod.builtin("sphere", 3)
     small = meshmod.Mesh(m.vertices * 0.01, m.faces)          # a 2 cm sphere

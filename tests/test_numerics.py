@@ -1,4 +1,4 @@
-"""Hard numerical cases through the real path (rtunit.numerics; docs/numerics.md).
+"""Hard numerical cases through the real path (rtunit.measure.numerics; docs/numerics.md).
 
 Host -> simulated serial link -> Verilated rtunit_top, closest-hit and any-hit, per case and
 configuration. What must hold everywhere (every configuration and intersector, every case the
@@ -28,11 +28,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtunit import config as cfg, golden, numerics, protocol as P
-from rtunit.bvh import BVHError, scene_words, validate_scene
-from rtunit.mesh import builtin
-from rtunit.rays import validate_rays
-from rtunit.softfloat import FP32
+from rtunit import config as cfg
+from rtunit.model import golden
+from rtunit.measure import numerics
+from rtunit.link import protocol as P
+from rtunit.model.bvh import BVHError, scene_words, validate_scene
+from rtunit.scenes.mesh import builtin
+from rtunit.renderer.rays import validate_rays
+from rtunit.model.softfloat import FP32
 
 FULL = os.environ.get("RTUNIT_NUMERICS") == "full"
 DOC = Path(__file__).resolve().parents[1] / "docs" / "numerics.md"
@@ -162,8 +165,8 @@ def test_self_pointing_node_cannot_wedge_the_device():
     """Sent by hand (write_mem + declare_scene, which do not validate), a self-pointing node
     ends each ray that enters it with the BUDGET flag after STEP_BUDGET node visits; the
     device keeps answering INFO and traces a valid scene afterwards."""
-    from rtunit.device import Device
-    from rtunit.simulator import Simulator
+    from rtunit.link.device import Device
+    from rtunit.link.simulator import Simulator
 
     b = cfg.BOARDS["sim"]
     nodes = self_pointing_node()

@@ -31,8 +31,8 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit.softfloat import FloatFormat
-from rtunit import golden
+from rtunit.model.softfloat import FloatFormat
+from rtunit.model import golden
 from test_rt_units import (box_vectors, grazing_box_vectors, grid_shared_edge_vectors,
                            pack_vectors, random_bits, scene_and_rays)
 from test_softfloat import gen_pairs, specials
@@ -200,8 +200,8 @@ def tri_latency(add: int, mul: int, man_w: int, rows: int) -> int:
 
 def wt_cases(f: FloatFormat, rng: np.random.Generator, n: int = 1500):
     """(tri (M, 9), o, d (M, 3), tmin, tbest) watertight test cases, hard ones included."""
-    from rtunit import mesh as meshmod
-    from rtunit.bvh import scene_words
+    from rtunit.scenes import mesh as meshmod
+    from rtunit.model.bvh import scene_words
 
     _, _, o, d, tmin, tbest = scene_and_rays(f, n, seed=int(rng.integers(1 << 30)))
     m = meshmod.builtin("random", 300)

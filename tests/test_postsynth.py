@@ -1,7 +1,7 @@
 """Post-synthesis check: the board tops as Yosys synthesized them, run as the simulated board.
 
 ``make build/boards/BUILD/synth.json`` runs the board's own synthesis script
-(``rtunit.boardreport.yosys_script``: the parameters of ``config.BOARDS``, the netlist that
+(``rtunit.measure.boardreport.yosys_script``: the parameters of ``config.BOARDS``, the netlist that
 goes onto the board) and writes the gate-level netlist ``netlist.v``:
 
 - iCEBreaker (``synth_ice40 -dsp``; fp16, SPRAM scene memory): SB_LUT4, SB_CARRY, SB_DFF*,
@@ -26,7 +26,7 @@ The ULX3S-85F's netlist passed this check until the hardened front end and ray c
 merged; the merged ECP5 netlist does not answer INFO in this simulation (the RTL does, and the
 iCE40 netlist does), so it is out of ``make test`` until that is found (``RTUNIT_POSTSYNTH_BUILDS
 =ulx3s-85f`` runs it; docs/boards.md). ``make test-postsynth`` sets ``RTUNIT_POSTSYNTH_BUILDS`` to every
-configuration build ``make report`` makes for the 85F (``python -m rtunit.boardreport builds
+configuration build ``make report`` makes for the 85F (``python -m rtunit.measure.boardreport builds
 ulx3s-85f``).
 
 The simulator is built here rather than by ``simulator.build_sim``: the C++ of a netlist this
@@ -49,13 +49,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtunit import boardreport, config, golden
-from rtunit import protocol as P
-from rtunit.bvh import scene_words
-from rtunit.camera import random_rays
-from rtunit.device import Device
-from rtunit.mesh import builtin
-from rtunit.simulator import HARNESS, ROOT, SIM_DIR, Simulator, _verilator
+from rtunit.measure import boardreport
+from rtunit import config
+from rtunit.model import golden
+from rtunit.link import protocol as P
+from rtunit.model.bvh import scene_words
+from rtunit.renderer.camera import random_rays
+from rtunit.link.device import Device
+from rtunit.scenes.mesh import builtin
+from rtunit.link.simulator import HARNESS, ROOT, SIM_DIR, Simulator, _verilator
 
 DEFAULT_BUILDS = ["icebreaker"]
 BUILDS = os.environ.get("RTUNIT_POSTSYNTH_BUILDS", "").split() or DEFAULT_BUILDS

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rtunit import protocol as P
+from rtunit.link import protocol as P
 
 
 def crc_from_spec(data: bytes, crc: int) -> int:

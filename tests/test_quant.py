@@ -2,7 +2,7 @@
 
 The packing must be conservative (every quantized box contains the fp32 box it replaces, so
 traversal finds every hit the fp32 scene gives), and rtl/rt_q2f.v must turn (header, q) into
-exactly the fp32 value (m + q) * 2**s that rtunit.quant.dequantize_nodes computes.
+exactly the fp32 value (m + q) * 2**s that rtunit.model.quant.dequantize_nodes computes.
 """
 
 from __future__ import annotations
@@ -11,9 +11,11 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit import camera, golden, mesh as meshmod, quant
-from rtunit.bvh import scene_words
-from rtunit.softfloat import FP32
+from rtunit.renderer import camera
+from rtunit.model import golden, quant
+from rtunit.scenes import mesh as meshmod
+from rtunit.model.bvh import scene_words
+from rtunit.model.softfloat import FP32
 
 
 @pytest.mark.parametrize("scene", ["sphere", "demo", "random"])

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from rtunit import bvh as B
-from rtunit import camera as C
-from rtunit import mesh as M
-from rtunit import reference as R
+from rtunit.model import bvh as B
+from rtunit.renderer import camera as C
+from rtunit.scenes import mesh as M
+from rtunit.renderer import reference as R
 
 pytest.importorskip("embreex", reason="embreex (the Embree reference) is not installed")
 

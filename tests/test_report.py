@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from rtunit import config as cfg
-from rtunit import report
+from rtunit.measure import accuracy as report
 
 
 def test_quick_report_covers_every_configuration(tmp_path):

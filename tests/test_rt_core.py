@@ -1,7 +1,7 @@
 """rt_core (traversal + intersection) against the bit-exact golden model.
 
 Every field of every result (hit flags, t, u, v, prim) and the per-ray step counts (node
-records visited, triangle tests) must match rtunit.golden.trace bit for bit, with random gaps
+records visited, triangle tests) must match rtunit.model.golden.trace bit for bit, with random gaps
 on the ray stream, random backpressure on the results and random stalls on both memory ports.
 Both intersectors: Moller-Trumbore (INTERSECTOR 0) and watertight (INTERSECTOR 1, scenes
 packed with watertight triangle records).
@@ -15,9 +15,12 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit import camera, golden, mesh as meshmod, protocol as P
-from rtunit.bvh import scene_words
-from rtunit.softfloat import FP32
+from rtunit.renderer import camera
+from rtunit.model import golden
+from rtunit.scenes import mesh as meshmod
+from rtunit.link import protocol as P
+from rtunit.model.bvh import scene_words
+from rtunit.model.softfloat import FP32
 
 BUNNY = Path(__file__).resolve().parents[1].parent / "shared" / "scenes" / "bunny.ply"
 

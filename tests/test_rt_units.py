@@ -2,7 +2,7 @@
 
 Each vector is one ray against one node record (rt_box) or one triangle record (rt_tri); the
 testbench streams the record words with random gaps and takes the result with random delay,
-and every output bit must equal rtunit.golden.box_test / tri_test. Vectors come from a real
+and every output bit must equal rtunit.model.golden.box_test / tri_test. Vectors come from a real
 BVH (rays over a generated mesh) plus directed hard cases: axis-parallel rays (1/d = +-inf),
 origins on slab planes (0 * inf = NaN), inverted (empty) boxes, tmin > tbest, rays through
 vertices and edges, parallel rays (det = 0), and uniformly random bit patterns. Formats: fp32
@@ -22,9 +22,11 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit import camera, golden, mesh as meshmod
-from rtunit.bvh import scene_words
-from rtunit.softfloat import FloatFormat
+from rtunit.renderer import camera
+from rtunit.model import golden
+from rtunit.scenes import mesh as meshmod
+from rtunit.model.bvh import scene_words
+from rtunit.model.softfloat import FloatFormat
 
 U64 = np.uint64
 FORMATS = {"fp32": (8, 23), "fp20": (6, 13), "fp16": (5, 10)}

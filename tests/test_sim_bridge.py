@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import serial
 
-from rtunit.simulator import ROOT, Simulator, SimulatorError, _verilator, build_sim
+from rtunit.link.simulator import ROOT, Simulator, SimulatorError, _verilator, build_sim
 
 LOOP_SOURCES = ["sim/loopback_top.v", "sim/sim_main.cpp"]
 CPB = 4
@@ -202,7 +202,7 @@ def test_link_faults_stall_delays_but_keeps_bytes(binary):
 
 
 def test_bad_link_fault_spec_is_one_line():
-    from rtunit.simulator import link_fault_spec
+    from rtunit.link.simulator import link_fault_spec
 
     assert link_fault_spec({"drop": 1e-3, "seed": 5}) == "drop=0.001,seed=5"
     for bad, msg in (("drop=2", "probability"), ("bogus=1", "unknown link fault"),

@@ -1,4 +1,4 @@
-"""Tests of the bit-exact float model host/rtunit/softfloat.py.
+"""Tests of the bit-exact float model host/rtunit/model/softfloat.py.
 
 Two independent references:
 
@@ -18,7 +18,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from rtunit.softfloat import FP32, FloatFormat
+from rtunit.model.softfloat import FP32, FloatFormat
 
 FP_RED = FloatFormat(6, 13)          # the reduced format the RTL tests also use
 

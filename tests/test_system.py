@@ -1,9 +1,9 @@
 """The whole device end to end: rtl/rtunit_top.v Verilated as the simulated board.
 
 The board runs with its real UART RX/TX at the 'sim' board's clock-to-baud ratio, bridged to
-TCP by sim/sim_main.cpp; the host talks to it through rtunit.device.Device on
+TCP by sim/sim_main.cpp; the host talks to it through rtunit.link.device.Device on
 ``socket://127.0.0.1:PORT`` (the same pyserial path as a board's /dev/ttyUSB*). Results are
-compared bit for bit with the golden model (rtunit.golden), which defines what the RTL must
+compared bit for bit with the golden model (rtunit.model.golden), which defines what the RTL must
 compute, and the bunny render with Embree.
 
 The simulator is built once per session (cached under build/sim/, shared with ``rtunit``'s
@@ -23,14 +23,16 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from rtunit import config, golden, reference
-from rtunit import protocol as P
-from rtunit.bvh import scene_words
-from rtunit.camera import frame_mesh, random_rays
-from rtunit.device import Device, DeviceError, SceneTooBig
-from rtunit.mesh import builtin, load_mesh
-from rtunit.shade import normal_image
-from rtunit.simulator import ROOT, Simulator, build_sim
+from rtunit import config
+from rtunit.model import golden
+from rtunit.renderer import reference
+from rtunit.link import protocol as P
+from rtunit.model.bvh import scene_words
+from rtunit.renderer.camera import frame_mesh, random_rays
+from rtunit.link.device import Device, DeviceError, SceneTooBig
+from rtunit.scenes.mesh import builtin, load_mesh
+from rtunit.renderer.shade import normal_image
+from rtunit.link.simulator import ROOT, Simulator, build_sim
 
 TOP = ROOT / "rtl" / "rtunit_top.v"
 pytestmark = pytest.mark.skipif(not TOP.exists(),

@@ -1,7 +1,7 @@
 """Watertightness and conservative traversal (GitHub issue #4).
 
 On the built-in ``grid`` scene (a flat 32 x 32 grid, every interior edge and vertex shared,
-see rtunit.mesh.grid) rays are shot exactly through interior vertices and through points of
+see rtunit.scenes.mesh.grid) rays are shot exactly through interior vertices and through points of
 interior edges:
 
 - the watertight intersector, with the conservative box test, must never miss one of them, in
@@ -21,8 +21,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rtunit import golden, mesh as meshmod
-from rtunit.bvh import scene_words
+from rtunit.model import golden
+from rtunit.scenes import mesh as meshmod
+from rtunit.model.bvh import scene_words
 from rtunit.config import PRECISIONS
 from test_rt_core import WT_PARAMS, assert_same, run_core
 

@@ -35,9 +35,9 @@ import json, os, sys
 import numpy as np
 import trimesh
 import rtunit
-from rtunit import simulator
-from rtunit.camera import random_rays
-from rtunit.reference import embree_trace
+from rtunit.link import simulator
+from rtunit.renderer.camera import random_rays
+from rtunit.renderer.reference import embree_trace
 
 mesh = trimesh.creation.icosphere(subdivisions=2)
 rays = random_rays(rtunit.as_mesh(mesh), 400, seed=7)
@@ -80,7 +80,7 @@ def wheel(tmp_path_factory) -> Path:
 
 def test_wheel_contents(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
-    for f in ("rtunit/api.py", "rtunit/protocol.toml", "rtunit/hw/fw/protocol.toml",
+    for f in ("rtunit/api.py", "rtunit/hw/fw/protocol.toml",
               "rtunit/hw/sim/sim_main.cpp", "rtunit/hw/rtl/rtunit_top.v"):
         assert f in names, f
     rtl = {p.name for p in (ROOT / "rtl").iterdir() if p.suffix in (".v", ".vh")}

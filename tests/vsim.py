@@ -25,7 +25,7 @@ GEN = BUILD / "gen"
 
 def ensure_protocol_header() -> Path:
     """Generate build/gen/rt_protocol.vh if missing (make does this too)."""
-    from rtunit import protocol
+    from rtunit.link import protocol
 
     out = GEN / "rt_protocol.vh"
     if not out.exists() or out.stat().st_mtime < (ROOT / "fw" / "protocol.toml").stat().st_mtime:

@@ -15,7 +15,7 @@ all)::
 
 Everything here works in the caller's coordinates: a narrow float format (fp20, fp16) gets the
 scene and rays moved into a device frame inside :meth:`Session.upload` / :meth:`Session.trace`
-(:meth:`rtunit.mesh.Mesh.device_transform`), which leaves every ray's t, u, v and primitive
+(:meth:`rtunit.scenes.mesh.Mesh.device_transform`), which leaves every ray's t, u, v and primitive
 unchanged. See docs/api.md.
 """
 
@@ -27,8 +27,8 @@ import time
 import numpy as np
 
 from . import config as cfg
-from . import protocol as P
-from .device import DeviceError
+from .link import protocol as P
+from .link.device import DeviceError
 
 __all__ = ["open", "Session", "trace", "render", "as_mesh", "check_rays",
            "resolve_precision", "info_dict", "ConfigurationError", "DEFAULT_TIMEOUT", "DEFAULT_BAUD"]
@@ -68,7 +68,7 @@ def resolve_precision(precision: str | None = None, intersector: str | None = No
         Default: the device's own configuration (from ``info``), else ``board``'s.
     intersector : {"mt", "watertight"}, optional
         Default: the device's, else the one in ``precision``, else Moller-Trumbore.
-    info : rtunit.device.DeviceInfo, optional
+    info : rtunit.link.device.DeviceInfo, optional
         The connected device's INFO record.
     board : str
         A :data:`rtunit.config.BOARDS` name, for the default without ``info``.
@@ -125,7 +125,7 @@ def sim_precision_name(prec: cfg.Precision) -> str:
 
 def golden_info(board: cfg.Board, prec: cfg.Precision):
     """The INFO record a ``board`` built for ``prec`` reports (what the golden model models)."""
-    from .device import DeviceInfo
+    from .link.device import DeviceInfo
 
     return DeviceInfo(version=P.VERSION, exp_w=prec.exp_w, man_w=prec.man_w,
                       intersector=prec.intersector_id, stack_depth=board.stack_depth,
@@ -156,22 +156,22 @@ def info_dict(info) -> dict:
 
 
 def as_mesh(scene):
-    """A :class:`rtunit.mesh.Mesh` from what a user may hold.
+    """A :class:`rtunit.scenes.mesh.Mesh` from what a user may hold.
 
     Parameters
     ----------
     scene : Mesh, str or path-like, object with ``vertices`` and ``faces``, or (V, F) pair
-        A mesh file or built-in scene name (:func:`rtunit.mesh.resolve_scene`), a
+        A mesh file or built-in scene name (:func:`rtunit.scenes.mesh.resolve_scene`), a
         ``trimesh.Trimesh`` (or anything with ``vertices`` (V, 3) and ``faces`` (F, 3)),
         or a ``(vertices, faces)`` tuple. Face order is kept: hit ``prim`` indexes it.
 
     Returns
     -------
-    rtunit.mesh.Mesh
-        Validated (raises :class:`rtunit.mesh.MeshError` on no triangles, bad indices,
+    rtunit.scenes.mesh.Mesh
+        Validated (raises :class:`rtunit.scenes.mesh.MeshError` on no triangles, bad indices,
         non-finite vertices).
     """
-    from .mesh import Mesh, MeshError, resolve_scene
+    from .scenes.mesh import Mesh, MeshError, resolve_scene
 
     if isinstance(scene, Mesh):
         return scene.validate()
@@ -241,21 +241,21 @@ class Session:
 
     Attributes
     ----------
-    info : rtunit.device.DeviceInfo
+    info : rtunit.link.device.DeviceInfo
         The device's INFO record (capacities, float format, clock, baud, name). For the
         golden model: what the board it models reports.
     precision : rtunit.config.Precision
         The arithmetic configuration in use (the device's, unless :func:`open` was asked for
         another, in which case the device was checked to run it).
-    device : rtunit.device.Device or None
+    device : rtunit.link.device.Device or None
         The protocol driver (None for the golden model).
-    simulator : rtunit.simulator.Simulator or None
+    simulator : rtunit.link.simulator.Simulator or None
         The simulated board :func:`open` started, if any.
     board : rtunit.config.Board
         The board a simulator or the golden model models (for a port: the ``board`` given).
-    mesh : rtunit.mesh.Mesh or None
+    mesh : rtunit.scenes.mesh.Mesh or None
         The uploaded scene, in the caller's coordinates.
-    scene : rtunit.bvh.PackedScene or None
+    scene : rtunit.model.bvh.PackedScene or None
         The uploaded BVH and triangle records (``n_tris``, ``n_records``, ``build_seconds``).
     last_trace : dict or None
         Figures of the last :meth:`trace`: ``rays``, ``hits``, ``wall_s``; on a device also
@@ -296,33 +296,33 @@ class Session:
         Parameters
         ----------
         scene : mesh-like
-            See :func:`as_mesh`: a ``trimesh.Trimesh``, an :class:`rtunit.mesh.Mesh`, a mesh
+            See :func:`as_mesh`: a ``trimesh.Trimesh``, an :class:`rtunit.scenes.mesh.Mesh`, a mesh
             file or built-in scene name, or ``(vertices (V, 3), faces (F, 3))``.
         progress : None, bool, callable or object with ``update(n)``
             None: a progress bar on stderr when it is a terminal or ``RTUNIT_PROGRESS=1``;
             True/False: always/never; else given the words each WRITE frame stored.
         max_leaf, bins : int
-            BVH builder parameters (:func:`rtunit.bvh.build_bvh`).
+            BVH builder parameters (:func:`rtunit.model.bvh.build_bvh`).
 
         Returns
         -------
-        rtunit.bvh.PackedScene
+        rtunit.model.bvh.PackedScene
             ``n_tris``, ``n_records``, ``build_seconds``, the packed words.
 
         Raises
         ------
-        rtunit.device.SceneTooBig
+        rtunit.link.device.SceneTooBig
             The scene does not fit the device's memories (nothing is written).
-        rtunit.mesh.MeshError, rtunit.bvh.BVHError
+        rtunit.scenes.mesh.MeshError, rtunit.model.bvh.BVHError
             The scene cannot be used or built.
         """
-        from .bvh import validate_scene
+        from .model.bvh import validate_scene
 
         mesh, packed, frame = self._pack(scene, max_leaf, bins)
         validate_scene(packed.node_words, packed.n_records, packed.n_tris)   # structure
         self.mesh = self.scene = None
         if self.device is None:                       # the golden model holds what its board does
-            from .device import SceneTooBig
+            from .link.device import SceneTooBig
 
             cap = self.info
             if packed.n_tris > cap.tri_capacity or packed.n_records > cap.node_capacity:
@@ -345,17 +345,17 @@ class Session:
         ----------
         scene : mesh-like (see :func:`as_mesh`)
         max_leaf, bins : int
-            BVH builder parameters (:func:`rtunit.bvh.build_bvh`).
+            BVH builder parameters (:func:`rtunit.model.bvh.build_bvh`).
 
         Returns
         -------
-        rtunit.bvh.PackedScene
+        rtunit.model.bvh.PackedScene
         """
         return self._pack(scene, max_leaf, bins)[1]
 
     def _pack(self, scene, max_leaf: int, bins: int):
-        from .bvh import scene_words
-        from .mesh import Mesh
+        from .model.bvh import scene_words
+        from .scenes.mesh import Mesh
 
         mesh = as_mesh(scene)
         prec = self.precision
@@ -384,7 +384,7 @@ class Session:
             Label of the progress bar.
         strict : bool
             Refuse invalid rays (NaN/inf components, zero direction, NaN bound, tmax <
-            tmin: :func:`rtunit.rays.validate_rays`) with a ValueError naming them, before
+            tmin: :func:`rtunit.renderer.rays.validate_rays`) with a ValueError naming them, before
             anything is sent. Default: trace them; the device answers each with a miss
             flagged ``invalid`` at no traversal cost, and ``last_trace["invalid_rays"]``
             names them in one line.
@@ -405,12 +405,12 @@ class Session:
             ``rays`` is not an (N, 8) float array.
         RuntimeError
             No scene was uploaded.
-        rtunit.device.DeviceError
+        rtunit.link.device.DeviceError
             The device reported an error or stopped answering.
         """
-        from . import golden
-        from .mesh import transform_rays
-        from .rays import describe_invalid, validate_rays
+        from .model import golden
+        from .scenes.mesh import transform_rays
+        from .renderer.rays import describe_invalid, validate_rays
 
         rays = check_rays(rays)
         if self.scene is None:
@@ -478,7 +478,7 @@ class Session:
 
         A scene with lights and materials (an :class:`rtunit.scenes.Scene` that is not
         ``plain``, or a TOML/glTF file or effect built-in such as ``"cornell"``) is rendered
-        with its effects as planned passes (rtunit.effects, docs/effects.md): only the passes
+        with its effects as planned passes (rtunit.renderer, docs/effects.md): only the passes
         the scene calls for are traced. Anything else is a mesh, rendered normal-shaded:
         ``rgb = (n/|n| + 1)/2`` of the hit face on a black background.
 
@@ -488,8 +488,8 @@ class Session:
             Uploaded first when given (see :meth:`upload`); default: the uploaded mesh.
         size : (width, height)
         camera : object with ``rays(width, height) -> (H*W, 8)``, optional
-            Mesh rendering only: e.g. :class:`rtunit.camera.Camera`; default
-            :func:`rtunit.camera.frame_mesh` of the scene (an effect scene has its own).
+            Mesh rendering only: e.g. :class:`rtunit.renderer.camera.Camera`; default
+            :func:`rtunit.renderer.camera.frame_mesh` of the scene (an effect scene has its own).
         progress : as for :meth:`trace`
 
         Returns
@@ -505,8 +505,8 @@ class Session:
         t0 = time.perf_counter()
         effect = _effect_scene(scene)
         if effect is not None:
-            from .effects import Renderer, to_srgb8
-            from .effects.tracers import SessionTracer
+            from .renderer import Renderer, to_srgb8
+            from .renderer.tracers import SessionTracer
 
             tracer = SessionTracer(self, effect.mesh, progress=progress)
             r = Renderer(effect, tracer, self.precision.device_name, w, h)
@@ -514,8 +514,8 @@ class Session:
             passes = [{"name": k, "rays": rec.rays, "stats": dict(rec.stats)}
                       for k, rec in r.records.items()]
         else:
-            from .camera import Camera, frame_mesh
-            from .shade import normal_image
+            from .renderer.camera import Camera, frame_mesh
+            from .renderer.shade import normal_image
 
             if scene is not None:
                 self.upload(scene, progress=progress)
@@ -593,10 +593,10 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
         No device: the bit-exact golden model of ``board`` traces in numpy (slow: use for
         checks and small jobs; results equal the hardware's bit for bit).
     device_options : dict, optional
-        More keyword arguments for :class:`rtunit.device.Device` (``retries``,
+        More keyword arguments for :class:`rtunit.link.device.Device` (``retries``,
         ``write_window``, ...).
     simulator_options : dict, optional
-        More keyword arguments for the :class:`rtunit.simulator.Simulator` started without a
+        More keyword arguments for the :class:`rtunit.link.simulator.Simulator` started without a
         port (``extra_args``, ``max_seconds``, ...).
     check : bool
         Refuse a device whose configuration is not the requested one (or unknown) now; with
@@ -609,11 +609,11 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
 
     Raises
     ------
-    rtunit.device.DeviceError
+    rtunit.link.device.DeviceError
         The port cannot be opened or the device does not answer.
     ConfigurationError
         The device does not run the requested configuration.
-    rtunit.simulator.SimulatorError
+    rtunit.link.simulator.SimulatorError
         The simulator failed to build or start.
     """
     b = cfg.board(board)
@@ -622,11 +622,11 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
             raise ValueError("golden=True runs the model on this host: it takes no port")
         prec = resolve_precision(precision, intersector, board=board)
         return Session(info=golden_info(b, prec), precision=prec, board=b)
-    from .device import Device
+    from .link.device import Device
 
     sim = None
     if port is None:
-        from .simulator import Simulator
+        from .link.simulator import Simulator
 
         prec = resolve_precision(precision, intersector, board=board)
         sim = Simulator(board=b, precision=sim_precision_name(prec),

@@ -23,7 +23,7 @@ Commands
     board is built for it; a device must report it in INFO, or the command refuses to run).
 ``rtunit fit MESH --board NAME --out SMALLER.ply [--precision P] [--triangles N]``
     Decimate a mesh (quadric edge collapse) until its packed BVH fits the board's node and
-    triangle memories in that configuration (:mod:`rtunit.fit`).
+    triangle memories in that configuration (:mod:`rtunit.scenes.fit`).
 ``rtunit render [MESH_OR_SCENE] --size WxH --out FILE.png [--port URL]``
     Normal-shaded image, ``rgb = (n/|n| + 1)/2`` of the hit face, black background.
 """
@@ -38,8 +38,14 @@ import numpy as np
 
 from . import __version__
 from . import config as cfg
-from .files import OutputError, Terminated, atomic_write, check_output, npy_error, \
-    terminate_as_interrupt
+from .files import (
+    OutputError,
+    Terminated,
+    atomic_write,
+    check_output,
+    npy_error,
+    terminate_as_interrupt,
+)
 
 
 class CliError(Exception):
@@ -59,8 +65,8 @@ def open_session(args, check: bool = True):
     simulator it started on stderr.
 
     A new device or simulator flag (added in ``device_opts``) goes into ``device_options``
-    (keyword arguments of rtunit.device.Device) or ``simulator_options`` (of
-    rtunit.simulator.Simulator) here, in one place."""
+    (keyword arguments of rtunit.link.device.Device) or ``simulator_options`` (of
+    rtunit.link.simulator.Simulator) here, in one place."""
     from . import api
 
     device_options: dict = {}
@@ -121,7 +127,7 @@ def _check_out(path: str, suffix: str) -> Path:
 
 def cmd_sim(args) -> int:
     from .api import resolve_precision, sim_precision_name
-    from .simulator import Simulator, link_fault_spec
+    from .link.simulator import Simulator, link_fault_spec
 
     board = cfg.board(args.board)
     try:
@@ -208,7 +214,7 @@ def load_rays(path: Path) -> np.ndarray:
 
 
 def cmd_trace(args) -> int:
-    from .mesh import resolve_scene
+    from .scenes.mesh import resolve_scene
 
     out = _check_out(args.out, ".npz")
     rays = load_rays(Path(args.rays))
@@ -231,8 +237,8 @@ def cmd_trace(args) -> int:
 def cmd_fit(args) -> int:
     import trimesh
 
-    from .fit import fit_mesh
-    from .mesh import resolve_scene
+    from .scenes.fit import fit_mesh
+    from .scenes.mesh import resolve_scene
 
     out = _check_out(args.out, ".ply")
     res = fit_mesh(resolve_scene(args.mesh), args.board, args.precision, target=args.triangles)
@@ -262,7 +268,7 @@ def estimate_line(n_rays: int, info) -> str:
     device's baud and queue depths (the core may add to it; the summary gives the measured)."""
     from dataclasses import replace
 
-    from .boardreport import link_rays_per_second
+    from .measure.boardreport import link_rays_per_second
 
     link = link_rays_per_second(replace(cfg.board("sim"), baud=info.baud,
                                         ray_queue=info.ray_queue, hit_queue=info.hit_queue))
@@ -271,13 +277,13 @@ def estimate_line(n_rays: int, info) -> str:
 
 
 def cmd_render(args) -> int:
-    from .mesh import resolve_scene
-    from .shade import save_png
+    from .scenes.mesh import resolve_scene
+    from .renderer.shade import save_png
 
     from .scenes import is_effect_scene
 
-    if args.plan or is_effect_scene(args.scene):     # lights and materials: rtunit.effects
-        from .effects.command import render_command
+    if args.plan or is_effect_scene(args.scene):     # lights and materials: rtunit.render
+        from .renderer.command import render_command
 
         return render_command(args, open_session)
     size = parse_size(args.size or "100x100")
@@ -383,7 +389,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="at most this many triangles (default: the board's capacity)")
     sp.set_defaults(func=cmd_fit)
 
-    from .bench import add_parser as add_bench_parser      # rtunit bench (rtunit.bench)
+    from .measure.bench import add_parser as add_bench_parser  # rtunit bench (rtunit.measure.bench)
     add_bench_parser(sub)
     return p
 
@@ -391,10 +397,10 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 1 error, 2 usage, 130 Ctrl-C)."""
     args = _parser().parse_args(argv)
-    from .bvh import BVHError
-    from .device import DeviceError
-    from .mesh import MeshError
-    from .simulator import SimulatorError
+    from .model.bvh import BVHError
+    from .link.device import DeviceError
+    from .scenes.mesh import MeshError
+    from .link.simulator import SimulatorError
 
     terminate_as_interrupt()
     try:

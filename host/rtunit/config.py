@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from . import protocol as _protocol
-from .softfloat import FloatFormat
+from .link import protocol as _protocol
+from .model.softfloat import FloatFormat
 
 
 @dataclass(frozen=True)
@@ -27,7 +27,7 @@ class Precision:
     man_w: int
     intersector: str = "mt"
     doc: str = ""
-    quantized: bool = False    # node boxes as q16 grid indices (rtunit.quant; RTL QBOX=1)
+    quantized: bool = False    # node boxes as q16 grid indices (rtunit.model.quant; RTL QBOX=1)
 
     @property
     def fmt(self) -> FloatFormat:

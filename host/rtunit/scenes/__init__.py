@@ -18,8 +18,16 @@ from pathlib import Path
 
 from .builtin import EFFECT_SCENES, effect_builtin, plain_scene
 from .gltf import load_gltf_scene
-from .model import (LIGHT_KINDS, CameraSpec, Light, Material, Options, Scene, SceneBuilder,
-                    SceneError)
+from .model import (
+    LIGHT_KINDS,
+    CameraSpec,
+    Light,
+    Material,
+    Options,
+    Scene,
+    SceneBuilder,
+    SceneError,
+)
 from .tomlscene import load_toml_scene
 
 __all__ = ["Scene", "Material", "Light", "CameraSpec", "Options", "SceneBuilder", "SceneError",
@@ -41,7 +49,7 @@ def load_scene(arg: str | os.PathLike) -> Scene:
 
     Raises
     ------
-    SceneError or rtunit.mesh.MeshError
+    SceneError or rtunit.scenes.mesh.MeshError
         One line naming the file, the element and the problem.
     """
     s = os.fspath(arg)
@@ -52,6 +60,6 @@ def load_scene(arg: str | os.PathLike) -> Scene:
         return load_gltf_scene(s)
     if is_effect_scene(s):
         return effect_builtin(s)
-    from ..mesh import resolve_scene
+    from .mesh import resolve_scene
 
     return plain_scene(resolve_scene(s))

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import mesh as M
+from . import mesh as M
 from .model import CameraSpec, Light, Material, Options, Scene, SceneBuilder, SceneError
 
 BUNNY = Path(__file__).resolve().parents[3].parent / "shared" / "scenes" / "bunny.ply"

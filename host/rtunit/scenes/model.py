@@ -3,7 +3,7 @@
 A :class:`Scene` holds one world-space triangle mesh (every object's triangles concatenated,
 transforms applied), the material of each face, per-corner shading normals, the lights, the
 camera and the render options. The device only ever sees the triangles; materials, lights and
-normals stay on the host, where the passes are planned and shaded (rtunit.effects).
+normals stay on the host, where the passes are planned and shaded (rtunit.renderer).
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..camera import look_at_rays
-from ..mesh import Mesh
+from ..renderer.camera import look_at_rays
+from .mesh import Mesh
 
 #: a metallic material at or below this roughness is a mirror (reflection pass); rougher
 #: metals are shaded as diffuse surfaces of their base colour
@@ -154,7 +154,7 @@ class Scene:
     Attributes
     ----------
     name : str
-    mesh : rtunit.mesh.Mesh, world space (what the device traces)
+    mesh : rtunit.scenes.mesh.Mesh, world space (what the device traces)
     face_material : (F,) int64 index into ``materials``
     materials : list of Material
     normals : (F, 3, 3) float64 unit shading normal at each face corner
@@ -254,7 +254,7 @@ class SceneBuilder:
             base += len(v)
         mesh = Mesh(np.concatenate(vs), np.concatenate(fs), name=self.name).validate()
         if camera is None:
-            from ..camera import frame_mesh
+            from ..renderer.camera import frame_mesh
 
             cam = frame_mesh(mesh, aspect=options.width / options.height)
             camera = CameraSpec(np.array(cam.eye), np.array(cam.target), np.array(cam.up),

@@ -28,7 +28,7 @@
     ior = 1.5
 
     [[mesh]]
-    source = "sphere:3"       # a built-in mesh (rtunit.mesh) or a file relative to this one
+    source = "sphere:3"       # a built-in mesh (rtunit.scenes.mesh) or a file relative to this one
     material = "red"          # default: a grey diffuse material
     translate = [0, 1, 0]
     rotate = [0, 0, 0]        # degrees about x, then y, then z
@@ -56,9 +56,18 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import mesh as M
-from .model import (LIGHT_KINDS, CameraSpec, Light, Material, Options, SceneBuilder, SceneError,
-                    trs_matrix, vec3)
+from . import mesh as M
+from .model import (
+    LIGHT_KINDS,
+    CameraSpec,
+    Light,
+    Material,
+    Options,
+    SceneBuilder,
+    SceneError,
+    trs_matrix,
+    vec3,
+)
 
 _TOP = {"options", "camera", "materials", "mesh", "light"}
 _OPTS = {"size", "max_depth", "indirect", "spp", "ao_samples", "ao_radius", "ambient",

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .bvh import PackedScene, decode
-from .protocol import META_COUNT_LSB, META_COUNT_MAX, META_INDEX_MASK, NODE_WORDS, TRI_WORDS
+from ..model.bvh import PackedScene, decode
+from ..link.protocol import META_COUNT_LSB, META_COUNT_MAX, META_INDEX_MASK, NODE_WORDS, TRI_WORDS
 
 
 def _check_rays(rays) -> np.ndarray:
@@ -48,7 +48,7 @@ def embree_trace(mesh, rays) -> dict:
 
     Parameters
     ----------
-    mesh : rtunit.mesh.Mesh
+    mesh : rtunit.scenes.mesh.Mesh
     rays : (N, 8) float
 
     Returns
@@ -91,7 +91,7 @@ def t_f64(mesh, prim, rays) -> np.ndarray:
 
     Parameters
     ----------
-    mesh : rtunit.mesh.Mesh
+    mesh : rtunit.scenes.mesh.Mesh
     prim : (N,) int
     rays : (N, 8) float
 
@@ -142,7 +142,7 @@ def _scene_arrays(packed) -> tuple:
     else:
         nw, tw, fmt = packed
     if fmt is None:
-        from .bvh import default_format
+        from ..model.bvh import default_format
 
         fmt = default_format()
     nw = np.asarray(nw, dtype=np.uint32).reshape(-1, NODE_WORDS)
@@ -182,7 +182,7 @@ def mesh_f64(mesh, rays, chunk: int = 1 << 22) -> dict:
 
     Parameters
     ----------
-    mesh : rtunit.mesh.Mesh
+    mesh : rtunit.scenes.mesh.Mesh
     rays : (N, 8) float
 
     Returns

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import protocol as P
+from ..link import protocol as P
 from .softfloat import FP32
 
 Q_BITS = P.Q_BITS                     # fw/protocol.toml [qlayout]
@@ -81,7 +81,7 @@ def quantize_nodes(node_words: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     node_words : (14*R,) uint32
-        fp32 records as :func:`rtunit.bvh.pack` writes them (boxes already rounded outward
+        fp32 records as :func:`rtunit.model.bvh.pack` writes them (boxes already rounded outward
         to fp32, empty children inverted to +inf/-inf).
 
     Returns

@@ -35,7 +35,7 @@ class FitResult:
 
     Attributes
     ----------
-    mesh : rtunit.mesh.Mesh
+    mesh : rtunit.scenes.mesh.Mesh
         The decimated mesh (the input itself when it already fits).
     tris_before, tris_after, nodes : int
         Triangles of the input and of the result; node records of the result's packed BVH.
@@ -69,14 +69,14 @@ def decimate(mesh, target: int):
 
     Parameters
     ----------
-    mesh : rtunit.mesh.Mesh
+    mesh : rtunit.scenes.mesh.Mesh
         ``vertices (V, 3)``, ``faces (F, 3)``.
     target : int
         Faces wanted (the decimator may stop a little above or below).
 
     Returns
     -------
-    rtunit.mesh.Mesh
+    rtunit.scenes.mesh.Mesh
         ``vertices (V', 3)``, ``faces (F', 3)``; same name.
     """
     import trimesh
@@ -95,7 +95,7 @@ def fit_mesh(mesh, board: str, precision: str | None = None, *, target: int | No
 
     Parameters
     ----------
-    mesh : rtunit.mesh.Mesh
+    mesh : rtunit.scenes.mesh.Mesh
     board : str
         :data:`rtunit.config.BOARDS` name.
     precision : str, optional
@@ -118,7 +118,7 @@ def fit_mesh(mesh, board: str, precision: str | None = None, *, target: int | No
         Impossible target, or no candidate fits within ``max_attempts`` (or the decimator
         stops making the mesh smaller).
     """
-    from . import api
+    from .. import api
 
     session = api.open(golden=True, board=board, precision=precision)
     tri_cap, node_cap = session.info.tri_capacity, session.info.node_capacity

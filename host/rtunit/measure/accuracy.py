@@ -1,11 +1,11 @@
 """What accuracy costs in time: every arithmetic configuration measured on the same rays.
 
-``python -m rtunit.report`` (``make report``) runs, for every named precision and intersector:
+``python -m rtunit.measure.accuracy`` (``make report``) runs, for every named precision and intersector:
 
 1. **Accuracy** on the bunny (or, without the shared test data, the generated ``demo`` scene):
    100x100 primary rays and random rays through the bit-exact golden model (the RTL is tested
    bit for bit against it, so this is what the device returns), against
-   :func:`rtunit.reference.mesh_f64`, every ray against every face in float64 on the mesh's own
+   :func:`rtunit.renderer.reference.mesh_f64`, every ray against every face in float64 on the mesh's own
    geometry. Metrics: hit/miss disagreement rate, wrong-primitive rate (among rays both call a
    hit), relative t error (median, 99th percentile), PSNR of the normal image, and misses on a
    shared-edge grid (rays aimed at interior edges and vertices of the built-in ``grid`` scene:
@@ -32,12 +32,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import camera, config as cfg, golden, mesh as meshmod
-from .bvh import scene_words
-from .reference import mesh_f64
-from .shade import normal_image, psnr
+from ..renderer import camera
+from .. import config as cfg
+from ..model import golden
+from ..scenes import mesh as meshmod
+from ..model.bvh import scene_words
+from ..renderer.reference import mesh_f64
+from ..renderer.shade import normal_image, psnr
 
-ROOT = Path(__file__).resolve().parent.parent.parent
+ROOT = Path(__file__).resolve().parents[3]
 BUNNY = ROOT.parent / "shared" / "scenes" / "bunny.ply"
 BOARD_BUILD = ROOT / "build" / "boards"
 REPORT_BOARDS = ("icebreaker", "ulx3s-85f")
@@ -169,8 +172,8 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int,
     """
     import dataclasses
 
-    from .device import Device
-    from .simulator import Simulator
+    from ..link.device import Device
+    from ..link.simulator import Simulator
 
     board = dataclasses.replace(cfg.board("sim"), tri_rf=tri_rf)
     # "fp20-watertight" selects the intersector too; plain "fp20" is Moller-Trumbore
@@ -217,7 +220,7 @@ def board_results(board: str, prec: cfg.Precision, intersector: str) -> dict | N
     """The board build's figures for a configuration: None if it was not built, ``{"fits":
     False, "error": ...}`` if it does not fit or misses timing.
 
-    Reads the build ``rtunit.boardreport.build_name`` names: ``build/boards/BOARD@CONFIG/``
+    Reads the build ``rtunit.measure.boardreport.build_name`` names: ``build/boards/BOARD@CONFIG/``
     (``make bitstream BOARD=... PRECISION=...``; ``make report`` builds them all), or for the
     board's own configuration the plain ``build/boards/BOARD/``.
     """
@@ -263,7 +266,7 @@ def markdown(rows: list[dict], wl: Workload, cmd: str, seconds: float) -> str:
         f"`grid` scene (each meets the covered square, so every miss is a crack; float64 "
         f"Moller-Trumbore itself misses {len(wl.grid_rays) - int(wl.ref_grid['hit'].sum())} "
         f"of them). Reference: every ray against every face in float64 on the mesh's own "
-        f"geometry (`rtunit.reference.mesh_f64`). Results come from the bit-exact golden model, "
+        f"geometry (`rtunit.renderer.reference.mesh_f64`). Results come from the bit-exact golden model, "
         f"which the RTL matches bit for bit (tests/test_rt_core.py); cycles per ray from the "
         f"simulated board (the device's busy-cycle counter).",
         "",
@@ -417,7 +420,7 @@ def run(quick: bool, precisions: list[str], intersectors: list[str], boards: lis
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m rtunit.report", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m rtunit.measure.accuracy", description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="small scene and ray sets (CI)")
     ap.add_argument("--precisions", default=",".join(cfg.PRECISIONS))
     ap.add_argument("--intersectors", default="mt,watertight")
@@ -441,7 +444,7 @@ def main(argv: list[str] | None = None) -> int:
             a.cycle_rays or (128 if a.quick else 2000),
             log=lambda s: print(s, file=sys.stderr, flush=True))
     except (ValueError, RuntimeError, OSError) as e:
-        print(f"rtunit.report: error: {str(e).splitlines()[0]}", file=sys.stderr)
+        print(f"rtunit.measure.accuracy: error: {str(e).splitlines()[0]}", file=sys.stderr)
         return 1
     return 0
 

@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import config as _config
-from . import protocol as _protocol
+from .. import config as _config
+from ..link import protocol as _protocol
 
 #: units in the last place of the device format moved per coordinate (Wächter & Binder's
 #: ``int_scale`` is 256 ulps of binary32; the narrow formats scale it by their own ulp).
@@ -103,13 +103,13 @@ def validate_rays(rays, precision="fp32") -> np.ndarray:
     NaN or infinite (a finite float64 too large for the format rounds to infinity), every
     direction component is zero (subnormals of the format are read as zero), ``tmin`` or
     ``tmax`` is NaN, or ``tmax < tmin``. This is rt_core's own check
-    (:func:`rtunit.golden.invalid_rays`, on the same bits), so the count is exact.
+    (:func:`rtunit.model.golden.invalid_rays`, on the same bits), so the count is exact.
 
     Parameters
     ----------
     rays : (N, 8) float array or (N,) RAY_DTYPE records
         ``ox oy oz dx dy dz tmin tmax`` in the scene frame the device sees, or ray records
-        as sent (:func:`rtunit.golden.rays_to_words`).
+        as sent (:func:`rtunit.model.golden.rays_to_words`).
     precision : str or Precision or FloatFormat
         The device configuration (``fp32``, ``fp20-watertight``, ...) or its float format.
 
@@ -118,8 +118,8 @@ def validate_rays(rays, precision="fp32") -> np.ndarray:
     (N,) bool
         True where the ray is invalid.
     """
-    from . import golden
-    from .softfloat import FloatFormat
+    from ..model import golden
+    from ..model.softfloat import FloatFormat
 
     if isinstance(precision, FloatFormat):
         fmt = precision

@@ -5,8 +5,8 @@
 ``<cache>/sim/<name>-<hash>/``. ``Simulator`` starts that binary on a free port of 127.0.0.1 and
 gives its pyserial URL, so the host talks to it exactly as to the board::
 
-    from rtunit.simulator import Simulator
-    from rtunit.device import Device
+    from rtunit.link.simulator import Simulator
+    from rtunit.link.device import Device
 
     with Simulator(params={"CLKS_PER_BIT": 4}) as sim, Device(sim.url) as dev:
         print(dev.info())
@@ -39,7 +39,7 @@ import tempfile
 import time
 from pathlib import Path
 
-_PKG = Path(__file__).resolve().parent
+_PKG = Path(__file__).resolve().parent.parent      # the rtunit package
 _CHECKOUT = _PKG.parent.parent
 HARNESS = "sim/sim_main.cpp"
 
@@ -88,7 +88,7 @@ def _verilator() -> str:
 
 def _protocol_header() -> Path:
     """Generate ``<cache>/gen/rt_protocol.vh`` from fw/protocol.toml (always; it is cheap)."""
-    from rtunit import protocol
+    from rtunit.link import protocol
 
     out = GEN / "rt_protocol.vh"
     protocol.main(["verilog", str(out)])
@@ -214,7 +214,7 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
 def _show_build_status(proc: subprocess.Popen, est: float, quiet: bool) -> None:
     """Wait for the build ``proc``; on a terminal (or RTUNIT_PROGRESS=1) show the elapsed
     time against the estimate, redrawn once a second."""
-    from .progress import progress_bar
+    from ..progress import progress_bar
 
     with progress_bar(max(1, round(est)), "  verilating + compiling", enabled=None if not quiet
                       else False, bar_format="{desc}: {elapsed} elapsed (~{total} s expected)"

@@ -1,6 +1,6 @@
 """Wire protocol and scene-memory layout, loaded from the single source ``fw/protocol.toml``.
 
-The same file generates the Verilog header the RTL includes (``python -m rtunit.protocol
+The same file generates the Verilog header the RTL includes (``python -m rtunit.link.protocol
 verilog OUT.vh``), so host and device cannot disagree on a constant.
 
 Exports
@@ -34,8 +34,8 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 
 def _spec_path() -> Path:
-    here = Path(__file__).resolve().parent
-    for cand in (here / "protocol.toml", here.parent.parent / "fw" / "protocol.toml"):
+    pkg = Path(__file__).resolve().parent.parent     # the rtunit package
+    for cand in (pkg / "hw" / "fw" / "protocol.toml", pkg.parent.parent / "fw" / "protocol.toml"):
         if cand.is_file():
             return cand
     raise FileNotFoundError("fw/protocol.toml not found next to the rtunit package")
@@ -190,7 +190,7 @@ class FrameDecoder:
 
 def _verilog_header() -> str:
     lines = [
-        "// Generated from fw/protocol.toml by `python -m rtunit.protocol verilog`. Do not edit.",
+        "// Generated from fw/protocol.toml by `python -m rtunit.link.protocol verilog`. Do not edit.",
         "// Module-scoped localparams: include it inside every module that uses them (no guard).",
         "// verilator lint_off UNUSEDPARAM",
         f"localparam integer PROTO_VERSION = {VERSION};",
@@ -229,10 +229,10 @@ def _verilog_header() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m rtunit.protocol verilog OUT.vh``: write the Verilog header."""
+    """``python -m rtunit.link.protocol verilog OUT.vh``: write the Verilog header."""
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 2 or argv[0] != "verilog":
-        print("usage: python -m rtunit.protocol verilog OUT.vh", file=sys.stderr)
+        print("usage: python -m rtunit.link.protocol verilog OUT.vh", file=sys.stderr)
         return 2
     import tempfile
 

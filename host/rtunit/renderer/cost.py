@@ -6,13 +6,13 @@ the last hit sent, link and core together. ``busy_cycles`` is the part the core 
 
 Projected (``--plan``, the golden model, other boards): the core time is the estimated busy
 cycles over the clock, the link time is rays over the UART's rays/s
-(rtunit.boardreport.link_rays_per_second: 37-byte rays up, 25-byte hits down, 8N1); the
+(rtunit.measure.boardreport.link_rays_per_second: 37-byte rays up, 25-byte hits down, 8N1); the
 device overlaps the two (credits keep rays queued while the core works), so the board time
 is the larger of them and the table says which one bounds it.
 
 Busy cycles are estimated from the golden model's node visits and triangle tests per ray
 (bit-exact with the device's counters) with the linear model :data:`CORE_MODEL`, fitted by
-least squares to the STATS of the simulated boards (``python -m rtunit.effects.command --fit``).
+least squares to the STATS of the simulated boards (``python -m rtunit.renderer.command --fit``).
 """
 
 from __future__ import annotations
@@ -22,11 +22,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import config as cfg
-from ..boardreport import link_rays_per_second
+from ..measure.boardreport import link_rays_per_second
 
 #: busy cycles per ray ~= per_ray + per_node * node visits + per_tri * triangle tests, by the
 #: core's configuration (fp32 default core: sim and ULX3S boards; fp20 with TRI_RF=1:
-#: iCEBreaker). Fitted by ``python -m rtunit.effects.command --fit sim`` (cornell and
+#: iCEBreaker). Fitted by ``python -m rtunit.renderer.command --fit sim`` (cornell and
 #: ground:mirror, 32x24) and ``--fit icebreaker --scenes cornell``.
 CORE_MODEL: dict[str, tuple[float, float, float]] = {
     "fp32": (84.0, 25.4, 124.2),
@@ -71,7 +71,7 @@ def rows(records, board: cfg.Board, clock_hz: float | None = None, scale: float 
 
     Parameters
     ----------
-    records : iterable of rtunit.effects.passes.PassRecord
+    records : iterable of rtunit.renderer.passes.PassRecord
     board : rtunit.config.Board, the board the times are for
     clock_hz : float, optional, the clock of the device that measured ``cycles`` (measured
         board time is used when the records carry STATS ``cycles`` and this is given)

@@ -96,7 +96,7 @@ def frame_mesh(mesh, direction=(0.35, 0.3, 1.0), fov_deg: float = 40.0, margin: 
 
     Parameters
     ----------
-    mesh : rtunit.mesh.Mesh
+    mesh : rtunit.scenes.mesh.Mesh
     direction : (3,) float
         From the target towards the eye. The default views from the front (+z), a little from
         the right and above, so a y-up model facing +z (like the Stanford bunny) is seen from
@@ -145,7 +145,7 @@ def random_rays(mesh, n: int, seed: int = 0, aimed: float = 0.5, pad: float = 0.
 
     Parameters
     ----------
-    mesh : rtunit.mesh.Mesh
+    mesh : rtunit.scenes.mesh.Mesh
     n : int
     seed : int
     aimed : float in [0, 1]

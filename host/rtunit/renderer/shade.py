@@ -30,7 +30,7 @@ def normal_image(hit, prim, mesh, width: int, height: int) -> np.ndarray:
     hit : (H*W,) bool
     prim : (H*W,) int
         Face index per pixel (ignored where ``hit`` is false).
-    mesh : rtunit.mesh.Mesh
+    mesh : rtunit.scenes.mesh.Mesh
     width, height : int
 
     Returns
@@ -54,7 +54,7 @@ def save_png(img: np.ndarray, path) -> None:
     """Write an (H, W, 3) or (H, W) uint8 image as PNG, atomically (temp file + rename)."""
     from PIL import Image
 
-    from .files import atomic_write
+    from ..files import atomic_write
 
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,6 @@
 """The figures of docs/effects.md: PSNR against the reference and the per-effect cost table.
 
-``python -m rtunit.effects.report [--measure]`` prints the markdown tables:
+``python -m rtunit.renderer.report [--measure]`` prints the markdown tables:
 
 - PSNR of the golden model's images (bit-exact with the device; ``--measure`` also renders
   on the simulated board and checks it equals the golden image) against the float64 Embree
@@ -21,7 +21,7 @@ import numpy as np
 
 from .. import config as cfg
 from ..scenes import load_scene
-from ..shade import psnr
+from .shade import psnr
 from .command import plan_rows
 from .passes import Renderer, to_srgb8
 from .tracers import EmbreeTracer, GoldenTracer

@@ -6,7 +6,7 @@ malformed scenes (random node and triangle words, declared and traced, which may
 core anywhere in memory). After each input the device must answer INFO (the host's retries
 and the device's inter-byte timeout are allowed to do their work); after the malformed scenes
 ABORT must bring the ray path back. At the end a real scene is uploaded and traced and every
-result must equal the golden model's. ``python -m rtunit.fuzz`` runs it on a fresh simulator.
+result must equal the golden model's. ``python -m rtunit.link.fuzz`` runs it on a fresh simulator.
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ def run_campaign(url: str, n: int = 20, seed: int = 0, timeout: float = 10.0,
     n : int
         Inputs of each kind (seven kinds, plus ``n // 4`` malformed scenes).
     good_scene : tuple, optional
-        ``(packed, recs, want)`` as from ``rtunit.reliability.scene_and_rays``: uploaded and
+        ``(packed, recs, want)`` as from ``rtunit.link.reliability.scene_and_rays``: uploaded and
         traced at the end; every result must equal ``want``.
 
     Returns
@@ -118,7 +118,7 @@ def main(argv=None) -> int:
     from .reliability import BOARD, _binary, scene_and_rays
     from .simulator import Simulator
 
-    ap = argparse.ArgumentParser(prog="python -m rtunit.fuzz", description=__doc__)
+    ap = argparse.ArgumentParser(prog="python -m rtunit.link.fuzz", description=__doc__)
     ap.add_argument("-n", type=int, default=20, help="inputs of each kind (default 20)")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)

@@ -1,7 +1,7 @@
 """Bit-exact golden model of rt_core: traversal and intersection as the RTL runs them.
 
 Every arithmetic step is one rounded operation of the device's float format
-(:class:`rtunit.softfloat.FloatFormat`), applied in the order docs/architecture.md specifies,
+(:class:`rtunit.model.softfloat.FloatFormat`), applied in the order docs/architecture.md specifies,
 so results (hit, t, u, v, prim) and the per-ray step counts (node records visited, triangle
 tests run) match the RTL bit for bit. Rays are processed as a wavefront: every loop iteration
 advances all active rays by one traversal step with numpy array operations.
@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import protocol as P
+from ..link import protocol as P
 from .softfloat import FP32, FloatFormat
 
 U64 = np.uint64
@@ -125,10 +125,10 @@ def trace(node_words: np.ndarray, tri_words: np.ndarray, rays: np.ndarray,
         Traversal stack entries (the core's STACK_DEPTH).
     intersector : {"mt", "watertight"}
         The core's INTERSECTOR (0 = mt, 1 = watertight); the triangle memory must be packed
-        for the same one (:func:`rtunit.bvh.pack`).
+        for the same one (:func:`rtunit.model.bvh.pack`).
     quantized : bool
         ``node_words`` is a q16 image (rt_core QBOX=1): traced on the exact fp32 boxes it
-        stands for (:func:`rtunit.quant.dequantize_nodes`, what rt_q2f computes).
+        stands for (:func:`rtunit.model.quant.dequantize_nodes`, what rt_q2f computes).
     widen_boxes : bool
         Multiply box exit distances by :func:`box_widen` (what the RTL does). ``False`` runs
         the plain, non-conservative slab test; it exists only to measure what the widening

@@ -42,8 +42,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .protocol import (META_COUNT_LSB, META_COUNT_MAX, META_INDEX_MASK, META_LEAF, NODE_WORDS,
-                       TRI_WORDS)
+from ..link.protocol import (
+    META_COUNT_LSB,
+    META_COUNT_MAX,
+    META_INDEX_MASK,
+    META_LEAF,
+    NODE_WORDS,
+    TRI_WORDS,
+)
 
 DEFAULT_STACK_DEPTH = 32
 """Stack depth assumed when the device's is not known (the INFO answer reports the real one)."""
@@ -66,7 +72,7 @@ def max_depth_for_stack(stack_depth: int) -> int:
 class NumpyFP32:
     """IEEE binary32 via numpy with subnormals flushed to zero (after rounding).
 
-    Stand-in for ``rtunit.softfloat.FP32`` with the same ``from_float`` interface.
+    Stand-in for ``rtunit.model.softfloat.FP32`` with the same ``from_float`` interface.
     """
 
     name = "fp32"
@@ -85,7 +91,7 @@ class NumpyFP32:
 
 
 def default_format():
-    """The device's fp32 format: ``rtunit.softfloat.FP32`` if available, else :class:`NumpyFP32`."""
+    """The device's fp32 format: ``rtunit.model.softfloat.FP32`` if available, else :class:`NumpyFP32`."""
     try:
         from .softfloat import FP32  # type: ignore
 
@@ -638,7 +644,7 @@ class PackedScene:
     intersector : str
         The triangle record layout (``"mt"`` or ``"watertight"``).
     quantized : bool
-        ``node_words`` is the q16 layout (3 + 8 * n_records words, rtunit.quant).
+        ``node_words`` is the q16 layout (3 + 8 * n_records words, rtunit.model.quant).
     stats : dict
         :meth:`BVH.stats` of the tree.
     bvh : BVH
@@ -664,7 +670,7 @@ def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
 
     Parameters
     ----------
-    mesh : rtunit.mesh.Mesh (anything with ``vertices`` and ``faces``)
+    mesh : rtunit.scenes.mesh.Mesh (anything with ``vertices`` and ``faces``)
     fmt : float format, optional (default :func:`default_format`)
     max_leaf, bins : int
         Builder parameters (see :func:`build_bvh`).
@@ -675,7 +681,7 @@ def scene_words(mesh, fmt=None, max_leaf: int = 4, bins: int = 16,
     intersector : {"mt", "watertight"}
         Triangle record layout of the device's intersector (see :func:`pack`).
     quantized : bool
-        Store the node boxes as q16 grid indices (:func:`rtunit.quant.quantize_nodes`: a
+        Store the node boxes as q16 grid indices (:func:`rtunit.model.quant.quantize_nodes`: a
         3-word scene header, then 8-word records); needs ``fmt`` fp32.
 
     Returns
@@ -724,7 +730,7 @@ def validate_scene(node_words, n_records: int, n_tris: int, node_capacity: int |
     BVHError
         One line naming the first offending record.
     """
-    from .protocol import QHEADER_WORDS, QNODE_WORDS
+    from ..link.protocol import QHEADER_WORDS, QNODE_WORDS
 
     nodes = np.asarray(node_words, dtype=np.uint32).reshape(-1)
     n_records, n_tris = int(n_records), int(n_tris)
@@ -776,7 +782,7 @@ def validate_scene(node_words, n_records: int, n_tris: int, node_capacity: int |
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m rtunit.bvh SCENE... [--max-leaf N] [--bins N] [--stack-depth N]``.
+    """``python -m rtunit.model.bvh SCENE... [--max-leaf N] [--bins N] [--stack-depth N]``.
 
     Builds and packs each scene (a mesh file or a built-in name) and prints its BVH statistics
     and build time.
@@ -784,9 +790,9 @@ def main(argv: list[str] | None = None) -> int:
     import argparse
     import sys
 
-    from .mesh import MeshError, resolve_scene
+    from ..scenes.mesh import MeshError, resolve_scene
 
-    ap = argparse.ArgumentParser(prog="python -m rtunit.bvh", description=main.__doc__)
+    ap = argparse.ArgumentParser(prog="python -m rtunit.model.bvh", description=main.__doc__)
     ap.add_argument("scenes", nargs="+", help="mesh file or built-in scene name (e.g. demo)")
     ap.add_argument("--max-leaf", type=int, default=4)
     ap.add_argument("--bins", type=int, default=16)

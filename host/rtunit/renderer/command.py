@@ -4,7 +4,7 @@ The CLI calls :func:`render_command` for an effect scene (TOML, glTF, ``cornell`
 ``ground``) or with ``--plan``; a plain mesh or classic built-in keeps the normal-shaded path.
 The device comes in as an rtunit.api.Session opened by the callable the CLI passes
 (``open_session(args)``): a board, a simulated board or the golden model, all traced the
-same way (:class:`rtunit.effects.tracers.SessionTracer`).
+same way (:class:`rtunit.renderer.tracers.SessionTracer`).
 """
 
 from __future__ import annotations
@@ -114,7 +114,7 @@ def render_command(args, open_session) -> int:
 
     ``open_session(args)`` opens the device session the command's options select
     (rtunit.cli.open_session: a board, a simulated board or the golden model)."""
-    from ..shade import save_png
+    from .shade import save_png
 
     scene = load_scene(args.scene)
     w, h = size_of(args, scene)
@@ -146,7 +146,7 @@ def render_command(args, open_session) -> int:
 
 
 def main(argv=None) -> int:
-    """``python -m rtunit.effects.command --fit BOARD``: fit cost.CORE_MODEL on a simulated
+    """``python -m rtunit.renderer.command --fit BOARD``: fit cost.CORE_MODEL on a simulated
     board from the STATS of every batch of the --scenes renders."""
     import argparse
 

@@ -83,7 +83,7 @@ class SessionTracer:
     Parameters
     ----------
     session : rtunit.api.Session
-    mesh : rtunit.mesh.Mesh, in the scene frame
+    mesh : rtunit.scenes.mesh.Mesh, in the scene frame
     progress : None or bool
         Progress bars per batch (see :meth:`rtunit.api.Session.trace`).
     """

@@ -1,7 +1,7 @@
 """The pass planner and the wavefront renderer.
 
 A render is a sequence of *passes*, each one batch of rays traced through a
-:class:`rtunit.effects.tracers.Tracer`:
+:class:`rtunit.renderer.tracers.Tracer`:
 
 =========== ============ ==========================================================
 pass        query        rays come from
@@ -22,7 +22,7 @@ only the pixels whose hit needs it spawn rays, and a path whose weight falls bel
 
 Passes are planned and shaded on the host and only traced through the tracer, so moving ray
 generation onto the chip later changes the tracer, not scenes or plans. Random numbers are
-hashes of path keys (rtunit.effects.sampling), so two tracers that agree on the hits give the
+hashes of path keys (rtunit.renderer.sampling), so two tracers that agree on the hits give the
 same image.
 """
 
@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..rays import spawn_origin
+from .rays import spawn_origin
 from ..scenes.model import Scene, face_normals
 from . import sampling as S
 
@@ -120,9 +120,9 @@ class Renderer:
     Parameters
     ----------
     scene : Scene
-    tracer : rtunit.effects.tracers.Tracer
+    tracer : rtunit.renderer.tracers.Tracer
     precision : str
-        Device configuration name; scales the self-intersection offset (rtunit.rays).
+        Device configuration name; scales the self-intersection offset (rtunit.renderer.rays).
     width, height : int, optional
         Image size (default: the scene's options).
 

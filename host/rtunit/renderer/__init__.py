@@ -1,0 +1,30 @@
+"""Rendering: cameras, spawned rays, shading, planned effect passes, references (docs/effects.md).
+
+- rtunit.renderer.camera: cameras and ray generators
+- rtunit.renderer.rays: rays spawned from surfaces (the self-intersection offset)
+- rtunit.renderer.shade: hit records to images
+- rtunit.renderer.reference: the Embree and float64 reference tracers
+- rtunit.renderer.passes: the pass planner (:func:`plan`) and the wavefront :class:`Renderer`
+- rtunit.renderer.tracers: the tracer of an rtunit.api.Session (board, simulator or golden
+  model) and the Embree (float64 reference) tracer
+- rtunit.renderer.cost: the per-pass cost table and the projection to boards
+- rtunit.renderer.command: ``rtunit render SCENE`` / ``--plan``
+- rtunit.renderer.report: the figures of docs/effects.md
+"""
+
+import importlib
+
+_EXPORTS = {"PASS_NAMES": "passes", "Renderer": "passes", "plan": "passes", "to_srgb8": "passes"}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str):
+    # imported on first use: rtunit.scenes needs rtunit.renderer.camera, and the pass
+    # renderer needs rtunit.scenes, so this package must not load passes when it loads
+    mod = _EXPORTS.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'rtunit.renderer' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
