@@ -32,8 +32,9 @@ PROG_ARGS  ?=
 
 STAMP_VENV := $(VENV)/.installed
 GEN_VH     := $(BUILD)/gen/rt_protocol.vh
-RTL_SRC    := $(sort $(wildcard rtl/*.v))
-RTL_INC    := $(wildcard rtl/*.vh)
+RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
+RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
+RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
 
 .PHONY: help venv lock test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-report FORCE
 
@@ -75,7 +76,7 @@ $(GEN_VH): fw/protocol.toml host/rtunit/link/protocol.py $(STAMP_VENV)
 	$(PY) -m rtunit.link.protocol verilog $@
 
 lint: $(GEN_VH) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
-	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen -Irtl --top-module rtunit_top $(RTL_SRC)
+	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top $(RTL_SRC)
 
 synth: $(SYNTH_STATS) ## Yosys synth_ice40/synth_ecp5 of rt_core and rtunit_top; prints cell counts
 	@for f in $^; do echo "== $$f"; grep -E '^ +[0-9]+ +(SB_LUT4|SB_MAC16|SB_RAM40_4K|SB_SPRAM256KA|LUT4|MULT18X18D|DP16KD|TRELLIS_DPR16X4)$$' $$f || true; done
@@ -83,7 +84,7 @@ synth: $(SYNTH_STATS) ## Yosys synth_ice40/synth_ecp5 of rt_core and rtunit_top;
 define synth_rule
 $(BUILD)/synth/$(1)/%.stat: $(RTL_SRC) $(RTL_INC) $(GEN_VH) $(STAMP_VENV)
 	@mkdir -p $$(@D)
-	$(YOSYS) -q -l $$(basename $$@).log -p "read_verilog -I$(BUILD)/gen -Irtl $(RTL_SRC); \
+	$(YOSYS) -q -l $$(basename $$@).log -p "read_verilog -I$(BUILD)/gen $(RTL_I) $(RTL_SRC); \
 	  hierarchy -top $$* $$(SYNTH_PARAMS_$$*); $$(SYNTH_PRE_$(1)) synth_$(1) $$(SYNTH_FLAGS_$(1)) -top $$*; tee -q -o $$@.tmp stat"
 	mv $$@.tmp $$@
 endef

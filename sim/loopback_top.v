@@ -11,7 +11,7 @@
 // Driving it: hold rst high for at least one clock, keep uart_rx_i high (idle) otherwise
 // except for 8N1 frames at CLKS_PER_BIT clocks per bit. idle_o is high when no byte is being
 // received, none is queued and the transmitter is idle, i.e. further clocks change nothing.
-// The UART logic is written inline (not rtl/uart_rx.v, rtl/uart_tx.v) so that the harness
+// The UART logic is written inline (not rtl/link/uart_rx.v, rtl/link/uart_tx.v) so that the harness
 // tests do not depend on the core's RTL.
 module loopback_top #(
     // Clocks per UART bit; the harness must be run with the same value.

@@ -1,4 +1,4 @@
-"""The RTL floating-point units (rtl/fp_add.v, fp_mul.v, fp_div.v, fp_cmp.v) against the
+"""The RTL floating-point units (rtl/fp/fp_add.v, fp_mul.v, fp_div.v, fp_cmp.v) against the
 bit-exact golden model host/rtunit/model/softfloat.py.
 
 One testbench (tests/tb/tb_fp.v) holds all four units at one format; each Verilator build
@@ -24,7 +24,7 @@ import vsim
 from rtunit.model.softfloat import FloatFormat
 from test_softfloat import gen_pairs, specials
 
-SOURCES = ["tests/tb/tb_fp.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
+SOURCES = ["tests/tb/tb_fp.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v"]
 UNITS = {"add": 0, "mul": 1, "div": 2, "cmp": 3}
 TAG_BITS = 16
 

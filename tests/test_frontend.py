@@ -30,9 +30,9 @@ import fakedev
 from rtunit.link import protocol as P
 from test_uart import line_levels
 
-SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/rt_frontend.v", "rtl/uart_rx.v", "rtl/uart_tx.v",
-           "rtl/sync_fifo.v", "rtl/rewind_fifo.v", "rtl/crc16.v", "rtl/frame_rx.v", "rtl/frame_tx.v",
-           "rtl/cmd_exec.v"]
+SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/link/rt_frontend.v", "rtl/link/uart_rx.v", "rtl/link/uart_tx.v",
+           "rtl/lib/sync_fifo.v", "rtl/link/rewind_fifo.v", "rtl/link/crc16.v", "rtl/link/frame_rx.v", "rtl/link/frame_tx.v",
+           "rtl/link/cmd_exec.v"]
 
 # testbench defaults (tb_rt_frontend.v) and a second configuration
 CONF_A = dict(CLKS_PER_BIT=4, CLOCK_HZ=48000000, BAUD=12000000, EXP_W=8, MAN_W=23,
@@ -434,7 +434,7 @@ def test_crc16_matches_protocol(tmp_path):
             items.append((0x100 if i == 0 else 0) | b)
             want.append(P.crc16(m[:i + 1]))
     assert P.crc16(b"123456789") == 0x29B1                # the CCITT-FALSE check value
-    binary = vsim.build("crc16", "tb_crc16", ["tests/tb/tb_crc16.v", "rtl/crc16.v"])
+    binary = vsim.build("crc16", "tb_crc16", ["tests/tb/tb_crc16.v", "rtl/link/crc16.v"])
     vsim.write_hex(tmp_path / "crc_in.hex", items, 12)
     vsim.run(binary, {"in": tmp_path / "crc_in.hex", "out": tmp_path / "crc_out.hex",
                       "n": len(items)})

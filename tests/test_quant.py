@@ -1,7 +1,7 @@
 """q16 quantized boxes: the host's outward quantization and the device's exact dequantizer.
 
 The packing must be conservative (every quantized box contains the fp32 box it replaces, so
-traversal finds every hit the fp32 scene gives), and rtl/rt_q2f.v must turn (header, q) into
+traversal finds every hit the fp32 scene gives), and rtl/fp/rt_q2f.v must turn (header, q) into
 exactly the fp32 value (m + q) * 2**s that rtunit.model.quant.dequantize_nodes computes.
 """
 
@@ -63,7 +63,7 @@ def test_rt_q2f_matches_dequantization(tmp_path):
     vec = [(int(h) << 16) | int(q) for h, q in zip(hdr, qq)]
     want = FP32.from_float((mm + qq) * np.ldexp(1.0, s)).astype(np.int64)
     assert (FP32.to_float(want) == (mm + qq) * np.ldexp(1.0, s)).all()   # exact by design
-    binary = vsim.build("rt_q2f", "tb_rt_q2f", ["tests/tb/tb_rt_q2f.v", "rtl/rt_q2f.v"])
+    binary = vsim.build("rt_q2f", "tb_rt_q2f", ["tests/tb/tb_rt_q2f.v", "rtl/fp/rt_q2f.v"])
     vsim.write_hex(tmp_path / "in.hex", vec, 48)
     vsim.run(binary, {"in": tmp_path / "in.hex", "out": tmp_path / "out.hex", "n": n})
     got = np.array(vsim.read_hex(tmp_path / "out.hex"), dtype=np.int64)

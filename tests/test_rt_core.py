@@ -24,8 +24,8 @@ from rtunit.model.softfloat import FP32
 
 BUNNY = Path(__file__).resolve().parents[1].parent / "shared" / "scenes" / "bunny.ply"
 
-SOURCES = ["tests/tb/tb_rt_core.v", "rtl/rt_core.v", "rtl/rt_box.v", "rtl/rt_tri.v",
-           "rtl/rt_tri_wt.v", "rtl/rt_fpu.v", "rtl/rt_q2f.v", "rtl/scene_ram.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
+SOURCES = ["tests/tb/tb_rt_core.v", "rtl/core/rt_core.v", "rtl/core/rt_box.v", "rtl/core/rt_tri.v",
+           "rtl/core/rt_tri_wt.v", "rtl/fp/rt_fpu.v", "rtl/fp/rt_q2f.v", "rtl/mem/scene_ram.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v"]
 
 
 def ray_words_to_ints(recs: np.ndarray) -> list[int]:

@@ -43,7 +43,7 @@ def pack_vectors(cols: list[np.ndarray]) -> list[int]:
     return out
 
 
-UNIT_SOURCES = ["tests/tb/tb_rt_unit.v"] + [f"rtl/{s}.v" for s in
+UNIT_SOURCES = ["tests/tb/tb_rt_unit.v"] + [vsim.rtl(s) for s in
                                              ("rt_box", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div", "fp_cmp")]
 UNITS = {"rt_box": 0, "rt_tri": 1}
 
@@ -264,7 +264,7 @@ def test_rt_box_grazing_matches_golden(tmp_path, fmt_name, stages):
 
 
 # ------------------------------------------------------------------------------------ rt_tri_wt
-ISECT_SOURCES = ["tests/tb/tb_rt_isect.v"] + [f"rtl/{s}.v" for s in
+ISECT_SOURCES = ["tests/tb/tb_rt_isect.v"] + [vsim.rtl(s) for s in
                                                ("rt_tri_wt", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div",
                                                 "fp_cmp")]
 

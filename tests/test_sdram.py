@@ -1,4 +1,4 @@
-"""sdram_ctrl (rtl/sdram_ctrl.v) against the timing-checking SDRAM model (sim/sdram_model.v).
+"""sdram_ctrl (rtl/mem/sdram_ctrl.v) against the timing-checking SDRAM model (sim/sdram_model.v).
 
 tests/tb/tb_sdram.v streams requests from a hex file into the controller, with the request
 gaps the file gives and random response back-pressure, the controller drives the model's pins,
@@ -24,7 +24,7 @@ import pytest
 
 import vsim
 
-SOURCES = ["tests/tb/tb_sdram.v", "rtl/sdram_ctrl.v", "rtl/sync_fifo.v", "sim/sdram_model.v"]
+SOURCES = ["tests/tb/tb_sdram.v", "rtl/mem/sdram_ctrl.v", "rtl/lib/sync_fifo.v", "sim/sdram_model.v"]
 CLOCK_HZ = 100_000_000
 MEM_AW = 16                       # halfwords the model stores
 WORDS = 1 << (MEM_AW - 1)         # 32-bit words addressable in the test

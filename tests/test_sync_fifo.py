@@ -16,7 +16,7 @@ import pytest
 
 import vsim
 
-SOURCES = ["tests/tb/tb_sync_fifo.v", "rtl/sync_fifo.v"]
+SOURCES = ["tests/tb/tb_sync_fifo.v", "rtl/lib/sync_fifo.v"]
 
 
 def run_fifo(tmp_path: Path, width: int, depth: int, words: np.ndarray, *, idle: int, bp: int,

@@ -83,8 +83,8 @@ def test_wheel_contents(wheel):
     for f in ("rtunit/api.py", "rtunit/hw/fw/protocol.toml",
               "rtunit/hw/sim/sim_main.cpp", "rtunit/hw/rtl/rtunit_top.v"):
         assert f in names, f
-    rtl = {p.name for p in (ROOT / "rtl").iterdir() if p.suffix in (".v", ".vh")}
-    assert rtl == {n.rsplit("/", 1)[1] for n in names if n.startswith("rtunit/hw/rtl/")}
+    rtl = {str(p.relative_to(ROOT / "rtl")) for p in (ROOT / "rtl").rglob("*") if p.suffix in (".v", ".vh")}
+    assert rtl == {n[len("rtunit/hw/rtl/"):] for n in names if n.startswith("rtunit/hw/rtl/")}
     assert not any("fakedev" in n or n.startswith("tests/") for n in names)
 
 

@@ -55,8 +55,8 @@ class Precision:
 
 INTERSECTORS: dict[str, int] = dict(_protocol.INTERSECTOR)
 """Ray/triangle intersectors by name, with their ``INTERSECTOR`` code (fw/protocol.toml
-``[intersector]``): ``mt`` = Moller-Trumbore on (p0, e1, e2, n) records (rtl/rt_tri.v),
-``watertight`` = Woop/Benthin/Wald watertight test on (p0, p1, p2, n) records (rtl/rt_tri_wt.v)."""
+``[intersector]``): ``mt`` = Moller-Trumbore on (p0, e1, e2, n) records (rtl/core/rt_tri.v),
+``watertight`` = Woop/Benthin/Wald watertight test on (p0, p1, p2, n) records (rtl/core/rt_tri_wt.v)."""
 
 
 PRECISIONS: dict[str, Precision] = {

@@ -95,9 +95,29 @@ def _protocol_header() -> Path:
     return out
 
 
+def rtl_dirs(root: Path | None = None) -> list[Path]:
+    """``rtl/`` and its folders (``core/``, ``fp/``, ``link/``, ``mem/``, ``lib/``): the
+    include path of every RTL build."""
+    base = (root or ROOT) / "rtl"
+    return [base, *sorted(p for p in base.iterdir() if p.is_dir())]
+
+
+def rtl_files(suffix: str = ".v", root: Path | None = None) -> list[Path]:
+    """Every RTL file with ``suffix`` (``.v`` sources, ``.vh`` includes), sorted by path."""
+    return sorted(p for d in rtl_dirs(root) for p in d.glob(f"*{suffix}"))
+
+
+def rtl_source(module: str, root: Path | None = None) -> Path:
+    """The file that defines RTL module ``module`` (one module per file, named after it)."""
+    hits = [p for p in rtl_files(".v", root) if p.stem == module]
+    if len(hits) != 1:
+        raise FileNotFoundError(f"RTL module {module}: {len(hits)} files named {module}.v under rtl/")
+    return hits[0]
+
+
 def default_sources() -> list[str]:
-    """Sorted ``rtl/*.v`` plus the harness, as paths relative to the repository root."""
-    return sorted(str(p.relative_to(ROOT)) for p in (ROOT / "rtl").glob("*.v")) + [HARNESS]
+    """Every ``rtl/**.v`` plus the harness, as paths relative to the repository root."""
+    return [str(p.relative_to(ROOT)) for p in rtl_files(".v")] + [HARNESS]
 
 
 def _estimate_file() -> Path:
@@ -137,7 +157,7 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
         Top module name.
     sources : list of str, optional
         Source files relative to the repository root (``.v`` and ``.cpp``/``.h``); default
-        sorted ``rtl/*.v`` plus ``sim/sim_main.cpp``. The harness is added if missing.
+        every ``rtl/**.v`` plus ``sim/sim_main.cpp``. The harness is added if missing.
     trace : bool
         Build with VCD tracing (``--vcd FILE`` at run time).
     quiet : bool
@@ -176,10 +196,11 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
     for p in paths:
         h.update(p.name.encode() + b"\0" + p.read_bytes())
     h.update(header.read_bytes())
-    for inc in sorted((ROOT / "rtl").glob("*.vh")):               # included port lists
+    for inc in rtl_files(".vh"):                                   # included port lists
         h.update(inc.name.encode() + b"\0" + inc.read_bytes())
     h.update(repr((top, vflags, srcs)).encode())
-    vflags = [{"-I<gen>": f"-I{GEN}", "-I<rtl>": f"-I{ROOT / 'rtl'}"}.get(f, f) for f in vflags]
+    rtl_inc = [f"-I{d}" for d in rtl_dirs()]
+    vflags = [g for f in vflags for g in ({"-I<gen>": [f"-I{GEN}"], "-I<rtl>": rtl_inc}.get(f, [f]))]
     out = SIM_DIR / f"{name}-{h.hexdigest()[:12]}"
     binary = out / "Vsim"
     if binary.exists():

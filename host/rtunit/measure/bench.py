@@ -114,12 +114,12 @@ def build(params: dict, quiet: bool = False) -> Path:
     The cache key covers the sources, the generated protocol header, the included port
     lists and the parameters, so any change rebuilds.
     """
-    from ..link.simulator import _protocol_header, _verilator
+    from ..link.simulator import _protocol_header, _verilator, rtl_dirs, rtl_files, rtl_source
 
     header = _protocol_header()
-    srcs = [ROOT / TOP] + [ROOT / "rtl" / f"{m}.v" for m in CORE_RTL]
+    srcs = [ROOT / TOP] + [rtl_source(m, ROOT) for m in CORE_RTL]
     h = hashlib.sha256()
-    for p in srcs + sorted((ROOT / "rtl").glob("*.vh")) + [header]:
+    for p in srcs + rtl_files(".vh", ROOT) + [header]:
         h.update(p.name.encode() + b"\0" + p.read_bytes())
     h.update(repr(sorted(params.items())).encode())
     out = BENCH_DIR / f"bench-{h.hexdigest()[:12]}"
@@ -129,7 +129,7 @@ def build(params: dict, quiet: bool = False) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     cmd = [_verilator(), "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
            "-Wno-style", "--top-module", "bench_top", "-o", "Vbench", "--Mdir", str(out),
-           f"-I{header.parent}", f"-I{ROOT / 'rtl'}"]
+           f"-I{header.parent}", *(f"-I{d}" for d in rtl_dirs(ROOT))]
     cmd += [f"-G{k}={int(v)}" for k, v in sorted(params.items())]
     cmd += [str(s) for s in srcs]
     if not quiet:

@@ -7,8 +7,8 @@ tests run) match the RTL bit for bit. Rays are processed as a wavefront: every l
 advances all active rays by one traversal step with numpy array operations.
 
 Two intersectors share the traversal: ``intersector="mt"`` (Moller-Trumbore on
-``p0 e1 e2 n`` records, rtl/rt_tri.v) and ``intersector="watertight"`` (Woop, Benthin and
-Wald's watertight test on ``p0 p1 p2 n`` records, rtl/rt_tri_wt.v). The box test is
+``p0 e1 e2 n`` records, rtl/core/rt_tri.v) and ``intersector="watertight"`` (Woop, Benthin and
+Wald's watertight test on ``p0 p1 p2 n`` records, rtl/core/rt_tri_wt.v). The box test is
 conservative: each child's exit distance is multiplied by :func:`box_widen` before the
 comparison (docs/arithmetic.md, "Conservative box test").
 

@@ -11,7 +11,7 @@ bound as a 16-bit index on a per-axis power-of-two grid laid over the scene, rou
   ``a``) hold ``q_hi << 16 | q_lo``, words 6 and 7 the two meta words (as in the fp32 layout).
 
 A bound's value is ``(m_a + q) * 2**s_a``. The grid is chosen so that ``|m_a + q| < 2**24``:
-every bound is then an fp32 number exactly, the device's dequantizer (rtl/rt_q2f.v) makes no
+every bound is then an fp32 number exactly, the device's dequantizer (rtl/fp/rt_q2f.v) makes no
 rounding, and the box test sees exactly the outward-rounded boxes — no hit is lost. An empty
 child is ``q_lo = 0xFFFF, q_hi = 0`` (an inverted box).
 """

@@ -1,4 +1,4 @@
-"""Bit-exact software model of the rtunit floating-point units (rtl/fp_*.v).
+"""Bit-exact software model of the rtunit floating-point units (rtl/fp/fp_*.v).
 
 The arithmetic follows docs/architecture.md, section "Arithmetic" (details in
 docs/arithmetic.md):

@@ -12,19 +12,12 @@
 - rtunit.renderer.report: the figures of docs/effects.md
 """
 
-import importlib
+from ..lazy import lazy_exports
 
 _EXPORTS = {"PASS_NAMES": "passes", "Renderer": "passes", "plan": "passes", "to_srgb8": "passes"}
 
 __all__ = list(_EXPORTS)
 
-
-def __getattr__(name: str):
-    # imported on first use: rtunit.scenes needs rtunit.renderer.camera, and the pass
-    # renderer needs rtunit.scenes, so this package must not load passes when it loads
-    mod = _EXPORTS.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'rtunit.renderer' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{mod}", __name__), name)
-    globals()[name] = value
-    return value
+# imported on first use: rtunit.scenes needs rtunit.renderer.camera, and the pass renderer
+# needs rtunit.scenes, so loading this package must not load the pass renderer
+__getattr__, __dir__ = lazy_exports(__name__, globals(), _EXPORTS)

@@ -1,7 +1,7 @@
 `default_nettype none
 // fp_cmp - combinational floating-point comparator: lt_o = (a < b), eq_o = (a == b).
 //
-// Semantics (docs/arithmetic.md; host/rtunit/softfloat.py FloatFormat.lt/eq): IEEE ordered
+// Semantics (docs/arithmetic.md; host/rtunit/model/softfloat.py FloatFormat.lt/eq): IEEE ordered
 // comparisons with denormals-are-zero, so -0, +0 and every subnormal compare equal; if either
 // input is a NaN both lt_o and eq_o are 0 and unord_o is 1. a <= b is lt_o | eq_o.
 //

@@ -1,7 +1,7 @@
 `default_nettype none
 // fp_div_pipe - pipelined floating-point divider: y = a / b, one division per cycle.
 //
-// Arithmetic: bit for bit that of fp_div (docs/arithmetic.md; host/rtunit/softfloat.py
+// Arithmetic: bit for bit that of fp_div (docs/arithmetic.md; host/rtunit/model/softfloat.py
 // FloatFormat.div): DAZ inputs, the exact quotient rounded to MAN_W+1 significant bits
 // round-to-nearest-even with an unbounded exponent, then overflow -> inf and biased
 // exponent <= 0 -> zero (FTZ after rounding); xor sign; x/0 = inf, x/inf = 0; NaN inputs,

@@ -1,7 +1,7 @@
 `default_nettype none
 // fp_mul - pipelined floating-point multiplier: y = a * b.
 //
-// Arithmetic (docs/arithmetic.md, identical to host/rtunit/softfloat.py FloatFormat.mul):
+// Arithmetic (docs/arithmetic.md, identical to host/rtunit/model/softfloat.py FloatFormat.mul):
 // inputs with a zero exponent field read as signed zero (DAZ); the exact product of the two
 // (MAN_W+1)-bit significands is rounded to MAN_W+1 bits, round-to-nearest-even, with an
 // unbounded exponent; a biased exponent >= 2^EXP_W-1 then gives infinity and <= 0 gives zero,

@@ -1,7 +1,7 @@
 `default_nettype none
 // fp_div - iterative floating-point divider: y = a / b, one quotient bit per cycle.
 //
-// Arithmetic (docs/arithmetic.md, identical to host/rtunit/softfloat.py FloatFormat.div):
+// Arithmetic (docs/arithmetic.md, identical to host/rtunit/model/softfloat.py FloatFormat.div):
 // inputs with a zero exponent field read as signed zero (DAZ); the exact quotient is rounded
 // to MAN_W+1 significant bits, round-to-nearest-even, with an unbounded exponent; then a
 // biased exponent >= 2^EXP_W-1 gives infinity and <= 0 gives zero (FTZ after rounding). The

@@ -1,7 +1,7 @@
 `default_nettype none
 // fp_add - pipelined floating-point adder/subtractor: y = a + b (sub_i = 0) or a - b.
 //
-// Arithmetic (docs/arithmetic.md, identical to host/rtunit/softfloat.py FloatFormat.add/sub):
+// Arithmetic (docs/arithmetic.md, identical to host/rtunit/model/softfloat.py FloatFormat.add/sub):
 // inputs with a zero exponent field read as signed zero (DAZ); the exact sum is rounded to
 // MAN_W+1 significant bits, round-to-nearest-even, with an unbounded exponent, then a biased
 // exponent >= 2^EXP_W-1 gives infinity and <= 0 gives zero of the result's sign (FTZ after
