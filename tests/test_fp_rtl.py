@@ -24,7 +24,7 @@ import vsim
 from rtunit.model.softfloat import FloatFormat
 from test_softfloat import gen_pairs, specials
 
-SOURCES = ["tests/tb/tb_fp.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v"]
+SOURCES = ["tests/tb/tb_fp.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v", "rtl/lib/pipe_ctrl.v"]
 UNITS = {"add": 0, "mul": 1, "div": 2, "cmp": 3}
 TAG_BITS = 16
 

@@ -25,7 +25,7 @@ from rtunit.model.softfloat import FP32
 BUNNY = Path(__file__).resolve().parents[1].parent / "shared" / "scenes" / "bunny.ply"
 
 SOURCES = ["tests/tb/tb_rt_core.v", "rtl/core/rt_core.v", "rtl/core/rt_box.v", "rtl/core/rt_tri.v",
-           "rtl/core/rt_tri_wt.v", "rtl/fp/rt_fpu.v", "rtl/fp/rt_q2f.v", "rtl/mem/scene_ram.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v"]
+           "rtl/core/rt_tri_wt.v", "rtl/fp/rt_fpu.v", "rtl/fp/rt_q2f.v", "rtl/mem/scene_ram.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v", "rtl/lib/pipe_ctrl.v"]
 
 
 def ray_words_to_ints(recs: np.ndarray) -> list[int]:

@@ -44,7 +44,8 @@ def pack_vectors(cols: list[np.ndarray]) -> list[int]:
 
 
 UNIT_SOURCES = ["tests/tb/tb_rt_unit.v"] + [vsim.rtl(s) for s in
-                                             ("rt_box", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div", "fp_cmp")]
+                                             ("rt_box", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div", "fp_cmp",
+                                              "pipe_ctrl")]
 UNITS = {"rt_box": 0, "rt_tri": 1}
 
 
@@ -266,7 +267,7 @@ def test_rt_box_grazing_matches_golden(tmp_path, fmt_name, stages):
 # ------------------------------------------------------------------------------------ rt_tri_wt
 ISECT_SOURCES = ["tests/tb/tb_rt_isect.v"] + [vsim.rtl(s) for s in
                                                ("rt_tri_wt", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div",
-                                                "fp_cmp")]
+                                                "fp_cmp", "pipe_ctrl")]
 
 
 def run_isect(tmp_path: Path, isect: int, vectors: list[int], fmt_name: str, stages: int,

@@ -71,33 +71,12 @@ module fp_add #(
     endgenerate
 
     // ------------------------------------------------------------ pipeline control
-    // vld_q[k]: stage k holds an operation. Stage k may load when it is empty or when every
-    // stage after it can move: en[k] = out_ready_i | ~&vld_q[STAGES-1:k].
-    reg  [STAGES-1:0] vld_q;
+    // en[k]: stage k loads (it is empty, or every stage after it can move); see pipe_ctrl.
     wire [STAGES-1:0] en;
-    wire [STAGES-1:0] vld_in;                      // what each stage loads
-    genvar k;
-    generate
-        for (k = 0; k < STAGES; k = k + 1) begin : g_en
-            assign en[k] = out_ready_i | ~(&vld_q[STAGES-1:k]);
-            if (k == 0) begin : g_first
-                assign vld_in[k] = in_valid_i;
-            end else begin : g_next
-                assign vld_in[k] = vld_q[k-1];
-            end
-        end
-    endgenerate
-
-    always @(posedge clk) begin
-        if (rst) begin
-            vld_q <= {STAGES{1'b0}};
-        end else begin
-            vld_q <= (vld_q & ~en) | (vld_in & en);
-        end
-    end
-
-    assign in_ready_o  = en[0];
-    assign out_valid_o = vld_q[STAGES-1];
+    pipe_ctrl #(.STAGES(STAGES)) u_ctrl (
+        .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
+        .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .en_o(en)
+    );
 
     // ------------------------------------------------- phase 1: order and align
     wire             sa     = a_i[W-1];

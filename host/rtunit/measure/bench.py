@@ -38,7 +38,7 @@ BOARDS_MD = ROOT / "docs" / "boards.md"       # a checkout's; Fmax is left out w
 ACCURACY_MD = ROOT / "docs" / "accuracy.md"
 TOP = "sim/bench_top.v"
 CORE_RTL = ["rt_core", "rt_box", "rt_tri", "rt_tri_wt", "rt_fpu", "rt_q2f", "scene_ram",
-            "fp_add", "fp_mul", "fp_div", "fp_cmp"]
+            "fp_add", "fp_mul", "fp_div", "fp_cmp", "pipe_ctrl"]
 CORES = {"seq": 0}
 """Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time."""
 RAY_KINDS = ("primary", "random")
