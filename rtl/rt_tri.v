@@ -10,9 +10,12 @@
 // exactly docs/architecture.md "Triangle test":
 //   c = p0 - o; r = c x d; det = d.n; tn = c.n; un = e2.r; vn = -(e1.r)
 //   inv = 1/det; t = tn*inv; u = un*inv; v = vn*inv
-//   hit = det != 0 && det not NaN && inv != 0 && u >= 0 && v >= 0 && u+v <= 1
+//   hit = det != 0 && det not NaN && inv != 0 && u >= -tau && v >= -tau && u+v <= 1+tau
 //         && t >= tmin && t < tbest
-// with dot products associated as (a0*b0 + a1*b1) + a2*b2.
+// with dot products associated as (a0*b0 + a1*b1) + a2*b2 and the edge tolerance
+// tau = EDGE_TOL * 2^-MAN_W (rt_mt_edge, golden.mt_edge_tol: the barycentrics' rounding
+// differs between the two triangles of a shared edge; exact bounds left rays through it that
+// both reject).
 //
 // Drive: hold the ray inputs stable from the first word to the result. Send the 12 float
 // words of a triangle record (p0.xyz e1.xyz e2.xyz n.xyz) on the word stream; the result
@@ -26,7 +29,8 @@
 module rt_tri #(
     parameter integer EXP_W      = 8,   // float exponent bits
     parameter integer MAN_W      = 23,  // float fraction bits
-    parameter integer RF_STYLE   = 0    // register file: 0 flip-flops, 1 block RAM
+    parameter integer RF_STYLE   = 0,   // register file: 0 flip-flops, 1 block RAM
+    parameter integer EDGE_TOL   = 16   // edge tolerance in ulps of 1 (a power of two)
 ) (
     input  wire                   clk,
     input  wire                   rst,
@@ -259,15 +263,9 @@ module rt_tri #(
 
     // ---------------------------------------------------------------- final compare
     // le(a, b) = lt(a, b) || eq(a, b): ordered, so any NaN fails the test.
-    wire u_lt, u_eq, v_lt, v_eq, s_lt, s_eq, tmin_lt, tmin_eq, tb_lt;
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_u (          // 0 <= u
-        .a_i({W{1'b0}}), .b_i(rf_un), .lt_o(u_lt), .eq_o(u_eq), .unord_o()
-    );
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_v (          // 0 <= v
-        .a_i({W{1'b0}}), .b_i(rf_vn), .lt_o(v_lt), .eq_o(v_eq), .unord_o()
-    );
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_s (          // u + v <= 1
-        .a_i(rf_s), .b_i(ONE), .lt_o(s_lt), .eq_o(s_eq), .unord_o()
+    wire edges_ok, tmin_lt, tmin_eq, tb_lt;
+    rt_mt_edge #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EDGE_TOL(EDGE_TOL)) u_edge (
+        .u_i(rf_un), .v_i(rf_vn), .s_i(rf_s), .inside_o(edges_ok)
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tmin (       // tmin <= t
         .a_i(tmin_i), .b_i(rf_tn), .lt_o(tmin_lt), .eq_o(tmin_eq), .unord_o()
@@ -278,8 +276,7 @@ module rt_tri #(
     // 1/det flushed to zero (|det| beyond the format's range: narrow formats) makes t, u and v
     // zero, which would pass every test: such a triangle misses
     wire inv_ok  = |inv_q[W-2:MAN_W];
-    wire hit_now = det_ok_q && inv_ok && (u_lt || u_eq) && (v_lt || v_eq) && (s_lt || s_eq)
-                   && (tmin_lt || tmin_eq) && tb_lt;
+    wire hit_now = det_ok_q && inv_ok && edges_ok && (tmin_lt || tmin_eq) && tb_lt;
 
     // ---------------------------------------------------------------- sequencer
     always @(posedge clk) begin

@@ -3,13 +3,15 @@
 Host -> simulated serial link -> Verilated rtunit_top, closest-hit and any-hit, per case and
 configuration. What must hold everywhere (every configuration and intersector, every case the
 format can resolve): no NaN, flags exactly as the host's validate_rays predicts (INVALID with
-0 node visits, never OVERFLOW or BUDGET), any-hit and closest-hit agree on hit/miss. With the
-watertight intersector, and with Moller-Trumbore in the fp32 formats, also no false hit and
-no wrong primitive; with watertight no hole. Reduced-precision Moller-Trumbore is measured,
-not held to those (docs/numerics.md shows what it does).
+0 node visits, never OVERFLOW or BUDGET), any-hit and closest-hit agree on hit/miss, no false
+hit. With the watertight intersector, and with Moller-Trumbore in the fp32 formats, also no
+hole and no wrong primitive. Reduced-precision Moller-Trumbore's holes and wrong primitives
+are measured, not held to zero (docs/numerics.md shows what it does and why).
 
 By default (``make test``) a reduced set runs: a few cases on the default board's own build
-(fp32 watertight, shared with tests/test_system.py). ``make test-numerics``
+(fp32 watertight, shared with tests/test_system.py), the same rules for reduced-precision
+Moller-Trumbore on the bit-exact golden model (numerics.run_golden), and fp32
+Moller-Trumbore's shared-edge holes against Embree's. ``make test-numerics``
 (RTUNIT_NUMERICS=full) runs every case on every configuration x intersector and regenerates
 docs/numerics.md from the measured table.
 
@@ -50,11 +52,9 @@ def check(name: str, res: dict) -> None:
     for case, m in res.items():
         if m is None:
             continue
-        strict = ("nan", "flags", "anyhit")
+        strict = ("nan", "flags", "anyhit", "false")
         if prec.intersector == "watertight" or prec.man_w == 23:
-            strict += ("false", "wrong")
-        if prec.intersector == "watertight":
-            strict += ("holes",)
+            strict += ("wrong", "holes")
         for k in strict:
             if m[k]:
                 bad.append(f"{case}: {k} = {m[k]}")
@@ -85,10 +85,39 @@ def test_write_numerics_doc():
     results = {c: json.loads((OUT / f"{c}.json").read_text()) for c in CONFIGS}
     cases = numerics.all_cases(N_FULL)
     rows = numerics.edge_holes_vs_embree()
-    far = [r for r in rows if r["shift"] >= 1e4]
     assert all(r["watertight"] == 0 for r in rows)
-    assert all(r["mt"] <= r["embree"] for r in far)          # translated: MT at Embree's level
+    assert all(r["mt"] <= r["embree"] for r in rows)
     DOC.write_text(numerics.markdown(results, cases, seconds=0.0, embree_rows=rows))
+
+
+GOLDEN_CASES = ("edges_origin", "edges_1e5", "inside_far", "spawned_1e4", "spawned_x1e-4")
+
+
+@pytest.mark.skipif(FULL, reason="the full suite runs these configurations on the simulator")
+@pytest.mark.parametrize("name", ["fp20", "fp16"])
+def test_reduced_precision_mt_golden(name):
+    """Reduced-precision Moller-Trumbore on the golden model (bit-exact with rt_tri, which
+    the simulator runs in the full suite): the rules of :func:`check`, no false hit among
+    them."""
+    cases = numerics.all_cases(60)
+    res = numerics.run_golden(name, {k: cases[k] for k in GOLDEN_CASES})
+    for case, m in res.items():
+        print(f"\n  {name} {case:20s} {numerics._cell(m)}", end="")
+    assert all(res[c] is not None for c in ("edges_origin", "spawned_x1e-4"))
+    check(name, res)
+
+
+def test_mt_edge_holes_at_most_embrees():
+    """fp32 Moller-Trumbore (golden model, bit-exact with rt_tri) leaves no more holes than
+    Embree on rays exactly through the jittered grid's shared edges and vertices, near the
+    origin and translated by 1e4 and 1e5; watertight leaves none."""
+    rows = numerics.edge_holes_vs_embree(n=3000)
+    print("\n[numerics] shared-edge holes (mt / watertight / embree of must-hit): "
+          + "; ".join(f"{r['shift']:g}: {r['mt']} / {r['watertight']} / {r['embree']} of "
+                      f"{r['rays']}" for r in rows))
+    assert all(r["rays"] > 2500 for r in rows)
+    assert all(r["watertight"] == 0 for r in rows)
+    assert all(r["mt"] <= r["embree"] for r in rows)
 
 
 def test_quick_cases_exist():

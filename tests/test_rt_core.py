@@ -21,7 +21,7 @@ from rtunit.softfloat import FP32
 
 BUNNY = Path(__file__).resolve().parents[1].parent / "shared" / "scenes" / "bunny.ply"
 
-SOURCES = ["tests/tb/tb_rt_core.v", "rtl/rt_core.v", "rtl/rt_box.v", "rtl/rt_tri.v",
+SOURCES = ["tests/tb/tb_rt_core.v", "rtl/rt_core.v", "rtl/rt_box.v", "rtl/rt_tri.v", "rtl/rt_mt_edge.v",
            "rtl/rt_tri_wt.v", "rtl/rt_fpu.v", "rtl/rt_q2f.v", "rtl/scene_ram.v", "rtl/fp_add.v", "rtl/fp_mul.v", "rtl/fp_div.v", "rtl/fp_cmp.v"]
 
 

@@ -42,7 +42,7 @@ def pack_vectors(cols: list[np.ndarray]) -> list[int]:
 
 
 UNIT_SOURCES = ["tests/tb/tb_rt_unit.v"] + [f"rtl/{s}.v" for s in
-                                             ("rt_box", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div", "fp_cmp")]
+                                             ("rt_box", "rt_tri", "rt_mt_edge", "rt_fpu", "fp_add", "fp_mul", "fp_div", "fp_cmp")]
 UNITS = {"rt_box": 0, "rt_tri": 1}
 
 
@@ -263,7 +263,7 @@ def test_rt_box_grazing_matches_golden(tmp_path, fmt_name, stages):
 
 # ------------------------------------------------------------------------------------ rt_tri_wt
 ISECT_SOURCES = ["tests/tb/tb_rt_isect.v"] + [f"rtl/{s}.v" for s in
-                                               ("rt_tri_wt", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div",
+                                               ("rt_tri_wt", "rt_tri", "rt_mt_edge", "rt_fpu", "fp_add", "fp_mul", "fp_div",
                                                 "fp_cmp")]
 
 

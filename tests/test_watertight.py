@@ -6,9 +6,11 @@ interior edges:
 
 - the watertight intersector, with the conservative box test, must never miss one of them, in
   every precision (golden model), and the RTL core must agree bit for bit (fp32, fp20);
-- Moller-Trumbore may miss some; its miss count is reported next to the watertight one and
-  the count the watertight test would have without the box widening (which shows the
-  widening is what closes the last gaps at box corners).
+- Moller-Trumbore, with its edge tolerance (golden.mt_edge_tol), must not miss one either
+  (golden model, every precision; RTL core bit for bit in fp32 and fp20); its miss count with
+  exact edge bounds is reported next to it, and the count the watertight test would have
+  without the box widening (which shows the widening is what closes the last gaps at box
+  corners).
 
 A second test checks that the box test loses no hit in any configuration: every ray that a
 float64 test of the device's own inputs says hits a triangle well inside (away from edges, not
@@ -84,23 +86,33 @@ def test_watertight_never_misses_shared_edges(prec):
     _, _, wt_miss = trace_misses(GRID, f, recs, "watertight")
     _, _, mt_miss = trace_misses(GRID, f, recs, "mt")
     _, _, wt_plain = trace_misses(GRID, f, recs, "watertight", widen=False)
+    keep = golden.mt_edge_tol
+    try:                                       # exact edge bounds u, v >= 0, u + v <= 1
+        golden.mt_edge_tol = lambda fmt: (0, int(fmt.one))
+        _, _, mt_exact = trace_misses(GRID, f, recs, "mt")
+    finally:
+        golden.mt_edge_tol = keep
     print(f"\n{prec}: {N_EDGE_RAYS} rays through interior edges/vertices ({int(exact.sum())} "
-          f"exactly): misses watertight {int(wt_miss.sum())}, mt {int(mt_miss.sum())}, "
-          f"watertight without box widening {int(wt_plain.sum())}")
+          f"exactly): misses watertight {int(wt_miss.sum())}, mt {int(mt_miss.sum())} "
+          f"(exact edge bounds: {int(mt_exact.sum())}), watertight without box widening "
+          f"{int(wt_plain.sum())}")
     assert exact.mean() > 0.5
     assert not wt_miss.any()
+    assert not mt_miss.any()
 
 
-@pytest.mark.parametrize("prec", ["fp32", "fp20"])
-def test_watertight_core_rtl_never_misses(tmp_path, prec):
-    """The RTL watertight core on the same kind of rays: bit for bit, no miss."""
+@pytest.mark.parametrize("prec,isect", [("fp32", "watertight"), ("fp20", "watertight"),
+                                        ("fp32", "mt"), ("fp20", "mt")])
+def test_watertight_core_rtl_never_misses(tmp_path, prec, isect):
+    """The RTL core (either intersector) on the same kind of rays: bit for bit, no miss."""
     p = PRECISIONS[prec]
     f = p.fmt
     rays, _ = rays_through_edges(GRID, f, np.random.default_rng(6), 800)
     recs = golden.rays_to_words(rays, f)
-    packed, want, miss = trace_misses(GRID, f, recs, "watertight")
+    packed, want, miss = trace_misses(GRID, f, recs, isect)
+    params = {**WT_PARAMS, "INTERSECTOR": int(isect == "watertight")}
     got, _ = run_core(tmp_path, packed, recs, seed=2, idle=10, bp=10, mem=10,
-                      params={**WT_PARAMS, "EXP_W": p.exp_w, "MAN_W": p.man_w})
+                      params={**params, "EXP_W": p.exp_w, "MAN_W": p.man_w})
     assert_same(got, want)
     assert not miss.any()
 

@@ -379,6 +379,8 @@ def tri_test(f: FloatFormat, tri: np.ndarray, o: np.ndarray, d: np.ndarray,
              tmin: np.ndarray, tbest: np.ndarray):
     """Moller-Trumbore on stored (p0, e1, e2, n), exactly as rt_tri computes it.
 
+    The edge tests accept ``u, v >= -tau`` and ``u + v <= 1 + tau`` (:func:`mt_edge_tol`).
+
     Parameters
     ----------
     tri : (M, 13) uint64  triangle records
@@ -415,9 +417,33 @@ def _tri_test(f, tri, o, d, tmin, tbest):
     v = f.mul(vnum, inv)
     s = f.add(u, v)
     ok &= ~f.eq(inv, zero)            # 1/det flushed to zero: t = u = v = 0 would pass
-    hit = (ok & f.le(zero, u) & f.le(zero, v) & f.le(s, one)
+    lo, hi = (np.full_like(det, U64(x)) for x in mt_edge_tol(f))
+    hit = (ok & f.le(lo, u) & f.le(lo, v) & f.le(s, hi)
            & f.le(tmin, t) & f.lt(t, tbest))
     return hit, t, u, v
+
+
+MT_EDGE_TOL_ULPS = 16
+"""Moller-Trumbore's edge tolerance in ulps of 1 (``tau = 16 * 2**-man_w``; rt_tri's
+``EDGE_TOL``)."""
+
+
+def mt_edge_tol(f: FloatFormat) -> tuple[int, int]:
+    """Bit patterns of ``-tau`` and ``1 + tau``, the bounds of Moller-Trumbore's edge tests.
+
+    ``u >= -tau``, ``v >= -tau`` and ``u + v <= 1 + tau`` with ``tau = 16 * 2**-man_w``: the
+    barycentrics of this formulation carry a rounding error of a few ulps of 1 times the ratio
+    of the ray origin's distance to the triangle's size, different in the two triangles of a
+    shared edge, so exact bounds leave rays through an edge that both triangles reject
+    (docs/numerics.md, "Moller-Trumbore edge holes"). The tolerance widens every triangle by
+    ``tau`` of its size across each edge: a ray that close to an edge may hit both neighbours
+    (a double hit) or, on a mesh's outline, hit from just outside.
+    """
+    k = MT_EDGE_TOL_ULPS.bit_length() - 1             # tau = 2**(k - man_w)
+    if k >= f.man_w:
+        raise ValueError(f"the Moller-Trumbore edge tolerance needs man_w > {k}")
+    neg_tau = (1 << (f.width - 1)) | ((f.bias + k - f.man_w) << f.man_w)
+    return neg_tau, int(f.one) + MT_EDGE_TOL_ULPS
 
 
 # -------------------------------------------------------------------------- watertight test

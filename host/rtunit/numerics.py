@@ -608,6 +608,41 @@ def run_config(name: str, cases: dict[str, Case], board: str = "sim") -> dict[st
     return out
 
 
+class GoldenDevice:
+    """Stands in for a board in :func:`run_golden`: traces with the bit-exact golden model
+    (what the RTL computes, rt_core's parameters as the ``sim`` board sets them); no cycles."""
+
+    def __init__(self, prec: cfg.Precision, stack_depth: int, step_budget: int):
+        self.prec, self.stack_depth, self.step_budget = prec, stack_depth, step_budget
+        self.nodes = self.tris = np.zeros(0, dtype=np.uint32)
+
+    def upload(self, node_words, tri_words, n_records, n_tris) -> None:
+        self.nodes, self.tris = node_words, tri_words
+
+    def trace(self, recs: np.ndarray) -> np.ndarray:
+        p = self.prec
+        return golden.trace(self.nodes, self.tris, recs, p.fmt, stack_depth=self.stack_depth,
+                            intersector=p.intersector, quantized=p.quantized,
+                            step_budget=self.step_budget)
+
+    def stats(self, clear: bool = False) -> dict:
+        return {"busy_cycles": 0}
+
+
+def run_golden(name: str, cases: dict[str, Case], board: str = "sim") -> dict[str, dict]:
+    """:func:`run_config` on the golden model instead of the simulated board (the same
+    metrics, bit for bit the same hits; ``cycles`` is 0): fast enough for ``make test``."""
+    from types import SimpleNamespace
+
+    prec = cfg.precision(name)
+    b = cfg.board(board)
+    info = SimpleNamespace(stack_depth=b.stack_depth, node_capacity=b.node_records(name),
+                           tri_capacity=b.tri_cap)
+    dev = GoldenDevice(prec, b.stack_depth, b.step_budget(name))
+    return {cname: _measure(case, dev, info, prec) if resolvable(case, prec) else None
+            for cname, case in cases.items()}
+
+
 def edge_holes_vs_embree(n: int = 6000, seed: int = 5) -> list[dict]:
     """Holes on rays through shared edges and vertices of the jittered grid, per offset:
     the golden model (bit-exact with the RTL) for fp32 Moller-Trumbore and watertight, and
@@ -696,20 +731,29 @@ RULES = """## What decides, and what was fixed
   the first one tested wins, deterministically and identically in the RTL and the golden
   model. An any-hit query reports whichever it tests first; any-hit and closest-hit always
   agree on hit or miss (`anyhit` column).
-- **Moller-Trumbore edge holes: the cause.** The host stored `e1 = p1 - p0` and
+- **Moller-Trumbore edge holes: the causes.** First, the host stored `e1 = p1 - p0` and
   `e2 = p2 - p0` of the *unrounded* float64 vertices, each rounded once, while `p0` was rounded
-  on its own. The corners the device used, `p0 + e1` and `p0 + e2`, then differed between
-  neighbouring triangles by up to an ulp of the coordinates, leaving slits along every shared
-  edge: on main, 489 / 679 / 685 holes of the about 5,470 must-hit rays of the table above at
-  offsets 0 / 1e4 / 1e5 (Embree 34 / 0 / 0). The records now hold the differences of the
-  *rounded* vertices (rtunit.bvh `pack`), so neighbours agree on their corners wherever the
-  difference is exact, which it is far from the origin: 0 holes at 1e4 and 1e5, as Embree.
-  Near the origin Moller-Trumbore still leaves more holes than Embree (table above): its
-  barycentrics are computed relative to `p0 - o`, with a rounding error proportional to the
-  distance to the ray origin over the triangle size, and neighbours compute a shared edge in
-  different ways (testing `U, V >= 0, U + V <= |det|` before the division, as some
-  implementations do, measured no better here). Only an edge-function formulation removes
-  that, which is the watertight test; it is the default on every board it fits (everything
+  on its own, so neighbouring triangles' corners `p0 + e1`, `p0 + e2` differed by up to an ulp
+  of the coordinates: 489 / 679 / 685 holes of the about 5,470 must-hit rays of the table
+  above at offsets 0 / 1e4 / 1e5 (Embree 34 / 0 / 0). The records now hold the differences of
+  the *rounded* vertices (rtunit.bvh `pack`): 0 holes at 1e4 and 1e5. Second, near the origin
+  438 holes were left, and measuring which test rejects them showed all three edge tests alike
+  and the same count with float32 arithmetic on exact records (461) or with the tests done on
+  `U, V` against `|det|` before the division (463), against 54 for float64 arithmetic on the
+  same records: the barycentrics' own rounding (a few ulps of 1 times the origin's distance
+  over the triangle size) differs between the two triangles of an edge, and both can reject
+  the ray. rt_tri (and rt_tri_pipe, golden alike) now accepts `u, v >= -tau`,
+  `u + v <= 1 + tau` with `tau = 16 * 2^-man_w` (docs/arithmetic.md, "Moller-Trumbore edge
+  tolerance"; 4 / 8 / 16 / 32 ulps leave 72 / 15 / 3 / 0): fp32 Moller-Trumbore leaves fewer
+  holes than Embree at every offset (table above; `make test` asserts it). The price is more
+  double hits, and in the reduced formats, where `tau` is 0.2 % (fp20) or 1.6 % (fp16) of a
+  triangle, rays near a convex edge of a mesh that hit the neighbouring face's extension
+  first (`wrong` in fp20/fp16 `box_planes`, with a `t` within about `tau` of the right one).
+  Reduced-precision Moller-Trumbore has no false hits and no NaN in any case (asserted), but
+  it is not hole-free: in fp16 a long ray at a large triangle has `|det|` beyond the format's
+  range and misses (`box_planes`), and the rounding of `p0 - o` at fp16's 11 bits can still
+  exceed `tau` on a shared edge (`edges_*`). No tolerance fixes both without false hits; the
+  watertight test has neither problem and is the default on every board it fits (everything
   but the iCEBreaker).
 - **Negative tmin.** The box test widens a negative exit by `1 - 7u` instead of `1 + 4 ulp`
   (docs/arithmetic.md), so `tmin < 0` is traced correctly (`tmin_tmax`: rays starting past the

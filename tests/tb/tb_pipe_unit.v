@@ -1,17 +1,19 @@
 // Testbench for the pipelined units of the many-rays-in-flight core, one per build:
 // UNIT = 0 fp_div_pipe (ROWS rows per stage), UNIT = 1 rt_box_pipe (ADD_STAGES, MUL_STAGES),
-// UNIT = 2 rt_tri_wt_pipe (ADD_STAGES, MUL_STAGES, ROWS for its divider).
+// UNIT = 2 rt_tri_wt_pipe (ADD_STAGES, MUL_STAGES, ROWS for its divider), UNIT = 3
+// rt_tri_pipe (the same parameters).
 //
 // Operations come from +in, one 640-bit hex word per line of 20 32-bit columns, column k at
 // bits 32k (floats in the low W bits of their column):
 //   fp_div_pipe: a b (the other columns unused);
 //   rt_box_pipe: o_x o_y o_z inv_x inv_y inv_z tmin tbest, then the 12 bounds of the node;
-//   rt_tri_wt_pipe: o_x o_y o_z {kz, ky, kx} (2 bits each) sx sy sz tmin, then p0 p1 p2.
+//   rt_tri_wt_pipe: o_x o_y o_z {kz, ky, kx} (2 bits each) sx sy sz tmin, then p0 p1 p2;
+//   rt_tri_pipe: o_x o_y o_z d_x d_y d_z tmin, then the 12 record words p0 e1 e2 n.
 // Results go to +out, one hex word per line: the tag of operation i (i mod 2^16) in bits
 // 129..114 above a 114-bit payload:
 //   fp_div_pipe: y[31:0];
 //   rt_box_pipe: {hit1, hit0, tn1[31:0], tn0[31:0]};
-//   rt_tri_wt_pipe: {hit, v[31:0], u[31:0], t[31:0]};
+//   rt_tri_wt_pipe, rt_tri_pipe: {hit, v[31:0], u[31:0], t[31:0]};
 // then a line "cycles C": the cycles from the first accepted operation to the last result.
 // Random idle cycles on the input (+idle percent) and backpressure on the output (+bp
 // percent), seeded by +seed. The stream protocol is checked on the way: a result that is
@@ -73,6 +75,24 @@ module tb_pipe_unit;
                 .hit0_o(hit0), .hit1_o(hit1), .tn0_o(tn0), .tn1_o(tn1), .tag_o(tag));
             assign res = {tag, {(PW-66){1'b0}}, hit1, hit0, {(32-W){1'b0}}, tn1,
                           {(32-W){1'b0}}, tn0};
+        end else if (UNIT == 3) begin : g_tri_mt
+            wire            hit;
+            wire [W-1:0]    t, u, v;
+            wire [TW-1:0]   tag;
+            reg  [12*W-1:0] rec;
+            always @* begin
+                for (k = 0; k < 12; k = k + 1) rec[W*k +: W] = src[32*(7+k) +: W];
+            end
+            rt_tri_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
+                          .MUL_STAGES(MUL_STAGES), .DIV_ROWS(ROWS), .TAG_W(TW)) dut (
+                .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
+                .o_x_i(src[0 +: W]), .o_y_i(src[32 +: W]), .o_z_i(src[64 +: W]),
+                .d_x_i(src[96 +: W]), .d_y_i(src[128 +: W]), .d_z_i(src[160 +: W]),
+                .tmin_i(src[192 +: W]), .rec_i(rec), .tag_i(src_tag),
+                .out_valid_o(out_valid), .out_ready_i(snk_ready),
+                .hit_o(hit), .t_o(t), .u_o(u), .v_o(v), .tag_o(tag));
+            assign res = {tag, {(PW-97){1'b0}}, hit, {(32-W){1'b0}}, v, {(32-W){1'b0}}, u,
+                          {(32-W){1'b0}}, t};
         end else begin : g_tri
             wire           hit;
             wire [W-1:0]   t, u, v;
