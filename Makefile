@@ -193,10 +193,11 @@ bench: $(STAMP_VENV) $(GEN_VH) ## every board's core saturated, checked against 
 	$(PY) -m rtunit.bench report docs/performance.md --scene $(BENCH_SCENE)
 
 # the pipelined units of the coming many-rays-in-flight core, alone (fp32, default stages)
-PIPE_TOPS := fp_div_pipe rt_box_pipe rt_tri_wt_pipe
+PIPE_TOPS := fp_div_pipe rt_box_pipe rt_tri_wt_pipe rt_tri_pipe
 SYNTH_PARAMS_fp_div_pipe :=
 SYNTH_PARAMS_rt_box_pipe :=
 SYNTH_PARAMS_rt_tri_wt_pipe :=
+SYNTH_PARAMS_rt_tri_pipe :=
 synth-pipe: $(foreach f,$(SYNTH_FAMS),$(foreach t,$(PIPE_TOPS),$(BUILD)/synth/$(f)/$(t).stat)) ## Yosys of the pipelined units alone (~15 min)
 	@for f in $^; do echo "== $$f"; grep -E '^ +[0-9]+ +(SB_LUT4|SB_MAC16|SB_CARRY|SB_DFF[A-Z]*|LUT4|CCU2C|MULT18X18D|TRELLIS_FF)$$' $$f || true; done
 
