@@ -748,7 +748,8 @@ RULES = """## What decides, and what was fixed
   holes than Embree at every offset (table above; `make test` asserts it). The price is more
   double hits, and in the reduced formats, where `tau` is 0.2 % (fp20) or 1.6 % (fp16) of a
   triangle, rays near a convex edge of a mesh that hit the neighbouring face's extension
-  first (`wrong` in fp20/fp16 `box_planes`, with a `t` within about `tau` of the right one).
+  first, with a `t` within about `tau` of the right one (a wrong primitive: none among the
+  120 `box_planes` rays of the table; 2 in fp20 and 6 in fp16 of 400 on the golden model).
   Reduced-precision Moller-Trumbore has no false hits and no NaN in any case (asserted), but
   it is not hole-free: in fp16 a long ray at a large triangle has `|det|` beyond the format's
   range and misses (`box_planes`), and the rounding of `p0 - o` at fp16's 11 bits can still
