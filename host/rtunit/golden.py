@@ -440,6 +440,8 @@ def mt_edge_tol(f: FloatFormat) -> tuple[int, int]:
     (a double hit) or, on a mesh's outline, hit from just outside.
     """
     k = MT_EDGE_TOL_ULPS.bit_length() - 1             # tau = 2**(k - man_w)
+    if MT_EDGE_TOL_ULPS != 1 << k:
+        raise ValueError(f"MT_EDGE_TOL_ULPS must be a power of two, not {MT_EDGE_TOL_ULPS}")
     if k >= f.man_w:
         raise ValueError(f"the Moller-Trumbore edge tolerance needs man_w > {k}")
     neg_tau = (1 << (f.width - 1)) | ((f.bias + k - f.man_w) << f.man_w)
