@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit.renderer import camera
+from rtunit.render import camera
 from rtunit.model import golden
 from rtunit.scenes import mesh as meshmod
 from rtunit.model.bvh import scene_words
@@ -44,8 +44,7 @@ def pack_vectors(cols: list[np.ndarray]) -> list[int]:
 
 
 UNIT_SOURCES = ["tests/tb/tb_rt_unit.v"] + [vsim.rtl(s) for s in
-                                             ("rt_box", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div", "fp_cmp",
-                                              "pipe_ctrl")]
+                                             ("rt_box", "rt_tri", "rt_mt_edge", "rt_fpu", "fp_add", "fp_mul", "fp_div", "fp_cmp")]
 UNITS = {"rt_box": 0, "rt_tri": 1}
 
 
@@ -266,8 +265,8 @@ def test_rt_box_grazing_matches_golden(tmp_path, fmt_name, stages):
 
 # ------------------------------------------------------------------------------------ rt_tri_wt
 ISECT_SOURCES = ["tests/tb/tb_rt_isect.v"] + [vsim.rtl(s) for s in
-                                               ("rt_tri_wt", "rt_tri", "rt_fpu", "fp_add", "fp_mul", "fp_div",
-                                                "fp_cmp", "pipe_ctrl")]
+                                               ("rt_tri_wt", "rt_tri", "rt_mt_edge", "rt_fpu", "fp_add", "fp_mul", "fp_div",
+                                                "fp_cmp")]
 
 
 def run_isect(tmp_path: Path, isect: int, vectors: list[int], fmt_name: str, stages: int,

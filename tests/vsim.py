@@ -17,7 +17,7 @@ import os
 import subprocess
 from pathlib import Path
 
-from rtunit.link.simulator import rtl_dirs, rtl_files, rtl_source
+from rtunit.link.simulator import rtl_closure, rtl_dirs, rtl_files, rtl_source
 
 ROOT = Path(__file__).resolve().parent.parent
 BUILD = ROOT / "build"
@@ -42,14 +42,16 @@ def ensure_protocol_header() -> Path:
 
 def build(name: str, top: str, sources: list[str], params: dict | None = None,
           defines: dict | None = None, extra: list[str] | None = None) -> Path:
-    """Verilate ``sources`` (paths relative to the repo root) with ``top`` as top module.
+    """Verilate ``sources`` (paths relative to the repo root) with ``top`` as top module;
+    the RTL units they instantiate are added (``rtl_closure``), so a list may stop at the
+    testbench and the units it names.
 
     Returns the path of the built binary.
     """
     ensure_protocol_header()
     params = params or {}
     defines = defines or {}
-    srcs = [ROOT / s for s in sources]
+    srcs = rtl_closure([ROOT / s for s in sources], ROOT)   # + the units they instantiate
     h = hashlib.sha1()
     for s in srcs:
         h.update(s.read_bytes())

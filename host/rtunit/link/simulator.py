@@ -30,6 +30,7 @@ import fcntl
 import hashlib
 import json
 import os
+import re
 import select
 import shutil
 import signal
@@ -113,6 +114,28 @@ def rtl_source(module: str, root: Path | None = None) -> Path:
     if len(hits) != 1:
         raise FileNotFoundError(f"RTL module {module}: {len(hits)} files named {module}.v under rtl/")
     return hits[0]
+
+
+_INSTANCE = re.compile(r"^\s*(\w+)\s*(?:#\s*\(|\w+\s*\()", re.M)
+_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
+
+
+def rtl_closure(sources: list[Path], root: Path | None = None) -> list[Path]:
+    """``sources`` plus every RTL file they instantiate, transitively (one module per file,
+    named after it), in first-use order without repeats: a testbench names its top and the
+    units it needs come along."""
+    by_name = {p.stem: p for p in rtl_files(".v", root)}
+    out, seen, todo = [], set(), [Path(s) for s in sources]
+    while todo:
+        p = todo.pop(0)
+        key = p.resolve()
+        if key in seen:
+            continue
+        seen.add(key)
+        out.append(p)
+        text = _COMMENT.sub("", p.read_text())
+        todo += [by_name[m] for m in _INSTANCE.findall(text) if m in by_name]
+    return out
 
 
 def default_sources() -> list[str]:

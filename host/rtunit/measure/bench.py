@@ -37,8 +37,6 @@ BENCH_DIR = _BUILD / "bench"
 BOARDS_MD = ROOT / "docs" / "boards.md"       # a checkout's; Fmax is left out without it
 ACCURACY_MD = ROOT / "docs" / "accuracy.md"
 TOP = "sim/bench_top.v"
-CORE_RTL = ["rt_core", "rt_box", "rt_tri", "rt_tri_wt", "rt_fpu", "rt_q2f", "scene_ram",
-            "fp_add", "fp_mul", "fp_div", "fp_cmp", "pipe_ctrl"]
 CORES = {"seq": 0}
 """Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time."""
 RAY_KINDS = ("primary", "random")
@@ -114,10 +112,10 @@ def build(params: dict, quiet: bool = False) -> Path:
     The cache key covers the sources, the generated protocol header, the included port
     lists and the parameters, so any change rebuilds.
     """
-    from ..link.simulator import _protocol_header, _verilator, rtl_dirs, rtl_files, rtl_source
+    from ..link.simulator import _protocol_header, _verilator, rtl_closure, rtl_dirs, rtl_files
 
     header = _protocol_header()
-    srcs = [ROOT / TOP] + [rtl_source(m, ROOT) for m in CORE_RTL]
+    srcs = rtl_closure([ROOT / TOP], ROOT)            # bench_top and what it instantiates
     h = hashlib.sha256()
     for p in srcs + rtl_files(".vh", ROOT) + [header]:
         h.update(p.name.encode() + b"\0" + p.read_bytes())
