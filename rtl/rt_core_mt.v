@@ -23,8 +23,8 @@
 //   POP queue -> stack read (block RAM, registered) -> event: empty stack ends the ray, an
 //   entry with tbest < tn is dropped (back to the POP queue), else descend;
 //   a finished context -> FIN queue -> hit_data_o, then back to the free list.
-// One event (a box result, a triangle result, a pop or a finished setup; in that priority)
-// is handled per cycle. INVALID rays leave after rt_setup with 0 node visits; BUDGET and
+// Four events are handled per cycle, one of each kind (a box result, a triangle result, a
+// pop, a finished setup), each on its own context, so no unit ever waits for them. INVALID rays leave after rt_setup with 0 node visits; BUDGET and
 // OVERFLOW exactly as rt_core.
 //
 // Drive: ray and hit streams are valid/ready (ray_ready_o is high when the ray gets a
@@ -159,35 +159,48 @@ module rt_core_mt #(
     wire [CW-1:0] free_head, nq_head, lq_head, pq_head, fq_head;
     wire          free_pop, nq_pop, lq_pop, pq_pop, fq_pop;
     wire [CW:0]   free_count;
-    reg           ev_valid;                     // this cycle's event moves ctx ev_c ...
-    reg [CW-1:0]  ev_c;
-    reg [2:0]     ev_dest;                      // ... to this queue
+    // Four event lanes run in parallel every cycle (0 box result, 1 triangle result, 2 pop,
+    // 3 finished setup), each on its own context; lane j moves context ev_c[j] to ev_dest[j].
+    localparam integer NL = 4;
     localparam [2:0] D_NONE = 3'd0, D_NODE = 3'd1, D_LEAF = 3'd2, D_POP = 3'd3, D_FIN = 3'd4;
-    wire ev_node = ev_valid && ev_dest == D_NODE;
-    wire ev_leaf = ev_valid && ev_dest == D_LEAF;
-    wire ev_pop  = ev_valid && ev_dest == D_POP;
-    wire ev_fin  = ev_valid && ev_dest == D_FIN;
+    reg  [CW-1:0]    ev_c    [0:NL-1];
+    reg  [2:0]       ev_dest [0:NL-1];
+    reg              ev_desc [0:NL-1];           // a descent into ev_to (budget checked)
+    reg  [IDX_W-1:0] ev_to   [0:NL-1];
+    wire [NL-1:0]    ev_budget;                  // ... that would exceed STEP_BUDGET
+    wire [NL-1:0]    to_node, to_leaf, to_pop, to_fin;
+    wire [NL*CW-1:0] ev_cs;
+    genvar gl;
+    generate
+        for (gl = 0; gl < NL; gl = gl + 1) begin : g_lane
+            assign ev_budget[gl] = ev_desc[gl] && (nodes_q[ev_c[gl]] == BUDGET_16);
+            assign to_node[gl] = (ev_desc[gl] && !ev_budget[gl]) || ev_dest[gl] == D_NODE;
+            assign to_leaf[gl] = (ev_dest[gl] == D_LEAF);
+            assign to_pop[gl]  = (ev_dest[gl] == D_POP);
+            assign to_fin[gl]  = ev_budget[gl] || ev_dest[gl] == D_FIN;
+            assign ev_cs[CW*gl +: CW] = ev_c[gl];
+        end
+    endgenerate
 
     rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .INIT_FULL(1)) u_free (
         .clk(clk), .rst(rst), .in_valid_i(fq_pop), .in_ready_o(), .in_data_i(fq_head),
         .out_valid_o(free_valid), .out_ready_i(free_pop), .out_data_o(free_head),
         .count_o(free_count));
-    rt_queue #(.WIDTH(CW), .DEPTH(N_CTX)) u_nodeq (
-        .clk(clk), .rst(rst), .in_valid_i(ev_node), .in_ready_o(), .in_data_i(ev_c),
+    rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .NIN(NL)) u_nodeq (
+        .clk(clk), .rst(rst), .in_valid_i(to_node), .in_ready_o(), .in_data_i(ev_cs),
         .out_valid_o(nq_valid), .out_ready_i(nq_pop), .out_data_o(nq_head), .count_o());
-    rt_queue #(.WIDTH(CW), .DEPTH(N_CTX)) u_leafq (
-        .clk(clk), .rst(rst), .in_valid_i(ev_leaf), .in_ready_o(), .in_data_i(ev_c),
+    rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .NIN(NL)) u_leafq (
+        .clk(clk), .rst(rst), .in_valid_i(to_leaf), .in_ready_o(), .in_data_i(ev_cs),
         .out_valid_o(lq_valid), .out_ready_i(lq_pop), .out_data_o(lq_head), .count_o());
-    rt_queue #(.WIDTH(CW), .DEPTH(N_CTX)) u_popq (
-        .clk(clk), .rst(rst), .in_valid_i(ev_pop), .in_ready_o(), .in_data_i(ev_c),
+    rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .NIN(NL)) u_popq (
+        .clk(clk), .rst(rst), .in_valid_i(to_pop), .in_ready_o(), .in_data_i(ev_cs),
         .out_valid_o(pq_valid), .out_ready_i(pq_pop), .out_data_o(pq_head), .count_o());
-    rt_queue #(.WIDTH(CW), .DEPTH(N_CTX)) u_finq (
-        .clk(clk), .rst(rst), .in_valid_i(ev_fin), .in_ready_o(), .in_data_i(ev_c),
+    rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .NIN(NL)) u_finq (
+        .clk(clk), .rst(rst), .in_valid_i(to_fin), .in_ready_o(), .in_data_i(ev_cs),
         .out_valid_o(fq_valid), .out_ready_i(fq_pop), .out_data_o(fq_head), .count_o());
 
     // ---------------------------------------------------------------- ray in, setup
     wire          su_in_ready, su_valid, su_invalid;
-    wire          su_ready;
     wire [CW-1:0] su_c;
     wire [W-1:0]  su_ix, su_iy, su_iz, su_sx, su_sy;
     wire [1:0]    su_kx, su_ky, su_kz;
@@ -199,7 +212,7 @@ module rt_core_mt #(
         .clk(clk), .rst(rst),
         .in_valid_i(ray_valid_i && free_valid), .in_ready_o(su_in_ready),
         .ray_i(ray_data_i), .ctx_i(free_head),
-        .out_valid_o(su_valid), .out_ready_i(su_ready), .ctx_o(su_c), .invalid_o(su_invalid),
+        .out_valid_o(su_valid), .out_ready_i(1'b1), .ctx_o(su_c), .invalid_o(su_invalid),
         .inv_x_o(su_ix), .inv_y_o(su_iy), .inv_z_o(su_iz),
         .kx_o(su_kx), .ky_o(su_ky), .kz_o(su_kz), .sx_o(su_sx), .sy_o(su_sy),
         .busy_o(setup_busy_o));
@@ -208,7 +221,6 @@ module rt_core_mt #(
     wire             bx_in_ready, bx_valid, bx_hit0, bx_hit1;
     wire [W-1:0]     bx_tn0, bx_tn1;
     wire [CW+63:0]   bx_tag;
-    wire             g_box;
     assign node_req_valid_o = nq_valid;
     assign node_req_index_o = node_q[nq_head];
     assign node_req_tag_o   = nq_head;
@@ -230,7 +242,7 @@ module rt_core_mt #(
         .inv_x_i(ix_q[bc]), .inv_y_i(iy_q[bc]), .inv_z_i(iz_q[bc]),
         .tmin_i(tmin_q[bc]), .tbest_i(tbest_q[bc]), .bounds_i(bounds),
         .tag_i({node_resp_data_i[32*13 +: 32], node_resp_data_i[32*12 +: 32], bc}),
-        .out_valid_o(bx_valid), .out_ready_i(g_box),
+        .out_valid_o(bx_valid), .out_ready_i(1'b1),
         .hit0_o(bx_hit0), .hit1_o(bx_hit1), .tn0_o(bx_tn0), .tn1_o(bx_tn1), .tag_o(bx_tag));
     assign node_resp_ready_o = bx_in_ready;
     assign box_busy_o        = node_resp_valid_i && bx_in_ready;
@@ -264,7 +276,6 @@ module rt_core_mt #(
     wire             tr_in_ready, tr_valid, tr_hit;
     wire [W-1:0]     tr_t, tr_u, tr_v;
     wire [CW+32:0]   tr_tag;
-    wire             g_tri;
     wire [CW-1:0]    tc = tri_resp_tag_i[CW-1:0];
     wire [9*W-1:0]   verts;
     generate
@@ -289,7 +300,7 @@ module rt_core_mt #(
         .kx_i(tk[1:0]), .ky_i(tk[3:2]), .kz_i(tk[5:4]),
         .sx_i(sx_q[tc]), .sy_i(sy_q[tc]), .sz_i(t_sz), .tmin_i(tmin_q[tc]),
         .verts_i(verts), .tag_i({tri_resp_data_i[32*12 +: 32], tri_resp_tag_i}),
-        .out_valid_o(tr_valid), .out_ready_i(g_tri),
+        .out_valid_o(tr_valid), .out_ready_i(1'b1),
         .hit_o(tr_hit), .t_o(tr_t), .u_o(tr_u), .v_o(tr_v), .tag_o(tr_tag));
     assign tri_resp_ready_o = tr_in_ready;
     assign tri_busy_o       = tri_resp_valid_i && tr_in_ready;
@@ -298,15 +309,13 @@ module rt_core_mt #(
     reg              pr_valid_q, pr_empty_q;
     reg [CW-1:0]     pr_c_q;
     reg [IDX_W+W-1:0] stack_rd_q;
-    wire             g_pop;
     wire [SP_W-1:0]  pq_sp    = sp_q[pq_head];
     wire             pq_empty = (pq_sp == {SP_W{1'b0}});
     wire [SP_W-1:0]  pq_sp1   = pq_sp - {{(SP_W-1){1'b0}}, 1'b1};
-    assign pq_pop = pq_valid && (!pr_valid_q || g_pop);
+    assign pq_pop = pq_valid;                   // every cycle: the event lane always takes it
     always @(posedge clk) begin
-        if (rst)         pr_valid_q <= 1'b0;
-        else if (pq_pop) pr_valid_q <= 1'b1;
-        else if (g_pop)  pr_valid_q <= 1'b0;
+        if (rst) pr_valid_q <= 1'b0;
+        else     pr_valid_q <= pq_pop;
         if (pq_pop) begin
             pr_c_q     <= pq_head;
             pr_empty_q <= pq_empty;
@@ -315,11 +324,10 @@ module rt_core_mt #(
     end
 
     // ---------------------------------------------------------------- events
-    assign g_box = bx_valid;
-    assign g_tri = tr_valid && !g_box;
-    assign g_pop = pr_valid_q && !g_box && !g_tri;
-    assign su_ready = !g_box && !g_tri && !g_pop;
-    wire   g_set = su_valid && su_ready;
+    wire g_box = bx_valid;
+    wire g_tri = tr_valid;
+    wire g_pop = pr_valid_q;
+    wire g_set = su_valid;
 
     // box result: the children in order (rt_core S_BOXWAIT .. S_INNER)
     wire [CW-1:0] bxc = bx_tag[CW-1:0];
@@ -362,53 +370,43 @@ module rt_core_mt #(
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_pop (
         .a_i(tbest_q[pr_c_q]), .b_i(pop_tn), .lt_o(best_lt_tn), .eq_o(), .unord_o());
 
-    // the event of this cycle: which context goes where, and a descent's record
-    reg             ev_desc;                 // ev_dest is D_NODE via a descent (budget checked)
-    reg [IDX_W-1:0] ev_to;
+    // the events of this cycle: which context goes where, and a descent's record
     always @* begin
-        ev_valid = 1'b1;
-        ev_c     = su_c;
-        ev_dest  = D_NONE;
-        ev_desc  = 1'b0;
-        ev_to    = {IDX_W{1'b0}};
+        ev_c[0] = bxc;   ev_dest[0] = D_NONE; ev_desc[0] = 1'b0; ev_to[0] = {IDX_W{1'b0}};
+        ev_c[1] = trc;   ev_dest[1] = D_NONE; ev_desc[1] = 1'b0; ev_to[1] = {IDX_W{1'b0}};
+        ev_c[2] = pr_c_q; ev_dest[2] = D_NONE; ev_desc[2] = 1'b0; ev_to[2] = {IDX_W{1'b0}};
+        ev_c[3] = su_c;  ev_dest[3] = D_NONE; ev_desc[3] = 1'b0; ev_to[3] = {IDX_W{1'b0}};
         if (g_box) begin
-            ev_c = bxc;
             if (lf_near || lf_far) begin
-                ev_dest = D_LEAF;
+                ev_dest[0] = D_LEAF;
             end else if (in_near || in_far) begin
-                ev_desc = 1'b1;
-                ev_to   = in_near ? m_near[IDX_W-1:0] : m_far[IDX_W-1:0];
+                ev_desc[0] = 1'b1;
+                ev_to[0]   = in_near ? m_near[IDX_W-1:0] : m_far[IDX_W-1:0];
             end else begin
-                ev_dest = D_POP;
+                ev_dest[0] = D_POP;
             end
-        end else if (g_tri) begin
-            ev_c = trc;
-            if (tr_last) begin
-                if (!tr_live || tr_end) ev_dest = D_FIN;
-                else if (l2_q[trc])     ev_dest = D_LEAF;
-                else if (cd_q[trc]) begin
-                    ev_desc = 1'b1;
-                    ev_to   = cn_q[trc];
-                end else                ev_dest = D_POP;
-            end
-        end else if (g_pop) begin
-            ev_c = pr_c_q;
-            if (pr_empty_q)      ev_dest = D_FIN;
-            else if (best_lt_tn) ev_dest = D_POP;          // beyond the closest hit: next
-            else begin
-                ev_desc = 1'b1;
-                ev_to   = pop_node;
-            end
-        end else if (g_set) begin
-            ev_dest = su_invalid ? D_FIN : D_NODE;
-        end else begin
-            ev_valid = 1'b0;
         end
-        if (ev_desc) ev_dest = (nodes_q[ev_c] == BUDGET_16) ? D_FIN : D_NODE;
+        if (g_tri && tr_last) begin
+            if (!tr_live || tr_end) ev_dest[1] = D_FIN;
+            else if (l2_q[trc])     ev_dest[1] = D_LEAF;
+            else if (cd_q[trc]) begin
+                ev_desc[1] = 1'b1;
+                ev_to[1]   = cn_q[trc];
+            end else                ev_dest[1] = D_POP;
+        end
+        if (g_pop) begin
+            if (pr_empty_q)      ev_dest[2] = D_FIN;
+            else if (best_lt_tn) ev_dest[2] = D_POP;      // beyond the closest hit: the next
+            else begin
+                ev_desc[2] = 1'b1;
+                ev_to[2]   = pop_node;
+            end
+        end
+        if (g_set) ev_dest[3] = su_invalid ? D_FIN : D_NODE;
     end
-    wire ev_budget = ev_desc && (nodes_q[ev_c] == BUDGET_16);
 
     // ---------------------------------------------------------------- context updates
+    integer li;
     always @(posedge clk) begin
         // a new ray
         if (accept) begin
@@ -476,13 +474,15 @@ module rt_core_mt #(
         end
         // a pop: the entry is taken off the stack when it is read
         if (pq_pop && !pq_empty) sp_q[pq_head] <= pq_sp1;
-        // any descent
-        if (ev_desc) begin
-            if (ev_budget) begin
-                flags_q[ev_c][3] <= 1'b1;
-            end else begin
-                node_q[ev_c]  <= ev_to;
-                nodes_q[ev_c] <= nodes_q[ev_c] + 16'd1;
+        // descents
+        for (li = 0; li < NL; li = li + 1) begin
+            if (ev_desc[li]) begin
+                if (ev_budget[li]) begin
+                    flags_q[ev_c[li]][3] <= 1'b1;
+                end else begin
+                    node_q[ev_c[li]]  <= ev_to[li];
+                    nodes_q[ev_c[li]] <= nodes_q[ev_c[li]] + 16'd1;
+                end
             end
         end
     end

@@ -3,23 +3,25 @@
 //
 // DEPTH entries of WIDTH bits in flip-flops (DEPTH is small: one entry per context), first
 // word fall through: out_data_o is the head whenever out_valid_o is high. INIT_FULL = 1 fills
-// the queue with 0, 1, .., DEPTH-1 at reset (the free list: every context free). A push and
-// a pop may happen in the same cycle, also on a full queue (in_ready_o is high when the
-// queue is not full or is being popped). Every id is in at most one queue in rt_core_mt, so
-// its queues of N_CTX entries never refuse an id; the ready is there for the protocol.
+// the queue with 0, 1, .., DEPTH-1 at reset (the free list: every context free). NIN input
+// ports may push in the same cycle (port 0 first, then 1, ...), together with a pop.
+// in_ready_o is high while NIN more entries fit; every id is in at most one queue in
+// rt_core_mt, so its queues of N_CTX entries never refuse one.
 //
-// Drive: in_valid_i/in_ready_o/in_data_i and out_valid_o/out_ready_i/out_data_o are
-// valid/ready streams; count_o is the number of entries.
+// Drive: in_valid_i[j]/in_data_i[WIDTH*j +: WIDTH] are NIN push ports (push only with
+// in_ready_o high); out_valid_o/out_ready_i/out_data_o a valid/ready stream; count_o the
+// number of entries.
 module rt_queue #(
     parameter integer WIDTH     = 5,   // bits per entry
     parameter integer DEPTH     = 32,  // entries, a power of two >= 2
-    parameter integer INIT_FULL = 0    // 1: holds 0 .. DEPTH-1 after reset
+    parameter integer INIT_FULL = 0,   // 1: holds 0 .. DEPTH-1 after reset
+    parameter integer NIN       = 1    // push ports (1..8)
 ) (
     input  wire                   clk,
     input  wire                   rst,
-    input  wire                   in_valid_i,
+    input  wire [NIN-1:0]         in_valid_i,
     output wire                   in_ready_o,
-    input  wire [WIDTH-1:0]       in_data_i,
+    input  wire [NIN*WIDTH-1:0]   in_data_i,
     output wire                   out_valid_o,
     input  wire                   out_ready_i,
     output wire [WIDTH-1:0]       out_data_o,
@@ -34,15 +36,27 @@ module rt_queue #(
         if (INIT_FULL != 0 && (INIT_FULL != 1 || WIDTH < AW)) begin : g_bad_init
             rtunit_param_error_rt_queue_init_full u_err();
         end
+        if (NIN < 1 || NIN > 8 || NIN > DEPTH) begin : g_bad_nin
+            rtunit_param_error_rt_queue_push_ports u_err();
+        end
     endgenerate
 
     reg [WIDTH-1:0] mem_q [0:DEPTH-1];
     reg [AW-1:0]    rd_q, wr_q;
     reg [AW:0]      cnt_q;
-    wire pop  = out_valid_o && out_ready_i;
-    wire push = in_valid_i && in_ready_o;
+    wire pop = out_valid_o && out_ready_i;
+    // write position of port j: wr_q + the pushes of ports 0 .. j-1
+    wire [AW:0] npush [0:NIN];
+    assign npush[0] = {(AW+1){1'b0}};
+    genvar gj;
+    generate
+        for (gj = 0; gj < NIN; gj = gj + 1) begin : g_pos
+            assign npush[gj+1] = npush[gj] + {{AW{1'b0}}, in_valid_i[gj]};
+        end
+    endgenerate
+    localparam [AW:0] ROOM = DEPTH[AW:0] - NIN[AW:0];
     assign out_valid_o = (cnt_q != {(AW+1){1'b0}});
-    assign in_ready_o  = (cnt_q != DEPTH[AW:0]) || out_ready_i;
+    assign in_ready_o  = (cnt_q <= ROOM);
     assign out_data_o  = mem_q[rd_q];
     assign count_o     = cnt_q;
 
@@ -56,13 +70,12 @@ module rt_queue #(
                 for (i = 0; i < DEPTH; i = i + 1) mem_q[i] <= i[WIDTH-1:0];
             end
         end else begin
-            if (push) begin
-                mem_q[wr_q] <= in_data_i;
-                wr_q        <= wr_q + {{(AW-1){1'b0}}, 1'b1};
+            for (i = 0; i < NIN; i = i + 1) begin
+                if (in_valid_i[i]) mem_q[wr_q + npush[i][AW-1:0]] <= in_data_i[WIDTH*i +: WIDTH];
             end
+            wr_q  <= wr_q + npush[NIN][AW-1:0];
             if (pop) rd_q <= rd_q + {{(AW-1){1'b0}}, 1'b1};
-            if (push && !pop) cnt_q <= cnt_q + {{AW{1'b0}}, 1'b1};
-            if (pop && !push) cnt_q <= cnt_q - {{AW{1'b0}}, 1'b1};
+            cnt_q <= cnt_q + npush[NIN] - {{AW{1'b0}}, pop};
         end
     end
 endmodule
