@@ -9,7 +9,9 @@
 // No UART, no frame protocol: the core alone, as fast as it can go.
 //
 // Plusargs: +nodes=FILE +tris=FILE (32-bit words, one per line), +rays=FILE (one
-// RAY_BYTES*8-bit record per line, the rt_core ray stream layout), +n=N, +out=FILE. The
+// RAY_BYTES*8-bit record per line, the rt_core ray stream layout), +n=N, +out=FILE;
+// optionally +bp=P (the hit sink refuses P % of cycles) and +mstall=P (both memories refuse
+// P % of requests), random with +seed=S (tests; the figures are taken without). The
 // results go to +out, one HIT_BYTES*8-bit record per line in the order they leave the core,
 // then one line "stats" followed by "name value" pairs:
 //   cycles  - from the first cycle a ray is offered to the cycle the last result is taken
@@ -36,7 +38,8 @@ module bench_top #(
     parameter integer TRI_RF         = 0,
     parameter integer QBOX           = 0,
     parameter integer N_CTX          = 32,       // rt_core_mt contexts
-    parameter integer DIV_ROWS       = 1         // rt_core_mt fp_div_pipe rows per stage
+    parameter integer DIV_ROWS       = 1,        // rt_core_mt fp_div_pipe rows per stage
+    parameter integer STEP_BUDGET    = 65535     // node records one ray may visit
 ) ();
     `include "rt_protocol.vh"
 
@@ -97,6 +100,14 @@ module bench_top #(
     wire             hit_valid;
     wire [HIT_W-1:0] hit_data;
 
+    // ---------------------------------------------------------------- optional stalls
+    integer bp_pct, mstall_pct, seed;
+    reg     hit_ready, mem_stall;
+    always @(posedge clk) begin
+        hit_ready <= ($urandom % 100) >= bp_pct;
+        mem_stall <= ($urandom % 100) < mstall_pct;
+    end
+
     // ---------------------------------------------------------------- core + memories + probes
     wire busy, nvis, ttest;
     wire in_setup, in_box, in_tri;      // what the core is doing this cycle
@@ -111,26 +122,28 @@ module bench_top #(
             scene_ram #(.WORDS(NODE_WORDS_CAP), .AW(NAW)) u_nodes (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(1'b0),
                 .we_i(nwe), .waddr_i(nwaddr), .wdata_i(nwdata),
-                .req_valid_i(nreq_valid), .req_ready_o(nreq_ready), .req_addr_i(nreq_addr),
+                .req_valid_i(nreq_valid && !mem_stall), .req_ready_o(nreq_ready),
+                .req_addr_i(nreq_addr),
                 .resp_valid_o(nresp_valid), .resp_data_o(nresp_data)
             );
             scene_ram #(.WORDS(TRI_WORDS_CAP), .AW(TAW)) u_tris (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(1'b0),
                 .we_i(twe), .waddr_i(twaddr), .wdata_i(twdata),
-                .req_valid_i(treq_valid), .req_ready_o(treq_ready), .req_addr_i(treq_addr),
+                .req_valid_i(treq_valid && !mem_stall), .req_ready_o(treq_ready),
+                .req_addr_i(treq_addr),
                 .resp_valid_o(tresp_valid), .resp_data_o(tresp_data)
             );
             rt_core #(.EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NAW), .TRI_AW(TAW),
                       .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES),
                       .MUL_STAGES(MUL_STAGES), .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF),
-                      .QBOX(QBOX)) u_core (
+                      .QBOX(QBOX), .STEP_BUDGET(STEP_BUDGET)) u_core (
                 .clk(clk), .rst(core_rst),
                 .ray_valid_i(ray_valid), .ray_ready_o(ray_ready), .ray_data_i(ray_data),
-                .hit_valid_o(hit_valid), .hit_ready_i(1'b1), .hit_data_o(hit_data),
-                .node_req_valid_o(nreq_valid), .node_req_ready_i(nreq_ready),
+                .hit_valid_o(hit_valid), .hit_ready_i(hit_ready), .hit_data_o(hit_data),
+                .node_req_valid_o(nreq_valid), .node_req_ready_i(nreq_ready && !mem_stall),
                 .node_req_addr_o(nreq_addr), .node_resp_valid_i(nresp_valid),
                 .node_resp_data_i(nresp_data),
-                .tri_req_valid_o(treq_valid), .tri_req_ready_i(treq_ready),
+                .tri_req_valid_o(treq_valid), .tri_req_ready_i(treq_ready && !mem_stall),
                 .tri_req_addr_o(treq_addr), .tri_resp_valid_i(tresp_valid),
                 .tri_resp_data_i(tresp_data),
                 .busy_o(busy), .node_visit_o(nvis), .tri_test_o(ttest)
@@ -158,7 +171,8 @@ module bench_top #(
                 .clk(clk), .rst(core_rst), .rd_waddr_i(1'b0),
                 .we_i(nwe && nwaddr < (NODE_WORDS_CAP / NODE_WORDS) * NODE_WORDS),
                 .waddr_i(nwaddr), .wdata_i(nwdata), .rdata_o(),
-                .req_valid_i(nreq_valid), .req_ready_o(nreq_ready), .req_index_i(nreq_index),
+                .req_valid_i(nreq_valid && !mem_stall), .req_ready_o(nreq_ready),
+                .req_index_i(nreq_index),
                 .req_tag_i(nreq_tag), .resp_valid_o(nresp_valid), .resp_ready_i(nresp_ready),
                 .resp_data_o(nresp_data), .resp_tag_o(nresp_tag), .hdr_o()
             );
@@ -168,24 +182,25 @@ module bench_top #(
                 .clk(clk), .rst(core_rst), .rd_waddr_i(1'b0),
                 .we_i(twe && twaddr < (TRI_WORDS_CAP / TRI_WORDS) * TRI_WORDS),
                 .waddr_i(twaddr), .wdata_i(twdata), .rdata_o(),
-                .req_valid_i(treq_valid), .req_ready_o(treq_ready), .req_index_i(treq_index),
+                .req_valid_i(treq_valid && !mem_stall), .req_ready_o(treq_ready),
+                .req_index_i(treq_index),
                 .req_tag_i(treq_tag), .resp_valid_o(tresp_valid), .resp_ready_i(tresp_ready),
                 .resp_data_o(tresp_data), .resp_tag_o(tresp_tag), .hdr_o()
             );
             rt_core_mt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX),
                          .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES),
                          .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
-                         .INTERSECTOR(INTERSECTOR), .QBOX(QBOX),
+                         .INTERSECTOR(INTERSECTOR), .QBOX(QBOX), .STEP_BUDGET(STEP_BUDGET),
                          .RAY_W(RAY_W), .HIT_W(HIT_W), .NREC_W(NODE_WORDS * 32),
                          .TREC_W(TRI_WORDS * 32), .IDX_W(IW)) u_core (
                 .clk(clk), .rst(core_rst),
                 .ray_valid_i(ray_valid), .ray_ready_o(ray_ready), .ray_data_i(ray_data),
-                .hit_valid_o(hit_valid), .hit_ready_i(1'b1), .hit_data_o(hit_data),
-                .node_req_valid_o(nreq_valid), .node_req_ready_i(nreq_ready),
+                .hit_valid_o(hit_valid), .hit_ready_i(hit_ready), .hit_data_o(hit_data),
+                .node_req_valid_o(nreq_valid), .node_req_ready_i(nreq_ready && !mem_stall),
                 .node_req_index_o(nreq_index), .node_req_tag_o(nreq_tag),
                 .node_resp_valid_i(nresp_valid), .node_resp_ready_o(nresp_ready),
                 .node_resp_data_i(nresp_data), .node_resp_tag_i(nresp_tag),
-                .tri_req_valid_o(treq_valid), .tri_req_ready_i(treq_ready),
+                .tri_req_valid_o(treq_valid), .tri_req_ready_i(treq_ready && !mem_stall),
                 .tri_req_index_o(treq_index), .tri_req_tag_o(treq_tag),
                 .tri_resp_valid_i(tresp_valid), .tri_resp_ready_o(tresp_ready),
                 .tri_resp_data_i(tresp_data), .tri_resp_tag_i(tresp_tag),
@@ -217,7 +232,7 @@ module bench_top #(
             if (in_box) box_q <= box_q + 1;
             if (in_tri) tri_q <= tri_q + 1;
             if (ray_valid && ray_ready) sent_q <= sent_q + {{(RIW-1){1'b0}}, 1'b1};
-            if (hit_valid) begin
+            if (hit_valid && hit_ready) begin
                 $fwrite(fout, "%0h\n", hit_data);
                 got_q <= got_q + {{(RIW-1){1'b0}}, 1'b1};
                 if (got_q + 1 == n_rays[RIW-1:0]) begin
@@ -238,6 +253,10 @@ module bench_top #(
         if (!$value$plusargs("tris=%s", tri_file)) $fatal(1, "need +tris");
         if (!$value$plusargs("n=%d", n_rays)) $fatal(1, "need +n");
         if (n_rays < 1 || n_rays > MAX_RAYS) $fatal(1, "+n out of range");
+        if (!$value$plusargs("bp=%d", bp_pct)) bp_pct = 0;
+        if (!$value$plusargs("mstall=%d", mstall_pct)) mstall_pct = 0;
+        if (!$value$plusargs("seed=%d", seed)) seed = 1;
+        void'($urandom(seed));
         $readmemh(rays_file, rays, 0, n_rays - 1);
         $readmemh(node_file, nimg);
         $readmemh(tri_file, timg);

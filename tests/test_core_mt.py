@@ -6,6 +6,14 @@
   random idle cycles and backpressure return whole records, in order, with their tags; the
   exact word address -> (record, word) split is exercised on every address of node (14),
   q16 node (8 + 3 header words) and triangle (13) memories, including the last one.
+- ``rt_core_mt`` (with rt_setup, rt_queue, rt_box_pipe, rt_tri_wt_pipe on rt_rec_bram) in
+  sim/bench_top.v: every result field of every ray equals ``golden.trace``'s, matched by id,
+  with few contexts (4, so the free list runs dry and rays wait), a shallow stack (4: some
+  rays overflow) and a small step budget (12: some rays end with BUDGET), random rays plus
+  directed ones (invalid: NaN/inf origin, zero direction, tmax < tmin, NaN bound; any-hit;
+  axis-parallel directions; tmin cuts), random backpressure on the hit stream and random
+  refusals on both record ports; the run must contain rays of every flag so it can fail.
+  The full-size configuration runs in tests/test_bench.py (``rtunit bench --core mt``).
 """
 
 from __future__ import annotations
@@ -16,7 +24,8 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit import protocol as P
+from rtunit import bench, bvh, camera, golden, mesh as meshmod, protocol as P
+from rtunit.softfloat import FloatFormat
 
 REC_SOURCES = ["tests/tb/tb_rec_bram.v", "rtl/rt_rec_bram.v"]
 
@@ -72,3 +81,50 @@ def test_rec_bram_one_record_per_cycle(tmp_path):
                                              idle=0, bp=0)
     assert len(resp) == len(rq)
     assert cycles <= len(rq) + 3                                 # two-cycle latency, no gaps
+
+
+# ------------------------------------------------------------------------------ rt_core_mt
+MT_SMALL = {"CORE": 1, "EXP_W": 8, "MAN_W": 23, "N_CTX": 4, "STACK_DEPTH": 4,
+            "INTERSECTOR": 1, "STEP_BUDGET": 12}
+
+
+def directed_rays(m, n: int, seed: int) -> np.ndarray:
+    """(n + 12, 8) float64 rays: random ones around ``m`` and the hard cases."""
+    rng = np.random.default_rng(seed)
+    r = camera.random_rays(m, n, seed=seed)
+    c = m.vertices.mean(0)
+    extra = []
+    for bad in ([np.nan, 0, 0, 1, 0, 0], [np.inf, 0, 0, 1, 0, 0], [0, 0, 0, 0, 0, 0],
+                [0, 0, 0, 0, -np.inf, 0], [0, 0, 0, np.nan, 1, 0]):
+        extra.append([*bad, 0.0, np.inf])
+    extra.append([*(c - [5, 0, 0]), 1, 0, 0, 3.0, 1.0])              # tmax < tmin
+    extra.append([*(c - [5, 0, 0]), 1, 0, 0, np.nan, np.inf])        # NaN bound
+    for ax in range(3):                                               # axis-parallel, at c
+        o = c.copy()
+        o[ax] -= 5
+        d = np.zeros(3)
+        d[ax] = 1
+        extra.append([*o, *d, 0.0, np.inf])
+    extra.append([*(c - [5, 0.01, 0]), 1, 0, 0, 5.0, np.inf])         # starts inside
+    extra.append([*(c - [5, 0, 0.02]), 1, 1e-3, 0, 0.0, 4.0])         # cut short
+    return np.vstack([r, np.array(extra)[rng.permutation(len(extra))]])
+
+
+def test_core_mt_bit_exact_small_config(tmp_path):
+    f = FloatFormat(8, 23)
+    m = meshmod.builtin("sphere")
+    packed = bvh.scene_words(m, f, intersector="watertight")
+    recs = golden.rays_to_words(directed_rays(m, 400, seed=3), f)
+    recs["flags"][::5] = P.RAY_ANY_HIT
+    hits, cnt = bench.run_core(packed, recs, MT_SMALL, tmp_path,
+                               stalls={"bp": 30, "mstall": 25, "seed": 7})
+    want = golden.trace(packed.node_words, packed.tri_words, recs, f,
+                        stack_depth=MT_SMALL["STACK_DEPTH"], intersector="watertight",
+                        step_budget=MT_SMALL["STEP_BUDGET"])
+    for name, flag in P.SPEC["hit_flags"].items():
+        assert np.any(want["flags"] & flag), name          # the run covers every flag
+    assert np.any((recs["flags"] & P.RAY_ANY_HIT) & (want["flags"] & P.HIT_FLAG))
+    assert bench.bit_exact(hits, want)
+    assert not np.array_equal(hits["id"], want["id"])      # results did leave out of order
+    assert cnt["visits"] == int(want["nodes"].sum())
+    assert cnt["tests"] == int(want["tris"].sum())

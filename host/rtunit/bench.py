@@ -171,7 +171,8 @@ def hits_from_hex(lines: list[str]) -> np.ndarray:
     return np.ascontiguousarray(b).view(P.HIT_DTYPE).reshape(len(lines))
 
 
-def run_core(packed, recs: np.ndarray, params: dict, workdir: Path) -> tuple[np.ndarray, dict]:
+def run_core(packed, recs: np.ndarray, params: dict, workdir: Path,
+             stalls: dict | None = None) -> tuple[np.ndarray, dict]:
     """Trace ``recs`` through the bench testbench; return (results in core order, counters).
 
     Parameters
@@ -180,6 +181,9 @@ def run_core(packed, recs: np.ndarray, params: dict, workdir: Path) -> tuple[np.
     recs : (N,) RAY_DTYPE
     params : dict
         bench_top parameters (core and arithmetic); memory sizes are added here.
+    stalls : dict, optional
+        bench_top stall plusargs for tests (``bp``, ``mstall`` percent, ``seed``); the
+        figures are taken without.
 
     Returns
     -------
@@ -199,6 +203,7 @@ def run_core(packed, recs: np.ndarray, params: dict, workdir: Path) -> tuple[np.
     out = workdir / "hits.hex"
     args = [str(binary)] + [f"+{k}={v}" for k, v in files.items()]
     args += [f"+n={len(recs)}", f"+out={out}"]
+    args += [f"+{k}={int(v)}" for k, v in (stalls or {}).items()]
     r = subprocess.run(args, capture_output=True, text=True, timeout=3600)
     if r.returncode != 0 or not out.exists():
         raise RuntimeError(f"bench testbench failed ({r.returncode}): {r.stderr.strip()[-500:]}")
