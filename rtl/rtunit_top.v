@@ -7,6 +7,9 @@
 //                     |                                   |  ^          |
 //                     +-- scene writes --> node / triangle scene_ram    +--> rt_frontend -> uart_tx_o
 //
+// CORE = 1 puts rt_core_mt (many rays in flight) on two rt_rec_bram record memories in place
+// of rt_core and scene_ram; the streams, the upload and MEMCRC ports stay the same.
+//
 // Driving it: hold rst high for at least one clock after power-up, then talk the protocol of
 // docs/protocol.md on the UART pins (8N1, CLKS_PER_BIT clocks per bit). idle_o is high when a
 // further clock can change nothing until a new character arrives (the simulator uses it to
@@ -39,7 +42,11 @@ module rtunit_top #(
     parameter integer MEM_STYLE    = 0,          // 0: inferred RAM (scene_ram; EBR/DP16KD)
                                                  // 1: an iCE40 UP SPRAM pair per memory
                                                  //    (scene_ram_spram, <= 16384 words each)
-    // core pipelining
+    // core
+    parameter integer CORE         = 0,          // 0: rt_core (one ray at a time) on scene_ram
+                                                 // 1: rt_core_mt (N_CTX rays in flight) on
+                                                 //    rt_rec_bram (watertight, fp boxes)
+    parameter integer N_CTX        = 32,         // rt_core_mt ray contexts
     parameter integer ADD_STAGES   = 2,          // fp_add latency
     parameter integer MUL_STAGES   = 2,          // fp_mul latency
     // link reliability
@@ -71,6 +78,9 @@ module rtunit_top #(
     generate
         if (NODE_CAP < 1 || TRI_CAP < 1) begin : g_bad_cap
             rtunit_param_error_rtunit_top_capacity u_err();
+        end
+        if (CORE != 0 && (CORE != 1 || MEM_STYLE != 0)) begin : g_bad_core
+            rtunit_param_error_rtunit_top_core_1_needs_mem_style_0 u_err();
         end
         if (MEM_STYLE != 0 && MEM_STYLE != 1) begin : g_bad_mem_style
             rtunit_param_error_rtunit_top_mem_style u_err();
@@ -215,29 +225,89 @@ module rtunit_top #(
     wire [TRI_AW-1:0] tri_req_addr;
 
 
-    rt_core #(
-        .EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NODE_AW), .TRI_AW(TRI_AW),
-        .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-        .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF), .QBOX(QBOX),
-        // a well-formed BVH visits each record at most once: the node memory bounds the steps
-        .STEP_BUDGET(NODE_REC_CAP < 65535 ? NODE_REC_CAP : 65535)
-    ) u_core (
-        .clk(clk), .rst(core_rst),
-        .ray_valid_i(core_ray_valid), .ray_ready_o(core_ray_ready), .ray_data_i(rq_data),
-        .hit_valid_o(core_hit_valid), .hit_ready_i(core_hit_ready), .hit_data_o(core_hit_data),
-        .node_req_valid_o(node_req_valid), .node_req_ready_i(node_req_ready),
-        .node_req_addr_o(node_req_addr),
-        .node_resp_valid_i(node_resp_valid), .node_resp_data_i(node_resp_data),
-        .tri_req_valid_o(tri_req_valid), .tri_req_ready_i(tri_req_ready),
-        .tri_req_addr_o(tri_req_addr),
-        .tri_resp_valid_i(tri_resp_valid), .tri_resp_data_i(tri_resp_data),
-        .busy_o(core_busy), .node_visit_o(node_visit), .tri_test_o(tri_test)
-    );
+    generate
+        if (CORE == 0) begin : g_seq_core
+            rt_core #(
+                .EXP_W(EXP_W), .MAN_W(MAN_W), .NODE_AW(NODE_AW), .TRI_AW(TRI_AW),
+                .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+                .INTERSECTOR(INTERSECTOR), .TRI_RF(TRI_RF), .QBOX(QBOX),
+                // a well-formed BVH visits each record at most once: the node memory bounds the steps
+                .STEP_BUDGET(NODE_REC_CAP < 65535 ? NODE_REC_CAP : 65535)
+            ) u_core (
+                .clk(clk), .rst(core_rst),
+                .ray_valid_i(core_ray_valid), .ray_ready_o(core_ray_ready), .ray_data_i(rq_data),
+                .hit_valid_o(core_hit_valid), .hit_ready_i(core_hit_ready), .hit_data_o(core_hit_data),
+                .node_req_valid_o(node_req_valid), .node_req_ready_i(node_req_ready),
+                .node_req_addr_o(node_req_addr),
+                .node_resp_valid_i(node_resp_valid), .node_resp_data_i(node_resp_data),
+                .tri_req_valid_o(tri_req_valid), .tri_req_ready_i(tri_req_ready),
+                .tri_req_addr_o(tri_req_addr),
+                .tri_resp_valid_i(tri_resp_valid), .tri_resp_data_i(tri_resp_data),
+                .busy_o(core_busy), .node_visit_o(node_visit), .tri_test_o(tri_test)
+            );
+        end
+    endgenerate
 
     // ------------------------------------------------------------------ scene memories
     // The front end range-checks addresses against NODE_CAP/TRI_CAP before writing.
     generate
-        if (MEM_STYLE == 1) begin : g_spram
+        if (CORE == 1) begin : g_mt
+            // rt_core_mt on record-port memories (one record per cycle; docs/architecture.md
+            // "Scene memory"); the word-address port serves the upload and MEMCRC read-back
+            localparam integer CW = $clog2(N_CTX);
+            localparam integer IW = META_INDEX_BITS;
+            wire               n_req_valid, n_req_ready, n_resp_valid, n_resp_ready;
+            wire [IW-1:0]      n_req_index;
+            wire [CW-1:0]      n_req_tag, n_resp_tag;
+            wire [NODE_WORDS*32-1:0] n_resp_data;
+            wire               t_req_valid, t_req_ready, t_resp_valid, t_resp_ready;
+            wire [IW-1:0]      t_req_index;
+            wire [CW:0]        t_req_tag, t_resp_tag;
+            wire [TRI_WORDS*32-1:0] t_resp_data;
+            wire [31:0]        n_hdr, t_hdr;          // no scene header without QBOX
+            wire               p_setup, p_box, p_tri;  // unit probes (rtunit bench)
+            rt_rec_bram #(.REC_WORDS(NODE_WORDS), .HDR_WORDS(0), .CAP(NODE_CAP),
+                          .AW(NODE_AW), .IDX_W(IW), .TAG_W(CW)) u_node_ram (
+                .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
+                .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
+                .rdata_o(node_resp_data),
+                .req_valid_i(n_req_valid), .req_ready_o(n_req_ready), .req_index_i(n_req_index),
+                .req_tag_i(n_req_tag), .resp_valid_o(n_resp_valid), .resp_ready_i(n_resp_ready),
+                .resp_data_o(n_resp_data), .resp_tag_o(n_resp_tag), .hdr_o(n_hdr)
+            );
+            rt_rec_bram #(.REC_WORDS(TRI_WORDS), .HDR_WORDS(0), .CAP(TRI_CAP),
+                          .AW(TRI_AW), .IDX_W(IW), .TAG_W(CW + 1)) u_tri_ram (
+                .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
+                .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
+                .rdata_o(tri_resp_data),
+                .req_valid_i(t_req_valid), .req_ready_o(t_req_ready), .req_index_i(t_req_index),
+                .req_tag_i(t_req_tag), .resp_valid_o(t_resp_valid), .resp_ready_i(t_resp_ready),
+                .resp_data_o(t_resp_data), .resp_tag_o(t_resp_tag), .hdr_o(t_hdr)
+            );
+            rt_core_mt #(
+                .EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX), .STACK_DEPTH(STACK_DEPTH),
+                .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES), .INTERSECTOR(INTERSECTOR),
+                .QBOX(QBOX), .STEP_BUDGET(NODE_REC_CAP < 65535 ? NODE_REC_CAP : 65535),
+                .RAY_W(RAY_BYTES * 8), .HIT_W(HIT_BYTES * 8), .NREC_W(NODE_WORDS * 32),
+                .TREC_W(TRI_WORDS * 32), .IDX_W(IW)
+            ) u_core (
+                .clk(clk), .rst(core_rst),
+                .ray_valid_i(core_ray_valid), .ray_ready_o(core_ray_ready), .ray_data_i(rq_data),
+                .hit_valid_o(core_hit_valid), .hit_ready_i(core_hit_ready),
+                .hit_data_o(core_hit_data),
+                .node_req_valid_o(n_req_valid), .node_req_ready_i(n_req_ready),
+                .node_req_index_o(n_req_index), .node_req_tag_o(n_req_tag),
+                .node_resp_valid_i(n_resp_valid), .node_resp_ready_o(n_resp_ready),
+                .node_resp_data_i(n_resp_data), .node_resp_tag_i(n_resp_tag),
+                .tri_req_valid_o(t_req_valid), .tri_req_ready_i(t_req_ready),
+                .tri_req_index_o(t_req_index), .tri_req_tag_o(t_req_tag),
+                .tri_resp_valid_i(t_resp_valid), .tri_resp_ready_o(t_resp_ready),
+                .tri_resp_data_i(t_resp_data), .tri_resp_tag_i(t_resp_tag),
+                .busy_o(core_busy), .node_visit_o(node_visit), .tri_test_o(tri_test),
+                .setup_busy_o(p_setup), .box_busy_o(p_box), .tri_busy_o(p_tri)
+            );
+            wire unused_mt = &{1'b0, n_hdr, t_hdr, p_setup, p_box, p_tri};
+        end else if (MEM_STYLE == 1) begin : g_spram
             scene_ram_spram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),

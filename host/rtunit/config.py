@@ -86,6 +86,8 @@ class Board:
     hit_queue: int = 32
     stack_depth: int = 32
     memcrc: int = 1        # 0: no MEMCRC command (saves ~130 LCs; the host skips the check)
+    core: str = "seq"      # "seq": rt_core, one ray at a time; "mt": rt_core_mt (RTL CORE=1)
+    n_ctx: int = 32        # rt_core_mt ray contexts
     doc: str = ""
 
     def node_records(self, precision: str | None = None) -> int:
@@ -101,6 +103,14 @@ class Board:
         STEP_BUDGET, which rtunit_top sets from the node capacity): a well-formed BVH visits
         each record at most once, so only a malformed (cyclic) scene reaches it."""
         return min(self.node_records(precision), 0xFFFF)
+
+    def core_for(self, precision: str | None = None) -> str:
+        """The core this board runs ``precision`` on: its ``core``, except that rt_core_mt
+        runs watertight fp boxes only (other configurations stay on rt_core)."""
+        p = _lookup_precision(precision or self.precision)
+        if self.core == "mt" and p.intersector == "watertight" and not p.quantized:
+            return "mt"
+        return "seq"
 
     @property
     def clks_per_bit(self) -> int:
@@ -127,6 +137,9 @@ class Board:
             "NAME": p.device_name,
             # rtunit_top's MEMCRC defaults to 1; only a board without it passes the parameter
             **({"MEMCRC": self.memcrc} if self.memcrc != 1 else {}),
+            # CORE defaults to 0 (rt_core); only an rt_core_mt build passes it
+            **({"CORE": 1, "N_CTX": self.n_ctx} if self.core_for(p.device_name) == "mt"
+               else {}),
         }
 
 
@@ -162,8 +175,12 @@ BOARDS: dict[str, Board] = {
                        doc="ULX3S with LFE5U-25F: 56 EBR"),
     "ulx3s-45f": Board("ulx3s-45f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(108),
                        doc="ULX3S with LFE5U-45F: 108 EBR"),
-    "ulx3s-85f": Board("ulx3s-85f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(208),
-                       doc="ULX3S with LFE5U-85F: 208 EBR"),
+    # the 85F runs rt_core_mt on rt_rec_bram: every 32-bit bank of a record memory rounds up
+    # to whole DP16KD (512 words), and the 32 contexts' stacks take 4, so the capacities are
+    # 4 and 10 blocks per bank: 2,048 nodes (56 DP16KD), 5,120 triangles (130 DP16KD)
+    "ulx3s-85f": Board("ulx3s-85f", clock_hz=30_000_000, baud=3_000_000, node_cap=2048,
+                       tri_cap=5120, core="mt",
+                       doc="ULX3S with LFE5U-85F: 208 EBR, many-rays core (rt_core_mt)"),
 }
 
 
