@@ -30,7 +30,9 @@ module ulx3s_top #(
     parameter integer RAY_FIFO     = 1,          // rtunit_top RAY_FIFO (ray queue in EBR)
     parameter integer TRI_RF       = 0,          // rtunit_top TRI_RF (flip-flops)
     parameter integer HIT_QUEUE    = 32,
-    parameter integer STACK_DEPTH  = 32
+    parameter integer STACK_DEPTH  = 32,
+    parameter integer CORE         = 0,          // rtunit_top CORE (1: rt_core_mt)
+    parameter integer N_CTX        = 32          // rtunit_top N_CTX (rt_core_mt contexts)
 ) (
     input  wire       clk_25mhz,   // 25 MHz oscillator, G2
     input  wire       ftdi_txd,    // UART from the host (FT231X TXD), M1
@@ -87,7 +89,7 @@ module ulx3s_top #(
         .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .NAME(NAME),
         .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .RAY_FIFO(RAY_FIFO),
         .TRI_RF(TRI_RF), .QBOX(QBOX), .HIT_QUEUE(HIT_QUEUE),
-        .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(0)
+        .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(0), .CORE(CORE), .N_CTX(N_CTX)
     ) u_rtunit (
         .clk(clk), .rst(rst),
         .uart_rx_i(ftdi_txd), .uart_tx_o(ftdi_rxd),

@@ -43,9 +43,7 @@ CORE_RTL = ["rt_core", "rt_box", "rt_tri", "rt_tri_wt", "rt_fpu", "rt_q2f", "sce
             "fp_div_pipe"]
 CORES = {"seq": 0, "mt": 1}
 """Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time;
-``mt`` = rt_core_mt, many rays in flight (fp32/fp20/fp16 watertight, fp32 boxes only)."""
-MT_CTX = 32
-"""rt_core_mt contexts in the bench (the 85F's)."""
+``mt`` = rt_core_mt, many rays in flight (watertight, fp boxes; the board's ``n_ctx``)."""
 RAY_KINDS = ("primary", "random")
 REPORT_EXTRA = [("ulx3s-85f", "fp32-mt")]
 """Configurations ``make bench`` runs besides every board's own (the 85F's own is watertight;
@@ -257,7 +255,7 @@ def make_rays(mesh, rays: str, size: int = DEFAULT_SIZE, n: int = DEFAULT_N,
     return arr, f"{Path(rays).name} ({len(arr)} rays)"
 
 
-def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
+def bench(scene: str, board: str, rays: str = "primary", core: str | None = None,
           precision: str | None = None, size: int = DEFAULT_SIZE, n: int = DEFAULT_N,
           seed: int = 2026, workdir: Path | None = None) -> dict:
     """Run ``board``'s core saturated on ``scene`` and check every result.
@@ -269,8 +267,8 @@ def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
     board : str
         A ``config.BOARDS`` name; its arithmetic, stack depth and core options are used.
     rays : {"primary", "random"} or path to an (N, 8) .npy file
-    core : {"seq", "mt"}
-        The core (``CORES``).
+    core : {"seq", "mt"}, optional
+        The core (``CORES``; default the one the board runs the configuration on).
     precision : str, optional
         Another arithmetic configuration than the board's (e.g. ``fp32-watertight``).
 
@@ -289,10 +287,11 @@ def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
     from .boardreport import fit_scene
     from .mesh import resolve_scene
 
-    if core not in CORES:
-        raise BenchError(f"unknown core {core!r}; choose from {', '.join(CORES)}")
     b = config.board(board)
     prec = config.precision(precision or b.precision)
+    core = core or b.core_for(prec.device_name)
+    if core not in CORES:
+        raise BenchError(f"unknown core {core!r}; choose from {', '.join(CORES)}")
     fmt = prec.fmt
     if core == "mt" and (prec.intersector != "watertight" or prec.quantized):
         raise BenchError(f"core mt runs watertight fp boxes only so far, not {prec.device_name}")
@@ -309,7 +308,7 @@ def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
               "STACK_DEPTH": b.stack_depth, "INTERSECTOR": prec.intersector_id,
               "TRI_RF": b.tri_rf, "QBOX": int(prec.quantized)}
     if core == "mt":
-        params["N_CTX"] = MT_CTX
+        params["N_CTX"] = b.n_ctx
     with tempfile.TemporaryDirectory(prefix="rtunit-bench-") as tmp:
         hits, cnt = run_core(packed, recs, params, Path(workdir or tmp))
     want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
@@ -365,8 +364,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
                     help="primary (camera rays), random, or an (N, 8) .npy file (default primary)")
     sp.add_argument("--precision", default=None,
                     help="arithmetic configuration (default the board's), e.g. fp32-watertight")
-    sp.add_argument("--core", default="seq", choices=list(CORES),
-                    help="core: seq (rt_core) or mt (rt_core_mt, many rays; default seq)")
+    sp.add_argument("--core", default=None, choices=list(CORES),
+                    help="core: seq (rt_core) or mt (rt_core_mt, many rays in flight); "
+                         "default the board's")
     sp.add_argument("--size", type=int, default=DEFAULT_SIZE,
                     help=f"primary rays: SIZE x SIZE (default {DEFAULT_SIZE})")
     sp.add_argument("--n", type=int, default=DEFAULT_N,
@@ -409,8 +409,10 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
     runs = [(bd, None) for bd in boards] + [x for x in REPORT_EXTRA if x[0] in boards]
     rows = []
     for bd, prec in runs:
+        # the sequential core everywhere, the board's own beside it where that is another
+        cores = dict.fromkeys(["seq", config.board(bd).core_for(prec)])
         for rays in ray_sets:
-            for core in CORES:
+            for core in cores:
                 r = bench(scene, bd, rays, core=core, precision=prec)
                 print(summary(r), file=sys.stderr, flush=True)
                 rows.append(r)
@@ -437,12 +439,17 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
         "  test, and in triangle fetch plus test (the sequential core does one at a time, so "
         "they add",
         "  up to at most 100 %; the rest is traversal control and the hand-over between rays).",
+        "  For `mt` they are the cycles its divider, box unit and triangle unit take an "
+        "operation",
+        "  (one each per cycle at most), which overlap.",
         "- *rays/s at clock* = board clock / cycles per ray; *at Fmax*: the same at the Fmax "
         "nextpnr",
         "  reached for the board (docs/boards.md).",
-        "- *core*: `seq` is rt_core, one ray at a time. The many-rays-in-flight core (issue 11) "
-        "will be",
-        "  a further column value here, side by side on the same rays.",
+        "- *core*: `seq` is rt_core, one ray at a time; `mt` is rt_core_mt (issue 11: "
+        "N_CTX rays in",
+        "  flight, pipelined box and triangle units, one record per cycle), side by side on "
+        "the same rays",
+        "  for the boards that run it.",
         "",
         "| " + " | ".join(head) + " |",
         "| " + " | ".join("---" for _ in head) + " |",

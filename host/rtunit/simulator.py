@@ -166,7 +166,10 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
     vflags = ["--cc", "--exe", "--build", "-O3", "-j", "2", "-Wno-fatal",
               "--top-module", top, "--prefix", "Vtop", "-o", "Vsim",
               "-I<gen>", "-I<rtl>",
-              "-CFLAGS", f"-DSIM_CLKS_PER_BIT={cpb}", "-MAKEFLAGS", "OPT_FAST=-O2"]
+              "-CFLAGS", f"-DSIM_CLKS_PER_BIT={cpb}", "-MAKEFLAGS", "OPT_FAST=-O2",
+              # the wheel's verilated.mk lacks the precompiled-header flag that a model
+              # compiled in several files (rt_core_mt) needs
+              "-MAKEFLAGS", "CFG_CXXFLAGS_PCH_I=-include"]
     if trace:
         vflags.append("--trace")
     vflags += [f'-G{k}="{v}"' if isinstance(v, str) else f"-G{k}={v}"
