@@ -128,3 +128,77 @@ def test_core_mt_bit_exact_small_config(tmp_path):
     assert not np.array_equal(hits["id"], want["id"])      # results did leave out of order
     assert cnt["visits"] == int(want["nodes"].sum())
     assert cnt["tests"] == int(want["tris"].sum())
+
+
+# ------------------------------------------------------------------------------ rt_setup
+SETUP_SOURCES = ["tests/tb/tb_rt_setup.v", "rtl/rt_setup.v", "rtl/fp_div_pipe.v",
+                 "rtl/fp_cmp.v"]
+
+
+@pytest.mark.parametrize("fmt,rows", [("fp32", 1), ("fp16", 3)])
+def test_rt_setup(tmp_path, fmt, rows):
+    """Validity, 1/d and the shear constants of every ray equal golden's, in order, with the
+    context ids carried; random and directed rays (the invalid kinds, zero and infinite
+    components, ties between |d| components, negative d_kz), random stalls."""
+    exp_w, man_w = {"fp32": (8, 23), "fp16": (5, 10)}[fmt]
+    f = FloatFormat(exp_w, man_w)
+    m = meshmod.builtin("sphere")
+    rays = directed_rays(m, 300, seed=11)
+    rng = np.random.default_rng(4)
+    ties = rng.choice([-1.0, 1.0], (40, 3)) * rng.choice([1.0, 2.0], (40, 3))   # |d| ties
+    zeros = rng.normal(size=(40, 3)) * (rng.random((40, 3)) < 0.5)               # zero parts
+    extra = np.hstack([np.zeros((80, 3)), np.vstack([ties, zeros]),
+                       np.tile([0.0, np.inf], (80, 1))])
+    recs = golden.rays_to_words(np.vstack([rays, extra]), f)
+    (tmp_path / "rays.hex").write_text(bench.ray_hex(recs))
+    binary = vsim.build("tb_rt_setup", "tb_rt_setup", SETUP_SOURCES,
+                        params={"EXP_W": exp_w, "MAN_W": man_w, "DIV_ROWS": rows})
+    out = tmp_path / "out.hex"
+    vsim.run(binary, {"in": tmp_path / "rays.hex", "out": out, "n": len(recs), "seed": 3,
+                      "idle": 30, "bp": 40})
+    res = vsim.read_hex(out)
+    assert len(res) == len(recs)
+    col = lambda r, k: (r >> (32 * (4 - k))) & ((1 << f.width) - 1)   # noqa: E731
+    o = np.stack([recs["ox"], recs["oy"], recs["oz"]], 1).astype(np.uint64)
+    d = np.stack([recs["dx"], recs["dy"], recs["dz"]], 1).astype(np.uint64)
+    bad = golden.invalid_rays(f, o, d, recs["tmin"].astype(np.uint64),
+                              recs["tmax"].astype(np.uint64))
+    assert bad.any() and not bad.all()
+    inv = f.div(np.full(d.shape, f.one, dtype=np.uint64), d)
+    kx, ky, kz, sx, sy, _ = golden.shear_setup(f, d)
+    for i, r in enumerate(res):
+        top = r >> 160
+        assert top >> 8 == i % 32                                     # ctx, in order
+        assert bool(top >> 6 & 1) == bad[i], i
+        if bad[i]:
+            continue
+        assert (top & 3, top >> 2 & 3, top >> 4 & 3) == (kx[i], ky[i], kz[i]), i
+        assert [col(r, k) for k in range(5)] == [*inv[i], sx[i], sy[i]], i
+
+
+# ------------------------------------------------------------------------------ rt_queue
+@pytest.mark.parametrize("nin,depth,init", [(4, 8, 0), (1, 4, 1), (3, 32, 0)])
+def test_rt_queue(tmp_path, nin, depth, init):
+    """Words leave in the order they were pushed (ports of one cycle in port order), none
+    lost or doubled, the count is exact and never above DEPTH; INIT_FULL starts with
+    0 .. DEPTH-1."""
+    binary = vsim.build("tb_rt_queue", "tb_rt_queue", ["tests/tb/tb_rt_queue.v",
+                                                       "rtl/rt_queue.v"],
+                        params={"NIN": nin, "DEPTH": depth, "INIT_FULL": init})
+    out = tmp_path / "q.txt"
+    vsim.run(binary, {"out": out, "n": 3000, "seed": nin + depth, "push": 35,
+                      "pop": 55 if nin > 1 else 40})
+    ev = [ln.split() for ln in out.read_text().split("\n") if ln]
+    pushed = list(range(depth)) if init else []
+    taken, model = [], depth if init else 0
+    for kind, v in ev:
+        v = int(v)
+        if kind == "c":
+            assert v == model and v <= depth
+        elif kind == "p":
+            pushed.append(v)
+            model += 1
+        else:
+            taken.append(v)
+            model -= 1
+    assert len(taken) > 500 and taken == pushed[:len(taken)]
