@@ -188,9 +188,12 @@ report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration
 
 # ------------------------------------------------------------------ throughput (rtunit.bench)
 BENCH_SCENE ?= ../shared/scenes/bunny.ply
-.PHONY: bench synth-pipe
+.PHONY: bench synth-pipe test-core-mt
 bench: $(STAMP_VENV) $(GEN_VH) ## every board's core saturated, checked against golden -> docs/performance.md
 	$(PY) -m rtunit.bench report docs/performance.md --scene $(BENCH_SCENE)
+
+test-core-mt: $(STAMP_VENV) $(GEN_VH) ## rt_core_mt's units, every shape and format (the long set)
+	RTUNIT_CORE_MT=full $(PYTEST) -q tests/test_core_mt.py $(PYTEST_ARGS)
 
 # the pipelined units of the coming many-rays-in-flight core, alone (fp32, default stages)
 PIPE_TOPS := fp_div_pipe rt_box_pipe rt_tri_wt_pipe

@@ -14,11 +14,19 @@
   axis-parallel directions; tmin cuts), random backpressure on the hit stream and random
   refusals on both record ports; the run must contain rays of every flag so it can fail.
   The full-size configuration runs in tests/test_bench.py (``rtunit bench --core mt``).
+- ``rt_setup``: validity, 1/d and the shear constants against golden; ``rt_queue``: order,
+  count, multi-port pushes, the initial free list.
+
+``make test`` runs a reduced set (one format and the main shapes per unit); ``make
+test-core-mt`` (RTUNIT_CORE_MT=full) adds the triangle memory shape, fp16 with 3 divider rows
+and a deep 3-port queue.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+
+import os
 
 import numpy as np
 import pytest
@@ -27,6 +35,7 @@ import vsim
 from rtunit import bench, bvh, camera, golden, mesh as meshmod, protocol as P
 from rtunit.softfloat import FloatFormat
 
+FULL = os.environ.get("RTUNIT_CORE_MT") == "full"
 REC_SOURCES = ["tests/tb/tb_rec_bram.v", "rtl/rt_rec_bram.v"]
 
 
@@ -65,7 +74,8 @@ def record_int(words: np.ndarray, hdr_words: int, rec_words: int, i: int) -> int
 
 
 @pytest.mark.parametrize("rec_words,hdr_words,cap", [
-    (P.NODE_WORDS, 0, 37), (P.QNODE_WORDS, P.QHEADER_WORDS, 45), (P.TRI_WORDS, 0, 64)])
+    (P.NODE_WORDS, 0, 37), (P.QNODE_WORDS, P.QHEADER_WORDS, 45)]
+    + ([(P.TRI_WORDS, 0, 64)] if FULL else []))
 def test_rec_bram(tmp_path, rec_words, hdr_words, cap):
     words, rq, back, resp, hdr, _ = run_rec_bram(tmp_path, rec_words, hdr_words, cap,
                                                  n_rq=400, seed=rec_words, idle=30, bp=40)
@@ -135,7 +145,7 @@ SETUP_SOURCES = ["tests/tb/tb_rt_setup.v", "rtl/rt_setup.v", "rtl/fp_div_pipe.v"
                  "rtl/fp_cmp.v"]
 
 
-@pytest.mark.parametrize("fmt,rows", [("fp32", 1), ("fp16", 3)])
+@pytest.mark.parametrize("fmt,rows", [("fp32", 1)] + ([("fp16", 3)] if FULL else []))
 def test_rt_setup(tmp_path, fmt, rows):
     """Validity, 1/d and the shear constants of every ray equal golden's, in order, with the
     context ids carried; random and directed rays (the invalid kinds, zero and infinite
@@ -177,7 +187,7 @@ def test_rt_setup(tmp_path, fmt, rows):
 
 
 # ------------------------------------------------------------------------------ rt_queue
-@pytest.mark.parametrize("nin,depth,init", [(4, 8, 0), (1, 4, 1), (3, 32, 0)])
+@pytest.mark.parametrize("nin,depth,init", [(4, 8, 0), (1, 4, 1)] + ([(3, 32, 0)] if FULL else []))
 def test_rt_queue(tmp_path, nin, depth, init):
     """Words leave in the order they were pushed (ports of one cycle in port order), none
     lost or doubled, the count is exact and never above DEPTH; INIT_FULL starts with
