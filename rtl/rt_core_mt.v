@@ -24,8 +24,13 @@
 //   entry with tbest < tn is dropped (back to the POP queue), else descend;
 //   a finished context -> FIN queue -> hit_data_o, then back to the free list.
 // Four events are handled per cycle, one of each kind (a box result, a triangle result, a
-// pop, a finished setup), each on its own context, so no unit ever waits for them. INVALID rays leave after rt_setup with 0 node visits; BUDGET and
-// OVERFLOW exactly as rt_core.
+// pop, a finished setup), each on its own context, so no unit ever waits for them. INVALID
+// rays leave after rt_setup with 0 node visits; BUDGET and OVERFLOW exactly as rt_core.
+//
+// Quantized boxes (QBOX = 1, precision q16): a node record is QNODE_WORDS words (six packed
+// pairs of grid indices, then the metas); twelve rt_q2f turn the pairs into the fp32 bounds
+// with the scene header words of node_hdr_i (the memory's hdr_o), exactly, on the way from
+// the memory's output register into rt_box_pipe.
 //
 // Drive: ray and hit streams are valid/ready (ray_ready_o is high when the ray gets a
 // context; the ray is copied, so its queue drains at once). The record ports are those of
@@ -44,11 +49,11 @@ module rt_core_mt #(
     parameter integer MUL_STAGES  = 2,     // fp_mul pipeline stages
     parameter integer DIV_ROWS    = 1,     // fp_div_pipe quotient bits per stage
     parameter integer INTERSECTOR = 1,     // ISECT_WATERTIGHT (ISECT_MT: after rt_tri_pipe)
-    parameter integer QBOX        = 0,     // quantized node records: not yet (0 only)
+    parameter integer QBOX        = 0,     // 1: quantized node records (q16; fp32 only)
     parameter integer STEP_BUDGET = 65535, // node records one ray may visit (1..65535)
     parameter integer RAY_W       = 296,   // RAY_BYTES * 8
     parameter integer HIT_W       = 200,   // HIT_BYTES * 8
-    parameter integer NREC_W      = 448,   // NODE_WORDS * 32
+    parameter integer NREC_W      = 448,   // NODE_WORDS * 32 (QBOX: QNODE_WORDS * 32)
     parameter integer TREC_W      = 416,   // TRI_WORDS * 32
     parameter integer IDX_W       = 24     // record index bits (META_INDEX_BITS)
 ) (
@@ -71,6 +76,7 @@ module rt_core_mt #(
     output wire                 node_resp_ready_o,
     input  wire [NREC_W-1:0]    node_resp_data_i,
     input  wire [CW-1:0]        node_resp_tag_i,
+    input  wire [QHEADER_WORDS*32-1:0] node_hdr_i,  // q16 scene header (QBOX; else unused)
     // triangle record port
     output wire                 tri_req_valid_o,
     input  wire                 tri_req_ready_i,
@@ -98,6 +104,8 @@ module rt_core_mt #(
     localparam [W-1:0] POS_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
     localparam [15:0]  BUDGET_16 = STEP_BUDGET[15:0];
     localparam integer CNT_W = META_COUNT_BITS;
+    localparam integer NREC_WORDS = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;
+    localparam integer META_W0    = NREC_WORDS - 2;            // word of meta0 (meta1 next)
 
     generate
         if (EXP_W < 3 || EXP_W > 8 || MAN_W < 2 || MAN_W > 23) begin : g_bad_fmt
@@ -115,13 +123,13 @@ module rt_core_mt #(
         if (INTERSECTOR != IS_WT) begin : g_bad_isect
             rtunit_param_error_rt_core_mt_needs_watertight_until_rt_tri_pipe u_err();
         end
-        if (QBOX != 0) begin : g_bad_qbox
-            rtunit_param_error_rt_core_mt_qbox_not_supported_yet u_err();
+        if (QBOX != 0 && (QBOX != 1 || EXP_W != 8 || MAN_W != 23)) begin : g_bad_qbox
+            rtunit_param_error_rt_core_mt_qbox_needs_fp32 u_err();
         end
         if (STEP_BUDGET < 1 || STEP_BUDGET > 65535) begin : g_bad_budget
             rtunit_param_error_rt_core_mt_step_budget_out_of_range u_err();
         end
-        if (RAY_W != RAY_BYTES * 8 || HIT_W != HIT_BYTES * 8 || NREC_W != NODE_WORDS * 32
+        if (RAY_W != RAY_BYTES * 8 || HIT_W != HIT_BYTES * 8 || NREC_W != NREC_WORDS * 32
             || TREC_W != TRI_WORDS * 32 || IDX_W != META_INDEX_BITS) begin : g_bad_w
             rtunit_param_error_rt_core_mt_widths_differ_from_protocol u_err();
         end
@@ -230,8 +238,21 @@ module rt_core_mt #(
     wire [12*W-1:0]  bounds;
     genvar gk;
     generate
-        for (gk = 0; gk < 12; gk = gk + 1) begin : g_bounds
-            assign bounds[W*gk +: W] = node_resp_data_i[32*gk +: W];
+        if (QBOX == 1) begin : g_qbox
+            // word 3c + a holds child c's axis-a pair q_hi << 16 | q_lo: bounds 6c + 2a (lo)
+            // and 6c + 2a + 1 (hi) through rt_q2f with the axis's header word, exactly
+            for (gk = 0; gk < 12; gk = gk + 1) begin : g_q2f
+                localparam integer QW = gk / 2;               // packed word 3c + a
+                localparam integer QA = (gk / 2) % 3;         // axis a
+                rt_q2f #(.EXP_W(EXP_W), .MAN_W(MAN_W), .Q_W(Q_BITS)) u_q2f (
+                    .header_i(node_hdr_i[32*QA +: 32]),
+                    .q_i(node_resp_data_i[32*QW + Q_BITS*(gk % 2) +: Q_BITS]),
+                    .y_o(bounds[W*gk +: W]));
+            end
+        end else begin : g_fbox
+            for (gk = 0; gk < 12; gk = gk + 1) begin : g_bounds
+                assign bounds[W*gk +: W] = node_resp_data_i[32*gk +: W];
+            end
         end
     endgenerate
     rt_box_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
@@ -241,7 +262,7 @@ module rt_core_mt #(
         .o_x_i(ox_q[bc]), .o_y_i(oy_q[bc]), .o_z_i(oz_q[bc]),
         .inv_x_i(ix_q[bc]), .inv_y_i(iy_q[bc]), .inv_z_i(iz_q[bc]),
         .tmin_i(tmin_q[bc]), .tbest_i(tbest_q[bc]), .bounds_i(bounds),
-        .tag_i({node_resp_data_i[32*13 +: 32], node_resp_data_i[32*12 +: 32], bc}),
+        .tag_i({node_resp_data_i[32*(META_W0+1) +: 32], node_resp_data_i[32*META_W0 +: 32], bc}),
         .out_valid_o(bx_valid), .out_ready_i(1'b1),
         .hit0_o(bx_hit0), .hit1_o(bx_hit1), .tn0_o(bx_tn0), .tn1_o(bx_tn1), .tag_o(bx_tag));
     assign node_resp_ready_o = bx_in_ready;
@@ -514,7 +535,7 @@ module rt_core_mt #(
 
     // verilator lint_off UNUSEDSIGNAL
     wire unused_ok = &{1'b0, ray_data_i, node_resp_data_i, tri_resp_data_i, pq_sp1, tr_tag,
-                       bx_tag};
+                       bx_tag, node_hdr_i};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 // verilator lint_on PINCONNECTEMPTY

@@ -19,7 +19,8 @@
 // word address is split into (record, word) exactly by a multiplication with the constant
 // ceil(2^S / REC_WORDS) (S = AW + clog2(REC_WORDS): exact for every AW-bit address, checked at
 // elaboration). Header words (q16 scene header) live in registers and are output on hdr_o
-// (stable while rays run). MEMCRC read-back: with rd_waddr_i high the banks read the record
+// (stable while rays run). Like the banks they are not cleared by rst (an ABORT resets the
+// core and its memories' read pipeline, not the scene). MEMCRC read-back: with rd_waddr_i high the banks read the record
 // of waddr_i, and rdata_o is the word at waddr_i one cycle after the address, as scene_ram's
 // resp_data_o (requests are refused meanwhile). Contents must not change while rays are in
 // flight.
@@ -98,9 +99,9 @@ module rt_rec_bram #(
     genvar gh;
     generate
         for (gh = 0; gh < HW; gh = gh + 1) begin : g_hdr
+            // scene contents, like the banks: kept through a reset (an ABORT resets the core)
             always @(posedge clk) begin
-                if (rst) hdr_q[gh] <= 32'd0;
-                else if (we_i && w_is_hdr && waddr_i == gh[AW-1:0]) hdr_q[gh] <= wdata_i;
+                if (we_i && w_is_hdr && waddr_i == gh[AW-1:0]) hdr_q[gh] <= wdata_i;
             end
             assign hdr_o[32*gh +: 32] = (HDR_WORDS > 0) ? hdr_q[gh] : 32'd0;
         end

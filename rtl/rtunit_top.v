@@ -45,7 +45,7 @@ module rtunit_top #(
     // core
     parameter integer CORE         = 0,          // 0: rt_core (one ray at a time) on scene_ram
                                                  // 1: rt_core_mt (N_CTX rays in flight) on
-                                                 //    rt_rec_bram (watertight, fp boxes)
+                                                 //    rt_rec_bram (watertight)
     parameter integer N_CTX        = 32,         // rt_core_mt ray contexts
     parameter integer ADD_STAGES   = 2,          // fp_add latency
     parameter integer MUL_STAGES   = 2,          // fp_mul latency
@@ -259,14 +259,16 @@ module rtunit_top #(
             wire               n_req_valid, n_req_ready, n_resp_valid, n_resp_ready;
             wire [IW-1:0]      n_req_index;
             wire [CW-1:0]      n_req_tag, n_resp_tag;
-            wire [NODE_WORDS*32-1:0] n_resp_data;
+            wire [NODE_REC_W*32-1:0] n_resp_data;
             wire               t_req_valid, t_req_ready, t_resp_valid, t_resp_ready;
             wire [IW-1:0]      t_req_index;
             wire [CW:0]        t_req_tag, t_resp_tag;
             wire [TRI_WORDS*32-1:0] t_resp_data;
-            wire [31:0]        n_hdr, t_hdr;          // no scene header without QBOX
+            wire [((NODE_HDR_W > 0) ? NODE_HDR_W : 1)*32-1:0] n_hdr;  // q16 scene header
+            wire [QHEADER_WORDS*32-1:0] core_hdr;
+            wire [31:0]        t_hdr;                 // triangles have no header
             wire               p_setup, p_box, p_tri;  // unit probes (rtunit bench)
-            rt_rec_bram #(.REC_WORDS(NODE_WORDS), .HDR_WORDS(0), .CAP(NODE_CAP),
+            rt_rec_bram #(.REC_WORDS(NODE_REC_W), .HDR_WORDS(NODE_HDR_W), .CAP(NODE_REC_CAP),
                           .AW(NODE_AW), .IDX_W(IW), .TAG_W(CW)) u_node_ram (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
@@ -275,6 +277,11 @@ module rtunit_top #(
                 .req_tag_i(n_req_tag), .resp_valid_o(n_resp_valid), .resp_ready_i(n_resp_ready),
                 .resp_data_o(n_resp_data), .resp_tag_o(n_resp_tag), .hdr_o(n_hdr)
             );
+            if (QBOX == 1) begin : g_hdr
+                assign core_hdr = n_hdr;
+            end else begin : g_nohdr
+                assign core_hdr = {(QHEADER_WORDS*32){1'b0}};
+            end
             rt_rec_bram #(.REC_WORDS(TRI_WORDS), .HDR_WORDS(0), .CAP(TRI_CAP),
                           .AW(TRI_AW), .IDX_W(IW), .TAG_W(CW + 1)) u_tri_ram (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
@@ -288,7 +295,7 @@ module rtunit_top #(
                 .EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX), .STACK_DEPTH(STACK_DEPTH),
                 .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES), .INTERSECTOR(INTERSECTOR),
                 .QBOX(QBOX), .STEP_BUDGET(NODE_REC_CAP < 65535 ? NODE_REC_CAP : 65535),
-                .RAY_W(RAY_BYTES * 8), .HIT_W(HIT_BYTES * 8), .NREC_W(NODE_WORDS * 32),
+                .RAY_W(RAY_BYTES * 8), .HIT_W(HIT_BYTES * 8), .NREC_W(NODE_REC_W * 32),
                 .TREC_W(TRI_WORDS * 32), .IDX_W(IW)
             ) u_core (
                 .clk(clk), .rst(core_rst),
@@ -299,6 +306,7 @@ module rtunit_top #(
                 .node_req_index_o(n_req_index), .node_req_tag_o(n_req_tag),
                 .node_resp_valid_i(n_resp_valid), .node_resp_ready_o(n_resp_ready),
                 .node_resp_data_i(n_resp_data), .node_resp_tag_i(n_resp_tag),
+                .node_hdr_i(core_hdr),
                 .tri_req_valid_o(t_req_valid), .tri_req_ready_i(t_req_ready),
                 .tri_req_index_o(t_req_index), .tri_req_tag_o(t_req_tag),
                 .tri_resp_valid_i(t_resp_valid), .tri_resp_ready_o(t_resp_ready),

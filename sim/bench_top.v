@@ -160,21 +160,30 @@ module bench_top #(
             wire               nreq_valid, nreq_ready, nresp_valid, nresp_ready;
             wire [IW-1:0]      nreq_index;
             wire [CW-1:0]      nreq_tag, nresp_tag;
-            wire [NODE_WORDS*32-1:0] nresp_data;
+            wire [((QBOX == 1) ? QNODE_WORDS : NODE_WORDS)*32-1:0] nresp_data;
             wire               treq_valid, treq_ready, tresp_valid, tresp_ready;
             wire [IW-1:0]      treq_index;
             wire [CW:0]        treq_tag, tresp_tag;
             wire [TRI_WORDS*32-1:0] tresp_data;
-            rt_rec_bram #(.REC_WORDS(NODE_WORDS), .HDR_WORDS(0),
-                          .CAP(NODE_WORDS_CAP / NODE_WORDS), .AW(NAW), .IDX_W(IW),
+            localparam integer NRW = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;   // node record
+            localparam integer NHW = (QBOX == 1) ? QHEADER_WORDS : 0;          // header words
+            localparam integer NCAP = (NODE_WORDS_CAP - NHW) / NRW;
+            wire [((NHW > 0) ? NHW : 1)*32-1:0] nhdr;
+            wire [QHEADER_WORDS*32-1:0]          core_hdr;
+            if (QBOX == 1) begin : g_hdr
+                assign core_hdr = nhdr;
+            end else begin : g_nohdr
+                assign core_hdr = {(QHEADER_WORDS*32){1'b0}};
+            end
+            rt_rec_bram #(.REC_WORDS(NRW), .HDR_WORDS(NHW), .CAP(NCAP), .AW(NAW), .IDX_W(IW),
                           .TAG_W(CW)) u_nodes (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(1'b0),
-                .we_i(nwe && nwaddr < (NODE_WORDS_CAP / NODE_WORDS) * NODE_WORDS),
+                .we_i(nwe && nwaddr < NHW + NCAP * NRW),
                 .waddr_i(nwaddr), .wdata_i(nwdata), .rdata_o(),
                 .req_valid_i(nreq_valid && !mem_stall), .req_ready_o(nreq_ready),
                 .req_index_i(nreq_index),
                 .req_tag_i(nreq_tag), .resp_valid_o(nresp_valid), .resp_ready_i(nresp_ready),
-                .resp_data_o(nresp_data), .resp_tag_o(nresp_tag), .hdr_o()
+                .resp_data_o(nresp_data), .resp_tag_o(nresp_tag), .hdr_o(nhdr)
             );
             rt_rec_bram #(.REC_WORDS(TRI_WORDS), .HDR_WORDS(0),
                           .CAP(TRI_WORDS_CAP / TRI_WORDS), .AW(TAW), .IDX_W(IW),
@@ -191,7 +200,7 @@ module bench_top #(
                          .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES),
                          .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
                          .INTERSECTOR(INTERSECTOR), .QBOX(QBOX), .STEP_BUDGET(STEP_BUDGET),
-                         .RAY_W(RAY_W), .HIT_W(HIT_W), .NREC_W(NODE_WORDS * 32),
+                         .RAY_W(RAY_W), .HIT_W(HIT_W), .NREC_W(NRW * 32),
                          .TREC_W(TRI_WORDS * 32), .IDX_W(IW)) u_core (
                 .clk(clk), .rst(core_rst),
                 .ray_valid_i(ray_valid), .ray_ready_o(ray_ready), .ray_data_i(ray_data),
@@ -200,6 +209,7 @@ module bench_top #(
                 .node_req_index_o(nreq_index), .node_req_tag_o(nreq_tag),
                 .node_resp_valid_i(nresp_valid), .node_resp_ready_o(nresp_ready),
                 .node_resp_data_i(nresp_data), .node_resp_tag_i(nresp_tag),
+                .node_hdr_i(core_hdr),
                 .tri_req_valid_o(treq_valid), .tri_req_ready_i(treq_ready && !mem_stall),
                 .tri_req_index_o(treq_index), .tri_req_tag_o(treq_tag),
                 .tri_resp_valid_i(tresp_valid), .tri_resp_ready_o(tresp_ready),

@@ -49,7 +49,7 @@ def test_bench_cli_json(tmp_path, capsys, core):
 def test_bench_mt_refuses_what_it_cannot_run(capsys):
     assert cli.main(["bench", "sphere", "--core", "mt", "--precision", "fp32-mt"]) == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "core mt runs watertight" in err[0]
+    assert len(err) == 1 and "core mt runs watertight configurations only" in err[0]
 
 
 def test_bit_exact_catches_differences():

@@ -18,8 +18,8 @@
   count, multi-port pushes, the initial free list.
 
 ``make test`` runs a reduced set (one format and the main shapes per unit); ``make
-test-core-mt`` (RTUNIT_CORE_MT=full) adds the triangle memory shape, fp16 with 3 divider rows
-and a deep 3-port queue.
+test-core-mt`` (RTUNIT_CORE_MT=full) adds the triangle memory shape, fp16 with 3 divider rows,
+a deep 3-port queue and the core on q16 boxes (QBOX = 1: rt_q2f on the scene header).
 """
 
 from __future__ import annotations
@@ -120,17 +120,18 @@ def directed_rays(m, n: int, seed: int) -> np.ndarray:
     return np.vstack([r, np.array(extra)[rng.permutation(len(extra))]])
 
 
-def test_core_mt_bit_exact_small_config(tmp_path):
+@pytest.mark.parametrize("qbox", [0, 1] if FULL else [0])
+def test_core_mt_bit_exact_small_config(tmp_path, qbox):
     f = FloatFormat(8, 23)
     m = meshmod.builtin("sphere")
-    packed = bvh.scene_words(m, f, intersector="watertight")
+    packed = bvh.scene_words(m, f, intersector="watertight", quantized=bool(qbox))
     recs = golden.rays_to_words(directed_rays(m, 400, seed=3), f)
     recs["flags"][::5] = P.RAY_ANY_HIT
-    hits, cnt = bench.run_core(packed, recs, MT_SMALL, tmp_path,
+    hits, cnt = bench.run_core(packed, recs, {**MT_SMALL, "QBOX": qbox}, tmp_path,
                                stalls={"bp": 30, "mstall": 25, "seed": 7})
     want = golden.trace(packed.node_words, packed.tri_words, recs, f,
                         stack_depth=MT_SMALL["STACK_DEPTH"], intersector="watertight",
-                        step_budget=MT_SMALL["STEP_BUDGET"])
+                        step_budget=MT_SMALL["STEP_BUDGET"], quantized=bool(qbox))
     for name, flag in P.SPEC["hit_flags"].items():
         assert np.any(want["flags"] & flag), name          # the run covers every flag
     assert np.any((recs["flags"] & P.RAY_ANY_HIT) & (want["flags"] & P.HIT_FLAG))

@@ -43,7 +43,7 @@ CORE_RTL = ["rt_core", "rt_box", "rt_tri", "rt_tri_wt", "rt_fpu", "rt_q2f", "sce
             "fp_div_pipe"]
 CORES = {"seq": 0, "mt": 1}
 """Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time;
-``mt`` = rt_core_mt, many rays in flight (watertight, fp boxes; the board's ``n_ctx``)."""
+``mt`` = rt_core_mt, many rays in flight (watertight; the board's ``n_ctx``)."""
 RAY_KINDS = ("primary", "random")
 REPORT_EXTRA = [("ulx3s-85f", "fp32-mt")]
 """Configurations ``make bench`` runs besides every board's own (the 85F's own is watertight;
@@ -293,8 +293,9 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     if core not in CORES:
         raise BenchError(f"unknown core {core!r}; choose from {', '.join(CORES)}")
     fmt = prec.fmt
-    if core == "mt" and (prec.intersector != "watertight" or prec.quantized):
-        raise BenchError(f"core mt runs watertight fp boxes only so far, not {prec.device_name}")
+    if core == "mt" and prec.intersector != "watertight":
+        raise BenchError(f"core mt runs watertight configurations only so far, not "
+                         f"{prec.device_name}")
     t0 = time.monotonic()
     mesh = resolve_scene(scene)
     ray_arr, ray_desc = make_rays(mesh, rays, size=size, n=n, seed=seed)

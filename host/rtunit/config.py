@@ -106,9 +106,10 @@ class Board:
 
     def core_for(self, precision: str | None = None) -> str:
         """The core this board runs ``precision`` on: its ``core``, except that rt_core_mt
-        runs watertight fp boxes only (other configurations stay on rt_core)."""
+        runs watertight configurations only (Moller-Trumbore stays on rt_core until the
+        pipelined rt_tri_pipe is hooked up)."""
         p = _lookup_precision(precision or self.precision)
-        if self.core == "mt" and p.intersector == "watertight" and not p.quantized:
+        if self.core == "mt" and p.intersector == "watertight":
             return "mt"
         return "seq"
 
