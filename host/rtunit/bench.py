@@ -417,6 +417,14 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
                 r = bench(scene, bd, rays, core=core, precision=prec)
                 print(summary(r), file=sys.stderr, flush=True)
                 rows.append(r)
+    BENCH_DIR.mkdir(parents=True, exist_ok=True)
+    (BENCH_DIR / "performance.json").write_text(json.dumps(rows, indent=1) + "\n")
+    return render(rows, out)
+
+
+def render(rows: list[dict], out: Path) -> str:
+    """Write docs/performance.md from :func:`bench` results (``report``'s table; also
+    ``python -m rtunit.bench render OUT`` from the last run's build/bench/performance.json)."""
     head = ["board", "arithmetic", "core", "rays", "scene", "cycles/ray",
             "nodes + tris per ray", "busy: setup / box / tri", "rays/s at clock",
             "rays/s at Fmax", "bit-exact"]
@@ -445,7 +453,9 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
         "  (one each per cycle at most), which overlap.",
         "- *rays/s at clock* = board clock / cycles per ray; *at Fmax*: the same at the Fmax "
         "nextpnr",
-        "  reached for the board (docs/boards.md).",
+        "  reached for the board's build in docs/boards.md (whichever core that build has; "
+        "regenerate",
+        "  it with `make boards-report` after a core change).",
         "- *core*: `seq` is rt_core, one ray at a time; `mt` is rt_core_mt (issue 11: "
         "N_CTX rays in",
         "  flight, pipelined box and triangle units, one record per cycle), side by side on "
@@ -460,7 +470,8 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
         dec = "" if r["tris"] == r["full_tris"] else ", decimated"
         lines.append("| " + " | ".join([
             r["board"], r["precision"], r["core"], r["rays"],
-            f"{r['tris']:,} tris{dec}", f"{r['cycles_per_ray']:.0f}",
+            f"{r['tris']:,} tris{dec}",
+            f"{r['cycles_per_ray']:.{0 if r['cycles_per_ray'] >= 100 else 1}f}",
             f"{r['nodes_per_ray']:.1f} + {r['tris_per_ray']:.1f}",
             f"{u['setup']:.0%} / {u['box']:.0%} / {u['tri']:.0%}",
             f"{r['rays_per_s']:,.0f} ({r['clock_hz'] / 1e6:g} MHz)",
@@ -471,8 +482,6 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
     text = "\n".join(lines)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     Path(out).write_text(text)
-    BENCH_DIR.mkdir(parents=True, exist_ok=True)
-    (BENCH_DIR / "performance.json").write_text(json.dumps(rows, indent=1) + "\n")
     return text
 
 
@@ -483,9 +492,15 @@ def main(argv: list[str] | None = None) -> int:
     sp.add_argument("out")
     sp.add_argument("--scene", default=str(ROOT.parent / "shared" / "scenes" / "bunny.ply"))
     sp.add_argument("--boards", nargs="+", default=None)
+    sp = sub.add_parser("render", help="rewrite docs/performance.md from the last report's "
+                                       "build/bench/performance.json")
+    sp.add_argument("out")
     a = ap.parse_args(argv)
     try:
-        rep = report(Path(a.out), a.scene, a.boards)
+        if a.cmd == "render":
+            rep = render(json.loads((BENCH_DIR / "performance.json").read_text()), Path(a.out))
+        else:
+            rep = report(Path(a.out), a.scene, a.boards)
     except (BenchError, ValueError, OSError, RuntimeError) as e:
         print(f"rtunit.bench: {str(e).splitlines()[0]}", file=sys.stderr)
         return 1
