@@ -320,7 +320,7 @@ module rt_core_mt #(
         .o_x_i(ox_q[tc]), .o_y_i(oy_q[tc]), .o_z_i(oz_q[tc]),
         .kx_i(tk[1:0]), .ky_i(tk[3:2]), .kz_i(tk[5:4]),
         .sx_i(sx_q[tc]), .sy_i(sy_q[tc]), .sz_i(t_sz), .tmin_i(tmin_q[tc]),
-        .verts_i(verts), .tag_i({tri_resp_data_i[32*12 +: 32], tri_resp_tag_i}),
+        .verts_i(verts), .tag_i({tri_resp_data_i[32*(TRI_WORDS-1) +: 32], tri_resp_tag_i}),
         .out_valid_o(tr_valid), .out_ready_i(1'b1),
         .hit_o(tr_hit), .t_o(tr_t), .u_o(tr_u), .v_o(tr_v), .tag_o(tr_tag));
     assign tri_resp_ready_o = tr_in_ready;
