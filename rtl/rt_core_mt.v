@@ -43,7 +43,7 @@
 module rt_core_mt #(
     parameter integer EXP_W       = 8,     // float exponent bits
     parameter integer MAN_W       = 23,    // float fraction bits
-    parameter integer N_CTX       = 32,    // rays in flight (power of two, 2..256)
+    parameter integer N_CTX       = 32,    // rays in flight (power of two, 4..256)
     parameter integer STACK_DEPTH = 32,    // traversal stack entries per context (power of two)
     parameter integer ADD_STAGES  = 2,     // fp_add pipeline stages
     parameter integer MUL_STAGES  = 2,     // fp_mul pipeline stages
@@ -111,8 +111,8 @@ module rt_core_mt #(
         if (EXP_W < 3 || EXP_W > 8 || MAN_W < 2 || MAN_W > 23) begin : g_bad_fmt
             rtunit_param_error_rt_core_mt_float_format u_err();
         end
-        if (N_CTX < 2 || N_CTX > 256 || (1 << CW) != N_CTX) begin : g_bad_ctx
-            rtunit_param_error_rt_core_mt_n_ctx_power_of_two_2_to_256 u_err();
+        if (N_CTX < 4 || N_CTX > 256 || (1 << CW) != N_CTX) begin : g_bad_ctx
+            rtunit_param_error_rt_core_mt_n_ctx_power_of_two_4_to_256 u_err();
         end
         if (STACK_DEPTH < 2 || (1 << SA) != STACK_DEPTH) begin : g_bad_stack
             rtunit_param_error_rt_core_mt_stack_depth_power_of_two u_err();
