@@ -78,5 +78,53 @@ module rt_queue #(
             cnt_q <= cnt_q + npush[NIN] - {{AW{1'b0}}, pop};
         end
     end
+
+`ifdef FORMAL
+    // ---------------------------------------------------------------------------------------
+    // Properties (SymbiYosys, formal/rt_queue.sby; INIT_FULL = 0). Reset in the first cycle;
+    // pushes only with in_ready_o (the documented contract). Shadow counters of pushed (f_in)
+    // and taken (f_out) words, modulo 2^(AW+2), and one tracked word: the f_n-th pushed (f_n
+    // arbitrary), whichever port it came on, must leave with its data in its turn - so the
+    // queue neither loses, duplicates nor reorders ids.
+    // ---------------------------------------------------------------------------------------
+    localparam integer FW = AW + 2;
+    reg f_past_valid = 1'b0;
+    always @(posedge clk) f_past_valid <= 1'b1;
+    always @* if (!f_past_valid) assume(rst);
+    always @* if (!in_ready_o) assume(in_valid_i == {NIN{1'b0}});
+
+    reg  [FW-1:0]    f_in, f_out;
+    (* anyconst *) reg [FW-1:0] f_n;
+    reg  [WIDTH-1:0] f_data;
+    reg              f_seen;
+    wire [FW-1:0]    f_cnt  = f_in - f_out;
+    wire [FW-1:0]    f_dist = f_n - f_out;
+    integer fj;
+    always @(posedge clk) begin
+        if (rst) begin
+            f_in <= 0; f_out <= 0; f_seen <= 1'b0;
+        end else begin
+            f_in <= f_in + {{(FW-AW-1){1'b0}}, npush[NIN]};
+            if (pop) f_out <= f_out + 1'b1;
+            for (fj = 0; fj < NIN; fj = fj + 1) begin
+                if (in_valid_i[fj] && f_in + {{(FW-AW-1){1'b0}}, npush[fj]} == f_n) begin
+                    f_data <= in_data_i[WIDTH*fj +: WIDTH];
+                    f_seen <= 1'b1;
+                end
+            end
+        end
+    end
+    always @* begin
+        if (f_past_valid && !rst && INIT_FULL == 0) begin
+            assert(f_cnt == {{(FW-AW-1){1'b0}}, cnt_q});
+            assert(cnt_q <= DEPTH);
+            assert(wr_q == f_in[AW-1:0]);
+            assert(rd_q == f_out[AW-1:0]);
+            if (!f_seen) assert(f_in <= f_n);
+            if (f_seen && f_dist < f_cnt) assert(mem_q[f_n[AW-1:0]] == f_data);
+            if (out_valid_o && f_seen && f_dist == 0 && f_cnt != 0) assert(out_data_o == f_data);
+        end
+    end
+`endif
 endmodule
 `default_nettype wire

@@ -10,7 +10,10 @@ live inline in the RTL under `ifdef FORMAL:
 * formal/frame_rx.sby: only complete frames are presented, crc_ok exactly when the CRC matches,
   an over-long LEN is never stored, buffer integrity and handshake stability; resynchronisation
   (every damaged candidate is rewound to the byte after its sync, only hunted bytes and good
-  frames are committed) and the inter-byte timeout (task t2).
+  frames are committed) and the inter-byte timeout (task t2);
+* formal/rt_queue.sby: rt_core_mt's id queues - exact count and pointers, and an arbitrary
+  tracked id pushed on any of NIN ports leaves with its data in its turn (none lost, doubled
+  or reordered).
 
 Skipped (saying why) when the tools are missing. Work directories go to build/formal/.
 """
