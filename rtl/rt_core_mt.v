@@ -464,7 +464,8 @@ module rt_core_mt #(
         // a box result
         if (g_box) begin
             lf_q[bxc]  <= lf_near ? m_near[IDX_W-1:0] : m_far[IDX_W-1:0];
-            lfn_q[bxc] <= lf_near ? m_near[META_COUNT_LSB +: CNT_W] : m_far[META_COUNT_LSB +: CNT_W];
+            lfn_q[bxc] <= lf_near ? m_near[META_COUNT_LSB +: CNT_W]
+                                  : m_far[META_COUNT_LSB +: CNT_W];
             l2_q[bxc]  <= lf_near && lf_far;
             l2f_q[bxc] <= m_far[IDX_W-1:0];
             l2n_q[bxc] <= m_far[META_COUNT_LSB +: CNT_W];

@@ -10,7 +10,7 @@
 //
 // Drive: in_valid_i[j]/in_data_i[WIDTH*j +: WIDTH] are NIN push ports (push only with
 // in_ready_o high); out_valid_o/out_ready_i/out_data_o a valid/ready stream; count_o the
-// number of entries.
+// number of entries. Formal proof: formal/rt_queue.sby (count, pointers, order, integrity).
 module rt_queue #(
     parameter integer WIDTH     = 5,   // bits per entry
     parameter integer DEPTH     = 32,  // entries, a power of two >= 2

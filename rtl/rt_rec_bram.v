@@ -20,10 +20,10 @@
 // ceil(2^S / REC_WORDS) (S = AW + clog2(REC_WORDS): exact for every AW-bit address, checked at
 // elaboration). Header words (q16 scene header) live in registers and are output on hdr_o
 // (stable while rays run). Like the banks they are not cleared by rst (an ABORT resets the
-// core and its memories' read pipeline, not the scene). MEMCRC read-back: with rd_waddr_i high the banks read the record
-// of waddr_i, and rdata_o is the word at waddr_i one cycle after the address, as scene_ram's
-// resp_data_o (requests are refused meanwhile). Contents must not change while rays are in
-// flight.
+// core and its memories' read pipeline, not the scene). MEMCRC read-back: with rd_waddr_i
+// high the banks read the record of waddr_i, and rdata_o is the word at waddr_i one cycle
+// after the address, as scene_ram's resp_data_o (requests are refused meanwhile; no request
+// may be in flight). Contents must not change while rays are in flight.
 module rt_rec_bram #(
     parameter integer REC_WORDS = 14,      // words per record (NODE_WORDS, QNODE_WORDS, TRI_WORDS)
     parameter integer HDR_WORDS = 0,       // scene header words before record 0 (QHEADER_WORDS)
