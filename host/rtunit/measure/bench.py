@@ -37,8 +37,9 @@ BENCH_DIR = _BUILD / "bench"
 BOARDS_MD = ROOT / "docs" / "boards.md"       # a checkout's; Fmax is left out without it
 ACCURACY_MD = ROOT / "docs" / "accuracy.md"
 TOP = "sim/bench_top.v"
-CORES = {"seq": 0}
-"""Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time."""
+CORES = {"seq": 0, "mt": 1}
+"""Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time;
+``mt`` = rt_core_mt, many rays in flight (watertight; the board's ``n_ctx``)."""
 RAY_KINDS = ("primary", "random")
 REPORT_EXTRA = [("ulx3s-85f", "fp32-mt")]
 """Configurations ``make bench`` runs besides every board's own (the 85F's own is watertight;
@@ -127,7 +128,10 @@ def build(params: dict, quiet: bool = False) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     cmd = [_verilator(), "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
            "-Wno-style", "--top-module", "bench_top", "-o", "Vbench", "--Mdir", str(out),
-           f"-I{header.parent}", *(f"-I{d}" for d in rtl_dirs(ROOT))]
+           f"-I{header.parent}", *(f"-I{d}" for d in rtl_dirs(ROOT)),
+           # the wheel's verilated.mk lacks the precompiled-header flag a multi-file model
+           # (rt_core_mt) needs (as tests/test_pipe_units.py)
+           "-MAKEFLAGS", "CFG_CXXFLAGS_PCH_I=-include"]
     cmd += [f"-G{k}={int(v)}" for k, v in sorted(params.items())]
     cmd += [str(s) for s in srcs]
     if not quiet:
@@ -161,7 +165,8 @@ def hits_from_hex(lines: list[str]) -> np.ndarray:
     return np.ascontiguousarray(b).view(P.HIT_DTYPE).reshape(len(lines))
 
 
-def run_core(packed, recs: np.ndarray, params: dict, workdir: Path) -> tuple[np.ndarray, dict]:
+def run_core(packed, recs: np.ndarray, params: dict, workdir: Path,
+             stalls: dict | None = None) -> tuple[np.ndarray, dict]:
     """Trace ``recs`` through the bench testbench; return (results in core order, counters).
 
     Parameters
@@ -170,6 +175,9 @@ def run_core(packed, recs: np.ndarray, params: dict, workdir: Path) -> tuple[np.
     recs : (N,) RAY_DTYPE
     params : dict
         bench_top parameters (core and arithmetic); memory sizes are added here.
+    stalls : dict, optional
+        bench_top stall plusargs for tests (``bp``, ``mstall`` percent, ``seed``); the
+        figures are taken without.
 
     Returns
     -------
@@ -189,6 +197,7 @@ def run_core(packed, recs: np.ndarray, params: dict, workdir: Path) -> tuple[np.
     out = workdir / "hits.hex"
     args = [str(binary)] + [f"+{k}={v}" for k, v in files.items()]
     args += [f"+n={len(recs)}", f"+out={out}"]
+    args += [f"+{k}={int(v)}" for k, v in (stalls or {}).items()]
     r = subprocess.run(args, capture_output=True, text=True, timeout=3600)
     if r.returncode != 0 or not out.exists():
         raise RuntimeError(f"bench testbench failed ({r.returncode}): {r.stderr.strip()[-500:]}")
@@ -242,7 +251,7 @@ def make_rays(mesh, rays: str, size: int = DEFAULT_SIZE, n: int = DEFAULT_N,
     return arr, f"{Path(rays).name} ({len(arr)} rays)"
 
 
-def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
+def bench(scene: str, board: str, rays: str = "primary", core: str | None = None,
           precision: str | None = None, size: int = DEFAULT_SIZE, n: int = DEFAULT_N,
           seed: int = 2026, workdir: Path | None = None) -> dict:
     """Run ``board``'s core saturated on ``scene`` and check every result.
@@ -254,8 +263,8 @@ def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
     board : str
         A ``config.BOARDS`` name; its arithmetic, stack depth and core options are used.
     rays : {"primary", "random"} or path to an (N, 8) .npy file
-    core : {"seq"}
-        The core (``CORES``).
+    core : {"seq", "mt"}, optional
+        The core (``CORES``; default the one the board runs the configuration on).
     precision : str, optional
         Another arithmetic configuration than the board's (e.g. ``fp32-watertight``).
 
@@ -274,11 +283,15 @@ def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
     from .boardreport import fit_scene
     from ..scenes.mesh import resolve_scene
 
-    if core not in CORES:
-        raise BenchError(f"unknown core {core!r}; choose from {', '.join(CORES)}")
     b = config.board(board)
     prec = config.precision(precision or b.precision)
+    core = core or b.core_for(prec.device_name)
+    if core not in CORES:
+        raise BenchError(f"unknown core {core!r}; choose from {', '.join(CORES)}")
     fmt = prec.fmt
+    if core == "mt" and prec.intersector != "watertight":
+        raise BenchError(f"core mt runs watertight configurations only so far, not "
+                         f"{prec.device_name}")
     t0 = time.monotonic()
     mesh = resolve_scene(scene)
     ray_arr, ray_desc = make_rays(mesh, rays, size=size, n=n, seed=seed)
@@ -291,6 +304,8 @@ def bench(scene: str, board: str, rays: str = "primary", core: str = "seq",
     params = {"CORE": CORES[core], "EXP_W": fmt.exp_w, "MAN_W": fmt.man_w,
               "STACK_DEPTH": b.stack_depth, "INTERSECTOR": prec.intersector_id,
               "TRI_RF": b.tri_rf, "QBOX": int(prec.quantized)}
+    if core == "mt":
+        params["N_CTX"] = b.n_ctx
     with tempfile.TemporaryDirectory(prefix="rtunit-bench-") as tmp:
         hits, cnt = run_core(packed, recs, params, Path(workdir or tmp))
     want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
@@ -346,7 +361,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
                     help="primary (camera rays), random, or an (N, 8) .npy file (default primary)")
     sp.add_argument("--precision", default=None,
                     help="arithmetic configuration (default the board's), e.g. fp32-watertight")
-    sp.add_argument("--core", default="seq", choices=list(CORES), help="core (default seq)")
+    sp.add_argument("--core", default=None, choices=list(CORES),
+                    help="core: seq (rt_core) or mt (rt_core_mt, many rays in flight); "
+                         "default the board's")
     sp.add_argument("--size", type=int, default=DEFAULT_SIZE,
                     help=f"primary rays: SIZE x SIZE (default {DEFAULT_SIZE})")
     sp.add_argument("--n", type=int, default=DEFAULT_N,
@@ -389,11 +406,21 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
     runs = [(bd, None) for bd in boards] + [x for x in REPORT_EXTRA if x[0] in boards]
     rows = []
     for bd, prec in runs:
+        # the sequential core everywhere, the board's own beside it where that is another
+        cores = dict.fromkeys(["seq", config.board(bd).core_for(prec)])
         for rays in ray_sets:
-            for core in CORES:
+            for core in cores:
                 r = bench(scene, bd, rays, core=core, precision=prec)
                 print(summary(r), file=sys.stderr, flush=True)
                 rows.append(r)
+    BENCH_DIR.mkdir(parents=True, exist_ok=True)
+    (BENCH_DIR / "performance.json").write_text(json.dumps(rows, indent=1) + "\n")
+    return render(rows, out)
+
+
+def render(rows: list[dict], out: Path) -> str:
+    """Write docs/performance.md from :func:`bench` results (``report``'s table; also
+    ``python -m rtunit.measure.bench render OUT`` from the last run's build/bench/performance.json)."""
     head = ["board", "arithmetic", "core", "rays", "scene", "cycles/ray",
             "nodes + tris per ray", "busy: setup / box / tri", "rays/s at clock",
             "rays/s at Fmax", "bit-exact"]
@@ -417,12 +444,19 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
         "  test, and in triangle fetch plus test (the sequential core does one at a time, so "
         "they add",
         "  up to at most 100 %; the rest is traversal control and the hand-over between rays).",
+        "  For `mt` they are the cycles its divider, box unit and triangle unit take an "
+        "operation",
+        "  (one each per cycle at most), which overlap.",
         "- *rays/s at clock* = board clock / cycles per ray; *at Fmax*: the same at the Fmax "
         "nextpnr",
-        "  reached for the board (docs/boards.md).",
-        "- *core*: `seq` is rt_core, one ray at a time. The many-rays-in-flight core (issue 11) "
-        "will be",
-        "  a further column value here, side by side on the same rays.",
+        "  reached for the board's build in docs/boards.md (whichever core that build has; "
+        "regenerate",
+        "  it with `make boards-report` after a core change).",
+        "- *core*: `seq` is rt_core, one ray at a time; `mt` is rt_core_mt (issue 11: "
+        "N_CTX rays in",
+        "  flight, pipelined box and triangle units, one record per cycle), side by side on "
+        "the same rays",
+        "  for the boards that run it.",
         "",
         "| " + " | ".join(head) + " |",
         "| " + " | ".join("---" for _ in head) + " |",
@@ -432,7 +466,8 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
         dec = "" if r["tris"] == r["full_tris"] else ", decimated"
         lines.append("| " + " | ".join([
             r["board"], r["precision"], r["core"], r["rays"],
-            f"{r['tris']:,} tris{dec}", f"{r['cycles_per_ray']:.0f}",
+            f"{r['tris']:,} tris{dec}",
+            f"{r['cycles_per_ray']:.{0 if r['cycles_per_ray'] >= 100 else 1}f}",
             f"{r['nodes_per_ray']:.1f} + {r['tris_per_ray']:.1f}",
             f"{u['setup']:.0%} / {u['box']:.0%} / {u['tri']:.0%}",
             f"{r['rays_per_s']:,.0f} ({r['clock_hz'] / 1e6:g} MHz)",
@@ -443,8 +478,6 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
     text = "\n".join(lines)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     Path(out).write_text(text)
-    BENCH_DIR.mkdir(parents=True, exist_ok=True)
-    (BENCH_DIR / "performance.json").write_text(json.dumps(rows, indent=1) + "\n")
     return text
 
 
@@ -455,9 +488,15 @@ def main(argv: list[str] | None = None) -> int:
     sp.add_argument("out")
     sp.add_argument("--scene", default=str(ROOT.parent / "shared" / "scenes" / "bunny.ply"))
     sp.add_argument("--boards", nargs="+", default=None)
+    sp = sub.add_parser("render", help="rewrite docs/performance.md from the last report's "
+                                       "build/bench/performance.json")
+    sp.add_argument("out")
     a = ap.parse_args(argv)
     try:
-        rep = report(Path(a.out), a.scene, a.boards)
+        if a.cmd == "render":
+            rep = render(json.loads((BENCH_DIR / "performance.json").read_text()), Path(a.out))
+        else:
+            rep = report(Path(a.out), a.scene, a.boards)
     except (BenchError, ValueError, OSError, RuntimeError) as e:
         print(f"rtunit.measure.bench: {str(e).splitlines()[0]}", file=sys.stderr)
         return 1

@@ -1,0 +1,130 @@
+`default_nettype none
+// rt_queue: a FIFO of ray-context ids (rt_core_mt's work queues and free list).
+//
+// DEPTH entries of WIDTH bits in flip-flops (DEPTH is small: one entry per context), first
+// word fall through: out_data_o is the head whenever out_valid_o is high. INIT_FULL = 1 fills
+// the queue with 0, 1, .., DEPTH-1 at reset (the free list: every context free). NIN input
+// ports may push in the same cycle (port 0 first, then 1, ...), together with a pop.
+// in_ready_o is high while NIN more entries fit; every id is in at most one queue in
+// rt_core_mt, so its queues of N_CTX entries never refuse one.
+//
+// Drive: in_valid_i[j]/in_data_i[WIDTH*j +: WIDTH] are NIN push ports (push only with
+// in_ready_o high); out_valid_o/out_ready_i/out_data_o a valid/ready stream; count_o the
+// number of entries. Formal proof: formal/rt_queue.sby (count, pointers, order, integrity).
+module rt_queue #(
+    parameter integer WIDTH     = 5,   // bits per entry
+    parameter integer DEPTH     = 32,  // entries, a power of two >= 2
+    parameter integer INIT_FULL = 0,   // 1: holds 0 .. DEPTH-1 after reset
+    parameter integer NIN       = 1    // push ports (1..8)
+) (
+    input  wire                   clk,
+    input  wire                   rst,
+    input  wire [NIN-1:0]         in_valid_i,
+    output wire                   in_ready_o,
+    input  wire [NIN*WIDTH-1:0]   in_data_i,
+    output wire                   out_valid_o,
+    input  wire                   out_ready_i,
+    output wire [WIDTH-1:0]       out_data_o,
+    output wire [$clog2(DEPTH):0] count_o
+);
+    localparam integer AW = $clog2(DEPTH);
+
+    generate
+        if (DEPTH < 2 || (1 << AW) != DEPTH) begin : g_bad_depth
+            rtunit_param_error_rt_queue_depth u_err();
+        end
+        if (INIT_FULL != 0 && (INIT_FULL != 1 || WIDTH < AW)) begin : g_bad_init
+            rtunit_param_error_rt_queue_init_full u_err();
+        end
+        if (NIN < 1 || NIN > 8 || NIN > DEPTH) begin : g_bad_nin
+            rtunit_param_error_rt_queue_push_ports u_err();
+        end
+    endgenerate
+
+    reg [WIDTH-1:0] mem_q [0:DEPTH-1];
+    reg [AW-1:0]    rd_q, wr_q;
+    reg [AW:0]      cnt_q;
+    wire pop = out_valid_o && out_ready_i;
+    // write position of port j: wr_q + the pushes of ports 0 .. j-1
+    wire [AW:0] npush [0:NIN];
+    assign npush[0] = {(AW+1){1'b0}};
+    genvar gj;
+    generate
+        for (gj = 0; gj < NIN; gj = gj + 1) begin : g_pos
+            assign npush[gj+1] = npush[gj] + {{AW{1'b0}}, in_valid_i[gj]};
+        end
+    endgenerate
+    localparam [AW:0] ROOM = DEPTH[AW:0] - NIN[AW:0];
+    assign out_valid_o = (cnt_q != {(AW+1){1'b0}});
+    assign in_ready_o  = (cnt_q <= ROOM);
+    assign out_data_o  = mem_q[rd_q];
+    assign count_o     = cnt_q;
+
+    integer i;
+    always @(posedge clk) begin
+        if (rst) begin
+            rd_q  <= {AW{1'b0}};
+            wr_q  <= {AW{1'b0}};
+            cnt_q <= (INIT_FULL == 1) ? DEPTH[AW:0] : {(AW+1){1'b0}};
+            if (INIT_FULL == 1) begin
+                for (i = 0; i < DEPTH; i = i + 1) mem_q[i] <= i[WIDTH-1:0];
+            end
+        end else begin
+            for (i = 0; i < NIN; i = i + 1) begin
+                if (in_valid_i[i]) mem_q[wr_q + npush[i][AW-1:0]] <= in_data_i[WIDTH*i +: WIDTH];
+            end
+            wr_q  <= wr_q + npush[NIN][AW-1:0];
+            if (pop) rd_q <= rd_q + {{(AW-1){1'b0}}, 1'b1};
+            cnt_q <= cnt_q + npush[NIN] - {{AW{1'b0}}, pop};
+        end
+    end
+
+`ifdef FORMAL
+    // ---------------------------------------------------------------------------------------
+    // Properties (SymbiYosys, formal/rt_queue.sby; INIT_FULL = 0). Reset in the first cycle;
+    // pushes only with in_ready_o (the documented contract). Shadow counters of pushed (f_in)
+    // and taken (f_out) words, modulo 2^(AW+2), and one tracked word: the f_n-th pushed (f_n
+    // arbitrary), whichever port it came on, must leave with its data in its turn - so the
+    // queue neither loses, duplicates nor reorders ids.
+    // ---------------------------------------------------------------------------------------
+    localparam integer FW = AW + 2;
+    reg f_past_valid = 1'b0;
+    always @(posedge clk) f_past_valid <= 1'b1;
+    always @* if (!f_past_valid) assume(rst);
+    always @* if (!in_ready_o) assume(in_valid_i == {NIN{1'b0}});
+
+    reg  [FW-1:0]    f_in, f_out;
+    (* anyconst *) reg [FW-1:0] f_n;
+    reg  [WIDTH-1:0] f_data;
+    reg              f_seen;
+    wire [FW-1:0]    f_cnt  = f_in - f_out;
+    wire [FW-1:0]    f_dist = f_n - f_out;
+    integer fj;
+    always @(posedge clk) begin
+        if (rst) begin
+            f_in <= 0; f_out <= 0; f_seen <= 1'b0;
+        end else begin
+            f_in <= f_in + {{(FW-AW-1){1'b0}}, npush[NIN]};
+            if (pop) f_out <= f_out + 1'b1;
+            for (fj = 0; fj < NIN; fj = fj + 1) begin
+                if (in_valid_i[fj] && f_in + {{(FW-AW-1){1'b0}}, npush[fj]} == f_n) begin
+                    f_data <= in_data_i[WIDTH*fj +: WIDTH];
+                    f_seen <= 1'b1;
+                end
+            end
+        end
+    end
+    always @* begin
+        if (f_past_valid && !rst && INIT_FULL == 0) begin
+            assert(f_cnt == {{(FW-AW-1){1'b0}}, cnt_q});
+            assert(cnt_q <= DEPTH);
+            assert(wr_q == f_in[AW-1:0]);
+            assert(rd_q == f_out[AW-1:0]);
+            if (!f_seen) assert(f_in <= f_n);
+            if (f_seen && f_dist < f_cnt) assert(mem_q[f_n[AW-1:0]] == f_data);
+            if (out_valid_o && f_seen && f_dist == 0 && f_cnt != 0) assert(out_data_o == f_data);
+        end
+    end
+`endif
+endmodule
+`default_nettype wire
