@@ -48,7 +48,10 @@ module rt_rec_cache #(
     parameter integer RESP_DEPTH = 8,    // output FIFO entries, a power of two >= 2
     parameter integer WBUF       = 16,   // upload write FIFO entries, a power of two >= 2
     parameter integer SD_AW      = 23,   // SDRAM word-address bits
-    parameter integer BASE       = 0     // SDRAM word address of record 0 (STRIDE-aligned)
+    parameter integer BASE       = 0,    // SDRAM word address of the header / record 0
+                                         // (STRIDE-aligned)
+    parameter integer PF_DEPTH   = 16,   // MEMCRC prefetch FIFO entries (power of two)
+    parameter integer PF_AHEAD   = 8     // words prefetched before mrd_ready_o
 ) (
     input  wire                       clk,
     input  wire                       rst,
@@ -58,6 +61,11 @@ module rt_rec_cache #(
     input  wire [AW-1:0]              waddr_i,
     input  wire [31:0]                wdata_i,
     output wire                       wr_overflow_o,
+    // MEMCRC read-back: words of the packed layout from maddr_i on, prefetched from SDRAM
+    input  wire                       mrd_i,       // read-back of this memory (core idle)
+    input  wire [AW-1:0]              maddr_i,     // word address; steps by one
+    output wire                       mrd_ready_o, // the word at maddr_i and PF_AHEAD more
+    output wire [31:0]                mrd_data_o,  // word at maddr_i (once mrd_ready_o rose)
     // record port
     input  wire                       req_valid_i,
     output wire                       req_ready_o,
@@ -92,6 +100,7 @@ module rt_rec_cache #(
     localparam integer PB     = (PIN > 1) ? $clog2(PIN) : 1;
     localparam integer KB     = (REC_WORDS > 1) ? $clog2(REC_WORDS) : 1;
     localparam [63:0]  BASE64 = {32'd0, BASE};
+    localparam [63:0]  RBASE64 = BASE64 + ((HDR_WORDS > 0) ? {32'd0, STRIDE} : 64'd0);  // record 0
     localparam [LB-1:0] LAST_LINE = LINES[LB-1:0] - 1'b1;
     localparam [KB-1:0] LAST_WORD = REC_WORDS[KB-1:0] - 1'b1;
     localparam [RB:0]   RESP_N = RESP_DEPTH[RB:0];
@@ -113,8 +122,12 @@ module rt_rec_cache #(
     endgenerate
 
     // ---------------------------------------------------------------- upload
+    wire pf_route, pf_issue, pf_in_ready;                    // MEMCRC prefetch (below)
     // stage: record index and word of the written address (one cycle), then the write FIFO
-    wire [AW-1:0] w_rel = waddr_i - HDR_WORDS[AW-1:0];
+    // the same stage maps the MEMCRC prefetch address (no upload meanwhile)
+    reg  [AW-1:0] pf_a_q;
+    wire [AW-1:0] w_in  = we_i ? waddr_i : pf_a_q;
+    wire [AW-1:0] w_rel = w_in - HDR_WORDS[AW-1:0];
     wire [AW-1:0] w_rec;
     wire [4:0]    w_word;
     rt_rec_div #(.D(REC_WORDS), .AW(AW)) u_wdiv (
@@ -127,14 +140,15 @@ module rt_rec_cache #(
     always @(posedge clk) begin
         if (rst) wv_q <= 1'b0;
         else     wv_q <= we_i;
-        whdr_q  <= ({{(32-AW){1'b0}}, waddr_i} < HDR_WORDS);
+        whdr_q  <= ({{(32-AW){1'b0}}, w_in} < HDR_WORDS);
         wrec_q  <= w_rec;
         wword_q <= w_word[KB-1:0];
         wdata_q <= wdata_i;
-        wraw_q  <= waddr_i;
+        wraw_q  <= w_in;
     end
     wire wrec_ok = (wrec_q >> IDX_W) == 0;                   // inside the index range
     wire wv_rec  = wv_q && !whdr_q && wrec_ok;
+    wire wv_sd   = wv_q && (whdr_q || wrec_ok);             // header words go to SDRAM too
 
     // header words
     reg [31:0] hdr_q [0:4];
@@ -152,7 +166,8 @@ module rt_rec_cache #(
     assign hdr_o[HDR_WORDS*32 +: 32] = 32'd0;
 
     // write FIFO to SDRAM
-    wire [63:0]      wsd64 = BASE64 + ({{(64-AW){1'b0}}, wrec_q} << SW) + {{(64-KB){1'b0}}, wword_q};
+    wire [63:0]      wsd64 = whdr_q ? BASE64 + {{(64-AW){1'b0}}, wraw_q} :
+                             RBASE64 + ({{(64-AW){1'b0}}, wrec_q} << SW) + {{(64-KB){1'b0}}, wword_q};
     wire [SD_AW-1:0] wsd_addr = wsd64[SD_AW-1:0];
     wire             wf_in_ready, wf_valid, wf_ready;
     wire [SD_AW+31:0] wf_data;
@@ -160,14 +175,14 @@ module rt_rec_cache #(
     wire [WFB:0]     wf_count;
     sync_fifo #(.WIDTH(SD_AW + 32), .DEPTH(WBUF)) u_wfifo (
         .clk(clk), .rst(rst),
-        .in_valid_i(wv_rec), .in_ready_o(wf_in_ready), .in_data_i({wsd_addr, wdata_q}),
+        .in_valid_i(wv_sd), .in_ready_o(wf_in_ready), .in_data_i({wsd_addr, wdata_q}),
         .out_valid_o(wf_valid), .out_ready_i(wf_ready), .out_data_o(wf_data),
         .count_o(wf_count)
     );
     reg wovf_q;
     always @(posedge clk) begin
         if (rst)                       wovf_q <= 1'b0;
-        else if (wv_rec && !wf_in_ready) wovf_q <= 1'b1;
+        else if (wv_sd && !wf_in_ready) wovf_q <= 1'b1;
     end
     assign wr_overflow_o = wovf_q;
 
@@ -201,7 +216,7 @@ module rt_rec_cache #(
     // room for one more miss besides the request in stage 1 (which may be one)
     wire m_room  = ({1'b0, m_used} + {{(MB+1){1'b0}}, s1_v_q}) < MISS_N;
     wire o_room  = owed_q < RESP_N;
-    assign req_ready_o = !sweep_q && m_room && o_room && !flush_i;
+    assign req_ready_o = !sweep_q && m_room && o_room && !flush_i && !pf_route;
     wire accept  = req_valid_i && req_ready_o;
 
     wire [LB-1:0] req_line = req_index_i[LB-1:0];
@@ -272,15 +287,16 @@ module rt_rec_cache #(
     reg [KB-1:0] iw_q;
     wire         rd_pend   = m_issue_q != m_alloc_q;
     wire [IDX_W-1:0] i_idx = mq_idx[m_issue_q[MB-1:0]];
-    wire [SD_AW-1:0] rd_addr = BASE[SD_AW-1:0] +
-                               {{(SD_AW-IDX_W-SW){1'b0}}, i_idx, {SW{1'b0}}} +
-                               {{(SD_AW-KB){1'b0}}, iw_q};
-    assign sd_req_valid_o = wf_valid || rd_pend;
+    wire [63:0]      rd64 = RBASE64 + ({{(64-IDX_W){1'b0}}, i_idx} << SW) +
+                            {{(64-KB){1'b0}}, iw_q};
+    wire [SD_AW-1:0] rd_addr = rd64[SD_AW-1:0];
+    assign sd_req_valid_o = wf_valid || rd_pend || pf_issue;
     assign sd_req_write_o = wf_valid;
-    assign sd_req_addr_o  = wf_valid ? wf_data[32 +: SD_AW] : rd_addr;
+    assign sd_req_addr_o  = wf_valid ? wf_data[32 +: SD_AW] : rd_pend ? rd_addr : wsd_addr;
     assign sd_req_wdata_o = wf_data[31:0];
     assign wf_ready       = sd_req_ready_i;
     wire   rd_fire        = !wf_valid && rd_pend && sd_req_ready_i;
+    wire   pf_fire        = !wf_valid && !rd_pend && pf_issue && sd_req_ready_i;
     wire   rd_last        = iw_q == LAST_WORD;
 
     // fill: words of the line at m_done_q, in order
@@ -291,8 +307,8 @@ module rt_rec_cache #(
     wire            f_keep = !mq_stale[m_done_q[MB-1:0]];   // write the line into the cache
     wire [IDX_W-1:0] f_idx = mq_idx[m_done_q[MB-1:0]];
     wire [TAG_W-1:0] f_tag = mq_tag[m_done_q[MB-1:0]];
-    assign sd_rsp_ready_o = !line_v_q;
-    wire   f_word = sd_rsp_valid_i && !line_v_q;
+    assign sd_rsp_ready_o = pf_route ? pf_in_ready : !line_v_q;
+    wire   f_word = sd_rsp_valid_i && !line_v_q && !pf_route;
     wire   f_push = line_v_q && !s1_hit;                     // output FIFO: hits first
     wire   f_resp = f_push && !f_drop;
 
@@ -340,6 +356,52 @@ module rt_rec_cache #(
         end
     end
 
+
+    // ---------------------------------------------------------------- MEMCRC prefetch
+    // Starts once no line fill is outstanding; reads run ahead of maddr_i into a FIFO whose
+    // head is the word at maddr_i; a step of maddr_i pops it. Responses to prefetch reads are
+    // routed here (pf_route) until the last one is back after mrd_i falls.
+    localparam integer PFB = $clog2(PF_DEPTH);
+    localparam [PFB:0] PF_N = PF_DEPTH[PFB:0];
+    localparam [PFB:0] PF_GO = PF_AHEAD[PFB:0];
+    reg           pf_on_q;                                   // prefetch running
+    reg [PFB:0]   pf_out_q;                                  // reads issued, not yet back
+    reg [AW-1:0]  pf_prev_q;
+    wire          pf_valid;
+    wire [PFB:0]  pf_count;
+    assign        pf_route = pf_on_q || pf_out_q != 0;
+    wire          pf_pop   = pf_on_q && mrd_i && maddr_i != pf_prev_q;
+    // stage holds pf_a_q's address (no upload), and the FIFO has room for every read
+    assign        pf_issue = pf_on_q && mrd_i && !wv_q && wraw_q == pf_a_q &&
+                             ({1'b0, pf_out_q} + {1'b0, pf_count}) < {1'b0, PF_N};
+    wire          pf_push  = pf_route && sd_rsp_valid_i && pf_in_ready;
+    always @(posedge clk) begin
+        if (rst) begin
+            pf_on_q  <= 1'b0;
+            pf_out_q <= {(PFB+1){1'b0}};
+        end else begin
+            if (!mrd_i)
+                pf_on_q <= 1'b0;
+            else if (!pf_on_q && m_used == 0 && !s1_v_q && pf_out_q == 0)
+                pf_on_q <= 1'b1;
+            pf_out_q <= pf_out_q + {{PFB{1'b0}}, pf_fire} - {{PFB{1'b0}}, pf_push};
+        end
+        if (!pf_on_q) begin
+            pf_a_q    <= maddr_i;
+            pf_prev_q <= maddr_i;
+        end else begin
+            if (pf_fire) pf_a_q <= pf_a_q + 1'b1;
+            pf_prev_q <= maddr_i;
+        end
+    end
+    sync_fifo #(.WIDTH(32), .DEPTH(PF_DEPTH)) u_pf (
+        .clk(clk), .rst(rst || !pf_on_q),
+        .in_valid_i(pf_push && pf_on_q), .in_ready_o(pf_in_ready), .in_data_i(sd_rsp_data_i),
+        .out_valid_o(pf_valid), .out_ready_i(pf_pop), .out_data_o(mrd_data_o),
+        .count_o(pf_count)
+    );
+    assign mrd_ready_o = pf_on_q && pf_count >= PF_GO;
+
     // ---------------------------------------------------------------- output
     wire             o_push = s1_hit || f_resp;
     wire [REC_W-1:0] o_data = s1_hit ? (s1_pin ? s1_pin_data : s1_line_q) : fill_q;
@@ -359,11 +421,11 @@ module rt_rec_cache #(
         else                owed_q <= owed_q + {{RB{1'b0}}, accept} - {{RB{1'b0}}, o_take};
     end
 
-    assign busy_o = wv_q || wf_valid || (m_used != 0) || sweep_q;
+    assign busy_o = wv_q || wf_valid || (m_used != 0) || sweep_q || pf_route;
 
     // o_in_ready is never low on a push: owed_q reserves a slot for every accepted request
     // verilator lint_off UNUSEDSIGNAL
-    wire unused_ok = &{1'b0, o_in_ready, o_count, wf_count, wraw_q, w_word};
+    wire unused_ok = &{1'b0, o_in_ready, o_count, wf_count, w_word, pf_valid, wsd64, rd64};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 `default_nettype wire

@@ -9,7 +9,8 @@ over a scene larger than cache + pinned region (misses and evictions), a hot set
 (hits under misses: responses out of order), pinned records only (all hits, in order), one
 line hammered by conflicting records, a re-upload of other contents (stale lines must go), and
 an ABORT-style flush with misses outstanding (their responses are dropped, later ones are
-right). Parameters cover node records (14 words), q16 nodes with a 3-word header and
+right), and MEMCRC read-backs (words by packed address, header included, prefetched from
+SDRAM ahead of the one-word-per-5-cycles reader). Parameters cover node records (14 words), q16 nodes with a 3-word header and
 triangles (13 words).
 """
 
@@ -25,7 +26,7 @@ import vsim
 SOURCES = ["tests/tb/tb_rec_cache.v", "rtl/rt_rec_cache.v", "rtl/rt_rec_div.v",
            "rtl/sdram_ctrl.v", "rtl/sync_fifo.v", "sim/sdram_model.v"]
 TAG_W = 8
-K_WRITE, K_REQ, K_BARRIER, K_FLUSH = 0, 1, 2, 3
+K_WRITE, K_REQ, K_BARRIER, K_FLUSH, K_MEMCRC = 0, 1, 2, 3, 4
 
 
 def build(rec_words=14, hdr=0, lines=32, pin=8, misses=4) -> Path:
@@ -43,6 +44,7 @@ class Stream:
         self.mem: dict[int, int] = {}
         self.expect: list[int] = []                          # record value per request ordinal
         self.flush_at: list[int] = []                        # request ordinals before a flush
+        self.readback: list[int] = []                        # MEMCRC words expected
 
     def upload(self, rng, nrec: int, *, gaps=True):
         words = rng.integers(0, 1 << 32, self.hdr + nrec * self.rw, dtype=np.uint64)
@@ -64,6 +66,11 @@ class Stream:
             self.items.append((g, K_REQ, int(i), 0))
             self.expect.append(self.record(int(i)))
 
+    def memcrc(self, addr: int, count: int):
+        self.items.append((0, K_MEMCRC, addr, count))
+        self.items.append((0, K_BARRIER, 0, 0))
+        self.readback += [self.mem[a] for a in range(addr, addr + count)]
+
     def barrier(self):
         self.items.append((0, K_BARRIER, 0, 0))
 
@@ -82,7 +89,7 @@ def run(binary, tmp_path, st: Stream, *, bp=30, seed=1, tag="run") -> dict:
              timeout=300)
     lines = out.read_text().splitlines()
     assert "timeout" not in lines, "testbench timed out: the cache stopped answering"
-    fig, accepted, resp, events = {}, 0, [], []
+    fig, accepted, resp, events, mrd = {}, 0, [], [], []
     for ln in lines:
         f = ln.split()
         if f[0] == "A":
@@ -91,11 +98,13 @@ def run(binary, tmp_path, st: Stream, *, bp=30, seed=1, tag="run") -> dict:
         elif f[0] == "R":
             resp.append((int(f[1]), int(f[2], 16)))
             events.append(("R", len(resp) - 1))
+        elif f[0] == "M":
+            mrd.append(int(f[1], 16))
         elif f[0] == "F":
             events.append(("F", accepted))
         else:
             fig[f[0]] = int(f[1])
-    return {"accepted": accepted, "resp": resp, "events": events, **fig}
+    return {"accepted": accepted, "resp": resp, "events": events, "mrd": mrd, **fig}
 
 
 def check(binary, tmp_path, st: Stream, **kw) -> dict:
@@ -123,6 +132,7 @@ def check(binary, tmp_path, st: Stream, **kw) -> dict:
     if not st.flush_at:
         assert len(answered) == len(st.expect) and not outstanding
     assert res["hits"] + res["misses"] == len(st.expect)
+    assert res["mrd"] == st.readback, "MEMCRC read-back words wrong"
     hdr = sum(st.mem[k] << (32 * k) for k in range(st.hdr))
     assert res["hdr"] == hdr, "header words (hdr_o) wrong"
     res["order"] = order
@@ -143,6 +153,8 @@ def test_random_and_hot(node_bin, tmp_path):
     hot = rng.integers(0, nrec, 24)
     st.requests(rng, rng.choice(hot, 800))
     st.requests(rng, np.arange(nrec))         # sequential
+    st.barrier()
+    st.memcrc(14 * 37 + 5, 300)               # read-back after rays, across records
     res = check(node_bin, tmp_path, st, bp=30, seed=3)
     assert res["misses"] > 300 and res["hits"] > 300
     # hits overtake misses: some responses leave out of request order
@@ -168,6 +180,7 @@ def test_conflicts_and_reupload(node_bin, tmp_path):
     st.requests(rng, np.repeat(rng.integers(0, 200, 50), 3))
     st.barrier()
     st.upload(rng, 200)                       # other contents: no stale line may answer
+    st.memcrc(0, 100)
     st.requests(rng, rng.integers(0, 200, 400))
     res = check(node_bin, tmp_path, st, bp=50, seed=7)
     assert res["misses"] > 100
@@ -193,6 +206,7 @@ def test_other_layouts(tmp_path, rec_words, hdr):
     rng = np.random.default_rng(rec_words)
     st = Stream(rec_words, hdr)
     st.upload(rng, 150)
+    st.memcrc(0, 3 * rec_words + 2)           # the header words included
     st.requests(rng, rng.integers(0, 150, 500))
     res = check(binary, tmp_path, st, bp=30)
     assert res["misses"] > 100

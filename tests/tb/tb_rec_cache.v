@@ -6,7 +6,8 @@
 // idle cycles before the item is offered. kind 0: upload write (word address, data), one per
 // cycle at most; kind 1: record request (index; tag = request ordinal mod 2^TAG_W); kind 2:
 // barrier (wait until every response is taken and the cache is not busy); kind 3: a flush_i
-// pulse (ABORT). Responses are taken with resp_ready low on a random bp percent of cycles.
+// pulse (ABORT); kind 4: MEMCRC read-back of `data` words from `addr` on, as cmd_exec reads
+// (mrd_i high, wait for mrd_ready_o, then one word per 5 cycles, logged "M word"). Responses are taken with resp_ready low on a random bp percent of cycles.
 // Output: "A n" per request accepted (n = ordinal), "R tag data" per response (data in hex,
 // REC_WORDS*32 bits), "F" at a flush, then "hits H", "misses M", "errors E" (SDRAM model
 // violations), "overflow O", "span C" (cycles from the first request to the last response),
@@ -46,6 +47,10 @@ module tb_rec_cache;
     wire [TAG_W-1:0] resp_tag;
     wire [HDR_WORDS*32+31:0] hdr;
     wire wovf, hit, miss, busy;
+    reg mrd = 1'b0;
+    reg [AW-1:0] maddr = 0;
+    wire mrd_ready;
+    wire [31:0] mrd_data;
 
     wire sd_req_valid, sd_req_ready, sd_req_write, sd_rsp_valid, sd_rsp_ready;
     wire [SD_AW-1:0] sd_req_addr;
@@ -57,6 +62,7 @@ module tb_rec_cache;
                    .RESP_DEPTH(RESP_DEPTH), .SD_AW(SD_AW), .BASE(0)) dut (
         .clk(clk), .rst(rst), .flush_i(flush),
         .we_i(we), .waddr_i(waddr), .wdata_i(wdata), .wr_overflow_o(wovf),
+        .mrd_i(mrd), .maddr_i(maddr), .mrd_ready_o(mrd_ready), .mrd_data_o(mrd_data),
         .req_valid_i(req_valid), .req_ready_o(req_ready), .req_index_i(req_index),
         .req_tag_i(req_tag), .resp_valid_o(resp_valid), .resp_ready_i(resp_ready),
         .resp_data_o(resp_data), .resp_tag_o(resp_tag), .hdr_o(hdr),
@@ -93,6 +99,7 @@ module tb_rec_cache;
     reg [1023:0] in_path, out_path;
     integer n, seed, bp, fd, idx, gap, nreq, nacc, nresp, cycle, first, last, tail, nhit, nmiss;
     reg [3:0] kind;
+    integer m_left, m_phase;
 
     initial begin
         if (!$value$plusargs("in=%s", in_path)) $fatal(1, "+in= missing");
@@ -103,7 +110,7 @@ module tb_rec_cache;
         $readmemh(in_path, stim, 0, n - 1);
         fd = $fopen(out_path, "w");
         idx = 0; nreq = 0; nacc = 0; nresp = 0; cycle = 0; first = -1; last = 0; tail = 0;
-        nhit = 0; nmiss = 0;
+        nhit = 0; nmiss = 0; m_left = 0; m_phase = 0;
         gap = (n > 0) ? stim[0][71:64] : 0;
         repeat (4) @(posedge clk);
         rst <= 1'b0;
@@ -130,7 +137,18 @@ module tb_rec_cache;
                 gap = (idx < n) ? stim[idx][71:64] : 0;
                 req_valid <= 1'b0;
             end
-            if ((!req_valid || req_ready) && init_done && idx < n) begin
+            if (m_left > 0) begin                 // MEMCRC read-back in progress
+                if (mrd_ready || m_phase > 0) begin
+                    m_phase = m_phase + 1;
+                    if (m_phase == 2) $fwrite(fd, "M %08x\n", mrd_data);
+                    if (m_phase == 5) begin
+                        m_phase = 0;
+                        m_left = m_left - 1;
+                        maddr <= maddr + 1'b1;
+                        if (m_left == 0) mrd <= 1'b0;
+                    end
+                end
+            end else if ((!req_valid || req_ready) && init_done && idx < n && !mrd) begin
                 kind = stim[idx][63:60];
                 if (gap > 0) begin
                     gap = gap - 1;
@@ -146,6 +164,11 @@ module tb_rec_cache;
                         we    <= 1'b1;
                         waddr <= stim[idx][32 +: AW];
                         wdata <= stim[idx][31:0];
+                    end else if (kind == 4'd4) begin
+                        mrd <= 1'b1;
+                        maddr <= stim[idx][32 +: AW];
+                        m_left = stim[idx][31:0];
+                        m_phase = 0;
                     end else if (kind == 4'd3) begin
                         flush <= 1'b1;
                         $fwrite(fd, "F\n");
