@@ -127,6 +127,7 @@ module rt_rec_cache #(
     // the same stage maps the MEMCRC prefetch address (no upload meanwhile)
     reg  [AW-1:0] pf_a_q;
     wire [AW-1:0] w_in  = we_i ? waddr_i : pf_a_q;
+    wire          w_in_hdr;                                  // w_in is a header word
     wire [AW-1:0] w_rel = w_in - HDR_WORDS[AW-1:0];
     wire [AW-1:0] w_rec;
     wire [4:0]    w_word;
@@ -140,27 +141,30 @@ module rt_rec_cache #(
     always @(posedge clk) begin
         if (rst) wv_q <= 1'b0;
         else     wv_q <= we_i;
-        whdr_q  <= ({{(32-AW){1'b0}}, w_in} < HDR_WORDS);
         wrec_q  <= w_rec;
         wword_q <= w_word[KB-1:0];
         wdata_q <= wdata_i;
         wraw_q  <= w_in;
     end
+    always @(posedge clk) whdr_q <= w_in_hdr;
     wire wrec_ok = (wrec_q >> IDX_W) == 0;                   // inside the index range
     wire wv_rec  = wv_q && !whdr_q && wrec_ok;
     wire wv_sd   = wv_q && (whdr_q || wrec_ok);             // header words go to SDRAM too
 
     // header words
-    reg [31:0] hdr_q [0:4];
-    integer h;
-    always @(posedge clk) begin
-        for (h = 0; h < HDR_WORDS; h = h + 1)
-            if (wv_q && whdr_q && {{(32-AW){1'b0}}, wraw_q} == h) hdr_q[h] <= wdata_q;
-    end
     genvar gh;
     generate
         for (gh = 0; gh < HDR_WORDS; gh = gh + 1) begin : g_hdr
-            assign hdr_o[32*gh +: 32] = hdr_q[gh];
+            reg [31:0] hdr_q;
+            always @(posedge clk) begin
+                if (wv_q && whdr_q && {{(32-AW){1'b0}}, wraw_q} == gh) hdr_q <= wdata_q;
+            end
+            assign hdr_o[32*gh +: 32] = hdr_q;
+        end
+        if (HDR_WORDS > 0) begin : g_is_hdr
+            assign w_in_hdr = {{(32-AW){1'b0}}, w_in} < HDR_WORDS;
+        end else begin : g_no_hdr
+            assign w_in_hdr = 1'b0;
         end
     endgenerate
     assign hdr_o[HDR_WORDS*32 +: 32] = 32'd0;
@@ -232,11 +236,12 @@ module rt_rec_cache #(
     end
 
     // pinned records: one 32-bit bank per word of the record
-    wire             s1_pin = ({{(64-IDX_W){1'b0}}, s1_idx_q} < PIN64);
+    wire             s1_pin;
     wire [REC_W-1:0] s1_pin_data;
     genvar gk;
     generate
         if (PIN > 0) begin : g_pin
+            assign s1_pin = {{(64-IDX_W){1'b0}}, s1_idx_q} < PIN64;
             for (gk = 0; gk < REC_WORDS; gk = gk + 1) begin : g_bank
                 reg [31:0] bank [0:PIN-1];
                 reg [31:0] rd_q;
@@ -250,6 +255,7 @@ module rt_rec_cache #(
                 assign s1_pin_data[32*gk +: 32] = rd_q;
             end
         end else begin : g_nopin
+            assign s1_pin      = 1'b0;
             assign s1_pin_data = {REC_W{1'b0}};
         end
     endgenerate

@@ -39,6 +39,18 @@ module rtunit_top #(
     parameter integer MEM_STYLE    = 0,          // 0: inferred RAM (scene_ram; EBR/DP16KD)
                                                  // 1: an iCE40 UP SPRAM pair per memory
                                                  //    (scene_ram_spram, <= 16384 words each)
+                                                 // 2: SDRAM behind record caches
+                                                 //    (rt_scene_sdram; ULX3S), rt_core through
+                                                 //    rt_rec_words; the sdram_* ports
+    // MEM_STYLE 2: cache sizes (records) and SDRAM set-up
+    parameter integer SD_NODE_LINES = 512,       // node cache lines
+    parameter integer SD_TRI_LINES  = 512,       // triangle cache lines
+    parameter integer SD_NODE_PIN   = 256,       // pinned node records (top of the tree)
+    parameter integer SD_TRI_PIN    = 0,         // pinned triangle records
+    parameter integer SD_MISSES     = 4,         // outstanding line fills per cache
+    parameter integer SD_COL_W      = 9,         // SDRAM columns: 9 (32 MB), 10 (64 MB)
+    parameter integer SD_RD_DELAY   = 0,         // read input stages (clock phase)
+    parameter integer SD_T_INIT_NS  = 200_000,   // SDRAM power-up wait
     // core pipelining
     parameter integer ADD_STAGES   = 2,          // fp_add latency
     parameter integer MUL_STAGES   = 2,          // fp_mul latency
@@ -53,7 +65,19 @@ module rtunit_top #(
     output wire       uart_tx_o,
     // status
     output wire       idle_o,       // nothing to do until the next received character
-    output wire [3:0] led_o         // {heartbeat, rx overflow, link active, core busy}
+    output wire [3:0] led_o,        // {heartbeat, rx overflow, link active, core busy}
+    // SDRAM pins (MEM_STYLE 2; constant otherwise)
+    output wire        sdram_cke_o,
+    output wire        sdram_csn_o,
+    output wire        sdram_rasn_o,
+    output wire        sdram_casn_o,
+    output wire        sdram_wen_o,
+    output wire [1:0]  sdram_ba_o,
+    output wire [12:0] sdram_a_o,
+    output wire [1:0]  sdram_dqm_o,
+    output wire [15:0] sdram_dq_o,
+    output wire        sdram_dq_oe_o,
+    input  wire [15:0] sdram_dq_i
 );
     `include "rt_protocol.vh"
 
@@ -72,7 +96,7 @@ module rtunit_top #(
         if (NODE_CAP < 1 || TRI_CAP < 1) begin : g_bad_cap
             rtunit_param_error_rtunit_top_capacity u_err();
         end
-        if (MEM_STYLE != 0 && MEM_STYLE != 1) begin : g_bad_mem_style
+        if (MEM_STYLE < 0 || MEM_STYLE > 2) begin : g_bad_mem_style
             rtunit_param_error_rtunit_top_mem_style u_err();
         end
         if (RAY_FIFO != 0 && RAY_FIFO != 1) begin : g_bad_ray_fifo
@@ -103,6 +127,10 @@ module rtunit_top #(
     // the core meanwhile (it starts once the core is idle)
     wire         fe_mrd;
     wire [31:0]  node_resp_data, tri_resp_data;
+    wire [31:0]  node_crc_data, tri_crc_data;     // MEMCRC read data (the read port's data
+                                                  // but in MEM_STYLE 2)
+    wire         mem_rd_ok;                       // MEMCRC may read (SDRAM: prefetched)
+    wire         mem_busy;                        // scene memory work pending (MEM_STYLE 2)
     wire [HQ_CW-1:0] hq_count;
     wire [15:0]  hits_avail = {{(16-HQ_CW){1'b0}}, hq_count};
     // STATS busy_cycles counts the cycles the core works on a ray: a finished result waiting
@@ -123,8 +151,8 @@ module rtunit_top #(
         .hit_valid_i(fe_hit_valid), .hit_ready_o(fe_hit_ready), .hit_data_i(fe_hit_data),
         .hits_avail_i(hits_avail),
         .mem_we_o(mem_we), .mem_sel_o(mem_sel), .mem_addr_o(mem_addr), .mem_wdata_o(mem_wdata),
-        .abort_o(fe_abort), .mrd_o(fe_mrd), .core_idle_i(!core_busy),
-        .node_rdata_i(node_resp_data), .tri_rdata_i(tri_resp_data),
+        .abort_o(fe_abort), .mrd_o(fe_mrd), .core_idle_i(!core_busy && mem_rd_ok),
+        .node_rdata_i(node_crc_data), .tri_rdata_i(tri_crc_data),
         .core_busy_i(core_working), .node_visit_i(node_visit), .tri_test_i(tri_test),
         .idle_o(fe_idle), .rx_overflow_o(rx_overflow)
     );
@@ -237,7 +265,93 @@ module rtunit_top #(
     // ------------------------------------------------------------------ scene memories
     // The front end range-checks addresses against NODE_CAP/TRI_CAP before writing.
     generate
-        if (MEM_STYLE == 1) begin : g_spram
+        if (MEM_STYLE != 2) begin : g_sdram_off
+            assign node_crc_data = node_resp_data;
+            assign tri_crc_data  = tri_resp_data;
+            assign mem_rd_ok     = 1'b1;
+            assign mem_busy      = 1'b0;
+            assign {sdram_cke_o, sdram_csn_o, sdram_rasn_o, sdram_casn_o, sdram_wen_o} = 5'b01111;
+            assign sdram_ba_o    = 2'd0;
+            assign sdram_a_o     = 13'd0;
+            assign sdram_dqm_o   = 2'b11;
+            assign sdram_dq_o    = 16'd0;
+            assign sdram_dq_oe_o = 1'b0;
+            // verilator lint_off UNUSEDSIGNAL
+            wire unused_dq = &{1'b0, sdram_dq_i};
+            // verilator lint_on UNUSEDSIGNAL
+        end
+        if (MEM_STYLE == 2) begin : g_sdram
+            // rt_core's word ports onto the caches' record ports
+            localparam integer NIW = (NODE_REC_CAP > 1) ? $clog2(NODE_REC_CAP) : 1;
+            localparam integer TIW = (TRI_CAP > 1) ? $clog2(TRI_CAP) : 1;
+            wire               nr_valid, nr_ready, nr_rvalid, nr_rready;
+            wire [NIW-1:0]     nr_index;
+            wire               nr_tag, nr_rtag;
+            wire [NODE_REC_W*32-1:0] nr_data;
+            wire [NODE_HDR_W*32+31:0] nr_hdr;
+            wire               tr_valid, tr_ready, tr_rvalid, tr_rready;
+            wire [TIW-1:0]     tr_index;
+            wire               tr_tag, tr_rtag;
+            wire [TRI_WORDS*32-1:0] tr_data;
+            wire [1:0]         sd_hit, sd_miss;
+            wire               sd_ovf, sd_mrdy;
+            wire [31:0]        sd_rdata;
+            rt_rec_words #(.REC_WORDS(NODE_REC_W), .HDR_WORDS(NODE_HDR_W), .AW(NODE_AW),
+                           .IDX_W(NIW), .TAG_W(1)) u_node_words (
+                .clk(clk), .rst(core_rst), .inval_i(mem_we),
+                .word_req_valid_i(node_req_valid), .word_req_ready_o(node_req_ready),
+                .word_req_addr_i(node_req_addr),
+                .word_resp_valid_o(node_resp_valid), .word_resp_data_o(node_resp_data),
+                .hdr_i(nr_hdr),
+                .req_valid_o(nr_valid), .req_ready_i(nr_ready), .req_index_o(nr_index),
+                .req_tag_o(nr_tag), .resp_valid_i(nr_rvalid), .resp_ready_o(nr_rready),
+                .resp_data_i(nr_data), .resp_tag_i(nr_rtag)
+            );
+            rt_rec_words #(.REC_WORDS(TRI_WORDS), .HDR_WORDS(0), .AW(TRI_AW),
+                           .IDX_W(TIW), .TAG_W(1)) u_tri_words (
+                .clk(clk), .rst(core_rst), .inval_i(mem_we),
+                .word_req_valid_i(tri_req_valid), .word_req_ready_o(tri_req_ready),
+                .word_req_addr_i(tri_req_addr),
+                .word_resp_valid_o(tri_resp_valid), .word_resp_data_o(tri_resp_data),
+                .hdr_i(32'd0),
+                .req_valid_o(tr_valid), .req_ready_i(tr_ready), .req_index_o(tr_index),
+                .req_tag_o(tr_tag), .resp_valid_i(tr_rvalid), .resp_ready_o(tr_rready),
+                .resp_data_i(tr_data), .resp_tag_i(tr_rtag)
+            );
+            rt_scene_sdram #(
+                .CLOCK_HZ(CLOCK_HZ), .NODE_REC_W(NODE_REC_W), .NODE_HDR_W(NODE_HDR_W),
+                .NODE_CAP(NODE_REC_CAP), .TRI_REC_W(TRI_WORDS), .TRI_CAP(TRI_CAP),
+                .NODE_AW(NODE_AW), .TRI_AW(TRI_AW), .NODE_IDX_W(NIW), .TRI_IDX_W(TIW),
+                .TAG_W(1), .NODE_LINES(SD_NODE_LINES), .TRI_LINES(SD_TRI_LINES),
+                .NODE_PIN(SD_NODE_PIN), .TRI_PIN(SD_TRI_PIN), .MISSES(SD_MISSES),
+                .COL_W(SD_COL_W), .RD_DELAY(SD_RD_DELAY), .T_INIT_NS(SD_T_INIT_NS)
+            ) u_scene (
+                .clk(clk), .rst(rst), .flush_i(fe_abort),
+                .we_i(mem_we), .sel_i(mem_sel), .waddr_i(mem_addr), .wdata_i(mem_wdata),
+                .mrd_i(fe_mrd), .mrd_ready_o(sd_mrdy), .rdata_o(sd_rdata),
+                .wr_overflow_o(sd_ovf),
+                .node_req_valid_i(nr_valid), .node_req_ready_o(nr_ready),
+                .node_req_index_i(nr_index), .node_req_tag_i(nr_tag),
+                .node_resp_valid_o(nr_rvalid), .node_resp_ready_i(nr_rready),
+                .node_resp_data_o(nr_data), .node_resp_tag_o(nr_rtag), .hdr_o(nr_hdr),
+                .tri_req_valid_i(tr_valid), .tri_req_ready_o(tr_ready),
+                .tri_req_index_i(tr_index), .tri_req_tag_i(tr_tag),
+                .tri_resp_valid_o(tr_rvalid), .tri_resp_ready_i(tr_rready),
+                .tri_resp_data_o(tr_data), .tri_resp_tag_o(tr_rtag),
+                .hit_o(sd_hit), .miss_o(sd_miss), .busy_o(mem_busy),
+                .sdram_cke_o(sdram_cke_o), .sdram_csn_o(sdram_csn_o),
+                .sdram_rasn_o(sdram_rasn_o), .sdram_casn_o(sdram_casn_o),
+                .sdram_wen_o(sdram_wen_o), .sdram_ba_o(sdram_ba_o), .sdram_a_o(sdram_a_o),
+                .sdram_dqm_o(sdram_dqm_o), .sdram_dq_o(sdram_dq_o),
+                .sdram_dq_oe_o(sdram_dq_oe_o), .sdram_dq_i(sdram_dq_i)
+            );
+            assign node_crc_data = sd_rdata;
+            assign tri_crc_data  = sd_rdata;
+            assign mem_rd_ok     = !fe_mrd || sd_mrdy;
+            // verilator lint_off UNUSEDSIGNAL
+            wire unused_sd = &{1'b0, sd_hit, sd_miss, sd_ovf};
+            // verilator lint_on UNUSEDSIGNAL
+        end else if (MEM_STYLE == 1) begin : g_spram
             scene_ram_spram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
@@ -273,7 +387,7 @@ module rtunit_top #(
     wire unused_addr_bits = &{1'b0, mem_addr[31:NODE_AW], mem_addr[31:TRI_AW]};
     // verilator lint_on UNUSEDSIGNAL
     assign idle_o = fe_idle && rq_empty && (hq_count == {HQ_CW{1'b0}})
-                    && !core_busy;
+                    && !core_busy && !mem_busy;
 
     reg [23:0] beat_q;
     always @(posedge clk) begin

@@ -87,6 +87,17 @@ class Board:
     stack_depth: int = 32
     memcrc: int = 1        # 0: no MEMCRC command (saves ~130 LCs; the host skips the check)
     doc: str = ""
+    # scene memory: 0 block RAM (iCE40 SPRAM: ``icebreaker``); 2 the ULX3S's SDRAM behind
+    # record caches (rtl/rt_scene_sdram.v, docs/sdram.md) with these sizes in records
+    mem_style: int = 0
+    cache_lines: tuple[int, int] = (512, 512)    # node, triangle cache lines
+    cache_pin: tuple[int, int] = (256, 0)        # pinned node, triangle records
+
+    @property
+    def sim_top(self) -> str:
+        """The Verilated top that models this board: rtunit_top, or with the SDRAM model
+        under it (sim/rtunit_sdram_sim.v) for an SDRAM board."""
+        return "rtunit_sdram_sim" if self.mem_style == 2 else "rtunit_top"
 
     def node_records(self, precision: str | None = None) -> int:
         """Node records the node memory holds in ``precision``'s layout (INFO's node_capacity):
@@ -127,6 +138,9 @@ class Board:
             "NAME": p.device_name,
             # rtunit_top's MEMCRC defaults to 1; only a board without it passes the parameter
             **({"MEMCRC": self.memcrc} if self.memcrc != 1 else {}),
+            **({"MEM_STYLE": 2, "SD_NODE_LINES": self.cache_lines[0],
+                "SD_TRI_LINES": self.cache_lines[1], "SD_NODE_PIN": self.cache_pin[0],
+                "SD_TRI_PIN": self.cache_pin[1]} if self.mem_style == 2 else {}),
         }
 
 
@@ -143,6 +157,14 @@ def _ecp5_caps(ebr: int, reserved: int = 8) -> dict:
 
 NODE_WORDS, TRI_WORDS = _protocol.NODE_WORDS, _protocol.TRI_WORDS   # words per record
 
+SDRAM_WORDS = 32 * 2**20 // 4
+"""32-bit words of the ULX3S's 32 MB SDRAM."""
+
+_SDRAM_CAPS = {"node_cap": SDRAM_WORDS // 4 // 16 - 1, "tri_cap": SDRAM_WORDS * 3 // 4 // 16}
+"""Records in SDRAM at a 16-word stride (rtl/rt_rec_cache.v pads 14- and 13-word records to a
+power of two): a quarter of the words for nodes (one stride less, for a q16 header), three
+quarters for triangles: 131,071 nodes and 393,216 triangles."""
+
 BOARDS: dict[str, Board] = {
     "sim": Board("sim", clock_hz=12_000_000, baud=3_000_000, node_cap=131072, tri_cap=131072,
                  doc="default simulated board: iCEBreaker clocking, 128 Ki node and triangle "
@@ -155,15 +177,19 @@ BOARDS: dict[str, Board] = {
                         precision="fp16", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
                         memcrc=0, doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
     # ECP5 on the ULX3S: 25 MHz oscillator -> PLL 30 MHz = 10 clocks per bit at 3 Mbaud
-    # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md)
-    "ulx3s-12f": Board("ulx3s-12f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(32),
-                       doc="ULX3S with LFE5U-12F: 32 EBR"),
-    "ulx3s-25f": Board("ulx3s-25f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(56),
-                       doc="ULX3S with LFE5U-25F: 56 EBR"),
-    "ulx3s-45f": Board("ulx3s-45f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(108),
-                       doc="ULX3S with LFE5U-45F: 108 EBR"),
-    "ulx3s-85f": Board("ulx3s-85f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(208),
-                       doc="ULX3S with LFE5U-85F: 208 EBR"),
+    # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md); the scene
+    # in the 32 MB SDRAM behind caches (``-ebr``: all in block RAM, when the scene fits)
+    **{f"ulx3s-{d}": Board(f"ulx3s-{d}", clock_hz=30_000_000, baud=3_000_000, **_SDRAM_CAPS,
+                           mem_style=2, cache_lines=lines, cache_pin=pin,
+                           doc=f"ULX3S with LFE5U-{d.upper()}: scene in SDRAM, caches of "
+                               f"{lines[0]} node / {lines[1]} triangle records, "
+                               f"{pin[0]} nodes pinned")
+       for d, lines, pin in [("12f", (256, 256), (0, 0)), ("25f", (512, 512), (256, 0)),
+                             ("45f", (1024, 1024), (512, 0)), ("85f", (1024, 1024), (512, 0))]},
+    **{f"ulx3s-{d}-ebr": Board(f"ulx3s-{d}-ebr", clock_hz=30_000_000, baud=3_000_000,
+                               **_ecp5_caps(ebr), doc=f"ULX3S with LFE5U-{d.upper()}: scene in "
+                                                      f"{ebr} EBR")
+       for d, ebr in [("12f", 32), ("25f", 56), ("45f", 108), ("85f", 208)]},
 }
 
 

@@ -1,0 +1,205 @@
+`default_nettype none
+// rt_scene_sdram: the two scene memories (node and triangle records) in the ULX3S's SDRAM,
+// each behind its own rt_rec_cache, sharing one sdram_ctrl.
+//
+// Core side: two record ports (docs/architecture.md "Scene memory"; see rt_rec_cache for the
+// handshake): node records of NODE_REC_W words (hdr_o: the NODE_HDR_W scene-header words of
+// a q16 node memory), triangle records of TRI_REC_W words. Upload side: cmd_exec's word
+// writes (we_i, sel_i 0 node / 1 triangle memory, waddr_i in the packed layout, wdata_i), and
+// the MEMCRC read-back (mrd_i, sel_i, waddr_i): rdata_o is the word at waddr_i once
+// mrd_ready_o is high (the front end's wait for the core is held off until then), then each
+// step of waddr_i by one. flush_i (ABORT) drops the responses the core no longer waits for.
+//
+// SDRAM layout (32-bit word addresses, records at a power-of-two stride so that a record is
+// one run of row hits): node memory at 0 (header words, if any, in the first stride), then
+// the triangle memory at TRI_BASE. The arbiter alternates between the two caches when both
+// ask and routes each read response to the cache that asked (responses come back in order).
+// hit_o / miss_o: {triangle, node} pulses per record request; busy_o: writes or fills pending
+// or the SDRAM still initialising (the simulator must keep clocking).
+module rt_scene_sdram #(
+    parameter integer CLOCK_HZ    = 30_000_000,
+    parameter integer NODE_REC_W  = 14,      // words per node record
+    parameter integer NODE_HDR_W  = 0,       // node memory header words
+    parameter integer NODE_CAP    = 131071,  // node records
+    parameter integer TRI_REC_W   = 13,
+    parameter integer TRI_CAP     = 393216,
+    parameter integer NODE_AW     = 21,      // upload word-address bits, node memory
+    parameter integer TRI_AW      = 23,
+    parameter integer NODE_IDX_W  = 17,      // record index bits
+    parameter integer TRI_IDX_W   = 19,
+    parameter integer TAG_W       = 1,
+    parameter integer NODE_LINES  = 512,     // cache lines
+    parameter integer TRI_LINES   = 512,
+    parameter integer NODE_PIN    = 256,     // pinned records (top of the tree)
+    parameter integer TRI_PIN     = 0,
+    parameter integer MISSES      = 4,       // outstanding line fills per cache
+    parameter integer COL_W       = 9,       // SDRAM columns: 9 (32 MB), 10 (64 MB)
+    parameter integer CAS         = 2,
+    parameter integer RD_DELAY    = 0,       // read input stages (board clock phase)
+    parameter integer T_INIT_NS   = 200_000, // SDRAM power-up wait
+    parameter integer SD_AW       = 13 + 2 + COL_W - 1
+) (
+    input  wire                        clk,
+    input  wire                        rst,          // power-up reset
+    input  wire                        flush_i,      // ABORT
+    // upload and MEMCRC read-back
+    input  wire                        we_i,
+    input  wire                        sel_i,
+    input  wire [31:0]                 waddr_i,
+    input  wire [31:0]                 wdata_i,
+    input  wire                        mrd_i,
+    output wire                        mrd_ready_o,
+    output wire [31:0]                 rdata_o,
+    output wire                        wr_overflow_o,
+    // node record port
+    input  wire                        node_req_valid_i,
+    output wire                        node_req_ready_o,
+    input  wire [NODE_IDX_W-1:0]       node_req_index_i,
+    input  wire [TAG_W-1:0]            node_req_tag_i,
+    output wire                        node_resp_valid_o,
+    input  wire                        node_resp_ready_i,
+    output wire [NODE_REC_W*32-1:0]    node_resp_data_o,
+    output wire [TAG_W-1:0]            node_resp_tag_o,
+    output wire [NODE_HDR_W*32+31:0]   hdr_o,
+    // triangle record port
+    input  wire                        tri_req_valid_i,
+    output wire                        tri_req_ready_o,
+    input  wire [TRI_IDX_W-1:0]        tri_req_index_i,
+    input  wire [TAG_W-1:0]            tri_req_tag_i,
+    output wire                        tri_resp_valid_o,
+    input  wire                        tri_resp_ready_i,
+    output wire [TRI_REC_W*32-1:0]     tri_resp_data_o,
+    output wire [TAG_W-1:0]            tri_resp_tag_o,
+    // status
+    output wire [1:0]                  hit_o,
+    output wire [1:0]                  miss_o,
+    output wire                        busy_o,
+    // SDRAM pins
+    output wire                        sdram_cke_o,
+    output wire                        sdram_csn_o,
+    output wire                        sdram_rasn_o,
+    output wire                        sdram_casn_o,
+    output wire                        sdram_wen_o,
+    output wire [1:0]                  sdram_ba_o,
+    output wire [12:0]                 sdram_a_o,
+    output wire [1:0]                  sdram_dqm_o,
+    output wire [15:0]                 sdram_dq_o,
+    output wire                        sdram_dq_oe_o,
+    input  wire [15:0]                 sdram_dq_i
+);
+    localparam integer NSTRIDE  = 1 << $clog2(NODE_REC_W);
+    localparam integer TSTRIDE  = 1 << $clog2(TRI_REC_W);
+    localparam integer NODE_SPAN = (NODE_CAP + ((NODE_HDR_W > 0) ? 1 : 0)) * NSTRIDE;
+    localparam integer TRI_BASE = ((NODE_SPAN + TSTRIDE - 1) / TSTRIDE) * TSTRIDE;
+    localparam [63:0]  SD_END   = {32'd0, TRI_BASE} + {32'd0, TRI_CAP} * TSTRIDE;
+
+    generate
+        if (SD_END > (64'd1 << SD_AW) || (1 << NODE_IDX_W) < NODE_CAP ||
+            (1 << TRI_IDX_W) < TRI_CAP) begin : g_bad_cap
+            rtunit_param_error_rt_scene_sdram_capacity_exceeds_sdram u_err ();
+        end
+    endgenerate
+
+    // ---------------------------------------------------------------- caches
+    wire [SD_AW-1:0] n_addr, t_addr;
+    wire [31:0]      n_wdata, t_wdata, n_mrd, t_mrd;
+    wire             n_valid, n_ready, n_write, n_rvalid, n_rready;
+    wire             t_valid, t_ready, t_write, t_rvalid, t_rready;
+    wire             n_mrdy, t_mrdy, n_ovf, t_ovf, n_busy, t_busy;
+    wire [31:0]      sd_rdata;
+
+    rt_rec_cache #(
+        .REC_WORDS(NODE_REC_W), .HDR_WORDS(NODE_HDR_W), .AW(NODE_AW), .IDX_W(NODE_IDX_W),
+        .TAG_W(TAG_W), .LINES(NODE_LINES), .PIN(NODE_PIN), .MISSES(MISSES),
+        .SD_AW(SD_AW), .BASE(0)
+    ) u_node (
+        .clk(clk), .rst(rst), .flush_i(flush_i),
+        .we_i(we_i && !sel_i), .waddr_i(waddr_i[NODE_AW-1:0]), .wdata_i(wdata_i),
+        .wr_overflow_o(n_ovf),
+        .mrd_i(mrd_i && !sel_i), .maddr_i(waddr_i[NODE_AW-1:0]), .mrd_ready_o(n_mrdy),
+        .mrd_data_o(n_mrd),
+        .req_valid_i(node_req_valid_i), .req_ready_o(node_req_ready_o),
+        .req_index_i(node_req_index_i), .req_tag_i(node_req_tag_i),
+        .resp_valid_o(node_resp_valid_o), .resp_ready_i(node_resp_ready_i),
+        .resp_data_o(node_resp_data_o), .resp_tag_o(node_resp_tag_o), .hdr_o(hdr_o),
+        .sd_req_valid_o(n_valid), .sd_req_ready_i(n_ready), .sd_req_addr_o(n_addr),
+        .sd_req_write_o(n_write), .sd_req_wdata_o(n_wdata),
+        .sd_rsp_valid_i(n_rvalid), .sd_rsp_ready_o(n_rready), .sd_rsp_data_i(sd_rdata),
+        .hit_o(hit_o[0]), .miss_o(miss_o[0]), .busy_o(n_busy)
+    );
+
+    wire [31:0]      t_hdr_unused;
+    rt_rec_cache #(
+        .REC_WORDS(TRI_REC_W), .HDR_WORDS(0), .AW(TRI_AW), .IDX_W(TRI_IDX_W),
+        .TAG_W(TAG_W), .LINES(TRI_LINES), .PIN(TRI_PIN), .MISSES(MISSES),
+        .SD_AW(SD_AW), .BASE(TRI_BASE)
+    ) u_tri (
+        .clk(clk), .rst(rst), .flush_i(flush_i),
+        .we_i(we_i && sel_i), .waddr_i(waddr_i[TRI_AW-1:0]), .wdata_i(wdata_i),
+        .wr_overflow_o(t_ovf),
+        .mrd_i(mrd_i && sel_i), .maddr_i(waddr_i[TRI_AW-1:0]), .mrd_ready_o(t_mrdy),
+        .mrd_data_o(t_mrd),
+        .req_valid_i(tri_req_valid_i), .req_ready_o(tri_req_ready_o),
+        .req_index_i(tri_req_index_i), .req_tag_i(tri_req_tag_i),
+        .resp_valid_o(tri_resp_valid_o), .resp_ready_i(tri_resp_ready_i),
+        .resp_data_o(tri_resp_data_o), .resp_tag_o(tri_resp_tag_o),
+        .hdr_o(t_hdr_unused),
+        .sd_req_valid_o(t_valid), .sd_req_ready_i(t_ready), .sd_req_addr_o(t_addr),
+        .sd_req_write_o(t_write), .sd_req_wdata_o(t_wdata),
+        .sd_rsp_valid_i(t_rvalid), .sd_rsp_ready_o(t_rready), .sd_rsp_data_i(sd_rdata),
+        .hit_o(hit_o[1]), .miss_o(miss_o[1]), .busy_o(t_busy)
+    );
+    assign mrd_ready_o   = sel_i ? t_mrdy : n_mrdy;
+    assign rdata_o       = sel_i ? t_mrd : n_mrd;
+    assign wr_overflow_o = n_ovf || t_ovf;
+
+    // ---------------------------------------------------------------- arbiter
+    // owner of each read in flight (0 node, 1 triangle), in request order
+    wire        own_in_ready, own_valid, own_head;
+    wire [4:0]  own_count;
+    reg         last_q;                                      // last grant went to the triangles
+    wire        sd_ready, sd_rvalid;
+    wire        pick_t  = t_valid && (!n_valid || !last_q);
+    wire        g_valid = pick_t ? t_valid : n_valid;
+    wire        g_write = pick_t ? t_write : n_write;
+    wire        g_ok    = g_write || own_in_ready;           // a read needs an owner slot
+    wire        sd_fire = g_valid && g_ok && sd_ready;
+    assign n_ready = sd_ready && g_ok && !pick_t;
+    assign t_ready = sd_ready && g_ok && pick_t;
+    always @(posedge clk) begin
+        if (rst)          last_q <= 1'b0;
+        else if (sd_fire) last_q <= pick_t;
+    end
+    sync_fifo #(.WIDTH(1), .DEPTH(16)) u_owner (
+        .clk(clk), .rst(rst),
+        .in_valid_i(sd_fire && !g_write), .in_ready_o(own_in_ready), .in_data_i(pick_t),
+        .out_valid_o(own_valid), .out_ready_i(sd_rvalid && (own_head ? t_rready : n_rready)),
+        .out_data_o(own_head), .count_o(own_count)
+    );
+    assign n_rvalid = sd_rvalid && own_valid && !own_head;
+    assign t_rvalid = sd_rvalid && own_valid && own_head;
+
+    wire init_done;
+    sdram_ctrl #(
+        .CLOCK_HZ(CLOCK_HZ), .CAS(CAS), .ROW_W(13), .COL_W(COL_W), .BANK_W(2),
+        .RD_DELAY(RD_DELAY), .T_INIT_NS(T_INIT_NS)
+    ) u_ctrl (
+        .clk(clk), .rst(rst), .init_done_o(init_done),
+        .req_valid_i(g_valid && g_ok), .req_ready_o(sd_ready),
+        .req_addr_i(pick_t ? t_addr : n_addr), .req_write_i(g_write),
+        .req_wdata_i(pick_t ? t_wdata : n_wdata), .req_mask_i(4'hF),
+        .rsp_valid_o(sd_rvalid), .rsp_ready_i(own_head ? t_rready : n_rready),
+        .rsp_rdata_o(sd_rdata),
+        .sdram_cke_o(sdram_cke_o), .sdram_csn_o(sdram_csn_o), .sdram_rasn_o(sdram_rasn_o),
+        .sdram_casn_o(sdram_casn_o), .sdram_wen_o(sdram_wen_o), .sdram_ba_o(sdram_ba_o),
+        .sdram_a_o(sdram_a_o), .sdram_dqm_o(sdram_dqm_o), .sdram_dq_o(sdram_dq_o),
+        .sdram_dq_oe_o(sdram_dq_oe_o), .sdram_dq_i(sdram_dq_i)
+    );
+
+    assign busy_o = n_busy || t_busy || !init_done;
+
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_ok = &{1'b0, own_count, t_hdr_unused, waddr_i};
+    // verilator lint_on UNUSEDSIGNAL
+endmodule
+`default_nettype wire
