@@ -8,6 +8,16 @@
 // /dev/ttyUSB0 on Linux). LEDs 0..3 show {core busy, link active, rx overflow, heartbeat},
 // LED 7 shows PLL lock.
 //
+// MEM_STYLE 2 puts the scene in the 32 MB SDRAM (rtunit_top -> rt_scene_sdram -> sdram_ctrl;
+// pins: constraints/ulx3s.lpf). The SDRAM clock is a second PLL output (CLKOS) at the core
+// clock, SDRAM_PHASE degrees behind it (180 by default): the controller's command and write
+// registers change on the core clock's rising edge and the SDRAM samples them half a period
+// later (setup and hold T/2 minus the output delays, ~15 ns each at 30 MHz); read data the
+// SDRAM launches tAC (6 ns at CL2) after its edge is sampled at the next core edge, as the
+// controller expects with RD_DELAY 0 (data CAS + 1 clocks after the READ leaves). DQ is a
+// tristate buffer on the controller's sdram_dq_o / _oe_o / _i. Other styles leave the SDRAM
+// pins idle (clock running, CKE low).
+//
 // All rtunit_top parameters pass straight through; the build (make bitstream
 // BOARD=ulx3s-85f etc.) sets them from rtunit.config.BOARDS.
 module ulx3s_top #(
@@ -30,13 +40,32 @@ module ulx3s_top #(
     parameter integer RAY_FIFO     = 1,          // rtunit_top RAY_FIFO (ray queue in EBR)
     parameter integer TRI_RF       = 0,          // rtunit_top TRI_RF (flip-flops)
     parameter integer HIT_QUEUE    = 32,
-    parameter integer STACK_DEPTH  = 32
+    parameter integer STACK_DEPTH  = 32,
+    // scene memory (rtunit_top MEM_STYLE, SD_*)
+    parameter integer MEM_STYLE    = 0,
+    parameter integer SD_NODE_LINES = 512,
+    parameter integer SD_TRI_LINES  = 512,
+    parameter integer SD_NODE_PIN   = 256,
+    parameter integer SD_TRI_PIN    = 0,
+    parameter integer SDRAM_PHASE   = 180        // SDRAM clock lag, degrees (multiple of
+                                                 // 360 / PLL_OUT_DIV)
 ) (
     input  wire       clk_25mhz,   // 25 MHz oscillator, G2
     input  wire       ftdi_txd,    // UART from the host (FT231X TXD), M1
     output wire       ftdi_rxd,    // UART to the host (FT231X RXD), L4
     input  wire [1:1] btn,         // FIRE1, active high, R1
-    output wire [7:0] led          // B2 C2 C1 D2 D1 E2 E1 H3
+    output wire [7:0] led,         // B2 C2 C1 D2 D1 E2 E1 H3
+    // SDRAM
+    output wire        sdram_clk,
+    output wire        sdram_cke,
+    output wire        sdram_csn,
+    output wire        sdram_rasn,
+    output wire        sdram_casn,
+    output wire        sdram_wen,
+    output wire [1:0]  sdram_ba,
+    output wire [12:0] sdram_a,
+    output wire [1:0]  sdram_dqm,
+    inout  wire [15:0] sdram_d
 );
     localparam integer OSC_HZ = 25000000;
 
@@ -53,10 +82,15 @@ module ulx3s_top #(
             CLKS_PER_BIT * BAUD < CLOCK_HZ - CLOCK_HZ / 50) begin : g_bad_baud
             rtunit_param_error_ulx3s_baud_error_over_2_percent u_err();
         end
+        if (SDRAM_PHASE < 0 || SDRAM_PHASE >= 360 || (SDRAM_PHASE * PLL_OUT_DIV) % 360 != 0)
+        begin : g_bad_phase
+            rtunit_param_error_ulx3s_sdram_phase_not_a_pll_step u_err();
+        end
     endgenerate
+    localparam integer SD_CPHASE = PLL_OUT_DIV - 1 + SDRAM_PHASE * PLL_OUT_DIV / 360;
 
     // ------------------------------------------------------------------ clock
-    wire clk, pll_locked;
+    wire clk, pll_locked, clk_sdram;
     (* FREQUENCY_PIN_CLKI = "25", ICP_CURRENT = "12", LPF_RESISTOR = "8", MFG_ENABLE_FILTEROPAMP = "1", MFG_GMCREF_SEL = "2" *)
     EHXPLLL #(
         .PLLRST_ENA("DISABLED"), .INTFB_WAKE("DISABLED"), .STDBY_ENABLE("DISABLED"),
@@ -64,9 +98,11 @@ module ulx3s_top #(
         .OUTDIVIDER_MUXC("DIVC"), .OUTDIVIDER_MUXD("DIVD"),
         .CLKI_DIV(PLL_IN_DIV), .CLKFB_DIV(PLL_FB_DIV),
         .CLKOP_ENABLE("ENABLED"), .CLKOP_DIV(PLL_OUT_DIV), .CLKOP_CPHASE(PLL_OUT_DIV - 1),
-        .CLKOP_FPHASE(0), .FEEDBK_PATH("CLKOP")
+        .CLKOP_FPHASE(0), .FEEDBK_PATH("CLKOP"),
+        .CLKOS_ENABLE("ENABLED"), .CLKOS_DIV(PLL_OUT_DIV), .CLKOS_CPHASE(SD_CPHASE),
+        .CLKOS_FPHASE(0)
     ) u_pll (
-        .CLKI(clk_25mhz), .CLKFB(clk), .CLKOP(clk), .LOCK(pll_locked),
+        .CLKI(clk_25mhz), .CLKFB(clk), .CLKOP(clk), .CLKOS(clk_sdram), .LOCK(pll_locked),
         .RST(1'b0), .STDBY(1'b0), .PHASESEL0(1'b0), .PHASESEL1(1'b0), .PHASEDIR(1'b1),
         .PHASESTEP(1'b1), .PHASELOADREG(1'b1), .PLLWAKESYNC(1'b0), .ENCLKOP(1'b0)
     );
@@ -79,6 +115,8 @@ module ulx3s_top #(
 
     // ------------------------------------------------------------------ the device
     wire [3:0] status;
+    wire [15:0] sd_dq_o;
+    wire        sd_dq_oe;
     // verilator lint_off UNUSEDSIGNAL
     wire       idle;
     // verilator lint_on UNUSEDSIGNAL
@@ -87,12 +125,20 @@ module ulx3s_top #(
         .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .NAME(NAME),
         .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .RAY_FIFO(RAY_FIFO),
         .TRI_RF(TRI_RF), .QBOX(QBOX), .HIT_QUEUE(HIT_QUEUE),
-        .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(0)
+        .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(MEM_STYLE),
+        .SD_NODE_LINES(SD_NODE_LINES), .SD_TRI_LINES(SD_TRI_LINES),
+        .SD_NODE_PIN(SD_NODE_PIN), .SD_TRI_PIN(SD_TRI_PIN)
     ) u_rtunit (
         .clk(clk), .rst(rst),
         .uart_rx_i(ftdi_txd), .uart_tx_o(ftdi_rxd),
-        .idle_o(idle), .led_o(status)
+        .idle_o(idle), .led_o(status),
+        .sdram_cke_o(sdram_cke), .sdram_csn_o(sdram_csn), .sdram_rasn_o(sdram_rasn),
+        .sdram_casn_o(sdram_casn), .sdram_wen_o(sdram_wen), .sdram_ba_o(sdram_ba),
+        .sdram_a_o(sdram_a), .sdram_dqm_o(sdram_dqm), .sdram_dq_o(sd_dq_o),
+        .sdram_dq_oe_o(sd_dq_oe), .sdram_dq_i(sdram_d)
     );
+    assign sdram_d   = sd_dq_oe ? sd_dq_o : 16'bz;
+    assign sdram_clk = clk_sdram;
 
     assign led = {pll_locked, 3'b000, status};
 endmodule

@@ -84,7 +84,7 @@ module cmd_exec #(
     output reg  [31:0]                    mem_addr_o,
     output wire [31:0]                    mem_wdata_o,    // valid with mem_we_o
     // statistics: the STATS record as laid out on the wire (byte i = bits 8i+7..8i)
-    input  wire [191:0]                   stats_i,
+    input  wire [STATS_BYTES*8-1:0]       stats_i,
     output reg                            stats_clear_o,
     // ABORT: soft reset of the ray path, a one-cycle pulse while tx_idle_i is high
     input  wire                           tx_idle_i,      // frame_tx is between frames
@@ -113,7 +113,7 @@ module cmd_exec #(
         if (MAX_PAYLOAD != PROTO_MAX_PAYLOAD) begin : g_bad_max
             rtunit_param_error_cmd_exec_max_payload u_err ();
         end
-        if (RAY_BYTES * 8 != 296 || HIT_BYTES * 8 != 200 || STATS_BYTES * 8 != 192) begin : g_bad_rec
+        if (RAY_BYTES * 8 != 296 || HIT_BYTES * 8 != 200 || STATS_BYTES > 63) begin : g_bad_rec
             rtunit_param_error_cmd_exec_record_sizes u_err ();
         end
         if (EXP_W < 1 || EXP_W > 255 || MAN_W < 1 || MAN_W > 255) begin : g_bad_fmt
@@ -245,7 +245,7 @@ module cmd_exec #(
     reg [5:0]   rbyte;        // byte within the current ray record
     reg [295:0] ray_sr;       // ray word assembly (record byte i -> bits 8i+7..8i, written
                               // in place so that bits nobody reads synthesize away)
-    reg [191:0] snap;         // STATS snapshot
+    reg [STATS_BYTES*8-1:0] snap;   // STATS snapshot
     reg         rsp_pend;     // a response follows the acknowledge
     reg [7:0]   rsp_cmd;
     reg [1:0]   rsp_kind;
@@ -318,7 +318,7 @@ module cmd_exec #(
             default: begin
                 case (rsp_kind)
                     K_INFO:  rsp_data_o = info_rec[8*pidx +: 8];
-                    K_STATS: rsp_data_o = snap[8*pidx[4:0] +: 8];
+                    K_STATS: rsp_data_o = snap[8*pidx +: 8];
                     K_CRC:   rsp_data_o = (pidx[1:0] == 2'd0) ? rsp_status :
                                           (pidx[1:0] == 2'd1) ? mcrc[7:0] : mcrc[15:8];
                     default: rsp_data_o = rsp_status;

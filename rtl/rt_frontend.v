@@ -76,6 +76,8 @@ module rt_frontend #(
     input  wire         core_busy_i,   // level: the core has a ray in flight
     input  wire         node_visit_i,  // pulse: one node record fetched
     input  wire         tri_test_i,    // pulse: one ray/triangle test
+    input  wire [3:0]   cache_i,       // pulses {tri miss, tri hit, node miss, node hit}
+                                       // of a cached scene memory (STATS; 0 without one)
     // status
     output wire         idle_o,
     output reg          rx_overflow_o  // sticky: a received byte found the RX FIFO full
@@ -174,7 +176,22 @@ module rt_frontend #(
     wire         stats_clear;
     wire         ray_fire = ray_valid_o && ray_ready_i;
     wire         hit_fire = hit_valid_i && hit_ready_o;
-    wire [191:0] stats_vec;
+    wire [STATS_BYTES*8-1:0] stats_vec;
+    reg  [31:0]  c_cache [0:3];        // node hits, node misses, tri hits, tri misses
+    genvar gc;
+    generate
+        for (gc = 0; gc < 4; gc = gc + 1) begin : g_cache_ctr
+            always @(posedge clk) begin
+                if (rst)              c_cache[gc] <= 32'd0;
+                else if (stats_clear) c_cache[gc] <= {31'd0, cache_i[gc]};
+                else                  c_cache[gc] <= c_cache[gc] + {31'd0, cache_i[gc]};
+            end
+        end
+    endgenerate
+    assign stats_vec[8*STATS_OFF_NODE_HITS   +: 32] = c_cache[0];
+    assign stats_vec[8*STATS_OFF_NODE_MISSES +: 32] = c_cache[1];
+    assign stats_vec[8*STATS_OFF_TRI_HITS    +: 32] = c_cache[2];
+    assign stats_vec[8*STATS_OFF_TRI_MISSES  +: 32] = c_cache[3];
 
     assign stats_vec[8*STATS_OFF_CYCLES      +: 32] = c_cycles;
     assign stats_vec[8*STATS_OFF_BUSY_CYCLES +: 32] = c_busy;

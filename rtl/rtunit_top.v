@@ -131,6 +131,7 @@ module rtunit_top #(
                                                   // but in MEM_STYLE 2)
     wire         mem_rd_ok;                       // MEMCRC may read (SDRAM: prefetched)
     wire         mem_busy;                        // scene memory work pending (MEM_STYLE 2)
+    wire [3:0]   mem_cache;                       // cache {tri miss, hit, node miss, hit}
     wire [HQ_CW-1:0] hq_count;
     wire [15:0]  hits_avail = {{(16-HQ_CW){1'b0}}, hq_count};
     // STATS busy_cycles counts the cycles the core works on a ray: a finished result waiting
@@ -154,6 +155,7 @@ module rtunit_top #(
         .abort_o(fe_abort), .mrd_o(fe_mrd), .core_idle_i(!core_busy && mem_rd_ok),
         .node_rdata_i(node_crc_data), .tri_rdata_i(tri_crc_data),
         .core_busy_i(core_working), .node_visit_i(node_visit), .tri_test_i(tri_test),
+        .cache_i(mem_cache),
         .idle_o(fe_idle), .rx_overflow_o(rx_overflow)
     );
 
@@ -270,6 +272,7 @@ module rtunit_top #(
             assign tri_crc_data  = tri_resp_data;
             assign mem_rd_ok     = 1'b1;
             assign mem_busy      = 1'b0;
+            assign mem_cache     = 4'd0;
             assign {sdram_cke_o, sdram_csn_o, sdram_rasn_o, sdram_casn_o, sdram_wen_o} = 5'b01111;
             assign sdram_ba_o    = 2'd0;
             assign sdram_a_o     = 13'd0;
@@ -348,8 +351,9 @@ module rtunit_top #(
             assign node_crc_data = sd_rdata;
             assign tri_crc_data  = sd_rdata;
             assign mem_rd_ok     = !fe_mrd || sd_mrdy;
+            assign mem_cache     = {sd_miss[1], sd_hit[1], sd_miss[0], sd_hit[0]};
             // verilator lint_off UNUSEDSIGNAL
-            wire unused_sd = &{1'b0, sd_hit, sd_miss, sd_ovf};
+            wire unused_sd = &{1'b0, sd_ovf};
             // verilator lint_on UNUSEDSIGNAL
         end else if (MEM_STYLE == 1) begin : g_spram
             scene_ram_spram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (

@@ -210,3 +210,47 @@ def test_other_layouts(tmp_path, rec_words, hdr):
     st.requests(rng, rng.integers(0, 150, 500))
     res = check(binary, tmp_path, st, bp=30)
     assert res["misses"] > 100
+
+
+def test_sdram_board_bit_exact_with_misses():
+    """The simulated ULX3S-85F (SDRAM model under rtunit_top, MEM_STYLE 2) with deliberately
+    small caches (16 lines each, 4 pinned nodes), so that a small scene misses and evicts: the
+    results through the link are bit for bit the golden model's, the upload's MEMCRC check
+    reads the scene back from SDRAM, and STATS counts one cache hit or miss per record the
+    core fetched (rt_rec_words asks once per record it does not hold already)."""
+    from rtunit import config, golden
+    from rtunit import protocol as P
+    from rtunit.bvh import scene_words
+    from rtunit.camera import random_rays
+    from rtunit.device import Device
+    from rtunit.mesh import builtin
+    from rtunit.simulator import Simulator
+
+    b = config.BOARDS["ulx3s-85f"]
+    prec = config.precision(b.precision)
+    small = {"SD_NODE_LINES": 16, "SD_TRI_LINES": 16, "SD_NODE_PIN": 4, "SD_TRI_PIN": 0}
+    with Simulator(board=b, params=small, name="ulx3s-85f-smallcache") as s, \
+            Device(s.url, baud=b.baud, timeout=60) as d:
+        info = d.info()
+        assert (info.node_capacity, info.tri_capacity) == (b.node_records(), b.tri_cap)
+        mesh = builtin("sphere:2")
+        m, rays = mesh.device_frame(random_rays(mesh, 160, seed=5), prec.exp_w)
+        packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
+                             intersector=prec.intersector)
+        assert packed.n_records > 16 + 4 and packed.n_tris > 16      # more than the caches
+        d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+        recs = golden.rays_to_words(rays, prec.fmt)
+        recs["flags"][::5] = P.RAY_ANY_HIT
+        d.stats(clear=True)
+        got = d.trace(recs)
+        st = d.stats()
+    want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
+                        stack_depth=info.stack_depth, intersector=prec.intersector)
+    for k in P.HIT_DTYPE.names:
+        assert np.array_equal(got[k], want[k]), k
+    # rt_rec_words keeps the last record: only a ray's first fetch can repeat the record the
+    # ray before fetched last (a well-formed BVH never fetches one record twice in a row)
+    for mem, steps in (("node", "node_visits"), ("tri", "tri_tests")):
+        asked = st[f"{mem}_hits"] + st[f"{mem}_misses"]
+        assert st[steps] - len(recs) <= asked <= st[steps] and asked > 0, mem
+    assert st["node_misses"] > 0 and st["tri_misses"] > 0 and st["node_hits"] > 0

@@ -99,6 +99,8 @@ FPGAS: dict[str, Fpga] = {
     "ulx3s-45f": _ulx3s("45", 43_848, 108, 72),
     "ulx3s-85f": _ulx3s("85", 83_640, 208, 156),
 }
+# the same dies with the scene in block RAM instead of SDRAM (config.BOARDS "-ebr")
+FPGAS.update({f"{k}-ebr": v for k, v in list(FPGAS.items()) if k.startswith("ulx3s-")})
 
 # what docs/boards.md calls each resource
 _RESOURCE_NAMES = {

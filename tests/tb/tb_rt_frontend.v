@@ -89,6 +89,7 @@ module tb_rt_frontend;
         .abort_o(abort), .mrd_o(mrd), .core_idle_i(!in_core),
         .node_rdata_i(node_rd), .tri_rdata_i(tri_rd),
         .core_busy_i(core_busy), .node_visit_i(node_visit), .tri_test_i(tri_test),
+        .cache_i(4'd0),
         .idle_o(idle), .rx_overflow_o(rx_overflow)
     );
 
