@@ -64,9 +64,9 @@ def test_fake_device_refuses_the_undecimated_mesh(big_mesh):
 
 
 def test_fit_node_bound(big_mesh):
-    """On the ULX3S-12F the node memory binds first (219 nodes for 708 triangles): the target
-    is lowered until the built tree fits."""
-    res = fit_mesh(big_mesh, "ulx3s-12f")
+    """On the ULX3S-12F with the scene in block RAM the node memory binds first (219 nodes for
+    708 triangles): the target is lowered until the built tree fits."""
+    res = fit_mesh(big_mesh, "ulx3s-12f-ebr")
     assert res.nodes <= res.node_capacity
     assert res.tris_after <= res.tri_capacity
     assert res.attempts >= 2
