@@ -1,0 +1,84 @@
+"""Figures of docs/sdram.md: cycles per ray and cache hit rates of the simulated SDRAM board.
+
+``python -m rtunit.sdramfig fits [N]`` traces N x N primary rays (default 50) of the bunny
+decimated to the all-block-RAM ULX3S-85F's capacity on ``ulx3s-85f`` (SDRAM behind caches)
+and ``ulx3s-85f-ebr`` (block RAM), ``python -m rtunit.sdramfig full [N]`` the full bunny on
+``ulx3s-85f``; each run prints one JSON line per board: the STATS counters, busy cycles,
+node visits and triangle tests per ray (divided by the device's own ``rays_in``: the driver
+may re-send rays after a slow answer), the cache hit rates, and whether the results are bit
+for bit the golden model's. Needs /work/shared/scenes/bunny.ply or ``--mesh PATH``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+
+from . import config, golden
+from .bvh import scene_words
+from .camera import frame_mesh
+from .device import Device
+from .fit import fit_mesh
+from .mesh import MeshError, load_mesh
+from .simulator import Simulator
+
+
+def run(mesh, board: str, n: int) -> dict:
+    """Upload ``mesh`` to the simulated ``board``, trace n x n primary rays, return figures."""
+    b = config.BOARDS[board]
+    prec = config.precision(b.precision)
+    rays = frame_mesh(mesh).rays(n, n)
+    t0 = time.monotonic()
+    with Simulator(board=b) as s, Device(s.url, baud=b.baud, timeout=120) as d:
+        info = d.info()
+        m, r = mesh.device_frame(rays, prec.exp_w)
+        packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
+                             intersector=prec.intersector)
+        d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+        recs = golden.rays_to_words(r, prec.fmt)
+        d.stats(clear=True)
+        got = d.trace(recs)
+        st = d.stats()
+    want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
+                        stack_depth=info.stack_depth, intersector=prec.intersector)
+    rays_in = max(1, st["rays_in"])
+
+    def rate(mem):
+        asked = st[f"{mem}_hits"] + st[f"{mem}_misses"]
+        return st[f"{mem}_hits"] / asked if asked else None
+
+    return {"board": board, "tris": packed.n_tris, "nodes": packed.n_records,
+            "rays": len(recs), "cycles_per_ray": st["busy_cycles"] / rays_in,
+            "nodes_per_ray": st["node_visits"] / rays_in,
+            "tris_per_ray": st["tri_tests"] / rays_in,
+            "node_hit_rate": rate("node"), "tri_hit_rate": rate("tri"),
+            "bit_exact": all(np.array_equal(got[k], want[k]) for k in want.dtype.names),
+            "stats": st, "wall_seconds": time.monotonic() - t0}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m rtunit.sdramfig", description=__doc__.split("\n")[0])
+    ap.add_argument("which", choices=["fits", "full"])
+    ap.add_argument("n", type=int, nargs="?", default=50, help="rays per side (default 50)")
+    ap.add_argument("--mesh", default="/work/shared/scenes/bunny.ply")
+    a = ap.parse_args(argv)
+    try:
+        bunny = load_mesh(a.mesh)
+    except (OSError, ValueError, MeshError) as e:
+        print(f"sdramfig: cannot load {a.mesh}: {e}", file=sys.stderr)
+        return 2
+    if a.which == "fits":
+        mesh, boards = fit_mesh(bunny, "ulx3s-85f-ebr").mesh, ["ulx3s-85f", "ulx3s-85f-ebr"]
+    else:
+        mesh, boards = bunny, ["ulx3s-85f"]
+    for board in boards:
+        print(json.dumps(run(mesh, board, a.n)), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
