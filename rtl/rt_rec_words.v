@@ -5,10 +5,12 @@
 // Word side (rt_core's node or triangle memory port): word_req_valid_i / word_req_ready_o /
 // word_req_addr_i (word address in the packed layout: HDR_WORDS header words, then record i at
 // words HDR_WORDS + i*REC_WORDS ..), word_resp_valid_o / word_resp_data_o: one response per
-// request, in order, one cycle or more after it, never held back (rt_core takes every word
-// the cycle it arrives). A header word comes from hdr_i. The adapter keeps the last record it
-// fetched: a word of that record is answered the next cycle, a word of another record
-// fetches it (one record request outstanding; word_req_ready_o is low until it is answered).
+// request, in order, two cycles or more after it, never held back (rt_core takes every word
+// the cycle it arrives). A header word comes from hdr_i. The request is registered first
+// (rt_core's address is a product; the record/word split is another), then decided: the
+// adapter keeps the last record it fetched, a word of that record is answered the next cycle
+// (one word per cycle), a word of another record fetches it (one record request outstanding;
+// a further word waits in the request register). word_req_ready_o depends on registers only.
 // rt_core reads a record's words in a run, so a node record costs one record request.
 //
 // Record side: req_valid_o / req_ready_i / req_index_o / req_tag_o (always 0),
@@ -52,14 +54,16 @@ module rt_rec_words #(
         end
     endgenerate
 
-    wire [AW-1:0] rel = word_req_addr_i - HDR64[AW-1:0];
+    reg           a_v_q;                                     // registered word request
+    reg [AW-1:0]  a_addr_q;
+    wire [AW-1:0] rel = a_addr_q - HDR64[AW-1:0];
     wire [AW-1:0] rec;
     wire [4:0]    k;
     rt_rec_div #(.D(REC_WORDS), .AW(AW)) u_div (.addr_i(rel), .rec_o(rec), .word_o(k));
     wire          is_hdr;
     generate
         if (HDR_WORDS > 0) begin : g_hdr
-            assign is_hdr = {{(64-AW){1'b0}}, word_req_addr_i} < HDR64;
+            assign is_hdr = {{(64-AW){1'b0}}, a_addr_q} < HDR64;
         end else begin : g_nohdr
             assign is_hdr = 1'b0;
         end
@@ -71,10 +75,19 @@ module rt_rec_words #(
     reg [4:0]        pend_k_q;
     reg [31:0]       resp_d_q;
 
-    wire [HDR_WORDS*32+31:0] hdr_w = hdr_i >> {word_req_addr_i[2:0], 5'd0};
-    wire accept = word_req_valid_i && word_req_ready_o;
+    wire [HDR_WORDS*32+31:0] hdr_w = hdr_i >> {a_addr_q[2:0], 5'd0};
+    // the registered request is decided this cycle unless a fetch is outstanding
+    wire accept = a_v_q && !pend_q;
     wire in_buf = buf_v_q && buf_idx_q == rec[IDX_W-1:0];
-    assign word_req_ready_o = !pend_q;
+    assign word_req_ready_o = !a_v_q || !pend_q;
+    always @(posedge clk) begin
+        if (rst) begin
+            a_v_q <= 1'b0;
+        end else if (word_req_ready_o) begin
+            a_v_q    <= word_req_valid_i;
+            a_addr_q <= word_req_addr_i;
+        end
+    end
 
     always @(posedge clk) begin
         if (rst) begin
