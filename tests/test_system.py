@@ -286,7 +286,7 @@ def test_bunny_render_matches_embree(dev, sim, bunny_path, tmp_path):
     assert np.all(img[~res["hit"].reshape(h, w)] == 0)
 
 
-@pytest.mark.parametrize("board_name", ["icebreaker", "ulx3s-85f"])
+@pytest.mark.parametrize("board_name", ["icebreaker", "ulx3s-85f", "ulx3s-85f-ebr"])
 def test_board_models_are_the_boards(board_name):
     """``rtunit sim --board NAME`` is that board: its clock-to-baud ratio, capacities, queues
     and arithmetic in INFO, its core options (the iCEBreaker: no ray queue, rt_tri's register

@@ -89,6 +89,17 @@ class Board:
     core: str = "seq"      # "seq": rt_core, one ray at a time; "mt": rt_core_mt (RTL CORE=1)
     n_ctx: int = 32        # rt_core_mt ray contexts
     doc: str = ""
+    # scene memory: 0 block RAM (iCE40 SPRAM: ``icebreaker``); 2 the ULX3S's SDRAM behind
+    # record caches (rtl/mem/rt_scene_sdram.v, docs/sdram.md) with these sizes in records
+    mem_style: int = 0
+    cache_lines: tuple[int, int] = (512, 512)    # node, triangle cache lines
+    cache_pin: tuple[int, int] = (256, 0)        # pinned node, triangle records
+
+    @property
+    def sim_top(self) -> str:
+        """The Verilated top that models this board: rtunit_top, or with the SDRAM model
+        under it (sim/rtunit_sdram_sim.v) for an SDRAM board."""
+        return "rtunit_sdram_sim" if self.mem_style == 2 else "rtunit_top"
 
     def node_records(self, precision: str | None = None) -> int:
         """Node records the node memory holds in ``precision``'s layout (INFO's node_capacity):
@@ -141,6 +152,9 @@ class Board:
             # CORE defaults to 0 (rt_core); only an rt_core_mt build passes it
             **({"CORE": 1, "N_CTX": self.n_ctx} if self.core_for(p.device_name) == "mt"
                else {}),
+            **({"MEM_STYLE": 2, "SD_NODE_LINES": self.cache_lines[0],
+                "SD_TRI_LINES": self.cache_lines[1], "SD_NODE_PIN": self.cache_pin[0],
+                "SD_TRI_PIN": self.cache_pin[1]} if self.mem_style == 2 else {}),
         }
 
 
@@ -156,6 +170,14 @@ def _ecp5_caps(ebr: int, reserved: int = 8) -> dict:
 
 
 NODE_WORDS, TRI_WORDS = _protocol.NODE_WORDS, _protocol.TRI_WORDS   # words per record
+
+SDRAM_WORDS = 32 * 2**20 // 4
+"""32-bit words of the ULX3S's 32 MB SDRAM."""
+
+_SDRAM_CAPS = {"node_cap": SDRAM_WORDS // 4 // 16 - 1, "tri_cap": SDRAM_WORDS * 3 // 4 // 16}
+"""Records in SDRAM at a 16-word stride (rtl/mem/rt_rec_cache.v pads 14- and 13-word records to a
+power of two): a quarter of the words for nodes (one stride less, for a q16 header), three
+quarters for triangles: 131,071 nodes and 393,216 triangles."""
 
 BOARDS: dict[str, Board] = {
     "sim": Board("sim", clock_hz=12_000_000, baud=3_000_000, node_cap=131072, tri_cap=131072,
@@ -176,12 +198,20 @@ BOARDS: dict[str, Board] = {
                        doc="ULX3S with LFE5U-25F: 56 EBR"),
     "ulx3s-45f": Board("ulx3s-45f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(108),
                        doc="ULX3S with LFE5U-45F: 108 EBR"),
-    # the 85F runs rt_core_mt on rt_rec_bram: every 32-bit bank of a record memory rounds up
-    # to whole DP16KD (512 words), and the 32 contexts' stacks take 4, so the capacities are
-    # 4 and 10 blocks per bank: 2,048 nodes (56 DP16KD), 5,120 triangles (130 DP16KD)
-    "ulx3s-85f": Board("ulx3s-85f", clock_hz=30_000_000, baud=3_000_000, node_cap=2048,
-                       tri_cap=5120, core="mt",
-                       doc="ULX3S with LFE5U-85F: 208 EBR, many-rays core (rt_core_mt)"),
+    # the 85F: the scene in the 32 MB SDRAM behind caches (rt_core on rt_rec_words +
+    # rt_scene_sdram; the bitstream closes 35.7 MHz), so the full bunny fits
+    "ulx3s-85f": Board("ulx3s-85f", clock_hz=30_000_000, baud=3_000_000, **_SDRAM_CAPS,
+                       mem_style=2, cache_lines=(1024, 1024), cache_pin=(512, 0),
+                       doc="ULX3S with LFE5U-85F: scene in SDRAM, caches of 1024 node / 1024 "
+                           "triangle records, 512 nodes pinned"),
+    # ... or all in block RAM with the many-rays core (rt_core_mt on rt_rec_bram): every
+    # 32-bit bank of a record memory rounds up to whole DP16KD (512 words), and the 32
+    # contexts' stacks take 4, so the capacities are 4 and 10 blocks per bank: 2,048 nodes
+    # (56 DP16KD), 5,120 triangles (130 DP16KD)
+    "ulx3s-85f-ebr": Board("ulx3s-85f-ebr", clock_hz=30_000_000, baud=3_000_000,
+                           node_cap=2048, tri_cap=5120, core="mt",
+                           doc="ULX3S with LFE5U-85F: scene in 208 EBR, many-rays core "
+                               "(rt_core_mt)"),
 }
 
 
