@@ -6,8 +6,9 @@
   random idle cycles and backpressure return whole records, in order, with their tags; the
   exact word address -> (record, word) split is exercised on every address of node (14),
   q16 node (8 + 3 header words) and triangle (13) memories, including the last one.
-- ``rt_core_mt`` (with rt_setup, rt_queue, rt_box_pipe, rt_tri_wt_pipe on rt_rec_bram) in
-  sim/bench_top.v: every result field of every ray equals ``golden.trace``'s, matched by id,
+- ``rt_core_mt`` (with rt_setup, rt_queue, rt_box_pipe and the triangle unit of each
+  intersector: rt_tri_wt_pipe for watertight, rt_tri_pipe for Moller-Trumbore, on
+  rt_rec_bram) in sim/bench_top.v: every result field of every ray equals ``golden.trace``'s, matched by id,
   with few contexts (4, so the free list runs dry and rays wait), a shallow stack (4: some
   rays overflow) and a small step budget (12: some rays end with BUDGET), random rays plus
   directed ones (invalid: NaN/inf origin, zero direction, tmax < tmin, NaN bound; any-hit;
@@ -19,7 +20,8 @@
 
 ``make test`` runs a reduced set (one format and the main shapes per unit); ``make
 test-core-mt`` (RTUNIT_CORE_MT=full) adds the triangle memory shape, fp16 with 3 divider rows,
-a deep 3-port queue and the core on q16 boxes (QBOX = 1: rt_q2f on the scene header).
+a deep 3-port queue and the core on q16 boxes (QBOX = 1: rt_q2f on the scene header), with
+both intersectors.
 """
 
 from __future__ import annotations
@@ -124,17 +126,19 @@ def directed_rays(m, n: int, seed: int) -> np.ndarray:
     return np.vstack([r, np.array(extra)[rng.permutation(len(extra))]])
 
 
-@pytest.mark.parametrize("qbox", [0, 1] if FULL else [0])
-def test_core_mt_bit_exact_small_config(tmp_path, qbox):
+@pytest.mark.parametrize("isect,qbox", [("watertight", 0), ("mt", 0)]
+                         + ([("watertight", 1), ("mt", 1)] if FULL else []))
+def test_core_mt_bit_exact_small_config(tmp_path, isect, qbox):
     f = FloatFormat(8, 23)
     m = meshmod.builtin("sphere")
-    packed = bvh.scene_words(m, f, intersector="watertight", quantized=bool(qbox))
+    packed = bvh.scene_words(m, f, intersector=isect, quantized=bool(qbox))
     recs = golden.rays_to_words(directed_rays(m, 400, seed=3), f)
     recs["flags"][::5] = P.RAY_ANY_HIT
-    hits, cnt = bench.run_core(packed, recs, {**MT_SMALL, "QBOX": qbox}, tmp_path,
+    params = {**MT_SMALL, "INTERSECTOR": P.INTERSECTOR[isect], "QBOX": qbox}
+    hits, cnt = bench.run_core(packed, recs, params, tmp_path,
                                stalls={"bp": 30, "mstall": 25, "seed": 7})
     want = golden.trace(packed.node_words, packed.tri_words, recs, f,
-                        stack_depth=MT_SMALL["STACK_DEPTH"], intersector="watertight",
+                        stack_depth=MT_SMALL["STACK_DEPTH"], intersector=isect,
                         step_budget=MT_SMALL["STEP_BUDGET"], quantized=bool(qbox))
     for name, flag in P.SPEC["hit_flags"].items():
         assert np.any(want["flags"] & flag), name          # the run covers every flag

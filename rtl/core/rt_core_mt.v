@@ -6,17 +6,17 @@
 //
 // Same streams as rt_core: ray records in (ray_data_i, RAY_BYTES*8 bits, the rt_core layout),
 // one HIT record per ray out (hit_data_o, HIT_BYTES*8 bits) - in any order, by id. Up to N_CTX
-// rays are in flight, each in a context (ray, 1/d, shear constants, tbest, running result,
+// rays are in flight, each in a context (ray, 1/d, d or the shear constants, tbest, result,
 // counters, its own stack of STACK_DEPTH (node, tn) entries). Every context has at most one
 // operation outstanding and runs exactly the golden traversal (docs/architecture.md
 // "Traversal"), so each ray's result is rt_core's; only the interleaving changes:
-//   ray in -> free context -> rt_setup (validity, 1/d and Sx Sy on fp_div_pipe) ->
+//   ray in -> free context -> rt_setup (validity, 1/d; watertight also Sx Sy; fp_div_pipe) ->
 //   NODE queue -> node record port -> rt_box_pipe -> event: order the children; a hit leaf
 //   -> LEAF queue (the nearer leaf first, the second one after it), a hit inner child ->
 //   push the farther (both hit) and descend (NODE queue, STEP_BUDGET checked), nothing ->
 //   POP queue;
 //   LEAF queue -> the leaf's triangles issued back to back on the triangle record port ->
-//   rt_tri_wt_pipe (t, u, v and every hit condition but t < tbest) -> event: retire in
+//   the triangle unit (t, u, v and every hit condition but t < tbest) -> event: retire in
 //   record order (t < tbest with the tbest of the earlier ones, count, any-hit ends the ray;
 //   later results of that leaf are dropped uncounted); after the last: the second leaf,
 //   the descent into the inner child, or a pop;
@@ -26,6 +26,12 @@
 // Four events are handled per cycle, one of each kind (a box result, a triangle result, a
 // pop, a finished setup), each on its own context, so no unit ever waits for them. INVALID
 // rays leave after rt_setup with 0 node visits; BUDGET and OVERFLOW exactly as rt_core.
+//
+// Intersector (INTERSECTOR, a generate switch): ISECT_WATERTIGHT runs rt_tri_wt_pipe on the
+// record words p0 p1 p2 with the shear constants kx ky kz Sx Sy (Sz = 1/d_kz) of rt_setup;
+// ISECT_MT runs rt_tri_pipe (Moller-Trumbore, rt_core's rt_tri bit for bit) on the words
+// p0 e1 e2 n with the ray direction, which the context copies at accept (rt_setup then
+// divides only 1/d). The primitive id is the record's last word in both.
 //
 // Quantized boxes (QBOX = 1, precision q16): a node record is QNODE_WORDS words (six packed
 // pairs of grid indices, then the metas); twelve rt_q2f turn the pairs into the fp32 bounds
@@ -48,7 +54,7 @@ module rt_core_mt #(
     parameter integer ADD_STAGES  = 2,     // fp_add pipeline stages
     parameter integer MUL_STAGES  = 2,     // fp_mul pipeline stages
     parameter integer DIV_ROWS    = 1,     // fp_div_pipe quotient bits per stage
-    parameter integer INTERSECTOR = 1,     // ISECT_WATERTIGHT (ISECT_MT: after rt_tri_pipe)
+    parameter integer INTERSECTOR = 1,     // ISECT_WATERTIGHT or ISECT_MT (see below)
     parameter integer QBOX        = 0,     // 1: quantized node records (q16; fp32 only)
     parameter integer STEP_BUDGET = 65535, // node records one ray may visit (1..65535)
     parameter integer RAY_W       = 296,   // RAY_BYTES * 8
@@ -101,6 +107,7 @@ module rt_core_mt #(
     localparam integer SA    = (STACK_DEPTH > 1) ? $clog2(STACK_DEPTH) : 1;
     localparam integer SP_W  = SA + 1;
     localparam integer IS_WT = {24'd0, ISECT_WATERTIGHT};
+    localparam integer IS_MT = {24'd0, ISECT_MT};
     localparam [W-1:0] POS_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
     localparam [15:0]  BUDGET_16 = STEP_BUDGET[15:0];
     localparam integer CNT_W = META_COUNT_BITS;
@@ -120,8 +127,8 @@ module rt_core_mt #(
         if (ADD_STAGES < 1 || MUL_STAGES < 1 || DIV_ROWS < 1) begin : g_bad_stages
             rtunit_param_error_rt_core_mt_stages u_err();
         end
-        if (INTERSECTOR != IS_WT) begin : g_bad_isect
-            rtunit_param_error_rt_core_mt_needs_watertight_until_rt_tri_pipe u_err();
+        if (INTERSECTOR != IS_MT && INTERSECTOR != IS_WT) begin : g_bad_isect
+            rtunit_param_error_rt_core_mt_intersector u_err();
         end
         if (QBOX != 0 && (QBOX != 1 || EXP_W != 8 || MAN_W != 23)) begin : g_bad_qbox
             rtunit_param_error_rt_core_mt_qbox_needs_fp32 u_err();
@@ -136,13 +143,12 @@ module rt_core_mt #(
     endgenerate
 
     // ---------------------------------------------------------------- contexts
-    // ray (at accept): o, tmin, id, any-hit; setup (rt_setup): inv, kx ky kz, Sx Sy
+    // ray (at accept): o, tmin, id, any-hit; setup (rt_setup): inv; the intersector's own
+    // per-ray words (d, or kx ky kz Sx Sy) sit in its generate branch below
     reg [W-1:0]  ox_q [0:N_CTX-1], oy_q [0:N_CTX-1], oz_q [0:N_CTX-1], tmin_q [0:N_CTX-1];
     reg [31:0]   id_q [0:N_CTX-1];
     reg          any_q [0:N_CTX-1];
     reg [W-1:0]  ix_q [0:N_CTX-1], iy_q [0:N_CTX-1], iz_q [0:N_CTX-1];
-    reg [W-1:0]  sx_q [0:N_CTX-1], sy_q [0:N_CTX-1];
-    reg [5:0]    k_q [0:N_CTX-1];               // {kz, ky, kx}
     // traversal and result
     reg [W-1:0]  tbest_q [0:N_CTX-1];
     reg [W-1:0]  rt_q [0:N_CTX-1], ru_q [0:N_CTX-1], rv_q [0:N_CTX-1];
@@ -298,31 +304,70 @@ module rt_core_mt #(
     wire [W-1:0]     tr_t, tr_u, tr_v;
     wire [CW+32:0]   tr_tag;
     wire [CW-1:0]    tc = tri_resp_tag_i[CW-1:0];
-    wire [9*W-1:0]   verts;
+    wire [CW+32:0]   tr_in_tag = {tri_resp_data_i[32*(TRI_WORDS-1) +: 32], tri_resp_tag_i};
     generate
-        for (gk = 0; gk < 9; gk = gk + 1) begin : g_verts
-            assign verts[W*gk +: W] = tri_resp_data_i[32*gk +: W];
+        if (INTERSECTOR == IS_WT) begin : g_wt
+            // watertight: the shear constants from rt_setup; record words p0 p1 p2
+            reg [W-1:0]  sx_q [0:N_CTX-1], sy_q [0:N_CTX-1];
+            reg [5:0]    k_q [0:N_CTX-1];               // {kz, ky, kx}
+            always @(posedge clk) begin
+                if (su_valid) begin
+                    sx_q[su_c] <= su_sx;
+                    sy_q[su_c] <= su_sy;
+                    k_q[su_c]  <= {su_kz, su_ky, su_kx};
+                end
+            end
+            wire [9*W-1:0] verts;
+            for (gk = 0; gk < 9; gk = gk + 1) begin : g_verts
+                assign verts[W*gk +: W] = tri_resp_data_i[32*gk +: W];
+            end
+            wire [5:0]   tk  = k_q[tc];
+            reg  [W-1:0] t_sz;
+            always @* begin
+                case (tk[5:4])
+                    2'd0:    t_sz = ix_q[tc];
+                    2'd1:    t_sz = iy_q[tc];
+                    default: t_sz = iz_q[tc];
+                endcase
+            end
+            rt_tri_wt_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
+                             .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
+                             .TAG_W(CW + 33)) u_tri (
+                .clk(clk), .rst(rst),
+                .in_valid_i(tri_resp_valid_i), .in_ready_o(tr_in_ready),
+                .o_x_i(ox_q[tc]), .o_y_i(oy_q[tc]), .o_z_i(oz_q[tc]),
+                .kx_i(tk[1:0]), .ky_i(tk[3:2]), .kz_i(tk[5:4]),
+                .sx_i(sx_q[tc]), .sy_i(sy_q[tc]), .sz_i(t_sz), .tmin_i(tmin_q[tc]),
+                .verts_i(verts), .tag_i(tr_in_tag),
+                .out_valid_o(tr_valid), .out_ready_i(1'b1),
+                .hit_o(tr_hit), .t_o(tr_t), .u_o(tr_u), .v_o(tr_v), .tag_o(tr_tag));
+        end else begin : g_mt
+            // Moller-Trumbore: the direction, copied at accept (rt_setup computes only 1/d);
+            // record words p0 e1 e2 n
+            reg [W-1:0]  dx_q [0:N_CTX-1], dy_q [0:N_CTX-1], dz_q [0:N_CTX-1];
+            always @(posedge clk) begin
+                if (accept) begin
+                    dx_q[free_head] <= ray_data_i[8*RAY_OFF_DX +: W];
+                    dy_q[free_head] <= ray_data_i[8*RAY_OFF_DY +: W];
+                    dz_q[free_head] <= ray_data_i[8*RAY_OFF_DZ +: W];
+                end
+            end
+            wire [12*W-1:0] rec;
+            for (gk = 0; gk < 12; gk = gk + 1) begin : g_rec
+                assign rec[W*gk +: W] = tri_resp_data_i[32*gk +: W];
+            end
+            rt_tri_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
+                          .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
+                          .TAG_W(CW + 33)) u_tri (
+                .clk(clk), .rst(rst),
+                .in_valid_i(tri_resp_valid_i), .in_ready_o(tr_in_ready),
+                .o_x_i(ox_q[tc]), .o_y_i(oy_q[tc]), .o_z_i(oz_q[tc]),
+                .d_x_i(dx_q[tc]), .d_y_i(dy_q[tc]), .d_z_i(dz_q[tc]), .tmin_i(tmin_q[tc]),
+                .rec_i(rec), .tag_i(tr_in_tag),
+                .out_valid_o(tr_valid), .out_ready_i(1'b1),
+                .hit_o(tr_hit), .t_o(tr_t), .u_o(tr_u), .v_o(tr_v), .tag_o(tr_tag));
         end
     endgenerate
-    wire [5:0]   tk  = k_q[tc];
-    reg  [W-1:0] t_sz;
-    always @* begin
-        case (tk[5:4])
-            2'd0:    t_sz = ix_q[tc];
-            2'd1:    t_sz = iy_q[tc];
-            default: t_sz = iz_q[tc];
-        endcase
-    end
-    rt_tri_wt_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                     .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS), .TAG_W(CW + 33)) u_tri (
-        .clk(clk), .rst(rst),
-        .in_valid_i(tri_resp_valid_i), .in_ready_o(tr_in_ready),
-        .o_x_i(ox_q[tc]), .o_y_i(oy_q[tc]), .o_z_i(oz_q[tc]),
-        .kx_i(tk[1:0]), .ky_i(tk[3:2]), .kz_i(tk[5:4]),
-        .sx_i(sx_q[tc]), .sy_i(sy_q[tc]), .sz_i(t_sz), .tmin_i(tmin_q[tc]),
-        .verts_i(verts), .tag_i({tri_resp_data_i[32*(TRI_WORDS-1) +: 32], tri_resp_tag_i}),
-        .out_valid_o(tr_valid), .out_ready_i(1'b1),
-        .hit_o(tr_hit), .t_o(tr_t), .u_o(tr_u), .v_o(tr_v), .tag_o(tr_tag));
     assign tri_resp_ready_o = tr_in_ready;
     assign tri_busy_o       = tri_resp_valid_i && tr_in_ready;
 
@@ -454,9 +499,6 @@ module rt_core_mt #(
             ix_q[su_c] <= su_ix;
             iy_q[su_c] <= su_iy;
             iz_q[su_c] <= su_iz;
-            sx_q[su_c] <= su_sx;
-            sy_q[su_c] <= su_sy;
-            k_q[su_c]  <= {su_kz, su_ky, su_kx};
             node_q[su_c] <= {IDX_W{1'b0}};
             if (su_invalid) flags_q[su_c][2] <= 1'b1;
             else            nodes_q[su_c] <= 16'd1;
@@ -536,7 +578,7 @@ module rt_core_mt #(
 
     // verilator lint_off UNUSEDSIGNAL
     wire unused_ok = &{1'b0, ray_data_i, node_resp_data_i, tri_resp_data_i, pq_sp1, tr_tag,
-                       bx_tag, node_hdr_i};
+                       bx_tag, node_hdr_i, su_sx, su_sy, su_kx, su_ky, su_kz};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 // verilator lint_on PINCONNECTEMPTY
