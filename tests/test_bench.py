@@ -1,7 +1,8 @@
 """rtunit.measure.bench (``rtunit bench``): the saturated core testbench, its golden check and figures.
 
 One small run per core (a built-in scene, 150 random rays, the ULX3S-85F configuration; ``seq``
-rt_core and ``mt`` rt_core_mt) through the command line with --json; the figures must be
+rt_core and ``mt`` rt_core_mt, the latter also on fp32-mt: rt_tri_pipe) through the command
+line with --json; the figures must be
 consistent with each other and the results bit-exact.
 The comparison itself must catch a single flipped bit and a lost result; the Fmax comes from
 the tables in docs/boards.md and docs/accuracy.md.
@@ -20,16 +21,18 @@ from rtunit.model import golden
 from rtunit.link import protocol as P
 
 
-@pytest.mark.parametrize("core", ["seq", "mt"])
-def test_bench_cli_json(tmp_path, capsys, core):
+@pytest.mark.parametrize("core,prec", [("seq", "fp32-watertight"), ("mt", "fp32-watertight"),
+                                       ("mt", "fp32-mt")])
+def test_bench_cli_json(tmp_path, capsys, core, prec):
     out = tmp_path / "bench.json"
+    extra = [] if prec == "fp32-watertight" else ["--precision", prec]   # the 85F's own
     rc = cli.main(["bench", "sphere", "--board", "ulx3s-85f", "--rays", "random", "--n", "150",
-                   "--core", core, "--json", str(out)])
+                   "--core", core, "--json", str(out), *extra])
     text = capsys.readouterr().out
     assert rc == 0, text
     r = json.loads(out.read_text())
     assert r["bit_exact"] is True and r["core"] == core
-    assert r["n_rays"] == 150 and r["board"] == "ulx3s-85f" and r["precision"] == "fp32-watertight"   # the 85F's own
+    assert r["n_rays"] == 150 and r["board"] == "ulx3s-85f" and r["precision"] == prec
     assert r["cycles_per_ray"] == pytest.approx(r["counters"]["cycles"] / 150)
     u = r["utilization"]
     assert all(0 < u[k] < 1 for k in ("setup", "box", "tri"))
@@ -41,18 +44,13 @@ def test_bench_cli_json(tmp_path, capsys, core):
         # the units' busy cycles are their operations: one node, triangle, division each
         c = r["counters"]
         assert c["box"] == c["visits"] and c["tri"] == c["tests"]     # no any-hit rays here
-        assert c["setup"] == 5 * 150                                   # 3 x 1/d, Sx, Sy
+        # 3 x 1/d, and Sx, Sy for watertight
+        assert c["setup"] == (5 if prec == "fp32-watertight" else 3) * 150
         assert u["busy"] <= 1.0
     assert r["rays_per_s"] == pytest.approx(30e6 / r["cycles_per_ray"])
     if r["fmax_mhz"] is not None:
         assert r["rays_per_s_fmax"] == pytest.approx(r["fmax_mhz"] * 1e6 / r["cycles_per_ray"])
     assert "cycles/ray" in text and "bit-exact with the golden model: yes" in text
-
-
-def test_bench_mt_refuses_what_it_cannot_run(capsys):
-    assert cli.main(["bench", "sphere", "--core", "mt", "--precision", "fp32-mt"]) == 1
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "core mt runs watertight configurations only" in err[0]
 
 
 def test_bit_exact_catches_differences():

@@ -105,9 +105,9 @@ class Board:
         return min(self.node_records(precision), 0xFFFF)
 
     def core_for(self, precision: str | None = None) -> str:
-        """The core this board runs ``precision`` on: its ``core``, except that rt_core_mt
-        runs watertight configurations only (Moller-Trumbore stays on rt_core until the
-        pipelined rt_tri_pipe is hooked up)."""
+        """The core this board runs ``precision`` on: its ``core`` for watertight
+        configurations; Moller-Trumbore builds stay on rt_core (rt_core_mt runs them too,
+        on rt_tri_pipe: ``rtunit bench --core mt``)."""
         p = _lookup_precision(precision or self.precision)
         if self.core == "mt" and p.intersector == "watertight":
             return "mt"

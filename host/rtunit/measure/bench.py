@@ -39,11 +39,11 @@ ACCURACY_MD = ROOT / "docs" / "accuracy.md"
 TOP = "sim/bench_top.v"
 CORES = {"seq": 0, "mt": 1}
 """Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time;
-``mt`` = rt_core_mt, many rays in flight (watertight; the board's ``n_ctx``)."""
+``mt`` = rt_core_mt, many rays in flight (either intersector; the board's ``n_ctx``)."""
 RAY_KINDS = ("primary", "random")
 REPORT_EXTRA = [("ulx3s-85f", "fp32-mt")]
 """Configurations ``make bench`` runs besides every board's own (the 85F's own is watertight;
-Moller-Trumbore beside it for comparison)."""
+Moller-Trumbore beside it for comparison, on both cores)."""
 MIN_CAP_WORDS = 1 << 17          # memory size of the testbench unless a scene needs more
 DEFAULT_SIZE = 100               # primary rays: DEFAULT_SIZE x DEFAULT_SIZE
 DEFAULT_N = 10_000               # random rays
@@ -289,9 +289,6 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     if core not in CORES:
         raise BenchError(f"unknown core {core!r}; choose from {', '.join(CORES)}")
     fmt = prec.fmt
-    if core == "mt" and prec.intersector != "watertight":
-        raise BenchError(f"core mt runs watertight configurations only so far, not "
-                         f"{prec.device_name}")
     t0 = time.monotonic()
     mesh = resolve_scene(scene)
     ray_arr, ray_desc = make_rays(mesh, rays, size=size, n=n, seed=seed)
@@ -406,8 +403,8 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
     runs = [(bd, None) for bd in boards] + [x for x in REPORT_EXTRA if x[0] in boards]
     rows = []
     for bd, prec in runs:
-        # the sequential core everywhere, the board's own beside it where that is another
-        cores = dict.fromkeys(["seq", config.board(bd).core_for(prec)])
+        # the sequential core everywhere, the board's core beside it where that is another
+        cores = dict.fromkeys(["seq", config.board(bd).core])
         for rays in ray_sets:
             for core in cores:
                 r = bench(scene, bd, rays, core=core, precision=prec)
