@@ -116,13 +116,10 @@ class Board:
         return min(self.node_records(precision), 0xFFFF)
 
     def core_for(self, precision: str | None = None) -> str:
-        """The core this board runs ``precision`` on: its ``core`` for watertight
-        configurations; Moller-Trumbore builds stay on rt_core (rt_core_mt runs them too,
-        on rt_tri_pipe: ``rtunit bench --core mt``)."""
-        p = _lookup_precision(precision or self.precision)
-        if self.core == "mt" and p.intersector == "watertight":
-            return "mt"
-        return "seq"
+        """The core this board runs ``precision`` on: its ``core`` (rt_core_mt runs both
+        intersectors: rt_tri_wt_pipe or rt_tri_pipe)."""
+        _lookup_precision(precision or self.precision)      # an unknown name is an error
+        return self.core
 
     @property
     def clks_per_bit(self) -> int:

@@ -41,7 +41,7 @@ CORES = {"seq": 0, "mt": 1}
 """Cores the bench can run (bench_top ``CORE``): ``seq`` = rt_core, one ray at a time;
 ``mt`` = rt_core_mt, many rays in flight (either intersector; the board's ``n_ctx``)."""
 RAY_KINDS = ("primary", "random")
-REPORT_EXTRA = [("ulx3s-85f", "fp32-mt")]
+REPORT_EXTRA = [("ulx3s-85f-ebr", "fp32-mt")]
 """Configurations ``make bench`` runs besides every board's own (the 85F's own is watertight;
 Moller-Trumbore beside it for comparison, on both cores)."""
 MIN_CAP_WORDS = 1 << 17          # memory size of the testbench unless a scene needs more
@@ -284,6 +284,10 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     from ..scenes.mesh import resolve_scene
 
     b = config.board(board)
+    if b.mem_style == 2:
+        raise BenchError(f"{board} keeps its scene in SDRAM, which the bench does not model (it "
+                         f"runs the core on block RAM): bench {board}-ebr, or measure the caches "
+                         f"with python -m rtunit.measure.sdramfig")
     prec = config.precision(precision or b.precision)
     core = core or b.core_for(prec.device_name)
     if core not in CORES:
@@ -312,7 +316,8 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     nr = len(recs)
     cyc = cnt["cycles"]
     cpr = cyc / nr
-    fm = fmax_mhz(board, prec.device_name)
+    # a board's Fmax (docs/boards.md) is that of its own core's build
+    fm = fmax_mhz(board, prec.device_name) if core == b.core_for(prec.device_name) else None
     return {
         "board": board, "core": core, "precision": prec.device_name,
         "scene": fitted.name, "tris": int(packed.n_tris), "nodes": int(packed.n_records),
@@ -399,7 +404,7 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
     """Bench every board (and core) on ``scene`` and write docs/performance.md."""
     from .boardreport import board_names
 
-    boards = boards or board_names()
+    boards = [bd for bd in (boards or board_names()) if config.board(bd).mem_style != 2]
     runs = [(bd, None) for bd in boards] + [x for x in REPORT_EXTRA if x[0] in boards]
     rows = []
     for bd, prec in runs:
@@ -446,9 +451,11 @@ def render(rows: list[dict], out: Path) -> str:
         "  (one each per cycle at most), which overlap.",
         "- *rays/s at clock* = board clock / cycles per ray; *at Fmax*: the same at the Fmax "
         "nextpnr",
-        "  reached for the board's build in docs/boards.md (whichever core that build has; "
-        "regenerate",
-        "  it with `make boards-report` after a core change).",
+        "  reached for the board's build in docs/boards.md, on the rows of the core that "
+        "build has;",
+        "  `-` where docs/boards.md has no build of it (the ULX3S-85F's many-rays "
+        "`ulx3s-85f-ebr` is not",
+        "  placed and routed yet: it synthesizes to 49,463 LUT4, 145 MULT18X18D, 191 DP16KD).",
         "- *core*: `seq` is rt_core, one ray at a time; `mt` is rt_core_mt (issue 11: "
         "N_CTX rays in",
         "  flight, pipelined box and triangle units, one record per cycle), side by side on "
