@@ -84,6 +84,9 @@ class FakeDevice:
         Send each batch of results in random order, in HITS frames of random sizes.
     seed : int
         Seed for ``shuffle``.
+    slow_tx : float
+        Seconds between the 16-byte pieces of every frame sent (0: at once): a device whose
+        answer trickles in, as a gate-level simulation's does (tests/test_postsynth.py).
 
     Attributes
     ----------
@@ -96,8 +99,9 @@ class FakeDevice:
     """
 
     def __init__(self, info: dict | None = None, trace_fn=None, *, ray_latency: float = 0.0,
-                 shuffle: bool = False, seed: int = 0) -> None:
+                 shuffle: bool = False, seed: int = 0, slow_tx: float = 0.0) -> None:
         self.info = default_info(**(info or {}))
+        self.slow_tx = float(slow_tx)
         self.trace_fn = trace_fn or miss_all
         self.ray_latency = float(ray_latency)
         self.shuffle = shuffle
@@ -242,7 +246,11 @@ class FakeDevice:
         if self._client is None:
             return   # like a TX pin with nobody listening
         try:
-            self._client.sendall(bytes(frame))
+            step = 16 if self.slow_tx > 0 else len(frame)
+            for i in range(0, len(frame), step):
+                if i:
+                    time.sleep(self.slow_tx)
+                self._client.sendall(bytes(frame[i:i + step]))
         except OSError:
             pass
 

@@ -99,6 +99,18 @@ def test_info_retried_after_damaged_answer(fake):
         assert dev.retried == 1
 
 
+def test_info_from_a_slow_device_is_not_given_up_half_received():
+    """A device whose answer trickles in (16 bytes every 0.15 s, as a gate-level simulation
+    sends them) is answered without retries: the host gives up a half-received frame only
+    after a silence scaled to the round trip, not after a fixed 0.1 s (which discarded every
+    INFO answer of the simulated ULX3S netlist)."""
+    with FakeDevice(slow_tx=0.15) as fake, Device(fake.url, timeout=5) as dev:
+        for _ in range(2):                  # before and after the round trip is measured
+            assert dev.info().name == "fake"
+        assert (dev.retried, dev.bad_frames) == (0, 0)
+        assert fake.frames["INFO"] == 2
+
+
 def test_sequence_numbers_increment_per_frame(fake):
     with Device(fake.url, timeout=2) as dev:
         seqs = []

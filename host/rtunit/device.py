@@ -225,8 +225,12 @@ class Device:
                 self._frames.append((None, seq, payload))  # marker: a frame was damaged
 
     def _quiet(self) -> float:
-        """Silence after which a half-received frame is given up (a few frame times)."""
-        return min(0.1, max(0.02, self._rto(P.CMD["INFO"]) / 4))
+        """Silence after which a half-received frame is given up: a quarter of INFO's
+        retransmission timeout, at least 20 ms. It follows the measured round trip (40 ms at
+        a board's line rate), so the frames of a slow device, whose bytes come seconds apart
+        (a simulated gate-level netlist), are not given up half-received; before the first
+        answer it is ``timeout / 16``."""
+        return max(0.02, self._rto(P.CMD["INFO"]) / 4)
 
     def _rto(self, cmd: int) -> float:
         """Retransmission timeout for ``cmd``: four times its slowest recent round trip;
