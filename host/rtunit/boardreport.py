@@ -197,7 +197,8 @@ def yosys_script(name: str, baud: int | None = None, gen_dir: str = "build/gen")
     when its slice is exactly the product, which the pass handles correctly.
 
     ECP5 builds run ``synth_ecp5`` unchanged: tests/test_postsynth.py simulates their netlist
-    too (``make test-postsynth``: every configuration of the 85F) and found no mapping problem.
+    too (the 85F in ``make test``; ``make test-postsynth``: every configuration of the 85F) and
+    found no mapping problem.
     """
     f = fpga_of(name)
     out = f"build/boards/{name}"
@@ -571,17 +572,15 @@ def report(out: Path, build: Path = BUILD, measure: bool = True) -> str:
         "  multiplier a constant. `tests/test_postsynth.py` simulates the iCEBreaker netlist",
         "  with Yosys's cell models and compares it bit for bit with the golden model.",
         "- *ECP5 synthesis*: `synth_ecp5` as it comes; `tests/test_postsynth.py` runs the",
-        "  ULX3S-85F netlist the same way (Yosys's LUT4, PFUMX, L6MUX21, CCU2C, TRELLIS_FF and",
-        "  TRELLIS_DPR16X4 models; our models of DP16KD, MULT18X18D and EHXPLLL in",
+        "  ULX3S-85F netlist the same way in `make test` (Yosys's LUT4, PFUMX, L6MUX21, CCU2C,",
+        "  TRELLIS_FF and TRELLIS_DPR16X4 models; our models of DP16KD, MULT18X18D and EHXPLLL in",
         "  `tests/tb/ecp5/`, which Yosys has only as blackboxes; the PLL model passes the clock",
-        "  through, so the link runs at the board's 10 clocks per bit); `make test-postsynth`",
-        "  runs every configuration of the 85F. Before the hardened front end (rescanning frame",
-        "  parser, ABORT, MEMCRC) and the ray checks (invalid rays, step budget) were merged, it was",
-        "  bit-exact in fp32-mt, fp16-watertight and q16-mt. **The merged 85F netlist does not",
-        "  answer INFO in this simulation** (800k cycles, 60 s), while its RTL and the iCEBreaker's",
-        "  netlist do: either a Yosys ECP5 mapping problem or a gap in our cell models. Until it",
-        "  is found the 85F check is out of `make test` (`RTUNIT_POSTSYNTH_BUILDS=ulx3s-85f` runs",
-        "  it) and this 85F bitstream is unverified beyond timing and fit.",
+        "  through, so the link runs at the board's 10 clocks per bit): bit-exact with the golden",
+        "  model, no mapping problem found. `make test-postsynth` runs every configuration of the",
+        "  85F. The merged netlist once seemed not to answer INFO there while its RTL did: the",
+        "  host gave up every answer half-received, after a fixed 0.1 s of silence, and the",
+        "  simulated netlist's bytes reach the host in bursts up to ~1.5 s apart. That silence now",
+        "  follows the measured round trip (`Device._quiet`).",
         "",
         "| " + " | ".join(head) + " |",
         "| " + " | ".join("---" for _ in head) + " |",
