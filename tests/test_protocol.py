@@ -1,7 +1,11 @@
 """protocol.crc16 (binascii.crc_hqx) is the CRC fw/protocol.toml defines; tests/test_frontend.py
-checks the RTL's crc16 against the same function."""
+checks the RTL's crc16 against the same function. Also: the generated Verilog header keeps its
+time when unchanged."""
 
 from __future__ import annotations
+
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -34,3 +38,24 @@ def test_frames_carry_it():
     assert P.FrameDecoder().feed(f) == [(P.CMD["INFO"], 5, b"\x01\x02", True)]
     bad = f[:-1] + bytes([f[-1] ^ 1])
     assert P.FrameDecoder().feed(bad)[0][3] is False
+
+
+def test_verilog_header_is_rewritten_or_touched_only_when_needed(tmp_path):
+    """``python -m rtunit.protocol verilog`` runs before every simulator build: an unchanged
+    header keeps its time (else every synthesized netlist built from it, build/boards/*,
+    would be redone), and one older than its sources is made newer (so make stops
+    regenerating it)."""
+    out = tmp_path / "rt_protocol.vh"
+    assert P.main(["verilog", str(out)]) == 0
+    text = out.read_text()
+    assert "PROTO_SYNC" in text
+    src = max(P._spec_path().stat().st_mtime, Path(P.__file__).stat().st_mtime)
+    os.utime(out, (src + 100, src + 100))            # up to date: left alone
+    assert P.main(["verilog", str(out)]) == 0
+    assert out.stat().st_mtime == src + 100 and out.read_text() == text
+    os.utime(out, (src - 100, src - 100))            # older than its sources: touched
+    assert P.main(["verilog", str(out)]) == 0
+    assert out.stat().st_mtime > src and out.read_text() == text
+    out.write_text("stale\n")                        # different: rewritten
+    assert P.main(["verilog", str(out)]) == 0
+    assert out.read_text() == text

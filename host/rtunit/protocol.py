@@ -240,7 +240,11 @@ def main(argv: list[str] | None = None) -> int:
     out.parent.mkdir(parents=True, exist_ok=True)
     text = _verilog_header()
     if out.is_file() and out.read_text() == text:
-        out.touch()                    # unchanged: not rewritten (parallel builds read it)
+        # unchanged: not rewritten (parallel builds read it); made newer than its sources only
+        # when it is older, so make stops regenerating it but the netlists built from it
+        # (build/boards/*/synth.json) stay up to date
+        if out.stat().st_mtime < max(_spec_path().stat().st_mtime, Path(__file__).stat().st_mtime):
+            out.touch()
         return 0
     fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
     with open(fd, "w") as fh:          # a unique name: concurrent writers cannot collide
