@@ -164,7 +164,8 @@ $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 # tests/test_postsynth.py simulates a build's synth netlist (build/boards/B/netlist.v) with the
 # FPGA cell models through the simulated link; `make test` runs the iCEBreaker and ULX3S-85F in
 # their own configurations, this target every configuration `make report` builds for
-# POSTSYNTH_BOARDS (~5 min each: synthesis, Verilator build, run; cached afterwards).
+# POSTSYNTH_BOARDS (~6 CPU-min each from cold: synthesis 36 s, Verilator + C++ 5 min, run
+# ~75 s; only the run once netlist and binary are cached).
 POSTSYNTH_BOARDS ?= ulx3s-85f
 POSTSYNTH_BUILDS  = $(shell $(PY) -m rtunit.boardreport builds $(POSTSYNTH_BOARDS))
 test-postsynth: $(STAMP_VENV) $(GEN_VH) ## post-synthesis simulation of every report configuration of POSTSYNTH_BOARDS (long)

@@ -37,8 +37,11 @@ is a burst of ~20 bytes every 0.3-1.5 s. The silence now follows the measured ro
 checks it with a slow fake device.
 
 The simulator is built here rather than by ``simulator.build_sim``: the C++ of a netlist this
-size takes minutes to compile at -O2 and about a minute at -O0, and the few hundred thousand
-cycles the test runs take seconds either way. Cached under build/sim/postsynth-BUILD-HASH/.
+size takes many minutes to compile at -O2; Verilator's own optimizations stay on and the C++
+is compiled at -O0 / -O1 (``MAKE_ARGS``, ``Family.opt_fast``). Cached under build/sim/postsynth-BUILD-HASH/ (the
+key is the netlist's text, which Yosys writes the same from the same sources). Cost of the
+ULX3S-85F from cold, measured on one core: synth_ecp5 36 s, Verilator + C++ 311 s, the run
+~390k cycles in ~75 s (5k cycles/s); warm (netlist and binary cached) only the run.
 """
 
 from __future__ import annotations
