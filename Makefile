@@ -163,12 +163,13 @@ $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 
 # ------------------------------------------------------------------ post-synthesis simulation
 # tests/test_postsynth.py simulates a build's synth netlist (build/boards/B/netlist.v) with the
-# FPGA cell models through the simulated link; `make test` runs the iCEBreaker and ULX3S-85F in
-# their own configurations, this target every configuration `make report` builds for
-# POSTSYNTH_BOARDS (~5 min each: synthesis, Verilator build, run; cached afterwards).
-POSTSYNTH_BOARDS ?= ulx3s-85f
+# FPGA cell models through the simulated link; `make test` runs the iCEBreaker and ULX3S-12F in
+# their own configurations, this target every configuration build of POSTSYNTH_BOARDS (the
+# 85F's SDRAM netlist needs an SDRAM and I/O-buffer model there first; ~6 CPU-min each from cold: synthesis 36 s, Verilator + C++ 5 min, run
+# ~75 s; only the run once netlist and binary are cached).
+POSTSYNTH_BOARDS ?= ulx3s-12f
 POSTSYNTH_BUILDS  = $(shell $(PY) -m rtunit.measure.boardreport builds $(POSTSYNTH_BOARDS))
-test-postsynth: $(STAMP_VENV) $(GEN_VH) ## post-synthesis simulation of every report configuration of POSTSYNTH_BOARDS (long)
+test-postsynth: $(STAMP_VENV) $(GEN_VH) ## post-synthesis simulation of every configuration build of POSTSYNTH_BOARDS (long)
 	RTUNIT_POSTSYNTH_BUILDS="$(POSTSYNTH_BUILDS)" $(PYTEST) -q -s tests/test_postsynth.py $(PYTEST_ARGS)
 
 # ------------------------------------------------------------------ accuracy report
