@@ -26,13 +26,13 @@ from rtunit.link import protocol as P
 def test_bench_cli_json(tmp_path, capsys, core, prec):
     out = tmp_path / "bench.json"
     extra = [] if prec == "fp32-watertight" else ["--precision", prec]   # the 85F's own
-    rc = cli.main(["bench", "sphere", "--board", "ulx3s-85f", "--rays", "random", "--n", "150",
+    rc = cli.main(["bench", "sphere", "--board", "ulx3s-85f-ebr", "--rays", "random", "--n", "150",
                    "--core", core, "--json", str(out), *extra])
     text = capsys.readouterr().out
     assert rc == 0, text
     r = json.loads(out.read_text())
     assert r["bit_exact"] is True and r["core"] == core
-    assert r["n_rays"] == 150 and r["board"] == "ulx3s-85f" and r["precision"] == prec
+    assert r["n_rays"] == 150 and r["board"] == "ulx3s-85f-ebr" and r["precision"] == prec
     assert r["cycles_per_ray"] == pytest.approx(r["counters"]["cycles"] / 150)
     u = r["utilization"]
     assert all(0 < u[k] < 1 for k in ("setup", "box", "tri"))

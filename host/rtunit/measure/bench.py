@@ -357,8 +357,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     """Add the ``bench`` command to the ``rtunit`` subparsers ``sub``."""
     sp = sub.add_parser("bench", help="run a board's core saturated, check it, count cycles")
     sp.add_argument("scene", help="mesh file or built-in scene name")
-    sp.add_argument("--board", default="ulx3s-85f", choices=sorted(config.BOARDS),
-                    help="board whose core and arithmetic to run (default ulx3s-85f)")
+    sp.add_argument("--board", default="ulx3s-85f-ebr", choices=sorted(config.BOARDS),
+                    help="board whose core and arithmetic to run (default ulx3s-85f-ebr: the "
+                         "many-rays core)")
     sp.add_argument("--rays", default="primary",
                     help="primary (camera rays), random, or an (N, 8) .npy file (default primary)")
     sp.add_argument("--precision", default=None,
