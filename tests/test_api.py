@@ -75,7 +75,12 @@ def test_narrow_format_frame_keeps_t_and_honours_tmax(prec):
         hn, hw = n.trace(rays), w.trace(rays)
         hit = hw["hit"]
         assert hit.sum() > 30 and (hn["hit"] == hit).all()
-        assert (hn["prim"][hit] == hw["prim"][hit]).mean() > 0.95
+        # Moller-Trumbore's edge tolerance (docs/arithmetic.md) may give a ray next to an edge
+        # the neighbouring face in a narrow format: a face sharing a vertex, never another one
+        pn, pw = hn["prim"][hit], hw["prim"][hit]
+        assert (pn == pw).mean() > 0.9
+        for a, b in zip(pn[pn != pw], pw[pn != pw]):
+            assert set(small.faces[a]) & set(small.faces[b]), (a, b)
         np.testing.assert_allclose(hn["t"][hit], hw["t"][hit], rtol=2 ** -7)
         short = rays.copy()
         short[hit, 7] = hw["t"][hit] * 0.9

@@ -11,7 +11,9 @@
 // board; INTLOCK follows LOCK, REFCLK is CLKI.
 //
 // Modelled configuration (anything else fails at elaboration): CLKOP enabled and fed back
-// (FEEDBK_PATH "CLKOP"), CLKOS/CLKOS2/CLKOS3 disabled (held low), no dynamic phase shift
+// (FEEDBK_PATH "CLKOP"); CLKOS, if enabled, at CLKOP's divider, passes CLKI through too (its
+// phase is not modelled: the board top uses it only as the SDRAM pins' clock, which the
+// block-RAM builds simulated here leave idle); CLKOS2/CLKOS3 disabled (held low), no dynamic phase shift
 // (DPHASE_SOURCE "DISABLED"), standby disabled. CLKFB, the phase-control inputs, STDBY and
 // PLLWAKESYNC are ignored; ENCLKOP gates nothing (it only matters with dynamic clock enable).
 module EHXPLLL (
@@ -60,8 +62,8 @@ module EHXPLLL (
         if (CLKOP_ENABLE != "ENABLED" || FEEDBK_PATH != "CLKOP") begin : g_bad_fb
             ehxplll_model_error_clkop_must_be_enabled_and_fed_back u_err();
         end
-        if (CLKOS_ENABLE == "ENABLED" || CLKOS2_ENABLE == "ENABLED" ||
-            CLKOS3_ENABLE == "ENABLED") begin : g_bad_clkos
+        if ((CLKOS_ENABLE == "ENABLED" && CLKOS_DIV != CLKOP_DIV) ||
+            CLKOS2_ENABLE == "ENABLED" || CLKOS3_ENABLE == "ENABLED") begin : g_bad_clkos
             ehxplll_model_error_secondary_outputs_not_modelled u_err();
         end
         if (DPHASE_SOURCE != "DISABLED" || STDBY_ENABLE != "DISABLED") begin : g_bad_dyn
@@ -88,7 +90,7 @@ module EHXPLLL (
     end
 
     assign CLKOP    = CLKI;
-    assign CLKOS    = 1'b0;
+    assign CLKOS    = (CLKOS_ENABLE == "ENABLED") ? CLKI : 1'b0;
     assign CLKOS2   = 1'b0;
     assign CLKOS3   = 1'b0;
     assign CLKINTFB = CLKI;
