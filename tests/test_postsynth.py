@@ -293,12 +293,14 @@ def test_postsynth_netlist_traces_bit_exact(build, netlist_sim):
 def test_yosys_has_no_models_of_our_cells():
     """tests/tb/ecp5/ models DP16KD, MULT18X18D and EHXPLLL because Yosys's ECP5 share
     directory declares them only as blackboxes; should a release bring simulation models, use
-    those (FAMILIES["ecp5"].yosys_models) and drop ours."""
+    those (FAMILIES["ecp5"].yosys_models) and drop ours. (TBUF.v is Yosys's generic $_TBUF_,
+    which share/ecp5 has no model of at all.)"""
     share = _yosys_share("ecp5")
     text = "\n".join(p.read_text(errors="replace") for p in sorted(share.glob("*.v*")))
     ours = sorted(p.stem for p in ROOT.glob(FAMILIES["ecp5"].our_models))
-    assert ours == ["DP16KD", "EHXPLLL", "MULT18X18D"]
-    for cell in ours:
+    assert ours == ["DP16KD", "EHXPLLL", "MULT18X18D", "TBUF"]
+    assert not re.search(r"module \\\$_TBUF_", text)
+    for cell in ours[:3]:
         decls = re.findall(rf"(\(\*[^*]*\*\)\s*)?module {cell}\b", text)
         assert decls, f"Yosys's share/ecp5 does not declare {cell}"
         assert all("blackbox" in attr for attr in decls), \
