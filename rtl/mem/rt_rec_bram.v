@@ -16,9 +16,8 @@
 //
 // Upload (cmd_exec) as scene_ram: we_i writes wdata_i at word address waddr_i of the packed
 // layout (HDR_WORDS header words, then record i at words HDR_WORDS + i*REC_WORDS ..). The
-// word address is split into (record, word) exactly by a multiplication with the constant
-// ceil(2^S / REC_WORDS) (S = AW + clog2(REC_WORDS): exact for every AW-bit address, checked at
-// elaboration). Header words (q16 scene header) live in registers and are output on hdr_o
+// word address is split into (record, word) exactly by rt_rec_div (a multiplication with a
+// constant reciprocal, exact for every AW-bit address). Header words (q16 scene header) live in registers and are output on hdr_o
 // (stable while rays run). Like the banks they are not cleared by rst (an ABORT resets the
 // core and its memories' read pipeline, not the scene). MEMCRC read-back: with rd_waddr_i
 // high the banks read the record of waddr_i, and rdata_o is the word at waddr_i one cycle
@@ -56,9 +55,6 @@ module rt_rec_bram #(
     localparam integer HW    = (HDR_WORDS > 0) ? HDR_WORDS : 1;
     localparam integer RA    = (CAP > 1) ? $clog2(CAP) : 1;          // bank address bits
     localparam integer WK    = (REC_WORDS > 1) ? $clog2(REC_WORDS) : 1;
-    localparam integer S     = AW + WK;                               // reciprocal shift
-    localparam integer M     = ((1 << S) + REC_WORDS - 1) / REC_WORDS; // ceil(2^S / REC_WORDS)
-    localparam integer MW    = S + 1;                                 // bits of M
     localparam integer REC_W = REC_WORDS * 32;
 
     generate
@@ -68,9 +64,6 @@ module rt_rec_bram #(
         if (CAP < 1 || HDR_WORDS < 0 || HDR_WORDS + CAP * REC_WORDS > (1 << AW)) begin : g_bad_cap
             rtunit_param_error_rt_rec_bram_capacity_exceeds_address u_err();
         end
-        if (S > 30 || (M * REC_WORDS - (1 << S)) * (1 << AW) > (1 << S)) begin : g_bad_div
-            rtunit_param_error_rt_rec_bram_inexact_address_split u_err();
-        end
         if (IDX_W < RA || TAG_W < 1) begin : g_bad_w
             rtunit_param_error_rt_rec_bram_index_or_tag_width u_err();
         end
@@ -78,8 +71,6 @@ module rt_rec_bram #(
 
     // ---------------------------------------------------------------- word address split
     localparam [AW-1:0] HDR_A = HDR_WORDS[AW-1:0];
-    localparam [MW-1:0] M_C   = M[MW-1:0];
-    localparam [WK:0]   RW_C  = REC_WORDS[WK:0];
     wire          w_is_hdr;
     generate
         if (HDR_WORDS > 0) begin : g_has_hdr
@@ -89,10 +80,10 @@ module rt_rec_bram #(
         end
     endgenerate
     wire [AW-1:0] w_off    = waddr_i - HDR_A;
-    wire [AW+MW-1:0] w_prod = {{MW{1'b0}}, w_off} * {{AW{1'b0}}, M_C};
-    wire [AW-1:0] w_rec    = w_prod[S +: AW];
-    wire [AW+WK:0] w_base  = {{(WK+1){1'b0}}, w_rec} * {{AW{1'b0}}, RW_C};
-    wire [WK-1:0] w_word   = w_off[WK-1:0] - w_base[WK-1:0];    // < REC_WORDS, so WK bits do
+    wire [AW-1:0] w_rec;
+    wire [4:0]    w_word5;                                       // < REC_WORDS <= 16
+    rt_rec_div #(.D(REC_WORDS), .AW(AW)) u_wdiv (.addr_i(w_off), .rec_o(w_rec), .word_o(w_word5));
+    wire [WK-1:0] w_word   = w_word5[WK-1:0];
 
     // ---------------------------------------------------------------- header registers
     reg [31:0] hdr_q [0:HW-1];
@@ -168,7 +159,7 @@ module rt_rec_bram #(
     assign rdata_o = rb_hdr_q ? rb_hdr_word_q : rd1[32*rb_word_q +: 32];
 
     // verilator lint_off UNUSEDSIGNAL
-    wire unused_ok = &{1'b0, w_prod, w_base, w_rec, req_index_i};
+    wire unused_ok = &{1'b0, w_word5, w_rec, req_index_i};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 `default_nettype wire
