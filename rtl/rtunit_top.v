@@ -249,11 +249,14 @@ module rtunit_top #(
     );
 
     // ------------------------------------------------------------------ core
+    // rt_core's word ports to the scene memories (CORE=1 connects its own: unused there)
+    // verilator lint_off UNUSEDSIGNAL
     wire              node_req_valid, node_req_ready, node_resp_valid;
     wire [NODE_AW-1:0] node_req_addr;
 
     wire              tri_req_valid, tri_req_ready, tri_resp_valid;
     wire [TRI_AW-1:0] tri_req_addr;
+    // verilator lint_on UNUSEDSIGNAL
 
 
     generate

@@ -50,7 +50,25 @@ module rt_box #(
     output wire [EXP_W+MAN_W:0]   tn0_o,
     output wire [EXP_W+MAN_W:0]   tn1_o,
     // rt_fpu adder (always a - b) and multiplier; 5-bit tags, the top bit always 0
-    `include "rt_fpu_addmul_ports.vh"
+    output wire                   add_valid_o,
+    input  wire                   add_ready_i,
+    output wire [EXP_W+MAN_W:0]   add_a_o,
+    output wire [EXP_W+MAN_W:0]   add_b_o,
+    output wire                   add_sub_o,
+    output wire [4:0]             add_tag_o,
+    input  wire                   add_res_valid_i,
+    output wire                   add_res_ready_o,
+    input  wire [EXP_W+MAN_W:0]   add_res_i,
+    input  wire [4:0]             add_res_tag_i,
+    output wire                   mul_valid_o,
+    input  wire                   mul_ready_i,
+    output wire [EXP_W+MAN_W:0]   mul_a_o,
+    output wire [EXP_W+MAN_W:0]   mul_b_o,
+    output wire [4:0]             mul_tag_o,
+    input  wire                   mul_res_valid_i,
+    output wire                   mul_res_ready_o,
+    input  wire [EXP_W+MAN_W:0]   mul_res_i,
+    input  wire [4:0]             mul_res_tag_i
 );
     localparam integer W = 1 + EXP_W + MAN_W;
 

@@ -55,8 +55,34 @@ module rt_tri #(
     output wire [EXP_W+MAN_W:0]   res_u_o,
     output wire [EXP_W+MAN_W:0]   res_v_o,
     // rt_fpu adder, multiplier and divider (tags unused: one operation in flight at a time)
-    `include "rt_fpu_addmul_ports.vh",
-    `include "rt_fpu_div_ports.vh"
+    output wire                   add_valid_o,
+    input  wire                   add_ready_i,
+    output wire [EXP_W+MAN_W:0]   add_a_o,
+    output wire [EXP_W+MAN_W:0]   add_b_o,
+    output wire                   add_sub_o,
+    output wire [4:0]             add_tag_o,
+    input  wire                   add_res_valid_i,
+    output wire                   add_res_ready_o,
+    input  wire [EXP_W+MAN_W:0]   add_res_i,
+    input  wire [4:0]             add_res_tag_i,
+    output wire                   mul_valid_o,
+    input  wire                   mul_ready_i,
+    output wire [EXP_W+MAN_W:0]   mul_a_o,
+    output wire [EXP_W+MAN_W:0]   mul_b_o,
+    output wire [4:0]             mul_tag_o,
+    input  wire                   mul_res_valid_i,
+    output wire                   mul_res_ready_o,
+    input  wire [EXP_W+MAN_W:0]   mul_res_i,
+    input  wire [4:0]             mul_res_tag_i,
+    output wire                   div_valid_o,
+    input  wire                   div_ready_i,
+    output wire [EXP_W+MAN_W:0]   div_a_o,
+    output wire [EXP_W+MAN_W:0]   div_b_o,
+    output wire                   div_tag_o,
+    input  wire                   div_res_valid_i,
+    output wire                   div_res_ready_o,
+    input  wire [EXP_W+MAN_W:0]   div_res_i,
+    input  wire                   div_res_tag_i
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ONE = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
