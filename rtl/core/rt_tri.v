@@ -165,12 +165,18 @@ module rt_tri #(
     end
 
     // ---------------------------------------------------------------- state
-    localparam [2:0] ST_LOAD = 3'd0, ST_RUN = 3'd1, ST_WAIT = 3'd2, ST_DONE = 3'd3,
-                     ST_READ = 3'd4;   // RF_STYLE 1: the operands are being read
-    // the state in which the next operation starts
-    localparam [2:0] ST_NEXT = (RF_STYLE == 1) ? ST_READ : ST_RUN;
-    reg [2:0]   state_q;
-    reg [3:0]   widx_q;              // words loaded
+    // rt_tri_frame loads the record and presents the result; while it is busy the program
+    // runs in phases: issue the operation, wait for its result, (RF_STYLE 1) read operands
+    localparam [1:0] PH_RUN = 2'd0, PH_WAIT = 2'd1,
+                     PH_READ = 2'd2;   // RF_STYLE 1: the operands are being read
+    // the phase in which the next operation starts
+    localparam [1:0] PH_NEXT = (RF_STYLE == 1) ? PH_READ : PH_RUN;
+    reg [1:0]   ph_q;
+    wire        loading, busy, start;
+    wire [3:0]  widx;                // record word on offer
+    wire        st_run  = busy && (ph_q == PH_RUN);
+    wire        st_wait = busy && (ph_q == PH_WAIT);
+    wire        st_read = busy && (ph_q == PH_READ);
     reg [W-1:0] inv_q;
     reg         inv_valid_q;         // 1/det has arrived
     reg         det_ok_q;
@@ -198,9 +204,9 @@ module rt_tri #(
     wire [W-1:0] res_y;
     // ---------------------------------------------------------------- register file
     // one write port: record words while loading, results while waiting
-    wire         rf_we    = (state_q == ST_LOAD && word_valid_i) || (state_q == ST_WAIT && res_back);
-    wire [4:0]   rf_waddr = (state_q == ST_LOAD) ? {1'b0, widx_q} : u_dst;
-    wire [W-1:0] rf_wdata = (state_q == ST_LOAD) ? word_i : res_y;
+    wire         rf_we    = (loading && word_valid_i) || (st_wait && res_back);
+    wire [4:0]   rf_waddr = loading ? {1'b0, widx} : u_dst;
+    wire [W-1:0] rf_wdata = loading ? word_i : res_y;
     wire [W-1:0] rf_a, rf_b;         // registers u_a, u_b
     wire [W-1:0] rf_tn, rf_un, rf_vn, rf_s;
     generate
@@ -213,7 +219,7 @@ module rt_tri #(
                     ram_a[rf_waddr] <= rf_wdata;
                     ram_b[rf_waddr] <= rf_wdata;
                 end
-                if (state_q == ST_READ) begin
+                if (st_read) begin
                     qa <= ram_a[u_a];
                     qb <= ram_b[u_b];
                 end
@@ -253,7 +259,7 @@ module rt_tri #(
     wire         is_addsub = (u_op == OP_ADD) || (u_op == OP_SUB) || (u_op == OP_ADDN);
     wire         is_mul    = (u_op == OP_MUL);
     wire         is_div    = (u_op == OP_DIV);
-    wire         can_issue = (state_q == ST_RUN) && !(uses_inv && !inv_valid_q);
+    wire         can_issue = st_run && !(uses_inv && !inv_valid_q);
 
 
     assign add_valid_o     = can_issue && is_addsub;
@@ -288,71 +294,56 @@ module rt_tri #(
                     && (add_res_i[MAN_W-1:0] != {MAN_W{1'b0}});
 
     // ---------------------------------------------------------------- final compare
-    // le(a, b) = lt(a, b) || eq(a, b): ordered, so any NaN fails the test.
-    wire edges_ok, tmin_lt, tmin_eq, tb_lt;
+    // edge tests (rt_mt_edge), then tmin <= t < tbest with 1/det not flushed (rt_t_range)
+    wire edges_ok, t_ok;
     rt_mt_edge #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EDGE_TOL(EDGE_TOL)) u_edge (
         .u_i(rf_un), .v_i(rf_vn), .s_i(rf_s), .inside_o(edges_ok)
     );
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tmin (       // tmin <= t
-        .a_i(tmin_i), .b_i(rf_tn), .lt_o(tmin_lt), .eq_o(tmin_eq), .unord_o()
+    rt_t_range #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t_range (
+        .t_i(rf_tn), .tmin_i(tmin_i), .tbest_i(tbest_i), .inv_i(inv_q), .ok_o(t_ok)
     );
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tb (         // t < tbest
-        .a_i(rf_tn), .b_i(tbest_i), .lt_o(tb_lt), .eq_o(), .unord_o()
-    );
-    // 1/det flushed to zero (|det| beyond the format's range: narrow formats) makes t, u and v
-    // zero, which would pass every test: such a triangle misses
-    wire inv_ok  = |inv_q[W-2:MAN_W];
-    wire hit_now = det_ok_q && inv_ok && edges_ok && (tmin_lt || tmin_eq) && tb_lt;
+    wire hit_now = det_ok_q && edges_ok && t_ok;
 
     // ---------------------------------------------------------------- sequencer
+    rt_tri_frame u_frame (
+        .clk(clk), .rst(rst),
+        .word_valid_i(word_valid_i), .word_ready_o(loading), .widx_o(widx),
+        .start_o(start), .busy_o(busy), .done_i(st_run && u_op == OP_END),
+        .res_valid_o(res_valid_o), .res_ready_i(res_ready_i)
+    );
+
     always @(posedge clk) begin
         if (rst) begin
-            state_q     <= ST_LOAD;
-            widx_q      <= 4'd0;
+            ph_q        <= PH_RUN;
             upc_q       <= 6'd0;
             inv_valid_q <= 1'b0;
             det_ok_q    <= 1'b0;
             res_hit_q   <= 1'b0;
         end else begin
             if (div_res_valid_i) inv_valid_q <= 1'b1;
-            case (state_q)
-                ST_LOAD: begin
-                    if (word_valid_i) begin
-                        widx_q <= (widx_q == 4'd11) ? 4'd0 : widx_q + 4'd1;
-                        if (widx_q == 4'd11) begin
-                            state_q     <= ST_NEXT;
-                            upc_q       <= 6'd0;
-                            inv_valid_q <= 1'b0;
-                        end
+            if (start) begin
+                ph_q        <= PH_NEXT;
+                upc_q       <= 6'd0;
+                inv_valid_q <= 1'b0;
+            end
+            if (st_run) begin
+                if (u_op == OP_END) begin
+                    res_hit_q <= hit_now;
+                end else if (issue_fire) begin
+                    if (is_div) begin
+                        upc_q <= upc_q + 6'd1;
+                        ph_q  <= PH_NEXT;
+                    end else begin
+                        ph_q  <= PH_WAIT;
                     end
                 end
-                ST_RUN: begin
-                    if (u_op == OP_END) begin
-                        state_q   <= ST_DONE;
-                        res_hit_q <= hit_now;
-                    end else if (issue_fire) begin
-                        if (is_div) begin
-                            upc_q   <= upc_q + 6'd1;
-                            state_q <= ST_NEXT;
-                        end else begin
-                            state_q <= ST_WAIT;
-                        end
-                    end
-                end
-                ST_READ: begin
-                    state_q <= ST_RUN;
-                end
-                ST_WAIT: begin
-                    if (res_back) begin
-                        state_q <= ST_NEXT;
-                        upc_q   <= upc_q + 6'd1;
-                        if (u_set_det) det_ok_q <= !det_zero && !det_nan;
-                    end
-                end
-                default: begin // ST_DONE
-                    if (res_ready_i) state_q <= ST_LOAD;
-                end
-            endcase
+            end
+            if (st_read) ph_q <= PH_RUN;
+            if (st_wait && res_back) begin
+                ph_q  <= PH_NEXT;
+                upc_q <= upc_q + 6'd1;
+                if (u_set_det) det_ok_q <= !det_zero && !det_nan;
+            end
         end
     end
 
@@ -360,8 +351,7 @@ module rt_tri #(
         if (div_res_valid_i) inv_q <= div_res_i;
     end
 
-    assign word_ready_o = (state_q == ST_LOAD);
-    assign res_valid_o  = (state_q == ST_DONE);
+    assign word_ready_o = loading;
     assign res_hit_o    = res_hit_q;
     assign res_t_o      = rf_tn;
     assign res_u_o      = rf_un;

@@ -179,9 +179,9 @@ module rt_tri_wt #(
     end
 
     // ---------------------------------------------------------------- state
-    localparam [1:0] ST_LOAD = 2'd0, ST_RUN = 2'd1, ST_DONE = 2'd2;
-    reg [1:0]       state_q;
-    reg [3:0]       widx_q;              // words loaded
+    // rt_tri_frame loads the record and presents the result; the program runs while busy
+    wire            loading, run, start;
+    wire [3:0]      widx;                // record word on offer
     reg [W-1:0]     rf_q [0:NREGS-1];
     reg [NREGS-1:0] pend_q;              // register waits for a result
     reg [W-1:0]     inv_q;
@@ -246,7 +246,6 @@ module rt_tri_wt #(
     wire need_inv = (u_a == S_INV) || (u_b == S_INV);
     wire srcs_ok  = !busy(u_a) && !busy(u_b) && (!need_sh || sh_done_q)
                     && (!need_inv || inv_valid_q);
-    wire run      = (state_q == ST_RUN);
     wire drained  = (pend_q == {NREGS{1'b0}});
 
     // ---------------------------------------------------------------- per-ray setup
@@ -323,22 +322,18 @@ module rt_tri_wt #(
     wire det_bad  = (e_det[W-2:MAN_W] == {EXP_W{1'b0}}) || is_nan(e_det);
     wire chk_pass = !(any_neg && any_pos) && !det_bad;
 
-    wire tmin_lt, tmin_eq, tb_lt;
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tmin (       // tmin <= t
-        .a_i(tmin_i), .b_i(rf_q[R_T3]), .lt_o(tmin_lt), .eq_o(tmin_eq), .unord_o()
+    // tmin <= t < tbest and 1/det not flushed to zero
+    wire t_ok;
+    rt_t_range #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t_range (
+        .t_i(rf_q[R_T3]), .tmin_i(tmin_i), .tbest_i(tbest_i), .inv_i(inv_q), .ok_o(t_ok)
     );
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_tb (         // t < tbest
-        .a_i(rf_q[R_T3]), .b_i(tbest_i), .lt_o(tb_lt), .eq_o(), .unord_o()
-    );
-    // and 1/det not flushed to zero (t = 0 would pass; |det| beyond the format's range)
-    wire t_ok = (tmin_lt || tmin_eq) && tb_lt && (|inv_q[W-2:MAN_W]);
 
     // ---------------------------------------------------------------- load permutation
     // word k: vertex k/3, axis k%3 -> register 3*(k/3) + role(axis), role kx=0, ky=1, kz=2
     reg [1:0] ld_vtx, ld_axis;
     always @* begin
         ld_vtx = 2'd3; ld_axis = 2'd0;
-        case (widx_q)
+        case (widx)
             4'd0: begin ld_vtx = 2'd0; ld_axis = 2'd0; end
             4'd1: begin ld_vtx = 2'd0; ld_axis = 2'd1; end
             4'd2: begin ld_vtx = 2'd0; ld_axis = 2'd2; end
@@ -353,7 +348,7 @@ module rt_tri_wt #(
     end
     wire [1:0] ld_role = (ld_axis == kx_q) ? 2'd0 : (ld_axis == ky_q) ? 2'd1 : 2'd2;
     wire [4:0] ld_idx  = {1'b0, ld_vtx, 2'b00} - {3'b000, ld_vtx} + {3'b000, ld_role};
-    wire       ld_we   = (state_q == ST_LOAD) && word_valid_i && (ld_vtx != 2'd3);
+    wire       ld_we   = loading && word_valid_i && (ld_vtx != 2'd3);
 
     // ---------------------------------------------------------------- scoreboard
     reg [NREGS-1:0] pend_set, pend_clr;
@@ -369,10 +364,18 @@ module rt_tri_wt #(
     end
 
     // ---------------------------------------------------------------- sequencer
+    // the program ends at OP_END, or at OP_CHK when the sign / det check rejects
+    wire chk_miss = (u_op == OP_CHK) && !chk_pass;
+    rt_tri_frame u_frame (
+        .clk(clk), .rst(rst),
+        .word_valid_i(word_valid_i), .word_ready_o(loading), .widx_o(widx),
+        .start_o(start), .busy_o(run),
+        .done_i(run && drained && (u_op == OP_END || chk_miss)),
+        .res_valid_o(res_valid_o), .res_ready_i(res_ready_i)
+    );
+
     always @(posedge clk) begin
         if (rst) begin
-            state_q     <= ST_LOAD;
-            widx_q      <= 4'd0;
             upc_q       <= 6'd0;
             pend_q      <= {NREGS{1'b0}};
             inv_valid_q <= 1'b0;
@@ -399,40 +402,22 @@ module rt_tri_wt #(
                 end
             end
             // triangle test
-            case (state_q)
-                ST_LOAD: begin
-                    if (word_valid_i) begin
-                        widx_q <= (widx_q == 4'd11) ? 4'd0 : widx_q + 4'd1;
-                        if (widx_q == 4'd11) begin
-                            state_q     <= ST_RUN;
-                            upc_q       <= 6'd0;
-                            inv_valid_q <= 1'b0;
-                        end
+            if (start) begin
+                upc_q       <= 6'd0;
+                inv_valid_q <= 1'b0;
+            end
+            if (run) begin
+                if (u_op == OP_END) begin
+                    if (drained) res_hit_q <= t_ok;
+                end else if (u_op == OP_CHK) begin
+                    if (drained) begin
+                        if (chk_pass) upc_q <= upc_q + 6'd1;
+                        else          res_hit_q <= 1'b0;
                     end
+                end else if (add_fire || mul_fire || div_fire) begin
+                    upc_q <= upc_q + 6'd1;
                 end
-                ST_RUN: begin
-                    if (u_op == OP_END) begin
-                        if (drained) begin
-                            res_hit_q <= t_ok;
-                            state_q   <= ST_DONE;
-                        end
-                    end else if (u_op == OP_CHK) begin
-                        if (drained) begin
-                            if (chk_pass) begin
-                                upc_q <= upc_q + 6'd1;
-                            end else begin
-                                res_hit_q <= 1'b0;
-                                state_q   <= ST_DONE;
-                            end
-                        end
-                    end else if (add_fire || mul_fire || div_fire) begin
-                        upc_q <= upc_q + 6'd1;
-                    end
-                end
-                default: begin // ST_DONE
-                    if (res_ready_i) state_q <= ST_LOAD;
-                end
-            endcase
+            end
         end
     end
 
@@ -451,8 +436,7 @@ module rt_tri_wt #(
         if (mul_res_valid_i) rf_q[mul_res_tag_i] <= mul_res_i;
     end
 
-    assign word_ready_o = (state_q == ST_LOAD);
-    assign res_valid_o  = (state_q == ST_DONE);
+    assign word_ready_o = loading;
     assign res_hit_o    = res_hit_q;
     assign res_t_o      = rf_q[R_T3];
     assign res_u_o      = rf_q[R_V];
