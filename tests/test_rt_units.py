@@ -9,9 +9,9 @@ vertices and edges, parallel rays (det = 0), and uniformly random bit patterns. 
 and a 20-bit float (6-bit exponent, 13-bit fraction).
 
 Also: the conservative box test on rays that touch boxes at exactly one point (golden model in
-fp16/fp20/fp32, RTL in fp32/fp20), the watertight intersector rt_tri_wt (tests/tb/tb_rt_isect.v,
-with shear-setup restarts and rays through shared grid edges), and the cycles per triangle
-test of both intersectors.
+fp16/fp20/fp32, RTL in fp32/fp20), the watertight intersector rt_tri_wt (with shear-setup
+restarts and rays through shared grid edges), and the cycles per triangle test of both
+intersectors. All three units run in tests/tb/tb_rt_unit.v (UNIT 0, 1, 2) on one rt_fpu.
 """
 
 from __future__ import annotations
@@ -43,24 +43,37 @@ def pack_vectors(cols: list[np.ndarray]) -> list[int]:
     return out
 
 
-UNIT_SOURCES = ["tests/tb/tb_rt_unit.v"] + [vsim.rtl(s) for s in
-                                             ("rt_box", "rt_tri", "rt_mt_edge", "rt_fpu", "fp_add", "fp_mul", "fp_div", "fp_cmp")]
-UNITS = {"rt_box": 0, "rt_tri": 1}
+UNIT_SOURCES = ["tests/tb/tb_rt_unit.v"]        # + the units it instantiates (vsim.build)
+UNITS = {"rt_box": 0, "rt_tri": 1, "rt_tri_wt": 2}
 
 
-def run_tb(tmp_path: Path, unit: str, vectors: list[int], fmt_name: str, stages: int,
-           seed: int, idle: int, bp: int, rf_style: int = 0) -> list[int]:
-    """Stream ``vectors`` through ``unit`` in tests/tb/tb_rt_unit.v; return the result lines."""
+def run_unit(tmp_path: Path, unit: str, vectors: list[int], fmt_name: str, stages: int,
+             rf_style: int = 0, **plusargs) -> tuple[list[int], dict]:
+    """Stream ``vectors`` through ``unit`` in tests/tb/tb_rt_unit.v (plusargs: seed, idle, bp,
+    restart, settle).
+
+    Returns the result lines and the latency summary (``hit``/``miss``: cycles per test from
+    the first word accepted to the result, ``n_hit``/``n_miss``).
+    """
     e, m = FORMATS[fmt_name]
     prm = {"UNIT": UNITS[unit], "EXP_W": e, "MAN_W": m, "ADD_STAGES": stages, "MUL_STAGES": stages,
            "RF_STYLE": rf_style}
     binary = vsim.build(unit, "tb_rt_unit", UNIT_SOURCES, params=prm)
     vsim.write_hex(tmp_path / "in.hex", vectors, 640)
-    vsim.run(binary, {"in": tmp_path / "in.hex", "out": tmp_path / "out.hex",
-                      "n": len(vectors), "seed": seed, "idle": idle, "bp": bp})
+    out = vsim.run(binary, {"in": tmp_path / "in.hex", "out": tmp_path / "out.hex",
+                            "n": len(vectors), **plusargs})
     got = vsim.read_hex(tmp_path / "out.hex")
     assert len(got) == len(vectors)
-    return got
+    w = next(line for line in out.splitlines() if line.startswith("cycles")).split()
+    hc, nh, mc, nm = int(w[2]), int(w[3]), int(w[5]), int(w[6])
+    return got, {"hit": hc / max(nh, 1), "miss": mc / max(nm, 1), "n_hit": nh, "n_miss": nm}
+
+
+def run_tb(tmp_path: Path, unit: str, vectors: list[int], fmt_name: str, stages: int,
+           seed: int, idle: int, bp: int, rf_style: int = 0) -> list[int]:
+    """``run_unit``'s result lines, with random gaps and backpressure."""
+    return run_unit(tmp_path, unit, vectors, fmt_name, stages, rf_style,
+                    seed=seed, idle=idle, bp=bp)[0]
 
 
 def check_unit(tmp_path, unit: str, make_vectors, fmt_name: str, stages: int, seed: int,
@@ -264,31 +277,6 @@ def test_rt_box_grazing_matches_golden(tmp_path, fmt_name, stages):
 
 
 # ------------------------------------------------------------------------------------ rt_tri_wt
-ISECT_SOURCES = ["tests/tb/tb_rt_isect.v"] + [vsim.rtl(s) for s in
-                                               ("rt_tri_wt", "rt_tri", "rt_mt_edge", "rt_fpu", "fp_add", "fp_mul", "fp_div",
-                                                "fp_cmp")]
-
-
-def run_isect(tmp_path: Path, isect: int, vectors: list[int], fmt_name: str, stages: int,
-              **plusargs) -> tuple[list[int], dict]:
-    """Stream ``vectors`` through tests/tb/tb_rt_isect.v (ISECT 0 rt_tri, 1 rt_tri_wt).
-
-    Returns the result lines and the latency summary (``hit``/``miss``: cycles per test from
-    the first word accepted to the result, ``n_hit``/``n_miss``).
-    """
-    e, m = FORMATS[fmt_name]
-    prm = {"ISECT": isect, "EXP_W": e, "MAN_W": m, "ADD_STAGES": stages, "MUL_STAGES": stages}
-    binary = vsim.build(f"isect{isect}", "tb_rt_isect", ISECT_SOURCES, params=prm)
-    vsim.write_hex(tmp_path / "in.hex", vectors, 640)
-    out = vsim.run(binary, {"in": tmp_path / "in.hex", "out": tmp_path / "out.hex",
-                            "n": len(vectors), **plusargs})
-    got = vsim.read_hex(tmp_path / "out.hex")
-    assert len(got) == len(vectors)
-    w = next(line for line in out.splitlines() if line.startswith("tri_cycles")).split()
-    hc, nh, mc, nm = int(w[2]), int(w[3]), int(w[5]), int(w[6])
-    return got, {"hit": hc / max(nh, 1), "miss": mc / max(nm, 1), "n_hit": nh, "n_miss": nm}
-
-
 def grid_shared_edge_vectors(f: FloatFormat, rng: np.random.Generator, n: int):
     """Rays through a shared edge of the grid, each against both triangles of that edge."""
     m = meshmod.builtin("grid", 8)
@@ -382,8 +370,8 @@ def test_rt_tri_wt_matches_golden(tmp_path, fmt_name, stages):
     f = FloatFormat(*FORMATS[fmt_name])
     vectors, want, hit_rate = wt_vectors(f, np.random.default_rng(40 + stages))
     assert 0.1 < hit_rate < 0.9
-    got, _ = run_isect(tmp_path, 1, vectors, fmt_name, stages, seed=stages, idle=30, bp=40,
-                       restart=30)
+    got, _ = run_unit(tmp_path, "rt_tri_wt", vectors, fmt_name, stages, seed=stages, idle=30,
+                      bp=40, restart=30)
     got = mask_misses(got)
     bad = [i for i, (g, w) in enumerate(zip(got, want)) if g != w]
     assert not bad, (f"{len(bad)} of {len(want)} differ; first {bad[0]}: "
@@ -402,6 +390,7 @@ def test_intersector_cycles(tmp_path):
     m, packed, o, d, tmin, tmax = scene_and_rays(f, 400, seed=5)
     res = {}
     for isect, name in ((0, "mt"), (1, "watertight")):
+        unit = ("rt_tri", "rt_tri_wt")[isect]
         pk = scene_words(m, f, intersector=name)
         tris = pk.tri_words.reshape(-1, 13).astype(U64)
         tri = tris[rng.integers(0, len(tris), len(o))][:, :12]
@@ -411,7 +400,7 @@ def test_intersector_cycles(tmp_path):
         dd = f.from_float(tgt - f.to_float(o))
         cols = [o[:, 0], o[:, 1], o[:, 2], dd[:, 0], dd[:, 1], dd[:, 2], tmin, tmax]
         cols += [tri[:, j] for j in range(12)]
-        _, cyc = run_isect(tmp_path, isect, pack_vectors(cols), "fp32", 2, seed=1, settle=200)
+        _, cyc = run_unit(tmp_path, unit, pack_vectors(cols), "fp32", 2, seed=1, settle=200)
         res[name] = cyc
     print(f"\ncycles per triangle test (fp32, first word to result): "
           f"mt hit {res['mt']['hit']:.1f} miss {res['mt']['miss']:.1f}; "

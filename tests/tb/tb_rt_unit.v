@@ -1,9 +1,17 @@
-// Testbench for the per-node units rt_box (UNIT = 0) and rt_tri (UNIT = 1). One vector per
-// line of +in (640 bits, LSB first): o_x o_y o_z, then inv_x inv_y inv_z (rt_box) or d_x d_y
-// d_z (rt_tri), tmin, tbest, then the 12 record words (bounds, or p0 e1 e2 n); each a 32-bit
-// word with the float in its low W bits. The 12 words stream in with random gaps (+idle
-// percent); the result is taken with random delay (+bp percent). One line per vector to
-// +out: rt_box {hit1, hit0, tn1, tn0}; rt_tri {hit, v, u, t} (floats as 32-bit words).
+// Testbench for the per-node units rt_box (UNIT = 0), rt_tri (UNIT = 1) and rt_tri_wt
+// (UNIT = 2), each on one rt_fpu as rt_core connects it. One vector per line of +in (640 bits,
+// LSB first): o_x o_y o_z, then inv_x inv_y inv_z (rt_box) or d_x d_y d_z (intersectors),
+// tmin, tbest, then the 12 record words (bounds; p0 e1 e2 n; p0 p1 p2 n); each a 32-bit word
+// with the float in its low W bits.
+// Per vector: with +restart percent probability a decoy ray (the direction bits inverted) is
+// presented and started first, and the real ray is started 0..63 cycles later (so rt_tri_wt's
+// shear setup restarts while its division is in flight); then ray_start is pulsed (only
+// rt_tri_wt has that input), +settle cycles pass, and the 12 words stream in with random gaps
+// (+idle percent); the result is taken with random delay (+bp percent). One line per vector
+// to +out: rt_box {hit1, hit0, tn1, tn0}; intersectors {hit, v, u, t} (floats as 32-bit
+// words). At the end a line on stdout: "cycles hit <cycles> <n> miss <cycles> <n>": cycles
+// from the first word accepted to the result valid, summed over hits (rt_box: either child)
+// and misses.
 `timescale 1ns/1ps
 module tb_rt_unit;
     parameter integer UNIT = 0;
@@ -18,17 +26,46 @@ module tb_rt_unit;
     always #5 clk = ~clk;
 
     reg [639:0] vec [0:(1<<17)-1];
-    integer n, seed, idle_pct, bp_pct, fout, i, k, got;
+    integer n, seed, idle_pct, bp_pct, restart_pct, settle, fout, i, k, got, wait_n;
+    longint cyc = 0, t_first = 0, hit_cyc = 0, miss_cyc = 0, n_hit = 0, n_miss = 0;
     reg [8*256-1:0] in_file, out_file;
 
     reg  [W-1:0] ox, oy, oz, rx, ry, rz, tmin, tbest, word;
-    reg          word_valid, res_ready;
-    wire         word_ready, res_valid;
+    reg          word_valid, res_ready, start;
+    wire         word_ready, res_valid, any_hit;
     wire [127:0] result;       // the output line, formatted per unit
 
-    // the unit under test's arithmetic: one rt_fpu, as rt_core connects it
-    `include "tb_fpu.vh"
+    always @(posedge clk) cyc <= cyc + 1;
 
+    // ------------------------------------------------------------ the unit's arithmetic
+    wire         f_add_valid, f_add_ready, f_add_sub, f_add_rvalid, f_add_rready;
+    wire [W-1:0] f_add_a, f_add_b, f_add_y;
+    wire [4:0]   f_add_tag, f_add_rtag;
+    wire         f_mul_valid, f_mul_ready, f_mul_rvalid, f_mul_rready;
+    wire [W-1:0] f_mul_a, f_mul_b, f_mul_y;
+    wire [4:0]   f_mul_tag, f_mul_rtag;
+    wire         f_div_valid, f_div_ready, f_div_rvalid, f_div_rready;
+    wire [W-1:0] f_div_a, f_div_b, f_div_y;
+    wire         f_div_tag;
+    wire [1:0]   f_div_rtag;
+    rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+             .TAG_W(5), .DTAG_W(2)) u_fpu (
+        .clk(clk), .rst(rst),
+        .add_valid_i(f_add_valid), .add_ready_o(f_add_ready), .add_a_i(f_add_a),
+        .add_b_i(f_add_b), .add_sub_i(f_add_sub), .add_tag_i(f_add_tag),
+        .add_res_valid_o(f_add_rvalid), .add_res_ready_i(f_add_rready),
+        .add_res_o(f_add_y), .add_res_tag_o(f_add_rtag),
+        .mul_valid_i(f_mul_valid), .mul_ready_o(f_mul_ready), .mul_a_i(f_mul_a),
+        .mul_b_i(f_mul_b), .mul_tag_i(f_mul_tag),
+        .mul_res_valid_o(f_mul_rvalid), .mul_res_ready_i(f_mul_rready),
+        .mul_res_o(f_mul_y), .mul_res_tag_o(f_mul_rtag),
+        .div_valid_i(f_div_valid), .div_ready_o(f_div_ready), .div_a_i(f_div_a),
+        .div_b_i(f_div_b), .div_tag_i({1'b0, f_div_tag}),
+        .div_res_valid_o(f_div_rvalid), .div_res_ready_i(f_div_rready),
+        .div_res_o(f_div_y), .div_res_tag_o(f_div_rtag)
+    );
+
+    // ------------------------------------------------------------ the unit under test
     generate
         if (UNIT == 0) begin : g_box
             wire         hit0, hit1;
@@ -42,14 +79,21 @@ module tb_rt_unit;
                 .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                 .res_valid_o(res_valid), .res_ready_i(res_ready),
                 .hit0_o(hit0), .hit1_o(hit1), .tn0_o(tn0), .tn1_o(tn1),
-                `include "tb_fpu_addmul_ports.vh"
-
+                .add_valid_o(f_add_valid), .add_ready_i(f_add_ready), .add_a_o(f_add_a),
+                .add_b_o(f_add_b), .add_sub_o(f_add_sub), .add_tag_o(f_add_tag),
+                .add_res_valid_i(f_add_rvalid), .add_res_ready_o(f_add_rready),
+                .add_res_i(f_add_y), .add_res_tag_i(f_add_rtag),
+                .mul_valid_o(f_mul_valid), .mul_ready_i(f_mul_ready), .mul_a_o(f_mul_a),
+                .mul_b_o(f_mul_b), .mul_tag_o(f_mul_tag),
+                .mul_res_valid_i(f_mul_rvalid), .mul_res_ready_o(f_mul_rready),
+                .mul_res_i(f_mul_y), .mul_res_tag_i(f_mul_rtag)
             );
-            assign result = {62'd0, hit1, hit0, tn1_32, tn0_32};
-            assign f_div_valid = 1'b0;  // rt_box divides nothing
-            assign f_div_a = {W{1'b0}};
-            assign f_div_b = {W{1'b0}};
-            assign f_div_tag = 1'b0;
+            assign result  = {62'd0, hit1, hit0, tn1_32, tn0_32};
+            assign any_hit = hit0 || hit1;
+            assign f_div_valid  = 1'b0;  // rt_box divides nothing
+            assign f_div_a      = {W{1'b0}};
+            assign f_div_b      = {W{1'b0}};
+            assign f_div_tag    = 1'b0;
             assign f_div_rready = 1'b1;
         end else begin : g_tri
             wire         hit;
@@ -57,18 +101,51 @@ module tb_rt_unit;
             wire [31:0]  t32 = t;        // zero-extended
             wire [31:0]  u32 = u;
             wire [31:0]  v32 = v;
-            rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(RF_STYLE)) dut (
-                .clk(clk), .rst(rst),
-                .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .d_x_i(rx), .d_y_i(ry), .d_z_i(rz),
-                .tmin_i(tmin), .tbest_i(tbest),
-                .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
-                .res_valid_o(res_valid), .res_ready_i(res_ready),
-                .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
-                `include "tb_fpu_addmul_ports.vh"
-                ,`include "tb_fpu_div_ports.vh"
-
-            );
-            assign result = {31'd0, hit, v32, u32, t32};
+            if (UNIT == 2) begin : g_wt
+                rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W)) dut (
+                    .clk(clk), .rst(rst), .ray_start_i(start),
+                    .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .d_x_i(rx), .d_y_i(ry), .d_z_i(rz),
+                    .tmin_i(tmin), .tbest_i(tbest),
+                    .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
+                    .res_valid_o(res_valid), .res_ready_i(res_ready),
+                    .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
+                    .add_valid_o(f_add_valid), .add_ready_i(f_add_ready), .add_a_o(f_add_a),
+                    .add_b_o(f_add_b), .add_sub_o(f_add_sub), .add_tag_o(f_add_tag),
+                    .add_res_valid_i(f_add_rvalid), .add_res_ready_o(f_add_rready),
+                    .add_res_i(f_add_y), .add_res_tag_i(f_add_rtag),
+                    .mul_valid_o(f_mul_valid), .mul_ready_i(f_mul_ready), .mul_a_o(f_mul_a),
+                    .mul_b_o(f_mul_b), .mul_tag_o(f_mul_tag),
+                    .mul_res_valid_i(f_mul_rvalid), .mul_res_ready_o(f_mul_rready),
+                    .mul_res_i(f_mul_y), .mul_res_tag_i(f_mul_rtag),
+                    .div_valid_o(f_div_valid), .div_ready_i(f_div_ready), .div_a_o(f_div_a),
+                    .div_b_o(f_div_b), .div_tag_o(f_div_tag),
+                    .div_res_valid_i(f_div_rvalid), .div_res_ready_o(f_div_rready),
+                    .div_res_i(f_div_y), .div_res_tag_i(f_div_rtag[0])
+                );
+            end else begin : g_mt
+                rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(RF_STYLE)) dut (
+                    .clk(clk), .rst(rst),
+                    .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .d_x_i(rx), .d_y_i(ry), .d_z_i(rz),
+                    .tmin_i(tmin), .tbest_i(tbest),
+                    .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
+                    .res_valid_o(res_valid), .res_ready_i(res_ready),
+                    .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
+                    .add_valid_o(f_add_valid), .add_ready_i(f_add_ready), .add_a_o(f_add_a),
+                    .add_b_o(f_add_b), .add_sub_o(f_add_sub), .add_tag_o(f_add_tag),
+                    .add_res_valid_i(f_add_rvalid), .add_res_ready_o(f_add_rready),
+                    .add_res_i(f_add_y), .add_res_tag_i(f_add_rtag),
+                    .mul_valid_o(f_mul_valid), .mul_ready_i(f_mul_ready), .mul_a_o(f_mul_a),
+                    .mul_b_o(f_mul_b), .mul_tag_o(f_mul_tag),
+                    .mul_res_valid_i(f_mul_rvalid), .mul_res_ready_o(f_mul_rready),
+                    .mul_res_i(f_mul_y), .mul_res_tag_i(f_mul_rtag),
+                    .div_valid_o(f_div_valid), .div_ready_i(f_div_ready), .div_a_o(f_div_a),
+                    .div_b_o(f_div_b), .div_tag_o(f_div_tag),
+                    .div_res_valid_i(f_div_rvalid), .div_res_ready_o(f_div_rready),
+                    .div_res_i(f_div_y), .div_res_tag_i(f_div_rtag[0])
+                );
+            end
+            assign result  = {31'd0, hit, v32, u32, t32};
+            assign any_hit = hit;
         end
     endgenerate
 
@@ -85,10 +162,12 @@ module tb_rt_unit;
         if (!$value$plusargs("seed=%d", seed)) seed = 1;
         if (!$value$plusargs("idle=%d", idle_pct)) idle_pct = 0;
         if (!$value$plusargs("bp=%d", bp_pct)) bp_pct = 0;
+        if (!$value$plusargs("restart=%d", restart_pct)) restart_pct = 0;
+        if (!$value$plusargs("settle=%d", settle)) settle = 0;
         void'($urandom(seed));
         $readmemh(in_file, vec, 0, n - 1);
         fout = $fopen(out_file, "w");
-        word_valid = 0; res_ready = 0; word = 0;
+        word_valid = 0; res_ready = 0; word = 0; start = 0;
         repeat (3) @(posedge clk);
         rst = 0;
         // Inputs change at the falling edge; a transfer is decided (and recorded) just
@@ -96,14 +175,29 @@ module tb_rt_unit;
         for (i = 0; i < n; i = i + 1) begin
             @(negedge clk);
             ox = wd(vec[i], 0); oy = wd(vec[i], 1); oz = wd(vec[i], 2);
-            rx = wd(vec[i], 3); ry = wd(vec[i], 4); rz = wd(vec[i], 5);
             tmin = wd(vec[i], 6); tbest = wd(vec[i], 7);
+            if (restart_pct > 0 && ($urandom % 100) < restart_pct) begin
+                rx = ~wd(vec[i], 3); ry = ~wd(vec[i], 4); rz = ~wd(vec[i], 5);
+                start = 1;
+                @(negedge clk);
+                start = 0;
+                wait_n = $urandom % 64;
+                repeat (wait_n) @(negedge clk);
+            end
+            rx = wd(vec[i], 3); ry = wd(vec[i], 4); rz = wd(vec[i], 5);
+            start = 1;
+            @(negedge clk);
+            start = 0;
+            repeat (settle) @(negedge clk);
             k = 0;
             while (k < 12) begin
                 word_valid = (($urandom % 100) >= idle_pct);
                 word = wd(vec[i], 8 + k);
                 #1;
-                if (word_valid && word_ready) k = k + 1;
+                if (word_valid && word_ready) begin
+                    if (k == 0) t_first = cyc;
+                    k = k + 1;
+                end
                 @(negedge clk);
             end
             word_valid = 0;
@@ -122,6 +216,17 @@ module tb_rt_unit;
             res_ready = 0;
         end
         $fclose(fout);
+        $display("cycles hit %0d %0d miss %0d %0d", hit_cyc, n_hit, miss_cyc, n_miss);
         $finish;
+    end
+
+    // latency bookkeeping: first word accepted -> result valid (first cycle it is offered)
+    reg res_seen = 0;
+    always @(posedge clk) begin
+        if (res_valid && !res_seen) begin
+            if (any_hit) begin hit_cyc <= hit_cyc + (cyc - t_first); n_hit <= n_hit + 1; end
+            else         begin miss_cyc <= miss_cyc + (cyc - t_first); n_miss <= n_miss + 1; end
+        end
+        res_seen <= res_valid && !(res_ready);
     end
 endmodule
