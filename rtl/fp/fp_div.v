@@ -8,7 +8,8 @@
 // sign is the xor of the operand signs. x/0 = inf, x/inf = 0, and NaN inputs, 0/0 and
 // inf/inf give the canonical NaN (sign 0, exponent all ones, fraction MSB set).
 //
-// Datapath (restoring division on the significands ma, mb in [2^MAN_W, 2^(MAN_W+1))):
+// Datapath (restoring division on the significands ma, mb in [2^MAN_W, 2^(MAN_W+1));
+// decode in fp_div_dec, rounding in fp_div_round):
 // on acceptance the first quotient bit is known to be 1 once the dividend is normalized
 // (r0 = ma if ma >= mb, else 2*ma, so that r0/mb lies in [1, 2)), so the load cycle stores
 // r = 2*(r0 - mb) and q = 1. Each of the following MAN_W+2 cycles compares r with mb,
@@ -51,10 +52,8 @@ module fp_div #(
     localparam integer RW  = P + 2;                     // partial remainder (< 2*mb) + borrow
     localparam integer XW  = EXP_W + 2;                 // signed exponent width
     localparam integer CW  = $clog2(QW);                // iteration counter width
-    localparam [EXP_W-1:0] EMAX = {EXP_W{1'b1}};
-    // bias - 1: the exponent of r0/mb in [1, 2) is ea - eb + bias, minus 1 if ma < mb.
-    localparam [XW-1:0]    BIAS_M1 = {3'b000, {(EXP_W-2){1'b1}}, 1'b0};
-    localparam integer     LAST = QW - 2;               // counter value of the final bit
+    localparam integer LAST = QW - 2;                   // counter value of the final bit
+    localparam [1:0]   CLS_NUM = 2'd0;                  // fp_div_dec: finite non-zero quotient
 
     localparam [1:0] S_IDLE  = 2'd0;                    // waiting for an operation
     localparam [1:0] S_ITER  = 2'd1;                    // producing quotient bits
@@ -93,40 +92,16 @@ module fp_div #(
     assign tag_o       = tag_q;
 
     // ------------------------------------------------------- acceptance: decode, load
-    wire [EXP_W-1:0] ea = a_i[W-2:MAN_W];
-    wire [EXP_W-1:0] eb = b_i[W-2:MAN_W];
-    wire             za = ~(|ea);                                   // zero or subnormal
-    wire             zb = ~(|eb);
-    wire             ta = &ea;                                      // inf or NaN
-    wire             tb = &eb;
-    wire             na = ta & (|a_i[MAN_W-1:0]);
-    wire             nb = tb & (|b_i[MAN_W-1:0]);
-    wire             in_s    = a_i[W-1] ^ b_i[W-1];
-    wire             in_nan  = na | nb | (za & zb) | (ta & tb);
-    wire             in_inf  = ta | zb;                             // x/0, inf/x
-    wire             in_zero = za | tb;                             // 0/x, x/inf
-    wire             in_spec = in_nan | in_inf | in_zero;
-
-    wire [P-1:0]     ma = {1'b1, a_i[MAN_W-1:0]};
-    wire [P-1:0]     mb = {1'b1, b_i[MAN_W-1:0]};
-    // ma - mb (borrow in the top bit) and 2*ma - mb; the borrow tells which one is r0 - mb.
-    // 2*ma - mb is only used when ma < mb, where it lies in (0, mb), so P bits hold it.
-    wire [P:0]       d1 = {1'b0, ma} - {1'b0, mb};
-    wire [P-1:0]     d2 = {ma[P-2:0], 1'b0} - mb;
-    wire             hi = ~d1[P];                                   // ma >= mb
-    wire [P-1:0]     r1 = hi ? d1[P-1:0] : d2;                      // r0 - mb, in [0, mb)
-    wire [XW-1:0]    e_in = {2'b00, ea} - {2'b00, eb} + BIAS_M1 + {{(XW-1){1'b0}}, hi};
-
-    reg [W-1:0] spec_y;
-    always @* begin
-        if (in_nan) begin
-            spec_y = {1'b0, EMAX, 1'b1, {(MAN_W-1){1'b0}}};
-        end else if (in_inf) begin
-            spec_y = {in_s, EMAX, {MAN_W{1'b0}}};
-        end else begin
-            spec_y = {in_s, {(W-1){1'b0}}};
-        end
-    end
+    wire [1:0]       in_cls;
+    wire [W-1:0]     spec_y;
+    wire             in_s;
+    wire [P-1:0]     mb, r1;
+    wire [XW-1:0]    e_in;
+    fp_div_dec #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_dec (
+        .a_i(a_i), .b_i(b_i), .cls_o(in_cls), .spec_o(spec_y), .s_o(in_s),
+        .mb_o(mb), .r1_o(r1), .e_o(e_in)
+    );
+    wire             in_spec = (in_cls != CLS_NUM);                 // result known now
 
     // ------------------------------------------------------- iteration: one bit per cycle
     wire [RW-1:0] diff = r_q - {2'b00, d_q};
@@ -134,25 +109,10 @@ module fp_div #(
     wire [RW-1:0] r_nx = qbit ? {diff[RW-2:0], 1'b0} : {r_q[RW-2:0], 1'b0};
 
     // ------------------------------------------------------- rounding
-    // quotient = {1, q_q} = {1, fraction[MAN_W], round, last}; the remainder is the sticky.
-    wire             rb  = q_q[1];
-    wire             st  = q_q[0] | (|r_q);
-    wire             up  = rb & (st | q_q[2]);
-    wire [XW+MAN_W-1:0] rnd = {e_q, q_q[QW-2:2]} + {{(XW+MAN_W-1){1'b0}}, up};
-    wire [XW-1:0]    e_fin = rnd[XW+MAN_W-1:MAN_W];
-    wire             ovf = $signed(e_fin) >= $signed({2'b00, EMAX});
-    wire             unf = e_fin[XW-1] | (e_fin == {XW{1'b0}});
-
-    reg [W-1:0] rnd_y;
-    always @* begin
-        if (ovf) begin
-            rnd_y = {s_q, EMAX, {MAN_W{1'b0}}};
-        end else if (unf) begin
-            rnd_y = {s_q, {(W-1){1'b0}}};
-        end else begin
-            rnd_y = {s_q, e_fin[EXP_W-1:0], rnd[MAN_W-1:0]};
-        end
-    end
+    wire [W-1:0] rnd_y;
+    fp_div_round #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_round (
+        .q_i(q_q), .rem_i(r_q), .e_i(e_q), .s_i(s_q), .y_o(rnd_y)
+    );
 
     // ------------------------------------------------------- control
     always @(posedge clk) begin
