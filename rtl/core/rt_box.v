@@ -70,11 +70,23 @@ module rt_box #(
     input  wire [EXP_W+MAN_W:0]   mul_res_i,
     input  wire [4:0]             mul_res_tag_i
 );
+    `include "rt_protocol.vh"
+
     localparam integer W = 1 + EXP_W + MAN_W;
+    // bound words of a node record (fw/protocol.toml [layout]: c0 lo_x hi_x lo_y hi_y lo_z
+    // hi_z, c1 the same, then the two meta words): the last of child 0 and of child 1
+    localparam integer NBOUND  = NODE_WORDS - 2;
+    localparam integer LAST0   = NBOUND / 2 - 1;
+    localparam integer LAST1   = NBOUND - 1;
+    localparam [3:0]   W_LAST0 = LAST0[3:0];
+    localparam [3:0]   W_LAST1 = LAST1[3:0];
 
     generate
         if (MAN_W < 3) begin : g_bad_man
             rtunit_param_error_rt_box_man_w_below_3 u_err();
+        end
+        if (NBOUND != 12) begin : g_bad_layout         // two children x three slabs x lo, hi
+            rtunit_param_error_rt_box_node_words u_err();
         end
     endgenerate
 
@@ -87,7 +99,7 @@ module rt_box #(
     // 2^MAN_W - 7.
     localparam [W-1:0] K_LO = {1'b0, 1'b0, {(EXP_W-2){1'b1}}, 1'b0, {(MAN_W-3){1'b1}}, 3'b001};
     // multiplier tags: 0..11 bound words, 12/13 the widening of child 0/1
-    localparam [3:0] TAG_W0 = 4'd12, TAG_W1 = 4'd13;
+    localparam [3:0] TAG_W0 = W_LAST1 + 4'd1, TAG_W1 = W_LAST1 + 4'd2;
 
     // ---------------------------------------------------------------- word index and axis
     reg  [3:0] widx_q;               // index of the next word accepted (0..11)
@@ -95,7 +107,7 @@ module rt_box #(
 
     always @(posedge clk) begin
         if (rst) widx_q <= 4'd0;
-        else if (in_fire) widx_q <= (widx_q == 4'd11) ? 4'd0 : widx_q + 4'd1;
+        else if (in_fire) widx_q <= (widx_q == W_LAST1) ? 4'd0 : widx_q + 4'd1;
     end
 
     // axis of word k: (k mod 6) / 2
@@ -215,9 +227,9 @@ module rt_box #(
         end else begin
             if (res_valid_q && res_ready_i) res_valid_q <= 1'b0;
             if (t_fire && t_tag == TAG_W1) res_valid_q <= 1'b1;
-            if (t_fire && t_tag == 4'd5) wpend0_q <= 1'b1;
+            if (t_fire && t_tag == W_LAST0) wpend0_q <= 1'b1;
             else if (widen_fire && wpend0_q) wpend0_q <= 1'b0;
-            if (t_fire && t_tag == 4'd11) wpend1_q <= 1'b1;
+            if (t_fire && t_tag == W_LAST1) wpend1_q <= 1'b1;
             else if (widen_fire && !wpend0_q) wpend1_q <= 1'b0;
         end
     end
@@ -231,11 +243,11 @@ module rt_box #(
             end else begin
                 tn_q <= new_tn;
                 tf_q <= new_tf;
-                if (t_tag == 4'd5) begin
+                if (t_tag == W_LAST0) begin
                     tn0_q <= new_tn;
                     tf0_q <= new_tf;
                 end
-                if (t_tag == 4'd11) begin
+                if (t_tag == W_LAST1) begin
                     tn1_q <= new_tn;
                     tf1_q <= new_tf;
                 end

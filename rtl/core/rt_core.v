@@ -232,7 +232,7 @@ module rt_core #(
     // ---------------------------------------------------------------- node record layout
     localparam integer NREC   = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;    // words per node record
     localparam integer NHDR   = (QBOX == 1) ? QHEADER_WORDS : 0;          // scene header words
-    localparam integer NBOUND = (QBOX == 1) ? 6 : 12;                    // words before the metas
+    localparam integer NBOUND = NREC - 2;                  // words before the two meta words
     localparam [3:0] NREC_4   = NREC[3:0];
     localparam [3:0] NBOUND_4 = NBOUND[3:0];
     localparam [3:0] NHDR_4   = NHDR[3:0];
@@ -293,7 +293,7 @@ module rt_core #(
         end else begin : g_fbox
             assign hdr_done       = 1'b1;
             assign qpace_ok       = 1'b1;
-            assign box_word_valid = (state_q == S_FETCH) && node_resp_valid_i && (resp_cnt_q < 4'd12);
+            assign box_word_valid = (state_q == S_FETCH) && node_resp_valid_i && (resp_cnt_q < NBOUND_4);
             assign box_word       = node_resp_data_i[W-1:0];
         end
     endgenerate
@@ -319,7 +319,10 @@ module rt_core #(
     );
 
     // ---------------------------------------------------------------- triangle unit
-    wire         tri_word_valid = (state_q == S_TRI_FETCH) && tri_resp_valid_i && (resp_cnt_q < 4'd12);
+    // the record's float words go to the intersector; the last word is the primitive id
+    localparam integer TRI_PRIM   = TRI_WORDS - 1;
+    localparam [3:0]   TRI_PRIM_4 = TRI_PRIM[3:0];
+    wire         tri_word_valid = (state_q == S_TRI_FETCH) && tri_resp_valid_i && (resp_cnt_q < TRI_PRIM_4);
     wire         tri_word_ready;
     wire         tri_res_valid, tri_res_hit;
     wire [W-1:0] tri_t, tri_u, tri_v;
@@ -544,7 +547,7 @@ module rt_core #(
                     if (tri_req_fire) req_cnt_q <= req_cnt_q + 4'd1;
                     if (tri_resp_valid_i) begin
                         resp_cnt_q <= resp_cnt_q + 4'd1;
-                        if (resp_cnt_q == 4'd12) begin
+                        if (resp_cnt_q == TRI_PRIM_4) begin
                             prim_q  <= tri_resp_data_i;
                             state_q <= S_TRI_WAIT;
                         end

@@ -25,8 +25,20 @@ module rt_tri_frame (
     output wire       res_valid_o,
     input  wire       res_ready_i
 );
+    `include "rt_protocol.vh"
+
     localparam [1:0] S_LOAD = 2'd0, S_BUSY = 2'd1, S_DONE = 2'd2;
-    localparam [3:0] LAST_WORD = 4'd11;
+    // the record's float words (fw/protocol.toml [layout]: four vectors, then the primitive id,
+    // which the caller keeps): the index of the last
+    localparam integer REC_FLOATS = TRI_WORDS - 1;
+    localparam integer LAST       = REC_FLOATS - 1;
+    localparam [3:0]   LAST_WORD  = LAST[3:0];
+
+    generate
+        if (REC_FLOATS != 12) begin : g_bad_layout     // rt_tri, rt_tri_wt: four xyz vectors
+            rtunit_param_error_rt_tri_frame_tri_words u_err();
+        end
+    endgenerate
 
     reg [1:0] state_q;
     reg [3:0] widx_q;
