@@ -111,6 +111,22 @@ def test_info_from_a_slow_device_is_not_given_up_half_received():
         assert fake.frames["INFO"] == 2
 
 
+def test_trace_on_a_slow_device_waits_for_the_first_answer():
+    """Results that trickle in (16 bytes every 0.15 s: two seconds for one HITS frame) are
+    waited for: before the first result the host allows what a frame takes at the byte rate
+    INFO's round trip showed, instead of aborting after a fixed 0.25 s and sending the rays
+    again behind the ABORT (on a simulated gate-level netlist, a few dozen bytes a second,
+    that queued more than the link ever drained)."""
+    rng = np.random.default_rng(12)
+    rays = random_rays(rng, 8)
+    with FakeDevice(slow_tx=0.15, trace_fn=echo_trace) as fake, \
+            Device(fake.url, timeout=10) as dev:
+        dev.info()
+        hits = dev.trace(rays)
+        assert (dev.retried, fake.frames["ABORT"], fake.frames["RAYS"]) == (0, 0, 1)
+    check_echo(rays, hits)
+
+
 def test_sequence_numbers_increment_per_frame(fake):
     with Device(fake.url, timeout=2) as dev:
         seqs = []

@@ -110,6 +110,9 @@ class Family:
     # the iCEBreaker, 100 on the ULX3S), so the ULX3S gets the smaller sphere (20 triangles)
     scene: str = "sphere:1"
     n_rays: int = 24
+    # a board whose scene is in SDRAM (config.Board.mem_style 2) can be simulated: the
+    # wrapper's SDRAM=1 puts sim/sdram_model.v on the netlist's SDRAM pins
+    sdram: bool = False
 
     @property
     def top(self) -> str:
@@ -124,7 +127,7 @@ FAMILIES = {
                    ("LUT4", "TRELLIS_FF", "CCU2C", "DP16KD", "MULT18X18D", "EHXPLLL"),
                    # NO_INCLUDES: without the Diamond FF / IO wrappers (techmap-only modules)
                    "MULT18X18D", ("-DNO_INCLUDES",), opt_fast="-O1", scene="sphere:0",
-                   n_rays=16),
+                   n_rays=16, sdram=True),
 }
 
 
@@ -154,13 +157,50 @@ class Build:
     def netlist(self) -> Path:
         return ROOT / "build" / "boards" / self.name / "netlist.v"
 
+    @property
+    def sdram(self) -> bool:
+        """The scene is in SDRAM: the netlist runs with the SDRAM model on its pins."""
+        return self.board.mem_style == 2
+
+    def sources(self) -> list[str]:
+        """The wrapper and the simulation models it needs (relative to the repository)."""
+        assert self.family.sdram or not self.sdram, f"{self.name}: no SDRAM model wrapper"
+        return [*(["sim/sdram_model.v"] if self.sdram else []), self.family.wrapper]
+
+    def vflags(self, netlist_text: str) -> list[str]:
+        """Verilator flags of this build beyond the family's: for an SDRAM build the model's
+        include path and clock, and the netlist's DQ tristate enable (``sdram_oe_net``) as
+        the wrapper's POSTSYNTH_SDRAM_OE."""
+        if not self.sdram:
+            return []
+        oe = sdram_oe_net(netlist_text)
+        return ["-Irtl/mem", "-GSDRAM=1", f"-GCLOCK_HZ={self.board.clock_hz}",
+                f"-DPOSTSYNTH_SDRAM_OE=u_board.{oe}"]
+
+
+_TBUF = re.compile(r"^  \\\$_TBUF_ +\S+ +\(\s*\.A\(([^)]*)\),\s*\.E\(([^)]*)\),\s*"
+                   r"\.Y\(([^)]*)\)", re.M)
+
+
+def sdram_oe_net(netlist_text: str) -> str:
+    """The netlist's DQ output enable: the one net on the E input of every ``$_TBUF_`` cell,
+    which must drive the 16 sdram_d pins, one each (an escaped name keeps its trailing
+    space)."""
+    cells = _TBUF.findall(netlist_text)
+    ys = sorted(y for _, _, y in cells)
+    assert ys == sorted(f"sdram_d[{i}]" for i in range(16)), f"$_TBUF_ outputs {ys}"
+    nets = {e for _, e, _ in cells}
+    assert len(nets) == 1, f"the sdram_d tristates have several enables: {sorted(nets)}"
+    return nets.pop()
+
 
 def _build_netlist_sim(build: Build, sources: list[Path]) -> Path:
     """Verilate ``sources`` (netlist, cell models, wrapper, harness) into a cached binary."""
     cpb = build.board.clks_per_bit
     flags = ["--cc", "--exe", "-O3", "-Wno-fatal", "--top-module", build.family.top,
              "--prefix", "Vtop", "-o", "Vsim", "-CFLAGS", f"-DSIM_CLKS_PER_BIT={cpb}",
-             f"-GCLKS_PER_BIT={cpb}", *build.family.vflags]
+             f"-GCLKS_PER_BIT={cpb}", *build.family.vflags,
+             *build.vflags(sources[0].read_text())]
     h = hashlib.sha256()
     for p in sources:
         h.update(p.name.encode() + b"\0" + p.read_bytes())
@@ -218,7 +258,7 @@ def netlist_sim(build, netlist):
     ours = sorted(ROOT.glob(fam.our_models)) if fam.our_models else []
     t0 = time.monotonic()
     binary = _build_netlist_sim(build, [netlist] + [share / m for m in fam.yosys_models] + ours
-                                + [ROOT / fam.wrapper, ROOT / HARNESS])
+                                + [ROOT / w for w in build.sources()] + [ROOT / HARNESS])
     print(f"\n[postsynth {build.name}] netlist simulator ready in {time.monotonic() - t0:.0f} s")
     with Simulator(binary, clks_per_bit=build.board.clks_per_bit) as sim:
         yield sim
@@ -259,7 +299,7 @@ def test_netlist_pll_gives_board_clock(build, netlist):
 
 def test_postsynth_netlist_traces_bit_exact(build, netlist_sim):
     b, prec = build.board, build.prec
-    with Device(netlist_sim.url, baud=b.baud, timeout=60) as dev:
+    with Device(netlist_sim.url, baud=b.baud, timeout=240) as dev:
         info = dev.info()
         assert (info.exp_w, info.man_w) == (prec.exp_w, prec.man_w)
         assert info.intersector == prec.intersector_id
@@ -338,12 +378,38 @@ def _dp16kd_field(w: int, ad: int) -> tuple[int, int]:
     return off, ((1 << w) - 1) << off
 
 
+def _dp16kd_x36(mem: list[int], ops, do: list[int]) -> None:
+    """One edge of the pseudo-dual-port x36 mode: port A writes word ADA[13:5] (rows 2k, 2k+1)
+    by byte enable ADA[3:0] with {DIB, DIA}, port B reads word ADB[13:5] into (DOA, DOB)."""
+    a, b = ops
+    if a >> 37 & 1 and a >> 36 & 1 and (a >> 32 & 7) == _CS[0]:
+        k, be = (a >> 23) & 0x1FF, (a >> 18) & 0xF
+        old = mem[2 * k] | mem[2 * k + 1] << 18
+        mask = sum(0x1FF << (9 * i) for i in range(4) if be >> i & 1)
+        new = (old & ~mask) | (((b & 0x3FFFF) << 18 | (a & 0x3FFFF)) & mask)
+        write = (k, new)
+    else:
+        write = None
+    if b >> 35 & 1:
+        do[:] = [0, 0]
+    elif b >> 37 & 1 and (b >> 32 & 7) == _CS[1]:
+        k = (b >> 23) & 0x1FF
+        do[:] = [mem[2 * k], mem[2 * k + 1]]
+    if write:
+        mem[2 * write[0]], mem[2 * write[0] + 1] = write[1] & 0x3FFFF, write[1] >> 18
+
+
 def _dp16kd_reference(stim: list[int], widths, modes, sync: bool, init: bool) -> list[tuple]:
     mem = _dp16kd_init() if init else [0] * 1024
     do = [0, 0]
     after = [(0, 0)]                   # DO after edge 0 (ports idle), then after each stim
     ports = [[(s >> (38 * p)) & ((1 << 38) - 1) for p in (0, 1)] for s in stim]
+    x36 = tuple(widths) == (36, 36)
     for ops in ports:
+        if x36:
+            _dp16kd_x36(mem, ops, do)
+            after.append(tuple(do))
+            continue
         writes = []
         for p, op in enumerate(ops):
             ce, we, rst = op >> 37 & 1, op >> 36 & 1, op >> 35 & 1
@@ -366,7 +432,7 @@ def _dp16kd_reference(stim: list[int], widths, modes, sync: bool, init: bool) ->
     for e in range(1, len(stim) + 3):
         a, b = after[min(e - 1, len(after) - 1)]
         if not sync and e - 1 < len(stim):   # an asynchronous reset clears DO at once
-            a = 0 if ports[e - 1][0] >> 35 & 1 else a
+            a = 0 if ports[e - 1][0 if not x36 else 1] >> 35 & 1 else a
             b = 0 if ports[e - 1][1] >> 35 & 1 else b
         log.append((a, b))
     return log
@@ -374,13 +440,14 @@ def _dp16kd_reference(stim: list[int], widths, modes, sync: bool, init: bool) ->
 
 def _dp16kd_stimulus(rng, n: int, widths) -> list[int]:
     rows = np.r_[0:4, 1020:1024]                          # few rows: reads hit what was written
+    x36 = tuple(widths) == (36, 36)     # port A writes, port B reads (RSTA, WEB tied low)
     out = []
     for _ in range(n):
         ops = []
         for p in (0, 1):
             ce = rng.random() < 0.85
-            we = rng.random() < (0.45 if p == 0 else 0.2)
-            rst = rng.random() < 0.04
+            we = rng.random() < (0.45 if p == 0 else 0.2) and not (x36 and p == 1)
+            rst = rng.random() < 0.04 and not (x36 and p == 0)
             cs = _CS[p] if rng.random() < 0.9 else int(rng.integers(8))
             ad = int(rng.choice(rows)) << 4 | int(rng.integers(16))
             di = int(rng.integers(1 << 18))
@@ -397,6 +464,8 @@ def _dp16kd_stimulus(rng, n: int, widths) -> list[int]:
     (9, 18, 1, 2, 1, 1),       # x9 / x18 pair: lanes, byte enables, write-through, read-first
     (4, 4, 0, 2, 0, 0),        # x4: nibbles around the parity bit, NORMAL, async reset
     (1, 1, 2, 1, 1, 0),        # x1
+    (36, 36, 0, 0, 1, 1),      # pseudo-dual-port x36 (Yosys's PDPW16KD mapping), sync reset
+    (36, 36, 0, 0, 0, 0),      # ... async reset
 ])
 def test_dp16kd_model(tmp_path, wa, wb, wma, wmb, sync, init):
     import vsim

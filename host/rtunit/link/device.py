@@ -245,6 +245,16 @@ class Device:
     def _rtt(self, cmd: int, seconds: float) -> None:
         self._rtts.setdefault(cmd, deque(maxlen=16)).append(seconds)
 
+    def _link_seconds(self, n_bytes: int) -> float:
+        """Seconds ``n_bytes`` take on the link at the rate INFO's slowest measured round trip
+        shows (its request and answer bytes in that time; latency counted as link time, so
+        an upper estimate); 0 before INFO was answered."""
+        r = self._rtts.get(P.CMD["INFO"])
+        if not r:
+            return 0.0
+        info_bytes = 2 * (P.HEADER_BYTES + P.CRC_BYTES) + P.INFO_DTYPE.itemsize
+        return max(r) * n_bytes / info_bytes
+
     def flush_input(self) -> None:
         """Give up on any half-received frame in the host's decoder (after a timeout)."""
         self._decoded(self._dec.flush())
@@ -718,11 +728,19 @@ class _TraceRun:
         self.answered_upto = -1.0      # latest send time of a ray that has been answered
         self.backoff = 1
         self.why = ""
+        # before the first result: four times what a full RAYS frame and its HITS answer take
+        # on the link, at the rate INFO's round trip measured - a simulated gate-level netlist
+        # carries a few dozen bytes a second, and giving its first frame up earlier (ABORT,
+        # then the rays again behind it) queues more than it ever drains
+        over = P.HEADER_BYTES + P.CRC_BYTES
+        self.first_wait = 4.0 * dev._link_seconds(
+            per * (P.RAY_DTYPE.itemsize + P.HIT_DTYPE.itemsize) + 2 * over)
 
     # -- bookkeeping
     def stale_after(self) -> float:
         if not self.lat:
-            return min(self.dev.timeout / 4, 0.25)
+            return min(self.dev.timeout / 2, max(min(self.dev.timeout / 4, 0.25),
+                                                 self.first_wait))
         return min(self.dev.timeout / 2, max(0.15, 4.0 * max(self.lat)))
 
     def shrink(self, why: str) -> None:

@@ -6,7 +6,7 @@
 // Modelled: the configurations Yosys's memory mapping (lattice/brams_map_16kd.v) emits.
 // Each port is clocked on CLKx (CLKxMUX "CLKx", or "INV" for the falling edge) and acts when
 // CEx is high and CSx[2:0] equals CSDECODE_x: with WEx high it writes DIx[W-1:0], else reads.
-// DATA_WIDTH_x (W) is 1, 2, 4, 9 or 18: the word address is ADx[13:k] with k = log2(18 / W)
+// DATA_WIDTH_x (W) is 1, 2, 4, 9 or 18 (36: below): the word address is ADx[13:k] with k = log2(18 / W)
 // rounded up (x18: ADx[13:4], x9: ADx[13:3], x4: ADx[13:2], x2: ADx[13:1], x1: ADx[13:0]); in
 // x18 mode ADx[0] / ADx[1] enable the writes of bits [8:0] / [17:9]. The 1024 x 18 array holds
 // an x9 word in lane ADx[3] of row ADx[13:4], narrower words in the 16 data bits (bits 0-7,
@@ -17,6 +17,15 @@
 // at the clock edge, whatever CEx, and that edge's write is blocked; "ASYNC": at once) - as
 // brams_16kd.txt describes the cell. INITVAL_00..3F give the initial rows, 16 per value, each
 // in a 20-bit slot (bits [17:0] used); rows start at zero otherwise.
+//
+// DATA_WIDTH_A = DATA_WIDTH_B = 36 is the pseudo-dual-port x36 mode Yosys's PDPW16KD
+// mapping emits for 32-bit memories: port A only writes, port B only reads, 512 words of 36
+// bits at ADx[13:5] (ADA4 / ADB[4:0] unused). Word k is rows 2k (bits [17:0]) and 2k + 1
+// (bits [35:18]), as the INITVAL slots hold it; the write data is {DIB, DIA}, written when
+// CEA, CSA = CSDECODE_A and WEA, lane i (bits [9i+8:9i]) where ADA[i] is high (the byte
+// enables ADA[3:0]); a read (CEB, CSB = CSDECODE_B) shows the word on {DOB, DOA}, the old
+// one when port A writes it at that edge; RSTB clears {DOB, DOA} (RESETMODE as above). The
+// mapping ties RSTA, WEB and OCEA low; they have no effect in this mode.
 //
 // Not modelled, rejected at elaboration: the output register (REGMODE "OUTREG"), ports of
 // different widths other than a 9/18 pair, initial contents in x1/x2/x4 mode. OCEx, GSR,
@@ -132,7 +141,7 @@ module DP16KD (
 
     // ------------------------------------------------------------------ configuration checks
     function integer width_ok(input integer w);
-        width_ok = (w == 1 || w == 2 || w == 4 || w == 9 || w == 18) ? 1 : 0;
+        width_ok = (w == 1 || w == 2 || w == 4 || w == 9 || w == 18 || w == 36) ? 1 : 0;
     endfunction
 
     // "0bXYZ" -> 3'bXYZ; cs_valid: the string has that form
@@ -155,6 +164,7 @@ module DP16KD (
 
     localparam integer WA = DATA_WIDTH_A;
     localparam integer WB = DATA_WIDTH_B;
+    localparam integer X36 = (WA == 36 && WB == 36) ? 1 : 0;     // pseudo-dual-port x36
     localparam integer WIDE_A = (WA == 9 || WA == 18) ? 1 : 0;
     localparam integer WIDE_B = (WB == 9 || WB == 18) ? 1 : 0;
 
@@ -163,12 +173,12 @@ module DP16KD (
             dp16kd_model_error_output_register_not_modelled u_err();
         end
         if (width_ok(WA) == 0 || width_ok(WB) == 0) begin : g_bad_width
-            dp16kd_model_error_data_width_not_1_2_4_9_18 u_err();
+            dp16kd_model_error_data_width_not_1_2_4_9_18_36 u_err();
         end
         if (WA != WB && !(WIDE_A == 1 && WIDE_B == 1)) begin : g_bad_mix
             dp16kd_model_error_mixed_widths_other_than_9_18 u_err();
         end
-        if (INIT_OR != 320'h0 && !(WIDE_A == 1 && WIDE_B == 1)) begin : g_bad_init
+        if (INIT_OR != 320'h0 && !(WIDE_A == 1 && WIDE_B == 1) && X36 == 0) begin : g_bad_init
             dp16kd_model_error_initval_in_x1_x2_x4_mode u_err();
         end
         if (cs_valid(CSDECODE_A) == 0 || cs_valid(CSDECODE_B) == 0) begin : g_bad_cs
@@ -300,9 +310,6 @@ module DP16KD (
     wire [17:0] new_a = (row_a & ~msk_a) | ((di_a << off_a) & msk_a);
     reg  [17:0] do_a_q;
 
-    always @(posedge clk_a) begin
-        if (en_a && WEA && !(SYNC_RST == 1 && RSTA)) mem[ad_a[13:4]] <= new_a;
-    end
 
     // ------------------------------------------------------------------ port B
     wire [13:0] ad_b = {ADB13, ADB12, ADB11, ADB10, ADB9, ADB8, ADB7,
@@ -317,16 +324,18 @@ module DP16KD (
     wire [17:0] new_b = (row_b & ~msk_b) | ((di_b << off_b) & msk_b);
     reg  [17:0] do_b_q;
 
-    always @(posedge clk_b) begin
-        if (en_b && WEB && !(SYNC_RST == 1 && RSTB)) mem[ad_b[13:4]] <= new_b;
-    end
 
-    // ------------------------------------------------------------------ read data
+    // ------------------------------------------------------------------ writes and read data
     // what DOx shows after an enabled edge: the old word, or on a write as WRITEMODE says
     wire [17:0] rd_a = ((WEA && WRITEMODE_A == "WRITETHROUGH") ? new_a : row_a) >> off_a;
     wire        hold_a = WEA && WRITEMODE_A == "NORMAL";
     wire [17:0] rd_b = ((WEB && WRITEMODE_B == "WRITETHROUGH") ? new_b : row_b) >> off_b;
     wire        hold_b = WEB && WRITEMODE_B == "NORMAL";
+    // x36: the two rows of word ADx[13:5], port A's write into them by byte enable ADA[3:0]
+    wire [35:0] w36_old = {mem[{ad_a[13:5], 1'b1}], mem[{ad_a[13:5], 1'b0}]};
+    wire [35:0] w36_msk = {{9{ad_a[3]}}, {9{ad_a[2]}}, {9{ad_a[1]}}, {9{ad_a[0]}}};
+    wire [35:0] w36_new = (w36_old & ~w36_msk) | ({di_b, di_a} & w36_msk);
+    wire [35:0] r36 = {mem[{ad_b[13:5], 1'b1}], mem[{ad_b[13:5], 1'b0}]};
 
     initial begin
         do_a_q = 18'd0;
@@ -334,23 +343,49 @@ module DP16KD (
     end
 
     generate
-        if (SYNC_RST == 1) begin : g_sync_rst
+        if (X36 == 1) begin : g_x36
             always @(posedge clk_a) begin
-                if (RSTA) do_a_q <= 18'd0;
-                else if (en_a && !hold_a) do_a_q <= rd_a & WORD_A;
+                if (en_a && WEA) begin
+                    mem[{ad_a[13:5], 1'b0}] <= w36_new[17:0];
+                    mem[{ad_a[13:5], 1'b1}] <= w36_new[35:18];
+                end
+            end
+            if (SYNC_RST == 1) begin : g_sync_rst
+                always @(posedge clk_b) begin
+                    if (RSTB) {do_b_q, do_a_q} <= 36'd0;
+                    else if (en_b) {do_b_q, do_a_q} <= r36;
+                end
+            end else begin : g_async_rst
+                always @(posedge clk_b or posedge RSTB) begin
+                    if (RSTB) {do_b_q, do_a_q} <= 36'd0;
+                    else if (en_b) {do_b_q, do_a_q} <= r36;
+                end
+            end
+        end else begin : g_ports
+            always @(posedge clk_a) begin
+                if (en_a && WEA && !(SYNC_RST == 1 && RSTA)) mem[ad_a[13:4]] <= new_a;
             end
             always @(posedge clk_b) begin
-                if (RSTB) do_b_q <= 18'd0;
-                else if (en_b && !hold_b) do_b_q <= rd_b & WORD_B;
+                if (en_b && WEB && !(SYNC_RST == 1 && RSTB)) mem[ad_b[13:4]] <= new_b;
             end
-        end else begin : g_async_rst
-            always @(posedge clk_a or posedge RSTA) begin
-                if (RSTA) do_a_q <= 18'd0;
-                else if (en_a && !hold_a) do_a_q <= rd_a & WORD_A;
-            end
-            always @(posedge clk_b or posedge RSTB) begin
-                if (RSTB) do_b_q <= 18'd0;
-                else if (en_b && !hold_b) do_b_q <= rd_b & WORD_B;
+            if (SYNC_RST == 1) begin : g_sync_rst
+                always @(posedge clk_a) begin
+                    if (RSTA) do_a_q <= 18'd0;
+                    else if (en_a && !hold_a) do_a_q <= rd_a & WORD_A;
+                end
+                always @(posedge clk_b) begin
+                    if (RSTB) do_b_q <= 18'd0;
+                    else if (en_b && !hold_b) do_b_q <= rd_b & WORD_B;
+                end
+            end else begin : g_async_rst
+                always @(posedge clk_a or posedge RSTA) begin
+                    if (RSTA) do_a_q <= 18'd0;
+                    else if (en_a && !hold_a) do_a_q <= rd_a & WORD_A;
+                end
+                always @(posedge clk_b or posedge RSTB) begin
+                    if (RSTB) do_b_q <= 18'd0;
+                    else if (en_b && !hold_b) do_b_q <= rd_b & WORD_B;
+                end
             end
         end
     endgenerate

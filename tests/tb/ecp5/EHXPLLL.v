@@ -12,8 +12,9 @@
 //
 // Modelled configuration (anything else fails at elaboration): CLKOP enabled and fed back
 // (FEEDBK_PATH "CLKOP"); CLKOS, if enabled, at CLKOP's divider, passes CLKI through too (its
-// phase is not modelled: the board top uses it only as the SDRAM pins' clock, which the
-// block-RAM builds simulated here leave idle); CLKOS2/CLKOS3 disabled (held low), no dynamic phase shift
+// phase is not modelled: the board top uses it only as the SDRAM pins' clock, and
+// tests/tb/postsynth_ulx3s.v clocks its SDRAM model with it in phase with the core, as the
+// RTL simulation does); CLKOS2/CLKOS3 disabled (held low), no dynamic phase shift
 // (DPHASE_SOURCE "DISABLED"), standby disabled. CLKFB, the phase-control inputs, STDBY and
 // PLLWAKESYNC are ignored; ENCLKOP gates nothing (it only matters with dynamic clock enable).
 module EHXPLLL (
