@@ -348,6 +348,23 @@ def test_postsynth_netlist_traces_bit_exact(build, netlist_sim):
     assert 0 < hit.sum() < len(recs)
 
 
+def _tbuf_text(enables) -> str:
+    return "".join(f"  \\$_TBUF_  \\sdram_d_$_TBUF__Y_{i}  (\n    .A(\\dq_q [{i}]),\n"
+                   f"    .E({e}),\n    .Y(sdram_d[{i}])\n  );\n" for i, e in enumerate(enables))
+
+
+def test_sdram_oe_net_is_the_one_enable_of_the_dq_tristates():
+    """sdram_oe_net (what the SDRAM model sees as the netlist driving DQ) takes the enable
+    only when all 16 sdram_d pins have a $_TBUF_ with that one enable, as synth_ecp5 writes
+    them (an escaped name keeps its terminating space)."""
+    oe = "\\u_rtunit.u_ctrl.oe_q "
+    assert sdram_oe_net(_tbuf_text([oe] * 16)) == oe
+    with pytest.raises(AssertionError, match="several enables"):
+        sdram_oe_net(_tbuf_text([oe] * 15 + ["_0123_"]))
+    with pytest.raises(AssertionError, match="outputs"):
+        sdram_oe_net(_tbuf_text([oe] * 15))
+
+
 def test_yosys_has_no_models_of_our_cells():
     """tests/tb/ecp5/ models DP16KD, MULT18X18D and EHXPLLL because Yosys's ECP5 share
     directory declares them only as blackboxes; should a release bring simulation models, use
