@@ -332,10 +332,15 @@ def test_postsynth_netlist_traces_bit_exact(build, netlist_sim):
         dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
         recs = golden.rays_to_words(rays, prec.fmt)
         recs["flags"][::4] = P.RAY_ANY_HIT
+        if build.sdram:
+            dev.stats(clear=True)
         t0 = time.monotonic()
         hits = dev.trace(recs)
         print(f"\n[postsynth {build.name}] {len(recs)} rays through the netlist in "
               f"{time.monotonic() - t0:.1f} s wall")
+        if build.sdram:     # the trace had records filled from SDRAM, not only pinned ones
+            st = dev.stats()
+            assert st["node_misses"] + st["tri_misses"] > 0, st
     want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
                         stack_depth=info.stack_depth, intersector=prec.intersector,
                         quantized=prec.quantized)
