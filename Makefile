@@ -167,8 +167,8 @@ $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 # `make test` runs the iCEBreaker and ULX3S-85F in their own configurations, this target every
 # configuration build of POSTSYNTH_BOARDS, the 85F's being those `make report` builds
 # (POSTSYNTH_BOARDS=ulx3s-12f for the 12F's). 5-8 min each from cold on the shared 2 cores
-# (fp32-watertight: synthesis 68 s, Verilator + C++ ~7 min, run 73 s; fp16-mt: 75 s, 184 s,
-# 26 s); only the run once netlist and binary are cached.
+# (fp32-watertight: synthesis 68 s, Verilator + C++ 302-415 s, run 57-82 s; fp16-mt: 75 s,
+# 184 s, 26 s); only the run once netlist and binary are cached.
 POSTSYNTH_BOARDS ?= ulx3s-85f
 POSTSYNTH_BUILDS  = $(shell $(PY) -m rtunit.measure.boardreport builds $(POSTSYNTH_BOARDS))
 test-postsynth: $(STAMP_VENV) $(GEN_VH) ## post-synthesis simulation of every configuration build of POSTSYNTH_BOARDS (long)

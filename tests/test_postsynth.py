@@ -33,16 +33,17 @@ into a constant (the iCE40 script's ``splitcells`` step works around it).
 
 ``make test`` runs the builds in ``DEFAULT_BUILDS``: the iCEBreaker and the ULX3S-85F (SDRAM
 behind record caches, the pinned records in x36 DP16KD, the sequential core: the ECP5 mapping
-of DP16KD, MULT18X18D and the PLL, and the SDRAM pins), each in its own configuration. The
-85F replaced the 12F there: its netlist is the one `make test`'s ci-bitstreams already
-synthesizes, and from cold it cost ~8 min wall on the shared 2 cores (Verilator + C++ 390-415
-s, the run ~290k cycles in 73 s at 4k cycles/s, 16 rays in 25 s) against the 12F's ~7 CPU-min
-including its own synthesis. ``make test-postsynth`` sets ``RTUNIT_POSTSYNTH_BUILDS`` to every
-configuration build of ``POSTSYNTH_BOARDS`` (default the 85F: ``python -m
+of DP16KD, MULT18X18D and the PLL, and the SDRAM pins), each in its own configuration. The 85F
+replaced the 12F there (the issue's preference; measured here from cold on the shared 2 cores):
+the 85F takes 6.4 min (Verilator + C++ 302 s, the run 82 s: ~300k cycles at 4k cycles/s, 16
+rays in 28 s; its synthesis, 68 s, is the one `make test`'s 85F bitstream already needs), the
+12F 2.6 min (synthesis 26 s, Verilator + C++ 118 s, run 13 s), so ``make test`` grows by ~4 min
+at most (less with its two workers). ``make test-postsynth`` sets ``RTUNIT_POSTSYNTH_BUILDS``
+to every configuration build of ``POSTSYNTH_BOARDS`` (default the 85F: ``python -m
 rtunit.measure.boardreport builds ulx3s-85f``, the builds `make report` makes for it);
 ``POSTSYNTH_BOARDS=ulx3s-12f`` or ``RTUNIT_POSTSYNTH_BUILDS="ulx3s-12f ..."`` runs others. Not
-simulated here: ``ulx3s-85f-ebr``, whose many-rays netlist (~50k LUT4) is too large to
-Verilate in CI time.
+simulated here: ``ulx3s-85f-ebr``, whose many-rays netlist (~50k LUT4) is too large to Verilate
+in CI time.
 
 The merged 85F netlist once seemed not to answer INFO here while its RTL did. The netlist was
 right; the host gave up every answer half-received. Its Device dropped a partial frame after a
@@ -62,8 +63,9 @@ size takes many minutes to compile at -O2; Verilator's own optimizations stay on
 is compiled at -O0 / -O1 (``MAKE_ARGS``, ``Family.opt_fast``). Cached under
 build/sim/postsynth-BUILD-HASH/ (the key is the text of the netlist, models and wrapper, which
 Yosys writes the same from the same sources). Cost of the SDRAM ULX3S-85F from cold, measured
-here with the machine shared: synth_ecp5 68 s, Verilator + C++ 390-415 s, the run 73 s; warm
-(netlist and binary cached) only the run.
+here with the machine shared: synth_ecp5 68 s, Verilator + C++ 302-415 s (with the load), the
+run 57-82 s; warm (netlist and binary cached) only the run. ``ulx3s-85f@fp16-mt``: 75 s, 184
+s, 26 s.
 """
 
 from __future__ import annotations
