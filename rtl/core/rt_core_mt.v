@@ -143,28 +143,25 @@ module rt_core_mt #(
     endgenerate
 
     // ---------------------------------------------------------------- contexts
-    // ray (at accept): o, tmin, id, any-hit; setup (rt_setup): inv; the intersector's own
-    // per-ray words (d, or kx ky kz Sx Sy) sit in its generate branch below
-    reg [W-1:0]  ox_q [0:N_CTX-1], oy_q [0:N_CTX-1], oz_q [0:N_CTX-1], tmin_q [0:N_CTX-1];
-    reg [31:0]   id_q [0:N_CTX-1];
-    reg          any_q [0:N_CTX-1];
-    reg [W-1:0]  ix_q [0:N_CTX-1], iy_q [0:N_CTX-1], iz_q [0:N_CTX-1];
-    // traversal and result
-    reg [W-1:0]  tbest_q [0:N_CTX-1];
-    reg [W-1:0]  rt_q [0:N_CTX-1], ru_q [0:N_CTX-1], rv_q [0:N_CTX-1];
-    reg [31:0]   rprim_q [0:N_CTX-1];
-    reg [3:0]    flags_q [0:N_CTX-1];           // {budget, invalid, overflow, hit}
-    reg [15:0]   nodes_q [0:N_CTX-1], tris_q [0:N_CTX-1];
-    reg          done_q [0:N_CTX-1];            // any-hit ended it during a leaf
-    reg [IDX_W-1:0] node_q [0:N_CTX-1];         // record the NODE queue fetches
-    reg [IDX_W-1:0] lf_q [0:N_CTX-1];           // leaf the LEAF queue tests
-    reg [CNT_W-1:0] lfn_q [0:N_CTX-1];
-    reg          l2_q [0:N_CTX-1];              // a second leaf waits
-    reg [IDX_W-1:0] l2f_q [0:N_CTX-1];
-    reg [CNT_W-1:0] l2n_q [0:N_CTX-1];
-    reg          cd_q [0:N_CTX-1];              // after the leaves: descend (1) or pop (0)
-    reg [IDX_W-1:0] cn_q [0:N_CTX-1];           // ... into this record
-    reg [SP_W-1:0] sp_q [0:N_CTX-1];
+    // The wide per-context fields live in ctx_ram memories (distributed RAM), grouped by
+    // their one writer so that each memory has a single write port: the ray (at accept),
+    // rt_setup's results, the accepted hit (t, u, v, prim), a box result's leaves and inner
+    // child, a pop's record, and the node / triangle counters (read-modify-written where
+    // they count). Only one-bit flags and the stack pointer, which several events write,
+    // are flip-flops. The tbest of a context is its hit t once it has a hit, else its tmax;
+    // its node count the number of its node fetches (each descent and the root is one).
+    reg [3:0]       flags_q  [0:N_CTX-1];       // {budget, invalid, overflow, hit}
+    reg             any_q    [0:N_CTX-1];       // any-hit ray
+    reg             done_q   [0:N_CTX-1];       // any-hit ended it during a leaf
+    reg             l2_q     [0:N_CTX-1];       // a second leaf waits
+    reg             sec_q    [0:N_CTX-1];       // the LEAF queue tests the second leaf
+    reg             cd_q     [0:N_CTX-1];       // after the leaves: descend (1) or pop (0)
+    reg             nfresh_q [0:N_CTX-1];       // no node fetched yet (count 0)
+    reg             tfresh_q [0:N_CTX-1];       // no triangle counted yet (count 0)
+    reg             bud_q    [0:N_CTX-1];       // node count == STEP_BUDGET
+    reg [1:0]       nsrc_q   [0:N_CTX-1];       // where the next node fetch's record is
+    reg [SP_W-1:0]  sp_q     [0:N_CTX-1];
+    localparam [1:0] SRC_ROOT = 2'd0, SRC_CN = 2'd1, SRC_POP = 2'd2;
     // stacks: one block RAM, entry {node, tn} at {ctx, sp}
     reg [IDX_W+W-1:0] stack_mem [0:N_CTX*STACK_DEPTH-1];
 
@@ -175,19 +172,21 @@ module rt_core_mt #(
     wire [CW:0]   free_count;
     // Four event lanes run in parallel every cycle (0 box result, 1 triangle result, 2 pop,
     // 3 finished setup), each on its own context; lane j moves context ev_c[j] to ev_dest[j].
+    // The moves are registered (qn_q .. qc_q) and enter the queues one cycle later.
     localparam integer NL = 4;
     localparam [2:0] D_NONE = 3'd0, D_NODE = 3'd1, D_LEAF = 3'd2, D_POP = 3'd3, D_FIN = 3'd4;
     reg  [CW-1:0]    ev_c    [0:NL-1];
     reg  [2:0]       ev_dest [0:NL-1];
-    reg              ev_desc [0:NL-1];           // a descent into ev_to (budget checked)
-    reg  [IDX_W-1:0] ev_to   [0:NL-1];
+    reg              ev_desc [0:NL-1];           // a descent (budget checked)
     wire [NL-1:0]    ev_budget;                  // ... that would exceed STEP_BUDGET
     wire [NL-1:0]    to_node, to_leaf, to_pop, to_fin;
     wire [NL*CW-1:0] ev_cs;
+    reg  [NL-1:0]    qn_q, ql_q, qp_q, qf_q;
+    reg  [NL*CW-1:0] qc_q;
     genvar gl;
     generate
         for (gl = 0; gl < NL; gl = gl + 1) begin : g_lane
-            assign ev_budget[gl] = ev_desc[gl] && (nodes_q[ev_c[gl]] == BUDGET_16);
+            assign ev_budget[gl] = ev_desc[gl] && bud_q[ev_c[gl]];
             assign to_node[gl] = (ev_desc[gl] && !ev_budget[gl]) || ev_dest[gl] == D_NODE;
             assign to_leaf[gl] = (ev_dest[gl] == D_LEAF);
             assign to_pop[gl]  = (ev_dest[gl] == D_POP);
@@ -195,22 +194,36 @@ module rt_core_mt #(
             assign ev_cs[CW*gl +: CW] = ev_c[gl];
         end
     endgenerate
+    always @(posedge clk) begin
+        if (rst) begin
+            qn_q <= {NL{1'b0}};
+            ql_q <= {NL{1'b0}};
+            qp_q <= {NL{1'b0}};
+            qf_q <= {NL{1'b0}};
+        end else begin
+            qn_q <= to_node;
+            ql_q <= to_leaf;
+            qp_q <= to_pop;
+            qf_q <= to_fin;
+        end
+        qc_q <= ev_cs;
+    end
 
     rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .INIT_FULL(1)) u_free (
         .clk(clk), .rst(rst), .in_valid_i(fq_pop), .in_ready_o(), .in_data_i(fq_head),
         .out_valid_o(free_valid), .out_ready_i(free_pop), .out_data_o(free_head),
         .count_o(free_count));
     rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .NIN(NL)) u_nodeq (
-        .clk(clk), .rst(rst), .in_valid_i(to_node), .in_ready_o(), .in_data_i(ev_cs),
+        .clk(clk), .rst(rst), .in_valid_i(qn_q), .in_ready_o(), .in_data_i(qc_q),
         .out_valid_o(nq_valid), .out_ready_i(nq_pop), .out_data_o(nq_head), .count_o());
     rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .NIN(NL)) u_leafq (
-        .clk(clk), .rst(rst), .in_valid_i(to_leaf), .in_ready_o(), .in_data_i(ev_cs),
+        .clk(clk), .rst(rst), .in_valid_i(ql_q), .in_ready_o(), .in_data_i(qc_q),
         .out_valid_o(lq_valid), .out_ready_i(lq_pop), .out_data_o(lq_head), .count_o());
     rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .NIN(NL)) u_popq (
-        .clk(clk), .rst(rst), .in_valid_i(to_pop), .in_ready_o(), .in_data_i(ev_cs),
+        .clk(clk), .rst(rst), .in_valid_i(qp_q), .in_ready_o(), .in_data_i(qc_q),
         .out_valid_o(pq_valid), .out_ready_i(pq_pop), .out_data_o(pq_head), .count_o());
     rt_queue #(.WIDTH(CW), .DEPTH(N_CTX), .NIN(NL)) u_finq (
-        .clk(clk), .rst(rst), .in_valid_i(to_fin), .in_ready_o(), .in_data_i(ev_cs),
+        .clk(clk), .rst(rst), .in_valid_i(qf_q), .in_ready_o(), .in_data_i(qc_q),
         .out_valid_o(fq_valid), .out_ready_i(fq_pop), .out_data_o(fq_head), .count_o());
 
     // ---------------------------------------------------------------- ray in, setup
@@ -231,16 +244,74 @@ module rt_core_mt #(
         .kx_o(su_kx), .ky_o(su_ky), .kz_o(su_kz), .sx_o(su_sx), .sy_o(su_sy),
         .busy_o(setup_busy_o));
 
+    // ---------------------------------------------------------------- context memories
+    // read addresses: bc (a node response), tc (a triangle response), trc (a triangle
+    // result), pr_c_q (a pop), nq_head (a node fetch), lq_head (a leaf), fq_head (a result)
+    wire [CW-1:0]    bc, tc, trc, pr_c;
+    wire             tr_acc;
+    wire [W-1:0]     tr_t, tr_u, tr_v;
+    wire [31:0]      tr_prim;
+    wire [4*W-1:0]   ray_b, ray_t;             // {tmin, oz, oy, ox}
+    wire [W-1:0]     tmax_b, tmax_t, tmax_p, rt_b, rt_t, rt_p, rt_f;
+    wire [3*W-1:0]   inv_b;                    // {iz, iy, ix}
+    wire [2*W+31:0]  uvp_f;                    // {prim, v, u}
+    wire [31:0]      id_f;
+    ctx_ram #(.WIDTH(4*W), .AW(CW), .NRD(2)) u_ray (
+        .clk(clk), .we_i(accept), .waddr_i(free_head),
+        .wdata_i({ray_data_i[8*RAY_OFF_TMIN +: W], ray_data_i[8*RAY_OFF_OZ +: W],
+                  ray_data_i[8*RAY_OFF_OY +: W], ray_data_i[8*RAY_OFF_OX +: W]}),
+        .raddr_i({tc, bc}), .rdata_o({ray_t, ray_b}));
+    ctx_ram #(.WIDTH(W), .AW(CW), .NRD(3)) u_tmax (
+        .clk(clk), .we_i(accept), .waddr_i(free_head),
+        .wdata_i(ray_data_i[8*RAY_OFF_TMAX +: W]),
+        .raddr_i({pr_c, trc, bc}), .rdata_o({tmax_p, tmax_t, tmax_b}));
+    ctx_ram #(.WIDTH(32), .AW(CW), .NRD(1)) u_id (
+        .clk(clk), .we_i(accept), .waddr_i(free_head),
+        .wdata_i(ray_data_i[8*RAY_OFF_ID +: 32]), .raddr_i(fq_head), .rdata_o(id_f));
+    ctx_ram #(.WIDTH(3*W), .AW(CW), .NRD(1)) u_inv (
+        .clk(clk), .we_i(su_valid), .waddr_i(su_c), .wdata_i({su_iz, su_iy, su_ix}),
+        .raddr_i(bc), .rdata_o(inv_b));
+    ctx_ram #(.WIDTH(W), .AW(CW), .NRD(4)) u_hit_t (
+        .clk(clk), .we_i(tr_acc), .waddr_i(trc), .wdata_i(tr_t),
+        .raddr_i({fq_head, pr_c, trc, bc}), .rdata_o({rt_f, rt_p, rt_t, rt_b}));
+    ctx_ram #(.WIDTH(2*W+32), .AW(CW), .NRD(1)) u_hit_uvp (
+        .clk(clk), .we_i(tr_acc), .waddr_i(trc), .wdata_i({tr_prim, tr_v, tr_u}),
+        .raddr_i(fq_head), .rdata_o(uvp_f));
+    wire [W-1:0] tbest_b = flags_q[bc][0]   ? rt_b : tmax_b;
+    wire [W-1:0] tbest_t = flags_q[trc][0]  ? rt_t : tmax_t;
+    wire [W-1:0] tbest_p = flags_q[pr_c][0] ? rt_p : tmax_p;
+
     // ---------------------------------------------------------------- node fetch, box unit
+    // NODE queue -> request register (its record: the root, the inner child the box result
+    // chose, or the popped entry) -> node record port
+    wire [IDX_W-1:0] cn_n, popn_n;
+    wire [15:0]      nodes_n, nodes_f;
+    reg  [IDX_W-1:0] nq_index;
+    always @* begin
+        case (nsrc_q[nq_head])
+            SRC_CN:  nq_index = cn_n;
+            SRC_POP: nq_index = popn_n;
+            default: nq_index = {IDX_W{1'b0}};
+        endcase
+    end
+    wire [15:0] nodes_nx = nfresh_q[nq_head] ? 16'd1 : nodes_n + 16'd1;
+    ctx_ram #(.WIDTH(16), .AW(CW), .NRD(2)) u_nodes (
+        .clk(clk), .we_i(nq_pop), .waddr_i(nq_head), .wdata_i(nodes_nx),
+        .raddr_i({fq_head, nq_head}), .rdata_o({nodes_f, nodes_n}));
+    wire             nr_ready;
+    assign nq_pop       = nq_valid && nr_ready;
+    assign node_visit_o = nq_pop;
+    pipe_reg #(.WIDTH(IDX_W + CW)) u_node_req (
+        .clk(clk), .rst(rst), .in_valid_i(nq_valid), .in_ready_o(nr_ready),
+        .in_data_i({nq_index, nq_head}),
+        .out_valid_o(node_req_valid_o), .out_ready_i(node_req_ready_i),
+        .out_data_o({node_req_index_o, node_req_tag_o}));
+
+    // node response -> input register (bounds, metas, the ray's fields) -> rt_box_pipe
     wire             bx_in_ready, bx_valid, bx_hit0, bx_hit1;
     wire [W-1:0]     bx_tn0, bx_tn1;
     wire [CW+63:0]   bx_tag;
-    assign node_req_valid_o = nq_valid;
-    assign node_req_index_o = node_q[nq_head];
-    assign node_req_tag_o   = nq_head;
-    assign nq_pop           = nq_valid && node_req_ready_i;
-    assign node_visit_o     = nq_pop;
-    wire [CW-1:0]    bc = node_resp_tag_i;
+    assign bc = node_resp_tag_i;
     wire [12*W-1:0]  bounds;
     genvar gk;
     generate
@@ -261,20 +332,37 @@ module rt_core_mt #(
             end
         end
     endgenerate
+    // {tbest, inv, tmin o, metas + context, bounds}
+    localparam integer BI_W = 12*W + CW + 64 + 4*W + 3*W + W;
+    wire             bi_valid;
+    wire [BI_W-1:0]  bi;
+    pipe_reg #(.WIDTH(BI_W)) u_box_in (
+        .clk(clk), .rst(rst), .in_valid_i(node_resp_valid_i), .in_ready_o(node_resp_ready_o),
+        .in_data_i({tbest_b, inv_b, ray_b, node_resp_data_i[32*(META_W0+1) +: 32],
+                    node_resp_data_i[32*META_W0 +: 32], bc, bounds}),
+        .out_valid_o(bi_valid), .out_ready_i(bx_in_ready), .out_data_o(bi));
+    wire [12*W-1:0]  bi_bounds = bi[0 +: 12*W];
+    wire [CW+63:0]   bi_tag    = bi[12*W +: CW+64];
+    wire [4*W-1:0]   bi_ray    = bi[12*W+CW+64 +: 4*W];
+    wire [3*W-1:0]   bi_inv    = bi[16*W+CW+64 +: 3*W];
+    wire [W-1:0]     bi_tbest  = bi[19*W+CW+64 +: W];
     rt_box_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                   .MUL_STAGES(MUL_STAGES), .TAG_W(CW + 64)) u_box (
         .clk(clk), .rst(rst),
-        .in_valid_i(node_resp_valid_i), .in_ready_o(bx_in_ready),
-        .o_x_i(ox_q[bc]), .o_y_i(oy_q[bc]), .o_z_i(oz_q[bc]),
-        .inv_x_i(ix_q[bc]), .inv_y_i(iy_q[bc]), .inv_z_i(iz_q[bc]),
-        .tmin_i(tmin_q[bc]), .tbest_i(tbest_q[bc]), .bounds_i(bounds),
-        .tag_i({node_resp_data_i[32*(META_W0+1) +: 32], node_resp_data_i[32*META_W0 +: 32], bc}),
+        .in_valid_i(bi_valid), .in_ready_o(bx_in_ready),
+        .o_x_i(bi_ray[0 +: W]), .o_y_i(bi_ray[W +: W]), .o_z_i(bi_ray[2*W +: W]),
+        .inv_x_i(bi_inv[0 +: W]), .inv_y_i(bi_inv[W +: W]), .inv_z_i(bi_inv[2*W +: W]),
+        .tmin_i(bi_ray[3*W +: W]), .tbest_i(bi_tbest), .bounds_i(bi_bounds),
+        .tag_i(bi_tag),
         .out_valid_o(bx_valid), .out_ready_i(1'b1),
         .hit0_o(bx_hit0), .hit1_o(bx_hit1), .tn0_o(bx_tn0), .tn1_o(bx_tn1), .tag_o(bx_tag));
-    assign node_resp_ready_o = bx_in_ready;
-    assign box_busy_o        = node_resp_valid_i && bx_in_ready;
+    assign box_busy_o = bi_valid && bx_in_ready;
 
     // ---------------------------------------------------------------- triangle fetch + unit
+    // LEAF queue -> the leaf's triangles requested back to back (first or second leaf of the
+    // box result, from the leaf memory)
+    wire [2*(IDX_W+CNT_W)-1:0] leaf_l;         // {second n, second index, first n, first}
+    wire             l_sec = sec_q[lq_head];
     reg              ti_valid_q;                // a leaf being issued
     reg [CW-1:0]     ti_c_q;
     reg [IDX_W-1:0]  ti_idx_q;
@@ -291,8 +379,8 @@ module rt_core_mt #(
         end else if (lq_pop) begin
             ti_valid_q <= 1'b1;
             ti_c_q     <= lq_head;
-            ti_idx_q   <= lf_q[lq_head];
-            ti_left_q  <= lfn_q[lq_head];
+            ti_idx_q   <= l_sec ? leaf_l[IDX_W+CNT_W +: IDX_W] : leaf_l[0 +: IDX_W];
+            ti_left_q  <= l_sec ? leaf_l[2*IDX_W+CNT_W +: CNT_W] : leaf_l[IDX_W +: CNT_W];
         end else if (ti_fire) begin
             ti_valid_q <= !ti_last;
             ti_idx_q   <= ti_idx_q + {{(IDX_W-1){1'b0}}, 1'b1};
@@ -300,81 +388,90 @@ module rt_core_mt #(
         end
     end
 
+    // triangle response -> input register (record, tag, the ray's fields) -> the unit
     wire             tr_in_ready, tr_valid, tr_hit;
-    wire [W-1:0]     tr_t, tr_u, tr_v;
     wire [CW+32:0]   tr_tag;
-    wire [CW-1:0]    tc = tri_resp_tag_i[CW-1:0];
-    wire [CW+32:0]   tr_in_tag = {tri_resp_data_i[32*(TRI_WORDS-1) +: 32], tri_resp_tag_i};
+    assign tc = tri_resp_tag_i[CW-1:0];
+    wire [3*W+5:0]   t_side;                    // the intersector's per-ray words at tc
+    // {side, tmin o, prim + tag, record}
+    localparam integer TV_W = TREC_W + CW + 33 + 4*W + 3*W + 6;
+    wire             tv_valid;
+    wire [TV_W-1:0]  tv;
+    pipe_reg #(.WIDTH(TV_W)) u_tri_in (
+        .clk(clk), .rst(rst), .in_valid_i(tri_resp_valid_i), .in_ready_o(tri_resp_ready_o),
+        .in_data_i({t_side, ray_t, tri_resp_data_i[32*(TRI_WORDS-1) +: 32], tri_resp_tag_i,
+                    tri_resp_data_i}),
+        .out_valid_o(tv_valid), .out_ready_i(tr_in_ready), .out_data_o(tv));
+    wire [TREC_W-1:0] tv_rec  = tv[0 +: TREC_W];
+    wire [CW+32:0]    tv_tag  = tv[TREC_W +: CW+33];
+    wire [4*W-1:0]    tv_ray  = tv[TREC_W+CW+33 +: 4*W];
+    wire [3*W+5:0]    tv_side = tv[TREC_W+CW+33+4*W +: 3*W+6];
     generate
         if (INTERSECTOR == IS_WT) begin : g_wt
-            // watertight: the shear constants from rt_setup; record words p0 p1 p2
-            reg [W-1:0]  sx_q [0:N_CTX-1], sy_q [0:N_CTX-1];
-            reg [5:0]    k_q [0:N_CTX-1];               // {kz, ky, kx}
-            always @(posedge clk) begin
-                if (su_valid) begin
-                    sx_q[su_c] <= su_sx;
-                    sy_q[su_c] <= su_sy;
-                    k_q[su_c]  <= {su_kz, su_ky, su_kx};
-                end
+            // watertight: the shear constants of rt_setup {k = {kz, ky, kx}, Sz = 1/d_kz,
+            // Sy, Sx}; record words p0 p1 p2
+            reg [W-1:0] su_sz;
+            always @* begin
+                case (su_kz)
+                    2'd0:    su_sz = su_ix;
+                    2'd1:    su_sz = su_iy;
+                    default: su_sz = su_iz;
+                endcase
             end
+            ctx_ram #(.WIDTH(3*W+6), .AW(CW), .NRD(1)) u_shear (
+                .clk(clk), .we_i(su_valid), .waddr_i(su_c),
+                .wdata_i({su_kz, su_ky, su_kx, su_sz, su_sy, su_sx}),
+                .raddr_i(tc), .rdata_o(t_side));
             wire [9*W-1:0] verts;
             for (gk = 0; gk < 9; gk = gk + 1) begin : g_verts
-                assign verts[W*gk +: W] = tri_resp_data_i[32*gk +: W];
-            end
-            wire [5:0]   tk  = k_q[tc];
-            reg  [W-1:0] t_sz;
-            always @* begin
-                case (tk[5:4])
-                    2'd0:    t_sz = ix_q[tc];
-                    2'd1:    t_sz = iy_q[tc];
-                    default: t_sz = iz_q[tc];
-                endcase
+                assign verts[W*gk +: W] = tv_rec[32*gk +: W];
             end
             rt_tri_wt_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                              .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
                              .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
-                .in_valid_i(tri_resp_valid_i), .in_ready_o(tr_in_ready),
-                .o_x_i(ox_q[tc]), .o_y_i(oy_q[tc]), .o_z_i(oz_q[tc]),
-                .kx_i(tk[1:0]), .ky_i(tk[3:2]), .kz_i(tk[5:4]),
-                .sx_i(sx_q[tc]), .sy_i(sy_q[tc]), .sz_i(t_sz), .tmin_i(tmin_q[tc]),
-                .verts_i(verts), .tag_i(tr_in_tag),
+                .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
+                .o_x_i(tv_ray[0 +: W]), .o_y_i(tv_ray[W +: W]), .o_z_i(tv_ray[2*W +: W]),
+                .kx_i(tv_side[3*W +: 2]), .ky_i(tv_side[3*W+2 +: 2]),
+                .kz_i(tv_side[3*W+4 +: 2]),
+                .sx_i(tv_side[0 +: W]), .sy_i(tv_side[W +: W]), .sz_i(tv_side[2*W +: W]),
+                .tmin_i(tv_ray[3*W +: W]),
+                .verts_i(verts), .tag_i(tv_tag),
                 .out_valid_o(tr_valid), .out_ready_i(1'b1),
                 .hit_o(tr_hit), .t_o(tr_t), .u_o(tr_u), .v_o(tr_v), .tag_o(tr_tag));
         end else begin : g_mt
             // Moller-Trumbore: the direction, copied at accept (rt_setup computes only 1/d);
             // record words p0 e1 e2 n
-            reg [W-1:0]  dx_q [0:N_CTX-1], dy_q [0:N_CTX-1], dz_q [0:N_CTX-1];
-            always @(posedge clk) begin
-                if (accept) begin
-                    dx_q[free_head] <= ray_data_i[8*RAY_OFF_DX +: W];
-                    dy_q[free_head] <= ray_data_i[8*RAY_OFF_DY +: W];
-                    dz_q[free_head] <= ray_data_i[8*RAY_OFF_DZ +: W];
-                end
-            end
+            ctx_ram #(.WIDTH(3*W), .AW(CW), .NRD(1)) u_dir (
+                .clk(clk), .we_i(accept), .waddr_i(free_head),
+                .wdata_i({ray_data_i[8*RAY_OFF_DZ +: W], ray_data_i[8*RAY_OFF_DY +: W],
+                          ray_data_i[8*RAY_OFF_DX +: W]}),
+                .raddr_i(tc), .rdata_o(t_side[3*W-1:0]));
+            assign t_side[3*W +: 6] = 6'd0;
             wire [12*W-1:0] rec;
             for (gk = 0; gk < 12; gk = gk + 1) begin : g_rec
-                assign rec[W*gk +: W] = tri_resp_data_i[32*gk +: W];
+                assign rec[W*gk +: W] = tv_rec[32*gk +: W];
             end
             rt_tri_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                           .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
                           .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
-                .in_valid_i(tri_resp_valid_i), .in_ready_o(tr_in_ready),
-                .o_x_i(ox_q[tc]), .o_y_i(oy_q[tc]), .o_z_i(oz_q[tc]),
-                .d_x_i(dx_q[tc]), .d_y_i(dy_q[tc]), .d_z_i(dz_q[tc]), .tmin_i(tmin_q[tc]),
-                .rec_i(rec), .tag_i(tr_in_tag),
+                .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
+                .o_x_i(tv_ray[0 +: W]), .o_y_i(tv_ray[W +: W]), .o_z_i(tv_ray[2*W +: W]),
+                .d_x_i(tv_side[0 +: W]), .d_y_i(tv_side[W +: W]),
+                .d_z_i(tv_side[2*W +: W]), .tmin_i(tv_ray[3*W +: W]),
+                .rec_i(rec), .tag_i(tv_tag),
                 .out_valid_o(tr_valid), .out_ready_i(1'b1),
                 .hit_o(tr_hit), .t_o(tr_t), .u_o(tr_u), .v_o(tr_v), .tag_o(tr_tag));
         end
     endgenerate
-    assign tri_resp_ready_o = tr_in_ready;
-    assign tri_busy_o       = tri_resp_valid_i && tr_in_ready;
+    assign tri_busy_o = tv_valid && tr_in_ready;
 
     // ---------------------------------------------------------------- pop read stage
     reg              pr_valid_q, pr_empty_q;
     reg [CW-1:0]     pr_c_q;
     reg [IDX_W+W-1:0] stack_rd_q;
+    assign pr_c = pr_c_q;
     wire [SP_W-1:0]  pq_sp    = sp_q[pq_head];
     wire             pq_empty = (pq_sp == {SP_W{1'b0}});
     wire [SP_W-1:0]  pq_sp1   = pq_sp - {{(SP_W-1){1'b0}}, 1'b1};
@@ -416,138 +513,124 @@ module rt_core_mt #(
     wire [SP_W-1:0] bx_sp   = sp_q[bxc];
     wire            bx_full = (bx_sp == STACK_DEPTH[SP_W-1:0]);
     wire            bx_push = g_box && in_near && in_far && !bx_full;
+    // the box result's leaves (the nearer hit leaf first, the farther second) and inner
+    // child (the nearer hit one), read when the LEAF queue / a descent takes the context
+    wire [31:0]  m_lf1 = lf_near ? m_near : m_far;
+    wire [31:0]  m_in  = in_near ? m_near : m_far;
+    ctx_ram #(.WIDTH(2*(IDX_W+CNT_W)), .AW(CW), .NRD(1)) u_leaf (
+        .clk(clk), .we_i(g_box), .waddr_i(bxc),
+        .wdata_i({m_far[META_COUNT_LSB +: CNT_W], m_far[IDX_W-1:0],
+                  m_lf1[META_COUNT_LSB +: CNT_W], m_lf1[IDX_W-1:0]}),
+        .raddr_i(lq_head), .rdata_o(leaf_l));
+    ctx_ram #(.WIDTH(IDX_W), .AW(CW), .NRD(1)) u_child (
+        .clk(clk), .we_i(g_box), .waddr_i(bxc), .wdata_i(m_in[IDX_W-1:0]),
+        .raddr_i(nq_head), .rdata_o(cn_n));
 
     // triangle result: retire in record order
-    wire [CW-1:0] trc     = tr_tag[CW-1:0];
-    wire          tr_last = tr_tag[CW];
-    wire [31:0]   tr_prim = tr_tag[CW+1 +: 32];
+    assign trc     = tr_tag[CW-1:0];
+    wire   tr_last = tr_tag[CW];
+    assign tr_prim = tr_tag[CW+1 +: 32];
     wire          t_lt_best;
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_best (
-        .a_i(tr_t), .b_i(tbest_q[trc]), .lt_o(t_lt_best), .eq_o(), .unord_o());
+        .a_i(tr_t), .b_i(tbest_t), .lt_o(t_lt_best), .eq_o(), .unord_o());
     wire tr_live = !done_q[trc];
-    wire tr_acc  = tr_live && tr_hit && t_lt_best;
+    assign tr_acc  = g_tri && tr_live && tr_hit && t_lt_best;
     wire tr_end  = tr_acc && any_q[trc];                 // any-hit: the ray ends here
     assign tri_test_o = g_tri && tr_live;
+    // the triangle count, read-modify-written (saturating at 16'hFFFF as rt_core)
+    wire [15:0] tris_t, tris_f;
+    wire [15:0] tris_old = tfresh_q[trc] ? 16'd0 : tris_t;
+    wire        tris_inc = g_tri && tr_live && tris_old != 16'hFFFF;
+    ctx_ram #(.WIDTH(16), .AW(CW), .NRD(2)) u_tris (
+        .clk(clk), .we_i(tris_inc), .waddr_i(trc), .wdata_i(tris_old + 16'd1),
+        .raddr_i({fq_head, trc}), .rdata_o({tris_f, tris_t}));
 
     // pop result
     wire [W-1:0]     pop_tn   = stack_rd_q[W-1:0];
     wire [IDX_W-1:0] pop_node = stack_rd_q[W +: IDX_W];
     wire             best_lt_tn;
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_pop (
-        .a_i(tbest_q[pr_c_q]), .b_i(pop_tn), .lt_o(best_lt_tn), .eq_o(), .unord_o());
+        .a_i(tbest_p), .b_i(pop_tn), .lt_o(best_lt_tn), .eq_o(), .unord_o());
+    ctx_ram #(.WIDTH(IDX_W), .AW(CW), .NRD(1)) u_popn (
+        .clk(clk), .we_i(g_pop), .waddr_i(pr_c_q), .wdata_i(pop_node),
+        .raddr_i(nq_head), .rdata_o(popn_n));
 
-    // the events of this cycle: which context goes where, and a descent's record
+    // the events of this cycle: which context goes where (a descent's record is the box
+    // result's inner child on lanes 0 and 1, the popped entry on lane 2)
     always @* begin
-        ev_c[0] = bxc;   ev_dest[0] = D_NONE; ev_desc[0] = 1'b0; ev_to[0] = {IDX_W{1'b0}};
-        ev_c[1] = trc;   ev_dest[1] = D_NONE; ev_desc[1] = 1'b0; ev_to[1] = {IDX_W{1'b0}};
-        ev_c[2] = pr_c_q; ev_dest[2] = D_NONE; ev_desc[2] = 1'b0; ev_to[2] = {IDX_W{1'b0}};
-        ev_c[3] = su_c;  ev_dest[3] = D_NONE; ev_desc[3] = 1'b0; ev_to[3] = {IDX_W{1'b0}};
+        ev_c[0] = bxc;    ev_dest[0] = D_NONE; ev_desc[0] = 1'b0;
+        ev_c[1] = trc;    ev_dest[1] = D_NONE; ev_desc[1] = 1'b0;
+        ev_c[2] = pr_c_q; ev_dest[2] = D_NONE; ev_desc[2] = 1'b0;
+        ev_c[3] = su_c;   ev_dest[3] = D_NONE; ev_desc[3] = 1'b0;
         if (g_box) begin
-            if (lf_near || lf_far) begin
-                ev_dest[0] = D_LEAF;
-            end else if (in_near || in_far) begin
-                ev_desc[0] = 1'b1;
-                ev_to[0]   = in_near ? m_near[IDX_W-1:0] : m_far[IDX_W-1:0];
-            end else begin
-                ev_dest[0] = D_POP;
-            end
+            if (lf_near || lf_far)      ev_dest[0] = D_LEAF;
+            else if (in_near || in_far) ev_desc[0] = 1'b1;
+            else                        ev_dest[0] = D_POP;
         end
         if (g_tri && tr_last) begin
             if (!tr_live || tr_end) ev_dest[1] = D_FIN;
             else if (l2_q[trc])     ev_dest[1] = D_LEAF;
-            else if (cd_q[trc]) begin
-                ev_desc[1] = 1'b1;
-                ev_to[1]   = cn_q[trc];
-            end else                ev_dest[1] = D_POP;
+            else if (cd_q[trc])     ev_desc[1] = 1'b1;
+            else                    ev_dest[1] = D_POP;
         end
         if (g_pop) begin
             if (pr_empty_q)      ev_dest[2] = D_FIN;
             else if (best_lt_tn) ev_dest[2] = D_POP;      // beyond the closest hit: the next
-            else begin
-                ev_desc[2] = 1'b1;
-                ev_to[2]   = pop_node;
-            end
+            else                 ev_desc[2] = 1'b1;
         end
         if (g_set) ev_dest[3] = su_invalid ? D_FIN : D_NODE;
     end
 
-    // ---------------------------------------------------------------- context updates
+    // ---------------------------------------------------------------- context flags
     integer li;
     always @(posedge clk) begin
         // a new ray
         if (accept) begin
-            ox_q[free_head]    <= ray_data_i[8*RAY_OFF_OX +: W];
-            oy_q[free_head]    <= ray_data_i[8*RAY_OFF_OY +: W];
-            oz_q[free_head]    <= ray_data_i[8*RAY_OFF_OZ +: W];
-            tmin_q[free_head]  <= ray_data_i[8*RAY_OFF_TMIN +: W];
-            tbest_q[free_head] <= ray_data_i[8*RAY_OFF_TMAX +: W];
-            id_q[free_head]    <= ray_data_i[8*RAY_OFF_ID +: 32];
-            any_q[free_head]   <= |(ray_data_i[8*RAY_OFF_FLAGS +: 8] & RAY_FLAG_ANY_HIT);
-            rt_q[free_head]    <= POS_INF;
-            ru_q[free_head]    <= {W{1'b0}};
-            rv_q[free_head]    <= {W{1'b0}};
-            rprim_q[free_head] <= 32'hFFFF_FFFF;
-            flags_q[free_head] <= 4'd0;
-            nodes_q[free_head] <= 16'd0;
-            tris_q[free_head]  <= 16'd0;
-            done_q[free_head]  <= 1'b0;
-            l2_q[free_head]    <= 1'b0;
-            sp_q[free_head]    <= {SP_W{1'b0}};
+            any_q[free_head]    <= |(ray_data_i[8*RAY_OFF_FLAGS +: 8] & RAY_FLAG_ANY_HIT);
+            flags_q[free_head]  <= 4'd0;
+            nfresh_q[free_head] <= 1'b1;
+            tfresh_q[free_head] <= 1'b1;
+            bud_q[free_head]    <= 1'b0;
+            done_q[free_head]   <= 1'b0;
+            l2_q[free_head]     <= 1'b0;
+            sp_q[free_head]     <= {SP_W{1'b0}};
         end
         // its setup
         if (g_set) begin
-            ix_q[su_c] <= su_ix;
-            iy_q[su_c] <= su_iy;
-            iz_q[su_c] <= su_iz;
-            node_q[su_c] <= {IDX_W{1'b0}};
+            nsrc_q[su_c] <= SRC_ROOT;
             if (su_invalid) flags_q[su_c][2] <= 1'b1;
-            else            nodes_q[su_c] <= 16'd1;
+        end
+        // a node fetch
+        if (nq_pop) begin
+            nfresh_q[nq_head] <= 1'b0;
+            bud_q[nq_head]    <= (nodes_nx == BUDGET_16);
         end
         // a box result
         if (g_box) begin
-            lf_q[bxc]  <= lf_near ? m_near[IDX_W-1:0] : m_far[IDX_W-1:0];
-            lfn_q[bxc] <= lf_near ? m_near[META_COUNT_LSB +: CNT_W]
-                                  : m_far[META_COUNT_LSB +: CNT_W];
             l2_q[bxc]  <= lf_near && lf_far;
-            l2f_q[bxc] <= m_far[IDX_W-1:0];
-            l2n_q[bxc] <= m_far[META_COUNT_LSB +: CNT_W];
+            sec_q[bxc] <= 1'b0;
             cd_q[bxc]  <= in_near || in_far;
-            cn_q[bxc]  <= in_near ? m_near[IDX_W-1:0] : m_far[IDX_W-1:0];
             if (in_near && in_far) begin
                 if (bx_full) flags_q[bxc][1] <= 1'b1;
                 else         sp_q[bxc] <= bx_sp + {{(SP_W-1){1'b0}}, 1'b1};
             end
         end
         // a triangle result
-        if (g_tri) begin
-            if (tr_live && tris_q[trc] != 16'hFFFF) tris_q[trc] <= tris_q[trc] + 16'd1;
-            if (tr_acc) begin
-                tbest_q[trc]    <= tr_t;
-                rt_q[trc]       <= tr_t;
-                ru_q[trc]       <= tr_u;
-                rv_q[trc]       <= tr_v;
-                rprim_q[trc]    <= tr_prim;
-                flags_q[trc][0] <= 1'b1;
-            end
-            if (tr_end) done_q[trc] <= 1'b1;
-            if (tr_last && tr_live && !tr_end && l2_q[trc]) begin
-                l2_q[trc]  <= 1'b0;
-                lf_q[trc]  <= l2f_q[trc];
-                lfn_q[trc] <= l2n_q[trc];
-            end
+        if (tris_inc) tfresh_q[trc] <= 1'b0;
+        if (tr_acc)   flags_q[trc][0] <= 1'b1;
+        if (tr_end)   done_q[trc] <= 1'b1;
+        if (g_tri && tr_last && tr_live && !tr_end && l2_q[trc]) begin
+            l2_q[trc]  <= 1'b0;
+            sec_q[trc] <= 1'b1;
         end
         // a pop: the entry is taken off the stack when it is read
         if (pq_pop && !pq_empty) sp_q[pq_head] <= pq_sp1;
         // descents
+        if (ev_desc[0] && !ev_budget[0]) nsrc_q[bxc]    <= SRC_CN;
+        if (ev_desc[1] && !ev_budget[1]) nsrc_q[trc]    <= SRC_CN;
+        if (ev_desc[2] && !ev_budget[2]) nsrc_q[pr_c_q] <= SRC_POP;
         for (li = 0; li < NL; li = li + 1) begin
-            if (ev_desc[li]) begin
-                if (ev_budget[li]) begin
-                    flags_q[ev_c[li]][3] <= 1'b1;
-                end else begin
-                    node_q[ev_c[li]]  <= ev_to[li];
-                    nodes_q[ev_c[li]] <= nodes_q[ev_c[li]] + 16'd1;
-                end
-            end
+            if (ev_budget[li]) flags_q[ev_c[li]][3] <= 1'b1;
         end
     end
     always @(posedge clk) begin
@@ -555,30 +638,39 @@ module rt_core_mt #(
     end
 
     // ---------------------------------------------------------------- results
+    // a ray without a hit reports t = +inf, u = v = 0, prim = 0xFFFFFFFF; counts 0 until
+    // the first node fetch / counted triangle
+    wire        hit_f = flags_q[fq_head][0];
     assign hit_valid_o = fq_valid;
     assign fq_pop      = fq_valid && hit_ready_i;
+    wire [W-1:0] res_t = hit_f ? rt_f : POS_INF;
+    wire [W-1:0] res_u = hit_f ? uvp_f[0 +: W] : {W{1'b0}};
+    wire [W-1:0] res_v = hit_f ? uvp_f[W +: W] : {W{1'b0}};
+    wire [31:0]  res_p = hit_f ? uvp_f[2*W +: 32] : 32'hFFFF_FFFF;
+    wire [15:0]  res_n = nfresh_q[fq_head] ? 16'd0 : nodes_f;
+    wire [15:0]  res_m = tfresh_q[fq_head] ? 16'd0 : tris_f;
     wire [31:0] t32, u32, v32;
     generate
         if (W < 32) begin : g_pad
-            assign t32 = {{(32-W){1'b0}}, rt_q[fq_head]};
-            assign u32 = {{(32-W){1'b0}}, ru_q[fq_head]};
-            assign v32 = {{(32-W){1'b0}}, rv_q[fq_head]};
+            assign t32 = {{(32-W){1'b0}}, res_t};
+            assign u32 = {{(32-W){1'b0}}, res_u};
+            assign v32 = {{(32-W){1'b0}}, res_v};
         end else begin : g_nopad
-            assign t32 = rt_q[fq_head];
-            assign u32 = ru_q[fq_head];
-            assign v32 = rv_q[fq_head];
+            assign t32 = res_t;
+            assign u32 = res_u;
+            assign v32 = res_v;
         end
     endgenerate
     wire [3:0]  fl  = flags_q[fq_head];
     wire [7:0]  res_flags = (fl[0] ? HIT_FLAG_HIT : 8'd0) | (fl[1] ? HIT_FLAG_OVERFLOW : 8'd0)
                           | (fl[2] ? HIT_FLAG_INVALID : 8'd0) | (fl[3] ? HIT_FLAG_BUDGET : 8'd0);
-    assign hit_data_o = {tris_q[fq_head], nodes_q[fq_head], rprim_q[fq_head], v32, u32, t32,
-                         res_flags, id_q[fq_head]};
+    assign hit_data_o = {res_m, res_n, res_p, v32, u32, t32, res_flags, id_f};
     assign busy_o = (free_count != N_CTX[CW:0]) || ray_valid_i;
 
     // verilator lint_off UNUSEDSIGNAL
-    wire unused_ok = &{1'b0, ray_data_i, node_resp_data_i, tri_resp_data_i, pq_sp1, tr_tag,
-                       bx_tag, node_hdr_i, su_sx, su_sy, su_kx, su_ky, su_kz};
+    wire unused_ok = &{1'b0, ray_data_i, node_resp_data_i, tri_resp_data_i, tv_rec, pq_sp1,
+                       tr_tag, bx_tag, node_hdr_i, su_sx, su_sy, su_kx, su_ky, su_kz, t_side,
+                       tv_side, m_lf1, m_in};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 // verilator lint_on PINCONNECTEMPTY
