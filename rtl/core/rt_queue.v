@@ -1,10 +1,14 @@
 `default_nettype none
 // rt_queue: a FIFO of ray-context ids (rt_core_mt's work queues and free list).
 //
-// DEPTH entries of WIDTH bits in flip-flops (DEPTH is small: one entry per context), first
-// word fall through: out_data_o is the head whenever out_valid_o is high. INIT_FULL = 1 fills
-// the queue with 0, 1, .., DEPTH-1 at reset (the free list: every context free). NIN input
-// ports may push in the same cycle (port 0 first, then 1, ...), together with a pop.
+// DEPTH entries of WIDTH bits (DEPTH is small: one entry per context), first word fall
+// through: out_data_o is the head whenever out_valid_o is high. INIT_FULL = 1 fills the
+// queue with 0, 1, .., DEPTH-1 at reset (the free list: every context free; flip-flops).
+// NIN input ports may push in the same cycle (port 0 first, then 1, ...), together with a
+// pop. Without INIT_FULL the entries sit in NB memory banks (NB = NIN rounded up to a power
+// of two; entry k in bank k mod NB), so the NIN consecutive entries of one cycle's pushes go
+// to different banks and each bank has one write port: small distributed RAM, not NIN-way
+// written flip-flops.
 // in_ready_o is high while NIN more entries fit; every id is in at most one queue in
 // rt_core_mt, so its queues of N_CTX entries never refuse one.
 //
@@ -41,7 +45,6 @@ module rt_queue #(
         end
     endgenerate
 
-    reg [WIDTH-1:0] mem_q [0:DEPTH-1];
     reg [AW-1:0]    rd_q, wr_q;
     reg [AW:0]      cnt_q;
     wire pop = out_valid_o && out_ready_i;
@@ -57,27 +60,93 @@ module rt_queue #(
     localparam [AW:0] ROOM = DEPTH[AW:0] - NIN[AW:0];
     assign out_valid_o = (cnt_q != {(AW+1){1'b0}});
     assign in_ready_o  = (cnt_q <= ROOM);
-    assign out_data_o  = mem_q[rd_q];
     assign count_o     = cnt_q;
+    // the entry at index peek_idx (the formal properties' view of the storage)
+    wire [AW-1:0]    peek_idx;
+    wire [WIDTH-1:0] peek_data;
 
-    integer i;
     always @(posedge clk) begin
         if (rst) begin
             rd_q  <= {AW{1'b0}};
             wr_q  <= {AW{1'b0}};
             cnt_q <= (INIT_FULL == 1) ? DEPTH[AW:0] : {(AW+1){1'b0}};
-            if (INIT_FULL == 1) begin
-                for (i = 0; i < DEPTH; i = i + 1) mem_q[i] <= i[WIDTH-1:0];
-            end
         end else begin
-            for (i = 0; i < NIN; i = i + 1) begin
-                if (in_valid_i[i]) mem_q[wr_q + npush[i][AW-1:0]] <= in_data_i[WIDTH*i +: WIDTH];
-            end
             wr_q  <= wr_q + npush[NIN][AW-1:0];
             if (pop) rd_q <= rd_q + {{(AW-1){1'b0}}, 1'b1};
             cnt_q <= cnt_q + npush[NIN] - {{AW{1'b0}}, pop};
         end
     end
+
+    generate
+        if (INIT_FULL == 1) begin : g_ff
+            reg [WIDTH-1:0] mem_q [0:DEPTH-1];
+            integer k;
+            always @(posedge clk) begin
+                if (rst) begin
+                    for (k = 0; k < DEPTH; k = k + 1) mem_q[k] <= k[WIDTH-1:0];
+                end else begin
+                    for (k = 0; k < NIN; k = k + 1) begin
+                        if (in_valid_i[k])
+                            mem_q[wr_q + npush[k][AW-1:0]] <= in_data_i[WIDTH*k +: WIDTH];
+                    end
+                end
+            end
+            assign out_data_o = mem_q[rd_q];
+            assign peek_data  = mem_q[peek_idx];
+        end else begin : g_banks
+            localparam integer LB  = (NIN > 1) ? $clog2(NIN) : 0;  // log2 NB
+            localparam integer NB  = 1 << LB;
+            localparam integer BAW = (AW > LB) ? AW - LB : 1;     // bank address bits
+            localparam [AW-1:0] BMASK = NB[AW-1:0] - {{(AW-1){1'b0}}, 1'b1};
+            wire [NB*WIDTH-1:0] rd_all, pk_all;
+            genvar gb;
+            for (gb = 0; gb < NB; gb = gb + 1) begin : g_bank
+                localparam [AW-1:0] GB = gb;
+                reg [WIDTH-1:0] bank_q [0:(1 << BAW)-1];
+                reg             we;
+                reg [BAW-1:0]   wa;
+                reg [WIDTH-1:0] wd;
+                reg [AW-1:0]    pos;
+                // verilator lint_off UNUSEDSIGNAL
+                reg [AW-1:0]    sh;                // (the high bits are 0)
+                // verilator lint_on UNUSEDSIGNAL
+                integer k;
+                always @* begin
+                    we = 1'b0;
+                    wa = {BAW{1'b0}};
+                    wd = {WIDTH{1'b0}};
+                    for (k = 0; k < NIN; k = k + 1) begin
+                        pos = wr_q + npush[k][AW-1:0];
+                        sh  = pos >> LB;
+                        if (in_valid_i[k] && (pos & BMASK) == GB) begin
+                            we = 1'b1;
+                            wa = sh[BAW-1:0];
+                            wd = in_data_i[WIDTH*k +: WIDTH];
+                        end
+                    end
+                end
+                always @(posedge clk) begin
+                    if (!rst && we) bank_q[wa] <= wd;
+                end
+                // verilator lint_off UNUSEDSIGNAL
+                wire [AW-1:0] rd_a = rd_q >> LB;
+                wire [AW-1:0] pk_a = peek_idx >> LB;
+                // verilator lint_on UNUSEDSIGNAL
+                assign rd_all[WIDTH*gb +: WIDTH] = bank_q[rd_a[BAW-1:0]];
+                assign pk_all[WIDTH*gb +: WIDTH] = bank_q[pk_a[BAW-1:0]];
+            end
+            wire [AW-1:0] rd_b = rd_q & BMASK;
+            wire [AW-1:0] pk_b = peek_idx & BMASK;
+            assign out_data_o = rd_all[WIDTH*rd_b +: WIDTH];
+            assign peek_data  = pk_all[WIDTH*pk_b +: WIDTH];
+        end
+    endgenerate
+`ifndef FORMAL
+    assign peek_idx = {AW{1'b0}};
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_ok = &{1'b0, peek_data};
+    // verilator lint_on UNUSEDSIGNAL
+`endif
 
 `ifdef FORMAL
     // ---------------------------------------------------------------------------------------
@@ -99,6 +168,7 @@ module rt_queue #(
     reg              f_seen;
     wire [FW-1:0]    f_cnt  = f_in - f_out;
     wire [FW-1:0]    f_dist = f_n - f_out;
+    assign peek_idx = f_n[AW-1:0];
     integer fj;
     always @(posedge clk) begin
         if (rst) begin
@@ -121,7 +191,7 @@ module rt_queue #(
             assert(wr_q == f_in[AW-1:0]);
             assert(rd_q == f_out[AW-1:0]);
             if (!f_seen) assert(f_in <= f_n);
-            if (f_seen && f_dist < f_cnt) assert(mem_q[f_n[AW-1:0]] == f_data);
+            if (f_seen && f_dist < f_cnt) assert(peek_data == f_data);
             if (out_valid_o && f_seen && f_dist == 0 && f_cnt != 0) assert(out_data_o == f_data);
         end
     end
