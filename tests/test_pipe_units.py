@@ -128,8 +128,8 @@ U64 = np.uint64
 
 
 def box_latency(add: int, mul: int) -> int:
-    """rt_box_pipe's latency: subtract, multiply, slab register, widening multiply."""
-    return add + mul + 1 + mul
+    """rt_box_pipe's latency: subtract, multiply, a slab register per axis, widening multiply."""
+    return add + mul + 3 + mul
 
 
 def run_box(tmp_path: Path, fmt_name: str, add: int, mul: int, vectors: list[int], seed=1,

@@ -8,11 +8,11 @@
 // operation: per bound, t = (bound - o_a) * inv_a (12 fp_add, then 12 fp_mul side by side);
 // per child, the slab accumulator swaps (t_lo, t_hi) when inv_a is negative and narrows
 // [tmin, tbest] axis by axis x, y, z, NaN-safely, tn = (tn < t0) ? t0 : tn and
-// tf = (t1 < tf) ? t1 : tf (fp_cmp; one registered stage); then rt_box_widen decides
+// tf = (t1 < tf) ? t1 : tf (fp_cmp; a registered stage per axis); then rt_box_widen decides
 // hit = !(tf*K < tn), the one place the widening rule lives. Emptiness of a child (a leaf
 // with zero triangles) is the caller's business; its inverted box already misses.
 //
-// Pipeline: ADD_STAGES + MUL_STAGES + 1 + MUL_STAGES cycles from a node to its result. The
+// Pipeline: ADD_STAGES + MUL_STAGES + 3 + MUL_STAGES cycles from a node to its result. The
 // adders and the multipliers are fp_lanes groups (lockstep lanes, the ray riding along as
 // side data); each stage holds while its successor is full and stalled, so the
 // unit takes one node per cycle while out_ready_i is high. in_ready_o depends
@@ -122,24 +122,33 @@ module rt_box_pipe #(
     );
 
     // ---------------------------------------------------------------- slab accumulator
+    // one axis per registered stage (pipe_reg): stage a narrows both children's intervals by
+    // axis a; each stage word is {tag, signs of inv, tf1 tn1 tf0 tn0, the 12 products}
+    localparam integer SW = TAG_W + 3 + 4 * W + NB * W;
+    wire [4*SW-1:0] sd;                          // the word into stage a (a = 3: out)
+    wire [3:0]      sv, sr;                      // its valid / ready
     wire [2:0]       m_neg   = mul_side[MT_W-1 -: 3];        // sign of inv_z, inv_y, inv_x
     wire [W-1:0]     m_tbest = mul_side[TAG_W + W +: W];
     wire [W-1:0]     m_tmin  = mul_side[TAG_W +: W];
     wire [TAG_W-1:0] m_tag   = mul_side[TAG_W-1:0];
-    // tn_c[c][a] / tf_c[c][a]: the interval of child c after axes 0..a-1 (flattened)
-    wire [2*4*W-1:0] tn_c, tf_c;
+    assign sd[0 +: SW] = {m_tag, m_neg, m_tbest, m_tmin, m_tbest, m_tmin, mul_y};
     genvar c, a;
     generate
-        for (c = 0; c < 2; c = c + 1) begin : g_child
-            assign tn_c[W*(4*c) +: W] = m_tmin;
-            assign tf_c[W*(4*c) +: W] = m_tbest;
-            for (a = 0; a < 3; a = a + 1) begin : g_axis
-                wire [W-1:0] t_lo = mul_y[W*(6*c + 2*a) +: W];
-                wire [W-1:0] t_hi = mul_y[W*(6*c + 2*a + 1) +: W];
-                wire [W-1:0] t0 = m_neg[a] ? t_hi : t_lo;
-                wire [W-1:0] t1 = m_neg[a] ? t_lo : t_hi;
-                wire [W-1:0] tn = tn_c[W*(4*c + a) +: W];
-                wire [W-1:0] tf = tf_c[W*(4*c + a) +: W];
+        for (a = 0; a < 3; a = a + 1) begin : g_axis
+            wire [SW-1:0]    in  = sd[SW*a +: SW];
+            wire [NB*W-1:0]  ys  = in[0 +: NB*W];
+            wire [4*W-1:0]   iv  = in[NB*W +: 4*W];
+            // verilator lint_off UNUSEDSIGNAL
+            wire [2:0]       neg = in[NB*W+4*W +: 3];     // (stage a uses bit a)
+            // verilator lint_on UNUSEDSIGNAL
+            wire [4*W-1:0]   nv;                   // the intervals after axis a
+            for (c = 0; c < 2; c = c + 1) begin : g_child
+                wire [W-1:0] t_lo = ys[W*(6*c + 2*a) +: W];
+                wire [W-1:0] t_hi = ys[W*(6*c + 2*a + 1) +: W];
+                wire [W-1:0] t0 = neg[a] ? t_hi : t_lo;
+                wire [W-1:0] t1 = neg[a] ? t_lo : t_hi;
+                wire [W-1:0] tn = iv[W*(2*c) +: W];
+                wire [W-1:0] tf = iv[W*(2*c + 1) +: W];
                 wire lt_n, lt_f, unused_eq_n, unused_eq_f, unused_un_n, unused_un_f;
                 fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_near (
                     .a_i(tn), .b_i(t0), .lt_o(lt_n), .eq_o(unused_eq_n), .unord_o(unused_un_n)
@@ -147,31 +156,26 @@ module rt_box_pipe #(
                 fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_far (
                     .a_i(t1), .b_i(tf), .lt_o(lt_f), .eq_o(unused_eq_f), .unord_o(unused_un_f)
                 );
-                assign tn_c[W*(4*c + a + 1) +: W] = lt_n ? t0 : tn;
-                assign tf_c[W*(4*c + a + 1) +: W] = lt_f ? t1 : tf;
+                assign nv[W*(2*c) +: W]     = lt_n ? t0 : tn;
+                assign nv[W*(2*c + 1) +: W] = lt_f ? t1 : tf;
             end
+            pipe_reg #(.WIDTH(SW)) u_stage (
+                .clk(clk), .rst(rst), .in_valid_i(sv[a]), .in_ready_o(sr[a]),
+                .in_data_i({in[SW-1 -: TAG_W + 3], nv, ys}),
+                .out_valid_o(sv[a+1]), .out_ready_i(sr[a+1]), .out_data_o(sd[SW*(a+1) +: SW]));
         end
     endgenerate
-
-    // one registered stage between the accumulator and the widening
+    assign sv[0]    = mul_vld;
+    assign slab_rdy = sr[0];
+    wire             slab_vld_q = sv[3];
     wire             wid_rdy0;
-    reg              slab_vld_q;
-    reg  [W-1:0]     tn0_q, tf0_q, tn1_q, tf1_q;
-    reg  [TAG_W-1:0] slab_tag_q;
-    assign slab_rdy = !slab_vld_q || wid_rdy0;
-    always @(posedge clk) begin
-        if (rst) slab_vld_q <= 1'b0;
-        else if (slab_rdy) slab_vld_q <= mul_vld;
-    end
-    always @(posedge clk) begin
-        if (slab_rdy && mul_vld) begin
-            tn0_q      <= tn_c[W*3 +: W];
-            tf0_q      <= tf_c[W*3 +: W];
-            tn1_q      <= tn_c[W*7 +: W];
-            tf1_q      <= tf_c[W*7 +: W];
-            slab_tag_q <= m_tag;
-        end
-    end
+    assign sr[3] = wid_rdy0;
+    wire [SW-1:0]    slab   = sd[3*SW +: SW];
+    wire [W-1:0]     tn0_q  = slab[NB*W +: W];
+    wire [W-1:0]     tf0_q  = slab[NB*W+W +: W];
+    wire [W-1:0]     tn1_q  = slab[NB*W+2*W +: W];
+    wire [W-1:0]     tf1_q  = slab[NB*W+3*W +: W];
+    wire [TAG_W-1:0] slab_tag_q = slab[SW-1 -: TAG_W];
 
     // ---------------------------------------------------------------- widening, hit
     wire wid_rdy1, wid_vld1;
@@ -193,7 +197,8 @@ module rt_box_pipe #(
 
     // The two widening units move in lockstep (same valid, same ready): u_wid0 speaks for both.
     // verilator lint_off UNUSEDSIGNAL
-    wire unused_ok = &{1'b0, wid_rdy1, wid_vld1, unused_tag1};
+    wire unused_ok = &{1'b0, wid_rdy1, wid_vld1, unused_tag1, slab[NB*W-1:0],
+                       slab[NB*W+4*W +: 3]};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 `default_nettype wire

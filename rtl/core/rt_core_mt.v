@@ -308,9 +308,9 @@ module rt_core_mt #(
         .out_data_o({node_req_index_o, node_req_tag_o}));
 
     // node response -> input register (bounds, metas, the ray's fields) -> rt_box_pipe
-    wire             bx_in_ready, bx_valid, bx_hit0, bx_hit1;
-    wire [W-1:0]     bx_tn0, bx_tn1;
-    wire [CW+63:0]   bx_tag;
+    wire             bx_in_ready, bx_valid, bx_hit0, bx_hit1, bu_valid, bu_hit0, bu_hit1;
+    wire [W-1:0]     bx_tn0, bx_tn1, bu_tn0, bu_tn1;
+    wire [CW+63:0]   bx_tag, bu_tag;
     assign bc = node_resp_tag_i;
     wire [12*W-1:0]  bounds;
     genvar gk;
@@ -354,8 +354,15 @@ module rt_core_mt #(
         .inv_x_i(bi_inv[0 +: W]), .inv_y_i(bi_inv[W +: W]), .inv_z_i(bi_inv[2*W +: W]),
         .tmin_i(bi_ray[3*W +: W]), .tbest_i(bi_tbest), .bounds_i(bi_bounds),
         .tag_i(bi_tag),
+        .out_valid_o(bu_valid), .out_ready_i(1'b1),
+        .hit0_o(bu_hit0), .hit1_o(bu_hit1), .tn0_o(bu_tn0), .tn1_o(bu_tn1), .tag_o(bu_tag));
+    // its results registered before the event logic
+    wire             unused_bx_ready;
+    pipe_reg #(.WIDTH(2 + 2*W + CW + 64)) u_box_out (
+        .clk(clk), .rst(rst), .in_valid_i(bu_valid), .in_ready_o(unused_bx_ready),
+        .in_data_i({bu_hit1, bu_hit0, bu_tn1, bu_tn0, bu_tag}),
         .out_valid_o(bx_valid), .out_ready_i(1'b1),
-        .hit0_o(bx_hit0), .hit1_o(bx_hit1), .tn0_o(bx_tn0), .tn1_o(bx_tn1), .tag_o(bx_tag));
+        .out_data_o({bx_hit1, bx_hit0, bx_tn1, bx_tn0, bx_tag}));
     assign box_busy_o = bi_valid && bx_in_ready;
 
     // ---------------------------------------------------------------- triangle fetch + unit
@@ -389,8 +396,9 @@ module rt_core_mt #(
     end
 
     // triangle response -> input register (record, tag, the ray's fields) -> the unit
-    wire             tr_in_ready, tr_valid, tr_hit;
-    wire [CW+32:0]   tr_tag;
+    wire             tr_in_ready, tr_valid, tr_hit, tu_valid, tu_hit;
+    wire [W-1:0]     tu_t, tu_u, tu_v;
+    wire [CW+32:0]   tr_tag, tu_tag;
     assign tc = tri_resp_tag_i[CW-1:0];
     wire [3*W+5:0]   t_side;                    // the intersector's per-ray words at tc
     // {side, tmin o, prim + tag, record}
@@ -437,8 +445,8 @@ module rt_core_mt #(
                 .sx_i(tv_side[0 +: W]), .sy_i(tv_side[W +: W]), .sz_i(tv_side[2*W +: W]),
                 .tmin_i(tv_ray[3*W +: W]),
                 .verts_i(verts), .tag_i(tv_tag),
-                .out_valid_o(tr_valid), .out_ready_i(1'b1),
-                .hit_o(tr_hit), .t_o(tr_t), .u_o(tr_u), .v_o(tr_v), .tag_o(tr_tag));
+                .out_valid_o(tu_valid), .out_ready_i(1'b1),
+                .hit_o(tu_hit), .t_o(tu_t), .u_o(tu_u), .v_o(tu_v), .tag_o(tu_tag));
         end else begin : g_mt
             // Moller-Trumbore: the direction, copied at accept (rt_setup computes only 1/d);
             // record words p0 e1 e2 n
@@ -461,11 +469,18 @@ module rt_core_mt #(
                 .d_x_i(tv_side[0 +: W]), .d_y_i(tv_side[W +: W]),
                 .d_z_i(tv_side[2*W +: W]), .tmin_i(tv_ray[3*W +: W]),
                 .rec_i(rec), .tag_i(tv_tag),
-                .out_valid_o(tr_valid), .out_ready_i(1'b1),
-                .hit_o(tr_hit), .t_o(tr_t), .u_o(tr_u), .v_o(tr_v), .tag_o(tr_tag));
+                .out_valid_o(tu_valid), .out_ready_i(1'b1),
+                .hit_o(tu_hit), .t_o(tu_t), .u_o(tu_u), .v_o(tu_v), .tag_o(tu_tag));
         end
     endgenerate
     assign tri_busy_o = tv_valid && tr_in_ready;
+    // its results registered before the event logic
+    wire             unused_tr_ready;
+    pipe_reg #(.WIDTH(1 + 3*W + CW + 33)) u_tri_out (
+        .clk(clk), .rst(rst), .in_valid_i(tu_valid), .in_ready_o(unused_tr_ready),
+        .in_data_i({tu_hit, tu_v, tu_u, tu_t, tu_tag}),
+        .out_valid_o(tr_valid), .out_ready_i(1'b1),
+        .out_data_o({tr_hit, tr_v, tr_u, tr_t, tr_tag}));
 
     // ---------------------------------------------------------------- pop read stage
     reg              pr_valid_q, pr_empty_q;
@@ -670,7 +685,8 @@ module rt_core_mt #(
     // verilator lint_off UNUSEDSIGNAL
     wire unused_ok = &{1'b0, ray_data_i, node_resp_data_i, tri_resp_data_i, tv_rec, pq_sp1,
                        tr_tag, bx_tag, node_hdr_i, su_sx, su_sy, su_kx, su_ky, su_kz, t_side,
-                       tv_side, m_lf1, m_in};
+                       tv_side, m_lf1, m_in,
+                       unused_bx_ready, unused_tr_ready};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 // verilator lint_on PINCONNECTEMPTY
