@@ -17,6 +17,10 @@
   The full-size configuration runs in tests/test_bench.py (``rtunit bench --core mt``).
 - ``rt_setup``: validity, 1/d and the shear constants against golden; ``rt_queue``: order,
   count, multi-port pushes, the initial free list.
+- ``ctx_ram`` (the contexts' memories): every read port returns the last word written to
+  its address, a write visible from the next cycle; ``pipe_reg`` (the core's register
+  stages): every word once, in order, under random valid and ready, one per cycle when the
+  sink always takes.
 
 ``make test`` runs a reduced set (one format and the main shapes per unit); ``make
 test-core-mt`` (RTUNIT_CORE_MT=full) adds the triangle memory shape, fp16 with 3 divider rows,
@@ -221,3 +225,35 @@ def test_rt_queue(tmp_path, nin, depth, init):
             taken.append(v)
             model -= 1
     assert len(taken) > 500 and taken == pushed[:len(taken)]
+
+
+# ------------------------------------------------------------------------------ ctx_ram, pipe_reg
+def run_ctx_lib(tmp_path: Path, pop: int, seed: int):
+    """Drive ctx_ram and pipe_reg at random (tests/tb/tb_ctx_ram.v); return the log lines."""
+    binary = vsim.build("tb_ctx_ram", "tb_ctx_ram", ["tests/tb/tb_ctx_ram.v",
+                                                     "rtl/lib/ctx_ram.v", "rtl/lib/pipe_reg.v"])
+    out = tmp_path / "lib.txt"
+    vsim.run(binary, {"out": out, "n": 3000, "seed": seed, "we": 50, "push": 70, "pop": pop})
+    return [ln.split() for ln in out.read_text().split("\n") if ln]
+
+
+@pytest.mark.parametrize("pop", [60, 100])
+def test_ctx_ram_and_pipe_reg(tmp_path, pop):
+    ev = run_ctx_lib(tmp_path, pop, seed=pop)
+    mem, reads, pushed, taken = {}, 0, [], []
+    for e in ev:
+        if e[0] == "r":
+            port, a, d = map(int, e[1:])
+            if a in mem:
+                assert d == mem[a], (port, a)
+                reads += 1
+        elif e[0] == "w":
+            mem[int(e[1])] = int(e[2])             # seen from the next cycle's reads on
+        elif e[0] == "p":
+            pushed.append(int(e[1]))
+        else:
+            taken.append(int(e[1]))
+    assert reads > 5000 and len(mem) == 8
+    assert len(taken) > 1000 and taken == pushed[:len(taken)] and len(pushed) - len(taken) <= 1
+    if pop == 100:                                 # the sink always takes: no bubbles
+        assert len(taken) >= len(pushed) - 1

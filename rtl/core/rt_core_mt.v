@@ -27,6 +27,16 @@
 // pop, a finished setup), each on its own context, so no unit ever waits for them. INVALID
 // rays leave after rt_setup with 0 node visits; BUDGET and OVERFLOW exactly as rt_core.
 //
+// Context state (for Fmax and area): every wide field group sits in a ctx_ram (distributed
+// RAM, one write port, a copy per read port) written by exactly one event: the ray at
+// accept, rt_setup's 1/d and shear constants, the accepted hit, a box result's leaves and
+// inner child, a pop's entry, and the node and triangle counters (read-modify-written where
+// they count: a node fetch, a counted triangle). tbest is the hit's t once the ray has a hit
+// and its tmax before; the next node's record is the root, the box result's inner child or
+// the popped entry (nsrc_q). Only one-bit flags and sp are flip-flops. Registers cut the
+// long paths: the node request, the node and triangle responses with the ray's fields read
+// for them (pipe_reg), the units' results, and the events' queue pushes (one cycle late).
+//
 // Intersector (INTERSECTOR, a generate switch): ISECT_WATERTIGHT runs rt_tri_wt_pipe on the
 // record words p0 p1 p2 with the shear constants kx ky kz Sx Sy (Sz = 1/d_kz) of rt_setup;
 // ISECT_MT runs rt_tri_pipe (Moller-Trumbore, rt_core's rt_tri bit for bit) on the words
