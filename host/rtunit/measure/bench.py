@@ -455,9 +455,10 @@ def render(rows: list[dict], out: Path) -> str:
         "  reached for the board's build in docs/boards.md, on the rows of the core that "
         "build has;",
         "  `-` where docs/boards.md has no build of it (the ULX3S-85F's many-rays "
-        "`ulx3s-85f-ebr`: 67,882",
-        "  LUT4 cells, 145 MULT18X18D, 191 DP16KD; placed, nextpnr estimates 21.8 MHz, short "
-        "of its 30 MHz).",
+        "`ulx3s-85f-ebr`: 51,836",
+        "  LUT4 cells, 145 MULT18X18D, 191 DP16KD; placed, nextpnr estimates 36.4 MHz, above "
+        "its 30 MHz",
+        "  and short of issue 11's 40 MHz; routing has not finished yet).",
         "- *core*: `seq` is rt_core, one ray at a time; `mt` is rt_core_mt (issue 11: "
         "N_CTX rays in",
         "  flight, pipelined box and triangle units, one record per cycle), side by side on "
