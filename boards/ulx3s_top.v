@@ -49,6 +49,9 @@ module ulx3s_top #(
     parameter integer SD_TRI_LINES  = 512,
     parameter integer SD_NODE_PIN   = 256,
     parameter integer SD_TRI_PIN    = 0,
+    parameter integer SD_NODE_WORDS = 0,         // rtunit_top SD_NODE_WORDS, VTX_CAP,
+    parameter integer VTX_CAP       = 0,         //   SD_VTX_LINES (indexed triangles)
+    parameter integer SD_VTX_LINES  = 512,
     parameter integer SDRAM_PHASE   = 180        // SDRAM clock lag, degrees (multiple of
                                                  // 360 / PLL_OUT_DIV)
 ) (
@@ -129,7 +132,8 @@ module ulx3s_top #(
         .TRI_RF(TRI_RF), .QBOX(QBOX), .HIT_QUEUE(HIT_QUEUE),
         .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(MEM_STYLE), .CORE(CORE), .N_CTX(N_CTX),
         .SD_NODE_LINES(SD_NODE_LINES), .SD_TRI_LINES(SD_TRI_LINES),
-        .SD_NODE_PIN(SD_NODE_PIN), .SD_TRI_PIN(SD_TRI_PIN)
+        .SD_NODE_PIN(SD_NODE_PIN), .SD_TRI_PIN(SD_TRI_PIN),
+        .SD_NODE_WORDS(SD_NODE_WORDS), .VTX_CAP(VTX_CAP), .SD_VTX_LINES(SD_VTX_LINES)
     ) u_rtunit (
         .clk(clk), .rst(rst),
         .uart_rx_i(ftdi_txd), .uart_tx_o(ftdi_rxd),

@@ -45,6 +45,8 @@ module rtunit_top #(
                                                  // 2: SDRAM behind record caches
                                                  //    (rt_scene_sdram; ULX3S), rt_core through
                                                  //    rt_rec_words; the sdram_* ports
+                                                 //    (VTX_CAP > 0: indexed triangles,
+                                                 //    rt_tri_gather on the triangle port)
     // core
     parameter integer CORE         = 0,          // 0: rt_core (one ray at a time) on scene_ram
                                                  // 1: rt_core_mt (N_CTX rays in flight) on
@@ -59,6 +61,12 @@ module rtunit_top #(
     parameter integer SD_COL_W      = 9,         // SDRAM columns: 9 (32 MB), 10 (64 MB)
     parameter integer SD_RD_DELAY   = 0,         // read input stages (clock phase)
     parameter integer SD_T_INIT_NS  = 200_000,   // SDRAM power-up wait
+    parameter integer SD_NODE_WORDS = 0,         // SDRAM words of the node memory (0: NODE_CAP
+                                                 // NODE_WORDS-word records); its records at a
+                                                 // power-of-two stride, a header stride if q16
+    parameter integer VTX_CAP       = 0,         // indexed triangles (watertight): vertices of
+                                                 // the vertex memory; 0: whole records
+    parameter integer SD_VTX_LINES  = 512,       // vertex cache lines
     // core pipelining
     parameter integer ADD_STAGES   = 2,          // fp_add latency
     parameter integer MUL_STAGES   = 2,          // fp_mul latency
@@ -89,14 +97,24 @@ module rtunit_top #(
 );
     `include "rt_protocol.vh"
 
-    localparam integer NODE_WORDS_ALL = NODE_CAP * NODE_WORDS;
-    localparam integer TRI_WORDS_ALL  = TRI_CAP * TRI_WORDS;
-    localparam integer NODE_AW = $clog2(NODE_WORDS_ALL);
     // node records the memory holds in this layout, and their size (INFO, WRITE/SCENE checks)
     localparam integer NODE_REC_W   = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;
     localparam integer NODE_HDR_W   = (QBOX == 1) ? QHEADER_WORDS : 0;
-    localparam integer NODE_REC_CAP = (NODE_WORDS_ALL - NODE_HDR_W) / NODE_REC_W;
+    localparam integer NODE_STRIDE  = 1 << $clog2(NODE_REC_W);   // in SDRAM (rt_rec_cache)
+    localparam integer NODE_REC_CAP = (SD_NODE_WORDS > 0)
+        ? SD_NODE_WORDS / NODE_STRIDE - ((NODE_HDR_W > 0) ? 1 : 0)
+        : (NODE_CAP * NODE_WORDS - NODE_HDR_W) / NODE_REC_W;
+    localparam integer NODE_WORDS_ALL = (SD_NODE_WORDS > 0)
+        ? NODE_REC_CAP * NODE_REC_W + NODE_HDR_W : NODE_CAP * NODE_WORDS;
+    localparam integer TRI_WORDS_ALL  = TRI_CAP * TRI_WORDS;
+    localparam integer NODE_AW = $clog2(NODE_WORDS_ALL);
     localparam integer TRI_AW  = $clog2(TRI_WORDS_ALL);
+    // indexed triangles: the triangle memory's records (index records) and the vertex memory
+    localparam integer TRI_MEM_W = (VTX_CAP > 0) ? TRI_IWORDS : TRI_WORDS;
+    localparam integer TRI_UAW   = $clog2(TRI_CAP * TRI_MEM_W);     // upload address bits
+    localparam integer VTX_AW    = (VTX_CAP > 0) ? $clog2(VTX_CAP * VTX_WORDS) : 1;
+    localparam integer VTX_IW    = (VTX_CAP > 1) ? $clog2(VTX_CAP) : 1;
+    localparam integer ISECT_WT  = {24'd0, ISECT_WATERTIGHT};
     localparam integer RQ_CW   = $clog2(RAY_QUEUE) + 1;
     localparam integer HQ_CW   = $clog2(HIT_QUEUE) + 1;
 
@@ -109,6 +127,12 @@ module rtunit_top #(
         end
         if (MEM_STYLE < 0 || MEM_STYLE > 2) begin : g_bad_mem_style
             rtunit_param_error_rtunit_top_mem_style u_err();
+        end
+        if ((VTX_CAP != 0 || SD_NODE_WORDS != 0) && MEM_STYLE != 2) begin : g_bad_sd_layout
+            rtunit_param_error_rtunit_top_indexed_and_node_words_need_mem_style_2 u_err();
+        end
+        if (VTX_CAP != 0 && INTERSECTOR != ISECT_WT) begin : g_bad_indexed
+            rtunit_param_error_rtunit_top_indexed_triangles_need_watertight u_err();
         end
         if (RAY_FIFO != 0 && RAY_FIFO != 1) begin : g_bad_ray_fifo
             rtunit_param_error_rtunit_top_ray_fifo u_err();
@@ -126,7 +150,7 @@ module rtunit_top #(
     wire [295:0] fe_ray_data;
     wire         fe_hit_valid, fe_hit_ready;
     wire [199:0] fe_hit_data;
-    wire         mem_we, mem_sel;
+    wire         mem_we, mem_sel, mem_vtx;
     wire [31:0]  mem_addr, mem_wdata;
     wire         core_busy, node_visit, tri_test;
     wire         fe_idle, rx_overflow;
@@ -154,7 +178,8 @@ module rtunit_top #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD),
         .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .STACK_DEPTH(STACK_DEPTH),
         .NODE_CAP(NODE_REC_CAP), .NODE_REC_W(NODE_REC_W), .NODE_HDR_W(NODE_HDR_W),
-        .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
+        .TRI_CAP(TRI_CAP), .TRI_REC_W(TRI_MEM_W), .VTX_CAP(VTX_CAP),
+        .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
         .NAME(NAME), .MEMCRC(MEMCRC)
     ) u_frontend (
         .clk(clk), .rst(rst),
@@ -162,8 +187,8 @@ module rtunit_top #(
         .ray_valid_o(fe_ray_valid), .ray_ready_i(fe_ray_ready), .ray_data_o(fe_ray_data),
         .hit_valid_i(fe_hit_valid), .hit_ready_o(fe_hit_ready), .hit_data_i(fe_hit_data),
         .hits_avail_i(hits_avail),
-        .mem_we_o(mem_we), .mem_sel_o(mem_sel), .mem_addr_o(mem_addr), .mem_wdata_o(mem_wdata),
-        .abort_o(fe_abort), .mrd_o(fe_mrd), .core_idle_i(!core_busy && mem_rd_ok),
+        .mem_we_o(mem_we), .mem_sel_o(mem_sel), .mem_vtx_o(mem_vtx), .mem_addr_o(mem_addr),
+        .mem_wdata_o(mem_wdata), .abort_o(fe_abort), .mrd_o(fe_mrd), .core_idle_i(!core_busy && mem_rd_ok),
         .node_rdata_i(node_crc_data), .tri_rdata_i(tri_crc_data),
         .core_busy_i(core_working), .node_visit_i(node_visit), .tri_test_i(tri_test),
         .cache_i(mem_cache),
@@ -403,13 +428,15 @@ module rtunit_top #(
             rt_scene_sdram #(
                 .CLOCK_HZ(CLOCK_HZ), .NODE_REC_W(NODE_REC_W), .NODE_HDR_W(NODE_HDR_W),
                 .NODE_CAP(NODE_REC_CAP), .TRI_REC_W(TRI_WORDS), .TRI_CAP(TRI_CAP),
-                .NODE_AW(NODE_AW), .TRI_AW(TRI_AW), .NODE_IDX_W(NIW), .TRI_IDX_W(TIW),
+                .NODE_AW(NODE_AW), .TRI_AW(TRI_UAW), .NODE_IDX_W(NIW), .TRI_IDX_W(TIW),
+                .VTX_CAP(VTX_CAP), .VTX_AW(VTX_AW), .VTX_IDX_W(VTX_IW), .VTX_LINES(SD_VTX_LINES),
                 .TAG_W(1), .NODE_LINES(SD_NODE_LINES), .TRI_LINES(SD_TRI_LINES),
                 .NODE_PIN(SD_NODE_PIN), .TRI_PIN(SD_TRI_PIN), .MISSES(SD_MISSES),
                 .COL_W(SD_COL_W), .RD_DELAY(SD_RD_DELAY), .T_INIT_NS(SD_T_INIT_NS)
             ) u_scene (
                 .clk(clk), .rst(rst), .flush_i(fe_abort),
-                .we_i(mem_we), .sel_i(mem_sel), .waddr_i(mem_addr), .wdata_i(mem_wdata),
+                .we_i(mem_we), .sel_i(mem_sel), .vtx_i(mem_vtx), .waddr_i(mem_addr),
+                .wdata_i(mem_wdata),
                 .mrd_i(fe_mrd), .mrd_ready_o(sd_mrdy), .rdata_o(sd_rdata),
                 .wr_overflow_o(sd_ovf),
                 .node_req_valid_i(nr_valid), .node_req_ready_o(nr_ready),
@@ -467,7 +494,7 @@ module rtunit_top #(
 
     // ------------------------------------------------------------------ status
     // verilator lint_off UNUSEDSIGNAL
-    wire unused_addr_bits = &{1'b0, mem_addr[31:NODE_AW], mem_addr[31:TRI_AW]};
+    wire unused_addr_bits = &{1'b0, mem_addr[31:NODE_AW], mem_addr[31:TRI_AW], mem_vtx};
     // verilator lint_on UNUSEDSIGNAL
     assign idle_o = fe_idle && rq_empty && (hq_count == {HQ_CW{1'b0}})
                     && !core_busy && !mem_busy;

@@ -27,7 +27,10 @@ module rtunit_sdram_sim #(
     parameter integer SD_TRI_LINES  = 512,
     parameter integer SD_NODE_PIN   = 256,
     parameter integer SD_TRI_PIN    = 0,
-    parameter integer SD_MISSES     = 4
+    parameter integer SD_MISSES     = 4,
+    parameter integer SD_NODE_WORDS = 0,
+    parameter integer VTX_CAP       = 0,
+    parameter integer SD_VTX_LINES  = 512
 ) (
     input  wire       clk,
     input  wire       rst,
@@ -55,7 +58,8 @@ module rtunit_sdram_sim #(
         .HIT_QUEUE(HIT_QUEUE), .STACK_DEPTH(STACK_DEPTH), .TRI_RF(TRI_RF),
         .MEM_STYLE(MEM_STYLE), .MEMCRC(MEMCRC),
         .SD_NODE_LINES(SD_NODE_LINES), .SD_TRI_LINES(SD_TRI_LINES),
-        .SD_NODE_PIN(SD_NODE_PIN), .SD_TRI_PIN(SD_TRI_PIN), .SD_MISSES(SD_MISSES)
+        .SD_NODE_PIN(SD_NODE_PIN), .SD_TRI_PIN(SD_TRI_PIN), .SD_MISSES(SD_MISSES),
+        .SD_NODE_WORDS(SD_NODE_WORDS), .VTX_CAP(VTX_CAP), .SD_VTX_LINES(SD_VTX_LINES)
     ) u_top (
         .clk(clk), .rst(rst), .uart_rx_i(uart_rx_i), .uart_tx_o(uart_tx_o),
         .idle_o(idle_o), .led_o(led_o),

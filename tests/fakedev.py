@@ -60,7 +60,7 @@ def default_info(**overrides) -> dict:
     info = dict(version=P.VERSION, exp_w=8, man_w=23, intersector=P.INTERSECTOR["mt"],
                 stack_depth=32, node_capacity=2000, tri_capacity=2700, clock_hz=12_000_000,
                 baud=3_000_000, ray_queue=32, hit_queue=32, max_payload=P.MAX_PAYLOAD,
-                name="fake")
+                name="fake", vtx_capacity=0, tri_layout=P.TRI_LAYOUT["records"])
     unknown = set(overrides) - set(info)
     if unknown:
         raise ValueError(f"unknown INFO fields {sorted(unknown)}; known: {sorted(info)}")
@@ -338,7 +338,8 @@ class FakeDevice:
             self.frames[name] += 1
             rec = np.frombuffer(pay, P.SCENE_DTYPE)[0]
             nodes, tris = int(rec["nodes"]), int(rec["tris"])
-            if nodes > self.info["node_capacity"] or tris > self.info["tri_capacity"]:
+            if (nodes > self.info["node_capacity"] or tris > self.info["tri_capacity"]
+                    or int(rec["vtx"]) > self.info["vtx_capacity"]):
                 status = _ST["TOO_BIG"]
             else:
                 self.scene_nodes, self.scene_tris = nodes, tris

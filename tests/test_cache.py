@@ -229,11 +229,13 @@ def test_sdram_board_bit_exact_with_misses():
 
     b = config.BOARDS["ulx3s-85f"]
     prec = config.precision(b.precision)
-    small = {"SD_NODE_LINES": 16, "SD_TRI_LINES": 16, "SD_NODE_PIN": 4, "SD_TRI_PIN": 0}
+    small = {"SD_NODE_LINES": 16, "SD_TRI_LINES": 16, "SD_NODE_PIN": 4, "SD_TRI_PIN": 0,
+             "SD_VTX_LINES": 16}
     with Simulator(board=b, params=small, name="ulx3s-85f-smallcache") as s, \
             Device(s.url, baud=b.baud, timeout=60) as d:
         info = d.info()
         assert (info.node_capacity, info.tri_capacity) == (b.node_records(), b.tri_cap)
+        assert info.tri_layout == P.TRI_LAYOUT[b.tri_layout()]
         mesh = builtin("sphere:2")
         m, rays = mesh.device_frame(random_rays(mesh, 160, seed=5), prec.exp_w)
         packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
@@ -250,8 +252,10 @@ def test_sdram_board_bit_exact_with_misses():
     for k in P.HIT_DTYPE.names:
         assert np.array_equal(got[k], want[k]), k
     # rt_rec_words keeps the last record: only a ray's first fetch can repeat the record the
-    # ray before fetched last (a well-formed BVH never fetches one record twice in a row)
-    for mem, steps in (("node", "node_visits"), ("tri", "tri_tests")):
+    # ray before fetched last (a well-formed BVH never fetches one record twice in a row);
+    # an indexed triangle is four lookups (its index record and three vertices)
+    per_tri = 4 if info.tri_layout == P.TRI_LAYOUT["indexed"] else 1
+    for mem, steps, per in (("node", "node_visits", 1), ("tri", "tri_tests", per_tri)):
         asked = st[f"{mem}_hits"] + st[f"{mem}_misses"]
-        assert st[steps] - len(recs) <= asked <= st[steps] and asked > 0, mem
+        assert per * (st[steps] - len(recs)) <= asked <= per * st[steps] and asked > 0, mem
     assert st["node_misses"] > 0 and st["tri_misses"] > 0 and st["node_hits"] > 0

@@ -129,10 +129,13 @@ def golden_info(board: cfg.Board, prec: cfg.Precision):
 
     return DeviceInfo(version=P.VERSION, exp_w=prec.exp_w, man_w=prec.man_w,
                       intersector=prec.intersector_id, stack_depth=board.stack_depth,
-                      node_capacity=board.node_records(prec.name), tri_capacity=board.tri_cap,
+                      node_capacity=board.node_records(prec.name),
+                      tri_capacity=board.tri_records(prec.device_name),
                       clock_hz=board.clock_hz, baud=board.baud, ray_queue=board.ray_queue,
                       hit_queue=board.hit_queue, max_payload=P.MAX_PAYLOAD,
-                      name=prec.device_name, rays_per_frame=P.RAYS_PER_FRAME)
+                      name=prec.device_name, rays_per_frame=P.RAYS_PER_FRAME,
+                      vtx_capacity=board.vtx_records(prec.device_name),
+                      tri_layout=P.TRI_LAYOUT[board.tri_layout(prec.device_name)])
 
 
 def info_dict(info) -> dict:
@@ -275,6 +278,7 @@ class Session:
         self.last_trace: dict | None = None
         self._frame = None
         self._golden_stats = dict.fromkeys(P.STATS_DTYPE.names, 0)
+        self._golden_tris = (None, None)      # the golden model's triangle records, prim map
 
     @property
     def precision(self) -> cfg.Precision:
@@ -325,12 +329,26 @@ class Session:
             from .link.device import SceneTooBig
 
             cap = self.info
-            if packed.n_tris > cap.tri_capacity or packed.n_records > cap.node_capacity:
+            n_vtx = 0
+            if cap.tri_layout == P.TRI_LAYOUT["indexed"]:    # what the device's memories hold
+                from .model.bvh import expand_indexed, index_triangles
+
+                idx, vtx, prim = index_triangles(packed.tri_words)
+                n_vtx = vtx.size // P.VTX_WORDS
+                self._golden_tris = (expand_indexed(idx, vtx), prim)
+            else:
+                self._golden_tris = (packed.tri_words, None)
+            if (packed.n_tris > cap.tri_capacity or packed.n_records > cap.node_capacity
+                    or n_vtx > cap.vtx_capacity):
+                vx = f" / {n_vtx} vertices" if n_vtx else ""
+                vc = f" / {cap.vtx_capacity} vertices" if n_vtx else ""
                 raise SceneTooBig(f"scene needs {packed.n_tris} triangles / {packed.n_records} "
-                                  f"nodes; {self.board.name} holds {cap.tri_capacity} triangles "
-                                  f"/ {cap.node_capacity} nodes")
+                                  f"nodes{vx}; {self.board.name} holds {cap.tri_capacity} "
+                                  f"triangles / {cap.node_capacity} nodes{vc}")
         else:
-            total = len(packed.node_words) + len(packed.tri_words)
+            images = self.device.scene_images(packed.node_words, packed.tri_words,
+                                              packed.n_records, packed.n_tris)[0]
+            total = sum(len(w) for _, w in images)
             with _bar(progress, total, "upload words") as bar:
                 self.device.upload(packed.node_words, packed.tri_words, packed.n_records,
                                    packed.n_tris, progress=bar)
@@ -427,11 +445,15 @@ class Session:
             rep["invalid_rays"] = describe_invalid(bad)
         t0 = time.perf_counter()
         if self.device is None:
-            hits = (golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
+            tri_words, prim = self._golden_tris        # indexed: the expanded records
+            hits = (golden.trace(packed.node_words, tri_words, recs, prec.fmt,
                                  stack_depth=self.info.stack_depth,
                                  intersector=prec.intersector, quantized=prec.quantized,
                                  step_budget=self.board.step_budget(prec.device_name))
                     if len(recs) else np.zeros(0, P.HIT_DTYPE))
+            if prim is not None:                        # record index -> primitive
+                hit = (hits["flags"] & P.HIT_FLAG) != 0
+                hits["prim"][hit] = prim[hits["prim"][hit].astype(np.int64)]
             g = self._golden_stats
             g["rays_in"] += len(hits)
             g["hits_out"] += len(hits)

@@ -94,6 +94,13 @@ class Board:
     mem_style: int = 0
     cache_lines: tuple[int, int] = (512, 512)    # node, triangle cache lines
     cache_pin: tuple[int, int] = (256, 0)        # pinned node, triangle records
+    # SDRAM split (mem_style 2; 0 = from node_cap): words of the node memory, its records at a
+    # power-of-two stride (a header stride first for q16); vtx_cap > 0 stores triangles
+    # indexed (fw/protocol.toml [ilayout]; watertight only): tri_cap 2-word index records and
+    # vtx_cap vertices behind a vertex cache of vtx_lines lines (rtl/mem/rt_tri_gather.v)
+    sd_node_words: int = 0
+    vtx_cap: int = 0
+    vtx_lines: int = 512
 
     @property
     def sim_top(self) -> str:
@@ -105,9 +112,32 @@ class Board:
         """Node records the node memory holds in ``precision``'s layout (INFO's node_capacity):
         ``node_cap`` 14-word records, or as many 8-word quantized ones after the header."""
         p = _lookup_precision(precision or self.precision)
+        if self.sd_node_words:
+            rec = _protocol.QNODE_WORDS if p.quantized else NODE_WORDS
+            stride = 1 << (rec - 1).bit_length()         # rt_rec_cache's power-of-two stride
+            return self.sd_node_words // stride - (1 if p.quantized else 0)
         if not p.quantized:
             return self.node_cap
         return (self.node_cap * NODE_WORDS - _protocol.QHEADER_WORDS) // _protocol.QNODE_WORDS
+
+    def tri_layout(self, precision: str | None = None) -> str:
+        """The triangle memory's layout in ``precision`` (INFO ``tri_layout`` by name):
+        ``indexed`` (index records plus a vertex memory of ``vtx_cap`` vertices) on a board
+        with a vertex memory running the watertight test, else ``records``."""
+        p = _lookup_precision(precision or self.precision)
+        return "indexed" if self.vtx_cap and p.intersector == "watertight" else "records"
+
+    def tri_records(self, precision: str | None = None) -> int:
+        """Triangles the board holds in ``precision`` (INFO's tri_capacity): ``tri_cap``, but
+        for Moller-Trumbore on an indexed board, whose whole records (at a 16-word stride)
+        take the SDRAM after the node memory."""
+        if self.vtx_cap and self.tri_layout(precision) == "records":
+            return (SDRAM_WORDS - self.sd_node_words) // (1 << (TRI_WORDS - 1).bit_length())
+        return self.tri_cap
+
+    def vtx_records(self, precision: str | None = None) -> int:
+        """Vertices the vertex memory holds in ``precision`` (INFO's vtx_capacity; 0: none)."""
+        return self.vtx_cap if self.tri_layout(precision) == "indexed" else 0
 
     def step_budget(self, precision: str | None = None) -> int:
         """Node records one ray may visit before it ends with the BUDGET flag (rt_core
@@ -137,7 +167,7 @@ class Board:
             "INTERSECTOR": p.intersector_id,
             "QBOX": int(p.quantized),
             "NODE_CAP": self.node_cap,
-            "TRI_CAP": self.tri_cap,
+            "TRI_CAP": self.tri_records(p.device_name),
             "RAY_QUEUE": self.ray_queue,
             "RAY_FIFO": self.ray_fifo,
             "TRI_RF": self.tri_rf,
@@ -152,6 +182,9 @@ class Board:
             **({"MEM_STYLE": 2, "SD_NODE_LINES": self.cache_lines[0],
                 "SD_TRI_LINES": self.cache_lines[1], "SD_NODE_PIN": self.cache_pin[0],
                 "SD_TRI_PIN": self.cache_pin[1]} if self.mem_style == 2 else {}),
+            **({"SD_NODE_WORDS": self.sd_node_words} if self.sd_node_words else {}),
+            **({"VTX_CAP": self.vtx_cap, "SD_VTX_LINES": self.vtx_lines}
+               if self.vtx_records(p.device_name) else {}),
         }
 
 
@@ -171,10 +204,16 @@ NODE_WORDS, TRI_WORDS = _protocol.NODE_WORDS, _protocol.TRI_WORDS   # words per 
 SDRAM_WORDS = 32 * 2**20 // 4
 """32-bit words of the ULX3S's 32 MB SDRAM."""
 
-_SDRAM_CAPS = {"node_cap": SDRAM_WORDS // 4 // 16 - 1, "tri_cap": SDRAM_WORDS * 3 // 4 // 16}
-"""Records in SDRAM at a 16-word stride (rtl/mem/rt_rec_cache.v pads 14- and 13-word records to a
-power of two): a quarter of the words for nodes (one stride less, for a q16 header), three
-quarters for triangles: 131,071 nodes and 393,216 triangles."""
+_SDRAM_SPLIT = (3 * 2**20, 2 * 2**20, 3 * 2**20)
+"""Words of the 32 MB SDRAM (8 Mi) for the node, triangle and vertex memories of the indexed
+layout (rtl/mem/rt_scene_sdram.v; rt_rec_cache pads records to a power-of-two stride)."""
+
+_SDRAM_CAPS = {"sd_node_words": _SDRAM_SPLIT[0],
+               "node_cap": _SDRAM_SPLIT[0] // 16,                 # 14-word records, stride 16
+               "tri_cap": _SDRAM_SPLIT[1] // _protocol.TRI_IWORDS,
+               "vtx_cap": _SDRAM_SPLIT[2] // (1 << (_protocol.VTX_WORDS - 1).bit_length())}
+"""The SDRAM board's capacities: 196,608 fp32 node records (393,215 q16 ones after the header
+stride), 1,048,576 triangles as 2-word index records, 786,432 vertices at a 4-word stride."""
 
 BOARDS: dict[str, Board] = {
     "sim": Board("sim", clock_hz=12_000_000, baud=3_000_000, node_cap=131072, tri_cap=131072,
@@ -196,11 +235,13 @@ BOARDS: dict[str, Board] = {
     "ulx3s-45f": Board("ulx3s-45f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(108),
                        doc="ULX3S with LFE5U-45F: 108 EBR"),
     # the 85F: the scene in the 32 MB SDRAM behind caches (rt_core on rt_rec_words +
-    # rt_scene_sdram; the bitstream closes 35.7 MHz), so the full bunny fits
+    # rt_scene_sdram), triangles indexed (rt_tri_gather), so a 1 M-triangle mesh fits
     "ulx3s-85f": Board("ulx3s-85f", clock_hz=30_000_000, baud=3_000_000, **_SDRAM_CAPS,
                        mem_style=2, cache_lines=(1024, 1024), cache_pin=(512, 0),
-                       doc="ULX3S with LFE5U-85F: scene in SDRAM, caches of 1024 node / 1024 "
-                           "triangle records, 512 nodes pinned"),
+                       vtx_lines=1024,
+                       doc="ULX3S with LFE5U-85F: scene in SDRAM, indexed triangles, caches of "
+                           "1024 node / 1024 index-record / 1024 vertex records, 512 nodes "
+                           "pinned"),
     # ... or all in block RAM with the many-rays core (rt_core_mt on rt_rec_bram): every
     # 32-bit bank of a record memory rounds up to whole DP16KD (512 words), and the 32
     # contexts' stacks take 4, so the capacities are 4 and 10 blocks per bank: 2,048 nodes

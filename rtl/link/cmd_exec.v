@@ -15,12 +15,14 @@
 //   bad CRC          -> ERROR [BAD_CRC]                         (nothing else happens)
 //   INFO   (LEN 0)   -> INFO|0x80 with the INFO record built from the parameters
 //   WRITE  mem u8, addr u32, words u32...: (LEN-5) must be a positive multiple of 4
-//                       (else ERROR [BAD_LENGTH]); mem must be NODE/TRI and addr..addr+n-1
-//                       must lie inside NODE_CAP*NODE_REC_W+NODE_HDR_W / TRI_CAP*TRI_WORDS words (else
+//                       (else ERROR [BAD_LENGTH]); mem must be NODE/TRI (or VTX if VTX_CAP >
+//                       0) and addr..addr+n-1 must lie inside NODE_CAP*NODE_REC_W+NODE_HDR_W /
+//                       TRI_CAP*TRI_REC_W / VTX_CAP*VTX_WORDS words (else
 //                       WRITE|0x80 [OUT_OF_RANGE]); only then are the words written, one
 //                       mem_we_o pulse per word, then WRITE|0x80 [OK]
-//   SCENE  nodes u32, tris u32 (LEN 8, else ERROR [BAD_LENGTH]) -> SCENE|0x80 [OK] or
-//                       [TOO_BIG] (nodes > NODE_CAP or tris > TRI_CAP)
+//   SCENE  nodes u32, tris u32, vtx u32 (LEN SCENE_BYTES, else ERROR [BAD_LENGTH]) ->
+//                       SCENE|0x80 [OK] or [TOO_BIG] (nodes > NODE_CAP, tris > TRI_CAP or
+//                       vtx > VTX_CAP)
 //   RAYS   k*37 bytes, k >= 1 (else ERROR [BAD_LENGTH]): each record is unpacked into the
 //                       296-bit ray word (record byte i = word bits 8i+7..8i) and pushed on the
 //                       ray stream (waiting for ray_ready_i); no response on success
@@ -49,6 +51,10 @@ module cmd_exec #(
                                                       // or QNODE_WORDS for quantized boxes)
     parameter integer        NODE_HDR_W  = 0,         // header words before the records
     parameter integer        TRI_CAP     = 1024,      // triangle records that fit (1..2^24)
+    parameter integer        TRI_REC_W   = 13,        // words per triangle-memory record:
+                                                      // TRI_WORDS, or TRI_IWORDS when indexed
+    parameter integer        VTX_CAP     = 0,         // vertices the vertex memory holds (0:
+                                                      // none, record layout; else indexed)
     parameter integer        CLOCK_HZ    = 12000000,  // core clock, Hz
     parameter integer        BAUD        = 3000000,   // UART baud rate
     parameter integer        RAY_QUEUE   = 32,        // ray credits (1..65535)
@@ -80,7 +86,9 @@ module cmd_exec #(
     output wire [295:0]                   ray_data_o,
     // scene memory write port (word address, already range-checked)
     output reg                            mem_we_o,
-    output reg                            mem_sel_o,      // 0 node memory, 1 triangle memory
+    output reg                            mem_sel_o,      // 0 node memory, 1 triangle or
+                                                          // vertex memory
+    output reg                            mem_vtx_o,      // the vertex memory (VTX_CAP > 0)
     output reg  [31:0]                    mem_addr_o,
     output wire [31:0]                    mem_wdata_o,    // valid with mem_we_o
     // statistics: the STATS record as laid out on the wire (byte i = bits 8i+7..8i)
@@ -93,7 +101,7 @@ module cmd_exec #(
     output wire                           mrd_o,          // read at mem_addr_o, core held off
     input  wire                           core_idle_i,    // no ray in the core
     input  wire [31:0]                    node_rdata_i,   // word at mem_addr_o, a cycle later
-    input  wire [31:0]                    tri_rdata_i,
+    input  wire [31:0]                    tri_rdata_i,    // (the vertex memory's with mem_vtx_o)
     // status
     output wire                           busy_o          // a frame or response in progress
 );
@@ -122,7 +130,9 @@ module cmd_exec #(
         if (INTERSECTOR < 0 || INTERSECTOR > 255 || STACK_DEPTH < 1 || STACK_DEPTH > 255) begin : g_bad_core
             rtunit_param_error_cmd_exec_core_params u_err ();
         end
-        if (NODE_CAP < 1 || NODE_CAP > (1 << 24) || TRI_CAP < 1 || TRI_CAP > (1 << 24)) begin : g_bad_cap
+        if (NODE_CAP < 1 || NODE_CAP > (1 << 24) || TRI_CAP < 1 || TRI_CAP > (1 << 24) ||
+            VTX_CAP < 0 || VTX_CAP > (1 << VTX_INDEX_BITS) ||
+            TRI_REC_W != ((VTX_CAP > 0) ? TRI_IWORDS : TRI_WORDS)) begin : g_bad_cap
             rtunit_param_error_cmd_exec_capacity u_err ();
         end
         if (RAY_QUEUE < 1 || RAY_QUEUE > 65535 || HIT_QUEUE < 1 || HIT_QUEUE > 65535) begin : g_bad_q
@@ -160,6 +170,8 @@ module cmd_exec #(
     localparam [7:0] P_STACK = P_STACK_32[7:0];
     localparam [31:0] P_NODES   = NODE_CAP;
     localparam [31:0] P_TRIS    = TRI_CAP;
+    localparam [31:0] P_VTX     = VTX_CAP;
+    localparam [7:0]  P_TLAYOUT = (VTX_CAP > 0) ? TRI_LAYOUT_INDEXED : TRI_LAYOUT_RECORDS;
     localparam [31:0] P_CLOCK   = CLOCK_HZ;
     localparam [31:0] P_BAUD    = BAUD;
     localparam [31:0] P_RQ_32 = RAY_QUEUE;
@@ -182,6 +194,8 @@ module cmd_exec #(
     assign info_rec[8*INFO_OFF_RAY_QUEUE     +: 16] = P_RQ;
     assign info_rec[8*INFO_OFF_HIT_QUEUE     +: 16] = P_HQ;
     assign info_rec[8*INFO_OFF_MAX_PAYLOAD   +: 16] = P_MAXP;
+    assign info_rec[8*INFO_OFF_VTX_CAPACITY  +: 32] = P_VTX;
+    assign info_rec[8*INFO_OFF_TRI_LAYOUT    +: 8]  = P_TLAYOUT;
     genvar gj;
     generate
         for (gj = 0; gj < 16; gj = gj + 1) begin : g_name
@@ -195,9 +209,13 @@ module cmd_exec #(
 
     // capacities in words, 33 bits so that addr + count cannot wrap
     localparam [32:0] NODE_WORDS_CAP = NODE_CAP * NODE_REC_W + NODE_HDR_W;
-    localparam [32:0] TRI_WORDS_CAP  = TRI_CAP * TRI_WORDS;
-    localparam integer MAX_WORDS     = (NODE_CAP * NODE_REC_W + NODE_HDR_W > TRI_CAP * TRI_WORDS)
-                                       ? NODE_CAP * NODE_REC_W + NODE_HDR_W : TRI_CAP * TRI_WORDS;
+    localparam [32:0] TRI_WORDS_CAP  = TRI_CAP * TRI_REC_W;
+    // (1 without a vertex memory: never used then, and not a constant comparison)
+    localparam [32:0] VTX_WORDS_CAP  = (VTX_CAP > 0) ? VTX_CAP * VTX_WORDS : 1;
+    localparam integer NT_WORDS      = (NODE_CAP * NODE_REC_W + NODE_HDR_W > TRI_CAP * TRI_REC_W)
+                                       ? NODE_CAP * NODE_REC_W + NODE_HDR_W : TRI_CAP * TRI_REC_W;
+    localparam integer MAX_WORDS     = (VTX_CAP * VTX_WORDS > NT_WORDS) ? VTX_CAP * VTX_WORDS
+                                                                        : NT_WORDS;
     localparam integer CAPB          = $clog2(MAX_WORDS + 1);   // bits of the larger capacity
     localparam integer EW            = ((CAPB > LW) ? CAPB : LW) + 1;
     localparam [31:0] RAYB32         = RAY_BYTES;
@@ -210,6 +228,16 @@ module cmd_exec #(
     localparam [15:0] MEMCRC_LEN     = MEMCRC_LEN32[15:0];
     localparam [31:0] NODE_CAP_W     = NODE_CAP;
     localparam [31:0] TRI_CAP_W      = TRI_CAP;
+    localparam [31:0] VTX_CAP_W      = VTX_CAP;
+    localparam [31:0] SCENE_LEN32    = SCENE_BYTES;
+    localparam [15:0] SCENE_LEN      = SCENE_LEN32[15:0];
+    localparam [31:0] SC_NODES_END32 = SCENE_OFF_NODES + 3;   // last byte of each count
+    localparam [31:0] SC_TRIS_END32  = SCENE_OFF_TRIS + 3;
+    localparam [31:0] SC_VTX_END32   = SCENE_OFF_VTX + 3;
+    localparam [LW-1:0] SC_NODES_END = SC_NODES_END32[LW-1:0];
+    localparam [LW-1:0] SC_TRIS_END  = SC_TRIS_END32[LW-1:0];
+    localparam [LW-1:0] SC_VTX_END   = SC_VTX_END32[LW-1:0];
+    localparam [LW-1:0] SC_LAST      = SCENE_LEN32[LW-1:0] - 1'b1;
 
     // ---- state ----
     localparam [3:0] X_IDLE   = 4'd0,   // waiting for a frame
@@ -278,7 +306,8 @@ module cmd_exec #(
     wire        mcrc_step = (MEMCRC != 0) && (state == X_MREAD) && (rbyte != 6'd0);
     wire        mdone     = (mem_addr_o == word_sr);
     wire        maddr_bad = |mem_addr_o[31:CAPB] ||
-                            (mem_sel_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= TRI_WORDS_CAP[CAPB:0])
+                            (mem_vtx_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= VTX_WORDS_CAP[CAPB:0]) :
+                             mem_sel_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= TRI_WORDS_CAP[CAPB:0])
                                        : ({1'b0, mem_addr_o[CAPB-1:0]} >= NODE_WORDS_CAP[CAPB:0]));
     crc16 u_mcrc (
         .crc_i  (mcrc),
@@ -292,9 +321,11 @@ module cmd_exec #(
     // formed in EW bits, which cannot wrap
     wire          addr_hi = |word_sr[31:CAPB];
     wire [EW-1:0] wend    = {{(EW-CAPB){1'b0}}, word_sr[CAPB-1:0]} + {{(EW-LW){1'b0}}, wcount};
-    wire        wmem_ok  = (wmem == MEM_NODE) || (wmem == MEM_TRI);
-    wire        wrange_ok = !addr_hi && ((wmem == MEM_NODE) ? (wend <= NODE_WORDS_CAP[EW-1:0])
-                                                            : (wend <= TRI_WORDS_CAP[EW-1:0]));
+    wire        wmem_vtx = (VTX_CAP > 0) && (wmem == MEM_VTX);
+    wire        wmem_ok  = (wmem == MEM_NODE) || (wmem == MEM_TRI) || wmem_vtx;
+    wire        wrange_ok = !addr_hi && ((wmem == MEM_NODE) ? (wend <= NODE_WORDS_CAP[EW-1:0]) :
+                                         wmem_vtx ? (wend <= VTX_WORDS_CAP[EW-1:0])
+                                                  : (wend <= TRI_WORDS_CAP[EW-1:0]));
 
     // ---- response body ----
     reg  [15:0] rsp_plen;
@@ -360,6 +391,7 @@ module cmd_exec #(
             mcrc          <= 16'hFFFF;
             mem_we_o      <= 1'b0;
             mem_sel_o     <= 1'b0;
+            mem_vtx_o     <= 1'b0;
             mem_addr_o    <= 32'd0;
             stats_clear_o <= 1'b0;
         end else begin
@@ -416,7 +448,7 @@ module cmd_exec #(
                                     end
                                 end
                                 CMD_SCENE: begin
-                                    if (frame_len_i == 16'd8) begin
+                                    if (frame_len_i == SCENE_LEN) begin
                                         rsp_cmd <= RESP_SCENE;
                                         state   <= X_SCENE;
                                     end else begin
@@ -469,7 +501,8 @@ module cmd_exec #(
                 end
                 X_WCHK: begin
                     if (is_crc) begin
-                        mem_sel_o  <= (wmem == MEM_TRI);
+                        mem_sel_o  <= (wmem == MEM_TRI) || wmem_vtx;
+                        mem_vtx_o  <= wmem_vtx;
                         mem_addr_o <= word_sr;
                         if (wmem_ok) begin
                             state <= X_MEND;
@@ -478,7 +511,8 @@ module cmd_exec #(
                             state      <= X_REL;
                         end
                     end else if (wmem_ok && wrange_ok) begin
-                        mem_sel_o  <= (wmem == MEM_TRI);
+                        mem_sel_o  <= (wmem == MEM_TRI) || wmem_vtx;
+                        mem_vtx_o  <= wmem_vtx;
                         mem_addr_o <= word_sr;
                         state      <= X_WDATA;
                     end else begin
@@ -499,10 +533,12 @@ module cmd_exec #(
                 end
                 X_SCENE: begin
                     if (byte_ok) begin
-                        if (rd_idx == 3 && word_in > NODE_CAP_W)
+                        if ((rd_idx == SC_NODES_END && word_in > NODE_CAP_W) ||
+                            (rd_idx == SC_TRIS_END && word_in > TRI_CAP_W))
                             too_big <= 1'b1;
-                        if (rd_idx == 7) begin
-                            rsp_status <= (too_big || word_in > TRI_CAP_W) ? ST_TOO_BIG : ST_OK;
+                        if (rd_idx == SC_LAST) begin
+                            rsp_status <= (too_big || (rd_idx == SC_VTX_END && word_in > VTX_CAP_W))
+                                          ? ST_TOO_BIG : ST_OK;
                             state      <= X_REL;
                         end
                     end

@@ -37,6 +37,9 @@ module rt_frontend #(
     parameter integer NODE_REC_W    = 14,        // words per node record
     parameter integer NODE_HDR_W    = 0,         // node memory header words (quantized boxes)
     parameter integer TRI_CAP       = 1024,      // triangle records (each TRI_WORDS words)
+    parameter integer TRI_REC_W     = 13,        // words per triangle-memory record (TRI_WORDS,
+                                                 // TRI_IWORDS when indexed)
+    parameter integer VTX_CAP       = 0,         // vertex memory (0: none; cmd_exec)
     parameter integer RAY_QUEUE     = 32,        // ray queue entries = host credits
     parameter integer HIT_QUEUE     = 32,        // hit queue entries
     // front end sizing
@@ -62,7 +65,8 @@ module rt_frontend #(
     input  wire [15:0]  hits_avail_i,  // hit queue occupancy (0 if unknown)
     // scene memory write port
     output wire         mem_we_o,
-    output wire         mem_sel_o,     // 0 node memory, 1 triangle memory
+    output wire         mem_sel_o,     // 0 node memory, 1 triangle (or vertex) memory
+    output wire         mem_vtx_o,     // the vertex memory (VTX_CAP > 0)
     output wire [31:0]  mem_addr_o,    // word address, range-checked
     output wire [31:0]  mem_wdata_o,
     // ABORT: one-cycle soft reset for the core side (frame_tx is reset with it here)
@@ -239,6 +243,8 @@ module rt_frontend #(
         .NODE_REC_W  (NODE_REC_W),
         .NODE_HDR_W  (NODE_HDR_W),
         .TRI_CAP     (TRI_CAP),
+        .TRI_REC_W   (TRI_REC_W),
+        .VTX_CAP     (VTX_CAP),
         .CLOCK_HZ    (CLOCK_HZ),
         .BAUD        (BAUD),
         .RAY_QUEUE   (RAY_QUEUE),
@@ -266,6 +272,7 @@ module rt_frontend #(
         .ray_data_o       (ray_data_o),
         .mem_we_o         (mem_we_o),
         .mem_sel_o        (mem_sel_o),
+        .mem_vtx_o        (mem_vtx_o),
         .mem_addr_o       (mem_addr_o),
         .mem_wdata_o      (mem_wdata_o),
         .stats_i          (stats_vec),

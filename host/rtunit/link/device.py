@@ -147,6 +147,9 @@ class Device:
         Results that arrived for a ray that already had one (dropped).
     corrupt_blocks : int
         Scene memory blocks whose device CRC (MEMCRC) differed after upload (rewritten).
+    prim_map : (n_tris,) int64 or None
+        After ``upload`` to an indexed device: the primitive of each triangle record (hits
+        report the record index; :meth:`trace` maps it through this).
     verified : bool or None
         After ``upload``: True if the device's MEMCRC confirmed the scene, False if the device
         has no MEMCRC command (built with ``MEMCRC = 0``).
@@ -175,6 +178,7 @@ class Device:
         self.duplicates = 0
         self.corrupt_blocks = 0
         self.verified = None
+        self.prim_map = None                 # indexed scene: record index -> primitive
         self._rtts: dict[int, deque] = {}    # command -> recent round trips (s)
         self._last_rx = time.monotonic()
         try:
@@ -510,14 +514,55 @@ class Device:
             else:
                 raise DeviceError(f"{span(off, k)} refused by device: {_status_name(status)}")
 
+    def scene_images(self, node_words, tri_words, n_records: int, n_tris: int):
+        """The memory images ``upload`` writes for this device, and the vertex count.
+
+        With the record layout: the node and triangle words as given. On a device whose INFO
+        reports ``tri_layout`` indexed: the triangle records become index records plus a
+        vertex memory (:func:`rtunit.model.bvh.index_triangles`; watertight records).
+
+        Returns
+        -------
+        images : list of (mem code, (n,) uint32)
+        n_vtx : int
+        prim : (n_tris,) int64 or None
+            Record index -> primitive (the records' ``prim`` words) for an indexed device.
+
+        Raises
+        ------
+        ValueError
+            The word counts do not match the record counts.
+        """
+        nodes = np.asarray(node_words, dtype=np.uint32).reshape(-1)
+        tris = np.asarray(tri_words, dtype=np.uint32).reshape(-1)
+        n_records, n_tris = int(n_records), int(n_tris)
+        layouts = (n_records * P.NODE_WORDS,                          # float boxes
+                   P.QHEADER_WORDS + n_records * P.QNODE_WORDS)       # quantized (q16)
+        if nodes.size not in layouts:
+            raise ValueError(f"{nodes.size} node words for {n_records} records "
+                             f"(expected {layouts[0]}, or {layouts[1]} quantized)")
+        if tris.size != n_tris * P.TRI_WORDS:
+            raise ValueError(f"{tris.size} triangle words for {n_tris} triangles "
+                             f"(expected {n_tris * P.TRI_WORDS})")
+        if self._info().tri_layout != P.TRI_LAYOUT["indexed"]:
+            return [(P.MEM["NODE"], nodes), (P.MEM["TRI"], tris)], 0, None
+        from ..model.bvh import index_triangles
+
+        idx, vtx, prim = index_triangles(tris)
+        return ([(P.MEM["NODE"], nodes), (P.MEM["TRI"], idx), (P.MEM["VTX"], vtx)],
+                vtx.size // P.VTX_WORDS, prim)
+
     def upload(self, node_words, tri_words, n_records: int, n_tris: int, progress=None) -> None:
-        """Check capacity, write node and triangle memory, then declare the scene (SCENE).
+        """Check capacity, write the scene memories, then declare the scene (SCENE).
 
         Parameters
         ----------
         node_words : array_like of uint32, shape (n_records * NODE_WORDS,) or (n_records, 14),
             or (QHEADER_WORDS + n_records * QNODE_WORDS,) for a quantized (q16) device
         tri_words : array_like of uint32, shape (n_tris * TRI_WORDS,) or (n_tris, 13)
+            Triangle records; a device with indexed triangles (INFO ``tri_layout``) gets
+            them as index records and vertices (:meth:`scene_images`), and :meth:`trace`
+            maps its record indices back to these records' ``prim`` words.
         n_records, n_tris : int
             Node records and triangle records in the scene.
         progress : optional
@@ -532,28 +577,24 @@ class Device:
             Before writing anything, if the scene exceeds the device's capacity (or if the
             device answers SCENE with TOO_BIG).
         """
-        nodes = np.asarray(node_words).reshape(-1)
-        tris = np.asarray(tri_words).reshape(-1)
         n_records, n_tris = int(n_records), int(n_tris)
-        layouts = (n_records * P.NODE_WORDS,                          # float boxes
-                   P.QHEADER_WORDS + n_records * P.QNODE_WORDS)       # quantized (q16)
-        if nodes.size not in layouts:
-            raise ValueError(f"{nodes.size} node words for {n_records} records "
-                             f"(expected {layouts[0]}, or {layouts[1]} quantized)")
-        if tris.size != n_tris * P.TRI_WORDS:
-            raise ValueError(f"{tris.size} triangle words for {n_tris} triangles "
-                             f"(expected {n_tris * P.TRI_WORDS})")
+        images, n_vtx, prim = self.scene_images(node_words, tri_words, n_records, n_tris)
         info = self._info()
-        too_big = SceneTooBig(f"scene needs {n_tris} triangles / {n_records} nodes; device holds "
-                              f"{info.tri_capacity} triangles / {info.node_capacity} nodes")
-        if n_tris > info.tri_capacity or n_records > info.node_capacity:
+        vneed = f" / {n_vtx} vertices" if prim is not None else ""
+        vhold = f" / {info.vtx_capacity} vertices" if prim is not None else ""
+        too_big = SceneTooBig(f"scene needs {n_tris} triangles / {n_records} nodes{vneed}; "
+                              f"device holds {info.tri_capacity} triangles / "
+                              f"{info.node_capacity} nodes{vhold}")
+        if (n_tris > info.tri_capacity or n_records > info.node_capacity
+                or n_vtx > info.vtx_capacity):
             raise too_big
-        self.write_mem(P.MEM["NODE"], 0, nodes, progress)
-        self.write_mem(P.MEM["TRI"], 0, tris, progress)
+        self.prim_map = None
+        for mem, words in images:
+            self.write_mem(mem, 0, words, progress)
         # The device's CRC of what it holds must match: a WRITE damaged on the way that still
         # passed its frame CRC (about 1 in 65,536 damaged frames) is found and rewritten here.
         self.verified = None
-        for mem, words in ((P.MEM["NODE"], nodes), (P.MEM["TRI"], tris)):
+        for mem, words in images:
             for attempt in range(self.retries + 1):
                 try:
                     bad = self.verify_mem(mem, 0, words)
@@ -566,16 +607,20 @@ class Device:
                     break
                 self.corrupt_blocks += len(bad)
                 for a, e in bad:
-                    self.write_mem(mem, a, np.asarray(words).reshape(-1)[a:e])
+                    self.write_mem(mem, a, words[a:e])
             else:
                 raise DeviceError(f"{_MEM_NAME[mem]} memory still differs from the scene after "
                                   f"{self.retries + 1} rewrites (MEMCRC)")
+            if self.verified is False:
+                break
         if self.verified is None:
             self.verified = True
-        self.declare_scene(n_records, n_tris)
+        self.declare_scene(n_records, n_tris, n_vtx)
+        self.prim_map = prim
 
-    def declare_scene(self, n_records: int, n_tris: int) -> None:
-        """Send SCENE: the first ``n_records`` node and ``n_tris`` triangle records are the scene.
+    def declare_scene(self, n_records: int, n_tris: int, n_vtx: int = 0) -> None:
+        """Send SCENE: the first ``n_records`` node, ``n_tris`` triangle records (and
+        ``n_vtx`` vertices of an indexed scene) are the scene.
 
         The device checks the counts against its capacity itself (``upload`` has already
         checked them against INFO before writing).
@@ -591,14 +636,16 @@ class Device:
         rec = np.zeros(1, P.SCENE_DTYPE)
         rec["nodes"] = n_records
         rec["tris"] = n_tris
+        rec["vtx"] = int(n_vtx)
         pay = self._transact(P.CMD["SCENE"], rec.tobytes())
         status = pay[0] if pay else P.STATUS["OK"]
         if status == P.STATUS["TOO_BIG"]:
             info = self.last_info
             cap = (f" (INFO said it holds {info.tri_capacity} triangles / "
-                   f"{info.node_capacity} nodes)" if info is not None else "")
-            raise SceneTooBig(f"scene needs {n_tris} triangles / {n_records} nodes; the device "
-                              f"answered TOO_BIG{cap}")
+                   f"{info.node_capacity} nodes / {info.vtx_capacity} vertices)"
+                   if info is not None else "")
+            raise SceneTooBig(f"scene needs {n_tris} triangles / {n_records} nodes / {n_vtx} "
+                              f"vertices; the device answered TOO_BIG{cap}")
         if status != P.STATUS["OK"]:
             raise DeviceError(f"SCENE refused by device: {_status_name(status)}")
 
@@ -645,6 +692,13 @@ class Device:
             raise DeviceError(f"device offers {credits} ray credits and {per} rays per frame")
         _TraceRun(self, wire, hits, credits, per, _make_progress(progress)).run()
         hits["id"] = rays["id"]
+        if self.prim_map is not None:           # indexed scene: record index -> primitive
+            hit = (hits["flags"] & P.HIT_FLAG) != 0
+            rec = hits["prim"][hit].astype(np.int64)
+            if rec.size and rec.max() >= self.prim_map.size:
+                raise DeviceError(f"device hit triangle record {int(rec.max())} of "
+                                  f"{self.prim_map.size}")
+            hits["prim"][hit] = self.prim_map[rec]
         return hits
 
     def trace_chunks(self, chunks, progress=None):

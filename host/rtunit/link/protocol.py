@@ -68,6 +68,11 @@ Q_BITS: int = QLAYOUT["q_bits"]
 RAY_ANY_HIT: int = SPEC["ray_flags"]["ANY_HIT"]
 HIT_FLAG: int = SPEC["hit_flags"]["HIT"]
 INTERSECTOR: dict = SPEC["intersector"]
+TRI_LAYOUT: dict = SPEC["tri_layout"]
+ILAYOUT: dict = SPEC["ilayout"]
+TRI_IWORDS: int = ILAYOUT["tri_iwords"]
+VTX_WORDS: int = ILAYOUT["vtx_words"]
+VTX_INDEX_BITS: int = ILAYOUT["vtx_index_bits"]
 
 _NP_TYPES = {"u8": "<u1", "u16": "<u2", "u32": "<u4", "f32": "<u4", "u8x16": ("<u1", (16,))}
 _SIZES = {"u8": 1, "u16": 2, "u32": 4, "f32": 4, "u8x16": 16}
@@ -224,6 +229,11 @@ def _verilog_header() -> str:
     lines.append(f"localparam integer Q_BITS = {Q_BITS};")
     for k, v in INTERSECTOR.items():
         lines.append(f"localparam [7:0] ISECT_{k.upper()} = 8'd{v};")
+    for k, v in TRI_LAYOUT.items():
+        lines.append(f"localparam [7:0] TRI_LAYOUT_{k.upper()} = 8'd{v};")
+    lines.append(f"localparam integer TRI_IWORDS = {TRI_IWORDS};")
+    lines.append(f"localparam integer VTX_WORDS = {VTX_WORDS};")
+    lines.append(f"localparam integer VTX_INDEX_BITS = {VTX_INDEX_BITS};")
     lines.append("// verilator lint_on UNUSEDPARAM")
     return "\n".join(lines) + "\n"
 

@@ -627,6 +627,84 @@ def pack(bvh: BVH, vertices: np.ndarray, faces: np.ndarray, fmt=None,
     return words.astype(np.uint32).reshape(-1), tri_words
 
 
+def index_triangles(tri_words) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Watertight triangle records as the indexed layout (fw/protocol.toml ``[ilayout]``).
+
+    The vertices of ``p0 p1 p2 n prim`` records are device words already, so the layout is
+    exact: equal vertex words become one vertex (numbered in order of first use, so that
+    triangles near in the BVH share vertex cache lines), and each record becomes its three
+    vertex indices. The device (rtl/mem/rt_tri_gather.v) expands record i back to
+    ``p0 p1 p2``, ``n = 0`` (the watertight test does not read it), ``prim = i``:
+    :func:`expand_indexed`.
+
+    Parameters
+    ----------
+    tri_words : (T * TRI_WORDS,) or (T, TRI_WORDS) uint32
+        Watertight triangle records (:func:`pack` with ``intersector="watertight"``).
+
+    Returns
+    -------
+    idx_words : (T * TRI_IWORDS,) uint32
+        The index records: indices k = 0, 1, 2 at bits ``k * VTX_INDEX_BITS`` of each
+        record's 64-bit little-endian word pair.
+    vtx_words : (V * VTX_WORDS,) uint32
+        x y z of every distinct vertex.
+    prim : (T,) int64
+        The primitive of each record (its ``prim`` word): what a device hit's ``prim``
+        (the record index) maps to.
+    """
+    from ..link.protocol import TRI_IWORDS, VTX_INDEX_BITS, VTX_WORDS
+
+    t = np.asarray(tri_words, dtype=np.uint32).reshape(-1, TRI_WORDS)
+    corners = np.ascontiguousarray(t[:, :3 * VTX_WORDS]).reshape(-1, VTX_WORDS)   # (3T, 3)
+    keys = corners.view(np.dtype((np.void, 4 * VTX_WORDS))).reshape(-1)
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    rank = np.empty(first.size, dtype=np.int64)
+    rank[np.argsort(first, kind="stable")] = np.arange(first.size)   # order of first use
+    idx = rank[inverse.reshape(-1)].reshape(-1, 3)
+    if first.size > 1 << VTX_INDEX_BITS:
+        raise BVHError(f"{first.size} vertices exceed the {1 << VTX_INDEX_BITS} an index "
+                       "record addresses")
+    vtx = np.empty((first.size, VTX_WORDS), dtype=np.uint32)
+    vtx[rank] = corners[first]
+    packed = np.zeros(len(t), dtype=np.uint64)
+    for k in range(3):
+        packed |= idx[:, k].astype(np.uint64) << np.uint64(k * VTX_INDEX_BITS)
+    pair = np.stack([packed & np.uint64(0xFFFFFFFF), packed >> np.uint64(32)], axis=1)
+    idx_words = np.zeros((len(t), TRI_IWORDS), dtype=np.uint32)
+    idx_words[:, :2] = pair.astype(np.uint32)
+    return idx_words.reshape(-1), vtx.reshape(-1), t[:, TRI_WORDS - 1].astype(np.int64)
+
+
+def expand_indexed(idx_words, vtx_words) -> np.ndarray:
+    """The triangle records an indexed scene's device traces (what rt_tri_gather answers).
+
+    Parameters
+    ----------
+    idx_words : (T * TRI_IWORDS,) uint32
+    vtx_words : (V * VTX_WORDS,) uint32
+
+    Returns
+    -------
+    (T * TRI_WORDS,) uint32
+        Record i: the three vertices, ``n = 0``, ``prim = i``.
+    """
+    from ..link.protocol import TRI_IWORDS, VTX_INDEX_BITS, VTX_WORDS
+
+    iw = np.asarray(idx_words, dtype=np.uint32).reshape(-1, TRI_IWORDS).astype(np.uint64)
+    vtx = np.asarray(vtx_words, dtype=np.uint32).reshape(-1, VTX_WORDS)
+    packed = iw[:, 0] | (iw[:, 1] << np.uint64(32))
+    mask = np.uint64((1 << VTX_INDEX_BITS) - 1)
+    out = np.zeros((len(iw), TRI_WORDS), dtype=np.uint32)
+    for k in range(3):
+        vi = ((packed >> np.uint64(k * VTX_INDEX_BITS)) & mask).astype(np.int64)
+        if vi.size and vi.max() >= len(vtx):
+            raise BVHError(f"an index record names vertex {int(vi.max())} of {len(vtx)}")
+        out[:, VTX_WORDS * k:VTX_WORDS * (k + 1)] = vtx[vi]
+    out[:, TRI_WORDS - 1] = np.arange(len(iw), dtype=np.uint32)
+    return out.reshape(-1)
+
+
 @dataclass
 class PackedScene:
     """A scene ready for the device.

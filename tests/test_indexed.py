@@ -1,0 +1,139 @@
+"""Indexed triangles (fw/protocol.toml [ilayout]): the host's conversion, the RTL gather unit,
+the SDRAM board's capacities and the host's refusal of a scene over any of them.
+
+- ``rtunit.model.bvh.index_triangles`` / ``expand_indexed``: watertight records become index
+  records plus a vertex buffer and back exactly (p0 p1 p2, n = 0, prim = record index);
+- ``rtl/mem/rt_tri_gather.v`` (tests/tb/tb_tri_gather.v): random and directed requests with
+  random stalls, out-of-order vertex answers and response back-pressure, against
+  ``expand_indexed`` of the same memories;
+- the SDRAM ULX3S-85F holds >= 1,000,000 triangles, and a golden session of it refuses a
+  scene with more vertices than its vertex memory.
+The simulated board end to end (bit-exact with the golden model, the MEMCRC read-back of all
+three memories, cache counts) is tests/test_cache.py::test_sdram_board_bit_exact_with_misses.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import vsim
+from rtunit import config
+from rtunit.link import protocol as P
+from rtunit.model import bvh
+
+SOURCES = ["tests/tb/tb_tri_gather.v", "rtl/mem/rt_tri_gather.v"]
+
+
+def _sphere_records(sub=2):
+    from rtunit.scenes.mesh import builtin
+
+    return bvh.scene_words(builtin(f"sphere:{sub}"), intersector="watertight")
+
+
+def test_index_roundtrip():
+    ps = _sphere_records()
+    idx, vtx, prim = bvh.index_triangles(ps.tri_words)
+    t = ps.tri_words.reshape(-1, P.TRI_WORDS)
+    assert idx.size == ps.n_tris * P.TRI_IWORDS
+    n_vtx = vtx.size // P.VTX_WORDS
+    assert n_vtx < ps.n_tris                        # vertices are shared: fewer than triangles
+    assert len(np.unique(vtx.reshape(-1, P.VTX_WORDS), axis=0)) == n_vtx   # each stored once
+    e = bvh.expand_indexed(idx, vtx).reshape(-1, P.TRI_WORDS)
+    assert np.array_equal(e[:, :9], t[:, :9])
+    assert not e[:, 9:12].any()
+    assert np.array_equal(e[:, 12], np.arange(ps.n_tris))
+    assert np.array_equal(prim, t[:, 12])
+    # first-use numbering: the first record's vertices are 0, 1, 2
+    assert np.array_equal(bvh.expand_indexed(idx[:P.TRI_IWORDS], vtx[:3 * P.VTX_WORDS])[:9],
+                          t[0, :9])
+    bad = idx.copy()
+    bad[1] |= np.uint32(0x7FFFFFFF)                 # index 2 of record 0 far beyond the buffer
+    with pytest.raises(bvh.BVHError, match="names vertex"):
+        bvh.expand_indexed(bad, vtx)
+
+
+@pytest.mark.parametrize("bp", [0, 40])
+def test_gather(tmp_path, bp):
+    binary = vsim.build("tri_gather", "tb_tri_gather", SOURCES)
+    rng = np.random.default_rng(bp + 1)
+    ntri, nvtx = 256, 256
+    vtx = rng.integers(0, 1 << 32, (nvtx, P.VTX_WORDS), dtype=np.uint64).astype(np.uint32)
+    vi = rng.integers(0, nvtx, (ntri, 3))
+    vi[0] = [7, 7, 7]                                 # directed: one vertex three times
+    vi[1] = [nvtx - 1, 0, nvtx - 1]                   # the last and the first vertex
+    packed = sum(vi[:, k].astype(np.uint64) << np.uint64(k * P.VTX_INDEX_BITS) for k in range(3))
+    idx = np.stack([packed & np.uint64(0xFFFFFFFF), packed >> np.uint64(32)], 1).astype(np.uint32)
+    want = bvh.expand_indexed(idx.reshape(-1), vtx.reshape(-1)).reshape(ntri, P.TRI_WORDS)
+    reqs = [0, 1, 1, 1, ntri - 1] + [int(x) for x in rng.integers(0, ntri, 300)]
+    tags = rng.integers(0, 16, len(reqs))
+    gaps = np.where(rng.random(len(reqs)) < 0.5, 0, rng.integers(0, 6, len(reqs)))
+    inp, im, vm, out = (tmp_path / f for f in ("in.hex", "i.hex", "v.hex", "out.log"))
+    vsim.write_hex(inp, [(int(g) << 24) | (int(t) << 20) | r
+                         for g, t, r in zip(gaps, tags, reqs)], 32)
+    vsim.write_hex(im, [int(r[0]) | int(r[1]) << 32 for r in idx], 64)
+    vsim.write_hex(vm, [sum(int(w) << (32 * k) for k, w in enumerate(r)) for r in vtx],
+                   32 * P.VTX_WORDS)
+    vsim.run(binary, {"in": inp, "imem": im, "vmem": vm, "out": out, "n": len(reqs),
+                      "seed": 7 + bp, "bp": bp})
+    lines = out.read_text().splitlines()
+    assert "timeout" not in lines
+    got = [ln.split() for ln in lines if " " in ln and not ln.startswith(("maxv", "cycles"))]
+    assert len(got) == len(reqs)                  # one response per request, in order
+    for i, ((tag, rec), r, t) in enumerate(zip(got, reqs, tags)):
+        words = [(int(rec, 16) >> (32 * k)) & 0xFFFFFFFF for k in range(P.TRI_WORDS)]
+        assert int(tag, 16) == t, i
+        assert words == [int(w) for w in want[r]], f"response {i} (record {r})"
+    maxv = int(next(ln for ln in lines if ln.startswith("maxv")).split()[1])
+    assert maxv == 3                              # the three vertex reads are outstanding at once
+
+
+def test_sdram_board_capacity():
+    b = config.BOARDS["ulx3s-85f"]
+    prec = b.precision
+    assert b.tri_layout(prec) == "indexed"
+    assert b.tri_records(prec) >= 1_000_000
+    assert b.vtx_records(prec) >= 500_000           # a 1 M-triangle mesh has ~0.5 M vertices
+    assert b.node_records("q16-watertight") >= 340_000
+    sd = config.SDRAM_WORDS
+    # the three memories fit the 32 MB at their power-of-two strides
+    nstride = 1 << (P.QNODE_WORDS - 1).bit_length()
+    assert ((b.node_records("q16-watertight") + 1) * nstride + b.tri_records(prec) * 2
+            + b.vtx_records(prec) * 4) <= sd
+    # Moller-Trumbore on the same board: whole records, no vertex memory
+    assert b.tri_layout("fp32") == "records" and b.vtx_records("fp32") == 0
+    assert b.rtl_params("fp32").get("VTX_CAP", 0) == 0
+    assert b.rtl_params(prec)["VTX_CAP"] == b.vtx_cap
+    # block-RAM boards keep the record layout
+    for name in ("icebreaker", "ulx3s-85f-ebr", "sim"):
+        assert config.BOARDS[name].tri_layout() == "records"
+
+
+def test_golden_refuses_too_many_vertices():
+    from rtunit.api import Session, golden_info
+    from rtunit.link.device import SceneTooBig
+    from rtunit.scenes.mesh import builtin
+
+    b = config.BOARDS["ulx3s-85f"]
+    prec = config.precision(b.precision)
+    mesh = builtin("sphere:2")                         # 320 triangles, 162 vertices
+    small = replace(b, vtx_cap=161)
+    s = Session(info=golden_info(small, prec), precision=prec, board=small)
+    with pytest.raises(SceneTooBig, match="162 vertices.*161 vertices"):
+        s.upload(mesh)
+    ok = replace(b, vtx_cap=162)
+    s = Session(info=golden_info(ok, prec), precision=prec, board=ok)
+    s.upload(mesh)
+    from rtunit.renderer.camera import random_rays
+
+    rays = random_rays(mesh, 64, seed=2)
+    got = s.trace(rays)
+    ref = Session(info=golden_info(config.BOARDS["sim"], prec), precision=prec,
+                  board=config.BOARDS["sim"])
+    ref.upload(mesh)
+    want = ref.trace(rays)
+    for k in ("hit", "t", "u", "v", "prim"):
+        assert np.array_equal(got[k], want[k]), k     # the same original primitive ids
+    assert got["hit"].sum() > 10
