@@ -239,7 +239,7 @@ def test_sdram_board_bit_exact_with_misses():
         mesh = builtin("sphere:2")
         m, rays = mesh.device_frame(random_rays(mesh, 160, seed=5), prec.exp_w)
         packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
-                             intersector=prec.intersector)
+                             intersector=prec.intersector, quantized=prec.quantized)
         assert packed.n_records > 16 + 4 and packed.n_tris > 16      # more than the caches
         d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
         recs = golden.rays_to_words(rays, prec.fmt)
@@ -248,9 +248,11 @@ def test_sdram_board_bit_exact_with_misses():
         got = d.trace(recs)
         st = d.stats()
     want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
-                        stack_depth=info.stack_depth, intersector=prec.intersector)
+                        stack_depth=info.stack_depth, intersector=prec.intersector,
+                        quantized=prec.quantized)
     for k in P.HIT_DTYPE.names:
         assert np.array_equal(got[k], want[k]), k
+    assert got["flags"].any() and (got["prim"][(got["flags"] & P.HIT_FLAG) != 0] > 0).any()
     # rt_rec_words keeps the last record: only a ray's first fetch can repeat the record the
     # ray before fetched last (a well-formed BVH never fetches one record twice in a row);
     # an indexed triangle is four lookups (its index record and three vertices)

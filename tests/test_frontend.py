@@ -86,9 +86,9 @@ class Script:
         if status == ST["OK"]:
             self.writes.append((mem, addr, w))
 
-    def scene(self, nodes: int, tris: int, status: int) -> None:
+    def scene(self, nodes: int, tris: int, status: int, vtx: int = 0) -> None:
         rec = np.zeros(1, P.SCENE_DTYPE)
-        rec["nodes"], rec["tris"] = nodes, tris
+        rec["nodes"], rec["tris"], rec["vtx"] = nodes, tris, vtx
         self.frame(P.CMD["SCENE"], rec.tobytes(), P.RESP["SCENE"], status)
 
     def info(self) -> None:
@@ -395,6 +395,9 @@ def test_frontend_other_parameters(tmp_path):
     s.scene(3, 2, ST["OK"])
     s.scene(3, 3, ST["TOO_BIG"])
     s.scene(4, 2, ST["TOO_BIG"])
+    # no vertex memory (record layout): VTX writes are out of range, vertices too big
+    s.write(P.MEM["VTX"], 0, np.arange(3, dtype=np.uint32), ST["OUT_OF_RANGE"])
+    s.scene(3, 2, ST["TOO_BIG"], vtx=1)
     s.send_rays(random_rays(rng, 40, 0), rng, 8)
     s.quiet()
     s.stats(0)

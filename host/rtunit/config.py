@@ -237,8 +237,8 @@ BOARDS: dict[str, Board] = {
     # the 85F: the scene in the 32 MB SDRAM behind caches (rt_core on rt_rec_words +
     # rt_scene_sdram), triangles indexed (rt_tri_gather), so a 1 M-triangle mesh fits
     "ulx3s-85f": Board("ulx3s-85f", clock_hz=30_000_000, baud=3_000_000, **_SDRAM_CAPS,
-                       mem_style=2, cache_lines=(1024, 1024), cache_pin=(512, 0),
-                       vtx_lines=1024,
+                       precision="q16-watertight", mem_style=2, cache_lines=(1024, 1024),
+                       cache_pin=(512, 0), vtx_lines=1024,
                        doc="ULX3S with LFE5U-85F: scene in SDRAM, indexed triangles, caches of "
                            "1024 node / 1024 index-record / 1024 vertex records, 512 nodes "
                            "pinned"),

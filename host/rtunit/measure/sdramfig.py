@@ -6,7 +6,12 @@ and ``ulx3s-85f-ebr`` (block RAM), ``python -m rtunit.measure.sdramfig full [N]`
 ``ulx3s-85f``; each run prints one JSON line per board: the STATS counters, busy cycles,
 node visits and triangle tests per ray (divided by the device's own ``rays_in``: the driver
 may re-send rays after a slow answer), the cache hit rates, and whether the results are bit
-for bit the golden model's. Needs /work/shared/scenes/bunny.ply or ``--mesh PATH``.
+for bit the golden model's. ``python -m rtunit.measure.sdramfig upload`` uploads the full bunny
+to the simulated ``ulx3s-85f`` (q16 nodes, indexed triangles) and prints the upload figures:
+scene bytes per triangle in the old (fp32 nodes, whole triangle records) and the board's
+layout, the bytes the driver sent and the board time of the upload at the board's baud rate
+(computed from those bytes, and counted by the simulated board's STATS cycles). Needs
+/work/shared/scenes/bunny.ply or ``--mesh PATH``.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ from .. import config
 from ..model import golden
 from ..model.bvh import scene_words
 from ..renderer.camera import frame_mesh
+from ..link import protocol as P
 from ..link.device import Device
 from ..scenes.fit import fit_mesh
 from ..scenes.mesh import MeshError, load_mesh
@@ -42,14 +48,15 @@ def run(mesh, board: str, n: int, core: str | None = None) -> dict:
         info = d.info()
         m, r = mesh.device_frame(rays, prec.exp_w)
         packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
-                             intersector=prec.intersector)
+                             intersector=prec.intersector, quantized=prec.quantized)
         d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
         recs = golden.rays_to_words(r, prec.fmt)
         d.stats(clear=True)
         got = d.trace(recs)
         st = d.stats()
     want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
-                        stack_depth=info.stack_depth, intersector=prec.intersector)
+                        stack_depth=info.stack_depth, intersector=prec.intersector,
+                        quantized=prec.quantized)
     rays_in = max(1, st["rays_in"])
 
     def rate(mem):
@@ -65,9 +72,66 @@ def run(mesh, board: str, n: int, core: str | None = None) -> dict:
             "stats": st, "wall_seconds": time.monotonic() - t0}
 
 
+class _CountingDevice(Device):
+    """A Device that counts the bytes of the frames it sends."""
+
+    tx_bytes = 0
+
+    def _send(self, cmd: int, payload: bytes = b"") -> int:
+        self.tx_bytes += P.HEADER_BYTES + len(payload) + P.CRC_BYTES
+        return super()._send(cmd, payload)
+
+
+def write_frame_bytes(n_words: int, block: int = 8192) -> int:
+    """Bytes on the wire of a memory of ``n_words`` words as ``Device.upload`` sends it on a
+    clean link: full WRITE frames (header, MAX_PAYLOAD bytes of mem, addr and words, CRC),
+    then one MEMCRC frame per ``block`` words of the read-back check."""
+    per = (P.MAX_PAYLOAD - P.WRITE_HDR_DTYPE.itemsize) // 4
+    frame = P.HEADER_BYTES + P.CRC_BYTES
+    writes = -(-n_words // per)
+    crcs = -(-n_words // block)
+    return (writes * (frame + P.WRITE_HDR_DTYPE.itemsize) + 4 * n_words
+            + crcs * (frame + P.MEMCRC_DTYPE.itemsize))
+
+
+def upload_figures(mesh, board: str = "ulx3s-85f") -> dict:
+    """Upload ``mesh`` to the simulated ``board`` and return the upload figures (see the module
+    docstring); the old layout's figures are computed with :func:`write_frame_bytes`."""
+    from ..model.bvh import index_triangles
+
+    b = config.BOARDS[board]
+    prec = config.precision(b.precision)
+    old = scene_words(mesh, prec.fmt, intersector=prec.intersector)          # fp32, records
+    new = scene_words(mesh, prec.fmt, intersector=prec.intersector, quantized=prec.quantized)
+    idx, vtx, _ = index_triangles(new.tri_words)
+    old_mems = [old.node_words.size, old.tri_words.size]
+    new_mems = [new.node_words.size, idx.size, vtx.size]
+    scene_frame = P.HEADER_BYTES + P.SCENE_DTYPE.itemsize + P.CRC_BYTES
+    old_wire = sum(map(write_frame_bytes, old_mems)) + scene_frame
+    with Simulator(board=b) as s, _CountingDevice(s.url, baud=b.baud, timeout=120) as d:
+        d.info()
+        d.stats(clear=True)
+        d.tx_bytes = 0
+        t0 = time.monotonic()
+        d.upload(new.node_words, new.tri_words, new.n_records, new.n_tris)
+        wall = time.monotonic() - t0
+        sent = d.tx_bytes
+        cycles = d.stats()["cycles"]
+    bits = 10                                            # 8N1
+    return {"board": board, "tris": new.n_tris, "nodes": new.n_records,
+            "vertices": vtx.size // P.VTX_WORDS,
+            "old_bytes": 4 * sum(old_mems), "new_bytes": 4 * sum(new_mems),
+            "old_bytes_per_tri": 4 * sum(old_mems) / old.n_tris,
+            "new_bytes_per_tri": 4 * sum(new_mems) / new.n_tris,
+            "old_wire_bytes": old_wire, "old_upload_s": old_wire * bits / b.baud,
+            "new_wire_bytes": sum(map(write_frame_bytes, new_mems)) + scene_frame,
+            "sent_bytes": sent, "upload_s": sent * bits / b.baud,
+            "board_upload_s": cycles / b.clock_hz, "wall_s": wall}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m rtunit.measure.sdramfig", description=__doc__.split("\n")[0])
-    ap.add_argument("which", choices=["fits", "full"])
+    ap.add_argument("which", choices=["fits", "full", "upload"])
     ap.add_argument("n", type=int, nargs="?", default=50, help="rays per side (default 50)")
     ap.add_argument("--mesh", default="/work/shared/scenes/bunny.ply")
     a = ap.parse_args(argv)
@@ -76,6 +140,9 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError, MeshError) as e:
         print(f"sdramfig: cannot load {a.mesh}: {e}", file=sys.stderr)
         return 2
+    if a.which == "upload":
+        print(json.dumps(upload_figures(bunny)), flush=True)
+        return 0
     if a.which == "fits":
         # the same sequential core on both memories: what the caches cost
         mesh, boards = fit_mesh(bunny, "ulx3s-85f-ebr").mesh, ["ulx3s-85f", "ulx3s-85f-ebr"]
