@@ -199,9 +199,10 @@ def test_flush_drops_owed(node_bin, tmp_path):
     check(node_bin, tmp_path, st, bp=20)
 
 
-@pytest.mark.parametrize("rec_words,hdr", [(8, 3), (13, 0)])
+@pytest.mark.parametrize("rec_words,hdr", [(8, 3), (13, 0), (2, 0), (3, 0)])
 def test_other_layouts(tmp_path, rec_words, hdr):
-    """q16 node records after a 3-word header; triangle records (13 words)."""
+    """q16 node records after a 3-word header; triangle records (13 words); the indexed
+    layout's index records (2 words) and vertices (3 words, at a 4-word stride)."""
     binary = build(rec_words=rec_words, hdr=hdr, lines=16, pin=4, misses=2)
     rng = np.random.default_rng(rec_words)
     st = Stream(rec_words, hdr)

@@ -137,3 +137,26 @@ def test_golden_refuses_too_many_vertices():
     for k in ("hit", "t", "u", "v", "prim"):
         assert np.array_equal(got[k], want[k]), k     # the same original primitive ids
     assert got["hit"].sum() > 10
+
+
+def test_device_refuses_too_many_vertices_before_writing():
+    """A device reporting indexed triangles gets index records and vertices; the driver
+    refuses, in one line and before any WRITE, a scene with more vertices than it holds."""
+    from fakedev import FakeDevice
+    from rtunit.link.device import Device, SceneTooBig
+
+    ps = _sphere_records()
+    n_vtx = bvh.index_triangles(ps.tri_words)[1].size // P.VTX_WORDS
+    info = {"node_capacity": 2000, "tri_capacity": 2700, "vtx_capacity": n_vtx - 1,
+            "tri_layout": P.TRI_LAYOUT["indexed"], "intersector": P.INTERSECTOR["watertight"]}
+    with FakeDevice(info=info) as fake, Device(fake.url, timeout=2) as dev:
+        images, nv, prim = dev.scene_images(ps.node_words, ps.tri_words, ps.n_records,
+                                            ps.n_tris)
+        assert [m for m, _ in images] == [P.MEM["NODE"], P.MEM["TRI"], P.MEM["VTX"]]
+        assert nv == n_vtx and images[1][1].size == ps.n_tris * P.TRI_IWORDS
+        with pytest.raises(SceneTooBig) as e:
+            dev.upload(ps.node_words, ps.tri_words, ps.n_records, ps.n_tris)
+        assert str(e.value) == (f"scene needs {ps.n_tris} triangles / {ps.n_records} nodes / "
+                                f"{n_vtx} vertices; device holds 2700 triangles / 2000 nodes / "
+                                f"{n_vtx - 1} vertices")
+        assert fake.frames["WRITE"] == 0 and fake.frames["SCENE"] == 0
