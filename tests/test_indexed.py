@@ -160,3 +160,17 @@ def test_device_refuses_too_many_vertices_before_writing():
                                 f"{n_vtx} vertices; device holds 2700 triangles / 2000 nodes / "
                                 f"{n_vtx - 1} vertices")
         assert fake.frames["WRITE"] == 0 and fake.frames["SCENE"] == 0
+
+
+def test_fit_bounds_the_vertices(monkeypatch):
+    """rtunit fit on an indexed board also decimates to what its vertex memory holds."""
+    from rtunit.scenes.fit import fit_mesh
+    from rtunit.scenes.mesh import builtin
+
+    b = config.BOARDS["ulx3s-85f"]
+    monkeypatch.setitem(config.BOARDS, "ulx3s-85f", replace(b, vtx_cap=1000))
+    mesh = builtin("sphere:4")                         # 5,120 triangles, 2,562 vertices
+    res = fit_mesh(mesh, "ulx3s-85f")
+    packed = bvh.scene_words(res.mesh, intersector="watertight")
+    n_vtx = bvh.index_triangles(packed.tri_words)[1].size // P.VTX_WORDS
+    assert 800 <= n_vtx <= 1000 and res.tris_after < mesh.n_tris

@@ -2,7 +2,8 @@
 
 A board holds ``tri_capacity`` triangle records and ``node_capacity`` node records in the
 configuration it runs (:meth:`rtunit.config.Board.node_records`, ``Board.tri_cap``; the INFO
-record reports the same two numbers). The triangle count of a decimated mesh is what the
+record reports the same two numbers), and on a board with indexed triangles
+``vtx_capacity`` vertices as well. The triangle count of a decimated mesh is what the
 decimator is asked for; its node count is not: it depends on the tree the builder makes. So
 :func:`fit_mesh` builds and packs every candidate exactly as an upload does (a golden
 session's :meth:`rtunit.api.Session.pack`: the device frame of narrow formats, the board's
@@ -18,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..link.protocol import TRI_LAYOUT, VTX_WORDS
 
 __all__ = ["FitError", "FitResult", "fit_mesh", "decimate"]
 
@@ -122,6 +125,8 @@ def fit_mesh(mesh, board: str, precision: str | None = None, *, target: int | No
 
     session = api.open(golden=True, board=board, precision=precision)
     tri_cap, node_cap = session.info.tri_capacity, session.info.node_capacity
+    vtx_cap = (session.info.vtx_capacity
+               if session.info.tri_layout == TRI_LAYOUT["indexed"] else 0)
     prec = session.precision.name
     goal = tri_cap if target is None else int(target)
     if goal > tri_cap:
@@ -137,12 +142,18 @@ def fit_mesh(mesh, board: str, precision: str | None = None, *, target: int | No
             raise FitError(f"{mesh.name}: decimation stops at {cand.n_tris} triangles; "
                            f"{board} ({prec}) holds {tri_cap} triangles / {node_cap} nodes")
         packed = session.pack(cand, max_leaf=max_leaf, bins=bins)
-        if packed.n_tris <= tri_cap and packed.n_records <= node_cap:
+        vtx_ratio = 1.0
+        if vtx_cap:                            # indexed triangles: the vertex memory too
+            from ..model.bvh import index_triangles
+
+            n_vtx = index_triangles(packed.tri_words)[1].size // VTX_WORDS
+            vtx_ratio = vtx_cap / n_vtx
+        if packed.n_tris <= tri_cap and packed.n_records <= node_cap and vtx_ratio >= 1:
             return FitResult(mesh=cand, tris_before=mesh.n_tris, tris_after=packed.n_tris,
                              nodes=packed.n_records, tri_capacity=tri_cap,
                              node_capacity=node_cap, board=board, precision=prec,
                              attempts=attempt)
-        ratio = min(tri_cap / packed.n_tris, node_cap / packed.n_records)
+        ratio = min(tri_cap / packed.n_tris, node_cap / packed.n_records, vtx_ratio)
         last = cand.n_tris
         goal = min(cand.n_tris - 1, int(cand.n_tris * ratio * _MARGIN))
         if goal < MIN_TRIANGLES:
