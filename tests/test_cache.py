@@ -237,6 +237,7 @@ def test_sdram_board_bit_exact_with_misses():
         info = d.info()
         assert (info.node_capacity, info.tri_capacity) == (b.node_records(), b.tri_cap)
         assert info.tri_layout == P.TRI_LAYOUT[b.tri_layout()]
+        assert info.vtx_capacity == b.vtx_records() > 0
         mesh = builtin("sphere:2")
         m, rays = mesh.device_frame(random_rays(mesh, 160, seed=5), prec.exp_w)
         packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
@@ -248,11 +249,20 @@ def test_sdram_board_bit_exact_with_misses():
         d.stats(clear=True)
         got = d.trace(recs)
         st = d.stats()
+        # ABORT right behind a RAYS frame (rays in the core, line fills and the triangle
+        # gather under way): nothing stale may come back, the next trace is still exact
+        wire = np.zeros(P.RAYS_PER_FRAME, P.RAY_DTYPE)
+        for k in P.RAY_DTYPE.names:
+            wire[k] = recs[k][:P.RAYS_PER_FRAME]
+        d._send(P.CMD["RAYS"], wire.tobytes())
+        d.abort()
+        again = d.trace(recs)
     want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
                         stack_depth=info.stack_depth, intersector=prec.intersector,
                         quantized=prec.quantized)
     for k in P.HIT_DTYPE.names:
         assert np.array_equal(got[k], want[k]), k
+        assert np.array_equal(again[k], want[k]), k
     assert got["flags"].any() and (got["prim"][(got["flags"] & P.HIT_FLAG) != 0] > 0).any()
     # rt_rec_words keeps the last record: only a ray's first fetch can repeat the record the
     # ray before fetched last (a well-formed BVH never fetches one record twice in a row);

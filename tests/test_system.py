@@ -303,13 +303,14 @@ def test_board_models_are_the_boards(board_name):
         mesh = builtin("sphere:2")                      # fits the smallest board
         m, rays = mesh.device_frame(random_rays(mesh, 120, seed=21), prec.exp_w)
         packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
-                             intersector=prec.intersector)
+                             intersector=prec.intersector, quantized=prec.quantized)
         d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
         recs = golden.rays_to_words(rays, prec.fmt)
         recs["flags"][::6] = P.RAY_ANY_HIT
         got = d.trace(recs)
         want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
-                            stack_depth=info.stack_depth, intersector=prec.intersector)
+                            stack_depth=info.stack_depth, intersector=prec.intersector,
+                            quantized=prec.quantized)
         for k in P.HIT_DTYPE.names:
             assert np.array_equal(got[k], want[k]), k
         assert (want["flags"] & P.HIT_FLAG).any()

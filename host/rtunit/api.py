@@ -150,8 +150,10 @@ def info_dict(info) -> dict:
     d.update(precision=prec, intersector=_ISECT_NAMES.get(info.intersector),
              intersector_code=info.intersector)
     d.update({k: getattr(info, k) for k in ("stack_depth", "node_capacity", "tri_capacity",
-                                            "clock_hz", "baud", "ray_queue", "hit_queue",
-                                            "max_payload", "rays_per_frame")})
+                                            "vtx_capacity", "clock_hz", "baud", "ray_queue",
+                                            "hit_queue", "max_payload", "rays_per_frame")})
+    d["tri_layout"] = {v: k for k, v in P.TRI_LAYOUT.items()}.get(info.tri_layout,
+                                                                  info.tri_layout)
     return d
 
 

@@ -170,6 +170,7 @@ def info_lines(d: dict) -> list[str]:
         "intersector": f"{isect} ({_ISECT_DOC.get(isect, 'code ' + str(d['intersector_code']))})",
         "node_capacity": f"{d['node_capacity']} node records",
         "tri_capacity": f"{d['tri_capacity']} triangles",
+        "vtx_capacity": f"{d['vtx_capacity']} vertices (triangles as {d['tri_layout']})",
         "stack_depth": f"{d['stack_depth']} entries",
         "clock_hz": f"{hz} Hz ({hz / 1e6:g} MHz)",
         "baud": f"{baud} baud ({hz // baud if baud else 0} clocks per bit)",
