@@ -24,9 +24,9 @@ module rt_tri_gather #(
     parameter integer VTX_IDX_W = 20,   // vertex index bits (<= VTX_INDEX_BITS)
     parameter integer TAG_W     = 1,
     // record widths in bits, from the instantiating module's rt_protocol.vh (checked here):
-    parameter integer TREC_W    = 0,    // TRI_WORDS * 32
-    parameter integer IREC_W    = 0,    // TRI_IWORDS * 32
-    parameter integer VREC_W    = 0     // VTX_WORDS * 32
+    parameter integer TREC_W    = 416,  // TRI_WORDS * 32
+    parameter integer IREC_W    = 64,   // TRI_IWORDS * 32
+    parameter integer VREC_W    = 96    // VTX_WORDS * 32
 ) (
     input  wire                          clk,
     input  wire                          rst,
