@@ -92,11 +92,19 @@ class FakeDevice:
     ----------
     url : str
         ``socket://127.0.0.1:PORT`` (after ``start()``).
-    node_mem, tri_mem : numpy.ndarray of uint32
-        Scene memories, ``node_capacity * NODE_WORDS`` and ``tri_capacity * TRI_WORDS`` words.
+    node_mem, tri_mem, vtx_mem : numpy.ndarray of uint32
+        Scene memories, ``node_capacity * NODE_WORDS`` and ``tri_capacity * TRI_WORDS`` words
+        (INFO ``tri_layout`` indexed: ``tri_capacity * TRI_IWORDS``, and the vertex memory of
+        ``vtx_capacity * VTX_WORDS`` words; empty otherwise).
     scene_nodes, scene_tris : int
         What the last accepted SCENE declared.
     """
+
+    def _mems(self) -> dict:
+        mems = {P.MEM["NODE"]: self.node_mem, P.MEM["TRI"]: self.tri_mem}
+        if self.vtx_mem.size:                       # indexed triangles: the vertex memory
+            mems[P.MEM["VTX"]] = self.vtx_mem
+        return mems
 
     def __init__(self, info: dict | None = None, trace_fn=None, *, ray_latency: float = 0.0,
                  shuffle: bool = False, seed: int = 0, slow_tx: float = 0.0) -> None:
@@ -107,7 +115,10 @@ class FakeDevice:
         self.shuffle = shuffle
         self._rng = np.random.default_rng(seed)
         self.node_mem = np.zeros(self.info["node_capacity"] * P.NODE_WORDS, np.uint32)
-        self.tri_mem = np.zeros(self.info["tri_capacity"] * P.TRI_WORDS, np.uint32)
+        indexed = self.info["tri_layout"] == P.TRI_LAYOUT["indexed"]
+        self.tri_mem = np.zeros(self.info["tri_capacity"]
+                                * (P.TRI_IWORDS if indexed else P.TRI_WORDS), np.uint32)
+        self.vtx_mem = np.zeros(self.info["vtx_capacity"] * P.VTX_WORDS, np.uint32)
         self.scene_nodes = 0
         self.scene_tris = 0
         self.outstanding = 0
@@ -323,7 +334,7 @@ class FakeDevice:
             self.frames[name] += 1
             hdr = np.frombuffer(pay[:hb], P.WRITE_HDR_DTYPE)[0]
             words = np.frombuffer(pay[hb:], "<u4")
-            mems = {P.MEM["NODE"]: self.node_mem, P.MEM["TRI"]: self.tri_mem}
+            mems = self._mems()
             mem = mems.get(int(hdr["mem"]))
             addr = int(hdr["addr"])
             if mem is None or addr + words.size > mem.size:
@@ -383,7 +394,7 @@ class FakeDevice:
                 return self._error(_ST["BAD_LENGTH"], seq)
             self.frames[name] += 1
             rec = np.frombuffer(pay, P.MEMCRC_DTYPE)[0]
-            mem = {P.MEM["NODE"]: self.node_mem, P.MEM["TRI"]: self.tri_mem}.get(int(rec["mem"]))
+            mem = self._mems().get(int(rec["mem"]))
             a, e = int(rec["addr"]), int(rec["end"])
             ans = np.zeros(1, P.MEMCRC_ANS_DTYPE)
             if mem is None or (a < e and e > mem.size) or (a > e):

@@ -174,3 +174,53 @@ def test_fit_bounds_the_vertices(monkeypatch):
     packed = bvh.scene_words(res.mesh, intersector="watertight")
     n_vtx = bvh.index_triangles(packed.tri_words)[1].size // P.VTX_WORDS
     assert 800 <= n_vtx <= 1000 and res.tris_after < mesh.n_tris
+
+
+def test_device_writes_the_indexed_images():
+    """Upload to a device reporting indexed triangles: it receives the node words, index
+    records and vertices (MEMCRC-checked), SCENE with the vertex count, and the bytes the
+    driver sends are exactly sdramfig.write_frame_bytes' count (the upload-time figure)."""
+    from fakedev import FakeDevice
+    from rtunit.measure.sdramfig import _CountingDevice, write_frame_bytes
+
+    ps = _sphere_records(3)
+    idx, vtx, prim = bvh.index_triangles(ps.tri_words)
+    info = {"node_capacity": 2000, "tri_capacity": 2700, "vtx_capacity": 1000,
+            "tri_layout": P.TRI_LAYOUT["indexed"], "intersector": P.INTERSECTOR["watertight"]}
+    with FakeDevice(info=info) as fake, _CountingDevice(fake.url, timeout=2) as dev:
+        dev.info()
+        dev.tx_bytes = 0
+        dev.upload(ps.node_words, ps.tri_words, ps.n_records, ps.n_tris)
+        assert dev.verified and dev.corrupt_blocks == 0 and dev.retried == 0
+        np.testing.assert_array_equal(fake.node_mem[:ps.node_words.size], ps.node_words)
+        np.testing.assert_array_equal(fake.tri_mem[:idx.size], idx)
+        np.testing.assert_array_equal(fake.vtx_mem[:vtx.size], vtx)
+        assert not fake.tri_mem[idx.size:].any() and not fake.vtx_mem[vtx.size:].any()
+        assert np.array_equal(dev.prim_map, prim)
+        scene = P.HEADER_BYTES + P.SCENE_DTYPE.itemsize + P.CRC_BYTES
+        assert dev.tx_bytes == sum(write_frame_bytes(w.size)
+                                   for w in (ps.node_words, idx, vtx)) + scene
+
+
+def test_bunny_upload_within_two_seconds():
+    """The bunny's upload to the SDRAM 85F in its configuration (q16 boxes, indexed
+    triangles) is at most 2 s of line time at 3 Mbaud (the frames the driver sends; issue
+    12's target), a third of the old layout's."""
+    from pathlib import Path
+
+    from rtunit.measure.sdramfig import write_frame_bytes
+    from rtunit.scenes.mesh import load_mesh
+
+    path = Path("/work/shared/scenes/bunny.ply")
+    if not path.is_file():
+        pytest.skip("bunny.ply not available")
+    b = config.BOARDS["ulx3s-85f"]
+    prec = config.precision(b.precision)
+    mesh = load_mesh(path)
+    new = bvh.scene_words(mesh, prec.fmt, intersector=prec.intersector, quantized=True)
+    old = bvh.scene_words(mesh, prec.fmt, intersector=prec.intersector)
+    idx, vtx, _ = bvh.index_triangles(new.tri_words)
+    line_s = 10 / b.baud
+    t_new = sum(write_frame_bytes(w.size) for w in (new.node_words, idx, vtx)) * line_s
+    t_old = sum(write_frame_bytes(w.size) for w in (old.node_words, old.tri_words)) * line_s
+    assert t_new <= 2.0 and t_new < t_old / 2.5
