@@ -14,6 +14,9 @@ live inline in the RTL under `ifdef FORMAL:
 * formal/rt_queue.sby: rt_core_mt's id queues - exact count and pointers, and an arbitrary
   tracked id pushed on any of NIN ports leaves with its data in its turn (none lost, doubled
   or reordered).
+* formal/rt_tri_gather.sby: the indexed-triangle gather - one index request at a time, the
+  three vertex requests only after it and once each, and the record answered (and held) only
+  when complete, with p0 p1 p2 from the answers to tags 0 1 2, n = 0, prim = the index.
 
 Skipped (saying why) when the tools are missing. Work directories go to build/formal/.
 """

@@ -155,5 +155,95 @@ module rt_tri_gather #(
     // verilator lint_off UNUSEDSIGNAL
     wire unused_ok = &{1'b0, iresp_tag_i, iresp_data_i};
     // verilator lint_on UNUSEDSIGNAL
+
+`ifdef FORMAL
+    // ---------------------------------------------------------------------------------------
+    // Properties (SymbiYosys, formal/rt_tri_gather.sby). Reset in the first cycle; the two
+    // memories answer only what was asked (an index response only while one is owed, a
+    // vertex response only with the tag of an owed request). Shadow state: the accepted
+    // request, the index record taken, which vertex tags are owed and the data each brought.
+    // Proven: one index request at a time, vertex requests only after the index record, each
+    // tag once per triangle, with the index the record gives it; the response only when all
+    // three vertices are in, holding still until taken, carrying p0 p1 p2 from the answers
+    // to tags 0 1 2, n = 0, prim = the accepted index and the accepted tag.
+    // ---------------------------------------------------------------------------------------
+    reg f_past = 1'b0;
+    always @(posedge clk) f_past <= 1'b1;
+    always @* if (!f_past) assume(rst);
+
+    reg                f_iowed;                               // index response owed
+    reg  [2:0]         f_vowed, f_vgot;                       // vertex tags owed / answered
+    reg  [IDX_W-1:0]   f_idx;
+    reg  [TAG_W-1:0]   f_tag;
+    reg  [IREC_W-1:0]  f_irec;
+    reg  [VREC_W-1:0]  f_vd [0:2];
+    wire f_acc  = req_valid_i && req_ready_o;
+    wire f_ifire = ireq_valid_o && ireq_ready_i;
+    wire f_itake = iresp_valid_i && iresp_ready_o;
+    always @* if (!f_iowed) assume(!iresp_valid_i);
+    always @* if (vresp_valid_i) assume(vresp_tag_i != 2'd3 && f_vowed[vresp_tag_i]);
+    always @(posedge clk) begin
+        if (rst) begin
+            f_iowed <= 1'b0;
+            f_vowed <= 3'b000;
+            f_vgot  <= 3'b000;
+        end else begin
+            if (f_ifire) f_iowed <= 1'b1;
+            else if (f_itake) f_iowed <= 1'b0;
+            f_vowed <= (f_vowed | (v_fire ? (3'b001 << vreq_tag_o) : 3'b000))
+                       & ~(v_take ? (3'b001 << vresp_tag_i) : 3'b000);
+            if (f_acc) f_vgot <= 3'b000;
+            else if (v_take) f_vgot <= f_vgot | (3'b001 << vresp_tag_i);
+        end
+        if (f_acc) begin
+            f_idx <= req_index_i;
+            f_tag <= req_tag_i;
+        end
+        if (f_itake) f_irec <= iresp_data_i;
+        if (v_take) f_vd[vresp_tag_i] <= vresp_data_i;
+    end
+
+    always @* begin
+        if (f_past && !rst) begin
+            // bookkeeping the induction needs: the state and the shadow agree
+            assert(state_q <= G_RESP);
+            assert(f_iowed == (state_q == G_IWAIT));
+            assert((f_vowed & f_vgot) == 3'b000);
+            assert(got_q == f_vgot || state_q == G_IDLE);
+            if (state_q == G_IDLE || state_q == G_IREQ || state_q == G_IWAIT)
+                assert(f_vowed == 3'b000 && (state_q == G_IDLE || f_vgot == 3'b000));
+            if (state_q == G_VREQ) begin
+                assert(vk_q <= 2'd2);
+                assert((f_vowed | f_vgot) == ((3'b001 << vk_q) - 3'b001));
+            end
+            if (state_q == G_VWAIT) assert((f_vowed | f_vgot) == 3'b111 && f_vgot != 3'b111);
+            if (state_q != G_IDLE && state_q != G_IREQ && state_q != G_IWAIT)
+                assert(vi_q == {f_irec[2*VB +: VTX_IDX_W], f_irec[VB +: VTX_IDX_W],
+                                f_irec[0 +: VTX_IDX_W]});
+            if (state_q != G_IDLE) assert(idx_q == f_idx && tag_q == f_tag);
+            if (f_vgot[0]) assert(p_q[0] == f_vd[0]);
+            if (f_vgot[1]) assert(p_q[1] == f_vd[1]);
+            if (f_vgot[2]) assert(p_q[2] == f_vd[2]);
+            // the contract
+            if (req_ready_o) assert(!f_iowed && f_vowed == 3'b000);
+            if (ireq_valid_o) assert(!f_iowed && f_vowed == 3'b000);
+            if (vreq_valid_o) begin
+                assert(!f_iowed && !f_vowed[vreq_tag_o] && !f_vgot[vreq_tag_o]);
+                assert(vreq_index_o == f_irec[vreq_tag_o * VB +: VTX_IDX_W]);
+            end
+            if (resp_valid_o) begin
+                assert(f_vgot == 3'b111 && f_vowed == 3'b000 && !f_iowed);
+                assert(resp_tag_o == f_tag);
+                assert(resp_data_o == {{(32-IDX_W){1'b0}}, f_idx, {N_BITS{1'b0}},
+                                       f_vd[2], f_vd[1], f_vd[0]});
+            end
+        end
+    end
+    always @(posedge clk) begin
+        if (f_past && !rst && !$past(rst) && $past(resp_valid_o && !resp_ready_i)) begin
+            assert(resp_valid_o && $stable(resp_data_o) && $stable(resp_tag_o));
+        end
+    end
+`endif
 endmodule
 `default_nettype wire
