@@ -92,7 +92,8 @@ def test_fmax_from_the_reports(tmp_path):
     assert bench.fmax_mhz("icebreaker", **kw) == 14.8
     assert bench.fmax_mhz("icebreaker", "fp16-mt", **kw) == 14.8        # its own configuration
     assert bench.fmax_mhz("ulx3s-85f", **kw) is None                    # not built
-    assert bench.fmax_mhz("ulx3s-85f", "fp32-watertight", **kw) is None  # its own: boards.md
+    assert bench.fmax_mhz("ulx3s-85f", "q16-watertight", **kw) is None   # its own: boards.md
+    assert bench.fmax_mhz("ulx3s-85f", "fp32-watertight", **kw) == 33.5  # another one
     assert bench.fmax_mhz("ulx3s-85f", "fp32-mt", **kw) == 30.8          # another one
     assert bench.fmax_mhz("ulx3s-85f", "fp16-watertight", **kw) is None
     assert bench.fmax_mhz("icebreaker", boards_md=tmp_path / "no.md") is None
