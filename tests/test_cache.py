@@ -199,9 +199,10 @@ def test_flush_drops_owed(node_bin, tmp_path):
     check(node_bin, tmp_path, st, bp=20)
 
 
-@pytest.mark.parametrize("rec_words,hdr", [(8, 3), (13, 0)])
+@pytest.mark.parametrize("rec_words,hdr", [(8, 3), (13, 0), (2, 0), (3, 0)])
 def test_other_layouts(tmp_path, rec_words, hdr):
-    """q16 node records after a 3-word header; triangle records (13 words)."""
+    """q16 node records after a 3-word header; triangle records (13 words); the indexed
+    layout's index records (2 words) and vertices (3 words, at a 4-word stride)."""
     binary = build(rec_words=rec_words, hdr=hdr, lines=16, pin=4, misses=2)
     rng = np.random.default_rng(rec_words)
     st = Stream(rec_words, hdr)
@@ -229,15 +230,18 @@ def test_sdram_board_bit_exact_with_misses():
 
     b = config.BOARDS["ulx3s-85f"]
     prec = config.precision(b.precision)
-    small = {"SD_NODE_LINES": 16, "SD_TRI_LINES": 16, "SD_NODE_PIN": 4, "SD_TRI_PIN": 0}
+    small = {"SD_NODE_LINES": 16, "SD_TRI_LINES": 16, "SD_NODE_PIN": 4, "SD_TRI_PIN": 0,
+             "SD_VTX_LINES": 16}
     with Simulator(board=b, params=small, name="ulx3s-85f-smallcache") as s, \
             Device(s.url, baud=b.baud, timeout=60) as d:
         info = d.info()
         assert (info.node_capacity, info.tri_capacity) == (b.node_records(), b.tri_cap)
+        assert info.tri_layout == P.TRI_LAYOUT[b.tri_layout()]
+        assert info.vtx_capacity == b.vtx_records() > 0
         mesh = builtin("sphere:2")
         m, rays = mesh.device_frame(random_rays(mesh, 160, seed=5), prec.exp_w)
         packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
-                             intersector=prec.intersector)
+                             intersector=prec.intersector, quantized=prec.quantized)
         assert packed.n_records > 16 + 4 and packed.n_tris > 16      # more than the caches
         d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
         recs = golden.rays_to_words(rays, prec.fmt)
@@ -245,13 +249,26 @@ def test_sdram_board_bit_exact_with_misses():
         d.stats(clear=True)
         got = d.trace(recs)
         st = d.stats()
+        # ABORT right behind a RAYS frame (rays in the core, line fills and the triangle
+        # gather under way): nothing stale may come back, the next trace is still exact
+        wire = np.zeros(P.RAYS_PER_FRAME, P.RAY_DTYPE)
+        for k in P.RAY_DTYPE.names:
+            wire[k] = recs[k][:P.RAYS_PER_FRAME]
+        d._send(P.CMD["RAYS"], wire.tobytes())
+        d.abort()
+        again = d.trace(recs)
     want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
-                        stack_depth=info.stack_depth, intersector=prec.intersector)
+                        stack_depth=info.stack_depth, intersector=prec.intersector,
+                        quantized=prec.quantized)
     for k in P.HIT_DTYPE.names:
         assert np.array_equal(got[k], want[k]), k
+        assert np.array_equal(again[k], want[k]), k
+    assert got["flags"].any() and (got["prim"][(got["flags"] & P.HIT_FLAG) != 0] > 0).any()
     # rt_rec_words keeps the last record: only a ray's first fetch can repeat the record the
-    # ray before fetched last (a well-formed BVH never fetches one record twice in a row)
-    for mem, steps in (("node", "node_visits"), ("tri", "tri_tests")):
+    # ray before fetched last (a well-formed BVH never fetches one record twice in a row);
+    # an indexed triangle is four lookups (its index record and three vertices)
+    per_tri = 4 if info.tri_layout == P.TRI_LAYOUT["indexed"] else 1
+    for mem, steps, per in (("node", "node_visits", 1), ("tri", "tri_tests", per_tri)):
         asked = st[f"{mem}_hits"] + st[f"{mem}_misses"]
-        assert st[steps] - len(recs) <= asked <= st[steps] and asked > 0, mem
+        assert per * (st[steps] - len(recs)) <= asked <= per * st[steps] and asked > 0, mem
     assert st["node_misses"] > 0 and st["tri_misses"] > 0 and st["node_hits"] > 0
