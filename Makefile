@@ -104,7 +104,7 @@ test: $(STAMP_VENV) $(GEN_VH) ## run the whole test suite (lint, synthesis, bits
 # bitstream rtunit.bin (icepack) / rtunit.bit (ecppack).
 BOARD_DIR    := $(BUILD)/boards
 BOARDS_ICE40 := icebreaker
-BOARDS_ECP5  := ulx3s-12f ulx3s-25f ulx3s-45f ulx3s-85f
+BOARDS_ECP5  := ulx3s-12f ulx3s-25f ulx3s-25f-ebr ulx3s-45f ulx3s-45f-ebr ulx3s-85f ulx3s-85f-ebr
 BOARDS_ALL   := $(BOARDS_ICE40) $(BOARDS_ECP5)
 # built by `make test` (CI): both ends of the range, each in its own configuration
 CI_BOARDS    ?= icebreaker ulx3s-85f
@@ -121,10 +121,13 @@ PROG_BOARD_ulx3s-12f  := ulx3s
 PROG_BOARD_ulx3s-25f  := ulx3s
 PROG_BOARD_ulx3s-45f  := ulx3s
 PROG_BOARD_ulx3s-85f  := ulx3s
+PROG_BOARD_ulx3s-25f-ebr := ulx3s
+PROG_BOARD_ulx3s-45f-ebr := ulx3s
+PROG_BOARD_ulx3s-85f-ebr := ulx3s
 
 bitstream: $(call bitfile,$(BUILD_NAME)) ## build BOARD's bitstream (BOARD=icebreaker|ulx3s-12f|-25f|-45f|-85f, PRECISION=..., BAUD=...)
 
-bitstreams: $(foreach b,$(BOARDS_ALL),$(call bitfile,$(b))) ## build all five board bitstreams
+bitstreams: $(foreach b,$(BOARDS_ALL),$(call bitfile,$(b))) ## build every board bitstream (BOARDS_ALL)
 
 ci-bitstreams: $(foreach b,$(CI_BOARDS),$(call bitfile,$(b))) ## the bitstreams `make test` builds (CI_BOARDS)
 

@@ -215,6 +215,32 @@ _SDRAM_CAPS = {"sd_node_words": _SDRAM_SPLIT[0],
 """The SDRAM board's capacities: 196,608 fp32 node records (393,215 q16 ones after the header
 stride), 1,048,576 triangles as 2-word index records, 786,432 vertices at a 4-word stride."""
 
+def _ulx3s_sdram(die: int, lines: int, pin: int) -> "Board":
+    """The ULX3S-``die``F with the scene in SDRAM: node, index-record and vertex caches of
+    ``lines`` records each, ``pin`` node records pinned."""
+    return Board(f"ulx3s-{die}f", clock_hz=30_000_000, baud=3_000_000, **_SDRAM_CAPS,
+                 precision="q16-watertight", mem_style=2, cache_lines=(lines, lines),
+                 cache_pin=(pin, 0), vtx_lines=lines,
+                 doc=f"ULX3S with LFE5U-{die}F: scene in SDRAM, indexed triangles, caches of "
+                     f"{lines} node / {lines} index-record / {lines} vertex records, {pin} "
+                     f"nodes pinned")
+
+
+def _ebr_name(die: int, sdram: bool) -> str:
+    """The name of the ULX3S-``die``F's block-RAM build: ``ulx3s-NNf-ebr`` beside an SDRAM
+    build, else the plain name."""
+    return f"ulx3s-{die}f" + ("-ebr" if sdram else "")
+
+
+_SDRAM_DIES = ((25, 512, 256), (45, 1024, 512), (85, 1024, 512))
+"""ULX3S dies whose plain name is the SDRAM build: (die, cache lines, pinned nodes)."""
+
+_EBR_DIES = ((12, 32, False), (25, 56, True), (45, 108, True))
+"""ULX3S dies with a block-RAM build of the rt_core: (die, DP16KD, has an SDRAM build). The
+12F keeps block RAM as its default (docs/boards.md: the SDRAM build, ~18,600 LUT4, does not
+fit its 12,288); the 85F's block-RAM build is the many-rays one below."""
+
+
 BOARDS: dict[str, Board] = {
     "sim": Board("sim", clock_hz=12_000_000, baud=3_000_000, node_cap=131072, tri_cap=131072,
                  doc="default simulated board: iCEBreaker clocking, 128 Ki node and triangle "
@@ -227,21 +253,16 @@ BOARDS: dict[str, Board] = {
                         precision="fp16", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
                         memcrc=0, doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
     # ECP5 on the ULX3S: 25 MHz oscillator -> PLL 30 MHz = 10 clocks per bit at 3 Mbaud
-    # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md)
-    "ulx3s-12f": Board("ulx3s-12f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(32),
-                       doc="ULX3S with LFE5U-12F: 32 EBR"),
-    "ulx3s-25f": Board("ulx3s-25f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(56),
-                       doc="ULX3S with LFE5U-25F: 56 EBR"),
-    "ulx3s-45f": Board("ulx3s-45f", clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(108),
-                       doc="ULX3S with LFE5U-45F: 108 EBR"),
-    # the 85F: the scene in the 32 MB SDRAM behind caches (rt_core on rt_rec_words +
-    # rt_scene_sdram), triangles indexed (rt_tri_gather), so a 1 M-triangle mesh fits
-    "ulx3s-85f": Board("ulx3s-85f", clock_hz=30_000_000, baud=3_000_000, **_SDRAM_CAPS,
-                       precision="q16-watertight", mem_style=2, cache_lines=(1024, 1024),
-                       cache_pin=(512, 0), vtx_lines=1024,
-                       doc="ULX3S with LFE5U-85F: scene in SDRAM, indexed triangles, caches of "
-                           "1024 node / 1024 index-record / 1024 vertex records, 512 nodes "
-                           "pinned"),
+    # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md). A
+    # ULX3S name with an SDRAM build (_SDRAM_DIES) keeps the scene in the 32 MB SDRAM behind
+    # caches (rt_core on rt_rec_words + rt_scene_sdram), triangles indexed (rt_tri_gather),
+    # so a 1 M-triangle mesh fits; NAME-ebr, or the plain name of a die whose SDRAM build
+    # does not fit (_EBR_DIES), keeps the scene in block RAM (_ecp5_caps)
+    **{f"ulx3s-{die}f": _ulx3s_sdram(die, lines, pin) for die, lines, pin in _SDRAM_DIES},
+    **{_ebr_name(die, sdram):
+       Board(_ebr_name(die, sdram), clock_hz=30_000_000, baud=3_000_000, **_ecp5_caps(ebr),
+             doc=f"ULX3S with LFE5U-{die}F: scene in {ebr} EBR")
+       for die, ebr, sdram in _EBR_DIES},
     # ... or all in block RAM with the many-rays core (rt_core_mt on rt_rec_bram): every
     # 32-bit bank of a record memory rounds up to whole DP16KD (512 words), and the 32
     # contexts' stacks take 4, so the capacities are 4 and 10 blocks per bank: 2,048 nodes

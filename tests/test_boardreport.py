@@ -1,0 +1,124 @@
+"""docs/boards.md's SDRAM parts and the ULX3S board list, without building or simulating:
+the per-module area parser on a small Yosys ``stat`` text, the "Scene in SDRAM" table on a
+fake result dict, and the board names (every SDRAM ULX3S holds >= 1 M triangles and keeps
+its block-RAM build as NAME-ebr)."""
+
+from __future__ import annotations
+
+import pytest
+
+from rtunit import config
+from rtunit.measure import boardreport as br
+
+STAT = r"""
+=== $paramod$abc\leaf ===
+
+        +----------Local Count, excluding submodules.
+        |
+       12 cells
+       10   LUT4
+        3   CCU2C
+        1   DP16KD
+
+=== top ===
+
+        +----------Local Count, excluding submodules.
+        |
+        5 cells
+        4   LUT4
+        2   MULT18X18D
+        2 submodules
+        2   $paramod$abc\leaf
+
+=== design hierarchy ===
+
+        +----------Count including submodules.
+        |
+       29 top
+"""
+
+
+def test_module_areas_sums_submodule_instances():
+    rows = {r["path"]: r for r in br.module_areas(STAT)}
+    assert set(rows) == {"top", "top/leaf[0]", "top/leaf[1]"}
+    top = rows["top"]
+    assert (top["LUT4"], top["CCU2C"], top["DP16KD"], top["MULT18X18D"]) == (24, 6, 2, 2)
+    assert top["lut"] == 24 + 2 * 6
+    assert rows["top/leaf[1]"]["lut"] == 16
+    assert br.module_areas(STAT)[0]["path"] == "top"            # largest first
+
+
+def test_hier_script_is_noflatten_stat_only():
+    text = br.yosys_script("ulx3s-25f", hier=True)
+    assert "synth_ecp5 -top ulx3s_top -noflatten" in text
+    assert "hier.stat stat -top ulx3s_top" in text
+    assert "write_json" not in text
+    assert "-noflatten" not in br.yosys_script("ulx3s-25f")
+
+
+def _run(cpr: float, tris: int = 2000, exact: bool = True) -> dict:
+    return {"cycles_per_ray": cpr, "tris": tris, "bit_exact": exact}
+
+
+def test_sdram_section_formats_capacity_hits_and_ratio():
+    bunny = {"node_hits": 900, "node_misses": 100, "tri_hits": 3, "tri_misses": 1,
+             "tris": 16301, "full_tris": 16301}
+    fig = {"board": "ulx3s-45f", "ebr": "ulx3s-45f-ebr", "size": 50,
+           "cache": _run(1240.0), "ebr_run": _run(1000.0)}
+    lines = br.sdram_section([{"board": "ulx3s-45f", "bunny": bunny, "fig": fig},
+                              {"board": "ulx3s-85f", "bunny": dict(bunny, node_hits=0,
+                                                                   node_misses=0),
+                               "fig": dict(fig, cache=_run(1.0, exact=False))}])
+    assert lines[0] == "## Scene in SDRAM"
+    rows = [ln for ln in lines if ln.startswith("| **")]
+    assert len(rows) == 2
+    b = config.board("ulx3s-45f")
+    assert f"{b.node_records():,} / {b.tri_records():,} / {b.vtx_records():,}" in rows[0]
+    assert "90.0 % / 75.0 %" in rows[0]
+    assert "1,240 vs 1,000 (`ulx3s-45f-ebr`): 1.24x" in rows[0]
+    assert "bit-exact: yes" in rows[0] and "bit-exact: NO" in rows[1]
+    assert "| - / 75.0 %" in rows[1]                            # no node requests
+    assert br.sdram_section([]) == []
+
+
+@pytest.mark.parametrize("name", [n for n in br.board_names() if n.startswith("ulx3s")])
+def test_ulx3s_boards(name):
+    b = config.board(name)
+    assert br.fpga_of(name) is br.FPGAS[name.removesuffix("-ebr")]
+    if b.mem_style == 2:
+        assert b.tri_records() >= 1_000_000 and b.vtx_records() > 0
+        assert f"{name}-ebr" in config.BOARDS                    # block RAM stays selectable
+        lines = b.cache_lines + (b.vtx_lines,)
+        assert all(n & (n - 1) == 0 for n in lines)
+    else:
+        assert name.endswith("-ebr") or f"{name}-ebr" not in config.BOARDS
+        assert b.tri_cap < 1_000_000
+
+
+def test_report_from_stored_results(tmp_path):
+    """report(measure=False) on stored bunny.json / sdram.json of every board (no builds):
+    the SDRAM boards' capacity column and their "Scene in SDRAM" rows."""
+    import json
+
+    for name in br.board_names():
+        d = tmp_path / name
+        d.mkdir()
+        bunny = {"board": name, "scene": "bunny", "tris": 16301, "nodes": 5000,
+                 "full_tris": 16301, "rays": 10000, "cycles_per_ray": 500.0,
+                 "link_cycles_per_ray": 900.0, "nodes_per_ray": 10.0, "tris_per_ray": 5.0,
+                 "node_hits": 99, "node_misses": 1, "tri_hits": 1, "tri_misses": 1,
+                 "bit_exact": True, "wall_seconds": 1.0}
+        (d / "bunny.json").write_text(json.dumps(bunny))
+        if config.board(name).mem_style == 2:
+            fig = {"board": name, "ebr": f"{name}-ebr", "size": 50,
+                   "cache": _run(620.0), "ebr_run": _run(500.0)}
+            (d / "sdram.json").write_text(json.dumps(fig))
+    text = br.report(tmp_path / "boards.md", build=tmp_path, measure=False)
+    sdram = [n for n in br.board_names() if config.board(n).mem_style == 2]
+    assert sdram and "## Scene in SDRAM" in text
+    section = text.split("## Scene in SDRAM")[1].split("## Notes")[0]
+    for n in sdram:
+        assert f"| **{n}** |" in section
+        assert f"(`{n}-ebr`): 1.24x" in section
+    assert "1,048,576 tris" in text and "32 MB SDRAM + caches" in text
+    assert "99.0 % / 50.0 %" in section
