@@ -36,7 +36,7 @@ RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
 RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
 RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
 
-.PHONY: help venv lock test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-report FORCE
+.PHONY: board-areas help venv lock test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-report FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -136,7 +136,19 @@ prog: $(call bitfile,$(BUILD_NAME)) ## program BOARD with openFPGALoader (PROG_A
 
 boards-report: $(STAMP_VENV) ## regenerate docs/boards.md: try every bitstream, run each board's simulator
 	-$(MAKE) -k bitstreams
+	-$(MAKE) -k board-areas
 	$(BOARDREPORT) report docs/boards.md
+
+# per-module area (synth_ecp5 -noflatten, stat per module) of the SDRAM builds, for docs/boards.md
+AREA_BOARDS  ?= ulx3s-25f ulx3s-45f ulx3s-85f
+board-areas: $(foreach b,$(AREA_BOARDS),$(BOARD_DIR)/$(b)/hier.stat) ## per-module area of AREA_BOARDS (build/boards/B/hier.stat)
+
+$(BOARD_DIR)/%/hier.ys: FORCE $(STAMP_VENV)
+	@mkdir -p $(@D)
+	$(BOARDREPORT) yosys --hier $* $@
+
+$(BOARD_DIR)/%/hier.stat: $(BOARD_DIR)/%/hier.ys $(BOARD_SRC) $(GEN_VH)
+	$(YOSYS) -q -l $(@D)/hier.log -s $<
 
 FORCE:
 

@@ -48,6 +48,25 @@ def test_module_areas_sums_submodule_instances():
     assert br.module_areas(STAT)[0]["path"] == "top"            # largest first
 
 
+BOARD_STAT = STAT.replace("=== top ===", "=== $paramod$def\\rtunit_top ===") + r"""
+=== ulx3s_top ===
+
+        +----------Local Count, excluding submodules.
+        |
+        1 cells
+        1   LUT4
+        1 submodules
+        1   $paramod$def\rtunit_top
+"""
+
+
+def test_area_lines_name_the_largest_units():
+    lines = br.area_lines("ulx3s-85f", br.module_areas(BOARD_STAT))
+    assert lines[0].startswith("- **ulx3s-85f**: 36 LUT4 + 2 x CCU2C in rtunit_top")
+    assert "2 DP16KD, 2 MULT18X18D" in lines[0]
+    assert lines[1:] == ["  leaf[0] 16, 1 DP16KD;", "  leaf[1] 16, 1 DP16KD."]
+
+
 def test_hier_script_is_noflatten_stat_only():
     text = br.yosys_script("ulx3s-25f", hier=True)
     assert "synth_ecp5 -top ulx3s_top -noflatten" in text
@@ -113,6 +132,7 @@ def test_report_from_stored_results(tmp_path):
             fig = {"board": name, "ebr": f"{name}-ebr", "size": 50,
                    "cache": _run(620.0), "ebr_run": _run(500.0)}
             (d / "sdram.json").write_text(json.dumps(fig))
+    (tmp_path / "ulx3s-85f" / "hier.stat").write_text(BOARD_STAT)
     text = br.report(tmp_path / "boards.md", build=tmp_path, measure=False)
     sdram = [n for n in br.board_names() if config.board(n).mem_style == 2]
     assert sdram and "## Scene in SDRAM" in text
@@ -122,3 +142,4 @@ def test_report_from_stored_results(tmp_path):
         assert f"(`{n}-ebr`): 1.24x" in section
     assert "1,048,576 tris" in text and "32 MB SDRAM + caches" in text
     assert "99.0 % / 50.0 %" in section
+    assert "Where the LUTs go:" in section and "- **ulx3s-85f**: 36 LUT4" in section

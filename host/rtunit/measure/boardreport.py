@@ -299,11 +299,14 @@ def module_areas(stat: str) -> list[dict]:
 
     def walk(name: str, path: str) -> dict:
         tot = dict(local[name])
-        for sub_name, count in subs[name]:
-            for i in range(count):
-                t = walk(sub_name, f"{path}/{short(sub_name)}" + (f"[{i}]" if count > 1 else ""))
-                for k in _AREA_CELLS:
-                    tot[k] += t[k]
+        kids = [sub for sub, count in subs[name] for _ in range(count)]
+        names = [short(k) for k in kids]
+        seen: dict[str, int] = {}
+        for sub, n in zip(kids, names):
+            i = seen[n] = seen.get(n, -1) + 1          # siblings of one name are numbered
+            t = walk(sub, f"{path}/{n}" + (f"[{i}]" if names.count(n) > 1 else ""))
+            for k in _AREA_CELLS:
+                tot[k] += t[k]
         out.append({"path": path, **tot, "lut": tot["LUT4"] + 2 * tot["CCU2C"]})
         return tot
 
@@ -581,6 +584,30 @@ def measure_sdram(name: str, size: int = 50) -> dict:
             "ebr_run": sdramfig.run(mesh, ebr, size, core="seq")}
 
 
+def area_lines(name: str, rows: list[dict], n: int = 5) -> list[str]:
+    """Markdown bullets: the ``n`` largest units directly below rtunit_top in build ``name``'s
+    ``module_areas`` rows, each with its three largest parts."""
+    top = next(r["path"] for r in rows if r["path"].endswith("/rtunit_top"))
+    total = next(r for r in rows if r["path"] == top)
+
+    def kids(path):
+        return [r for r in rows if r["path"].rpartition("/")[0] == path]
+
+    def part(r):
+        return f"{r['path'].rpartition('/')[2]} {r['lut']:,}"
+
+    out = [f"- **{name}**: {total['lut']:,} LUT4 + 2 x CCU2C in rtunit_top "
+           f"({total['TRELLIS_DPR16X4']:,} TRELLIS_DPR16X4, {total['DP16KD']} DP16KD, "
+           f"{total['MULT18X18D']} MULT18X18D); largest units:"]
+    for r in kids(top)[:n]:
+        sub = ", ".join(part(k) for k in kids(r["path"])[:3])
+        out.append(f"  {part(r)}" + (f" ({sub})" if sub else "")
+                   + (f", {r['MULT18X18D']} MULT18X18D" if r["MULT18X18D"] else "")
+                   + (f", {r['DP16KD']} DP16KD" if r["DP16KD"] else "") + ";")
+    out[-1] = out[-1][:-1] + "."
+    return out
+
+
 def _rate(hits: int, misses: int) -> str:
     return f"{100 * hits / (hits + misses):.1f} %" if hits + misses else "-"
 
@@ -593,7 +620,8 @@ def sdram_section(entries: list[dict]) -> list[str]:
     entries : list of dict
         Per board: ``board`` (a ``config.BOARDS`` name with ``mem_style`` 2), ``bunny`` (its
         ``measure_bunny`` result, STATS hit and miss counts included) and ``fig`` (its
-        ``measure_sdram`` result, or None where the board has no ``-ebr`` build).
+        ``measure_sdram`` result, or None where the board has no ``-ebr`` build); optional
+        ``areas``: ``module_areas`` of its hierarchical synthesis (``make board-areas``).
 
     Returns
     -------
@@ -605,8 +633,10 @@ def sdram_section(entries: list[dict]) -> list[str]:
     head = ["board", "SDRAM capacity (nodes / triangles / vertices)",
             "caches (node / index / vertex lines, pinned nodes)",
             "bunny 100x100: node / triangle cache hits", "cycles/ray, cache vs block RAM"]
-    rows = []
+    rows, areas = [], []
     for e in entries:
+        if e.get("areas"):
+            areas += area_lines(e["board"], e["areas"])
         b, m, fig = config.board(e["board"]), e["bunny"], e.get("fig")
         if fig:
             c, r = fig["cache"], fig["ebr_run"]
@@ -624,6 +654,8 @@ def sdram_section(entries: list[dict]) -> list[str]:
             f"<br>({m['tris']:,} tris{'' if m['tris'] == m['full_tris'] else ', decimated'})",
             cmp,
         ])
+    if areas:
+        areas = ["Where the LUTs go:", ""] + areas + [""]
     return [
         "## Scene in SDRAM",
         "",
@@ -633,9 +665,12 @@ def sdram_section(entries: list[dict]) -> list[str]:
         "`node_misses`) and the same for `tri_` (index records) over the bunny render of the",
         "table above. *Cycles/ray*: STATS busy cycles per ray of the bunny decimated to what the",
         "block-RAM build holds, on the SDRAM board and on that build, both on the sequential",
-        "core (`rtunit.measure.sdramfig.run`).",
+        "core (`rtunit.measure.sdramfig.run`). *Where the LUTs go* (below the table, where",
+        "`make board-areas` ran): `synth_ecp5 -noflatten`, `stat` per module, LUT4 plus 2 per",
+        "CCU2C summed over each unit's submodules (before cross-module optimisation, so a",
+        "little above nextpnr's TRELLIS_COMB of the flat build, distributed RAM apart).",
         "",
-    ] + _md_table(head, rows) + [""]
+    ] + _md_table(head, rows) + [""] + areas
 
 
 def _md_table(head: list[str], rows: list[list[str]]) -> list[str]:
@@ -689,7 +724,10 @@ def report(out: Path, build: Path = BUILD, measure: bool = True) -> str:
                 if measure or not f_path.exists():
                     f_path.write_text(json.dumps(measure_sdram(name), indent=1) + "\n")
                 fig = json.loads(f_path.read_text())
-            sdram.append({"board": name, "bunny": m, "fig": fig})
+            h_path = build / name / "hier.stat"
+            sdram.append({"board": name, "bunny": m, "fig": fig,
+                          "areas": module_areas(h_path.read_text()) if h_path.exists()
+                          else None})
         res = "<br>".join(f"{_RESOURCE_NAMES[f.family].get(k, k)} {u} / {a}"
                           + (" **(over)**" if u > a else "")
                           for k, (u, a) in s["resources"].items()
