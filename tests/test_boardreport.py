@@ -143,3 +143,14 @@ def test_report_from_stored_results(tmp_path):
     assert "1,048,576 tris" in text and "32 MB SDRAM + caches" in text
     assert "99.0 % / 50.0 %" in section
     assert "Where the LUTs go:" in section and "- **ulx3s-85f**: 36 LUT4" in section
+
+
+def test_makefile_builds_every_board():
+    """`make bitstreams` (BOARDS_ALL) builds every board the report lists, and no other."""
+    import re
+
+    text = (br.ROOT / "Makefile").read_text()
+    names = set()
+    for var in ("BOARDS_ICE40", "BOARDS_ECP5"):
+        names |= set(re.search(rf"^{var}\s*:=\s*(.*)$", text, re.M).group(1).split())
+    assert names == set(br.board_names())
