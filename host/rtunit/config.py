@@ -237,8 +237,8 @@ _SDRAM_DIES = ((25, 512, 256), (45, 1024, 512), (85, 1024, 512))
 
 _EBR_DIES = ((12, 32, False), (25, 56, True), (45, 108, True))
 """ULX3S dies with a block-RAM build of the rt_core: (die, DP16KD, has an SDRAM build). The
-12F keeps block RAM as its default (docs/boards.md: the SDRAM build, ~18,600 LUT4, does not
-fit its 12,288); the 85F's block-RAM build is the many-rays one below."""
+12F keeps block RAM as its default: the SDRAM build takes 19,507 TRELLIS_COMB on the 25F
+(nextpnr, 512-line caches; docs/boards.md), well over the 12F's 12,288 LUT4; the 85F's block-RAM build is the many-rays one below."""
 
 
 BOARDS: dict[str, Board] = {
