@@ -6,7 +6,7 @@ built with, the golden model's float format, and what ``rtunit sim --board NAME`
 ``PRECISIONS`` maps a ``--precision`` name to its float format; ``BOARDS`` maps a ``--board``
 name to its clock, baud rate, memory capacity, queue depths and default configuration:
 watertight fp32 on the simulated board and every ULX3S (no holes through shared edges and
-vertices, docs/numerics.md), Moller-Trumbore fp16 on the iCEBreaker (fp20 needs 5,303 of the
+vertices, docs/numerics.md; q16 node boxes where the scene is in SDRAM), Moller-Trumbore fp16 on the iCEBreaker (fp20 needs 5,303 of the
 UP5K's 5,280 logic cells with the hardened link and ray checks; watertight does not fit).
 """
 
