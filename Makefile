@@ -36,7 +36,7 @@ RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
 RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
 RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
 
-.PHONY: help venv lock test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-report FORCE
+.PHONY: board-areas help venv lock test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-report FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -106,7 +106,7 @@ test: $(STAMP_VENV) $(GEN_VH) ## run the whole test suite (lint, synthesis, bits
 # bitstream rtunit.bin (icepack) / rtunit.bit (ecppack).
 BOARD_DIR    := $(BUILD)/boards
 BOARDS_ICE40 := icebreaker
-BOARDS_ECP5  := ulx3s-12f ulx3s-25f ulx3s-45f ulx3s-85f
+BOARDS_ECP5  := ulx3s-12f ulx3s-25f ulx3s-25f-ebr ulx3s-45f ulx3s-45f-ebr ulx3s-85f ulx3s-85f-ebr
 BOARDS_ALL   := $(BOARDS_ICE40) $(BOARDS_ECP5)
 # built by `make test` (CI): both ends of the range, each in its own configuration
 CI_BOARDS    ?= icebreaker ulx3s-85f
@@ -123,10 +123,13 @@ PROG_BOARD_ulx3s-12f  := ulx3s
 PROG_BOARD_ulx3s-25f  := ulx3s
 PROG_BOARD_ulx3s-45f  := ulx3s
 PROG_BOARD_ulx3s-85f  := ulx3s
+PROG_BOARD_ulx3s-25f-ebr := ulx3s
+PROG_BOARD_ulx3s-45f-ebr := ulx3s
+PROG_BOARD_ulx3s-85f-ebr := ulx3s
 
 bitstream: $(call bitfile,$(BUILD_NAME)) ## build BOARD's bitstream (BOARD=icebreaker|ulx3s-12f|-25f|-45f|-85f, PRECISION=..., BAUD=...)
 
-bitstreams: $(foreach b,$(BOARDS_ALL),$(call bitfile,$(b))) ## build all five board bitstreams
+bitstreams: $(foreach b,$(BOARDS_ALL),$(call bitfile,$(b))) ## build every board bitstream (BOARDS_ALL)
 
 ci-bitstreams: $(foreach b,$(CI_BOARDS),$(call bitfile,$(b))) ## the bitstreams `make test` builds (CI_BOARDS)
 
@@ -135,7 +138,19 @@ prog: $(call bitfile,$(BUILD_NAME)) ## program BOARD with openFPGALoader (PROG_A
 
 boards-report: $(STAMP_VENV) ## regenerate docs/boards.md: try every bitstream, run each board's simulator
 	-$(MAKE) -k bitstreams
+	-$(MAKE) -k board-areas
 	$(BOARDREPORT) report docs/boards.md
+
+# per-module area (synth_ecp5 -noflatten, stat per module) of the SDRAM builds, for docs/boards.md
+AREA_BOARDS  ?= ulx3s-25f ulx3s-45f ulx3s-85f
+board-areas: $(foreach b,$(AREA_BOARDS),$(BOARD_DIR)/$(b)/hier.stat) ## per-module area of AREA_BOARDS (build/boards/B/hier.stat)
+
+$(BOARD_DIR)/%/hier.ys: FORCE $(STAMP_VENV)
+	@mkdir -p $(@D)
+	$(BOARDREPORT) yosys --hier $* $@
+
+$(BOARD_DIR)/%/hier.stat: $(BOARD_DIR)/%/hier.ys $(BOARD_SRC) $(GEN_VH)
+	$(YOSYS) -q -l $(@D)/hier.log -s $<
 
 FORCE:
 
