@@ -252,8 +252,21 @@ module rt_core #(
                     hdr_q[resp_cnt_q[1:0]] <= node_resp_data_i;
             end
             assign hdr_done = (resp_cnt_q == NHDR_4);
-            // two-word buffer of packed pairs; pair k of the record is axis k mod 3
-            reg [31:0] qb0_q, qb1_q;
+            // two-entry buffer of dequantized pairs {hi, lo}: a pair is converted as it arrives
+            // (pair k of the record is axis k mod 3), so the box unit's operand comes from a
+            // register, not from the converter
+            wire [1:0] push_axis = (resp_cnt_q == 4'd0 || resp_cnt_q == 4'd3) ? 2'd0 :
+                                   (resp_cnt_q == 4'd1 || resp_cnt_q == 4'd4) ? 2'd1 : 2'd2;
+            wire [31:0]  hdr_sel = hdr_q[push_axis];
+            wire [W-1:0] deq_lo, deq_hi;
+            rt_q2f #(.EXP_W(EXP_W), .MAN_W(MAN_W), .Q_W(Q_BITS)) u_q2f_lo (
+                .header_i(hdr_sel), .q_i(node_resp_data_i[15:0]), .y_o(deq_lo)
+            );
+            rt_q2f #(.EXP_W(EXP_W), .MAN_W(MAN_W), .Q_W(Q_BITS)) u_q2f_hi (
+                .header_i(hdr_sel), .q_i(node_resp_data_i[31:16]), .y_o(deq_hi)
+            );
+            wire [2*W-1:0] deq = {deq_hi, deq_lo};
+            reg [2*W-1:0] qb0_q, qb1_q;
             reg [1:0]  qcnt_q;
             reg        half_q;                // 0: send the lo bound of qb0, 1: the hi bound
             reg [2:0]  pop_q;                 // pairs sent on in this record
@@ -275,18 +288,13 @@ module rt_core #(
                     endcase
                 end
                 // data: a push lands in the first free slot after a pop's shift
-                if (pop) qb0_q <= (qcnt_q == 2'd2) ? qb1_q : node_resp_data_i;
+                if (pop) qb0_q <= (qcnt_q == 2'd2) ? qb1_q : deq;
                 if (push) begin
-                    if (qcnt_q == 2'd0 || (qcnt_q == 2'd1 && pop)) qb0_q <= node_resp_data_i;
-                    else                                           qb1_q <= node_resp_data_i;
+                    if (qcnt_q == 2'd0 || (qcnt_q == 2'd1 && pop)) qb0_q <= deq;
+                    else                                           qb1_q <= deq;
                 end
             end
-            wire [1:0] q_axis = (pop_q == 3'd0 || pop_q == 3'd3) ? 2'd0 :
-                                (pop_q == 3'd1 || pop_q == 3'd4) ? 2'd1 : 2'd2;
-            wire [31:0] hdr_sel = hdr_q[q_axis];
-            rt_q2f #(.EXP_W(EXP_W), .MAN_W(MAN_W), .Q_W(Q_BITS)) u_q2f (
-                .header_i(hdr_sel), .q_i(half_q ? qb0_q[31:16] : qb0_q[15:0]), .y_o(box_word)
-            );
+            assign box_word = half_q ? qb0_q[2*W-1:W] : qb0_q[W-1:0];
             assign box_word_valid = box_owns && (qcnt_q != 2'd0);
             // pairs requested but not yet sent on: at most two (the buffer's size)
             assign qpace_ok = (req_cnt_q >= NBOUND_4) || ((req_cnt_q - {1'b0, pop_q}) < 4'd2);

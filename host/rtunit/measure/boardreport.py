@@ -363,12 +363,6 @@ def pnr_results(name: str, build: Path = BUILD) -> dict:
             "pnr_seconds": secs, "critical": crit}
 
 
-PNR_SEEDS: dict[str, int] = {"ulx3s-45f": 2}
-"""nextpnr placement seeds of builds that miss their clock by a hair with the default one: the
-45F SDRAM build reached 29.89 MHz at the default seed and 30.06 MHz at seed 2 (critical path
-in rt_core's q16 header stack, not the SDRAM path); the others keep nextpnr's default."""
-
-
 def pnr(name: str, nextpnr: str, out: Path, build: Path = BUILD) -> dict:
     """Place and route board ``name`` with ``nextpnr`` (never --timing-allow-fail), then check.
 
@@ -393,8 +387,6 @@ def pnr(name: str, nextpnr: str, out: Path, build: Path = BUILD) -> dict:
 
     cons = rel(ROOT / f.constraints)
     args = list(f.pnr_args) + (["--pcf", cons] if f.family == "ice40" else ["--lpf", cons])
-    if name in PNR_SEEDS:
-        args += ["--seed", str(PNR_SEEDS[name])]
     args += ["--freq", f"{b.clock_hz / 1e6:g}", "--json", rel(d / "synth.json"),
              "--asc" if f.family == "ice40" else "--textcfg", rel(out),
              "--report", rel(d / "report.json"), "-l", rel(d / "pnr.log"), "-q"]
