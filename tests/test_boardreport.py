@@ -154,3 +154,22 @@ def test_makefile_builds_every_board():
     for var in ("BOARDS_ICE40", "BOARDS_ECP5"):
         names |= set(re.search(rf"^{var}\s*:=\s*(.*)$", text, re.M).group(1).split())
     assert names == set(br.board_names())
+
+
+def test_unfinished_pnr_reports_its_last_estimate(tmp_path):
+    """A build whose nextpnr was stopped (no ERROR, no normal end) is reported as unfinished,
+    with the last placement estimate, and its placed resources; one that failed names the
+    error."""
+    d = tmp_path / "ulx3s-85f-ebr"
+    d.mkdir()
+    log = ("Info: \t        TRELLIS_COMB:   51836/  83640    61%\n"
+           "Info: Max frequency for clock '$glbnet$clk': 21.80 MHz (FAIL at 30.00 MHz)\n"
+           "Info: Max frequency for clock '$glbnet$clk': 36.40 MHz (PASS at 30.00 MHz)\n"
+           "Info: Routing..\n")
+    (d / "pnr.log").write_text(log)
+    s = br._summary_or_failure("ulx3s-85f-ebr", build=tmp_path)
+    assert not s["ok"]
+    assert s["error"] == "nextpnr did not finish (placement estimate 36.40 MHz)"
+    assert s["resources"]["TRELLIS_COMB"] == [51836, 83640]
+    (d / "pnr.log").write_text(log + "ERROR: Max frequency 28.1 MHz misses 30 MHz\n")
+    assert br._summary_or_failure("ulx3s-85f-ebr", build=tmp_path)["error"].startswith("Max freq")

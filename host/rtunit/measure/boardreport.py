@@ -701,7 +701,15 @@ def _summary_or_failure(name: str, build: Path = BUILD) -> dict:
         avail = min(int(m.group(3)), int(fpga_of(name).limits.get(k, 1 << 30)))
         res[k] = [int(m.group(2)), avail]
     errs = [ln.split("ERROR:", 1)[1].strip() for ln in text.splitlines() if "ERROR:" in ln]
-    return {"ok": False, "error": errs[0] if errs else "see pnr.log", "resources": res,
+    if errs:
+        error = errs[0]
+    elif "Program finished normally" not in text:
+        # stopped (e.g. routing did not finish): the last estimate nextpnr printed
+        est = re.findall(r"Max frequency for clock '[^']*': ([\d.]+) MHz", text)
+        error = "nextpnr did not finish" + (f" (placement estimate {est[-1]} MHz)" if est else "")
+    else:
+        error = "see pnr.log"
+    return {"ok": False, "error": error, "resources": res,
             "fmax_mhz": None, "pnr_seconds": None, "critical": []}
 
 
