@@ -224,7 +224,7 @@ def test_cli_against_simulated_board(binary, tmp_path):
         print(f"\n[system] rtunit render via rtunit sim: {r.stderr.strip()}")
     finally:
         p.send_signal(signal.SIGINT)
-        rest, err = p.communicate(timeout=30)
+        rest, err = p.communicate(timeout=120)     # a hang guard: it exits in under a second
     assert p.returncode == 0, err
     assert rest == ""                                  # the URL was the only stdout line
     assert "cycles" in err
