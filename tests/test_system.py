@@ -13,6 +13,7 @@ cycles per ray (device STATS) and simulated cycles per second (harness stats).
 
 from __future__ import annotations
 
+import functools
 import os
 import signal
 import subprocess
@@ -205,8 +206,14 @@ def test_scene_too_big_is_rejected(dev, sim):
 def test_cli_against_simulated_board(binary, tmp_path):
     env = dict(os.environ, RTUNIT_PROGRESS="0")
     # `rtunit sim`: URL first on stdout, then serves until SIGINT
+    # SIGINT back to its default in the child: a process started with it ignored (any
+    # background job of a non-interactive shell, as CI scripts start make) keeps it ignored
+    # through exec, and Python then installs no KeyboardInterrupt handler - Ctrl-C is what
+    # this test means to send, and a terminal's Ctrl-C reaches a foreground job
     p = subprocess.Popen(RTUNIT + ["sim", "--board", BOARD.name], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path)
+                         stderr=subprocess.PIPE, text=True, env=env, cwd=tmp_path,
+                         preexec_fn=functools.partial(signal.signal, signal.SIGINT,
+                                                      signal.SIG_DFL))
     try:
         url = p.stdout.readline().strip()
         assert url.startswith("socket://127.0.0.1:"), url
@@ -229,9 +236,7 @@ def test_cli_against_simulated_board(binary, tmp_path):
         except subprocess.TimeoutExpired:
             p.kill()
             p.communicate()
-            # a known open bug: in the full parallel suite (only there, twice) `rtunit sim`
-            # did not exit after SIGINT; reported as an expected failure until it is found
-            pytest.xfail("rtunit sim did not exit within 60 s of SIGINT (full-suite only)")
+            pytest.fail("rtunit sim did not exit within 60 s of SIGINT")
     assert p.returncode == 0, err
     assert rest == ""                                  # the URL was the only stdout line
     assert "cycles" in err
