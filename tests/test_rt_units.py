@@ -196,6 +196,22 @@ def test_rt_tri_matches_golden(tmp_path, fmt_name, stages, rf_style):
                rf_style=rf_style)
 
 
+@pytest.mark.parametrize("fmt_name,stages,rf_style", [("fp16", 2, 1), ("fp32", 3, 0)])
+def test_rt_tri_fpu_stalls_match_golden(tmp_path, fmt_name, stages, rf_style):
+    """rt_tri bit for bit while its adder, multiplier and divider handshakes (requests and
+    results) are blocked at random: the scoreboard's out-of-order write-back by tag (an
+    adder result held back while multiplier results pass it), operations waiting on a
+    result that is late, the issue stage held with its operands read."""
+    f = FloatFormat(*FORMATS[fmt_name])
+    vectors, want, hit_rate = tri_vectors(f, np.random.default_rng(60 + stages))
+    assert 0.1 < hit_rate < 0.9
+    got, _ = run_unit(tmp_path, "rt_tri", vectors, fmt_name, stages, rf_style,
+                      seed=7 + stages, idle=20, bp=30, fstall=35)
+    bad = [i for i, (g, w) in enumerate(zip(got, want)) if g != w]
+    assert not bad, (f"{len(bad)} of {len(got)} differ; first {bad[0]}: "
+                     f"rtl {got[bad[0]]:x} golden {want[bad[0]]:x}")
+
+
 # --------------------------------------------------------------- conservative box test
 def grazing_box_vectors(f: FloatFormat, rng: np.random.Generator, n: int = 600):
     """Rays that exactly graze both child boxes at one point, in exact arithmetic.

@@ -7,7 +7,8 @@
 // presented and started first, and the real ray is started 0..63 cycles later (so rt_tri_wt's
 // shear setup restarts while its division is in flight); then ray_start is pulsed (only
 // rt_tri_wt has that input), +settle cycles pass, and the 12 words stream in with random gaps
-// (+idle percent); the result is taken with random delay (+bp percent). One line per vector
+// (+idle percent); the result is taken with random delay (+bp percent), and with +fstall
+// percent the handshakes with the rt_fpu are blocked at random. One line per vector
 // to +out: rt_box {hit1, hit0, tn1, tn0}; intersectors {hit, v, u, t} (floats as 32-bit
 // words). At the end a line on stdout: "cycles hit <cycles> <n> miss <cycles> <n>": cycles
 // from the first word accepted to the result valid, summed over hits (rt_box: either child)
@@ -26,7 +27,7 @@ module tb_rt_unit;
     always #5 clk = ~clk;
 
     reg [639:0] vec [0:(1<<17)-1];
-    integer n, seed, idle_pct, bp_pct, restart_pct, settle, fout, i, k, got, wait_n;
+    integer n, seed, idle_pct, bp_pct, restart_pct, settle, fstall_pct, fout, i, k, got, wait_n;
     longint cyc = 0, t_first = 0, hit_cyc = 0, miss_cyc = 0, n_hit = 0, n_miss = 0;
     reg [8*256-1:0] in_file, out_file;
 
@@ -48,20 +49,34 @@ module tb_rt_unit;
     wire [W-1:0] f_div_a, f_div_b, f_div_y;
     wire         f_div_tag;
     wire [1:0]   f_div_rtag;
+    // +fstall percent: each cycle, each of the six request / result handshakes between the
+    // unit and its rt_fpu is blocked at random (both sides see it: valid and ready gated)
+    reg  [5:0]   stl_q = 6'd0;
+    wire         f_add_ready_u, f_add_rvalid_u, f_mul_ready_u, f_mul_rvalid_u;
+    wire         f_div_ready_u, f_div_rvalid_u;
+    assign f_add_ready  = f_add_ready_u  && !stl_q[0];
+    assign f_add_rvalid = f_add_rvalid_u && !stl_q[1];
+    assign f_mul_ready  = f_mul_ready_u  && !stl_q[2];
+    assign f_mul_rvalid = f_mul_rvalid_u && !stl_q[3];
+    assign f_div_ready  = f_div_ready_u  && !stl_q[4];
+    assign f_div_rvalid = f_div_rvalid_u && !stl_q[5];
+    always @(posedge clk) begin
+        for (int s = 0; s < 6; s++) stl_q[s] <= (($urandom % 100) < fstall_pct);
+    end
     rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
              .TAG_W(5), .DTAG_W(2)) u_fpu (
         .clk(clk), .rst(rst),
-        .add_valid_i(f_add_valid), .add_ready_o(f_add_ready), .add_a_i(f_add_a),
+        .add_valid_i(f_add_valid && !stl_q[0]), .add_ready_o(f_add_ready_u), .add_a_i(f_add_a),
         .add_b_i(f_add_b), .add_sub_i(f_add_sub), .add_tag_i(f_add_tag),
-        .add_res_valid_o(f_add_rvalid), .add_res_ready_i(f_add_rready),
+        .add_res_valid_o(f_add_rvalid_u), .add_res_ready_i(f_add_rready && !stl_q[1]),
         .add_res_o(f_add_y), .add_res_tag_o(f_add_rtag),
-        .mul_valid_i(f_mul_valid), .mul_ready_o(f_mul_ready), .mul_a_i(f_mul_a),
+        .mul_valid_i(f_mul_valid && !stl_q[2]), .mul_ready_o(f_mul_ready_u), .mul_a_i(f_mul_a),
         .mul_b_i(f_mul_b), .mul_tag_i(f_mul_tag),
-        .mul_res_valid_o(f_mul_rvalid), .mul_res_ready_i(f_mul_rready),
+        .mul_res_valid_o(f_mul_rvalid_u), .mul_res_ready_i(f_mul_rready && !stl_q[3]),
         .mul_res_o(f_mul_y), .mul_res_tag_o(f_mul_rtag),
-        .div_valid_i(f_div_valid), .div_ready_o(f_div_ready), .div_a_i(f_div_a),
+        .div_valid_i(f_div_valid && !stl_q[4]), .div_ready_o(f_div_ready_u), .div_a_i(f_div_a),
         .div_b_i(f_div_b), .div_tag_i({1'b0, f_div_tag}),
-        .div_res_valid_o(f_div_rvalid), .div_res_ready_i(f_div_rready),
+        .div_res_valid_o(f_div_rvalid_u), .div_res_ready_i(f_div_rready && !stl_q[5]),
         .div_res_o(f_div_y), .div_res_tag_o(f_div_rtag)
     );
 
@@ -164,6 +179,7 @@ module tb_rt_unit;
         if (!$value$plusargs("bp=%d", bp_pct)) bp_pct = 0;
         if (!$value$plusargs("restart=%d", restart_pct)) restart_pct = 0;
         if (!$value$plusargs("settle=%d", settle)) settle = 0;
+        if (!$value$plusargs("fstall=%d", fstall_pct)) fstall_pct = 0;
         void'($urandom(seed));
         $readmemh(in_file, vec, 0, n - 1);
         fout = $fopen(out_file, "w");
