@@ -43,7 +43,8 @@ N_RANDOM = {"add": 40_000, "mul": 30_000, "div": 20_000, "cmp": 30_000}
 
 
 # ------------------------------------------------------------------------- running
-def run_unit(tmp_path: Path, cfg, unit: str, a, b, sub=None, seed=1, idle=0, bp=0):
+def run_unit(tmp_path: Path, cfg, unit: str, a, b, sub=None, seed=1, idle=0, bp=0,
+             div_bits=1):
     """Stream operations through one unit of tb_fp; return (results, cycles).
 
     Parameters
@@ -56,6 +57,8 @@ def run_unit(tmp_path: Path, cfg, unit: str, a, b, sub=None, seed=1, idle=0, bp=
         Operand bit patterns.
     sub : int array, shape (n,), optional
         Subtract flags (fp_add only).
+    div_bits : int
+        fp_div's BITS (quotient bits per cycle).
 
     Returns
     -------
@@ -66,7 +69,8 @@ def run_unit(tmp_path: Path, cfg, unit: str, a, b, sub=None, seed=1, idle=0, bp=
     """
     e, m, sa, sm = cfg
     binary = vsim.build("tb_fp", "tb_fp", SOURCES,
-                        params={"EXP_W": e, "MAN_W": m, "ADD_STAGES": sa, "MUL_STAGES": sm})
+                        params={"EXP_W": e, "MAN_W": m, "ADD_STAGES": sa, "MUL_STAGES": sm,
+                                "DIV_BITS": div_bits})
     n = len(a)
     assert n <= 1 << 18
     sub = np.zeros(n, dtype=np.int64) if sub is None else np.asarray(sub, dtype=np.int64)
@@ -293,4 +297,23 @@ def test_fp_throughput_and_latency(tmp_path, cfg):
     ea, eb = (a >> m) & ((1 << e) - 1), (b >> m) & ((1 << e) - 1)
     special = (ea == 0) | (eb == 0) | (ea == (1 << e) - 1) | (eb == (1 << e) - 1)
     want_cycles = int(special.sum()) + (m + 4) * int((~special).sum())
+    assert cycles == want_cycles, (cycles, want_cycles)
+
+
+@pytest.mark.parametrize("cfg", [CONFIGS[0], CONFIGS[3], CONFIGS[4], CONFIGS[5]],
+                         ids=[IDS[0], IDS[3], IDS[4], IDS[5]])
+def test_fp_div_two_bits_per_cycle(tmp_path, cfg):
+    """fp_div with BITS = 2 (rt_fpu's divider): bit-exact, with random gaps and backpressure,
+    in ceil((MAN_W + 2) / 2) + 2 cycles per finite non-zero division. MAN_W + 2 is odd in
+    fp32 / e6m13 / e4m3 (the extra bit joins the sticky bit) and even in fp16."""
+    e, m, _, _ = cfg
+    fmt = FloatFormat(e, m)
+    a, b, _ = random_vectors(fmt, "div", 4000, seed=e + 3 * m)
+    got, _ = run_unit(tmp_path, cfg, "div", a, b, seed=5, idle=20, bp=20, div_bits=2)
+    assert_match(fmt, "div", a, b, None, got, golden(fmt, "div", a, b))
+    got, cycles = run_unit(tmp_path, cfg, "div", a, b, seed=6, div_bits=2)
+    assert_match(fmt, "div", a, b, None, got, golden(fmt, "div", a, b))
+    ea, eb = (a >> m) & ((1 << e) - 1), (b >> m) & ((1 << e) - 1)
+    special = (ea == 0) | (eb == 0) | (ea == (1 << e) - 1) | (eb == (1 << e) - 1)
+    want_cycles = int(special.sum()) + ((m + 3) // 2 + 2) * int((~special).sum())
     assert cycles == want_cycles, (cycles, want_cycles)

@@ -11,14 +11,16 @@
 // Drive: every group is a valid/ready request stream (operands and a tag) and a valid/ready
 // result stream returning the tag unchanged, results in request order per unit. fp_add and
 // fp_mul are pipelined (ADD_STAGES / MUL_STAGES cycles, one operation per cycle); fp_div is
-// iterative (one operation at a time, MAN_W + 4 cycles). See fp_add.v, fp_mul.v, fp_div.v.
+// iterative (one operation at a time, DIV_BITS quotient bits per cycle: ceil((MAN_W + 2) /
+// DIV_BITS) + 2 cycles). See fp_add.v, fp_mul.v, fp_div.v.
 module rt_fpu #(
     parameter integer EXP_W      = 8,   // float exponent bits
     parameter integer MAN_W      = 23,  // float fraction bits
     parameter integer ADD_STAGES = 2,   // fp_add latency (>= 1)
     parameter integer MUL_STAGES = 2,   // fp_mul latency (>= 1)
     parameter integer TAG_W      = 5,   // tag bits of add and mul operations
-    parameter integer DTAG_W     = 2    // tag bits of div operations
+    parameter integer DTAG_W     = 2,   // tag bits of div operations
+    parameter integer DIV_BITS   = 2    // fp_div quotient bits per cycle (1, 2)
 ) (
     input  wire                   clk,
     input  wire                   rst,            // synchronous, active high: drops all work
@@ -74,7 +76,7 @@ module rt_fpu #(
         .out_valid_o(mul_res_valid_o), .out_ready_i(mul_res_ready_i),
         .y_o(mul_res_o), .tag_o(mul_res_tag_o)
     );
-    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(DTAG_W)) u_div (
+    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(DTAG_W), .BITS(DIV_BITS)) u_div (
         .clk(clk), .rst(rst),
         .in_valid_i(div_valid_i), .in_ready_o(div_ready_o),
         .a_i(div_a_i), .b_i(div_b_i), .tag_i(div_tag_i),

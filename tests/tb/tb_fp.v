@@ -18,6 +18,7 @@ module tb_fp;
     parameter integer MAN_W = 23;
     parameter integer ADD_STAGES = 2;
     parameter integer MUL_STAGES = 2;
+    parameter integer DIV_BITS = 1;     // fp_div quotient bits per cycle
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam integer TW = 16;
 
@@ -50,7 +51,7 @@ module tb_fp;
         .clk(clk), .rst(rst), .in_valid_i(src_valid && unit == 1), .in_ready_o(u_in_ready[1]),
         .a_i(op_a), .b_i(op_b), .tag_i(src_tag),
         .out_valid_o(u_out_valid[1]), .out_ready_i(snk_ready), .y_o(y_mul), .tag_o(t_mul));
-    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TW)) u_div (
+    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TW), .BITS(DIV_BITS)) u_div (
         .clk(clk), .rst(rst), .in_valid_i(src_valid && unit == 2), .in_ready_o(u_in_ready[2]),
         .a_i(op_a), .b_i(op_b), .tag_i(src_tag),
         .out_valid_o(u_out_valid[2]), .out_ready_i(snk_ready), .y_o(y_div), .tag_o(t_div));
