@@ -248,10 +248,12 @@ BOARDS: dict[str, Board] = {
     # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp16, the widest format
     # that fits (fp20 needs 5,303 of 5,280 logic cells since the rescanning frame parser, ABORT,
     # the invalid-ray check and the step budget; docs/boards.md), short queues, no ray queue
-    "icebreaker": Board("icebreaker", clock_hz=12_000_000, baud=3_000_000,
+    # iCEBreaker: the 12 MHz oscillator through the PLL to 15 MHz = 5 clocks per bit at 3 Mbaud
+    # (Fmax ~17.7 MHz; 18 MHz, the next multiple of 3 MHz, does not close)
+    "icebreaker": Board("icebreaker", clock_hz=15_000_000, baud=3_000_000,
                         node_cap=16384 // NODE_WORDS, tri_cap=16384 // TRI_WORDS,
                         precision="fp16", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,
-                        memcrc=0, doc="iCEBreaker (iCE40UP5K): 12 MHz, scene in SPRAM"),
+                        memcrc=0, doc="iCEBreaker (iCE40UP5K): 15 MHz (PLL), scene in SPRAM"),
     # ECP5 on the ULX3S: 25 MHz oscillator -> PLL 30 MHz = 10 clocks per bit at 3 Mbaud
     # (fp32 closes ~35 MHz: the 2-stage fp_add of rt_box limits; see docs/boards.md). A
     # ULX3S name with an SDRAM build (_SDRAM_DIES) keeps the scene in the 32 MB SDRAM behind

@@ -73,6 +73,7 @@ _ECP5_PLLS = {
 _ICE40_PLLS = {
     # Hz: icebreaker_top parameters (from icepll -i 12 -o MHz); 12 MHz runs without the PLL
     12_000_000: dict(PLL=0),
+    15_000_000: dict(PLL=1, PLL_DIVR=0, PLL_DIVF=79, PLL_DIVQ=6, PLL_FILTER=1),
     18_000_000: dict(PLL=1, PLL_DIVR=0, PLL_DIVF=47, PLL_DIVQ=5, PLL_FILTER=1),
     24_000_000: dict(PLL=1, PLL_DIVR=0, PLL_DIVF=63, PLL_DIVQ=5, PLL_FILTER=1),
 }
