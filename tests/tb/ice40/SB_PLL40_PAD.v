@@ -58,24 +58,19 @@ module SB_PLL40_PAD (
         end
     endgenerate
 
+    // cycles left until LOCK
     localparam integer CW = $clog2(LOCK_CYCLES + 1);
-    localparam [CW-1:0] LOCK_LAST = LOCK_CYCLES - 1;
-    reg [CW-1:0] lock_cnt_q = {CW{1'b0}};
-    reg          lock_q = 1'b0;
+    localparam [CW-1:0] LOCK_N = LOCK_CYCLES[CW-1:0];
+    reg [CW-1:0] left_q = LOCK_N;
 
     always @(posedge PACKAGEPIN) begin
-        if (!RESETB || BYPASS) begin
-            lock_cnt_q <= {CW{1'b0}};
-            lock_q     <= 1'b0;
-        end else if (!lock_q) begin
-            lock_cnt_q <= lock_cnt_q + 1'b1;
-            lock_q     <= (lock_cnt_q == LOCK_LAST);
-        end
+        if (!RESETB || BYPASS) left_q <= LOCK_N;
+        else if (left_q != {CW{1'b0}}) left_q <= left_q - 1'b1;
     end
 
     assign PLLOUTCORE   = PACKAGEPIN;
     assign PLLOUTGLOBAL = PACKAGEPIN;
-    assign LOCK         = lock_q;
+    assign LOCK         = (left_q == {CW{1'b0}});
     assign SDO          = 1'b0;
 endmodule
 `default_nettype wire
