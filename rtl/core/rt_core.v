@@ -56,7 +56,11 @@ module rt_core #(
     parameter integer INTERSECTOR = 0,    // ISECT_MT (0): rt_tri, ISECT_WATERTIGHT (1): rt_tri_wt
     parameter integer TRI_RF      = 0,    // rt_tri's register file: 0 flip-flops, 1 block RAM
     parameter integer QBOX        = 0,    // 1: quantized node records (precision q16, fp32 only)
-    parameter integer STEP_BUDGET = 65535 // node records one ray may visit (1..65535)
+    parameter integer STEP_BUDGET = 65535, // node records one ray may visit (1..65535)
+    // fp_div quotient bits per cycle: 2 for the narrow formats (fp16/fp20, the iCEBreaker's:
+    // the second subtractor costs ~30 logic cells there), 1 for fp32 (~170 LUT4, more than
+    // the ULX3S-12F has left)
+    parameter integer DIV_BITS    = (MAN_W <= 13) ? 2 : 1
 ) (
     input  wire                 clk,
     input  wire                 rst,
@@ -204,7 +208,7 @@ module rt_core #(
     wire core_div_done = div_out_valid && div_rtag[1];     // a 1/d quotient is back
 
     rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-             .TAG_W(5), .DTAG_W(2)) u_fpu (
+             .TAG_W(5), .DTAG_W(2), .DIV_BITS(DIV_BITS)) u_fpu (
         .clk(clk), .rst(rst),
         .add_valid_i(box_owns ? bx_add_valid : tr_add_valid), .add_ready_o(u_add_ready),
         .add_a_i(box_owns ? bx_add_a : tr_add_a), .add_b_i(box_owns ? bx_add_b : tr_add_b),

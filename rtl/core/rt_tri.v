@@ -126,10 +126,10 @@ module rt_tri #(
     reg [4:0]  u_dst, u_a, u_b;
 
     // Ordered so that independent work fills the units' latency (issue is in order, one
-    // operation per cycle at best): det (it feeds the long division) interleaved with the
-    // cross product, the division as soon as det is back, the three dot products interleaved,
-    // the scaling by 1/det last. No register is written again before the program has read
-    // it (the destination check in rd_fire only guards edits). Every add into R_DET latches
+    // operation per cycle at best): det's products as soon as n is loaded, the cross product,
+    // the two edge dot products, 1/det as soon as det is back, tn = c.n (only t needs it) and
+    // the scaling by 1/det last. No register is written again before the program has read it
+    // (the destination check in rd_fire only guards edits). Every add into R_DET latches
     // det_ok; the last one is det. The one add into R_VN (ADDN) is negated on its way back.
     always @* begin
         u_op = OP_END; u_dst = 5'd0; u_a = 5'd0; u_b = 5'd0;
@@ -138,44 +138,44 @@ module rt_tri #(
             6'd0:  begin u_op = OP_SUB;  u_dst = R_CX;  u_a = R_CX;  u_b = S_OX;  end
             6'd1:  begin u_op = OP_SUB;  u_dst = R_CY;  u_a = R_CY;  u_b = S_OY;  end
             6'd2:  begin u_op = OP_SUB;  u_dst = R_CZ;  u_a = R_CZ;  u_b = S_OZ;  end
-            // det = (dx*nx + dy*ny) + dz*nz, then 1/det, interleaved with
+            // det = (dx*nx + dy*ny) + dz*nz interleaved with
             // rx = cy*dz - cz*dy, ry = cz*dx - cx*dz, rz = cx*dy - cy*dx
             6'd3:  begin u_op = OP_MUL;  u_dst = R_DET; u_a = S_DX;  u_b = R_NX;  end
-            6'd4:  begin u_op = OP_MUL;  u_dst = R_T4;  u_a = S_DY;  u_b = R_NY;  end
-            6'd5:  begin u_op = OP_MUL;  u_dst = R_T3;  u_a = S_DZ;  u_b = R_NZ;  end
-            6'd6:  begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_CY;  u_b = S_DZ;  end
-            6'd7:  begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CZ;  u_b = S_DY;  end
-            6'd8:  begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_T4;  end
-            6'd9:  begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_CZ;  u_b = S_DX;  end
-            6'd10: begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_CX;  u_b = S_DZ;  end
-            6'd11: begin u_op = OP_SUB;  u_dst = R_RX;  u_a = R_T1;  u_b = R_T2;  end
-            6'd12: begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_T3;  end
-            6'd13: begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_CX;  u_b = S_DY;  end
-            6'd14: begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CY;  u_b = S_DX;  end
-            6'd15: begin u_op = OP_SUB;  u_dst = R_RY;  u_a = R_UN;  u_b = R_S;   end
-            6'd16: begin u_op = OP_DIV;  u_dst = R_DET; u_a = S_ONE; u_b = R_DET; end
-            // tn = c.n, un = e2.r, vn = -(e1.r) (its partial sums in R_S)
-            6'd17: begin u_op = OP_MUL;  u_dst = R_TN;  u_a = R_CX;  u_b = R_NX;  end
-            6'd18: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_CY;  u_b = R_NY;  end
-            6'd19: begin u_op = OP_SUB;  u_dst = R_RZ;  u_a = R_T1;  u_b = R_T2;  end
-            6'd20: begin u_op = OP_MUL;  u_dst = R_T3;  u_a = R_CZ;  u_b = R_NZ;  end
-            6'd21: begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_E2X; u_b = R_RX;  end
-            6'd22: begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_E1X; u_b = R_RX;  end
-            6'd23: begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_E2Y; u_b = R_RY;  end
-            6'd24: begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_E1Y; u_b = R_RY;  end
-            6'd25: begin u_op = OP_ADD;  u_dst = R_TN;  u_a = R_TN;  u_b = R_T4;  end
-            6'd26: begin u_op = OP_ADD;  u_dst = R_UN;  u_a = R_UN;  u_b = R_T1;  end
-            6'd27: begin u_op = OP_ADD;  u_dst = R_S;   u_a = R_S;   u_b = R_T2;  end
-            6'd28: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_E2Z; u_b = R_RZ;  end
-            6'd29: begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_E1Z; u_b = R_RZ;  end
-            6'd30: begin u_op = OP_ADD;  u_dst = R_TN;  u_a = R_TN;  u_b = R_T3;  end
-            6'd31: begin u_op = OP_ADD;  u_dst = R_UN;  u_a = R_UN;  u_b = R_T4;  end
-            6'd32: begin u_op = OP_ADDN; u_dst = R_VN;  u_a = R_S;   u_b = R_T1;  end
-            // t, u, v, u + v
-            6'd33: begin u_op = OP_MUL;  u_dst = R_TN;  u_a = R_TN;  u_b = S_INV; end
-            6'd34: begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_UN;  u_b = S_INV; end
-            6'd35: begin u_op = OP_MUL;  u_dst = R_VN;  u_a = R_VN;  u_b = S_INV; end
-            6'd36: begin u_op = OP_ADD;  u_dst = R_S;   u_a = R_UN;  u_b = R_VN;  end
+            6'd4:  begin u_op = OP_MUL;  u_dst = R_VN;  u_a = S_DY;  u_b = R_NY;  end
+            6'd5:  begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_CY;  u_b = S_DZ;  end
+            6'd6:  begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CZ;  u_b = S_DY;  end
+            6'd7:  begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_CZ;  u_b = S_DX;  end
+            6'd8:  begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_CX;  u_b = S_DZ;  end
+            6'd9:  begin u_op = OP_MUL;  u_dst = R_T3;  u_a = R_CX;  u_b = S_DY;  end
+            6'd10: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_CY;  u_b = S_DX;  end
+            6'd11: begin u_op = OP_MUL;  u_dst = R_TN;  u_a = S_DZ;  u_b = R_NZ;  end
+            6'd12: begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_VN;  end
+            6'd13: begin u_op = OP_SUB;  u_dst = R_RX;  u_a = R_T1;  u_b = R_T2;  end
+            6'd14: begin u_op = OP_SUB;  u_dst = R_RY;  u_a = R_UN;  u_b = R_S;   end
+            6'd15: begin u_op = OP_SUB;  u_dst = R_RZ;  u_a = R_T3;  u_b = R_T4;  end
+            6'd16: begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_TN;  end
+            // un = e2.r, vn = -(e1.r) (partial sums in R_UN, R_S), 1/det, tn = c.n
+            6'd17: begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_E2X; u_b = R_RX;  end
+            6'd18: begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_E1X; u_b = R_RX;  end
+            6'd19: begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_E2Y; u_b = R_RY;  end
+            6'd20: begin u_op = OP_MUL;  u_dst = R_T3;  u_a = R_E1Y; u_b = R_RY;  end
+            6'd21: begin u_op = OP_DIV;  u_dst = R_DET; u_a = S_ONE; u_b = R_DET; end
+            6'd22: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_E2Z; u_b = R_RZ;  end
+            6'd23: begin u_op = OP_MUL;  u_dst = R_VN;  u_a = R_E1Z; u_b = R_RZ;  end
+            6'd24: begin u_op = OP_ADD;  u_dst = R_UN;  u_a = R_UN;  u_b = R_T2;  end
+            6'd25: begin u_op = OP_ADD;  u_dst = R_S;   u_a = R_S;   u_b = R_T3;  end
+            6'd26: begin u_op = OP_MUL;  u_dst = R_TN;  u_a = R_CX;  u_b = R_NX;  end
+            6'd27: begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_CY;  u_b = R_NY;  end
+            6'd28: begin u_op = OP_ADD;  u_dst = R_UN;  u_a = R_UN;  u_b = R_T4;  end
+            6'd29: begin u_op = OP_ADDN; u_dst = R_VN;  u_a = R_S;   u_b = R_VN;  end
+            6'd30: begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CZ;  u_b = R_NZ;  end
+            6'd31: begin u_op = OP_ADD;  u_dst = R_TN;  u_a = R_TN;  u_b = R_T1;  end
+            // u, v, t, u + v
+            6'd32: begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_UN;  u_b = S_INV; end
+            6'd33: begin u_op = OP_MUL;  u_dst = R_VN;  u_a = R_VN;  u_b = S_INV; end
+            6'd34: begin u_op = OP_ADD;  u_dst = R_TN;  u_a = R_TN;  u_b = R_T2;  end
+            6'd35: begin u_op = OP_ADD;  u_dst = R_S;   u_a = R_UN;  u_b = R_VN;  end
+            6'd36: begin u_op = OP_MUL;  u_dst = R_TN;  u_a = R_TN;  u_b = S_INV; end
             default: begin u_op = OP_END; end
         endcase
     end

@@ -20,7 +20,7 @@ module rt_fpu #(
     parameter integer MUL_STAGES = 2,   // fp_mul latency (>= 1)
     parameter integer TAG_W      = 5,   // tag bits of add and mul operations
     parameter integer DTAG_W     = 2,   // tag bits of div operations
-    parameter integer DIV_BITS   = 2    // fp_div quotient bits per cycle (1, 2)
+    parameter integer DIV_BITS   = 1    // fp_div quotient bits per cycle (1, 2)
 ) (
     input  wire                   clk,
     input  wire                   rst,            // synchronous, active high: drops all work
