@@ -125,7 +125,6 @@ module rt_core #(
                      S_SETUP     = 4'd1,   // 1/d_x, 1/d_y, 1/d_z
                      S_FETCH     = 4'd2,   // node record -> rt_box + metas
                      S_BOXWAIT   = 4'd3,
-                     S_DECIDE    = 4'd4,
                      S_LEAF      = 4'd5,   // pick the next leaf to test (near, far)
                      S_TRI_FETCH = 4'd6,   // triangle record -> rt_tri + prim
                      S_TRI_WAIT  = 4'd7,
@@ -411,7 +410,7 @@ module rt_core #(
     wire tn1_lt_tn0, tbest_lt_entry, pop_unord;
     wire [W-1:0] pop_cmp_b = (state_q == S_CHECK) ? tmin_q : stack_rd_q[W-1:0];
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_order (
-        .a_i(box_tn_q[1]), .b_i(box_tn_q[0]), .lt_o(tn1_lt_tn0), .eq_o(), .unord_o()
+        .a_i(box_tn1), .b_i(box_tn0), .lt_o(tn1_lt_tn0), .eq_o(), .unord_o()
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_pop (
         .a_i(tbest_q), .b_i(pop_cmp_b), .lt_o(tbest_lt_entry), .eq_o(), .unord_o(pop_unord)
@@ -533,13 +532,11 @@ module rt_core #(
                         box_hit_q[1] <= box_hit1 && (!is_leaf(meta_q[1]) || leaf_count(meta_q[1]) != 7'd0);
                         box_tn_q[0]  <= box_tn0;
                         box_tn_q[1]  <= box_tn1;
-                        state_q      <= S_DECIDE;
+                        // the nearer child, from rt_box's result registers
+                        first1_q     <= tn1_lt_tn0;
+                        leaf_k_q     <= 1'b0;
+                        state_q      <= S_LEAF;
                     end
-                end
-                S_DECIDE: begin
-                    first1_q <= tn1_lt_tn0;
-                    leaf_k_q <= 1'b0;
-                    state_q  <= S_LEAF;
                 end
                 S_LEAF: begin
                     if (h_leaf && is_leaf(m_leaf)) begin
