@@ -48,16 +48,16 @@ UNITS = {"rt_box": 0, "rt_tri": 1, "rt_tri_wt": 2}
 
 
 def run_unit(tmp_path: Path, unit: str, vectors: list[int], fmt_name: str, stages: int,
-             rf_style: int = 0, **plusargs) -> tuple[list[int], dict]:
+             rf_style: int = 0, div_bits: int = 1, **plusargs) -> tuple[list[int], dict]:
     """Stream ``vectors`` through ``unit`` in tests/tb/tb_rt_unit.v (plusargs: seed, idle, bp,
-    restart, settle).
+    restart, settle, fstall; ``div_bits``: the rt_fpu divider's quotient bits per cycle).
 
     Returns the result lines and the latency summary (``hit``/``miss``: cycles per test from
     the first word accepted to the result, ``n_hit``/``n_miss``).
     """
     e, m = FORMATS[fmt_name]
     prm = {"UNIT": UNITS[unit], "EXP_W": e, "MAN_W": m, "ADD_STAGES": stages, "MUL_STAGES": stages,
-           "RF_STYLE": rf_style}
+           "RF_STYLE": rf_style, "DIV_BITS": div_bits}
     binary = vsim.build(unit, "tb_rt_unit", UNIT_SOURCES, params=prm)
     vsim.write_hex(tmp_path / "in.hex", vectors, 640)
     out = vsim.run(binary, {"in": tmp_path / "in.hex", "out": tmp_path / "out.hex",
@@ -196,16 +196,17 @@ def test_rt_tri_matches_golden(tmp_path, fmt_name, stages, rf_style):
                rf_style=rf_style)
 
 
-@pytest.mark.parametrize("fmt_name,stages,rf_style", [("fp16", 2, 1), ("fp32", 3, 0)])
-def test_rt_tri_fpu_stalls_match_golden(tmp_path, fmt_name, stages, rf_style):
+@pytest.mark.parametrize("fmt_name,stages,rf_style,div_bits", [("fp16", 2, 1, 2), ("fp32", 3, 0, 1)])
+def test_rt_tri_fpu_stalls_match_golden(tmp_path, fmt_name, stages, rf_style, div_bits):
     """rt_tri bit for bit while its adder, multiplier and divider handshakes (requests and
     results) are blocked at random: the scoreboard's out-of-order write-back by tag (an
     adder result held back while multiplier results pass it), operations waiting on a
-    result that is late, the issue stage held with its operands read."""
+    result that is late, the issue stage held with its operands read. fp16 as on the
+    iCEBreaker (block-RAM register file, 2-bit divider)."""
     f = FloatFormat(*FORMATS[fmt_name])
     vectors, want, hit_rate = tri_vectors(f, np.random.default_rng(60 + stages))
     assert 0.1 < hit_rate < 0.9
-    got, _ = run_unit(tmp_path, "rt_tri", vectors, fmt_name, stages, rf_style,
+    got, _ = run_unit(tmp_path, "rt_tri", vectors, fmt_name, stages, rf_style, div_bits,
                       seed=7 + stages, idle=20, bp=30, fstall=35)
     bad = [i for i, (g, w) in enumerate(zip(got, want)) if g != w]
     assert not bad, (f"{len(bad)} of {len(got)} differ; first {bad[0]}: "

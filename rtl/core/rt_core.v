@@ -195,16 +195,19 @@ module rt_core #(
     wire [W-1:0] div_y;
     wire [1:0]   div_rtag;
     wire         box_owns  = (state_q == S_FETCH) || (state_q == S_BOXWAIT);
-    wire         div_issue = (state_q == S_SETUP) && !div_busy_q && (axis_q != 2'd3);
+    wire core_div_done = div_out_valid && div_rtag[1];     // a 1/d quotient is back
+    // the next 1/d starts in the cycle the previous quotient is taken (fp_div is ready then)
+    wire [1:0]   div_axis  = core_div_done ? axis_q + 2'd1 : axis_q;
+    wire         div_issue = (state_q == S_SETUP) && (!div_busy_q || core_div_done)
+                             && (div_axis != 2'd3);
     reg  [W-1:0] d_sel;
     always @* begin
-        case (axis_q)
+        case (div_axis)
             2'd0:    d_sel = d_q[0];
             2'd1:    d_sel = d_q[1];
             default: d_sel = d_q[2];
         endcase
     end
-    wire core_div_done = div_out_valid && div_rtag[1];     // a 1/d quotient is back
 
     rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
              .TAG_W(5), .DTAG_W(2), .DIV_BITS(DIV_BITS)) u_fpu (
@@ -497,16 +500,16 @@ module rt_core #(
                     state_q   <= ray_bad ? S_DONE : S_SETUP;
                 end
                 S_SETUP: begin
-                    if (div_issue && div_in_ready) div_busy_q <= 1'b1;
                     if (node_req_fire) req_cnt_q <= req_cnt_q + 4'd1;        // header (QBOX)
                     if (node_resp_valid_i) resp_cnt_q <= resp_cnt_q + 4'd1;
                     if (core_div_done) begin
                         if (axis_q == 2'd0) inv_q[0] <= div_y;
                         if (axis_q == 2'd1) inv_q[1] <= div_y;
                         if (axis_q == 2'd2) inv_q[2] <= div_y;
-                        div_busy_q    <= 1'b0;
                         axis_q        <= axis_q + 2'd1;
                     end
+                    if (core_div_done || (div_issue && div_in_ready))
+                        div_busy_q <= div_issue && div_in_ready;
                     // 1/d done (axis 3, or the third quotient now) and the header read
                     if ((axis_q == 2'd3 || (axis_q == 2'd2 && core_div_done)) && hdr_done) begin
                         state_q    <= S_FETCH;

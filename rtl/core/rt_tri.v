@@ -138,37 +138,37 @@ module rt_tri #(
             6'd0:  begin u_op = OP_SUB;  u_dst = R_CX;  u_a = R_CX;  u_b = S_OX;  end
             6'd1:  begin u_op = OP_SUB;  u_dst = R_CY;  u_a = R_CY;  u_b = S_OY;  end
             6'd2:  begin u_op = OP_SUB;  u_dst = R_CZ;  u_a = R_CZ;  u_b = S_OZ;  end
-            // det = (dx*nx + dy*ny) + dz*nz interleaved with
-            // rx = cy*dz - cz*dy, ry = cz*dx - cx*dz, rz = cx*dy - cy*dx
-            6'd3:  begin u_op = OP_MUL;  u_dst = R_DET; u_a = S_DX;  u_b = R_NX;  end
-            6'd4:  begin u_op = OP_MUL;  u_dst = R_VN;  u_a = S_DY;  u_b = R_NY;  end
-            6'd5:  begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_CY;  u_b = S_DZ;  end
-            6'd6:  begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CZ;  u_b = S_DY;  end
-            6'd7:  begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_CZ;  u_b = S_DX;  end
-            6'd8:  begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_CX;  u_b = S_DZ;  end
-            6'd9:  begin u_op = OP_MUL;  u_dst = R_T3;  u_a = R_CX;  u_b = S_DY;  end
-            6'd10: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_CY;  u_b = S_DX;  end
-            6'd11: begin u_op = OP_MUL;  u_dst = R_TN;  u_a = S_DZ;  u_b = R_NZ;  end
-            6'd12: begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_VN;  end
-            6'd13: begin u_op = OP_SUB;  u_dst = R_RX;  u_a = R_T1;  u_b = R_T2;  end
-            6'd14: begin u_op = OP_SUB;  u_dst = R_RY;  u_a = R_UN;  u_b = R_S;   end
+            // the cross product r = c x d (rx = cy*dz - cz*dy, ry = cz*dx - cx*dz,
+            // rz = cx*dy - cy*dx) and det = (dx*nx + dy*ny) + dz*nz as soon as n is in
+            6'd3:  begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_CY;  u_b = S_DZ;  end
+            6'd4:  begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CZ;  u_b = S_DY;  end
+            6'd5:  begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_CZ;  u_b = S_DX;  end
+            6'd6:  begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_CX;  u_b = S_DZ;  end
+            6'd7:  begin u_op = OP_MUL;  u_dst = R_DET; u_a = S_DX;  u_b = R_NX;  end
+            6'd8:  begin u_op = OP_MUL;  u_dst = R_VN;  u_a = S_DY;  u_b = R_NY;  end
+            6'd9:  begin u_op = OP_MUL;  u_dst = R_TN;  u_a = S_DZ;  u_b = R_NZ;  end
+            6'd10: begin u_op = OP_MUL;  u_dst = R_T3;  u_a = R_CX;  u_b = S_DY;  end
+            6'd11: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_CY;  u_b = S_DX;  end
+            6'd12: begin u_op = OP_SUB;  u_dst = R_RX;  u_a = R_T1;  u_b = R_T2;  end
+            6'd13: begin u_op = OP_SUB;  u_dst = R_RY;  u_a = R_UN;  u_b = R_S;   end
+            6'd14: begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_VN;  end
             6'd15: begin u_op = OP_SUB;  u_dst = R_RZ;  u_a = R_T3;  u_b = R_T4;  end
-            6'd16: begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_TN;  end
             // un = e2.r, vn = -(e1.r) (partial sums in R_UN, R_S), 1/det, tn = c.n
-            6'd17: begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_E2X; u_b = R_RX;  end
-            6'd18: begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_E1X; u_b = R_RX;  end
+            6'd16: begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_E2X; u_b = R_RX;  end
+            6'd17: begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_E1X; u_b = R_RX;  end
+            6'd18: begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_TN;  end
             6'd19: begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_E2Y; u_b = R_RY;  end
             6'd20: begin u_op = OP_MUL;  u_dst = R_T3;  u_a = R_E1Y; u_b = R_RY;  end
-            6'd21: begin u_op = OP_DIV;  u_dst = R_DET; u_a = S_ONE; u_b = R_DET; end
-            6'd22: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_E2Z; u_b = R_RZ;  end
+            6'd21: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_E2Z; u_b = R_RZ;  end
+            6'd22: begin u_op = OP_DIV;  u_dst = R_DET; u_a = S_ONE; u_b = R_DET; end
             6'd23: begin u_op = OP_MUL;  u_dst = R_VN;  u_a = R_E1Z; u_b = R_RZ;  end
             6'd24: begin u_op = OP_ADD;  u_dst = R_UN;  u_a = R_UN;  u_b = R_T2;  end
             6'd25: begin u_op = OP_ADD;  u_dst = R_S;   u_a = R_S;   u_b = R_T3;  end
             6'd26: begin u_op = OP_MUL;  u_dst = R_TN;  u_a = R_CX;  u_b = R_NX;  end
             6'd27: begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_CY;  u_b = R_NY;  end
-            6'd28: begin u_op = OP_ADD;  u_dst = R_UN;  u_a = R_UN;  u_b = R_T4;  end
-            6'd29: begin u_op = OP_ADDN; u_dst = R_VN;  u_a = R_S;   u_b = R_VN;  end
-            6'd30: begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CZ;  u_b = R_NZ;  end
+            6'd28: begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CZ;  u_b = R_NZ;  end
+            6'd29: begin u_op = OP_ADD;  u_dst = R_UN;  u_a = R_UN;  u_b = R_T4;  end
+            6'd30: begin u_op = OP_ADDN; u_dst = R_VN;  u_a = R_S;   u_b = R_VN;  end
             6'd31: begin u_op = OP_ADD;  u_dst = R_TN;  u_a = R_TN;  u_b = R_T1;  end
             // u, v, t, u + v
             6'd32: begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_UN;  u_b = S_INV; end
@@ -197,6 +197,9 @@ module rt_tri #(
     reg         i_valid_q;
     reg  [2:0]  i_op_q;
     reg  [4:0]  i_dst_q, i_a_q, i_b_q;
+    // verilator lint_off UNUSEDSIGNAL
+    reg         i_ra_q, i_rb_q;      // the operands come from the record bank (RF_STYLE 1)
+    // verilator lint_on UNUSEDSIGNAL
 
     function is_src;                 // a read-only source, not a register
         input [4:0] idx;
@@ -222,16 +225,30 @@ module rt_tri #(
         end
     endfunction
 
-    // an operand is known: no result outstanding, a record word loaded, 1/det arrived
-    function known;
+    // Two banks: the record words as loaded (0..11) and the registers the program writes
+    // (c over p0's numbers 0..2, 12..20, 29..31). An operand 3..11 is a record word, 0..2 is
+    // p0 in the first three operations (c = p0 - o, operand a) and c after them.
+    function in_rec;
         input [4:0] idx;
+        input       p0;
         begin
-            if (idx == S_INV)     known = inv_valid_q;
-            else if (is_src(idx)) known = 1'b1;
-            else                  known = !pend_q[idx] && (idx >= NREC_5 || !loading
-                                                           || {1'b0, idx[3:0]} < {1'b0, widx});
+            in_rec = (idx < NREC_5) && (idx > R_CZ || p0);
         end
     endfunction
+
+    // an operand is known: its record word loaded, no result outstanding, 1/det arrived
+    function known;
+        input [4:0] idx;
+        input       rec;
+        begin
+            if (rec)                  known = !loading || {1'b0, idx[3:0]} < {1'b0, widx};
+            else if (idx == S_INV)    known = inv_valid_q;
+            else if (is_src(idx))     known = 1'b1;
+            else                      known = !pend_q[idx];
+        end
+    endfunction
+    wire u_ra = in_rec(u_a, upc_q < 6'd3);
+    wire u_rb = in_rec(u_b, 1'b0);
 
     // ---------------------------------------------------------------- issue
     wire u_wr   = (u_op != OP_DIV) && (u_op != OP_END);
@@ -240,21 +257,22 @@ module rt_tri #(
     wire i_div  = (i_op_q == OP_DIV);
     wire i_fire = i_valid_q && ((i_add && add_ready_i) || (i_mul && mul_ready_i)
                                 || (i_div && div_ready_i));
-    wire rd_fire = run_q && (u_op != OP_END) && known(u_a) && known(u_b)
+    wire rd_fire = run_q && (u_op != OP_END) && known(u_a, u_ra) && known(u_b, u_rb)
                    && !(u_wr && pend_q[u_dst]) && (!i_valid_q || i_fire);
     wire done    = run_q && busy && (u_op == OP_END) && !i_valid_q && (pend_q == 32'd0);
 
     // ---------------------------------------------------------------- write back
-    // one write port: a record word first, then an adder result, then a multiplier result
-    wire         add_wb   = add_res_valid_i && !load_we;
-    wire         mul_wb   = mul_res_valid_i && !load_we && !add_res_valid_i;
-    wire         rf_we    = load_we || add_wb || mul_wb;
-    wire [4:0]   rf_waddr = load_we ? {1'b0, widx} : add_res_valid_i ? add_res_tag_i : mul_res_tag_i;
+    // the record bank takes the record words; the other bank one result per cycle, an
+    // adder result first, then a multiplier result
+    wire         add_wb   = add_res_valid_i;
+    wire         mul_wb   = mul_res_valid_i && !add_res_valid_i;
+    wire         rf_we    = add_wb || mul_wb;
+    wire [4:0]   rf_waddr = add_res_valid_i ? add_res_tag_i : mul_res_tag_i;
     wire [W-1:0] add_y    = (add_res_tag_i == R_VN) ? {~add_res_i[W-1], add_res_i[W-2:0]}
                                                     : add_res_i;
-    wire [W-1:0] rf_wdata = load_we ? word_i : add_res_valid_i ? add_y : mul_res_i;
-    assign add_res_ready_o = !load_we;
-    assign mul_res_ready_o = !load_we && !add_res_valid_i;
+    wire [W-1:0] rf_wdata = add_res_valid_i ? add_y : mul_res_i;
+    assign add_res_ready_o = 1'b1;
+    assign mul_res_ready_o = !add_res_valid_i;
     assign div_res_ready_o = 1'b1;
 
     // ---------------------------------------------------------------- register file
@@ -264,35 +282,45 @@ module rt_tri #(
         if (RF_STYLE == 1) begin : g_rf_ram
             (* ram_style = "block" *) reg [W-1:0] ram_a [0:31];
             (* ram_style = "block" *) reg [W-1:0] ram_b [0:31];
-            reg [W-1:0] qa, qb, tn_q, un_q, vn_q, s_q;
+            (* ram_style = "block" *) reg [W-1:0] rec_a [0:15];
+            (* ram_style = "block" *) reg [W-1:0] rec_b [0:15];
+            reg [W-1:0] qa, qb, qra, qrb, tn_q, un_q, vn_q, s_q;
             always @(posedge clk) begin
                 if (rf_we) begin
                     ram_a[rf_waddr] <= rf_wdata;
                     ram_b[rf_waddr] <= rf_wdata;
                 end
+                if (load_we) begin
+                    rec_a[widx] <= word_i;
+                    rec_b[widx] <= word_i;
+                end
                 if (rd_fire) begin
-                    qa <= ram_a[u_a];
-                    qb <= ram_b[u_b];
+                    qa  <= ram_a[u_a];
+                    qb  <= ram_b[u_b];
+                    qra <= rec_a[u_a[3:0]];
+                    qrb <= rec_b[u_b[3:0]];
                 end
                 if (rf_we && rf_waddr == R_TN) tn_q <= rf_wdata;
                 if (rf_we && rf_waddr == R_UN) un_q <= rf_wdata;
                 if (rf_we && rf_waddr == R_VN) vn_q <= rf_wdata;
                 if (rf_we && rf_waddr == R_S)  s_q  <= rf_wdata;
             end
-            assign rf_a  = qa;
-            assign rf_b  = qb;
+            assign rf_a  = i_ra_q ? qra : qa;
+            assign rf_b  = i_rb_q ? qrb : qb;
             assign rf_tn = tn_q;
             assign rf_un = un_q;
             assign rf_vn = vn_q;
             assign rf_s  = s_q;
         end else begin : g_rf_ff
             reg [W-1:0] rf_q [0:31];
+            reg [W-1:0] rec_q [0:15];
             reg [W-1:0] qa, qb;
             always @(posedge clk) begin
                 if (rf_we) rf_q[rf_waddr] <= rf_wdata;
+                if (load_we) rec_q[widx] <= word_i;
                 if (rd_fire) begin
-                    qa <= rf_q[u_a];
-                    qb <= rf_q[u_b];
+                    qa <= u_ra ? rec_q[u_a[3:0]] : rf_q[u_a];
+                    qb <= u_rb ? rec_q[u_b[3:0]] : rf_q[u_b];
                 end
             end
             assign rf_a  = qa;
@@ -392,6 +420,8 @@ module rt_tri #(
             i_dst_q <= u_dst;
             i_a_q   <= u_a;
             i_b_q   <= u_b;
+            i_ra_q  <= u_ra;
+            i_rb_q  <= u_rb;
         end
         if (div_res_valid_i) inv_q <= div_res_i;
     end

@@ -21,6 +21,7 @@ module tb_rt_unit;
     parameter integer ADD_STAGES = 2;
     parameter integer MUL_STAGES = 2;
     parameter integer RF_STYLE = 0;     // rt_tri's register file (0 flip-flops, 1 block RAM)
+    parameter integer DIV_BITS = 1;     // rt_fpu's divider: quotient bits per cycle
     localparam integer W = 1 + EXP_W + MAN_W;
 
     reg clk = 0, rst = 1;
@@ -64,7 +65,7 @@ module tb_rt_unit;
         for (int s = 0; s < 6; s++) stl_q[s] <= (($urandom % 100) < fstall_pct);
     end
     rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-             .TAG_W(5), .DTAG_W(2)) u_fpu (
+             .TAG_W(5), .DTAG_W(2), .DIV_BITS(DIV_BITS)) u_fpu (
         .clk(clk), .rst(rst),
         .add_valid_i(f_add_valid && !stl_q[0]), .add_ready_o(f_add_ready_u), .add_a_i(f_add_a),
         .add_b_i(f_add_b), .add_sub_i(f_add_sub), .add_tag_i(f_add_tag),
