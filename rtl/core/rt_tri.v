@@ -27,14 +27,15 @@
 // words of a triangle record (p0.xyz e1.xyz e2.xyz n.xyz) on the word stream; the result
 // stream then presents hit/t/u/v once (t, u, v are meaningful when hit). word_ready_o is high
 // only while the unit is loading (a word is taken in every cycle it is offered, whatever the
-// arithmetic does: a record word has the register file's one write port first, results wait
-// in their units), so a new triangle may start as soon as the result is taken.
+// arithmetic does), so a new triangle may start as soon as the result is taken.
 //
-// Register file (RF_STYLE): 0 = flip-flops, 1 = two block RAMs (one per operand, written
-// together; saves about 500 logic cells on an iCE40); both read the operands into registers
-// one cycle before the operation issues (a two-stage read -> issue pipeline). With style 1
-// the four registers the final compare and the result read (t, u, v, u+v) are mirrored in
-// flip-flops.
+// Register file: two banks, the record words as loaded and the registers the program writes
+// (one result per cycle: an adder result first, a multiplier result waits in its unit), so
+// results write back while the record loads. RF_STYLE 0 = flip-flops; 1 = block RAM, each
+// bank two RAMs (one per operand, written together; saves about 500 logic cells on an
+// iCE40). Both read the operands into registers one cycle before the operation issues (a
+// two-stage read -> issue pipeline). With style 1 the four registers the final compare and
+// the result read (t, u, v, u+v) are mirrored in flip-flops.
 module rt_tri #(
     parameter integer EXP_W      = 8,   // float exponent bits
     parameter integer MAN_W      = 23,  // float fraction bits
