@@ -56,7 +56,11 @@ module rt_core #(
     parameter integer INTERSECTOR = 0,    // ISECT_MT (0): rt_tri, ISECT_WATERTIGHT (1): rt_tri_wt
     parameter integer TRI_RF      = 0,    // rt_tri's register file: 0 flip-flops, 1 block RAM
     parameter integer QBOX        = 0,    // 1: quantized node records (precision q16, fp32 only)
-    parameter integer STEP_BUDGET = 65535 // node records one ray may visit (1..65535)
+    parameter integer STEP_BUDGET = 65535, // node records one ray may visit (1..65535)
+    // fp_div quotient bits per cycle: 2 for the narrow formats (fp16/fp20, the iCEBreaker's:
+    // the second subtractor costs ~30 logic cells there), 1 for fp32 (~170 LUT4, more than
+    // the ULX3S-12F has left)
+    parameter integer DIV_BITS    = (MAN_W <= 13) ? 2 : 1
 ) (
     input  wire                 clk,
     input  wire                 rst,
@@ -121,7 +125,6 @@ module rt_core #(
                      S_SETUP     = 4'd1,   // 1/d_x, 1/d_y, 1/d_z
                      S_FETCH     = 4'd2,   // node record -> rt_box + metas
                      S_BOXWAIT   = 4'd3,
-                     S_DECIDE    = 4'd4,
                      S_LEAF      = 4'd5,   // pick the next leaf to test (near, far)
                      S_TRI_FETCH = 4'd6,   // triangle record -> rt_tri + prim
                      S_TRI_WAIT  = 4'd7,
@@ -192,19 +195,22 @@ module rt_core #(
     wire [W-1:0] div_y;
     wire [1:0]   div_rtag;
     wire         box_owns  = (state_q == S_FETCH) || (state_q == S_BOXWAIT);
-    wire         div_issue = (state_q == S_SETUP) && !div_busy_q && (axis_q != 2'd3);
+    wire core_div_done = div_out_valid && div_rtag[1];     // a 1/d quotient is back
+    // the next 1/d starts in the cycle the previous quotient is taken (fp_div is ready then)
+    wire [1:0]   div_axis  = core_div_done ? axis_q + 2'd1 : axis_q;
+    wire         div_issue = (state_q == S_SETUP) && (!div_busy_q || core_div_done)
+                             && (div_axis != 2'd3);
     reg  [W-1:0] d_sel;
     always @* begin
-        case (axis_q)
+        case (div_axis)
             2'd0:    d_sel = d_q[0];
             2'd1:    d_sel = d_q[1];
             default: d_sel = d_q[2];
         endcase
     end
-    wire core_div_done = div_out_valid && div_rtag[1];     // a 1/d quotient is back
 
     rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-             .TAG_W(5), .DTAG_W(2)) u_fpu (
+             .TAG_W(5), .DTAG_W(2), .DIV_BITS(DIV_BITS)) u_fpu (
         .clk(clk), .rst(rst),
         .add_valid_i(box_owns ? bx_add_valid : tr_add_valid), .add_ready_o(u_add_ready),
         .add_a_i(box_owns ? bx_add_a : tr_add_a), .add_b_i(box_owns ? bx_add_b : tr_add_b),
@@ -407,7 +413,7 @@ module rt_core #(
     wire tn1_lt_tn0, tbest_lt_entry, pop_unord;
     wire [W-1:0] pop_cmp_b = (state_q == S_CHECK) ? tmin_q : stack_rd_q[W-1:0];
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_order (
-        .a_i(box_tn_q[1]), .b_i(box_tn_q[0]), .lt_o(tn1_lt_tn0), .eq_o(), .unord_o()
+        .a_i(box_tn1), .b_i(box_tn0), .lt_o(tn1_lt_tn0), .eq_o(), .unord_o()
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_pop (
         .a_i(tbest_q), .b_i(pop_cmp_b), .lt_o(tbest_lt_entry), .eq_o(), .unord_o(pop_unord)
@@ -494,16 +500,16 @@ module rt_core #(
                     state_q   <= ray_bad ? S_DONE : S_SETUP;
                 end
                 S_SETUP: begin
-                    if (div_issue && div_in_ready) div_busy_q <= 1'b1;
                     if (node_req_fire) req_cnt_q <= req_cnt_q + 4'd1;        // header (QBOX)
                     if (node_resp_valid_i) resp_cnt_q <= resp_cnt_q + 4'd1;
                     if (core_div_done) begin
                         if (axis_q == 2'd0) inv_q[0] <= div_y;
                         if (axis_q == 2'd1) inv_q[1] <= div_y;
                         if (axis_q == 2'd2) inv_q[2] <= div_y;
-                        div_busy_q    <= 1'b0;
                         axis_q        <= axis_q + 2'd1;
                     end
+                    if (core_div_done || (div_issue && div_in_ready))
+                        div_busy_q <= div_issue && div_in_ready;
                     // 1/d done (axis 3, or the third quotient now) and the header read
                     if ((axis_q == 2'd3 || (axis_q == 2'd2 && core_div_done)) && hdr_done) begin
                         state_q    <= S_FETCH;
@@ -529,13 +535,11 @@ module rt_core #(
                         box_hit_q[1] <= box_hit1 && (!is_leaf(meta_q[1]) || leaf_count(meta_q[1]) != 7'd0);
                         box_tn_q[0]  <= box_tn0;
                         box_tn_q[1]  <= box_tn1;
-                        state_q      <= S_DECIDE;
+                        // the nearer child, from rt_box's result registers
+                        first1_q     <= tn1_lt_tn0;
+                        leaf_k_q     <= 1'b0;
+                        state_q      <= S_LEAF;
                     end
-                end
-                S_DECIDE: begin
-                    first1_q <= tn1_lt_tn0;
-                    leaf_k_q <= 1'b0;
-                    state_q  <= S_LEAF;
                 end
                 S_LEAF: begin
                     if (h_leaf && is_leaf(m_leaf)) begin
