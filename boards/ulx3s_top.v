@@ -43,6 +43,8 @@ module ulx3s_top #(
     parameter integer STACK_DEPTH  = 32,
     parameter integer CORE         = 0,          // rtunit_top CORE (1: rt_core_mt)
     parameter integer N_CTX        = 32,         // rtunit_top N_CTX (rt_core_mt contexts)
+    parameter integer ADD_STAGES   = 2,          // rtunit_top ADD_STAGES (fp_add latency)
+    parameter integer MUL_STAGES   = 2,          // rtunit_top MUL_STAGES (fp_mul latency)
     // scene memory (rtunit_top MEM_STYLE, SD_*)
     parameter integer MEM_STYLE    = 0,
     parameter integer SD_NODE_LINES = 512,
@@ -131,6 +133,7 @@ module ulx3s_top #(
         .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .RAY_FIFO(RAY_FIFO),
         .TRI_RF(TRI_RF), .QBOX(QBOX), .HIT_QUEUE(HIT_QUEUE),
         .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(MEM_STYLE), .CORE(CORE), .N_CTX(N_CTX),
+        .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
         .SD_NODE_LINES(SD_NODE_LINES), .SD_TRI_LINES(SD_TRI_LINES),
         .SD_NODE_PIN(SD_NODE_PIN), .SD_TRI_PIN(SD_TRI_PIN),
         .SD_NODE_WORDS(SD_NODE_WORDS), .VTX_CAP(VTX_CAP), .SD_VTX_LINES(SD_VTX_LINES)

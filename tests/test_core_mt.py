@@ -130,15 +130,16 @@ def directed_rays(m, n: int, seed: int) -> np.ndarray:
     return np.vstack([r, np.array(extra)[rng.permutation(len(extra))]])
 
 
-@pytest.mark.parametrize("isect,qbox", [("watertight", 0), ("mt", 0)]
-                         + ([("watertight", 1), ("mt", 1)] if FULL else []))
-def test_core_mt_bit_exact_small_config(tmp_path, isect, qbox):
+@pytest.mark.parametrize("isect,qbox,add", [("watertight", 0, 2), ("mt", 0, 2),
+                                             ("watertight", 0, 3)]   # the 85F's fp_add depth
+                         + ([("watertight", 1, 2), ("mt", 1, 2)] if FULL else []))
+def test_core_mt_bit_exact_small_config(tmp_path, isect, qbox, add):
     f = FloatFormat(8, 23)
     m = meshmod.builtin("sphere")
     packed = bvh.scene_words(m, f, intersector=isect, quantized=bool(qbox))
     recs = golden.rays_to_words(directed_rays(m, 400, seed=3), f)
     recs["flags"][::5] = P.RAY_ANY_HIT
-    params = {**MT_SMALL, "INTERSECTOR": P.INTERSECTOR[isect], "QBOX": qbox}
+    params = {**MT_SMALL, "INTERSECTOR": P.INTERSECTOR[isect], "QBOX": qbox, "ADD_STAGES": add}
     hits, cnt = bench.run_core(packed, recs, params, tmp_path,
                                stalls={"bp": 30, "mstall": 25, "seed": 7})
     want = golden.trace(packed.node_words, packed.tri_words, recs, f,

@@ -88,6 +88,8 @@ class Board:
     memcrc: int = 1        # 0: no MEMCRC command (saves ~130 LCs; the host skips the check)
     core: str = "seq"      # "seq": rt_core, one ray at a time; "mt": rt_core_mt (RTL CORE=1)
     n_ctx: int = 32        # rt_core_mt ray contexts
+    add_stages: int = 2    # fp_add / fp_mul pipeline stages of the core (rtunit_top
+    mul_stages: int = 2    # ADD_STAGES / MUL_STAGES; passed only when not the default 2)
     doc: str = ""
     # scene memory: 0 block RAM (iCE40 SPRAM: ``icebreaker``); 2 the ULX3S's SDRAM behind
     # record caches (rtl/mem/rt_scene_sdram.v, docs/sdram.md) with these sizes in records
@@ -179,6 +181,8 @@ class Board:
             # CORE defaults to 0 (rt_core); only an rt_core_mt build passes it
             **({"CORE": 1, "N_CTX": self.n_ctx} if self.core_for(p.device_name) == "mt"
                else {}),
+            **({"ADD_STAGES": self.add_stages} if self.add_stages != 2 else {}),
+            **({"MUL_STAGES": self.mul_stages} if self.mul_stages != 2 else {}),
             **({"MEM_STYLE": 2, "SD_NODE_LINES": self.cache_lines[0],
                 "SD_TRI_LINES": self.cache_lines[1], "SD_NODE_PIN": self.cache_pin[0],
                 "SD_TRI_PIN": self.cache_pin[1]} if self.mem_style == 2 else {}),

@@ -304,7 +304,8 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     recs = golden.rays_to_words(ray_arr, fmt)
     params = {"CORE": CORES[core], "EXP_W": fmt.exp_w, "MAN_W": fmt.man_w,
               "STACK_DEPTH": b.stack_depth, "INTERSECTOR": prec.intersector_id,
-              "TRI_RF": b.tri_rf, "QBOX": int(prec.quantized)}
+              "TRI_RF": b.tri_rf, "QBOX": int(prec.quantized),
+              "ADD_STAGES": b.add_stages, "MUL_STAGES": b.mul_stages}
     if core == "mt":
         params["N_CTX"] = b.n_ctx
     with tempfile.TemporaryDirectory(prefix="rtunit-bench-") as tmp:

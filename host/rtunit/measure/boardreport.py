@@ -103,6 +103,20 @@ FPGAS: dict[str, Fpga] = {
 FPGAS = {k: f for n, f in FPGAS.items() for k in (n, f"{n}-ebr")
          if k == n or k in config.BOARDS}
 
+# nextpnr options of one build beyond its Fpga's pnr_args (by board name; a BOARD@CONFIG build
+# takes its board's). The 85F many-rays build fills 92 % of the EBR and most DSPs; nextpnr's
+# default router (router1) left most of its arcs unrouted after an hour there, router2 routes it.
+PNR_OPTIONS: dict[str, tuple] = {
+    "ulx3s-85f-ebr": ("--router", "router2"),
+}
+
+
+def pnr_options(name: str) -> list[str]:
+    """Every nextpnr device/algorithm option of build ``name`` (``Fpga.pnr_args`` plus the
+    board's ``PNR_OPTIONS``)."""
+    return list(fpga_of(name).pnr_args) + list(PNR_OPTIONS.get(split_build(name)[0], ()))
+
+
 # what docs/boards.md calls each resource
 _RESOURCE_NAMES = {
     "ice40": {"ICESTORM_LC": "LC (LUT4+FF)", "ICESTORM_DSP": "DSP (SB_MAC16)",
@@ -386,7 +400,7 @@ def pnr(name: str, nextpnr: str, out: Path, build: Path = BUILD) -> dict:
             return str(p)
 
     cons = rel(ROOT / f.constraints)
-    args = list(f.pnr_args) + (["--pcf", cons] if f.family == "ice40" else ["--lpf", cons])
+    args = pnr_options(name) + (["--pcf", cons] if f.family == "ice40" else ["--lpf", cons])
     args += ["--freq", f"{b.clock_hz / 1e6:g}", "--json", rel(d / "synth.json"),
              "--asc" if f.family == "ice40" else "--textcfg", rel(out),
              "--report", rel(d / "report.json"), "-l", rel(d / "pnr.log"), "-q"]
