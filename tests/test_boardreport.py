@@ -5,6 +5,8 @@ its block-RAM build as NAME-ebr)."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
 from rtunit import config
@@ -173,3 +175,16 @@ def test_unfinished_pnr_reports_its_last_estimate(tmp_path):
     assert s["resources"]["TRELLIS_COMB"] == [51836, 83640]
     (d / "pnr.log").write_text(log + "ERROR: Max frequency 28.1 MHz misses 30 MHz\n")
     assert br._summary_or_failure("ulx3s-85f-ebr", build=tmp_path)["error"].startswith("Max freq")
+
+
+def test_pnr_options_per_board_and_stage_params():
+    """The 85F many-rays build routes with router2, every other board with nextpnr's default;
+    a board's fp_add / fp_mul depth reaches rtunit_top only when it is not the default 2."""
+    assert br.pnr_options("ulx3s-85f-ebr")[-2:] == ["--router", "router2"]
+    assert br.pnr_options("ulx3s-85f-ebr@fp32-mt")[-2:] == ["--router", "router2"]
+    assert "--router" not in br.pnr_options("ulx3s-85f")
+    assert br.pnr_options("icebreaker") == list(br.FPGAS["icebreaker"].pnr_args)
+    b = config.board("ulx3s-85f-ebr")
+    assert "ADD_STAGES" not in b.rtl_params() and "MUL_STAGES" not in b.rtl_params()
+    deep = dataclasses.replace(b, add_stages=3, mul_stages=4)
+    assert deep.rtl_params()["ADD_STAGES"] == 3 and deep.rtl_params()["MUL_STAGES"] == 4
