@@ -304,7 +304,8 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     recs = golden.rays_to_words(ray_arr, fmt)
     params = {"CORE": CORES[core], "EXP_W": fmt.exp_w, "MAN_W": fmt.man_w,
               "STACK_DEPTH": b.stack_depth, "INTERSECTOR": prec.intersector_id,
-              "TRI_RF": b.tri_rf, "QBOX": int(prec.quantized)}
+              "TRI_RF": b.tri_rf, "QBOX": int(prec.quantized),
+              "ADD_STAGES": b.add_stages, "MUL_STAGES": b.mul_stages}
     if core == "mt":
         params["N_CTX"] = b.n_ctx
     with tempfile.TemporaryDirectory(prefix="rtunit-bench-") as tmp:
@@ -455,10 +456,11 @@ def render(rows: list[dict], out: Path) -> str:
         "  reached for the board's build in docs/boards.md, on the rows of the core that "
         "build has;",
         "  `-` where docs/boards.md has no build of it (the ULX3S-85F's many-rays "
-        "`ulx3s-85f-ebr`: 51,836",
-        "  LUT4 cells, 145 MULT18X18D, 191 DP16KD; placed, nextpnr estimates 36.4 MHz, above "
-        "its 30 MHz",
-        "  and short of issue 11's 40 MHz; routing has not finished yet).",
+        "`ulx3s-85f-ebr`: 51,887",
+        "  TRELLIS_COMB, 145 MULT18X18D, 191 DP16KD; placed, nextpnr estimates 35.8 MHz, "
+        "above its 30 MHz",
+        "  and short of issue 11's 40 MHz; neither router1 nor router2 has finished routing "
+        "it yet).",
         "- *core*: `seq` is rt_core, one ray at a time; `mt` is rt_core_mt (issue 11: "
         "N_CTX rays in",
         "  flight, pipelined box and triangle units, one record per cycle), side by side on "
