@@ -117,6 +117,9 @@ board_of      = $(firstword $(subst @, ,$(1)))
 BOARD_SRC    := $(RTL_SRC) $(RTL_INC) $(wildcard boards/*.v)
 BOARD_PY     := host/rtunit/config.py host/rtunit/measure/boardreport.py
 BOARDREPORT  := $(PY) -m rtunit.measure.boardreport
+# seconds nextpnr may take before a build fails (nextpnr's router2, which the ulx3s-85f-ebr
+# uses, has no iteration limit)
+PNR_TIMEOUT  ?= 5400
 bitfile       = $(BOARD_DIR)/$(1)/rtunit.$(if $(filter $(BOARDS_ICE40),$(call board_of,$(1))),bin,bit)
 PROG_BOARD_icebreaker := icebreaker
 PROG_BOARD_ulx3s-12f  := ulx3s
@@ -167,10 +170,10 @@ $(BOARD_DIR)/%/synth.json: $(BOARD_DIR)/%/synth.ys $(BOARD_SRC) $(GEN_VH)
 
 # .asc is what iCE40 builds place and route into, the Trellis text config ECP5 builds
 $(BOARD_DIR)/%/pnr.asc: $(BOARD_DIR)/%/synth.json $(BOARD_PY) $(wildcard constraints/*)
-	$(BOARDREPORT) pnr $* "$(NEXTPNR_ICE40)" $@
+	$(BOARDREPORT) pnr $* "$(NEXTPNR_ICE40)" $@ --timeout $(PNR_TIMEOUT)
 
 $(BOARD_DIR)/%/pnr.config: $(BOARD_DIR)/%/synth.json $(BOARD_PY) $(wildcard constraints/*)
-	$(BOARDREPORT) pnr $* "$(NEXTPNR_ECP5)" $@
+	$(BOARDREPORT) pnr $* "$(NEXTPNR_ECP5)" $@ --timeout $(PNR_TIMEOUT)
 
 $(BOARD_DIR)/%/rtunit.bin: $(BOARD_DIR)/%/pnr.asc
 	$(ICEPACK) $< $@

@@ -188,3 +188,19 @@ def test_pnr_options_per_board_and_stage_params():
     assert "ADD_STAGES" not in b.rtl_params() and "MUL_STAGES" not in b.rtl_params()
     deep = dataclasses.replace(b, add_stages=3, mul_stages=4)
     assert deep.rtl_params()["ADD_STAGES"] == 3 and deep.rtl_params()["MUL_STAGES"] == 4
+
+
+def test_pnr_that_runs_past_its_timeout_fails_in_one_line(tmp_path):
+    """A nextpnr still running after ``timeout`` seconds is stopped and the build fails
+    (router2 has no iteration limit), leaving no bitstream config behind."""
+    import sys
+
+    name = "ulx3s-85f-ebr"
+    (tmp_path / name).mkdir()
+    out = tmp_path / name / "pnr.config"
+    out.write_text("stale\n")
+    slow = f'"{sys.executable}" -c "import time; time.sleep(60)"'
+    with pytest.raises(SystemExit, match=r"nextpnr did not finish within 0.02 min"):
+        br.pnr(name, slow, out, build=tmp_path, timeout=1.2)
+    assert not out.exists()
+    assert float((tmp_path / name / "pnr.seconds").read_text()) < 30

@@ -378,11 +378,14 @@ def pnr_results(name: str, build: Path = BUILD) -> dict:
             "pnr_seconds": secs, "critical": crit}
 
 
-def pnr(name: str, nextpnr: str, out: Path, build: Path = BUILD) -> dict:
+def pnr(name: str, nextpnr: str, out: Path, build: Path = BUILD,
+        timeout: float | None = None) -> dict:
     """Place and route board ``name`` with ``nextpnr`` (never --timing-allow-fail), then check.
 
     Writes ``out`` (the .asc / Trellis text config), report.json, pnr.log and pnr.seconds in
-    build/boards/NAME/; raises SystemExit with nextpnr's first error line when it fails.
+    build/boards/NAME/; raises SystemExit with nextpnr's first error line when it fails, or
+    when it has not finished after ``timeout`` seconds (router2 has no iteration limit: a
+    design it cannot route would otherwise run forever).
     """
     import shlex
     import subprocess
@@ -408,7 +411,13 @@ def pnr(name: str, nextpnr: str, out: Path, build: Path = BUILD) -> dict:
     cmd = shlex.split(nextpnr) + args
     print(" ".join(cmd), flush=True)
     t0 = time.monotonic()
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+    try:
+        r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        (d / "pnr.seconds").write_text(f"{time.monotonic() - t0:.1f}\n")
+        Path(out).unlink(missing_ok=True)
+        raise SystemExit(f"board {name}: nextpnr did not finish within {timeout / 60:g} min "
+                         f"(PNR_TIMEOUT; log: {d / 'pnr.log'})") from None
     (d / "pnr.seconds").write_text(f"{time.monotonic() - t0:.1f}\n")
     if r.returncode != 0:
         Path(out).unlink(missing_ok=True)
@@ -851,6 +860,8 @@ def main(argv: list[str] | None = None) -> int:
     sp.add_argument("board", help=build_help)
     sp.add_argument("nextpnr")
     sp.add_argument("out")
+    sp.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                    help="stop nextpnr after this long and fail (default: no limit)")
     sp = sub.add_parser("check", help="check fit and timing from nextpnr's report")
     sp.add_argument("board", help=build_help)
     sp = sub.add_parser("builds", help="print the configuration builds of boards")
@@ -870,7 +881,7 @@ def main(argv: list[str] | None = None) -> int:
         elif a.cmd == "yosys":
             _write_if_changed(Path(a.out), yosys_script(a.board, a.baud, hier=a.hier))
         elif a.cmd == "pnr":
-            pnr(a.board, a.nextpnr, Path(a.out))
+            pnr(a.board, a.nextpnr, Path(a.out), timeout=a.timeout)
         elif a.cmd == "check":
             check(a.board)
         elif a.cmd == "report":
