@@ -29,11 +29,15 @@ def test_quick_report_covers_every_configuration(tmp_path):
         assert f"| {p} |" in text
     assert png.stat().st_size > 1000
     # the iCEBreaker's own build (make test builds it before pytest) gives its row board
-    # figures and cycles from a simulation of its core (block-RAM register file: slower)
+    # figures and cycles from a simulation of its own core: the sim board's units at that
+    # precision plus the board's resource options (no ray queue; rt_tri's register file in
+    # block RAM, which costs no cycle since rt_tri reads operands a stage before issue), so
+    # never faster than the sim board's
     ice = [r for r in rows if r["board"] == "icebreaker"]
     if (report.BOARD_BUILD / "icebreaker" / "summary.json").is_file():
         mine = (cfg.board("icebreaker").precision, "mt")
         own = [r for r in ice if (r["precision"], r["intersector"]) == mine]
-        assert len(own) == 1 and own[0]["lut"] > 0 and own[0]["fmax_mhz"] >= 12.0
+        assert len(own) == 1 and own[0]["lut"] > 0
+        assert own[0]["fmax_mhz"] >= cfg.board("icebreaker").clock_hz / 1e6
         sim_own = [r for r in sim_rows if (r["precision"], r["intersector"]) == mine]
-        assert own[0]["cycles_primary"] > sim_own[0]["cycles_primary"]
+        assert own[0]["cycles_primary"] >= sim_own[0]["cycles_primary"]

@@ -300,8 +300,8 @@ def markdown(rows: list[dict], wl: Workload, cmd: str, seconds: float) -> str:
         "synthesis figures (the simulated board models any precision); *does not fit*: "
         "nextpnr could not place that configuration on the board (`make bitstream "
         "BOARD=B PRECISION=NAME` says why). Board rows take their cycles from a simulation "
-        "of that board's core (the iCEBreaker keeps rt_tri's register file in block RAM, "
-        "one cycle more per operation).",
+        "of that board's core, with its resource options (the iCEBreaker's rt_tri register "
+        "file in block RAM, which rt_tri reads a stage before issue: no cycle more).",
         "",
         "![accuracy against rays/s](accuracy.png)",
         "",
