@@ -250,10 +250,10 @@ BOARDS: dict[str, Board] = {
                  doc="default simulated board: iCEBreaker clocking, 128 Ki node and triangle "
                      "records of scene memory"),
     # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp16, the widest format
-    # that fits (fp20 needs 5,303 of 5,280 logic cells since the rescanning frame parser, ABORT,
-    # the invalid-ray check and the step budget; docs/boards.md), short queues, no ray queue
-    # iCEBreaker: the 12 MHz oscillator through the PLL to 15 MHz = 5 clocks per bit at 3 Mbaud
-    # (Fmax ~17.7 MHz; 18 MHz, the next multiple of 3 MHz, does not close)
+    # that fit when last tried (fp20 needed 5,303 of 5,280 logic cells, before rt_tri's
+    # in-order issue), short queues, no ray queue; the 12 MHz oscillator through the PLL to
+    # 15 MHz = 5 clocks per bit at 3 Mbaud (Fmax 17.07 MHz in docs/boards.md; 18 MHz, the
+    # next multiple of 3 MHz, does not close)
     "icebreaker": Board("icebreaker", clock_hz=15_000_000, baud=3_000_000,
                         node_cap=16384 // NODE_WORDS, tri_cap=16384 // TRI_WORDS,
                         precision="fp16", ray_queue=8, ray_fifo=0, tri_rf=1, hit_queue=8,

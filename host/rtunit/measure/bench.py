@@ -455,12 +455,10 @@ def render(rows: list[dict], out: Path) -> str:
         "nextpnr",
         "  reached for the board's build in docs/boards.md, on the rows of the core that "
         "build has;",
-        "  `-` where docs/boards.md has no build of it (the ULX3S-85F's many-rays "
-        "`ulx3s-85f-ebr`: 51,887",
-        "  TRELLIS_COMB, 145 MULT18X18D, 191 DP16KD; placed, nextpnr estimates 35.8 MHz, "
-        "above its 30 MHz",
-        "  and short of issue 11's 40 MHz; neither router1 nor router2 has finished routing "
-        "it yet).",
+        "  `-` where docs/boards.md has no routed build of it (the ULX3S-85F's many-rays "
+        "`ulx3s-85f-ebr`",
+        "  places but has not routed yet; its row there gives the placement estimate and the "
+        "area).",
         "- *core*: `seq` is rt_core, one ray at a time; `mt` is rt_core_mt (issue 11: "
         "N_CTX rays in",
         "  flight, pipelined box and triangle units, one record per cycle), side by side on "
