@@ -43,6 +43,8 @@ module ulx3s_top #(
     parameter integer STACK_DEPTH  = 32,
     parameter integer CORE         = 0,          // rtunit_top CORE (1: rt_core_mt)
     parameter integer N_CTX        = 32,         // rtunit_top N_CTX (rt_core_mt contexts)
+    parameter integer BOX_FOLD     = 1,          // rtunit_top BOX_FOLD, TRI_FOLD (rt_core_mt
+    parameter integer TRI_FOLD     = 1,          //   units on fewer operators)
     parameter integer ADD_STAGES   = 2,          // rtunit_top ADD_STAGES (fp_add latency)
     parameter integer MUL_STAGES   = 2,          // rtunit_top MUL_STAGES (fp_mul latency)
     // scene memory (rtunit_top MEM_STYLE, SD_*)
@@ -134,6 +136,7 @@ module ulx3s_top #(
         .TRI_RF(TRI_RF), .QBOX(QBOX), .HIT_QUEUE(HIT_QUEUE),
         .STACK_DEPTH(STACK_DEPTH), .MEM_STYLE(MEM_STYLE), .CORE(CORE), .N_CTX(N_CTX),
         .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+        .BOX_FOLD(BOX_FOLD), .TRI_FOLD(TRI_FOLD),
         .SD_NODE_LINES(SD_NODE_LINES), .SD_TRI_LINES(SD_TRI_LINES),
         .SD_NODE_PIN(SD_NODE_PIN), .SD_TRI_PIN(SD_TRI_PIN),
         .SD_NODE_WORDS(SD_NODE_WORDS), .VTX_CAP(VTX_CAP), .SD_VTX_LINES(SD_VTX_LINES)

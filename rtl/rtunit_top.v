@@ -52,6 +52,8 @@ module rtunit_top #(
                                                  // 1: rt_core_mt (N_CTX rays in flight) on
                                                  //    rt_rec_bram (watertight)
     parameter integer N_CTX        = 32,         // rt_core_mt ray contexts
+    parameter integer BOX_FOLD     = 1,          // rt_core_mt BOX_FOLD / TRI_FOLD: a node /
+    parameter integer TRI_FOLD     = 1,          // triangle test per FOLD cycles (fp_lanes)
     // MEM_STYLE 2: cache sizes (records) and SDRAM set-up
     parameter integer SD_NODE_LINES = 512,       // node cache lines
     parameter integer SD_TRI_LINES  = 512,       // triangle cache lines
@@ -369,6 +371,7 @@ module rtunit_top #(
             rt_core_mt #(
                 .EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX), .STACK_DEPTH(STACK_DEPTH),
                 .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES), .INTERSECTOR(INTERSECTOR),
+                .BOX_FOLD(BOX_FOLD), .TRI_FOLD(TRI_FOLD),
                 .QBOX(QBOX), .STEP_BUDGET(NODE_REC_CAP < 65535 ? NODE_REC_CAP : 65535),
                 .RAY_W(RAY_BYTES * 8), .HIT_W(HIT_BYTES * 8), .NREC_W(NODE_REC_W * 32),
                 .TREC_W(TRI_WORDS * 32), .IDX_W(IW)

@@ -38,6 +38,8 @@ module bench_top #(
     parameter integer TRI_RF         = 0,
     parameter integer QBOX           = 0,
     parameter integer N_CTX          = 32,       // rt_core_mt contexts
+    parameter integer BOX_FOLD       = 1,        // rt_core_mt BOX_FOLD / TRI_FOLD
+    parameter integer TRI_FOLD       = 1,
     parameter integer DIV_ROWS       = 1,        // rt_core_mt fp_div_pipe rows per stage
     parameter integer STEP_BUDGET    = 65535     // node records one ray may visit
 ) ();
@@ -199,6 +201,7 @@ module bench_top #(
             rt_core_mt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX),
                          .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES),
                          .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
+                         .BOX_FOLD(BOX_FOLD), .TRI_FOLD(TRI_FOLD),
                          .INTERSECTOR(INTERSECTOR), .QBOX(QBOX), .STEP_BUDGET(STEP_BUDGET),
                          .RAY_W(RAY_W), .HIT_W(HIT_W), .NREC_W(NRW * 32),
                          .TREC_W(TRI_WORDS * 32), .IDX_W(IW)) u_core (

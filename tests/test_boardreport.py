@@ -6,6 +6,7 @@ its block-RAM build as NAME-ebr)."""
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import pytest
 
@@ -204,3 +205,35 @@ def test_pnr_that_runs_past_its_timeout_fails_in_one_line(tmp_path):
         br.pnr(name, slow, out, build=tmp_path, timeout=1.2)
     assert not out.exists()
     assert float((tmp_path / name / "pnr.seconds").read_text()) < 30
+
+
+def test_report_refreshes_one_board_and_keeps_the_rest(tmp_path):
+    """``report --boards NAME`` rewrites NAME's table row and note from its build and keeps
+    every other line of docs/boards.md as it was; a board without a line fails."""
+    name = "ulx3s-85f-ebr"
+    d = tmp_path / name
+    d.mkdir()
+    (d / "summary.json").write_text(json.dumps({
+        "ok": True, "fmax_mhz": 41.25, "pnr_seconds": 1234.0, "critical": ["a.b", "c"],
+        "resources": {"TRELLIS_COMB": [40000, 83640], "DP16KD": [191, 208],
+                      "MULT18X18D": [109, 156]}}))
+    (d / "bunny.json").write_text(json.dumps({
+        "cycles_per_ray": 60.0, "tris": 5111, "full_tris": 16301, "link_cycles_per_ray": 70.0,
+        "bit_exact": True, "nodes_per_ray": 5.8, "tris_per_ray": 1.7}))
+    old = ["# Boards", "", "| board | x |", "| --- | --- |",
+           "| **ulx3s-12f**<br>LFE5U-12F | kept row |",
+           f"| **{name}**<br>LFE5U-85F | **build fails: old** |", "", "## Notes", "",
+           "- **ulx3s-12f**: kept note.", f"- **{name}**: old note.", ""]
+    out = tmp_path / "boards.md"
+    out.write_text("\n".join(old))
+    text = br.report(out, build=tmp_path, measure=False, only=[name]).split("\n")
+    assert text[:5] == old[:5] and text[6:10] == old[6:10] and text[-1] == ""
+    assert text[5].startswith(f"| **{name}**<br>") and "41.2 MHz" in text[5]
+    assert "build fails" not in text[5] and "DSP (18x18) 109 / 156" in text[5]
+    assert text[10].startswith(f"- **{name}**: ") and "nextpnr 1234 s" in text[10]
+    assert out.read_text().split("\n") == text
+    out.write_text("\n".join(old[:5] + old[6:]))
+    with pytest.raises(ValueError, match="no line"):
+        br.report(out, build=tmp_path, measure=False, only=[name])
+    with pytest.raises(ValueError, match="unknown board"):
+        br.report(out, build=tmp_path, measure=False, only=["nope"])

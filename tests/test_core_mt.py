@@ -25,7 +25,8 @@
 ``make test`` runs a reduced set (one format and the main shapes per unit); ``make
 test-core-mt`` (RTUNIT_CORE_MT=full) adds the triangle memory shape, fp16 with 3 divider rows,
 a deep 3-port queue and the core on q16 boxes (QBOX = 1: rt_q2f on the scene header), with
-both intersectors.
+both intersectors, and a core with both units folded (BOX_FOLD 2, TRI_FOLD 3). The reduced
+set has the 85F's folded triangle unit (TRI_FOLD 2).
 """
 
 from __future__ import annotations
@@ -130,16 +131,23 @@ def directed_rays(m, n: int, seed: int) -> np.ndarray:
     return np.vstack([r, np.array(extra)[rng.permutation(len(extra))]])
 
 
-@pytest.mark.parametrize("isect,qbox,add", [("watertight", 0, 2), ("mt", 0, 2),
-                                             ("watertight", 0, 3)]   # the 85F's fp_add depth
-                         + ([("watertight", 1, 2), ("mt", 1, 2)] if FULL else []))
-def test_core_mt_bit_exact_small_config(tmp_path, isect, qbox, add):
+# (intersector, QBOX, ADD_STAGES, BOX_FOLD, TRI_FOLD)
+CORE_MT_CONFIGS = ([("watertight", 0, 2, 1, 1), ("mt", 0, 2, 1, 1), ("watertight", 0, 3, 1, 1),
+                    ("watertight", 0, 2, 1, 2)]                 # the 85F's triangle unit
+                   + ([("watertight", 1, 2, 1, 1), ("mt", 1, 2, 1, 1), ("mt", 0, 2, 2, 3)]
+                      if FULL else []))
+
+
+@pytest.mark.parametrize("isect,qbox,add,box_fold,tri_fold", CORE_MT_CONFIGS,
+                         ids=["-".join(map(str, c)) for c in CORE_MT_CONFIGS])
+def test_core_mt_bit_exact_small_config(tmp_path, isect, qbox, add, box_fold, tri_fold):
     f = FloatFormat(8, 23)
     m = meshmod.builtin("sphere")
     packed = bvh.scene_words(m, f, intersector=isect, quantized=bool(qbox))
     recs = golden.rays_to_words(directed_rays(m, 400, seed=3), f)
     recs["flags"][::5] = P.RAY_ANY_HIT
     params = {**MT_SMALL, "INTERSECTOR": P.INTERSECTOR[isect], "QBOX": qbox, "ADD_STAGES": add}
+    params.update({k: v for k, v in (("BOX_FOLD", box_fold), ("TRI_FOLD", tri_fold)) if v != 1})
     hits, cnt = bench.run_core(packed, recs, params, tmp_path,
                                stalls={"bp": 30, "mstall": 25, "seed": 7})
     want = golden.trace(packed.node_words, packed.tri_words, recs, f,

@@ -56,6 +56,12 @@ def div_stages(man_w: int, rows: int) -> int:
     return -(-(man_w + 2) // rows) + 2
 
 
+def fold_param(fold: int) -> dict:
+    """The testbench's FOLD parameter, passed only when the unit is folded (fold > 1), so the
+    unfolded builds keep their cache keys."""
+    return {"FOLD": fold} if fold != 1 else {}
+
+
 def run_unit(tmp_path: Path, params: dict, vectors: list[int], seed=1, idle=0, bp=0):
     """Stream 640-bit vectors through tb_pipe_unit built with ``params``.
 
@@ -133,11 +139,13 @@ def box_latency(add: int, mul: int) -> int:
 
 
 def run_box(tmp_path: Path, fmt_name: str, add: int, mul: int, vectors: list[int], seed=1,
-            idle=0, bp=0):
-    """Stream node vectors through rt_box_pipe; return (result words, tags, cycles)."""
+            idle=0, bp=0, fold=1):
+    """Stream node vectors through rt_box_pipe (FOLD ``fold``); return (result words, tags,
+    cycles)."""
     e, m = FORMATS[fmt_name]
     return run_unit(tmp_path, {"UNIT": 1, "EXP_W": e, "MAN_W": m, "ADD_STAGES": add,
-                               "MUL_STAGES": mul}, vectors, seed=seed, idle=idle, bp=bp)
+                               "MUL_STAGES": mul, **fold_param(fold)}, vectors, seed=seed,
+                    idle=idle, bp=bp)
 
 
 def box_case_vectors(f: FloatFormat, rec, o, inv, tmin, tbest):
@@ -249,13 +257,14 @@ def run_tri(tmp_path: Path, f: FloatFormat, fmt_name: str, cfg: tuple, cases, se
 def run_tri_unit(tmp_path: Path, unit: int, f: FloatFormat, fmt_name: str, cfg: tuple, cols,
                  tbest, seed: int, idle: int, bp: int):
     """Stream the columns through triangle unit ``unit`` of tb_pipe_unit (2 rt_tri_wt_pipe,
-    3 rt_tri_pipe) built for ``cfg``; return (hit after the caller's t < tbest, t, u, v, tags,
-    cycles)."""
+    3 rt_tri_pipe) built for ``cfg`` = (format, ADD_STAGES, MUL_STAGES, ROWS[, FOLD]);
+    return (hit after the caller's t < tbest, t, u, v, tags, cycles)."""
     e, m = FORMATS[fmt_name]
-    _, add, mul, rows = cfg
+    add, mul, rows = cfg[1:4]
+    fold = cfg[4] if len(cfg) > 4 else 1
     words, tags, cycles = run_unit(tmp_path, {"UNIT": unit, "EXP_W": e, "MAN_W": m,
                                               "ADD_STAGES": add, "MUL_STAGES": mul,
-                                              "ROWS": rows},
+                                              "ROWS": rows, **fold_param(fold)},
                                    pack_vectors(cols), seed=seed, idle=idle, bp=bp)
     w = np.array([[(x >> (32 * j)) & 0xFFFFFFFF for j in range(4)] for x in words],
                  dtype=U64)
@@ -294,3 +303,56 @@ def test_rt_tri_wt_pipe_one_per_cycle(tmp_path):
     hit, _, _, _, _, cycles = run_tri(tmp_path, f, "fp32", TRI_CONFIGS[0], cases, seed=2)
     assert np.array_equal(hit, hit_w)
     assert cycles == len(hit_w) + tri_latency(2, 2, f.man_w, 1)
+
+
+# ------------------------------------------------------------------------------ folded units
+# fp_lanes FOLD: every layer on ceil(lanes / FOLD) operators, one group per P cycles; the
+# arithmetic must not change, so the folded units face the same vectors and stalls.
+# (format, ADD_STAGES, MUL_STAGES, DIV_ROWS, FOLD)
+WT_FOLDS = [("fp32", 2, 2, 1, 2), ("fp16", 1, 2, 2, 3)]
+
+
+def fold_phases(lanes: int, fold: int) -> int:
+    """Phases P of an fp_lanes group of ``lanes`` folded by ``fold``."""
+    ni = -(-lanes // fold)
+    return -(-lanes // ni)
+
+
+@pytest.mark.parametrize("cfg", WT_FOLDS, ids=[f"{c[0]}-fold{c[4]}" for c in WT_FOLDS])
+def test_rt_tri_wt_pipe_folded_matches_golden(tmp_path, cfg):
+    f = FloatFormat(*FORMATS[cfg[0]])
+    cases = wt_cases(f, np.random.default_rng(310 + cfg[4]), n=1000)
+    want = golden.tri_test_wt(f, *cases)
+    assert_tri_same(run_tri(tmp_path, f, cfg[0], cfg, cases, seed=cfg[4], idle=25, bp=35),
+                    want)
+
+
+def test_rt_tri_wt_pipe_folded_rate(tmp_path):
+    """Folded by 2 without stalls: one test per 2 cycles (every layer has 2 phases), each
+    folded layer P cycles longer (P - 1 phases and its output register)."""
+    cfg = WT_FOLDS[0]
+    f = FloatFormat(*FORMATS["fp32"])
+    cases = wt_cases(f, np.random.default_rng(9), n=600)
+    hit_w = golden.tri_test_wt(f, *cases)[0]
+    hit, _, _, _, _, cycles = run_tri(tmp_path, f, "fp32", cfg, cases, seed=3)
+    assert np.array_equal(hit, hit_w)
+    layers = [9, 9, 6, 6, 3, 3, 2, 2, 3]                 # L1..L8, L10
+    assert {fold_phases(n, 2) for n in layers} == {2}
+    latency = tri_latency(2, 2, f.man_w, 1) + sum(fold_phases(n, 2) for n in layers)
+    # (the count starts at the first accept, the first test's last input phase)
+    assert cycles == 2 * (len(hit_w) - 1) + latency
+
+
+def test_rt_box_pipe_folded_matches_golden(tmp_path):
+    """rt_box_pipe folded by 2 (6 subtractions, 6 products) and by 5 (4 phases of 3 operators), with
+    stalls, bit for bit golden.box_test."""
+    f = FloatFormat(*FORMATS["fp20"])
+    rng = np.random.default_rng(230)
+    vec, want, _ = box_vectors(f, rng)
+    v, w = box_case_vectors(f, *grazing_box_vectors(f, rng))
+    vec, want = vec + v, want + w
+    for fold in (2, 5):
+        got, tags, _ = run_box(tmp_path, "fp20", 2, 2, vec, seed=fold, idle=20, bp=30,
+                               fold=fold)
+        assert tags == [i & 0xFFFF for i in range(len(vec))]
+        assert got == want, f"fold {fold}: {sum(g != x for g, x in zip(got, want))} differ"

@@ -88,6 +88,8 @@ class Board:
     memcrc: int = 1        # 0: no MEMCRC command (saves ~130 LCs; the host skips the check)
     core: str = "seq"      # "seq": rt_core, one ray at a time; "mt": rt_core_mt (RTL CORE=1)
     n_ctx: int = 32        # rt_core_mt ray contexts
+    box_fold: int = 1      # rt_core_mt BOX_FOLD / TRI_FOLD: its box / triangle unit on
+    tri_fold: int = 1      # ceil(lanes / FOLD) operators per layer, a test per FOLD cycles
     add_stages: int = 2    # fp_add / fp_mul pipeline stages of the core (rtunit_top
     mul_stages: int = 2    # ADD_STAGES / MUL_STAGES; passed only when not the default 2)
     doc: str = ""
@@ -153,6 +155,11 @@ class Board:
         _lookup_precision(precision or self.precision)      # an unknown name is an error
         return self.core
 
+    def fold_params(self) -> dict:
+        """rt_core_mt's BOX_FOLD / TRI_FOLD for this board, each only when folded (> 1)."""
+        return {k: v for k, v in (("BOX_FOLD", self.box_fold), ("TRI_FOLD", self.tri_fold))
+                if v != 1}
+
     @property
     def clks_per_bit(self) -> int:
         return self.clock_hz // self.baud
@@ -179,8 +186,8 @@ class Board:
             # rtunit_top's MEMCRC defaults to 1; only a board without it passes the parameter
             **({"MEMCRC": self.memcrc} if self.memcrc != 1 else {}),
             # CORE defaults to 0 (rt_core); only an rt_core_mt build passes it
-            **({"CORE": 1, "N_CTX": self.n_ctx} if self.core_for(p.device_name) == "mt"
-               else {}),
+            **({"CORE": 1, "N_CTX": self.n_ctx, **self.fold_params()}
+               if self.core_for(p.device_name) == "mt" else {}),
             **({"ADD_STAGES": self.add_stages} if self.add_stages != 2 else {}),
             **({"MUL_STAGES": self.mul_stages} if self.mul_stages != 2 else {}),
             **({"MEM_STYLE": 2, "SD_NODE_LINES": self.cache_lines[0],
@@ -272,9 +279,11 @@ BOARDS: dict[str, Board] = {
     # ... or all in block RAM with the many-rays core (rt_core_mt on rt_rec_bram): every
     # 32-bit bank of a record memory rounds up to whole DP16KD (512 words), and the 32
     # contexts' stacks take 4, so the capacities are 4 and 10 blocks per bank: 2,048 nodes
-    # (56 DP16KD), 5,120 triangles (130 DP16KD)
+    # (56 DP16KD), 5,120 triangles (130 DP16KD). The triangle unit is folded by 2 (a test
+    # per 2 cycles on 12 adders and 12 multipliers, not 22 and 21): it is busy about a fifth
+    # of the time on bunny-class scenes, and the full one did not route (docs/boards.md)
     "ulx3s-85f-ebr": Board("ulx3s-85f-ebr", clock_hz=30_000_000, baud=3_000_000,
-                           node_cap=2048, tri_cap=5120, core="mt",
+                           node_cap=2048, tri_cap=5120, core="mt", tri_fold=2,
                            doc="ULX3S with LFE5U-85F: scene in 208 EBR, many-rays core "
                                "(rt_core_mt)"),
 }

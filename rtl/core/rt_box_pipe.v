@@ -17,6 +17,8 @@
 // side data); each stage holds while its successor is full and stalled, so the
 // unit takes one node per cycle while out_ready_i is high. in_ready_o depends
 // combinationally on out_ready_i.
+// FOLD = F > 1 runs the 12 subtractions and 12 products on ceil(12 / F) operators each
+// (fp_lanes folding): one node per F cycles, the same arithmetic.
 //
 // Drive: present a node on in_*_i with in_valid_i and keep it stable until in_ready_o (the
 // transfer is on a rising edge with both high); take results with out_ready_i.
@@ -27,7 +29,8 @@ module rt_box_pipe #(
     parameter integer MAN_W      = 23,  // float fraction bits (>= 3)
     parameter integer ADD_STAGES = 2,   // fp_add latency
     parameter integer MUL_STAGES = 2,   // fp_mul latency
-    parameter integer TAG_W      = 8    // width of the tag carried along with each node
+    parameter integer TAG_W      = 8,   // width of the tag carried along with each node
+    parameter integer FOLD       = 1    // fp_lanes FOLD: a node per FOLD cycles, fewer ops
 ) (
     input  wire                      clk,
     input  wire                      rst,
@@ -93,7 +96,7 @@ module rt_box_pipe #(
     wire [NB*W-1:0] add_y;
     wire [AT_W-1:0] add_side;
     fp_lanes #(.OP(0), .LANES(NB), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(AT_W)) u_sub (
+               .FOLD(FOLD), .SIDE_W(AT_W)) u_sub (
         .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
         .a_i(bounds_i), .b_i(org_k), .sub_i({NB{1'b1}}),
         .side_i({inv_z_i, inv_y_i, inv_x_i, tbest_i, tmin_i, tag_i}),
@@ -114,7 +117,7 @@ module rt_box_pipe #(
     wire [NB*W-1:0] mul_y;
     wire [MT_W-1:0] mul_side;
     fp_lanes #(.OP(1), .LANES(NB), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .SIDE_W(MT_W)) u_mul (
+               .FOLD(FOLD), .SIDE_W(MT_W)) u_mul (
         .clk(clk), .rst(rst), .in_valid_i(add_vld), .in_ready_o(mul_rdy),
         .a_i(add_y), .b_i(inv_k), .sub_i({NB{1'b0}}),
         .side_i({a_inv[3*W-1], a_inv[2*W-1], a_inv[W-1], a_tbest, a_tmin, a_tag}),

@@ -37,6 +37,11 @@
 // long paths: the node request, the node and triangle responses with the ray's fields read
 // for them (pipe_reg), the units' results, and the events' queue pushes (one cycle late).
 //
+// Folding (BOX_FOLD, TRI_FOLD; fp_lanes FOLD): a unit folded by F runs each of its layers on
+// ceil(lanes / F) operators and takes an operation per F cycles at most, with the same
+// arithmetic. A triangle unit busy a fraction of the time (the ULX3S-85F's, TRI_FOLD = 2)
+// then costs about half the adders and multipliers for a few percent of cycles per ray.
+//
 // Intersector (INTERSECTOR, a generate switch): ISECT_WATERTIGHT runs rt_tri_wt_pipe on the
 // record words p0 p1 p2 with the shear constants kx ky kz Sx Sy (Sz = 1/d_kz) of rt_setup;
 // ISECT_MT runs rt_tri_pipe (Moller-Trumbore, rt_core's rt_tri bit for bit) on the words
@@ -63,6 +68,8 @@ module rt_core_mt #(
     parameter integer STACK_DEPTH = 32,    // traversal stack entries per context (power of two)
     parameter integer ADD_STAGES  = 2,     // fp_add pipeline stages
     parameter integer MUL_STAGES  = 2,     // fp_mul pipeline stages
+    parameter integer BOX_FOLD    = 1,     // rt_box_pipe FOLD: a node per BOX_FOLD cycles
+    parameter integer TRI_FOLD    = 1,     // triangle unit FOLD: a test per TRI_FOLD cycles
     parameter integer DIV_ROWS    = 1,     // fp_div_pipe quotient bits per stage
     parameter integer INTERSECTOR = 1,     // ISECT_WATERTIGHT or ISECT_MT (see below)
     parameter integer QBOX        = 0,     // 1: quantized node records (q16; fp32 only)
@@ -133,6 +140,9 @@ module rt_core_mt #(
         end
         if (STACK_DEPTH < 2 || (1 << SA) != STACK_DEPTH) begin : g_bad_stack
             rtunit_param_error_rt_core_mt_stack_depth_power_of_two u_err();
+        end
+        if (BOX_FOLD < 1 || TRI_FOLD < 1) begin : g_bad_fold
+            rtunit_param_error_rt_core_mt_fold u_err();
         end
         if (ADD_STAGES < 1 || MUL_STAGES < 1 || DIV_ROWS < 1) begin : g_bad_stages
             rtunit_param_error_rt_core_mt_stages u_err();
@@ -357,7 +367,7 @@ module rt_core_mt #(
     wire [3*W-1:0]   bi_inv    = bi[16*W+CW+64 +: 3*W];
     wire [W-1:0]     bi_tbest  = bi[19*W+CW+64 +: W];
     rt_box_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                  .MUL_STAGES(MUL_STAGES), .TAG_W(CW + 64)) u_box (
+                  .MUL_STAGES(MUL_STAGES), .FOLD(BOX_FOLD), .TAG_W(CW + 64)) u_box (
         .clk(clk), .rst(rst),
         .in_valid_i(bi_valid), .in_ready_o(bx_in_ready),
         .o_x_i(bi_ray[0 +: W]), .o_y_i(bi_ray[W +: W]), .o_z_i(bi_ray[2*W +: W]),
@@ -446,7 +456,7 @@ module rt_core_mt #(
             end
             rt_tri_wt_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                              .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
-                             .TAG_W(CW + 33)) u_tri (
+                             .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
                 .o_x_i(tv_ray[0 +: W]), .o_y_i(tv_ray[W +: W]), .o_z_i(tv_ray[2*W +: W]),
@@ -472,7 +482,7 @@ module rt_core_mt #(
             end
             rt_tri_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                           .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
-                          .TAG_W(CW + 33)) u_tri (
+                          .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
                 .o_x_i(tv_ray[0 +: W]), .o_y_i(tv_ray[W +: W]), .o_z_i(tv_ray[2*W +: W]),

@@ -25,6 +25,10 @@
 // group (lockstep lanes, side data riding along), so the whole unit stalls as one pipeline
 // and takes one triangle per cycle while out_ready_i is high; in_ready_o depends
 // combinationally on out_ready_i.
+// FOLD = F > 1 runs each layer of L lanes on ceil(L / F) operators (fp_lanes folding): one
+// triangle per F cycles at most, each layer P - 1 cycles longer (P = its phases), the same
+// arithmetic - for a core whose triangle unit is busy a fraction of the time; in_ready_o
+// then depends on the first layer's registers only.
 //
 // Drive: present the record (rec_i[W*k +: W] = record word k: p0.x p0.y p0.z e1.x ... n.z),
 // the ray and the tag with in_valid_i, stable until in_ready_o; take results with
@@ -36,6 +40,7 @@ module rt_tri_pipe #(
     parameter integer MUL_STAGES = 2,   // fp_mul latency
     parameter integer DIV_ROWS   = 1,   // fp_div_pipe rows per stage
     parameter integer TAG_W      = 8,   // width of the tag carried along
+    parameter integer FOLD       = 1,   // fp_lanes FOLD: a triangle per FOLD cycles, fewer ops
     parameter integer EDGE_TOL   = 16   // edge tolerance in ulps of 1 (rt_mt_edge)
 ) (
     input  wire                     clk,
@@ -91,7 +96,7 @@ module rt_tri_pipe #(
     wire [3*W-1:0] c;
     wire [S1-1:0]  s1;
     fp_lanes #(.OP(0), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S1)) u_l1 (
+               .FOLD(FOLD), .SIDE_W(S1)) u_l1 (
         .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
         .a_i(p0), .b_i({o_z_i, o_y_i, o_x_i}), .sub_i(3'b111),
         .side_i({nn, e2, e1, dd, tmin_i, tag_i}),
@@ -108,7 +113,7 @@ module rt_tri_pipe #(
     wire [12*W-1:0] y2;
     wire [S2-1:0]   s2;
     fp_lanes #(.OP(1), .LANES(12), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .SIDE_W(S2)) u_l2 (
+               .FOLD(FOLD), .SIDE_W(S2)) u_l2 (
         .clk(clk), .rst(rst), .in_valid_i(v1), .in_ready_o(r2),
         .a_i({c2, c1, c0, d2, d1, d0, c1, c0, c0, c2, c2, c1}),
         .b_i({n2, n1, n0, n2, n1, n0, d0, d1, d2, d0, d1, d2}), .sub_i(12'd0),
@@ -128,7 +133,7 @@ module rt_tri_pipe #(
     wire [5*W-1:0] y3;
     wire [S3-1:0]  s3;
     fp_lanes #(.OP(0), .LANES(5), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S3)) u_l3 (
+               .FOLD(FOLD), .SIDE_W(S3)) u_l3 (
         .clk(clk), .rst(rst), .in_valid_i(v2), .in_ready_o(r3),
         .a_i({lane(y2, 9), lane(y2, 6), lane(y2, 4), lane(y2, 2), lane(y2, 0)}),
         .b_i({lane(y2, 10), lane(y2, 7), lane(y2, 5), lane(y2, 3), lane(y2, 1)}),
@@ -144,7 +149,7 @@ module rt_tri_pipe #(
     wire [6*W-1:0] y4;                        // e2.x*r0 e2.y*r1 e2.z*r2 e1.x*r0 ...
     wire [S4-1:0]  s4;
     fp_lanes #(.OP(1), .LANES(6), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .SIDE_W(S4)) u_l4 (
+               .FOLD(FOLD), .SIDE_W(S4)) u_l4 (
         .clk(clk), .rst(rst), .in_valid_i(v3), .in_ready_o(r4),
         .a_i({e1_3, e2_3}), .b_i({rr, rr}), .sub_i(6'd0),
         .side_i({s3[S3-1 -: 2*W], y3[3*W +: 2*W], s3[TT-1:0]}),
@@ -158,7 +163,7 @@ module rt_tri_pipe #(
     wire [4*W-1:0] y5;
     wire [S5-1:0]  s5;
     fp_lanes #(.OP(0), .LANES(4), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S5)) u_l5 (
+               .FOLD(FOLD), .SIDE_W(S5)) u_l5 (
         .clk(clk), .rst(rst), .in_valid_i(v4), .in_ready_o(r5),
         .a_i({y4[3*W +: W], y4[0 +: W], s4[TT+W +: W], s4[TT +: W]}),
         .b_i({y4[4*W +: W], y4[W +: W], s4[TT+3*W +: W], s4[TT+2*W +: W]}), .sub_i(4'd0),
@@ -177,7 +182,7 @@ module rt_tri_pipe #(
     wire [2*W-1:0] y6;                        // un, e1.r
     wire [S6-1:0]  s6;
     fp_lanes #(.OP(0), .LANES(2), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S6)) u_l6 (
+               .FOLD(FOLD), .SIDE_W(S6)) u_l6 (
         .clk(clk), .rst(rst), .in_valid_i(v5), .in_ready_o(r6),
         .a_i(y5[2*W +: 2*W]), .b_i(s5[TT +: 2*W]), .sub_i(2'b00),
         .side_i({y5[W +: W], y5[0 +: W], ok5, s5[TT-1:0]}),
@@ -206,7 +211,7 @@ module rt_tri_pipe #(
     wire [S8-1:0]  s8;
     wire           inv_nz = |inv[W-2:MAN_W];
     fp_lanes #(.OP(1), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .SIDE_W(S8)) u_l8 (
+               .FOLD(FOLD), .SIDE_W(S8)) u_l8 (
         .clk(clk), .rst(rst), .in_valid_i(v7), .in_ready_o(r8),
         .a_i(s7[TT+1 +: 3*W]), .b_i({inv, inv, inv}), .sub_i(3'd0),
         .side_i({s7[TT] & inv_nz, s7[TT-1:0]}),
@@ -218,7 +223,7 @@ module rt_tri_pipe #(
     wire [W-1:0]  s_uv;
     wire [S9-1:0] s9;
     fp_lanes #(.OP(0), .LANES(1), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S9)) u_l9 (
+               .FOLD(FOLD), .SIDE_W(S9)) u_l9 (
         .clk(clk), .rst(rst), .in_valid_i(v8), .in_ready_o(r9),
         .a_i(y8[0 +: W]), .b_i(y8[W +: W]), .sub_i(1'b0), .side_i({y8, s8}),
         .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(s_uv), .side_o(s9)

@@ -23,6 +23,10 @@
 // group (lockstep lanes, side data riding along), so the whole unit stalls as one pipeline
 // and takes one triangle per cycle while out_ready_i is high; in_ready_o depends
 // combinationally on out_ready_i.
+// FOLD = F > 1 runs each layer of L lanes on ceil(L / F) operators (fp_lanes folding): one
+// triangle per F cycles at most, each layer P - 1 cycles longer (P = its phases), the same
+// arithmetic - for a core whose triangle unit is busy a fraction of the time; in_ready_o
+// then depends on the first layer's registers only.
 //
 // Drive: present the vertices (verts_i[W*k +: W] = record word k: p0.x p0.y p0.z p1.x ...
 // p2.z), the ray and the tag with in_valid_i, stable until in_ready_o; take results with
@@ -33,7 +37,8 @@ module rt_tri_wt_pipe #(
     parameter integer ADD_STAGES = 2,   // fp_add latency
     parameter integer MUL_STAGES = 2,   // fp_mul latency
     parameter integer DIV_ROWS   = 1,   // fp_div_pipe rows per stage
-    parameter integer TAG_W      = 8    // width of the tag carried along
+    parameter integer TAG_W      = 8,   // width of the tag carried along
+    parameter integer FOLD       = 1    // fp_lanes FOLD: a triangle per FOLD cycles, fewer ops
 ) (
     input  wire                     clk,
     input  wire                     rst,
@@ -108,7 +113,7 @@ module rt_tri_wt_pipe #(
     wire [9*W-1:0] y1;
     wire [S1-1:0]  s1;
     fp_lanes #(.OP(0), .LANES(9), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S1)) u_l1 (
+               .FOLD(FOLD), .SIDE_W(S1)) u_l1 (
         .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
         .a_i(l1_a), .b_i(l1_b), .sub_i({9{1'b1}}), .side_i({sx_i, sy_i, sz_i, tmin_i, tag_i}),
         .out_valid_o(v1), .out_ready_i(r2), .y_o(y1), .side_o(s1)
@@ -132,7 +137,7 @@ module rt_tri_wt_pipe #(
     wire [9*W-1:0] y2;
     wire [S2-1:0]  s2;
     fp_lanes #(.OP(1), .LANES(9), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .SIDE_W(S2)) u_l2 (
+               .FOLD(FOLD), .SIDE_W(S2)) u_l2 (
         .clk(clk), .rst(rst), .in_valid_i(v1), .in_ready_o(r2),
         .a_i(l2_a), .b_i(l2_b), .sub_i(9'd0), .side_i({pxy, tmin_tag1}),
         .out_valid_o(v2), .out_ready_i(r3), .y_o(y2), .side_o(s2)
@@ -152,7 +157,7 @@ module rt_tri_wt_pipe #(
     wire [6*W-1:0] y3;
     wire [S3-1:0]  s3;
     fp_lanes #(.OP(0), .LANES(6), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S3)) u_l3 (
+               .FOLD(FOLD), .SIDE_W(S3)) u_l3 (
         .clk(clk), .rst(rst), .in_valid_i(v2), .in_ready_o(r3),
         .a_i(s2[S2-1 -: 6*W]), .b_i(l3_b), .sub_i({6{1'b1}}), .side_i({zs, s2[W+TAG_W-1:0]}),
         .out_valid_o(v3), .out_ready_i(r4), .y_o(y3), .side_o(s3)
@@ -165,7 +170,7 @@ module rt_tri_wt_pipe #(
     wire [6*W-1:0] y4;
     wire [S3-1:0]  s4;
     fp_lanes #(.OP(1), .LANES(6), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .SIDE_W(S3)) u_l4 (
+               .FOLD(FOLD), .SIDE_W(S3)) u_l4 (
         .clk(clk), .rst(rst), .in_valid_i(v3), .in_ready_o(r4),
         .a_i({by, bx, ay, ax, cy, cx}), .b_i({ax, ay, cx, cy, bx, by}), .sub_i(6'd0),
         .side_i(s3), .out_valid_o(v4), .out_ready_i(r5), .y_o(y4), .side_o(s4)
@@ -176,7 +181,7 @@ module rt_tri_wt_pipe #(
     wire [3*W-1:0] y5;                        // U V W
     wire [S3-1:0]  s5;
     fp_lanes #(.OP(0), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S3)) u_l5 (
+               .FOLD(FOLD), .SIDE_W(S3)) u_l5 (
         .clk(clk), .rst(rst), .in_valid_i(v4), .in_ready_o(r5),
         .a_i({y4[4*W +: W], y4[2*W +: W], y4[0 +: W]}),
         .b_i({y4[5*W +: W], y4[3*W +: W], y4[W +: W]}), .sub_i(3'b111),
@@ -203,7 +208,7 @@ module rt_tri_wt_pipe #(
     wire [3*W-1:0] y6;
     wire [S6-1:0]  s6;
     fp_lanes #(.OP(1), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .SIDE_W(S6)) u_l6 (
+               .FOLD(FOLD), .SIDE_W(S6)) u_l6 (
         .clk(clk), .rst(rst), .in_valid_i(v5), .in_ready_o(r6),
         .a_i(y5), .b_i(s5[S3-1 -: 3*W]), .sub_i(3'd0),
         .side_i({y5, mixed, s5[W+TAG_W-1:0]}),
@@ -217,7 +222,7 @@ module rt_tri_wt_pipe #(
     wire [2*W-1:0] y7;                        // U + V, U*Az + V*Bz
     wire [S7-1:0]  s7;
     fp_lanes #(.OP(0), .LANES(2), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S7)) u_l7 (
+               .FOLD(FOLD), .SIDE_W(S7)) u_l7 (
         .clk(clk), .rst(rst), .in_valid_i(v6), .in_ready_o(r7),
         .a_i({y6[0 +: W], u6}), .b_i({y6[W +: W], v6v}), .sub_i(2'b00),
         .side_i({w6, y6[2*W +: W], v6v, s6[W+TAG_W:0]}),
@@ -228,7 +233,7 @@ module rt_tri_wt_pipe #(
     wire [2*W-1:0] y8;                        // det, T
     wire [S8-1:0]  s8;
     fp_lanes #(.OP(0), .LANES(2), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
-               .SIDE_W(S8)) u_l8 (
+               .FOLD(FOLD), .SIDE_W(S8)) u_l8 (
         .clk(clk), .rst(rst), .in_valid_i(v7), .in_ready_o(r8),
         .a_i(y7), .b_i({s7[S7-1-W -: W], s7[S7-1 -: W]}), .sub_i(2'b00),
         .side_i({s7[S7-1 -: W], s7[S7-1-2*W -: W], s7[W+TAG_W:0]}),   // W, V, mixed, tmin, tag
@@ -260,7 +265,7 @@ module rt_tri_wt_pipe #(
     wire           inv_nz = |inv[W-2:MAN_W];
     wire [S10-1:0] side10 = {s9[S10-1] & inv_nz, s9[S10-2:0]};
     fp_lanes #(.OP(1), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .SIDE_W(S10)) u_l10 (
+               .FOLD(FOLD), .SIDE_W(S10)) u_l10 (
         .clk(clk), .rst(rst), .in_valid_i(v9), .in_ready_o(r10),
         .a_i(s9[S9-1 -: 3*W]), .b_i({inv, inv, inv}), .sub_i(3'd0), .side_i(side10),
         .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(y10), .side_o(s10)

@@ -1,7 +1,7 @@
 // Testbench for the pipelined units of the many-rays-in-flight core, one per build:
 // UNIT = 0 fp_div_pipe (ROWS rows per stage), UNIT = 1 rt_box_pipe (ADD_STAGES, MUL_STAGES),
 // UNIT = 2 rt_tri_wt_pipe (ADD_STAGES, MUL_STAGES, ROWS for its divider), UNIT = 3
-// rt_tri_pipe (the same parameters).
+// rt_tri_pipe (the same parameters); FOLD folds the box and triangle units (fp_lanes).
 //
 // Operations come from +in, one 640-bit hex word per line of 20 32-bit columns, column k at
 // bits 32k (floats in the low W bits of their column):
@@ -26,6 +26,7 @@ module tb_pipe_unit;
     parameter integer ROWS = 1;
     parameter integer ADD_STAGES = 2;
     parameter integer MUL_STAGES = 2;
+    parameter integer FOLD = 1;          // the units' FOLD (fp_lanes folding)
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam integer TW = 16;
     localparam integer PW = 114;
@@ -66,7 +67,7 @@ module tb_pipe_unit;
                 for (k = 0; k < 12; k = k + 1) bounds[W*k +: W] = src[32*(8+k) +: W];
             end
             rt_box_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                          .MUL_STAGES(MUL_STAGES), .TAG_W(TW)) dut (
+                          .MUL_STAGES(MUL_STAGES), .FOLD(FOLD), .TAG_W(TW)) dut (
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
                 .o_x_i(src[0 +: W]), .o_y_i(src[32 +: W]), .o_z_i(src[64 +: W]),
                 .inv_x_i(src[96 +: W]), .inv_y_i(src[128 +: W]), .inv_z_i(src[160 +: W]),
@@ -84,7 +85,8 @@ module tb_pipe_unit;
                 for (k = 0; k < 12; k = k + 1) rec[W*k +: W] = src[32*(7+k) +: W];
             end
             rt_tri_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                          .MUL_STAGES(MUL_STAGES), .DIV_ROWS(ROWS), .TAG_W(TW)) dut (
+                          .MUL_STAGES(MUL_STAGES), .DIV_ROWS(ROWS), .FOLD(FOLD),
+                          .TAG_W(TW)) dut (
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
                 .o_x_i(src[0 +: W]), .o_y_i(src[32 +: W]), .o_z_i(src[64 +: W]),
                 .d_x_i(src[96 +: W]), .d_y_i(src[128 +: W]), .d_z_i(src[160 +: W]),
@@ -102,7 +104,8 @@ module tb_pipe_unit;
                 for (k = 0; k < 9; k = k + 1) verts[W*k +: W] = src[32*(8+k) +: W];
             end
             rt_tri_wt_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
-                             .MUL_STAGES(MUL_STAGES), .DIV_ROWS(ROWS), .TAG_W(TW)) dut (
+                             .MUL_STAGES(MUL_STAGES), .DIV_ROWS(ROWS), .FOLD(FOLD),
+                             .TAG_W(TW)) dut (
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
                 .o_x_i(src[0 +: W]), .o_y_i(src[32 +: W]), .o_z_i(src[64 +: W]),
                 .kx_i(src[96 +: 2]), .ky_i(src[98 +: 2]), .kz_i(src[100 +: 2]),

@@ -307,7 +307,7 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
               "TRI_RF": b.tri_rf, "QBOX": int(prec.quantized),
               "ADD_STAGES": b.add_stages, "MUL_STAGES": b.mul_stages}
     if core == "mt":
-        params["N_CTX"] = b.n_ctx
+        params.update(N_CTX=b.n_ctx, **b.fold_params())
     with tempfile.TemporaryDirectory(prefix="rtunit-bench-") as tmp:
         hits, cnt = run_core(packed, recs, params, Path(workdir or tmp))
     want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
@@ -316,6 +316,9 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     exact = bit_exact(hits, want)
     nr = len(recs)
     cyc = cnt["cycles"]
+    # a folded unit (rt_core_mt BOX_FOLD / TRI_FOLD) holds its operators FOLD cycles per
+    # operation it takes
+    box_f, tri_f = params.get("BOX_FOLD", 1), params.get("TRI_FOLD", 1)
     cpr = cyc / nr
     # a board's Fmax (docs/boards.md) is that of its own core's build
     fm = fmax_mhz(board, prec.device_name) if core == b.core_for(prec.device_name) else None
@@ -325,8 +328,8 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
         "full_tris": int(full_tris), "rays": ray_desc, "n_rays": nr,
         "cycles_per_ray": cpr, "bit_exact": bool(exact),
         "nodes_per_ray": cnt["visits"] / nr, "tris_per_ray": cnt["tests"] / nr,
-        "utilization": {"setup": cnt["setup"] / cyc, "box": cnt["box"] / cyc,
-                        "tri": cnt["tri"] / cyc, "busy": cnt["busy"] / cyc},
+        "utilization": {"setup": cnt["setup"] / cyc, "box": cnt["box"] * box_f / cyc,
+                        "tri": cnt["tri"] * tri_f / cyc, "busy": cnt["busy"] / cyc},
         "clock_hz": b.clock_hz, "rays_per_s": b.clock_hz / cpr,
         "fmax_mhz": fm, "rays_per_s_fmax": (fm * 1e6 / cpr) if fm else None,
         "counters": cnt, "wall_seconds": time.monotonic() - t0,
@@ -450,7 +453,9 @@ def render(rows: list[dict], out: Path) -> str:
         "  up to at most 100 %; the rest is traversal control and the hand-over between rays).",
         "  For `mt` they are the cycles its divider, box unit and triangle unit take an "
         "operation",
-        "  (one each per cycle at most), which overlap.",
+        "  (one each per cycle at most), which overlap; a unit folded by F (the 85F's "
+        "triangle unit, F = 2)",
+        "  counts F cycles per operation.",
         "- *rays/s at clock* = board clock / cycles per ray; *at Fmax*: the same at the Fmax "
         "nextpnr",
         "  reached for the board's build in docs/boards.md, on the rows of the core that "

@@ -738,10 +738,24 @@ def _summary_or_failure(name: str, build: Path = BUILD) -> dict:
 
 
 
-def report(out: Path, build: Path = BUILD, measure: bool = True) -> str:
-    """Write docs/boards.md from the builds' summary.json files and simulator runs."""
+def report(out: Path, build: Path = BUILD, measure: bool = True,
+           only: list[str] | None = None) -> str:
+    """Write docs/boards.md from the builds' summary.json files and simulator runs.
+
+    ``only``: refresh just these boards' table rows and notes in the existing ``out`` (after
+    rebuilding one board, say); every other line of it stays as it was. ValueError when a
+    name is no board or has no row in ``out``.
+    """
+    if only is not None:
+        unknown = [n for n in only if n not in board_names()]
+        if unknown:
+            raise ValueError(f"unknown board {unknown[0]!r}; choose from "
+                             f"{', '.join(board_names())}")
+        if not Path(out).exists():
+            raise ValueError(f"{out} does not exist: refreshing boards needs the whole "
+                             f"report first")
     rows, notes, sdram = [], [], []
-    for name in board_names():
+    for name in (board_names() if only is None else [n for n in board_names() if n in only]):
         f, b = FPGAS[name], config.board(name)
         s = _summary_or_failure(name, build)
         m_path = build / name / "bunny.json"
@@ -791,6 +805,10 @@ def report(out: Path, build: Path = BUILD, measure: bool = True) -> str:
                      f"{'yes' if m['bit_exact'] else 'NO'}; {m['nodes_per_ray']:.1f} nodes and "
                      f"{m['tris_per_ray']:.1f} triangle tests per ray."
                      + (f" Critical path starts: `{crit}`" if crit else ""))
+    if only is not None:
+        text = _splice_boards(Path(out).read_text(), rows, notes)
+        _write_if_changed(Path(out), text)
+        return text
     head = ["board", "used / available", "clock", "Fmax (nextpnr)", "baud",
             "scene capacity", "arithmetic", "cycles/ray, bunny 100x100", "projected rays/s",
             "link-bound rays/s"]
@@ -845,6 +863,21 @@ def report(out: Path, build: Path = BUILD, measure: bool = True) -> str:
     return text
 
 
+def _splice_boards(text: str, rows: list[list[str]], notes: list[str]) -> str:
+    """``text`` (docs/boards.md) with the table row and the note of each board in ``rows`` /
+    ``notes`` replaced; ValueError when one of them is missing."""
+    lines = text.split("\n")
+    for row, note in zip(rows, notes):
+        name = row[0].split("**")[1]
+        for prefix, new in ((f"| **{name}**<br>", _md_table(["x"], [row])[2]),
+                            (f"- **{name}**:", note)):
+            at = [i for i, ln in enumerate(lines) if ln.startswith(prefix)]
+            if len(at) != 1:
+                raise ValueError(f"no line of {name!r} to refresh (starting {prefix!r})")
+            lines[at[0]] = new
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m rtunit.measure.boardreport", description=__doc__
                                  .split("\n")[0])
@@ -870,6 +903,8 @@ def main(argv: list[str] | None = None) -> int:
     sp.add_argument("out")
     sp.add_argument("--no-measure", action="store_true",
                     help="reuse build/boards/*/bunny.json instead of running the simulator")
+    sp.add_argument("--boards", nargs="+", metavar="BOARD", default=None,
+                    help="refresh only these boards' rows and notes in OUT, keep the rest")
     a = ap.parse_args(argv)
     try:
         if a.cmd in ("yosys", "pnr", "check"):
@@ -885,7 +920,7 @@ def main(argv: list[str] | None = None) -> int:
         elif a.cmd == "check":
             check(a.board)
         elif a.cmd == "report":
-            report(Path(a.out), measure=not a.no_measure)
+            report(Path(a.out), measure=not a.no_measure, only=a.boards)
     except ValueError as e:
         print(f"rtunit.measure.boardreport: {e}", file=sys.stderr)
         return 1
