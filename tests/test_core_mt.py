@@ -26,7 +26,7 @@
 test-core-mt`` (RTUNIT_CORE_MT=full) adds the triangle memory shape, fp16 with 3 divider rows,
 a deep 3-port queue and the core on q16 boxes (QBOX = 1: rt_q2f on the scene header), with
 both intersectors, and a core with both units folded (BOX_FOLD 2, TRI_FOLD 3). The reduced
-set has the 85F's folded triangle unit (TRI_FOLD 2).
+set has the 85F's folded triangle unit (TRI_FOLD 3).
 """
 
 from __future__ import annotations
@@ -133,7 +133,7 @@ def directed_rays(m, n: int, seed: int) -> np.ndarray:
 
 # (intersector, QBOX, ADD_STAGES, BOX_FOLD, TRI_FOLD)
 CORE_MT_CONFIGS = ([("watertight", 0, 2, 1, 1), ("mt", 0, 2, 1, 1), ("watertight", 0, 3, 1, 1),
-                    ("watertight", 0, 2, 1, 2)]                 # the 85F's triangle unit
+                    ("watertight", 0, 2, 1, 3)]                 # the 85F's triangle unit
                    + ([("watertight", 1, 2, 1, 1), ("mt", 1, 2, 1, 1), ("mt", 0, 2, 2, 3)]
                       if FULL else []))
 

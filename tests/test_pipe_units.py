@@ -309,7 +309,7 @@ def test_rt_tri_wt_pipe_one_per_cycle(tmp_path):
 # fp_lanes FOLD: every layer on ceil(lanes / FOLD) operators, one group per P cycles; the
 # arithmetic must not change, so the folded units face the same vectors and stalls.
 # (format, ADD_STAGES, MUL_STAGES, DIV_ROWS, FOLD)
-WT_FOLDS = [("fp32", 2, 2, 1, 2), ("fp16", 1, 2, 2, 3)]
+WT_FOLDS = [("fp32", 2, 2, 1, 3), ("fp16", 1, 2, 2, 2)]    # fp32 by 3: the 85F's
 
 
 def fold_phases(lanes: int, fold: int) -> int:
@@ -328,19 +328,21 @@ def test_rt_tri_wt_pipe_folded_matches_golden(tmp_path, cfg):
 
 
 def test_rt_tri_wt_pipe_folded_rate(tmp_path):
-    """Folded by 2 without stalls: one test per 2 cycles (every layer has 2 phases), each
-    folded layer P cycles longer (P - 1 phases and its output register)."""
+    """Folded by 3 without stalls: one test per 3 cycles (the most phases of any layer: L7
+    and L8 have 2 lanes, so 2 phases), each folded layer P cycles longer (P - 1 phases and
+    its output register)."""
     cfg = WT_FOLDS[0]
     f = FloatFormat(*FORMATS["fp32"])
     cases = wt_cases(f, np.random.default_rng(9), n=600)
     hit_w = golden.tri_test_wt(f, *cases)[0]
     hit, _, _, _, _, cycles = run_tri(tmp_path, f, "fp32", cfg, cases, seed=3)
     assert np.array_equal(hit, hit_w)
-    layers = [9, 9, 6, 6, 3, 3, 2, 2, 3]                 # L1..L8, L10
-    assert {fold_phases(n, 2) for n in layers} == {2}
-    latency = tri_latency(2, 2, f.man_w, 1) + sum(fold_phases(n, 2) for n in layers)
-    # (the count starts at the first accept, the first test's last input phase)
-    assert cycles == 2 * (len(hit_w) - 1) + latency
+    phases = [fold_phases(n, cfg[4]) for n in [9, 9, 6, 6, 3, 3, 2, 2, 3]]  # L1..L8, L10
+    assert phases == [3, 3, 3, 3, 3, 3, 2, 2, 3]
+    latency = tri_latency(2, 2, f.man_w, 1) + sum(phases)      # first phase -> result
+    # the count runs from the first accept (the first test's last input phase, P1 - 1 cycles
+    # after its first) to the last result, both counted
+    assert cycles == max(phases) * (len(hit_w) - 1) + latency - (phases[0] - 1) + 1
 
 
 def test_rt_box_pipe_folded_matches_golden(tmp_path):

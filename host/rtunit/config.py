@@ -279,11 +279,13 @@ BOARDS: dict[str, Board] = {
     # ... or all in block RAM with the many-rays core (rt_core_mt on rt_rec_bram): every
     # 32-bit bank of a record memory rounds up to whole DP16KD (512 words), and the 32
     # contexts' stacks take 4, so the capacities are 4 and 10 blocks per bank: 2,048 nodes
-    # (56 DP16KD), 5,120 triangles (130 DP16KD). The triangle unit is folded by 2 (a test
-    # per 2 cycles on 12 adders and 12 multipliers, not 22 and 21): it is busy about a fifth
-    # of the time on bunny-class scenes, and the full one did not route (docs/boards.md)
+    # (56 DP16KD), 5,120 triangles (130 DP16KD). The triangle unit is folded by 3 (a test
+    # per 3 cycles on 8 adders and 7 multipliers, not 22 and 21): unfolded it is busy a
+    # fifth (primary) to a third (random) of the cycles on bunny-class scenes, and the
+    # unfolded build did not route; folded by 2 it routed at 30.8 MHz, by 3 at 36.2 MHz
+    # (docs/boards.md)
     "ulx3s-85f-ebr": Board("ulx3s-85f-ebr", clock_hz=30_000_000, baud=3_000_000,
-                           node_cap=2048, tri_cap=5120, core="mt", tri_fold=2,
+                           node_cap=2048, tri_cap=5120, core="mt", tri_fold=3,
                            doc="ULX3S with LFE5U-85F: scene in 208 EBR, many-rays core "
                                "(rt_core_mt)"),
 }

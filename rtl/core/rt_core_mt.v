@@ -39,8 +39,8 @@
 //
 // Folding (BOX_FOLD, TRI_FOLD; fp_lanes FOLD): a unit folded by F runs each of its layers on
 // ceil(lanes / F) operators and takes an operation per F cycles at most, with the same
-// arithmetic. A triangle unit busy a fraction of the time (the ULX3S-85F's, TRI_FOLD = 2)
-// then costs about half the adders and multipliers for a few percent of cycles per ray.
+// arithmetic. A triangle unit busy a fraction of the time (the ULX3S-85F's, TRI_FOLD = 3)
+// then costs about a third of the adders and multipliers for a few more cycles per ray.
 //
 // Intersector (INTERSECTOR, a generate switch): ISECT_WATERTIGHT runs rt_tri_wt_pipe on the
 // record words p0 p1 p2 with the shear constants kx ky kz Sx Sy (Sz = 1/d_kz) of rt_setup;

@@ -454,7 +454,7 @@ def render(rows: list[dict], out: Path) -> str:
         "  For `mt` they are the cycles its divider, box unit and triangle unit take an "
         "operation",
         "  (one each per cycle at most), which overlap; a unit folded by F (the 85F's "
-        "triangle unit, F = 2)",
+        "triangle unit, F = 3)",
         "  counts F cycles per operation.",
         "- *rays/s at clock* = board clock / cycles per ray; *at Fmax*: the same at the Fmax "
         "nextpnr",
