@@ -460,10 +460,9 @@ def render(rows: list[dict], out: Path) -> str:
         "nextpnr",
         "  reached for the board's build in docs/boards.md, on the rows of the core that "
         "build has;",
-        "  `-` where docs/boards.md has no routed build of it (the ULX3S-85F's many-rays "
-        "`ulx3s-85f-ebr`",
-        "  places but has not routed yet; its row there gives the placement estimate and the "
-        "area).",
+        "  `-` where docs/boards.md has no routed build of it (the sequential core on the "
+        "85F, and its",
+        "  many-rays core in another arithmetic than the board's).",
         "- *core*: `seq` is rt_core, one ray at a time; `mt` is rt_core_mt (issue 11: "
         "N_CTX rays in",
         "  flight, pipelined box and triangle units, one record per cycle), side by side on "

@@ -798,9 +798,12 @@ def report(out: Path, build: Path = BUILD, measure: bool = True,
         ])
         t = f"{s['pnr_seconds']:.0f} s" if s.get("pnr_seconds") else "n/a"
         crit = " / ".join(x.strip() for x in s.get("critical", [])[:3] if x.strip())
-        opts = ", ".join(o for o, on in (("no ray queue (RAY_FIFO=0)", not b.ray_fifo),
-                                         ("rt_tri register file in EBR (TRI_RF=1)", b.tri_rf))
-                         if on) or "default core options"
+        opts = ", ".join(o for o, on in (
+            ("no ray queue (RAY_FIFO=0)", not b.ray_fifo),
+            ("rt_tri register file in EBR (TRI_RF=1)", b.tri_rf),
+            (f"box unit folded by {b.box_fold} (BOX_FOLD={b.box_fold})", b.box_fold > 1),
+            (f"triangle unit folded by {b.tri_fold} (TRI_FOLD={b.tri_fold})", b.tri_fold > 1))
+            if on) or "default core options"
         notes.append(f"- **{name}**: {opts}; nextpnr {t}; bunny render bit-exact with the golden model: "
                      f"{'yes' if m['bit_exact'] else 'NO'}; {m['nodes_per_ray']:.1f} nodes and "
                      f"{m['tris_per_ray']:.1f} triangle tests per ray."
