@@ -26,7 +26,7 @@ from PIL import Image
 
 from rtunit import config
 from rtunit.model import golden
-from rtunit.renderer import reference
+from rtunit.renderer import cost, reference
 from rtunit.link import protocol as P
 from rtunit.model.bvh import scene_words
 from rtunit.renderer.camera import frame_mesh, random_rays
@@ -302,8 +302,9 @@ def test_bunny_render_matches_embree(dev, sim, bunny_path, tmp_path):
 def test_board_models_are_the_boards(board_name):
     """``rtunit sim --board NAME`` is that board: its clock-to-baud ratio, capacities, queues
     and arithmetic in INFO, its core options (the iCEBreaker: no ray queue, rt_tri's register
-    file in block RAM) in the RTL, and results bit for bit with the golden model; a scene
-    over its capacity is refused with both numbers."""
+    file in block RAM) in the RTL, and results bit for bit with the golden model (on the
+    many-rays core, busy cycles within 15 % of the effects' cost model); a scene over its
+    capacity is refused with both numbers."""
     b = config.BOARDS[board_name]
     prec = config.precision(b.precision)
     with Simulator(board=b) as s, Device(s.url, baud=b.baud, timeout=30) as d:
@@ -319,13 +320,20 @@ def test_board_models_are_the_boards(board_name):
         d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
         recs = golden.rays_to_words(rays, prec.fmt)
         recs["flags"][::6] = P.RAY_ANY_HIT
+        d.stats(clear=True)
         got = d.trace(recs)
+        busy = d.stats()["busy_cycles"]
         want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
                             stack_depth=info.stack_depth, intersector=prec.intersector,
                             quantized=prec.quantized)
         for k in P.HIT_DTYPE.names:
             assert np.array_equal(got[k], want[k]), k
         assert (want["flags"] & P.HIT_FLAG).any()
+        if b.core == "mt":
+            # the effects' cost model of rt_core_mt (fitted on cornell) predicts these rays
+            est = cost.estimate_busy(b, len(recs), int(want["nodes"].sum()),
+                                     int(want["tris"].sum()))
+            assert busy == pytest.approx(est, rel=0.15), (busy, est)
         with pytest.raises(SceneTooBig, match=f"{info.tri_capacity} triangles"):
             big = info.tri_capacity + 1                 # refused before anything is written
             d.upload(packed.node_words, np.zeros(big * P.TRI_WORDS, np.uint32),

@@ -26,16 +26,24 @@ from ..measure.boardreport import link_rays_per_second
 
 #: busy cycles per ray ~= per_ray + per_node * node visits + per_tri * triangle tests, by the
 #: core's configuration (fp32 default core: sim and ULX3S boards; fp20 with TRI_RF=1:
-#: iCEBreaker). Fitted by ``python -m rtunit.renderer.command --fit sim`` (cornell and
-#: ground:mirror, 32x24) and ``--fit icebreaker --scenes cornell``.
+#: iCEBreaker; the many-rays core rt_core_mt: ulx3s-85f-ebr). Fitted by
+#: ``python -m rtunit.renderer.command --fit sim`` (cornell and ground:mirror, 32x24),
+#: ``--fit icebreaker --scenes cornell`` and ``--fit ulx3s-85f-ebr --scenes cornell --size
+#: 32x24``; its 14 batches, 9.7 to 30.5 node visits per ray, lie within 7 % of the fit).
+#: rt_core_mt's busy cycles are those with a ray in flight; fed over the UART it holds about
+#: one ray at a time, so they follow its latency, not its saturated rate (``rtunit bench``:
+#: 8.8 cycles per bunny primary ray).
 CORE_MODEL: dict[str, tuple[float, float, float]] = {
     "fp32": (84.0, 25.4, 124.2),
     "icebreaker": (52.2, 25.3, 162.6),
+    "mt": (78.9, 0.46, 2.26),
 }
 
 
 def core_model(board: cfg.Board) -> tuple[float, float, float]:
     """The busy-cycle model of ``board``'s core."""
+    if board.core == "mt":
+        return CORE_MODEL["mt"]
     return CORE_MODEL["icebreaker" if board.tri_rf else "fp32"]
 
 
