@@ -282,8 +282,8 @@ BOARDS: dict[str, Board] = {
     # (56 DP16KD), 5,120 triangles (130 DP16KD). The triangle unit is folded by 3 (a test
     # per 3 cycles on 8 adders and 7 multipliers, not 22 and 21): unfolded it is busy a
     # fifth (primary) to a third (random) of the cycles on bunny-class scenes, and the
-    # unfolded build did not route; folded by 2 it routed at 30.8 MHz, by 3 at 36.2 MHz
-    # (docs/boards.md)
+    # unfolded build did not route; folded by 2 it routed at 30.8 MHz (commit c3aaa33), by 3
+    # at 36.2 MHz (docs/boards.md; what was tried toward 40 MHz: docs/architecture.md)
     "ulx3s-85f-ebr": Board("ulx3s-85f-ebr", clock_hz=30_000_000, baud=3_000_000,
                            node_cap=2048, tri_cap=5120, core="mt", tri_fold=3,
                            doc="ULX3S with LFE5U-85F: scene in 208 EBR, many-rays core "
