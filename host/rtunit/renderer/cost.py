@@ -29,7 +29,7 @@ from ..measure.boardreport import link_rays_per_second
 #: iCEBreaker; the many-rays core rt_core_mt: ulx3s-85f-ebr). Fitted by
 #: ``python -m rtunit.renderer.command --fit sim`` (cornell and ground:mirror, 32x24),
 #: ``--fit icebreaker --scenes cornell`` and ``--fit ulx3s-85f-ebr --scenes cornell --size
-#: 32x24``; its 14 batches, 9.7 to 30.5 node visits per ray, lie within 7 % of the fit).
+#: 32x24``: its 14 batches, 9.7 to 30.5 node visits per ray, lie within 7 % of the fit.
 #: rt_core_mt's busy cycles are those with a ray in flight; fed over the UART it holds about
 #: one ray at a time, so they follow its latency, not its saturated rate (``rtunit bench``:
 #: 8.8 cycles per bunny primary ray).
