@@ -1,5 +1,6 @@
-"""Host hygiene: output paths checked before work, umask respected, safe .npy messages,
-SIGTERM cleaned up like Ctrl-C, one-line device open errors (rtunit.files, rtunit.link.device)."""
+"""Host hygiene: output paths checked before work, umask respected, cached builds handed out
+only when finished, safe .npy messages, SIGTERM cleaned up like Ctrl-C, one-line device open
+errors (rtunit.files, rtunit.link.device)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ import numpy as np
 import pytest
 
 from rtunit.link.device import Device, DeviceError
-from rtunit.files import OutputError, atomic_write, check_output, npy_error
+from rtunit.files import OutputError, atomic_write, built_once, check_output, npy_error
 
 
 def test_output_is_checked_before_work(tmp_path):
@@ -47,6 +48,60 @@ def test_atomic_write_respects_umask(tmp_path, umask):
         os.umask(old)
     assert (tmp_path / "a.bin").stat().st_mode & 0o777 == 0o666 & ~umask
     assert [p.name for p in tmp_path.iterdir()] == ["a.bin"]
+
+
+_SLOW_BUILD = """
+import sys, time
+from pathlib import Path
+from rtunit.files import built_once
+binary, started = Path(sys.argv[1]), Path(sys.argv[2])
+def build():
+    with open(binary, "w") as f:        # a linker: the file exists long before it is whole
+        f.write("half")
+        f.flush()
+        started.touch()
+        time.sleep(1.0)
+        f.write(" and the rest")
+built_once(binary, build)
+"""
+
+
+def test_built_once_hands_out_only_a_finished_build(tmp_path):
+    """A second process asking for a binary while the first is still writing it waits for
+    the build and gets the whole file, without building it again."""
+    binary, started = tmp_path / "out" / "Vsim", tmp_path / "started"
+    child = subprocess.Popen([sys.executable, "-c", _SLOW_BUILD, str(binary), str(started)])
+    try:
+        deadline = time.monotonic() + 60
+        while not started.exists():
+            assert child.poll() is None and time.monotonic() < deadline, "builder never started"
+            time.sleep(0.01)
+
+        def second_build():
+            raise AssertionError("built twice")
+
+        assert built_once(binary, second_build) == binary
+        assert binary.read_text() == "half and the rest"
+    finally:
+        assert child.wait(timeout=60) == 0
+
+
+def test_built_once_rebuilds_what_no_build_finished(tmp_path):
+    binary = tmp_path / "out" / "Vsim"
+    calls = []
+
+    def failing():
+        calls.append("fail")
+        binary.write_text("half")              # left behind by a build that then failed
+        raise RuntimeError("compiler error")
+
+    with pytest.raises(RuntimeError, match="compiler error"):
+        built_once(binary, failing)
+    built_once(binary, lambda: (calls.append("ok"), binary.write_text("whole")))
+    built_once(binary, lambda: calls.append("again"))
+    assert calls == ["fail", "ok"] and binary.read_text() == "whole"
+    with pytest.raises(RuntimeError, match="without producing it"):
+        built_once(tmp_path / "other" / "Vsim", lambda: None)
 
 
 def test_text_file_named_npy_gets_a_safe_message(tmp_path):

@@ -73,7 +73,6 @@ s, 26 s.
 
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import os
 import re
@@ -88,6 +87,7 @@ import pytest
 
 from rtunit.measure import boardreport
 from rtunit import config
+from rtunit.files import built_once
 from rtunit.model import golden
 from rtunit.link import protocol as P
 from rtunit.model.bvh import scene_words
@@ -231,14 +231,8 @@ def _build_netlist_sim(build: Build, sources: list[Path]) -> Path:
     h.update(repr((flags, make_args)).encode())
     out = SIM_DIR / f"postsynth-{build.name}-{h.hexdigest()[:12]}"
     binary = out / "Vsim"
-    if binary.exists():
-        return binary
-    SIM_DIR.mkdir(parents=True, exist_ok=True)
-    with open(SIM_DIR / f".{out.name}.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)     # another process may be building it
-        if binary.exists():
-            return binary
-        out.mkdir(parents=True, exist_ok=True)
+
+    def build() -> None:
         with open(out / "build.log", "w") as log:
             r = subprocess.run([_verilator()] + flags + ["--Mdir", str(out)]
                                + [str(p) for p in sources], cwd=ROOT, stdout=log,
@@ -254,7 +248,8 @@ def _build_netlist_sim(build: Build, sources: list[Path]) -> Path:
         assert r.returncode == 0 and binary.exists(), (f"netlist simulator build failed "
                                                        f"(log {out / 'build.log'}):\n"
                                                        f"{text[-4000:]}")
-    return binary
+
+    return built_once(binary, build)     # another process may be building it
 
 
 @pytest.fixture(scope="module", params=BUILDS)

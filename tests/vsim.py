@@ -11,12 +11,12 @@ parameters, so a parameter sweep builds each point once.
 
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import os
 import subprocess
 from pathlib import Path
 
+from rtunit.files import built_once
 from rtunit.link.simulator import rtl_closure, rtl_dirs, rtl_files, rtl_source
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -60,15 +60,9 @@ def build(name: str, top: str, sources: list[str], params: dict | None = None,
         h.update(inc.read_bytes())
     h.update(repr((top, sorted(params.items()), sorted(defines.items()), extra)).encode())
     out = BUILD / "vsim" / f"{name}-{h.hexdigest()[:12]}"
-    binary = out / "Vsim"
-    if binary.exists():
-        return binary
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out.parent / f".{out.name}.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)    # another pytest worker may be building it
-        if not binary.exists():
-            _verilate(name, top, srcs, out, params, defines, extra)
-    return binary
+    # another pytest worker may be building it; built_once hands out only finished builds
+    return built_once(out / "Vsim", lambda: _verilate(name, top, srcs, out, params, defines,
+                                                      extra))
 
 
 def _verilate(name, top, srcs, out, params, defines, extra) -> None:

@@ -4,18 +4,21 @@
 a directory, an unwritable directory) before any work starts. ``atomic_write(path,
 write)`` writes through a temporary file in the same directory and renames it into place, so
 a reader never sees half a file, and gives it the permissions a plain ``open()`` would
-(0666 & ~umask; ``tempfile.mkstemp`` alone would leave 0600). ``npy_error(path, exc)``
-turns numpy's loading errors into one line without numpy's advice to unpickle.
+(0666 & ~umask; ``tempfile.mkstemp`` alone would leave 0600). ``built_once(binary, build)``
+builds a cached binary once across concurrent processes and never hands out a half-linked
+one. ``npy_error(path, exc)`` turns numpy's loading errors into one line without numpy's
+advice to unpickle.
 """
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["OutputError", "check_output", "atomic_write", "npy_error"]
+__all__ = ["OutputError", "check_output", "atomic_write", "built_once", "npy_error"]
 
 
 class OutputError(ValueError):
@@ -76,6 +79,39 @@ def atomic_write(path, write) -> None:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def built_once(binary, build) -> Path:
+    """Return ``binary`` (a cached build product), calling ``build()`` first unless a finished
+    build of it is there.
+
+    A build counts as finished only once the stamp ``<binary>.done`` exists, written after
+    ``build()`` returns: the binary's own existence proves nothing, since a linker creates its
+    output before writing it and makes it executable last (a pytest worker that ran a
+    half-linked ``Vsim`` got EACCES). Concurrent callers serialize on a lock file beside the
+    build directory; the second finds the stamp and returns. If ``build()`` raises, no stamp is
+    written and the next call builds again.
+
+    Parameters
+    ----------
+    binary : str or Path
+        The file the build produces; its directory is created.
+    build : callable
+        Builds it; takes no arguments. Raises on failure.
+    """
+    b = Path(binary)
+    stamp = b.with_name(b.name + ".done")
+    if stamp.exists():
+        return b
+    b.parent.mkdir(parents=True, exist_ok=True)
+    with open(b.parent.parent / f".{b.parent.name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)          # another process may be building it
+        if not stamp.exists():
+            build()
+            if not b.exists():
+                raise RuntimeError(f"build of {b} finished without producing it")
+            stamp.touch()
+    return b
 
 
 def npy_error(path, exc: Exception) -> str:

@@ -26,7 +26,6 @@ See docs/simulator.md.
 
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import json
 import os
@@ -39,6 +38,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from ..files import built_once
 
 _PKG = Path(__file__).resolve().parent.parent      # the rtunit package
 _CHECKOUT = _PKG.parent.parent
@@ -236,15 +237,8 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
     vflags = [g for f in vflags for g in ({"-I<gen>": [f"-I{GEN}"], "-I<rtl>": rtl_inc}.get(f, [f]))]
     out = SIM_DIR / f"{name}-{h.hexdigest()[:12]}"
     binary = out / "Vsim"
-    if binary.exists():
-        return binary
 
-    SIM_DIR.mkdir(parents=True, exist_ok=True)
-    with open(SIM_DIR / f".{out.name}.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)  # another process may be building the same binary
-        if binary.exists():
-            return binary
-        out.mkdir(parents=True, exist_ok=True)
+    def build() -> None:
         est = _estimate(name)
         if not quiet:
             print(f"building simulator {out.name} with Verilator (cached afterwards; "
@@ -262,7 +256,9 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
             raise RuntimeError(f"simulator build failed for {name} (top {top}): {first} "
                                f"(full log: {log_path})\n{text[-6000:]}")
         _record_estimate(name, time.monotonic() - t0)
-    return binary
+
+    # another process may be building the same binary; only a finished one is handed out
+    return built_once(binary, build)
 
 
 def _show_build_status(proc: subprocess.Popen, est: float, quiet: bool) -> None:

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import config
+from ..files import built_once
 from ..link import protocol as P
 
 from ..link.simulator import BUILD as _BUILD
@@ -123,25 +124,25 @@ def build(params: dict, quiet: bool = False) -> Path:
     h.update(repr(sorted(params.items())).encode())
     out = BENCH_DIR / f"bench-{h.hexdigest()[:12]}"
     binary = out / "Vbench"
-    if binary.exists():
-        return binary
-    out.mkdir(parents=True, exist_ok=True)
-    cmd = [_verilator(), "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
-           "-Wno-style", "--top-module", "bench_top", "-o", "Vbench", "--Mdir", str(out),
-           f"-I{header.parent}", *(f"-I{d}" for d in rtl_dirs(ROOT)),
-           # the wheel's verilated.mk lacks the precompiled-header flag a multi-file model
-           # (rt_core_mt) needs (as tests/test_pipe_units.py)
-           "-MAKEFLAGS", "CFG_CXXFLAGS_PCH_I=-include"]
-    cmd += [f"-G{k}={int(v)}" for k, v in sorted(params.items())]
-    cmd += [str(s) for s in srcs]
-    if not quiet:
-        print(f"building bench testbench {out.name} with Verilator (cached afterwards)...",
-              file=sys.stderr, flush=True)
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
-    if r.returncode != 0 or not binary.exists():
-        errs = [ln for ln in (r.stdout + r.stderr).splitlines() if ln.startswith("%Error")]
-        raise RuntimeError(f"bench build failed: {errs[0] if errs else r.stderr[-2000:]}")
-    return binary
+
+    def build() -> None:
+        cmd = [_verilator(), "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
+               "-Wno-style", "--top-module", "bench_top", "-o", "Vbench", "--Mdir", str(out),
+               f"-I{header.parent}", *(f"-I{d}" for d in rtl_dirs(ROOT)),
+               # the wheel's verilated.mk lacks the precompiled-header flag a multi-file model
+               # (rt_core_mt) needs (as tests/test_pipe_units.py)
+               "-MAKEFLAGS", "CFG_CXXFLAGS_PCH_I=-include"]
+        cmd += [f"-G{k}={int(v)}" for k, v in sorted(params.items())]
+        cmd += [str(s) for s in srcs]
+        if not quiet:
+            print(f"building bench testbench {out.name} with Verilator (cached afterwards)...",
+                  file=sys.stderr, flush=True)
+        r = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
+        if r.returncode != 0 or not binary.exists():
+            errs = [ln for ln in (r.stdout + r.stderr).splitlines() if ln.startswith("%Error")]
+            raise RuntimeError(f"bench build failed: {errs[0] if errs else r.stderr[-2000:]}")
+
+    return built_once(binary, build)   # one build across concurrent processes
 
 
 def _pow2_at_least(n: int) -> int:
