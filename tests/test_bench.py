@@ -106,3 +106,25 @@ def test_bench_bad_rays_is_one_line_error(tmp_path, capsys):
     assert cli.main(["bench", "sphere", "--rays", str(bad)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "expected primary, random or an .npy file" in err[0]
+
+
+def test_unit_lanes_are_the_rtl_layers():
+    """bench.UNIT_LANES (what folding divides, for the utilization figures) lists each unit's
+    fp_lanes layers as the RTL instantiates them, in order."""
+    import re
+    from rtunit.link.simulator import ROOT
+    files = {"box": "rt_box_pipe.v", "watertight": "rt_tri_wt_pipe.v", "mt": "rt_tri_pipe.v"}
+    for unit, name in files.items():
+        text = (ROOT / "rtl" / "core" / name).read_text()
+        nb = re.search(r"localparam integer NB = (\d+);", text)
+        lanes = [int(nb.group(1)) if v == "NB" else int(v)
+                 for v in re.findall(r"fp_lanes #\(\.OP\(\d\), \.LANES\((\w+)\)", text)]
+        assert tuple(lanes) == bench.UNIT_LANES[unit], unit
+
+
+def test_fold_interval_is_the_most_phases():
+    assert bench.fold_interval("watertight", 1) == 1
+    assert bench.fold_interval("watertight", 3) == 3
+    assert bench.fold_interval("watertight", 4) == 3      # 9 lanes on 3 operators, as by 3
+    assert bench.fold_interval("box", 5) == 4             # 12 lanes on 3 operators
+    assert bench.fold_interval("mt", 2) == 2

@@ -33,6 +33,7 @@ import pytest
 import vsim
 from rtunit.model.softfloat import FloatFormat
 from rtunit.model import golden
+from rtunit.measure.bench import UNIT_LANES, fold_interval, fold_phases
 from test_rt_units import (box_vectors, grazing_box_vectors, grid_shared_edge_vectors,
                            pack_vectors, random_bits, scene_and_rays)
 from test_softfloat import gen_pairs, specials
@@ -312,12 +313,6 @@ def test_rt_tri_wt_pipe_one_per_cycle(tmp_path):
 WT_FOLDS = [("fp32", 2, 2, 1, 3), ("fp16", 1, 2, 2, 2)]    # fp32 by 3: the 85F's
 
 
-def fold_phases(lanes: int, fold: int) -> int:
-    """Phases P of an fp_lanes group of ``lanes`` folded by ``fold``."""
-    ni = -(-lanes // fold)
-    return -(-lanes // ni)
-
-
 @pytest.mark.parametrize("cfg", WT_FOLDS, ids=[f"{c[0]}-fold{c[4]}" for c in WT_FOLDS])
 def test_rt_tri_wt_pipe_folded_matches_golden(tmp_path, cfg):
     f = FloatFormat(*FORMATS[cfg[0]])
@@ -337,8 +332,9 @@ def test_rt_tri_wt_pipe_folded_rate(tmp_path):
     hit_w = golden.tri_test_wt(f, *cases)[0]
     hit, _, _, _, _, cycles = run_tri(tmp_path, f, "fp32", cfg, cases, seed=3)
     assert np.array_equal(hit, hit_w)
-    phases = [fold_phases(n, cfg[4]) for n in [9, 9, 6, 6, 3, 3, 2, 2, 3]]  # L1..L8, L10
+    phases = [fold_phases(n, cfg[4]) for n in UNIT_LANES["watertight"]]  # L1..L8, L10
     assert phases == [3, 3, 3, 3, 3, 3, 2, 2, 3]
+    assert fold_interval("watertight", cfg[4]) == 3
     latency = tri_latency(2, 2, f.man_w, 1) + sum(phases)      # first phase -> result
     # the count runs from the first accept (the first test's last input phase, P1 - 1 cycles
     # after its first) to the last result, both counted

@@ -49,6 +49,26 @@ MIN_CAP_WORDS = 1 << 17          # memory size of the testbench unless a scene n
 DEFAULT_SIZE = 100               # primary rays: DEFAULT_SIZE x DEFAULT_SIZE
 DEFAULT_N = 10_000               # random rays
 
+UNIT_LANES = {"box": (12, 12),
+              "watertight": (9, 9, 6, 6, 3, 3, 2, 2, 3),
+              "mt": (3, 12, 5, 6, 4, 2, 3, 1)}
+"""Lanes of each fp_lanes layer of rt_box_pipe and of the two triangle units (rt_tri_wt_pipe,
+rt_tri_pipe), in pipeline order: what folding divides among the operators."""
+
+
+def fold_phases(lanes: int, fold: int) -> int:
+    """Phases P of an fp_lanes group of ``lanes`` folded by ``fold``: ceil(lanes / NI) on
+    NI = ceil(lanes / fold) operators."""
+    ni = -(-lanes // fold)
+    return -(-lanes // ni)
+
+
+def fold_interval(unit: str, fold: int) -> int:
+    """Cycles a unit (a ``UNIT_LANES`` key) folded by ``fold`` holds per operation it takes:
+    the most phases of any of its layers (at most ``fold``; 3 for the watertight unit folded
+    by 4, whose 9-lane layers then run on 3 operators as by 3)."""
+    return max(fold_phases(n, fold) for n in UNIT_LANES[unit])
+
 
 class BenchError(ValueError):
     """A bad benchmark request (one line)."""
@@ -317,9 +337,10 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     exact = bit_exact(hits, want)
     nr = len(recs)
     cyc = cnt["cycles"]
-    # a folded unit (rt_core_mt BOX_FOLD / TRI_FOLD) holds its operators FOLD cycles per
-    # operation it takes
-    box_f, tri_f = params.get("BOX_FOLD", 1), params.get("TRI_FOLD", 1)
+    # a folded unit (rt_core_mt BOX_FOLD / TRI_FOLD) holds its operators fold_interval cycles
+    # per operation it takes
+    box_f = fold_interval("box", params.get("BOX_FOLD", 1))
+    tri_f = fold_interval(prec.intersector, params.get("TRI_FOLD", 1))
     cpr = cyc / nr
     # a board's Fmax (docs/boards.md) is that of its own core's build
     fm = fmax_mhz(board, prec.device_name) if core == b.core_for(prec.device_name) else None
@@ -454,9 +475,10 @@ def render(rows: list[dict], out: Path) -> str:
         "  up to at most 100 %; the rest is traversal control and the hand-over between rays).",
         "  For `mt` they are the cycles its divider, box unit and triangle unit take an "
         "operation",
-        "  (one each per cycle at most), which overlap; a unit folded by F (the 85F's "
-        "triangle unit, F = 3)",
-        "  counts F cycles per operation.",
+        "  (one each per cycle at most), which overlap; a folded unit (the 85F's "
+        "triangle unit, by 3)",
+        "  counts the cycles it holds per operation: the most phases of its layers "
+        "(`bench.fold_interval`).",
         "- *rays/s at clock* = board clock / cycles per ray; *at Fmax*: the same at the Fmax "
         "nextpnr",
         "  reached for the board's build in docs/boards.md, on the rows of the core that "
