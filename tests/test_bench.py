@@ -11,6 +11,7 @@ the tables in docs/boards.md and docs/accuracy.md.
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from rtunit.measure import bench
 from rtunit import cli
 from rtunit.model import golden
 from rtunit.link import protocol as P
+from rtunit.link.simulator import ROOT
 
 
 @pytest.mark.parametrize("core,prec", [("seq", "fp32-watertight"), ("mt", "fp32-watertight"),
@@ -111,8 +113,6 @@ def test_bench_bad_rays_is_one_line_error(tmp_path, capsys):
 def test_unit_lanes_are_the_rtl_layers():
     """bench.UNIT_LANES (what folding divides, for the utilization figures) lists each unit's
     fp_lanes layers as the RTL instantiates them, in order."""
-    import re
-    from rtunit.link.simulator import ROOT
     files = {"box": "rt_box_pipe.v", "watertight": "rt_tri_wt_pipe.v", "mt": "rt_tri_pipe.v"}
     for unit, name in files.items():
         text = (ROOT / "rtl" / "core" / name).read_text()
