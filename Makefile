@@ -36,7 +36,7 @@ RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
 RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
 RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
 
-.PHONY: board-areas help venv lock test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-report FORCE
+.PHONY: board-areas help venv lock check test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-report FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -91,6 +91,14 @@ $(BUILD)/synth/$(1)/%.stat: $(RTL_SRC) $(RTL_INC) $(GEN_VH) $(STAMP_VENV)
 	mv $$@.tmp $$@
 endef
 $(foreach f,$(SYNTH_FAMS),$(eval $(call synth_rule,$(f))))
+
+# the fast tier for the edit-test loop: lint and every test not marked slow or pnr (tests/rtl,
+# tests/host, tests/system, tests/packaging; markers in pyproject.toml); a tier alone:
+# `make check PYTEST_ARGS=tests/host`
+CHECK_MARKERS ?= not slow and not pnr
+check: $(STAMP_VENV) $(GEN_VH) ## the fast tier: lint + pytest -m "not slow and not pnr" (a few minutes)
+	$(MAKE) lint
+	$(PYTEST) -n $(PYTEST_WORKERS) -m "$(CHECK_MARKERS)" $(PYTEST_ARGS)
 
 test: $(STAMP_VENV) $(GEN_VH) ## run the whole test suite (lint, synthesis, bitstreams, pytest)
 	$(MAKE) lint
@@ -182,7 +190,7 @@ $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 	$(ECPPACK) --compress --input $< --bit $@
 
 # ------------------------------------------------------------------ post-synthesis simulation
-# tests/test_postsynth.py simulates a build's synth netlist (build/boards/B/netlist.v) with the
+# tests/system/test_postsynth.py simulates a build's synth netlist (build/boards/B/netlist.v) with the
 # FPGA cell models through the simulated link (the 85F's with the SDRAM model on its pins);
 # `make test` runs the iCEBreaker and ULX3S-85F in their own configurations, this target every
 # configuration build of POSTSYNTH_BOARDS, the 85F's being those `make report` builds
@@ -192,7 +200,7 @@ $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 POSTSYNTH_BOARDS ?= ulx3s-85f
 POSTSYNTH_BUILDS  = $(shell $(PY) -m rtunit.measure.boardreport builds $(POSTSYNTH_BOARDS))
 test-postsynth: $(STAMP_VENV) $(GEN_VH) ## post-synthesis simulation of every configuration build of POSTSYNTH_BOARDS (long)
-	RTUNIT_POSTSYNTH_BUILDS="$(POSTSYNTH_BUILDS)" $(PYTEST) -q -s tests/test_postsynth.py $(PYTEST_ARGS)
+	RTUNIT_POSTSYNTH_BUILDS="$(POSTSYNTH_BUILDS)" $(PYTEST) -q -s tests/system/test_postsynth.py $(PYTEST_ARGS)
 
 # ------------------------------------------------------------------ accuracy report
 REPORT_ARGS   ?=
@@ -204,7 +212,7 @@ report-bitstreams: $(STAMP_VENV) $(GEN_VH) ## every configuration for REPORT_BOA
 
 test-numerics: $(STAMP_VENV) $(GEN_VH) ## hard numerical cases, every configuration x intersector, real path (~30 min) -> docs/numerics.md
 	rm -rf $(BUILD)/numerics
-	RTUNIT_NUMERICS=full $(PYTEST) -q -s tests/test_numerics.py
+	RTUNIT_NUMERICS=full $(PYTEST) -q -s tests/system/test_numerics.py
 
 report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration -> docs/accuracy.md + .png (QUICK=1: small)
 	$(if $(QUICK),,$(MAKE) report-bitstreams)
@@ -217,7 +225,7 @@ bench: $(STAMP_VENV) $(GEN_VH) ## every board's core saturated, checked against 
 	$(PY) -m rtunit.measure.bench report docs/performance.md --scene $(BENCH_SCENE)
 
 test-core-mt: $(STAMP_VENV) $(GEN_VH) ## rt_core_mt's units, every shape and format (the long set)
-	RTUNIT_CORE_MT=full $(PYTEST) -q tests/test_core_mt.py $(PYTEST_ARGS)
+	RTUNIT_CORE_MT=full $(PYTEST) -q tests/rtl/test_core_mt.py $(PYTEST_ARGS)
 
 # the pipelined units of the coming many-rays-in-flight core, alone (fp32, default stages)
 PIPE_TOPS := fp_div_pipe rt_box_pipe rt_tri_wt_pipe rt_tri_pipe

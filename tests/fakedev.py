@@ -86,7 +86,7 @@ class FakeDevice:
         Seed for ``shuffle``.
     slow_tx : float
         Seconds between the 16-byte pieces of every frame sent (0: at once): a device whose
-        answer trickles in, as a gate-level simulation's does (tests/test_postsynth.py).
+        answer trickles in, as a gate-level simulation's does (tests/system/test_postsynth.py).
 
     Attributes
     ----------

@@ -4,7 +4,7 @@ A trial starts the simulated board with seeded link faults (``Simulator(link_fau
 sim/sim_main.cpp damages the bytes in both directions between the TCP socket and the UART
 model, so the device's own frame parser sees the damage), uploads a scene, traces rays and
 compares every result bit for bit with the golden model (rtunit.model.golden, which the fault-free
-device matches bit for bit: tests/test_system.py). A result is *lost* if the trace does not
+device matches bit for bit: tests/system/test_system.py). A result is *lost* if the trace does not
 return it (the trace raised) and *wrong* if any field differs.
 
 ``python -m rtunit.link.reliability [--rays N] [--soak N] [--out docs/reliability.md]`` runs the

@@ -267,7 +267,7 @@ def markdown(rows: list[dict], wl: Workload, cmd: str, seconds: float) -> str:
         f"Moller-Trumbore itself misses {len(wl.grid_rays) - int(wl.ref_grid['hit'].sum())} "
         f"of them). Reference: every ray against every face in float64 on the mesh's own "
         f"geometry (`rtunit.renderer.reference.mesh_f64`). Results come from the bit-exact golden model, "
-        f"which the RTL matches bit for bit (tests/test_rt_core.py); cycles per ray from the "
+        f"which the RTL matches bit for bit (tests/rtl/test_rt_core.py); cycles per ray from the "
         f"simulated board (the device's busy-cycle counter).",
         "",
         "| config | intersector | board | LUT | DSP | BRAM | Fmax MHz | cycles/ray primary | "

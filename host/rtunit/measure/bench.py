@@ -150,7 +150,7 @@ def build(params: dict, quiet: bool = False) -> Path:
                "-Wno-style", "--top-module", "bench_top", "-o", "Vbench", "--Mdir", str(out),
                f"-I{header.parent}", *(f"-I{d}" for d in rtl_dirs(ROOT)),
                # the wheel's verilated.mk lacks the precompiled-header flag a multi-file model
-               # (rt_core_mt) needs (as tests/test_pipe_units.py)
+               # (rt_core_mt) needs (as tests/rtl/test_pipe_units.py)
                "-MAKEFLAGS", "CFG_CXXFLAGS_PCH_I=-include"]
         cmd += [f"-G{k}={int(v)}" for k, v in sorted(params.items())]
         cmd += [str(s) for s in srcs]

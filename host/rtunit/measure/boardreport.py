@@ -11,7 +11,7 @@
     python -m rtunit.measure.boardreport report OUT.md                    # docs/boards.md
 
 The build of board ``B`` lives in ``build/boards/B/``: ``synth.ys``, ``synth.json`` and
-``synth.log`` (Yosys), ``netlist.v`` (post-synthesis Verilog, for tests/test_postsynth.py),
+``synth.log`` (Yosys), ``netlist.v`` (post-synthesis Verilog, for tests/system/test_postsynth.py),
 ``pnr.asc`` / ``pnr.config``, ``pnr.log``, ``pnr.seconds`` and ``report.json`` (nextpnr),
 ``rtunit.bin`` / ``rtunit.bit`` (the bitstream) and ``summary.json`` (``check``: resources,
 Fmax, pass/fail).
@@ -222,10 +222,10 @@ def yosys_script(name: str, baud: int | None = None, gen_dir: str = "build/gen",
     holds the sign, special-value flags and exponent sum) into the SB_MAC16's internal
     pipeline register and then deletes the whole $dff cell, leaving the other bits undriven;
     ``opt -undriven`` turns them into constants and the multiplier's result into a constant
-    (tests/test_postsynth.py checks the netlist bit for bit). A split register only packs
+    (tests/system/test_postsynth.py checks the netlist bit for bit). A split register only packs
     when its slice is exactly the product, which the pass handles correctly.
 
-    ECP5 builds run ``synth_ecp5`` unchanged: tests/test_postsynth.py simulates their netlist
+    ECP5 builds run ``synth_ecp5`` unchanged: tests/system/test_postsynth.py simulates their netlist
     too (the SDRAM 85F in ``make test``; ``make test-postsynth``: every configuration of the
     85F, or of the 12F) and found no mapping problem.
     """
@@ -839,9 +839,9 @@ def report(out: Path, build: Path = BUILD, measure: bool = True,
         "  around Yosys's `ice40_dsp` pass: when it packs the product slice of a wider register",
         "  into an SB_MAC16's pipeline register it deletes the whole register, so the rest of it",
         "  (fp_mul's sign, special-value flags and exponent) became constants and rt_tri's",
-        "  multiplier a constant. `tests/test_postsynth.py` simulates the iCEBreaker netlist",
+        "  multiplier a constant. `tests/system/test_postsynth.py` simulates the iCEBreaker netlist",
         "  with Yosys's cell models and compares it bit for bit with the golden model.",
-        "- *ECP5 synthesis*: `synth_ecp5` as it comes; `tests/test_postsynth.py` runs the",
+        "- *ECP5 synthesis*: `synth_ecp5` as it comes; `tests/system/test_postsynth.py` runs the",
         "  ULX3S-85F netlist the same way in `make test` (Yosys's LUT4, PFUMX, L6MUX21, CCU2C,",
         "  TRELLIS_FF and TRELLIS_DPR16X4 models; our models of DP16KD - including the",
         "  pseudo-dual-port x36 mode Yosys maps the pinned records to - MULT18X18D, EHXPLLL and",

@@ -762,7 +762,7 @@ RULES = """## What decides, and what was fixed
   sheet and pointing away with tmin = -10 hit it at t = -1).
 - **Invalid rays and runaway traversals.** Invalid rays are misses flagged INVALID after one
   cycle (the `invalid` case costs 2 busy cycles per ray); a cyclic scene ends each ray with
-  the BUDGET flag after the node capacity's worth of visits (tests/test_numerics.py sends a
+  the BUDGET flag after the node capacity's worth of visits (tests/system/test_numerics.py sends a
   self-pointing node by hand), and `bvh.validate_scene` refuses such scenes before upload.
 - **1/det out of range.** In fp16 a large triangle seen by a long ray has `|det|` above
   1/(smallest normal), so `1/det` flushed to zero and made `t = u = v = 0`, which passed every

@@ -17,7 +17,7 @@ Functions
 trace(node_words, tri_words, rays, fmt, intersector="mt") -> HIT_DTYPE array
     Trace a batch of rays given as device words.
 box_test, tri_test, tri_test_wt, shear_setup
-    The units on their own (what tests/test_rt_units.py compares the RTL units with).
+    The units on their own (what tests/rtl/test_rt_units.py compares the RTL units with).
 rays_to_words(rays, fmt, any_hit=False) -> structured RAY_DTYPE array
 hits_from_words(hits, fmt) -> dict of float arrays
 """

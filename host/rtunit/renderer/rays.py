@@ -42,7 +42,7 @@ def _ulps(precision) -> float:
     # fp32: 256 ulps = 2^-15 relative. Narrow formats round the origin more coarsely but the
     # relative error of a hit point grows only like 2^-man_w, so keep 2^(8 - 23 + man_w) ulps
     # but never fewer than 32: the device's t carries a few ulps of error times the distance
-    # from the ray's origin (tests/test_numerics.py spawned cases: 8 let fp20 re-hit).
+    # from the ray's origin (tests/system/test_numerics.py spawned cases: 8 let fp20 re-hit).
     return max(32.0, ULPS * 2.0 ** (man_w - 23)) if man_w < 23 else float(ULPS)
 
 

@@ -11,7 +11,7 @@ cycles and backpressure and checks the stream protocol; Python compares bit for 
   Formats fp32, fp20, fp16 and (4, 3) with 1..4 restoring rows per stage.
 - ``rt_box_pipe``: one node (both children) per cycle, bit for
   bit ``golden.box_test`` (tn of both children, conservative hit flags) on the vectors of
-  tests/test_rt_units.py (real BVH nodes, axis-parallel rays, origins on slab planes,
+  tests/rtl/test_rt_units.py (real BVH nodes, axis-parallel rays, origins on slab planes,
   inverted boxes, clipped intervals, random bit patterns), exactly grazed boxes and
   intervals with negative ends; random stalls; fp32/fp20/fp16 and several adder/multiplier
   depths; then one node per cycle and the latency without stalls.
@@ -36,7 +36,7 @@ from rtunit.model import golden
 from rtunit.measure.bench import UNIT_LANES, fold_interval, fold_phases
 from test_rt_units import (box_vectors, grazing_box_vectors, grid_shared_edge_vectors,
                            pack_vectors, random_bits, scene_and_rays)
-from test_softfloat import gen_pairs, specials
+from fpvectors import gen_pairs, specials
 
 FORMATS = {"fp32": (8, 23), "fp20": (6, 13), "fp16": (5, 10), "fp8": (4, 3)}
 SOURCES = ["tests/tb/tb_pipe_unit.v", "rtl/fp/fp_div_pipe.v", "rtl/core/rt_box_pipe.v",

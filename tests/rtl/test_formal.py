@@ -33,7 +33,7 @@ import pytest
 
 import vsim
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 FORMAL = ROOT / "formal"
 VBIN = ROOT / ".venv" / "bin"
 SBY_FILES = sorted(FORMAL.glob("*.sby"))

@@ -4,7 +4,7 @@ One Moller-Trumbore triangle test per cycle (tests/tb/tb_pipe_unit.v, UNIT = 3, 
 cycles on the input and backpressure on the output, stream protocol checked): its t, u, v
 equal ``golden.tri_test``'s bit for bit for every ray (hit or not: the same operations run
 on all of them) and its hit flag, completed by the caller's ``t < tbest``, equals golden's
-hit. Cases: tests/test_rt_units.py's rt_tri vectors (real records of a random scene, rays
+hit. Cases: tests/rtl/test_rt_units.py's rt_tri vectors (real records of a random scene, rays
 aimed inside, on edges and vertices, outside, parallel rays, tmin/tbest cuts, random bit
 patterns); rays aimed just inside and just outside the edge tolerance (u, v = -tau * k,
 u + v = 1 + tau * k); and rays exactly through the shared edges and vertices of the jittered
@@ -35,7 +35,7 @@ def tri_latency(add: int, mul: int, man_w: int, rows: int) -> int:
 
 
 def unit_cases(f: FloatFormat, rng: np.random.Generator):
-    """tests/test_rt_units.py's rt_tri cases as arrays: tri (M, 12), o, d (M, 3), tmin, tbest."""
+    """tests/rtl/test_rt_units.py's rt_tri cases as arrays: tri (M, 12), o, d (M, 3), tmin, tbest."""
     vec, _, _ = tri_vectors(f, rng)
     cols = np.array([[(x >> (32 * k)) & 0xFFFFFFFF for k in range(20)] for x in vec], dtype=U64)
     return cols[:, 8:20], cols[:, 0:3], cols[:, 3:6], cols[:, 6], cols[:, 7]

@@ -14,7 +14,7 @@
   directed ones (invalid: NaN/inf origin, zero direction, tmax < tmin, NaN bound; any-hit;
   axis-parallel directions; tmin cuts), random backpressure on the hit stream and random
   refusals on both record ports; the run must contain rays of every flag so it can fail.
-  The full-size configuration runs in tests/test_bench.py (``rtunit bench --core mt``).
+  The full-size configuration runs in tests/system/test_bench.py (``rtunit bench --core mt``).
 - ``rt_setup``: validity, 1/d and the shear constants against golden; ``rt_queue``: order,
   count, multi-port pushes, the initial free list.
 - ``ctx_ram`` (the contexts' memories): every read port returns the last word written to

@@ -1,4 +1,4 @@
-"""protocol.crc16 (binascii.crc_hqx) is the CRC fw/protocol.toml defines; tests/test_frontend.py
+"""protocol.crc16 (binascii.crc_hqx) is the CRC fw/protocol.toml defines; tests/rtl/test_frontend.py
 checks the RTL's crc16 against the same function. Also: the generated Verilog header keeps its
 time when unchanged."""
 

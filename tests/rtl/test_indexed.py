@@ -9,7 +9,7 @@ the SDRAM board's capacities and the host's refusal of a scene over any of them.
 - the SDRAM ULX3S-85F holds >= 1,000,000 triangles, and a golden session of it refuses a
   scene with more vertices than its vertex memory.
 The simulated board end to end (bit-exact with the golden model, the MEMCRC read-back of all
-three memories, cache counts) is tests/test_cache.py::test_sdram_board_bit_exact_with_misses.
+three memories, cache counts) is tests/rtl/test_cache.py::test_sdram_board_bit_exact_with_misses.
 """
 
 from __future__ import annotations

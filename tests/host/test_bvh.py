@@ -18,7 +18,7 @@ from rtunit.link.protocol import (
     TRI_WORDS,
 )
 
-BUNNY = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes" / "bunny.ply"
+BUNNY = Path(__file__).resolve().parents[3] / "shared" / "scenes" / "bunny.ply"
 F32 = B.NumpyFP32()
 
 

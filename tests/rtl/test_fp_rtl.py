@@ -4,7 +4,7 @@ bit-exact golden model host/rtunit/model/softfloat.py.
 One testbench (tests/tb/tb_fp.v) holds all four units at one format; each Verilator build
 is one point of a parameter sweep over formats and pipeline depths. For every unit the
 vectors are random operand pairs biased to the hard cases (``gen_pairs`` of
-tests/test_softfloat.py plus exact rounding ties and x - x built here), all pairs of the
+tests/host/test_softfloat.py plus exact rounding ties and x - x built here), all pairs of the
 directed special operands, and for the 8-bit format (4, 3) every operand pair. They are
 streamed with random idle cycles on the input and random backpressure on the output;
 every result must equal softfloat bit for bit and come back in order with its tag. A
@@ -22,7 +22,7 @@ import pytest
 
 import vsim
 from rtunit.model.softfloat import FloatFormat
-from test_softfloat import gen_pairs, specials
+from fpvectors import gen_pairs, specials
 
 SOURCES = ["tests/tb/tb_fp.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v", "rtl/lib/pipe_ctrl.v"]
 UNITS = {"add": 0, "mul": 1, "div": 2, "cmp": 3}

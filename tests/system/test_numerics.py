@@ -9,7 +9,7 @@ hole and no wrong primitive. Reduced-precision Moller-Trumbore's holes and wrong
 are measured, not held to zero (docs/numerics.md shows what it does and why).
 
 By default (``make test``) a reduced set runs: a few cases on the default board's own build
-(fp32 watertight, shared with tests/test_system.py), the same rules for reduced-precision
+(fp32 watertight, shared with tests/system/test_system.py), the same rules for reduced-precision
 Moller-Trumbore on the bit-exact golden model (numerics.run_golden), and fp32
 Moller-Trumbore's shared-edge holes against Embree's. ``make test-numerics``
 (RTUNIT_NUMERICS=full) runs every case on every configuration x intersector and regenerates
@@ -40,12 +40,12 @@ from rtunit.renderer.rays import validate_rays
 from rtunit.model.softfloat import FP32
 
 FULL = os.environ.get("RTUNIT_NUMERICS") == "full"
-DOC = Path(__file__).resolve().parents[1] / "docs" / "numerics.md"
+DOC = Path(__file__).resolve().parents[2] / "docs" / "numerics.md"
 DEFAULT = cfg.BOARDS["sim"].precision                    # fp32-watertight
 QUICK_CASES = ("edges_origin", "edges_1e5", "tmin_tmax", "zero_subnormal_dir", "invalid",
                "spawned")
 CONFIGS = numerics.config_names() if FULL else [DEFAULT]
-OUT = Path(__file__).resolve().parents[1] / "build" / "numerics"
+OUT = Path(__file__).resolve().parents[2] / "build" / "numerics"
 N_FULL = 120                                             # rays per case in the full suite
 
 

@@ -2,7 +2,7 @@
 rtunit.renderer).
 
 Most tests trace with the float64 Embree reference or the bit-exact golden model (which the
-RTL matches bit for bit, tests/test_rt_core.py); the tests marked by the ``sim`` fixture run
+RTL matches bit for bit, tests/rtl/test_rt_core.py); the tests marked by the ``sim`` fixture run
 the real RTL in the simulated board and check the passes against the device's STATS counters.
 Images are small (32x24 .. 64x48) to keep the suite short.
 """

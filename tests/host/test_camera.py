@@ -11,7 +11,7 @@ from rtunit.scenes import mesh as M
 from rtunit.renderer import shade as S
 from rtunit.progress import is_enabled, progress_bar
 
-BUNNY = Path(__file__).resolve().parent.parent.parent / "shared" / "scenes" / "bunny.ply"
+BUNNY = Path(__file__).resolve().parents[3] / "shared" / "scenes" / "bunny.ply"
 
 
 def test_look_at_rays_geometry():

@@ -28,7 +28,7 @@ goes onto the board) and writes the gate-level netlist ``netlist.v``:
   (``sdram_oe_net``, passed to the wrapper as POSTSYNTH_SDRAM_OE). An SDRAM timing or
   protocol violation stops the simulation.
 
-A short batch of rays goes through the same path as tests/test_system.py: Simulator + Device
+A short batch of rays goes through the same path as tests/system/test_system.py: Simulator + Device
 over the modelled UART, results compared bit for bit with the golden model. A mismatch here and
 not in test_system means synthesis and simulation disagree (inferred memories, DSP mapping,
 initial values, reset). This check caught Yosys's ice40_dsp pass turning rt_tri's multiplier
@@ -53,12 +53,12 @@ right; the host gave up every answer half-received. Its Device dropped a partial
 fixed 0.1 s of silence, and the harness hands the device's bytes over every 2048 cycles (its
 --poll-cycles), which for this netlist (a few thousand cycles per second, 100 cycles a byte)
 is a burst of ~20 bytes every 0.3-1.5 s. The silence now follows the measured round trip
-(``Device._quiet``: an INFO round trip spans more than one burst gap); tests/test_device.py
+(``Device._quiet``: an INFO round trip spans more than one burst gap); tests/host/test_device.py
 checks it with a slow fake device. The SDRAM netlist, slower still (~3-4k cycles/s: ~35 s for
 one full RAYS frame), then got no result at all: before its first result a trace gave a frame
 up after a fixed 0.25 s (at most 16 s with its backoff), ABORTed and sent the rays again
 behind the ABORT, queueing more bytes than the link drained. That first wait now follows
-INFO's measured byte rate too (``_TraceRun.first_wait``; tests/test_device.py), and the trace
+INFO's measured byte rate too (``_TraceRun.first_wait``; tests/host/test_device.py), and the trace
 here allows 240 s without a result.
 
 The simulator is built here rather than by ``simulator.build_sim``: the C++ of a netlist this

@@ -22,7 +22,7 @@ from rtunit.link import protocol as P
 from rtunit.model.bvh import scene_words
 from rtunit.model.softfloat import FP32
 
-BUNNY = Path(__file__).resolve().parents[1].parent / "shared" / "scenes" / "bunny.ply"
+BUNNY = Path(__file__).resolve().parents[3] / "shared" / "scenes" / "bunny.ply"
 
 SOURCES = ["tests/tb/tb_rt_core.v", "rtl/core/rt_core.v", "rtl/core/rt_box.v", "rtl/core/rt_tri.v", "rtl/core/rt_mt_edge.v",
            "rtl/core/rt_tri_wt.v", "rtl/fp/rt_fpu.v", "rtl/fp/rt_q2f.v", "rtl/mem/scene_ram.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v"]
@@ -219,7 +219,7 @@ def test_core_matches_golden_bunny(tmp_path):
 
 
 WT_PARAMS = {"INTERSECTOR": 1, "NODE_WORDS_CAP": 1 << 15, "TRI_WORDS_CAP": 1 << 15}
-"""One watertight fp32 build for every scene below (and tests/test_watertight.py)."""
+"""One watertight fp32 build for every scene below (and tests/rtl/test_watertight.py)."""
 
 
 @pytest.mark.parametrize("scene", ["sphere", "random", "cube", "grid"])
