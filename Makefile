@@ -72,8 +72,8 @@ lock: ## recompile requirements.txt (pins + hashes, from PyPI) from requirements
 	$(BUILD)/piptools/bin/pip-compile -q --generate-hashes --allow-unsafe --strip-extras \
 	  --no-emit-index-url --no-emit-find-links -o requirements.txt requirements.in
 
-$(GEN_VH): fw/protocol.toml host/rtunit/link/protocol.py $(STAMP_VENV)
-	$(PY) -m rtunit.link.protocol verilog $@
+$(GEN_VH): fw/protocol.toml host/rtunit/protocol.py $(STAMP_VENV)
+	$(PY) -m rtunit.protocol verilog $@
 
 lint: $(GEN_VH) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top $(RTL_SRC)
@@ -230,10 +230,10 @@ synth-pipe: $(foreach f,$(SYNTH_FAMS),$(foreach t,$(PIPE_TOPS),$(BUILD)/synth/$(
 
 # link reliability (docs/reliability.md): fault trials through the simulated link, fuzzing
 soak: $(STAMP_VENV) $(GEN_VH) ## 1e6 rays at 1e-4 per byte through the damaged simulated link (long)
-	$(PY) -m rtunit.link.reliability --soak 1000000 --fuzz 0
+	$(PY) -m rtunit.measure.reliability --soak 1000000 --fuzz 0
 
 reliability-report: $(STAMP_VENV) $(GEN_VH) ## regenerate docs/reliability.md (fault table, scaled soak, fuzz)
-	$(PY) -m rtunit.link.reliability --rays 2000 --soak 20000 --fuzz 20 --out docs/reliability.md
+	$(PY) -m rtunit.measure.reliability --rays 2000 --soak 20000 --fuzz 20 --out docs/reliability.md
 
 render: $(STAMP_VENV) ## render the cornell effect scene (area light, mirror, glass) in the simulator
 	$(RTUNIT) render cornell --size 80x60 --out $(BUILD)/demo.png

@@ -35,7 +35,7 @@ import time
 
 import numpy as np
 
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 
 __all__ = ["FakeDevice", "miss_all", "default_info"]
 

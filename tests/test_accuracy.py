@@ -18,12 +18,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rtunit.renderer import camera
+from rtunit.scenes import camera
 from rtunit.model import golden
 from rtunit.scenes import mesh as meshmod
 from rtunit.model.bvh import scene_words
 from rtunit.renderer.reference import embree_trace, t_f64, ulp_diff_f32
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.model.softfloat import FP32
 
 N_RAYS = 10_000

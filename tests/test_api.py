@@ -11,7 +11,7 @@ import pytest
 
 import rtunit
 from rtunit import api
-from rtunit.renderer.camera import frame_mesh, random_rays
+from rtunit.scenes.camera import frame_mesh, random_rays
 from fakedev import FakeDevice
 from rtunit.scenes.mesh import builtin
 

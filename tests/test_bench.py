@@ -19,7 +19,7 @@ import pytest
 from rtunit.measure import bench
 from rtunit import cli
 from rtunit.model import golden
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.link.simulator import ROOT
 
 

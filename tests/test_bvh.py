@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from rtunit.model import bvh as B
-from rtunit.renderer import camera as C
+from rtunit.scenes import camera as C
 from rtunit.scenes import mesh as M
 from rtunit.renderer import reference as R
-from rtunit.link.protocol import (
+from rtunit.protocol import (
     META_COUNT_LSB,
     META_COUNT_MAX,
     META_INDEX_MASK,

@@ -221,9 +221,9 @@ def test_sdram_board_bit_exact_with_misses():
     core fetched (rt_rec_words asks once per record it does not hold already)."""
     from rtunit import config
     from rtunit.model import golden
-    from rtunit.link import protocol as P
+    from rtunit import protocol as P
     from rtunit.model.bvh import scene_words
-    from rtunit.renderer.camera import random_rays
+    from rtunit.scenes.camera import random_rays
     from rtunit.link.device import Device
     from rtunit.scenes.mesh import builtin
     from rtunit.link.simulator import Simulator

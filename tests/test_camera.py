@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rtunit.renderer import camera as C
+from rtunit.scenes import camera as C
 from rtunit.scenes import mesh as M
 from rtunit.renderer import shade as S
 from rtunit.progress import is_enabled, progress_bar

@@ -14,9 +14,9 @@ from PIL import Image
 
 from rtunit import config as cfg
 from rtunit.model import golden
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.model.bvh import scene_words
-from rtunit.renderer.camera import frame_mesh, random_rays
+from rtunit.scenes.camera import frame_mesh, random_rays
 from rtunit.cli import main
 from fakedev import FakeDevice
 from rtunit.scenes.mesh import builtin

@@ -41,9 +41,9 @@ import pytest
 import vsim
 from rtunit.measure import bench
 from rtunit.model import bvh, golden
-from rtunit.renderer import camera
+from rtunit.scenes import camera
 from rtunit.scenes import mesh as meshmod
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.model.softfloat import FloatFormat
 
 FULL = os.environ.get("RTUNIT_CORE_MT") == "full"

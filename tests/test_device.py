@@ -8,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.link.device import Device, DeviceError, DeviceInfo, SceneTooBig
 from fakedev import FakeDevice
 

@@ -19,9 +19,10 @@ import pytest
 from rtunit import config
 from rtunit.cli import main
 from rtunit.renderer import cost
-from rtunit.renderer.command import check_counts
+from rtunit.measure.plan import check_counts
 from rtunit.renderer.passes import MIN_WEIGHT, Renderer, plan, to_srgb8
-from rtunit.renderer.tracers import EmbreeTracer, GoldenTracer
+from rtunit.api import GoldenTracer
+from rtunit.renderer.tracers import EmbreeTracer
 from rtunit.scenes import SceneError, load_scene
 from rtunit.scenes.model import face_normals
 from rtunit.renderer.shade import psnr

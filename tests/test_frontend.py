@@ -27,7 +27,7 @@ import pytest
 
 import vsim
 import fakedev
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from test_uart import line_levels
 
 SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/link/rt_frontend.v", "rtl/link/uart_rx.v", "rtl/link/uart_tx.v",

@@ -21,7 +21,7 @@ import pytest
 
 import vsim
 from rtunit import config
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.model import bvh
 
 SOURCES = ["tests/tb/tb_tri_gather.v", "rtl/mem/rt_tri_gather.v"]
@@ -126,7 +126,7 @@ def test_golden_refuses_too_many_vertices():
     ok = replace(b, vtx_cap=162)
     s = Session(info=golden_info(ok, prec), precision=prec, board=ok)
     s.upload(mesh)
-    from rtunit.renderer.camera import random_rays
+    from rtunit.scenes.camera import random_rays
 
     rays = random_rays(mesh, 64, seed=2)
     got = s.trace(rays)

@@ -122,7 +122,7 @@ def test_resolve_scene(tmp_path):
 
 def test_device_frame_keeps_t_and_prim_and_rescues_fp16():
     """Narrow-exponent formats trace a rescaled scene; hits (t, prim) stay the same."""
-    from rtunit.renderer import camera
+    from rtunit.scenes import camera
     from rtunit.model import golden
     from rtunit.model.bvh import scene_words
     from rtunit.renderer.reference import mesh_f64

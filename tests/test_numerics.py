@@ -33,7 +33,7 @@ import pytest
 from rtunit import config as cfg
 from rtunit.model import golden
 from rtunit.measure import numerics
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.model.bvh import BVHError, scene_words, validate_scene
 from rtunit.scenes.mesh import builtin
 from rtunit.renderer.rays import validate_rays

@@ -89,12 +89,13 @@ from rtunit.measure import boardreport
 from rtunit import config
 from rtunit.files import built_once
 from rtunit.model import golden
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.model.bvh import scene_words
-from rtunit.renderer.camera import random_rays
+from rtunit.scenes.camera import random_rays
 from rtunit.link.device import Device
 from rtunit.scenes.mesh import builtin
-from rtunit.link.simulator import HARNESS, ROOT, SIM_DIR, Simulator, _verilator
+from rtunit.link.simulator import HARNESS, ROOT, SIM_DIR, Simulator
+from rtunit.toolchain import verilator
 
 DEFAULT_BUILDS = ["icebreaker", "ulx3s-85f"]
 BUILDS = os.environ.get("RTUNIT_POSTSYNTH_BUILDS", "").split() or DEFAULT_BUILDS
@@ -234,7 +235,7 @@ def _build_netlist_sim(build: Build, sources: list[Path]) -> Path:
 
     def build() -> None:
         with open(out / "build.log", "w") as log:
-            r = subprocess.run([_verilator()] + flags + ["--Mdir", str(out)]
+            r = subprocess.run([verilator()] + flags + ["--Mdir", str(out)]
                                + [str(p) for p in sources], cwd=ROOT, stdout=log,
                                stderr=subprocess.STDOUT)
             if r.returncode == 0:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 
 
 def crc_from_spec(data: bytes, crc: int) -> int:
@@ -41,7 +41,7 @@ def test_frames_carry_it():
 
 
 def test_verilog_header_is_rewritten_or_touched_only_when_needed(tmp_path):
-    """``python -m rtunit.link.protocol verilog`` runs before every simulator build: an unchanged
+    """``python -m rtunit.protocol verilog`` runs before every simulator build: an unchanged
     header keeps its time (else every synthesized netlist built from it, build/boards/*,
     would be redone), and one older than its sources is made newer (so make stops
     regenerating it)."""

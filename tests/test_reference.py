@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from rtunit.model import bvh as B
-from rtunit.renderer import camera as C
+from rtunit.scenes import camera as C
 from rtunit.scenes import mesh as M
 from rtunit.renderer import reference as R
 

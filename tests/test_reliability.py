@@ -2,7 +2,7 @@
 
 The simulated 'sim' board with seeded link faults (sim/sim_main.cpp ``--link-faults``) and,
 independently, behind a byte-damaging TCP proxy: every ray's result must equal the golden
-model's bit for bit (rtunit.link.reliability). The long runs are ``python -m rtunit.link.reliability``
+model's bit for bit (rtunit.measure.reliability). The long runs are ``python -m rtunit.measure.reliability``
 (docs/reliability.md) and ``make soak``.
 """
 
@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from rtunit.link import reliability as R
+from rtunit.measure import reliability as R
 from rtunit.link.device import Device, DeviceError
 from rtunit.link.simulator import Simulator
 
@@ -76,7 +76,7 @@ def test_vanished_device_is_one_error_within_timeout(workload, binary):
 
 
 def test_fuzz_leaves_the_device_usable(workload, binary):
-    from rtunit.link.fuzz import run_campaign
+    from rtunit.measure.fuzz import run_campaign
 
     with Simulator(binary, clks_per_bit=R.BOARD.clks_per_bit) as sim:
         r = run_campaign(sim.url, n=4, seed=1, good_scene=workload)

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit.renderer import camera
+from rtunit.scenes import camera
 from rtunit.model import golden
 from rtunit.scenes import mesh as meshmod
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.model.bvh import scene_words
 from rtunit.model.softfloat import FP32
 

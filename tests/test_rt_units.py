@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import vsim
-from rtunit.renderer import camera
+from rtunit.scenes import camera
 from rtunit.model import golden
 from rtunit.scenes import mesh as meshmod
 from rtunit.model.bvh import scene_words

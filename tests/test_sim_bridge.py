@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 import serial
 
-from rtunit.link.simulator import ROOT, Simulator, SimulatorError, _verilator, build_sim
+from rtunit.link.simulator import ROOT, Simulator, SimulatorError, build_sim
+from rtunit.toolchain import verilator
 
 LOOP_SOURCES = ["sim/loopback_top.v", "sim/sim_main.cpp"]
 CPB = 4
@@ -47,7 +48,7 @@ def open_port(url):
 
 
 def test_loopback_top_lints_clean():
-    r = subprocess.run([_verilator(), "--lint-only", "-Wall", "--top-module", "loopback_top",
+    r = subprocess.run([verilator(), "--lint-only", "-Wall", "--top-module", "loopback_top",
                         "sim/loopback_top.v"], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "%Warning" not in r.stderr + r.stdout

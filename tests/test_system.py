@@ -27,9 +27,9 @@ from PIL import Image
 from rtunit import config
 from rtunit.model import golden
 from rtunit.renderer import cost, reference
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.model.bvh import scene_words
-from rtunit.renderer.camera import frame_mesh, random_rays
+from rtunit.scenes.camera import frame_mesh, random_rays
 from rtunit.link.device import Device, DeviceError, SceneTooBig
 from rtunit.scenes.mesh import builtin, load_mesh
 from rtunit.renderer.shade import normal_image

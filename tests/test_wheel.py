@@ -36,7 +36,7 @@ import numpy as np
 import trimesh
 import rtunit
 from rtunit.link import simulator
-from rtunit.renderer.camera import random_rays
+from rtunit.scenes.camera import random_rays
 from rtunit.renderer.reference import embree_trace
 
 mesh = trimesh.creation.icosphere(subdivisions=2)

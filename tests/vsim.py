@@ -32,7 +32,7 @@ def rtl(module: str) -> str:
 
 def ensure_protocol_header() -> Path:
     """Generate build/gen/rt_protocol.vh if missing (make does this too)."""
-    from rtunit.link import protocol
+    from rtunit import protocol
 
     out = GEN / "rt_protocol.vh"
     if not out.exists() or out.stat().st_mtime < (ROOT / "fw" / "protocol.toml").stat().st_mtime:

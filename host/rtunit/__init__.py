@@ -19,7 +19,7 @@ Everything else is in the subpackages, grouped by concern:
 - ``rtunit.measure``: what the device costs: benchmark, board builds, accuracy, numerics
 
 and ``rtunit.api`` (the API), ``rtunit.cli``, ``rtunit.config`` (named configurations). The
-names below are imported on first use, so ``python -m rtunit.link.protocol`` and the like do not
+names below are imported on first use, so ``python -m rtunit.protocol`` and the like do not
 load the whole package first.
 """
 

@@ -27,10 +27,11 @@ import time
 import numpy as np
 
 from . import config as cfg
-from .link import protocol as P
+from . import protocol as P
 from .link.device import DeviceError
+from .renderer.tracers import SessionTracer
 
-__all__ = ["open", "Session", "trace", "render", "as_mesh", "check_rays",
+__all__ = ["open", "Session", "trace", "render", "as_mesh", "check_rays", "load_rays",
            "resolve_precision", "info_dict", "ConfigurationError", "DEFAULT_TIMEOUT", "DEFAULT_BAUD"]
 
 DEFAULT_TIMEOUT = 10.0
@@ -214,6 +215,34 @@ def check_rays(rays, what: str = "rays") -> np.ndarray:
     return arr.astype(np.float64)
 
 
+def load_rays(path) -> np.ndarray:
+    """The (N, 8) float64 rays of an ``.npy`` file, checked as :func:`check_rays` does.
+
+    A ValueError (one line naming the file) says what is wrong: no such file, not one
+    readable .npy array, another shape or dtype, or no rays at all.
+    """
+    from pathlib import Path
+
+    from .files import npy_error
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"rays file not found: {path}")
+    try:
+        rays = np.load(path, allow_pickle=False)
+    except (ValueError, OSError, EOFError) as e:
+        raise ValueError(f"rays: {npy_error(path, e)}") from None
+    if not isinstance(rays, np.ndarray):
+        raise ValueError(f"{path}: expected one .npy array, not an .npz archive")
+    try:
+        rays = check_rays(rays)
+    except ValueError as e:
+        raise ValueError(f"{path}: {e}") from None
+    if len(rays) == 0:
+        raise ValueError(f"{path}: no rays")
+    return rays
+
+
 def _check_size(size) -> tuple[int, int]:
     try:
         w, h = (int(x) for x in size)
@@ -374,17 +403,11 @@ class Session:
         return self._pack(scene, max_leaf, bins)[1]
 
     def _pack(self, scene, max_leaf: int, bins: int):
-        from .model.bvh import scene_words
-        from .scenes.mesh import Mesh
+        from .scenes.mesh import device_scene
 
         mesh = as_mesh(scene)
-        prec = self.precision
-        frame = mesh.device_transform(prec.exp_w)
-        dev_mesh = mesh if frame is None else Mesh((mesh.vertices - frame[0]) * frame[1],
-                                                   mesh.faces, name=mesh.name)
-        packed = scene_words(dev_mesh, prec.fmt, max_leaf=max_leaf, bins=bins,
-                             stack_depth=self.info.stack_depth, intersector=prec.intersector,
-                             quantized=prec.quantized)
+        packed, frame = device_scene(mesh, self.precision, self.info.stack_depth,
+                                     max_leaf=max_leaf, bins=bins)
         return mesh, packed, frame
 
     # ------------------------------------------------------------------ rays
@@ -512,8 +535,8 @@ class Session:
             Uploaded first when given (see :meth:`upload`); default: the uploaded mesh.
         size : (width, height)
         camera : object with ``rays(width, height) -> (H*W, 8)``, optional
-            Mesh rendering only: e.g. :class:`rtunit.renderer.camera.Camera`; default
-            :func:`rtunit.renderer.camera.frame_mesh` of the scene (an effect scene has its own).
+            Mesh rendering only: e.g. :class:`rtunit.scenes.camera.Camera`; default
+            :func:`rtunit.scenes.camera.frame_mesh` of the scene (an effect scene has its own).
         progress : as for :meth:`trace`
 
         Returns
@@ -530,15 +553,13 @@ class Session:
         effect = _effect_scene(scene)
         if effect is not None:
             from .renderer import Renderer, to_srgb8
-            from .renderer.tracers import SessionTracer
-
             tracer = SessionTracer(self, effect.mesh, progress=progress)
             r = Renderer(effect, tracer, self.precision.device_name, w, h)
             img = to_srgb8(r.render())
             passes = [{"name": k, "rays": rec.rays, "stats": dict(rec.stats)}
                       for k, rec in r.records.items()]
         else:
-            from .renderer.camera import Camera, frame_mesh
+            from .scenes.camera import Camera, frame_mesh
             from .renderer.shade import normal_image
 
             if scene is not None:
@@ -770,3 +791,15 @@ def render(scene, size=(100, 100), *, camera=None, progress=None, **open_kw):
     with open(**_open_kw(open_kw)) as s:
         return s.render(target, size, camera=camera, progress=progress)
 
+
+# ------------------------------------------------------------------------------ tracers
+
+
+class GoldenTracer(SessionTracer):
+    """The bit-exact golden model of the device (no board, no link): the device's results and
+    its per-ray node and triangle counts, without cycles."""
+
+    def __init__(self, mesh, precision: str | cfg.Precision = "fp32"):
+        prec = cfg.precision(precision) if isinstance(precision, str) else precision
+        super().__init__(open(golden=True, precision=prec.device_name), mesh,
+                         progress=False)

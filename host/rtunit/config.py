@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-from .link import protocol as _protocol
+from . import protocol as _protocol
 from .model.softfloat import FloatFormat
 
 
@@ -318,3 +318,19 @@ def board(name: str) -> Board:
         return BOARDS[name]
     except KeyError:
         raise ValueError(f"unknown board {name!r}; choose from {', '.join(BOARDS)}") from None
+
+
+def link_rays_per_second(board: Board) -> float:
+    """Rays/s the UART carries at ``board.baud`` (8N1: 10 bits a byte), full duplex.
+
+    Each direction is counted separately and the slower wins: a RAYS frame carries at most
+    min(RAYS_PER_FRAME, RAY_QUEUE) 37-byte rays plus header and CRC; a HITS frame at most
+    HITS_PER_FRAME 25-byte hits plus header and CRC.
+    """
+    ray_b, hit_b = _protocol.RAY_DTYPE.itemsize, _protocol.HIT_DTYPE.itemsize
+    over = _protocol.HEADER_BYTES + _protocol.CRC_BYTES
+    per_up = max(1, min(_protocol.RAYS_PER_FRAME, board.ray_queue))
+    per_down = max(1, min(_protocol.HITS_PER_FRAME, board.hit_queue))
+    up = ray_b + over / per_up
+    down = hit_b + over / per_down
+    return board.baud / 10 / max(up, down)

@@ -2,7 +2,7 @@
 
 ``__getattr__, __dir__ = lazy_exports(__name__, globals(), {"name": "submodule", ...})`` in a
 package's ``__init__`` makes ``package.name`` import ``package.submodule`` only when first read,
-so that loading the package (``python -m rtunit.link.protocol``, or a subpackage that another
+so that loading the package (``python -m rtunit.protocol``, or a subpackage that another
 one needs while it loads) does not load everything it exports.
 """
 

@@ -4,7 +4,7 @@
 //
 // Drive crc_i with the running value (16'hFFFF before the first byte) and byte_i with the next
 // byte; crc_o is the running value after that byte. Pure logic, no clock. Matches
-// rtunit.link.protocol.crc16 byte for byte.
+// rtunit.protocol.crc16 byte for byte.
 module crc16 #(
     parameter [15:0] POLY = 16'h1021   // generator polynomial (x^16 implicit)
 ) (

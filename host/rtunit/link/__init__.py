@@ -1,8 +1,7 @@
-"""The link to an rtunit device.
+"""The devices a session holds (docs/architecture.md, "Host layers").
 
-- rtunit.link.protocol: the wire protocol and scene-memory layout, from fw/protocol.toml
 - rtunit.link.device: the device driver (one transport, ``serial.serial_for_url``)
 - rtunit.link.simulator: the simulated board (Verilator) behind a TCP serial bridge
-- rtunit.link.reliability: link-fault trials and docs/reliability.md
-- rtunit.link.fuzz: hostile input for the device
+
+The wire protocol is :mod:`rtunit.protocol` (``rtunit.link.protocol`` is its old name).
 """

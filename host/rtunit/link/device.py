@@ -42,7 +42,7 @@ from collections import deque
 import numpy as np
 import serial
 
-from . import protocol as P
+from .. import protocol as P
 
 __all__ = ["Device", "DeviceError", "SceneTooBig", "DeviceInfo"]
 

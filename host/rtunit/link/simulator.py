@@ -29,9 +29,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import re
 import select
-import shutil
 import signal
 import subprocess
 import sys
@@ -40,103 +38,23 @@ import time
 from pathlib import Path
 
 from ..files import built_once
+from ..toolchain import (  # noqa: F401  (the toolchain's names stay importable from here)
+    BUILD,
+    GEN,
+    HARNESS,
+    IN_CHECKOUT,
+    ROOT,
+    cache_dir,
+    protocol_header,
+    rtl_closure,
+    rtl_dirs,
+    rtl_files,
+    rtl_source,
+    verilator,
+)
 
-_PKG = Path(__file__).resolve().parent.parent      # the rtunit package
-_CHECKOUT = _PKG.parent.parent
-HARNESS = "sim/sim_main.cpp"
-
-
-def _is_checkout(root: Path) -> bool:
-    return (root / "rtl" / "rtunit_top.v").is_file() and (root / HARNESS).is_file()
-
-
-IN_CHECKOUT: bool = _is_checkout(_CHECKOUT)
-"""True when the package runs from a source checkout (``host/rtunit`` next to ``rtl/``)."""
-ROOT: Path = _CHECKOUT if IN_CHECKOUT else _PKG / "hw"
-"""Where ``rtl/``, ``sim/`` and ``fw/`` are: the checkout, or the installed package data."""
-
-
-def cache_dir() -> Path:
-    """Where builds go: ``$RTUNIT_CACHE``, else the checkout's ``build/``, else the user cache
-    directory (``platformdirs.user_cache_dir("rtunit")``)."""
-    env = os.environ.get("RTUNIT_CACHE", "").strip()
-    if env:
-        return Path(env).expanduser().resolve()
-    if IN_CHECKOUT:
-        return ROOT / "build"
-    import platformdirs
-
-    return Path(platformdirs.user_cache_dir("rtunit", appauthor=False))
-
-
-BUILD = cache_dir()
-GEN = BUILD / "gen"
 SIM_DIR = BUILD / "sim"
 DEFAULT_CLKS_PER_BIT = 4
-
-
-def _verilator() -> str:
-    env = os.environ.get("VERILATOR")
-    if env:
-        return env
-    cand = Path(sys.executable).parent / "verilator-cli"
-    if cand.exists():
-        return str(cand)
-    cand = ROOT / ".venv" / "bin" / "verilator-cli"
-    if cand.exists():
-        return str(cand)
-    return shutil.which("verilator-cli") or "verilator"
-
-
-def _protocol_header() -> Path:
-    """Generate ``<cache>/gen/rt_protocol.vh`` from fw/protocol.toml (always; it is cheap)."""
-    from rtunit.link import protocol
-
-    out = GEN / "rt_protocol.vh"
-    protocol.main(["verilog", str(out)])
-    return out
-
-
-def rtl_dirs(root: Path | None = None) -> list[Path]:
-    """``rtl/`` and its folders (``core/``, ``fp/``, ``link/``, ``mem/``, ``lib/``): the
-    include path of every RTL build."""
-    base = (root or ROOT) / "rtl"
-    return [base, *sorted(p for p in base.iterdir() if p.is_dir())]
-
-
-def rtl_files(suffix: str = ".v", root: Path | None = None) -> list[Path]:
-    """Every RTL file with ``suffix`` (``.v`` sources, ``.vh`` includes), sorted by path."""
-    return sorted(p for d in rtl_dirs(root) for p in d.glob(f"*{suffix}"))
-
-
-def rtl_source(module: str, root: Path | None = None) -> Path:
-    """The file that defines RTL module ``module`` (one module per file, named after it)."""
-    hits = [p for p in rtl_files(".v", root) if p.stem == module]
-    if len(hits) != 1:
-        raise FileNotFoundError(f"RTL module {module}: {len(hits)} files named {module}.v under rtl/")
-    return hits[0]
-
-
-_INSTANCE = re.compile(r"^\s*(\w+)\s*(?:#\s*\(|\w+\s*\()", re.M)
-_COMMENT = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
-
-
-def rtl_closure(sources: list[Path], root: Path | None = None) -> list[Path]:
-    """``sources`` plus every RTL file they instantiate, transitively (one module per file,
-    named after it), in first-use order without repeats: a testbench names its top and the
-    units it needs come along."""
-    by_name = {p.stem: p for p in rtl_files(".v", root)}
-    out, seen, todo = [], set(), [Path(s) for s in sources]
-    while todo:
-        p = todo.pop(0)
-        key = p.resolve()
-        if key in seen:
-            continue
-        seen.add(key)
-        out.append(p)
-        text = _COMMENT.sub("", p.read_text())
-        todo += [by_name[m] for m in _INSTANCE.findall(text) if m in by_name]
-    return out
 
 
 def default_sources() -> list[str]:
@@ -212,7 +130,7 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
     for p in paths:
         if not p.is_file():
             raise FileNotFoundError(f"simulator source {p} does not exist")
-    header = _protocol_header()
+    header = protocol_header()
 
     vflags = ["--cc", "--exe", "--build", "-O3", "-j", "2", "-Wno-fatal",
               "--top-module", top, "--prefix", "Vtop", "-o", "Vsim",
@@ -243,7 +161,7 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
         if not quiet:
             print(f"building simulator {out.name} with Verilator (cached afterwards; "
                   f"~{est:.0f} s)...", file=sys.stderr, flush=True)
-        cmd = [_verilator()] + vflags + ["--Mdir", str(out)] + [str(p) for p in paths]
+        cmd = [verilator()] + vflags + ["--Mdir", str(out)] + [str(p) for p in paths]
         t0 = time.monotonic()
         log_path = out / "build.log"
         with open(log_path, "w") as log:

@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..renderer import camera
+from ..scenes import camera
 from .. import config as cfg
 from ..model import golden
 from ..scenes import mesh as meshmod

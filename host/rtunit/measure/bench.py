@@ -29,10 +29,10 @@ import numpy as np
 
 from .. import config
 from ..files import built_once
-from ..link import protocol as P
+from .. import protocol as P
 
-from ..link.simulator import BUILD as _BUILD
-from ..link.simulator import ROOT  # the checkout, or the installed package's hw/ sources
+from ..toolchain import BUILD as _BUILD
+from ..toolchain import ROOT  # the checkout, or the installed package's hw/ sources
 
 BENCH_DIR = _BUILD / "bench"
 BOARDS_MD = ROOT / "docs" / "boards.md"       # a checkout's; Fmax is left out without it
@@ -134,9 +134,9 @@ def build(params: dict, quiet: bool = False) -> Path:
     The cache key covers the sources, the generated protocol header, the included port
     lists and the parameters, so any change rebuilds.
     """
-    from ..link.simulator import _protocol_header, _verilator, rtl_closure, rtl_dirs, rtl_files
+    from ..toolchain import protocol_header, rtl_closure, rtl_dirs, rtl_files, verilator
 
-    header = _protocol_header()
+    header = protocol_header()
     srcs = rtl_closure([ROOT / TOP], ROOT)            # bench_top and what it instantiates
     h = hashlib.sha256()
     for p in srcs + rtl_files(".vh", ROOT) + [header]:
@@ -146,7 +146,7 @@ def build(params: dict, quiet: bool = False) -> Path:
     binary = out / "Vbench"
 
     def build() -> None:
-        cmd = [_verilator(), "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
+        cmd = [verilator(), "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
                "-Wno-style", "--top-module", "bench_top", "-o", "Vbench", "--Mdir", str(out),
                f"-I{header.parent}", *(f"-I{d}" for d in rtl_dirs(ROOT)),
                # the wheel's verilated.mk lacks the precompiled-header flag a multi-file model
@@ -257,16 +257,16 @@ def make_rays(mesh, rays: str, size: int = DEFAULT_SIZE, n: int = DEFAULT_N,
 
     Returns ``(rays (N, 8) float64, description)``.
     """
-    from ..renderer.camera import frame_mesh, random_rays
+    from ..scenes.camera import frame_mesh, random_rays
 
     if rays == "primary":
         return frame_mesh(mesh).rays(size, size), f"primary {size}x{size}"
     if rays == "random":
         return random_rays(mesh, n, seed=seed), f"random {n}"
-    from ..cli import load_rays
+    from ..api import load_rays
     try:
-        arr = load_rays(Path(rays))
-    except Exception as e:          # CliError: not a usable file
+        arr = load_rays(rays)
+    except ValueError as e:         # not a usable file
         raise BenchError(f"--rays {rays}: expected primary, random or an .npy file "
                          f"({str(e).splitlines()[0]})") from None
     return arr, f"{Path(rays).name} ({len(arr)} rays)"
@@ -374,53 +374,6 @@ def summary(r: dict) -> str:
         f"test {u['tri']:.1%} of all cycles",
         f"  {r['rays_per_s']:,.0f} rays/s at {r['clock_hz'] / 1e6:g} MHz{fm}",
     ])
-
-
-# ------------------------------------------------------------------------------ CLI hook
-
-
-def add_parser(sub) -> argparse.ArgumentParser:
-    """Add the ``bench`` command to the ``rtunit`` subparsers ``sub``."""
-    sp = sub.add_parser("bench", help="run a board's core saturated, check it, count cycles")
-    sp.add_argument("scene", help="mesh file or built-in scene name")
-    sp.add_argument("--board", default="ulx3s-85f-ebr", choices=sorted(config.BOARDS),
-                    help="board whose core and arithmetic to run (default ulx3s-85f-ebr: the "
-                         "many-rays core)")
-    sp.add_argument("--rays", default="primary",
-                    help="primary (camera rays), random, or an (N, 8) .npy file (default primary)")
-    sp.add_argument("--precision", default=None,
-                    help="arithmetic configuration (default the board's), e.g. fp32-watertight")
-    sp.add_argument("--core", default=None, choices=list(CORES),
-                    help="core: seq (rt_core) or mt (rt_core_mt, many rays in flight); "
-                         "default the board's")
-    sp.add_argument("--size", type=int, default=DEFAULT_SIZE,
-                    help=f"primary rays: SIZE x SIZE (default {DEFAULT_SIZE})")
-    sp.add_argument("--n", type=int, default=DEFAULT_N,
-                    help=f"random rays: how many (default {DEFAULT_N})")
-    sp.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
-                    help="write the result as one JSON object (to FILE, or stdout)")
-    sp.set_defaults(func=cmd_bench)
-    return sp
-
-
-def cmd_bench(args) -> int:
-    """``rtunit bench``: exit 0 when every result is bit-exact, 1 otherwise."""
-    if args.size < 1 or args.n < 1:
-        raise BenchError("--size and --n must be at least 1")
-    r = bench(args.scene, args.board, args.rays, core=args.core, precision=args.precision,
-              size=args.size, n=args.n)
-    text = json.dumps(r, indent=1)
-    if args.json == "-":
-        print(text)
-        print(summary(r), file=sys.stderr)
-    else:
-        print(summary(r))
-        if args.json:
-            Path(args.json).write_text(text + "\n")
-    if not r["bit_exact"]:
-        print("rtunit: error: results differ from the golden model", file=sys.stderr)
-        return 1
-    return 0
 
 
 # ------------------------------------------------------------------------------ report

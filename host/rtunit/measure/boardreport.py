@@ -31,7 +31,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import config
-from ..link import protocol as P
+from ..config import link_rays_per_second
+from .. import protocol as P
 
 ROOT = Path(__file__).resolve().parents[3]
 BUILD = ROOT / "build" / "boards"
@@ -196,13 +197,13 @@ def top_params(name: str, baud: int | None = None) -> dict:
 
 def rtl_sources() -> list[str]:
     """The RTL a board build reads: every rtl/**.v (relative to the repository root)."""
-    from ..link.simulator import rtl_files
+    from ..toolchain import rtl_files
     return [str(p.relative_to(ROOT)) for p in rtl_files(".v", ROOT)]
 
 
 def rtl_include_flags() -> str:
     """``-Irtl -Irtl/core ...``: the include path of a board build (relative to the root)."""
-    from ..link.simulator import rtl_dirs
+    from ..toolchain import rtl_dirs
     return " ".join(f"-I{d.relative_to(ROOT)}" for d in rtl_dirs(ROOT))
 
 
@@ -531,22 +532,6 @@ def fit_scene(mesh, node_cap: int, tri_cap: int, fmt, stack_depth: int = 32,
     return best
 
 
-def link_rays_per_second(board: config.Board) -> float:
-    """Rays/s the UART carries at ``board.baud`` (8N1: 10 bits a byte), full duplex.
-
-    Each direction is counted separately and the slower wins: a RAYS frame carries at most
-    min(RAYS_PER_FRAME, RAY_QUEUE) 37-byte rays plus header and CRC; a HITS frame at most
-    HITS_PER_FRAME 25-byte hits plus header and CRC.
-    """
-    ray_b, hit_b = P.RAY_DTYPE.itemsize, P.HIT_DTYPE.itemsize
-    over = P.HEADER_BYTES + P.CRC_BYTES
-    per_up = max(1, min(P.RAYS_PER_FRAME, board.ray_queue))
-    per_down = max(1, min(P.HITS_PER_FRAME, board.hit_queue))
-    up = ray_b + over / per_up
-    down = hit_b + over / per_down
-    return board.baud / 10 / max(up, down)
-
-
 def measure_bunny(name: str, size: int = 100) -> dict:
     """Render the bunny (decimated to fit) at size x size in board ``name``'s simulator.
 
@@ -554,7 +539,7 @@ def measure_bunny(name: str, size: int = 100) -> dict:
     the link, the scene actually used and the simulator's wall time.
     """
     from ..model import golden
-    from ..renderer.camera import frame_mesh
+    from ..scenes.camera import frame_mesh
     from ..link.device import Device
     from ..scenes.mesh import load_mesh
     from ..link.simulator import Simulator

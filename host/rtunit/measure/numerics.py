@@ -45,7 +45,7 @@ import numpy as np
 from .. import config as cfg
 from ..model import golden
 from ..renderer import reference
-from ..link import protocol as P
+from .. import protocol as P
 from ..scenes.mesh import Mesh, builtin
 from ..renderer.rays import spawn_origin, validate_rays
 

@@ -27,8 +27,8 @@ import numpy as np
 from .. import config
 from ..model import golden
 from ..model.bvh import scene_words
-from ..renderer.camera import frame_mesh
-from ..link import protocol as P
+from ..scenes.camera import frame_mesh
+from .. import protocol as P
 from ..link.device import Device
 from ..scenes.fit import fit_mesh
 from ..scenes.mesh import MeshError, load_mesh

@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..link.protocol import (
+from ..protocol import (
     META_COUNT_LSB,
     META_COUNT_MAX,
     META_INDEX_MASK,
@@ -653,7 +653,7 @@ def index_triangles(tri_words) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         The primitive of each record (its ``prim`` word): what a device hit's ``prim``
         (the record index) maps to.
     """
-    from ..link.protocol import TRI_IWORDS, VTX_INDEX_BITS, VTX_WORDS
+    from ..protocol import TRI_IWORDS, VTX_INDEX_BITS, VTX_WORDS
 
     t = np.asarray(tri_words, dtype=np.uint32).reshape(-1, TRI_WORDS)
     corners = np.ascontiguousarray(t[:, :3 * VTX_WORDS]).reshape(-1, VTX_WORDS)   # (3T, 3)
@@ -689,7 +689,7 @@ def expand_indexed(idx_words, vtx_words) -> np.ndarray:
     (T * TRI_WORDS,) uint32
         Record i: the three vertices, ``n = 0``, ``prim = i``.
     """
-    from ..link.protocol import TRI_IWORDS, VTX_INDEX_BITS, VTX_WORDS
+    from ..protocol import TRI_IWORDS, VTX_INDEX_BITS, VTX_WORDS
 
     iw = np.asarray(idx_words, dtype=np.uint32).reshape(-1, TRI_IWORDS).astype(np.uint64)
     vtx = np.asarray(vtx_words, dtype=np.uint32).reshape(-1, VTX_WORDS)
@@ -808,7 +808,7 @@ def validate_scene(node_words, n_records: int, n_tris: int, node_capacity: int |
     BVHError
         One line naming the first offending record.
     """
-    from ..link.protocol import QHEADER_WORDS, QNODE_WORDS
+    from ..protocol import QHEADER_WORDS, QNODE_WORDS
 
     nodes = np.asarray(node_words, dtype=np.uint32).reshape(-1)
     n_records, n_tris = int(n_records), int(n_tris)
@@ -857,39 +857,3 @@ def validate_scene(node_words, n_records: int, n_tris: int, node_capacity: int |
         r = int(np.nonzero(~seen)[0][0])
         raise BVHError(f"node record {r} is not reachable from the root (a cycle or a detached "
                        f"record)")
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m rtunit.model.bvh SCENE... [--max-leaf N] [--bins N] [--stack-depth N]``.
-
-    Builds and packs each scene (a mesh file or a built-in name) and prints its BVH statistics
-    and build time.
-    """
-    import argparse
-    import sys
-
-    from ..scenes.mesh import MeshError, resolve_scene
-
-    ap = argparse.ArgumentParser(prog="python -m rtunit.model.bvh", description=main.__doc__)
-    ap.add_argument("scenes", nargs="+", help="mesh file or built-in scene name (e.g. demo)")
-    ap.add_argument("--max-leaf", type=int, default=4)
-    ap.add_argument("--bins", type=int, default=16)
-    ap.add_argument("--stack-depth", type=int, default=DEFAULT_STACK_DEPTH)
-    a = ap.parse_args(argv)
-    for s in a.scenes:
-        try:
-            m = resolve_scene(s)
-            ps = scene_words(m, max_leaf=a.max_leaf, bins=a.bins, stack_depth=a.stack_depth)
-        except (MeshError, BVHError) as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return 1
-        st = ps.stats
-        print(f"{m.name}: {m.n_tris} tris, build {st['build_seconds']:.3f} s, build+pack "
-              f"{ps.build_seconds:.3f} s, {ps.n_records} records, depth {st['max_depth']}, "
-              f"{st['leaves']} leaves (avg {st['avg_leaf_size']:.2f}, max {st['max_leaf_size']}), "
-              f"SAH {st['sah_cost']:.1f}")
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..link import protocol as P
+from .. import protocol as P
 from .softfloat import FP32, FloatFormat
 
 U64 = np.uint64

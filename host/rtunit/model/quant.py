@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..link import protocol as P
+from .. import protocol as P
 from .softfloat import FP32
 
 Q_BITS = P.Q_BITS                     # fw/protocol.toml [qlayout]

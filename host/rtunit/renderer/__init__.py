@@ -1,6 +1,7 @@
-"""Rendering: cameras, spawned rays, shading, planned effect passes, references (docs/effects.md).
+"""Rendering: spawned rays, shading, planned effect passes, references (docs/effects.md).
 
-- rtunit.renderer.camera: cameras and ray generators
+Cameras are in rtunit.scenes.camera (``rtunit.renderer.camera`` is its old name).
+
 - rtunit.renderer.rays: rays spawned from surfaces (the self-intersection offset)
 - rtunit.renderer.shade: hit records to images
 - rtunit.renderer.reference: the Embree and float64 reference tracers
@@ -8,8 +9,9 @@
 - rtunit.renderer.tracers: the tracer of an rtunit.api.Session (board, simulator or golden
   model) and the Embree (float64 reference) tracer
 - rtunit.renderer.cost: the per-pass cost table and the projection to boards
-- rtunit.renderer.command: ``rtunit render SCENE`` / ``--plan``
-- rtunit.renderer.report: the figures of docs/effects.md
+
+``rtunit render SCENE`` is rtunit.cli.render; ``--plan`` rtunit.measure.plan; the figures of
+docs/effects.md rtunit.measure.effects.
 """
 
 from ..lazy import lazy_exports
@@ -18,6 +20,5 @@ _EXPORTS = {"PASS_NAMES": "passes", "Renderer": "passes", "plan": "passes", "to_
 
 __all__ = list(_EXPORTS)
 
-# imported on first use: rtunit.scenes needs rtunit.renderer.camera, and the pass renderer
-# needs rtunit.scenes, so loading this package must not load the pass renderer
+# imported on first use: loading the package (for one of its modules) loads nothing else
 __getattr__, __dir__ = lazy_exports(__name__, globals(), _EXPORTS)

@@ -6,13 +6,13 @@ the last hit sent, link and core together. ``busy_cycles`` is the part the core 
 
 Projected (``--plan``, the golden model, other boards): the core time is the estimated busy
 cycles over the clock, the link time is rays over the UART's rays/s
-(rtunit.measure.boardreport.link_rays_per_second: 37-byte rays up, 25-byte hits down, 8N1); the
+(rtunit.config.link_rays_per_second: 37-byte rays up, 25-byte hits down, 8N1); the
 device overlaps the two (credits keep rays queued while the core works), so the board time
 is the larger of them and the table says which one bounds it.
 
 Busy cycles are estimated from the golden model's node visits and triangle tests per ray
 (bit-exact with the device's counters) with the linear model :data:`CORE_MODEL`, fitted by
-least squares to the STATS of the simulated boards (``python -m rtunit.renderer.command --fit``).
+least squares to the STATS of the simulated boards (``python -m rtunit.cli.render --fit``).
 """
 
 from __future__ import annotations
@@ -22,12 +22,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import config as cfg
-from ..measure.boardreport import link_rays_per_second
+from ..config import link_rays_per_second
 
 #: busy cycles per ray ~= per_ray + per_node * node visits + per_tri * triangle tests, by the
 #: core's configuration (fp32 default core: sim and ULX3S boards; fp20 with TRI_RF=1:
 #: iCEBreaker; the many-rays core rt_core_mt: ulx3s-85f-ebr). Fitted by
-#: ``python -m rtunit.renderer.command --fit sim`` (cornell and ground:mirror, 32x24),
+#: ``python -m rtunit.cli.render --fit sim`` (cornell and ground:mirror, 32x24),
 #: ``--fit icebreaker --scenes cornell`` and ``--fit ulx3s-85f-ebr --scenes cornell --size
 #: 32x24``: its 14 batches, 9.7 to 30.5 node visits per ray, lie within 7 % of the fit.
 #: rt_core_mt's busy cycles are those with a ray in flight; fed over the UART it holds about

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import config as _config
-from ..link import protocol as _protocol
+from .. import protocol as _protocol
 
 #: units in the last place of the device format moved per coordinate (Wächter & Binder's
 #: ``int_scale`` is 256 ulps of binary32; the narrow formats scale it by their own ulp).

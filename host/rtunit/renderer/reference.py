@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.bvh import PackedScene, decode
-from ..link.protocol import META_COUNT_LSB, META_COUNT_MAX, META_INDEX_MASK, NODE_WORDS, TRI_WORDS
+from ..protocol import META_COUNT_LSB, META_COUNT_MAX, META_INDEX_MASK, NODE_WORDS, TRI_WORDS
 
 
 def _check_rays(rays) -> np.ndarray:

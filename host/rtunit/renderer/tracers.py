@@ -8,16 +8,16 @@ Every tracer has ``trace(rays, any_hit, label="") -> (result, stats)``:
 - ``stats`` a dict of counters for the batch (the device's STATS fields where it has them:
   ``rays_in``, ``node_visits``, ``tri_tests``, ``busy_cycles``, ``cycles``), or {}.
 
-:class:`GoldenTracer` runs the bit-exact golden model; :class:`EmbreeTracer` is the float64
+:class:`EmbreeTracer` is the float64
 reference (Embree picks the triangle, its t is recomputed in float64); the device tracer is
-is :class:`SessionTracer` on an open :class:`rtunit.api.Session`.
+is :class:`SessionTracer` on an open :class:`rtunit.api.Session` (the golden model's:
+:class:`rtunit.api.GoldenTracer`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .. import config as cfg
 
 
 class EmbreeTracer:
@@ -104,15 +104,3 @@ class SessionTracer:
             stats = {"rays_in": len(res["hit"]), "node_visits": int(res["nodes"].sum()),
                      "tri_tests": int(res["tris"].sum())}
         return res, stats
-
-
-class GoldenTracer(SessionTracer):
-    """The bit-exact golden model of the device (no board, no link): the device's results and
-    its per-ray node and triangle counts, without cycles."""
-
-    def __init__(self, mesh, precision: str | cfg.Precision = "fp32"):
-        from .. import api
-
-        prec = cfg.precision(precision) if isinstance(precision, str) else precision
-        super().__init__(api.open(golden=True, precision=prec.device_name), mesh,
-                         progress=False)

@@ -6,8 +6,8 @@ record reports the same two numbers), and on a board with indexed triangles
 ``vtx_capacity`` vertices as well. The triangle count of a decimated mesh is what the
 decimator is asked for; its node count is not: it depends on the tree the builder makes. So
 :func:`fit_mesh` builds and packs every candidate exactly as an upload does (a golden
-session's :meth:`rtunit.api.Session.pack`: the device frame of narrow formats, the board's
-stack depth, q16 node layouts) and lowers the target until the packed scene fits both
+upload's :func:`rtunit.scenes.mesh.device_scene`: the device frame of narrow formats, the
+board's stack depth, q16 node layouts) and lowers the target until the packed scene fits both
 memories.
 
 Decimation is quadric edge collapse (Garland and Heckbert), through trimesh's
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..link.protocol import TRI_LAYOUT, VTX_WORDS
+from ..protocol import VTX_WORDS
 
 __all__ = ["FitError", "FitResult", "fit_mesh", "decimate"]
 
@@ -121,13 +121,14 @@ def fit_mesh(mesh, board: str, precision: str | None = None, *, target: int | No
         Impossible target, or no candidate fits within ``max_attempts`` (or the decimator
         stops making the mesh smaller).
     """
-    from .. import api
+    from .. import config
+    from .mesh import device_scene
 
-    session = api.open(golden=True, board=board, precision=precision)
-    tri_cap, node_cap = session.info.tri_capacity, session.info.node_capacity
-    vtx_cap = (session.info.vtx_capacity
-               if session.info.tri_layout == TRI_LAYOUT["indexed"] else 0)
-    prec = session.precision.name
+    b = config.board(board)
+    pr = config.precision(precision or b.precision)
+    tri_cap, node_cap = b.tri_records(pr.device_name), b.node_records(pr.name)
+    vtx_cap = b.vtx_records(pr.device_name)      # 0 unless the triangles are indexed
+    prec = pr.name
     goal = tri_cap if target is None else int(target)
     if goal > tri_cap:
         raise FitError(f"target {goal} triangles exceeds {board} ({prec}) capacity of "
@@ -141,7 +142,7 @@ def fit_mesh(mesh, board: str, precision: str | None = None, *, target: int | No
         if last is not None and cand.n_tris >= last:
             raise FitError(f"{mesh.name}: decimation stops at {cand.n_tris} triangles; "
                            f"{board} ({prec}) holds {tri_cap} triangles / {node_cap} nodes")
-        packed = session.pack(cand, max_leaf=max_leaf, bins=bins)
+        packed = device_scene(cand, pr, b.stack_depth, max_leaf=max_leaf, bins=bins)[0]
         vtx_ratio = 1.0
         if vtx_cap:                            # indexed triangles: the vertex memory too
             from ..model.bvh import index_triangles

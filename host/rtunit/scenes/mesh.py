@@ -117,6 +117,40 @@ class Mesh:
         return self
 
 
+def device_scene(mesh: Mesh, prec, stack_depth: int, max_leaf: int = 4, bins: int = 16):
+    """``mesh`` built and packed for a device running ``prec``, as an upload stores it.
+
+    The one recipe every upload, decimation and measurement packs a scene with: the device
+    frame of a narrow format (:meth:`Mesh.device_transform`), the device's stack depth, the
+    configuration's intersector and node layout (:func:`rtunit.model.bvh.scene_words`).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        In the caller's coordinates.
+    prec : rtunit.config.Precision
+    stack_depth : int
+        The device's traversal stack (INFO ``stack_depth``, ``Board.stack_depth``).
+    max_leaf, bins : int
+        BVH builder parameters (:func:`rtunit.model.bvh.build_bvh`).
+
+    Returns
+    -------
+    packed : rtunit.model.bvh.PackedScene
+    frame : ((3,) float64, float) or None
+        The device frame (:func:`transform_rays` moves rays into it).
+    """
+    from ..model.bvh import scene_words
+
+    frame = mesh.device_transform(prec.exp_w)
+    dev_mesh = mesh if frame is None else Mesh((mesh.vertices - frame[0]) * frame[1],
+                                               mesh.faces, name=mesh.name)
+    packed = scene_words(dev_mesh, prec.fmt, max_leaf=max_leaf, bins=bins,
+                         stack_depth=stack_depth, intersector=prec.intersector,
+                         quantized=prec.quantized)
+    return packed, frame
+
+
 def transform_rays(rays: np.ndarray, tf: tuple[np.ndarray, float] | None,
                    unit_dirs: bool = False) -> tuple[np.ndarray, np.ndarray | None]:
     """Rays moved into a device frame ``tf = (c, k)`` (:meth:`Mesh.device_transform`).

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..renderer.camera import look_at_rays
+from .camera import look_at_rays
 from .mesh import Mesh
 
 #: a metallic material at or below this roughness is a mirror (reflection pass); rougher
@@ -254,7 +254,7 @@ class SceneBuilder:
             base += len(v)
         mesh = Mesh(np.concatenate(vs), np.concatenate(fs), name=self.name).validate()
         if camera is None:
-            from ..renderer.camera import frame_mesh
+            from .camera import frame_mesh
 
             cam = frame_mesh(mesh, aspect=options.width / options.height)
             camera = CameraSpec(np.array(cam.eye), np.array(cam.target), np.array(cam.up),

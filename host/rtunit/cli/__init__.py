@@ -31,29 +31,20 @@ Commands
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
-from . import __version__
-from . import config as cfg
-from .files import (
+from .. import __version__
+from .. import config as cfg
+from ..files import (
     OutputError,
     Terminated,
     atomic_write,
     check_output,
-    npy_error,
     terminate_as_interrupt,
 )
-
-
-class CliError(Exception):
-    """A user-facing error: printed as one line, exit status 1."""
-
-
-def _eprint(*a) -> None:
-    print(*a, file=sys.stderr, flush=True)
+from .common import CliError, _eprint, parse_size
 
 
 # ------------------------------------------------------------------------------------ device
@@ -67,7 +58,7 @@ def open_session(args, check: bool = True):
     A new device or simulator flag (added in ``device_opts``) goes into ``device_options``
     (keyword arguments of rtunit.link.device.Device) or ``simulator_options`` (of
     rtunit.link.simulator.Simulator) here, in one place."""
-    from . import api
+    from .. import api
 
     device_options: dict = {}
     simulator_options: dict = {}
@@ -126,8 +117,8 @@ def _check_out(path: str, suffix: str) -> Path:
 
 
 def cmd_sim(args) -> int:
-    from .api import resolve_precision, sim_precision_name
-    from .link.simulator import Simulator, link_fault_spec
+    from ..api import resolve_precision, sim_precision_name
+    from ..link.simulator import Simulator, link_fault_spec
 
     board = cfg.board(args.board)
     try:
@@ -185,7 +176,7 @@ def info_lines(d: dict) -> list[str]:
 def cmd_info(args) -> int:
     import json
 
-    from .api import info_dict
+    from ..api import info_dict
 
     with open_session(args, check=False) as s:
         d = info_dict(s.info)
@@ -193,32 +184,13 @@ def cmd_info(args) -> int:
     return 0
 
 
-def load_rays(path: Path) -> np.ndarray:
-    """Load and check an (N, 8) float32/float64 ray array; returns float64."""
-    from .api import check_rays
-
-    if not path.is_file():
-        raise CliError(f"rays file not found: {path}")
-    try:
-        rays = np.load(path, allow_pickle=False)
-    except (ValueError, OSError, EOFError) as e:
-        raise CliError(f"rays: {npy_error(path, e)}") from None
-    if not isinstance(rays, np.ndarray):
-        raise CliError(f"{path}: expected one .npy array, not an .npz archive")
-    try:
-        rays = check_rays(rays)
-    except ValueError as e:
-        raise CliError(f"{path}: {e}") from None
-    if len(rays) == 0:
-        raise CliError(f"{path}: no rays")
-    return rays
-
-
 def cmd_trace(args) -> int:
-    from .scenes.mesh import resolve_scene
+    from ..scenes.mesh import resolve_scene
+
+    from ..api import load_rays
 
     out = _check_out(args.out, ".npz")
-    rays = load_rays(Path(args.rays))
+    rays = load_rays(args.rays)
     mesh = resolve_scene(args.mesh)
     with open_session(args) as s:
         s.upload(mesh)
@@ -238,8 +210,8 @@ def cmd_trace(args) -> int:
 def cmd_fit(args) -> int:
     import trimesh
 
-    from .scenes.fit import fit_mesh
-    from .scenes.mesh import resolve_scene
+    from ..scenes.fit import fit_mesh
+    from ..scenes.mesh import resolve_scene
 
     out = _check_out(args.out, ".ply")
     res = fit_mesh(resolve_scene(args.mesh), args.board, args.precision, target=args.triangles)
@@ -250,26 +222,12 @@ def cmd_fit(args) -> int:
     return 0
 
 
-def parse_size(s: str) -> tuple[int, int]:
-    """``"WxH"`` -> (W, H), each 1..8192; CliError otherwise."""
-    parts = s.lower().split("x")
-    try:
-        if len(parts) != 2:
-            raise ValueError
-        w, h = (int(x) for x in parts)
-    except ValueError:
-        raise CliError(f"--size must look like 100x100, got {s!r}") from None
-    if not (1 <= w <= 8192 and 1 <= h <= 8192):
-        raise CliError(f"--size {s}: width and height must be 1..8192")
-    return w, h
-
-
 def estimate_line(n_rays: int, info) -> str:
     """One line announcing a trace: rays and the time the link alone needs for them at the
     device's baud and queue depths (the core may add to it; the summary gives the measured)."""
     from dataclasses import replace
 
-    from .measure.boardreport import link_rays_per_second
+    from ..config import link_rays_per_second
 
     link = link_rays_per_second(replace(cfg.board("sim"), baud=info.baud,
                                         ray_queue=info.ray_queue, hit_queue=info.hit_queue))
@@ -278,13 +236,13 @@ def estimate_line(n_rays: int, info) -> str:
 
 
 def cmd_render(args) -> int:
-    from .scenes.mesh import resolve_scene
-    from .renderer.shade import save_png
+    from ..scenes.mesh import resolve_scene
+    from ..renderer.shade import save_png
 
-    from .scenes import is_effect_scene
+    from ..scenes import is_effect_scene
 
     if args.plan or is_effect_scene(args.scene):     # lights and materials: rtunit.render
-        from .renderer.command import render_command
+        from .render import render_command
 
         return render_command(args, open_session)
     size = parse_size(args.size or "100x100")
@@ -390,7 +348,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="at most this many triangles (default: the board's capacity)")
     sp.set_defaults(func=cmd_fit)
 
-    from .measure.bench import add_parser as add_bench_parser  # rtunit bench (rtunit.measure.bench)
+    from .bench import add_parser as add_bench_parser  # rtunit bench (rtunit.measure.bench)
     add_bench_parser(sub)
     return p
 
@@ -398,10 +356,10 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 1 error, 2 usage, 130 Ctrl-C)."""
     args = _parser().parse_args(argv)
-    from .model.bvh import BVHError
-    from .link.device import DeviceError
-    from .scenes.mesh import MeshError
-    from .link.simulator import SimulatorError
+    from ..model.bvh import BVHError
+    from ..link.device import DeviceError
+    from ..scenes.mesh import MeshError
+    from ..link.simulator import SimulatorError
 
     terminate_as_interrupt()
     try:

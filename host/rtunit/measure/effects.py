@@ -1,6 +1,6 @@
 """The figures of docs/effects.md: PSNR against the reference and the per-effect cost table.
 
-``python -m rtunit.renderer.report [--measure]`` prints the markdown tables:
+``python -m rtunit.measure.effects [--measure]`` prints the markdown tables:
 
 - PSNR of the golden model's images (bit-exact with the device; ``--measure`` also renders
   on the simulated board and checks it equals the golden image) against the float64 Embree
@@ -21,10 +21,11 @@ import numpy as np
 
 from .. import config as cfg
 from ..scenes import load_scene
-from .shade import psnr
-from .command import plan_rows
-from .passes import Renderer, to_srgb8
-from .tracers import EmbreeTracer, GoldenTracer
+from ..renderer.shade import psnr
+from .plan import plan_rows
+from ..renderer.passes import Renderer, to_srgb8
+from ..api import GoldenTracer
+from ..renderer.tracers import EmbreeTracer
 
 
 def variants() -> list[tuple[str, object]]:
@@ -94,8 +95,8 @@ def psnr_table(width=64, height=48, precisions=("fp32", "fp24", "fp20", "fp16"))
 def measured_vs_projected(width=48, height=36) -> str:
     """Render cornell on the simulated sim board; compare with the projection and golden."""
     from .. import api
-    from . import cost
-    from .tracers import SessionTracer
+    from ..renderer import cost
+    from ..renderer.tracers import SessionTracer
 
     board = cfg.board("sim")
     prec = cfg.precision(board.precision)

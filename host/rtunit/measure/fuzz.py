@@ -6,7 +6,7 @@ malformed scenes (random node and triangle words, declared and traced, which may
 core anywhere in memory). After each input the device must answer INFO (the host's retries
 and the device's inter-byte timeout are allowed to do their work); after the malformed scenes
 ABORT must bring the ray path back. At the end a real scene is uploaded and traced and every
-result must equal the golden model's. ``python -m rtunit.link.fuzz`` runs it on a fresh simulator.
+result must equal the golden model's. ``python -m rtunit.measure.fuzz`` runs it on a fresh simulator.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import time
 
 import numpy as np
 
-from . import protocol as P
-from .device import Device, DeviceError
+from .. import protocol as P
+from ..link.device import Device, DeviceError
 
 __all__ = ["run_campaign"]
 
@@ -61,7 +61,7 @@ def run_campaign(url: str, n: int = 20, seed: int = 0, timeout: float = 10.0,
     n : int
         Inputs of each kind (seven kinds, plus ``n // 4`` malformed scenes).
     good_scene : tuple, optional
-        ``(packed, recs, want)`` as from ``rtunit.link.reliability.scene_and_rays``: uploaded and
+        ``(packed, recs, want)`` as from ``rtunit.measure.reliability.scene_and_rays``: uploaded and
         traced at the end; every result must equal ``want``.
 
     Returns
@@ -115,10 +115,10 @@ def run_campaign(url: str, n: int = 20, seed: int = 0, timeout: float = 10.0,
 
 
 def main(argv=None) -> int:
-    from .reliability import BOARD, _binary, scene_and_rays
-    from .simulator import Simulator
+    from ..link.simulator import Simulator
+    from .linksetup import BOARD, _binary, scene_and_rays
 
-    ap = argparse.ArgumentParser(prog="python -m rtunit.link.fuzz", description=__doc__)
+    ap = argparse.ArgumentParser(prog="python -m rtunit.measure.fuzz", description=__doc__)
     ap.add_argument("-n", type=int, default=20, help="inputs of each kind (default 20)")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)

@@ -1,0 +1,99 @@
+"""``rtunit render`` for scenes with lights and materials, ``--plan``, and the busy-cycle fit.
+
+The CLI calls :func:`render_command` for an effect scene (TOML, glTF, ``cornell``,
+``ground``) or with ``--plan``; a plain mesh or classic built-in keeps the normal-shaded path.
+The device comes in as an rtunit.api.Session opened by the callable the CLI passes
+(``open_session(args)``): a board, a simulated board or the golden model, all traced the
+same way (:class:`rtunit.renderer.tracers.SessionTracer`).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from .. import config as cfg
+from ..measure.plan import check_counts, plan_table
+from ..renderer import cost
+from ..renderer.passes import Renderer, to_srgb8
+from ..renderer.tracers import SessionTracer
+from ..scenes import load_scene
+from .common import _eprint
+
+
+def size_of(args, scene) -> tuple[int, int]:
+    """``--size`` if given, else the scene's own size."""
+    if getattr(args, "size", None):
+        from .common import parse_size
+
+        return parse_size(args.size)
+    return scene.options.width, scene.options.height
+
+
+def render_command(args, open_session) -> int:
+    """Render (or with ``args.plan`` plan) ``args.scene``; prints the per-pass table.
+
+    ``open_session(args)`` opens the device session the command's options select
+    (rtunit.cli.open_session: a board, a simulated board or the golden model)."""
+    from ..renderer.shade import save_png
+
+    scene = load_scene(args.scene)
+    w, h = size_of(args, scene)
+    if getattr(args, "plan", False):
+        board = cfg.board(args.board)
+        print(plan_table(scene, board, w, h, args.precision))
+        return 0
+    if not args.out or Path(args.out).suffix.lower() != ".png":
+        raise ValueError(f"--out {args.out}: expected a .png file name")
+    t0 = time.perf_counter()
+    with open_session(args) as session:
+        tracer = SessionTracer(session, scene.mesh)
+        prec, info = session.precision, session.info
+        r = Renderer(scene, tracer, prec.device_name, w, h)
+        img = r.render()
+    if session.golden:
+        rs = cost.rows(r.records.values(), cfg.board(args.board))
+        where = f"golden model ({prec.device_name}), board time projected for {args.board}"
+    else:
+        check_counts(r.records.values())
+        rs = cost.rows(r.records.values(), cfg.board(args.board), clock_hz=info.clock_hz)
+        where = f"device {info.name} at {info.clock_hz / 1e6:g} MHz"
+    save_png(to_srgb8(img), args.out)
+    print(cost.format_table(rs, w, h, f"{scene.name} {w}x{h} on {where}: "
+                                      f"passes {', '.join(r.records)}"))
+    _eprint(f"rendered in {time.perf_counter() - t0:.1f} s wall")
+    print(f"wrote {args.out}")
+    return 0
+
+
+def main(argv=None) -> int:
+    """``python -m rtunit.cli.render --fit BOARD``: fit cost.CORE_MODEL on a simulated
+    board from the STATS of every batch of the --scenes renders."""
+    import argparse
+
+    from .. import api
+
+    p = argparse.ArgumentParser(description="fit the busy-cycle model on a simulated board")
+    p.add_argument("--fit", default="sim", help="board to simulate (default sim)")
+    p.add_argument("--size", default="48x36")
+    p.add_argument("--scenes", default="cornell,ground:mirror",
+                   help="comma-separated scenes (they must fit the board)")
+    a = p.parse_args(argv)
+    board = cfg.board(a.fit)
+    prec = cfg.precision(board.precision)
+    w, h = (int(x) for x in a.size.split("x"))
+    recs = []
+    with api.open(board=board.name, precision=prec.device_name, timeout=60) as session:
+        for name in a.scenes.split(","):
+            s = load_scene(name)
+            r = Renderer(s, SessionTracer(session, s.mesh), prec.device_name, w, h)
+            r.render()
+            recs.extend(r.records.values())
+            print(cost.format_table(cost.rows(r.records.values(), board,
+                                              clock_hz=board.clock_hz), w, h, name))
+    print("per_ray, per_node, per_tri =", cost.fit(recs))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

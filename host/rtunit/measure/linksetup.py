@@ -1,0 +1,45 @@
+"""The simulated board the link trials (rtunit.measure.reliability) and the fuzz campaign
+(rtunit.measure.fuzz) share: the 'sim' board, its simulator binary, and a scene with rays and
+the golden model's answers to them."""
+
+from __future__ import annotations
+
+from .. import config
+from ..link.simulator import build_sim
+from ..model import golden
+from ..model.bvh import scene_words
+from ..scenes.camera import random_rays
+from ..scenes.mesh import builtin
+
+__all__ = ["BOARD", "PREC", "scene_and_rays"]
+
+BOARD = config.BOARDS["sim"]
+
+
+def _binary():
+    return build_sim(f"{BOARD.name}-{BOARD.precision}", BOARD.rtl_params(), quiet=True)
+
+
+PREC = config.precision(BOARD.precision)
+"""The 'sim' board's own configuration (its float format and intersector)."""
+
+
+def _pack(mesh):
+    """``mesh`` packed for the 'sim' board's configuration."""
+    return scene_words(mesh, PREC.fmt, stack_depth=BOARD.stack_depth,
+                       intersector=PREC.intersector, quantized=PREC.quantized)
+
+
+def _want(packed, recs):
+    """The golden model's results for ``recs`` on ``packed``: what the board must answer."""
+    return golden.trace(packed.node_words, packed.tri_words, recs, PREC.fmt,
+                        stack_depth=BOARD.stack_depth, intersector=PREC.intersector,
+                        quantized=PREC.quantized, step_budget=BOARD.step_budget())
+
+
+def scene_and_rays(n_rays: int, scene: str = "sphere:2", seed: int = 1):
+    """The trial's scene (packed for the 'sim' board) and ray records, with golden results."""
+    mesh = builtin(scene)
+    packed = _pack(mesh)
+    recs = golden.rays_to_words(random_rays(mesh, n_rays, seed=seed), PREC.fmt)
+    return packed, recs, _want(packed, recs)
