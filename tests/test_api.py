@@ -113,3 +113,62 @@ def test_render_in_bands_equals_render_at_once(monkeypatch):
     assert np.array_equal(whole, banded)
     assert st2["passes"][0]["rays"] == st1["passes"][0]["rays"] == 37 * 23
     assert st2["passes"][0]["hits"] == st1["passes"][0]["hits"] > 0
+
+
+def test_golden_session_holds_the_golden_device():
+    """A golden session traces through rtunit.link.golden.GoldenDevice, which answers as the
+    board: its INFO, its capacity, golden.trace's results with the board's parameters."""
+    from rtunit import config
+    from rtunit.link.device import SceneTooBig
+    from rtunit.link.golden import GoldenDevice
+    from rtunit.model import golden
+
+    mesh = builtin("sphere:2")
+    rays = random_rays(mesh, 200, seed=4)
+    with rtunit.open(golden=True, board="icebreaker") as s:
+        assert isinstance(s.device, GoldenDevice) and s.golden
+        assert s.info == s.device.info() and s.info.name == s.precision.device_name
+        packed = s.upload(mesh)
+        got = s.trace(rays)
+        st = s.stats()
+    b = config.BOARDS["icebreaker"]
+    p = config.precision(b.precision)
+    dev = GoldenDevice(b, p)
+    dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+    recs = golden.rays_to_words(rays, p.fmt)
+    want = golden.trace(packed.node_words, packed.tri_words, recs, p.fmt,
+                        stack_depth=b.stack_depth, intersector=p.intersector,
+                        quantized=p.quantized, step_budget=b.step_budget(p.device_name))
+    assert np.array_equal(dev.trace(recs), want)
+    assert st["rays_in"] == 200 and st["node_visits"] == int(got["nodes"].sum()) > 0
+    assert st["cycles"] == 0
+    with pytest.raises(SceneTooBig, match="icebreaker holds"):
+        GoldenDevice("icebreaker").upload(*_too_big(b))
+
+
+def _too_big(board):
+    from rtunit import protocol as P
+
+    n = board.tri_cap + 1
+    return np.zeros(P.NODE_WORDS, np.uint32), np.zeros(n * P.TRI_WORDS, np.uint32), 1, n
+
+
+def test_closed_session_says_it_is_closed():
+    mesh = builtin("cube")
+    s = rtunit.open(golden=True)
+    s.upload(mesh)
+    s.close()
+    rays = random_rays(mesh, 4, seed=1)
+    for call in (lambda: s.trace(rays), lambda: s.upload(mesh), lambda: s.stats()):
+        with pytest.raises(RuntimeError, match="session is closed"):
+            call()
+
+
+def test_any_hit_must_be_a_bool():
+    mesh = builtin("cube")
+    with rtunit.open(golden=True) as s:
+        s.upload(mesh)
+        rays = random_rays(mesh, 4, seed=1)
+        with pytest.raises(TypeError, match="any_hit"):
+            s.trace(rays, any_hit="yes")
+        assert s.trace(rays, any_hit=np.bool_(True))["hit"].shape == (4,)

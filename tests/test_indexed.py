@@ -112,7 +112,8 @@ def test_sdram_board_capacity():
 
 
 def test_golden_refuses_too_many_vertices():
-    from rtunit.api import Session, golden_info
+    from rtunit.api import Session
+    from rtunit.link.golden import GoldenDevice
     from rtunit.link.device import SceneTooBig
     from rtunit.scenes.mesh import builtin
 
@@ -120,18 +121,17 @@ def test_golden_refuses_too_many_vertices():
     prec = config.precision(b.precision)
     mesh = builtin("sphere:2")                         # 320 triangles, 162 vertices
     small = replace(b, vtx_cap=161)
-    s = Session(info=golden_info(small, prec), precision=prec, board=small)
+    s = Session(GoldenDevice(small, prec), precision=prec, board=small)
     with pytest.raises(SceneTooBig, match="162 vertices.*161 vertices"):
         s.upload(mesh)
     ok = replace(b, vtx_cap=162)
-    s = Session(info=golden_info(ok, prec), precision=prec, board=ok)
+    s = Session(GoldenDevice(ok, prec), precision=prec, board=ok)
     s.upload(mesh)
     from rtunit.scenes.camera import random_rays
 
     rays = random_rays(mesh, 64, seed=2)
     got = s.trace(rays)
-    ref = Session(info=golden_info(config.BOARDS["sim"], prec), precision=prec,
-                  board=config.BOARDS["sim"])
+    ref = Session(GoldenDevice("sim", prec), precision=prec, board=config.BOARDS["sim"])
     ref.upload(mesh)
     want = ref.trace(rays)
     for k in ("hit", "t", "u", "v", "prim"):

@@ -29,6 +29,7 @@ import numpy as np
 from . import config as cfg
 from . import protocol as P
 from .link.device import DeviceError
+from .link.golden import GoldenDevice, golden_info  # noqa: F401  (golden_info: its old home)
 from .renderer.tracers import SessionTracer
 
 __all__ = ["open", "Session", "trace", "render", "as_mesh", "check_rays", "load_rays",
@@ -122,21 +123,6 @@ def sim_precision_name(prec: cfg.Precision) -> str:
     """The precision name a simulated board is built for: ``fp32`` for Moller-Trumbore (the
     board's usual build name), else ``fp32-watertight`` and so on."""
     return prec.name if prec.intersector == "mt" else prec.device_name
-
-
-def golden_info(board: cfg.Board, prec: cfg.Precision):
-    """The INFO record a ``board`` built for ``prec`` reports (what the golden model models)."""
-    from .link.device import DeviceInfo
-
-    return DeviceInfo(version=P.VERSION, exp_w=prec.exp_w, man_w=prec.man_w,
-                      intersector=prec.intersector_id, stack_depth=board.stack_depth,
-                      node_capacity=board.node_records(prec.name),
-                      tri_capacity=board.tri_records(prec.device_name),
-                      clock_hz=board.clock_hz, baud=board.baud, ray_queue=board.ray_queue,
-                      hit_queue=board.hit_queue, max_payload=P.MAX_PAYLOAD,
-                      name=prec.device_name, rays_per_frame=P.RAYS_PER_FRAME,
-                      vtx_capacity=board.vtx_records(prec.device_name),
-                      tri_layout=P.TRI_LAYOUT[board.tri_layout(prec.device_name)])
 
 
 def info_dict(info) -> dict:
@@ -281,8 +267,9 @@ class Session:
     precision : rtunit.config.Precision
         The arithmetic configuration in use (the device's, unless :func:`open` was asked for
         another, in which case the device was checked to run it).
-    device : rtunit.link.device.Device or None
-        The protocol driver (None for the golden model).
+    device : rtunit.link.device.Device or rtunit.link.golden.GoldenDevice
+        What traces: the protocol driver of a board or simulated board, or the golden
+        device (the golden model of ``board``, with Device's interface).
     simulator : rtunit.link.simulator.Simulator or None
         The simulated board :func:`open` started, if any.
     board : rtunit.config.Board
@@ -297,19 +284,22 @@ class Session:
         with a simulator ``sim`` (the simulator's own stats, e.g. ``cycles_per_second``).
     """
 
-    def __init__(self, *, info, precision: cfg.Precision, board: cfg.Board, device=None,
+    def __init__(self, device, *, precision: cfg.Precision, board: cfg.Board, info=None,
                  simulator=None) -> None:
-        self.info = info
+        self.device = device
+        self.info = info if info is not None else device.info()
         self._precision = precision
         self.board = board
-        self.device = device
         self.simulator = simulator
         self.mesh = None
         self.scene = None
         self.last_trace: dict | None = None
         self._frame = None
-        self._golden_stats = dict.fromkeys(P.STATS_DTYPE.names, 0)
-        self._golden_tris = (None, None)      # the golden model's triangle records, prim map
+        self._closed = False
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise RuntimeError("session is closed: open a new one (rtunit.open)")
 
     @property
     def precision(self) -> cfg.Precision:
@@ -321,8 +311,8 @@ class Session:
 
     @property
     def golden(self) -> bool:
-        """True for the golden model (no device)."""
-        return self.device is None
+        """True for the golden model (a :class:`rtunit.link.golden.GoldenDevice`)."""
+        return isinstance(self.device, GoldenDevice)
 
     # ------------------------------------------------------------------ scene
     def upload(self, scene, *, progress=None, max_leaf: int = 4, bins: int = 16):
@@ -353,36 +343,16 @@ class Session:
         """
         from .model.bvh import validate_scene
 
+        self._check_open()
         mesh, packed, frame = self._pack(scene, max_leaf, bins)
         validate_scene(packed.node_words, packed.n_records, packed.n_tris)   # structure
         self.mesh = self.scene = None
-        if self.device is None:                       # the golden model holds what its board does
-            from .link.device import SceneTooBig
-
-            cap = self.info
-            n_vtx = 0
-            if cap.tri_layout == P.TRI_LAYOUT["indexed"]:    # what the device's memories hold
-                from .model.bvh import expand_indexed, index_triangles
-
-                idx, vtx, prim = index_triangles(packed.tri_words)
-                n_vtx = vtx.size // P.VTX_WORDS
-                self._golden_tris = (expand_indexed(idx, vtx), prim)
-            else:
-                self._golden_tris = (packed.tri_words, None)
-            if (packed.n_tris > cap.tri_capacity or packed.n_records > cap.node_capacity
-                    or n_vtx > cap.vtx_capacity):
-                vx = f" / {n_vtx} vertices" if n_vtx else ""
-                vc = f" / {cap.vtx_capacity} vertices" if n_vtx else ""
-                raise SceneTooBig(f"scene needs {packed.n_tris} triangles / {packed.n_records} "
-                                  f"nodes{vx}; {self.board.name} holds {cap.tri_capacity} "
-                                  f"triangles / {cap.node_capacity} nodes{vc}")
-        else:
-            images = self.device.scene_images(packed.node_words, packed.tri_words,
-                                              packed.n_records, packed.n_tris)[0]
-            total = sum(len(w) for _, w in images)
-            with _bar(progress, total, "upload words") as bar:
-                self.device.upload(packed.node_words, packed.tri_words, packed.n_records,
-                                   packed.n_tris, progress=bar)
+        images = self.device.scene_images(packed.node_words, packed.tri_words,
+                                          packed.n_records, packed.n_tris)[0]
+        total = sum(len(w) for _, w in images)
+        with _bar(progress, total, "upload words") as bar:
+            self.device.upload(packed.node_words, packed.tri_words, packed.n_records,
+                               packed.n_tris, progress=bar)
         self.mesh, self.scene, self._frame = mesh, packed, frame
         return packed
 
@@ -455,6 +425,9 @@ class Session:
         from .scenes.mesh import transform_rays
         from .renderer.rays import describe_invalid, validate_rays
 
+        self._check_open()
+        if not isinstance(any_hit, (bool, np.bool_)):
+            raise TypeError(f"any_hit must be True or False, got {any_hit!r}")
         rays = check_rays(rays)
         if self.scene is None:
             raise RuntimeError("no scene uploaded: call upload() before trace()")
@@ -469,28 +442,13 @@ class Session:
                 raise ValueError(describe_invalid(bad))
             rep["invalid_rays"] = describe_invalid(bad)
         t0 = time.perf_counter()
-        if self.device is None:
-            tri_words, prim = self._golden_tris        # indexed: the expanded records
-            hits = (golden.trace(packed.node_words, tri_words, recs, prec.fmt,
-                                 stack_depth=self.info.stack_depth,
-                                 intersector=prec.intersector, quantized=prec.quantized,
-                                 step_budget=self.board.step_budget(prec.device_name))
-                    if len(recs) else np.zeros(0, P.HIT_DTYPE))
-            if prim is not None:                        # record index -> primitive
-                hit = (hits["flags"] & P.HIT_FLAG) != 0
-                hits["prim"][hit] = prim[hits["prim"][hit].astype(np.int64)]
-            g = self._golden_stats
-            g["rays_in"] += len(hits)
-            g["hits_out"] += len(hits)
-            g["node_visits"] += int(hits["nodes"].sum())
-            g["tri_tests"] += int(hits["tris"].sum())
-        else:
-            before = self.device.stats()
-            with _bar(progress, len(recs), desc) as bar:
-                hits = self.device.trace(recs, progress=bar)
-            after = self.device.stats()
+        before = self.device.stats()
+        with _bar(progress, len(recs), desc) as bar:
+            hits = self.device.trace(recs, progress=bar)
+        after = self.device.stats()
+        if not self.golden:                     # the golden model counts no cycles
             rep["stats"] = {k: (after[k] - before[k]) % (1 << 8 * P.STATS_DTYPE[k].itemsize)
-                            for k in after}          # the counters wrap
+                            for k in after}     # the counters wrap
             rep["clock_hz"] = self.info.clock_hz
         rep["wall_s"] = time.perf_counter() - t0
         res = golden.hits_from_words(hits, prec.fmt)
@@ -512,12 +470,8 @@ class Session:
         ``clear=True`` zeroes them after reading. The golden model counts only what it
         models (node visits, triangle tests, rays); its ``cycles`` stay 0.
         """
-        if self.device is not None:
-            return self.device.stats(clear=clear)
-        out = dict(self._golden_stats)
-        if clear:
-            self._golden_stats = dict.fromkeys(P.STATS_DTYPE.names, 0)
-        return out
+        self._check_open()
+        return self.device.stats(clear=clear)
 
     # ------------------------------------------------------------------ images
     def render(self, scene=None, size=(100, 100), *, camera=None, progress=None):
@@ -593,13 +547,12 @@ class Session:
     # ------------------------------------------------------------------ lifecycle
     def close(self) -> None:
         """Close the port and stop a simulator :func:`open` started (idempotent)."""
-        dev, sim = self.device, self.simulator
+        self._closed = True
         try:
-            if dev is not None:
-                dev.close()
+            self.device.close()
         finally:
-            if sim is not None:
-                sim.stop()
+            if self.simulator is not None:
+                self.simulator.stop()
 
     def __enter__(self) -> "Session":
         return self
@@ -608,7 +561,7 @@ class Session:
         self.close()
 
     def __repr__(self) -> str:
-        what = ("golden model" if self.device is None else
+        what = ("golden model" if self.golden else
                 f"simulated {self.board.name}" if self.simulator is not None else self.device.url)
         return f"<rtunit.Session {what} {self.info.name}>"
 
@@ -666,7 +619,7 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
         if port is not None:
             raise ValueError("golden=True runs the model on this host: it takes no port")
         prec = resolve_precision(precision, intersector, board=board)
-        return Session(info=golden_info(b, prec), precision=prec, board=b)
+        return Session(GoldenDevice(b, prec), precision=prec, board=b)
     from .link.device import Device
 
     sim = None
@@ -688,7 +641,7 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
             if check:
                 raise
             prec = e                          # raised when the precision is first needed
-        return Session(info=info, precision=prec, board=b, device=dev, simulator=sim)
+        return Session(dev, info=info, precision=prec, board=b, simulator=sim)
     except BaseException:
         if dev is not None:
             dev.close()

@@ -114,6 +114,45 @@ def _make_progress(progress):
     raise TypeError("progress must be None, a callable f(n) or an object with update(n)")
 
 
+def scene_images(info, node_words, tri_words, n_records: int, n_tris: int):
+    """The memory images an upload writes to a device reporting ``info``, and the vertex count.
+
+    With the record layout: the node and triangle words as given. On a device whose INFO
+    reports ``tri_layout`` indexed: the triangle records become index records plus a
+    vertex memory (:func:`rtunit.model.bvh.index_triangles`; watertight records).
+
+    Returns
+    -------
+    images : list of (mem code, (n,) uint32)
+    n_vtx : int
+    prim : (n_tris,) int64 or None
+        Record index -> primitive (the records' ``prim`` words) for an indexed device.
+
+    Raises
+    ------
+    ValueError
+        The word counts do not match the record counts.
+    """
+    nodes = np.asarray(node_words, dtype=np.uint32).reshape(-1)
+    tris = np.asarray(tri_words, dtype=np.uint32).reshape(-1)
+    n_records, n_tris = int(n_records), int(n_tris)
+    layouts = (n_records * P.NODE_WORDS,                          # float boxes
+               P.QHEADER_WORDS + n_records * P.QNODE_WORDS)       # quantized (q16)
+    if nodes.size not in layouts:
+        raise ValueError(f"{nodes.size} node words for {n_records} records "
+                         f"(expected {layouts[0]}, or {layouts[1]} quantized)")
+    if tris.size != n_tris * P.TRI_WORDS:
+        raise ValueError(f"{tris.size} triangle words for {n_tris} triangles "
+                         f"(expected {n_tris * P.TRI_WORDS})")
+    if info.tri_layout != P.TRI_LAYOUT["indexed"]:
+        return [(P.MEM["NODE"], nodes), (P.MEM["TRI"], tris)], 0, None
+    from ..model.bvh import index_triangles
+
+    idx, vtx, prim = index_triangles(tris)
+    return ([(P.MEM["NODE"], nodes), (P.MEM["TRI"], idx), (P.MEM["VTX"], vtx)],
+            vtx.size // P.VTX_WORDS, prim)
+
+
 class Device:
     """A connected rtunit device (board or simulator).
 
@@ -525,42 +564,9 @@ class Device:
                 raise DeviceError(f"{span(off, k)} refused by device: {_status_name(status)}")
 
     def scene_images(self, node_words, tri_words, n_records: int, n_tris: int):
-        """The memory images ``upload`` writes for this device, and the vertex count.
-
-        With the record layout: the node and triangle words as given. On a device whose INFO
-        reports ``tri_layout`` indexed: the triangle records become index records plus a
-        vertex memory (:func:`rtunit.model.bvh.index_triangles`; watertight records).
-
-        Returns
-        -------
-        images : list of (mem code, (n,) uint32)
-        n_vtx : int
-        prim : (n_tris,) int64 or None
-            Record index -> primitive (the records' ``prim`` words) for an indexed device.
-
-        Raises
-        ------
-        ValueError
-            The word counts do not match the record counts.
-        """
-        nodes = np.asarray(node_words, dtype=np.uint32).reshape(-1)
-        tris = np.asarray(tri_words, dtype=np.uint32).reshape(-1)
-        n_records, n_tris = int(n_records), int(n_tris)
-        layouts = (n_records * P.NODE_WORDS,                          # float boxes
-                   P.QHEADER_WORDS + n_records * P.QNODE_WORDS)       # quantized (q16)
-        if nodes.size not in layouts:
-            raise ValueError(f"{nodes.size} node words for {n_records} records "
-                             f"(expected {layouts[0]}, or {layouts[1]} quantized)")
-        if tris.size != n_tris * P.TRI_WORDS:
-            raise ValueError(f"{tris.size} triangle words for {n_tris} triangles "
-                             f"(expected {n_tris * P.TRI_WORDS})")
-        if self._info().tri_layout != P.TRI_LAYOUT["indexed"]:
-            return [(P.MEM["NODE"], nodes), (P.MEM["TRI"], tris)], 0, None
-        from ..model.bvh import index_triangles
-
-        idx, vtx, prim = index_triangles(tris)
-        return ([(P.MEM["NODE"], nodes), (P.MEM["TRI"], idx), (P.MEM["VTX"], vtx)],
-                vtx.size // P.VTX_WORDS, prim)
+        """The memory images ``upload`` writes for this device, and the vertex count
+        (:func:`scene_images` for this device's INFO)."""
+        return scene_images(self._info(), node_words, tri_words, n_records, n_tris)
 
     def upload(self, node_words, tri_words, n_records: int, n_tris: int, progress=None) -> None:
         """Check capacity, write the scene memories, then declare the scene (SCENE).

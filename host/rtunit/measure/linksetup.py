@@ -5,6 +5,7 @@ the golden model's answers to them."""
 from __future__ import annotations
 
 from .. import config
+from ..link.golden import GoldenDevice
 from ..link.simulator import build_sim
 from ..model import golden
 from ..model.bvh import scene_words
@@ -31,10 +32,10 @@ def _pack(mesh):
 
 
 def _want(packed, recs):
-    """The golden model's results for ``recs`` on ``packed``: what the board must answer."""
-    return golden.trace(packed.node_words, packed.tri_words, recs, PREC.fmt,
-                        stack_depth=BOARD.stack_depth, intersector=PREC.intersector,
-                        quantized=PREC.quantized, step_budget=BOARD.step_budget())
+    """The golden device's results for ``recs`` on ``packed``: what the board must answer."""
+    dev = GoldenDevice(BOARD, PREC)
+    dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+    return dev.trace(recs)
 
 
 def scene_and_rays(n_rays: int, scene: str = "sphere:2", seed: int = 1):

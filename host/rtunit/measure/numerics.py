@@ -609,37 +609,14 @@ def run_config(name: str, cases: dict[str, Case], board: str = "sim") -> dict[st
     return out
 
 
-class GoldenDevice:
-    """Stands in for a board in :func:`run_golden`: traces with the bit-exact golden model
-    (what the RTL computes, rt_core's parameters as the ``sim`` board sets them); no cycles."""
-
-    def __init__(self, prec: cfg.Precision, stack_depth: int, step_budget: int):
-        self.prec, self.stack_depth, self.step_budget = prec, stack_depth, step_budget
-        self.nodes = self.tris = np.zeros(0, dtype=np.uint32)
-
-    def upload(self, node_words, tri_words, n_records, n_tris) -> None:
-        self.nodes, self.tris = node_words, tri_words
-
-    def trace(self, recs: np.ndarray) -> np.ndarray:
-        p = self.prec
-        return golden.trace(self.nodes, self.tris, recs, p.fmt, stack_depth=self.stack_depth,
-                            intersector=p.intersector, quantized=p.quantized,
-                            step_budget=self.step_budget)
-
-    def stats(self, clear: bool = False) -> dict:
-        return {"busy_cycles": 0}
-
-
 def run_golden(name: str, cases: dict[str, Case], board: str = "sim") -> dict[str, dict]:
     """:func:`run_config` on the golden model instead of the simulated board (the same
     metrics, bit for bit the same hits; ``cycles`` is 0): fast enough for ``make test``."""
-    from types import SimpleNamespace
+    from ..link.golden import GoldenDevice
 
     prec = cfg.precision(name)
-    b = cfg.board(board)
-    info = SimpleNamespace(stack_depth=b.stack_depth, node_capacity=b.node_records(name),
-                           tri_capacity=b.tri_cap)
-    dev = GoldenDevice(prec, b.stack_depth, b.step_budget(name))
+    dev = GoldenDevice(board, prec)
+    info = dev.info()
     return {cname: _measure(case, dev, info, prec) if resolvable(case, prec) else None
             for cname, case in cases.items()}
 
