@@ -320,3 +320,35 @@ def test_sim_unknown_board_is_usage_error(capsys):
     code, out, err = run(capsys, "sim", "--board", "no-such-board")
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and "no-such-board" in err
+
+
+def test_render_checks_out_before_any_work(tmp_path, capsys):
+    """An effect scene's --out is checked first (before loading or tracing), in one line."""
+    d = tmp_path / "dir.png"
+    d.mkdir()
+    for argv in (["render", "cornell", "--golden", "--out", str(d)],
+                 ["render", "cornell", "--golden"], ["render", "demo", "--golden"]):
+        assert main(argv) == 1
+        err = capsys.readouterr().err.strip()
+        assert err.count("\n") == 0 and "None" not in err and ".tmp" not in err, err
+        assert "--out" in err
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan"])
+def test_timeout_must_be_positive(value, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["info", "--timeout", value])
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert "--timeout" in err and "above 0" in err and "started" not in err
+
+
+def test_toml_bound_message_names_only_its_bound(tmp_path):
+    from rtunit.scenes import SceneError, load_scene
+
+    p = tmp_path / "s.toml"
+    p.write_text('[[mesh]]\nsource = "cube"\n[[light]]\ntype = "directional"\n'
+                 'direction = [0, -1, 0]\nintensity = -5\n')
+    with pytest.raises(SceneError) as e:
+        load_scene(p)
+    assert "None" not in str(e.value) and "-5" in str(e.value)

@@ -246,7 +246,9 @@ def cmd_render(args) -> int:
 
         return render_command(args, open_session)
     size = parse_size(args.size or "100x100")
-    out = _check_out(args.out or "", ".png")
+    if not args.out:
+        raise CliError("--out FILE.png is needed (the image to write), unless --plan")
+    out = _check_out(args.out, ".png")
     mesh = resolve_scene(args.scene)
     with open_session(args) as s:
         s.upload(mesh)                      # a scene too big is refused before anything else
@@ -273,6 +275,17 @@ class _Parser(argparse.ArgumentParser):
                   .replace("rtunit  --help", "rtunit --help"))
 
 
+def _positive_seconds(text: str) -> float:
+    """``--timeout``: a number of seconds above 0 (refused by argparse, before any device)."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not x > 0 or x == float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a number of seconds above 0, got {text}")
+    return x
+
+
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="rtunit", description=__doc__.split("\n")[0])
     p.add_argument("--version", action="version", version=f"rtunit {__version__}")
@@ -290,7 +303,7 @@ def _parser() -> argparse.ArgumentParser:
         sp.add_argument("--intersector", default=None, choices=list(cfg.INTERSECTORS),
                         help="ray/triangle test: mt (Moller-Trumbore) or watertight "
                              "(default: the device's, else mt)")
-        sp.add_argument("--timeout", type=float, default=10.0,
+        sp.add_argument("--timeout", type=_positive_seconds, default=10.0,
                         help="seconds without an answer before giving up (default 10)")
         if golden:
             sp.add_argument("--golden", action="store_true",

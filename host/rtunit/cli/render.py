@@ -10,7 +10,6 @@ same way (:class:`rtunit.renderer.tracers.SessionTracer`).
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 from .. import config as cfg
 from ..measure.plan import check_counts, plan_table
@@ -37,14 +36,23 @@ def render_command(args, open_session) -> int:
     (rtunit.cli.open_session: a board, a simulated board or the golden model)."""
     from ..renderer.shade import save_png
 
+    from ..files import OutputError, check_output
+
+    plan_only = getattr(args, "plan", False)
+    out = None
+    if not plan_only:                       # the output is checked before any work
+        if not args.out:
+            raise ValueError("--out FILE.png is needed (the image to write), unless --plan")
+        try:
+            out = check_output(args.out, ".png")
+        except OutputError as e:
+            raise ValueError(f"--out {e}") from None
     scene = load_scene(args.scene)
     w, h = size_of(args, scene)
-    if getattr(args, "plan", False):
+    if plan_only:
         board = cfg.board(args.board)
         print(plan_table(scene, board, w, h, args.precision))
         return 0
-    if not args.out or Path(args.out).suffix.lower() != ".png":
-        raise ValueError(f"--out {args.out}: expected a .png file name")
     t0 = time.perf_counter()
     with open_session(args) as session:
         tracer = SessionTracer(session, scene.mesh)
@@ -58,11 +66,11 @@ def render_command(args, open_session) -> int:
         check_counts(r.records.values())
         rs = cost.rows(r.records.values(), cfg.board(args.board), clock_hz=info.clock_hz)
         where = f"device {info.name} at {info.clock_hz / 1e6:g} MHz"
-    save_png(to_srgb8(img), args.out)
+    save_png(to_srgb8(img), out)
     print(cost.format_table(rs, w, h, f"{scene.name} {w}x{h} on {where}: "
                                       f"passes {', '.join(r.records)}"))
     _eprint(f"rendered in {time.perf_counter() - t0:.1f} s wall")
-    print(f"wrote {args.out}")
+    print(f"wrote {out}")
     return 0
 
 

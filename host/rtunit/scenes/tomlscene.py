@@ -107,7 +107,9 @@ class _Ctx:
             kind = "an integer" if integer else "a number"
             raise self.err(f"{where}.{key}", f"expected {kind}, got {v!r}")
         if (lo is not None and v < lo) or (hi is not None and v > hi):
-            raise self.err(f"{where}.{key}", f"{v} is outside {lo}..{hi}")
+            bound = (f"outside {lo}..{hi}" if lo is not None and hi is not None else
+                     f"below {lo}" if lo is not None else f"above {hi}")
+            raise self.err(f"{where}.{key}", f"{v} is {bound}")
         return v
 
     def vec(self, tab: dict, key: str, where: str, default, nonneg: bool = False):
