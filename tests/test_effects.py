@@ -617,3 +617,19 @@ def test_api_render_plans_passes_for_effect_scenes(tmp_path):
     assert all(p["stats"]["rays_in"] == p["rays"] for p in st["passes"])
     _, st = rtunit.render("demo", size=(8, 8), golden=True)         # a mesh: normal shading
     assert [p["name"] for p in st["passes"]] == ["primary"]
+
+
+def test_cost_table_columns_stay_apart_at_any_size():
+    """An 8192x8192 plan's figures (hundreds of millions of rays, tens of thousands of
+    seconds) keep a gap between every two columns: each line splits into its cells."""
+    big = cost.CostRow("shadow", 270_765_449, 270_765_449, 1e10, 1e10, 179_531_595_054.0,
+                       33_628.4, 14_960.966, 33_628.4, True)
+    table = cost.format_table([big, big], 8192, 8192, "big").splitlines()
+    assert table[1].split() == ["pass", "rays", "rays/px", "STATS", "rays_in", "busy",
+                                "cycles", "link", "s", "core", "s", "board", "s", "share",
+                                "bound"]
+    for row in table[2:4]:
+        assert row.split() == ["shadow", "270,765,449", "4.03", "270,765,449",
+                               "179,531,595,054", "33628.400", "14960.966", "33628.400",
+                               "50.0%", "link"]
+    assert table[4].split()[0] == "total" and len(table[4].split()) == 8

@@ -107,21 +107,30 @@ def rows(records, board: cfg.Board, clock_hz: float | None = None, scale: float 
 
 
 def format_table(rs: list[CostRow], width: int, height: int, title: str) -> str:
-    """The per-pass table: rays, rays/pixel, busy cycles, link, core and board time, share."""
+    """The per-pass table: rays, rays/pixel, busy cycles, link, core and board time, share.
+
+    Each column is as wide as its widest cell, with at least two spaces between columns, so
+    figures of any size (an 8192x8192 plan) stay apart."""
     total = sum(r.board_s for r in rs) or float("nan")
     px = width * height
-    head = (f"{title}\n{'pass':<11}{'rays':>10}{'rays/px':>9}{'STATS rays_in':>15}"
-            f"{'busy cycles':>14}{'link s':>9}{'core s':>9}{'board s':>9}{'share':>7}  bound")
-    lines = [head]
-    for r in rs:
-        lines.append(f"{r.name:<11}{r.rays:>10,}{r.rays / px:>9.2f}"
-                     f"{'' if r.rays_in is None else f'{r.rays_in:,}':>15}"
-                     f"{r.busy_cycles:>14,.0f}{r.link_s:>9.3f}{r.core_s:>9.3f}{r.board_s:>9.3f}"
-                     f"{r.board_s / total:>7.1%}  {r.bound}")
+    head = ["pass", "rays", "rays/px", "STATS rays_in", "busy cycles", "link s", "core s",
+            "board s", "share", "bound"]
+    body = [[r.name, f"{r.rays:,}", f"{r.rays / px:.2f}",
+             "" if r.rays_in is None else f"{r.rays_in:,}", f"{r.busy_cycles:,.0f}",
+             f"{r.link_s:.3f}", f"{r.core_s:.3f}", f"{r.board_s:.3f}",
+             f"{r.board_s / total:.1%}", r.bound] for r in rs]
     n = sum(r.rays for r in rs)
-    lines.append(f"{'total':<11}{n:>10,}{n / px:>9.2f}{'':>15}"
-                 f"{sum(r.busy_cycles for r in rs):>14,.0f}{sum(r.link_s for r in rs):>9.3f}"
-                 f"{sum(r.core_s for r in rs):>9.3f}{total:>9.3f}{1:>7.0%}")
+    body.append(["total", f"{n:,}", f"{n / px:.2f}", "",
+                 f"{sum(r.busy_cycles for r in rs):,.0f}", f"{sum(r.link_s for r in rs):.3f}",
+                 f"{sum(r.core_s for r in rs):.3f}", f"{total:.3f}", f"{1:.0%}", ""])
+    wide = [max(len(row[k]) for row in [head] + body) for k in range(len(head))]
+
+    def line(cells) -> str:
+        first = f"{cells[0]:<{wide[0]}}"
+        rest = "".join(f"  {c:>{w}}" for c, w in zip(cells[1:-1], wide[1:-1]))
+        return f"{first}{rest}  {cells[-1]}".rstrip()
+
+    lines = [title, line(head), *(line(row) for row in body)]
     kind = "measured (device STATS cycles / clock)" if rs and rs[0].measured else \
         "projected: max(link, core); core from the golden model's node/triangle counts"
     lines.append(f"board time {kind}")
