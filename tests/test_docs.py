@@ -34,3 +34,120 @@ def test_api_md_examples_run(tmp_path, monkeypatch, capsys):
     assert list(tmp_path.iterdir()) == []              # the examples write no files
     out = capsys.readouterr().out
     assert "of the rays hit" in out and "fp16" in out
+
+
+# ------------------------------------------------------------------ shell commands
+
+SHELL_FENCE = re.compile(r"```(?:sh|bash|)\n(.*?)```", re.S)
+INLINE = re.compile(r"`([^`\n]+)`")
+COMMAND = re.compile(r"^(?:\.venv/bin/)?(rtunit [a-z].*|python -m rtunit\S*.*)$")
+DOCS = ["README.md", *sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md"))]
+
+
+def commands(name: str) -> list[tuple[str, str]]:
+    """(where, command) of every ``rtunit ...`` / ``python -m rtunit...`` command in the
+    shell blocks and inline code of ``name``, comments cut off."""
+    text = (ROOT / name).read_text()
+    found = []
+    for m in SHELL_FENCE.finditer(text):
+        found += [ln.split("  #")[0].strip() for ln in m.group(1).splitlines()]
+    found += [m.group(1).strip() for m in INLINE.finditer(text)]
+    return [(name, c) for c in found if COMMAND.match(c)]
+
+
+def _template(argv: list[str]) -> bool:
+    """A usage pattern, not a command (placeholders, alternatives, optional parts)."""
+    return any("|" in a or "[" in a or "..." in a or re.fullmatch(r"[A-Z][A-Za-z]*", a)
+               for a in argv)
+
+
+def test_docs_commands_parse_and_their_modules_exist(capsys):
+    """Every rtunit command of the README and docs/ parses as the CLI reads it (no unknown
+    command, flag or choice; a mention such as `rtunit trace` or `rtunit sim --link-faults` may
+leave out what is required),
+    and every ``python -m`` module it names exists (a moved module is caught here)."""
+    import importlib.util
+    import shlex
+
+    from rtunit.cli import _parser
+
+    checked = 0
+    for where, cmd in (c for d in DOCS for c in commands(d)):
+        argv = shlex.split(COMMAND.match(cmd).group(1))
+        if argv[0] == "python":
+            mod = argv[2]
+            assert importlib.util.find_spec(mod) is not None, f"{where}: no module {mod}: {cmd}"
+            checked += 1
+            continue
+        if _template(argv[1:]) or argv[1:] in (["--help"], ["--version"]):
+            continue
+        try:
+            _parser().parse_args(argv[1:])
+        except SystemExit:
+            err = capsys.readouterr().err
+            mention = ("arguments are required" in err or           # `rtunit trace`
+                       ("expected one argument" in err and argv[-1].startswith("--")))
+            if not mention:
+                pytest.fail(f"{where}: `{cmd}` does not parse: {err.strip()}")
+        checked += 1
+    assert checked >= 20
+
+
+def test_docs_dotted_names_exist():
+    """Every ``rtunit.a.b.c`` the README and docs name in inline code is there."""
+    import importlib
+
+    missing = []
+    for d in DOCS:
+        for m in INLINE.finditer((ROOT / d).read_text()):
+            name = re.match(r"rtunit(?:\.\w+)+", m.group(1))
+            if not name or name.group(0) != m.group(1).split("(")[0].strip():
+                continue
+            parts = name.group(0).split(".")
+            for k in range(len(parts), 0, -1):          # the longest importable prefix
+                try:
+                    obj = importlib.import_module(".".join(parts[:k]))
+                    break
+                except ImportError:
+                    continue
+            for attr in parts[k:]:
+                obj = getattr(obj, attr, None)
+                if obj is None:
+                    missing.append(f"{d}: {name.group(0)}")
+                    break
+    assert not missing, missing
+
+
+def test_readme_commands_run(tmp_path, monkeypatch, capsys):
+    """The README's first command block, as a new user types it, on built-in scenes: the
+    render, trace and fit commands run (at tiny sizes, on the golden model, so no simulator
+    build is needed) and write what they say; the rest must parse (the test above)."""
+    import shlex
+
+    from rtunit.cli import main
+
+    block = SHELL_FENCE.findall((ROOT / "README.md").read_text())
+    first = next(b for b in block if "rtunit render" in b)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("RTUNIT_PROGRESS", "0")
+    ran = 0
+    for line in first.splitlines():
+        cmd = line.split("  #")[0].strip()
+        argv = shlex.split(cmd)
+        if argv[:2] == [".venv/bin/python", "-c"]:
+            exec(compile(argv[2], "README.md", "exec"), {"__name__": "readme"})
+            continue
+        if not argv or argv[0] != ".venv/bin/rtunit" or argv[1] not in ("render", "trace", "fit"):
+            continue
+        args = argv[1:]
+        if "--size" in args:
+            args[args.index("--size") + 1] = "8x6"
+        elif "--plan" in args:
+            args += ["--size", "8x6"]
+        if args[0] != "fit" and "--golden" not in args:
+            args.append("--golden")
+        assert main(args) == 0, f"README: `{cmd}` failed: {capsys.readouterr().err}"
+        ran += 1
+        if "--out" in args:
+            assert (tmp_path / args[args.index("--out") + 1]).is_file(), cmd
+    assert ran >= 5

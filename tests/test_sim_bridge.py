@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import time
 
@@ -210,3 +211,22 @@ def test_bad_link_fault_spec_is_one_line():
                      ("drop", "KEY=VALUE"), ("seed=-1", "non-negative")):
         with pytest.raises(ValueError, match=msg):
             link_fault_spec(bad)
+
+
+@pytest.mark.parametrize("missing", ["compiler", "make"])
+def test_missing_build_tool_is_one_line(tmp_path, monkeypatch, missing):
+    """Without a C++ compiler (or make) on the machine, a simulator build says so in one
+    line before it starts, instead of Verilator's failed compile log."""
+    from rtunit.link import simulator
+
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    if missing == "make":                        # a compiler, but no make
+        (bin_dir / "g++").symlink_to(shutil.which("g++"))
+    monkeypatch.setenv("PATH", str(bin_dir))
+    monkeypatch.delenv("CXX", raising=False)
+    monkeypatch.setattr(simulator, "SIM_DIR", tmp_path / "sim")   # nothing cached
+    with pytest.raises(RuntimeError) as e:
+        simulator.build_sim("missing-tools", quiet=True)
+    msg = str(e.value)
+    assert "\n" not in msg and ("C++ compiler" if missing == "compiler" else "make") in msg

@@ -45,6 +45,7 @@ from ..toolchain import (  # noqa: F401  (the toolchain's names stay importable 
     IN_CHECKOUT,
     ROOT,
     cache_dir,
+    check_build_tools,
     protocol_header,
     rtl_closure,
     rtl_dirs,
@@ -157,6 +158,7 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
     binary = out / "Vsim"
 
     def build() -> None:
+        check_build_tools()                 # one line if Verilator, a compiler or make is missing
         est = _estimate(name)
         if not quiet:
             print(f"building simulator {out.name} with Verilator (cached afterwards; "

@@ -134,7 +134,8 @@ def build(params: dict, quiet: bool = False) -> Path:
     The cache key covers the sources, the generated protocol header, the included port
     lists and the parameters, so any change rebuilds.
     """
-    from ..toolchain import protocol_header, rtl_closure, rtl_dirs, rtl_files, verilator
+    from ..toolchain import (check_build_tools, protocol_header, rtl_closure, rtl_dirs,
+                             rtl_files, verilator)
 
     header = protocol_header()
     srcs = rtl_closure([ROOT / TOP], ROOT)            # bench_top and what it instantiates
@@ -146,6 +147,7 @@ def build(params: dict, quiet: bool = False) -> Path:
     binary = out / "Vbench"
 
     def build() -> None:
+        check_build_tools()
         cmd = [verilator(), "--binary", "--timing", "-j", "2", "-O2", "-Wno-fatal", "-Wno-lint",
                "-Wno-style", "--top-module", "bench_top", "-o", "Vbench", "--Mdir", str(out),
                f"-I{header.parent}", *(f"-I{d}" for d in rtl_dirs(ROOT)),
