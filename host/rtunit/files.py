@@ -65,19 +65,26 @@ def atomic_write(path, write) -> None:
     """Call ``write(fh)`` on a temporary file next to ``path``, then rename it to ``path``.
 
     The file gets mode 0666 & ~umask (what ``open(path, "wb")`` would give). On any error,
-    including KeyboardInterrupt, the temporary file is removed and ``path`` is untouched.
+    including KeyboardInterrupt, the temporary file is removed and ``path`` is untouched; an
+    OSError of the file system comes out as :class:`OutputError` naming ``path`` (never the
+    temporary file).
     """
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    except OSError as e:
+        raise OutputError(f"{path}: {e.strerror or e}") from e
     try:
         with os.fdopen(fd, "wb") as fh:
             write(fh)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, p)
-    except BaseException:
+    except BaseException as e:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(e, OSError) and not isinstance(e, OutputError):
+            raise OutputError(f"{path}: {e.strerror or e}") from e
         raise
 
 
