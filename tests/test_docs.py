@@ -151,3 +151,13 @@ def test_readme_commands_run(tmp_path, monkeypatch, capsys):
         if "--out" in args:
             assert (tmp_path / args[args.index("--out") + 1]).is_file(), cmd
     assert ran >= 5
+
+
+def test_build_files_name_modules_that_exist():
+    """Every ``python -m rtunit...`` of the Makefile and the CI workflows names a module."""
+    import importlib.util
+
+    files = [ROOT / "Makefile", *sorted((ROOT / ".github" / "workflows").glob("*.yml"))]
+    mods = {m for f in files for m in re.findall(r"-m (rtunit[\w.]*)", f.read_text())}
+    assert "rtunit.protocol" in mods
+    assert [m for m in sorted(mods) if importlib.util.find_spec(m) is None] == []

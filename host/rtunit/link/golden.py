@@ -25,7 +25,7 @@ from ..model import golden
 from ..model.bvh import expand_indexed
 from .device import DeviceError, DeviceInfo, SceneTooBig, _make_progress, scene_images
 
-__all__ = ["GoldenDevice", "golden_info"]
+__all__ = ["GoldenDevice", "golden_info", "golden_answers"]
 
 
 def golden_info(board: cfg.Board, prec: cfg.Precision) -> DeviceInfo:
@@ -169,3 +169,12 @@ class GoldenDevice:
 
     def __repr__(self) -> str:
         return f"<rtunit GoldenDevice {self.board.name} {self.precision.device_name}>"
+
+
+def golden_answers(board, precision, packed, recs) -> np.ndarray:
+    """What ``board`` running ``precision`` answers to ray records ``recs`` on the packed
+    scene ``packed`` (a :class:`rtunit.model.bvh.PackedScene`), bit for bit: the results a
+    measurement checks its device against (``protocol.HIT_DTYPE``, in ray order)."""
+    dev = GoldenDevice(board, precision)
+    dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+    return dev.trace(recs)

@@ -173,6 +173,7 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int,
     import dataclasses
 
     from ..link.device import Device
+    from ..link.golden import golden_answers
     from ..link.simulator import Simulator
 
     board = dataclasses.replace(cfg.board("sim"), tri_rf=tri_rf)
@@ -196,9 +197,7 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int,
                 st = dev.stats()
                 out[f"cycles_{key}"] = st["busy_cycles"] / len(sub)
                 # The device must be the golden model, bit for bit, or no figure is reported.
-                want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
-                                    stack_depth=info.stack_depth, intersector=intersector,
-                                    quantized=prec.quantized)
+                want = golden_answers(board, device_name, packed, recs)
                 for name in want.dtype.names:
                     bad = np.flatnonzero(got[name] != want[name])
                     if bad.size:

@@ -9,8 +9,9 @@ its Fmax (docs/boards.md, docs/accuracy.md)::
     rtunit bench bunny.ply --board ulx3s-85f --rays primary [--json [FILE]]
     python -m rtunit.measure.bench report docs/performance.md [--scene bunny.ply]   # make bench
 
-A scene larger than the board's memory is decimated as docs/boards.md does
-(:func:`rtunit.measure.boardreport.fit_scene`), so every board traces what it could hold.
+A scene larger than the board's memory is decimated by the one decimator,
+:func:`rtunit.scenes.fit.fit_mesh` (as ``rtunit fit`` and docs/boards.md do), so every board
+traces what it could hold.
 """
 
 from __future__ import annotations
@@ -302,9 +303,10 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
         configuration than the board's, docs/accuracy.md), scene and ray set
         description, counters and wall time.
     """
+    from ..link.golden import golden_answers
     from ..model import golden
-    from .boardreport import fit_scene
-    from ..scenes.mesh import resolve_scene
+    from ..scenes.fit import fit_mesh
+    from ..scenes.mesh import device_scene, resolve_scene, transform_rays
 
     b = config.board(board)
     if b.mem_style == 2:
@@ -320,11 +322,9 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     mesh = resolve_scene(scene)
     ray_arr, ray_desc = make_rays(mesh, rays, size=size, n=n, seed=seed)
     full_tris = mesh.n_tris
-    mesh, ray_arr = mesh.device_frame(ray_arr, fmt.exp_w)
-    fitted, packed = fit_scene(mesh, b.node_records(prec.device_name), b.tri_cap, fmt,
-                               b.stack_depth,
-                               quantized=prec.quantized, intersector=prec.intersector)
-    recs = golden.rays_to_words(ray_arr, fmt)
+    fitted = fit_mesh(mesh, board, prec.device_name).mesh     # the mesh itself if it fits
+    packed, frame = device_scene(fitted, prec, b.stack_depth)   # as an upload packs it
+    recs = golden.rays_to_words(transform_rays(ray_arr, frame)[0], fmt)
     params = {"CORE": CORES[core], "EXP_W": fmt.exp_w, "MAN_W": fmt.man_w,
               "STACK_DEPTH": b.stack_depth, "INTERSECTOR": prec.intersector_id,
               "TRI_RF": b.tri_rf, "QBOX": int(prec.quantized),
@@ -333,9 +333,7 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
         params.update(N_CTX=b.n_ctx, **b.fold_params())
     with tempfile.TemporaryDirectory(prefix="rtunit-bench-") as tmp:
         hits, cnt = run_core(packed, recs, params, Path(workdir or tmp))
-    want = golden.trace(packed.node_words, packed.tri_words, recs, fmt,
-                        stack_depth=b.stack_depth, intersector=prec.intersector,
-                        quantized=prec.quantized)
+    want = golden_answers(b, prec, packed, recs)
     exact = bit_exact(hits, want)
     nr = len(recs)
     cyc = cnt["cycles"]

@@ -460,78 +460,6 @@ def check(name: str, build: Path = BUILD) -> dict:
 # ------------------------------------------------------------------------------ scenes
 
 
-def cluster_decimate(mesh, cell: float):
-    """Simplify ``mesh`` by vertex clustering on a grid of ``cell``-sized cubes.
-
-    Every vertex moves to the mean of the vertices in its cell; faces whose corners collapse
-    into fewer than three cells are dropped, and so are duplicate faces.
-
-    Parameters
-    ----------
-    mesh : rtunit.scenes.mesh.Mesh
-        Vertices (V, 3), faces (F, 3).
-    cell : float
-        Grid spacing, in the mesh's units.
-
-    Returns
-    -------
-    rtunit.scenes.mesh.Mesh
-        (V', 3) cluster centres, (F', 3) surviving faces (F' <= F), same name + "@cell".
-    """
-    from ..scenes.mesh import Mesh
-
-    v = mesh.vertices
-    key = np.floor((v - v.min(axis=0)) / cell).astype(np.int64)
-    _, cluster, counts = np.unique(key, axis=0, return_inverse=True, return_counts=True)
-    cluster = cluster.reshape(-1)
-    centres = np.zeros((counts.size, 3))
-    np.add.at(centres, cluster, v)
-    centres /= counts[:, None]
-    f = cluster[mesh.faces]                                   # (F, 3) cluster per corner
-    keep = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])
-    f = f[keep]
-    _, first = np.unique(np.sort(f, axis=1), axis=0, return_index=True)
-    f = f[np.sort(first)]
-    return Mesh(centres, f, name=f"{mesh.name}@{cell:.4g}")
-
-
-def fit_scene(mesh, node_cap: int, tri_cap: int, fmt, stack_depth: int = 32,
-              quantized: bool = False, intersector: str = "mt"):
-    """The finest vertex clustering of ``mesh`` whose BVH fits the capacities.
-
-    Returns ``(mesh, packed)``: the mesh itself if it fits, else the decimated mesh with the
-    smallest grid cell (bisection over the cell size) whose ``scene_words`` fit.
-    """
-    from ..model.bvh import scene_words
-
-    def fits(m):
-        p = scene_words(m, fmt, stack_depth=stack_depth, quantized=quantized,
-                        intersector=intersector)
-        return (p.n_tris <= tri_cap and p.n_records <= node_cap), p
-
-    ok, p = fits(mesh)
-    if ok:
-        return mesh, p
-    ext = float((mesh.vertices.max(axis=0) - mesh.vertices.min(axis=0)).max())
-    lo, hi = 0.0, ext / 4          # hi: a few dozen triangles at most
-    best = None
-    for _ in range(14):
-        mid = 0.5 * (lo + hi)
-        m = cluster_decimate(mesh, mid) if mid > 0 else mesh
-        ok, p = fits(m)
-        if ok:
-            best, hi = (m, p), mid
-        else:
-            lo = mid
-    if best is None:
-        m = cluster_decimate(mesh, hi)
-        ok, p = fits(m)
-        if not ok:
-            raise ValueError(f"{mesh.name} does not fit {tri_cap} triangles / {node_cap} nodes")
-        best = (m, p)
-    return best
-
-
 def measure_bunny(name: str, size: int = 100) -> dict:
     """Render the bunny (decimated to fit) at size x size in board ``name``'s simulator.
 
@@ -541,26 +469,25 @@ def measure_bunny(name: str, size: int = 100) -> dict:
     from ..model import golden
     from ..scenes.camera import frame_mesh
     from ..link.device import Device
-    from ..scenes.mesh import load_mesh
+    from ..link.golden import golden_answers
+    from ..scenes.fit import fit_mesh
+    from ..scenes.mesh import device_scene, load_mesh, transform_rays
     from ..link.simulator import Simulator
 
     b = config.board(name)
     prec = config.precision(b.precision)
     mesh = load_mesh(BUNNY)
-    scene, packed = fit_scene(mesh, b.node_records(b.precision), b.tri_cap, prec.fmt,
-                              b.stack_depth, quantized=prec.quantized,
-                              intersector=prec.intersector)
+    scene = fit_mesh(mesh, name).mesh                         # the one decimator
+    packed, frame = device_scene(scene, prec, b.stack_depth)
     rays = frame_mesh(mesh).rays(size, size)
-    recs = golden.rays_to_words(rays, prec.fmt)
+    recs = golden.rays_to_words(transform_rays(rays, frame)[0], prec.fmt)
     t0 = time.monotonic()
     with Simulator(board=b) as sim, Device(sim.url, baud=b.baud, timeout=60) as dev:
         dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
         dev.stats(clear=True)
         hits = dev.trace(recs)
         st = dev.stats()
-    want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
-                        stack_depth=b.stack_depth, intersector=prec.intersector,
-                        quantized=prec.quantized, step_budget=b.step_budget())
+    want = golden_answers(b, prec, packed, recs)
     exact = all(np.array_equal(hits[k], want[k]) for k in P.HIT_DTYPE.names)
     n = len(recs)
     return {"board": name, "scene": scene.name, "tris": packed.n_tris,
@@ -810,9 +737,8 @@ def report(out: Path, build: Path = BUILD, measure: bool = True,
         "  rendering the Stanford bunny at 100x100 primary rays in `rtunit sim --board NAME`",
         "  (that board's clock-to-baud ratio, capacity and arithmetic). Where the full bunny "
         f"({json.loads((build / board_names()[0] / 'bunny.json').read_text())['full_tris']:,}",
-        "  triangles) does not fit the board's scene memory it is simplified by vertex "
-        "clustering",
-        "  (`rtunit.measure.boardreport.cluster_decimate`) to the finest grid whose BVH fits.",
+        "  triangles) does not fit the board's scene memory it is decimated (quadric edge",
+        "  collapse, `rtunit.scenes.fit.fit_mesh`, as `rtunit fit` does) until its BVH fits.",
         "- *projected rays/s* = clock / cycles per ray: what the core sustains when rays are "
         "queued.",
         "- *link-bound rays/s*: what the UART carries at that baud (37-byte rays and 25-byte "

@@ -32,6 +32,7 @@ from .. import protocol as P
 from ..link.device import Device
 from ..scenes.fit import fit_mesh
 from ..scenes.mesh import MeshError, load_mesh
+from ..link.golden import golden_answers
 from ..link.simulator import Simulator
 
 
@@ -54,9 +55,7 @@ def run(mesh, board: str, n: int, core: str | None = None) -> dict:
         d.stats(clear=True)
         got = d.trace(recs)
         st = d.stats()
-    want = golden.trace(packed.node_words, packed.tri_words, recs, prec.fmt,
-                        stack_depth=info.stack_depth, intersector=prec.intersector,
-                        quantized=prec.quantized)
+    want = golden_answers(b, prec, packed, recs)
     rays_in = max(1, st["rays_in"])
 
     def rate(mem):
