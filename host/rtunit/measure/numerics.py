@@ -588,37 +588,28 @@ def config_names() -> list[str]:
     return [p if i == "mt" else f"{p}-{i}" for p in cfg.PRECISIONS for i in cfg.INTERSECTORS]
 
 
-def run_config(name: str, cases: dict[str, Case], board: str = "sim") -> dict[str, dict]:
+def run_config(name: str, cases: dict[str, Case], board: str = "sim",
+               golden: bool = False) -> dict[str, dict]:
     """Run ``cases`` on a simulated ``board`` built in configuration ``name`` (a precision
-    name such as ``fp20`` (Moller-Trumbore) or ``fp32-watertight``).
+    name such as ``fp20`` (Moller-Trumbore) or ``fp32-watertight``), or with ``golden`` on
+    that board's golden device: a session of :func:`rtunit.api.open` either way.
 
     Returns
     -------
     dict case name -> metrics dict (``None`` for a case the format cannot resolve)
     """
-    from ..link.device import Device
-    from ..link.simulator import Simulator
+    from .. import api
 
     prec = cfg.precision(name)
-    b = cfg.board(board)
-    out = {}
-    with Simulator(board=b, precision=name) as sim, Device(sim.url, baud=b.baud, timeout=60) as dev:
-        info = dev.info()
-        for cname, case in cases.items():
-            out[cname] = _measure(case, dev, info, prec) if resolvable(case, prec) else None
-    return out
+    with api.open(board=board, precision=name, timeout=60, golden=golden) as s:
+        return {cname: _measure(case, s.device, s.info, prec) if resolvable(case, prec) else None
+                for cname, case in cases.items()}
 
 
 def run_golden(name: str, cases: dict[str, Case], board: str = "sim") -> dict[str, dict]:
     """:func:`run_config` on the golden model instead of the simulated board (the same
     metrics, bit for bit the same hits; ``cycles`` is 0): fast enough for ``make test``."""
-    from ..link.golden import GoldenDevice
-
-    prec = cfg.precision(name)
-    dev = GoldenDevice(board, prec)
-    info = dev.info()
-    return {cname: _measure(case, dev, info, prec) if resolvable(case, prec) else None
-            for cname, case in cases.items()}
+    return run_config(name, cases, board, golden=True)
 
 
 def edge_holes_vs_embree(n: int = 6000, seed: int = 5) -> list[dict]:
