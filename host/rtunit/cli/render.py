@@ -81,7 +81,8 @@ def main(argv=None) -> int:
 
     from .. import api
 
-    p = argparse.ArgumentParser(description="fit the busy-cycle model on a simulated board")
+    p = argparse.ArgumentParser(prog="python -m rtunit.cli.render",
+                                description="fit the busy-cycle model on a simulated board")
     p.add_argument("--fit", default="sim", help="board to simulate (default sim)")
     p.add_argument("--size", default="48x36")
     p.add_argument("--scenes", default="cornell,ground:mirror",
