@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import time
 
@@ -17,7 +18,8 @@ import numpy as np
 import pytest
 import serial
 
-from rtunit.link.simulator import ROOT, Simulator, SimulatorError, _verilator, build_sim
+from rtunit.link.simulator import ROOT, Simulator, SimulatorError, build_sim
+from rtunit.toolchain import verilator
 
 LOOP_SOURCES = ["sim/loopback_top.v", "sim/sim_main.cpp"]
 CPB = 4
@@ -47,7 +49,7 @@ def open_port(url):
 
 
 def test_loopback_top_lints_clean():
-    r = subprocess.run([_verilator(), "--lint-only", "-Wall", "--top-module", "loopback_top",
+    r = subprocess.run([verilator(), "--lint-only", "-Wall", "--top-module", "loopback_top",
                         "sim/loopback_top.v"], cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "%Warning" not in r.stderr + r.stdout
@@ -209,3 +211,22 @@ def test_bad_link_fault_spec_is_one_line():
                      ("drop", "KEY=VALUE"), ("seed=-1", "non-negative")):
         with pytest.raises(ValueError, match=msg):
             link_fault_spec(bad)
+
+
+@pytest.mark.parametrize("missing", ["compiler", "make"])
+def test_missing_build_tool_is_one_line(tmp_path, monkeypatch, missing):
+    """Without a C++ compiler (or make) on the machine, a simulator build says so in one
+    line before it starts, instead of Verilator's failed compile log."""
+    from rtunit.link import simulator
+
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    if missing == "make":                        # a compiler, but no make
+        (bin_dir / "g++").symlink_to(shutil.which("g++"))
+    monkeypatch.setenv("PATH", str(bin_dir))
+    monkeypatch.delenv("CXX", raising=False)
+    monkeypatch.setattr(simulator, "SIM_DIR", tmp_path / "sim")   # nothing cached
+    with pytest.raises(RuntimeError) as e:
+        simulator.build_sim("missing-tools", quiet=True)
+    msg = str(e.value)
+    assert "\n" not in msg and ("C++ compiler" if missing == "compiler" else "make") in msg

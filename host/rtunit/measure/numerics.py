@@ -45,7 +45,7 @@ import numpy as np
 from .. import config as cfg
 from ..model import golden
 from ..renderer import reference
-from ..link import protocol as P
+from .. import protocol as P
 from ..scenes.mesh import Mesh, builtin
 from ..renderer.rays import spawn_origin, validate_rays
 
@@ -588,60 +588,28 @@ def config_names() -> list[str]:
     return [p if i == "mt" else f"{p}-{i}" for p in cfg.PRECISIONS for i in cfg.INTERSECTORS]
 
 
-def run_config(name: str, cases: dict[str, Case], board: str = "sim") -> dict[str, dict]:
+def run_config(name: str, cases: dict[str, Case], board: str = "sim",
+               golden: bool = False) -> dict[str, dict]:
     """Run ``cases`` on a simulated ``board`` built in configuration ``name`` (a precision
-    name such as ``fp20`` (Moller-Trumbore) or ``fp32-watertight``).
+    name such as ``fp20`` (Moller-Trumbore) or ``fp32-watertight``), or with ``golden`` on
+    that board's golden device: a session of :func:`rtunit.api.open` either way.
 
     Returns
     -------
     dict case name -> metrics dict (``None`` for a case the format cannot resolve)
     """
-    from ..link.device import Device
-    from ..link.simulator import Simulator
+    from .. import api
 
     prec = cfg.precision(name)
-    b = cfg.board(board)
-    out = {}
-    with Simulator(board=b, precision=name) as sim, Device(sim.url, baud=b.baud, timeout=60) as dev:
-        info = dev.info()
-        for cname, case in cases.items():
-            out[cname] = _measure(case, dev, info, prec) if resolvable(case, prec) else None
-    return out
-
-
-class GoldenDevice:
-    """Stands in for a board in :func:`run_golden`: traces with the bit-exact golden model
-    (what the RTL computes, rt_core's parameters as the ``sim`` board sets them); no cycles."""
-
-    def __init__(self, prec: cfg.Precision, stack_depth: int, step_budget: int):
-        self.prec, self.stack_depth, self.step_budget = prec, stack_depth, step_budget
-        self.nodes = self.tris = np.zeros(0, dtype=np.uint32)
-
-    def upload(self, node_words, tri_words, n_records, n_tris) -> None:
-        self.nodes, self.tris = node_words, tri_words
-
-    def trace(self, recs: np.ndarray) -> np.ndarray:
-        p = self.prec
-        return golden.trace(self.nodes, self.tris, recs, p.fmt, stack_depth=self.stack_depth,
-                            intersector=p.intersector, quantized=p.quantized,
-                            step_budget=self.step_budget)
-
-    def stats(self, clear: bool = False) -> dict:
-        return {"busy_cycles": 0}
+    with api.open(board=board, precision=name, timeout=60, golden=golden) as s:
+        return {cname: _measure(case, s.device, s.info, prec) if resolvable(case, prec) else None
+                for cname, case in cases.items()}
 
 
 def run_golden(name: str, cases: dict[str, Case], board: str = "sim") -> dict[str, dict]:
     """:func:`run_config` on the golden model instead of the simulated board (the same
     metrics, bit for bit the same hits; ``cycles`` is 0): fast enough for ``make test``."""
-    from types import SimpleNamespace
-
-    prec = cfg.precision(name)
-    b = cfg.board(board)
-    info = SimpleNamespace(stack_depth=b.stack_depth, node_capacity=b.node_records(name),
-                           tri_capacity=b.tri_cap)
-    dev = GoldenDevice(prec, b.stack_depth, b.step_budget(name))
-    return {cname: _measure(case, dev, info, prec) if resolvable(case, prec) else None
-            for cname, case in cases.items()}
+    return run_config(name, cases, board, golden=True)
 
 
 def edge_holes_vs_embree(n: int = 6000, seed: int = 5) -> list[dict]:
