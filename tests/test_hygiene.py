@@ -72,10 +72,13 @@ def test_built_once_hands_out_only_a_finished_build(tmp_path):
     binary, started = tmp_path / "out" / "Vsim", tmp_path / "started"
     child = subprocess.Popen([sys.executable, "-c", _SLOW_BUILD, str(binary), str(started)])
     try:
-        deadline = time.monotonic() + 60
-        while not started.exists():
-            assert child.poll() is None and time.monotonic() < deadline, "builder never started"
+        for _ in range(6000):                  # up to a minute of polls
+            if started.exists():
+                break
+            assert child.poll() is None, "builder exited before it started"
             time.sleep(0.01)
+        else:
+            pytest.fail("builder never started")
 
         def second_build():
             raise AssertionError("built twice")
@@ -167,3 +170,47 @@ def test_broken_mesh_files_say_what_is_wrong(tmp_path, capsys, name, text, words
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 1 and len(err) == 1 and words in err[0] and name in err[0]
     assert not out.exists()
+
+
+_CLOCKS = {"monotonic", "perf_counter", "time", "monotonic_ns", "perf_counter_ns", "time_ns"}
+
+
+def _reads_clock(node) -> bool:
+    import ast
+    return any(isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute)
+               and n.func.attr in _CLOCKS and isinstance(n.func.value, ast.Name)
+               and n.func.value.id == "time" for n in ast.walk(node))
+
+
+def wall_clock_asserts(source: str) -> list[int]:
+    """Lines of ``assert`` statements in ``source`` that test a wall-clock reading: a call of
+    ``time.monotonic()`` (or perf_counter, time) in the assertion, or a name (or a list item
+    such as ``t0[0]``) that was assigned from one."""
+    import ast
+    tree = ast.parse(source)
+    timed = set()
+    for n in ast.walk(tree):
+        if isinstance(n, ast.Assign) and _reads_clock(n.value):
+            for tgt in n.targets:
+                for m in ast.walk(tgt):
+                    if isinstance(m, ast.Name):
+                        timed.add(m.id)
+    return [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Assert)
+            and (_reads_clock(n.test) or any(isinstance(m, ast.Name) and m.id in timed
+                                             for m in ast.walk(n.test)))]
+
+
+def test_wall_clock_asserts_are_found():
+    src = ("import time\nt0 = time.monotonic()\nassert time.monotonic() - t0 < 1\n"
+           "dt = time.perf_counter() - t0\nassert dt < 2\nassert 1 == 1\n"
+           "t = [None]\nt[0] = time.monotonic()\nassert t[0] > 0\n")
+    assert wall_clock_asserts(src) == [3, 5, 9]
+
+
+def test_no_test_asserts_a_wall_clock_time():
+    """Pass/fail tests bound simulated cycles or counts; a loaded machine must not fail them
+    (wall-clock figures belong in benchmarks and reports)."""
+    here = Path(__file__).resolve().parent
+    found = {str(p.relative_to(here)): lines for p in sorted(here.rglob("*.py"))
+             if (lines := wall_clock_asserts(p.read_text()))}
+    assert found == {}, f"wall-clock asserts at {found}"

@@ -212,9 +212,17 @@ def test_self_pointing_node_cannot_wedge_the_device():
         bud = (hits["flags"] & P.SPEC["hit_flags"]["BUDGET"]) != 0
         assert bud.tolist() == [True, False]
         assert hits["nodes"].tolist() == [b.step_budget(), 1]
-        t1 = time.monotonic()
+        # INFO is answered in link time: the simulator clocks only while something is in
+        # flight, so the device's cycle counter from a clearing STATS to the next one counts
+        # the bytes of those frames and INFO's on the wire, and a device still busy (or
+        # wedged) would add its cycles
+        dev.stats(clear=True)
         assert dev.info().node_capacity == b.node_records()
-        assert time.monotonic() - t1 < 1.0
+        cycles = dev.stats()["cycles"]
+        over = P.HEADER_BYTES + P.CRC_BYTES
+        wire = (P.STATS_DTYPE.itemsize + 1 + P.INFO_DTYPE.itemsize + 1 + 4 * over) \
+            * 10 * b.clks_per_bit
+        assert cycles < 2 * wire, (cycles, wire)
         print(f"\n[numerics] self-pointing node: BUDGET after {b.step_budget()} visits, "
               f"{dt:.1f} s wall for both rays; INFO answers")
         m = builtin("cube")

@@ -8,8 +8,6 @@ model's bit for bit (rtunit.link.reliability). The long runs are ``python -m rtu
 
 from __future__ import annotations
 
-import time
-
 import pytest
 
 from rtunit.link import reliability as R
@@ -53,26 +51,28 @@ def test_stalls_are_survived(workload, binary):
     assert t.injected["to_device"]["stall"] + t.injected["to_host"]["stall"] > 0
 
 
-def test_vanished_device_is_one_error_within_timeout(workload, binary):
+def test_vanished_device_is_one_error_at_once(workload, binary):
     packed, recs, _ = workload
     sim = Simulator(binary, clks_per_bit=R.BOARD.clks_per_bit).start()
     try:
         with Device(sim.url, timeout=3.0) as dev:
             dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
-            t0 = [None]
+            killed = []
 
             def kill_once(n):
-                if t0[0] is None:
-                    t0[0] = time.monotonic()
+                if not killed:
+                    killed.append(n)
                     sim._proc.kill()
 
             with pytest.raises(DeviceError) as e:
                 dev.trace(recs, progress=kill_once)
-            assert time.monotonic() - t0[0] < 3.0 + 0.5
     finally:
         sim.stop()
     msg = str(e.value)
     assert "\n" not in msg and msg.count(sim.url) == 1, msg
+    # the closed socket ends it at once: it is not waited out as a silent device
+    assert msg.startswith(f"lost the connection to {sim.url}") and "--timeout" not in msg, msg
+    assert killed
 
 
 def test_fuzz_leaves_the_device_usable(workload, binary):
