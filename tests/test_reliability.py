@@ -8,8 +8,10 @@ model's bit for bit (rtunit.link.reliability). The long runs are ``python -m rtu
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
+from rtunit.link import protocol as P
 from rtunit.link import reliability as R
 from rtunit.link.device import Device, DeviceError
 from rtunit.link.simulator import Simulator
@@ -80,5 +82,43 @@ def test_fuzz_leaves_the_device_usable(workload, binary):
 
     with Simulator(binary, clks_per_bit=R.BOARD.clks_per_bit) as sim:
         r = run_campaign(sim.url, n=4, seed=1, good_scene=workload)
-    assert r["answered"] == sum(r["inputs"].values())
-    assert r["final_ok"] is True and r["aborts"] >= 1
+    n_in = sum(r["inputs"].values())
+    assert r["info_same"] == n_in                 # INFO's own record after every input
+    a = r["answers"]
+    # a well-formed frame of an unknown command, or of a wrong length, gets its ERROR
+    assert a["unknown command"] == {"ERROR UNKNOWN_CMD": r["inputs"]["unknown command"]}
+    assert a["wrong length"] == {"ERROR BAD_LENGTH": r["inputs"]["wrong length"]}
+    assert a["oversized LEN"].get("ERROR TOO_LONG", 0) >= r["inputs"]["oversized LEN"]
+    # ABORT empties the ray path: no core cycle and no result after it
+    assert r["aborts"] == r["inputs"]["malformed scene"]
+    assert r["dropped"] > 0                       # there was something to abort
+    assert r["after_abort"] == {"busy_cycles": 0, "hits_out": 0}
+    assert r["final_ok"] is True
+
+
+def test_memcrc_finds_corrupt_scene_memory_and_the_rewrite_mends_it(workload, binary):
+    """Scene words that reach the simulated memory wrong (as a WRITE damaged on the way that
+    still passed its frame CRC would leave them) are found by MEMCRC and written again by
+    Device.upload: the trace that follows is bit-exact."""
+    packed, recs, want = workload
+    with Simulator(binary, clks_per_bit=R.BOARD.clks_per_bit) as sim, \
+            Device(sim.url, timeout=20) as dev:
+        write = dev.write_mem
+        spoiled = []
+
+        def spoil_first_write(mem, addr, words, progress=None):
+            words = np.array(words, np.uint32).ravel()
+            if addr == 0 and mem not in spoiled:    # each memory's first (whole) write
+                spoiled.append(mem)
+                words = words.copy()
+                words[words.size // 2] ^= np.uint32(1 << 7)
+                words[-1] ^= np.uint32(0x80000000)
+            write(mem, addr, words, progress)
+
+        dev.write_mem = spoil_first_write
+        dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+        assert len(spoiled) == 2 and dev.verified is True
+        assert dev.corrupt_blocks >= 2                  # one block per memory, or more
+        hits = dev.trace(recs)
+    for k in P.HIT_DTYPE.names:
+        np.testing.assert_array_equal(hits[k], want[k], err_msg=k)

@@ -140,6 +140,8 @@ class Device:
         Frames from the device that failed their CRC.
     stray_frames : int
         Well-formed frames that answered nothing pending (late answers after a retry).
+    strays : deque
+        The latest of them (at most 256) as ``(response code, seq, payload)``.
     retried : int
         Frames sent again after a damaged or missing answer (and, during ``trace``, RAYS
         frames resent or rays re-traced).
@@ -173,6 +175,7 @@ class Device:
         self.last_info = None
         self.bad_frames = 0
         self.stray_frames = 0
+        self.strays: deque = deque(maxlen=256)
         self.retried = 0
         self.max_outstanding = 0
         self.duplicates = 0
@@ -290,6 +293,10 @@ class Device:
         except (serial.SerialException, OSError) as e:
             raise self._lost(e) from None
 
+    def _stray(self, rcmd: int, rseq: int, rpay: bytes) -> None:
+        self.stray_frames += 1
+        self.strays.append((rcmd, rseq, bytes(rpay)))
+
     def _transact(self, cmd: int, payload: bytes = b"", give_up: float | None = None) -> bytes:
         """Send an idempotent command and return its answer's payload (with retries).
 
@@ -320,7 +327,7 @@ class Device:
                     why = "answer failed its CRC"
                     continue  # wait out the deadline: it may have been ours
                 if rseq != seq or rcmd not in (want, P.RESP["ERROR"]):
-                    self.stray_frames += 1
+                    self._stray(rcmd, rseq, rpay)
                     continue
                 if rcmd == want:
                     self._rtt(cmd, time.monotonic() - t0)
@@ -509,7 +516,7 @@ class Device:
             if rcmd is None:
                 continue    # damaged answer; its chunk times out and is resent
             if rseq not in pending or rcmd not in (P.RESP["WRITE"], P.RESP["ERROR"]):
-                self.stray_frames += 1
+                self._stray(rcmd, rseq, rpay)
                 continue
             off, k, tries, t0, _ = pending.pop(rseq)
             status = rpay[0] if rpay else P.STATUS["OK"]
@@ -925,7 +932,7 @@ class _TraceRun:
                 elif rcmd is None:
                     self.shrink("a frame from the device failed its CRC")
                 else:
-                    dev.stray_frames += 1
+                    dev._stray(rcmd, rseq, rpay)
             now = time.monotonic()
             if now - last_scan > 0.005:
                 last_scan = now

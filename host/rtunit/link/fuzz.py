@@ -23,36 +23,48 @@ from .device import Device, DeviceError
 __all__ = ["run_campaign"]
 
 
-def _frames(rng: np.random.Generator, n: int):
-    """(kind, bytes) hostile inputs, ``n`` of each kind."""
+def _frames(rng: np.random.Generator, n: int, seq):
+    """(kind, bytes) hostile inputs, ``n`` of each kind; ``seq()`` gives each frame's SEQ
+    (away from the host's own, so that no answer to a fuzz frame passes for an INFO answer)."""
     cmds = list(P.CMD.values())
     unknown = [c for c in range(256) if c not in cmds]
     good_len = {P.CMD["INFO"]: 0, P.CMD["SCENE"]: P.SCENE_DTYPE.itemsize, P.CMD["STATS"]: 1,
                 P.CMD["ABORT"]: 0, P.CMD["MEMCRC"]: P.MEMCRC_DTYPE.itemsize}
     for i in range(n):
         yield "random bytes", rng.bytes(int(rng.integers(1, 1500)))
-        f = P.encode_frame(int(rng.choice(cmds)), i & 0xFF, rng.bytes(int(rng.integers(0, 300))))
+        f = P.encode_frame(int(rng.choice(cmds)), seq(), rng.bytes(int(rng.integers(0, 300))))
         yield "truncated frame", f[:int(rng.integers(1, len(f)))]
         ln = int(rng.integers(P.MAX_PAYLOAD + 1, 1 << 16))
-        yield "oversized LEN", bytes([P.SYNC, int(rng.choice(cmds)), i & 0xFF, ln & 0xFF,
+        yield "oversized LEN", bytes([P.SYNC, int(rng.choice(cmds)), seq(), ln & 0xFF,
                                       ln >> 8]) + rng.bytes(int(rng.integers(0, 64)))
-        yield "unknown command", P.encode_frame(int(rng.choice(unknown)), i & 0xFF,
+        yield "unknown command", P.encode_frame(int(rng.choice(unknown)), seq(),
                                                 rng.bytes(int(rng.integers(0, 64))))
         c = int(rng.choice(list(good_len)))
         bad = int(rng.integers(0, 40))
         if bad == good_len[c]:
             bad += 1
-        yield "wrong length", P.encode_frame(c, i & 0xFF, rng.bytes(bad))
+        yield "wrong length", P.encode_frame(c, seq(), rng.bytes(bad))
         k = int(rng.integers(1, P.RAYS_PER_FRAME))
-        yield "wrong length", P.encode_frame(P.CMD["RAYS"], i & 0xFF,
+        yield "wrong length", P.encode_frame(P.CMD["RAYS"], seq(),
                                              rng.bytes(k * P.RAY_DTYPE.itemsize + 1 + k % 5))
-        yield "wrong length", P.encode_frame(P.CMD["WRITE"], i & 0xFF,
+        yield "wrong length", P.encode_frame(P.CMD["WRITE"], seq(),
                                              rng.bytes(P.WRITE_HDR_DTYPE.itemsize + 1 + i % 3))
+
+
+_RESP_NAME = {v: k for k, v in P.RESP.items()}
+
+
+def _answer(rcmd: int, rpay: bytes) -> str:
+    """'ERROR BAD_LENGTH', 'INFO', ... for a frame the device sent."""
+    name = _RESP_NAME.get(rcmd, hex(rcmd))
+    if rcmd == P.RESP["ERROR"] and rpay:
+        name += " " + P.STATUS_NAME.get(rpay[0], str(rpay[0]))
+    return name
 
 
 def run_campaign(url: str, n: int = 20, seed: int = 0, timeout: float = 10.0,
                  good_scene=None) -> dict:
-    """Fuzz the device at ``url``; return counts per input kind and the checks passed.
+    """Fuzz the device at ``url``; return what it answered to each kind of input.
 
     Parameters
     ----------
@@ -67,25 +79,31 @@ def run_campaign(url: str, n: int = 20, seed: int = 0, timeout: float = 10.0,
     Returns
     -------
     dict
-        ``inputs`` (kind -> count), ``answered`` (INFO answered after each), ``errors`` (frames
-        the device sent in answer to the fuzz inputs: ERROR frames, or answers to commands
-        that a random blob happened to hold), ``aborts``, ``final_ok`` (the real scene traced right).
+        ``inputs`` (kind -> count); ``answers`` (kind -> {answer: count}: the frames the device
+        sent in answer to those inputs, e.g. ``"ERROR UNKNOWN_CMD"``); ``info_same`` (inputs
+        after which INFO answered the record it gave first); ``traced`` (malformed scenes whose
+        rays all came back; the others ran into ``timeout``); ``dropped`` (rays that the
+        device accepted and ABORT dropped unanswered: a RAYS frame of them is sent, not waited
+        for, after each malformed scene's trace); ``after_abort`` (the STATS
+        counters ``busy_cycles`` and ``hits_out`` summed over the INFO that follows each
+        ABORT: 0 when ABORT left no ray in the device); ``aborts``; ``final_ok`` (the real
+        scene traced right).
     """
     rng = np.random.default_rng(seed)
     inputs: collections.Counter = collections.Counter()
-    answered = 0
-    errors = 0
-    aborts = 0
+    answers: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
+    info_same = traced = aborts = dropped = 0
+    after_abort = {"busy_cycles": 0, "hits_out": 0}
     with Device(url, timeout=timeout) as dev:
         info = dev.info()
-        for kind, blob in _frames(rng, n):
+        for kind, blob in _frames(rng, n, lambda: (dev._seq + 128) & 0xFF):
+            dev.strays.clear()
             dev.port.write(blob)
             inputs[kind] += 1
             time.sleep(0.002)
-            before = dev.stray_frames
-            dev.info()                      # raises if the device stopped answering
-            answered += 1
-            errors += dev.stray_frames - before   # the device's answers to the fuzz input
+            info_same += dev.info() == info  # raises if the device stopped answering
+            for rcmd, _, rpay in dev.strays:     # the device's answers to the fuzz input
+                answers[kind][_answer(rcmd, rpay)] += 1
         for i in range(max(1, n // 4)):     # malformed scenes
             nn = int(rng.integers(1, min(info.node_capacity, 64)))
             nt = int(rng.integers(1, min(info.tri_capacity, 64)))
@@ -98,19 +116,35 @@ def run_campaign(url: str, n: int = 20, seed: int = 0, timeout: float = 10.0,
             inputs["malformed scene"] += 1
             try:
                 dev.trace(rays)
-            except DeviceError:
-                pass                        # a garbage scene may keep the core busy: abort
+                traced += 1
+            except DeviceError as e:
+                # a garbage scene may keep the core busy (each ray up to its step budget)
+                # beyond the timeout; any other failure is the device's and is raised
+                if not str(e).startswith("trace: no new result"):
+                    raise
+            # then a queue's worth of them again, ABORTed at once: it must drop what it holds
+            dev.stats(clear=True)
+            k = min(int(info.ray_queue), info.rays_per_frame)
+            again = np.resize(rays, k)
+            again["id"] = np.arange(k)
+            dev._send(P.CMD["RAYS"], again.tobytes())
             dev.abort()
             aborts += 1
-            dev.info()
-            answered += 1
+            s = dev.stats(clear=True)
+            dropped += s["rays_in"] - s["hits_out"]
+            info_same += dev.info() == info
+            s = dev.stats()
+            for k in after_abort:
+                after_abort[k] += s[k]
         final_ok = None
         if good_scene is not None:
             packed, recs, want = good_scene
             dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
             hits = dev.trace(recs)
             final_ok = all(np.array_equal(hits[k], want[k]) for k in P.HIT_DTYPE.names)
-    return dict(inputs=dict(inputs), answered=answered, errors=errors, aborts=aborts,
+    return dict(inputs=dict(inputs), answers={k: dict(v) for k, v in answers.items()},
+                info_same=info_same, traced=traced, after_abort=after_abort, aborts=aborts,
+                dropped=dropped,
                 final_ok=final_ok)
 
 
@@ -125,7 +159,7 @@ def main(argv=None) -> int:
     with Simulator(_binary(), clks_per_bit=BOARD.clks_per_bit) as sim:
         r = run_campaign(sim.url, args.n, args.seed, good_scene=scene_and_rays(300))
     print(r)
-    return 0 if r["final_ok"] and r["answered"] == sum(r["inputs"].values()) else 1
+    return 0 if r["final_ok"] and r["info_same"] == sum(r["inputs"].values()) else 1
 
 
 if __name__ == "__main__":

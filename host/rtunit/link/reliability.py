@@ -339,16 +339,20 @@ def write_page(path: Path, rows, fuzz: dict, soak: Trial | None, n_rays: int, cm
             "(random node and triangle words, declared and traced) ABORT must answer; at the "
             "end a real scene is uploaded and traced and must match the golden model.",
             "",
-            "| input | tried |",
-            "|---|---:|",
+            "| input | tried | the device answered |",
+            "|---|---:|---|",
         ]
         for k, v in fuzz["inputs"].items():
-            lines.append(f"| {k} | {v} |")
+            got = ", ".join(f"{a} x{c}" for a, c in sorted(fuzz["answers"].get(k, {}).items()))
+            lines.append(f"| {k} | {v} | {got or 'nothing'} |")
         lines += [
             "",
-            f"Device answered INFO after {fuzz['answered']} of "
-            f"{sum(fuzz['inputs'].values())} inputs; it sent {fuzz['errors']} frames in answer "
-            f"to them (ERROR frames mostly); {fuzz['aborts']} ABORTs answered; final trace "
+            f"INFO answered the same record after {fuzz['info_same']} of "
+            f"{sum(fuzz['inputs'].values())} inputs; {fuzz['traced']} of the malformed scenes "
+            f"traced to the end (the others ran into the timeout); after each of the "
+            f"{fuzz['aborts']} ABORTs the device held no ray (busy cycles "
+            f"{fuzz['after_abort']['busy_cycles']}, results sent "
+            f"{fuzz['after_abort']['hits_out']} while INFO was answered); final trace "
             f"{'bit-exact' if fuzz['final_ok'] else 'WRONG'}.",
         ]
     path.write_text("\n".join(lines) + "\n")
