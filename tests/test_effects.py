@@ -616,3 +616,30 @@ def test_api_render_plans_passes_for_effect_scenes(tmp_path):
     assert all(p["stats"]["rays_in"] == p["rays"] for p in st["passes"])
     _, st = rtunit.render("demo", size=(8, 8), golden=True)         # a mesh: normal shading
     assert [p["name"] for p in st["passes"]] == ["primary"]
+
+
+@pytest.mark.parametrize("board_name", list(cost.FIT_BOARDS.values()))
+def test_cost_model_projects_each_cores_busy_cycles(board_name):
+    """cost.CORE_MODEL (fitted on cost.FIT_SCENES at cost.FIT_SIZE) gives, from the device's
+    own node visits and triangle tests, each pass's busy cycles within 15 % of what the
+    simulated board's STATS count, on a render it was not fitted to: cornell with 2 shadow
+    samples at 20x15, on the board of each core (sequential in block RAM, the iCEBreaker's,
+    on the SDRAM, the many-rays core)."""
+    import rtunit
+    from rtunit.renderer.tracers import SessionTracer
+
+    board = config.BOARDS[board_name]
+    s = load_scene("cornell:2")
+    with rtunit.open(board=board_name, timeout=120) as session:
+        r = Renderer(s, SessionTracer(session, s.mesh), session.precision.device_name, 20, 15)
+        r.render()
+    check_counts(r.records.values())
+    got = {}
+    for name, rec in r.records.items():
+        st = rec.stats
+        est = cost.estimate_busy(board, st["rays_in"], st["node_visits"], st["tri_tests"])
+        got[name] = round(est / st["busy_cycles"], 3)
+    print(f"\n[effects] {board_name} ({cost.model_key(board)}): projected / measured busy "
+          f"cycles per pass {got}")
+    assert set(got) == {"primary", "shadow", "reflection", "refraction"}
+    assert all(0.85 <= v <= 1.15 for v in got.values()), got

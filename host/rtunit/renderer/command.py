@@ -145,32 +145,49 @@ def render_command(args, open_session) -> int:
     return 0
 
 
-def main(argv=None) -> int:
-    """``python -m rtunit.renderer.command --fit BOARD``: fit cost.CORE_MODEL on a simulated
-    board from the STATS of every batch of the --scenes renders."""
-    import argparse
-
+def fit_records(board: cfg.Board, scenes, width: int, height: int, log=print) -> list:
+    """Render ``scenes`` on the simulated ``board`` and return every pass's PassRecord (their
+    batches carry the device's STATS: what :func:`cost.fit` fits)."""
     from .. import api
 
-    p = argparse.ArgumentParser(description="fit the busy-cycle model on a simulated board")
-    p.add_argument("--fit", default="sim", help="board to simulate (default sim)")
-    p.add_argument("--size", default="48x36")
-    p.add_argument("--scenes", default="cornell,ground:mirror",
-                   help="comma-separated scenes (they must fit the board)")
-    a = p.parse_args(argv)
-    board = cfg.board(a.fit)
     prec = cfg.precision(board.precision)
-    w, h = (int(x) for x in a.size.split("x"))
     recs = []
-    with api.open(board=board.name, precision=prec.device_name, timeout=60) as session:
-        for name in a.scenes.split(","):
+    with api.open(board=board.name, precision=prec.device_name, timeout=120) as session:
+        for name in scenes:
             s = load_scene(name)
-            r = Renderer(s, SessionTracer(session, s.mesh), prec.device_name, w, h)
+            r = Renderer(s, SessionTracer(session, s.mesh), prec.device_name, width, height)
             r.render()
             recs.extend(r.records.values())
-            print(cost.format_table(cost.rows(r.records.values(), board,
-                                              clock_hz=board.clock_hz), w, h, name))
-    print("per_ray, per_node, per_tri =", cost.fit(recs))
+            log(cost.format_table(cost.rows(r.records.values(), board,
+                                            clock_hz=board.clock_hz), width, height, name))
+    return recs
+
+
+def main(argv=None) -> int:
+    """``python -m rtunit.renderer.command --fit BOARD``: fit cost.CORE_MODEL on a simulated
+    board from the STATS of every batch of the --scenes renders; ``--fit all`` fits every
+    core (cost.FIT_BOARDS, cost.FIT_SCENES at cost.FIT_SIZE) and prints CORE_MODEL."""
+    import argparse
+
+    p = argparse.ArgumentParser(description="fit the busy-cycle model on a simulated board")
+    p.add_argument("--fit", default="sim", help="board to simulate (default sim), or all")
+    p.add_argument("--size", default="x".join(map(str, cost.FIT_SIZE)))
+    p.add_argument("--scenes", default=",".join(cost.FIT_SCENES),
+                   help="comma-separated scenes (they must fit the board)")
+    a = p.parse_args(argv)
+    w, h = (int(x) for x in a.size.split("x"))
+    boards = cost.FIT_BOARDS if a.fit == "all" else {cost.model_key(cfg.board(a.fit)): a.fit}
+    fitted = {}
+    for key, name in boards.items():
+        board = cfg.board(name)
+        recs = fit_records(board, a.scenes.split(","), w, h)
+        fitted[key] = cost.fit(recs)
+        worst = cost.fit_error(recs, fitted[key])
+        print(f"{key} ({name}): per_ray, per_node, per_tri = "
+              f"{', '.join(f'{x:.2f}' for x in fitted[key])}; batches within "
+              f"{100 * worst:.1f} % of the fit")
+    print("CORE_MODEL = {\n" + "".join(f'    "{k}": ({", ".join(f"{x:.2f}" for x in v)}),\n'
+                                       for k, v in fitted.items()) + "}")
     return 0
 
 

@@ -25,26 +25,41 @@ from .. import config as cfg
 from ..measure.boardreport import link_rays_per_second
 
 #: busy cycles per ray ~= per_ray + per_node * node visits + per_tri * triangle tests, by the
-#: core's configuration (fp32 default core: sim and ULX3S boards; fp20 with TRI_RF=1:
-#: iCEBreaker; the many-rays core rt_core_mt: ulx3s-85f-ebr). Fitted by
-#: ``python -m rtunit.renderer.command --fit sim`` (cornell and ground:mirror, 32x24),
-#: ``--fit icebreaker --scenes cornell`` and ``--fit ulx3s-85f-ebr --scenes cornell --size
-#: 32x24``: its 14 batches, 9.7 to 30.5 node visits per ray, lie within 7 % of the fit.
-#: rt_core_mt's busy cycles are those with a ray in flight; fed over the UART it holds about
-#: one ray at a time, so they follow its latency, not its saturated rate (``rtunit bench``:
-#: 8.8 cycles per bunny primary ray).
+#: core's configuration (:func:`model_key`): "fp32" the sequential core with its scene in
+#: block RAM (sim, ULX3S -ebr boards), "icebreaker" the sequential core with rt_tri's register
+#: file in block RAM (TRI_RF=1), "sdram" the sequential core on the SDRAM scene memory behind
+#: its caches (q16 nodes, indexed triangles: ULX3S SDRAM boards), "mt" the many-rays core
+#: rt_core_mt. Fitted by least squares to the STATS of every batch of simulated renders,
+#: each core on its board of FIT_BOARDS, FIT_SCENES at FIT_SIZE:
+#: ``python -m rtunit.renderer.command --fit all`` prints this table. rt_core_mt's busy
+#: cycles are those with a ray in flight; fed over the UART it holds about one ray at a
+#: time, so they follow its latency, not its saturated rate (``rtunit bench``).
 CORE_MODEL: dict[str, tuple[float, float, float]] = {
-    "fp32": (84.0, 25.4, 124.2),
-    "icebreaker": (52.2, 25.3, 162.6),
-    "mt": (78.9, 0.46, 2.26),
+    "fp32": (83.89, 23.82, 64.03),
+    "icebreaker": (27.11, 24.47, 48.92),
+    "sdram": (98.66, 30.00, 80.24),
+    "mt": (78.91, 0.46, 2.26),
 }
+
+#: the board each CORE_MODEL entry is fitted on, and the renders it is fitted to
+FIT_BOARDS = {"fp32": "sim", "icebreaker": "icebreaker", "sdram": "ulx3s-85f",
+              "mt": "ulx3s-85f-ebr"}
+FIT_SCENES = ("cornell",)
+FIT_SIZE = (32, 24)
+
+
+def model_key(board: cfg.Board) -> str:
+    """The CORE_MODEL entry of ``board``'s core."""
+    if board.core == "mt":
+        return "mt"
+    if board.tri_rf:
+        return "icebreaker"
+    return "sdram" if board.mem_style == 2 else "fp32"
 
 
 def core_model(board: cfg.Board) -> tuple[float, float, float]:
     """The busy-cycle model of ``board``'s core."""
-    if board.core == "mt":
-        return CORE_MODEL["mt"]
-    return CORE_MODEL["icebreaker" if board.tri_rf else "fp32"]
+    return CORE_MODEL[model_key(board)]
 
 
 def estimate_busy(board: cfg.Board, rays: int, node_visits: float, tri_tests: float) -> float:
@@ -128,10 +143,20 @@ def format_table(rs: list[CostRow], width: int, height: int, title: str) -> str:
     return "\n".join(lines)
 
 
-def fit(records) -> tuple[float, float, float]:
-    """Least-squares (per_ray, per_node, per_tri) over the batches of measured PassRecords."""
+def _batches(records) -> tuple[np.ndarray, np.ndarray]:
     st = [s for r in records for _, s in r.batches if s.get("rays_in")]
     a = np.array([[s["rays_in"], s["node_visits"], s["tri_tests"]] for s in st], dtype=np.float64)
-    b = np.array([s["busy_cycles"] for s in st], dtype=np.float64)
+    return a, np.array([s["busy_cycles"] for s in st], dtype=np.float64)
+
+
+def fit(records) -> tuple[float, float, float]:
+    """Least-squares (per_ray, per_node, per_tri) over the batches of measured PassRecords."""
+    a, b = _batches(records)
     sol, *_ = np.linalg.lstsq(a, b, rcond=None)
     return tuple(float(x) for x in sol)
+
+
+def fit_error(records, model) -> float:
+    """The largest |estimated / measured - 1| of busy cycles over the records' batches."""
+    a, b = _batches(records)
+    return float(np.max(np.abs(a @ np.asarray(model, np.float64) / b - 1.0)))
