@@ -87,6 +87,23 @@ def test_narrow_format_frame_keeps_t_and_honours_tmax(prec):
         assert not n.trace(short)["hit"].any() and not w.trace(short)["hit"].any()
 
 
+@pytest.mark.parametrize("prec,shift", [("fp24", 1e4), ("fp24", 1e5), ("fp32", 1e7)])
+def test_scene_far_from_the_origin_keeps_its_hits(prec, shift):
+    """A unit sphere far out (against its size, for the format's fraction bits): the session
+    centres it (Mesh.device_transform) and it is hit where the float64 intersector hits it."""
+    from rtunit.renderer.reference import mesh_f64
+
+    far = builtin("sphere:2")
+    far.vertices += shift
+    rays = frame_mesh(far).rays(12, 12)
+    ref = mesh_f64(far, rays)
+    with rtunit.open(golden=True, precision=f"{prec}-watertight") as s:
+        s.upload(far)
+        h = s.trace(rays)
+    assert ref["hit"].sum() > 30
+    assert (h["hit"] == ref["hit"]).mean() > 0.97, (int(h["hit"].sum()), int(ref["hit"].sum()))
+
+
 def test_one_shot_trace_and_golden_stats():
     mesh = builtin("sphere:1")
     rays = random_rays(mesh, 100, seed=5)

@@ -239,7 +239,7 @@ def test_sdram_board_bit_exact_with_misses():
         assert info.tri_layout == P.TRI_LAYOUT[b.tri_layout()]
         assert info.vtx_capacity == b.vtx_records() > 0
         mesh = builtin("sphere:2")
-        m, rays = mesh.device_frame(random_rays(mesh, 160, seed=5), prec.exp_w)
+        m, rays = mesh.device_frame(random_rays(mesh, 160, seed=5), prec.exp_w, prec.man_w)
         packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
                              intersector=prec.intersector, quantized=prec.quantized)
         assert packed.n_records > 16 + 4 and packed.n_tris > 16      # more than the caches

@@ -133,8 +133,8 @@ def test_device_frame_keeps_t_and_prim_and_rescues_fp16():
     m = meshmod.builtin("sphere", 3)
     small = meshmod.Mesh(m.vertices * 0.01, m.faces)          # a 2 cm sphere
     rays = camera.random_rays(small, 500, seed=4)
-    assert small.device_frame(rays, 8)[0] is small             # fp32's exponent: untouched
-    m2, r2 = small.device_frame(rays, 5)
+    assert small.device_frame(rays, 8, 23)[0] is small         # fp32: untouched
+    m2, r2 = small.device_frame(rays, 5, 10)
     a, b = mesh_f64(small, rays), mesh_f64(m2, r2)
     assert (a["hit"] == b["hit"]).all() and (a["prim"] == b["prim"]).all()
     assert np.allclose(a["t"][a["hit"]], b["t"][b["hit"]], rtol=1e-12)
@@ -147,5 +147,5 @@ def test_device_frame_keeps_t_and_prim_and_rescues_fp16():
 
     assert hits(small, rays).sum() < 0.5 * a["hit"].sum()       # underflow: most hits lost
     # rescaled, with unit directions there (what rtunit.api sends: 1/det stays in range)
-    ru, _ = meshmod.transform_rays(rays, small.device_transform(5), unit_dirs=True)
+    ru, _ = meshmod.transform_rays(rays, small.device_transform(5, 10), unit_dirs=True)
     assert np.mean(hits(m2, ru) == a["hit"]) > 0.99             # they are back

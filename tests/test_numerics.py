@@ -123,6 +123,26 @@ def test_mt_edge_holes_at_most_embrees():
     assert all(r["mt"] <= r["embree"] for r in rows)
 
 
+FAR_CASES = ("translated_1e4", "edges_1e5", "spawned_1e4", "translated_1e6")
+
+
+@pytest.mark.skipif(FULL, reason="the full suite runs every case on every configuration")
+@pytest.mark.parametrize("name", ["fp32-watertight", "fp24-watertight", "fp20-watertight",
+                                  "fp16-watertight"])
+def test_far_from_the_origin_in_every_format(name):
+    """Scenes 1e4 to 1e6 times their size away from the origin (golden model, bit-exact with
+    the RTL): in every format the device frame (Mesh.device_transform) keeps them resolvable
+    - centred where the offset would leave too few fraction bits - and the strict rules hold
+    (watertight: no hole, no wrong primitive)."""
+    cases = numerics.all_cases(60)
+    res = numerics.run_golden(name, {k: cases[k] for k in FAR_CASES})
+    for case, m in res.items():
+        print(f"\n  {name} {case:20s} {numerics._cell(m)}", end="")
+    assert all(res[c] is not None for c in FAR_CASES), res
+    check(name, res)
+    assert all(res[c]["holes"] == 0 for c in FAR_CASES)
+
+
 def test_quick_cases_exist():
     assert set(QUICK_CASES) <= set(numerics.all_cases(12))
 

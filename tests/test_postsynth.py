@@ -347,7 +347,7 @@ def test_postsynth_netlist_traces_bit_exact(build, netlist_sim):
         assert (info.ray_queue, info.hit_queue) == (b.ray_queue, b.hit_queue)
         fam = build.family
         mesh = builtin(fam.scene)
-        mesh, rays = mesh.device_frame(random_rays(mesh, fam.n_rays, seed=3), prec.exp_w)
+        mesh, rays = mesh.device_frame(random_rays(mesh, fam.n_rays, seed=3), prec.exp_w, prec.man_w)
         packed = scene_words(mesh, prec.fmt, stack_depth=info.stack_depth,
                              intersector=prec.intersector, quantized=prec.quantized)
         dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)

@@ -314,7 +314,7 @@ def test_board_models_are_the_boards(board_name):
         assert (info.ray_queue, info.hit_queue) == (b.ray_queue, b.hit_queue)
         assert (info.exp_w, info.man_w, info.name) == (prec.exp_w, prec.man_w, prec.device_name)
         mesh = builtin("sphere:2")                      # fits the smallest board
-        m, rays = mesh.device_frame(random_rays(mesh, 120, seed=21), prec.exp_w)
+        m, rays = mesh.device_frame(random_rays(mesh, 120, seed=21), prec.exp_w, prec.man_w)
         packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
                              intersector=prec.intersector, quantized=prec.quantized)
         d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)

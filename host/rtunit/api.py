@@ -379,7 +379,7 @@ class Session:
 
         mesh = as_mesh(scene)
         prec = self.precision
-        frame = mesh.device_transform(prec.exp_w)
+        frame = mesh.device_transform(prec.exp_w, prec.man_w)
         dev_mesh = mesh if frame is None else Mesh((mesh.vertices - frame[0]) * frame[1],
                                                    mesh.faces, name=mesh.name)
         packed = scene_words(dev_mesh, prec.fmt, max_leaf=max_leaf, bins=bins,

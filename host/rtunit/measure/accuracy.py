@@ -124,7 +124,7 @@ def make_workload(quick: bool, progress=print) -> Workload:
 def golden_trace(mesh, rays: np.ndarray, prec: cfg.Precision, intersector: str) -> dict:
     """Trace ``rays`` (N, 8) with the bit-exact model of a configuration; decoded results."""
     fmt = prec.fmt
-    mesh, rays = mesh.device_frame(rays, fmt.exp_w)
+    mesh, rays = mesh.device_frame(rays, fmt.exp_w, fmt.man_w)
     packed = scene_words(mesh, fmt, intersector=intersector, quantized=prec.quantized)
     recs = golden.rays_to_words(rays, fmt)
     hits = golden.trace(packed.node_words, packed.tri_words, recs, fmt, intersector=intersector,
@@ -183,13 +183,13 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int,
     with Simulator(board=board, precision=device_name) as sim:
         with Device(sim.url, baud=board.baud, timeout=30.0) as dev:
             info = dev.info()
-            m, _ = wl.mesh.device_frame(wl.primary[:1], fmt.exp_w)
+            m, _ = wl.mesh.device_frame(wl.primary[:1], fmt.exp_w, fmt.man_w)
             packed = scene_words(m, fmt, stack_depth=info.stack_depth, intersector=intersector,
                                  quantized=prec.quantized)
             dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
             for key, rays in (("primary", wl.primary), ("random", wl.random)):
                 sub = rays[:: max(1, len(rays) // n_rays)][:n_rays]
-                _, sub = wl.mesh.device_frame(sub, fmt.exp_w)
+                _, sub = wl.mesh.device_frame(sub, fmt.exp_w, fmt.man_w)
                 recs = golden.rays_to_words(sub, fmt)
                 dev.stats(clear=True)
                 got = dev.trace(recs)

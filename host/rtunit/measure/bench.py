@@ -318,7 +318,7 @@ def bench(scene: str, board: str, rays: str = "primary", core: str | None = None
     mesh = resolve_scene(scene)
     ray_arr, ray_desc = make_rays(mesh, rays, size=size, n=n, seed=seed)
     full_tris = mesh.n_tris
-    mesh, ray_arr = mesh.device_frame(ray_arr, fmt.exp_w)
+    mesh, ray_arr = mesh.device_frame(ray_arr, fmt.exp_w, fmt.man_w)
     fitted, packed = fit_scene(mesh, b.node_records(prec.device_name), b.tri_cap, fmt,
                                b.stack_depth,
                                quantized=prec.quantized, intersector=prec.intersector)

@@ -442,6 +442,7 @@ def all_cases(n: int = 240, seed: int = 1) -> dict[str, Case]:
         case_sphere("scaled_1e-4", 1e-4, 0.0, n, seed + 9),
         case_sphere("scaled_1e4", 1e4, 0.0, n, seed + 10),
         case_sphere("translated_1e4", 1.0, 1e4, n, seed + 11),
+        case_sphere("translated_1e6", 1.0, 1e6, n, seed + 17),
         case_deep(n, seed + 12),
         case_invalid(n, seed + 13),
         case_spawned("spawned", 1.0, 0.0, n // 2, seed + 14),
@@ -454,9 +455,9 @@ def all_cases(n: int = 240, seed: int = 1) -> dict[str, Case]:
 # ---------------------------------------------------------------------------------- running
 
 
-def _frame(mesh: Mesh, exp_w: int):
+def _frame(mesh: Mesh, exp_w: int, man_w: int):
     """(scale k, centre c) of Mesh.device_frame for this format: device = (scene - c) * k."""
-    dm, _ = mesh.device_frame(np.zeros((0, 8)), exp_w)
+    dm, _ = mesh.device_frame(np.zeros((0, 8)), exp_w, man_w)
     if dm is mesh:
         return 1.0, np.zeros(3)
     lo, hi = mesh.bounds()
@@ -466,7 +467,7 @@ def _frame(mesh: Mesh, exp_w: int):
 def resolvable(case: Case, prec: cfg.Precision) -> bool:
     """Whether the format resolves the case's features at its coordinates (ulp <= 1/4 of the
     feature size, in the device frame)."""
-    k, c = _frame(case.mesh, prec.exp_w)
+    k, c = _frame(case.mesh, prec.exp_w, prec.man_w)
     big = float(np.abs((case.mesh.vertices - c) * k).max())
     ulp = 2.0 ** (np.floor(np.log2(max(big, 1e-300))) - prec.man_w)
     small = case.feature * k
@@ -505,8 +506,8 @@ def _measure(case, dev, info, prec, sim_stats=None) -> dict:
     from ..model.bvh import scene_words, validate_scene
 
     f = prec.fmt
-    k, c = _frame(case.mesh, prec.exp_w)
-    dmesh, _ = case.mesh.device_frame(np.zeros((0, 8)), prec.exp_w)
+    k, c = _frame(case.mesh, prec.exp_w, prec.man_w)
+    dmesh, _ = case.mesh.device_frame(np.zeros((0, 8)), prec.exp_w, prec.man_w)
     packed = scene_words(dmesh, f, stack_depth=info.stack_depth, intersector=prec.intersector,
                          quantized=prec.quantized)
     validate_scene(packed.node_words, packed.n_records, packed.n_tris,

@@ -46,7 +46,7 @@ def run(mesh, board: str, n: int, core: str | None = None) -> dict:
     t0 = time.monotonic()
     with Simulator(board=b) as s, Device(s.url, baud=b.baud, timeout=120) as d:
         info = d.info()
-        m, r = mesh.device_frame(rays, prec.exp_w)
+        m, r = mesh.device_frame(rays, prec.exp_w, prec.man_w)
         packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
                              intersector=prec.intersector, quantized=prec.quantized)
         d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)

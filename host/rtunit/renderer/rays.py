@@ -27,6 +27,7 @@ import numpy as np
 
 from .. import config as _config
 from ..link import protocol as _protocol
+from ..scenes.mesh import KEEP_BITS
 
 #: units in the last place of the device format moved per coordinate (Wächter & Binder's
 #: ``int_scale`` is 256 ulps of binary32; the narrow formats scale it by their own ulp).
@@ -64,8 +65,8 @@ def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) ->
         Size of the scene (for example the largest side of its bounding box). Near the
         origin coordinates have tiny ulps, so an absolute offset of about ``extent`` times
         the format's relative precision is used there; formats with fewer than 8 exponent
-        bits (which the host runs in ``Mesh.device_frame``, centred on the scene) take the
-        ulp of at most ``extent``. Default: the largest coordinate of ``p`` (pass the size
+        bits, and points too far out for the format's fraction (``Mesh.device_frame`` runs
+        both centred on the scene), take the ulp of at most ``extent``. Default: the largest coordinate of ``p`` (pass the size
         for a scene far from the origin).
 
     Returns
@@ -87,10 +88,12 @@ def spawn_origin(p, ng, precision: str = "fp32", extent: float | None = None) ->
     man_w = prec.man_w
     # one ulp of each coordinate in the device format: 2^(exponent - man_w)
     mag = np.maximum(np.abs(p), extent * ORIGIN_FRACTION)
-    if prec.exp_w < 8:
-        # narrow exponents run on the scene centred and scaled (Mesh.device_frame): the
-        # device's coordinates are then at most the extent from the centre, whatever the
-        # scene's offset, so that bounds the ulp
+    far = float(np.max(np.abs(p))) if p.size else 0.0
+    if prec.exp_w < 8 or far > extent * 2.0 ** (man_w - KEEP_BITS):
+        # narrow exponents, and a scene too far from the origin for the format's fraction,
+        # run on the scene centred (Mesh.device_frame): the device's coordinates are then
+        # at most the extent from the centre, whatever the scene's offset, so that bounds
+        # the ulp
         mag = np.minimum(mag, extent)
     ulp = np.exp2(np.floor(np.log2(mag)) - man_w)
     return p + n * (ulps * ulp)

@@ -29,6 +29,12 @@ from typing import Callable
 import numpy as np
 
 
+#: fraction bits a scene keeps for its own extent (the format's fraction bits less what its
+#: offset from the origin takes: log2 of its largest coordinate over its extent) below which
+#: the device frame centres it: fp24 (15 bits) from 512 extents out, fp32 (23) from 131,072
+KEEP_BITS = 6
+
+
 class MeshError(Exception):
     """A mesh could not be loaded or generated (the message is one line, for the CLI)."""
 
@@ -61,45 +67,55 @@ class Mesh:
         """(F, 3, 3) float64: the corner positions of every face."""
         return self.vertices[self.faces]
 
-    def device_frame(self, rays: np.ndarray, exp_w: int) -> tuple["Mesh", np.ndarray]:
-        """The mesh and rays in the coordinates a narrow-exponent device format needs.
+    def device_frame(self, rays: np.ndarray, exp_w: int,
+                     man_w: int) -> tuple["Mesh", np.ndarray]:
+        """The mesh and rays in the coordinates a device format needs.
 
         A format with fewer than 8 exponent bits (fp20, fp16) underflows on a small scene: the
         bunny is 0.15 units wide, its edges ~1e-3, their cross products ~1e-6, below fp16's
         smallest normal 6.1e-5 (flushed to zero: every triangle degenerate). Such formats get
         the scene centred and scaled by a power of two to about 32 units; rays move with it
         (``o' = (o - c) k``, ``d' = d k``), so every ray's t, u, v and primitive are unchanged:
-        ``o' + t d' = (o + t d - c) k``. Formats with 8 or more exponent bits get the inputs as
-        they are.
+        ``o' + t d' = (o + t d - c) k``. Any format runs out of fraction bits on a scene far
+        from the origin against its size (fp24's 15 bits leave a unit mesh at 1e4 about 3
+        bits of its own: every triangle degenerate): when the offset leaves the scene fewer
+        than :data:`KEEP_BITS` fraction bits of its own it is centred (``k`` 1).
+        Other scenes get the inputs as they are.
 
         Parameters
         ----------
         rays : (N, 8) float64
-        exp_w : int
-            Exponent bits of the device format.
+        exp_w, man_w : int
+            Exponent and fraction bits of the device format.
 
         Returns
         -------
         mesh : Mesh (``self`` when unchanged)
         rays : (N, 8) float64
         """
-        tf = self.device_transform(exp_w)
+        tf = self.device_transform(exp_w, man_w)
         if tf is None:
             return self, rays
         c, k = tf
         return Mesh((self.vertices - c) * k, self.faces, name=self.name), transform_rays(rays, tf)[0]
 
-    def device_transform(self, exp_w: int) -> tuple[np.ndarray, float] | None:
+    def device_transform(self, exp_w: int, man_w: int) -> tuple[np.ndarray, float] | None:
         """The centre ``c`` (3,) and power-of-two scale ``k`` of :meth:`device_frame`, or
-        None when the format needs no change (8 or more exponent bits, or an empty or
-        degenerate mesh)."""
-        if exp_w >= 8 or self.n_tris == 0:
+        None when the format needs no change (8 or more exponent bits and an offset from the
+        origin that leaves the scene ``KEEP_BITS`` fraction bits, or an empty or degenerate
+        mesh)."""
+        if self.n_tris == 0:
             return None
         lo, hi = self.bounds()
         ext = float((hi - lo).max())
         if not np.isfinite(ext) or ext <= 0:
             return None
-        return (lo + hi) / 2, float(2.0 ** np.round(np.log2(32.0 / ext)))
+        if exp_w < 8:
+            return (lo + hi) / 2, float(2.0 ** np.round(np.log2(32.0 / ext)))
+        far = float(np.abs(np.stack([lo, hi])).max())
+        if far <= ext * 2.0 ** (man_w - KEEP_BITS):
+            return None
+        return (lo + hi) / 2, 1.0
 
     def bounds(self) -> np.ndarray:
         """(2, 3) float64: min and max corner of the vertices the faces use."""
