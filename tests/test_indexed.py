@@ -224,3 +224,37 @@ def test_bunny_upload_within_two_seconds():
     t_new = sum(write_frame_bytes(w.size) for w in (new.node_words, idx, vtx)) * line_s
     t_old = sum(write_frame_bytes(w.size) for w in (old.node_words, old.tri_words)) * line_s
     assert t_new <= 2.0 and t_new < t_old / 2.5
+
+
+def test_sdram_board_holds_its_last_records():
+    """The simulated SDRAM ULX3S-85F (q16 nodes, indexed triangles) stores and reads back the
+    last node record, the last index record (of 1,048,576) and the last vertex its INFO
+    declares: random words written there alone (no full scene), each MEMCRC over that record
+    equal to the host's CRC, the words between them untouched by the write (a record
+    aliased to a lower address would change the CRC of the first record), and one word
+    past each memory refused with OUT_OF_RANGE."""
+    from rtunit.link.device import Device, DeviceError
+    from rtunit.link.simulator import Simulator
+
+    b = config.BOARDS["ulx3s-85f"]
+    rng = np.random.default_rng(12)
+    with Simulator(board=b) as sim, Device(sim.url, baud=b.baud, timeout=60) as dev:
+        info = dev.info()
+        assert info.tri_capacity == b.tri_records() >= 1_048_576
+        assert info.node_capacity == b.node_records() and info.vtx_capacity == b.vtx_records()
+        last = {"node": (P.QHEADER_WORDS + (info.node_capacity - 1) * P.QNODE_WORDS,
+                         P.QNODE_WORDS),
+                "tri": ((info.tri_capacity - 1) * P.TRI_IWORDS, P.TRI_IWORDS),
+                "vtx": ((info.vtx_capacity - 1) * P.VTX_WORDS, P.VTX_WORDS)}
+        first = {}
+        for mem, (addr, n) in last.items():
+            w0 = rng.integers(0, 1 << 32, n, dtype=np.uint64).astype(np.uint32)
+            dev.write_mem(mem, 0, w0)
+            first[mem] = P.crc16(w0.tobytes())
+        for mem, (addr, n) in last.items():
+            w = rng.integers(0, 1 << 32, n, dtype=np.uint64).astype(np.uint32)
+            dev.write_mem(mem, addr, w)
+            assert dev.memcrc(mem, addr, addr + n) == P.crc16(w.tobytes()), mem
+            assert dev.memcrc(mem, 0, n) == first[mem], mem       # the first record kept
+            with pytest.raises(DeviceError, match="OUT_OF_RANGE"):
+                dev.write_mem(mem, addr + n, np.zeros(1, np.uint32))
