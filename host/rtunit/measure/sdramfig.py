@@ -3,7 +3,7 @@
 ``python -m rtunit.measure.sdramfig fits [N]`` traces N x N primary rays (default 50) of the bunny
 decimated to the all-block-RAM ULX3S-85F's capacity on ``ulx3s-85f`` (SDRAM behind caches)
 and ``ulx3s-85f-ebr`` (block RAM), ``python -m rtunit.measure.sdramfig full [N]`` the full bunny on
-``ulx3s-85f``; each run prints one JSON line per board: the STATS counters, busy cycles,
+``ulx3s-85f``, its hits also against Embree's; each run prints one JSON line per board: the STATS counters, busy cycles,
 node visits and triangle tests per ray (divided by the device's own ``rays_in``: the driver
 may re-send rays after a slow answer), the cache hit rates, and whether the results are bit
 for bit the golden model's. ``python -m rtunit.measure.sdramfig upload`` uploads the full bunny
@@ -35,9 +35,12 @@ from ..scenes.mesh import MeshError, load_mesh
 from ..link.simulator import Simulator
 
 
-def run(mesh, board: str, n: int, core: str | None = None) -> dict:
+def run(mesh, board: str, n: int, core: str | None = None, embree: bool = False) -> dict:
     """Upload ``mesh`` to the simulated ``board`` (on ``core``, if given, instead of the
-    board's own), trace n x n primary rays, return figures."""
+    board's own), trace n x n primary rays, return figures; with ``embree`` also how far the
+    device's hits agree with Embree's on the same rays (``embree_hit_agree``: the share of
+    rays both hit or both miss; ``embree_prim_agree``: of the rays both hit, the share with
+    the same face)."""
     b = config.BOARDS[board]
     if core is not None:
         b = dataclasses.replace(b, core=core)
@@ -63,7 +66,18 @@ def run(mesh, board: str, n: int, core: str | None = None) -> dict:
         asked = st[f"{mem}_hits"] + st[f"{mem}_misses"]
         return st[f"{mem}_hits"] / asked if asked else None
 
-    return {"board": board, "core": b.core_for(), "tris": packed.n_tris, "nodes": packed.n_records,
+    agree = {}
+    if embree:
+        from ..renderer.reference import embree_trace
+
+        res = golden.hits_from_words(got, prec.fmt)
+        ref = embree_trace(mesh, rays)
+        both = res["hit"] & ref["hit"]
+        agree = {"hits": int(res["hit"].sum()), "embree_hits": int(ref["hit"].sum()),
+                 "embree_hit_agree": float(np.mean(res["hit"] == ref["hit"])),
+                 "embree_prim_agree": float(np.mean(res["prim"][both] == ref["prim"][both]))}
+    return {**agree, "board": board, "core": b.core_for(), "tris": packed.n_tris,
+            "nodes": packed.n_records,
             "rays": len(recs), "cycles_per_ray": st["busy_cycles"] / rays_in,
             "nodes_per_ray": st["node_visits"] / rays_in,
             "tris_per_ray": st["tri_tests"] / rays_in,
@@ -149,7 +163,8 @@ def main(argv: list[str] | None = None) -> int:
     else:
         mesh, boards = bunny, ["ulx3s-85f"]
     for board in boards:
-        print(json.dumps(run(mesh, board, a.n, core="seq")), flush=True)
+        print(json.dumps(run(mesh, board, a.n, core="seq", embree=a.which == "full")),
+              flush=True)
     return 0
 
 
