@@ -230,6 +230,8 @@ def test_report_refreshes_one_board_and_keeps_the_rest(tmp_path):
     assert text[:5] == old[:5] and text[6:10] == old[6:10] and text[-1] == ""
     assert text[5].startswith(f"| **{name}**<br>") and "41.2 MHz" in text[5]
     assert "build fails" not in text[5] and "DSP (18x18) 109 / 156" in text[5]
+    # the many-rays core's busy cycles over the UART are a latency, not a rate it sustains
+    assert "500,000" not in text[5] and "saturated: docs/performance.md" in text[5]
     assert text[10].startswith(f"- **{name}**: ") and "nextpnr 1234 s" in text[10]
     assert out.read_text().split("\n") == text
     out.write_text("\n".join(old[:5] + old[6:]))

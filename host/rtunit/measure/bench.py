@@ -467,7 +467,14 @@ def render(rows: list[dict], out: Path) -> str:
         "against the golden model. The scene is decimated to the board's memory as in "
         "docs/boards.md.",
         "",
-        "- *cycles/ray*: cycles from the first ray offered to the last result taken, per ray.",
+        "- *cycles/ray*: cycles from the first ray offered to the last result taken, per ray: "
+        "the core's",
+        "  throughput. docs/boards.md's cycles/ray are another figure, STATS busy cycles per "
+        "ray fed",
+        "  over the UART: for the sequential core nearly the same, for the many-rays core a "
+        "ray's",
+        "  latency (the link brings about one ray at a time: 73 cycles on the 85f-ebr against "
+        "8.8 here).",
         "- *busy*: fraction of those cycles the core spends in ray setup (1/d), in node fetch "
         "plus box",
         "  test, and in triangle fetch plus test (the sequential core does one at a time, so "
