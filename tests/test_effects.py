@@ -21,7 +21,7 @@ from rtunit.cli import main
 from rtunit.renderer import cost
 from rtunit.renderer.command import check_counts
 from rtunit.renderer.passes import MIN_WEIGHT, Renderer, plan, to_srgb8
-from rtunit.renderer.tracers import EmbreeTracer, GoldenTracer
+from rtunit.renderer.tracers import EmbreeTracer, GoldenTracer, ReferenceTracer
 from rtunit.scenes import SceneError, load_scene
 from rtunit.scenes.model import face_normals
 from rtunit.renderer.shade import psnr
@@ -31,7 +31,7 @@ W, H = 32, 24
 
 
 def render(scene, tracer=None, w=W, h=H, precision="fp32"):
-    r = Renderer(scene, tracer or EmbreeTracer(scene.mesh), precision, w, h)
+    r = Renderer(scene, tracer or ReferenceTracer(scene.mesh), precision, w, h)
     return r.render(), r
 
 
@@ -252,7 +252,7 @@ def test_random_sequences_do_not_depend_on_ray_order():
     batches agree exactly."""
     s = load_scene("cornell:2")
 
-    class Reversed(EmbreeTracer):
+    class Reversed(ReferenceTracer):
         def trace(self, rays, any_hit, label=""):
             res, st = super().trace(rays[::-1], any_hit, label)
             return {k: v[::-1] for k, v in res.items()}, st
@@ -643,3 +643,30 @@ def test_cost_model_projects_each_cores_busy_cycles(board_name):
           f"cycles per pass {got}")
     assert set(got) == {"primary", "shadow", "reflection", "refraction"}
     assert all(0.85 <= v <= 1.15 for v in got.values()), got
+
+
+def test_reference_chooses_its_own_hits_in_float64():
+    """Two parallel squares 2e-8 apart just above z = 1 round to the same float32 plane:
+    Embree breaks that tie its own way (the farther square for some ray, in one of the two
+    face orders), the effects' reference always takes the nearer one, at its float64 t."""
+    from rtunit.scenes.mesh import Mesh
+
+    sq = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
+    near, far = 1.0 + 1e-8, 1.0 + 3e-8
+    xy = np.stack(np.meshgrid(np.linspace(-0.9, 0.9, 9), np.linspace(-0.8, 0.8, 7)),
+                  -1).reshape(-1, 2)
+    rays = np.zeros((len(xy), 8))
+    rays[:, 0:2], rays[:, 5], rays[:, 7] = xy, 1.0, np.inf
+    embree_wrong = 0
+    for z_first, z_second in ((near, far), (far, near)):
+        v = np.concatenate([sq + [0, 0, z_first], sq + [0, 0, z_second]])
+        faces = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+        mesh = Mesh(v, faces, name="twin squares")
+        near_faces = (0, 1) if z_first == near else (2, 3)
+        ref, _ = ReferenceTracer(mesh).trace(rays, False)
+        assert ref["hit"].all() and np.isin(ref["prim"], near_faces).all()
+        np.testing.assert_allclose(ref["t"], near, rtol=0, atol=1e-15)
+        emb, _ = EmbreeTracer(mesh).trace(rays, False)
+        assert emb["hit"].all()
+        embree_wrong += int((~np.isin(emb["prim"], near_faces)).sum())
+    assert embree_wrong > 0                 # float32 does pick wrongly here

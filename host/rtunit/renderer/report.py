@@ -3,8 +3,8 @@
 ``python -m rtunit.renderer.report [--measure]`` prints the markdown tables:
 
 - PSNR of the golden model's images (bit-exact with the device; ``--measure`` also renders
-  on the simulated board and checks it equals the golden image) against the float64 Embree
-  reference, per built-in effect scene and precision;
+  on the simulated board and checks it equals the golden image) against the float64
+  reference (tracers.ReferenceTracer: hits chosen in float64), per built-in effect scene and precision;
 - cornell at 320x240 with and without each effect on the ``sim`` board, the ULX3S-85F and the
   iCEBreaker: rays per pixel and projected board time (cost.CORE_MODEL fitted on measured
   STATS plus the UART model); with ``--measure`` one measured sim render next to its
@@ -24,7 +24,7 @@ from ..scenes import load_scene
 from .shade import psnr
 from .command import plan_rows
 from .passes import Renderer, to_srgb8
-from .tracers import EmbreeTracer, GoldenTracer
+from .tracers import GoldenTracer, ReferenceTracer
 
 
 def variants() -> list[tuple[str, object]]:
@@ -78,7 +78,7 @@ def psnr_table(width=64, height=48, precisions=("fp32", "fp24", "fp20", "fp16"))
              "| --- | " + " | ".join("---" for _ in precisions) + " |"]
     for name in ("cornell", "ground", "ground:mirror"):
         s = load_scene(name)
-        ref = to_srgb8(Renderer(s, EmbreeTracer(s.mesh), "fp32", width, height).render())
+        ref = to_srgb8(Renderer(s, ReferenceTracer(s.mesh), "fp32", width, height).render())
         cells = []
         for p in precisions:
             prec = cfg.precision(p)
@@ -105,7 +105,7 @@ def measured_vs_projected(width=48, height=36) -> str:
         img = to_srgb8(r.render())
     gold = to_srgb8(Renderer(s, GoldenTracer(s.mesh, prec), prec.device_name, width,
                              height).render())
-    ref = to_srgb8(Renderer(s, EmbreeTracer(s.mesh), "fp32", width, height).render())
+    ref = to_srgb8(Renderer(s, ReferenceTracer(s.mesh), "fp32", width, height).render())
     meas = cost.rows(r.records.values(), board, clock_hz=board.clock_hz)
     proj, _ = plan_rows(s, board, width, height, prec)
     out = [f"cornell {width}x{height} on the simulated `sim` board: device image "

@@ -8,9 +8,11 @@ Every tracer has ``trace(rays, any_hit, label="") -> (result, stats)``:
 - ``stats`` a dict of counters for the batch (the device's STATS fields where it has them:
   ``rays_in``, ``node_visits``, ``tri_tests``, ``busy_cycles``, ``cycles``), or {}.
 
-:class:`GoldenTracer` runs the bit-exact golden model; :class:`EmbreeTracer` is the float64
-reference (Embree picks the triangle, its t is recomputed in float64); the device tracer is
-is :class:`SessionTracer` on an open :class:`rtunit.api.Session`.
+:class:`GoldenTracer` runs the bit-exact golden model; :class:`Float64Tracer` is the float64
+reference (every ray against every face in float64: it chooses its own hits);
+:class:`EmbreeTracer` is Embree's float32 choice of triangle with its t recomputed in float64
+(fast: ``--plan`` counts rays with it); the device tracer is :class:`SessionTracer` on an
+open :class:`rtunit.api.Session`.
 """
 
 from __future__ import annotations
@@ -20,8 +22,33 @@ import numpy as np
 from .. import config as cfg
 
 
+class Float64Tracer:
+    """The reference: each ray's closest hit among all the mesh's faces, chosen and computed
+    in float64 (:func:`rtunit.renderer.reference.mesh_f64`, Moller-Trumbore on the mesh's
+    own vertices, [tmin, tmax) honoured), independent of any float32 arithmetic; any-hit
+    rays get the closest hit too (the same hit or miss)."""
+
+    name = "float64"
+
+    def __init__(self, mesh):
+        self.mesh = mesh
+
+    def trace(self, rays, any_hit: bool, label: str = "") -> tuple[dict, dict]:
+        from .reference import mesh_f64
+
+        r = np.asarray(rays, dtype=np.float64)
+        res = mesh_f64(self.mesh, r)
+        res["u"] = np.clip(res["u"], 0.0, 1.0)
+        res["v"] = np.clip(res["v"], 0.0, 1.0)
+        return res, {"rays_in": len(r)}
+
+
+#: what the effects' figures and tests measure images against (docs/effects.md)
+ReferenceTracer = Float64Tracer
+
+
 class EmbreeTracer:
-    """The reference: Embree finds the hit triangle, float64 gives its t, u, v."""
+    """Embree (float32) finds the hit triangle, float64 gives its t, u, v."""
 
     name = "embree"
 
@@ -116,3 +143,4 @@ class GoldenTracer(SessionTracer):
         prec = cfg.precision(precision) if isinstance(precision, str) else precision
         super().__init__(api.open(golden=True, precision=prec.device_name), mesh,
                          progress=False)
+
