@@ -22,7 +22,7 @@ from rtunit.renderer import cost
 from rtunit.measure.plan import check_counts
 from rtunit.renderer.passes import MIN_WEIGHT, Renderer, plan, to_srgb8
 from rtunit.api import GoldenTracer
-from rtunit.renderer.tracers import EmbreeTracer
+from rtunit.renderer.tracers import EmbreeTracer, ReferenceTracer
 from rtunit.scenes import SceneError, load_scene
 from rtunit.scenes.model import face_normals
 from rtunit.renderer.shade import psnr
@@ -32,7 +32,7 @@ W, H = 32, 24
 
 
 def render(scene, tracer=None, w=W, h=H, precision="fp32"):
-    r = Renderer(scene, tracer or EmbreeTracer(scene.mesh), precision, w, h)
+    r = Renderer(scene, tracer or ReferenceTracer(scene.mesh), precision, w, h)
     return r.render(), r
 
 
@@ -253,7 +253,7 @@ def test_random_sequences_do_not_depend_on_ray_order():
     batches agree exactly."""
     s = load_scene("cornell:2")
 
-    class Reversed(EmbreeTracer):
+    class Reversed(ReferenceTracer):
         def trace(self, rays, any_hit, label=""):
             res, st = super().trace(rays[::-1], any_hit, label)
             return {k: v[::-1] for k, v in res.items()}, st
@@ -633,3 +633,57 @@ def test_cost_table_columns_stay_apart_at_any_size():
                                "179,531,595,054", "33628.400", "14960.966", "33628.400",
                                "50.0%", "link"]
     assert table[4].split()[0] == "total" and len(table[4].split()) == 8
+
+
+@pytest.mark.parametrize("board_name", list(cost.FIT_BOARDS.values()))
+def test_cost_model_projects_each_cores_busy_cycles(board_name):
+    """cost.CORE_MODEL (fitted on cost.FIT_SCENES at cost.FIT_SIZE) gives, from the device's
+    own node visits and triangle tests, each pass's busy cycles within 15 % of what the
+    simulated board's STATS count, on a render it was not fitted to: cornell with 2 shadow
+    samples at 20x15, on the board of each core (sequential in block RAM, the iCEBreaker's,
+    on the SDRAM, the many-rays core)."""
+    import rtunit
+    from rtunit.renderer.tracers import SessionTracer
+
+    board = config.BOARDS[board_name]
+    s = load_scene("cornell:2")
+    with rtunit.open(board=board_name, timeout=120) as session:
+        r = Renderer(s, SessionTracer(session, s.mesh), session.precision.device_name, 20, 15)
+        r.render()
+    check_counts(r.records.values())
+    got = {}
+    for name, rec in r.records.items():
+        st = rec.stats
+        est = cost.estimate_busy(board, st["rays_in"], st["node_visits"], st["tri_tests"])
+        got[name] = round(est / st["busy_cycles"], 3)
+    print(f"\n[effects] {board_name} ({cost.model_key(board)}): projected / measured busy "
+          f"cycles per pass {got}")
+    assert set(got) == {"primary", "shadow", "reflection", "refraction"}
+    assert all(0.85 <= v <= 1.15 for v in got.values()), got
+
+
+def test_reference_chooses_its_own_hits_in_float64():
+    """Two parallel squares 2e-8 apart just above z = 1 round to the same float32 plane:
+    Embree breaks that tie its own way (the farther square for some ray, in one of the two
+    face orders), the effects' reference always takes the nearer one, at its float64 t."""
+    from rtunit.scenes.mesh import Mesh
+
+    sq = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
+    near, far = 1.0 + 1e-8, 1.0 + 3e-8
+    xy = np.stack(np.meshgrid(np.linspace(-0.9, 0.9, 9), np.linspace(-0.8, 0.8, 7)),
+                  -1).reshape(-1, 2)
+    rays = np.zeros((len(xy), 8))
+    rays[:, 0:2], rays[:, 5], rays[:, 7] = xy, 1.0, np.inf
+    embree_wrong = 0
+    for z_first, z_second in ((near, far), (far, near)):
+        v = np.concatenate([sq + [0, 0, z_first], sq + [0, 0, z_second]])
+        faces = np.array([[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]])
+        mesh = Mesh(v, faces, name="twin squares")
+        near_faces = (0, 1) if z_first == near else (2, 3)
+        ref, _ = ReferenceTracer(mesh).trace(rays, False)
+        assert ref["hit"].all() and np.isin(ref["prim"], near_faces).all()
+        np.testing.assert_allclose(ref["t"], near, rtol=0, atol=1e-15)
+        emb, _ = EmbreeTracer(mesh).trace(rays, False)
+        assert emb["hit"].all()
+        embree_wrong += int((~np.isin(emb["prim"], near_faces)).sum())
+    assert embree_wrong > 0                 # float32 does pick wrongly here

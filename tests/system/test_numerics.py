@@ -123,6 +123,26 @@ def test_mt_edge_holes_at_most_embrees():
     assert all(r["mt"] <= r["embree"] for r in rows)
 
 
+FAR_CASES = ("translated_1e4", "edges_1e5", "spawned_1e4", "translated_1e6")
+
+
+@pytest.mark.skipif(FULL, reason="the full suite runs every case on every configuration")
+@pytest.mark.parametrize("name", ["fp32-watertight", "fp24-watertight", "fp20-watertight",
+                                  "fp16-watertight"])
+def test_far_from_the_origin_in_every_format(name):
+    """Scenes 1e4 to 1e6 times their size away from the origin (golden model, bit-exact with
+    the RTL): in every format the device frame (Mesh.device_transform) keeps them resolvable
+    - centred where the offset would leave too few fraction bits - and the strict rules hold
+    (watertight: no hole, no wrong primitive)."""
+    cases = numerics.all_cases(60)
+    res = numerics.run_golden(name, {k: cases[k] for k in FAR_CASES})
+    for case, m in res.items():
+        print(f"\n  {name} {case:20s} {numerics._cell(m)}", end="")
+    assert all(res[c] is not None for c in FAR_CASES), res
+    check(name, res)
+    assert all(res[c]["holes"] == 0 for c in FAR_CASES)
+
+
 def test_quick_cases_exist():
     assert set(QUICK_CASES) <= set(numerics.all_cases(12))
 
@@ -212,9 +232,17 @@ def test_self_pointing_node_cannot_wedge_the_device():
         bud = (hits["flags"] & P.SPEC["hit_flags"]["BUDGET"]) != 0
         assert bud.tolist() == [True, False]
         assert hits["nodes"].tolist() == [b.step_budget(), 1]
-        t1 = time.monotonic()
+        # INFO is answered in link time: the simulator clocks only while something is in
+        # flight, so the device's cycle counter from a clearing STATS to the next one counts
+        # the bytes of those frames and INFO's on the wire, and a device still busy (or
+        # wedged) would add its cycles
+        dev.stats(clear=True)
         assert dev.info().node_capacity == b.node_records()
-        assert time.monotonic() - t1 < 1.0
+        cycles = dev.stats()["cycles"]
+        over = P.HEADER_BYTES + P.CRC_BYTES
+        wire = (P.STATS_DTYPE.itemsize + 1 + P.INFO_DTYPE.itemsize + 1 + 4 * over) \
+            * 10 * b.clks_per_bit
+        assert cycles < 2 * wire, (cycles, wire)
         print(f"\n[numerics] self-pointing node: BUDGET after {b.step_budget()} visits, "
               f"{dt:.1f} s wall for both rays; INFO answers")
         m = builtin("cube")

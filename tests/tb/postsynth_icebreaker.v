@@ -1,6 +1,6 @@
 `default_nettype none
 // postsynth_icebreaker: the post-synthesis netlist of icebreaker_top behind the simulator
-// harness's port list (that of rtunit_top), for tests/test_postsynth.py.
+// harness's port list (that of rtunit_top), for tests/system/test_postsynth.py.
 //
 // rst drives the user button (BTN_N = !rst), so the board top's own reset synchronizer runs
 // as on the board. idle_o is tied low: the netlist does not expose the core's idle signal, so

@@ -1,6 +1,6 @@
 `default_nettype none
 // postsynth_ulx3s: the post-synthesis netlist of ulx3s_top behind the simulator harness's
-// port list (that of rtunit_top), for tests/test_postsynth.py.
+// port list (that of rtunit_top), for tests/system/test_postsynth.py.
 //
 // clk drives the 25 MHz oscillator pin; the EHXPLLL model (tests/tb/ecp5/EHXPLLL.v) passes it
 // through, so it is the core clock, and its LOCK holds the core in reset for its first

@@ -1,4 +1,4 @@
-// Testbench for ctx_ram and pipe_reg (tests/test_core_mt.py), both driven at random for +n
+// Testbench for ctx_ram and pipe_reg (tests/rtl/test_core_mt.py), both driven at random for +n
 // cycles, seeded by +seed.
 // ctx_ram (WIDTH 12, AW 3, NRD 3): each cycle a write with +we percent (random address and
 // data, logged "w ADDR DATA") and random addresses on every read port, whose data is logged

@@ -3,7 +3,7 @@
 // per cycle (hex, "doa dob", sampled just before the rising edge). Stimulus word, 76 bits:
 //   [75:38] port B, [37:0] port A; each port {ce, we, rst, cs[2:0], ad[13:0], di[17:0]}.
 // Port A decodes chip select 0b000, port B 0b101. With INIT=1 rows 0..15 and 1008..1023 start
-// from INITVAL_00 / INITVAL_3F (a fixed pattern tests/test_postsynth.py knows).
+// from INITVAL_00 / INITVAL_3F (a fixed pattern tests/system/test_postsynth.py knows).
 `timescale 1ns/1ps
 module tb_dp16kd;
     parameter integer WA = 18;

@@ -1,4 +1,4 @@
-// Testbench for rt_rec_bram (tests/test_core_mt.py).
+// Testbench for rt_rec_bram (tests/rtl/test_core_mt.py).
 //
 // 1. Upload: +wr lines are {addr[31:0], data[31:0]} (64-bit hex, in any order), written
 //    through the word-address port, one per cycle with random idle cycles.

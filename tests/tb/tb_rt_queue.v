@@ -1,4 +1,4 @@
-// Testbench for rt_queue (tests/test_core_mt.py): NIN push ports offer words at random
+// Testbench for rt_queue (tests/rtl/test_core_mt.py): NIN push ports offer words at random
 // (+push percent per port, only while in_ready_o), the sink takes at random (+pop percent),
 // for +n cycles, seeded by +seed. Each cycle's pushes are logged as "p VALUE" in port order
 // and each word taken as "o VALUE"; count_o as "c COUNT" every cycle. Values are a running

@@ -1,4 +1,4 @@
-// Testbench for rt_setup (tests/test_core_mt.py).
+// Testbench for rt_setup (tests/rtl/test_core_mt.py).
 //
 // Rays come from +in, one RAY_BYTES*8-bit hex record per line (the rt_core ray stream), and
 // are offered with context id = their number mod 2^CW, with random idle cycles (+idle

@@ -1,4 +1,4 @@
-"""``rtunit render`` for scenes with lights and materials, ``--plan``, and the busy-cycle fit.
+"""``rtunit render`` for scenes with lights and materials, and ``--plan``.
 
 The CLI calls :func:`render_command` for an effect scene (TOML, glTF, ``cornell``,
 ``ground``) or with ``--plan``; a plain mesh or classic built-in keeps the normal-shaded path.
@@ -72,37 +72,3 @@ def render_command(args, open_session) -> int:
     _eprint(f"rendered in {time.perf_counter() - t0:.1f} s wall")
     print(f"wrote {out}")
     return 0
-
-
-def main(argv=None) -> int:
-    """``python -m rtunit.cli.render --fit BOARD``: fit cost.CORE_MODEL on a simulated
-    board from the STATS of every batch of the --scenes renders."""
-    import argparse
-
-    from .. import api
-
-    p = argparse.ArgumentParser(prog="python -m rtunit.cli.render",
-                                description="fit the busy-cycle model on a simulated board")
-    p.add_argument("--fit", default="sim", help="board to simulate (default sim)")
-    p.add_argument("--size", default="48x36")
-    p.add_argument("--scenes", default="cornell,ground:mirror",
-                   help="comma-separated scenes (they must fit the board)")
-    a = p.parse_args(argv)
-    board = cfg.board(a.fit)
-    prec = cfg.precision(board.precision)
-    w, h = (int(x) for x in a.size.split("x"))
-    recs = []
-    with api.open(board=board.name, precision=prec.device_name, timeout=60) as session:
-        for name in a.scenes.split(","):
-            s = load_scene(name)
-            r = Renderer(s, SessionTracer(session, s.mesh), prec.device_name, w, h)
-            r.render()
-            recs.extend(r.records.values())
-            print(cost.format_table(cost.rows(r.records.values(), board,
-                                              clock_hz=board.clock_hz), w, h, name))
-    print("per_ray, per_node, per_tri =", cost.fit(recs))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -1,6 +1,6 @@
 `default_nettype none
 // DP16KD: behavioural model of the ECP5 18 Kbit true dual-port block RAM, for simulating
-// synth_ecp5 netlists (tests/test_postsynth.py). Yosys's share/ecp5/cells_sim.v declares
+// synth_ecp5 netlists (tests/system/test_postsynth.py). Yosys's share/ecp5/cells_sim.v declares
 // DP16KD only as a blackbox.
 //
 // Modelled: the configurations Yosys's memory mapping (lattice/brams_map_16kd.v) emits.

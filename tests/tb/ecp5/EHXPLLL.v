@@ -1,6 +1,6 @@
 `default_nettype none
 // EHXPLLL: behavioural model of the ECP5 PLL for simulating the ULX3S top's synth_ecp5
-// netlist (tests/test_postsynth.py). Yosys declares EHXPLLL only as a blackbox.
+// netlist (tests/system/test_postsynth.py). Yosys declares EHXPLLL only as a blackbox.
 //
 // The simulation has one clock, the core clock: the harness drives it on the board's
 // oscillator pin, and CLKOP passes CLKI through, so the netlist runs at the PLL's output

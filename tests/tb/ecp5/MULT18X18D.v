@@ -1,6 +1,6 @@
 `default_nettype none
 // MULT18X18D: behavioural model of the ECP5 sysDSP 18 x 18 multiplier, for simulating
-// synth_ecp5 netlists (tests/test_postsynth.py). Yosys's share/ecp5 declares MULT18X18D only
+// synth_ecp5 netlists (tests/system/test_postsynth.py). Yosys's share/ecp5 declares MULT18X18D only
 // as a blackbox.
 //
 // Modelled: the configuration Yosys's multiplier mapping (lattice/dsp_map_18x18.v) emits, an

@@ -1,6 +1,6 @@
 `default_nettype none
 // SB_PLL40_PAD: behavioural model of the iCE40 PLL (pad input) for simulating the iCEBreaker
-// top's synth_ice40 netlist (tests/test_postsynth.py). Yosys's ice40 cells_sim.v declares
+// top's synth_ice40 netlist (tests/system/test_postsynth.py). Yosys's ice40 cells_sim.v declares
 // SB_PLL40_PAD only as a blackbox; the test lists this file before it, and Verilator keeps
 // the first declaration of a module (MODDUP).
 //
