@@ -36,7 +36,7 @@ RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
 RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
 RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
 
-.PHONY: board-areas help venv lock test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-report FORCE
+.PHONY: board-areas help venv lock test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-soak reliability-report FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -232,8 +232,14 @@ synth-pipe: $(foreach f,$(SYNTH_FAMS),$(foreach t,$(PIPE_TOPS),$(BUILD)/synth/$(
 soak: $(STAMP_VENV) $(GEN_VH) ## 1e6 rays at 1e-4 per byte through the damaged simulated link (long)
 	$(PY) -m rtunit.link.reliability --soak 1000000 --fuzz 0
 
-reliability-report: $(STAMP_VENV) $(GEN_VH) ## regenerate docs/reliability.md (fault table, scaled soak, fuzz)
-	$(PY) -m rtunit.link.reliability --rays 2000 --soak 20000 --fuzz 20 --out docs/reliability.md
+# the worst promised link (drop = flip = 1e-3, dup = garbage = 1e-4 per byte), 50 runs of a full
+# upload and a 2,000-ray trace each, two at a time; fails unless all 50 are bit-exact
+RELIABILITY_SCENE ?= $(firstword $(wildcard ../shared/scenes/bunny.ply) sphere:4)
+reliability-soak: $(STAMP_VENV) $(GEN_VH) ## 50 runs (upload + trace) at the worst promised link rate, 0 failures required (~1 h)
+	nice -n 10 $(PY) -m rtunit.link.reliability --campaign 50 --jobs 2 --scene $(RELIABILITY_SCENE) --json $(BUILD)/reliability-soak.json
+
+reliability-report: $(STAMP_VENV) $(GEN_VH) ## regenerate docs/reliability.md (fault table x 3 seeds, scaled soak, fuzz)
+	$(PY) -m rtunit.link.reliability --rays 2000 --repeats 3 --jobs 2 --soak 20000 --fuzz 20 --out docs/reliability.md
 
 render: $(STAMP_VENV) ## render the cornell effect scene (area light, mirror, glass) in the simulator
 	$(RTUNIT) render cornell --size 80x60 --out $(BUILD)/demo.png

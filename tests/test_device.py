@@ -253,7 +253,8 @@ def test_write_retries_bad_crc(fake, window):
 def test_write_gives_up_after_retries(fake):
     fake.inject("corrupt", "WRITE", count=100)
     with Device(fake.url, timeout=2, retries=3) as dev:
-        with pytest.raises(DeviceError, match="after 4 attempts: device reported BAD_CRC"):
+        with pytest.raises(DeviceError, match=r"after 4 attempts at the smallest frame "
+                                              r"\(1 word\): device reported BAD_CRC"):
             dev.write_mem("node", 0, np.arange(10, dtype=np.uint32))
     assert len(fake.errors) >= 4
 
@@ -359,6 +360,32 @@ def test_trace_persistent_error_gives_one_line_within_timeout(fake):
     assert "BAD_LENGTH" in msg and "0/100 results arrived" in msg and "\n" not in msg
 
 
+def test_trace_goes_on_while_the_device_answers(fake):
+    # a thousand RAYS frames refused as damaged, far more than --timeout 0.3 s of them: the
+    # device is alive (each ERROR names a frame), so the trace is slower, not failed
+    rng = np.random.default_rng(8)
+    fake.trace_fn = echo_trace
+    fake.inject("error", "RAYS", status="BAD_CRC", count=1000)
+    rays = random_rays(rng, 200)
+    with Device(fake.url, timeout=0.3) as dev:
+        check_echo(rays, dev.trace(rays))
+        z = dev.frame_sizes["rays"]
+    assert [s for s, _ in fake.errors] == [P.STATUS["BAD_CRC"]] * 1000
+    assert z["smallest"] == 1 and z["bad"] >= 1000 and z["mean"] < 2   # frames shrank
+    assert fake.outstanding == 0
+
+
+def test_write_frames_shrink_on_damage_and_grow_back(fake):
+    words = np.arange(20000, dtype=np.uint32)
+    fake.inject("corrupt", "WRITE", count=4)      # the first four frames, all in flight
+    with Device(fake.url, timeout=2) as dev:
+        dev.write_mem("tri", 0, words)
+        z = dev.frame_sizes["write"]
+    # one burst over the frames in flight halves the size once; good answers grow it back
+    assert z["bad"] == 4 and z["smallest"] == 127 and z["final"] == 254
+    np.testing.assert_array_equal(fake.tri_mem[:words.size], words)
+
+
 def test_trace_recovers_from_a_truncated_rays_frame(fake):
     rng = np.random.default_rng(9)
     fake.trace_fn = echo_trace
@@ -374,8 +401,8 @@ def test_trace_silent_device_fails_within_timeout(fake):
     fake.inject("drop", "RAYS", count=10**6)    # no RAYS frame ever completes
     t0 = time.monotonic()
     with Device(fake.url, timeout=0.8) as dev:
-        with pytest.raises(DeviceError, match=r"no new result .* for --timeout 0.8 s; "
-                                              r"0/100 results arrived"):
+        with pytest.raises(DeviceError, match=r"went quiet: no frame from it for --timeout "
+                                              r"0.8 s; 0/100 results arrived"):
             dev.trace(random_rays(rng, 100))
     assert time.monotonic() - t0 < 0.8 + 0.5    # --timeout is the limit, no multiplier
 

@@ -27,8 +27,13 @@ bytes in both directions; every command is retried until it is answered:
   so a repeated ray is harmless); duplicate results are dropped, ray credits of lost rays are
   recovered, and the ray window shrinks while frames are being lost.
 
-``timeout`` is the time without progress (no answer, no new result) after which the device is
-declared gone; there is no hidden multiplier.
+Frame lengths follow the link (rtunit.link.adaptive.FrameSizer, one controller per stream:
+WRITE words, RAYS rays, the ray window that bounds HITS frames): halved on a failure, grown
+after a run of good frames, so a noisy link gets short frames that get through.
+
+``timeout`` is the time without any sign of a live device (a good frame of any kind, or an
+ERROR naming a damaged frame) after which the device is declared gone; a live device on a
+bad link makes a trace slower, never fail. There is no hidden multiplier.
 """
 
 from __future__ import annotations
@@ -43,6 +48,7 @@ import numpy as np
 import serial
 
 from . import protocol as P
+from .adaptive import FrameSizer
 
 __all__ = ["Device", "DeviceError", "SceneTooBig", "DeviceInfo"]
 
@@ -124,13 +130,16 @@ class Device:
     baud : int
         Line rate for a real serial port (ignored by ``socket://``).
     timeout : float
-        Seconds without progress (no answer to a command, no new result during ``trace``)
-        before giving up with DeviceError.
+        Seconds without a sign of a live device (a good frame of any kind, an ERROR naming
+        a damaged frame) before giving up with DeviceError.
     retries : int
-        Extra attempts for one damaged or unanswered INFO/WRITE/SCENE/STATS frame (or WRITE
-        chunk) before giving up, on top of the ``timeout`` rule.
+        Extra attempts for one damaged or unanswered INFO/WRITE/SCENE/STATS frame (a WRITE
+        chunk: failures at the smallest frame, one word) before giving up, on top of the
+        ``timeout`` rule.
     write_window : int
-        WRITE frames kept in flight before waiting for answers (hides the link's turnaround).
+        Full-size WRITE frames' worth of words kept in flight before waiting for answers
+        (hides the link's turnaround; while the link is bad the frames are shorter and more
+        of them are in flight, at most 64).
 
     Attributes
     ----------
@@ -181,6 +190,8 @@ class Device:
         self.prim_map = None                 # indexed scene: record index -> primitive
         self._rtts: dict[int, deque] = {}    # command -> recent round trips (s)
         self._last_rx = time.monotonic()
+        self._alive = 0.0                    # last sign of a live device (monotonic)
+        self.sizers: dict[str, FrameSizer] = {}
         try:
             self.port.reset_input_buffer()
         except (serial.SerialException, OSError):
@@ -223,6 +234,11 @@ class Device:
     def _decoded(self, frames) -> None:
         for cmd, seq, payload, ok in frames:
             if ok:
+                # a good frame is a sign of a live device, except an ERROR the link cannot
+                # explain (BAD_LENGTH, UNKNOWN_CMD: the host and device disagree; repeating
+                # the frame will not help)
+                if cmd != P.RESP["ERROR"] or (payload and payload[0] in _RETRY_STATUS):
+                    self._alive = time.monotonic()
                 self._frames.append((cmd, seq, payload))
             else:
                 self.bad_frames += 1
@@ -248,6 +264,26 @@ class Device:
 
     def _rtt(self, cmd: int, seconds: float) -> None:
         self._rtts.setdefault(cmd, deque(maxlen=16)).append(seconds)
+
+    def _sizer(self, name: str, hi: int, **kw) -> FrameSizer:
+        """The connection's frame-size controller ``name`` (kept across calls: the link's
+        state outlives one upload or trace), made anew if its largest size changed."""
+        z = self.sizers.get(name)
+        if z is None or z.hi != hi:
+            z = self.sizers[name] = FrameSizer(hi, **kw)
+        return z
+
+    @property
+    def frame_sizes(self) -> dict:
+        """What the adaptive frame sizes settled on (rtunit.link.adaptive.FrameSizer.summary
+        per stream: ``write`` words per WRITE chunk, ``rays`` rays per RAYS frame, ``window``
+        rays outstanding, which bounds the results per HITS frame)."""
+        return {k: z.summary() for k, z in self.sizers.items()}
+
+    def _quiet_for(self, since: float) -> float:
+        """Seconds without a sign of a live device (a good frame of any kind, an ERROR
+        naming a damaged frame), counted from ``since`` at the earliest."""
+        return time.monotonic() - max(since, self._alive)
 
     def _link_seconds(self, n_bytes: int) -> float:
         """Seconds ``n_bytes`` take on the link at the rate INFO's slowest measured round trip
@@ -293,14 +329,18 @@ class Device:
     def _transact(self, cmd: int, payload: bytes = b"", give_up: float | None = None) -> bytes:
         """Send an idempotent command and return its answer's payload (with retries).
 
-        Gives up after ``timeout`` seconds without an answer, or at ``give_up`` (monotonic).
+        Gives up after ``timeout`` seconds without a sign of a live device, after
+        ``retries`` resends, or at ``give_up`` (monotonic).
         """
         name = _CMD_NAME.get(cmd, hex(cmd))
         want = _RESP_OF[cmd]
         why = ""
         t_start = time.monotonic()
-        if give_up is not None:
-            t_start = min(t_start, give_up - self.timeout)
+
+        def limit() -> float:      # --timeout counts from the last sign of a live device
+            t = max(t_start, self._alive) + self.timeout
+            return t if give_up is None else min(t, give_up)
+
         for attempt in range(self.retries + 1):
             if attempt:
                 self.retried += 1
@@ -308,7 +348,7 @@ class Device:
             t0 = time.monotonic()
             # exponential backoff: a device (or simulator) slower than the first estimate of
             # its round trip is still reached within --timeout, whatever the retry count
-            deadline = min(t0 + self._rto(cmd) * 2.0 ** attempt, t_start + self.timeout)
+            deadline = min(t0 + self._rto(cmd) * 2.0 ** attempt, limit())
             while True:
                 f = self._next_frame(deadline)
                 if f is None:
@@ -332,9 +372,10 @@ class Device:
                 e = DeviceError(f"{name} refused by device: {_status_name(status)}")
                 e.status = status
                 raise e
-            if time.monotonic() - t_start >= self.timeout:
-                raise DeviceError(f"{name}: no answer from {self.url} within --timeout "
-                                  f"{self.timeout:g} s ({attempt + 1} attempts; last: {why})")
+            if time.monotonic() >= limit():
+                raise DeviceError(f"{name}: {self.url} went quiet: no frame from it for "
+                                  f"--timeout {self.timeout:g} s ({attempt + 1} attempts; "
+                                  f"last: {why})")
         raise DeviceError(f"{name} failed after {self.retries + 1} attempts: {why}")
 
     # ------------------------------------------------------------------ commands
@@ -425,9 +466,11 @@ class Device:
             Callable ``f(n)`` or object with ``update(n)``, given the words each answered
             frame wrote.
 
-        Frames hold at most MAX_PAYLOAD bytes; up to ``write_window`` are in flight at once.
-        Each is answered with a status; BAD_CRC/TOO_LONG or a missing answer resends it (up to
-        ``retries`` times), any other non-OK status raises DeviceError.
+        Frames hold at most MAX_PAYLOAD bytes, fewer while the link damages them (the
+        ``write`` frame-size controller, :attr:`frame_sizes`); up to ``write_window`` full
+        frames' worth are in flight at once. Each is answered with a status; BAD_CRC/TOO_LONG
+        or a missing answer resends it (in shorter pieces), any other non-OK status raises
+        DeviceError.
         """
         if isinstance(mem, str):
             try:
@@ -448,54 +491,65 @@ class Device:
     def _write_words(self, mem: int, addr: int, w: np.ndarray, per: int, tick) -> None:
         """WRITE ``w`` at ``addr``: a window of chunks, each retried on its own failures only.
 
-        Chunks start at ``per`` words; a chunk that fails is resent in halves and later chunks
-        use the smaller size, which grows back while answers come (a bad link loses fewer
-        bytes per retry with short frames).
+        Chunk sizes come from the connection's ``write`` :class:`FrameSizer` (1 to ``per``
+        words): a failed chunk halves the size and is resent in pieces of the new size,
+        good answers grow it back. Up to ``write_window`` full chunks' worth of words are in
+        flight (more, shorter frames while the link is bad, so short frames do not leave the
+        link idle between answers). A chunk is charged an attempt only for failures at the
+        smallest size (one word), where its length is not the cause; after ``retries`` of
+        those, or ``timeout`` seconds without a sign of a live device, it raises.
         """
         memname = _MEM_NAME.get(mem, str(mem))
-        todo: deque = deque()          # (first word offset, words, failed attempts so far)
-        size = per
+        sizer = self._sizer("write", per, step=max(1, per // 16))
+        todo: deque = deque()          # (first word offset, words, floor attempts so far)
         off0 = 0
         pending: dict[int, tuple[int, int, int, float, float]] = {}  # seq -> (off, n, tries, t0, dl)
+        in_flight = 0                  # words in pending chunks
+        max_words = self.write_window * per
         hdr = np.zeros(1, P.WRITE_HDR_DTYPE)
         hdr["mem"] = mem
-        last_progress = time.monotonic()
+        t_begin = time.monotonic()
         why = ""
 
         def span(off: int, k: int) -> str:
             return f"WRITE {memname}[{addr + off}..{addr + off + k - 1}]"
 
         def again(off: int, k: int, tries: int, reason: str) -> None:
-            nonlocal size, why
+            nonlocal why
             why = reason
-            if tries > self.retries:
-                raise DeviceError(f"{span(off, k)} failed after {tries} attempts: {reason}")
             self.retried += 1
-            size = max(4, min(size, k) // 2)
-            h = max(1, k // 2) if k > size else k
-            if h < k:
-                todo.appendleft((off + h, k - h, tries))
-            todo.appendleft((off, h, tries))
+            if k <= sizer.lo:
+                tries += 1
+                if tries > self.retries:
+                    raise DeviceError(f"{span(off, k)} failed after {tries} attempts at the "
+                                      f"smallest frame ({k} word): {reason}")
+            sizer.bad(k)
+            h = sizer.size
+            for o in reversed(range(off, off + k, h)):
+                todo.appendleft((o, min(h, off + k - o), tries))
 
         while todo or pending or off0 < w.size:
-            while len(pending) < self.write_window and (todo or off0 < w.size):
+            while (len(pending) < 64 and in_flight < max_words and (todo or off0 < w.size)):
                 if todo:
                     off, k, tries = todo.popleft()
                 else:
-                    off, k, tries = off0, min(size, w.size - off0), 0
+                    off, k, tries = off0, sizer.take(w.size - off0), 0
                     off0 += k
                 hdr["addr"] = addr + off
                 seq = self._send(P.CMD["WRITE"], hdr.tobytes() + w[off:off + k].tobytes())
                 if seq in pending:   # seq wrapped onto a chunk still waiting: give that one up
                     o2, k2, t2, _, _ = pending.pop(seq)
-                    again(o2, k2, t2 + 1, "answer overtaken")
+                    in_flight -= k2
+                    again(o2, k2, t2, "answer overtaken")
                 now = time.monotonic()
                 pending[seq] = (off, k, tries, now, now + self._rto(P.CMD["WRITE"]))
-            now = time.monotonic()
-            if now - last_progress > self.timeout:
-                raise DeviceError(f"WRITE {memname}: no answer from {self.url} for --timeout "
-                                  f"{self.timeout:g} s (last: {why or 'nothing'})")
-            f = self._next_frame(min(min(p[4] for p in pending.values()), last_progress + self.timeout))
+                in_flight += k
+            if self._quiet_for(t_begin) > self.timeout:
+                raise DeviceError(f"WRITE {memname}: {self.url} went quiet: no frame from it "
+                                  f"for --timeout {self.timeout:g} s "
+                                  f"(last problem: {why or 'none'})")
+            f = self._next_frame(min(min(p[4] for p in pending.values()),
+                                     max(t_begin, self._alive) + self.timeout))
             if f is None:   # only the chunks whose own deadline passed are charged
                 now = time.monotonic()
                 late = [q for q, p in pending.items() if p[4] <= now]
@@ -503,7 +557,8 @@ class Device:
                     self.flush_input()
                 for q in sorted(late, key=lambda q: pending[q][0], reverse=True):
                     off, k, tries, t0, _ = pending.pop(q)
-                    again(off, k, tries + 1, f"no answer within {now - t0:.2g} s")
+                    in_flight -= k
+                    again(off, k, tries, f"no answer within {now - t0:.2g} s")
                 continue
             rcmd, rseq, rpay = f
             if rcmd is None:
@@ -512,15 +567,14 @@ class Device:
                 self.stray_frames += 1
                 continue
             off, k, tries, t0, _ = pending.pop(rseq)
+            in_flight -= k
             status = rpay[0] if rpay else P.STATUS["OK"]
             if status == P.STATUS["OK"] and rcmd == P.RESP["WRITE"]:
-                now = time.monotonic()
-                self._rtt(P.CMD["WRITE"], now - t0)
-                last_progress = now
-                size = min(per, size + max(1, size // 4))
+                self._rtt(P.CMD["WRITE"], time.monotonic() - t0)
+                sizer.good()
                 tick(int(k))
             elif status in _RETRY_STATUS:
-                again(off, k, tries + 1, f"device reported {_status_name(status)}")
+                again(off, k, tries, f"device reported {_status_name(status)}")
             else:
                 raise DeviceError(f"{span(off, k)} refused by device: {_status_name(status)}")
 
@@ -680,8 +734,9 @@ class Device:
         HITS frames as they arrive. Every ray gets exactly one result, whatever the link
         loses: a RAYS frame the device reports damaged is resent, rays whose results do not
         come back within a few measured latencies are traced again, duplicate results are
-        dropped (counted in ``duplicates``) and their credits recovered. Raises DeviceError
-        after ``timeout`` seconds without a new result.
+        dropped (counted in ``duplicates``) and their credits recovered. RAYS frames and the ray
+        window shrink while frames fail (:attr:`frame_sizes`). Raises DeviceError after
+        ``timeout`` seconds without a sign of a live device (the device went quiet).
         """
         rays = np.asarray(rays)
         if rays.dtype.names is None or set(rays.dtype.names) != set(P.RAY_DTYPE.names):
@@ -770,15 +825,19 @@ class _TraceRun:
         self.copies = np.zeros(n, np.int32)
         self.sent_at = np.zeros(n)
         self.frames: dict[int, tuple[np.ndarray, float]] = {}
+        # RAYS frame length and ray window (rays outstanding: a HITS frame holds no more
+        # results than that) follow the link, kept per connection (rtunit.link.adaptive)
+        self.rays = dev._sizer("rays", per, step=1)
+        self.win = dev._sizer("window", credits, grow_after=1, step=1)
+        self.credited: set[int] = set()   # frames fully answered, reported good to ``rays``
         self.redo: deque = deque()
         self.next_new = 0
         self.out = 0
         self.received = 0
-        self.window = credits
         self.lat: deque = deque(maxlen=64)
         self.last_shrink = 0.0
         self.aborted_at = -1.0
-        self.last_result = time.monotonic()
+        self.last_result = self.started = self.alive = time.monotonic()
         self.answered_upto = -1.0      # latest send time of a ray that has been answered
         self.backoff = 1
         self.why = ""
@@ -802,11 +861,16 @@ class _TraceRun:
             self.why = why
         now = time.monotonic()
         if now - self.last_shrink > self.stale_after() / 4:
-            self.window = max(1, self.window // 2)
+            self.win.bad()
             self.last_shrink = now
 
-    def write_off(self, seq: int) -> None:
+    def write_off(self, seq: int, failed: bool = True) -> None:
+        """Forget RAYS frame ``seq``; its rays without a result are sent again. ``failed``:
+        it was lost or damaged (not all its rays were answered), which the RAYS frame-size
+        controller hears of."""
         ids, _ = self.frames.pop(seq)
+        if failed and not self.got[ids].all():
+            self.rays.bad(ids.size)
         live = ids[self.copies[ids] > 0]
         self.copies[live] -= 1
         self.out -= live.size
@@ -844,22 +908,25 @@ class _TraceRun:
             self.write_off(q)
         self.copies[:] = 0
         self.out = 0
-        self.window = max(1, self.window // 2)
+        self.win.bad()
 
     # -- the loop
     def send(self) -> None:
-        batch = max(1, min(self.per, self.window // 4))
+        size, window = self.rays.size, self.win.size
+        batch = max(1, min(size, window // 4))
         while True:
-            free = self.window - self.out
+            free = window - self.out
             todo = self.backlog()
             if todo == 0 or free < 1 or (free < min(batch, todo) and self.out > 0):
                 return
-            ids = self.take(min(self.per, free))
+            ids = self.take(min(size, free))
             if ids.size == 0:
                 return
+            self.rays.take(ids.size)
             seq = self.dev._seq
             if seq in self.frames:
-                self.write_off(seq)
+                self.write_off(seq, failed=False)
+            self.credited.discard(seq)
             self.dev._send(P.CMD["RAYS"], self.wire[ids].tobytes())
             now = time.monotonic()
             self.frames[seq] = (ids, now)
@@ -881,7 +948,7 @@ class _TraceRun:
                         f"{self.n} rays)")
             return False
         now = time.monotonic()
-        self.last_result = now
+        self.last_result = self.alive = now
         self.answered_upto = max(self.answered_upto, float(self.sent_at[idx].max()))
         live = self.copies[idx] > 0
         self.copies[idx[live]] -= 1
@@ -897,7 +964,7 @@ class _TraceRun:
             self.got[fresh] = True
             self.received += int(fresh.size)
             self.tick(int(fresh.size))
-            self.window = min(self.credits, self.window + 1)
+            self.win.good()
             self.backoff = 1
             return True
         return False
@@ -906,7 +973,6 @@ class _TraceRun:
         dev = self.dev
         hits_cmd, err_cmd = P.RESP["HITS"], P.RESP["ERROR"]
         dev.max_outstanding = 0
-        last_progress = time.monotonic()
         last_scan = 0.0
         while self.received < self.n:
             self.send()
@@ -915,12 +981,14 @@ class _TraceRun:
             while dev._frames:
                 rcmd, rseq, rpay = dev._frames.popleft()
                 if rcmd == hits_cmd:
-                    if self.on_hits(rpay):
-                        last_progress = time.monotonic()
+                    self.on_hits(rpay)
                 elif rcmd == err_cmd:
                     status = rpay[0] if rpay else -1
+                    if status in _RETRY_STATUS:      # the device names a damaged frame
+                        self.alive = time.monotonic()
                     self.shrink(f"device reported {_status_name(status)} for frame {rseq}")
                     if rseq in self.frames:
+                        self.credited.discard(rseq)
                         self.write_off(rseq)
                 elif rcmd is None:
                     self.shrink("a frame from the device failed its CRC")
@@ -930,6 +998,10 @@ class _TraceRun:
             if now - last_scan > 0.005:
                 last_scan = now
                 stale = self.stale_after()
+                for q, (ids, _) in self.frames.items():     # RAYS frames fully answered
+                    if q not in self.credited and self.got[ids].all():
+                        self.credited.add(q)
+                        self.rays.good()
                 # overdue frames are lost only if rays sent after them were answered (the
                 # device got past them); otherwise the device may still hold them
                 for q in [q for q, (_, t) in self.frames.items() if t < now - stale]:
@@ -938,16 +1010,24 @@ class _TraceRun:
                     if done or t < self.answered_upto:
                         if not done:
                             self.shrink("results overdue")
+                        self.credited.discard(q)
                         self.write_off(q)
                 # nothing at all comes back: ABORT, then the device holds no rays (backing
-                # off, so that a ray slower than the estimate still finishes eventually)
+                # off, so that a ray slower than the estimate still finishes eventually, but
+                # never beyond half of --timeout: a live device is asked again in time)
                 quiet = now - max(self.last_result, self.aborted_at)
-                if self.out > 0 and quiet > stale * self.backoff:
+                if self.out > 0 and quiet > min(stale * self.backoff, dev.timeout / 2):
                     self.shrink("results overdue")
-                    self.recover(last_progress + dev.timeout)
+                    self.credited.clear()
+                    self.recover(self.alive + dev.timeout)
                     self.aborted_at = time.monotonic()
                     self.backoff = min(64, self.backoff * 2)
-            if self.received < self.n and now - last_progress > dev.timeout:
-                raise DeviceError(f"trace: no new result from {dev.url} for --timeout "
-                                  f"{dev.timeout:g} s; {self.received}/{self.n} results arrived"
+            # --timeout: time without any sign of a live device (a HITS frame of this trace,
+            # new results or not, or an ERROR naming a damaged frame), not without a new
+            # result; answers to ABORT do not count (a device whose core never answers rays
+            # must not keep a trace waiting forever)
+            if self.received < self.n and time.monotonic() - self.alive > dev.timeout:
+                raise DeviceError(f"trace: {dev.url} went quiet: no frame from it for "
+                                  f"--timeout {dev.timeout:g} s; {self.received}/{self.n} "
+                                  "results arrived"
                                   + (f" (last problem: {self.why})" if self.why else ""))

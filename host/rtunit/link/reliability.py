@@ -7,34 +7,44 @@ compares every result bit for bit with the golden model (rtunit.model.golden, wh
 device matches bit for bit: tests/test_system.py). A result is *lost* if the trace does not
 return it (the trace raised) and *wrong* if any field differs.
 
-``python -m rtunit.link.reliability [--rays N] [--soak N] [--out docs/reliability.md]`` runs the
-table of fault type x rate and the fuzz campaign (rtunit.link.fuzz) and writes the page;
-``--soak N --fuzz 0`` alone runs one long trial of N rays at drop = flip = 1e-4 per byte in
-chunks (``make soak``: 1e6 rays).
+``python -m rtunit.link.reliability [--rays N] [--repeats R] [--soak N] [--out docs/reliability.md]``
+runs the table of fault type x rate (each row ``R`` trials with different fault seeds) and the
+fuzz campaign (rtunit.link.fuzz) and writes the page; ``--soak N --fuzz 0`` alone runs one long
+trial of N rays at drop = flip = 1e-4 per byte in chunks (``make soak``: 1e6 rays);
+``--campaign N`` runs N trials at the documented worst rate (each a full upload of ``--scene``
+and a trace), reports the failures, the mean and worst time and the frame sizes the host
+settled on, and fails unless every run was exact (``make reliability-soak``: 50 runs).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from .. import config
+from ..files import atomic_write, check_output
 from ..model import golden
 from . import protocol as P
 from ..model.bvh import scene_words
 from ..renderer.camera import random_rays
 from .device import Device, DeviceError
-from ..scenes.mesh import builtin
+from ..scenes.mesh import builtin, resolve_scene
 from .simulator import Simulator, build_sim, link_fault_spec
 
-__all__ = ["Trial", "run_trial", "main"]
+__all__ = ["Trial", "run_trial", "campaign", "main"]
 
 BOARD = config.BOARDS["sim"]
+
+WORST = "drop=1e-3,flip=1e-3,dup=1e-4,garbage=1e-4"
+"""The documented worst link (docs/protocol.md "Guarantees"): about 2.2e-3 damaged bytes per
+byte and direction."""
 
 
 @dataclasses.dataclass
@@ -52,6 +62,13 @@ class Trial:
     bad_frames: int
     injected: dict          # simulator fault counts, both directions
     error: str = ""
+    frame_sizes: dict = dataclasses.field(default_factory=dict)   # Device.frame_sizes
+    cycles: int = 0         # clock cycles the simulator ran (upload + trace)
+
+    @property
+    def ok(self) -> bool:
+        """Every ray got its result, bit-exact, and nothing raised."""
+        return not (self.error or self.lost or self.wrong)
 
 
 def _binary():
@@ -76,8 +93,11 @@ def _want(packed, recs):
 
 
 def scene_and_rays(n_rays: int, scene: str = "sphere:2", seed: int = 1):
-    """The trial's scene (packed for the 'sim' board) and ray records, with golden results."""
-    mesh = builtin(scene)
+    """The trial's scene (packed for the 'sim' board) and ray records, with golden results.
+
+    ``scene``: a built-in scene name or a mesh file (``rtunit.scenes.mesh.resolve_scene``).
+    """
+    mesh = resolve_scene(scene)
     packed = _pack(mesh)
     recs = golden.rays_to_words(random_rays(mesh, n_rays, seed=seed), PREC.fmt)
     return packed, recs, _want(packed, recs)
@@ -111,6 +131,7 @@ def run_trial(faults, packed, recs, want, timeout: float = 20.0, binary=None) ->
             except DeviceError as e:
                 err = str(e)
             stats = (dev.retried, dev.duplicates, dev.bad_frames)
+            sizes = dev.frame_sizes
     wall = time.monotonic() - t0
     n = len(recs)
     if hits is None:
@@ -122,7 +143,8 @@ def run_trial(faults, packed, recs, want, timeout: float = 20.0, binary=None) ->
             bad |= hits[k] != want[k]
         wrong = int(bad.sum())
     return Trial(spec or "none", n, lost, wrong, wall, t_trace, *stats,
-                 injected=sim.stats.get("faults", {}) if sim.stats else {}, error=err)
+                 injected=sim.stats.get("faults", {}) if sim.stats else {}, error=err,
+                 frame_sizes=sizes, cycles=sim.cycles or 0)
 
 
 class DamagingProxy:
@@ -272,63 +294,174 @@ TABLE_FAULTS = [
     ("dup", "dup=1e-3"),
     ("garbage", "garbage=1e-3"),
     ("stall 20 ms", "stall=20,stall_rate=1e-3"),
-    ("all", "drop=1e-3,flip=1e-3,dup=1e-4,garbage=1e-4"),
+    ("all at 1e-4", "drop=1e-4,flip=1e-4,dup=1e-5,garbage=1e-5"),
+    ("all (worst promised)", WORST),
+    ("all at 3e-3 (past the promise)", "drop=3e-3,flip=3e-3,dup=3e-4,garbage=3e-4"),
 ]
 
 
-def _injected(t: Trial) -> str:
-    f = t.injected or {}
-    tot = {k: sum(d.get(k, 0) for d in f.values()) for k in ("drop", "flip", "dup", "garbage",
-                                                             "stall")}
+def _injected(trials) -> str:
+    tot = {k: 0 for k in ("drop", "flip", "dup", "garbage", "stall")}
+    for t in trials:
+        for d in (t.injected or {}).values():
+            for k in tot:
+                tot[k] += d.get(k, 0)
     return ", ".join(f"{v} {k}" for k, v in tot.items() if v) or "-"
 
 
-def table(n_rays: int, seed: int = 5, log=print) -> list[tuple[str, Trial]]:
-    """Run the fault table: each row one trial of ``n_rays`` rays (upload included)."""
+def _mean_size(trials, stream: str) -> float:
+    """Mean frame size of ``stream`` (Device.frame_sizes) over the trials' frames."""
+    units = frames = 0.0
+    for t in trials:
+        z = t.frame_sizes.get(stream)
+        if z and z["frames"]:
+            units += z["mean"] * z["frames"]
+            frames += z["frames"]
+    return units / frames if frames else 0.0
+
+
+def _repeat(spec: str, seeds, run, jobs: int = 1, log=print, label: str = ""):
+    """``run(spec_with_seed)`` once per seed (``jobs`` at a time); the trials in seed order."""
+    def one(seed):
+        full = f"{spec},seed={seed}" if spec else ""
+        t = run(full)
+        log(f"{label or spec or 'none':24s} seed {seed:3d}: {'ok  ' if t.ok else 'FAIL'} "
+            f"{t.seconds:6.1f} s (trace {t.trace_seconds:5.1f} s), retried {t.retried}, rays/frame "
+            f"{_mean_size([t], 'rays'):.2f}, words/frame {_mean_size([t], 'write'):.1f}"
+            + (f": {t.error}" if t.error else ""))
+        return t
+    seeds = list(seeds)
+    if jobs <= 1 or spec == "":
+        return [one(s) for s in seeds]
+    with ThreadPoolExecutor(jobs) as ex:
+        return list(ex.map(one, seeds))
+
+
+def table(n_rays: int, seed: int = 5, repeats: int = 1, jobs: int = 1,
+          log=print) -> list[tuple[str, list[Trial]]]:
+    """Run the fault table: each row ``repeats`` trials of ``n_rays`` rays (upload included),
+    fault seeds ``seed, seed + 1, ...`` (the fault-free row once)."""
     binary = _binary()
     packed, recs, want = scene_and_rays(n_rays)
     rows = []
     for kind, spec in TABLE_FAULTS:
-        spec = f"{spec},seed={seed}" if spec else ""
-        t = run_trial(spec, packed, recs, want, binary=binary)
-        log(f"{kind:12s} {t.faults:55s} lost {t.lost} wrong {t.wrong} {t.seconds:.1f} s "
-            f"{t.error}")
-        rows.append((kind, t))
+        seeds = range(seed, seed + (repeats if spec else 1))
+        rows.append((kind, _repeat(spec, seeds, lambda f: run_trial(f, packed, recs, want,
+                                                                    binary=binary),
+                                   jobs, log, kind)))
     t = proxy_trial(packed, recs, want)
     log(f"{'proxy':12s} {t.faults:55s} lost {t.lost} wrong {t.wrong} {t.seconds:.1f} s {t.error}")
-    rows.append(("TCP proxy", t))
+    rows.append(("TCP proxy", [t]))
     return rows
 
 
-def write_page(path: Path, rows, fuzz: dict, soak: Trial | None, n_rays: int, cmd: str) -> None:
-    base = rows[0][1].seconds / rows[0][1].rays      # fault-free seconds per ray
+def campaign(runs: int, faults: str = WORST, scene: str = "sphere:4", n_rays: int = 2000,
+             first_seed: int = 5, jobs: int = 1, timeout: float = 10.0, log=print) -> dict:
+    """``runs`` trials of ``faults`` (fault seeds ``first_seed, first_seed + 1, ...``), each a
+    fresh simulator, a full upload of ``scene`` and a trace of ``n_rays`` rays compared bit for
+    bit with the golden model (which the fault-free device matches: tests/test_system.py).
+
+    Returns
+    -------
+    dict
+        ``runs``, ``failed`` (runs that raised, lost or got a wrong result), ``errors`` (their
+        messages), ``mean_s`` / ``worst_s`` (upload + trace wall time), ``mean_trace_s`` /
+        ``worst_trace_s``, ``rays_per_frame`` / ``words_per_frame`` / ``ray_window`` (mean
+        RAYS and WRITE frame sizes, mean final ray window), ``trials`` (one dict per run).
+    """
+    binary = _binary()
+    packed, recs, want = scene_and_rays(n_rays, scene)
+    trials = _repeat(faults, range(first_seed, first_seed + runs),
+                     lambda f: run_trial(f, packed, recs, want, timeout=timeout, binary=binary),
+                     jobs, log, "campaign")
+    secs = [t.seconds for t in trials]
+    tr = [t.trace_seconds for t in trials if t.ok]
+    wins = [t.frame_sizes["window"]["final"] for t in trials if "window" in t.frame_sizes]
+    return {
+        "scene": scene, "rays": n_rays, "faults": faults, "timeout": timeout,
+        "runs": len(trials), "failed": sum(not t.ok for t in trials),
+        "errors": [t.error for t in trials if t.error],
+        "mean_s": float(np.mean(secs)), "worst_s": float(np.max(secs)),
+        "mean_trace_s": float(np.mean(tr)) if tr else 0.0,
+        "worst_trace_s": float(np.max(tr)) if tr else 0.0,
+        "rays_per_frame": _mean_size(trials, "rays"),
+        "words_per_frame": _mean_size(trials, "write"),
+        "ray_window": float(np.mean(wins)) if wins else 0.0,
+        "trials": [dataclasses.asdict(t) for t in trials],
+    }
+
+
+def campaign_line(c: dict) -> str:
+    """One line summing up a campaign (``campaign``'s result)."""
+    return (f"{c['runs']} runs of {c['faults']} ({c['scene']}, {c['rays']:,} rays, --timeout "
+            f"{c['timeout']:g} s): {c['failed']} failed; time mean {c['mean_s']:.1f} s, worst "
+            f"{c['worst_s']:.1f} s (trace mean {c['mean_trace_s']:.1f} s, worst "
+            f"{c['worst_trace_s']:.1f} s); frames settled on {c['rays_per_frame']:.2f} rays per "
+            f"RAYS frame, {c['words_per_frame']:.1f} words per WRITE frame, ray window "
+            f"{c['ray_window']:.1f}")
+
+
+def write_page(path: Path, rows, fuzz: dict, soak: Trial | None, n_rays: int, cmd: str,
+               ) -> None:
+    base = rows[0][1][0].seconds / rows[0][1][0].rays      # fault-free seconds per ray
     lines = [
         "# Link reliability",
         "",
         f"Generated by `{cmd}` (rtunit.link.reliability); do not edit by hand.",
         "",
-        "Each row is one trial on the simulated 'sim' board (`rtunit sim --link-faults`: "
+        "Each row is one or more trials (*runs*: fault seeds 5, 6, ...) on the simulated 'sim' "
+        "board (`rtunit sim --link-faults`: "
         "sim/sim_main.cpp damages the bytes in both directions between the TCP socket and the "
         "UART model, so the device's own parser sees the damage): upload the `sphere:2` scene "
         "(with the MEMCRC check), then trace "
         f"{n_rays:,} random rays and compare every result bit for bit with the golden model. "
-        "Rates are per byte and per direction. *lost*: rays without a result; *wrong*: results "
-        "that differ from the golden model in any field (both must be 0). *time* is upload "
+        "Rates are per byte and per direction. *failed*: runs that raised; *lost*: rays without "
+        "a result; *wrong*: results "
+        "that differ from the golden model in any field (all must be 0, summed over the runs). "
+        "*time* is the mean upload "
         "plus trace wall time (simulator start included), *overhead* the time per ray relative "
         "to the fault-free row (wall times on a shared machine: a few tens of percent of "
-        "noise). *retried* counts frames resent and rays traced again; *injected* counts the "
-        "faults actually applied (both directions; the proxy row: an independent byte-damaging "
-        "TCP proxy, rtunit.link.reliability.DamagingProxy, in front of a clean simulator link).",
+        "noise). *retried* (mean per run) counts frames resent and rays traced again; *RAYS* "
+        "and *WRITE* are the mean frame sizes the host's adaptive framing "
+        "(rtunit.link.adaptive.FrameSizer) used: rays per RAYS frame (at most 27) and words "
+        "per WRITE frame (at most 254); *injected* counts the "
+        "faults actually applied (all runs, both directions; the proxy row: an independent "
+        "byte-damaging TCP proxy, rtunit.link.reliability.DamagingProxy, in front of a clean "
+        "simulator link).",
         "",
-        "| fault | spec | rays | lost | wrong | time (s) | overhead | retried | injected |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---|",
+        "| fault | spec | runs | rays | failed | lost | wrong | time (s) | overhead | retried "
+        "| RAYS | WRITE | injected |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
     ]
     label = "soak (scaled down: `make soak` runs 1,000,000)"
-    all_rows = list(rows) + ([(label, soak)] if soak is not None else [])
-    for kind, t in all_rows:
-        lines.append(f"| {kind} | `{t.faults}` | {t.rays:,} | {t.lost} | {t.wrong} | "
-                     f"{t.seconds:.1f} | {t.seconds / t.rays / base:.2f}x | {t.retried} | "
-                     f"{_injected(t)} |")
+    all_rows = list(rows) + ([(label, [soak])] if soak is not None else [])
+    for kind, ts in all_rows:
+        t0 = ts[0]
+        spec = t0.faults if len(ts) == 1 else t0.faults.rsplit(",seed=", 1)[0] + ",seed=5.."
+        secs = float(np.mean([t.seconds for t in ts]))
+        lines.append(
+            f"| {kind} | `{spec}` | {len(ts)} | {t0.rays:,} | {sum(not t.ok for t in ts)} | "
+            f"{sum(t.lost for t in ts)} | {sum(t.wrong for t in ts)} | {secs:.1f} | "
+            f"{secs / t0.rays / base:.2f}x | {np.mean([t.retried for t in ts]):.0f} | "
+            f"{_mean_size(ts, 'rays'):.1f} | {_mean_size(ts, 'write'):.0f} | {_injected(ts)} |")
+    by = {t[0].faults.rsplit(",seed=", 1)[0]: t for _, t in rows}
+    settle = []
+    for rate, spec in (("1e-4", "drop=1e-4,flip=1e-4,dup=1e-5,garbage=1e-5"), ("1e-3", WORST)):
+        if spec in by:
+            ts = by[spec]
+            settle.append(f"at {rate} (`{spec}`) {_mean_size(ts, 'rays'):.1f} rays per RAYS "
+                          f"frame and {_mean_size(ts, 'write'):.0f} words per WRITE frame")
+    if settle:
+        lines += [
+            "",
+            "**Frame sizes.** The host starts every stream at the largest frame (27 rays, 254 "
+            "words) and halves a stream's frame on each failure, growing it by a step after "
+            "four good frames in a row (rays: one ray; words: 16), so it settles near the size "
+            "that delivers the most per byte sent. Averaged over the runs it settled on "
+            + "; ".join(settle) + ". The ray window (rays outstanding, which also bounds the "
+            "results in one HITS frame: the protocol gives the host no other say in how the "
+            "device batches them) halves on a loss and grows by one per good HITS frame.",
+        ]
     if fuzz:
         lines += [
             "",
@@ -351,29 +484,53 @@ def write_page(path: Path, rows, fuzz: dict, soak: Trial | None, n_rays: int, cm
             f"to them (ERROR frames mostly); {fuzz['aborts']} ABORTs answered; final trace "
             f"{'bit-exact' if fuzz['final_ok'] else 'WRONG'}.",
         ]
-    path.write_text("\n".join(lines) + "\n")
+    text = "\n".join(lines) + "\n"
+    atomic_write(path, lambda fh: fh.write(text.encode()))
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m rtunit.link.reliability",
                                  description="Link fault trials; writes docs/reliability.md.")
     ap.add_argument("--rays", type=int, default=2000, help="rays per table trial")
+    ap.add_argument("--repeats", type=int, default=1,
+                    help="trials per faulty table row (fault seeds 5, 6, ...)")
     ap.add_argument("--faults", default=None, help="run one trial with these faults only")
     ap.add_argument("--soak", type=int, default=0,
                     help="also run one long trial of N rays at drop=flip=1e-4")
     ap.add_argument("--fuzz", type=int, default=20, help="fuzz inputs of each kind")
+    ap.add_argument("--campaign", type=int, default=0, metavar="N",
+                    help=f"run N trials at the worst promised rate ({WORST}) and nothing else")
+    ap.add_argument("--scene", default="sphere:4",
+                    help="--campaign: mesh file or built-in scene (default sphere:4)")
+    ap.add_argument("--timeout", type=float, default=10.0,
+                    help="--campaign: the host's --timeout (default 10, the CLI's)")
+    ap.add_argument("--json", default=None, help="--campaign: also write the result here")
+    ap.add_argument("--jobs", type=int, default=1, help="trials run at once (default 1)")
     ap.add_argument("--out", default=None, help="write the page here (docs/reliability.md)")
     args = ap.parse_args(argv)
+    if args.campaign:
+        if args.json:
+            check_output(args.json, ".json")
+        c = campaign(args.campaign, scene=args.scene, n_rays=args.rays, jobs=args.jobs,
+                     timeout=args.timeout)
+        if args.json:
+            atomic_write(args.json, lambda fh: fh.write(json.dumps(c, indent=1).encode()))
+        print(campaign_line(c))
+        for e in c["errors"]:
+            print(f"  failed: {e}")
+        return 1 if c["failed"] else 0
     if args.faults is not None:
         packed, recs, want = scene_and_rays(args.rays)
         t = run_trial(args.faults, packed, recs, want)
         print(t)
-        return 1 if (t.lost or t.wrong) else 0
+        return 0 if t.ok else 1
     if args.soak and args.out is None and args.fuzz == 0:
         t = soak(args.soak)
         print(t)
         return 1 if (t.lost or t.wrong) else 0
-    rows = table(args.rays)
+    if args.out:
+        check_output(args.out, ".md")
+    rows = table(args.rays, repeats=args.repeats, jobs=args.jobs)
     soak_t = None
     if args.soak:
         soak_t = soak(args.soak)
@@ -385,7 +542,7 @@ def main(argv=None) -> int:
     if args.out:
         cmd = "python -m rtunit.link.reliability " + " ".join(argv if argv is not None else sys.argv[1:])
         write_page(Path(args.out), rows, fres, soak_t, args.rays, cmd.strip())
-    bad = any(t.lost or t.wrong for _, t in rows) or (soak_t and (soak_t.lost or soak_t.wrong))
+    bad = any(not t.ok for _, ts in rows for t in ts) or (soak_t and (soak_t.lost or soak_t.wrong))
     return 1 if bad or not fres["final_ok"] else 0
 
 
