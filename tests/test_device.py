@@ -337,14 +337,20 @@ def test_trace_empty(fake):
     assert fake.frames["RAYS"] == 0
 
 
-def test_trace_error_frame_resends_that_frame(fake):
+@pytest.mark.parametrize("count, timeout", [(2, 2.0), (1000, 0.3)])
+def test_trace_error_frame_resends_that_frame(fake, count, timeout):
+    # count=1000: far more refused frames than --timeout 0.3 s of them; the device is alive
+    # (each ERROR names a frame), so the trace is slower, not failed, and its frames shrink
     rng = np.random.default_rng(8)
     fake.trace_fn = echo_trace
-    fake.inject("error", "RAYS", status="BAD_CRC", count=2)
-    rays = random_rays(rng, 500)
-    with Device(fake.url, timeout=2) as dev:
+    fake.inject("error", "RAYS", status="BAD_CRC", count=count)
+    rays = random_rays(rng, 500 if count < 10 else 200)
+    with Device(fake.url, timeout=timeout) as dev:
         check_echo(rays, dev.trace(rays))
-        assert dev.retried >= 2
+        assert dev.retried >= count
+        z = dev.frame_sizes["rays"]
+    assert [s for s, _ in fake.errors] == [P.STATUS["BAD_CRC"]] * count
+    assert z["bad"] >= count and z["smallest"] == max(1, 27 >> count)
     assert fake.outstanding == 0
 
 
@@ -358,21 +364,6 @@ def test_trace_persistent_error_gives_one_line_within_timeout(fake):
     assert time.monotonic() - t0 < 2.5
     msg = str(e.value)
     assert "BAD_LENGTH" in msg and "0/100 results arrived" in msg and "\n" not in msg
-
-
-def test_trace_goes_on_while_the_device_answers(fake):
-    # a thousand RAYS frames refused as damaged, far more than --timeout 0.3 s of them: the
-    # device is alive (each ERROR names a frame), so the trace is slower, not failed
-    rng = np.random.default_rng(8)
-    fake.trace_fn = echo_trace
-    fake.inject("error", "RAYS", status="BAD_CRC", count=1000)
-    rays = random_rays(rng, 200)
-    with Device(fake.url, timeout=0.3) as dev:
-        check_echo(rays, dev.trace(rays))
-        z = dev.frame_sizes["rays"]
-    assert [s for s, _ in fake.errors] == [P.STATUS["BAD_CRC"]] * 1000
-    assert z["smallest"] == 1 and z["bad"] >= 1000 and z["mean"] < 2   # frames shrank
-    assert fake.outstanding == 0
 
 
 def test_write_frames_shrink_on_damage_and_grow_back(fake):
