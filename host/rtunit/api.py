@@ -432,7 +432,7 @@ class Session:
         if self.scene is None:
             raise RuntimeError("no scene uploaded: call upload() before trace()")
 
-        prec, packed = self.precision, self.scene
+        prec = self.precision
         dev_rays, t_scale = transform_rays(rays, self._frame, unit_dirs=True)
         recs = golden.rays_to_words(dev_rays, prec.fmt, any_hit=any_hit)
         rep: dict = {"rays": len(rays)}

@@ -25,7 +25,7 @@ from ..renderer.shade import psnr
 from .plan import plan_rows
 from ..renderer.passes import Renderer, to_srgb8
 from ..api import GoldenTracer
-from ..renderer.tracers import EmbreeTracer, ReferenceTracer
+from ..renderer.tracers import ReferenceTracer
 
 
 def variants() -> list[tuple[str, object]]:

@@ -10,7 +10,7 @@ from ..link.simulator import build_sim
 from ..model import golden
 from ..model.bvh import scene_words
 from ..scenes.camera import random_rays
-from ..scenes.mesh import builtin
+from ..scenes.mesh import resolve_scene
 
 __all__ = ["BOARD", "PREC", "scene_and_rays"]
 
@@ -39,8 +39,11 @@ def _want(packed, recs):
 
 
 def scene_and_rays(n_rays: int, scene: str = "sphere:2", seed: int = 1):
-    """The trial's scene (packed for the 'sim' board) and ray records, with golden results."""
-    mesh = builtin(scene)
+    """The trial's scene (packed for the 'sim' board) and ray records, with golden results.
+
+    ``scene``: a built-in scene name or a mesh file (``rtunit.scenes.mesh.resolve_scene``).
+    """
+    mesh = resolve_scene(scene)
     packed = _pack(mesh)
     recs = golden.rays_to_words(random_rays(mesh, n_rays, seed=seed), PREC.fmt)
     return packed, recs, _want(packed, recs)
