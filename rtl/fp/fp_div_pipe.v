@@ -7,7 +7,8 @@
 // exponent <= 0 -> zero (FTZ after rounding); xor sign; x/0 = inf, x/inf = 0; NaN inputs,
 // 0/0 and inf/inf give the canonical NaN.
 //
-// Datapath: fp_div's restoring division unrolled into an array. The decode stage normalizes
+// Datapath: fp_div's restoring division unrolled into an array, on fp_div's decode and
+// rounding steps (fp_div_dec, fp_div_round). The decode stage normalizes
 // the dividend (r0 = ma or 2*ma so that r0/mb is in [1, 2): the leading quotient bit is 1)
 // and registers r = 2*(r0 - mb); then MAN_W+2 restoring rows (compare r with mb, append the
 // quotient bit, subtract if it was 1, double r), ROWS rows per pipeline stage; the last
@@ -50,9 +51,8 @@ module fp_div_pipe #(
     localparam integer NST    = (NITER + ROWS - 1) / ROWS;  // row stages
     localparam integer STAGES = NST + 2;                    // decode, rows, round
     localparam [EXP_W-1:0] EMAX = {EXP_W{1'b1}};
-    localparam [XW-1:0]    BIAS_M1 = {3'b000, {(EXP_W-2){1'b1}}, 1'b0};
-    // special-result classes decided at decode
-    localparam [1:0] C_NUM = 2'd0, C_ZERO = 2'd1, C_INF = 2'd2, C_NAN = 2'd3;
+    // special-result classes decided at decode (fp_div_dec's CLS_*)
+    localparam [1:0] C_ZERO = 2'd1, C_INF = 2'd2, C_NAN = 2'd3;   // C_NUM = 0: the quotient
     // stage bundle: remainder, divisor, quotient bits, exponent, sign, class, tag
     localparam integer BW = RW + P + (QW - 1) + XW + 1 + 2 + TAG_W;
 
@@ -81,26 +81,15 @@ module fp_div_pipe #(
     );
 
     // ------------------------------------------------------- stage 0: decode
-    wire [EXP_W-1:0] ea = a_i[W-2:MAN_W];
-    wire [EXP_W-1:0] eb = b_i[W-2:MAN_W];
-    wire             za = ~(|ea);                                   // zero or subnormal
-    wire             zb = ~(|eb);
-    wire             ta = &ea;                                      // inf or NaN
-    wire             tb = &eb;
-    wire             na = ta & (|a_i[MAN_W-1:0]);
-    wire             nb = tb & (|b_i[MAN_W-1:0]);
-    wire             in_s = a_i[W-1] ^ b_i[W-1];
-    wire [1:0]       in_cls = (na | nb | (za & zb) | (ta & tb)) ? C_NAN :
-                              (ta | zb)                          ? C_INF :
-                              (za | tb)                          ? C_ZERO : C_NUM;
-    wire [P-1:0]     ma = {1'b1, a_i[MAN_W-1:0]};
-    wire [P-1:0]     mb = {1'b1, b_i[MAN_W-1:0]};
-    // ma - mb (borrow on top) and 2*ma - mb (used only when ma < mb, then in (0, mb))
-    wire [P:0]       d1 = {1'b0, ma} - {1'b0, mb};
-    wire [P-1:0]     d2 = {ma[P-2:0], 1'b0} - mb;
-    wire             hi = ~d1[P];                                   // ma >= mb
-    wire [P-1:0]     r1 = hi ? d1[P-1:0] : d2;                      // r0 - mb, in [0, mb)
-    wire [XW-1:0]    e_in = {2'b00, ea} - {2'b00, eb} + BIAS_M1 + {{(XW-1){1'b0}}, hi};
+    wire [1:0]       in_cls;
+    wire             in_s;
+    wire [P-1:0]     mb, r1;                                        // r1 = r0 - mb
+    wire [XW-1:0]    e_in;
+    wire [W-1:0]     unused_spec;                                   // rebuilt at the end
+    fp_div_dec #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_dec (
+        .a_i(a_i), .b_i(b_i), .cls_o(in_cls), .spec_o(unused_spec), .s_o(in_s),
+        .mb_o(mb), .r1_o(r1), .e_o(e_in)
+    );
     wire [BW-1:0]    dec_d = {1'b0, r1, 1'b0, mb, {(QW-1){1'b0}}, e_in, in_s, in_cls, tag_i};
 
     // stage k's register is st_all[k*BW +: BW] (k = 0 decode, 1..NST rows)
@@ -140,32 +129,20 @@ module fp_div_pipe #(
     // ------------------------------------------------------- last stage: round, specials
     wire [BW-1:0]    z = st_all[NST*BW +: BW];
     wire [RW-1:0]    z_r = z[BW-1 -: RW];
-    wire [QW-2:0]    z_q = z[BW-RW-P-1 -: QW-1];
+    wire [QW-2:0]    z_quo = z[BW-RW-P-1 -: QW-1];
     wire [XW-1:0]    z_e = z[TAG_W+3 +: XW];
     wire             z_s = z[TAG_W+2];
     wire [1:0]       z_cls = z[TAG_W +: 2];
     wire [TAG_W-1:0] z_tag = z[TAG_W-1:0];
-    // quotient = {1, z_q} = {1, fraction[MAN_W], round, last}; the remainder is the sticky
-    wire             rb  = z_q[1];
-    wire             st  = z_q[0] | (|z_r);
-    wire             up  = rb & (st | z_q[2]);
-    wire [XW+MAN_W-1:0] rnd = {z_e, z_q[QW-2:2]} + {{(XW+MAN_W-1){1'b0}}, up};
-    wire [XW-1:0]    e_fin = rnd[XW+MAN_W-1:MAN_W];
-    wire             ovf = $signed(e_fin) >= $signed({2'b00, EMAX});
-    wire             unf = e_fin[XW-1] | (e_fin == {XW{1'b0}});
-
-    reg [W-1:0] y_d;
-    always @* begin
-        if (z_cls == C_NAN) begin
-            y_d = {1'b0, EMAX, 1'b1, {(MAN_W-1){1'b0}}};
-        end else if (z_cls == C_INF || (z_cls == C_NUM && ovf)) begin
-            y_d = {z_s, EMAX, {MAN_W{1'b0}}};
-        end else if (z_cls == C_ZERO || unf) begin
-            y_d = {z_s, {(W-1){1'b0}}};
-        end else begin
-            y_d = {z_s, e_fin[EXP_W-1:0], rnd[MAN_W-1:0]};
-        end
-    end
+    // the rounded quotient, or the special result fp_div_dec classified (its spec_o, rebuilt
+    // from the class and the sign: the class is what travels down the pipe)
+    wire [W-1:0]     rnd_y;
+    fp_div_round #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_round (
+        .q_i(z_quo), .rem_i(z_r), .e_i(z_e), .s_i(z_s), .y_o(rnd_y)
+    );
+    wire [W-1:0]     y_d = (z_cls == C_NAN)  ? {1'b0, EMAX, 1'b1, {(MAN_W-1){1'b0}}} :
+                           (z_cls == C_INF)  ? {z_s, EMAX, {MAN_W{1'b0}}} :
+                           (z_cls == C_ZERO) ? {z_s, {(W-1){1'b0}}} : rnd_y;
 
     reg [W-1:0]     y_q;
     reg [TAG_W-1:0] tag_q;
@@ -177,5 +154,9 @@ module fp_div_pipe #(
     end
     assign y_o   = y_q;
     assign tag_o = tag_q;
+
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_ok = &{1'b0, unused_spec};
+    // verilator lint_on UNUSEDSIGNAL
 endmodule
 `default_nettype wire
