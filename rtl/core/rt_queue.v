@@ -45,10 +45,10 @@ module rt_queue #(
         end
     endgenerate
 
-    reg [AW-1:0]    rd_q, wr_q;
+    wire [AW-1:0]   rd_p, wr_p;       // read and write positions
     reg [AW:0]      cnt_q;
     wire pop = out_valid_o && out_ready_i;
-    // write position of port j: wr_q + the pushes of ports 0 .. j-1
+    // write position of port j: wr_p + the pushes of ports 0 .. j-1
     wire [AW:0] npush [0:NIN];
     assign npush[0] = {(AW+1){1'b0}};
     genvar gj;
@@ -65,14 +65,23 @@ module rt_queue #(
     wire [AW-1:0]    peek_idx;
     wire [WIDTH-1:0] peek_data;
 
+    // the pointers' wrap bits are not used: cnt_q tells full from empty
+    wire [AW:0] rd_ptr, wr_ptr;
+    localparam [AW:0] NONE = {(AW+1){1'b0}};
+    fifo_ptr #(.AW(AW), .STEP_W(AW)) u_wr (
+        .clk(clk), .rst(rst), .step_i(npush[NIN][AW-1:0]), .load_i(1'b0), .load_ptr_i(NONE),
+        .ptr_o(wr_ptr)
+    );
+    fifo_ptr #(.AW(AW)) u_rd (
+        .clk(clk), .rst(rst), .step_i(pop), .load_i(1'b0), .load_ptr_i(NONE), .ptr_o(rd_ptr)
+    );
+    assign wr_p = wr_ptr[AW-1:0];
+    assign rd_p = rd_ptr[AW-1:0];
+
     always @(posedge clk) begin
         if (rst) begin
-            rd_q  <= {AW{1'b0}};
-            wr_q  <= {AW{1'b0}};
             cnt_q <= (INIT_FULL == 1) ? DEPTH[AW:0] : {(AW+1){1'b0}};
         end else begin
-            wr_q  <= wr_q + npush[NIN][AW-1:0];
-            if (pop) rd_q <= rd_q + {{(AW-1){1'b0}}, 1'b1};
             cnt_q <= cnt_q + npush[NIN] - {{AW{1'b0}}, pop};
         end
     end
@@ -87,11 +96,11 @@ module rt_queue #(
                 end else begin
                     for (k = 0; k < NIN; k = k + 1) begin
                         if (in_valid_i[k])
-                            mem_q[wr_q + npush[k][AW-1:0]] <= in_data_i[WIDTH*k +: WIDTH];
+                            mem_q[wr_p + npush[k][AW-1:0]] <= in_data_i[WIDTH*k +: WIDTH];
                     end
                 end
             end
-            assign out_data_o = mem_q[rd_q];
+            assign out_data_o = mem_q[rd_p];
             assign peek_data  = mem_q[peek_idx];
         end else begin : g_banks
             localparam integer LB  = (NIN > 1) ? $clog2(NIN) : 0;  // log2 NB
@@ -116,7 +125,7 @@ module rt_queue #(
                     wa = {BAW{1'b0}};
                     wd = {WIDTH{1'b0}};
                     for (k = 0; k < NIN; k = k + 1) begin
-                        pos = wr_q + npush[k][AW-1:0];
+                        pos = wr_p + npush[k][AW-1:0];
                         sh  = pos >> LB;
                         if (in_valid_i[k] && (pos & BMASK) == GB) begin
                             we = 1'b1;
@@ -129,13 +138,13 @@ module rt_queue #(
                     if (!rst && we) bank_q[wa] <= wd;
                 end
                 // verilator lint_off UNUSEDSIGNAL
-                wire [AW-1:0] rd_a = rd_q >> LB;
+                wire [AW-1:0] rd_a = rd_p >> LB;
                 wire [AW-1:0] pk_a = peek_idx >> LB;
                 // verilator lint_on UNUSEDSIGNAL
                 assign rd_all[WIDTH*gb +: WIDTH] = bank_q[rd_a[BAW-1:0]];
                 assign pk_all[WIDTH*gb +: WIDTH] = bank_q[pk_a[BAW-1:0]];
             end
-            wire [AW-1:0] rd_b = rd_q & BMASK;
+            wire [AW-1:0] rd_b = rd_p & BMASK;
             wire [AW-1:0] pk_b = peek_idx & BMASK;
             assign out_data_o = rd_all[WIDTH*rd_b +: WIDTH];
             assign peek_data  = pk_all[WIDTH*pk_b +: WIDTH];
@@ -144,7 +153,7 @@ module rt_queue #(
 `ifndef FORMAL
     assign peek_idx = {AW{1'b0}};
     // verilator lint_off UNUSEDSIGNAL
-    wire unused_ok = &{1'b0, peek_data};
+    wire unused_ok = &{1'b0, peek_data, rd_ptr[AW], wr_ptr[AW]};
     // verilator lint_on UNUSEDSIGNAL
 `endif
 
@@ -188,8 +197,8 @@ module rt_queue #(
         if (f_past_valid && !rst && INIT_FULL == 0) begin
             assert(f_cnt == {{(FW-AW-1){1'b0}}, cnt_q});
             assert(cnt_q <= DEPTH);
-            assert(wr_q == f_in[AW-1:0]);
-            assert(rd_q == f_out[AW-1:0]);
+            assert(wr_p == f_in[AW-1:0]);
+            assert(rd_p == f_out[AW-1:0]);
             if (!f_seen) assert(f_in <= f_n);
             if (f_seen && f_dist < f_cnt) assert(peek_data == f_data);
             if (out_valid_o && f_seen && f_dist == 0 && f_cnt != 0) assert(out_data_o == f_data);

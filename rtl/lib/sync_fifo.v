@@ -33,6 +33,7 @@ module sync_fifo #(
     output wire [$clog2(DEPTH):0] count_o
 );
     localparam integer AW = $clog2(DEPTH);
+    localparam [AW:0]  NONE = {(AW+1){1'b0}};   // for a pointer that is never loaded
 
     generate
         if (DEPTH < 2 || (1 << AW) != DEPTH) begin : g_bad_depth
@@ -47,23 +48,30 @@ module sync_fifo #(
     // a write needs count < DEPTH), so read-during-write behaviour is irrelevant: no_rw_check
     // keeps Yosys from adding bypass registers and muxes around a block RAM.
     (* no_rw_check *)
-    reg [WIDTH-1:0] mem [0:DEPTH-1];
-    reg [AW:0]      wptr;        // memory write pointer, one wrap bit
-    reg [AW:0]      rptr;        // memory read pointer, one wrap bit
-    reg [AW:0]      count;       // words in memory + output register
-    reg             out_valid;
-    reg [WIDTH-1:0] out_data;    // memory read register = output register
+    reg  [WIDTH-1:0] mem [0:DEPTH-1];
+    wire [AW:0]      wptr;          // memory write pointer, one wrap bit
+    wire [AW:0]      rptr;          // memory read pointer, one wrap bit
+    reg  [AW:0]      count_q;       // words in memory + output register
+    reg              out_valid_q;
+    reg  [WIDTH-1:0] out_data_q;    // memory read register = output register
 
     wire in_fire   = in_valid_i && in_ready_o;
-    wire out_fire  = out_valid && out_ready_i;
+    wire out_fire  = out_valid_q && out_ready_i;
     wire ram_empty = (wptr == rptr);
     // load the output register when it is empty or being emptied and the memory has a word
-    wire rd_en     = !ram_empty && (!out_valid || out_ready_i);
+    wire rd_en     = !ram_empty && (!out_valid_q || out_ready_i);
 
-    assign in_ready_o  = (count != DEPTH[AW:0]);
-    assign out_valid_o = out_valid;
-    assign out_data_o  = out_data;
-    assign count_o     = count;
+    assign in_ready_o  = (count_q != DEPTH[AW:0]);
+    assign out_valid_o = out_valid_q;
+    assign out_data_o  = out_data_q;
+    assign count_o     = count_q;
+
+    fifo_ptr #(.AW(AW)) u_wptr (
+        .clk(clk), .rst(rst), .step_i(in_fire), .load_i(1'b0), .load_ptr_i(NONE), .ptr_o(wptr)
+    );
+    fifo_ptr #(.AW(AW)) u_rptr (
+        .clk(clk), .rst(rst), .step_i(rd_en), .load_i(1'b0), .load_ptr_i(NONE), .ptr_o(rptr)
+    );
 
     always @(posedge clk) begin
         if (in_fire)
@@ -72,28 +80,22 @@ module sync_fifo #(
 
     always @(posedge clk) begin
         if (rd_en)
-            out_data <= mem[rptr[AW-1:0]];
+            out_data_q <= mem[rptr[AW-1:0]];
     end
 
     always @(posedge clk) begin
         if (rst) begin
-            wptr      <= {(AW + 1){1'b0}};
-            rptr      <= {(AW + 1){1'b0}};
-            count     <= {(AW + 1){1'b0}};
-            out_valid <= 1'b0;
+            count_q     <= {(AW + 1){1'b0}};
+            out_valid_q <= 1'b0;
         end else begin
-            if (in_fire)
-                wptr <= wptr + 1'b1;
             if (rd_en)
-                rptr <= rptr + 1'b1;
-            if (rd_en)
-                out_valid <= 1'b1;
+                out_valid_q <= 1'b1;
             else if (out_fire)
-                out_valid <= 1'b0;
+                out_valid_q <= 1'b0;
             if (in_fire && !out_fire)
-                count <= count + 1'b1;
+                count_q <= count_q + 1'b1;
             else if (!in_fire && out_fire)
-                count <= count - 1'b1;
+                count_q <= count_q - 1'b1;
         end
     end
 
@@ -133,20 +135,20 @@ module sync_fifo #(
     always @* begin
         if (f_past_valid && !rst) begin
             // occupancy is exact and bounded; no overflow, no underflow
-            assert(f_cnt == {{(FW - AW - 1){1'b0}}, count});
-            assert(count <= DEPTH);
+            assert(f_cnt == {{(FW - AW - 1){1'b0}}, count_q});
+            assert(count_q <= DEPTH);
             assert(f_ramcnt <= DEPTH);
-            assert({1'b0, count} == {1'b0, f_ramcnt} + {{AW{1'b0}}, out_valid});
+            assert({1'b0, count_q} == {1'b0, f_ramcnt} + {{AW{1'b0}}, out_valid_q});
             assert(wptr == f_in[AW:0]);
-            assert(rptr == f_out[AW:0] + {{AW{1'b0}}, out_valid});
-            assert(in_ready_o == (count < DEPTH));
-            if (out_valid) assert(count != 0);
+            assert(rptr == f_out[AW:0] + {{AW{1'b0}}, out_valid_q});
+            assert(in_ready_o == (count_q < DEPTH));
+            if (out_valid_q) assert(count_q != 0);
             // the tracked word: not seen yet -> nothing has wrapped past it
             if (!f_seen) assert(f_in <= f_n);
             // the tracked word, while inside the FIFO, holds its data
             if (f_seen && f_dist < f_cnt) begin
-                if (out_valid && f_dist == 0)
-                    assert(out_data == f_data);
+                if (out_valid_q && f_dist == 0)
+                    assert(out_data_q == f_data);
                 else
                     assert(mem[f_n[AW-1:0]] == f_data);
             end
@@ -157,16 +159,16 @@ module sync_fifo #(
         if (f_past_valid && !rst) begin
             // data integrity and order: word f_n leaves with the data it entered with
             if (out_fire && f_seen && f_out == f_n)
-                assert(out_data == f_data);
+                assert(out_data_q == f_data);
         end
         if (f_past_valid && !$past(rst) && !rst) begin
             // AXI-Stream source rules
-            if ($past(out_valid && !out_ready_i)) begin
-                assert(out_valid);
-                assert(out_data == $past(out_data));
+            if ($past(out_valid_q && !out_ready_i)) begin
+                assert(out_valid_q);
+                assert(out_data_q == $past(out_data_q));
             end
             // a word in memory reaches the output within one cycle
-            if ($past(!ram_empty && !out_valid)) assert(out_valid);
+            if ($past(!ram_empty && !out_valid_q)) assert(out_valid_q);
         end
     end
 `endif

@@ -31,6 +31,7 @@ module rewind_fifo #(
     output wire             avail_o       // a word not yet taken is held
 );
     localparam integer AW = $clog2(DEPTH);
+    localparam [AW:0]  NONE = {(AW+1){1'b0}};   // for a pointer that is never loaded
 
     generate
         if (DEPTH < 2 || (1 << AW) != DEPTH) begin : g_bad_depth
@@ -45,18 +46,18 @@ module rewind_fifo #(
     // reaches a held word: read-during-write behaviour is irrelevant (see sync_fifo).
     (* no_rw_check *)
     reg [WIDTH-1:0] mem [0:DEPTH-1];
-    reg [AW:0]      wptr_q;      // next word written
-    reg [AW:0]      rptr_q;      // next word read from memory into the output register
-    reg [AW:0]      cptr_q;      // oldest uncommitted word
+    wire [AW:0]     wptr;        // next word written
+    wire [AW:0]     rptr;        // next word read from memory into the output register
+    wire [AW:0]     cptr;        // oldest uncommitted word
     reg             out_valid_q;
     reg [WIDTH-1:0] out_data_q;
 
     wire          in_fire   = in_valid_i && in_ready_o;
     wire          out_fire  = out_valid_q && out_ready_i;
-    wire          ram_empty = (wptr_q == rptr_q);
+    wire          ram_empty = (wptr == rptr);
     wire          rd_en     = !rewind_i && !ram_empty && (!out_valid_q || out_ready_i);
     // full: DEPTH words held (write and commit pointers a wrap apart)
-    wire          full      = (wptr_q[AW] != cptr_q[AW]) && (wptr_q[AW-1:0] == cptr_q[AW-1:0]);
+    wire          full      = (wptr[AW] != cptr[AW]) && (wptr[AW-1:0] == cptr[AW-1:0]);
 
     assign in_ready_o  = !full;
     assign out_valid_o = out_valid_q;
@@ -65,38 +66,36 @@ module rewind_fifo #(
 
     always @(posedge clk) begin
         if (in_fire)
-            mem[wptr_q[AW-1:0]] <= in_data_i;
+            mem[wptr[AW-1:0]] <= in_data_i;
     end
 
     always @(posedge clk) begin
         if (rd_en)
-            out_data_q <= mem[rptr_q[AW-1:0]];
+            out_data_q <= mem[rptr[AW-1:0]];
     end
 
+    // rewind_i wins: the reader goes back to the oldest uncommitted word, nothing commits;
+    // with a take, the words taken so far are exactly those read from memory
+    fifo_ptr #(.AW(AW)) u_wptr (
+        .clk(clk), .rst(rst), .step_i(in_fire), .load_i(1'b0), .load_ptr_i(NONE), .ptr_o(wptr)
+    );
+    fifo_ptr #(.AW(AW)) u_rptr (
+        .clk(clk), .rst(rst), .step_i(rd_en), .load_i(rewind_i), .load_ptr_i(cptr), .ptr_o(rptr)
+    );
+    fifo_ptr #(.AW(AW)) u_cptr (
+        .clk(clk), .rst(rst), .step_i(1'b0), .load_i(commit_i && !rewind_i), .load_ptr_i(rptr),
+        .ptr_o(cptr)
+    );
+
     always @(posedge clk) begin
-        if (rst) begin
-            wptr_q      <= {(AW + 1){1'b0}};
-            rptr_q      <= {(AW + 1){1'b0}};
-            cptr_q      <= {(AW + 1){1'b0}};
+        if (rst)
             out_valid_q <= 1'b0;
-        end else begin
-            if (in_fire)
-                wptr_q <= wptr_q + 1'b1;
-            if (rewind_i) begin
-                rptr_q      <= cptr_q;
-                out_valid_q <= 1'b0;
-            end else begin
-                if (rd_en)
-                    rptr_q <= rptr_q + 1'b1;
-                if (rd_en)
-                    out_valid_q <= 1'b1;
-                else if (out_fire)
-                    out_valid_q <= 1'b0;
-                // with a take, the words taken so far are exactly those read from memory
-                if (commit_i)
-                    cptr_q <= rptr_q;
-            end
-        end
+        else if (rewind_i)
+            out_valid_q <= 1'b0;
+        else if (rd_en)
+            out_valid_q <= 1'b1;
+        else if (out_fire)
+            out_valid_q <= 1'b0;
     end
 endmodule
 `default_nettype wire
