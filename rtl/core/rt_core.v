@@ -1,4 +1,6 @@
 `default_nettype none
+`define RT_PROTOCOL_WIDTHS_ONLY
+`include "rt_protocol.vh"
 // verilator lint_off PINCONNECTEMPTY
 // (unused outputs of the comparators are left open on purpose)
 // rt_core: BVH traversal and ray/triangle intersection for one ray at a time.
@@ -67,11 +69,11 @@ module rt_core #(
     // ray stream in
     input  wire                 ray_valid_i,
     output wire                 ray_ready_o,
-    input  wire [295:0]         ray_data_i,
+    input  wire [`RT_RAY_W-1:0] ray_data_i,
     // result stream out
     output wire                 hit_valid_o,
     input  wire                 hit_ready_i,
-    output wire [199:0]         hit_data_o,
+    output wire [`RT_HIT_W-1:0] hit_data_o,
     // node memory read port
     output wire                 node_req_valid_o,
     input  wire                 node_req_ready_i,
@@ -138,19 +140,18 @@ module rt_core #(
     // ---------------------------------------------------------------- ray registers
     // The ray stays on ray_data_i (AXI-Stream: stable until taken) for its whole traversal: it
     // is taken (ray_ready_o) only together with its result, so only tbest needs a register.
-    wire [W-1:0] o_q [0:2];
-    wire [W-1:0] d_q [0:2];
-    genvar ga;
-    generate
-        for (ga = 0; ga < 3; ga = ga + 1) begin : g_ray
-            assign o_q[ga] = ray_data_i[32*ga +: W];
-            assign d_q[ga] = ray_data_i[32*(ga+3) +: W];
-        end
-    endgenerate
-    wire [W-1:0] tmin_q    = ray_data_i[32*6 +: W];
-    wire [31:0]  id_q      = ray_data_i[256 +: 32];
-    wire         any_hit_q = ray_data_i[288];
-    wire [W-1:0] tmax_q    = ray_data_i[32*7 +: W];
+    wire [W-1:0] ray_o [0:2];
+    wire [W-1:0] ray_d [0:2];
+    assign ray_o[0] = ray_data_i[8*RAY_OFF_OX +: W];
+    assign ray_o[1] = ray_data_i[8*RAY_OFF_OY +: W];
+    assign ray_o[2] = ray_data_i[8*RAY_OFF_OZ +: W];
+    assign ray_d[0] = ray_data_i[8*RAY_OFF_DX +: W];
+    assign ray_d[1] = ray_data_i[8*RAY_OFF_DY +: W];
+    assign ray_d[2] = ray_data_i[8*RAY_OFF_DZ +: W];
+    wire [W-1:0] ray_tmin    = ray_data_i[8*RAY_OFF_TMIN +: W];
+    wire [W-1:0] ray_tmax    = ray_data_i[8*RAY_OFF_TMAX +: W];
+    wire [31:0]  ray_id      = ray_data_i[8*RAY_OFF_ID +: 32];
+    wire         ray_any_hit = |(ray_data_i[8*RAY_OFF_FLAGS +: 8] & RAY_FLAG_ANY_HIT);
     reg [W-1:0] inv_q [0:2];
     reg [W-1:0] tbest_q;
     reg         ray_start_q;            // first cycle of a ray
@@ -203,9 +204,9 @@ module rt_core #(
     reg  [W-1:0] d_sel;
     always @* begin
         case (div_axis)
-            2'd0:    d_sel = d_q[0];
-            2'd1:    d_sel = d_q[1];
-            default: d_sel = d_q[2];
+            2'd0:    d_sel = ray_d[0];
+            2'd1:    d_sel = ray_d[1];
+            default: d_sel = ray_d[2];
         endcase
     end
 
@@ -316,9 +317,9 @@ module rt_core #(
     wire [W-1:0] box_tn0, box_tn1;
     rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_box (
         .clk(clk), .rst(rst),
-        .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
+        .o_x_i(ray_o[0]), .o_y_i(ray_o[1]), .o_z_i(ray_o[2]),
         .inv_x_i(inv_q[0]), .inv_y_i(inv_q[1]), .inv_z_i(inv_q[2]),
-        .tmin_i(tmin_q), .tbest_i(tbest_q),
+        .tmin_i(ray_tmin), .tbest_i(tbest_q),
         .word_valid_i(box_word_valid), .word_ready_o(box_word_ready), .word_i(box_word),
         .res_valid_o(box_res_valid), .res_ready_i(state_q == S_BOXWAIT),
         .hit0_o(box_hit0), .hit1_o(box_hit1), .tn0_o(box_tn0), .tn1_o(box_tn1),
@@ -345,9 +346,9 @@ module rt_core #(
             rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tri (
                 .clk(clk), .rst(rst),
                 .ray_start_i(ray_start_q),
-                .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
-                .d_x_i(d_q[0]), .d_y_i(d_q[1]), .d_z_i(d_q[2]),
-                .tmin_i(tmin_q), .tbest_i(tbest_q),
+                .o_x_i(ray_o[0]), .o_y_i(ray_o[1]), .o_z_i(ray_o[2]),
+                .d_x_i(ray_d[0]), .d_y_i(ray_d[1]), .d_z_i(ray_d[2]),
+                .tmin_i(ray_tmin), .tbest_i(tbest_q),
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
@@ -369,9 +370,9 @@ module rt_core #(
         end else begin : g_mt
             rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(TRI_RF)) u_tri (
                 .clk(clk), .rst(rst),
-                .o_x_i(o_q[0]), .o_y_i(o_q[1]), .o_z_i(o_q[2]),
-                .d_x_i(d_q[0]), .d_y_i(d_q[1]), .d_z_i(d_q[2]),
-                .tmin_i(tmin_q), .tbest_i(tbest_q),
+                .o_x_i(ray_o[0]), .o_y_i(ray_o[1]), .o_z_i(ray_o[2]),
+                .d_x_i(ray_d[0]), .d_y_i(ray_d[1]), .d_z_i(ray_d[2]),
+                .tmin_i(ray_tmin), .tbest_i(tbest_q),
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
@@ -399,19 +400,14 @@ module rt_core #(
     // zero: DAZ reads subnormals as zero), or bounds that are not ordered tmin <= tmax: in
     // S_CHECK u_cmp_pop compares tbest (= tmax) with tmin, and tmax < tmin or an unordered
     // pair (a NaN bound) is invalid.
-    // verilator lint_off UNUSEDSIGNAL
-    function nonfinite;
-        input [W-1:0] x;
-        nonfinite = &x[MAN_W +: EXP_W];
-    endfunction
-    // verilator lint_on UNUSEDSIGNAL
-    wire d_zero    = ~|{d_q[0][MAN_W +: EXP_W], d_q[1][MAN_W +: EXP_W], d_q[2][MAN_W +: EXP_W]};
-    wire ray_bad_f = nonfinite(o_q[0]) || nonfinite(o_q[1]) || nonfinite(o_q[2])
-                  || nonfinite(d_q[0]) || nonfinite(d_q[1]) || nonfinite(d_q[2]) || d_zero;
+    wire ray_bad_f;
+    rt_ray_check #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ray_check (
+        .ray_i(ray_data_i), .bad_o(ray_bad_f)
+    );
 
     // ---------------------------------------------------------------- comparators
     wire tn1_lt_tn0, tbest_lt_entry, pop_unord;
-    wire [W-1:0] pop_cmp_b = (state_q == S_CHECK) ? tmin_q : stack_rd_q[W-1:0];
+    wire [W-1:0] pop_cmp_b = (state_q == S_CHECK) ? ray_tmin : stack_rd_q[W-1:0];
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_order (
         .a_i(box_tn1), .b_i(box_tn0), .lt_o(tn1_lt_tn0), .eq_o(), .unord_o()
     );
@@ -475,7 +471,7 @@ module rt_core #(
             case (state_q)
                 S_IDLE: begin
                     if (ray_valid_i) begin
-                        tbest_q     <= tmax_q;
+                        tbest_q     <= ray_tmax;
                         hit_q       <= 1'b0;
                         overflow_q  <= 1'b0;
                         invalid_q   <= 1'b0;
@@ -575,7 +571,7 @@ module rt_core #(
                             res_v_q    <= tri_v;
                             res_prim_q <= prim_q;
                         end
-                        if (tri_res_hit && any_hit_q) begin
+                        if (tri_res_hit && ray_any_hit) begin
                             state_q <= S_DONE;
                         end else if (tri_left_q > 7'd1) begin
                             tri_left_q <= tri_left_q - 7'd1;
@@ -655,21 +651,11 @@ module rt_core #(
     // ---------------------------------------------------------------- outputs
     assign ray_ready_o  = (state_q == S_DONE) && hit_ready_i;   // ray and result leave together
     assign hit_valid_o  = (state_q == S_DONE);
-    wire [31:0] t32, u32, v32;
-    generate
-        if (W < 32) begin : g_pad
-            assign t32 = {{(32-W){1'b0}}, res_t_q};
-            assign u32 = {{(32-W){1'b0}}, res_u_q};
-            assign v32 = {{(32-W){1'b0}}, res_v_q};
-        end else begin : g_nopad
-            assign t32 = res_t_q;
-            assign u32 = res_u_q;
-            assign v32 = res_v_q;
-        end
-    endgenerate
-    wire [7:0] res_flags = (hit_q ? HIT_FLAG_HIT : 8'd0) | (overflow_q ? HIT_FLAG_OVERFLOW : 8'd0)
-                         | (invalid_q ? HIT_FLAG_INVALID : 8'd0) | (budget_q ? HIT_FLAG_BUDGET : 8'd0);
-    assign hit_data_o   = {cnt_tris_q, cnt_nodes_q, res_prim_q, v32, u32, t32, res_flags, id_q};
+    rt_hit_pack #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_hit_pack (
+        .id_i(ray_id), .flags_i({budget_q, invalid_q, overflow_q, hit_q}),
+        .tuv_i({res_v_q, res_u_q, res_t_q}), .prim_i(res_prim_q), .nodes_i(cnt_nodes_q),
+        .tris_i(cnt_tris_q), .hit_o(hit_data_o)
+    );
     assign busy_o       = (state_q != S_IDLE);
     assign node_visit_o = node_req_fire && (req_cnt_q == 4'd0) && (state_q == S_FETCH);
     assign tri_test_o   = tri_req_fire && (req_cnt_q == 4'd0);

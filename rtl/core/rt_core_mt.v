@@ -1,4 +1,6 @@
 `default_nettype none
+`define RT_PROTOCOL_WIDTHS_ONLY
+`include "rt_protocol.vh"
 // verilator lint_off PINCONNECTEMPTY
 // (unused outputs of the comparators are left open on purpose)
 // rt_core_mt: BVH traversal with many rays in flight (docs/architecture.md "Many rays in
@@ -74,8 +76,8 @@ module rt_core_mt #(
     parameter integer INTERSECTOR = 1,     // ISECT_WATERTIGHT or ISECT_MT (see below)
     parameter integer QBOX        = 0,     // 1: quantized node records (q16; fp32 only)
     parameter integer STEP_BUDGET = 65535, // node records one ray may visit (1..65535)
-    parameter integer RAY_W       = 296,   // RAY_BYTES * 8
-    parameter integer HIT_W       = 200,   // HIT_BYTES * 8
+    parameter integer RAY_W       = `RT_RAY_W,   // RAY_BYTES * 8
+    parameter integer HIT_W       = `RT_HIT_W,   // HIT_BYTES * 8
     parameter integer NREC_W      = 448,   // NODE_WORDS * 32 (QBOX: QNODE_WORDS * 32)
     parameter integer TREC_W      = 416,   // TRI_WORDS * 32
     parameter integer IDX_W       = 24     // record index bits (META_INDEX_BITS)
@@ -684,22 +686,10 @@ module rt_core_mt #(
     wire [31:0]  res_p = hit_f ? uvp_f[2*W +: 32] : 32'hFFFF_FFFF;
     wire [15:0]  res_n = nfresh_q[fq_head] ? 16'd0 : nodes_f;
     wire [15:0]  res_m = tfresh_q[fq_head] ? 16'd0 : tris_f;
-    wire [31:0] t32, u32, v32;
-    generate
-        if (W < 32) begin : g_pad
-            assign t32 = {{(32-W){1'b0}}, res_t};
-            assign u32 = {{(32-W){1'b0}}, res_u};
-            assign v32 = {{(32-W){1'b0}}, res_v};
-        end else begin : g_nopad
-            assign t32 = res_t;
-            assign u32 = res_u;
-            assign v32 = res_v;
-        end
-    endgenerate
-    wire [3:0]  fl  = flags_q[fq_head];
-    wire [7:0]  res_flags = (fl[0] ? HIT_FLAG_HIT : 8'd0) | (fl[1] ? HIT_FLAG_OVERFLOW : 8'd0)
-                          | (fl[2] ? HIT_FLAG_INVALID : 8'd0) | (fl[3] ? HIT_FLAG_BUDGET : 8'd0);
-    assign hit_data_o = {res_m, res_n, res_p, v32, u32, t32, res_flags, id_f};
+    rt_hit_pack #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_hit_pack (
+        .id_i(id_f), .flags_i(flags_q[fq_head]), .tuv_i({res_v, res_u, res_t}), .prim_i(res_p),
+        .nodes_i(res_n), .tris_i(res_m), .hit_o(hit_data_o)
+    );
     assign busy_o = (free_count != N_CTX[CW:0]) || ray_valid_i;
 
     // verilator lint_off UNUSEDSIGNAL

@@ -1,4 +1,6 @@
 `default_nettype none
+`define RT_PROTOCOL_WIDTHS_ONLY
+`include "rt_protocol.vh"
 // verilator lint_off PINCONNECTEMPTY
 // (unused outputs of the comparators are left open on purpose)
 // rt_setup: ray setup of rt_core_mt, one division per cycle on a pipelined divider.
@@ -28,7 +30,7 @@ module rt_setup #(
     parameter integer CW          = 5,   // context id bits
     parameter integer DIV_ROWS    = 1,   // fp_div_pipe quotient bits per stage
     parameter integer INTERSECTOR = 1,   // ISECT_MT or ISECT_WATERTIGHT
-    parameter integer RAY_W       = 296  // ray record bits (RAY_BYTES * 8)
+    parameter integer RAY_W       = `RT_RAY_W  // ray record bits (RAY_BYTES * 8)
 ) (
     input  wire                 clk,
     input  wire                 rst,
@@ -59,7 +61,6 @@ module rt_setup #(
     localparam [2:0]   LAST  = NDIV[2:0] - 3'd1;
     localparam integer TW    = CW + 1 + 6 + 3;           // ctx, invalid, k's, step
     localparam [W-1:0] ONE   = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
-    localparam [W-1:0] ZERO  = {W{1'b0}};
 
     generate
         if (EXP_W < 3 || EXP_W > 8 || MAN_W < 2 || MAN_W > 23) begin : g_bad_fmt
@@ -74,38 +75,24 @@ module rt_setup #(
     endgenerate
 
     // ---------------------------------------------------------------- the offered ray
-    wire [W-1:0] o0 = ray_i[32*0 +: W], o1 = ray_i[32*1 +: W], o2 = ray_i[32*2 +: W];
-    wire [W-1:0] d0 = ray_i[32*3 +: W], d1 = ray_i[32*4 +: W], d2 = ray_i[32*5 +: W];
+    wire [W-1:0] d0 = ray_i[8*RAY_OFF_DX +: W];
+    wire [W-1:0] d1 = ray_i[8*RAY_OFF_DY +: W];
+    wire [W-1:0] d2 = ray_i[8*RAY_OFF_DZ +: W];
     wire [W-1:0] tmin = ray_i[8*RAY_OFF_TMIN +: W];
     wire [W-1:0] tmax = ray_i[8*RAY_OFF_TMAX +: W];
 
-    // verilator lint_off UNUSEDSIGNAL
-    function nonfinite;
-        input [W-1:0] x;
-        nonfinite = &x[MAN_W +: EXP_W];
-    endfunction
-    // verilator lint_on UNUSEDSIGNAL
-    wire d_zero = ~|{d0[MAN_W +: EXP_W], d1[MAN_W +: EXP_W], d2[MAN_W +: EXP_W]};
-    wire tmax_lt_tmin, t_unord;
+    wire comp_bad, tmax_lt_tmin, t_unord;
+    rt_ray_check #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_ray_check (.ray_i(ray_i), .bad_o(comp_bad));
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp_t (
         .a_i(tmax), .b_i(tmin), .lt_o(tmax_lt_tmin), .eq_o(), .unord_o(t_unord)
     );
-    wire bad = nonfinite(o0) || nonfinite(o1) || nonfinite(o2) || nonfinite(d0)
-            || nonfinite(d1) || nonfinite(d2) || d_zero || tmax_lt_tmin || t_unord;
+    wire bad = comp_bad || tmax_lt_tmin || t_unord;
 
     // shear axes (golden.shear_setup)
-    wire [W-1:0] mag_x = {1'b0, d0[W-2:0]};
-    wire [W-1:0] mag_y = {1'b0, d1[W-2:0]};
-    wire [W-1:0] mag_z = {1'b0, d2[W-2:0]};
-    wire         lt_xy, lt_m_z, dkz_neg;
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_xy (
-        .a_i(mag_x), .b_i(mag_y), .lt_o(lt_xy), .eq_o(), .unord_o()
+    wire [1:0] kx, ky, kz;
+    rt_shear_axes #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_axes (
+        .d_x_i(d0), .d_y_i(d1), .d_z_i(d2), .kx_o(kx), .ky_o(ky), .kz_o(kz)
     );
-    wire [W-1:0] mag_m = lt_xy ? mag_y : mag_x;
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_mz (
-        .a_i(mag_m), .b_i(mag_z), .lt_o(lt_m_z), .eq_o(), .unord_o()
-    );
-    wire [1:0]   kz = lt_m_z ? 2'd2 : (lt_xy ? 2'd1 : 2'd0);
     function [W-1:0] d_axis;
         input [1:0] k;
         input [W-1:0] a, b, c;
@@ -116,13 +103,6 @@ module rt_setup #(
         endcase
     endfunction
     wire [W-1:0] dkz = d_axis(kz, d0, d1, d2);
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_neg (
-        .a_i(dkz), .b_i(ZERO), .lt_o(dkz_neg), .eq_o(), .unord_o()
-    );
-    wire [1:0] kx_rot = (kz == 2'd2) ? 2'd0 : kz + 2'd1;
-    wire [1:0] ky_rot = (kx_rot == 2'd2) ? 2'd0 : kx_rot + 2'd1;
-    wire [1:0] kx = dkz_neg ? ky_rot : kx_rot;
-    wire [1:0] ky = dkz_neg ? kx_rot : ky_rot;
 
     // ---------------------------------------------------------------- issue
     reg  [2:0]   step_q;                       // division of the offered ray being issued

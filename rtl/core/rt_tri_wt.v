@@ -249,24 +249,10 @@ module rt_tri_wt #(
     wire drained  = (pend_q == {NREGS{1'b0}});
 
     // ---------------------------------------------------------------- per-ray setup
-    // kz from ordered compares of the magnitudes; d[kz] < 0 swaps kx and ky.
-    wire [W-1:0] mag_x = {1'b0, d_x_i[W-2:0]};
-    wire [W-1:0] mag_y = {1'b0, d_y_i[W-2:0]};
-    wire [W-1:0] mag_z = {1'b0, d_z_i[W-2:0]};
-    wire         lt_xy, lt_m_z, dkz_neg;
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_xy (
-        .a_i(mag_x), .b_i(mag_y), .lt_o(lt_xy), .eq_o(), .unord_o()
+    wire [1:0] kx_new, ky_new, kz_new;
+    rt_shear_axes #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_axes (
+        .d_x_i(d_x_i), .d_y_i(d_y_i), .d_z_i(d_z_i), .kx_o(kx_new), .ky_o(ky_new), .kz_o(kz_new)
     );
-    wire [W-1:0] mag_m = lt_xy ? mag_y : mag_x;
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_mz (
-        .a_i(mag_m), .b_i(mag_z), .lt_o(lt_m_z), .eq_o(), .unord_o()
-    );
-    wire [1:0]   kz_new = lt_m_z ? 2'd2 : (lt_xy ? 2'd1 : 2'd0);
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_neg (
-        .a_i(d_axis(kz_new)), .b_i(ZERO), .lt_o(dkz_neg), .eq_o(), .unord_o()
-    );
-    wire [1:0]   kx_rot = (kz_new == 2'd2) ? 2'd0 : kz_new + 2'd1;
-    wire [1:0]   ky_rot = (kx_rot == 2'd2) ? 2'd0 : kx_rot + 2'd1;
 
     // ---------------------------------------------------------------- units
     wire is_addsub = (u_op == OP_ADD) || (u_op == OP_SUB);
@@ -424,8 +410,8 @@ module rt_tri_wt #(
     always @(posedge clk) begin
         if (ray_start_i) begin
             kz_q <= kz_new;
-            kx_q <= dkz_neg ? ky_rot : kx_rot;
-            ky_q <= dkz_neg ? kx_rot : ky_rot;
+            kx_q <= kx_new;
+            ky_q <= ky_new;
         end
         if (sh_keep && sh_step_q == 2'd0) sx_q <= div_res_i;
         if (sh_keep && sh_step_q == 2'd1) sy_q <= div_res_i;

@@ -196,7 +196,17 @@ class FrameDecoder:
 def _verilog_header() -> str:
     lines = [
         "// Generated from fw/protocol.toml by `python -m rtunit.link.protocol verilog`. Do not edit.",
-        "// Module-scoped localparams: include it inside every module that uses them (no guard).",
+        "// Included at the top of a file, after `define RT_PROTOCOL_WIDTHS_ONLY, it gives only the",
+        "// record-width macros for port lists (RT_<REC>_W = <REC>_BYTES * 8); included inside a",
+        "// module, the macros and the module-scoped localparams (include it in every module).",
+        "`ifndef RT_PROTOCOL_WIDTHS",
+        "`define RT_PROTOCOL_WIDTHS",
+        *(f"`define RT_{rec}_W {dt.itemsize * 8}"
+          for rec, dt in (("RAY", RAY_DTYPE), ("HIT", HIT_DTYPE), ("STATS", STATS_DTYPE))),
+        "`endif",
+        "`ifdef RT_PROTOCOL_WIDTHS_ONLY",
+        "`undef RT_PROTOCOL_WIDTHS_ONLY",
+        "`else",
         "// verilator lint_off UNUSEDPARAM",
         f"localparam integer PROTO_VERSION = {VERSION};",
         f"localparam [7:0] PROTO_SYNC = 8'h{SYNC:02X};",
@@ -235,6 +245,7 @@ def _verilog_header() -> str:
     lines.append(f"localparam integer VTX_WORDS = {VTX_WORDS};")
     lines.append(f"localparam integer VTX_INDEX_BITS = {VTX_INDEX_BITS};")
     lines.append("// verilator lint_on UNUSEDPARAM")
+    lines.append("`endif")
     return "\n".join(lines) + "\n"
 
 
