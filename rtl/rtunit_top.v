@@ -1,4 +1,6 @@
 `default_nettype none
+`define RT_PROTOCOL_WIDTHS_ONLY
+`include "rt_protocol.vh"
 // rtunit_top: the whole device behind one UART - front end, ray and hit queues, the traversal
 // core and the two scene memories. Board tops (boards/*.v) add only clocking, reset
 // synchronization and pins; the simulator (sim/) Verilates this module as the board.
@@ -149,9 +151,9 @@ module rtunit_top #(
 
     // ------------------------------------------------------------------ front end
     wire         fe_ray_valid, fe_ray_ready;
-    wire [295:0] fe_ray_data;
+    wire [`RT_RAY_W-1:0] fe_ray_data;
     wire         fe_hit_valid, fe_hit_ready;
-    wire [199:0] fe_hit_data;
+    wire [`RT_HIT_W-1:0] fe_hit_data;
     wire         mem_we, mem_sel, mem_vtx;
     wire [31:0]  mem_addr, mem_wdata;
     wire         core_busy, node_visit, tri_test;
@@ -200,45 +202,75 @@ module rtunit_top #(
     // ------------------------------------------------------------------ queues
     // The queues store only the bits the core reads or writes: the low W bits of each float
     // word, the id, the ray's any-hit flag and the result's four flag bits and 16-bit counts
-    // (RQ_W = 8W+33, HQ_W = 3W+100 instead of 296 and 200). The dropped bits are zero
+    // (RQ_W = 8W+33, HQ_W = 3W+100 instead of RT_RAY_W and RT_HIT_W). The dropped bits are zero
     // (result) or ignored by the core (ray), so the words are zero-extended on the way out.
     localparam integer W    = 1 + EXP_W + MAN_W;
     localparam integer RQ_W = 8 * W + 33;
     localparam integer HQ_W = 3 * W + 100;
     wire [RQ_W-1:0]  rq_in, rq_out;
     wire [HQ_W-1:0]  hq_in, hq_out;
-    wire [295:0]     rq_data;
-    wire [199:0]     core_hit_data;
+    wire [`RT_RAY_W-1:0] rq_data;
+    wire [`RT_HIT_W-1:0] core_hit_data;
+    // byte offsets of the ray's eight floats (ox .. tmax) and the hit's three (t, u, v)
+    function integer ray_float_off;
+        input integer k;
+        case (k)
+            0:       ray_float_off = RAY_OFF_OX;
+            1:       ray_float_off = RAY_OFF_OY;
+            2:       ray_float_off = RAY_OFF_OZ;
+            3:       ray_float_off = RAY_OFF_DX;
+            4:       ray_float_off = RAY_OFF_DY;
+            5:       ray_float_off = RAY_OFF_DZ;
+            6:       ray_float_off = RAY_OFF_TMIN;
+            default: ray_float_off = RAY_OFF_TMAX;
+        endcase
+    endfunction
+    function integer hit_float_off;
+        input integer k;
+        case (k)
+            0:       hit_float_off = HIT_OFF_T;
+            1:       hit_float_off = HIT_OFF_U;
+            default: hit_float_off = HIT_OFF_V;
+        endcase
+    endfunction
     genvar gf;
     generate
         if (W > 32) begin : g_bad_w
             rtunit_param_error_rtunit_top_float_wider_than_32 u_err();
         end
         for (gf = 0; gf < 8; gf = gf + 1) begin : g_rq_f
-            assign rq_in[W*gf +: W] = fe_ray_data[32*gf +: W];
+            assign rq_in[W*gf +: W] = fe_ray_data[8*ray_float_off(gf) +: W];
             if (W < 32) begin : g_pad
-                assign rq_data[32*gf +: 32] = {{(32-W){1'b0}}, rq_out[W*gf +: W]};
+                assign rq_data[8*ray_float_off(gf) +: 32] = {{(32-W){1'b0}}, rq_out[W*gf +: W]};
             end else begin : g_nopad
-                assign rq_data[32*gf +: 32] = rq_out[W*gf +: W];
+                assign rq_data[8*ray_float_off(gf) +: 32] = rq_out[W*gf +: W];
             end
         end
         for (gf = 0; gf < 3; gf = gf + 1) begin : g_hq_f
-            assign hq_in[36 + W*gf +: W] = core_hit_data[40 + 32*gf +: W];
+            assign hq_in[36 + W*gf +: W] = core_hit_data[8*hit_float_off(gf) +: W];
             if (W < 32) begin : g_pad
-                assign fe_hit_data[40 + 32*gf +: 32] = {{(32-W){1'b0}}, hq_out[36 + W*gf +: W]};
+                assign fe_hit_data[8*hit_float_off(gf) +: 32] =
+                    {{(32-W){1'b0}}, hq_out[36 + W*gf +: W]};
             end else begin : g_nopad
-                assign fe_hit_data[40 + 32*gf +: 32] = hq_out[36 + W*gf +: W];
+                assign fe_hit_data[8*hit_float_off(gf) +: 32] = hq_out[36 + W*gf +: W];
             end
         end
     endgenerate
-    // ray: 8 floats, id, any-hit flag
-    assign rq_in[8*W +: 33]    = {fe_ray_data[288], fe_ray_data[256 +: 32]};
-    assign rq_data[256 +: 40]  = {7'd0, rq_out[8*W + 32], rq_out[8*W +: 32]};
+    // ray: 8 floats, id, any-hit flag (RAY_FLAG_ANY_HIT, the flags' bit 0)
+    assign rq_in[8*W +: 33] = {fe_ray_data[8*RAY_OFF_FLAGS], fe_ray_data[8*RAY_OFF_ID +: 32]};
+    assign rq_data[8*RAY_OFF_ID +: 32]   = rq_out[8*W +: 32];
+    assign rq_data[8*RAY_OFF_FLAGS +: 8] = {7'd0, rq_out[8*W + 32]};
     // result: id, flags[3:0] (hit, overflow, invalid, budget), t u v, prim, nodes, tris
-    assign hq_in[35:0]         = core_hit_data[35:0];
-    assign hq_in[36 + 3*W +: 64] = core_hit_data[136 +: 64];
-    assign fe_hit_data[39:0]   = {4'd0, hq_out[35:0]};
-    assign fe_hit_data[136 +: 64] = hq_out[36 + 3*W +: 64];
+    assign hq_in[0 +: 36]          = {core_hit_data[8*HIT_OFF_FLAGS +: 4],
+                                      core_hit_data[8*HIT_OFF_ID +: 32]};
+    assign hq_in[36 + 3*W +: 64]   = {core_hit_data[8*HIT_OFF_TRIS +: 16],
+                                      core_hit_data[8*HIT_OFF_NODES +: 16],
+                                      core_hit_data[8*HIT_OFF_PRIM +: 32]};
+    assign fe_hit_data[8*HIT_OFF_ID +: 32]    = hq_out[0 +: 32];
+    assign fe_hit_data[8*HIT_OFF_FLAGS +: 8]  = {4'd0, hq_out[32 +: 4]};
+    assign fe_hit_data[8*HIT_OFF_PRIM +: 32]  = hq_out[36 + 3*W +: 32];
+    assign fe_hit_data[8*HIT_OFF_NODES +: 16] = hq_out[36 + 3*W + 32 +: 16];
+    assign fe_hit_data[8*HIT_OFF_TRIS +: 16]  = hq_out[36 + 3*W + 48 +: 16];
     // verilator lint_off UNUSEDSIGNAL
     wire unused_q_bits = &{1'b0, fe_ray_data, core_hit_data};
     // verilator lint_on UNUSEDSIGNAL

@@ -285,7 +285,7 @@ module rt_tri #(
             (* ram_style = "block" *) reg [W-1:0] ram_b [0:31];
             (* ram_style = "block" *) reg [W-1:0] rec_a [0:15];
             (* ram_style = "block" *) reg [W-1:0] rec_b [0:15];
-            reg [W-1:0] qa, qb, qra, qrb, tn_q, un_q, vn_q, s_q;
+            reg [W-1:0] qa_q, qb_q, qra_q, qrb_q, tn_q, un_q, vn_q, s_q;
             always @(posedge clk) begin
                 if (rf_we) begin
                     ram_a[rf_waddr] <= rf_wdata;
@@ -296,18 +296,18 @@ module rt_tri #(
                     rec_b[widx] <= word_i;
                 end
                 if (rd_fire) begin
-                    qa  <= ram_a[u_a];
-                    qb  <= ram_b[u_b];
-                    qra <= rec_a[u_a[3:0]];
-                    qrb <= rec_b[u_b[3:0]];
+                    qa_q  <= ram_a[u_a];
+                    qb_q  <= ram_b[u_b];
+                    qra_q <= rec_a[u_a[3:0]];
+                    qrb_q <= rec_b[u_b[3:0]];
                 end
                 if (rf_we && rf_waddr == R_TN) tn_q <= rf_wdata;
                 if (rf_we && rf_waddr == R_UN) un_q <= rf_wdata;
                 if (rf_we && rf_waddr == R_VN) vn_q <= rf_wdata;
                 if (rf_we && rf_waddr == R_S)  s_q  <= rf_wdata;
             end
-            assign rf_a  = i_ra_q ? qra : qa;
-            assign rf_b  = i_rb_q ? qrb : qb;
+            assign rf_a  = i_ra_q ? qra_q : qa_q;
+            assign rf_b  = i_rb_q ? qrb_q : qb_q;
             assign rf_tn = tn_q;
             assign rf_un = un_q;
             assign rf_vn = vn_q;
@@ -315,17 +315,17 @@ module rt_tri #(
         end else begin : g_rf_ff
             reg [W-1:0] rf_q [0:31];
             reg [W-1:0] rec_q [0:15];
-            reg [W-1:0] qa, qb;
+            reg [W-1:0] qa_q, qb_q;
             always @(posedge clk) begin
                 if (rf_we) rf_q[rf_waddr] <= rf_wdata;
                 if (load_we) rec_q[widx] <= word_i;
                 if (rd_fire) begin
-                    qa <= u_ra ? rec_q[u_a[3:0]] : rf_q[u_a];
-                    qb <= u_rb ? rec_q[u_b[3:0]] : rf_q[u_b];
+                    qa_q <= u_ra ? rec_q[u_a[3:0]] : rf_q[u_a];
+                    qb_q <= u_rb ? rec_q[u_b[3:0]] : rf_q[u_b];
                 end
             end
-            assign rf_a  = qa;
-            assign rf_b  = qb;
+            assign rf_a  = qa_q;
+            assign rf_b  = qb_q;
             assign rf_tn = rf_q[R_TN];
             assign rf_un = rf_q[R_UN];
             assign rf_vn = rf_q[R_VN];

@@ -122,16 +122,16 @@ module fp_add #(
     localparam integer B1W = 6 + EXP_W + MAN_W + AW + TAG_W;
     wire [B1W-1:0] b1_d = {swap ? sb : sa, sa & sb, eff_sub, p1_nan, big_top, ~(|e_big),
                            e_big, big[MAN_W-1:0], al, tag_i};
-    wire [B1W-1:0] b1_q;
+    wire [B1W-1:0] b1;
     generate
         if (STAGES >= 2) begin : g_b1
-            reg [B1W-1:0] q;
+            reg [B1W-1:0] b1_q;
             always @(posedge clk) begin
-                if (en[0]) q <= b1_d;
+                if (en[0]) b1_q <= b1_d;
             end
-            assign b1_q = q;
+            assign b1 = b1_q;
         end else begin : g_b1_comb
-            assign b1_q = b1_d;
+            assign b1 = b1_d;
         end
     endgenerate
 
@@ -141,7 +141,7 @@ module fp_add #(
     wire [MAN_W-1:0] q1_f;
     wire [AW-1:0]    q1_al;
     wire [TAG_W-1:0] q1_tag;
-    assign {q1_s, q1_sz, q1_sub, q1_nan, q1_inf, q1_zin, q1_e, q1_f, q1_al, q1_tag} = b1_q;
+    assign {q1_s, q1_sz, q1_sub, q1_nan, q1_inf, q1_zin, q1_e, q1_f, q1_al, q1_tag} = b1;
 
     // big >= sml in magnitude, so the difference is never negative.
     wire [SW-1:0] sum = {2'b01, q1_f, {G{1'b0}}} + ({1'b0, q1_al} ^ {SW{q1_sub}})
@@ -167,16 +167,16 @@ module fp_add #(
     localparam integer B2W = 5 + XW + MAN_W + 2 + TAG_W;
     wire [B2W-1:0] b2_d = {q1_s, q1_sz, q1_zin | ~nrm[SW-1], q1_nan, q1_inf, e_res,
                            nrm[SW-2 -: MAN_W], nrm[SW-1-P], |nrm[SW-2-P:0], q1_tag};
-    wire [B2W-1:0] b2_q;
+    wire [B2W-1:0] b2;
     generate
         if (STAGES >= 3) begin : g_b2
-            reg [B2W-1:0] q;
+            reg [B2W-1:0] b2_q;
             always @(posedge clk) begin
-                if (en[1]) q <= b2_d;
+                if (en[1]) b2_q <= b2_d;
             end
-            assign b2_q = q;
+            assign b2 = b2_q;
         end else begin : g_b2_comb
-            assign b2_q = b2_d;
+            assign b2 = b2_d;
         end
     endgenerate
 
@@ -185,7 +185,7 @@ module fp_add #(
     wire [XW-1:0]    q2_e;
     wire [MAN_W-1:0] q2_f;
     wire [TAG_W-1:0] q2_tag;
-    assign {q2_s, q2_sz, q2_zero, q2_nan, q2_inf, q2_e, q2_f, q2_g, q2_st, q2_tag} = b2_q;
+    assign {q2_s, q2_sz, q2_zero, q2_nan, q2_inf, q2_e, q2_f, q2_g, q2_st, q2_tag} = b2;
 
     wire             up = q2_g & (q2_st | q2_f[0]);
     wire [XW+MAN_W-1:0] rnd = {q2_e, q2_f} + {{(XW+MAN_W-1){1'b0}}, up};

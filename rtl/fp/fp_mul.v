@@ -90,16 +90,16 @@ module fp_mul #(
 
     localparam integer B1W = 4 + XW + 2 * P + TAG_W;
     wire [B1W-1:0] b1_d = {p1_s, p1_nan, p1_inf, p1_zero, e_sum, prod, tag_i};
-    wire [B1W-1:0] b1_q;
+    wire [B1W-1:0] b1;
     generate
         if (STAGES >= 2) begin : g_b1
-            reg [B1W-1:0] q;
+            reg [B1W-1:0] b1_q;
             always @(posedge clk) begin
-                if (en[0]) q <= b1_d;
+                if (en[0]) b1_q <= b1_d;
             end
-            assign b1_q = q;
+            assign b1 = b1_q;
         end else begin : g_b1_comb
-            assign b1_q = b1_d;
+            assign b1 = b1_d;
         end
     endgenerate
 
@@ -108,7 +108,7 @@ module fp_mul #(
     wire [XW-1:0]    q1_e;
     wire [2*P-1:0]   q1_p;
     wire [TAG_W-1:0] q1_tag;
-    assign {q1_s, q1_nan, q1_inf, q1_zero, q1_e, q1_p, q1_tag} = b1_q;
+    assign {q1_s, q1_nan, q1_inf, q1_zero, q1_e, q1_p, q1_tag} = b1;
 
     wire             hi  = q1_p[2*P-1];
     wire [2*P-1:0]   nrm = hi ? q1_p : {q1_p[2*P-2:0], 1'b0};     // MSB at 2P-1

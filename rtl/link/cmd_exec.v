@@ -1,11 +1,13 @@
 `default_nettype none
+`define RT_PROTOCOL_WIDTHS_ONLY
+`include "rt_protocol.vh"
 // cmd_exec: executes the frames presented by frame_rx.
 //
 // Takes one presented frame at a time (frame_valid_i), reads its payload through the frame
 // buffer read port (one byte every two cycles; address in one cycle, data the next), acts on
 // it and acknowledges it with frame_ready_o (one cycle) as soon as it no longer needs the
 // buffer; then it sends the response, if any, as one byte stream on rsp_* holding the frame
-// body cmd, seq, len (u16 LE), payload (rsp_last_o on its final byte; frame_tx adds the sync
+// body cmd, seq_q, len (u16 LE), payload (rsp_last_o on its final byte; frame_tx adds the sync
 // byte and the CRC). Nothing is acted on unless the frame's CRC matched.
 //
 // Problems with the frame itself (TOO_LONG, BAD_CRC, BAD_LENGTH, UNKNOWN_CMD) are answered
@@ -24,8 +26,8 @@
 //                       SCENE|0x80 [OK] or [TOO_BIG] (nodes > NODE_CAP, tris > TRI_CAP or
 //                       vtx > VTX_CAP)
 //   RAYS   k*37 bytes, k >= 1 (else ERROR [BAD_LENGTH]): each record is unpacked into the
-//                       296-bit ray word (record byte i = word bits 8i+7..8i) and pushed on the
-//                       ray stream (waiting for ray_ready_i); no response on success
+//                       ray word, RT_RAY_W bits (record byte i = word bits 8i+7..8i), and
+//                       pushed on the ray stream (waiting for ray_ready_i); no response on success
 //   STATS  clear u8 (LEN 1, else ERROR [BAD_LENGTH]) -> STATS|0x80 with a snapshot of stats_i
 //                       taken in one cycle; stats_clear_o pulses in that same cycle if clear
 //   ABORT  (LEN 0)   -> waits until frame_tx is between frames (tx_idle_i), pulses abort_o for
@@ -37,7 +39,7 @@
 //                       answers MEMCRC|0x80 [OK, crc u16] with the CRC-16 of their bytes (LE),
 //                       or [OUT_OF_RANGE, x] for a bad mem or a word past the memory's end
 //   other cmd        -> ERROR [UNKNOWN_CMD]
-// Every response echoes the request's seq. INFO and STATS errors use ERROR frames because
+// Every response echoes the request's seq_q. INFO and STATS errors use ERROR frames because
 // their normal response carries a record, not a status.
 module cmd_exec #(
     parameter integer        MAX_PAYLOAD = 1024,      // must equal PROTO_MAX_PAYLOAD
@@ -75,7 +77,7 @@ module cmd_exec #(
     // frame buffer read port (data one cycle after the address)
     output wire [$clog2(MAX_PAYLOAD)-1:0] buf_rd_addr_o,
     input  wire [7:0]                     buf_rd_data_i,
-    // response frame body (to frame_tx): cmd, seq, len lo, len hi, payload
+    // response frame body (to frame_tx): cmd, seq_q, len_q lo, len_q hi, payload
     output wire                           rsp_valid_o,
     input  wire                           rsp_ready_i,
     output reg  [7:0]                     rsp_data_o,
@@ -83,17 +85,17 @@ module cmd_exec #(
     // ray stream
     output wire                           ray_valid_o,
     input  wire                           ray_ready_i,
-    output wire [295:0]                   ray_data_o,
+    output wire [`RT_RAY_W-1:0]           ray_data_o,
     // scene memory write port (word address, already range-checked)
-    output reg                            mem_we_o,
-    output reg                            mem_sel_o,      // 0 node memory, 1 triangle or
+    output wire                           mem_we_o,
+    output wire                           mem_sel_o,      // 0 node memory, 1 triangle or
                                                           // vertex memory
-    output reg                            mem_vtx_o,      // the vertex memory (VTX_CAP > 0)
-    output reg  [31:0]                    mem_addr_o,
+    output wire                           mem_vtx_o,      // the vertex memory (VTX_CAP > 0)
+    output wire [31:0]                    mem_addr_o,
     output wire [31:0]                    mem_wdata_o,    // valid with mem_we_o
     // statistics: the STATS record as laid out on the wire (byte i = bits 8i+7..8i)
     input  wire [STATS_BYTES*8-1:0]       stats_i,
-    output reg                            stats_clear_o,
+    output wire                           stats_clear_o,
     // ABORT: soft reset of the ray path, a one-cycle pulse while tx_idle_i is high
     input  wire                           tx_idle_i,      // frame_tx is between frames
     output wire                           abort_o,
@@ -105,11 +107,24 @@ module cmd_exec #(
     // status
     output wire                           busy_o          // a frame or response in progress
 );
+
     // verilator lint_off UNUSEDPARAM
     // (the shared protocol header defines every protocol constant; each module uses a few)
 `undef RT_PROTOCOL_VH
 `include "rt_protocol.vh"
     // verilator lint_on UNUSEDPARAM
+
+    // registered outputs
+    reg        mem_we_q;
+    reg        mem_sel_q;
+    reg        mem_vtx_q;
+    reg [31:0] mem_addr_q;
+    reg        stats_clear_q;
+    assign mem_we_o      = mem_we_q;
+    assign mem_sel_o     = mem_sel_q;
+    assign mem_vtx_o     = mem_vtx_q;
+    assign mem_addr_o    = mem_addr_q;
+    assign stats_clear_o = stats_clear_q;
 
     localparam integer AW = $clog2(MAX_PAYLOAD);
     // LEN, payload index and the RAYS remainder need only AW+1 bits: the payload is read
@@ -121,7 +136,7 @@ module cmd_exec #(
         if (MAX_PAYLOAD != PROTO_MAX_PAYLOAD) begin : g_bad_max
             rtunit_param_error_cmd_exec_max_payload u_err ();
         end
-        if (RAY_BYTES * 8 != 296 || HIT_BYTES * 8 != 200 || STATS_BYTES > 63) begin : g_bad_rec
+        if (STATS_BYTES > 63) begin : g_bad_rec
             rtunit_param_error_cmd_exec_record_sizes u_err ();
         end
         if (EXP_W < 1 || EXP_W > 255 || MAN_W < 1 || MAN_W > 255) begin : g_bad_fmt
@@ -239,7 +254,7 @@ module cmd_exec #(
     localparam [LW-1:0] SC_VTX_END   = SC_VTX_END32[LW-1:0];
     localparam [LW-1:0] SC_LAST      = SCENE_LEN32[LW-1:0] - 1'b1;
 
-    // ---- state ----
+    // ---- state_q ----
     localparam [3:0] X_IDLE   = 4'd0,   // waiting for a frame
                      X_WHDR   = 4'd1,   // WRITE: reading mem and addr
                      X_WCHK   = 4'd2,   // WRITE: range check
@@ -261,110 +276,110 @@ module cmd_exec #(
                      K_STATS  = 2'd2,   // payload STATS snapshot
                      K_CRC    = 2'd3;   // payload [status u8, crc u16]
 
-    reg [3:0]   state;
-    reg [7:0]   seq;          // request seq (echoed)
-    reg [LW-1:0] len;         // request LEN (good-CRC frames: <= MAX_PAYLOAD)
-    reg [LW-1:0] rd_idx;      // next payload byte to read
-    reg         rd_ph;        // 0: address presented, 1: buf_rd_data_i is byte rd_idx
-    reg [31:0]  word_sr;      // little-endian word assembly
-    reg [7:0]   wmem;         // WRITE mem byte
-    reg         too_big;      // SCENE verdict
-    reg [LW-1:0] rem;         // RAYS length check remainder
-    reg [5:0]   rbyte;        // byte within the current ray record
-    reg [295:0] ray_sr;       // ray word assembly (record byte i -> bits 8i+7..8i, written
+    reg [3:0]   state_q;
+    reg [7:0]   seq_q;          // request seq (echoed)
+    reg [LW-1:0] len_q;         // request LEN (good-CRC frames: <= MAX_PAYLOAD)
+    reg [LW-1:0] rd_idx_q;      // next payload byte to read
+    reg         rd_ph_q;        // 0: address presented, 1: buf_rd_data_i is byte rd_idx_q
+    reg [31:0]  word_sr_q;      // little-endian word assembly
+    reg [7:0]   wmem_q;         // WRITE mem byte
+    reg         too_big_q;      // SCENE verdict
+    reg [LW-1:0] rem_q;         // RAYS length check remainder
+    reg [5:0]   rbyte_q;        // byte within the current ray record
+    reg [`RT_RAY_W-1:0] ray_sr_q;       // ray word assembly (record byte i -> bits 8i+7..8i, written
                               // in place so that bits nobody reads synthesize away)
-    reg [STATS_BYTES*8-1:0] snap;   // STATS snapshot
-    reg         rsp_pend;     // a response follows the acknowledge
-    reg [7:0]   rsp_cmd;
-    reg [1:0]   rsp_kind;
-    reg [7:0]   rsp_status;
-    reg [5:0]   rsp_idx;      // byte of the response body being offered
-    reg         is_crc;       // the WRITE header states serve a MEMCRC
-    reg [15:0]  mcrc;         // MEMCRC running CRC
+    reg [STATS_BYTES*8-1:0] snap_q;   // STATS snapshot
+    reg         rsp_pend_q;     // a response follows the acknowledge
+    reg [7:0]   rsp_cmd_q;
+    reg [1:0]   rsp_kind_q;
+    reg [7:0]   rsp_status_q;
+    reg [5:0]   rsp_idx_q;      // byte of the response body being offered
+    reg         is_crc_q;       // the WRITE header states serve a MEMCRC
+    reg [15:0]  mcrc_q;         // MEMCRC running CRC
 
-    wire        byte_ok = rd_ph;                  // payload byte rd_idx on buf_rd_data_i
+    wire        byte_ok = rd_ph_q;                  // payload byte rd_idx_q on buf_rd_data_i
     wire [7:0]  b       = buf_rd_data_i;
-    wire [31:0] word_in = {b, word_sr[31:8]};     // word completed by this byte
-    wire        last_byte = (rd_idx == len - 1'b1);
+    wire [31:0] word_in = {b, word_sr_q[31:8]};     // word completed by this byte
+    wire        last_byte = (rd_idx_q == len_q - 1'b1);
     wire [LW-1:0] len_in  = frame_len_i[LW-1:0];
 
-    assign buf_rd_addr_o = rd_idx[AW-1:0];
-    assign frame_ready_o = (state == X_REL);
-    assign ray_valid_o   = (state == X_RPUSH);
-    assign ray_data_o    = ray_sr;
-    assign mem_wdata_o   = word_sr;   // the word completed in the cycle before mem_we_o
-    assign rsp_valid_o   = (state == X_EMIT);
-    assign busy_o        = (state != X_IDLE);
-    assign abort_o       = (state == X_ABORT) && tx_idle_i;
-    assign mrd_o         = (MEMCRC != 0) && ((state == X_MWAIT) || (state == X_MREAD));
+    assign buf_rd_addr_o = rd_idx_q[AW-1:0];
+    assign frame_ready_o = (state_q == X_REL);
+    assign ray_valid_o   = (state_q == X_RPUSH);
+    assign ray_data_o    = ray_sr_q;
+    assign mem_wdata_o   = word_sr_q;   // the word completed in the cycle before mem_we_o
+    assign rsp_valid_o   = (state_q == X_EMIT);
+    assign busy_o        = (state_q != X_IDLE);
+    assign abort_o       = (state_q == X_ABORT) && tx_idle_i;
+    assign mrd_o         = (MEMCRC != 0) && ((state_q == X_MWAIT) || (state_q == X_MREAD));
 
-    // MEMCRC: byte rbyte-1 (1..4) of the word read at mem_addr_o, CRC step over it
+    // MEMCRC: byte rbyte_q-1 (1..4) of the word read at mem_addr_o, CRC step over it
     wire [63:0] mwords   = {tri_rdata_i, node_rdata_i};
-    wire [1:0]  mbyte    = rbyte[1:0] - 2'd1;
+    wire [1:0]  mbyte    = rbyte_q[1:0] - 2'd1;
     wire [7:0]  mdata    = mwords[{mem_sel_o, mbyte, 3'b000} +: 8];
     wire [15:0] mcrc_next;
-    wire        mcrc_step = (MEMCRC != 0) && (state == X_MREAD) && (rbyte != 6'd0);
-    wire        mdone     = (mem_addr_o == word_sr);
+    wire        mcrc_step = (MEMCRC != 0) && (state_q == X_MREAD) && (rbyte_q != 6'd0);
+    wire        mdone     = (mem_addr_o == word_sr_q);
     wire        maddr_bad = |mem_addr_o[31:CAPB] ||
                             (mem_vtx_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= VTX_WORDS_CAP[CAPB:0]) :
                              mem_sel_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= TRI_WORDS_CAP[CAPB:0])
                                        : ({1'b0, mem_addr_o[CAPB-1:0]} >= NODE_WORDS_CAP[CAPB:0]));
     crc16 u_mcrc (
-        .crc_i  (mcrc),
+        .crc_i  (mcrc_q),
         .byte_i (mdata),
         .crc_o  (mcrc_next)
     );
 
     // WRITE range check
-    wire [LW-1:0] wcount = (len - 5) >> 2;
+    wire [LW-1:0] wcount = (len_q - 5) >> 2;
     // an address at or above 2^CAPB is beyond both memories; below it, addr + count is
     // formed in EW bits, which cannot wrap
-    wire          addr_hi = |word_sr[31:CAPB];
-    wire [EW-1:0] wend    = {{(EW-CAPB){1'b0}}, word_sr[CAPB-1:0]} + {{(EW-LW){1'b0}}, wcount};
-    wire        wmem_vtx = (VTX_CAP > 0) && (wmem == MEM_VTX);
-    wire        wmem_ok  = (wmem == MEM_NODE) || (wmem == MEM_TRI) || wmem_vtx;
-    wire        wrange_ok = !addr_hi && ((wmem == MEM_NODE) ? (wend <= NODE_WORDS_CAP[EW-1:0]) :
+    wire          addr_hi = |word_sr_q[31:CAPB];
+    wire [EW-1:0] wend    = {{(EW-CAPB){1'b0}}, word_sr_q[CAPB-1:0]} + {{(EW-LW){1'b0}}, wcount};
+    wire        wmem_vtx = (VTX_CAP > 0) && (wmem_q == MEM_VTX);
+    wire        wmem_ok  = (wmem_q == MEM_NODE) || (wmem_q == MEM_TRI) || wmem_vtx;
+    wire        wrange_ok = !addr_hi && ((wmem_q == MEM_NODE) ? (wend <= NODE_WORDS_CAP[EW-1:0]) :
                                          wmem_vtx ? (wend <= VTX_WORDS_CAP[EW-1:0])
                                                   : (wend <= TRI_WORDS_CAP[EW-1:0]));
 
     // ---- response body ----
     reg  [15:0] rsp_plen;
     always @* begin
-        case (rsp_kind)
+        case (rsp_kind_q)
             K_INFO:  rsp_plen = INFO_LEN;
             K_STATS: rsp_plen = STATS_LEN;
             K_CRC:   rsp_plen = 16'd3;
             default: rsp_plen = 16'd1;
         endcase
     end
-    wire [5:0] pidx = rsp_idx - 6'd4;
-    assign rsp_last_o = ({10'd0, rsp_idx} == rsp_plen + 16'd3);
+    wire [5:0] pidx = rsp_idx_q - 6'd4;
+    assign rsp_last_o = ({10'd0, rsp_idx_q} == rsp_plen + 16'd3);
     always @* begin
         rsp_data_o = 8'h00;
-        case (rsp_idx)
-            6'd0: rsp_data_o = rsp_cmd;
-            6'd1: rsp_data_o = seq;
+        case (rsp_idx_q)
+            6'd0: rsp_data_o = rsp_cmd_q;
+            6'd1: rsp_data_o = seq_q;
             6'd2: rsp_data_o = rsp_plen[7:0];
             6'd3: rsp_data_o = rsp_plen[15:8];
             default: begin
-                case (rsp_kind)
+                case (rsp_kind_q)
                     K_INFO:  rsp_data_o = info_rec[8*pidx +: 8];
-                    K_STATS: rsp_data_o = snap[8*pidx +: 8];
-                    K_CRC:   rsp_data_o = (pidx[1:0] == 2'd0) ? rsp_status :
-                                          (pidx[1:0] == 2'd1) ? mcrc[7:0] : mcrc[15:8];
-                    default: rsp_data_o = rsp_status;
+                    K_STATS: rsp_data_o = snap_q[8*pidx +: 8];
+                    K_CRC:   rsp_data_o = (pidx[1:0] == 2'd0) ? rsp_status_q :
+                                          (pidx[1:0] == 2'd1) ? mcrc_q[7:0] : mcrc_q[15:8];
+                    default: rsp_data_o = rsp_status_q;
                 endcase
             end
         endcase
     end
 
-    // RAYS: record byte rbyte goes straight to its place in the ray word
+    // RAYS: record byte rbyte_q goes straight to its place in the ray word
     genvar gr;
     generate
         for (gr = 0; gr < 37; gr = gr + 1) begin : g_ray_byte
             always @(posedge clk) begin
-                if (state == X_RLOAD && byte_ok && rbyte == gr)
-                    ray_sr[8*gr +: 8] <= b;
+                if (state_q == X_RLOAD && byte_ok && rbyte_q == gr)
+                    ray_sr_q[8*gr +: 8] <= b;
             end
         end
     endgenerate
@@ -372,120 +387,120 @@ module cmd_exec #(
     // ---- control ----
     always @(posedge clk) begin
         if (rst) begin
-            state         <= X_IDLE;
-            seq           <= 8'h00;
-            len           <= {LW{1'b0}};
-            rd_idx        <= {LW{1'b0}};
-            rd_ph         <= 1'b0;
-            word_sr       <= 32'd0;
-            wmem          <= 8'h00;
-            too_big       <= 1'b0;
-            rem           <= {LW{1'b0}};
-            rbyte         <= 6'd0;
-            rsp_pend      <= 1'b0;
-            rsp_cmd       <= 8'h00;
-            rsp_kind      <= K_STATUS;
-            rsp_status    <= 8'h00;
-            rsp_idx       <= 6'd0;
-            is_crc        <= 1'b0;
-            mcrc          <= 16'hFFFF;
-            mem_we_o      <= 1'b0;
-            mem_sel_o     <= 1'b0;
-            mem_vtx_o     <= 1'b0;
-            mem_addr_o    <= 32'd0;
-            stats_clear_o <= 1'b0;
+            state_q         <= X_IDLE;
+            seq_q           <= 8'h00;
+            len_q           <= {LW{1'b0}};
+            rd_idx_q        <= {LW{1'b0}};
+            rd_ph_q         <= 1'b0;
+            word_sr_q       <= 32'd0;
+            wmem_q          <= 8'h00;
+            too_big_q       <= 1'b0;
+            rem_q           <= {LW{1'b0}};
+            rbyte_q         <= 6'd0;
+            rsp_pend_q      <= 1'b0;
+            rsp_cmd_q       <= 8'h00;
+            rsp_kind_q      <= K_STATUS;
+            rsp_status_q    <= 8'h00;
+            rsp_idx_q       <= 6'd0;
+            is_crc_q        <= 1'b0;
+            mcrc_q          <= 16'hFFFF;
+            mem_we_q      <= 1'b0;
+            mem_sel_q     <= 1'b0;
+            mem_vtx_q     <= 1'b0;
+            mem_addr_q    <= 32'd0;
+            stats_clear_q <= 1'b0;
         end else begin
-            mem_we_o      <= 1'b0;
-            stats_clear_o <= 1'b0;
-            if (mem_we_o || (mcrc_step && rbyte == 6'd4))
-                mem_addr_o <= mem_addr_o + 1'b1;
-            // payload reader: every byte-consuming state alternates address / data cycles
-            if (state == X_WHDR || state == X_WDATA || state == X_SCENE ||
-                state == X_STATS || state == X_RLOAD || state == X_MEND) begin
-                rd_ph <= !rd_ph;
-                if (rd_ph) begin
-                    rd_idx  <= rd_idx + 1'b1;
-                    word_sr <= word_in;
+            mem_we_q      <= 1'b0;
+            stats_clear_q <= 1'b0;
+            if (mem_we_o || (mcrc_step && rbyte_q == 6'd4))
+                mem_addr_q <= mem_addr_o + 1'b1;
+            // payload reader: every byte-consuming state_q alternates address / data cycles
+            if (state_q == X_WHDR || state_q == X_WDATA || state_q == X_SCENE ||
+                state_q == X_STATS || state_q == X_RLOAD || state_q == X_MEND) begin
+                rd_ph_q <= !rd_ph_q;
+                if (rd_ph_q) begin
+                    rd_idx_q  <= rd_idx_q + 1'b1;
+                    word_sr_q <= word_in;
                 end
             end
-            case (state)
+            case (state_q)
                 X_IDLE: begin
-                    rd_idx   <= {LW{1'b0}};
-                    rd_ph    <= 1'b0;
-                    rsp_idx  <= 6'd0;
-                    rsp_kind <= K_STATUS;
-                    rsp_pend <= 1'b1;
-                    too_big  <= 1'b0;
-                    rbyte    <= 6'd0;
-                    is_crc   <= 1'b0;
-                    mcrc     <= 16'hFFFF;
+                    rd_idx_q   <= {LW{1'b0}};
+                    rd_ph_q    <= 1'b0;
+                    rsp_idx_q  <= 6'd0;
+                    rsp_kind_q <= K_STATUS;
+                    rsp_pend_q <= 1'b1;
+                    too_big_q  <= 1'b0;
+                    rbyte_q    <= 6'd0;
+                    is_crc_q   <= 1'b0;
+                    mcrc_q     <= 16'hFFFF;
                     if (frame_valid_i) begin
-                        seq   <= frame_seq_i;
-                        len   <= len_in;
-                        rem   <= len_in;
-                        state <= X_REL;
-                        rsp_cmd <= RESP_ERROR;
+                        seq_q   <= frame_seq_i;
+                        len_q   <= len_in;
+                        rem_q   <= len_in;
+                        state_q <= X_REL;
+                        rsp_cmd_q <= RESP_ERROR;
                         if (frame_too_long_i) begin
-                            rsp_status <= ST_TOO_LONG;
+                            rsp_status_q <= ST_TOO_LONG;
                         end else if (!frame_crc_ok_i) begin
-                            rsp_status <= ST_BAD_CRC;
+                            rsp_status_q <= ST_BAD_CRC;
                         end else begin
                             case (frame_cmd_i)
                                 CMD_INFO: begin
                                     if (frame_len_i == 16'd0) begin
-                                        rsp_cmd  <= RESP_INFO;
-                                        rsp_kind <= K_INFO;
+                                        rsp_cmd_q  <= RESP_INFO;
+                                        rsp_kind_q <= K_INFO;
                                     end else begin
-                                        rsp_status <= ST_BAD_LENGTH;
+                                        rsp_status_q <= ST_BAD_LENGTH;
                                     end
                                 end
                                 CMD_WRITE: begin
                                     if (frame_len_i >= 16'd9 && frame_len_i[1:0] == 2'b01) begin
-                                        rsp_cmd <= RESP_WRITE;
-                                        state   <= X_WHDR;
+                                        rsp_cmd_q <= RESP_WRITE;
+                                        state_q   <= X_WHDR;
                                     end else begin
-                                        rsp_status <= ST_BAD_LENGTH;
+                                        rsp_status_q <= ST_BAD_LENGTH;
                                     end
                                 end
                                 CMD_SCENE: begin
                                     if (frame_len_i == SCENE_LEN) begin
-                                        rsp_cmd <= RESP_SCENE;
-                                        state   <= X_SCENE;
+                                        rsp_cmd_q <= RESP_SCENE;
+                                        state_q   <= X_SCENE;
                                     end else begin
-                                        rsp_status <= ST_BAD_LENGTH;
+                                        rsp_status_q <= ST_BAD_LENGTH;
                                     end
                                 end
                                 CMD_RAYS: begin
-                                    state <= X_RCHK;
+                                    state_q <= X_RCHK;
                                 end
                                 CMD_STATS: begin
                                     if (frame_len_i == 16'd1)
-                                        state <= X_STATS;
+                                        state_q <= X_STATS;
                                     else
-                                        rsp_status <= ST_BAD_LENGTH;
+                                        rsp_status_q <= ST_BAD_LENGTH;
                                 end
                                 CMD_ABORT: begin
                                     if (frame_len_i == 16'd0) begin
-                                        rsp_cmd <= RESP_ABORT;
-                                        state   <= X_ABORT;
+                                        rsp_cmd_q <= RESP_ABORT;
+                                        state_q   <= X_ABORT;
                                     end else begin
-                                        rsp_status <= ST_BAD_LENGTH;
+                                        rsp_status_q <= ST_BAD_LENGTH;
                                     end
                                 end
                                 CMD_MEMCRC: begin
                                     if (MEMCRC == 0) begin
-                                        rsp_status <= ST_UNKNOWN_CMD;
+                                        rsp_status_q <= ST_UNKNOWN_CMD;
                                     end else if (frame_len_i == MEMCRC_LEN) begin
-                                        rsp_cmd  <= RESP_MEMCRC;
-                                        rsp_kind <= K_CRC;
-                                        is_crc   <= 1'b1;
-                                        state    <= X_WHDR;
+                                        rsp_cmd_q  <= RESP_MEMCRC;
+                                        rsp_kind_q <= K_CRC;
+                                        is_crc_q   <= 1'b1;
+                                        state_q    <= X_WHDR;
                                     end else begin
-                                        rsp_status <= ST_BAD_LENGTH;
+                                        rsp_status_q <= ST_BAD_LENGTH;
                                     end
                                 end
                                 default: begin
-                                    rsp_status <= ST_UNKNOWN_CMD;
+                                    rsp_status_q <= ST_UNKNOWN_CMD;
                                 end
                             endcase
                         end
@@ -493,130 +508,130 @@ module cmd_exec #(
                 end
                 X_WHDR: begin
                     if (byte_ok) begin
-                        if (rd_idx == 0)
-                            wmem <= b;
-                        if (rd_idx == 4)
-                            state <= X_WCHK;
+                        if (rd_idx_q == 0)
+                            wmem_q <= b;
+                        if (rd_idx_q == 4)
+                            state_q <= X_WCHK;
                     end
                 end
                 X_WCHK: begin
-                    if (is_crc) begin
-                        mem_sel_o  <= (wmem == MEM_TRI) || wmem_vtx;
-                        mem_vtx_o  <= wmem_vtx;
-                        mem_addr_o <= word_sr;
+                    if (is_crc_q) begin
+                        mem_sel_q  <= (wmem_q == MEM_TRI) || wmem_vtx;
+                        mem_vtx_q  <= wmem_vtx;
+                        mem_addr_q <= word_sr_q;
                         if (wmem_ok) begin
-                            state <= X_MEND;
+                            state_q <= X_MEND;
                         end else begin
-                            rsp_status <= ST_OUT_OF_RANGE;
-                            state      <= X_REL;
+                            rsp_status_q <= ST_OUT_OF_RANGE;
+                            state_q      <= X_REL;
                         end
                     end else if (wmem_ok && wrange_ok) begin
-                        mem_sel_o  <= (wmem == MEM_TRI) || wmem_vtx;
-                        mem_vtx_o  <= wmem_vtx;
-                        mem_addr_o <= word_sr;
-                        state      <= X_WDATA;
+                        mem_sel_q  <= (wmem_q == MEM_TRI) || wmem_vtx;
+                        mem_vtx_q  <= wmem_vtx;
+                        mem_addr_q <= word_sr_q;
+                        state_q      <= X_WDATA;
                     end else begin
-                        rsp_status <= ST_OUT_OF_RANGE;
-                        state      <= X_REL;
+                        rsp_status_q <= ST_OUT_OF_RANGE;
+                        state_q      <= X_REL;
                     end
                 end
                 X_WDATA: begin
                     if (byte_ok) begin
-                        if (rd_idx[1:0] == 2'b00) begin   // bytes 5+4j..8+4j: word j ends at 8+4j
-                            mem_we_o    <= 1'b1;
+                        if (rd_idx_q[1:0] == 2'b00) begin   // bytes 5+4j..8+4j: word j ends at 8+4j
+                            mem_we_q    <= 1'b1;
                         end
                         if (last_byte) begin
-                            rsp_status <= ST_OK;
-                            state      <= X_REL;
+                            rsp_status_q <= ST_OK;
+                            state_q      <= X_REL;
                         end
                     end
                 end
                 X_SCENE: begin
                     if (byte_ok) begin
-                        if ((rd_idx == SC_NODES_END && word_in > NODE_CAP_W) ||
-                            (rd_idx == SC_TRIS_END && word_in > TRI_CAP_W))
-                            too_big <= 1'b1;
-                        if (rd_idx == SC_LAST) begin
-                            rsp_status <= (too_big || (rd_idx == SC_VTX_END && word_in > VTX_CAP_W))
+                        if ((rd_idx_q == SC_NODES_END && word_in > NODE_CAP_W) ||
+                            (rd_idx_q == SC_TRIS_END && word_in > TRI_CAP_W))
+                            too_big_q <= 1'b1;
+                        if (rd_idx_q == SC_LAST) begin
+                            rsp_status_q <= (too_big_q || (rd_idx_q == SC_VTX_END && word_in > VTX_CAP_W))
                                           ? ST_TOO_BIG : ST_OK;
-                            state      <= X_REL;
+                            state_q      <= X_REL;
                         end
                     end
                 end
                 X_MEND: begin
-                    if (byte_ok && rd_idx == 8)
-                        state <= X_MWAIT;
+                    if (byte_ok && rd_idx_q == 8)
+                        state_q <= X_MWAIT;
                 end
                 X_MWAIT: begin          // idle for a whole cycle with the core held off
-                    rbyte <= 6'd1;
-                    if (core_idle_i && rbyte == 6'd1) begin
-                        rbyte <= 6'd0;
-                        state <= X_MREAD;
+                    rbyte_q <= 6'd1;
+                    if (core_idle_i && rbyte_q == 6'd1) begin
+                        rbyte_q <= 6'd0;
+                        state_q <= X_MREAD;
                     end
                 end
                 X_MREAD: begin
-                    if (rbyte == 6'd0) begin
+                    if (rbyte_q == 6'd0) begin
                         if (mdone || maddr_bad) begin
-                            rsp_status <= mdone ? ST_OK : ST_OUT_OF_RANGE;
-                            state      <= X_REL;
+                            rsp_status_q <= mdone ? ST_OK : ST_OUT_OF_RANGE;
+                            state_q      <= X_REL;
                         end else begin
-                            rbyte <= 6'd1;
+                            rbyte_q <= 6'd1;
                         end
                     end else begin
                         if (MEMCRC != 0)
-                            mcrc <= mcrc_next;
-                        rbyte <= (rbyte == 6'd4) ? 6'd0 : rbyte + 1'b1;
+                            mcrc_q <= mcrc_next;
+                        rbyte_q <= (rbyte_q == 6'd4) ? 6'd0 : rbyte_q + 1'b1;
                     end
                 end
                 X_ABORT: begin
                     if (tx_idle_i) begin
-                        rsp_status <= ST_OK;
-                        state      <= X_REL;
+                        rsp_status_q <= ST_OK;
+                        state_q      <= X_REL;
                     end
                 end
                 X_STATS: begin
                     if (byte_ok) begin
-                        snap          <= stats_i;
-                        stats_clear_o <= (b != 8'h00);
-                        rsp_cmd       <= RESP_STATS;
-                        rsp_kind      <= K_STATS;
-                        state         <= X_REL;
+                        snap_q          <= stats_i;
+                        stats_clear_q <= (b != 8'h00);
+                        rsp_cmd_q       <= RESP_STATS;
+                        rsp_kind_q      <= K_STATS;
+                        state_q         <= X_REL;
                     end
                 end
                 X_RCHK: begin
-                    if (rem >= RAYB[LW-1:0]) begin
-                        rem <= rem - RAYB[LW-1:0];
-                    end else if (rem == 0 && len != 0) begin
-                        rsp_pend <= 1'b0;
-                        state    <= X_RLOAD;
+                    if (rem_q >= RAYB[LW-1:0]) begin
+                        rem_q <= rem_q - RAYB[LW-1:0];
+                    end else if (rem_q == 0 && len_q != 0) begin
+                        rsp_pend_q <= 1'b0;
+                        state_q    <= X_RLOAD;
                     end else begin
-                        rsp_status <= ST_BAD_LENGTH;
-                        state      <= X_REL;
+                        rsp_status_q <= ST_BAD_LENGTH;
+                        state_q      <= X_REL;
                     end
                 end
                 X_RLOAD: begin
                     if (byte_ok) begin
-                        rbyte  <= rbyte + 1'b1;
-                        if (rbyte == RAYB[5:0] - 1'b1)
-                            state <= X_RPUSH;
+                        rbyte_q  <= rbyte_q + 1'b1;
+                        if (rbyte_q == RAYB[5:0] - 1'b1)
+                            state_q <= X_RPUSH;
                     end
                 end
                 X_RPUSH: begin
-                    rbyte <= 6'd0;
+                    rbyte_q <= 6'd0;
                     if (ray_ready_i)
-                        state <= (rd_idx == len) ? X_REL : X_RLOAD;
+                        state_q <= (rd_idx_q == len_q) ? X_REL : X_RLOAD;
                 end
                 X_REL: begin
-                    state <= rsp_pend ? X_EMIT : X_IDLE;
+                    state_q <= rsp_pend_q ? X_EMIT : X_IDLE;
                 end
                 X_EMIT: begin
                     if (rsp_ready_i) begin
-                        rsp_idx <= rsp_idx + 1'b1;
+                        rsp_idx_q <= rsp_idx_q + 1'b1;
                         if (rsp_last_o)
-                            state <= X_IDLE;
+                            state_q <= X_IDLE;
                     end
                 end
-                default: state <= X_IDLE;
+                default: state_q <= X_IDLE;
             endcase
         end
     end

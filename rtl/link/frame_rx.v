@@ -37,22 +37,37 @@ module frame_rx #(
     // presented frame; held stable from frame_valid_o until frame_ready_i
     output wire                           frame_valid_o,
     input  wire                           frame_ready_i,
-    output reg  [7:0]                     frame_cmd_o,
-    output reg  [7:0]                     frame_seq_o,
-    output reg  [15:0]                    frame_len_o,
-    output reg                            frame_crc_ok_o,  // CRC matched (never with too_long)
-    output reg                            frame_too_long_o,// LEN > MAX_PAYLOAD, nothing stored
+    output wire [7:0]                     frame_cmd_o,
+    output wire [7:0]                     frame_seq_o,
+    output wire [15:0]                    frame_len_o,
+    output wire                           frame_crc_ok_o,  // CRC matched (never with too_long)
+    output wire                           frame_too_long_o,// LEN > MAX_PAYLOAD, nothing stored
     // payload buffer read port (registered: data for the address of the previous cycle)
     input  wire [$clog2(MAX_PAYLOAD)-1:0] buf_rd_addr_i,
-    output reg  [7:0]                     buf_rd_data_o,
+    output wire [7:0]                     buf_rd_data_o,
     // status: a frame is presented, or a candidate waits for bytes under the timeout
     output wire                           busy_o
 );
+
     // verilator lint_off UNUSEDPARAM
     // (the shared protocol header defines every protocol constant; each module uses a few)
 `undef RT_PROTOCOL_VH
 `include "rt_protocol.vh"
     // verilator lint_on UNUSEDPARAM
+
+    // registered outputs
+    reg [7:0]  frame_cmd_q;
+    reg [7:0]  frame_seq_q;
+    reg [15:0] frame_len_q;
+    reg        frame_crc_ok_q;
+    reg        frame_too_long_q;
+    reg [7:0]  buf_rd_data_q;
+    assign frame_cmd_o      = frame_cmd_q;
+    assign frame_seq_o      = frame_seq_q;
+    assign frame_len_o      = frame_len_q;
+    assign frame_crc_ok_o   = frame_crc_ok_q;
+    assign frame_too_long_o = frame_too_long_q;
+    assign buf_rd_data_o    = buf_rd_data_q;
 
     localparam integer AW = $clog2(MAX_PAYLOAD);
     generate
@@ -76,28 +91,28 @@ module frame_rx #(
                      S_CRC1    = 4'd7,
                      S_PRESENT = 4'd8;  // frame presented, waiting for frame_ready_i
 
-    reg [3:0]  state;
-    reg [15:0] crc;         // running CRC over cmd..payload
-    reg [7:0]  crc_lo;      // received CRC low byte
-    reg [15:0] idx;         // payload bytes stored so far
+    reg [3:0]  state_q;
+    reg [15:0] crc_q;         // running CRC over cmd..payload
+    reg [7:0]  crc_lo_q;      // received CRC low byte
+    reg [15:0] idx_q;         // payload bytes stored so far
 
     reg [7:0]  fbuf [0:MAX_PAYLOAD-1];
 
     wire [7:0] src_data  = in_data_i;
-    wire       take      = in_valid_i && (state != S_PRESENT);
+    wire       take      = in_valid_i && (state_q != S_PRESENT);
     wire [15:0] crc_next;
     wire [15:0] len_full = {src_data, frame_len_o[7:0]};   // LEN, valid in S_LEN1
-    wire       buf_we    = take && (state == S_PAY);
-    wire       too_long  = take && (state == S_LEN1) && (len_full > MAXP);
-    wire       crc_match = ({src_data, crc_lo} == crc);     // in S_CRC1
-    wire       in_frame  = (state != S_HUNT) && (state != S_PRESENT);
+    wire       buf_we    = take && (state_q == S_PAY);
+    wire       too_long  = take && (state_q == S_LEN1) && (len_full > MAXP);
+    wire       crc_match = ({src_data, crc_lo_q} == crc_q);     // in S_CRC1
+    wire       in_frame  = (state_q != S_HUNT) && (state_q != S_PRESENT);
     wire       timed_out;
 
-    assign in_ready_o    = (state != S_PRESENT);
-    assign frame_valid_o = (state == S_PRESENT);
-    assign commit_o      = take && ((state == S_HUNT) || (state == S_CRC1 && crc_match));
-    assign rewind_o      = too_long || (take && state == S_CRC1 && !crc_match) || timed_out;
-    assign busy_o        = (state == S_PRESENT) || (in_frame && TIMEOUT_CLKS != 0);
+    assign in_ready_o    = (state_q != S_PRESENT);
+    assign frame_valid_o = (state_q == S_PRESENT);
+    assign commit_o      = take && ((state_q == S_HUNT) || (state_q == S_CRC1 && crc_match));
+    assign rewind_o      = too_long || (take && state_q == S_CRC1 && !crc_match) || timed_out;
+    assign busy_o        = (state_q == S_PRESENT) || (in_frame && TIMEOUT_CLKS != 0);
 
     // inter-byte timeout: cycles an incomplete candidate has waited for its next byte
     generate
@@ -118,7 +133,7 @@ module frame_rx #(
     endgenerate
 
     crc16 u_crc (
-        .crc_i  (crc),
+        .crc_i  (crc_q),
         .byte_i (src_data),
         .crc_o  (crc_next)
     );
@@ -126,96 +141,96 @@ module frame_rx #(
     // payload buffer (block RAM)
     always @(posedge clk) begin
         if (buf_we)
-            fbuf[idx[AW-1:0]] <= src_data;
+            fbuf[idx_q[AW-1:0]] <= src_data;
     end
     always @(posedge clk) begin
-        buf_rd_data_o <= fbuf[buf_rd_addr_i];
+        buf_rd_data_q <= fbuf[buf_rd_addr_i];
     end
 
     always @(posedge clk) begin
         if (rst) begin
-            state            <= S_HUNT;
-            crc              <= 16'hFFFF;
-            crc_lo           <= 8'h00;
-            idx              <= 16'd0;
-            frame_cmd_o      <= 8'h00;
-            frame_seq_o      <= 8'h00;
-            frame_len_o      <= 16'd0;
-            frame_crc_ok_o   <= 1'b0;
-            frame_too_long_o <= 1'b0;
+            state_q            <= S_HUNT;
+            crc_q              <= 16'hFFFF;
+            crc_lo_q           <= 8'h00;
+            idx_q              <= 16'd0;
+            frame_cmd_q      <= 8'h00;
+            frame_seq_q      <= 8'h00;
+            frame_len_q      <= 16'd0;
+            frame_crc_ok_q   <= 1'b0;
+            frame_too_long_q <= 1'b0;
         end else if (timed_out) begin
-            state <= S_HUNT;
+            state_q <= S_HUNT;
         end else begin
-            case (state)
+            case (state_q)
                 S_HUNT: begin
                     if (take && src_data == PROTO_SYNC) begin
-                        state <= S_CMD;
-                        crc   <= 16'hFFFF;
+                        state_q <= S_CMD;
+                        crc_q   <= 16'hFFFF;
                     end
                 end
                 S_CMD: begin
                     if (take) begin
-                        frame_cmd_o <= src_data;
-                        crc         <= crc_next;
-                        state       <= S_SEQ;
+                        frame_cmd_q <= src_data;
+                        crc_q         <= crc_next;
+                        state_q       <= S_SEQ;
                     end
                 end
                 S_SEQ: begin
                     if (take) begin
-                        frame_seq_o <= src_data;
-                        crc         <= crc_next;
-                        state       <= S_LEN0;
+                        frame_seq_q <= src_data;
+                        crc_q         <= crc_next;
+                        state_q       <= S_LEN0;
                     end
                 end
                 S_LEN0: begin
                     if (take) begin
-                        frame_len_o[7:0] <= src_data;
-                        crc              <= crc_next;
-                        state            <= S_LEN1;
+                        frame_len_q[7:0] <= src_data;
+                        crc_q              <= crc_next;
+                        state_q            <= S_LEN1;
                     end
                 end
                 S_LEN1: begin
                     if (take) begin
-                        frame_len_o[15:8] <= src_data;
-                        crc               <= crc_next;
-                        idx               <= 16'd0;
+                        frame_len_q[15:8] <= src_data;
+                        crc_q               <= crc_next;
+                        idx_q               <= 16'd0;
                         if (len_full > MAXP) begin
-                            frame_too_long_o <= 1'b1;
-                            frame_crc_ok_o   <= 1'b0;
-                            state            <= S_PRESENT;
+                            frame_too_long_q <= 1'b1;
+                            frame_crc_ok_q   <= 1'b0;
+                            state_q            <= S_PRESENT;
                         end else if (len_full == 16'd0) begin
-                            state <= S_CRC0;
+                            state_q <= S_CRC0;
                         end else begin
-                            state <= S_PAY;
+                            state_q <= S_PAY;
                         end
                     end
                 end
                 S_PAY: begin
                     if (take) begin
-                        crc <= crc_next;
-                        idx <= idx + 1'b1;
-                        if (idx == frame_len_o - 1'b1)
-                            state <= S_CRC0;
+                        crc_q <= crc_next;
+                        idx_q <= idx_q + 1'b1;
+                        if (idx_q == frame_len_o - 1'b1)
+                            state_q <= S_CRC0;
                     end
                 end
                 S_CRC0: begin
                     if (take) begin
-                        crc_lo <= src_data;
-                        state  <= S_CRC1;
+                        crc_lo_q <= src_data;
+                        state_q  <= S_CRC1;
                     end
                 end
                 S_CRC1: begin
                     if (take) begin
-                        frame_crc_ok_o   <= crc_match;
-                        frame_too_long_o <= 1'b0;
-                        state            <= S_PRESENT;
+                        frame_crc_ok_q   <= crc_match;
+                        frame_too_long_q <= 1'b0;
+                        state_q            <= S_PRESENT;
                     end
                 end
                 S_PRESENT: begin
                     if (frame_ready_i)
-                        state <= S_HUNT;
+                        state_q <= S_HUNT;
                 end
-                default: state <= S_HUNT;
+                default: state_q <= S_HUNT;
             endcase
         end
     end
@@ -240,7 +255,7 @@ module frame_rx #(
     //    so its bytes after the sync byte are scanned again;
     //  * timeout: an incomplete candidate never waits more than TIMEOUT_CLKS cycles for a
     //    byte (f_wait, an independent count), and one that does is rewound, not presented.
-    // The per-state asserts are the inductive invariants.
+    // The per-state_q asserts are the inductive invariants.
     // ---------------------------------------------------------------------------------------
     reg f_past_valid = 1'b0;
     always @(posedge clk) f_past_valid <= 1'b1;
@@ -264,8 +279,8 @@ module frame_rx #(
     reg [7:0]  f_b1, f_b2;                 // last two bytes taken (most recent first)
     reg [7:0]  f_byte;                     // payload byte taken at position f_i
     reg        f_have;                     // ... in the current frame
-    wire       f_in_crc = (state == S_CMD) || (state == S_SEQ) || (state == S_LEN0) ||
-                          (state == S_LEN1) || (state == S_PAY);
+    wire       f_in_crc = (state_q == S_CMD) || (state_q == S_SEQ) || (state_q == S_LEN0) ||
+                          (state_q == S_LEN1) || (state_q == S_PAY);
     wire [15:0] f_fi = {{(16 - AW){1'b0}}, f_i};
 
     always @(posedge clk) begin
@@ -276,7 +291,7 @@ module frame_rx #(
         end else if (take) begin
             f_b1 <= src_data;
             f_b2 <= f_b1;
-            if (state == S_HUNT) begin
+            if (state_q == S_HUNT) begin
                 f_nb   <= 16'd0;
                 f_crc  <= 16'hFFFF;
                 f_have <= 1'b0;
@@ -284,7 +299,7 @@ module frame_rx #(
                 f_nb <= f_nb + 1'b1;
                 if (f_in_crc)
                     f_crc <= f_crc_byte(f_crc, src_data);
-                if (state == S_PAY && idx == f_fi) begin
+                if (state_q == S_PAY && idx_q == f_fi) begin
                     f_byte <= src_data;
                     f_have <= 1'b1;
                 end
@@ -311,46 +326,46 @@ module frame_rx #(
             if (frame_valid_o && frame_too_long_o)
                 assert(frame_len_o > MAXP && !frame_crc_ok_o);
             if (frame_valid_o && frame_crc_ok_o)
-                assert(!frame_too_long_o && frame_len_o <= MAXP);
+                assert(!frame_too_long_o && frame_len_q <= MAXP);
             // the presented buffer holds the payload
             if (frame_valid_o && !frame_too_long_o && f_fi < frame_len_o)
                 assert(f_have && fbuf[f_i] == f_byte);
             // buffer writes
             if (buf_we) begin
-                assert(idx < MAXP);
-                assert(frame_len_o <= MAXP);
-                assert(state != S_PRESENT);
+                assert(idx_q < MAXP);
+                assert(frame_len_q <= MAXP);
+                assert(state_q != S_PRESENT);
             end
             // no input while presenting or rescanning
             if (frame_valid_o)
                 assert(!in_ready_o);
             // inductive invariants
-            assert(state <= S_PRESENT);
-            if (state != S_HUNT)
-                assert(crc == f_crc);
-            case (state)
+            assert(state_q <= S_PRESENT);
+            if (state_q != S_HUNT)
+                assert(crc_q == f_crc);
+            case (state_q)
                 S_CMD:  assert(f_nb == 16'd0 && !f_have);
                 S_SEQ:  assert(f_nb == 16'd1 && !f_have);
                 S_LEN0: assert(f_nb == 16'd2 && !f_have);
                 S_LEN1: assert(f_nb == 16'd3 && !f_have);
                 S_PAY: begin
-                    assert(frame_len_o <= MAXP && frame_len_o != 16'd0 &&
-                           idx < frame_len_o && f_nb == 16'd4 + idx);
-                    assert(f_have == (f_fi < idx));
+                    assert(frame_len_q <= MAXP && frame_len_o != 16'd0 &&
+                           idx_q < frame_len_o && f_nb == 16'd4 + idx_q);
+                    assert(f_have == (f_fi < idx_q));
                     if (f_have) assert(fbuf[f_i] == f_byte);
                 end
                 S_CRC0, S_CRC1: begin
-                    assert(frame_len_o <= MAXP);
-                    assert(f_nb == ((state == S_CRC0) ? 16'd4 : 16'd5) + frame_len_o);
+                    assert(frame_len_q <= MAXP);
+                    assert(f_nb == ((state_q == S_CRC0) ? 16'd4 : 16'd5) + frame_len_o);
                     assert(f_have == (f_fi < frame_len_o));
                     if (f_have) assert(fbuf[f_i] == f_byte);
-                    if (state == S_CRC1) assert(crc_lo == f_b1);
+                    if (state_q == S_CRC1) assert(crc_lo_q == f_b1);
                 end
                 S_PRESENT: begin
                     if (frame_too_long_o) begin
                         assert(!f_have);
                     end else begin
-                        assert(frame_len_o <= MAXP);
+                        assert(frame_len_q <= MAXP);
                         assert(f_have == (f_fi < frame_len_o));
                     end
                 end
@@ -371,7 +386,7 @@ module frame_rx #(
         if (f_past_valid && !rst) begin
             assert(!(commit_o && rewind_o));
             if (commit_o)
-                assert(state == S_HUNT || (state == S_CRC1 && take && crc_match));
+                assert(state_q == S_HUNT || (state_q == S_CRC1 && take && crc_match));
             if (rewind_o)
                 assert(in_frame);
             if (TIMEOUT_CLKS != 0) begin
@@ -392,7 +407,7 @@ module frame_rx #(
                 assert($past(commit_o));
             // a timeout returns to hunting without presenting anything
             if ($past(timed_out))
-                assert(state == S_HUNT);
+                assert(state_q == S_HUNT);
             if ($past(frame_valid_o && !frame_ready_i)) begin
                 assert(frame_valid_o);
                 assert(frame_cmd_o == $past(frame_cmd_o));

@@ -1,4 +1,6 @@
 `default_nettype none
+`define RT_PROTOCOL_WIDTHS_ONLY
+`include "rt_protocol.vh"
 // frame_tx: serializes device frames onto the TX byte stream, CRC appended.
 //
 // Two sources, arbitrated only between frames, responses first:
@@ -7,8 +9,8 @@
 //    CRC-16/CCITT-FALSE over it (u16 LE).
 //  * hit_*: results. When hit_valid_i is high at a frame boundary and no response waits,
 //    one HITS frame is sent carrying k = min(max(hits_avail_i, 1), MAX_PAYLOAD/HIT_BYTES)
-//    records (LEN = 25k fixed at frame start), each the 200-bit hit word serialized LSB byte
-//    first (byte i = bits 8i+7..8i: id, flags, t, u, v, prim, nodes, tris). The hit word is
+//    records (LEN = 25k fixed at frame start), each the hit word (RT_HIT_W bits) serialized LSB
+//    byte first (byte i = bits 8i+7..8i: id, flags, t, u, v, prim, nodes, tris). The hit word is
 //    read in place from the source and acknowledged (hit_ready_o) with its last byte, so no
 //    staging buffer is needed. hits_avail_i must never exceed the number of hits the source
 //    will deliver without further input (a FIFO occupancy count qualifies); tie it to 0 to
@@ -27,7 +29,7 @@ module frame_tx #(
     // hit results (from the hit queue)
     input  wire         hit_valid_i,
     output wire         hit_ready_o,
-    input  wire [199:0] hit_data_i,
+    input  wire [`RT_HIT_W-1:0] hit_data_i,
     input  wire [15:0]  hits_avail_i, // hits the source holds now (0 = unknown: send 1)
     // TX byte stream (to the TX FIFO)
     output wire         tx_valid_o,
@@ -63,14 +65,14 @@ module frame_tx #(
                      T_CRC0 = 3'd5,
                      T_CRC1 = 3'd6;
 
-    reg [2:0]  state;
-    reg        src_rsp;     // current frame is a response
-    reg [15:0] crc;
-    reg [7:0]  hseq;        // HITS frame counter
-    reg [7:0]  nrec;        // HITS records left in this frame
-    reg [15:0] hlen;        // HITS LEN
-    reg [1:0]  hidx;        // header byte
-    reg [4:0]  bidx;        // byte within the current hit record
+    reg [2:0]  state_q;
+    reg        src_rsp_q;     // current frame is a response
+    reg [15:0] crc_q;
+    reg [7:0]  hseq_q;        // HITS frame counter
+    reg [7:0]  nrec_q;        // HITS records left in this frame
+    reg [15:0] hlen_q;        // HITS LEN
+    reg [1:0]  hidx_q;        // header byte
+    reg [4:0]  bidx_q;        // byte within the current hit record
 
     wire [15:0] k_raw = (hits_avail_i == 16'd0) ? 16'd1 : hits_avail_i;
     wire [15:0] k     = (k_raw > HPF16) ? HPF16 : k_raw;
@@ -78,110 +80,110 @@ module frame_tx #(
 
     wire [15:0] crc_next;
     crc16 u_crc (
-        .crc_i  (crc),
+        .crc_i  (crc_q),
         .byte_i (tx_data_o),
         .crc_o  (crc_next)
     );
 
-    assign tx_valid_o  = (state == T_SYNC) || (state == T_HHDR) || (state == T_CRC0) ||
-                         (state == T_CRC1) || (state == T_RSP && rsp_valid_i) ||
-                         (state == T_HREC && hit_valid_i);
-    assign rsp_ready_o = (state == T_RSP) && tx_ready_i;
-    assign hit_ready_o = (state == T_HREC) && (bidx == HB_LAST) && tx_ready_i;
-    assign busy_o      = (state != T_IDLE);
+    assign tx_valid_o  = (state_q == T_SYNC) || (state_q == T_HHDR) || (state_q == T_CRC0) ||
+                         (state_q == T_CRC1) || (state_q == T_RSP && rsp_valid_i) ||
+                         (state_q == T_HREC && hit_valid_i);
+    assign rsp_ready_o = (state_q == T_RSP) && tx_ready_i;
+    assign hit_ready_o = (state_q == T_HREC) && (bidx_q == HB_LAST) && tx_ready_i;
+    assign busy_o      = (state_q != T_IDLE);
     wire   fire        = tx_valid_o && tx_ready_i;
 
     always @* begin
         tx_data_o = 8'h00;
-        case (state)
+        case (state_q)
             T_SYNC: tx_data_o = PROTO_SYNC;
             T_RSP:  tx_data_o = rsp_data_i;
             T_HHDR: begin
-                case (hidx)
+                case (hidx_q)
                     2'd0:    tx_data_o = RESP_HITS;
-                    2'd1:    tx_data_o = hseq;
-                    2'd2:    tx_data_o = hlen[7:0];
-                    default: tx_data_o = hlen[15:8];
+                    2'd1:    tx_data_o = hseq_q;
+                    2'd2:    tx_data_o = hlen_q[7:0];
+                    default: tx_data_o = hlen_q[15:8];
                 endcase
             end
-            T_HREC: tx_data_o = hit_data_i[8*bidx +: 8];
-            T_CRC0: tx_data_o = crc[7:0];
-            T_CRC1: tx_data_o = crc[15:8];
+            T_HREC: tx_data_o = hit_data_i[8*bidx_q +: 8];
+            T_CRC0: tx_data_o = crc_q[7:0];
+            T_CRC1: tx_data_o = crc_q[15:8];
             default: tx_data_o = 8'h00;
         endcase
     end
 
     always @(posedge clk) begin
         if (rst) begin
-            state   <= T_IDLE;
-            src_rsp <= 1'b0;
-            crc     <= 16'hFFFF;
-            hseq    <= 8'h00;
-            nrec    <= 8'd0;
-            hlen    <= 16'd0;
-            hidx    <= 2'd0;
-            bidx    <= 5'd0;
+            state_q   <= T_IDLE;
+            src_rsp_q <= 1'b0;
+            crc_q     <= 16'hFFFF;
+            hseq_q    <= 8'h00;
+            nrec_q    <= 8'd0;
+            hlen_q    <= 16'd0;
+            hidx_q    <= 2'd0;
+            bidx_q    <= 5'd0;
         end else begin
-            case (state)
+            case (state_q)
                 T_IDLE: begin
-                    hidx <= 2'd0;
-                    bidx <= 5'd0;
+                    hidx_q <= 2'd0;
+                    bidx_q <= 5'd0;
                     if (rsp_valid_i) begin
-                        src_rsp <= 1'b1;
-                        state   <= T_SYNC;
+                        src_rsp_q <= 1'b1;
+                        state_q   <= T_SYNC;
                     end else if (hit_valid_i) begin
-                        src_rsp <= 1'b0;
-                        nrec    <= k[7:0];
-                        hlen    <= k_len;
-                        state   <= T_SYNC;
+                        src_rsp_q <= 1'b0;
+                        nrec_q    <= k[7:0];
+                        hlen_q    <= k_len;
+                        state_q   <= T_SYNC;
                     end
                 end
                 T_SYNC: begin
                     if (fire) begin
-                        crc   <= 16'hFFFF;
-                        state <= src_rsp ? T_RSP : T_HHDR;
+                        crc_q   <= 16'hFFFF;
+                        state_q <= src_rsp_q ? T_RSP : T_HHDR;
                     end
                 end
                 T_RSP: begin
                     if (fire) begin
-                        crc <= crc_next;
+                        crc_q <= crc_next;
                         if (rsp_last_i)
-                            state <= T_CRC0;
+                            state_q <= T_CRC0;
                     end
                 end
                 T_HHDR: begin
                     if (fire) begin
-                        crc  <= crc_next;
-                        hidx <= hidx + 1'b1;
-                        if (hidx == 2'd3)
-                            state <= T_HREC;
+                        crc_q  <= crc_next;
+                        hidx_q <= hidx_q + 1'b1;
+                        if (hidx_q == 2'd3)
+                            state_q <= T_HREC;
                     end
                 end
                 T_HREC: begin
                     if (fire) begin
-                        crc <= crc_next;
-                        if (bidx == HB_LAST) begin
-                            bidx <= 5'd0;
-                            nrec <= nrec - 1'b1;
-                            if (nrec == 8'd1)
-                                state <= T_CRC0;
+                        crc_q <= crc_next;
+                        if (bidx_q == HB_LAST) begin
+                            bidx_q <= 5'd0;
+                            nrec_q <= nrec_q - 1'b1;
+                            if (nrec_q == 8'd1)
+                                state_q <= T_CRC0;
                         end else begin
-                            bidx <= bidx + 1'b1;
+                            bidx_q <= bidx_q + 1'b1;
                         end
                     end
                 end
                 T_CRC0: begin
                     if (fire)
-                        state <= T_CRC1;
+                        state_q <= T_CRC1;
                 end
                 T_CRC1: begin
                     if (fire) begin
-                        state <= T_IDLE;
-                        if (!src_rsp)
-                            hseq <= hseq + 1'b1;
+                        state_q <= T_IDLE;
+                        if (!src_rsp_q)
+                            hseq_q <= hseq_q + 1'b1;
                     end
                 end
-                default: state <= T_IDLE;
+                default: state_q <= T_IDLE;
             endcase
         end
     end

@@ -1,4 +1,6 @@
 `default_nettype none
+`define RT_PROTOCOL_WIDTHS_ONLY
+`include "rt_protocol.vh"
 // rt_frontend: the device's command front end, UART <-> frames <-> streams.
 //
 //   uart_rx -> RX byte FIFO -> frame_rx (sync/LEN/CRC into the frame buffer) -> cmd_exec
@@ -54,14 +56,14 @@ module rt_frontend #(
     // UART pins
     input  wire         uart_rx_i,
     output wire         uart_tx_o,
-    // ray stream to the ray queue: 296-bit ray word (docs/architecture.md)
+    // ray stream to the ray queue: the ray record as one word (docs/architecture.md)
     output wire         ray_valid_o,
     input  wire         ray_ready_i,
-    output wire [295:0] ray_data_o,
-    // hit stream from the hit queue: 200-bit hit word
+    output wire [`RT_RAY_W-1:0] ray_data_o,
+    // hit stream from the hit queue: the hit record as one word
     input  wire         hit_valid_i,
     output wire         hit_ready_o,
-    input  wire [199:0] hit_data_i,
+    input  wire [`RT_HIT_W-1:0] hit_data_i,
     input  wire [15:0]  hits_avail_i,  // hit queue occupancy (0 if unknown)
     // scene memory write port
     output wire         mem_we_o,
@@ -84,13 +86,17 @@ module rt_frontend #(
                                        // of a cached scene memory (STATS; 0 without one)
     // status
     output wire         idle_o,
-    output reg          rx_overflow_o  // sticky: a received byte found the RX FIFO full
+    output wire         rx_overflow_o  // sticky: a received byte found the RX FIFO full
 );
+
     // verilator lint_off UNUSEDPARAM
     // (the shared protocol header defines every protocol constant; each module uses a few)
 `undef RT_PROTOCOL_VH
 `include "rt_protocol.vh"
     // verilator lint_on UNUSEDPARAM
+
+    reg    rx_overflow_q;      // registered output
+    assign rx_overflow_o = rx_overflow_q;
 
     localparam integer TX_FIFO_DEPTH = 16;
     localparam integer BAW = $clog2(PROTO_MAX_PAYLOAD);
@@ -142,9 +148,9 @@ module rt_frontend #(
 
     always @(posedge clk) begin
         if (rst)
-            rx_overflow_o <= 1'b0;
+            rx_overflow_q <= 1'b0;
         else if (rxb_valid && !rxf_in_ready)
-            rx_overflow_o <= 1'b1;
+            rx_overflow_q <= 1'b1;
     end
 
     wire           fr_valid, fr_ready, fr_crc_ok, fr_too_long, frx_busy;
@@ -176,56 +182,56 @@ module rt_frontend #(
     );
 
     // ---------------- statistics ----------------
-    reg  [31:0]  c_cycles, c_busy, c_nodes, c_tris, c_rays, c_hits;
+    reg  [31:0]  c_cycles_q, c_busy_q, c_nodes_q, c_tris_q, c_rays_q, c_hits_q;
     wire         stats_clear;
     wire         ray_fire = ray_valid_o && ray_ready_i;
     wire         hit_fire = hit_valid_i && hit_ready_o;
     wire [STATS_BYTES*8-1:0] stats_vec;
-    reg  [31:0]  c_cache [0:3];        // node hits, node misses, tri hits, tri misses
+    reg  [31:0]  c_cache_q [0:3];        // node hits, node misses, tri hits, tri misses
     genvar gc;
     generate
         for (gc = 0; gc < 4; gc = gc + 1) begin : g_cache_ctr
             always @(posedge clk) begin
-                if (rst)              c_cache[gc] <= 32'd0;
-                else if (stats_clear) c_cache[gc] <= {31'd0, cache_i[gc]};
-                else                  c_cache[gc] <= c_cache[gc] + {31'd0, cache_i[gc]};
+                if (rst)              c_cache_q[gc] <= 32'd0;
+                else if (stats_clear) c_cache_q[gc] <= {31'd0, cache_i[gc]};
+                else                  c_cache_q[gc] <= c_cache_q[gc] + {31'd0, cache_i[gc]};
             end
         end
     endgenerate
-    assign stats_vec[8*STATS_OFF_NODE_HITS   +: 32] = c_cache[0];
-    assign stats_vec[8*STATS_OFF_NODE_MISSES +: 32] = c_cache[1];
-    assign stats_vec[8*STATS_OFF_TRI_HITS    +: 32] = c_cache[2];
-    assign stats_vec[8*STATS_OFF_TRI_MISSES  +: 32] = c_cache[3];
+    assign stats_vec[8*STATS_OFF_NODE_HITS   +: 32] = c_cache_q[0];
+    assign stats_vec[8*STATS_OFF_NODE_MISSES +: 32] = c_cache_q[1];
+    assign stats_vec[8*STATS_OFF_TRI_HITS    +: 32] = c_cache_q[2];
+    assign stats_vec[8*STATS_OFF_TRI_MISSES  +: 32] = c_cache_q[3];
 
-    assign stats_vec[8*STATS_OFF_CYCLES      +: 32] = c_cycles;
-    assign stats_vec[8*STATS_OFF_BUSY_CYCLES +: 32] = c_busy;
-    assign stats_vec[8*STATS_OFF_NODE_VISITS +: 32] = c_nodes;
-    assign stats_vec[8*STATS_OFF_TRI_TESTS   +: 32] = c_tris;
-    assign stats_vec[8*STATS_OFF_RAYS_IN     +: 32] = c_rays;
-    assign stats_vec[8*STATS_OFF_HITS_OUT    +: 32] = c_hits;
+    assign stats_vec[8*STATS_OFF_CYCLES      +: 32] = c_cycles_q;
+    assign stats_vec[8*STATS_OFF_BUSY_CYCLES +: 32] = c_busy_q;
+    assign stats_vec[8*STATS_OFF_NODE_VISITS +: 32] = c_nodes_q;
+    assign stats_vec[8*STATS_OFF_TRI_TESTS   +: 32] = c_tris_q;
+    assign stats_vec[8*STATS_OFF_RAYS_IN     +: 32] = c_rays_q;
+    assign stats_vec[8*STATS_OFF_HITS_OUT    +: 32] = c_hits_q;
 
     always @(posedge clk) begin
         if (rst) begin
-            c_cycles <= 32'd0;
-            c_busy   <= 32'd0;
-            c_nodes  <= 32'd0;
-            c_tris   <= 32'd0;
-            c_rays   <= 32'd0;
-            c_hits   <= 32'd0;
+            c_cycles_q <= 32'd0;
+            c_busy_q   <= 32'd0;
+            c_nodes_q  <= 32'd0;
+            c_tris_q   <= 32'd0;
+            c_rays_q   <= 32'd0;
+            c_hits_q   <= 32'd0;
         end else if (stats_clear) begin
-            c_cycles <= 32'd1;
-            c_busy   <= {31'd0, core_busy_i};
-            c_nodes  <= {31'd0, node_visit_i};
-            c_tris   <= {31'd0, tri_test_i};
-            c_rays   <= {31'd0, ray_fire};
-            c_hits   <= {31'd0, hit_fire};
+            c_cycles_q <= 32'd1;
+            c_busy_q   <= {31'd0, core_busy_i};
+            c_nodes_q  <= {31'd0, node_visit_i};
+            c_tris_q   <= {31'd0, tri_test_i};
+            c_rays_q   <= {31'd0, ray_fire};
+            c_hits_q   <= {31'd0, hit_fire};
         end else begin
-            c_cycles <= c_cycles + 1'b1;
-            c_busy   <= c_busy + {31'd0, core_busy_i};
-            c_nodes  <= c_nodes + {31'd0, node_visit_i};
-            c_tris   <= c_tris + {31'd0, tri_test_i};
-            c_rays   <= c_rays + {31'd0, ray_fire};
-            c_hits   <= c_hits + {31'd0, hit_fire};
+            c_cycles_q <= c_cycles_q + 1'b1;
+            c_busy_q   <= c_busy_q + {31'd0, core_busy_i};
+            c_nodes_q  <= c_nodes_q + {31'd0, node_visit_i};
+            c_tris_q   <= c_tris_q + {31'd0, tri_test_i};
+            c_rays_q   <= c_rays_q + {31'd0, ray_fire};
+            c_hits_q   <= c_hits_q + {31'd0, hit_fire};
         end
     end
 

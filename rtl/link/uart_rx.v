@@ -21,9 +21,9 @@ module uart_rx #(
     input  wire       rst,            // synchronous, active high
     input  wire       rx_i,           // serial input pin (asynchronous)
     // received characters
-    output reg        data_valid_o,   // one-cycle strobe: data_o holds a received byte
+    output wire       data_valid_o,   // one-cycle strobe: data_o holds a received byte
     output wire [7:0] data_o,
-    output reg        frame_err_o,    // one-cycle strobe: a character had a low stop bit
+    output wire       frame_err_o,    // one-cycle strobe: a character had a low stop bit
     // status
     output wire       busy_o          // a character is being received (or just delivered)
 );
@@ -47,80 +47,83 @@ module uart_rx #(
                      S_STOP  = 3'd3,  // sampling the stop bit
                      S_WAIT  = 3'd4;  // after a framing error: wait for the line to go high
 
-    reg          rx_meta, rx_s;      // synchronizer
-    reg [2:0]    state;
-    reg [CW-1:0] cnt;                // cycles within the current bit
-    reg [2:0]    bit_idx;
-    reg [7:0]    sr;                 // data shift register, LSB first
+    reg          rx_meta_q, rx_s_q; // synchronizer
+    reg [2:0]    state_q;
+    reg [CW-1:0] cnt_q;             // cycles within the current bit
+    reg [2:0]    bit_idx_q;
+    reg [7:0]    sr_q;              // data shift register, LSB first
+    reg          data_valid_q, frame_err_q;
 
-    assign data_o = sr;
-    assign busy_o = (state != S_IDLE) || data_valid_o;
+    assign data_o       = sr_q;
+    assign data_valid_o = data_valid_q;
+    assign frame_err_o  = frame_err_q;
+    assign busy_o       = (state_q != S_IDLE) || data_valid_q;
 
     always @(posedge clk) begin
         if (rst) begin
-            rx_meta      <= 1'b1;
-            rx_s         <= 1'b1;
-            state        <= S_IDLE;
-            cnt          <= {CW{1'b0}};
-            bit_idx      <= 3'd0;
-            sr           <= 8'h00;
-            data_valid_o <= 1'b0;
-            frame_err_o  <= 1'b0;
+            rx_meta_q    <= 1'b1;
+            rx_s_q       <= 1'b1;
+            state_q      <= S_IDLE;
+            cnt_q        <= {CW{1'b0}};
+            bit_idx_q    <= 3'd0;
+            sr_q         <= 8'h00;
+            data_valid_q <= 1'b0;
+            frame_err_q  <= 1'b0;
         end else begin
-            rx_meta      <= rx_i;
-            rx_s         <= rx_meta;
-            data_valid_o <= 1'b0;
-            frame_err_o  <= 1'b0;
-            case (state)
+            rx_meta_q    <= rx_i;
+            rx_s_q       <= rx_meta_q;
+            data_valid_q <= 1'b0;
+            frame_err_q  <= 1'b0;
+            case (state_q)
                 S_IDLE: begin
-                    if (!rx_s) begin
-                        state <= S_START;
-                        cnt   <= CNT_START;   // reaches CNT_LAST after OFF cycles
+                    if (!rx_s_q) begin
+                        state_q <= S_START;
+                        cnt_q   <= CNT_START;   // reaches CNT_LAST after OFF cycles
                     end
                 end
                 S_START: begin
-                    if (cnt == CNT_LAST) begin
-                        cnt <= {CW{1'b0}};
-                        if (rx_s) begin
-                            state <= S_IDLE;  // false start (glitch)
+                    if (cnt_q == CNT_LAST) begin
+                        cnt_q <= {CW{1'b0}};
+                        if (rx_s_q) begin
+                            state_q <= S_IDLE;  // false start (glitch)
                         end else begin
-                            state   <= S_DATA;
-                            bit_idx <= 3'd0;
+                            state_q   <= S_DATA;
+                            bit_idx_q <= 3'd0;
                         end
                     end else begin
-                        cnt <= cnt + 1'b1;
+                        cnt_q <= cnt_q + 1'b1;
                     end
                 end
                 S_DATA: begin
-                    if (cnt == CNT_LAST) begin
-                        cnt     <= {CW{1'b0}};
-                        sr      <= {rx_s, sr[7:1]};
-                        bit_idx <= bit_idx + 1'b1;
-                        if (bit_idx == 3'd7)
-                            state <= S_STOP;
+                    if (cnt_q == CNT_LAST) begin
+                        cnt_q     <= {CW{1'b0}};
+                        sr_q      <= {rx_s_q, sr_q[7:1]};
+                        bit_idx_q <= bit_idx_q + 1'b1;
+                        if (bit_idx_q == 3'd7)
+                            state_q <= S_STOP;
                     end else begin
-                        cnt <= cnt + 1'b1;
+                        cnt_q <= cnt_q + 1'b1;
                     end
                 end
                 S_STOP: begin
-                    if (cnt == CNT_LAST) begin
-                        cnt <= {CW{1'b0}};
-                        if (rx_s) begin
-                            data_valid_o <= 1'b1;
-                            state        <= S_IDLE;
+                    if (cnt_q == CNT_LAST) begin
+                        cnt_q <= {CW{1'b0}};
+                        if (rx_s_q) begin
+                            data_valid_q <= 1'b1;
+                            state_q      <= S_IDLE;
                         end else begin
-                            frame_err_o <= 1'b1;
-                            state       <= S_WAIT;
+                            frame_err_q <= 1'b1;
+                            state_q     <= S_WAIT;
                         end
                     end else begin
-                        cnt <= cnt + 1'b1;
+                        cnt_q <= cnt_q + 1'b1;
                     end
                 end
                 S_WAIT: begin
-                    if (rx_s)
-                        state <= S_IDLE;
+                    if (rx_s_q)
+                        state_q <= S_IDLE;
                 end
-                default: state <= S_IDLE;
+                default: state_q <= S_IDLE;
             endcase
         end
     end

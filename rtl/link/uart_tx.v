@@ -30,38 +30,38 @@ module uart_tx #(
     localparam [31:0]   CNT_LAST32 = CLKS_PER_BIT - 1;
     localparam [CW-1:0] CNT_LAST   = CNT_LAST32[CW-1:0];
 
-    reg [9:0]    sr;        // {stop, data[7:0], start}; sr[0] is the line; shifts in ones
-    reg          busy;
-    reg [3:0]    bit_idx;   // 0 = start, 1..8 = data, 9 = stop
-    reg [CW-1:0] cnt;       // cycles within the current bit
+    reg [9:0]    sr_q;        // {stop, data[7:0], start}; sr_q[0] is the line; shifts in ones
+    reg          busy_q;
+    reg [3:0]    bit_idx_q;   // 0 = start, 1..8 = data, 9 = stop
+    reg [CW-1:0] cnt_q;       // cycles within the current bit
 
-    wire last = busy && (bit_idx == 4'd9) && (cnt == CNT_LAST);
-    assign in_ready_o = !busy || last;
+    wire last = busy_q && (bit_idx_q == 4'd9) && (cnt_q == CNT_LAST);
+    assign in_ready_o = !busy_q || last;
     wire fire = in_valid_i && in_ready_o;
-    assign tx_o   = sr[0];
-    assign busy_o = busy;
+    assign tx_o   = sr_q[0];
+    assign busy_o = busy_q;
 
     always @(posedge clk) begin
         if (rst) begin
-            sr      <= 10'h3FF;
-            busy    <= 1'b0;
-            bit_idx <= 4'd0;
-            cnt     <= {CW{1'b0}};
+            sr_q      <= 10'h3FF;
+            busy_q    <= 1'b0;
+            bit_idx_q <= 4'd0;
+            cnt_q     <= {CW{1'b0}};
         end else if (fire) begin
-            sr      <= {1'b1, in_data_i, 1'b0};
-            busy    <= 1'b1;
-            bit_idx <= 4'd0;
-            cnt     <= {CW{1'b0}};
-        end else if (busy) begin
-            if (cnt == CNT_LAST) begin
-                cnt <= {CW{1'b0}};
-                sr  <= {1'b1, sr[9:1]};
-                if (bit_idx == 4'd9)
-                    busy <= 1'b0;
+            sr_q      <= {1'b1, in_data_i, 1'b0};
+            busy_q    <= 1'b1;
+            bit_idx_q <= 4'd0;
+            cnt_q     <= {CW{1'b0}};
+        end else if (busy_q) begin
+            if (cnt_q == CNT_LAST) begin
+                cnt_q <= {CW{1'b0}};
+                sr_q  <= {1'b1, sr_q[9:1]};
+                if (bit_idx_q == 4'd9)
+                    busy_q <= 1'b0;
                 else
-                    bit_idx <= bit_idx + 1'b1;
+                    bit_idx_q <= bit_idx_q + 1'b1;
             end else begin
-                cnt <= cnt + 1'b1;
+                cnt_q <= cnt_q + 1'b1;
             end
         end
     end
@@ -106,11 +106,11 @@ module uart_tx #(
         if (f_past_valid && !rst) begin
             if (!f_act) begin
                 assert(tx_o);             // idle line is high
-                assert(!busy);
+                assert(!busy_q);
                 assert(in_ready_o);
             end else begin
                 assert(f_t < FT);
-                assert(busy);
+                assert(busy_q);
                 if (f_bit == 0)
                     assert(!tx_o);                     // start bit
                 else if (f_bit <= 8)
@@ -120,9 +120,9 @@ module uart_tx #(
                 // not ready before the last stop-bit cycle
                 assert(in_ready_o == (f_t == FT - 1));
                 // internal state matches the shadow (induction strengthening)
-                assert(bit_idx == f_bit);
-                assert(cnt == f_t % CLKS_PER_BIT);
-                assert(sr == f_sr_full[9:0]);
+                assert(bit_idx_q == f_bit);
+                assert(cnt_q == f_t % CLKS_PER_BIT);
+                assert(sr_q == f_sr_full[9:0]);
             end
         end
     end

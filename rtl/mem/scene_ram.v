@@ -21,9 +21,16 @@ module scene_ram #(
     output wire          req_ready_o,
     input  wire [AW-1:0] req_addr_i,
     // read port: response, one cycle after the request
-    output reg           resp_valid_o,
-    output reg  [31:0]   resp_data_o
+    output wire          resp_valid_o,
+    output wire [31:0]   resp_data_o
 );
+
+    // registered outputs
+    reg        resp_valid_q;
+    reg [31:0] resp_data_q;
+    assign resp_valid_o = resp_valid_q;
+    assign resp_data_o  = resp_data_q;
+
     generate
         if (WORDS < 1 || (1 << AW) < WORDS) begin : g_bad_aw
             rtunit_param_error_scene_ram_address_too_narrow u_err();
@@ -37,12 +44,12 @@ module scene_ram #(
     end
 
     always @(posedge clk) begin
-        resp_data_o <= mem[rd_waddr_i ? waddr_i : req_addr_i];
+        resp_data_q <= mem[rd_waddr_i ? waddr_i : req_addr_i];
     end
 
     always @(posedge clk) begin
-        if (rst) resp_valid_o <= 1'b0;
-        else     resp_valid_o <= req_valid_i;
+        if (rst) resp_valid_q <= 1'b0;
+        else     resp_valid_q <= req_valid_i;
     end
 
     assign req_ready_o = 1'b1;

@@ -28,9 +28,13 @@ module scene_ram_spram #(
     output wire          req_ready_o,
     input  wire [AW-1:0] req_addr_i,
     // read port: response, one cycle after the accepted request
-    output reg           resp_valid_o,
+    output wire          resp_valid_o,
     output wire [31:0]   resp_data_o
 );
+
+    reg    resp_valid_q;       // registered output
+    assign resp_valid_o = resp_valid_q;
+
     generate
         if (WORDS < 1 || WORDS > 16384) begin : g_bad_words
             rtunit_param_error_scene_ram_spram_words u_err();
@@ -66,8 +70,8 @@ module scene_ram_spram #(
     );
 
     always @(posedge clk) begin
-        if (rst) resp_valid_o <= 1'b0;
-        else     resp_valid_o <= req_valid_i && !we_i;
+        if (rst) resp_valid_q <= 1'b0;
+        else     resp_valid_q <= req_valid_i && !we_i;
     end
 endmodule
 `default_nettype wire
