@@ -103,6 +103,7 @@ def test_constraints_are_the_pins(tmp_path):
     assert all(p.count("==") == 1 and "\\" not in p for p in pins)
 
 
+@pytest.mark.slow
 def test_installed_wheel_traces_outside_the_checkout(wheel, tmp_path):
     venv = tmp_path / "venv"
     _run([sys.executable, "-m", "venv", venv])

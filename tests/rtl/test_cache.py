@@ -199,6 +199,7 @@ def test_flush_drops_owed(node_bin, tmp_path):
     check(node_bin, tmp_path, st, bp=20)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("rec_words,hdr", [(8, 3), (13, 0), (2, 0), (3, 0)])
 def test_other_layouts(tmp_path, rec_words, hdr):
     """q16 node records after a 3-word header; triangle records (13 words); the indexed
@@ -213,6 +214,7 @@ def test_other_layouts(tmp_path, rec_words, hdr):
     assert res["misses"] > 100
 
 
+@pytest.mark.slow
 def test_sdram_board_bit_exact_with_misses():
     """The simulated ULX3S-85F (SDRAM model under rtunit_top, MEM_STYLE 2) with deliberately
     small caches (16 lines each, 4 pinned nodes), so that a small scene misses and evicts: the

@@ -84,6 +84,7 @@ def record_int(words: np.ndarray, hdr_words: int, rec_words: int, i: int) -> int
     return sum(int(words[base + k]) << (32 * k) for k in range(rec_words))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("rec_words,hdr_words,cap", [
     (P.NODE_WORDS, 0, 37), (P.QNODE_WORDS, P.QHEADER_WORDS, 45)]
     + ([(P.TRI_WORDS, 0, 64)] if FULL else []))
@@ -138,6 +139,7 @@ CORE_MT_CONFIGS = ([("watertight", 0, 2, 1, 1), ("mt", 0, 2, 1, 1), ("watertight
                       if FULL else []))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("isect,qbox,add,box_fold,tri_fold", CORE_MT_CONFIGS,
                          ids=["-".join(map(str, c)) for c in CORE_MT_CONFIGS])
 def test_core_mt_bit_exact_small_config(tmp_path, isect, qbox, add, box_fold, tri_fold):

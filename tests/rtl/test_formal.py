@@ -61,6 +61,7 @@ def test_all_proofs_are_listed():
     assert {p.stem for p in SBY_FILES} >= {"sync_fifo", "uart_tx", "frame_rx"}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sby", SBY_FILES, ids=[p.stem for p in SBY_FILES])
 def test_formal_proof(sby):
     env = _tool_env()

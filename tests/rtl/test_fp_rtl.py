@@ -278,6 +278,7 @@ def test_fp_unit_matches_softfloat(tmp_path, cfg, unit):
         assert cov["cancel"] > 50, cov
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cfg", CONFIGS[:1] + CONFIGS[2:5], ids=IDS[:1] + IDS[2:5])
 def test_fp_throughput_and_latency(tmp_path, cfg):
     """Without gaps: fp_add / fp_mul take one op per cycle with latency STAGES; fp_div takes
@@ -300,6 +301,7 @@ def test_fp_throughput_and_latency(tmp_path, cfg):
     assert cycles == want_cycles, (cycles, want_cycles)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cfg", [CONFIGS[0], CONFIGS[3], CONFIGS[4], CONFIGS[5]],
                          ids=[IDS[0], IDS[3], IDS[4], IDS[5]])
 def test_fp_div_two_bits_per_cycle(tmp_path, cfg):

@@ -284,6 +284,7 @@ def assert_tri_same(got: tuple, want: tuple) -> None:
                                f"rtl {g[bad[0]]} golden {w[bad[0]]}")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cfg", TRI_CONFIGS, ids=[f"{c[0]}-add{c[1]}-mul{c[2]}-rows{c[3]}"
                                                   for c in TRI_CONFIGS])
 def test_rt_tri_wt_pipe_matches_golden(tmp_path, cfg):
@@ -313,6 +314,7 @@ def test_rt_tri_wt_pipe_one_per_cycle(tmp_path):
 WT_FOLDS = [("fp32", 2, 2, 1, 3), ("fp16", 1, 2, 2, 2)]    # fp32 by 3: the 85F's
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cfg", WT_FOLDS, ids=[f"{c[0]}-fold{c[4]}" for c in WT_FOLDS])
 def test_rt_tri_wt_pipe_folded_matches_golden(tmp_path, cfg):
     f = FloatFormat(*FORMATS[cfg[0]])
@@ -341,6 +343,7 @@ def test_rt_tri_wt_pipe_folded_rate(tmp_path):
     assert cycles == max(phases) * (len(hit_w) - 1) + latency - (phases[0] - 1) + 1
 
 
+@pytest.mark.slow
 def test_rt_box_pipe_folded_matches_golden(tmp_path):
     """rt_box_pipe folded by 2 (6 subtractions, 6 products) and by 5 (4 phases of 3 operators), with
     stalls, bit for bit golden.box_test."""

@@ -139,6 +139,7 @@ def with_subnormals(recs: np.ndarray, fmt) -> np.ndarray:
     return np.concatenate([recs, sub])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scene", ["sphere", "random", "cube"])
 def test_core_matches_golden_builtin(tmp_path, scene):
     m = meshmod.builtin(scene)
@@ -172,6 +173,7 @@ def self_pointing_scene(fmt):
     return SimpleNamespace(node_words=words, tri_words=tris)
 
 
+@pytest.mark.slow
 def test_core_step_budget_ends_a_cycle(tmp_path):
     """A self-pointing node ends every ray that enters it with the BUDGET flag after exactly
     STEP_BUDGET node visits; the core goes on with the next ray (bit for bit with golden)."""
@@ -187,6 +189,7 @@ def test_core_step_budget_ends_a_cycle(tmp_path):
     assert got["nodes"].tolist() == [40, 1, 40]
 
 
+@pytest.mark.slow
 def test_core_stack_depth_and_pipeline_params(tmp_path):
     """Other pipeline depths, the block-RAM register file of rt_tri and a small stack
     (overflow flagged, never silent)."""
@@ -203,6 +206,7 @@ def test_core_stack_depth_and_pipeline_params(tmp_path):
     assert (want["flags"] & P.SPEC["hit_flags"]["OVERFLOW"]).any()
 
 
+@pytest.mark.slow
 def test_core_matches_golden_bunny(tmp_path):
     """10,000 random rays over the bunny, bit for bit."""
     if not BUNNY.exists():
@@ -239,6 +243,7 @@ def test_core_watertight_matches_golden(tmp_path, scene):
     assert want["flags"].astype(bool).any() and not want["flags"].astype(bool).all()
 
 
+@pytest.mark.slow
 def test_core_quantized_boxes_match_golden(tmp_path):
     """q16 (QBOX=1): quantized node records through rt_q2f, paced fetches and the scene header,
     bit for bit against the golden model on the dequantized boxes, with memory stalls; every

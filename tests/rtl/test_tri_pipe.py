@@ -92,6 +92,7 @@ def run_mt(tmp_path, f: FloatFormat, fmt_name: str, cfg: tuple, cases, seed=1, i
     return run_tri_unit(tmp_path, 3, f, fmt_name, cfg, cols, tbest, seed, idle, bp)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cfg", TRI_CONFIGS, ids=[f"{c[0]}-add{c[1]}-mul{c[2]}-rows{c[3]}"
                                                   for c in TRI_CONFIGS])
 def test_rt_tri_pipe_matches_golden(tmp_path, cfg):

@@ -102,6 +102,7 @@ def test_watertight_never_misses_shared_edges(prec):
     assert not mt_miss.any()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("prec,isect", [("fp32", "watertight"), ("fp20", "watertight"),
                                         ("fp32", "mt"), ("fp20", "mt")])
 def test_watertight_core_rtl_never_misses(tmp_path, prec, isect):

@@ -23,6 +23,7 @@ from rtunit import protocol as P
 from rtunit.link.simulator import ROOT
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("core,prec", [("seq", "fp32-watertight"), ("mt", "fp32-watertight"),
                                        ("mt", "fp32-mt")])
 def test_bench_cli_json(tmp_path, capsys, core, prec):

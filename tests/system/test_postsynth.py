@@ -97,6 +97,9 @@ from rtunit.scenes.mesh import builtin
 from rtunit.link.simulator import HARNESS, ROOT, SIM_DIR, Simulator
 from rtunit.toolchain import verilator
 
+# Yosys synthesis of the board tops, then a gate-level simulation: the pnr tier
+pytestmark = [pytest.mark.pnr, pytest.mark.slow]
+
 DEFAULT_BUILDS = ["icebreaker", "ulx3s-85f"]
 BUILDS = os.environ.get("RTUNIT_POSTSYNTH_BUILDS", "").split() or DEFAULT_BUILDS
 # Verilator's own optimizations stay on (they shrink the C++); the C++ compiler's are off

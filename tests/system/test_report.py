@@ -5,11 +5,13 @@ otherwise) and measured against the float64 reference."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from rtunit import config as cfg
 from rtunit.measure import accuracy as report
 
 
+@pytest.mark.slow
 def test_quick_report_covers_every_configuration(tmp_path):
     md, png = tmp_path / "accuracy.md", tmp_path / "accuracy.png"
     isects = list(cfg.INTERSECTORS)

@@ -268,6 +268,7 @@ def test_cli_against_simulated_board(binary, tmp_path):
         np.testing.assert_array_equal(got[k], want[k], err_msg=k)
 
 
+@pytest.mark.slow
 def test_bunny_render_matches_embree(dev, sim, bunny_path, tmp_path):
     mesh = load_mesh(bunny_path)
     t0 = time.monotonic()
@@ -298,6 +299,7 @@ def test_bunny_render_matches_embree(dev, sim, bunny_path, tmp_path):
     assert np.all(img[~res["hit"].reshape(h, w)] == 0)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("board_name", ["icebreaker", "ulx3s-85f", "ulx3s-85f-ebr"])
 def test_board_models_are_the_boards(board_name):
     """``rtunit sim --board NAME`` is that board: its clock-to-baud ratio, capacities, queues
