@@ -320,6 +320,12 @@ def _mean_size(trials, stream: str) -> float:
     return units / frames if frames else 0.0
 
 
+def _size_cell(trials, stream: str, digits: int) -> str:
+    """A table cell: the mean frame size of ``stream``, or "-" if the trials did not record it."""
+    m = _mean_size(trials, stream)
+    return f"{m:.{digits}f}" if m else "-"
+
+
 def _repeat(spec: str, seeds, run, jobs: int = 1, log=print, label: str = ""):
     """``run(spec_with_seed)`` once per seed (``jobs`` at a time); the trials in seed order."""
     def one(seed):
@@ -443,13 +449,13 @@ def write_page(path: Path, rows, fuzz: dict, soak: Trial | None, n_rays: int, cm
             f"| {kind} | `{spec}` | {len(ts)} | {t0.rays:,} | {sum(not t.ok for t in ts)} | "
             f"{sum(t.lost for t in ts)} | {sum(t.wrong for t in ts)} | {secs:.1f} | "
             f"{secs / t0.rays / base:.2f}x | {np.mean([t.retried for t in ts]):.0f} | "
-            f"{_mean_size(ts, 'rays'):.1f} | {_mean_size(ts, 'write'):.0f} | {_injected(ts)} |")
-    by = {t[0].faults.rsplit(",seed=", 1)[0]: t for _, t in rows}
+            f"{_size_cell(ts, 'rays', 1)} | {_size_cell(ts, 'write', 0)} | {_injected(ts)} |")
+    by = dict(rows)
     settle = []
-    for rate, spec in (("1e-4", "drop=1e-4,flip=1e-4,dup=1e-5,garbage=1e-5"), ("1e-3", WORST)):
-        if spec in by:
-            ts = by[spec]
-            settle.append(f"at {rate} (`{spec}`) {_mean_size(ts, 'rays'):.1f} rays per RAYS "
+    for rate, kind in (("1e-4", "all at 1e-4"), ("1e-3", "all (worst promised)")):
+        if kind in by:
+            ts = by[kind]
+            settle.append(f"at {rate} ({kind}) {_mean_size(ts, 'rays'):.1f} rays per RAYS "
                           f"frame and {_mean_size(ts, 'write'):.0f} words per WRITE frame")
     if settle:
         lines += [
