@@ -332,6 +332,7 @@ def _repeat(spec: str, seeds, run, jobs: int = 1, log=print, label: str = ""):
         full = f"{spec},seed={seed}" if spec else ""
         t = run(full)
         log(f"{label or spec or 'none':24s} seed {seed:3d}: {'ok  ' if t.ok else 'FAIL'} "
+            f"lost {t.lost} wrong {t.wrong}, "
             f"{t.seconds:6.1f} s (trace {t.trace_seconds:5.1f} s), retried {t.retried}, rays/frame "
             f"{_mean_size([t], 'rays'):.2f}, words/frame {_mean_size([t], 'write'):.1f}"
             + (f": {t.error}" if t.error else ""))
