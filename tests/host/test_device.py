@@ -362,7 +362,9 @@ def test_trace_persistent_error_gives_one_line_within_timeout(fake):
         retried = dev.retried
     msg = str(e.value)
     # the --timeout rule ends it (not a retry count), and names the last problem
-    assert msg.startswith(f"trace: no new result from {fake.url} for --timeout 1 s; ")
+    # (BAD_LENGTH names no damaged frame: the device refuses the rays, which is no progress)
+    assert msg.startswith(f"trace: {fake.url} went quiet: no results and no answer naming a "
+                          "damaged frame for --timeout 1 s; ")
     assert "BAD_LENGTH" in msg and "0/100 results arrived" in msg and "\n" not in msg
     assert retried >= 100                           # it sent the rays again before giving up
 
@@ -392,8 +394,9 @@ def test_trace_silent_device_fails_within_timeout(fake):
     rng = np.random.default_rng(9)
     fake.inject("drop", "RAYS", count=10**6)    # no RAYS frame ever completes
     with Device(fake.url, timeout=0.8) as dev:
-        with pytest.raises(DeviceError, match=r"went quiet: no frame from it for --timeout "
-                                              r"0.8 s; 0/100 results arrived"):
+        with pytest.raises(DeviceError, match=r"went quiet: no results and no answer naming "
+                                              r"a damaged frame for --timeout 0.8 s; 0/100 "
+                                              r"results arrived"):
             dev.trace(random_rays(rng, 100))
 
 

@@ -1040,7 +1040,8 @@ class _TraceRun:
             # result; answers to ABORT do not count (a device whose core never answers rays
             # must not keep a trace waiting forever)
             if self.received < self.n and time.monotonic() - self.alive > dev.timeout:
-                raise DeviceError(f"trace: {dev.url} went quiet: no frame from it for "
-                                  f"--timeout {dev.timeout:g} s; {self.received}/{self.n} "
+                raise DeviceError(f"trace: {dev.url} went quiet: no results and no answer "
+                                  f"naming a damaged frame for --timeout {dev.timeout:g} s; "
+                                  f"{self.received}/{self.n} "
                                   "results arrived"
                                   + (f" (last problem: {self.why})" if self.why else ""))

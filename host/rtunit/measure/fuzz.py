@@ -120,7 +120,7 @@ def run_campaign(url: str, n: int = 20, seed: int = 0, timeout: float = 10.0,
             except DeviceError as e:
                 # a garbage scene may keep the core busy (each ray up to its step budget)
                 # beyond the timeout; any other failure is the device's and is raised
-                if not str(e).startswith("trace: no new result"):
+                if not (str(e).startswith("trace: ") and " went quiet: " in str(e)):
                     raise
             # then a queue's worth of them again, ABORTed at once: it must drop what it holds
             dev.stats(clear=True)

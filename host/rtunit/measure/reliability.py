@@ -332,7 +332,7 @@ def campaign(runs: int, faults: str = WORST, scene: str = "sphere:4", n_rays: in
              first_seed: int = 5, jobs: int = 1, timeout: float = 10.0, log=print) -> dict:
     """``runs`` trials of ``faults`` (fault seeds ``first_seed, first_seed + 1, ...``), each a
     fresh simulator, a full upload of ``scene`` and a trace of ``n_rays`` rays compared bit for
-    bit with the golden model (which the fault-free device matches: tests/test_system.py).
+    bit with the golden model (which the fault-free device matches: tests/system/test_system.py).
 
     Returns
     -------
