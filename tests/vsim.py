@@ -17,7 +17,7 @@ import subprocess
 from pathlib import Path
 
 from rtunit.files import built_once
-from rtunit.link.simulator import rtl_closure, rtl_dirs, rtl_files, rtl_source
+from rtunit.toolchain import rtl_closure, rtl_dirs, rtl_files, rtl_source
 
 ROOT = Path(__file__).resolve().parent.parent
 BUILD = ROOT / "build"

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rtunit.link import protocol as P
+from rtunit import protocol as P
 from rtunit.link.adaptive import FrameSizer
 
 OVER = P.HEADER_BYTES + P.CRC_BYTES          # frame overhead on the wire

@@ -1,9 +1,10 @@
 """BVH builder and scene packer: structure, conservative boxes, depth bound, layout, traversal."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
+
+from conftest import BUNNY
 
 from rtunit.model import bvh as B
 from rtunit.scenes import camera as C
@@ -18,7 +19,6 @@ from rtunit.protocol import (
     TRI_WORDS,
 )
 
-BUNNY = Path(__file__).resolve().parents[3] / "shared" / "scenes" / "bunny.ply"
 F32 = B.NumpyFP32()
 
 

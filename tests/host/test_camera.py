@@ -1,17 +1,17 @@
 """Cameras, random rays, normal shading, PNG output and the progress bar."""
 
 import io
-from pathlib import Path
 
 import numpy as np
 import pytest
+
+from conftest import BUNNY
 
 from rtunit.scenes import camera as C
 from rtunit.scenes import mesh as M
 from rtunit.renderer import shade as S
 from rtunit.progress import is_enabled, progress_bar
 
-BUNNY = Path(__file__).resolve().parents[3] / "shared" / "scenes" / "bunny.ply"
 
 
 def test_look_at_rays_geometry():

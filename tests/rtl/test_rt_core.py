@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import BUNNY
+
 import vsim
 from rtunit.scenes import camera
 from rtunit.model import golden
@@ -22,7 +24,6 @@ from rtunit import protocol as P
 from rtunit.model.bvh import scene_words
 from rtunit.model.softfloat import FP32
 
-BUNNY = Path(__file__).resolve().parents[3] / "shared" / "scenes" / "bunny.ply"
 
 SOURCES = ["tests/tb/tb_rt_core.v", "rtl/core/rt_core.v", "rtl/core/rt_box.v", "rtl/core/rt_tri.v", "rtl/core/rt_mt_edge.v",
            "rtl/core/rt_tri_wt.v", "rtl/fp/rt_fpu.v", "rtl/fp/rt_q2f.v", "rtl/mem/scene_ram.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v"]

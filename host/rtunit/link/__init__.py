@@ -3,5 +3,5 @@
 - rtunit.link.device: the device driver (one transport, ``serial.serial_for_url``)
 - rtunit.link.simulator: the simulated board (Verilator) behind a TCP serial bridge
 
-The wire protocol is :mod:`rtunit.protocol` (``rtunit.link.protocol`` is its old name).
+The wire protocol is :mod:`rtunit.protocol`.
 """

@@ -1,6 +1,6 @@
 """Rendering: spawned rays, shading, planned effect passes, references (docs/effects.md).
 
-Cameras are in rtunit.scenes.camera (``rtunit.renderer.camera`` is its old name).
+Cameras are in rtunit.scenes.camera.
 
 - rtunit.renderer.rays: rays spawned from surfaces (the self-intersection offset)
 - rtunit.renderer.shade: hit records to images
