@@ -298,8 +298,8 @@ class FakeDevice:
                     del buf[pos]
                     continue   # the frame is now one byte short: wait for more
             body = bytes(buf[1:P.HEADER_BYTES + n])
-            crc = buf[total - 2] | (buf[total - 1] << 8)
-            if P.crc16(body) != crc:    # like frame_rx: rescan from the byte after the sync
+            crc = int.from_bytes(buf[total - P.CRC_BYTES:total], "little")
+            if P.crc32(body) != crc:    # like frame_rx: rescan from the byte after the sync
                 del buf[:1]
                 self._error(_ST["BAD_CRC"], seq)
                 continue
@@ -400,9 +400,9 @@ class FakeDevice:
             if mem is None or (a < e and e > mem.size) or (a > e):
                 # like cmd_exec: the CRC of the words read before the memory's end
                 ans["status"] = _ST["OUT_OF_RANGE"]
-                ans["crc"] = P.crc16(mem[a:].astype("<u4").tobytes()) if mem is not None else 0xFFFF
+                ans["crc"] = P.crc32(mem[a:].astype("<u4").tobytes()) if mem is not None else 0
             else:
-                ans["crc"] = P.crc16(mem[a:e].astype("<u4").tobytes())
+                ans["crc"] = P.crc32(mem[a:e].astype("<u4").tobytes())
             self._send(P.RESP["MEMCRC"], seq, ans.tobytes())
 
     def _run_rays(self) -> None:

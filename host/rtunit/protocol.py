@@ -12,8 +12,8 @@ CMD, RESP, STATUS, MEM : dict[str, int]
 RAY_DTYPE, HIT_DTYPE, INFO_DTYPE, STATS_DTYPE : numpy.dtype
     Packed little-endian structured dtypes of the wire records; ``RAY_DTYPE.itemsize`` is the
     ray record size in bytes.
-crc16(data) -> int
-    CRC-16/CCITT-FALSE of a bytes-like object.
+crc32(data) -> int
+    The frame CRC (CRC-32/ISO-HDLC, zlib's crc32) of a bytes-like object.
 encode_frame(cmd, seq, payload) -> bytes
 FrameDecoder
     Incremental decoder: feed bytes, get (cmd, seq, payload, crc_ok) tuples.
@@ -21,8 +21,8 @@ FrameDecoder
 
 from __future__ import annotations
 
-import binascii
 import sys
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -95,34 +95,42 @@ RAYS_PER_FRAME: int = MAX_PAYLOAD // RAY_DTYPE.itemsize
 HITS_PER_FRAME: int = MAX_PAYLOAD // HIT_DTYPE.itemsize
 
 
-# CRC-16/CCITT-FALSE, as fw/protocol.toml defines it (poly, init; MSB first, no final xor):
-# binascii.crc_hqx computes exactly this polynomial, MSB first, from a given start value.
-if FRAME["crc_poly"] != 0x1021 or FRAME["crc_bytes"] != 2:
-    raise ValueError(f"fw/protocol.toml crc_poly {FRAME['crc_poly']:#x}: binascii.crc_hqx "
-                     f"computes only CRC-16 with poly 0x1021")
+# The frame CRC, as fw/protocol.toml defines it: CRC-32/ISO-HDLC (reflected poly 0xEDB88320,
+# init and final xor 0xFFFFFFFF), which is zlib.crc32. zlib continues a CRC from a previous
+# *final* value, so crc32(b, crc32(a)) == crc32(a + b).
+if (FRAME["crc_bytes"], FRAME["crc_poly"], FRAME["crc_init"], FRAME["crc_xorout"]) != \
+        (4, 0xEDB88320, 0xFFFFFFFF, 0xFFFFFFFF):
+    raise ValueError("fw/protocol.toml [frame] crc_*: zlib.crc32 computes only CRC-32/ISO-HDLC "
+                     "(crc_bytes 4, poly 0xEDB88320, init and xorout 0xFFFFFFFF)")
+CRC_POLY: int = FRAME["crc_poly"]
 CRC_INIT: int = FRAME["crc_init"]
+CRC_XOROUT: int = FRAME["crc_xorout"]
 
 
-def crc16(data: bytes, crc: int | None = None) -> int:
-    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no final xor).
+def crc32(data: bytes, crc: int = 0) -> int:
+    """The frame CRC: CRC-32/ISO-HDLC (zlib.crc32) of ``data``.
 
     Parameters
     ----------
     data : bytes-like
     crc : int, optional
-        Running value to continue from; defaults to the init value.
+        The CRC of the bytes before ``data`` (its final value), to continue from; 0 starts.
+
+    Returns
+    -------
+    int
+        The 32-bit CRC; the check value of ``b"123456789"`` is 0xCBF43926.
     """
-    return binascii.crc_hqx(bytes(data), CRC_INIT if crc is None else crc)
+    return zlib.crc32(bytes(data), crc) & 0xFFFFFFFF
 
 
 def encode_frame(cmd: int, seq: int, payload: bytes = b"") -> bytes:
-    """Build one frame: sync, cmd, seq, len (u16 LE), payload, crc16 (u16 LE)."""
+    """Build one frame: sync, cmd, seq, len (u16 LE), payload, CRC-32 (u32 LE)."""
     payload = bytes(payload)
     if len(payload) > MAX_PAYLOAD:
         raise ValueError(f"payload of {len(payload)} bytes exceeds max {MAX_PAYLOAD}")
     body = bytes([cmd & 0xFF, seq & 0xFF, len(payload) & 0xFF, len(payload) >> 8]) + payload
-    c = crc16(body)
-    return bytes([SYNC]) + body + bytes([c & 0xFF, c >> 8])
+    return bytes([SYNC]) + body + crc32(body).to_bytes(CRC_BYTES, "little")
 
 
 class FrameDecoder:
@@ -169,8 +177,8 @@ class FrameDecoder:
             if len(self.buf) < total:
                 break
             body = bytes(self.buf[1:HEADER_BYTES + n])
-            got = self.buf[total - 2] | (self.buf[total - 1] << 8)
-            ok = crc16(body) == got
+            got = int.from_bytes(self.buf[total - CRC_BYTES:total], "little")
+            ok = crc32(body) == got
             out.append((body[0], body[1], body[4:], ok))
             # a good frame is consumed; a bad one only loses its sync byte (rescan the rest)
             del self.buf[:total if ok else 1]
@@ -197,12 +205,13 @@ def _verilog_header() -> str:
     lines = [
         "// Generated from fw/protocol.toml by `python -m rtunit.protocol verilog`. Do not edit.",
         "// Included at the top of a file, after `define RT_PROTOCOL_WIDTHS_ONLY, it gives only the",
-        "// record-width macros for port lists (RT_<REC>_W = <REC>_BYTES * 8); included inside a",
+        "// record-width macros for port lists (RT_<REC>_W = <REC>_BYTES * 8, RT_CRC_W the CRC); included inside a",
         "// module, the macros and the module-scoped localparams (include it in every module).",
         "`ifndef RT_PROTOCOL_WIDTHS",
         "`define RT_PROTOCOL_WIDTHS",
         *(f"`define RT_{rec}_W {dt.itemsize * 8}"
           for rec, dt in (("RAY", RAY_DTYPE), ("HIT", HIT_DTYPE), ("STATS", STATS_DTYPE))),
+        f"`define RT_CRC_W {8 * CRC_BYTES}",
         "`endif",
         "`ifdef RT_PROTOCOL_WIDTHS_ONLY",
         "`undef RT_PROTOCOL_WIDTHS_ONLY",
@@ -211,6 +220,10 @@ def _verilog_header() -> str:
         f"localparam integer PROTO_VERSION = {VERSION};",
         f"localparam [7:0] PROTO_SYNC = 8'h{SYNC:02X};",
         f"localparam integer PROTO_MAX_PAYLOAD = {MAX_PAYLOAD};",
+        f"localparam integer PROTO_CRC_BYTES = {CRC_BYTES};",
+        f"localparam [{8 * CRC_BYTES - 1}:0] PROTO_CRC_POLY = {8 * CRC_BYTES}'h{CRC_POLY:08X};",
+        f"localparam [{8 * CRC_BYTES - 1}:0] PROTO_CRC_INIT = {8 * CRC_BYTES}'h{CRC_INIT:08X};",
+        f"localparam [{8 * CRC_BYTES - 1}:0] PROTO_CRC_XOROUT = {8 * CRC_BYTES}'h{CRC_XOROUT:08X};",
     ]
     for group, prefix in ((CMD, "CMD"), (RESP, "RESP")):
         for k, v in group.items():

@@ -36,7 +36,7 @@
 //   MEMCRC mem u8, addr u32, end u32 (LEN 9) -> claims the scene memories' read side
 //                       (mrd_o), waits for core_idle_i, then reads words addr..end-1 of memory
 //                       mem (mem_rdata_i, one cycle after the address on mem_addr_o) and
-//                       answers MEMCRC|0x80 [OK, crc u16] with the CRC-16 of their bytes (LE),
+//                       answers MEMCRC|0x80 [OK, crc u32] with the frame CRC (CRC-32) of their bytes (LE),
 //                       or [OUT_OF_RANGE, x] for a bad mem or a word past the memory's end
 //   other cmd        -> ERROR [UNKNOWN_CMD]
 // Every response echoes the request's seq_q. INFO and STATS errors use ERROR frames because
@@ -241,6 +241,9 @@ module cmd_exec #(
     localparam [15:0] RAYB           = RAYB32[15:0];
     localparam [31:0] MEMCRC_LEN32   = MEMCRC_BYTES;
     localparam [15:0] MEMCRC_LEN     = MEMCRC_LEN32[15:0];
+    localparam [31:0] MCANS_LEN32    = MEMCRC_ANS_BYTES;
+    localparam [15:0] MCANS_LEN      = MCANS_LEN32[15:0];
+    localparam integer MCW           = 8 * PROTO_CRC_BYTES;     // MEMCRC bits
     localparam [31:0] NODE_CAP_W     = NODE_CAP;
     localparam [31:0] TRI_CAP_W      = TRI_CAP;
     localparam [31:0] VTX_CAP_W      = VTX_CAP;
@@ -274,7 +277,7 @@ module cmd_exec #(
     localparam [1:0] K_STATUS = 2'd0,   // payload [status u8]
                      K_INFO   = 2'd1,   // payload INFO record
                      K_STATS  = 2'd2,   // payload STATS snapshot
-                     K_CRC    = 2'd3;   // payload [status u8, crc u16]
+                     K_CRC    = 2'd3;   // payload memcrc_ans [status u8, crc u32]
 
     reg [3:0]   state_q;
     reg [7:0]   seq_q;          // request seq (echoed)
@@ -295,7 +298,7 @@ module cmd_exec #(
     reg [7:0]   rsp_status_q;
     reg [5:0]   rsp_idx_q;      // byte of the response body being offered
     reg         is_crc_q;       // the WRITE header states serve a MEMCRC
-    reg [15:0]  mcrc_q;         // MEMCRC running CRC
+    reg [MCW-1:0] mcrc_q;       // MEMCRC running CRC register
 
     wire        byte_ok = rd_ph_q;                  // payload byte rd_idx_q on buf_rd_data_i
     wire [7:0]  b       = buf_rd_data_i;
@@ -317,14 +320,22 @@ module cmd_exec #(
     wire [63:0] mwords   = {tri_rdata_i, node_rdata_i};
     wire [1:0]  mbyte    = rbyte_q[1:0] - 2'd1;
     wire [7:0]  mdata    = mwords[{mem_sel_o, mbyte, 3'b000} +: 8];
-    wire [15:0] mcrc_next;
+    wire [MCW-1:0] mcrc_next;
+    // the answer record: status, then the CRC (final xor applied), as memcrc_ans lays it out
+    wire [8*MEMCRC_ANS_BYTES-1:0] mcrc_rec = {mcrc_q ^ PROTO_CRC_XOROUT, rsp_status_q};
+    generate
+        if (MEMCRC_ANS_OFF_STATUS != 0 || MEMCRC_ANS_OFF_CRC != 1 ||
+            MEMCRC_ANS_BYTES != 1 + PROTO_CRC_BYTES) begin : g_bad_mcans
+            rtunit_param_error_cmd_exec_memcrc_ans u_err ();
+        end
+    endgenerate
     wire        mcrc_step = (MEMCRC != 0) && (state_q == X_MREAD) && (rbyte_q != 6'd0);
     wire        mdone     = (mem_addr_o == word_sr_q);
     wire        maddr_bad = |mem_addr_o[31:CAPB] ||
                             (mem_vtx_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= VTX_WORDS_CAP[CAPB:0]) :
                              mem_sel_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= TRI_WORDS_CAP[CAPB:0])
                                        : ({1'b0, mem_addr_o[CAPB-1:0]} >= NODE_WORDS_CAP[CAPB:0]));
-    crc16 u_mcrc (
+    frame_crc u_mcrc (
         .crc_i  (mcrc_q),
         .byte_i (mdata),
         .crc_o  (mcrc_next)
@@ -348,7 +359,7 @@ module cmd_exec #(
         case (rsp_kind_q)
             K_INFO:  rsp_plen = INFO_LEN;
             K_STATS: rsp_plen = STATS_LEN;
-            K_CRC:   rsp_plen = 16'd3;
+            K_CRC:   rsp_plen = MCANS_LEN;
             default: rsp_plen = 16'd1;
         endcase
     end
@@ -365,8 +376,7 @@ module cmd_exec #(
                 case (rsp_kind_q)
                     K_INFO:  rsp_data_o = info_rec[8*pidx +: 8];
                     K_STATS: rsp_data_o = snap_q[8*pidx +: 8];
-                    K_CRC:   rsp_data_o = (pidx[1:0] == 2'd0) ? rsp_status_q :
-                                          (pidx[1:0] == 2'd1) ? mcrc_q[7:0] : mcrc_q[15:8];
+                    K_CRC:   rsp_data_o = mcrc_rec[8*pidx[2:0] +: 8];
                     default: rsp_data_o = rsp_status_q;
                 endcase
             end
@@ -403,7 +413,7 @@ module cmd_exec #(
             rsp_status_q    <= 8'h00;
             rsp_idx_q       <= 6'd0;
             is_crc_q        <= 1'b0;
-            mcrc_q          <= 16'hFFFF;
+            mcrc_q          <= PROTO_CRC_INIT;
             mem_we_q      <= 1'b0;
             mem_sel_q     <= 1'b0;
             mem_vtx_q     <= 1'b0;
@@ -433,7 +443,7 @@ module cmd_exec #(
                     too_big_q  <= 1'b0;
                     rbyte_q    <= 6'd0;
                     is_crc_q   <= 1'b0;
-                    mcrc_q     <= 16'hFFFF;
+                    mcrc_q     <= PROTO_CRC_INIT;
                     if (frame_valid_i) begin
                         seq_q   <= frame_seq_i;
                         len_q   <= len_in;

@@ -2,8 +2,8 @@
 // frame_rx: host frame parser with a payload buffer.
 //
 // Consumes the received byte stream, finds a sync byte (PROTO_SYNC), reads cmd, seq and LEN
-// (u16 LE), stores the LEN payload bytes at buffer addresses 0..LEN-1, reads the CRC (u16 LE)
-// and compares it with CRC-16/CCITT-FALSE over cmd..payload. Then it presents the frame
+// (u16 LE), stores the LEN payload bytes at buffer addresses 0..LEN-1, reads the PROTO_CRC_BYTES
+// CRC bytes (LE) and compares them with the frame CRC (frame_crc: CRC-32) over cmd..payload. Then it presents the frame
 // (frame_valid_o with cmd/seq/len/crc_ok) and holds it, consuming no input, until the consumer
 // acknowledges with frame_ready_i (valid/ready semantics: the handshake cycle means "done with
 // the frame and its buffer"); the buffer is never written while a frame is presented. The
@@ -87,31 +87,42 @@ module frame_rx #(
                      S_LEN0    = 4'd3,
                      S_LEN1    = 4'd4,
                      S_PAY     = 4'd5,  // storing payload bytes
-                     S_CRC0    = 4'd6,
-                     S_CRC1    = 4'd7,
-                     S_PRESENT = 4'd8;  // frame presented, waiting for frame_ready_i
+                     S_CRC     = 4'd6,  // reading the CRC bytes (crc_idx_q of them so far)
+                     S_PRESENT = 4'd7;  // frame presented, waiting for frame_ready_i
+    localparam integer CW = 8 * PROTO_CRC_BYTES;          // CRC bits
+    localparam integer CIW = $clog2(PROTO_CRC_BYTES);     // CRC byte counter bits
+    localparam [31:0] CLAST32 = PROTO_CRC_BYTES - 1;
+    localparam [CIW-1:0] CRC_LAST = CLAST32[CIW-1:0];
+    generate
+        if (PROTO_CRC_BYTES < 2) begin : g_bad_crc
+            rtunit_param_error_frame_rx_crc_bytes u_err ();
+        end
+    endgenerate
 
     reg [3:0]  state_q;
-    reg [15:0] crc_q;         // running CRC over cmd..payload
-    reg [7:0]  crc_lo_q;      // received CRC low byte
+    reg [CW-1:0] crc_q;       // running CRC register over cmd..payload
+    reg [CW-9:0] hist_q;      // the last CW/8-1 bytes taken, most recent in the top byte
+    reg [CIW-1:0] crc_idx_q;  // CRC bytes taken so far (in S_CRC)
     reg [15:0] idx_q;         // payload bytes stored so far
 
     reg [7:0]  fbuf [0:MAX_PAYLOAD-1];
 
     wire [7:0] src_data  = in_data_i;
     wire       take      = in_valid_i && (state_q != S_PRESENT);
-    wire [15:0] crc_next;
+    wire [CW-1:0] crc_next;
+    wire [CW-1:0] hist_next = {src_data, hist_q};   // the last CW/8 bytes, this one included
     wire [15:0] len_full = {src_data, frame_len_o[7:0]};   // LEN, valid in S_LEN1
     wire       buf_we    = take && (state_q == S_PAY);
     wire       too_long  = take && (state_q == S_LEN1) && (len_full > MAXP);
-    wire       crc_match = ({src_data, crc_lo_q} == crc_q);     // in S_CRC1
+    wire       crc_last  = (state_q == S_CRC) && (crc_idx_q == CRC_LAST);
+    wire       crc_match = (hist_next == (crc_q ^ PROTO_CRC_XOROUT));   // with the last CRC byte
     wire       in_frame  = (state_q != S_HUNT) && (state_q != S_PRESENT);
     wire       timed_out;
 
     assign in_ready_o    = (state_q != S_PRESENT);
     assign frame_valid_o = (state_q == S_PRESENT);
-    assign commit_o      = take && ((state_q == S_HUNT) || (state_q == S_CRC1 && crc_match));
-    assign rewind_o      = too_long || (take && state_q == S_CRC1 && !crc_match) || timed_out;
+    assign commit_o      = take && ((state_q == S_HUNT) || (crc_last && crc_match));
+    assign rewind_o      = too_long || (take && crc_last && !crc_match) || timed_out;
     assign busy_o        = (state_q == S_PRESENT) || (in_frame && TIMEOUT_CLKS != 0);
 
     // inter-byte timeout: cycles an incomplete candidate has waited for its next byte
@@ -132,11 +143,19 @@ module frame_rx #(
         end
     endgenerate
 
-    crc16 u_crc (
+    frame_crc u_crc (
         .crc_i  (crc_q),
         .byte_i (src_data),
         .crc_o  (crc_next)
     );
+
+    // the last bytes taken (the CRC bytes, once the last one is in)
+    always @(posedge clk) begin
+        if (rst)
+            hist_q <= {(CW-8){1'b0}};
+        else if (take)
+            hist_q <= hist_next[CW-1:8];
+    end
 
     // payload buffer (block RAM)
     always @(posedge clk) begin
@@ -150,8 +169,8 @@ module frame_rx #(
     always @(posedge clk) begin
         if (rst) begin
             state_q            <= S_HUNT;
-            crc_q              <= 16'hFFFF;
-            crc_lo_q           <= 8'h00;
+            crc_q              <= PROTO_CRC_INIT;
+            crc_idx_q          <= {CIW{1'b0}};
             idx_q              <= 16'd0;
             frame_cmd_q      <= 8'h00;
             frame_seq_q      <= 8'h00;
@@ -165,7 +184,7 @@ module frame_rx #(
                 S_HUNT: begin
                     if (take && src_data == PROTO_SYNC) begin
                         state_q <= S_CMD;
-                        crc_q   <= 16'hFFFF;
+                        crc_q   <= PROTO_CRC_INIT;
                     end
                 end
                 S_CMD: begin
@@ -194,12 +213,13 @@ module frame_rx #(
                         frame_len_q[15:8] <= src_data;
                         crc_q               <= crc_next;
                         idx_q               <= 16'd0;
+                        crc_idx_q           <= {CIW{1'b0}};
                         if (len_full > MAXP) begin
                             frame_too_long_q <= 1'b1;
                             frame_crc_ok_q   <= 1'b0;
                             state_q            <= S_PRESENT;
                         end else if (len_full == 16'd0) begin
-                            state_q <= S_CRC0;
+                            state_q <= S_CRC;
                         end else begin
                             state_q <= S_PAY;
                         end
@@ -210,20 +230,17 @@ module frame_rx #(
                         crc_q <= crc_next;
                         idx_q <= idx_q + 1'b1;
                         if (idx_q == frame_len_o - 1'b1)
-                            state_q <= S_CRC0;
+                            state_q <= S_CRC;
                     end
                 end
-                S_CRC0: begin
+                S_CRC: begin
                     if (take) begin
-                        crc_lo_q <= src_data;
-                        state_q  <= S_CRC1;
-                    end
-                end
-                S_CRC1: begin
-                    if (take) begin
-                        frame_crc_ok_q   <= crc_match;
-                        frame_too_long_q <= 1'b0;
-                        state_q            <= S_PRESENT;
+                        crc_idx_q <= crc_idx_q + 1'b1;
+                        if (crc_last) begin
+                            frame_crc_ok_q   <= crc_match;
+                            frame_too_long_q <= 1'b0;
+                            state_q          <= S_PRESENT;
+                        end
                     end
                 end
                 S_PRESENT: begin
@@ -239,9 +256,10 @@ module frame_rx #(
     // ---------------------------------------------------------------------------------------
     // Properties (formal/frame_rx.sby, run with a small MAX_PAYLOAD), all by k-induction:
     //  * complete frames only: a presented frame took exactly cmd, seq, len, LEN payload bytes
-    //    and two CRC bytes after its sync byte (a too-long one exactly the four header bytes);
-    //  * CRC: frame_crc_ok_o is set exactly when the two CRC bytes taken (LE) equal an
-    //    independent bit-serial CRC-16 (f_crc) over the bytes taken from cmd to the payload's
+    //    and PROTO_CRC_BYTES CRC bytes after its sync byte (a too-long one exactly the four
+    //    header bytes);
+    //  * CRC: frame_crc_ok_o is set exactly when the CRC bytes taken (LE) equal a shadow CRC
+    //    (f_crc, final xor applied) over exactly the bytes taken from cmd to the payload's
     //    end; a too-long frame never has crc_ok;
     //  * the buffer holds the payload: an arbitrary tracked position f_i < LEN holds the byte
     //    taken there (f_byte) while the frame is presented; the buffer is written only below
@@ -261,44 +279,43 @@ module frame_rx #(
     always @(posedge clk) f_past_valid <= 1'b1;
     always @* if (!f_past_valid) assume(rst);
 
-    function [15:0] f_crc_byte;   // MSB-first bit-serial CRC-16/CCITT step
-        input [15:0] c;
-        input [7:0]  b;
-        integer k;
-        begin
-            f_crc_byte = c;
-            for (k = 7; k >= 0; k = k - 1)
-                f_crc_byte = (f_crc_byte[15] ^ b[k]) ? ({f_crc_byte[14:0], 1'b0} ^ 16'h1021)
-                                                     : {f_crc_byte[14:0], 1'b0};
-        end
-    endfunction
 
     (* anyconst *) reg [AW-1:0] f_i;      // tracked payload position
     reg [15:0] f_nb;                       // bytes taken since the current frame's sync
-    reg [15:0] f_crc;                      // shadow CRC over cmd..payload
-    reg [7:0]  f_b1, f_b2;                 // last two bytes taken (most recent first)
+    reg [CW-1:0] f_crc;                    // shadow CRC register over cmd..payload
+    reg [CW-1:0] f_last;                   // the last CW/8 bytes taken, as a LE number
     reg [7:0]  f_byte;                     // payload byte taken at position f_i
     reg        f_have;                     // ... in the current frame
     wire       f_in_crc = (state_q == S_CMD) || (state_q == S_SEQ) || (state_q == S_LEN0) ||
                           (state_q == S_LEN1) || (state_q == S_PAY);
     wire [15:0] f_fi = {{(16 - AW){1'b0}}, f_i};
+    // the shadow CRC steps through its own frame_crc: the CRC function is checked against
+    // rtunit.protocol.crc32 (zlib) by simulation (tests/rtl/test_frontend.py); this proof is
+    // about which bytes the parser feeds it and which bytes it compares the result with, so
+    // formal/frame_rx.sby may stand a cheaper function in for it (formal/frame_crc_abs.v)
+    wire [CW-1:0] f_crc_next;
+    frame_crc u_f_crc (
+        .crc_i  (f_crc),
+        .byte_i (src_data),
+        .crc_o  (f_crc_next)
+    );
 
     always @(posedge clk) begin
         if (rst) begin
             f_nb   <= 16'd0;
-            f_crc  <= 16'hFFFF;
+            f_crc  <= PROTO_CRC_INIT;
+            f_last <= {CW{1'b0}};
             f_have <= 1'b0;
         end else if (take) begin
-            f_b1 <= src_data;
-            f_b2 <= f_b1;
+            f_last <= {src_data, f_last[CW-1:8]};
             if (state_q == S_HUNT) begin
                 f_nb   <= 16'd0;
-                f_crc  <= 16'hFFFF;
+                f_crc  <= PROTO_CRC_INIT;
                 f_have <= 1'b0;
             end else begin
                 f_nb <= f_nb + 1'b1;
                 if (f_in_crc)
-                    f_crc <= f_crc_byte(f_crc, src_data);
+                    f_crc <= f_crc_next;
                 if (state_q == S_PAY && idx_q == f_fi) begin
                     f_byte <= src_data;
                     f_have <= 1'b1;
@@ -318,11 +335,12 @@ module frame_rx #(
     always @* begin
         if (f_past_valid && !rst) begin
             // complete frames only
-            if (frame_valid_o && !frame_too_long_o) assert(f_nb == 16'd6 + frame_len_o);
+            if (frame_valid_o && !frame_too_long_o)
+                assert(f_nb == 16'd4 + PROTO_CRC_BYTES + frame_len_o);
             if (frame_valid_o && frame_too_long_o)  assert(f_nb == 16'd4);
             // the CRC verdict
             if (frame_valid_o && !frame_too_long_o)
-                assert(frame_crc_ok_o == (f_crc == {f_b1, f_b2}));
+                assert(frame_crc_ok_o == ((f_crc ^ PROTO_CRC_XOROUT) == f_last));
             if (frame_valid_o && frame_too_long_o)
                 assert(frame_len_o > MAXP && !frame_crc_ok_o);
             if (frame_valid_o && frame_crc_ok_o)
@@ -341,6 +359,7 @@ module frame_rx #(
                 assert(!in_ready_o);
             // inductive invariants
             assert(state_q <= S_PRESENT);
+            assert(hist_q == f_last[CW-1:8]);
             if (state_q != S_HUNT)
                 assert(crc_q == f_crc);
             case (state_q)
@@ -350,16 +369,15 @@ module frame_rx #(
                 S_LEN1: assert(f_nb == 16'd3 && !f_have);
                 S_PAY: begin
                     assert(frame_len_q <= MAXP && frame_len_o != 16'd0 &&
-                           idx_q < frame_len_o && f_nb == 16'd4 + idx_q);
+                           idx_q < frame_len_o && f_nb == 16'd4 + idx_q && crc_idx_q == 0);
                     assert(f_have == (f_fi < idx_q));
                     if (f_have) assert(fbuf[f_i] == f_byte);
                 end
-                S_CRC0, S_CRC1: begin
+                S_CRC: begin
                     assert(frame_len_q <= MAXP);
-                    assert(f_nb == ((state_q == S_CRC0) ? 16'd4 : 16'd5) + frame_len_o);
+                    assert(f_nb == 16'd4 + frame_len_o + crc_idx_q);
                     assert(f_have == (f_fi < frame_len_o));
                     if (f_have) assert(fbuf[f_i] == f_byte);
-                    if (state_q == S_CRC1) assert(crc_lo_q == f_b1);
                 end
                 S_PRESENT: begin
                     if (frame_too_long_o) begin
@@ -386,7 +404,7 @@ module frame_rx #(
         if (f_past_valid && !rst) begin
             assert(!(commit_o && rewind_o));
             if (commit_o)
-                assert(state_q == S_HUNT || (state_q == S_CRC1 && take && crc_match));
+                assert(state_q == S_HUNT || (crc_last && take && crc_match));
             if (rewind_o)
                 assert(in_frame);
             if (TIMEOUT_CLKS != 0) begin

@@ -6,7 +6,7 @@
 // Two sources, arbitrated only between frames, responses first:
 //  * rsp_*: a response frame body (cmd, seq, len u16 LE, payload; rsp_last_i on its final
 //    byte) from cmd_exec. frame_tx sends the sync byte, passes the body through and appends
-//    CRC-16/CCITT-FALSE over it (u16 LE).
+//    the frame CRC (frame_crc: CRC-32) over it, PROTO_CRC_BYTES bytes LE.
 //  * hit_*: results. When hit_valid_i is high at a frame boundary and no response waits,
 //    one HITS frame is sent carrying k = min(max(hits_avail_i, 1), MAX_PAYLOAD/HIT_BYTES)
 //    records (LEN = 25k fixed at frame start), each the hit word (RT_HIT_W bits) serialized LSB
@@ -62,31 +62,39 @@ module frame_tx #(
                      T_RSP  = 3'd2,   // passing a response body through
                      T_HHDR = 3'd3,   // HITS header: cmd, seq, len lo, len hi
                      T_HREC = 3'd4,   // HITS records
-                     T_CRC0 = 3'd5,
-                     T_CRC1 = 3'd6;
+                     T_CRC  = 3'd5;   // the CRC bytes (hidx_q counts them)
+    localparam integer CW = 8 * PROTO_CRC_BYTES;
+    localparam [31:0] CLAST32 = PROTO_CRC_BYTES - 1;
+    localparam [1:0]  CRC_LAST = CLAST32[1:0];
+    generate
+        if (PROTO_CRC_BYTES < 1 || PROTO_CRC_BYTES > 4) begin : g_bad_crc
+            rtunit_param_error_frame_tx_crc_bytes u_err ();   // hidx_q counts them in 2 bits
+        end
+    endgenerate
 
     reg [2:0]  state_q;
     reg        src_rsp_q;     // current frame is a response
-    reg [15:0] crc_q;
+    reg [CW-1:0] crc_q;       // running CRC register
     reg [7:0]  hseq_q;        // HITS frame counter
     reg [7:0]  nrec_q;        // HITS records left in this frame
     reg [15:0] hlen_q;        // HITS LEN
-    reg [1:0]  hidx_q;        // header byte
+    reg [1:0]  hidx_q;        // header byte (T_HHDR), CRC byte (T_CRC)
     reg [4:0]  bidx_q;        // byte within the current hit record
 
     wire [15:0] k_raw = (hits_avail_i == 16'd0) ? 16'd1 : hits_avail_i;
     wire [15:0] k     = (k_raw > HPF16) ? HPF16 : k_raw;
     wire [15:0] k_len = k * HB16;
 
-    wire [15:0] crc_next;
-    crc16 u_crc (
+    wire [CW-1:0] crc_next;
+    wire [CW-1:0] crc_out = crc_q ^ PROTO_CRC_XOROUT;   // the CRC as sent
+    frame_crc u_crc (
         .crc_i  (crc_q),
         .byte_i (tx_data_o),
         .crc_o  (crc_next)
     );
 
-    assign tx_valid_o  = (state_q == T_SYNC) || (state_q == T_HHDR) || (state_q == T_CRC0) ||
-                         (state_q == T_CRC1) || (state_q == T_RSP && rsp_valid_i) ||
+    assign tx_valid_o  = (state_q == T_SYNC) || (state_q == T_HHDR) || (state_q == T_CRC) ||
+                         (state_q == T_RSP && rsp_valid_i) ||
                          (state_q == T_HREC && hit_valid_i);
     assign rsp_ready_o = (state_q == T_RSP) && tx_ready_i;
     assign hit_ready_o = (state_q == T_HREC) && (bidx_q == HB_LAST) && tx_ready_i;
@@ -107,8 +115,7 @@ module frame_tx #(
                 endcase
             end
             T_HREC: tx_data_o = hit_data_i[8*bidx_q +: 8];
-            T_CRC0: tx_data_o = crc_q[7:0];
-            T_CRC1: tx_data_o = crc_q[15:8];
+            T_CRC:  tx_data_o = crc_out[8*hidx_q +: 8];
             default: tx_data_o = 8'h00;
         endcase
     end
@@ -117,7 +124,7 @@ module frame_tx #(
         if (rst) begin
             state_q   <= T_IDLE;
             src_rsp_q <= 1'b0;
-            crc_q     <= 16'hFFFF;
+            crc_q     <= PROTO_CRC_INIT;
             hseq_q    <= 8'h00;
             nrec_q    <= 8'd0;
             hlen_q    <= 16'd0;
@@ -140,15 +147,17 @@ module frame_tx #(
                 end
                 T_SYNC: begin
                     if (fire) begin
-                        crc_q   <= 16'hFFFF;
+                        crc_q   <= PROTO_CRC_INIT;
                         state_q <= src_rsp_q ? T_RSP : T_HHDR;
                     end
                 end
                 T_RSP: begin
                     if (fire) begin
                         crc_q <= crc_next;
-                        if (rsp_last_i)
-                            state_q <= T_CRC0;
+                        if (rsp_last_i) begin
+                            hidx_q  <= 2'd0;
+                            state_q <= T_CRC;
+                        end
                     end
                 end
                 T_HHDR: begin
@@ -156,7 +165,7 @@ module frame_tx #(
                         crc_q  <= crc_next;
                         hidx_q <= hidx_q + 1'b1;
                         if (hidx_q == 2'd3)
-                            state_q <= T_HREC;
+                            state_q <= T_HREC;   // hidx_q wraps to 0 for T_CRC
                     end
                 end
                 T_HREC: begin
@@ -166,21 +175,20 @@ module frame_tx #(
                             bidx_q <= 5'd0;
                             nrec_q <= nrec_q - 1'b1;
                             if (nrec_q == 8'd1)
-                                state_q <= T_CRC0;
+                                state_q <= T_CRC;
                         end else begin
                             bidx_q <= bidx_q + 1'b1;
                         end
                     end
                 end
-                T_CRC0: begin
-                    if (fire)
-                        state_q <= T_CRC1;
-                end
-                T_CRC1: begin
+                T_CRC: begin
                     if (fire) begin
-                        state_q <= T_IDLE;
-                        if (!src_rsp_q)
-                            hseq_q <= hseq_q + 1'b1;
+                        hidx_q <= hidx_q + 1'b1;
+                        if (hidx_q == CRC_LAST) begin
+                            state_q <= T_IDLE;
+                            if (!src_rsp_q)
+                                hseq_q <= hseq_q + 1'b1;
+                        end
                     end
                 end
                 default: state_q <= T_IDLE;

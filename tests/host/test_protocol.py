@@ -1,5 +1,5 @@
-"""protocol.crc16 (binascii.crc_hqx) is the CRC fw/protocol.toml defines; tests/rtl/test_frontend.py
-checks the RTL's crc16 against the same function. Also: the generated Verilog header keeps its
+"""protocol.crc32 (zlib.crc32) is the CRC fw/protocol.toml defines; tests/rtl/test_frontend.py
+checks the RTL's frame_crc against the same function. Also: the generated Verilog header keeps its
 time when unchanged."""
 
 from __future__ import annotations
@@ -12,25 +12,57 @@ import numpy as np
 from rtunit import protocol as P
 
 
-def crc_from_spec(data: bytes, crc: int) -> int:
-    """Bit-serial CRC straight from the [frame] fields: MSB first, no reflection, no xorout."""
-    poly = P.FRAME["crc_poly"]
+def crc_from_spec(data: bytes) -> int:
+    """Bit-serial CRC straight from the [frame] fields: reflected (LSB first), init, xorout."""
+    poly, crc = P.FRAME["crc_poly"], P.FRAME["crc_init"]
     for b in data:
-        crc ^= b << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ poly if crc & 0x8000 else crc << 1) & 0xFFFF
-    return crc
+        for k in range(8):
+            crc = (crc >> 1) ^ poly if (crc ^ (b >> k)) & 1 else crc >> 1
+    return crc ^ P.FRAME["crc_xorout"]
 
 
-def test_crc16_is_the_spec_crc():
-    assert P.crc16(b"123456789") == 0x29B1                # CRC-16/CCITT-FALSE check value
+def test_crc32_is_the_spec_crc():
+    assert P.crc32(b"123456789") == 0xCBF43926            # CRC-32/ISO-HDLC check value
     rng = np.random.default_rng(3)
     for n in (0, 1, 2, 7, 64, 1000):
         data = rng.integers(0, 256, n, dtype=np.uint8).tobytes()
-        assert P.crc16(data) == crc_from_spec(data, P.FRAME["crc_init"])
-        start = int(rng.integers(0, 1 << 16))
-        assert P.crc16(data, start) == crc_from_spec(data, start)
-        assert P.crc16(data[n // 2:], P.crc16(data[:n // 2])) == P.crc16(data)   # continues
+        assert P.crc32(data) == crc_from_spec(data)
+        assert P.crc32(data[n // 2:], P.crc32(data[:n // 2])) == P.crc32(data)   # continues
+
+
+def _lost_byte_passes(crc, nbytes: int, frames: int, seed: int) -> int:
+    """Frames with one byte lost that pass their CRC damaged, as the parser reads them.
+
+    Each of ``frames`` random one-ray RAYS frames (CRC ``crc`` of ``nbytes``) loses, in turn,
+    each byte after the sync except the two LEN bytes (those change the length read); the
+    next frame's sync byte follows, so the parser reads that as the frame's last CRC byte.
+    """
+    rng = np.random.default_rng(seed)
+    n = P.RAY_DTYPE.itemsize
+    passed = 0
+    for _ in range(frames):
+        body = bytes([P.CMD["RAYS"], int(rng.integers(256)), n, 0]) + rng.bytes(n)
+        frame = bytes([P.SYNC]) + body + crc(body).to_bytes(nbytes, "little")
+        for i in range(1, len(frame)):
+            if i in (3, 4):
+                continue
+            d = frame[:i] + frame[i + 1:] + bytes([P.SYNC])
+            end = P.HEADER_BYTES + n
+            passed += (d[1:end] != body and   # (a lost last CRC byte equal to the sync: intact)
+                       crc(d[1:end]) == int.from_bytes(d[end:end + nbytes], "little"))
+    return passed
+
+
+def test_crc32_catches_what_crc16_let_through():
+    """The hole CRC-16 left (docs/protocol.md): a frame that lost a byte, reading the next
+    frame's sync as its last CRC byte, passed once in 2^16 such frames, and a RAYS frame that
+    lost a byte ahead of a ray id then delivered a shifted id's wrong result. On 10,000 frames
+    x 44 losses CRC-16 lets several through; the frame CRC, CRC-32, none."""
+    import binascii
+
+    crc16 = lambda b: binascii.crc_hqx(b, 0xFFFF)    # the protocol-2 frame CRC
+    assert _lost_byte_passes(crc16, 2, 10_000, seed=11) >= 1
+    assert _lost_byte_passes(P.crc32, P.CRC_BYTES, 10_000, seed=11) == 0
 
 
 def test_frames_carry_it():

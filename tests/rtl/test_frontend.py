@@ -15,7 +15,7 @@ decodes the TX line (8N1) with protocol.FrameDecoder and checks:
   never overflows, even with the core stalled until the ray queue is full; sending far beyond
   the credit with the core stalled does raise rx_overflow_o.
 
-Also crc16 against protocol.crc16.
+Also frame_crc against protocol.crc32.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from rtunit import protocol as P
 from test_uart import line_levels
 
 SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/link/rt_frontend.v", "rtl/link/uart_rx.v", "rtl/link/uart_tx.v",
-           "rtl/lib/sync_fifo.v", "rtl/link/rewind_fifo.v", "rtl/link/crc16.v", "rtl/link/frame_rx.v", "rtl/link/frame_tx.v",
+           "rtl/lib/sync_fifo.v", "rtl/link/rewind_fifo.v", "rtl/link/frame_crc.v", "rtl/link/frame_rx.v", "rtl/link/frame_tx.v",
            "rtl/link/cmd_exec.v"]
 
 # testbench defaults (tb_rt_frontend.v) and a second configuration
@@ -427,7 +427,7 @@ def test_frontend_overflow_beyond_credit(tmp_path):
     assert len(ev["ray"]) == conf["RAY_QUEUE"]
 
 
-def test_crc16_matches_protocol(tmp_path):
+def test_frame_crc_matches_protocol(tmp_path):
     rng = np.random.default_rng(1)
     msgs = [b"", b"123456789", bytes(range(256)), rng.bytes(1500)] + \
            [rng.bytes(int(rng.integers(1, 40))) for _ in range(50)]
@@ -435,9 +435,10 @@ def test_crc16_matches_protocol(tmp_path):
     for m in msgs:
         for i, b in enumerate(m):
             items.append((0x100 if i == 0 else 0) | b)
-            want.append(P.crc16(m[:i + 1]))
-    assert P.crc16(b"123456789") == 0x29B1                # the CCITT-FALSE check value
-    binary = vsim.build("crc16", "tb_crc16", ["tests/tb/tb_crc16.v", "rtl/link/crc16.v"])
+            want.append(P.crc32(m[:i + 1]))
+    assert P.crc32(b"123456789") == 0xCBF43926            # the CRC-32/ISO-HDLC check value
+    binary = vsim.build("frame_crc", "tb_frame_crc",
+                        ["tests/tb/tb_frame_crc.v", "rtl/link/frame_crc.v"])
     vsim.write_hex(tmp_path / "crc_in.hex", items, 12)
     vsim.run(binary, {"in": tmp_path / "crc_in.hex", "out": tmp_path / "crc_out.hex",
                       "n": len(items)})

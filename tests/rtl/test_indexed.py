@@ -250,11 +250,11 @@ def test_sdram_board_holds_its_last_records():
         for mem, (addr, n) in last.items():
             w0 = rng.integers(0, 1 << 32, n, dtype=np.uint64).astype(np.uint32)
             dev.write_mem(mem, 0, w0)
-            first[mem] = P.crc16(w0.tobytes())
+            first[mem] = P.crc32(w0.tobytes())
         for mem, (addr, n) in last.items():
             w = rng.integers(0, 1 << 32, n, dtype=np.uint64).astype(np.uint32)
             dev.write_mem(mem, addr, w)
-            assert dev.memcrc(mem, addr, addr + n) == P.crc16(w.tobytes()), mem
+            assert dev.memcrc(mem, addr, addr + n) == P.crc32(w.tobytes()), mem
             assert dev.memcrc(mem, 0, n) == first[mem], mem       # the first record kept
             with pytest.raises(DeviceError, match="OUT_OF_RANGE"):
                 dev.write_mem(mem, addr + n, np.zeros(1, np.uint32))

@@ -2,7 +2,7 @@
 
 A frame of ``L`` bytes crosses a link that damages each byte with probability ``p`` whole with
 probability about ``(1 - p) ** L``. Long frames waste little on headers on a clean link and
-almost everything on a noisy one (at 2e-3 damaged bytes per byte a full 1,031-byte RAYS frame
+almost everything on a noisy one (at 2e-3 damaged bytes per byte a full 1,033-byte RAYS frame
 gets through about one time in nine), so the best size depends on the error rate, which the
 host does not know and which may change. :class:`FrameSizer` finds it from the frames' fates:
 it halves the size when a frame fails and grows it by ``step`` after ``grow_after`` good frames

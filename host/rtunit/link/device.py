@@ -452,7 +452,7 @@ class Device:
         self._frames.clear()
 
     def memcrc(self, mem, addr: int, end: int) -> int:
-        """CRC-16 (``protocol.crc16``) the device computes over its memory words addr..end-1.
+        """The frame CRC (``protocol.crc32``) the device computes over its memory words addr..end-1.
 
         Raises DeviceError if the range is outside the memory (OUT_OF_RANGE).
         """
@@ -480,7 +480,7 @@ class Device:
         bad = []
         for a in range(0, w.size, block):
             e = min(w.size, a + block)
-            if self.memcrc(mem, addr + a, addr + e) != P.crc16(w[a:e].tobytes()):
+            if self.memcrc(mem, addr + a, addr + e) != P.crc32(w[a:e].tobytes()):
                 bad.append((a, e))
         return bad
 
@@ -1024,7 +1024,9 @@ class _TraceRun:
                         if not done:
                             self.shrink("results overdue")
                         self.credited.discard(q)
-                        self.write_off(q)
+                        # not counted against the RAYS frame size: on a loaded host a late
+                        # answer looks the same, and a damaged frame is named by an ERROR
+                        self.write_off(q, failed=False)
                 # nothing at all comes back: ABORT, then the device holds no rays (backing
                 # off, so that a ray slower than the estimate still finishes eventually, but
                 # never beyond half of --timeout: a live device is asked again in time)

@@ -260,7 +260,8 @@ def link_fault_spec(faults) -> str:
                 raise ValueError(f"link fault seed={v} must be a non-negative integer")
             out.append(f"seed={int(x)}")
         else:
-            out.append(f"{k}={x:.17g}")
+            # the shortest text that reads back as the same double (1e-05, not 1.0000000000000001e-05)
+            out.append(f"{k}={int(x)}" if x == int(x) else f"{k}={x!r}")
     return ",".join(out)
 
 
