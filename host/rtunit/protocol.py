@@ -212,6 +212,7 @@ def _verilog_header() -> str:
         *(f"`define RT_{rec}_W {dt.itemsize * 8}"
           for rec, dt in (("RAY", RAY_DTYPE), ("HIT", HIT_DTYPE), ("STATS", STATS_DTYPE))),
         f"`define RT_CRC_W {8 * CRC_BYTES}",
+        f"`define RT_CRC_POLY {8 * CRC_BYTES}'h{CRC_POLY:08X}",
         "`endif",
         "`ifdef RT_PROTOCOL_WIDTHS_ONLY",
         "`undef RT_PROTOCOL_WIDTHS_ONLY",

@@ -1,9 +1,13 @@
 `default_nettype none
+`define RT_PROTOCOL_WIDTHS_ONLY
+`include "rt_protocol.vh"
 // frame_rx: host frame parser with a payload buffer.
 //
 // Consumes the received byte stream, finds a sync byte (PROTO_SYNC), reads cmd, seq and LEN
 // (u16 LE), stores the LEN payload bytes at buffer addresses 0..LEN-1, reads the PROTO_CRC_BYTES
-// CRC bytes (LE) and compares them with the frame CRC (frame_crc: CRC-32) over cmd..payload. Then it presents the frame
+// CRC bytes (LE) and checks them against the frame CRC (frame_crc: CRC-32) over cmd..payload:
+// the CRC register runs on over the received CRC bytes and must end at the polynomial's residue
+// (a constant: the CRC of a message followed by its own CRC), so no CRC byte is stored. Then it presents the frame
 // (frame_valid_o with cmd/seq/len/crc_ok) and holds it, consuming no input, until the consumer
 // acknowledges with frame_ready_i (valid/ready semantics: the handshake cycle means "done with
 // the frame and its buffer"); the buffer is never written while a frame is presented. The
@@ -24,7 +28,10 @@
 // incomplete (the timer runs; a simulator must keep clocking).
 module frame_rx #(
     parameter integer MAX_PAYLOAD  = 1024, // payload buffer bytes (2..PROTO_MAX_PAYLOAD)
-    parameter integer TIMEOUT_CLKS = 0     // inter-byte timeout in cycles (0: none, else >= 2)
+    parameter integer TIMEOUT_CLKS = 0,    // inter-byte timeout in cycles (0: none, else >= 2)
+    // the CRC's reflected polynomial: the protocol's; formal/frame_rx.sby proves the framing
+    // with a cheaper one (any polynomial with its x^0 term works the same way)
+    parameter [`RT_CRC_W-1:0] CRC_POLY = `RT_CRC_POLY
 ) (
     input  wire                           clk,
     input  wire                           rst,            // synchronous, active high
@@ -93,6 +100,20 @@ module frame_rx #(
     localparam integer CIW = $clog2(PROTO_CRC_BYTES);     // CRC byte counter bits
     localparam [31:0] CLAST32 = PROTO_CRC_BYTES - 1;
     localparam [CIW-1:0] CRC_LAST = CLAST32[CIW-1:0];
+    // the register after a message and its CRC (LE): whatever the message, M^CW applied to the
+    // final xor, M the one-bit shift of the reflected CRC (0xDEBB20E3 for CRC-32/ISO-HDLC)
+    function [CW-1:0] crc_residue;
+        input [CW-1:0] poly;
+        input [CW-1:0] xorout;
+        integer k;
+        begin
+            crc_residue = {CW{1'b0}};
+            for (k = 0; k < CW; k = k + 1)
+                crc_residue = (crc_residue[0] ^ xorout[k]) ? ((crc_residue >> 1) ^ poly)
+                                                           : (crc_residue >> 1);
+        end
+    endfunction
+    localparam [CW-1:0] CRC_RESIDUE = crc_residue(CRC_POLY, PROTO_CRC_XOROUT);
     generate
         if (PROTO_CRC_BYTES < 2) begin : g_bad_crc
             rtunit_param_error_frame_rx_crc_bytes u_err ();
@@ -101,21 +122,20 @@ module frame_rx #(
 
     reg [3:0]  state_q;
     reg [CW-1:0] crc_q;       // running CRC register over cmd..payload
-    reg [CW-9:0] hist_q;      // the last CW/8-1 bytes taken, most recent in the top byte
     reg [CIW-1:0] crc_idx_q;  // CRC bytes taken so far (in S_CRC)
-    reg [15:0] idx_q;         // payload bytes stored so far
+    reg [AW-1:0] idx_q;       // payload bytes stored so far (< LEN <= MAX_PAYLOAD)
+    wire [15:0] idx_w = {{(16 - AW){1'b0}}, idx_q};
 
     reg [7:0]  fbuf [0:MAX_PAYLOAD-1];
 
     wire [7:0] src_data  = in_data_i;
     wire       take      = in_valid_i && (state_q != S_PRESENT);
     wire [CW-1:0] crc_next;
-    wire [CW-1:0] hist_next = {src_data, hist_q};   // the last CW/8 bytes, this one included
     wire [15:0] len_full = {src_data, frame_len_o[7:0]};   // LEN, valid in S_LEN1
     wire       buf_we    = take && (state_q == S_PAY);
     wire       too_long  = take && (state_q == S_LEN1) && (len_full > MAXP);
     wire       crc_last  = (state_q == S_CRC) && (crc_idx_q == CRC_LAST);
-    wire       crc_match = (hist_next == (crc_q ^ PROTO_CRC_XOROUT));   // with the last CRC byte
+    wire       crc_match = (crc_next == CRC_RESIDUE);   // with the last CRC byte
     wire       in_frame  = (state_q != S_HUNT) && (state_q != S_PRESENT);
     wire       timed_out;
 
@@ -143,24 +163,16 @@ module frame_rx #(
         end
     endgenerate
 
-    frame_crc u_crc (
+    frame_crc #(.POLY(CRC_POLY)) u_crc (
         .crc_i  (crc_q),
         .byte_i (src_data),
         .crc_o  (crc_next)
     );
 
-    // the last bytes taken (the CRC bytes, once the last one is in)
-    always @(posedge clk) begin
-        if (rst)
-            hist_q <= {(CW-8){1'b0}};
-        else if (take)
-            hist_q <= hist_next[CW-1:8];
-    end
-
     // payload buffer (block RAM)
     always @(posedge clk) begin
         if (buf_we)
-            fbuf[idx_q[AW-1:0]] <= src_data;
+            fbuf[idx_q] <= src_data;
     end
     always @(posedge clk) begin
         buf_rd_data_q <= fbuf[buf_rd_addr_i];
@@ -171,7 +183,7 @@ module frame_rx #(
             state_q            <= S_HUNT;
             crc_q              <= PROTO_CRC_INIT;
             crc_idx_q          <= {CIW{1'b0}};
-            idx_q              <= 16'd0;
+            idx_q              <= {AW{1'b0}};
             frame_cmd_q      <= 8'h00;
             frame_seq_q      <= 8'h00;
             frame_len_q      <= 16'd0;
@@ -212,7 +224,7 @@ module frame_rx #(
                     if (take) begin
                         frame_len_q[15:8] <= src_data;
                         crc_q               <= crc_next;
-                        idx_q               <= 16'd0;
+                        idx_q               <= {AW{1'b0}};
                         crc_idx_q           <= {CIW{1'b0}};
                         if (len_full > MAXP) begin
                             frame_too_long_q <= 1'b1;
@@ -229,12 +241,13 @@ module frame_rx #(
                     if (take) begin
                         crc_q <= crc_next;
                         idx_q <= idx_q + 1'b1;
-                        if (idx_q == frame_len_o - 1'b1)
+                        if (idx_w == frame_len_o - 1'b1)
                             state_q <= S_CRC;
                     end
                 end
                 S_CRC: begin
                     if (take) begin
+                        crc_q     <= crc_next;
                         crc_idx_q <= crc_idx_q + 1'b1;
                         if (crc_last) begin
                             frame_crc_ok_q   <= crc_match;
@@ -289,16 +302,31 @@ module frame_rx #(
     wire       f_in_crc = (state_q == S_CMD) || (state_q == S_SEQ) || (state_q == S_LEN0) ||
                           (state_q == S_LEN1) || (state_q == S_PAY);
     wire [15:0] f_fi = {{(16 - AW){1'b0}}, f_i};
-    // the shadow CRC steps through its own frame_crc: the CRC function is checked against
-    // rtunit.protocol.crc32 (zlib) by simulation (tests/rtl/test_frontend.py); this proof is
-    // about which bytes the parser feeds it and which bytes it compares the result with, so
-    // formal/frame_rx.sby may stand a cheaper function in for it (formal/frame_crc_abs.v)
-    wire [CW-1:0] f_crc_next;
-    frame_crc u_f_crc (
-        .crc_i  (f_crc),
-        .byte_i (src_data),
-        .crc_o  (f_crc_next)
-    );
+    // bit-serial reflected CRC step with CRC_POLY, written apart from frame_crc's loop
+    function [CW-1:0] f_crc_byte;
+        input [CW-1:0] c;
+        input [7:0]    b;
+        integer k;
+        begin
+            f_crc_byte = c;
+            for (k = 0; k < 8; k = k + 1)
+                f_crc_byte = (f_crc_byte[0] ^ b[k]) ? ((f_crc_byte >> 1) ^ CRC_POLY)
+                                                    : (f_crc_byte >> 1);
+        end
+    endfunction
+    // the register after n of the CRC bytes: f_crc run on over the last n bytes taken
+    function [CW-1:0] f_crc_on;
+        input [CW-1:0]  c;
+        input [CW-1:0]  last;      // f_last: the last CW/8 bytes taken, most recent on top
+        input [CIW:0]   n;
+        integer j;
+        begin
+            f_crc_on = c;
+            for (j = 0; j < PROTO_CRC_BYTES; j = j + 1)
+                if (j < n)
+                    f_crc_on = f_crc_byte(f_crc_on, last[8 * (PROTO_CRC_BYTES - n + j) +: 8]);
+        end
+    endfunction
 
     always @(posedge clk) begin
         if (rst) begin
@@ -315,8 +343,8 @@ module frame_rx #(
             end else begin
                 f_nb <= f_nb + 1'b1;
                 if (f_in_crc)
-                    f_crc <= f_crc_next;
-                if (state_q == S_PAY && idx_q == f_fi) begin
+                    f_crc <= f_crc_byte(f_crc, src_data);
+                if (state_q == S_PAY && idx_w == f_fi) begin
                     f_byte <= src_data;
                     f_have <= 1'b1;
                 end
@@ -350,7 +378,7 @@ module frame_rx #(
                 assert(f_have && fbuf[f_i] == f_byte);
             // buffer writes
             if (buf_we) begin
-                assert(idx_q < MAXP);
+                assert(idx_w < MAXP);
                 assert(frame_len_q <= MAXP);
                 assert(state_q != S_PRESENT);
             end
@@ -359,8 +387,7 @@ module frame_rx #(
                 assert(!in_ready_o);
             // inductive invariants
             assert(state_q <= S_PRESENT);
-            assert(hist_q == f_last[CW-1:8]);
-            if (state_q != S_HUNT)
+            if (f_in_crc)
                 assert(crc_q == f_crc);
             case (state_q)
                 S_CMD:  assert(f_nb == 16'd0 && !f_have);
@@ -369,11 +396,12 @@ module frame_rx #(
                 S_LEN1: assert(f_nb == 16'd3 && !f_have);
                 S_PAY: begin
                     assert(frame_len_q <= MAXP && frame_len_o != 16'd0 &&
-                           idx_q < frame_len_o && f_nb == 16'd4 + idx_q && crc_idx_q == 0);
-                    assert(f_have == (f_fi < idx_q));
+                           idx_w < frame_len_o && f_nb == 16'd4 + idx_w && crc_idx_q == 0);
+                    assert(f_have == (f_fi < idx_w));
                     if (f_have) assert(fbuf[f_i] == f_byte);
                 end
                 S_CRC: begin
+                    assert(crc_q == f_crc_on(f_crc, f_last, {1'b0, crc_idx_q}));
                     assert(frame_len_q <= MAXP);
                     assert(f_nb == 16'd4 + frame_len_o + crc_idx_q);
                     assert(f_have == (f_fi < frame_len_o));

@@ -81,9 +81,10 @@ module frame_tx #(
     reg [1:0]  hidx_q;        // header byte (T_HHDR), CRC byte (T_CRC)
     reg [4:0]  bidx_q;        // byte within the current hit record
 
-    wire [15:0] k_raw = (hits_avail_i == 16'd0) ? 16'd1 : hits_avail_i;
-    wire [15:0] k     = (k_raw > HPF16) ? HPF16 : k_raw;
-    wire [15:0] k_len = k * HB16;
+    // k = min(max(hits_avail_i, 1), HPF) in 8 bits (HPF <= 255), so LEN is a narrow product
+    wire [7:0]  k     = (hits_avail_i == 16'd0) ? 8'd1 :
+                        (hits_avail_i > HPF16) ? HPF16[7:0] : hits_avail_i[7:0];
+    wire [15:0] k_len = {8'd0, k} * HB16;
 
     wire [CW-1:0] crc_next;
     wire [CW-1:0] crc_out = crc_q ^ PROTO_CRC_XOROUT;   // the CRC as sent
@@ -140,7 +141,7 @@ module frame_tx #(
                         state_q   <= T_SYNC;
                     end else if (hit_valid_i) begin
                         src_rsp_q <= 1'b0;
-                        nrec_q    <= k[7:0];
+                        nrec_q    <= k;
                         hlen_q    <= k_len;
                         state_q   <= T_SYNC;
                     end
