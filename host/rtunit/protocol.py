@@ -94,6 +94,54 @@ MEMCRC_ANS_DTYPE = _dtype(SPEC["memcrc_ans"]["fields"])
 RAYS_PER_FRAME: int = MAX_PAYLOAD // RAY_DTYPE.itemsize
 HITS_PER_FRAME: int = MAX_PAYLOAD // HIT_DTYPE.itemsize
 
+# Frames on the chip (docs/frame.md, docs/protocol.md "Frames on the chip"): commands, answers
+# and memories of their own sections, so the sections above stay as the RTL implements them.
+FRAME_CMD: dict = SPEC["frame_cmd"]
+FRAME_RESP: dict = SPEC["frame_resp"]
+FRAME_MEM: dict = SPEC["frame_mem"]
+FRAME_CAPS: dict = SPEC["frame_caps"]
+FRAME_FLAGS: dict = SPEC["frame_flags"]
+LIGHT_KIND: dict = SPEC["light_kind"]
+MAT_KIND: dict = SPEC["mat_kind"]
+FRAME_REQ_DTYPE = _dtype(SPEC["frame_req"]["fields"])
+CAMERA_DTYPE = _dtype(SPEC["camera"]["fields"])
+LIGHT_DTYPE = _dtype(SPEC["light"]["fields"])
+MATERIAL_DTYPE = _dtype(SPEC["material"]["fields"])
+LINE_REQ_DTYPE = _dtype(SPEC["line_req"]["fields"])
+LINE_HDR_DTYPE = _dtype(SPEC["line_hdr"]["fields"])
+FRAME_STATS_DTYPE = _dtype(SPEC["frame_stats"]["fields"])
+LIGHT_WORDS: int = LIGHT_DTYPE.itemsize // 4
+MAT_WORDS: int = MATERIAL_DTYPE.itemsize // 4
+_FRAME_RECORDS = (("FRAME_REQ", FRAME_REQ_DTYPE), ("CAMERA", CAMERA_DTYPE),
+                  ("LIGHT", LIGHT_DTYPE), ("MATERIAL", MATERIAL_DTYPE),
+                  ("LINE_REQ", LINE_REQ_DTYPE), ("LINE_HDR", LINE_HDR_DTYPE),
+                  ("FRAME_STATS", FRAME_STATS_DTYPE))
+if LIGHT_DTYPE.itemsize % 4 or MATERIAL_DTYPE.itemsize % 4:
+    raise ValueError("fw/protocol.toml: [light] and [material] must be whole 32-bit words")
+if set(FRAME_CMD.values()) & set(CMD.values()) or set(FRAME_RESP.values()) & set(RESP.values()):
+    raise ValueError("fw/protocol.toml: a [frame_cmd]/[frame_resp] code is already in use")
+if set(FRAME_MEM.values()) & set(MEM.values()):
+    raise ValueError("fw/protocol.toml: a [frame_mem] id is already a [mem] id")
+
+
+def _frame_header_lines() -> list[str]:
+    """The Verilog localparams of the frame unit's sections (docs/frame.md)."""
+    lines = []
+    for group, prefix in ((FRAME_CMD, "CMD"), (FRAME_RESP, "RESP")):
+        lines += [f"localparam [7:0] {prefix}_{k} = 8'h{v:02X};" for k, v in group.items()]
+    lines += [f"localparam [7:0] MEM_{k} = 8'd{v};" for k, v in FRAME_MEM.items()]
+    lines += [f"localparam integer FRAME_{k.upper()} = {v};" for k, v in FRAME_CAPS.items()]
+    lines += [f"localparam [7:0] FRAME_FLAG_{k} = 8'h{v:02X};" for k, v in FRAME_FLAGS.items()]
+    lines += [f"localparam [7:0] LIGHT_{k.upper()} = 8'd{v};" for k, v in LIGHT_KIND.items()]
+    lines += [f"localparam [7:0] MAT_{k.upper()} = 8'd{v};" for k, v in MAT_KIND.items()]
+    for rec, dt in _FRAME_RECORDS:
+        lines.append(f"localparam integer {rec}_BYTES = {dt.itemsize};")
+        lines += [f"localparam integer {rec}_OFF_{n.upper()} = {dt.fields[n][1]};"
+                  for n in dt.names]
+    lines.append(f"localparam integer LIGHT_WORDS = {LIGHT_WORDS};")
+    lines.append(f"localparam integer MAT_WORDS = {MAT_WORDS};")
+    return lines
+
 
 # CRC-16/CCITT-FALSE, as fw/protocol.toml defines it (poly, init; MSB first, no final xor):
 # binascii.crc_hqx computes exactly this polynomial, MSB first, from a given start value.
@@ -244,6 +292,7 @@ def _verilog_header() -> str:
     lines.append(f"localparam integer TRI_IWORDS = {TRI_IWORDS};")
     lines.append(f"localparam integer VTX_WORDS = {VTX_WORDS};")
     lines.append(f"localparam integer VTX_INDEX_BITS = {VTX_INDEX_BITS};")
+    lines += _frame_header_lines()
     lines.append("// verilator lint_on UNUSEDPARAM")
     lines.append("`endif")
     return "\n".join(lines) + "\n"

@@ -59,3 +59,65 @@ def test_verilog_header_is_rewritten_or_touched_only_when_needed(tmp_path):
     out.write_text("stale\n")                        # different: rewritten
     assert P.main(["verilog", str(out)]) == 0
     assert out.read_text() == text
+
+
+# ------------------------------------------------------------------ frames on the chip
+
+
+def test_frame_sections_load_with_their_sizes():
+    """The frame unit's records (docs/protocol.md "Frames on the chip") as the TOML lists
+    them: field order, packed sizes, whole words for the memory tables, codes distinct from
+    the existing commands, answers and memories."""
+    assert P.FRAME_CMD == {"FRAME": 0x08, "LINE": 0x09, "FSTATS": 0x0A}
+    # the direct answers are cmd | 0x80 (LINE frames answer FRAME, as HITS answer RAYS)
+    assert P.FRAME_RESP["LINE"] == P.FRAME_CMD["FRAME"] | 0x80
+    assert P.FRAME_RESP["LINE_ACK"] == P.FRAME_CMD["LINE"] | 0x80
+    assert P.FRAME_RESP["FSTATS"] == P.FRAME_CMD["FSTATS"] | 0x80
+    assert not set(P.FRAME_CMD.values()) & set(P.CMD.values())
+    assert not set(P.FRAME_RESP.values()) & set(P.RESP.values())
+    assert not set(P.FRAME_MEM.values()) & set(P.MEM.values())
+    sizes = {"u8": 1, "u16": 2, "u32": 4, "f32": 4}
+    for sec, dt in (("frame_req", P.FRAME_REQ_DTYPE), ("camera", P.CAMERA_DTYPE),
+                    ("light", P.LIGHT_DTYPE), ("material", P.MATERIAL_DTYPE),
+                    ("line_req", P.LINE_REQ_DTYPE), ("line_hdr", P.LINE_HDR_DTYPE),
+                    ("frame_stats", P.FRAME_STATS_DTYPE)):
+        fields = P.SPEC[sec]["fields"]
+        assert list(dt.names) == [n for n, _ in fields]
+        assert dt.itemsize == sum(sizes[t] for _, t in fields)
+    assert P.CAMERA_DTYPE.itemsize == 12 * 4
+    assert P.LIGHT_WORDS * 4 == P.LIGHT_DTYPE.itemsize and P.MAT_WORDS * 4 == P.MATERIAL_DTYPE.itemsize
+    # a FRAME (frame_req + camera) and a full RGB888 row of the widest LINE fit a payload
+    assert P.FRAME_REQ_DTYPE.itemsize + P.CAMERA_DTYPE.itemsize <= P.MAX_PAYLOAD
+    assert P.LINE_HDR_DTYPE.itemsize + 2 * P.FRAME_CAPS["max_width"] > P.MAX_PAYLOAD  # so rows split
+    assert set(P.LIGHT_KIND) == {"point", "spot", "directional"}
+    assert P.FRAME_FLAGS["JITTER"] & P.FRAME_FLAGS["RGB565"] == 0
+
+
+def test_frame_records_round_trip_through_bytes():
+    rng = np.random.default_rng(7)
+    for dt in (P.FRAME_REQ_DTYPE, P.CAMERA_DTYPE, P.LIGHT_DTYPE, P.LINE_HDR_DTYPE):
+        rec = np.zeros(3, dt)
+        for n in dt.names:
+            rec[n] = rng.integers(0, np.iinfo(rec[n].dtype).max, 3, dtype=np.uint64)
+        back = np.frombuffer(rec.tobytes(), dt)
+        assert back.tobytes() == rec.tobytes() and len(rec.tobytes()) == 3 * dt.itemsize
+    rec = np.zeros(1, P.LINE_HDR_DTYPE)
+    rec["y"], rec["x0"], rec["n"] = 0x1234, 0x0102, 340
+    b = rec.tobytes()
+    assert b[1:3] == bytes([0x34, 0x12]) and b[3:5] == bytes([0x02, 0x01])   # little-endian
+
+
+def test_verilog_header_has_the_frame_constants(tmp_path):
+    out = tmp_path / "rt_protocol.vh"
+    assert P.main(["verilog", str(out)]) == 0
+    text = out.read_text()
+    for name, val in (("CMD_FRAME", "8'h08"), ("RESP_LINE", "8'h88"), ("MEM_TMAT", "8'd5"),
+                      ("LIGHT_WORDS", str(P.LIGHT_WORDS)), ("MAT_WORDS", str(P.MAT_WORDS)),
+                      ("FRAME_REQ_BYTES", str(P.FRAME_REQ_DTYPE.itemsize)),
+                      ("FRAME_MAX_SPP", "256"), ("LIGHT_SPOT", "8'd1")):
+        assert f" {name} = {val};" in text, name
+    off = P.LIGHT_DTYPE.fields["pos_x"][1]
+    assert f"localparam integer LIGHT_OFF_POS_X = {off};" in text
+    names = [ln.split()[2] if ln.split()[1] == "integer" else ln.split()[2]
+             for ln in text.splitlines() if ln.startswith("localparam")]
+    assert len(names) == len(set(names)), "a localparam is generated twice"
