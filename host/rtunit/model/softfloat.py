@@ -292,6 +292,45 @@ class FloatFormat:
             out = np.where(nan, self.nan, out)
         return out
 
+    def sqrt(self, a) -> np.ndarray:
+        """``sqrt(a)`` correctly rounded (RNE), bit patterns in, ``np.uint64`` out.
+
+        The frame unit's fp_sqrt (docs/frame.md "Units"): DAZ as everywhere, so a subnormal
+        is a zero of its sign; ``sqrt(+-0) = +-0``, ``sqrt(+inf) = +inf``, a negative
+        non-zero or NaN operand gives the canonical NaN. A root of a normal number is
+        always normal, so nothing overflows or flushes.
+        """
+        return self._run(self._sqrt, a, 0, np.uint64)
+
+    def _sqrt(self, a: np.ndarray, _b: np.ndarray) -> np.ndarray:
+        M = self.man_w
+        e = (a >> M) & self._emax
+        neg = (a >> (self.width - 1)) & 1
+        m = (a & self._fmask) | self._hidden                # M+1 bits
+        f = e - self.bias - M                               # a = m * 2**f
+        odd = f & 1
+        m = m << odd                                        # M+1 or M+2 bits, f even
+        f = f - odd
+        k2 = M + 4 + (M & 1)                                # even shift: root has >= M+3 bits
+        big = m << k2                                       # < 2**(2M+6+1) <= 2**59
+        r = np.floor(np.sqrt(big.astype(np.float64))).astype(_I64)
+        r = r - (r * r > big)                               # float64's root is within 1
+        r = r - (r * r > big)
+        r = r + ((r + 1) * (r + 1) <= big)
+        sticky = r * r != big
+        width = (M + 2 + k2 + 1) // 2                       # r < 2**width
+        nb = width - 1 + (r >= (1 << (width - 1)))
+        norm = r << (width - nb)
+        e_msb = (f - k2) // 2 + nb - 1 + self.bias
+        out = self._round_pack(np.zeros_like(a), norm, width, e_msb, sticky)
+        zero = e == 0
+        top = e == self._emax
+        out = np.where(neg == 1, self.nan, out)
+        out = np.where(top & (neg == 0), np.where((a & self._fmask) != 0, self.nan, self.pos_inf),
+                       out)
+        out = np.where(top & ((a & self._fmask) != 0), self.nan, out)
+        return np.where(zero, a & self._sign, out)
+
     def neg(self, a) -> np.ndarray:
         """Flip the sign bit (NaNs included)."""
         return self._u64(self._bits(a) ^ self._sign)
