@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model import srgb
 from .rays import spawn_origin
 from ..scenes.model import Scene, face_normals
 from . import sampling as S
@@ -368,5 +369,7 @@ class Renderer:
 
 
 def to_srgb8(img: np.ndarray) -> np.ndarray:
-    """Linear radiance (H, W, 3) -> uint8 display values (clamped, gamma 2.2)."""
-    return np.rint(np.clip(img, 0.0, 1.0) ** (1 / 2.2) * 255).astype(np.uint8)
+    """Linear radiance (H, W, 3) -> uint8 sRGB codes: clamped to [0, 1], the standard
+    piecewise sRGB curve (:func:`rtunit.model.srgb.encode8`, the curve the frame unit's table
+    holds), rounded."""
+    return srgb.encode8(img)
