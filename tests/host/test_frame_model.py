@@ -20,10 +20,8 @@ from rtunit.model import srgb
 from rtunit.model.softfloat import FP32, FloatFormat
 from rtunit.renderer import onchip
 from rtunit.renderer.passes import to_srgb8
-from rtunit.renderer.shade import psnr
 from rtunit.scenes.builtin import cornell, ground
 from rtunit.scenes.camera import look_at_rays
-from rtunit.scenes.model import Light
 
 FP16 = FloatFormat(5, 10)
 
@@ -276,29 +274,13 @@ def test_docs_op_counts_are_the_programs():
 # ------------------------------------------------------------------ whole frames
 
 
-def _lights(kinds=("point", "spot", "directional")):
-    out = {"point": Light("point", color=np.array([1.0, 0.85, 0.7]), intensity=0.6,
-                          position=np.array([0.5, 0.9, 0.5])),
-           "spot": Light("spot", intensity=1.5, position=np.array([0.2, 0.8, 0.9]),
-                         direction=np.array([0.3, -1.0, -0.5]), inner_deg=15.0, outer_deg=30.0),
-           "directional": Light("directional", color=np.array([0.9, 0.9, 1.0]), intensity=0.6,
-                                direction=np.array([0.3, -0.5, -1.0]))}   # in at the open side
-    return [out[k] for k in kinds]
-
-
 def _cornell(kinds):
-    s = cornell()
-    s.lights = _lights(kinds)          # the area light has no program yet: point, spot, sun
-    return s
+    return onchip.cornell_frame_scene(kinds)     # point, spot, sun: the area light has no program
 
 
 def _compare(scene, prec, W, H, spp=1):
-    inp = onchip.frame_inputs(scene, prec, W, H, spp=spp)
-    gold = onchip.golden_frame(inp)
-    ref = onchip.reference_frame(scene, W, H, spp=spp, precision=prec)
-    edge = ref.edges()
-    keep = ~edge
-    return gold, ref, edge, psnr(gold.codes[keep], ref.codes[keep])
+    r = onchip.compare(scene, prec, W, H, spp)
+    return r["golden"], r["reference"], r["edge"], r["psnr"]
 
 
 def off_by_more_than_one(a, b, edge) -> float:

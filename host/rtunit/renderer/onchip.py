@@ -31,6 +31,34 @@ from .passes import diffuse_fraction
 from .rays import ORIGIN_FRACTION, _ulps, spawn_origin
 from .tracers import Float64Tracer
 
+#: the light kinds the frame unit has programs for, each as a light of the Cornell box
+#: (whose own area light has none yet): what tests/host/test_frame_model.py and
+#: ``python -m rtunit.measure.frame`` render
+LIGHT_KINDS = ("point", "spot", "directional")
+
+
+def cornell_lights(kinds=LIGHT_KINDS) -> list:
+    """Lights of ``kinds`` for the Cornell box: a point light under the ceiling, a spot from
+    the front left onto the floor, a directional light in at the open side."""
+    from ..scenes.model import Light
+
+    out = {"point": Light("point", color=np.array([1.0, 0.85, 0.7]), intensity=0.6,
+                          position=np.array([0.5, 0.9, 0.5])),
+           "spot": Light("spot", intensity=1.5, position=np.array([0.2, 0.8, 0.9]),
+                         direction=np.array([0.3, -1.0, -0.5]), inner_deg=15.0, outer_deg=30.0),
+           "directional": Light("directional", color=np.array([0.9, 0.9, 1.0]), intensity=0.6,
+                                direction=np.array([0.3, -0.5, -1.0]))}
+    return [out[k] for k in kinds]
+
+
+def cornell_frame_scene(kinds=LIGHT_KINDS):
+    """The built-in ``cornell`` with :func:`cornell_lights` instead of its area light."""
+    from ..scenes.builtin import cornell
+
+    s = cornell()
+    s.lights = cornell_lights(kinds)
+    return s
+
 
 @dataclass
 class FrameInputs:
@@ -277,6 +305,26 @@ def reference_frame(scene, width: int | None = None, height: int | None = None, 
         acc += L
     y = np.clip(np.nan_to_num(acc / spp), 0.0, 1.0).reshape(H, W, 3)
     return ReferenceFrame(srgb.encode8(y), y, mkey.reshape(spp, H, W), depth.reshape(spp, H, W))
+
+
+def compare(scene, precision="fp32", width: int = 64, height: int = 48, spp: int = 1) -> dict:
+    """The golden frame against the float64 reference.
+
+    Returns
+    -------
+    dict: ``golden`` (FrameResult), ``reference`` (ReferenceFrame), ``edge`` (H, W) bool
+    silhouette mask, ``psnr`` (dB outside the mask), ``psnr_all`` (dB, every pixel),
+    ``off`` (fraction of the pixels outside the mask with a channel more than 1 code off).
+    """
+    from .shade import psnr
+
+    gold = golden_frame(frame_inputs(scene, precision, width, height, spp=spp))
+    ref = reference_frame(scene, width, height, spp=spp, precision=precision)
+    edge = ref.edges()
+    d = np.abs(gold.codes.astype(int) - ref.codes.astype(int)).max(axis=2)
+    return {"golden": gold, "reference": ref, "edge": edge,
+            "psnr": psnr(gold.codes[~edge], ref.codes[~edge]),
+            "psnr_all": psnr(gold.codes, ref.codes), "off": float((d[~edge] > 1).mean())}
 
 
 def edge_mask(material: np.ndarray, depth: np.ndarray, rel: float = 0.1) -> np.ndarray:
