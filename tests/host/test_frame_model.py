@@ -294,7 +294,7 @@ def test_golden_cornell_frame_fp32_three_light_kinds_against_float64():
     """64x48, a point, a spot and a directional light: >= 40 dB away from silhouettes (the
     mask: a neighbour sees another material, a miss, or a 10 % depth jump), the mask a
     small part of the image, the counters what was traced. 40 dB is a loose bar on a smooth
-    image (a camera moved by one pixel still reaches 39.5 dB), so the test also asks what the
+    image (a camera moved by one pixel still reaches 40.1 dB), so the test also asks what the
     model reaches: no pixel off by more than the table's 1 code, which a camera moved by a
     third of a pixel fails."""
     s = _cornell(("point", "spot", "directional"))
