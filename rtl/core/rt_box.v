@@ -6,7 +6,7 @@
 // Feed the 12 bound words of a node record, in record order (c0.lo_x c0.hi_x c0.lo_y c0.hi_y
 // c0.lo_z c0.hi_z, then the same for c1), on the word stream. Each word flows through the
 // adder (bound - origin) and the multiplier (* 1/d of its axis) of an rt_fpu connected to the
-// add_* / mul_* ports (tags 0..13; any latency, results in order); the slab accumulator pairs the
+// fpu_q_o / fpu_r_i client port (tags 0..13; any latency, results in order); the slab accumulator pairs the
 // lo/hi distances of each axis, swaps them when 1/d is negative, and narrows the running
 // interval NaN-safely: tn = (t0 > tn) ? t0 : tn, tf = (t1 < tf) ? t1 : tf, starting from
 // [tmin, tbest]. The test is conservative for every sign: each child's final tf goes through
@@ -49,30 +49,15 @@ module rt_box #(
     output wire                   hit1_o,
     output wire [EXP_W+MAN_W:0]   tn0_o,
     output wire [EXP_W+MAN_W:0]   tn1_o,
-    // rt_fpu adder (always a - b) and multiplier; 5-bit tags, the top bit always 0
-    output wire                   add_valid_o,
-    input  wire                   add_ready_i,
-    output wire [EXP_W+MAN_W:0]   add_a_o,
-    output wire [EXP_W+MAN_W:0]   add_b_o,
-    output wire                   add_sub_o,
-    output wire [4:0]             add_tag_o,
-    input  wire                   add_res_valid_i,
-    output wire                   add_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   add_res_i,
-    input  wire [4:0]             add_res_tag_i,
-    output wire                   mul_valid_o,
-    input  wire                   mul_ready_i,
-    output wire [EXP_W+MAN_W:0]   mul_a_o,
-    output wire [EXP_W+MAN_W:0]   mul_b_o,
-    output wire [4:0]             mul_tag_o,
-    input  wire                   mul_res_valid_i,
-    output wire                   mul_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   mul_res_i,
-    input  wire [4:0]             mul_res_tag_i
+    // rt_fpu client port (rt_fpu_bus.vh): adder (always a - b) and multiplier; 5-bit tags,
+    // the top bit always 0; no divisions
+    output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
+    input  wire [3*(EXP_W+MAN_W+1)+16:0] fpu_r_i
 );
     `include "rt_protocol.vh"
 
     localparam integer W = 1 + EXP_W + MAN_W;
+    `include "rt_fpu_bus.vh"
     // bound words of a node record (fw/protocol.toml [layout]: c0 lo_x hi_x lo_y hi_y lo_z
     // hi_z, c1 the same, then the two meta words): the last of child 0 and of child 1
     localparam integer NBOUND  = NODE_WORDS - 2;
@@ -136,16 +121,10 @@ module rt_box #(
     wire [W-1:0] sub_y;
     wire [3:0]   sub_tag;
 
-    assign add_valid_o     = word_valid_i;
-    assign word_ready_o    = add_ready_i;
-    assign add_a_o         = word_i;
-    assign add_b_o         = org_sel;
-    assign add_sub_o       = 1'b1;
-    assign add_tag_o       = {1'b0, widx_q};
-    assign sub_valid       = add_res_valid_i;
-    assign add_res_ready_o = sub_ready;
-    assign sub_y           = add_res_i;
-    assign sub_tag         = add_res_tag_i[3:0];
+    assign word_ready_o    = fpu_r_i[FR_ADD_RDY];
+    assign sub_valid       = fpu_r_i[FR_ADD_V];
+    assign sub_y           = fpu_r_i[FR_ADD_Y +: W];
+    assign sub_tag         = fpu_r_i[FR_ADD_TAG +: 4];
 
     // ---------------------------------------------------------------- * 1/d, or tf * K
     // The multiplier takes the bound words from the subtractor; in a cycle without one it
@@ -176,15 +155,13 @@ module rt_box #(
     wire         widen_fire = widen_issue && mul_in_ready;
     assign sub_ready = mul_in_ready;
 
-    assign mul_valid_o     = sub_valid || widen_issue;
-    assign mul_in_ready    = mul_ready_i;
-    assign mul_a_o         = mul_a;
-    assign mul_b_o         = mul_b;
-    assign mul_tag_o       = {1'b0, mul_tag};
-    assign t_valid         = mul_res_valid_i;
-    assign mul_res_ready_o = t_ready;
-    assign t_y             = mul_res_i;
-    assign t_tag           = mul_res_tag_i[3:0];
+    assign mul_in_ready    = fpu_r_i[FR_MUL_RDY];
+    assign t_valid         = fpu_r_i[FR_MUL_V];
+    assign t_y             = fpu_r_i[FR_MUL_Y +: W];
+    assign t_tag           = fpu_r_i[FR_MUL_TAG +: 4];
+    assign fpu_q_o = fq_pack(word_valid_i, word_i, org_sel, 1'b1, {1'b0, widx_q}, sub_ready,
+                             sub_valid || widen_issue, mul_a, mul_b, {1'b0, mul_tag}, t_ready,
+                             1'b0, {W{1'b0}}, {W{1'b0}}, 1'b0, 1'b1);
 
     // ---------------------------------------------------------------- slab accumulator
     reg  [W-1:0] tlo_q;              // distance to the lo plane of the current axis
@@ -269,9 +246,9 @@ module rt_box #(
     assign hit1_o = !miss1;
     assign tn0_o = tn0_q;
     assign tn1_o = tn1_q;
-    // the tags' top bits are 0 by construction (unused on the way back)
+    // the tags' top bits are 0 by construction (unused on the way back); no divisions
     // verilator lint_off UNUSEDSIGNAL
-    wire unused_tag_msb = &{1'b0, add_res_tag_i[4], mul_res_tag_i[4]};
+    wire unused_r = &{1'b0, fpu_r_i[FR_ADD_TAG+4], fpu_r_i[FR_MUL_TAG+4], fpu_r_i[FR_W-1:FR_DIV_RDY]};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 // verilator lint_on PINCONNECTEMPTY

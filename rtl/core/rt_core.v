@@ -94,6 +94,7 @@ module rt_core #(
     `include "rt_protocol.vh"
 
     localparam integer W     = 1 + EXP_W + MAN_W;
+    `include "rt_fpu_bus.vh"
     localparam integer IDX_W = META_INDEX_BITS;
     localparam integer SP_W  = $clog2(STACK_DEPTH + 1);
     localparam integer IS_MT = {24'd0, ISECT_MT};             // intersector codes
@@ -179,15 +180,10 @@ module rt_core #(
     reg [SP_W-1:0]    sp_q;
 
     // ---------------------------------------------------------------- shared units
-    // client ports: rt_box (bx_*), intersector (tr_*); the core's own 1/d uses the divider
-    wire         bx_add_valid, bx_add_sub, bx_add_rready, bx_mul_valid, bx_mul_rready;
-    wire [W-1:0] bx_add_a, bx_add_b, bx_mul_a, bx_mul_b;
-    wire [4:0]   bx_add_tag, bx_mul_tag;
-    wire         tr_add_valid, tr_add_sub, tr_add_rready, tr_mul_valid, tr_mul_rready;
-    wire [W-1:0] tr_add_a, tr_add_b, tr_mul_a, tr_mul_b;
-    wire [4:0]   tr_add_tag, tr_mul_tag;
-    wire         tr_div_valid, tr_div_tag, tr_div_rready;
-    wire [W-1:0] tr_div_a, tr_div_b;
+    // client ports (rt_fpu_bus.vh): rt_box (bx_*), intersector (tr_*); the core's own 1/d
+    // uses the divider
+    wire [FQ_W-1:0] bx_q, tr_q;
+    wire [FR_W-1:0] bx_r, tr_r;
     // unit side
     wire         u_add_ready, u_add_rvalid, u_mul_ready, u_mul_rvalid;
     wire [W-1:0] u_add_y, u_mul_y;
@@ -210,31 +206,40 @@ module rt_core #(
         endcase
     end
 
+    // the adder's and multiplier's client: the box unit while it owns them
+    wire [FQ_W-1:0] am_q = box_owns ? bx_q : tr_q;
     rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
              .TAG_W(5), .DTAG_W(2), .DIV_BITS(DIV_BITS)) u_fpu (
         .clk(clk), .rst(rst),
-        .add_valid_i(box_owns ? bx_add_valid : tr_add_valid), .add_ready_o(u_add_ready),
-        .add_a_i(box_owns ? bx_add_a : tr_add_a), .add_b_i(box_owns ? bx_add_b : tr_add_b),
-        .add_sub_i(box_owns ? bx_add_sub : tr_add_sub),
-        .add_tag_i(box_owns ? bx_add_tag : tr_add_tag),
-        .add_res_valid_o(u_add_rvalid),
-        .add_res_ready_i(box_owns ? bx_add_rready : tr_add_rready),
+        .add_valid_i(am_q[FQ_ADD_V]), .add_ready_o(u_add_ready),
+        .add_a_i(am_q[FQ_ADD_A +: W]), .add_b_i(am_q[FQ_ADD_B +: W]),
+        .add_sub_i(am_q[FQ_ADD_SUB]), .add_tag_i(am_q[FQ_ADD_TAG +: 5]),
+        .add_res_valid_o(u_add_rvalid), .add_res_ready_i(am_q[FQ_ADD_RR]),
         .add_res_o(u_add_y), .add_res_tag_o(u_add_rtag),
-        .mul_valid_i(box_owns ? bx_mul_valid : tr_mul_valid), .mul_ready_o(u_mul_ready),
-        .mul_a_i(box_owns ? bx_mul_a : tr_mul_a), .mul_b_i(box_owns ? bx_mul_b : tr_mul_b),
-        .mul_tag_i(box_owns ? bx_mul_tag : tr_mul_tag),
-        .mul_res_valid_o(u_mul_rvalid),
-        .mul_res_ready_i(box_owns ? bx_mul_rready : tr_mul_rready),
+        .mul_valid_i(am_q[FQ_MUL_V]), .mul_ready_o(u_mul_ready),
+        .mul_a_i(am_q[FQ_MUL_A +: W]), .mul_b_i(am_q[FQ_MUL_B +: W]),
+        .mul_tag_i(am_q[FQ_MUL_TAG +: 5]),
+        .mul_res_valid_o(u_mul_rvalid), .mul_res_ready_i(am_q[FQ_MUL_RR]),
         .mul_res_o(u_mul_y), .mul_res_tag_o(u_mul_rtag),
-        .div_valid_i(div_issue || tr_div_valid), .div_ready_o(div_in_ready),
-        .div_a_i(div_issue ? ONE : tr_div_a), .div_b_i(div_issue ? d_sel : tr_div_b),
-        .div_tag_i(div_issue ? 2'b10 : {1'b0, tr_div_tag}),
+        .div_valid_i(div_issue || tr_q[FQ_DIV_V]), .div_ready_o(div_in_ready),
+        .div_a_i(div_issue ? ONE : tr_q[FQ_DIV_A +: W]),
+        .div_b_i(div_issue ? d_sel : tr_q[FQ_DIV_B +: W]),
+        .div_tag_i(div_issue ? 2'b10 : {1'b0, tr_q[FQ_DIV_TAG]}),
         .div_res_valid_o(div_out_valid),
-        .div_res_ready_i(div_rtag[1] || tr_div_rready),
+        .div_res_ready_i(div_rtag[1] || tr_q[FQ_DIV_RR]),
         .div_res_o(div_y), .div_res_tag_o(div_rtag)
     );
     wire tr_div_ready  = div_in_ready && !div_issue;
     wire tr_div_rvalid = div_out_valid && !div_rtag[1];
+    assign bx_r = fr_pack(u_add_ready && box_owns, u_add_rvalid && box_owns, u_add_y, u_add_rtag,
+                          u_mul_ready && box_owns, u_mul_rvalid && box_owns, u_mul_y, u_mul_rtag,
+                          1'b0, 1'b0, div_y, 1'b0);
+    assign tr_r = fr_pack(u_add_ready && !box_owns, u_add_rvalid && !box_owns, u_add_y,
+                          u_add_rtag, u_mul_ready && !box_owns, u_mul_rvalid && !box_owns,
+                          u_mul_y, u_mul_rtag, tr_div_ready, tr_div_rvalid, div_y, div_rtag[0]);
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_bx_div = &{1'b0, bx_q[FQ_W-1:FQ_DIV_V]};      // rt_box divides nothing
+    // verilator lint_on UNUSEDSIGNAL
 
     // ---------------------------------------------------------------- node record layout
     localparam integer NREC   = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;    // words per node record
@@ -323,14 +328,7 @@ module rt_core #(
         .word_valid_i(box_word_valid), .word_ready_o(box_word_ready), .word_i(box_word),
         .res_valid_o(box_res_valid), .res_ready_i(state_q == S_BOXWAIT),
         .hit0_o(box_hit0), .hit1_o(box_hit1), .tn0_o(box_tn0), .tn1_o(box_tn1),
-        .add_valid_o(bx_add_valid), .add_ready_i(u_add_ready && box_owns),
-        .add_a_o(bx_add_a), .add_b_o(bx_add_b), .add_sub_o(bx_add_sub), .add_tag_o(bx_add_tag),
-        .add_res_valid_i(u_add_rvalid && box_owns), .add_res_ready_o(bx_add_rready),
-        .add_res_i(u_add_y), .add_res_tag_i(u_add_rtag),
-        .mul_valid_o(bx_mul_valid), .mul_ready_i(u_mul_ready && box_owns),
-        .mul_a_o(bx_mul_a), .mul_b_o(bx_mul_b), .mul_tag_o(bx_mul_tag),
-        .mul_res_valid_i(u_mul_rvalid && box_owns), .mul_res_ready_o(bx_mul_rready),
-        .mul_res_i(u_mul_y), .mul_res_tag_i(u_mul_rtag)
+        .fpu_q_o(bx_q), .fpu_r_i(bx_r)
     );
 
     // ---------------------------------------------------------------- triangle unit
@@ -353,19 +351,7 @@ module rt_core #(
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
                 .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v),
-                .add_valid_o(tr_add_valid), .add_ready_i(u_add_ready && !box_owns),
-                .add_a_o(tr_add_a), .add_b_o(tr_add_b), .add_sub_o(tr_add_sub),
-                .add_tag_o(tr_add_tag),
-                .add_res_valid_i(u_add_rvalid && !box_owns), .add_res_ready_o(tr_add_rready),
-                .add_res_i(u_add_y), .add_res_tag_i(u_add_rtag),
-                .mul_valid_o(tr_mul_valid), .mul_ready_i(u_mul_ready && !box_owns),
-                .mul_a_o(tr_mul_a), .mul_b_o(tr_mul_b), .mul_tag_o(tr_mul_tag),
-                .mul_res_valid_i(u_mul_rvalid && !box_owns), .mul_res_ready_o(tr_mul_rready),
-                .mul_res_i(u_mul_y), .mul_res_tag_i(u_mul_rtag),
-                .div_valid_o(tr_div_valid), .div_ready_i(tr_div_ready),
-                .div_a_o(tr_div_a), .div_b_o(tr_div_b), .div_tag_o(tr_div_tag),
-                .div_res_valid_i(tr_div_rvalid), .div_res_ready_o(tr_div_rready),
-                .div_res_i(div_y), .div_res_tag_i(div_rtag[0])
+                .fpu_q_o(tr_q), .fpu_r_i(tr_r)
             );
         end else begin : g_mt
             rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(TRI_RF)) u_tri (
@@ -377,19 +363,7 @@ module rt_core #(
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
                 .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v),
-                .add_valid_o(tr_add_valid), .add_ready_i(u_add_ready && !box_owns),
-                .add_a_o(tr_add_a), .add_b_o(tr_add_b), .add_sub_o(tr_add_sub),
-                .add_tag_o(tr_add_tag),
-                .add_res_valid_i(u_add_rvalid && !box_owns), .add_res_ready_o(tr_add_rready),
-                .add_res_i(u_add_y), .add_res_tag_i(u_add_rtag),
-                .mul_valid_o(tr_mul_valid), .mul_ready_i(u_mul_ready && !box_owns),
-                .mul_a_o(tr_mul_a), .mul_b_o(tr_mul_b), .mul_tag_o(tr_mul_tag),
-                .mul_res_valid_i(u_mul_rvalid && !box_owns), .mul_res_ready_o(tr_mul_rready),
-                .mul_res_i(u_mul_y), .mul_res_tag_i(u_mul_rtag),
-                .div_valid_o(tr_div_valid), .div_ready_i(tr_div_ready),
-                .div_a_o(tr_div_a), .div_b_o(tr_div_b), .div_tag_o(tr_div_tag),
-                .div_res_valid_i(tr_div_rvalid), .div_res_ready_o(tr_div_rready),
-                .div_res_i(div_y), .div_res_tag_i(div_rtag[0])
+                .fpu_q_o(tr_q), .fpu_r_i(tr_r)
             );
         end
     endgenerate

@@ -3,13 +3,13 @@
 // (unused outputs of the comparators are left open on purpose)
 // rt_tri: Moller-Trumbore ray/triangle test on a stored (p0, e1, e2, n) record.
 //
-// A small micro-sequencer runs a fixed program (the ROM below) over a register file and
-// issues its operations in order to the pipelined adder and multiplier (and the divider) of
-// an rt_fpu connected to the add_* / mul_* / div_* ports (any latency, any stalls). An
-// operation issues as soon as its operands are known, while earlier ones are still in flight:
-// every register written by the program has a pending bit (set when an operation that
-// writes it reads its operands, cleared when its result comes back; the result's tag is the
-// destination register), a record register is known once its word is loaded, 1/det once the
+// rt_seq (the shared micro-sequencer) runs a fixed program (PROG below) over this unit's
+// register file and issues its operations in order to the pipelined adder and multiplier
+// (and the divider) of an rt_fpu on the fpu_q_o / fpu_r_i client port (rt_fpu_bus.vh; any
+// latency, any stalls). An operation issues as soon as its operands are known, while
+// earlier ones are still in flight: every register written by the program has a pending
+// bit (set when an operation that writes it reads its operands, cleared when its result
+// comes back; the result's tag is the destination register), a record register is known once its word is loaded, 1/det once the
 // divider has answered; an operation waits only for a pending operand or destination. The
 // program starts with the first record word, so c = p0 - o and the cross product overlap
 // the rest of the load. The arithmetic is exactly docs/architecture.md "Triangle test":
@@ -64,38 +64,15 @@ module rt_tri #(
     output wire [EXP_W+MAN_W:0]   res_t_o,
     output wire [EXP_W+MAN_W:0]   res_u_o,
     output wire [EXP_W+MAN_W:0]   res_v_o,
-    // rt_fpu adder and multiplier (tag = destination register) and divider (one at a time)
-    output wire                   add_valid_o,
-    input  wire                   add_ready_i,
-    output wire [EXP_W+MAN_W:0]   add_a_o,
-    output wire [EXP_W+MAN_W:0]   add_b_o,
-    output wire                   add_sub_o,
-    output wire [4:0]             add_tag_o,
-    input  wire                   add_res_valid_i,
-    output wire                   add_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   add_res_i,
-    input  wire [4:0]             add_res_tag_i,
-    output wire                   mul_valid_o,
-    input  wire                   mul_ready_i,
-    output wire [EXP_W+MAN_W:0]   mul_a_o,
-    output wire [EXP_W+MAN_W:0]   mul_b_o,
-    output wire [4:0]             mul_tag_o,
-    input  wire                   mul_res_valid_i,
-    output wire                   mul_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   mul_res_i,
-    input  wire [4:0]             mul_res_tag_i,
-    output wire                   div_valid_o,
-    input  wire                   div_ready_i,
-    output wire [EXP_W+MAN_W:0]   div_a_o,
-    output wire [EXP_W+MAN_W:0]   div_b_o,
-    output wire                   div_tag_o,
-    input  wire                   div_res_valid_i,
-    output wire                   div_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   div_res_i,
-    input  wire                   div_res_tag_i
+    // rt_fpu client port (rt_fpu_bus.vh): adder and multiplier (tag = destination register),
+    // divider (one at a time)
+    output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
+    input  wire [3*(EXP_W+MAN_W+1)+16:0] fpu_r_i
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ONE = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
+    `include "rt_seq_ops.vh"
+    `include "rt_fpu_bus.vh"
 
     // ---------------------------------------------------------------- register names
     // 0..11 are loaded from the record (c overwrites p0); 12..20 and 29..31 are written by
@@ -118,86 +95,86 @@ module rt_tri #(
     // registers the program writes (their pending bits exist)
     localparam [31:0] WRITTEN = 32'hE01F_F007;
 
-    // ---------------------------------------------------------------- micro-ops
-    localparam [2:0] OP_ADD = 3'd0, OP_SUB = 3'd1, OP_MUL = 3'd2, OP_DIV = 3'd3,
-                     OP_ADDN = 3'd4, OP_END = 3'd7;
+    // the results (rt_seq issues the operations and keeps the pending bits)
+    wire         add_rv   = fpu_r_i[FR_ADD_V];
+    wire [W-1:0] add_r    = fpu_r_i[FR_ADD_Y +: W];
+    wire [4:0]   add_rtag = fpu_r_i[FR_ADD_TAG +: 5];
+    wire [W-1:0] mul_r    = fpu_r_i[FR_MUL_Y +: W];
+    wire [4:0]   mul_rtag = fpu_r_i[FR_MUL_TAG +: 5];
+    wire         div_rv   = fpu_r_i[FR_DIV_V];
+    wire [W-1:0] div_r    = fpu_r_i[FR_DIV_Y +: W];
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_r = &{1'b0, fpu_r_i};    // the handshakes are rt_seq's
+    // verilator lint_on UNUSEDSIGNAL
 
-    reg [5:0]  upc_q;
-    reg [2:0]  u_op;
-    reg [4:0]  u_dst, u_a, u_b;
-
+    // ---------------------------------------------------------------- the program
     // Ordered so that independent work fills the units' latency (issue is in order, one
     // operation per cycle at best): det's products as soon as n is loaded, the cross product,
     // the two edge dot products, 1/det as soon as det is back, tn = c.n (only t needs it) and
     // the scaling by 1/det last. No register is written again before the program has read it
-    // (the destination check in rd_fire only guards edits). Every add into R_DET latches
-    // det_ok; the last one is det. The one add into R_VN (ADDN) is negated on its way back.
-    always @* begin
-        u_op = OP_END; u_dst = 5'd0; u_a = 5'd0; u_b = 5'd0;
-        case (upc_q)
-            // c = p0 - o
-            6'd0:  begin u_op = OP_SUB;  u_dst = R_CX;  u_a = R_CX;  u_b = S_OX;  end
-            6'd1:  begin u_op = OP_SUB;  u_dst = R_CY;  u_a = R_CY;  u_b = S_OY;  end
-            6'd2:  begin u_op = OP_SUB;  u_dst = R_CZ;  u_a = R_CZ;  u_b = S_OZ;  end
-            // the cross product r = c x d (rx = cy*dz - cz*dy, ry = cz*dx - cx*dz,
-            // rz = cx*dy - cy*dx) and det = (dx*nx + dy*ny) + dz*nz as soon as n is in
-            6'd3:  begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_CY;  u_b = S_DZ;  end
-            6'd4:  begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CZ;  u_b = S_DY;  end
-            6'd5:  begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_CZ;  u_b = S_DX;  end
-            6'd6:  begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_CX;  u_b = S_DZ;  end
-            6'd7:  begin u_op = OP_MUL;  u_dst = R_DET; u_a = S_DX;  u_b = R_NX;  end
-            6'd8:  begin u_op = OP_MUL;  u_dst = R_VN;  u_a = S_DY;  u_b = R_NY;  end
-            6'd9:  begin u_op = OP_MUL;  u_dst = R_TN;  u_a = S_DZ;  u_b = R_NZ;  end
-            6'd10: begin u_op = OP_MUL;  u_dst = R_T3;  u_a = R_CX;  u_b = S_DY;  end
-            6'd11: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_CY;  u_b = S_DX;  end
-            6'd12: begin u_op = OP_SUB;  u_dst = R_RX;  u_a = R_T1;  u_b = R_T2;  end
-            6'd13: begin u_op = OP_SUB;  u_dst = R_RY;  u_a = R_UN;  u_b = R_S;   end
-            6'd14: begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_VN;  end
-            6'd15: begin u_op = OP_SUB;  u_dst = R_RZ;  u_a = R_T3;  u_b = R_T4;  end
-            // un = e2.r, vn = -(e1.r) (partial sums in R_UN, R_S), 1/det, tn = c.n
-            6'd16: begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_E2X; u_b = R_RX;  end
-            6'd17: begin u_op = OP_MUL;  u_dst = R_S;   u_a = R_E1X; u_b = R_RX;  end
-            6'd18: begin u_op = OP_ADD;  u_dst = R_DET; u_a = R_DET; u_b = R_TN;  end
-            6'd19: begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_E2Y; u_b = R_RY;  end
-            6'd20: begin u_op = OP_MUL;  u_dst = R_T3;  u_a = R_E1Y; u_b = R_RY;  end
-            6'd21: begin u_op = OP_MUL;  u_dst = R_T4;  u_a = R_E2Z; u_b = R_RZ;  end
-            6'd22: begin u_op = OP_DIV;  u_dst = R_DET; u_a = S_ONE; u_b = R_DET; end
-            6'd23: begin u_op = OP_MUL;  u_dst = R_VN;  u_a = R_E1Z; u_b = R_RZ;  end
-            6'd24: begin u_op = OP_ADD;  u_dst = R_UN;  u_a = R_UN;  u_b = R_T2;  end
-            6'd25: begin u_op = OP_ADD;  u_dst = R_S;   u_a = R_S;   u_b = R_T3;  end
-            6'd26: begin u_op = OP_MUL;  u_dst = R_TN;  u_a = R_CX;  u_b = R_NX;  end
-            6'd27: begin u_op = OP_MUL;  u_dst = R_T1;  u_a = R_CY;  u_b = R_NY;  end
-            6'd28: begin u_op = OP_MUL;  u_dst = R_T2;  u_a = R_CZ;  u_b = R_NZ;  end
-            6'd29: begin u_op = OP_ADD;  u_dst = R_UN;  u_a = R_UN;  u_b = R_T4;  end
-            6'd30: begin u_op = OP_ADDN; u_dst = R_VN;  u_a = R_S;   u_b = R_VN;  end
-            6'd31: begin u_op = OP_ADD;  u_dst = R_TN;  u_a = R_TN;  u_b = R_T1;  end
-            // u, v, t, u + v
-            6'd32: begin u_op = OP_MUL;  u_dst = R_UN;  u_a = R_UN;  u_b = S_INV; end
-            6'd33: begin u_op = OP_MUL;  u_dst = R_VN;  u_a = R_VN;  u_b = S_INV; end
-            6'd34: begin u_op = OP_ADD;  u_dst = R_TN;  u_a = R_TN;  u_b = R_T2;  end
-            6'd35: begin u_op = OP_ADD;  u_dst = R_S;   u_a = R_UN;  u_b = R_VN;  end
-            6'd36: begin u_op = OP_MUL;  u_dst = R_TN;  u_a = R_TN;  u_b = S_INV; end
-            default: begin u_op = OP_END; end
-        endcase
-    end
+    // (the destination check only guards edits). Every add into R_DET latches det_ok; the
+    // last one is det. The one add into R_VN (row 30) is negated on its way back.
+    localparam integer NOPS = 37;
+    localparam [SEQ_ROW_W*NOPS-1:0] PROG = {
+        // c = p0 - o
+        {OP_SUB,  R_CX,  R_CX,  S_OX },   // 0
+        {OP_SUB,  R_CY,  R_CY,  S_OY },   // 1
+        {OP_SUB,  R_CZ,  R_CZ,  S_OZ },   // 2
+        // the cross product r = c x d (rx = cy*dz - cz*dy, ry = cz*dx - cx*dz,
+        // rz = cx*dy - cy*dx) and det = (dx*nx + dy*ny) + dz*nz as soon as n is in
+        {OP_MUL,  R_T1,  R_CY,  S_DZ },   // 3
+        {OP_MUL,  R_T2,  R_CZ,  S_DY },   // 4
+        {OP_MUL,  R_UN,  R_CZ,  S_DX },   // 5
+        {OP_MUL,  R_S,   R_CX,  S_DZ },   // 6
+        {OP_MUL,  R_DET, S_DX,  R_NX },   // 7
+        {OP_MUL,  R_VN,  S_DY,  R_NY },   // 8
+        {OP_MUL,  R_TN,  S_DZ,  R_NZ },   // 9
+        {OP_MUL,  R_T3,  R_CX,  S_DY },   // 10
+        {OP_MUL,  R_T4,  R_CY,  S_DX },   // 11
+        {OP_SUB,  R_RX,  R_T1,  R_T2 },   // 12
+        {OP_SUB,  R_RY,  R_UN,  R_S  },   // 13
+        {OP_ADD,  R_DET, R_DET, R_VN },   // 14
+        {OP_SUB,  R_RZ,  R_T3,  R_T4 },   // 15
+        // un = e2.r, vn = -(e1.r) (partial sums in R_UN, R_S), 1/det, tn = c.n
+        {OP_MUL,  R_UN,  R_E2X, R_RX },   // 16
+        {OP_MUL,  R_S,   R_E1X, R_RX },   // 17
+        {OP_ADD,  R_DET, R_DET, R_TN },   // 18
+        {OP_MUL,  R_T2,  R_E2Y, R_RY },   // 19
+        {OP_MUL,  R_T3,  R_E1Y, R_RY },   // 20
+        {OP_MUL,  R_T4,  R_E2Z, R_RZ },   // 21
+        {OP_DIV,  R_DET, S_ONE, R_DET},   // 22
+        {OP_MUL,  R_VN,  R_E1Z, R_RZ },   // 23
+        {OP_ADD,  R_UN,  R_UN,  R_T2 },   // 24
+        {OP_ADD,  R_S,   R_S,   R_T3 },   // 25
+        {OP_MUL,  R_TN,  R_CX,  R_NX },   // 26
+        {OP_MUL,  R_T1,  R_CY,  R_NY },   // 27
+        {OP_MUL,  R_T2,  R_CZ,  R_NZ },   // 28
+        {OP_ADD,  R_UN,  R_UN,  R_T4 },   // 29
+        {OP_ADD , R_VN,  R_S,   R_VN },   // 30  (negated: R_VN)
+        {OP_ADD,  R_TN,  R_TN,  R_T1 },   // 31
+        // u, v, t, u + v
+        {OP_MUL,  R_UN,  R_UN,  S_INV},   // 32
+        {OP_MUL,  R_VN,  R_VN,  S_INV},   // 33
+        {OP_ADD,  R_TN,  R_TN,  R_T2 },   // 34
+        {OP_ADD,  R_S,   R_UN,  R_VN },   // 35
+        {OP_MUL,  R_TN,  R_TN,  S_INV}    // 36
+    };
 
     // ---------------------------------------------------------------- state
     // rt_tri_frame loads the record and presents the result; the program runs from the
-    // first record word (run_q) until done
-    wire        loading, busy;
+    // first record word until done
+    wire        loading, busy, done;
     wire [3:0]  widx;                // record word on offer
     wire        load_we = loading && word_valid_i;          // a record word is taken
     wire        first   = load_we && (widx == 4'd0);
-    reg         run_q;
-    reg  [31:0] pend_q;              // result outstanding, per register
     reg  [W-1:0] inv_q;
     reg         inv_valid_q;         // 1/det has arrived
     reg         det_ok_q;
     reg         res_hit_q;
-    // issue stage: the operation whose operands were read last cycle
-    reg         i_valid_q;
-    reg  [2:0]  i_op_q;
-    reg  [4:0]  i_dst_q, i_a_q, i_b_q;
+    wire [5:0]  pc;
+    wire [4:0]  u_a, u_b, i_a, i_b;  // the row read, the row issuing
+    wire        rd_fire;             // the row is read
+    wire        add_wb, mul_wb;      // results written back
     // verilator lint_off UNUSEDSIGNAL
     reg         i_ra_q, i_rb_q;      // the operands come from the record bank (RF_STYLE 1)
     // verilator lint_on UNUSEDSIGNAL
@@ -236,45 +213,27 @@ module rt_tri #(
             in_rec = (idx < NREC_5) && (idx > R_CZ || p0);
         end
     endfunction
-
-    // an operand is known: its record word loaded, no result outstanding, 1/det arrived
-    function known;
-        input [4:0] idx;
-        input       rec;
-        begin
-            if (rec)                  known = !loading || {1'b0, idx[3:0]} < {1'b0, widx};
-            else if (idx == S_INV)    known = inv_valid_q;
-            else if (is_src(idx))     known = 1'b1;
-            else                      known = !pend_q[idx];
-        end
-    endfunction
-    wire u_ra = in_rec(u_a, upc_q < 6'd3);
+    wire u_ra = in_rec(u_a, pc < 6'd3);
     wire u_rb = in_rec(u_b, 1'b0);
 
-    // ---------------------------------------------------------------- issue
-    wire u_wr   = (u_op != OP_DIV) && (u_op != OP_END);
-    wire i_add  = (i_op_q == OP_ADD) || (i_op_q == OP_SUB) || (i_op_q == OP_ADDN);
-    wire i_mul  = (i_op_q == OP_MUL);
-    wire i_div  = (i_op_q == OP_DIV);
-    wire i_fire = i_valid_q && ((i_add && add_ready_i) || (i_mul && mul_ready_i)
-                                || (i_div && div_ready_i));
-    wire rd_fire = run_q && (u_op != OP_END) && known(u_a, u_ra) && known(u_b, u_rb)
-                   && !(u_wr && pend_q[u_dst]) && (!i_valid_q || i_fire);
-    wire done    = run_q && busy && (u_op == OP_END) && !i_valid_q && (pend_q == 32'd0);
+    // known beside the pending bits: a record word once loaded, 1/det once it has arrived
+    reg [31:0] ok;
+    integer k;
+    always @* begin
+        ok = 32'hFFFF_FFFF;
+        for (k = 0; k < 12; k = k + 1)
+            ok[k] = !loading || (k < widx);
+        ok[S_INV] = inv_valid_q;
+    end
 
     // ---------------------------------------------------------------- write back
     // the record bank takes the record words; the other bank one result per cycle, an
     // adder result first, then a multiplier result
-    wire         add_wb   = add_res_valid_i;
-    wire         mul_wb   = mul_res_valid_i && !add_res_valid_i;
     wire         rf_we    = add_wb || mul_wb;
-    wire [4:0]   rf_waddr = add_res_valid_i ? add_res_tag_i : mul_res_tag_i;
-    wire [W-1:0] add_y    = (add_res_tag_i == R_VN) ? {~add_res_i[W-1], add_res_i[W-2:0]}
-                                                    : add_res_i;
-    wire [W-1:0] rf_wdata = add_res_valid_i ? add_y : mul_res_i;
-    assign add_res_ready_o = 1'b1;
-    assign mul_res_ready_o = !add_res_valid_i;
-    assign div_res_ready_o = 1'b1;
+    wire [4:0]   rf_waddr = add_rv ? add_rtag : mul_rtag;
+    wire [W-1:0] add_y    = (add_rtag == R_VN) ? {~add_r[W-1], add_r[W-2:0]}
+                                                    : add_r;
+    wire [W-1:0] rf_wdata = add_rv ? add_y : mul_r;
 
     // ---------------------------------------------------------------- register file
     wire [W-1:0] rf_a, rf_b;         // operands read for the issue stage
@@ -336,31 +295,25 @@ module rt_tri #(
         end
     endgenerate
 
-    wire [W-1:0] opa = is_src(i_a_q) ? rd(i_a_q) : rf_a;
-    wire [W-1:0] opb = is_src(i_b_q) ? rd(i_b_q) : rf_b;
+    wire [W-1:0] opa = is_src(i_a) ? rd(i_a) : rf_a;
+    wire [W-1:0] opb = is_src(i_b) ? rd(i_b) : rf_b;
 
-    // ---------------------------------------------------------------- units
-    assign add_valid_o = i_valid_q && i_add;
-    assign add_a_o     = opa;
-    assign add_b_o     = opb;
-    assign add_sub_o   = (i_op_q == OP_SUB);
-    assign add_tag_o   = i_dst_q;
-    assign mul_valid_o = i_valid_q && i_mul;
-    assign mul_a_o     = opa;
-    assign mul_b_o     = opb;
-    assign mul_tag_o   = i_dst_q;
-    assign div_valid_o = i_valid_q && i_div;
-    assign div_a_o     = opa;
-    assign div_b_o     = opb;
-    assign div_tag_o   = 1'b0;
-    // verilator lint_off UNUSEDSIGNAL
-    wire unused_tags = &{1'b0, div_res_tag_i};
-    // verilator lint_on UNUSEDSIGNAL
+    // ---------------------------------------------------------------- sequencer
+    // operands read one cycle before they issue; one result written back per cycle
+    rt_seq #(.EXP_W(EXP_W), .MAN_W(MAN_W), .NOPS(NOPS), .PROG(PROG), .WRITTEN(WRITTEN),
+             .READ_STAGE(1), .WB_PORTS(1)) u_seq (
+        .clk(clk), .rst(rst),
+        .start_i(first), .fin_i(busy), .ok_i(ok), .chk_i(1'b1),
+        .run_o(), .done_o(done), .miss_o(), .pc_o(pc),
+        .rd_a_o(u_a), .rd_b_o(u_b), .rd_en_o(rd_fire), .iss_a_o(i_a), .iss_b_o(i_b),
+        .opa_i(opa), .opb_i(opb), .wb_add_o(add_wb), .wb_mul_o(mul_wb),
+        .fpu_q_o(fpu_q_o), .fpu_r_i(fpu_r_i)
+    );
 
     // det tests on the raw adder output
-    wire det_zero = (add_res_i[W-2:MAN_W] == {EXP_W{1'b0}});
-    wire det_nan  = (add_res_i[W-2:MAN_W] == {EXP_W{1'b1}})
-                    && (add_res_i[MAN_W-1:0] != {MAN_W{1'b0}});
+    wire det_zero = (add_r[W-2:MAN_W] == {EXP_W{1'b0}});
+    wire det_nan  = (add_r[W-2:MAN_W] == {EXP_W{1'b1}})
+                    && (add_r[MAN_W-1:0] != {MAN_W{1'b0}});
 
     // ---------------------------------------------------------------- final compare
     // edge tests (rt_mt_edge), then tmin <= t < tbest with 1/det not flushed (rt_t_range)
@@ -373,7 +326,7 @@ module rt_tri #(
     );
     wire hit_now = det_ok_q && edges_ok && t_ok;
 
-    // ---------------------------------------------------------------- sequencer
+    // ---------------------------------------------------------------- frame
     rt_tri_frame u_frame (
         .clk(clk), .rst(rst),
         .word_valid_i(word_valid_i), .word_ready_o(loading), .widx_o(widx),
@@ -383,48 +336,23 @@ module rt_tri #(
 
     always @(posedge clk) begin
         if (rst) begin
-            run_q       <= 1'b0;
-            upc_q       <= 6'd0;
-            pend_q      <= 32'd0;
-            i_valid_q   <= 1'b0;
             inv_valid_q <= 1'b0;
             det_ok_q    <= 1'b0;
             res_hit_q   <= 1'b0;
         end else begin
-            if (div_res_valid_i) inv_valid_q <= 1'b1;
-            if (first) begin
-                run_q       <= 1'b1;
-                upc_q       <= 6'd0;
-                inv_valid_q <= 1'b0;
-            end
-            if (done) begin
-                run_q     <= 1'b0;
-                res_hit_q <= hit_now;
-            end
-            // pending bits: cleared by a result, set when an operation that writes the
-            // register reads its operands (never both: a pending destination waits)
-            pend_q <= ((pend_q & ~(((add_wb || mul_wb) ? 32'd1 : 32'd0) << rf_waddr))
-                       | (((rd_fire && u_wr) ? 32'd1 : 32'd0) << u_dst)) & WRITTEN;
-            if (rd_fire) begin
-                upc_q     <= upc_q + 6'd1;
-                i_valid_q <= 1'b1;
-            end else if (i_fire) begin
-                i_valid_q <= 1'b0;
-            end
-            if (add_wb && add_res_tag_i == R_DET) det_ok_q <= !det_zero && !det_nan;
+            if (div_rv) inv_valid_q <= 1'b1;
+            if (first)  inv_valid_q <= 1'b0;
+            if (done)   res_hit_q   <= hit_now;
+            if (add_wb && add_rtag == R_DET) det_ok_q <= !det_zero && !det_nan;
         end
     end
 
     always @(posedge clk) begin
         if (rd_fire) begin
-            i_op_q  <= u_op;
-            i_dst_q <= u_dst;
-            i_a_q   <= u_a;
-            i_b_q   <= u_b;
-            i_ra_q  <= u_ra;
-            i_rb_q  <= u_rb;
+            i_ra_q <= u_ra;
+            i_rb_q <= u_rb;
         end
-        if (div_res_valid_i) inv_q <= div_res_i;
+        if (div_rv) inv_q <= div_r;
     end
 
     assign word_ready_o = loading;

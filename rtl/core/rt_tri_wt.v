@@ -19,12 +19,13 @@
 // neighbour that runs the edge the other way computes the same two products and the exactly
 // negated difference: a ray through a shared edge or vertex cannot fall between triangles.
 //
-// Micro-architecture: a fixed program (the ROM below) over a register file, issuing to the
-// adder, multiplier and divider of an rt_fpu on the add_* / mul_* / div_* ports (any latency,
-// results in order per unit; the divider may be shared, its grant arriving as div_ready_i).
-// Operations issue in order, at most one per cycle, as soon as their
-// sources are written (a pending bit per register; results return tagged with their
-// destination), so independent operations overlap in the pipelines. A check step after det
+// Micro-architecture: a fixed program (PROG below) that rt_seq, the shared micro-sequencer,
+// runs over this unit's register file, issuing to the adder, multiplier and divider of an
+// rt_fpu on the fpu_q_o / fpu_r_i client port (rt_fpu_bus.vh; any latency, results in order
+// per unit; the divider may be shared, its grant arriving as its request ready). Operations
+// issue in order, at most one per cycle, as soon as their sources are written (a pending
+// bit per register; results return tagged with their destination), so independent
+// operations overlap in the pipelines. A check step after det
 // ends a miss early (most tests), before the division.
 //
 // Drive: pulse ray_start_i for one cycle with the new ray already on o_*/d_* and hold the ray
@@ -62,40 +63,16 @@ module rt_tri_wt #(
     output wire [EXP_W+MAN_W:0]   res_t_o,
     output wire [EXP_W+MAN_W:0]   res_u_o,
     output wire [EXP_W+MAN_W:0]   res_v_o,
-    // rt_fpu adder and multiplier (tag = destination register), divider (tag 1: shear setup,
-    // 0: 1/det)
-    output wire                   add_valid_o,
-    input  wire                   add_ready_i,
-    output wire [EXP_W+MAN_W:0]   add_a_o,
-    output wire [EXP_W+MAN_W:0]   add_b_o,
-    output wire                   add_sub_o,
-    output wire [4:0]             add_tag_o,
-    input  wire                   add_res_valid_i,
-    output wire                   add_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   add_res_i,
-    input  wire [4:0]             add_res_tag_i,
-    output wire                   mul_valid_o,
-    input  wire                   mul_ready_i,
-    output wire [EXP_W+MAN_W:0]   mul_a_o,
-    output wire [EXP_W+MAN_W:0]   mul_b_o,
-    output wire [4:0]             mul_tag_o,
-    input  wire                   mul_res_valid_i,
-    output wire                   mul_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   mul_res_i,
-    input  wire [4:0]             mul_res_tag_i,
-    output wire                   div_valid_o,
-    input  wire                   div_ready_i,
-    output wire [EXP_W+MAN_W:0]   div_a_o,
-    output wire [EXP_W+MAN_W:0]   div_b_o,
-    output wire                   div_tag_o,
-    input  wire                   div_res_valid_i,
-    output wire                   div_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   div_res_i,
-    input  wire                   div_res_tag_i
+    // rt_fpu client port (rt_fpu_bus.vh): adder and multiplier (tag = destination register),
+    // divider (tag 1: shear setup, 0: 1/det)
+    output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
+    input  wire [3*(EXP_W+MAN_W+1)+16:0] fpu_r_i
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ONE  = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
     localparam [W-1:0] ZERO = {W{1'b0}};
+    `include "rt_seq_ops.vh"
+    `include "rt_fpu_bus.vh"
 
     // ---------------------------------------------------------------- register names
     // 0..8 are loaded from the record in (kx, ky, kz) order: p0 -> A, p1 -> B, p2 -> C.
@@ -112,81 +89,88 @@ module rt_tri_wt #(
     localparam [4:0] S_OX = 5'd28, S_OY = 5'd29, S_OZ = 5'd30;   // o[kx], o[ky], o[kz]
     localparam [4:0] S_ONE = 5'd31;
 
-    // ---------------------------------------------------------------- micro-ops
-    localparam [2:0] OP_ADD = 3'd0, OP_SUB = 3'd1, OP_MUL = 3'd2, OP_DIV = 3'd3,
-                     OP_CHK = 3'd4, OP_END = 3'd7;
+    // registers the program writes (their pending bits exist)
+    localparam [31:0] WRITTEN = (32'd1 << NREGS) - 32'd1;
 
-    reg [5:0] upc_q;
-    reg [2:0] u_op;
-    reg [4:0] u_dst, u_a, u_b;
+    // the results (rt_seq issues the operations and keeps the pending bits)
+    wire [W-1:0] add_r    = fpu_r_i[FR_ADD_Y +: W];
+    wire [4:0]   add_rtag = fpu_r_i[FR_ADD_TAG +: 5];
+    wire [W-1:0] mul_r    = fpu_r_i[FR_MUL_Y +: W];
+    wire [4:0]   mul_rtag = fpu_r_i[FR_MUL_TAG +: 5];
+    wire         div_rdy  = fpu_r_i[FR_DIV_RDY];
+    wire         div_rv   = fpu_r_i[FR_DIV_V];
+    wire [W-1:0] div_r    = fpu_r_i[FR_DIV_Y +: W];
+    wire         div_rtag = fpu_r_i[FR_DIV_TAG];
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_r = &{1'b0, fpu_r_i};    // the handshakes are rt_seq's
+    // verilator lint_on UNUSEDSIGNAL
 
-    always @* begin
-        u_op = OP_END; u_dst = 5'd0; u_a = 5'd0; u_b = 5'd0;
-        case (upc_q)
-            // A, B, C = vertices - o
-            6'd0:  begin u_op = OP_SUB; u_dst = R_AX; u_a = R_AX; u_b = S_OX; end
-            6'd1:  begin u_op = OP_SUB; u_dst = R_AY; u_a = R_AY; u_b = S_OY; end
-            6'd2:  begin u_op = OP_SUB; u_dst = R_AZ; u_a = R_AZ; u_b = S_OZ; end
-            6'd3:  begin u_op = OP_SUB; u_dst = R_BX; u_a = R_BX; u_b = S_OX; end
-            6'd4:  begin u_op = OP_SUB; u_dst = R_BY; u_a = R_BY; u_b = S_OY; end
-            6'd5:  begin u_op = OP_SUB; u_dst = R_BZ; u_a = R_BZ; u_b = S_OZ; end
-            6'd6:  begin u_op = OP_SUB; u_dst = R_CX; u_a = R_CX; u_b = S_OX; end
-            6'd7:  begin u_op = OP_SUB; u_dst = R_CY; u_a = R_CY; u_b = S_OY; end
-            6'd8:  begin u_op = OP_SUB; u_dst = R_CZ; u_a = R_CZ; u_b = S_OZ; end
-            // shear: Sx*P.z, Sy*P.z, then P.z <- Sz*P.z
-            6'd9:  begin u_op = OP_MUL; u_dst = R_T0; u_a = S_SX; u_b = R_AZ; end
-            6'd10: begin u_op = OP_MUL; u_dst = R_T1; u_a = S_SY; u_b = R_AZ; end
-            6'd11: begin u_op = OP_MUL; u_dst = R_T2; u_a = S_SX; u_b = R_BZ; end
-            6'd12: begin u_op = OP_MUL; u_dst = R_T3; u_a = S_SY; u_b = R_BZ; end
-            6'd13: begin u_op = OP_MUL; u_dst = R_T4; u_a = S_SX; u_b = R_CZ; end
-            6'd14: begin u_op = OP_MUL; u_dst = R_T5; u_a = S_SY; u_b = R_CZ; end
-            6'd15: begin u_op = OP_MUL; u_dst = R_AZ; u_a = S_SZ; u_b = R_AZ; end
-            6'd16: begin u_op = OP_MUL; u_dst = R_BZ; u_a = S_SZ; u_b = R_BZ; end
-            6'd17: begin u_op = OP_MUL; u_dst = R_CZ; u_a = S_SZ; u_b = R_CZ; end
-            6'd18: begin u_op = OP_SUB; u_dst = R_AX; u_a = R_AX; u_b = R_T0; end
-            6'd19: begin u_op = OP_SUB; u_dst = R_AY; u_a = R_AY; u_b = R_T1; end
-            6'd20: begin u_op = OP_SUB; u_dst = R_BX; u_a = R_BX; u_b = R_T2; end
-            6'd21: begin u_op = OP_SUB; u_dst = R_BY; u_a = R_BY; u_b = R_T3; end
-            6'd22: begin u_op = OP_SUB; u_dst = R_CX; u_a = R_CX; u_b = R_T4; end
-            6'd23: begin u_op = OP_SUB; u_dst = R_CY; u_a = R_CY; u_b = R_T5; end
-            // edge functions U = Cx*By - Cy*Bx, V = Ax*Cy - Ay*Cx, W = Bx*Ay - By*Ax
-            6'd24: begin u_op = OP_MUL; u_dst = R_T0; u_a = R_CX; u_b = R_BY; end
-            6'd25: begin u_op = OP_MUL; u_dst = R_T1; u_a = R_CY; u_b = R_BX; end
-            6'd26: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_AX; u_b = R_CY; end
-            6'd27: begin u_op = OP_MUL; u_dst = R_T3; u_a = R_AY; u_b = R_CX; end
-            6'd28: begin u_op = OP_MUL; u_dst = R_T4; u_a = R_BX; u_b = R_AY; end
-            6'd29: begin u_op = OP_MUL; u_dst = R_T5; u_a = R_BY; u_b = R_AX; end
-            6'd30: begin u_op = OP_SUB; u_dst = R_U;  u_a = R_T0; u_b = R_T1; end
-            6'd31: begin u_op = OP_SUB; u_dst = R_V;  u_a = R_T2; u_b = R_T3; end
-            6'd32: begin u_op = OP_SUB; u_dst = R_W;  u_a = R_T4; u_b = R_T5; end
-            // det = (U + V) + W; sign and det check; 1/det
-            6'd33: begin u_op = OP_ADD; u_dst = R_DET; u_a = R_U;   u_b = R_V; end
-            6'd34: begin u_op = OP_ADD; u_dst = R_DET; u_a = R_DET; u_b = R_W; end
-            6'd35: begin u_op = OP_CHK; end
-            6'd36: begin u_op = OP_DIV; u_a = S_ONE; u_b = R_DET; end
-            // T = (U*Az + V*Bz) + W*Cz while the division runs
-            6'd37: begin u_op = OP_MUL; u_dst = R_T0; u_a = R_U; u_b = R_AZ; end
-            6'd38: begin u_op = OP_MUL; u_dst = R_T1; u_a = R_V; u_b = R_BZ; end
-            6'd39: begin u_op = OP_MUL; u_dst = R_T2; u_a = R_W; u_b = R_CZ; end
-            6'd40: begin u_op = OP_ADD; u_dst = R_T3; u_a = R_T0; u_b = R_T1; end
-            6'd41: begin u_op = OP_ADD; u_dst = R_T3; u_a = R_T3; u_b = R_T2; end
-            // t, u, v
-            6'd42: begin u_op = OP_MUL; u_dst = R_T3; u_a = R_T3; u_b = S_INV; end
-            6'd43: begin u_op = OP_MUL; u_dst = R_V;  u_a = R_V;  u_b = S_INV; end
-            6'd44: begin u_op = OP_MUL; u_dst = R_W;  u_a = R_W;  u_b = S_INV; end
-            default: begin u_op = OP_END; end
-        endcase
-    end
+    // ---------------------------------------------------------------- the program
+    // the program ends at OP_END, or at OP_CHK when the sign / det check rejects
+    localparam integer NOPS = 45;
+    localparam [SEQ_ROW_W*NOPS-1:0] PROG = {
+        // A, B, C = vertices - o
+        {OP_SUB,  R_AX,  R_AX,  S_OX },   // 0
+        {OP_SUB,  R_AY,  R_AY,  S_OY },   // 1
+        {OP_SUB,  R_AZ,  R_AZ,  S_OZ },   // 2
+        {OP_SUB,  R_BX,  R_BX,  S_OX },   // 3
+        {OP_SUB,  R_BY,  R_BY,  S_OY },   // 4
+        {OP_SUB,  R_BZ,  R_BZ,  S_OZ },   // 5
+        {OP_SUB,  R_CX,  R_CX,  S_OX },   // 6
+        {OP_SUB,  R_CY,  R_CY,  S_OY },   // 7
+        {OP_SUB,  R_CZ,  R_CZ,  S_OZ },   // 8
+        // shear: Sx*P.z, Sy*P.z, then P.z <- Sz*P.z
+        {OP_MUL,  R_T0,  S_SX,  R_AZ },   // 9
+        {OP_MUL,  R_T1,  S_SY,  R_AZ },   // 10
+        {OP_MUL,  R_T2,  S_SX,  R_BZ },   // 11
+        {OP_MUL,  R_T3,  S_SY,  R_BZ },   // 12
+        {OP_MUL,  R_T4,  S_SX,  R_CZ },   // 13
+        {OP_MUL,  R_T5,  S_SY,  R_CZ },   // 14
+        {OP_MUL,  R_AZ,  S_SZ,  R_AZ },   // 15
+        {OP_MUL,  R_BZ,  S_SZ,  R_BZ },   // 16
+        {OP_MUL,  R_CZ,  S_SZ,  R_CZ },   // 17
+        {OP_SUB,  R_AX,  R_AX,  R_T0 },   // 18
+        {OP_SUB,  R_AY,  R_AY,  R_T1 },   // 19
+        {OP_SUB,  R_BX,  R_BX,  R_T2 },   // 20
+        {OP_SUB,  R_BY,  R_BY,  R_T3 },   // 21
+        {OP_SUB,  R_CX,  R_CX,  R_T4 },   // 22
+        {OP_SUB,  R_CY,  R_CY,  R_T5 },   // 23
+        // edge functions U = Cx*By - Cy*Bx, V = Ax*Cy - Ay*Cx, W = Bx*Ay - By*Ax
+        {OP_MUL,  R_T0,  R_CX,  R_BY },   // 24
+        {OP_MUL,  R_T1,  R_CY,  R_BX },   // 25
+        {OP_MUL,  R_T2,  R_AX,  R_CY },   // 26
+        {OP_MUL,  R_T3,  R_AY,  R_CX },   // 27
+        {OP_MUL,  R_T4,  R_BX,  R_AY },   // 28
+        {OP_MUL,  R_T5,  R_BY,  R_AX },   // 29
+        {OP_SUB,  R_U,   R_T0,  R_T1 },   // 30
+        {OP_SUB,  R_V,   R_T2,  R_T3 },   // 31
+        {OP_SUB,  R_W,   R_T4,  R_T5 },   // 32
+        // det = (U + V) + W; sign and det check; 1/det
+        {OP_ADD,  R_DET, R_U,   R_V  },   // 33
+        {OP_ADD,  R_DET, R_DET, R_W  },   // 34
+        {OP_CHK,  5'd0,  5'd0,  5'd0 },   // 35
+        {OP_DIV,  5'd0,  S_ONE, R_DET},   // 36
+        // T = (U*Az + V*Bz) + W*Cz while the division runs
+        {OP_MUL,  R_T0,  R_U,   R_AZ },   // 37
+        {OP_MUL,  R_T1,  R_V,   R_BZ },   // 38
+        {OP_MUL,  R_T2,  R_W,   R_CZ },   // 39
+        {OP_ADD,  R_T3,  R_T0,  R_T1 },   // 40
+        {OP_ADD,  R_T3,  R_T3,  R_T2 },   // 41
+        // t, u, v
+        {OP_MUL,  R_T3,  R_T3,  S_INV},   // 42
+        {OP_MUL,  R_V,   R_V,   S_INV},   // 43
+        {OP_MUL,  R_W,   R_W,   S_INV}    // 44
+    };
 
     // ---------------------------------------------------------------- state
     // rt_tri_frame loads the record and presents the result; the program runs while busy
-    wire            loading, run, start;
+    wire            loading, start, done, miss;
     wire [3:0]      widx;                // record word on offer
     reg [W-1:0]     rf_q [0:NREGS-1];
-    reg [NREGS-1:0] pend_q;              // register waits for a result
     reg [W-1:0]     inv_q;
     reg             inv_valid_q;         // 1/det has arrived
     reg             res_hit_q;
+    wire [4:0]      u_a, u_b;            // the row issuing
     // per-ray setup
     reg [1:0]       kx_q, ky_q, kz_q;
     reg [W-1:0]     sx_q, sy_q, sz_q;
@@ -232,60 +216,18 @@ module rt_tri_wt #(
             endcase
         end
     endfunction
-    function busy;                       // a register source/destination awaits its result
-        input [4:0] idx;
-        begin
-            busy = ({27'd0, idx} < NREGS) ? pend_q[idx] : 1'b0;
-        end
-    endfunction
 
     wire [W-1:0] opa = rd(u_a);
     wire [W-1:0] opb = rd(u_b);
-    wire need_sh  = (u_a == S_SX) || (u_a == S_SY) || (u_a == S_SZ)
-                 || (u_b == S_SX) || (u_b == S_SY) || (u_b == S_SZ);
-    wire need_inv = (u_a == S_INV) || (u_b == S_INV);
-    wire srcs_ok  = !busy(u_a) && !busy(u_b) && (!need_sh || sh_done_q)
-                    && (!need_inv || inv_valid_q);
-    wire drained  = (pend_q == {NREGS{1'b0}});
+    // known beside the pending bits: the shear constants once computed (the divider, for
+    // 1/det, once the shear setup no longer needs it), 1/det once it has arrived
+    wire [31:0] ok = {sh_done_q, 3'b111, inv_valid_q, {3{sh_done_q}}, 24'hFF_FFFF};
 
     // ---------------------------------------------------------------- per-ray setup
     wire [1:0] kx_new, ky_new, kz_new;
     rt_shear_axes #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_axes (
         .d_x_i(d_x_i), .d_y_i(d_y_i), .d_z_i(d_z_i), .kx_o(kx_new), .ky_o(ky_new), .kz_o(kz_new)
     );
-
-    // ---------------------------------------------------------------- units
-    wire is_addsub = (u_op == OP_ADD) || (u_op == OP_SUB);
-    assign add_valid_o = run && is_addsub && srcs_ok && !busy(u_dst);
-    assign mul_valid_o = run && (u_op == OP_MUL) && srcs_ok && !busy(u_dst);
-    wire det_div   = run && (u_op == OP_DIV) && srcs_ok && sh_done_q;
-    wire sh_issue  = !sh_done_q && !sh_busy_q && !ray_start_i && (sh_step_q != 2'd3);
-
-
-    assign add_a_o         = opa;
-    assign add_b_o         = opb;
-    assign add_sub_o       = (u_op == OP_SUB);
-    assign add_tag_o       = u_dst;
-    assign add_res_ready_o = 1'b1;
-    assign mul_a_o         = opa;
-    assign mul_b_o         = opb;
-    assign mul_tag_o       = u_dst;
-    assign mul_res_ready_o = 1'b1;
-    // fp_div: the shear quotients (tag 1) and 1/det (tag 0); never both (det needs the shear)
-    wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? d_axis(kx_q)
-                        : (sh_step_q == 2'd1) ? d_axis(ky_q) : ONE;
-    assign div_valid_o     = det_div || sh_issue;
-    assign div_a_o         = sh_issue ? sh_num : ONE;
-    assign div_b_o         = sh_issue ? d_axis(kz_q) : opb;
-    assign div_tag_o       = sh_issue;
-    assign div_res_ready_o = 1'b1;
-
-    wire add_fire = add_valid_o && add_ready_i;
-    wire mul_fire = mul_valid_o && mul_ready_i;
-    wire div_fire = det_div && div_ready_i;
-    wire sh_fire  = sh_issue && div_ready_i;
-    wire sh_res   = div_res_valid_i && div_res_tag_i;
-    wire sh_keep  = sh_res && !sh_drop_q && !ray_start_i;
 
     // ---------------------------------------------------------------- checks and compare
     // x < 0 and x > 0 as ordered compares with zero (DAZ; a NaN is neither)
@@ -314,6 +256,31 @@ module rt_tri_wt #(
         .t_i(rf_q[R_T3]), .tmin_i(tmin_i), .tbest_i(tbest_i), .inv_i(inv_q), .ok_o(t_ok)
     );
 
+    // ---------------------------------------------------------------- sequencer
+    // rows issue straight from the ROM; an adder and a multiplier result per cycle
+    wire [FQ_W-1:0] seq_q;
+    wire            add_wb, mul_wb;
+    rt_seq #(.EXP_W(EXP_W), .MAN_W(MAN_W), .NOPS(NOPS), .PROG(PROG), .WRITTEN(WRITTEN),
+             .READ_STAGE(0), .WB_PORTS(2)) u_seq (
+        .clk(clk), .rst(rst),
+        .start_i(start), .fin_i(1'b1), .ok_i(ok), .chk_i(chk_pass),
+        .run_o(), .done_o(done), .miss_o(miss), .pc_o(),
+        .rd_a_o(u_a), .rd_b_o(u_b), .rd_en_o(), .iss_a_o(), .iss_b_o(),
+        .opa_i(opa), .opb_i(opb), .wb_add_o(add_wb), .wb_mul_o(mul_wb),
+        .fpu_q_o(seq_q), .fpu_r_i(fpu_r_i)
+    );
+
+    // fp_div: the shear quotients (tag 1) and 1/det (tag 0); never both (det needs the shear)
+    wire sh_issue  = !sh_done_q && !sh_busy_q && !ray_start_i && (sh_step_q != 2'd3);
+    wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? d_axis(kx_q)
+                        : (sh_step_q == 2'd1) ? d_axis(ky_q) : ONE;
+    assign fpu_q_o = {1'b1, sh_issue, sh_issue ? d_axis(kz_q) : seq_q[FQ_DIV_B +: W],
+                      sh_issue ? sh_num : ONE, seq_q[FQ_DIV_V] || sh_issue, seq_q[FQ_DIV_V-1:0]};
+
+    wire sh_fire  = sh_issue && div_rdy;
+    wire sh_res   = div_rv && div_rtag;
+    wire sh_keep  = sh_res && !sh_drop_q && !ray_start_i;
+
     // ---------------------------------------------------------------- load permutation
     // word k: vertex k/3, axis k%3 -> register 3*(k/3) + role(axis), role kx=0, ky=1, kz=2
     reg [1:0] ld_vtx, ld_axis;
@@ -336,34 +303,17 @@ module rt_tri_wt #(
     wire [4:0] ld_idx  = {1'b0, ld_vtx, 2'b00} - {3'b000, ld_vtx} + {3'b000, ld_role};
     wire       ld_we   = loading && word_valid_i && (ld_vtx != 2'd3);
 
-    // ---------------------------------------------------------------- scoreboard
-    reg [NREGS-1:0] pend_set, pend_clr;
-    integer j;
-    always @* begin
-        pend_set = {NREGS{1'b0}};
-        pend_clr = {NREGS{1'b0}};
-        for (j = 0; j < NREGS; j = j + 1) begin
-            if ((add_fire || mul_fire) && u_dst == j[4:0]) pend_set[j] = 1'b1;
-            if (add_res_valid_i && add_res_tag_i == j[4:0]) pend_clr[j] = 1'b1;
-            if (mul_res_valid_i && mul_res_tag_i == j[4:0]) pend_clr[j] = 1'b1;
-        end
-    end
-
-    // ---------------------------------------------------------------- sequencer
-    // the program ends at OP_END, or at OP_CHK when the sign / det check rejects
-    wire chk_miss = (u_op == OP_CHK) && !chk_pass;
+    // ---------------------------------------------------------------- frame
     rt_tri_frame u_frame (
         .clk(clk), .rst(rst),
         .word_valid_i(word_valid_i), .word_ready_o(loading), .widx_o(widx),
-        .start_o(start), .busy_o(run),
-        .done_i(run && drained && (u_op == OP_END || chk_miss)),
+        .start_o(start), .busy_o(),
+        .done_i(done),
         .res_valid_o(res_valid_o), .res_ready_i(res_ready_i)
     );
 
     always @(posedge clk) begin
         if (rst) begin
-            upc_q       <= 6'd0;
-            pend_q      <= {NREGS{1'b0}};
             inv_valid_q <= 1'b0;
             res_hit_q   <= 1'b0;
             sh_step_q   <= 2'd0;
@@ -371,8 +321,7 @@ module rt_tri_wt #(
             sh_drop_q   <= 1'b0;
             sh_done_q   <= 1'b0;
         end else begin
-            pend_q <= (pend_q & ~pend_clr) | pend_set;
-            if (div_res_valid_i && !div_res_tag_i) inv_valid_q <= 1'b1;
+            if (div_rv && !div_rtag) inv_valid_q <= 1'b1;
             // per-ray setup
             if (sh_fire) sh_busy_q <= 1'b1;
             else if (sh_res) sh_busy_q <= 1'b0;
@@ -388,22 +337,8 @@ module rt_tri_wt #(
                 end
             end
             // triangle test
-            if (start) begin
-                upc_q       <= 6'd0;
-                inv_valid_q <= 1'b0;
-            end
-            if (run) begin
-                if (u_op == OP_END) begin
-                    if (drained) res_hit_q <= t_ok;
-                end else if (u_op == OP_CHK) begin
-                    if (drained) begin
-                        if (chk_pass) upc_q <= upc_q + 6'd1;
-                        else          res_hit_q <= 1'b0;
-                    end
-                end else if (add_fire || mul_fire || div_fire) begin
-                    upc_q <= upc_q + 6'd1;
-                end
-            end
+            if (start) inv_valid_q <= 1'b0;
+            if (done)  res_hit_q   <= !miss && t_ok;
         end
     end
 
@@ -413,13 +348,13 @@ module rt_tri_wt #(
             kx_q <= kx_new;
             ky_q <= ky_new;
         end
-        if (sh_keep && sh_step_q == 2'd0) sx_q <= div_res_i;
-        if (sh_keep && sh_step_q == 2'd1) sy_q <= div_res_i;
-        if (sh_keep && sh_step_q == 2'd2) sz_q <= div_res_i;
-        if (div_res_valid_i && !div_res_tag_i) inv_q <= div_res_i;
+        if (sh_keep && sh_step_q == 2'd0) sx_q <= div_r;
+        if (sh_keep && sh_step_q == 2'd1) sy_q <= div_r;
+        if (sh_keep && sh_step_q == 2'd2) sz_q <= div_r;
+        if (div_rv && !div_rtag) inv_q <= div_r;
         if (ld_we) rf_q[ld_idx] <= word_i;
-        if (add_res_valid_i) rf_q[add_res_tag_i] <= add_res_i;
-        if (mul_res_valid_i) rf_q[mul_res_tag_i] <= mul_res_i;
+        if (add_wb) rf_q[add_rtag] <= add_r;
+        if (mul_wb) rf_q[mul_rtag] <= mul_r;
     end
 
     assign word_ready_o = loading;
@@ -427,6 +362,9 @@ module rt_tri_wt #(
     assign res_t_o      = rf_q[R_T3];
     assign res_u_o      = rf_q[R_V];
     assign res_v_o      = rf_q[R_W];
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_seq = &{1'b0, seq_q[FQ_W-1:FQ_DIV_V+1]};   // its divider operands, tag
+    // verilator lint_on UNUSEDSIGNAL
 endmodule
 // verilator lint_on PINCONNECTEMPTY
 `default_nettype wire

@@ -1,9 +1,10 @@
 `default_nettype none
 // rt_fpu: the floating-point units one ray's tests share - one fp_add, one fp_mul, one fp_div.
 //
-// rt_box, rt_tri and rt_tri_wt own no arithmetic: each issues its operations on the three
-// request/result port groups below (the same names, directions mirrored), and whoever
-// instantiates them connects those groups to one rt_fpu. rt_core shares a single rt_fpu
+// rt_box, rt_tri and rt_tri_wt own no arithmetic: each issues its operations on a packed
+// client port (fpu_q_o / fpu_r_i, the three request/result port groups below packed as
+// rtl/fp/rt_fpu_bus.vh lays them out), and whoever instantiates them connects it to one
+// rt_fpu. rt_core shares a single rt_fpu
 // between the box unit, the intersector and its own ray setup, because the traversal never
 // runs a box test and a triangle test at once (see rt_core, "shared units"); a unit testbench
 // connects one client directly.

@@ -81,6 +81,16 @@ module tb_rt_unit;
         .div_res_o(f_div_y), .div_res_tag_o(f_div_rtag)
     );
 
+    // the unit's client port (rt_fpu_bus.vh; rt_box's divider fields are idle)
+    `include "rt_fpu_bus.vh"
+    wire [FQ_W-1:0] fq;
+    wire [FR_W-1:0] fr = fr_pack(f_add_ready, f_add_rvalid, f_add_y, f_add_rtag, f_mul_ready,
+                                 f_mul_rvalid, f_mul_y, f_mul_rtag, f_div_ready, f_div_rvalid,
+                                 f_div_y, f_div_rtag[0]);
+    assign {f_div_rready, f_div_tag, f_div_b, f_div_a, f_div_valid, f_mul_rready, f_mul_tag,
+            f_mul_b, f_mul_a, f_mul_valid, f_add_rready, f_add_tag, f_add_sub, f_add_b,
+            f_add_a, f_add_valid} = fq;
+
     // ------------------------------------------------------------ the unit under test
     generate
         if (UNIT == 0) begin : g_box
@@ -95,22 +105,10 @@ module tb_rt_unit;
                 .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                 .res_valid_o(res_valid), .res_ready_i(res_ready),
                 .hit0_o(hit0), .hit1_o(hit1), .tn0_o(tn0), .tn1_o(tn1),
-                .add_valid_o(f_add_valid), .add_ready_i(f_add_ready), .add_a_o(f_add_a),
-                .add_b_o(f_add_b), .add_sub_o(f_add_sub), .add_tag_o(f_add_tag),
-                .add_res_valid_i(f_add_rvalid), .add_res_ready_o(f_add_rready),
-                .add_res_i(f_add_y), .add_res_tag_i(f_add_rtag),
-                .mul_valid_o(f_mul_valid), .mul_ready_i(f_mul_ready), .mul_a_o(f_mul_a),
-                .mul_b_o(f_mul_b), .mul_tag_o(f_mul_tag),
-                .mul_res_valid_i(f_mul_rvalid), .mul_res_ready_o(f_mul_rready),
-                .mul_res_i(f_mul_y), .mul_res_tag_i(f_mul_rtag)
+                .fpu_q_o(fq), .fpu_r_i(fr)
             );
             assign result  = {62'd0, hit1, hit0, tn1_32, tn0_32};
             assign any_hit = hit0 || hit1;
-            assign f_div_valid  = 1'b0;  // rt_box divides nothing
-            assign f_div_a      = {W{1'b0}};
-            assign f_div_b      = {W{1'b0}};
-            assign f_div_tag    = 1'b0;
-            assign f_div_rready = 1'b1;
         end else begin : g_tri
             wire         hit;
             wire [W-1:0] t, u, v;
@@ -125,18 +123,7 @@ module tb_rt_unit;
                     .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                     .res_valid_o(res_valid), .res_ready_i(res_ready),
                     .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
-                    .add_valid_o(f_add_valid), .add_ready_i(f_add_ready), .add_a_o(f_add_a),
-                    .add_b_o(f_add_b), .add_sub_o(f_add_sub), .add_tag_o(f_add_tag),
-                    .add_res_valid_i(f_add_rvalid), .add_res_ready_o(f_add_rready),
-                    .add_res_i(f_add_y), .add_res_tag_i(f_add_rtag),
-                    .mul_valid_o(f_mul_valid), .mul_ready_i(f_mul_ready), .mul_a_o(f_mul_a),
-                    .mul_b_o(f_mul_b), .mul_tag_o(f_mul_tag),
-                    .mul_res_valid_i(f_mul_rvalid), .mul_res_ready_o(f_mul_rready),
-                    .mul_res_i(f_mul_y), .mul_res_tag_i(f_mul_rtag),
-                    .div_valid_o(f_div_valid), .div_ready_i(f_div_ready), .div_a_o(f_div_a),
-                    .div_b_o(f_div_b), .div_tag_o(f_div_tag),
-                    .div_res_valid_i(f_div_rvalid), .div_res_ready_o(f_div_rready),
-                    .div_res_i(f_div_y), .div_res_tag_i(f_div_rtag[0])
+                    .fpu_q_o(fq), .fpu_r_i(fr)
                 );
             end else begin : g_mt
                 rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(RF_STYLE)) dut (
@@ -146,18 +133,7 @@ module tb_rt_unit;
                     .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                     .res_valid_o(res_valid), .res_ready_i(res_ready),
                     .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
-                    .add_valid_o(f_add_valid), .add_ready_i(f_add_ready), .add_a_o(f_add_a),
-                    .add_b_o(f_add_b), .add_sub_o(f_add_sub), .add_tag_o(f_add_tag),
-                    .add_res_valid_i(f_add_rvalid), .add_res_ready_o(f_add_rready),
-                    .add_res_i(f_add_y), .add_res_tag_i(f_add_rtag),
-                    .mul_valid_o(f_mul_valid), .mul_ready_i(f_mul_ready), .mul_a_o(f_mul_a),
-                    .mul_b_o(f_mul_b), .mul_tag_o(f_mul_tag),
-                    .mul_res_valid_i(f_mul_rvalid), .mul_res_ready_o(f_mul_rready),
-                    .mul_res_i(f_mul_y), .mul_res_tag_i(f_mul_rtag),
-                    .div_valid_o(f_div_valid), .div_ready_i(f_div_ready), .div_a_o(f_div_a),
-                    .div_b_o(f_div_b), .div_tag_o(f_div_tag),
-                    .div_res_valid_i(f_div_rvalid), .div_res_ready_o(f_div_rready),
-                    .div_res_i(f_div_y), .div_res_tag_i(f_div_rtag[0])
+                    .fpu_q_o(fq), .fpu_r_i(fr)
                 );
             end
             assign result  = {31'd0, hit, v32, u32, t32};
