@@ -16,10 +16,10 @@
 //   L3  r = c x d; d0n0 + d1n1; c0n0 + c1n1                   5 fp_add
 //   L4  e2*r, e1*r (per component)                            6 fp_mul
 //   L5  det = (.) + d2n2, tn = (.) + c2n2, the first sums     4 fp_add
-//       of un = e2.r and e1.r; det == 0 or NaN
+//       of un = e2.r and e1.r
 //   L6  un, vn = -(e1.r)                                      2 fp_add
-//   L7  1/det                                                 fp_div_pipe
-//   L8  t = tn/det, u = un/det, v = vn/det; 1/det != 0        3 fp_mul
+//   L7  1/det; det == 0 or NaN                  fp_div_pipe  } rt_tri_scale (as
+//   L8  t = tn/det, u = un/det, v = vn/det; 1/det != 0 3 fp_mul } rt_tri_wt_pipe's L9, L10)
 //   L9  s = u + v; edge tests; tmin <= t                      1 fp_add
 // Latency 5*ADD_STAGES + 3*MUL_STAGES + fp_div_pipe's (DIV_ROWS); each layer is an fp_lanes
 // group (lockstep lanes, side data riding along), so the whole unit stalls as one pipeline
@@ -67,8 +67,6 @@ module rt_tri_pipe #(
     output wire [TAG_W-1:0]         tag_o
 );
     localparam integer W = 1 + EXP_W + MAN_W;
-    localparam [W-1:0] ZERO = {W{1'b0}};
-    localparam [W-1:0] ONE  = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
     localparam integer TT   = W + TAG_W;      // tmin and tag, at the bottom of every side
 
     generate
@@ -170,14 +168,9 @@ module rt_tri_pipe #(
         .side_i({y4[5*W +: W], y4[2*W +: W], s4[TT-1:0]}),
         .out_valid_o(v5), .out_ready_i(r6), .y_o(y5), .side_o(s5)
     );
-    wire det_zero, det_nan, unused_det_lt;
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_det (
-        .a_i(y5[0 +: W]), .b_i(ZERO), .lt_o(unused_det_lt), .eq_o(det_zero), .unord_o(det_nan)
-    );
-    wire ok5 = !det_zero && !det_nan;
 
     // ---------------------------------------------------------------- L6: un, e1.r
-    localparam integer S6 = 2 * W + 1 + TT;   // tn det ok | tmin tag
+    localparam integer S6 = 2 * W + TT;       // tn det | tmin tag
     wire           v6, r7;
     wire [2*W-1:0] y6;                        // un, e1.r
     wire [S6-1:0]  s6;
@@ -185,37 +178,23 @@ module rt_tri_pipe #(
                .FOLD(FOLD), .SIDE_W(S6)) u_l6 (
         .clk(clk), .rst(rst), .in_valid_i(v5), .in_ready_o(r6),
         .a_i(y5[2*W +: 2*W]), .b_i(s5[TT +: 2*W]), .sub_i(2'b00),
-        .side_i({y5[W +: W], y5[0 +: W], ok5, s5[TT-1:0]}),
+        .side_i({y5[W +: W], y5[0 +: W], s5[TT-1:0]}),
         .out_valid_o(v6), .out_ready_i(r7), .y_o(y6), .side_o(s6)
     );
     wire [W-1:0] vn6 = {~y6[2*W-1], y6[2*W-2:W]};    // vn = -(e1.r)
 
-    // ---------------------------------------------------------------- L7: 1/det
-    localparam integer S7 = 3 * W + 1 + TT;   // tn vn un ok | tmin tag
-    wire          v7, r8;
-    wire [W-1:0]  inv;
-    wire [S7-1:0] s7;
-    fp_div_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ROWS(DIV_ROWS), .TAG_W(S7)) u_l7 (
-        .clk(clk), .rst(rst), .in_valid_i(v6), .in_ready_o(r7),
-        .a_i(ONE), .b_i(s6[TT+1 +: W]),
-        .tag_i({s6[S6-1 -: W], vn6, y6[0 +: W], s6[TT], s6[TT-1:0]}),
-        .out_valid_o(v7), .out_ready_i(r8), .y_o(inv), .tag_o(s7)
-    );
-
-    // ---------------------------------------------------------------- L8: t u v
-    // ok also needs 1/det not flushed to zero (|det| beyond the format's range: t = u = v = 0
-    // would pass every test), as rt_tri and golden._tri_test
-    localparam integer S8 = 1 + TT;
+    // ---------------------------------------------------------------- L7, L8: 1/det; t u v
+    // (rt_tri_scale: det == 0 or NaN, 1/det != 0; lanes un, vn, tn -> u, v, t)
+    localparam integer S8 = 1 + TT;           // ok | tmin tag
     wire           v8, r9;
     wire [3*W-1:0] y8;                        // u v t
     wire [S8-1:0]  s8;
-    wire           inv_nz = |inv[W-2:MAN_W];
-    fp_lanes #(.OP(1), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .FOLD(FOLD), .SIDE_W(S8)) u_l8 (
-        .clk(clk), .rst(rst), .in_valid_i(v7), .in_ready_o(r8),
-        .a_i(s7[TT+1 +: 3*W]), .b_i({inv, inv, inv}), .sub_i(3'd0),
-        .side_i({s7[TT] & inv_nz, s7[TT-1:0]}),
-        .out_valid_o(v8), .out_ready_i(r9), .y_o(y8), .side_o(s8)
+    rt_tri_scale #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
+                   .FOLD(FOLD), .SIDE_W(TT)) u_l7 (
+        .clk(clk), .rst(rst), .in_valid_i(v6), .in_ready_o(r7),
+        .det_i(s6[TT +: W]), .num_i({s6[S6-1 -: W], vn6, y6[0 +: W]}), .ok_i(1'b1),
+        .side_i(s6[TT-1:0]),
+        .out_valid_o(v8), .out_ready_i(r9), .y_o(y8), .ok_o(s8[TT]), .side_o(s8[TT-1:0])
     );
 
     // ---------------------------------------------------------------- L9: u + v, compares

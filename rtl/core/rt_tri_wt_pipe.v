@@ -17,8 +17,9 @@
 //   L6  U*Az, V*Bz, W*Cz                                      3 fp_mul
 //   L7  U + V, U*Az + V*Bz                                    2 fp_add
 //   L8  det = (U + V) + W, T = ... + W*Cz; det == 0 or NaN    2 fp_add
-//   L9  1/det                                                 fp_div_pipe
-//   L10 t = T/det, u = V/det, v = W/det; 1/det != 0, tmin <= t 3 fp_mul
+//   L9  1/det                                  fp_div_pipe    } rt_tri_scale
+//   L10 t = T/det, u = V/det, v = W/det; 1/det != 0  3 fp_mul } (as rt_tri_pipe's L7, L8)
+//       tmin <= t
 // Latency 5*ADD_STAGES + 4*MUL_STAGES + fp_div_pipe's (DIV_ROWS); each layer is an fp_lanes
 // group (lockstep lanes, side data riding along), so the whole unit stalls as one pipeline
 // and takes one triangle per cycle while out_ready_i is high; in_ready_o depends
@@ -68,7 +69,6 @@ module rt_tri_wt_pipe #(
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ZERO = {W{1'b0}};
-    localparam [W-1:0] ONE  = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
 
     generate
         if (EXP_W < 3 || EXP_W > 15 || MAN_W < 2 || MAN_W > 52) begin : g_bad_fmt
@@ -239,38 +239,20 @@ module rt_tri_wt_pipe #(
         .side_i({s7[S7-1 -: W], s7[S7-1-2*W -: W], s7[W+TAG_W:0]}),   // W, V, mixed, tmin, tag
         .out_valid_o(v8), .out_ready_i(r9), .y_o(y8), .side_o(s8)
     );
-    wire det_zero, det_nan, unused_det_lt;
-    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_det (
-        .a_i(y8[0 +: W]), .b_i(ZERO), .lt_o(unused_det_lt), .eq_o(det_zero), .unord_o(det_nan)
-    );
-    wire ok8 = !s8[W+TAG_W] && !det_zero && !det_nan;
 
-    // ---------------------------------------------------------------- L9: 1/det
-    localparam integer S9 = 3 * W + 1 + W + TAG_W;
-    wire          v9, r10;
-    wire [W-1:0]  inv;
-    wire [S9-1:0] s9;
-    fp_div_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ROWS(DIV_ROWS), .TAG_W(S9)) u_l9 (
+    // ---------------------------------------------------------------- L9, L10: 1/det; t u v
+    // (rt_tri_scale: det == 0 or NaN, 1/det != 0; lanes V, W, T -> u, v, t)
+    wire [3*W-1:0]     y10;
+    wire               ok10;
+    wire [W+TAG_W-1:0] s10;                  // tmin, tag
+    rt_tri_scale #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
+                   .FOLD(FOLD), .SIDE_W(W + TAG_W)) u_l9 (
         .clk(clk), .rst(rst), .in_valid_i(v8), .in_ready_o(r9),
-        .a_i(ONE), .b_i(y8[0 +: W]), .tag_i({y8[W +: W], s8[S8-1 -: 2*W], ok8, s8[W+TAG_W-1:0]}),
-        .out_valid_o(v9), .out_ready_i(r10), .y_o(inv), .tag_o(s9)
+        .det_i(y8[0 +: W]), .num_i({y8[W +: W], s8[S8-1 -: 2*W]}), .ok_i(!s8[W+TAG_W]),
+        .side_i(s8[W+TAG_W-1:0]),
+        .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(y10), .ok_o(ok10),
+        .side_o(s10)
     );
-
-    // ---------------------------------------------------------------- L10: t u v
-    localparam integer S10 = 1 + W + TAG_W;
-    wire [3*W-1:0] y10;
-    wire [S10-1:0] s10;
-    // ok also needs 1/det not flushed to zero (|det| beyond the format's range: t = u = v = 0
-    // would pass every test), as rt_tri_wt and golden._tri_test_wt
-    wire           inv_nz = |inv[W-2:MAN_W];
-    wire [S10-1:0] side10 = {s9[S10-1] & inv_nz, s9[S10-2:0]};
-    fp_lanes #(.OP(1), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES),
-               .FOLD(FOLD), .SIDE_W(S10)) u_l10 (
-        .clk(clk), .rst(rst), .in_valid_i(v9), .in_ready_o(r10),
-        .a_i(s9[S9-1 -: 3*W]), .b_i({inv, inv, inv}), .sub_i(3'd0), .side_i(side10),
-        .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(y10), .side_o(s10)
-    );
-    // side of L9/L10 from the top: T, W, V | ok, tmin, tag
     assign t_o   = y10[2*W +: W];
     assign v_o   = y10[W +: W];
     assign u_o   = y10[0 +: W];
@@ -280,6 +262,6 @@ module rt_tri_wt_pipe #(
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tmin (
         .a_i(tmin_o), .b_i(t_o), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
     );
-    assign hit_o = s10[S10-1] && (t_lt || t_eq);
+    assign hit_o = ok10 && (t_lt || t_eq);
 endmodule
 `default_nettype wire
