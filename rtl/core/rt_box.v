@@ -107,14 +107,15 @@ module rt_box #(
         end
     endfunction
 
-    reg [W-1:0] org_sel;
-    always @* begin
-        case (axis_of(widx_q))
-            2'd0:    org_sel = o_x_i;
-            2'd1:    org_sel = o_y_i;
-            default: org_sel = o_z_i;
-        endcase
-    end
+    // component k (0 x, 1 y, 2 z) of the origin or of 1/d
+    wire [3*W-1:0] org_v = {o_z_i, o_y_i, o_x_i};
+    wire [3*W-1:0] inv_v = {inv_z_i, inv_y_i, inv_x_i};
+    function [W-1:0] axis;
+        input [3*W-1:0] v;
+        input [1:0]     k;
+        axis = (k == 2'd0) ? v[0 +: W] : (k == 2'd1) ? v[W +: W] : v[2*W +: W];
+    endfunction
+    wire [W-1:0] org_sel = axis(org_v, axis_of(widx_q));
 
     // ---------------------------------------------------------------- bound - origin
     wire         sub_valid, sub_ready;
@@ -134,14 +135,7 @@ module rt_box #(
     reg  [W-1:0] tn0_q, tf0_q;       // finished child 0 (tf0 widened once tag 12 is back)
     reg  [W-1:0] tn1_q, tf1_q;       // finished child 1 (tf1 widened once tag 13 is back)
     wire         widen_issue = !sub_valid && (wpend0_q || wpend1_q);
-    reg [W-1:0] inv_sel;
-    always @* begin
-        case (axis_of(sub_tag))
-            2'd0:    inv_sel = inv_x_i;
-            2'd1:    inv_sel = inv_y_i;
-            default: inv_sel = inv_z_i;
-        endcase
-    end
+    wire [W-1:0] inv_sel = axis(inv_v, axis_of(sub_tag));
 
     wire         t_valid;
     wire         t_ready;
@@ -170,14 +164,8 @@ module rt_box #(
     assign t_ready = !res_valid_q || res_ready_i;
     wire t_fire = t_valid && t_ready;
 
-    reg inv_neg;
-    always @* begin
-        case (axis_of(t_tag))
-            2'd0:    inv_neg = inv_x_i[W-1];
-            2'd1:    inv_neg = inv_y_i[W-1];
-            default: inv_neg = inv_z_i[W-1];
-        endcase
-    end
+    wire [W-1:0] inv_t   = axis(inv_v, axis_of(t_tag));
+    wire         inv_neg = inv_t[W-1];
 
     // first axis of a child starts from [tmin, tbest]
     wire         first_axis = (t_tag == 4'd1) || (t_tag == 4'd7);

@@ -24,7 +24,7 @@
 // WB_PORTS 2: an adder and a multiplier result write back in the same cycle (two write ports;
 // both result streams always ready); 1: one per cycle, the adder's first (the multiplier
 // result waits in its unit). wb_add_o / wb_mul_o say which results the unit writes this cycle
-// (data and register from the add_res_* / mul_res_* ports).
+// (data and register: fpu_r_i's adder / multiplier result fields).
 //
 // Drive: pulse start_i to run the program from row 0 (from the next cycle); hold fin_i high
 // when the program may end (e.g. its record is loaded). done_o pulses in the cycle the program

@@ -180,25 +180,13 @@ module rt_tri_wt #(
     reg             sh_done_q;           // Sx, Sy, Sz valid for the current ray
 
     // ---------------------------------------------------------------- operand read
-    function [W-1:0] o_axis;
-        input [1:0] k;
-        begin
-            case (k)
-                2'd0:    o_axis = o_x_i;
-                2'd1:    o_axis = o_y_i;
-                default: o_axis = o_z_i;
-            endcase
-        end
-    endfunction
-    function [W-1:0] d_axis;
-        input [1:0] k;
-        begin
-            case (k)
-                2'd0:    d_axis = d_x_i;
-                2'd1:    d_axis = d_y_i;
-                default: d_axis = d_z_i;
-            endcase
-        end
+    // component k (0 x, 1 y, 2 z) of the origin or the direction
+    wire [3*W-1:0] o_v = {o_z_i, o_y_i, o_x_i};
+    wire [3*W-1:0] d_v = {d_z_i, d_y_i, d_x_i};
+    function [W-1:0] axis;
+        input [3*W-1:0] v;
+        input [1:0]     k;
+        axis = (k == 2'd0) ? v[0 +: W] : (k == 2'd1) ? v[W +: W] : v[2*W +: W];
     endfunction
     function [W-1:0] rd;
         input [4:0] idx;
@@ -208,9 +196,9 @@ module rt_tri_wt #(
                 S_SY:    rd = sy_q;
                 S_SZ:    rd = sz_q;
                 S_INV:   rd = inv_q;
-                S_OX:    rd = o_axis(kx_q);
-                S_OY:    rd = o_axis(ky_q);
-                S_OZ:    rd = o_axis(kz_q);
+                S_OX:    rd = axis(o_v, kx_q);
+                S_OY:    rd = axis(o_v, ky_q);
+                S_OZ:    rd = axis(o_v, kz_q);
                 S_ONE:   rd = ONE;
                 default: rd = ({27'd0, idx} < NREGS) ? rf_q[idx] : ZERO;
             endcase
@@ -272,9 +260,9 @@ module rt_tri_wt #(
 
     // fp_div: the shear quotients (tag 1) and 1/det (tag 0); never both (det needs the shear)
     wire sh_issue  = !sh_done_q && !sh_busy_q && !ray_start_i && (sh_step_q != 2'd3);
-    wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? d_axis(kx_q)
-                        : (sh_step_q == 2'd1) ? d_axis(ky_q) : ONE;
-    assign fpu_q_o = {1'b1, sh_issue, sh_issue ? d_axis(kz_q) : seq_q[FQ_DIV_B +: W],
+    wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? axis(d_v, kx_q)
+                        : (sh_step_q == 2'd1) ? axis(d_v, ky_q) : ONE;
+    assign fpu_q_o = {1'b1, sh_issue, sh_issue ? axis(d_v, kz_q) : seq_q[FQ_DIV_B +: W],
                       sh_issue ? sh_num : ONE, seq_q[FQ_DIV_V] || sh_issue, seq_q[FQ_DIV_V-1:0]};
 
     wire sh_fire  = sh_issue && div_rdy;
