@@ -112,6 +112,16 @@ module tb_rt_seq;
         if (start) quot_q <= 1'b0;
         if (rst) quot_q <= 1'b0;
     end
+    // the end of the program, seen at the edge (done_o may rise with the last record word,
+    // between two falling edges)
+    reg ended_q, miss_q;
+    always @(posedge clk) begin
+        if (start || rst) ended_q <= 1'b0;
+        else if (done) begin
+            ended_q <= 1'b1;
+            miss_q  <= miss;
+        end
+    end
 
     function [W-1:0] reg_of;
         input [1023:0] x;
@@ -145,7 +155,7 @@ module tb_rt_seq;
             @(negedge clk);
             start = 0;
             k = 0;
-            while (!done) begin
+            while (!ended_q) begin
                 if (k < NLATE && (($urandom % 100) >= idle_pct)) begin
                     rf[k] = reg_of(vec[i], k);
                     loaded_q[k] = 1'b1;
@@ -153,9 +163,9 @@ module tb_rt_seq;
                 end
                 @(negedge clk);
             end
-            // done_o was high in the cycle before this edge: nothing is in flight
-            line[1024] = miss;
-            @(negedge clk);
+            // done_o was high before the last edge: nothing is in flight, the last results
+            // are written
+            line[1024] = miss_q;
             for (k = 0; k < 32; k = k + 1) line[32*k +: 32] = {{(32-W){1'b0}}, rf[k]};
             $fwrite(fout, "%x\n", line);
         end
