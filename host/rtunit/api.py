@@ -32,8 +32,8 @@ from .link.device import DeviceError
 from .link.golden import GoldenDevice, golden_info  # noqa: F401  (golden_info: its old home)
 from .renderer.tracers import SessionTracer
 
-__all__ = ["open", "Session", "trace", "render", "as_mesh", "check_rays", "load_rays",
-           "resolve_precision", "info_dict", "ConfigurationError", "DEFAULT_TIMEOUT", "DEFAULT_BAUD"]
+__all__ = ["open", "simulate", "Session", "trace", "render", "as_mesh", "check_rays",
+           "load_rays", "resolve_precision", "info_dict", "ConfigurationError", "DEFAULT_TIMEOUT", "DEFAULT_BAUD"]
 
 DEFAULT_TIMEOUT = 10.0
 """Seconds without an answer from a device before giving up."""
@@ -59,8 +59,17 @@ def _reported_precision(info) -> cfg.Precision | None:
     return cfg.PRECISIONS.get(info.name.partition("-")[0])
 
 
+def board_of(board) -> cfg.Board:
+    """``board`` as a :class:`rtunit.config.Board`: a :data:`rtunit.config.BOARDS` name, or a
+    Board itself (e.g. ``dataclasses.replace(config.BOARDS["ulx3s-85f"], core="seq")``, a
+    board with another core or option, which a measurement compares against the board's own)."""
+    if isinstance(board, cfg.Board):
+        return board
+    return cfg.board(board)
+
+
 def resolve_precision(precision: str | None = None, intersector: str | None = None, info=None,
-                      board: str = "sim") -> cfg.Precision:
+                      board="sim") -> cfg.Precision:
     """The arithmetic configuration to use.
 
     Parameters
@@ -72,8 +81,8 @@ def resolve_precision(precision: str | None = None, intersector: str | None = No
         Default: the device's, else the one in ``precision``, else Moller-Trumbore.
     info : rtunit.link.device.DeviceInfo, optional
         The connected device's INFO record.
-    board : str
-        A :data:`rtunit.config.BOARDS` name, for the default without ``info``.
+    board : str or rtunit.config.Board
+        A :data:`rtunit.config.BOARDS` name (or a Board), for the default without ``info``.
 
     Returns
     -------
@@ -98,7 +107,7 @@ def resolve_precision(precision: str | None = None, intersector: str | None = No
                 return p.with_intersector(isect)
         raise ConfigurationError(f"device runs a {info.exp_w}-bit-exponent/{info.man_w}-bit-"
                                  f"fraction format ({info.name}) this host does not know")
-    return cfg.precision(cfg.board(board).precision, intersector)
+    return cfg.precision(board_of(board).precision, intersector)
 
 
 def check_configuration(info, prec: cfg.Precision) -> None:
@@ -473,6 +482,30 @@ class Session:
         self._check_open()
         return self.device.stats(clear=clear)
 
+    def link_stats(self) -> dict:
+        """What the link did so far, as a dict (readable after :meth:`close` too).
+
+        From the host's driver: ``sent_bytes`` (bytes of every frame sent), ``retried``
+        (frames or rays sent again), ``duplicates`` (results received twice), ``bad_frames``
+        (frames received damaged) and ``frame_sizes`` (what the adaptive frame sizes settled
+        on, :attr:`rtunit.link.device.Device.frame_sizes`). With a simulator :func:`open`
+        started, also ``cycles`` (clock cycles simulated) and ``injected`` (the faults the
+        simulated link put in, per kind and direction; empty without ``link_faults``), from
+        the simulator's latest stats (it is asked now while it runs). The golden model has
+        no link: every count is 0.
+        """
+        dev = self.device
+        out = {"sent_bytes": getattr(dev, "tx_bytes", 0), "retried": getattr(dev, "retried", 0),
+               "duplicates": getattr(dev, "duplicates", 0),
+               "bad_frames": getattr(dev, "bad_frames", 0),
+               "frame_sizes": getattr(dev, "frame_sizes", {})}
+        sim = self.simulator
+        if sim is not None:
+            st = sim.poll_stats() if sim.running else sim.stats
+            out["cycles"] = int(st["cycles"]) if st else 0
+            out["injected"] = dict(st.get("faults", {})) if st else {}
+        return out
+
     # ------------------------------------------------------------------ images
     def render(self, scene=None, size=(100, 100), *, camera=None, progress=None):
         """Render an image.
@@ -566,10 +599,11 @@ class Session:
         return f"<rtunit.Session {what} {self.info.name}>"
 
 
-def open(port: str | None = None, board: str = "sim", precision: str | None = None,
+def open(port: str | None = None, board="sim", precision: str | None = None,
          intersector: str | None = None, timeout: float = DEFAULT_TIMEOUT,
          baud: int = DEFAULT_BAUD, *, golden: bool = False, check: bool = True,
-         device_options: dict | None = None, simulator_options: dict | None = None) -> Session:
+         link_faults=None, device_options: dict | None = None,
+         simulator_options: dict | None = None) -> Session:
     """Open a device session (use it as a context manager).
 
     Parameters
@@ -578,11 +612,17 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
         Device URL: ``/dev/ttyUSB1`` (a board), ``socket://127.0.0.1:PORT`` (``rtunit sim``).
         Default: start a simulated ``board`` (its Verilator build is cached; the first one
         takes a minute or two) and stop it when the session closes.
-    board : str
-        :data:`rtunit.config.BOARDS` name the simulator or golden model models.
+    board : str or rtunit.config.Board
+        :data:`rtunit.config.BOARDS` name the simulator or golden model models, or a Board
+        (:func:`board_of`: a board with another core or option).
     precision, intersector : str, optional
         Arithmetic configuration (:func:`resolve_precision`). Default: the device's own, or
         ``board``'s. With a port, a device running another configuration is refused.
+    link_faults : str or dict, optional
+        A simulated board only (no port, not golden): the simulator damages the bytes of
+        its link in both directions, seeded (:func:`rtunit.link.simulator.link_fault_spec`,
+        e.g. ``"drop=1e-3,flip=1e-3,seed=5"``; ``rtunit sim --link-faults``); what it put in
+        is in :meth:`Session.link_stats` (``injected``).
     timeout : float
         Seconds without an answer before a command gives up.
     baud : int
@@ -614,28 +654,28 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
     rtunit.link.simulator.SimulatorError
         The simulator failed to build or start.
     """
-    b = cfg.board(board)
+    b = board_of(board)
+    if link_faults and (golden or port is not None):
+        raise ValueError("link_faults damage a simulated board's link: pass no port and not "
+                         "golden=True")
     if golden:
         if port is not None:
             raise ValueError("golden=True runs the model on this host: it takes no port")
-        prec = resolve_precision(precision, intersector, board=board)
+        prec = resolve_precision(precision, intersector, board=b)
         return Session(GoldenDevice(b, prec), precision=prec, board=b)
     from .link.device import Device
 
     sim = None
     if port is None:
-        from .link.simulator import Simulator
-
-        prec = resolve_precision(precision, intersector, board=board)
-        sim = Simulator(board=b, precision=sim_precision_name(prec),
-                        **(simulator_options or {})).start()
+        sim = simulate(b, precision, intersector, link_faults=link_faults,
+                       **(simulator_options or {})).start()
         port, baud = sim.url, b.baud
     dev = None
     try:
         dev = Device(port, baud=baud, timeout=timeout, **(device_options or {}))
         info = dev.info()
         try:
-            prec = resolve_precision(precision, intersector, info=info, board=board)
+            prec = resolve_precision(precision, intersector, info=info, board=b)
             check_configuration(info, prec)
         except ConfigurationError as e:
             if check:
@@ -648,6 +688,37 @@ def open(port: str | None = None, board: str = "sim", precision: str | None = No
         if sim is not None:
             sim.stop()
         raise
+
+
+def simulate(board="sim", precision: str | None = None, intersector: str | None = None, *,
+             link_faults=None, **simulator_options):
+    """A simulated ``board`` (its binary built if not cached), not started and not connected
+    to: :func:`open` starts one like this when it is given no port.
+
+    For what goes between the host and the simulated board (a proxy that damages bytes, a
+    fuzzer of raw frames): ``with rtunit.api.simulate() as sim:`` starts it (and stops it
+    again), then ``open(port=sim.url)`` (or a proxy's URL) talks to it like to a board.
+
+    Parameters
+    ----------
+    board, precision, intersector, link_faults
+        As for :func:`open`.
+    **simulator_options
+        More keyword arguments for :class:`rtunit.link.simulator.Simulator`.
+
+    Returns
+    -------
+    rtunit.link.simulator.Simulator
+        Not started (``start()`` or ``with``); once started its ``url`` is
+        ``socket://127.0.0.1:PORT``.
+    """
+    from .link.simulator import Simulator
+
+    b = board_of(board)
+    prec = resolve_precision(precision, intersector, board=b)
+    if link_faults:
+        simulator_options = {**simulator_options, "link_faults": link_faults}
+    return Simulator(board=b, precision=sim_precision_name(prec), **simulator_options)
 
 
 # ------------------------------------------------------------------------------ one-shot calls
@@ -685,7 +756,7 @@ def _effect_scene(scene):
 
 def _open_kw(kw: dict) -> dict:
     names = ("port", "board", "precision", "intersector", "timeout", "baud", "golden",
-             "device_options", "simulator_options")
+             "link_faults", "device_options", "simulator_options")
     bad = set(kw) - set(names)
     if bad:
         raise TypeError(f"unexpected keyword arguments {sorted(bad)}; open() takes {names}")

@@ -34,6 +34,60 @@ def test_simulator_is_stopped_on_exception():
     assert not sim.running
 
 
+def test_link_faults_are_survived_and_counted_by_the_session():
+    """``open(link_faults=...)`` damages the simulated board's link both ways (seeded): the
+    results still equal the golden model's, and ``link_stats`` counts the faults the simulator
+    put in, the frames the driver sent again and the bytes it sent (after close too)."""
+    mesh = builtin("sphere:1")
+    rays = random_rays(mesh, 200, seed=3)
+    with rtunit.open(link_faults="drop=2e-3,flip=2e-3,seed=4", timeout=10) as s:
+        s.upload(mesh, progress=False)
+        hits = s.trace(rays, progress=False)
+        running = s.link_stats()
+    with rtunit.open(golden=True) as g:
+        g.upload(mesh, progress=False)
+        want = g.trace(rays, progress=False)
+    for k in api.HIT_KEYS:
+        np.testing.assert_array_equal(hits[k], want[k], err_msg=k)
+    done = s.link_stats()                              # from the stopped simulator's stats
+    inj = done["injected"]
+    assert inj["to_device"]["drop"] + inj["to_device"]["flip"] > 0, inj
+    assert done["retried"] > 0 and done["sent_bytes"] >= running["sent_bytes"] > 0
+    assert done["cycles"] >= running["cycles"] > 0
+    assert set(done["frame_sizes"]) >= {"write", "rays"}
+
+
+def test_simulate_starts_a_board_another_session_connects_to():
+    """``api.simulate`` makes the simulated board without connecting; ``open(sim.url)`` then
+    talks to it as to a board (no simulator of its own: no simulator figures)."""
+    with api.simulate("sim") as sim:
+        assert sim.running
+        with rtunit.open(sim.url) as s:
+            assert s.simulator is None and s.info.name == "fp32-watertight"
+            assert s.link_stats()["sent_bytes"] > 0 and "injected" not in s.link_stats()
+    assert not sim.running
+
+
+def test_open_takes_a_board_and_refuses_misplaced_link_faults():
+    import dataclasses
+
+    from rtunit import config
+
+    seq = dataclasses.replace(config.BOARDS["ulx3s-85f-ebr"], core="seq")
+    with rtunit.open(golden=True, board=seq) as s:
+        assert s.board is seq and s.device.board is seq
+        s.upload(builtin("cube"), progress=False)
+        s.trace(random_rays(builtin("cube"), 10, seed=1), progress=False)
+        # the golden model has no link: nothing sent, nothing retried
+        assert s.link_stats() == {"sent_bytes": 0, "retried": 0, "duplicates": 0,
+                                  "bad_frames": 0, "frame_sizes": {}}
+    for kw in ({"golden": True}, {"port": "socket://127.0.0.1:1"}):
+        with pytest.raises(ValueError, match="link_faults"):
+            rtunit.open(link_faults="drop=1e-3", **kw)
+    with pytest.raises(ValueError, match="unknown board"):
+        api.board_of("nope")
+
+
 def test_mismatched_device_is_refused_and_closed():
     with FakeDevice(info={"exp_w": 5, "man_w": 10}) as f:
         with pytest.raises(api.ConfigurationError, match="fp32"):

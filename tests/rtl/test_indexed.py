@@ -179,15 +179,17 @@ def test_fit_bounds_the_vertices(monkeypatch):
 def test_device_writes_the_indexed_images():
     """Upload to a device reporting indexed triangles: it receives the node words, index
     records and vertices (MEMCRC-checked), SCENE with the vertex count, and the bytes the
-    driver sends are exactly sdramfig.write_frame_bytes' count (the upload-time figure)."""
+    driver sends (``Device.tx_bytes``) are exactly sdramfig.write_frame_bytes' count (the
+    upload-time figure)."""
     from fakedev import FakeDevice
-    from rtunit.measure.sdramfig import _CountingDevice, write_frame_bytes
+    from rtunit.link.device import Device
+    from rtunit.measure.sdramfig import write_frame_bytes
 
     ps = _sphere_records(3)
     idx, vtx, prim = bvh.index_triangles(ps.tri_words)
     info = {"node_capacity": 2000, "tri_capacity": 2700, "vtx_capacity": 1000,
             "tri_layout": P.TRI_LAYOUT["indexed"], "intersector": P.INTERSECTOR["watertight"]}
-    with FakeDevice(info=info) as fake, _CountingDevice(fake.url, timeout=2) as dev:
+    with FakeDevice(info=info) as fake, Device(fake.url, timeout=2) as dev:
         dev.info()
         dev.tx_bytes = 0
         dev.upload(ps.node_words, ps.tri_words, ps.n_records, ps.n_tris)

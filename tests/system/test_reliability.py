@@ -32,7 +32,7 @@ def binary():
 def test_worst_promised_link_gives_exact_results(workload, binary, seed):
     # several fault seeds of the documented worst link (make reliability-soak: 50 runs)
     packed, recs, want = workload
-    t = R.run_trial(f"{R.WORST},seed={seed}", packed, recs, want, timeout=10, binary=binary)
+    t = R.run_trial(f"{R.WORST},seed={seed}", packed, recs, want, timeout=10)
     assert t.error == "" and t.lost == 0 and t.wrong == 0
     f = t.injected
     assert f["to_device"]["drop"] > 10 and f["to_device"]["flip"] > 10
@@ -46,9 +46,9 @@ def test_past_the_promise_the_trace_finishes_only_slower(workload, binary):
     # 3e-3 per byte of each kind, three times the promise: every result still exact; the
     # cost is simulated time (clock cycles, not wall time) and resent frames
     packed, recs, want = workload
-    clean = R.run_trial("", packed, recs, want, timeout=10, binary=binary)
+    clean = R.run_trial("", packed, recs, want, timeout=10)
     bad = R.run_trial("drop=3e-3,flip=3e-3,dup=3e-4,garbage=3e-4,seed=11", packed, recs, want,
-                      timeout=10, binary=binary)
+                      timeout=10)
     assert clean.ok and bad.ok, bad.error
     assert clean.retried == 0 and bad.retried > clean.retried
     assert bad.cycles > 1.5 * clean.cycles
@@ -64,7 +64,7 @@ def test_independent_proxy_gives_exact_results(workload):
 
 def test_stalls_are_survived(workload, binary):
     packed, recs, want = workload
-    t = R.run_trial("stall=30,stall_rate=2e-3,seed=2", packed, recs, want, binary=binary)
+    t = R.run_trial("stall=30,stall_rate=2e-3,seed=2", packed, recs, want)
     assert t.error == "" and t.lost == 0 and t.wrong == 0
     assert t.injected["to_device"]["stall"] + t.injected["to_host"]["stall"] > 0
 

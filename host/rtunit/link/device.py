@@ -195,6 +195,8 @@ class Device:
         frames resent or rays re-traced).
     duplicates : int
         Results that arrived for a ray that already had one (dropped).
+    tx_bytes : int
+        Bytes of every frame sent (sync byte to CRC).
     corrupt_blocks : int
         Scene memory blocks whose device CRC (MEMCRC) differed after upload (rewritten).
     prim_map : (n_tris,) int64 or None
@@ -225,6 +227,7 @@ class Device:
         self.stray_frames = 0
         self.strays: deque = deque(maxlen=256)
         self.retried = 0
+        self.tx_bytes = 0                    # bytes of every frame sent
         self.max_outstanding = 0
         self.duplicates = 0
         self.corrupt_blocks = 0
@@ -247,8 +250,10 @@ class Device:
     def _send(self, cmd: int, payload: bytes = b"") -> int:
         seq = self._seq
         self._seq = (seq + 1) & 0xFF
+        frame = P.encode_frame(cmd, seq, payload)
+        self.tx_bytes += len(frame)
         try:
-            self.port.write(P.encode_frame(cmd, seq, payload))
+            self.port.write(frame)
         except (serial.SerialException, OSError) as e:
             raise self._lost(e) from None
         return seq

@@ -171,39 +171,39 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int,
     """
     import dataclasses
 
-    from ..link.device import Device
+    from .. import api
     from ..link.golden import golden_answers
-    from ..link.simulator import Simulator
 
     board = dataclasses.replace(cfg.board("sim"), tri_rf=tri_rf)
     # "fp20-watertight" selects the intersector too; plain "fp20" is Moller-Trumbore
     device_name = prec.name if intersector == "mt" else f"{prec.name}-{intersector}"
     fmt = prec.fmt
     out = {}
-    with Simulator(board=board, precision=device_name) as sim:
-        with Device(sim.url, baud=board.baud, timeout=30.0) as dev:
-            info = dev.info()
-            m, _ = wl.mesh.device_frame(wl.primary[:1], fmt.exp_w, fmt.man_w)
-            packed = scene_words(m, fmt, stack_depth=info.stack_depth, intersector=intersector,
-                                 quantized=prec.quantized)
-            dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
-            for key, rays in (("primary", wl.primary), ("random", wl.random)):
-                sub = rays[:: max(1, len(rays) // n_rays)][:n_rays]
-                _, sub = wl.mesh.device_frame(sub, fmt.exp_w, fmt.man_w)
-                recs = golden.rays_to_words(sub, fmt)
-                dev.stats(clear=True)
-                got = dev.trace(recs)
-                st = dev.stats()
-                out[f"cycles_{key}"] = st["busy_cycles"] / len(sub)
-                # The device must be the golden model, bit for bit, or no figure is reported.
-                want = golden_answers(board, device_name, packed, recs)
-                for name in want.dtype.names:
-                    bad = np.flatnonzero(got[name] != want[name])
-                    if bad.size:
-                        raise RuntimeError(f"{prec.name}-{intersector}: the simulated device and "
-                                           f"the golden model differ in {name} on {bad.size} of "
-                                           f"{len(recs)} {key} rays")
-        simstats = sim.poll_stats()
+    # the session checks the device's INFO against the configuration; the rays go in as
+    # records (the cycle figure is the device's, the check against golden_answers word by word)
+    with api.open(board=board, precision=device_name, timeout=30.0) as s:
+        dev, info = s.device, s.info
+        m, _ = wl.mesh.device_frame(wl.primary[:1], fmt.exp_w, fmt.man_w)
+        packed = scene_words(m, fmt, stack_depth=info.stack_depth, intersector=intersector,
+                             quantized=prec.quantized)
+        dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+        for key, rays in (("primary", wl.primary), ("random", wl.random)):
+            sub = rays[:: max(1, len(rays) // n_rays)][:n_rays]
+            _, sub = wl.mesh.device_frame(sub, fmt.exp_w, fmt.man_w)
+            recs = golden.rays_to_words(sub, fmt)
+            dev.stats(clear=True)
+            got = dev.trace(recs)
+            st = dev.stats()
+            out[f"cycles_{key}"] = st["busy_cycles"] / len(sub)
+            # The device must be the golden model, bit for bit, or no figure is reported.
+            want = golden_answers(board, device_name, packed, recs)
+            for name in want.dtype.names:
+                bad = np.flatnonzero(got[name] != want[name])
+                if bad.size:
+                    raise RuntimeError(f"{prec.name}-{intersector}: the simulated device and "
+                                       f"the golden model differ in {name} on {bad.size} of "
+                                       f"{len(recs)} {key} rays")
+        simstats = s.simulator.poll_stats()
     out["sim_cycles_per_s"] = simstats.get("cycles_per_second") if simstats else None
     return out
 

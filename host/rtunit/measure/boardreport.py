@@ -466,30 +466,24 @@ def measure_bunny(name: str, size: int = 100) -> dict:
     Returns the cycles per ray (device STATS busy cycles / rays), the cycles per ray including
     the link, the scene actually used and the simulator's wall time.
     """
-    from ..model import golden
+    from .. import api
     from ..scenes.camera import frame_mesh
-    from ..link.device import Device
-    from ..link.golden import golden_answers
     from ..scenes.fit import fit_mesh
-    from ..scenes.mesh import device_scene, load_mesh, transform_rays
-    from ..link.simulator import Simulator
+    from ..scenes.mesh import load_mesh
 
-    b = config.board(name)
-    prec = config.precision(b.precision)
     mesh = load_mesh(BUNNY)
     scene = fit_mesh(mesh, name).mesh                         # the one decimator
-    packed, frame = device_scene(scene, prec, b.stack_depth)
     rays = frame_mesh(mesh).rays(size, size)
-    recs = golden.rays_to_words(transform_rays(rays, frame)[0], prec.fmt)
     t0 = time.monotonic()
-    with Simulator(board=b) as sim, Device(sim.url, baud=b.baud, timeout=60) as dev:
-        dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
-        dev.stats(clear=True)
-        hits = dev.trace(recs)
-        st = dev.stats()
-    want = golden_answers(b, prec, packed, recs)
-    exact = all(np.array_equal(hits[k], want[k]) for k in P.HIT_DTYPE.names)
-    n = len(recs)
+    with api.open(board=name, timeout=60) as s:
+        packed = s.upload(scene, progress=False)
+        hits = s.trace(rays, progress=False)
+        st = s.last_trace["stats"]                            # what the trace moved
+    with api.open(board=name, golden=True) as g:              # the golden model of the board
+        g.upload(scene, progress=False)
+        want = g.trace(rays, progress=False)
+    exact = all(np.array_equal(hits[k], want[k]) for k in api.HIT_KEYS)
+    n = len(rays)
     return {"board": name, "scene": scene.name, "tris": packed.n_tris,
             "nodes": packed.n_records, "full_tris": mesh.n_tris, "rays": n,
             "cycles_per_ray": st["busy_cycles"] / n, "link_cycles_per_ray": st["cycles"] / n,

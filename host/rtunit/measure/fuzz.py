@@ -149,14 +149,14 @@ def run_campaign(url: str, n: int = 20, seed: int = 0, timeout: float = 10.0,
 
 
 def main(argv=None) -> int:
-    from ..link.simulator import Simulator
-    from .linksetup import BOARD, _binary, scene_and_rays
+    from .. import api
+    from .linksetup import BOARD, scene_and_rays
 
     ap = argparse.ArgumentParser(prog="python -m rtunit.measure.fuzz", description=__doc__)
     ap.add_argument("-n", type=int, default=20, help="inputs of each kind (default 20)")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
-    with Simulator(_binary(), clks_per_bit=BOARD.clks_per_bit) as sim:
+    with api.simulate(BOARD) as sim:          # raw frames: the campaign's own Device on it
         r = run_campaign(sim.url, args.n, args.seed, good_scene=scene_and_rays(300))
     print(r)
     return 0 if r["final_ok"] and r["info_same"] == sum(r["inputs"].values()) else 1

@@ -1,6 +1,6 @@
 """Link reliability trials and the generated docs/reliability.md.
 
-A trial starts the simulated board with seeded link faults (``Simulator(link_faults=...)``:
+A trial opens the simulated board with seeded link faults (``rtunit.api.open(link_faults=...)``:
 sim/sim_main.cpp damages the bytes in both directions between the TCP socket and the UART
 model, so the device's own frame parser sees the damage), uploads a scene, traces rays and
 compares every result bit for bit with the golden model (rtunit.model.golden, which the fault-free
@@ -30,8 +30,9 @@ import numpy as np
 
 from .. import protocol as P
 from ..files import atomic_write, check_output
-from ..link.device import Device, DeviceError
-from ..link.simulator import Simulator, link_fault_spec
+from .. import api
+from ..link.device import DeviceError
+from ..link.simulator import link_fault_spec
 from ..model import golden
 from ..scenes.camera import random_rays
 from ..scenes.mesh import builtin
@@ -69,7 +70,7 @@ class Trial:
         return not (self.error or self.lost or self.wrong)
 
 
-def run_trial(faults, packed, recs, want, timeout: float = 20.0, binary=None) -> Trial:
+def run_trial(faults, packed, recs, want, timeout: float = 20.0) -> Trial:
     """Upload ``packed`` and trace ``recs`` through a simulator with ``faults``.
 
     Parameters
@@ -82,22 +83,21 @@ def run_trial(faults, packed, recs, want, timeout: float = 20.0, binary=None) ->
         The expected (golden) results.
     """
     spec = link_fault_spec(faults)
-    binary = binary or _binary()
     err = ""
     hits = None
     t0 = time.monotonic()
     t_trace = 0.0
-    with Simulator(binary, clks_per_bit=BOARD.clks_per_bit, link_faults=spec) as sim:
-        with Device(sim.url, baud=BOARD.baud, timeout=timeout) as dev:
-            try:
-                dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
-                t1 = time.monotonic()
-                hits = dev.trace(recs)
-                t_trace = time.monotonic() - t1
-            except DeviceError as e:
-                err = str(e)
-            stats = (dev.retried, dev.duplicates, dev.bad_frames)
-            sizes = dev.frame_sizes
+    # the raw records go through the session's device: the trial compares HIT words
+    with api.open(board=BOARD, timeout=timeout, link_faults=spec) as s:
+        dev = s.device
+        try:
+            dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+            t1 = time.monotonic()
+            hits = dev.trace(recs)
+            t_trace = time.monotonic() - t1
+        except DeviceError as e:
+            err = str(e)
+    link = s.link_stats()                  # the simulator's final stats, once it stopped
     wall = time.monotonic() - t0
     n = len(recs)
     if hits is None:
@@ -108,9 +108,9 @@ def run_trial(faults, packed, recs, want, timeout: float = 20.0, binary=None) ->
         for k in P.HIT_DTYPE.names:
             bad |= hits[k] != want[k]
         wrong = int(bad.sum())
-    return Trial(spec or "none", n, lost, wrong, wall, t_trace, *stats,
-                 injected=sim.stats.get("faults", {}) if sim.stats else {}, error=err,
-                 frame_sizes=sizes, cycles=sim.cycles or 0)
+    return Trial(spec or "none", n, lost, wrong, wall, t_trace, link["retried"],
+                 link["duplicates"], link["bad_frames"], injected=link["injected"], error=err,
+                 frame_sizes=link["frame_sizes"], cycles=link["cycles"])
 
 
 class DamagingProxy:
@@ -198,17 +198,18 @@ def proxy_trial(packed, recs, want, drop=1e-3, flip=1e-3, dup=1e-4, seed=3,
     err = ""
     hits = None
     t0 = time.monotonic()
-    with Simulator(_binary(), clks_per_bit=BOARD.clks_per_bit) as sim:
+    with api.simulate(BOARD) as sim:
         port = int(sim.url.rsplit(":", 1)[1])
         with DamagingProxy(("127.0.0.1", port), drop, flip, dup, seed) as px:
-            with Device(px.url, baud=BOARD.baud, timeout=timeout) as dev:
+            with api.open(px.url, board=BOARD, timeout=timeout) as s:
                 try:
-                    dev.upload(packed.node_words, packed.tri_words, packed.n_records,
-                               packed.n_tris)
-                    hits = dev.trace(recs)
+                    s.device.upload(packed.node_words, packed.tri_words, packed.n_records,
+                                    packed.n_tris)
+                    hits = s.device.trace(recs)
                 except DeviceError as e:
                     err = str(e)
-                stats = (dev.retried, dev.duplicates, dev.bad_frames)
+                link = s.link_stats()
+                stats = (link["retried"], link["duplicates"], link["bad_frames"])
             counts = dict(px.counts)
     n = len(recs)
     lost = n if hits is None else 0
@@ -228,29 +229,29 @@ def soak(n_rays: int, faults: str = "drop=1e-4,flip=1e-4,seed=7", chunk: int = 2
     lost = wrong = done = 0
     err = ""
     t0 = time.monotonic()
-    with Simulator(_binary(), clks_per_bit=BOARD.clks_per_bit, link_faults=spec) as sim:
-        with Device(sim.url, baud=BOARD.baud, timeout=60) as dev:
-            dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
-            for i, a in enumerate(range(0, n_rays, chunk)):
-                k = min(chunk, n_rays - a)
-                recs = golden.rays_to_words(random_rays(mesh, k, seed=1000 + i), fmt)
-                want = _want(packed, recs)
-                try:
-                    hits = dev.trace(recs)
-                except DeviceError as e:
-                    lost += n_rays - a
-                    err = str(e)
-                    break
-                bad = np.zeros(k, bool)
-                for f in P.HIT_DTYPE.names:
-                    bad |= hits[f] != want[f]
-                wrong += int(bad.sum())
-                done += k
-                log(f"soak: {done:,}/{n_rays:,} rays, lost {lost}, wrong {wrong}, "
-                    f"{time.monotonic() - t0:.0f} s")
-            stats = (dev.retried, dev.duplicates, dev.bad_frames)
-    return Trial(spec, n_rays, lost, wrong, time.monotonic() - t0, 0.0, *stats,
-                 injected=sim.stats.get("faults", {}) if sim.stats else {}, error=err)
+    with api.open(board=BOARD, timeout=60, link_faults=spec) as s:
+        dev = s.device
+        dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+        for i, a in enumerate(range(0, n_rays, chunk)):
+            k = min(chunk, n_rays - a)
+            recs = golden.rays_to_words(random_rays(mesh, k, seed=1000 + i), fmt)
+            want = _want(packed, recs)
+            try:
+                hits = dev.trace(recs)
+            except DeviceError as e:
+                lost += n_rays - a
+                err = str(e)
+                break
+            bad = np.zeros(k, bool)
+            for f in P.HIT_DTYPE.names:
+                bad |= hits[f] != want[f]
+            wrong += int(bad.sum())
+            done += k
+            log(f"soak: {done:,}/{n_rays:,} rays, lost {lost}, wrong {wrong}, "
+                f"{time.monotonic() - t0:.0f} s")
+    link = s.link_stats()
+    return Trial(spec, n_rays, lost, wrong, time.monotonic() - t0, 0.0, link["retried"],
+                 link["duplicates"], link["bad_frames"], injected=link["injected"], error=err)
 
 
 TABLE_FAULTS = [
@@ -314,13 +315,12 @@ def table(n_rays: int, seed: int = 5, repeats: int = 1, jobs: int = 1,
           log=print) -> list[tuple[str, list[Trial]]]:
     """Run the fault table: each row ``repeats`` trials of ``n_rays`` rays (upload included),
     fault seeds ``seed, seed + 1, ...`` (the fault-free row once)."""
-    binary = _binary()
+    _binary()                  # build the simulator once, before trials start it in threads
     packed, recs, want = scene_and_rays(n_rays)
     rows = []
     for kind, spec in TABLE_FAULTS:
         seeds = range(seed, seed + (repeats if spec else 1))
-        rows.append((kind, _repeat(spec, seeds, lambda f: run_trial(f, packed, recs, want,
-                                                                    binary=binary),
+        rows.append((kind, _repeat(spec, seeds, lambda f: run_trial(f, packed, recs, want),
                                    jobs, log, kind)))
     t = proxy_trial(packed, recs, want)
     log(f"{'proxy':12s} {t.faults:55s} lost {t.lost} wrong {t.wrong} {t.seconds:.1f} s {t.error}")
@@ -342,10 +342,10 @@ def campaign(runs: int, faults: str = WORST, scene: str = "sphere:4", n_rays: in
         ``worst_trace_s``, ``rays_per_frame`` / ``words_per_frame`` / ``ray_window`` (mean
         RAYS and WRITE frame sizes, mean final ray window), ``trials`` (one dict per run).
     """
-    binary = _binary()
+    _binary()                  # build the simulator once, before trials start it in threads
     packed, recs, want = scene_and_rays(n_rays, scene)
     trials = _repeat(faults, range(first_seed, first_seed + runs),
-                     lambda f: run_trial(f, packed, recs, want, timeout=timeout, binary=binary),
+                     lambda f: run_trial(f, packed, recs, want, timeout=timeout),
                      jobs, log, "campaign")
     secs = [t.seconds for t in trials]
     tr = [t.trace_seconds for t in trials if t.ok]
@@ -512,7 +512,7 @@ def main(argv=None) -> int:
     if args.soak:
         soak_t = soak(args.soak)
         print(f"soak: {soak_t}")
-    with Simulator(_binary(), clks_per_bit=BOARD.clks_per_bit) as sim:
+    with api.simulate(BOARD) as sim:
         fres = fz.run_campaign(sim.url, args.fuzz, good_scene=scene_and_rays(300))
     print(f"fuzz: {fres}")
     if args.out:

@@ -24,16 +24,12 @@ import time
 
 import numpy as np
 
-from .. import config
-from ..model import golden
+from .. import api, config
 from ..model.bvh import scene_words
 from ..scenes.camera import frame_mesh
 from .. import protocol as P
-from ..link.device import Device
 from ..scenes.fit import fit_mesh
 from ..scenes.mesh import MeshError, load_mesh
-from ..link.golden import golden_answers
-from ..link.simulator import Simulator
 
 
 def run(mesh, board: str, n: int, core: str | None = None, embree: bool = False) -> dict:
@@ -45,20 +41,15 @@ def run(mesh, board: str, n: int, core: str | None = None, embree: bool = False)
     b = config.BOARDS[board]
     if core is not None:
         b = dataclasses.replace(b, core=core)
-    prec = config.precision(b.precision)
     rays = frame_mesh(mesh).rays(n, n)
     t0 = time.monotonic()
-    with Simulator(board=b) as s, Device(s.url, baud=b.baud, timeout=120) as d:
-        info = d.info()
-        m, r = mesh.device_frame(rays, prec.exp_w, prec.man_w)
-        packed = scene_words(m, prec.fmt, stack_depth=info.stack_depth,
-                             intersector=prec.intersector, quantized=prec.quantized)
-        d.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
-        recs = golden.rays_to_words(r, prec.fmt)
-        d.stats(clear=True)
-        got = d.trace(recs)
-        st = d.stats()
-    want = golden_answers(b, prec, packed, recs)
+    with api.open(board=b, timeout=120) as s:
+        packed = s.upload(mesh, progress=False)
+        res = s.trace(rays, progress=False)
+        st = s.last_trace["stats"]                   # the counters the trace moved
+    with api.open(board=b, golden=True) as g:
+        g.upload(mesh, progress=False)
+        want = g.trace(rays, progress=False)
     rays_in = max(1, st["rays_in"])
 
     def rate(mem):
@@ -69,7 +60,6 @@ def run(mesh, board: str, n: int, core: str | None = None, embree: bool = False)
     if embree:
         from ..renderer.reference import embree_trace
 
-        res = golden.hits_from_words(got, prec.fmt)
         ref = embree_trace(mesh, rays)
         both = res["hit"] & ref["hit"]
         agree = {"hits": int(res["hit"].sum()), "embree_hits": int(ref["hit"].sum()),
@@ -77,22 +67,12 @@ def run(mesh, board: str, n: int, core: str | None = None, embree: bool = False)
                  "embree_prim_agree": float(np.mean(res["prim"][both] == ref["prim"][both]))}
     return {**agree, "board": board, "core": b.core_for(), "tris": packed.n_tris,
             "nodes": packed.n_records,
-            "rays": len(recs), "cycles_per_ray": st["busy_cycles"] / rays_in,
+            "rays": len(rays), "cycles_per_ray": st["busy_cycles"] / rays_in,
             "nodes_per_ray": st["node_visits"] / rays_in,
             "tris_per_ray": st["tri_tests"] / rays_in,
             "node_hit_rate": rate("node"), "tri_hit_rate": rate("tri"),
-            "bit_exact": all(np.array_equal(got[k], want[k]) for k in want.dtype.names),
+            "bit_exact": all(np.array_equal(res[k], want[k]) for k in api.HIT_KEYS),
             "stats": st, "wall_seconds": time.monotonic() - t0}
-
-
-class _CountingDevice(Device):
-    """A Device that counts the bytes of the frames it sends."""
-
-    tx_bytes = 0
-
-    def _send(self, cmd: int, payload: bytes = b"") -> int:
-        self.tx_bytes += P.HEADER_BYTES + len(payload) + P.CRC_BYTES
-        return super()._send(cmd, payload)
 
 
 def write_frame_bytes(n_words: int, block: int = 8192) -> int:
@@ -121,15 +101,15 @@ def upload_figures(mesh, board: str = "ulx3s-85f") -> dict:
     new_mems = [new.node_words.size, idx.size, vtx.size]
     scene_frame = P.HEADER_BYTES + P.SCENE_DTYPE.itemsize + P.CRC_BYTES
     old_wire = sum(map(write_frame_bytes, old_mems)) + scene_frame
-    with Simulator(board=b) as s, _CountingDevice(s.url, baud=b.baud, timeout=120) as d:
-        d.info()
-        d.stats(clear=True)
-        d.tx_bytes = 0
+    with api.open(board=b, timeout=120) as s:
+        s.stats(clear=True)
+        sent0 = s.link_stats()["sent_bytes"]
         t0 = time.monotonic()
-        d.upload(new.node_words, new.tri_words, new.n_records, new.n_tris)
+        # the words as packed above (the device's layout), through the session's driver
+        s.device.upload(new.node_words, new.tri_words, new.n_records, new.n_tris)
         wall = time.monotonic() - t0
-        sent = d.tx_bytes
-        cycles = d.stats()["cycles"]
+        sent = s.link_stats()["sent_bytes"] - sent0
+        cycles = s.stats()["cycles"]
     bits = 10                                            # 8N1
     return {"board": board, "tris": new.n_tris, "nodes": new.n_records,
             "vertices": vtx.size // P.VTX_WORDS,
