@@ -36,7 +36,7 @@ RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
 RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
 RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
 
-.PHONY: board-areas help venv lock check test test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-soak reliability-report FORCE
+.PHONY: board-areas help venv lock check test test-full full-bitstreams test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-soak reliability-report FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -95,15 +95,25 @@ $(foreach f,$(SYNTH_FAMS),$(eval $(call synth_rule,$(f))))
 # the fast tier for the edit-test loop: lint and every test not marked slow or pnr (tests/rtl,
 # tests/host, tests/system, tests/packaging; markers in pyproject.toml); a tier alone:
 # `make check PYTEST_ARGS=tests/host`
-CHECK_MARKERS ?= not slow and not pnr
-check: $(STAMP_VENV) $(GEN_VH) ## the fast tier: lint + pytest -m "not slow and not pnr" (a few minutes)
+CHECK_MARKERS ?= not slow and not pnr and not full
+check: $(STAMP_VENV) $(GEN_VH) ## the fast tier: lint + pytest -m "not slow and not pnr and not full" (a few minutes)
 	$(MAKE) lint
 	$(PYTEST) -n $(PYTEST_WORKERS) -m "$(CHECK_MARKERS)" $(PYTEST_ARGS)
 
-test: $(STAMP_VENV) $(GEN_VH) ## run the whole test suite (lint, synthesis, bitstreams, pytest)
+# `make test` is what CI runs (.ci/run), kept under 30 minutes on a clean clone on 2 cores: lint,
+# the CI_BOARDS bitstreams and every test but the long forms (marker `full`: the other boards,
+# seeds and sizes of a test whose reduced form `make test` runs). `make test-full` adds those,
+# `make synth` (the core alone in both families) and the FULL_CI_BOARDS bitstreams.
+TEST_MARKERS ?= not full
+test: $(STAMP_VENV) $(GEN_VH) ## what CI runs: lint, CI_BOARDS bitstreams, pytest -m "not full" (< 30 min)
+	$(MAKE) lint
+	$(MAKE) ci-bitstreams
+	$(PYTEST) -n $(PYTEST_WORKERS) -m "$(TEST_MARKERS)" $(PYTEST_ARGS)
+
+test-full: $(STAMP_VENV) $(GEN_VH) ## make test + make synth + FULL_CI_BOARDS bitstreams + the full forms (-m full)
 	$(MAKE) lint
 	$(MAKE) synth
-	$(MAKE) ci-bitstreams
+	$(MAKE) full-bitstreams
 	$(PYTEST) -n $(PYTEST_WORKERS) $(PYTEST_ARGS)
 
 # ------------------------------------------------------------------ boards
@@ -116,8 +126,11 @@ BOARD_DIR    := $(BUILD)/boards
 BOARDS_ICE40 := icebreaker
 BOARDS_ECP5  := ulx3s-12f ulx3s-25f ulx3s-25f-ebr ulx3s-45f ulx3s-45f-ebr ulx3s-85f ulx3s-85f-ebr
 BOARDS_ALL   := $(BOARDS_ICE40) $(BOARDS_ECP5)
-# built by `make test` (CI): both ends of the range, each in its own configuration
-CI_BOARDS    ?= icebreaker ulx3s-85f
+# built by `make test` (CI), each in its own configuration: the iCEBreaker (the tightest fit) and
+# the ULX3S-12F (ECP5: place, route and timing in a few minutes); `make test-full` adds the
+# ULX3S-85F (its nextpnr alone took 30 min in docs/boards.md, 25+ min on the shared 2 cores)
+CI_BOARDS    ?= icebreaker ulx3s-12f
+FULL_CI_BOARDS ?= $(CI_BOARDS) ulx3s-85f
 # A build is a board in its own configuration (config.BOARDS[B].precision, Moller-Trumbore) or
 # B@CONFIG in another (make bitstream BOARD=B PRECISION=fp20-watertight), in build/boards/B@CONFIG/.
 BUILD_NAME   := $(BOARD)$(if $(PRECISION),@$(PRECISION))
@@ -143,6 +156,8 @@ bitstream: $(call bitfile,$(BUILD_NAME)) ## build BOARD's bitstream (BOARD=icebr
 bitstreams: $(foreach b,$(BOARDS_ALL),$(call bitfile,$(b))) ## build every board bitstream (BOARDS_ALL)
 
 ci-bitstreams: $(foreach b,$(CI_BOARDS),$(call bitfile,$(b))) ## the bitstreams `make test` builds (CI_BOARDS)
+
+full-bitstreams: $(foreach b,$(FULL_CI_BOARDS),$(call bitfile,$(b))) ## the bitstreams `make test-full` builds (FULL_CI_BOARDS)
 
 prog: $(call bitfile,$(BUILD_NAME)) ## program BOARD with openFPGALoader (PROG_ARGS=-f writes flash)
 	$(OPENFPGALOADER) -b $(PROG_BOARD_$(BOARD)) $(PROG_ARGS) $<
@@ -192,7 +207,8 @@ $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 # ------------------------------------------------------------------ post-synthesis simulation
 # tests/system/test_postsynth.py simulates a build's synth netlist (build/boards/B/netlist.v) with the
 # FPGA cell models through the simulated link (the 85F's with the SDRAM model on its pins);
-# `make test` runs the iCEBreaker and ULX3S-85F in their own configurations, this target every
+# `make test` runs the iCEBreaker and ULX3S-12F in their own configurations, `make test-full`
+# the ULX3S-85F's too, this target every
 # configuration build of POSTSYNTH_BOARDS, the 85F's being those `make report` builds
 # (POSTSYNTH_BOARDS=ulx3s-12f for the 12F's). 5-8 min each from cold on the shared 2 cores
 # (fp32-watertight: synthesis 68 s, Verilator + C++ 302-415 s, run 57-82 s; fp16-mt: 75 s,

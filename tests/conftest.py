@@ -21,3 +21,9 @@ def bunny_path() -> Path:
     if not BUNNY.exists():
         pytest.skip(f"bunny not found at {BUNNY} (shared test data, not part of the project)")
     return BUNNY
+
+
+def full(*values, id=None):
+    """A parameter set of a test's long form only: marked ``full`` (pyproject.toml), which
+    ``make test`` and ``make check`` leave out and ``make test-full`` runs."""
+    return pytest.param(*values, marks=pytest.mark.full, id=id)

@@ -635,13 +635,21 @@ def test_cost_table_columns_stay_apart_at_any_size():
     assert table[4].split()[0] == "total" and len(table[4].split()) == 8
 
 
-@pytest.mark.parametrize("board_name", list(cost.FIT_BOARDS.values()))
+# `make test` checks the model of the sequential core in block RAM and the iCEBreaker's;
+# `make test-full` (marker full) also the SDRAM board's and the many-rays core's (the slowest
+# simulators; the many-rays core's model is also checked by tests/system/test_system.py's
+# test_board_models_are_the_boards, within the same 15 %)
+COST_BOARDS = [b if k in ("fp32", "icebreaker") else pytest.param(b, marks=pytest.mark.full)
+               for k, b in cost.FIT_BOARDS.items()]
+
+
+@pytest.mark.parametrize("board_name", COST_BOARDS)
 def test_cost_model_projects_each_cores_busy_cycles(board_name):
     """cost.CORE_MODEL (fitted on cost.FIT_SCENES at cost.FIT_SIZE) gives, from the device's
     own node visits and triangle tests, each pass's busy cycles within 15 % of what the
     simulated board's STATS count, on a render it was not fitted to: cornell with 2 shadow
-    samples at 20x15, on the board of each core (sequential in block RAM, the iCEBreaker's,
-    on the SDRAM, the many-rays core)."""
+    samples at 20x15, on the board of each core (sequential in block RAM, the iCEBreaker's;
+    with the full set also on the SDRAM and the many-rays core)."""
     import rtunit
     from rtunit.renderer.tracers import SessionTracer
 

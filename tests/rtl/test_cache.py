@@ -21,6 +21,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import full
+
 import vsim
 
 SOURCES = ["tests/tb/tb_rec_cache.v", "rtl/mem/rt_rec_cache.v", "rtl/mem/rt_rec_div.v",
@@ -200,7 +202,7 @@ def test_flush_drops_owed(node_bin, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rec_words,hdr", [(8, 3), (13, 0), (2, 0), (3, 0)])
+@pytest.mark.parametrize("rec_words,hdr", [(8, 3), (13, 0), full(2, 0), full(3, 0)])
 def test_other_layouts(tmp_path, rec_words, hdr):
     """q16 node records after a 3-word header; triangle records (13 words); the indexed
     layout's index records (2 words) and vertices (3 words, at a 4-word stride)."""

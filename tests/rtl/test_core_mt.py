@@ -38,6 +38,8 @@ import os
 import numpy as np
 import pytest
 
+from conftest import full
+
 import vsim
 from rtunit.measure import bench
 from rtunit.model import bvh, golden
@@ -132,15 +134,19 @@ def directed_rays(m, n: int, seed: int) -> np.ndarray:
     return np.vstack([r, np.array(extra)[rng.permutation(len(extra))]])
 
 
-# (intersector, QBOX, ADD_STAGES, BOX_FOLD, TRI_FOLD)
+# (intersector, QBOX, ADD_STAGES, BOX_FOLD, TRI_FOLD); `make test` runs the first and the
+# 85F's triangle unit, `make test-full` (marker full) the four, `make test-core-mt` seven
 CORE_MT_CONFIGS = ([("watertight", 0, 2, 1, 1), ("mt", 0, 2, 1, 1), ("watertight", 0, 3, 1, 1),
                     ("watertight", 0, 2, 1, 3)]                 # the 85F's triangle unit
                    + ([("watertight", 1, 2, 1, 1), ("mt", 1, 2, 1, 1), ("mt", 0, 2, 2, 3)]
                       if FULL else []))
+CORE_MT_FULL_ONLY = [("mt", 0, 2, 1, 1), ("watertight", 0, 3, 1, 1)]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("isect,qbox,add,box_fold,tri_fold", CORE_MT_CONFIGS,
+@pytest.mark.parametrize("isect,qbox,add,box_fold,tri_fold",
+                         [full(*c) if c in CORE_MT_FULL_ONLY and not FULL else c
+                          for c in CORE_MT_CONFIGS],
                          ids=["-".join(map(str, c)) for c in CORE_MT_CONFIGS])
 def test_core_mt_bit_exact_small_config(tmp_path, isect, qbox, add, box_fold, tri_fold):
     f = FloatFormat(8, 23)

@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import full
+
 import vsim
 from rtunit.model.softfloat import FloatFormat
 from fpvectors import gen_pairs, specials
@@ -279,7 +281,8 @@ def test_fp_unit_matches_softfloat(tmp_path, cfg, unit):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cfg", CONFIGS[:1] + CONFIGS[2:5], ids=IDS[:1] + IDS[2:5])
+@pytest.mark.parametrize("cfg", [CONFIGS[0], full(CONFIGS[2]), full(CONFIGS[3]), CONFIGS[4]],
+                         ids=[IDS[0], IDS[2], IDS[3], IDS[4]])
 def test_fp_throughput_and_latency(tmp_path, cfg):
     """Without gaps: fp_add / fp_mul take one op per cycle with latency STAGES; fp_div takes
     MAN_W + 4 cycles per finite non-zero division and 1 per special one; fp_cmp is a wire."""
@@ -302,7 +305,7 @@ def test_fp_throughput_and_latency(tmp_path, cfg):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cfg", [CONFIGS[0], CONFIGS[3], CONFIGS[4], CONFIGS[5]],
+@pytest.mark.parametrize("cfg", [CONFIGS[0], full(CONFIGS[3]), CONFIGS[4], full(CONFIGS[5])],
                          ids=[IDS[0], IDS[3], IDS[4], IDS[5]])
 def test_fp_div_two_bits_per_cycle(tmp_path, cfg):
     """fp_div with BITS = 2 (rt_fpu's divider): bit-exact, with random gaps and backpressure,

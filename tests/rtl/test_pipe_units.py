@@ -30,6 +30,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import full
+
 import vsim
 from rtunit.model.softfloat import FloatFormat
 from rtunit.model import golden
@@ -285,8 +287,8 @@ def assert_tri_same(got: tuple, want: tuple) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cfg", TRI_CONFIGS, ids=[f"{c[0]}-add{c[1]}-mul{c[2]}-rows{c[3]}"
-                                                  for c in TRI_CONFIGS])
+@pytest.mark.parametrize("cfg", [c if c[0] != "fp20" else full(c) for c in TRI_CONFIGS],
+                         ids=[f"{c[0]}-add{c[1]}-mul{c[2]}-rows{c[3]}" for c in TRI_CONFIGS])
 def test_rt_tri_wt_pipe_matches_golden(tmp_path, cfg):
     fmt_name = cfg[0]
     f = FloatFormat(*FORMATS[fmt_name])

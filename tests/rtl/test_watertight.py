@@ -23,6 +23,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import full
+
 from rtunit.model import golden
 from rtunit.scenes import mesh as meshmod
 from rtunit.model.bvh import scene_words
@@ -103,8 +105,8 @@ def test_watertight_never_misses_shared_edges(prec):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("prec,isect", [("fp32", "watertight"), ("fp20", "watertight"),
-                                        ("fp32", "mt"), ("fp20", "mt")])
+@pytest.mark.parametrize("prec,isect", [("fp32", "watertight"), full("fp20", "watertight"),
+                                        full("fp32", "mt"), ("fp20", "mt")])
 def test_watertight_core_rtl_never_misses(tmp_path, prec, isect):
     """The RTL core (either intersector) on the same kind of rays: bit for bit, no miss."""
     p = PRECISIONS[prec]

@@ -34,14 +34,15 @@ not in test_system means synthesis and simulation disagree (inferred memories, D
 initial values, reset). This check caught Yosys's ice40_dsp pass turning rt_tri's multiplier
 into a constant (the iCE40 script's ``splitcells`` step works around it).
 
-``make test`` runs the builds in ``DEFAULT_BUILDS``: the iCEBreaker and the ULX3S-85F (SDRAM
-behind record caches, the pinned records in x36 DP16KD, the sequential core: the ECP5 mapping
-of DP16KD, MULT18X18D and the PLL, and the SDRAM pins), each in its own configuration. The 85F
-replaced the 12F there (the issue's preference; measured here from cold on the shared 2 cores):
-the 85F takes 6.4 min (Verilator + C++ 302 s, the run 82 s: ~300k cycles at 4k cycles/s, 16
-rays in 28 s; its synthesis, 68 s, is the one `make test`'s 85F bitstream already needs), the
-12F 2.6 min (synthesis 26 s, Verilator + C++ 118 s, run 13 s), so ``make test`` grows by ~4 min
-at most (less with its two workers). ``make test-postsynth`` sets ``RTUNIT_POSTSYNTH_BUILDS``
+``make test`` runs the builds in ``DEFAULT_BUILDS``: the iCEBreaker and the ULX3S-12F (block
+RAM, the sequential core: the ECP5 mapping of DP16KD, MULT18X18D and the PLL), each in its own
+configuration; ``make test-full`` (marker ``full``) also the ULX3S-85F (SDRAM behind record
+caches, the pinned records in x36 DP16KD, and the SDRAM pins). The 85F had replaced the 12F in
+``make test`` (an earlier issue's preference) and went back to ``make test-full`` when
+``make test`` had to stay under 30 minutes (issue 23; measured here from cold on the shared
+2 cores): the 85F takes 6.4 min (Verilator + C++ 302 s, the run 82 s: ~300k cycles at 4k
+cycles/s, 16 rays in 28 s; its synthesis 68-190 s, and its nextpnr, which ``make test`` no
+longer runs, far longer), the 12F 2.6 min (synthesis 26 s, Verilator + C++ 118 s, run 13 s). ``make test-postsynth`` sets ``RTUNIT_POSTSYNTH_BUILDS``
 to every configuration build of ``POSTSYNTH_BOARDS`` (default the 85F: ``python -m
 rtunit.measure.boardreport builds ulx3s-85f``, the builds `make report` makes for it);
 ``POSTSYNTH_BOARDS=ulx3s-12f`` or ``RTUNIT_POSTSYNTH_BUILDS="ulx3s-12f ..."`` runs others. Not
@@ -100,8 +101,11 @@ from rtunit.toolchain import verilator
 # Yosys synthesis of the board tops, then a gate-level simulation: the pnr tier
 pytestmark = [pytest.mark.pnr, pytest.mark.slow]
 
-DEFAULT_BUILDS = ["icebreaker", "ulx3s-85f"]
-BUILDS = os.environ.get("RTUNIT_POSTSYNTH_BUILDS", "").split() or DEFAULT_BUILDS
+DEFAULT_BUILDS = ["icebreaker", "ulx3s-12f"]
+FULL_BUILDS = ["ulx3s-85f"]               # `make test-full` (marker full): 6.4 min from cold
+_ASKED = os.environ.get("RTUNIT_POSTSYNTH_BUILDS", "").split()
+BUILDS = _ASKED or DEFAULT_BUILDS + [pytest.param(b, marks=pytest.mark.full, id=b)
+                                     for b in FULL_BUILDS]
 # Verilator's own optimizations stay on (they shrink the C++); the C++ compiler's are off
 # (OPT_FAST: per family, see Family.opt_fast). The make fragment of the verilator wheel has an
 # empty CFG_CXXFLAGS_PCH_I, which hands the precompiled header's name (Vtop__pch.h.fast /

@@ -28,9 +28,11 @@ def binary():
     return R._binary()
 
 
-@pytest.mark.parametrize("seed", [5, 6, 7])
+@pytest.mark.parametrize("seed", [5, pytest.param(6, marks=pytest.mark.full),
+                                  pytest.param(7, marks=pytest.mark.full)])
 def test_worst_promised_link_gives_exact_results(workload, binary, seed):
-    # several fault seeds of the documented worst link (make reliability-soak: 50 runs)
+    # fault seeds of the documented worst link: one in `make test`, three in `make test-full`
+    # (make reliability-soak: 50 runs)
     packed, recs, want = workload
     t = R.run_trial(f"{R.WORST},seed={seed}", packed, recs, want, timeout=10)
     assert t.error == "" and t.lost == 0 and t.wrong == 0

@@ -1,6 +1,11 @@
-"""The accuracy/time report end to end in its quick form: every configuration is built as a
-simulated board, traced, checked bit for bit against the golden model (report.cycles raises
-otherwise) and measured against the float64 reference."""
+"""The accuracy/time report end to end in its quick form: configurations are built as
+simulated boards, traced, checked bit for bit against the golden model (report.cycles raises
+otherwise) and measured against the float64 reference.
+
+``make test`` runs five of the ten configurations, every float format once and both
+intersectors (``REDUCED``: fp32-watertight is the default simulator's build, fp16-mt the
+iCEBreaker's own configuration); ``make test-full`` (marker ``full``) runs all ten, each a
+simulator build of its own (a minute or two each from cold)."""
 
 from __future__ import annotations
 
@@ -11,15 +16,26 @@ from rtunit import config as cfg
 from rtunit.measure import accuracy as report
 
 
+REDUCED = [("fp32", "watertight"), ("fp24", "mt"), ("fp20", "watertight"), ("fp16", "mt"),
+           ("q16", "watertight")]
+EVERY = [(p, i) for p in cfg.PRECISIONS for i in cfg.INTERSECTORS]
+
+
+def test_reduced_set_has_every_format_and_intersector():
+    assert {p for p, _ in REDUCED} == set(cfg.PRECISIONS)
+    assert {i for _, i in REDUCED} == set(cfg.INTERSECTORS)
+    assert (cfg.board("icebreaker").precision, "mt") in REDUCED
+
+
 @pytest.mark.slow
-def test_quick_report_covers_every_configuration(tmp_path):
+@pytest.mark.parametrize("pairs", [pytest.param(REDUCED, id="reduced"),
+                                   pytest.param(EVERY, id="every", marks=pytest.mark.full)])
+def test_quick_report_covers_the_configurations(tmp_path, pairs):
     md, png = tmp_path / "accuracy.md", tmp_path / "accuracy.png"
-    isects = list(cfg.INTERSECTORS)
-    rows = report.run(True, list(cfg.PRECISIONS), isects, ["icebreaker"], md, png,
-                      n_cycle_rays=64, log=print)
+    rows = report.run(True, list(cfg.PRECISIONS), list(cfg.INTERSECTORS), ["icebreaker"], md,
+                      png, n_cycle_rays=64, log=print, pairs=pairs)
     sim_rows = [r for r in rows if r["board"] == "sim"]
-    assert {(r["precision"], r["intersector"]) for r in sim_rows} == \
-        {(p, i) for p in cfg.PRECISIONS for i in isects}
+    assert [(r["precision"], r["intersector"]) for r in sim_rows] == pairs
     for r in sim_rows:
         assert np.isfinite(r["cycles_primary"]) and r["cycles_primary"] > 0
         assert 0 <= r["hit_disagree"] < 0.05          # every configuration renders the scene

@@ -365,45 +365,50 @@ def plot(rows: list[dict], path: Path, size=(900, 560)) -> None:
 
 # ------------------------------------------------------------------------------- main
 def run(quick: bool, precisions: list[str], intersectors: list[str], boards: list[str],
-        out_md: Path, out_png: Path, n_cycle_rays: int, log=print) -> list[dict]:
+        out_md: Path, out_png: Path, n_cycle_rays: int, log=print,
+        pairs: list[tuple[str, str]] | None = None) -> list[dict]:
+    """Measure every configuration of ``precisions`` x ``intersectors`` (or only the
+    ``(precision, intersector)`` ``pairs``, in that order), write ``out_md`` and ``out_png``,
+    return the rows."""
     t0 = time.perf_counter()
     wl = make_workload(quick, log)
     rows = []
-    for pname in precisions:
+    if pairs is None:
+        pairs = [(p, i) for p in precisions for i in intersectors]
+    for pname, isect in pairs:
         prec = cfg.precision(pname)
-        for isect in intersectors:
-            ta = time.perf_counter()
-            acc = accuracy(wl, prec, isect)
-            cyc = cycles(wl, prec, isect, n_cycle_rays)
-            log(f"{pname}-{isect}: hit/miss disagree {acc['hit_disagree']:.2e}, PSNR "
-                f"{acc['psnr_db']:.1f} dB, grid misses {acc['grid_misses']}, "
-                f"{cyc['cycles_primary']:.0f}/{cyc['cycles_random']:.0f} cycles/ray "
-                f"({time.perf_counter() - ta:.0f} s)")
-            base = {"precision": pname, "intersector": isect, **acc, **cyc}
-            base.pop("image")
-            sim_board = cfg.board("sim")
-            rows.append({**base, "board": "sim", "tri_capacity": sim_board.tri_cap,
-                         "node_capacity": sim_board.node_records(pname),
-                         "rays_per_s": sim_board.clock_hz / cyc["cycles_primary"]})
-            for b in boards:
-                rep = board_results(b, prec, isect)
-                if rep is None:
-                    continue
-                bcyc = cyc
-                if rep["fits"] and rep["tri_rf"] and isect == "mt":   # the board's core
-                    bcyc = cycles(wl, prec, isect, n_cycle_rays, tri_rf=rep["tri_rf"])
-                clock = rep["clock_hz"]
-                row = {**base, **bcyc, "board": b, "tri_capacity": rep["tri_capacity"],
-                       "node_capacity": rep["node_capacity"]}
-                if not rep["fits"]:         # no such board: no cycles of it either
-                    row.update(cycles_primary=None, cycles_random=None)
-                if rep["fits"]:
-                    row.update(lut=rep["lut"], dsp=rep["dsp"], bram=rep["bram"],
-                               fmax_mhz=rep["fmax_mhz"],
-                               rays_per_s=clock / bcyc["cycles_primary"])
-                else:
-                    row.update(fits=False, error=rep["error"], rays_per_s=None)
-                rows.append(row)
+        ta = time.perf_counter()
+        acc = accuracy(wl, prec, isect)
+        cyc = cycles(wl, prec, isect, n_cycle_rays)
+        log(f"{pname}-{isect}: hit/miss disagree {acc['hit_disagree']:.2e}, PSNR "
+            f"{acc['psnr_db']:.1f} dB, grid misses {acc['grid_misses']}, "
+            f"{cyc['cycles_primary']:.0f}/{cyc['cycles_random']:.0f} cycles/ray "
+            f"({time.perf_counter() - ta:.0f} s)")
+        base = {"precision": pname, "intersector": isect, **acc, **cyc}
+        base.pop("image")
+        sim_board = cfg.board("sim")
+        rows.append({**base, "board": "sim", "tri_capacity": sim_board.tri_cap,
+                     "node_capacity": sim_board.node_records(pname),
+                     "rays_per_s": sim_board.clock_hz / cyc["cycles_primary"]})
+        for b in boards:
+            rep = board_results(b, prec, isect)
+            if rep is None:
+                continue
+            bcyc = cyc
+            if rep["fits"] and rep["tri_rf"] and isect == "mt":   # the board's core
+                bcyc = cycles(wl, prec, isect, n_cycle_rays, tri_rf=rep["tri_rf"])
+            clock = rep["clock_hz"]
+            row = {**base, **bcyc, "board": b, "tri_capacity": rep["tri_capacity"],
+                   "node_capacity": rep["node_capacity"]}
+            if not rep["fits"]:         # no such board: no cycles of it either
+                row.update(cycles_primary=None, cycles_random=None)
+            if rep["fits"]:
+                row.update(lut=rep["lut"], dsp=rep["dsp"], bram=rep["bram"],
+                           fmax_mhz=rep["fmax_mhz"],
+                           rays_per_s=clock / bcyc["cycles_primary"])
+            else:
+                row.update(fits=False, error=rep["error"], rays_per_s=None)
+            rows.append(row)
     cmd = "make report" + (" QUICK=1" if quick else "")
     out_md.parent.mkdir(parents=True, exist_ok=True)
     text = markdown(rows, wl, cmd, time.perf_counter() - t0)

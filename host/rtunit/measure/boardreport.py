@@ -227,8 +227,8 @@ def yosys_script(name: str, baud: int | None = None, gen_dir: str = "build/gen",
     when its slice is exactly the product, which the pass handles correctly.
 
     ECP5 builds run ``synth_ecp5`` unchanged: tests/system/test_postsynth.py simulates their netlist
-    too (the SDRAM 85F in ``make test``; ``make test-postsynth``: every configuration of the
-    85F, or of the 12F) and found no mapping problem.
+    too (the 12F in ``make test``, the SDRAM 85F in ``make test-full``; ``make test-postsynth``:
+    every configuration of the 85F, or of the 12F) and found no mapping problem.
     """
     f = fpga_of(name)
     out = f"build/boards/{name}"
@@ -754,17 +754,18 @@ def report(out: Path, build: Path = BUILD, measure: bool = True,
         "  multiplier a constant. `tests/system/test_postsynth.py` simulates the iCEBreaker netlist",
         "  with Yosys's cell models and compares it bit for bit with the golden model.",
         "- *ECP5 synthesis*: `synth_ecp5` as it comes; `tests/system/test_postsynth.py` runs the",
-        "  ULX3S-85F netlist the same way in `make test` (Yosys's LUT4, PFUMX, L6MUX21, CCU2C,",
+        "  ULX3S-12F netlist the same way in `make test` and the ULX3S-85F's in `make test-full`",
+        "  (Yosys's LUT4, PFUMX, L6MUX21, CCU2C,",
         "  TRELLIS_FF and TRELLIS_DPR16X4 models; our models of DP16KD - including the",
         "  pseudo-dual-port x36 mode Yosys maps the pinned records to - MULT18X18D, EHXPLLL and",
         "  the DQ pins' generic `$_TBUF_` in `tests/tb/ecp5/`, which Yosys has only as",
         "  blackboxes or not at all; the PLL model passes the clock through, so the link runs at",
         "  the board's 10 clocks per bit; the timing-checking SDRAM model `sim/sdram_model.v` on",
         "  the netlist's SDRAM pins, clocked by the PLL's CLKOS): bit-exact with the golden",
-        "  model, no mapping problem found (nor on the 12F's block-RAM netlist, which it",
-        "  replaced there). From cold it costs 6.4 min on the shared 2 cores (its synthesis comes",
-        "  with `make test`'s 85F bitstream; Verilator + C++ 302 s, the run 82 s at ~4k cycles/s;",
-        "  the 12F took 2.6 min). `make test-postsynth` runs every configuration of the 85F",
+        "  model, no mapping problem found (nor on the 12F's block-RAM netlist). The 85F's",
+        "  costs 6.4 min from cold on the shared 2 cores (Verilator + C++ 302 s, the run 82 s at",
+        "  ~4k cycles/s; its nextpnr far longer), the 12F's 2.6 min: `make test` runs the 12F's,",
+        "  to stay under 30 minutes. `make test-postsynth` runs every configuration of the 85F",
         "  (`POSTSYNTH_BOARDS=ulx3s-12f`: of the 12F). The merged 85F netlist once seemed not",
         "  to answer there while its RTL did: the host gave up answers half-received after a",
         "  fixed 0.1 s of silence, and rays after a fixed 0.25 s without a first result, while",
