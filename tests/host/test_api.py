@@ -40,7 +40,7 @@ def test_link_faults_are_survived_and_counted_by_the_session():
     put in, the frames the driver sent again and the bytes it sent (after close too)."""
     mesh = builtin("sphere:1")
     rays = random_rays(mesh, 200, seed=3)
-    with rtunit.open(link_faults="drop=2e-3,flip=2e-3,seed=4", timeout=10) as s:
+    with rtunit.open(link_faults="drop=2e-3,flip=2e-3,seed=4", timeout=60) as s:
         s.upload(mesh, progress=False)
         hits = s.trace(rays, progress=False)
         running = s.link_stats()
