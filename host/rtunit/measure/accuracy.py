@@ -171,39 +171,39 @@ def cycles(wl: Workload, prec: cfg.Precision, intersector: str, n_rays: int,
     """
     import dataclasses
 
-    from ..link.device import Device
+    from .. import api
     from ..link.golden import golden_answers
-    from ..link.simulator import Simulator
 
     board = dataclasses.replace(cfg.board("sim"), tri_rf=tri_rf)
     # "fp20-watertight" selects the intersector too; plain "fp20" is Moller-Trumbore
     device_name = prec.name if intersector == "mt" else f"{prec.name}-{intersector}"
     fmt = prec.fmt
     out = {}
-    with Simulator(board=board, precision=device_name) as sim:
-        with Device(sim.url, baud=board.baud, timeout=30.0) as dev:
-            info = dev.info()
-            m, _ = wl.mesh.device_frame(wl.primary[:1], fmt.exp_w, fmt.man_w)
-            packed = scene_words(m, fmt, stack_depth=info.stack_depth, intersector=intersector,
-                                 quantized=prec.quantized)
-            dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
-            for key, rays in (("primary", wl.primary), ("random", wl.random)):
-                sub = rays[:: max(1, len(rays) // n_rays)][:n_rays]
-                _, sub = wl.mesh.device_frame(sub, fmt.exp_w, fmt.man_w)
-                recs = golden.rays_to_words(sub, fmt)
-                dev.stats(clear=True)
-                got = dev.trace(recs)
-                st = dev.stats()
-                out[f"cycles_{key}"] = st["busy_cycles"] / len(sub)
-                # The device must be the golden model, bit for bit, or no figure is reported.
-                want = golden_answers(board, device_name, packed, recs)
-                for name in want.dtype.names:
-                    bad = np.flatnonzero(got[name] != want[name])
-                    if bad.size:
-                        raise RuntimeError(f"{prec.name}-{intersector}: the simulated device and "
-                                           f"the golden model differ in {name} on {bad.size} of "
-                                           f"{len(recs)} {key} rays")
-        simstats = sim.poll_stats()
+    # the session checks the device's INFO against the configuration; the rays go in as
+    # records (the cycle figure is the device's, the check against golden_answers word by word)
+    with api.open(board=board, precision=device_name, timeout=30.0) as s:
+        dev, info = s.device, s.info
+        m, _ = wl.mesh.device_frame(wl.primary[:1], fmt.exp_w, fmt.man_w)
+        packed = scene_words(m, fmt, stack_depth=info.stack_depth, intersector=intersector,
+                             quantized=prec.quantized)
+        dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
+        for key, rays in (("primary", wl.primary), ("random", wl.random)):
+            sub = rays[:: max(1, len(rays) // n_rays)][:n_rays]
+            _, sub = wl.mesh.device_frame(sub, fmt.exp_w, fmt.man_w)
+            recs = golden.rays_to_words(sub, fmt)
+            dev.stats(clear=True)
+            got = dev.trace(recs)
+            st = dev.stats()
+            out[f"cycles_{key}"] = st["busy_cycles"] / len(sub)
+            # The device must be the golden model, bit for bit, or no figure is reported.
+            want = golden_answers(board, device_name, packed, recs)
+            for name in want.dtype.names:
+                bad = np.flatnonzero(got[name] != want[name])
+                if bad.size:
+                    raise RuntimeError(f"{prec.name}-{intersector}: the simulated device and "
+                                       f"the golden model differ in {name} on {bad.size} of "
+                                       f"{len(recs)} {key} rays")
+        simstats = s.simulator.poll_stats()
     out["sim_cycles_per_s"] = simstats.get("cycles_per_second") if simstats else None
     return out
 
@@ -365,45 +365,50 @@ def plot(rows: list[dict], path: Path, size=(900, 560)) -> None:
 
 # ------------------------------------------------------------------------------- main
 def run(quick: bool, precisions: list[str], intersectors: list[str], boards: list[str],
-        out_md: Path, out_png: Path, n_cycle_rays: int, log=print) -> list[dict]:
+        out_md: Path, out_png: Path, n_cycle_rays: int, log=print,
+        pairs: list[tuple[str, str]] | None = None) -> list[dict]:
+    """Measure every configuration of ``precisions`` x ``intersectors`` (or only the
+    ``(precision, intersector)`` ``pairs``, in that order), write ``out_md`` and ``out_png``,
+    return the rows."""
     t0 = time.perf_counter()
     wl = make_workload(quick, log)
     rows = []
-    for pname in precisions:
+    if pairs is None:
+        pairs = [(p, i) for p in precisions for i in intersectors]
+    for pname, isect in pairs:
         prec = cfg.precision(pname)
-        for isect in intersectors:
-            ta = time.perf_counter()
-            acc = accuracy(wl, prec, isect)
-            cyc = cycles(wl, prec, isect, n_cycle_rays)
-            log(f"{pname}-{isect}: hit/miss disagree {acc['hit_disagree']:.2e}, PSNR "
-                f"{acc['psnr_db']:.1f} dB, grid misses {acc['grid_misses']}, "
-                f"{cyc['cycles_primary']:.0f}/{cyc['cycles_random']:.0f} cycles/ray "
-                f"({time.perf_counter() - ta:.0f} s)")
-            base = {"precision": pname, "intersector": isect, **acc, **cyc}
-            base.pop("image")
-            sim_board = cfg.board("sim")
-            rows.append({**base, "board": "sim", "tri_capacity": sim_board.tri_cap,
-                         "node_capacity": sim_board.node_records(pname),
-                         "rays_per_s": sim_board.clock_hz / cyc["cycles_primary"]})
-            for b in boards:
-                rep = board_results(b, prec, isect)
-                if rep is None:
-                    continue
-                bcyc = cyc
-                if rep["fits"] and rep["tri_rf"] and isect == "mt":   # the board's core
-                    bcyc = cycles(wl, prec, isect, n_cycle_rays, tri_rf=rep["tri_rf"])
-                clock = rep["clock_hz"]
-                row = {**base, **bcyc, "board": b, "tri_capacity": rep["tri_capacity"],
-                       "node_capacity": rep["node_capacity"]}
-                if not rep["fits"]:         # no such board: no cycles of it either
-                    row.update(cycles_primary=None, cycles_random=None)
-                if rep["fits"]:
-                    row.update(lut=rep["lut"], dsp=rep["dsp"], bram=rep["bram"],
-                               fmax_mhz=rep["fmax_mhz"],
-                               rays_per_s=clock / bcyc["cycles_primary"])
-                else:
-                    row.update(fits=False, error=rep["error"], rays_per_s=None)
-                rows.append(row)
+        ta = time.perf_counter()
+        acc = accuracy(wl, prec, isect)
+        cyc = cycles(wl, prec, isect, n_cycle_rays)
+        log(f"{pname}-{isect}: hit/miss disagree {acc['hit_disagree']:.2e}, PSNR "
+            f"{acc['psnr_db']:.1f} dB, grid misses {acc['grid_misses']}, "
+            f"{cyc['cycles_primary']:.0f}/{cyc['cycles_random']:.0f} cycles/ray "
+            f"({time.perf_counter() - ta:.0f} s)")
+        base = {"precision": pname, "intersector": isect, **acc, **cyc}
+        base.pop("image")
+        sim_board = cfg.board("sim")
+        rows.append({**base, "board": "sim", "tri_capacity": sim_board.tri_cap,
+                     "node_capacity": sim_board.node_records(pname),
+                     "rays_per_s": sim_board.clock_hz / cyc["cycles_primary"]})
+        for b in boards:
+            rep = board_results(b, prec, isect)
+            if rep is None:
+                continue
+            bcyc = cyc
+            if rep["fits"] and rep["tri_rf"] and isect == "mt":   # the board's core
+                bcyc = cycles(wl, prec, isect, n_cycle_rays, tri_rf=rep["tri_rf"])
+            clock = rep["clock_hz"]
+            row = {**base, **bcyc, "board": b, "tri_capacity": rep["tri_capacity"],
+                   "node_capacity": rep["node_capacity"]}
+            if not rep["fits"]:         # no such board: no cycles of it either
+                row.update(cycles_primary=None, cycles_random=None)
+            if rep["fits"]:
+                row.update(lut=rep["lut"], dsp=rep["dsp"], bram=rep["bram"],
+                           fmax_mhz=rep["fmax_mhz"],
+                           rays_per_s=clock / bcyc["cycles_primary"])
+            else:
+                row.update(fits=False, error=rep["error"], rays_per_s=None)
+            rows.append(row)
     cmd = "make report" + (" QUICK=1" if quick else "")
     out_md.parent.mkdir(parents=True, exist_ok=True)
     text = markdown(rows, wl, cmd, time.perf_counter() - t0)

@@ -227,8 +227,8 @@ def yosys_script(name: str, baud: int | None = None, gen_dir: str = "build/gen",
     when its slice is exactly the product, which the pass handles correctly.
 
     ECP5 builds run ``synth_ecp5`` unchanged: tests/system/test_postsynth.py simulates their netlist
-    too (the SDRAM 85F in ``make test``; ``make test-postsynth``: every configuration of the
-    85F, or of the 12F) and found no mapping problem.
+    too (the 12F in ``make test``, the SDRAM 85F in ``make test-full``; ``make test-postsynth``:
+    every configuration of the 85F, or of the 12F) and found no mapping problem.
     """
     f = fpga_of(name)
     out = f"build/boards/{name}"
@@ -466,30 +466,24 @@ def measure_bunny(name: str, size: int = 100) -> dict:
     Returns the cycles per ray (device STATS busy cycles / rays), the cycles per ray including
     the link, the scene actually used and the simulator's wall time.
     """
-    from ..model import golden
+    from .. import api
     from ..scenes.camera import frame_mesh
-    from ..link.device import Device
-    from ..link.golden import golden_answers
     from ..scenes.fit import fit_mesh
-    from ..scenes.mesh import device_scene, load_mesh, transform_rays
-    from ..link.simulator import Simulator
+    from ..scenes.mesh import load_mesh
 
-    b = config.board(name)
-    prec = config.precision(b.precision)
     mesh = load_mesh(BUNNY)
     scene = fit_mesh(mesh, name).mesh                         # the one decimator
-    packed, frame = device_scene(scene, prec, b.stack_depth)
     rays = frame_mesh(mesh).rays(size, size)
-    recs = golden.rays_to_words(transform_rays(rays, frame)[0], prec.fmt)
     t0 = time.monotonic()
-    with Simulator(board=b) as sim, Device(sim.url, baud=b.baud, timeout=60) as dev:
-        dev.upload(packed.node_words, packed.tri_words, packed.n_records, packed.n_tris)
-        dev.stats(clear=True)
-        hits = dev.trace(recs)
-        st = dev.stats()
-    want = golden_answers(b, prec, packed, recs)
-    exact = all(np.array_equal(hits[k], want[k]) for k in P.HIT_DTYPE.names)
-    n = len(recs)
+    with api.open(board=name, timeout=60) as s:
+        packed = s.upload(scene, progress=False)
+        hits = s.trace(rays, progress=False)
+        st = s.last_trace["stats"]                            # what the trace moved
+    with api.open(board=name, golden=True) as g:              # the golden model of the board
+        g.upload(scene, progress=False)
+        want = g.trace(rays, progress=False)
+    exact = all(np.array_equal(hits[k], want[k]) for k in api.HIT_KEYS)
+    n = len(rays)
     return {"board": name, "scene": scene.name, "tris": packed.n_tris,
             "nodes": packed.n_records, "full_tris": mesh.n_tris, "rays": n,
             "cycles_per_ray": st["busy_cycles"] / n, "link_cycles_per_ray": st["cycles"] / n,
@@ -760,17 +754,18 @@ def report(out: Path, build: Path = BUILD, measure: bool = True,
         "  multiplier a constant. `tests/system/test_postsynth.py` simulates the iCEBreaker netlist",
         "  with Yosys's cell models and compares it bit for bit with the golden model.",
         "- *ECP5 synthesis*: `synth_ecp5` as it comes; `tests/system/test_postsynth.py` runs the",
-        "  ULX3S-85F netlist the same way in `make test` (Yosys's LUT4, PFUMX, L6MUX21, CCU2C,",
+        "  ULX3S-12F netlist the same way in `make test` and the ULX3S-85F's in `make test-full`",
+        "  (Yosys's LUT4, PFUMX, L6MUX21, CCU2C,",
         "  TRELLIS_FF and TRELLIS_DPR16X4 models; our models of DP16KD - including the",
         "  pseudo-dual-port x36 mode Yosys maps the pinned records to - MULT18X18D, EHXPLLL and",
         "  the DQ pins' generic `$_TBUF_` in `tests/tb/ecp5/`, which Yosys has only as",
         "  blackboxes or not at all; the PLL model passes the clock through, so the link runs at",
         "  the board's 10 clocks per bit; the timing-checking SDRAM model `sim/sdram_model.v` on",
         "  the netlist's SDRAM pins, clocked by the PLL's CLKOS): bit-exact with the golden",
-        "  model, no mapping problem found (nor on the 12F's block-RAM netlist, which it",
-        "  replaced there). From cold it costs 6.4 min on the shared 2 cores (its synthesis comes",
-        "  with `make test`'s 85F bitstream; Verilator + C++ 302 s, the run 82 s at ~4k cycles/s;",
-        "  the 12F took 2.6 min). `make test-postsynth` runs every configuration of the 85F",
+        "  model, no mapping problem found (nor on the 12F's block-RAM netlist). The 85F's",
+        "  costs 6.4 min from cold on the shared 2 cores (Verilator + C++ 302 s, the run 82 s at",
+        "  ~4k cycles/s; its nextpnr far longer), the 12F's 2.6 min: `make test` runs the 12F's,",
+        "  to stay under 30 minutes. `make test-postsynth` runs every configuration of the 85F",
         "  (`POSTSYNTH_BOARDS=ulx3s-12f`: of the 12F). The merged 85F netlist once seemed not",
         "  to answer there while its RTL did: the host gave up answers half-received after a",
         "  fixed 0.1 s of silence, and rays after a fixed 0.25 s without a first result, while",
