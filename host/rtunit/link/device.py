@@ -542,8 +542,9 @@ class Device:
         good answers grow it back. Up to ``write_window`` full chunks' worth of words are in
         flight (more, shorter frames while the link is bad, so short frames do not leave the
         link idle between answers). A chunk is charged an attempt only for failures at the
-        smallest size (one word), where its length is not the cause; after ``retries`` of
-        those, or ``timeout`` seconds without a sign of a live device, it raises.
+        smallest size (one word), where its length is not the cause, and waits twice as long
+        for its answer after each; after ``retries`` of those, or ``timeout`` seconds without
+        a sign of a live device, it raises.
         """
         memname = _MEM_NAME.get(mem, str(mem))
         sizer = self._sizer("write", per, step=max(1, per // 16))
@@ -588,7 +589,11 @@ class Device:
                     in_flight -= k2
                     again(o2, k2, t2, "answer overtaken")
                 now = time.monotonic()
-                pending[seq] = (off, k, tries, now, now + self._rto(P.CMD["WRITE"]))
+                # a chunk that already failed at the smallest size waits twice as long each
+                # time (as _transact does): a device or simulator stalled for a few seconds
+                # is waited out instead of being given up after retries quick attempts
+                pending[seq] = (off, k, tries, now,
+                                now + self._rto(P.CMD["WRITE"]) * 2.0 ** min(tries, 6))
                 in_flight += k
             if self._quiet_for(t_begin) > self.timeout:
                 raise DeviceError(f"WRITE {memname}: {self.url} went quiet: no frame from it "
