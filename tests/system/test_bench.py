@@ -115,8 +115,13 @@ def test_unit_lanes_are_the_rtl_layers():
     """bench.UNIT_LANES (what folding divides, for the utilization figures) lists each unit's
     fp_lanes layers as the RTL instantiates them, in order."""
     files = {"box": "rt_box_pipe.v", "watertight": "rt_tri_wt_pipe.v", "mt": "rt_tri_pipe.v"}
+    scale = (ROOT / "rtl" / "core" / "rt_tri_scale.v").read_text()
     for unit, name in files.items():
         text = (ROOT / "rtl" / "core" / name).read_text()
+        # the triangle units' last layers are rt_tri_scale's: read them where it is instantiated
+        at = text.find("rt_tri_scale #(")
+        if at >= 0:
+            text = text[:at] + scale + text[at:]
         nb = re.search(r"localparam integer NB = (\d+);", text)
         lanes = [int(nb.group(1)) if v == "NB" else int(v)
                  for v in re.findall(r"fp_lanes #\(\.OP\(\d\), \.LANES\((\w+)\)", text)]
