@@ -306,7 +306,7 @@ def build_main_script(conf: dict, rng: np.random.Generator) -> Script:
     s.frame(P.CMD["WRITE"], bytes(5), ERR, ST["BAD_LENGTH"])       # no words
     s.frame(P.CMD["WRITE"], bytes(5 + 6), ERR, ST["BAD_LENGTH"])   # not whole words
     s.write(node_m, 3, w(5))                              # overwrite inside
-    # MEMCRC: CRC-16 of memory words (compared with fakedev's CRC of what was written)
+    # MEMCRC: the frame CRC (CRC-32) of memory words (compared with fakedev's CRC of what was written)
     for mem, a0, e in ((node_m, 0, nw), (tri_m, 5, 300), (tri_m, 9, 9), (node_m, 1, nw + 1),
                        (tri_m, tw + 2, 3), (3, 0, 1)):
         rec = np.zeros(1, P.MEMCRC_DTYPE)
