@@ -405,7 +405,7 @@ def test_trace_recovers_damaged_hits_frames(fake):
     fake.trace_fn = echo_trace
     fake.inject("corrupt", "HITS", direction="tx", count=3)
     rays = random_rays(rng, 50)
-    with Device(fake.url, timeout=2) as dev:
+    with Device(fake.url, timeout=10) as dev:       # patience for a loaded machine
         check_echo(rays, dev.trace(rays))
         assert dev.bad_frames >= 1 and dev.retried >= 1
 

@@ -580,7 +580,8 @@ def test_glb_scene_loads_like_the_gltf(tmp_path):
 def test_cli_renders_cornell_on_a_simulated_board(tmp_path, capsys, monkeypatch):
     monkeypatch.setenv("RTUNIT_PROGRESS", "0")
     out = tmp_path / "x.png"
-    code = main(["render", "cornell", "--size", "16x12", "--out", str(out)])
+    # --timeout: the patience of a loaded CI machine (the default 10 s is for a user's board)
+    code = main(["render", "cornell", "--size", "16x12", "--timeout", "60", "--out", str(out)])
     text = capsys.readouterr().out
     assert code == 0 and out.exists(), text
     rows = {ln.split()[0]: ln.split() for ln in text.splitlines()

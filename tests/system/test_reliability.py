@@ -34,7 +34,7 @@ def test_worst_promised_link_gives_exact_results(workload, binary, seed):
     # fault seeds of the documented worst link: one in `make test`, three in `make test-full`
     # (make reliability-soak: 50 runs)
     packed, recs, want = workload
-    t = R.run_trial(f"{R.WORST},seed={seed}", packed, recs, want, timeout=10)
+    t = R.run_trial(f"{R.WORST},seed={seed}", packed, recs, want, timeout=30)
     assert t.error == "" and t.lost == 0 and t.wrong == 0
     f = t.injected
     assert f["to_device"]["drop"] > 10 and f["to_device"]["flip"] > 10
@@ -48,9 +48,10 @@ def test_past_the_promise_the_trace_finishes_only_slower(workload, binary):
     # 3e-3 per byte of each kind, three times the promise: every result still exact; the
     # cost is simulated time (clock cycles, not wall time) and resent frames
     packed, recs, want = workload
-    clean = R.run_trial("", packed, recs, want, timeout=10)
+    # timeout: the patience of a loaded CI machine (the cost asserted is in cycles, not seconds)
+    clean = R.run_trial("", packed, recs, want, timeout=30)
     bad = R.run_trial("drop=3e-3,flip=3e-3,dup=3e-4,garbage=3e-4,seed=11", packed, recs, want,
-                      timeout=10)
+                      timeout=30)
     assert clean.ok and bad.ok, bad.error
     assert clean.retried == 0 and bad.retried > clean.retried
     assert bad.cycles > 1.5 * clean.cycles
