@@ -22,7 +22,18 @@ What it checks and records (for tests):
 
 Faults (``inject``): corrupt or drop one byte of the next frame(s) of a command, on the way in
 ("rx": as line noise to the device) or out ("tx": noise to the host), or answer the next frame
-of a command with an ERROR frame.
+of a command with an ERROR frame. ``link_faults`` damages the byte streams themselves, both
+ways, seeded, as the simulated board's ``--link-faults`` does (drop, flip, dup, garbage per
+byte; :func:`rtunit.link.simulator.link_fault_spec`); ``injected`` counts what it put in.
+
+The frame unit (``frame_unit=True``, the default): FRAME, LINE and FSTATS and the tables MEM
+LIGHT/MAT/TMAT (docs/protocol.md "Frames on the chip"). A FRAME is rendered by the golden model
+(:func:`rtunit.model.frame.render_frame` on the declared scene and tables) and its rows are
+written into the line buffer's model (:class:`rtunit.link.linebuf.LineBuffer`, window
+``frame_caps["line_window"]``) as the window admits them, one row every ``row_latency``
+seconds; the buffer answers LINE requests and sends the LINE frames. ``frame_caps`` overrides
+``[frame_caps]`` (a FRAME beyond them is answered OUT_OF_RANGE). Without the unit the three
+commands are answered UNKNOWN_CMD and the tables are not there (WRITE OUT_OF_RANGE).
 """
 
 from __future__ import annotations
@@ -36,11 +47,13 @@ import time
 import numpy as np
 
 from rtunit import protocol as P
+from rtunit.link.linebuf import LineBuffer
 
-__all__ = ["FakeDevice", "miss_all", "default_info"]
+__all__ = ["FakeDevice", "miss_all", "default_info", "ByteFaults"]
 
 _ST = P.STATUS
 _CMD_NAME = {v: k for k, v in P.CMD.items()}
+_FRAME_CMD_NAME = {v: k for k, v in P.FRAME_CMD.items()}
 _RESP_NAME = {v: k for k, v in P.RESP.items()}
 INF_BITS = 0x7F800000
 
@@ -68,6 +81,62 @@ def default_info(**overrides) -> dict:
     return info
 
 
+class ByteFaults:
+    """Seeded damage of one direction's byte stream, per byte as sim/sim_main.cpp decides it:
+    drop (lost), garbage (1..16 random bytes inserted before it), flip (one random bit
+    inverted), dup (delivered twice). ``counts`` holds what was put in."""
+
+    KINDS = ("drop", "flip", "dup", "garbage")
+
+    def __init__(self, spec: dict, stream: int) -> None:
+        self.p = {k: float(spec.get(k, 0.0)) for k in self.KINDS}
+        self.rng = np.random.default_rng([int(spec.get("seed", 1)), stream])
+        self.counts = dict.fromkeys(self.KINDS + ("bytes",), 0)
+
+    def active(self) -> bool:
+        return any(self.p.values())
+
+    def apply(self, data: bytes) -> bytes:
+        if not self.active() or not data:
+            return bytes(data)
+        n = len(data)
+        self.counts["bytes"] += n
+        r = self.rng.random((n, 4))
+        out = bytearray()
+        for i, b in enumerate(data):
+            drop, garbage, flip, dup = r[i] < (self.p["drop"], self.p["garbage"],
+                                                self.p["flip"], self.p["dup"])
+            if drop:
+                self.counts["drop"] += 1
+                continue
+            if garbage:
+                self.counts["garbage"] += 1
+                out += self.rng.integers(0, 256, int(self.rng.integers(1, 17)),
+                                         dtype=np.uint8).tobytes()
+            if flip:
+                self.counts["flip"] += 1
+                b ^= 1 << int(self.rng.integers(0, 8))
+            out.append(b)
+            if dup:
+                self.counts["dup"] += 1
+                out.append(b)
+        return bytes(out)
+
+
+def _parse_faults(link_faults) -> dict:
+    from rtunit.link.simulator import link_fault_spec
+
+    spec = link_fault_spec(link_faults)
+    out = {}
+    for part in filter(None, spec.split(",")):
+        k, v = part.split("=", 1)
+        out[k] = float(v)
+    if set(out) - set(ByteFaults.KINDS) - {"seed"}:
+        raise ValueError(f"the fake device damages bytes with {ByteFaults.KINDS} only, "
+                         f"not {sorted(set(out) - set(ByteFaults.KINDS) - {'seed'})}")
+    return out
+
+
 class FakeDevice:
     """A fake device serving the rtunit protocol on 127.0.0.1 (context manager).
 
@@ -87,6 +156,16 @@ class FakeDevice:
     slow_tx : float
         Seconds between the 16-byte pieces of every frame sent (0: at once): a device whose
         answer trickles in, as a gate-level simulation's does (tests/system/test_postsynth.py).
+    frame_unit : bool
+        The device has the frame unit (FRAME, LINE, FSTATS, MEM LIGHT/MAT/TMAT).
+    frame_caps : dict, optional
+        ``[frame_caps]`` overrides (``max_width``, ``line_window``, ...).
+    row_latency : float
+        Seconds the frame unit takes per row (rows are written into the line buffer one at a
+        time as the window admits them).
+    link_faults : str or dict, optional
+        Byte damage in both directions (``"drop=1e-3,flip=1e-3,seed=5"``; drop, flip, dup,
+        garbage, seed).
 
     Attributes
     ----------
@@ -98,17 +177,50 @@ class FakeDevice:
         ``vtx_capacity * VTX_WORDS`` words; empty otherwise).
     scene_nodes, scene_tris : int
         What the last accepted SCENE declared.
+    light_mem, mat_mem, tmat_mem : numpy.ndarray of uint32
+        The frame unit's tables (``max_lights``, ``max_materials`` records; a byte per
+        triangle record).
+    linebuf : rtunit.link.linebuf.LineBuffer
+        The line buffer's model (its counters are FSTATS').
+    last_frame : rtunit.model.frame.FrameResult or None
+        The last frame rendered.
+    injected : dict
+        ``{"rx": counts, "tx": counts}`` of the byte damage ``link_faults`` put in.
     """
 
     def _mems(self) -> dict:
         mems = {P.MEM["NODE"]: self.node_mem, P.MEM["TRI"]: self.tri_mem}
         if self.vtx_mem.size:                       # indexed triangles: the vertex memory
             mems[P.MEM["VTX"]] = self.vtx_mem
+        if self.frame_unit:
+            mems.update({P.FRAME_MEM["LIGHT"]: self.light_mem, P.FRAME_MEM["MAT"]: self.mat_mem,
+                         P.FRAME_MEM["TMAT"]: self.tmat_mem})
         return mems
 
     def __init__(self, info: dict | None = None, trace_fn=None, *, ray_latency: float = 0.0,
-                 shuffle: bool = False, seed: int = 0, slow_tx: float = 0.0) -> None:
+                 shuffle: bool = False, seed: int = 0, slow_tx: float = 0.0,
+                 frame_unit: bool = True, frame_caps: dict | None = None,
+                 row_latency: float = 0.0, link_faults=None) -> None:
         self.info = default_info(**(info or {}))
+        self.frame_unit = bool(frame_unit)
+        unknown = set(frame_caps or {}) - set(P.FRAME_CAPS)
+        if unknown:
+            raise ValueError(f"unknown frame_caps {sorted(unknown)}")
+        self.frame_caps = {**P.FRAME_CAPS, **(frame_caps or {})}
+        self.row_latency = float(row_latency)
+        spec = _parse_faults(link_faults)
+        self._faults_rx, self._faults_tx = ByteFaults(spec, 0), ByteFaults(spec, 1)
+        fc = self.frame_caps
+        self.light_mem = np.zeros(fc["max_lights"] * P.LIGHT_WORDS, np.uint32)
+        self.mat_mem = np.zeros(fc["max_materials"] * P.MAT_WORDS, np.uint32)
+        self.tmat_mem = np.zeros(-(-self.info["tri_capacity"] // 4), np.uint32)
+        self.linebuf = LineBuffer(fc["line_window"], fc["max_width"],
+                                  int(self.info["max_payload"]))
+        self.fcounters = {"primary_rays": 0, "shadow_rays": 0}
+        self.last_frame = None
+        self._codes = None                 # the frame being sent: (H, W, 3) codes
+        self._next_row = 0                 # the next row the frame unit writes
+        self._row_due = 0.0
         self.slow_tx = float(slow_tx)
         self.trace_fn = trace_fn or miss_all
         self.ray_latency = float(ray_latency)
@@ -177,8 +289,12 @@ class FakeDevice:
         return (self.node_mem[:self.scene_nodes * P.NODE_WORDS],
                 self.tri_mem[:self.scene_tris * P.TRI_WORDS], self.scene_nodes, self.scene_tris)
 
+    @property
+    def injected(self) -> dict:
+        return {"rx": dict(self._faults_rx.counts), "tx": dict(self._faults_tx.counts)}
+
     def inject(self, kind: str, cmd: str, direction: str = "rx", count: int = 1,
-               status: str = "BAD_CRC") -> None:
+               status: str = "BAD_CRC", match=None) -> None:
         """Arm a fault for the next ``count`` frames whose command is ``cmd``.
 
         Parameters
@@ -192,22 +308,25 @@ class FakeDevice:
             answer of that name ("HITS" for RAYS results).
         direction : {"rx", "tx"}
             Host-to-device ("rx") or device-to-host ("tx").
+        match : callable, optional
+            ``match(payload) -> bool``: only frames it accepts are damaged (and counted).
         """
         if kind not in ("corrupt", "drop", "error"):
             raise ValueError(f"unknown fault kind {kind!r}")
         if direction not in ("rx", "tx") or (kind == "error" and direction != "rx"):
             raise ValueError(f"bad fault direction {direction!r} for {kind!r}")
-        table = P.CMD if direction == "rx" else P.RESP
+        table = ({**P.CMD, **P.FRAME_CMD} if direction == "rx" else {**P.RESP, **P.FRAME_RESP})
         if cmd not in table:
             raise ValueError(f"unknown {'command' if direction == 'rx' else 'answer'} {cmd!r}")
         with self._lock:
             self._faults.append(dict(kind=kind, code=table[cmd], direction=direction,
-                                     left=int(count), status=_ST[status]))
+                                     left=int(count), status=_ST[status], match=match))
 
-    def _take_fault(self, direction: str, code: int):
+    def _take_fault(self, direction: str, code: int, payload: bytes = b""):
         with self._lock:
             for f in self._faults:
-                if f["direction"] == direction and f["code"] == code and f["left"] > 0:
+                if (f["direction"] == direction and f["code"] == code and f["left"] > 0
+                        and (f["match"] is None or f["match"](bytes(payload)))):
                     f["left"] -= 1
                     if f["left"] == 0:
                         self._faults.remove(f)
@@ -225,6 +344,7 @@ class FakeDevice:
                         self._client.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
                         self.connections += 1
                     self._run_rays()
+                    self._run_frame()
                     continue
                 timeout = 0.02
                 if self._queue:
@@ -239,21 +359,23 @@ class FakeDevice:
                         self._client.close()
                         self._client = None
                         continue
-                    self._rx += data
+                    self._rx += self._faults_rx.apply(data)
                     self._parse()
                 self._run_rays()
+                self._run_frame()
         except BaseException as e:  # surfaced by stop()
             self.thread_error = e
 
     def _send(self, code: int, seq: int, payload: bytes = b"") -> None:
         frame = bytearray(P.encode_frame(code, seq, payload))
-        f = self._take_fault("tx", code)
+        f = self._take_fault("tx", code, payload)
         if f is not None:
             pos = P.HEADER_BYTES if payload else len(frame) - 1
             if f["kind"] == "corrupt":
                 frame[pos] ^= 0xFF
             else:
                 del frame[pos]
+        frame = self._faults_tx.apply(frame)
         if self._client is None:
             return   # like a TX pin with nobody listening
         try:
@@ -289,7 +411,9 @@ class FakeDevice:
             total = P.HEADER_BYTES + n + P.CRC_BYTES
             if len(buf) < total:
                 return
-            f = self._take_fault("rx", cmd) if cmd in _CMD_NAME else None
+            known = cmd in _CMD_NAME or (self.frame_unit and cmd in _FRAME_CMD_NAME)
+            f = (self._take_fault("rx", cmd, buf[P.HEADER_BYTES:total - P.CRC_BYTES])
+                 if known else None)
             if f is not None and f["kind"] in ("corrupt", "drop"):
                 pos = P.HEADER_BYTES if n else total - 1
                 if f["kind"] == "corrupt":
@@ -311,6 +435,8 @@ class FakeDevice:
             self._execute(cmd, seq, body[4:])
 
     def _execute(self, cmd: int, seq: int, pay: bytes) -> None:
+        if self.frame_unit and cmd in _FRAME_CMD_NAME:
+            return self._execute_frame(_FRAME_CMD_NAME[cmd], seq, pay)
         name = _CMD_NAME.get(cmd)
         if name is None:
             self._error(_ST["UNKNOWN_CMD"], seq)
@@ -388,6 +514,8 @@ class FakeDevice:
             self.frames[name] += 1
             self.outstanding -= sum(len(p) // P.RAY_DTYPE.itemsize for _, p in self._queue)
             self._queue.clear()
+            self.linebuf.abort()
+            self._codes = None
             self._send(P.RESP["ABORT"], seq, bytes([_ST["OK"]]))
         elif name == "MEMCRC":
             if n != P.MEMCRC_DTYPE.itemsize:
@@ -431,3 +559,91 @@ class FakeDevice:
             self.counters["hits_out"] += part.size
             self._send(P.RESP["HITS"], 0, part.tobytes())
             i += part.size
+
+    # ------------------------------------------------------------------ the frame unit
+    def frame_precision(self):
+        """The precision the frame unit renders in: INFO's float format and intersector."""
+        from rtunit import config as cfg
+
+        isect = {v: k for k, v in P.INTERSECTOR.items()}[self.info["intersector"]]
+        for p in cfg.PRECISIONS.values():
+            if (p.exp_w, p.man_w) == (self.info["exp_w"], self.info["man_w"]) and not p.quantized:
+                return p.with_intersector(isect)
+        raise ValueError(f"no precision with exp_w {self.info['exp_w']}, man_w "
+                         f"{self.info['man_w']}")
+
+    def _execute_frame(self, name: str, seq: int, pay: bytes) -> None:
+        n = len(pay)
+        if name == "FRAME":
+            rb, cb = P.FRAME_REQ_DTYPE.itemsize, P.CAMERA_DTYPE.itemsize
+            if n != rb + cb:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            req = np.frombuffer(pay[:rb], P.FRAME_REQ_DTYPE).copy()
+            cam = np.frombuffer(pay[rb:], P.CAMERA_DTYPE).copy()
+            r, fc = req[0], self.frame_caps
+            W, H, spp = int(r["width"]), int(r["height"]), int(r["spp"])
+            nl, nm = int(r["n_lights"]), int(r["n_materials"])
+            if not (1 <= W <= fc["max_width"] and 1 <= H <= fc["max_height"]
+                    and 1 <= spp <= fc["max_spp"] and nl <= fc["max_lights"]
+                    and 1 <= nm <= fc["max_materials"]):
+                return self._error(_ST["OUT_OF_RANGE"], seq)
+            from rtunit.model.frame import render_frame
+
+            prec = self.frame_precision()
+            nodes, tris, _, n_tris = self.scene()
+            lights = np.frombuffer(self.light_mem[:nl * P.LIGHT_WORDS].tobytes(), P.LIGHT_DTYPE)
+            mats = np.frombuffer(self.mat_mem[:nm * P.MAT_WORDS].tobytes(), P.MATERIAL_DTYPE)
+            tmat = np.frombuffer(self.tmat_mem.tobytes(), np.uint8)[:n_tris]
+            try:
+                res = render_frame(nodes, tris, req, cam, lights, mats, tmat, prec.fmt,
+                                   intersector=prec.intersector,
+                                   stack_depth=self.info["stack_depth"])
+            except ValueError:               # e.g. a light kind without a program
+                return self._error(_ST["OUT_OF_RANGE"], seq)
+            self.last_frame = res
+            for k in self.fcounters:
+                self.fcounters[k] += int(res.stats[k])
+            self.linebuf.start(seq, W, H, int(r["flags"]))
+            self._codes = res.codes
+            self._next_row = 0
+            self._row_due = time.monotonic() + self.row_latency
+        elif name == "LINE":
+            if n != P.LINE_REQ_DTYPE.itemsize:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            rec = np.frombuffer(pay, P.LINE_REQ_DTYPE)[0]
+            self.linebuf.request(seq, int(rec["ack"]), int(rec["want"]))
+        elif name == "FSTATS":
+            if n != 1:
+                return self._error(_ST["BAD_LENGTH"], seq)
+            self.frames[name] += 1
+            lb = self.linebuf
+            rec = np.zeros(1, P.FRAME_STATS_DTYPE)
+            vals = dict(self.fcounters, pixels_out=lb.pixels_out, lines_resent=lb.lines_resent,
+                        frames=lb.frames)
+            for k, v in vals.items():
+                rec[k] = v & 0xFFFFFFFF
+            self._send(P.FRAME_RESP["FSTATS"], seq, rec.tobytes())
+            if pay[0]:
+                self.fcounters = dict.fromkeys(self.fcounters, 0)
+                lb.pixels_out = lb.lines_resent = lb.frames = 0
+        self._run_frame()
+
+    def _run_frame(self) -> None:
+        """The frame unit's rows into the line buffer as the window admits them, and what
+        the line buffer sends."""
+        lb = self.linebuf
+        if self._codes is not None and lb.active:
+            while self._next_row < lb.row_limit and time.monotonic() >= self._row_due:
+                lb.write_row(self._next_row, self._codes[self._next_row])
+                self._next_row += 1
+                self._row_due = time.monotonic() + self.row_latency
+        while True:
+            out = lb.next_frame()
+            if not out:
+                break
+            for code, seq, payload in out:
+                if code == P.RESP["ERROR"]:
+                    self.errors.append((payload[0], seq))
+                self._send(code, seq, payload)

@@ -53,10 +53,12 @@ from .adaptive import FrameSizer
 __all__ = ["Device", "DeviceError", "SceneTooBig", "DeviceInfo"]
 
 _RESP_OF = {cmd: P.RESP[name] for name, cmd in P.CMD.items() if name in P.RESP}
-_CMD_NAME = {v: k for k, v in P.CMD.items()}
+_RESP_OF[P.FRAME_CMD["FSTATS"]] = P.FRAME_RESP["FSTATS"]
+_CMD_NAME = {v: k for k, v in {**P.CMD, **P.FRAME_CMD}.items()}
 _RETRY_STATUS = (P.STATUS["BAD_CRC"], P.STATUS["TOO_LONG"])
 _RESYNC_BYTES = P.HEADER_BYTES + P.MAX_PAYLOAD + P.CRC_BYTES
-_MEM_NAME = {v: k.lower() for k, v in P.MEM.items()}
+_MEMS = {**P.MEM, **P.FRAME_MEM}          # scene memories and the frame unit's tables
+_MEM_NAME = {v: k.lower() for k, v in _MEMS.items()}
 
 
 class DeviceError(RuntimeError):
@@ -207,6 +209,11 @@ class Device:
         has no MEMCRC command (built with ``MEMCRC = 0``).
     max_outstanding : int
         The largest number of rays outstanding during the last ``trace``.
+    verified_tables : bool or None
+        After ``upload_tables``: as ``verified``, for the frame unit's tables.
+    last_frame : dict or None
+        The figures of the last :meth:`frame` (``lines``, ``duplicates``, ``wants``,
+        ``probes``, ``frames_sent``, ``damaged``, ``wall_s``).
     """
 
     def __init__(self, url: str, baud: int = 3_000_000, timeout: float = 5.0, *,
@@ -233,6 +240,9 @@ class Device:
         self.corrupt_blocks = 0
         self.verified = None
         self.prim_map = None                 # indexed scene: record index -> primitive
+        self._frame_unit = None              # has_frame_unit(), once asked
+        self.verified_tables = None
+        self.last_frame: dict | None = None
         self._rtts: dict[int, deque] = {}    # command -> recent round trips (s)
         self._last_rx = time.monotonic()
         self._alive = 0.0                    # last sign of a live device (monotonic)
@@ -243,6 +253,13 @@ class Device:
             pass
 
     # ------------------------------------------------------------------ link layer
+    @staticmethod
+    def _error(msg: str, status: int | None = None) -> DeviceError:
+        """A one-line :class:`DeviceError` (``status``: the device's, if it named one)."""
+        e = DeviceError(msg)
+        e.status = status
+        return e
+
     def _lost(self, e: Exception) -> DeviceError:
         return DeviceError(f"lost the connection to {self.url} ({_open_reason(self.url, e)}); "
                            f"is the device still there?")
@@ -377,14 +394,16 @@ class Device:
         self.stray_frames += 1
         self.strays.append((rcmd, rseq, bytes(rpay)))
 
-    def _transact(self, cmd: int, payload: bytes = b"", give_up: float | None = None) -> bytes:
+    def _transact(self, cmd: int, payload: bytes = b"", give_up: float | None = None,
+                  answer: int | None = None) -> bytes:
         """Send an idempotent command and return its answer's payload (with retries).
 
-        Gives up after ``timeout`` seconds without a sign of a live device, after
-        ``retries`` resends, or at ``give_up`` (monotonic).
+        ``answer`` is the response code expected (default: the command's own). Gives up
+        after ``timeout`` seconds without a sign of a live device, after ``retries``
+        resends, or at ``give_up`` (monotonic).
         """
         name = _CMD_NAME.get(cmd, hex(cmd))
-        want = _RESP_OF[cmd]
+        want = _RESP_OF[cmd] if answer is None else answer
         why = ""
         t_start = time.monotonic()
 
@@ -461,7 +480,7 @@ class Device:
 
         Raises DeviceError if the range is outside the memory (OUT_OF_RANGE).
         """
-        mem = P.MEM[mem.upper()] if isinstance(mem, str) else int(mem)
+        mem = _MEMS[mem.upper()] if isinstance(mem, str) else int(mem)
         rec = np.zeros(1, P.MEMCRC_DTYPE)
         rec["mem"], rec["addr"], rec["end"] = mem, int(addr), int(end)
         pay = self._transact(P.CMD["MEMCRC"], rec.tobytes())
@@ -525,10 +544,10 @@ class Device:
         """
         if isinstance(mem, str):
             try:
-                mem = P.MEM[mem.upper()]
+                mem = _MEMS[mem.upper()]
             except KeyError:
                 raise ValueError(f"unknown memory {mem!r}; choose from "
-                                 f"{', '.join(k.lower() for k in P.MEM)}") from None
+                                 f"{', '.join(k.lower() for k in _MEMS)}") from None
         mem = int(mem)
         arr = np.asarray(words)
         if arr.size and (arr.dtype.kind not in "ui" or arr.min() < 0 or arr.max() > 0xFFFFFFFF):
@@ -676,11 +695,30 @@ class Device:
                 or n_vtx > info.vtx_capacity):
             raise too_big
         self.prim_map = None
+        self.verified = None
+        self.verified = self.write_images(images, progress)
+        self.declare_scene(n_records, n_tris, n_vtx)
+        self.prim_map = prim
+
+    def write_images(self, images, progress=None) -> bool:
+        """Write memory images and check them with MEMCRC; rewrite the blocks that differ.
+
+        Parameters
+        ----------
+        images : list of (mem code, (n,) uint32), each written from word 0
+        progress : optional, as for :meth:`write_mem`
+
+        Returns
+        -------
+        bool
+            True if the device's MEMCRC confirmed every image, False if the device has no
+            MEMCRC command (built with ``MEMCRC = 0``).
+
+        The device's CRC of what it holds must match: a WRITE damaged on the way that still
+        passed its frame CRC (about 1 in 2^32 damaged frames) is found and rewritten here.
+        """
         for mem, words in images:
             self.write_mem(mem, 0, words, progress)
-        # The device's CRC of what it holds must match: a WRITE damaged on the way that still
-        # passed its frame CRC (about 1 in 65,536 damaged frames) is found and rewritten here.
-        self.verified = None
         for mem, words in images:
             for attempt in range(self.retries + 1):
                 try:
@@ -688,22 +726,16 @@ class Device:
                 except DeviceError as e:
                     if getattr(e, "status", None) != P.STATUS["UNKNOWN_CMD"]:
                         raise
-                    self.verified = False       # a device built without MEMCRC
-                    break
+                    return False                # a device built without MEMCRC
                 if not bad:
                     break
                 self.corrupt_blocks += len(bad)
                 for a, e in bad:
                     self.write_mem(mem, a, words[a:e])
             else:
-                raise DeviceError(f"{_MEM_NAME[mem]} memory still differs from the scene after "
-                                  f"{self.retries + 1} rewrites (MEMCRC)")
-            if self.verified is False:
-                break
-        if self.verified is None:
-            self.verified = True
-        self.declare_scene(n_records, n_tris, n_vtx)
-        self.prim_map = prim
+                raise DeviceError(f"{_MEM_NAME[mem]} memory still differs from what was "
+                                  f"written after {self.retries + 1} rewrites (MEMCRC)")
+        return True
 
     def declare_scene(self, n_records: int, n_tris: int, n_vtx: int = 0) -> None:
         """Send SCENE: the first ``n_records`` node, ``n_tris`` triangle records (and
@@ -735,6 +767,100 @@ class Device:
                               f"vertices; the device answered TOO_BIG{cap}")
         if status != P.STATUS["OK"]:
             raise DeviceError(f"SCENE refused by device: {_status_name(status)}")
+
+    # ------------------------------------------------------------------ frames on the chip
+    def frame_stats(self, clear: bool = False) -> dict:
+        """Read the frame unit's counters (FSTATS: fields of ``protocol.FRAME_STATS_DTYPE``)
+        as a dict of ints; ``clear=True`` zeroes them after reporting.
+
+        Raises
+        ------
+        DeviceError
+            The device has no frame unit (FSTATS answered UNKNOWN_CMD; ``status`` set).
+        """
+        try:
+            pay = self._transact(P.FRAME_CMD["FSTATS"], bytes([1 if clear else 0]))
+        except DeviceError as e:
+            if getattr(e, "status", None) == P.STATUS["UNKNOWN_CMD"]:
+                e2 = DeviceError(f"{self.url} has no frame unit (FSTATS answered UNKNOWN_CMD)")
+                e2.status = e.status
+                raise e2 from None
+            raise
+        if len(pay) != P.FRAME_STATS_DTYPE.itemsize:
+            raise DeviceError(f"FSTATS answer has {len(pay)} bytes, expected "
+                              f"{P.FRAME_STATS_DTYPE.itemsize}")
+        rec = np.frombuffer(pay, P.FRAME_STATS_DTYPE)[0]
+        return {n: int(rec[n]) for n in P.FRAME_STATS_DTYPE.names}
+
+    def has_frame_unit(self) -> bool:
+        """True if the device has the frame unit (it answers FSTATS); asked once."""
+        if self._frame_unit is None:
+            try:
+                self.frame_stats()
+                self._frame_unit = True
+            except DeviceError as e:
+                if getattr(e, "status", None) != P.STATUS["UNKNOWN_CMD"]:
+                    raise
+                self._frame_unit = False
+        return self._frame_unit
+
+    def upload_tables(self, lights=None, materials=None, tri_mat=None, progress=None) -> None:
+        """Write the frame unit's light, material and triangle-material tables (MEM LIGHT,
+        MAT, TMAT) and check them with MEMCRC as :meth:`upload` checks the scene.
+
+        Parameters
+        ----------
+        lights : LIGHT_DTYPE array, optional
+        materials : MATERIAL_DTYPE array, optional
+        tri_mat : (n_tris,) uint8, optional
+            Material index per triangle record (record order).
+        progress : optional, as for :meth:`write_mem`
+        """
+        from .frames import table_images
+
+        images = table_images(lights, materials, tri_mat)
+        if images:
+            self.verified_tables = self.write_images(images, progress)
+
+    def frame(self, req, camera, lights=None, materials=None, tri_mat=None,
+              progress=None) -> np.ndarray:
+        """Render one frame on the device's frame unit (docs/frame.md): FRAME, then LINE
+        frames until every row has arrived once.
+
+        Parameters
+        ----------
+        req : FRAME_REQ_DTYPE record
+            Size, spp, flags (JITTER, RGB565), seed, counts, ambient, background, offset.
+        camera : CAMERA_DTYPE record
+        lights, materials, tri_mat : optional
+            Tables to write first (:meth:`upload_tables`); left out, the device's are used.
+        progress : optional
+            Callable ``f(n)`` or object with ``update(n)``, given the new pixels each LINE
+            frame brought (total width x height).
+
+        Returns
+        -------
+        (height, width, 3) uint8
+            The sRGB codes, row-major from the top-left pixel; an RGB565 frame widened to
+            RGB888 (:func:`rtunit.link.frames.decode_pixels`). Every pixel is the first copy
+            that arrived intact, so the image is the same under any link damage.
+            :attr:`last_frame` holds the run's figures (:class:`rtunit.link.frames.FrameRun`).
+
+        Raises
+        ------
+        DeviceError
+            One line: the device has no frame unit, refused the frame (OUT_OF_RANGE: beyond
+            its ``[frame_caps]``), or went quiet for ``timeout`` seconds.
+        """
+        from .frames import FrameRun
+
+        if lights is not None or materials is not None or tri_mat is not None:
+            self.upload_tables(lights, materials, tri_mat)
+        run = FrameRun(self, req, camera, _make_progress(progress))
+        try:
+            return run.run()
+        finally:
+            self.last_frame = run.report
 
     def trace(self, rays, progress=None) -> np.ndarray:
         """Trace rays on the device.
