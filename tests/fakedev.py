@@ -344,7 +344,7 @@ class FakeDevice:
                         self._client.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
                         self.connections += 1
                     self._run_rays()
-                    self._run_frame()
+                    self._run_frame(write=True)
                     continue
                 timeout = 0.02
                 if self._queue:
@@ -362,7 +362,9 @@ class FakeDevice:
                     self._rx += self._faults_rx.apply(data)
                     self._parse()
                 self._run_rays()
-                self._run_frame()
+                # rows are rendered only while no command waits: a LINE request that arrived
+                # while a FRAME was being rendered is handled before the rows it overtook
+                self._run_frame(write=not r)
         except BaseException as e:  # surfaced by stop()
             self.thread_error = e
 
@@ -628,13 +630,13 @@ class FakeDevice:
             if pay[0]:
                 self.fcounters = dict.fromkeys(self.fcounters, 0)
                 lb.pixels_out = lb.lines_resent = lb.frames = 0
-        self._run_frame()
+        self._run_frame(write=False)
 
-    def _run_frame(self) -> None:
-        """The frame unit's rows into the line buffer as the window admits them, and what
-        the line buffer sends."""
+    def _run_frame(self, write: bool) -> None:
+        """The frame unit's rows into the line buffer as the window admits them (``write``),
+        and what the line buffer sends."""
         lb = self.linebuf
-        if self._codes is not None and lb.active:
+        if write and self._codes is not None and lb.active:
             while self._next_row < lb.row_limit and time.monotonic() >= self._row_due:
                 lb.write_row(self._next_row, self._codes[self._next_row])
                 self._next_row += 1

@@ -572,6 +572,82 @@ class Session:
                  "wall_s": time.perf_counter() - t0, "passes": passes}
         return img, stats
 
+    def frame(self, scene, size=None, *, spp: int = 1, seed: int | None = None,
+              jitter: bool | None = None, rgb565: bool = False, progress=None):
+        """Render a frame on the device's frame unit: the board makes the camera and shadow
+        rays, shades and sends pixels (docs/frame.md); only the scene, the tables and the
+        image cross the link.
+
+        Parameters
+        ----------
+        scene : rtunit.scenes.Scene, or a scene name/file with lights and materials
+            Point, spot and directional lights; diffuse materials with emission (a mirror
+            or glass material as its diffuse part) (:func:`rtunit.renderer.onchip.frame_inputs`).
+        size : (width, height), optional
+            Default: the scene's.
+        spp : int
+            Samples per pixel, 1..256 (box filter).
+        seed : int, optional
+            Of the jitter hash (default: the scene's).
+        jitter : bool, optional
+            Jitter the samples inside the pixel (default: ``spp > 1``).
+        rgb565 : bool
+            Pixels as RGB565 on the link (half the bytes); the image is widened back to
+            RGB888.
+        progress : as for :meth:`trace`, counting pixels
+
+        Returns
+        -------
+        img : (height, width, 3) uint8
+            sRGB codes, bit for bit :func:`rtunit.renderer.onchip.golden_frame`'s, whatever
+            the link damaged (every row arrives once).
+        stats : dict
+            ``width``, ``height``, ``spp``, ``n_tris``, ``n_records``, ``build_s``,
+            ``wall_s``, ``fstats`` (the FSTATS counters this frame moved: ``primary_rays``,
+            ``shadow_rays``, ``pixels_out``, ``lines_resent``, ``frames``) and ``link`` (the
+            host's figures: LINE frames, duplicates, rows asked for again, ...).
+
+        Raises
+        ------
+        ValueError
+            A light kind the unit has no program for, or a size beyond ``[frame_caps]``.
+        rtunit.link.device.DeviceError
+            The device has no frame unit, refused the frame or stopped answering (one line).
+        """
+        from . import scenes
+        from .renderer.onchip import frame_inputs
+
+        self._check_open()
+        effect = _effect_scene(scene)
+        if effect is None:
+            if isinstance(scene, scenes.Scene):
+                effect = scene
+            else:
+                raise ValueError(f"frame needs a scene with lights and materials, not "
+                                 f"{scene!r} (render a mesh with render())")
+        w, h = _check_size(size) if size is not None else (effect.options.width,
+                                                          effect.options.height)
+        t0 = time.perf_counter()
+        inp = frame_inputs(effect, self.precision, w, h, spp=spp, seed=seed, jitter=jitter,
+                           rgb565=rgb565, stack_depth=self.info.stack_depth)
+        dev = self.device
+        if not dev.has_frame_unit():
+            raise DeviceError(f"{dev.url} has no frame unit: render {effect.name} on the host "
+                              f"(Session.render)")
+        p = inp.packed
+        self.mesh = self.scene = None
+        dev.upload(p.node_words, p.tri_words, p.n_records, p.n_tris)
+        self.mesh, self.scene, self._frame = effect.mesh, p, inp.frame
+        dev.upload_tables(inp.lights, inp.materials, inp.tri_mat)
+        before = dev.frame_stats()
+        with _bar(progress, w * h, "frame pixels") as bar:
+            img = dev.frame(inp.req, inp.camera, progress=bar)
+        after = dev.frame_stats()
+        fst = {k: (after[k] - before[k]) % (1 << 32) for k in after}
+        return img, {"width": w, "height": h, "spp": spp, **self.scene_figures(),
+                     "wall_s": time.perf_counter() - t0, "fstats": fst,
+                     "link": dict(getattr(dev, "last_frame", None) or {})}
+
     def scene_figures(self) -> dict:
         """``n_tris``, ``n_records`` and ``build_s`` of the uploaded scene."""
         s = self.scene

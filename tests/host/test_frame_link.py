@@ -184,3 +184,26 @@ def test_tables_are_written_and_checked(scene):
         got = np.frombuffer(fake.light_mem[:len(inp.lights) * P.LIGHT_WORDS].tobytes(),
                             P.LIGHT_DTYPE)
         assert got.tobytes() == inp.lights.tobytes()
+
+
+def test_session_frame_on_the_fake_and_the_golden_device(scene):
+    """Session.frame: a Scene in, the golden image and FSTATS out, on a device with the frame
+    unit and on the golden model alike; a device without the unit is one line."""
+    import rtunit
+
+    w, h = 20, 8
+    _, g = gold(scene, w, h)
+    with FakeDevice() as fake, rtunit.open(port=fake.url, timeout=5) as s:
+        img, st = s.frame(scene, (w, h), progress=False)
+        np.testing.assert_array_equal(img, g.codes)
+        assert st["fstats"]["pixels_out"] == w * h and st["fstats"]["frames"] == 1
+        assert st["fstats"]["primary_rays"] == w * h and st["n_tris"] == len(scene.mesh.faces)
+        assert st["link"]["lines"] >= h
+    with rtunit.open(golden=True) as s:
+        img, st = s.frame(scene, (w, h))
+        np.testing.assert_array_equal(img, g.codes)
+        assert st["fstats"]["shadow_rays"] == g.stats["shadow_rays"]
+    with FakeDevice(frame_unit=False) as fake, rtunit.open(port=fake.url, timeout=5) as s:
+        with pytest.raises(DeviceError, match="no frame unit") as e:
+            s.frame(scene, (w, h))
+        assert "\n" not in str(e.value)

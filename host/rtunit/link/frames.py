@@ -267,15 +267,15 @@ class FrameRun:
                         # FRAME (or lost it); the rows here are kept, the frame starts again
                         self.why = f"device holds no frame (LINE want {want}: OUT_OF_RANGE)"
                         if self.report["frames_sent"] > dev.retries:
-                            raise self.dev._error(f"FRAME {frame_summary(self.req)}: the device "
-                                            f"lost the frame {self.report['frames_sent']} "
-                                            f"times ({self.why})")
+                            raise dev._error(f"FRAME {frame_summary(self.req)}: the device "
+                                             f"lost the frame {self.report['frames_sent']} "
+                                             f"times ({self.why})")
                         dev.retried += 1
                         self.send_frame()
                     elif status == P.STATUS["UNKNOWN_CMD"]:
                         self.refused(status)
                     else:
-                        raise self.dev._error(f"LINE refused by device: {_status_name(status)}")
+                        raise dev._error(f"LINE refused by device: {_status_name(status)}")
                 elif rcmd is None:
                     self.why = "a frame from the device failed its CRC"
                 else:
@@ -295,10 +295,10 @@ class FrameRun:
                 self.send_line(self.ack)
                 probe_wait = min(2.0 * probe_wait, max(wto, dev.timeout / 4))
             if now - alive > dev.timeout:
-                raise self.dev._error(f"FRAME {frame_summary(self.req)}: {dev.url} went quiet: no "
-                                f"LINE frame for --timeout {dev.timeout:g} s; {self.ack}/"
-                                f"{self.H} rows arrived"
-                                + (f" (last problem: {self.why})" if self.why else ""))
+                raise dev._error(f"FRAME {frame_summary(self.req)}: {dev.url} went quiet: no "
+                                 f"LINE frame for --timeout {dev.timeout:g} s; {self.ack}/"
+                                 f"{self.H} rows arrived"
+                                 + (f" (last problem: {self.why})" if self.why else ""))
         # the last acknowledgement ends the frame on the device (LINE is idempotent)
         rec = np.zeros(1, P.LINE_REQ_DTYPE)
         rec["ack"], rec["want"] = self.H, NO_WANT
@@ -308,11 +308,12 @@ class FrameRun:
         return decode_pixels(self.raw, self.W, self.flags)
 
     def refused(self, status: int) -> None:
+        """Raise the one-line error of a FRAME the device refused with ``status``."""
+        err, what = self.dev._error, f"FRAME {frame_summary(self.req)}"
         if status == P.STATUS["UNKNOWN_CMD"]:
-            raise self.dev._error(f"{self.dev.url} has no frame unit (FRAME answered UNKNOWN_CMD): "
-                            f"render on the host", status)
+            raise err(f"{self.dev.url} has no frame unit (FRAME answered UNKNOWN_CMD): render "
+                      f"on the host", status)
         if status == P.STATUS["OUT_OF_RANGE"]:
-            raise self.dev._error(f"FRAME {frame_summary(self.req)} refused by device: OUT_OF_RANGE "
-                            f"(beyond its frame unit's capacities, [frame_caps])", status)
-        raise self.dev._error(f"FRAME {frame_summary(self.req)} refused by device: "
-                        f"{_status_name(status)}", status)
+            raise err(f"{what} refused by device: OUT_OF_RANGE (beyond its frame unit's "
+                      f"capacities, [frame_caps])", status)
+        raise err(f"{what} refused by device: {_status_name(status)}", status)

@@ -76,6 +76,9 @@ class GoldenDevice:
         self.prim_map = None
         self._nodes = self._tris = None
         self._stats = dict.fromkeys(P.STATS_DTYPE.names, 0)
+        self._fstats = dict.fromkeys(P.FRAME_STATS_DTYPE.names, 0)
+        self._tables: dict = {}
+        self.last_frame = None
         self._closed = False
 
     def _open(self) -> None:
@@ -151,6 +154,65 @@ class GoldenDevice:
         out = dict(self._stats)
         if clear:
             self._stats = dict.fromkeys(P.STATS_DTYPE.names, 0)
+        return out
+
+    # ------------------------------------------------------------------ the frame unit
+    def has_frame_unit(self) -> bool:
+        """The golden model renders frames (:func:`rtunit.model.frame.render_frame`)."""
+        return True
+
+    def upload_tables(self, lights=None, materials=None, tri_mat=None, progress=None) -> None:
+        """Hold the frame unit's tables (Device.upload_tables' parameters)."""
+        self._open()
+        for name, v in (("lights", lights), ("materials", materials), ("tri_mat", tri_mat)):
+            if v is not None:
+                self._tables[name] = np.array(v)
+
+    def frame(self, req, camera, lights=None, materials=None, tri_mat=None,
+              progress=None) -> np.ndarray:
+        """The frame the board's frame unit renders, bit for bit (Device.frame's parameters
+        and result: (H, W, 3) uint8, RGB565 widened to RGB888)."""
+        from ..model.frame import render_frame, rgb565
+        from .frames import decode_pixels
+
+        self._open()
+        if self._nodes is None:
+            raise DeviceError("no scene uploaded to the golden device")
+        self.upload_tables(lights, materials, tri_mat)
+        t = self._tables
+        if any(k not in t for k in ("lights", "materials", "tri_mat")):
+            raise DeviceError("the golden device has no light, material or triangle-material "
+                              "table: pass them (or upload_tables) first")
+        p = self.precision
+        r = np.asarray(req).reshape(-1)[0]
+        nl, nm = int(r["n_lights"]), int(r["n_materials"])
+        try:
+            res = render_frame(self._nodes, self._tris, req, camera, t["lights"][:nl],
+                               t["materials"][:nm], t["tri_mat"], p.fmt,
+                               intersector=p.intersector, stack_depth=self.board.stack_depth,
+                               quantized=p.quantized)
+        except ValueError as e:
+            raise DeviceError(f"FRAME refused: {e}") from None
+        fs = self._fstats
+        fs["primary_rays"] += res.stats["primary_rays"]
+        fs["shadow_rays"] += res.stats["shadow_rays"]
+        fs["pixels_out"] += res.stats["pixels_out"]
+        fs["frames"] += 1
+        self.last_frame = {"lines": int(r["height"]), "duplicates": 0, "wants": 0}
+        _make_progress(progress)(res.codes.shape[0] * res.codes.shape[1])
+        flags = int(r["flags"])
+        if flags & P.FRAME_FLAGS["RGB565"]:
+            h, w = res.codes.shape[:2]
+            raw = rgb565(res.codes).astype("<u2").view(np.uint8).reshape(h, 2 * w)
+            return decode_pixels(raw, w, flags)
+        return res.codes
+
+    def frame_stats(self, clear: bool = False) -> dict:
+        """The FSTATS counters it models (``lines_resent`` stays 0: no link)."""
+        self._open()
+        out = dict(self._fstats)
+        if clear:
+            self._fstats = dict.fromkeys(P.FRAME_STATS_DTYPE.names, 0)
         return out
 
     def abort(self, give_up: float | None = None) -> None:
