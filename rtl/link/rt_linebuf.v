@@ -9,9 +9,11 @@
 // Driving it:
 //  * start_i (one cycle) begins a frame: start_frame_i (the FRAME's seq, line_hdr.frame),
 //    start_width_i (1..MAX_WIDTH), start_height_i (>= 1), start_flags_i (FRAME flags: RGB565
-//    selects two bytes a pixel). Any frame in progress is forgotten. abort_i (one cycle) ends
-//    the frame and drops a pending request. A LINE frame already leaving is finished either
-//    way (its header names the old frame; frame_tx needs the whole body).
+//    selects two bytes a pixel). Any frame in progress is forgotten, and so is a LINE request
+//    not yet answered (LINE is idempotent: the host asks again). abort_i (one cycle) ends
+//    the frame and drops a pending request too. Neither decides anything in its cycle; a LINE
+//    frame already leaving is finished (its header names the old frame; frame_tx needs the
+//    whole body).
 //  * wr_*: the pixel stream (valid/ready). A pixel is taken only when its row is in the
 //    window: wr_ready_o = active and base <= wr_y_i < row_limit_o. Each pixel of the frame is
 //    written once, with wr_x_i < width (other x are taken and dropped). The writer must not
@@ -19,7 +21,8 @@
 //    makes rays only for pixels whose row is below row_limit_o (that is how the window paces
 //    rendering to the link).
 //  * req_*: LINE requests (valid/ready), their fields already decoded by cmd_exec: seq,
-//    ack, want (line_req). One is held at a time (req_ready_o low while one waits). At the
+//    ack, want (line_req). One is held at a time (req_ready_o low while one waits, and
+//    while start_i or abort_i). At the
 //    next frame boundary its ack releases the rows below min(ack, rows sent) (never moving
 //    back), then it is answered, echoing its seq: want 0xFFFF -> LINE_ACK [OK]; a window row
 //    already sent -> that row's LINE frames again (lines_resent_o + 1); a window row not yet
@@ -147,7 +150,7 @@ module rt_linebuf #(
     reg         req_pend_q;
     reg  [7:0]  rseq_q;
     reg  [15:0] rack_q, rwant_q;
-    assign req_ready_o = !req_pend_q;
+    assign req_ready_o = !req_pend_q && !start_i && !abort_i;
 
     // ------------------------------------------------------------------ output
     localparam [2:0] S_IDLE  = 3'd0,   // between frames: the next decision
@@ -265,7 +268,7 @@ module rt_linebuf #(
             if (wr_keep)
                 cnt_q[wr_slot] <= cnt_q[wr_slot] + 1'b1;
             // LINE requests
-            if (req_valid_i && !req_pend_q) begin
+            if (req_valid_i && req_ready_o) begin
                 req_pend_q <= 1'b1;
                 rseq_q <= req_seq_i; rack_q <= req_ack_i; rwant_q <= req_want_i;
             end
@@ -280,7 +283,9 @@ module rt_linebuf #(
                     x0_q   <= 16'd0;
                     oframe_q <= frame_q; oflags_q <= flags_q; o565_q <= rgb565_q;
                     owidth_q <= width_q;
-                    if (req_pend_q) begin
+                    if (start_i || abort_i) begin
+                        // no decision while the frame changes (below)
+                    end else if (req_pend_q) begin
                         req_pend_q <= 1'b0;
                         base_q <= nb;
                         for (s = 0; s < WINDOW; s = s + 1)
@@ -353,7 +358,7 @@ module rt_linebuf #(
                 end
                 default: state_q <= S_IDLE;
             endcase
-            // a new frame, or none (after the decision above: it wins)
+            // a new frame, or none (no decision was made in this cycle)
             if (start_i) begin
                 active_q <= 1'b1;
                 frame_q  <= start_frame_i;
@@ -363,6 +368,7 @@ module rt_linebuf #(
                 rgb565_q <= (start_flags_i & FRAME_FLAG_RGB565) != 8'd0;
                 base_q   <= 16'd0;
                 sent_q   <= 16'd0;
+                req_pend_q <= 1'b0;
                 for (s = 0; s < WINDOW; s = s + 1)
                     cnt_q[s] <= {CNTW{1'b0}};
             end else if (abort_i) begin
@@ -371,5 +377,146 @@ module rt_linebuf #(
             end
         end
     end
+`ifdef FORMAL
+    // ---------------------------------------------------------------------------------------
+    // Properties (SymbiYosys, formal/rt_linebuf.sby). The environment: reset in the first
+    // cycle; start_i and abort_i only between frame bodies (state S_IDLE) with a legal size;
+    // the writer gives each pixel once (a row's pixels in x order: wr_x_i is the row's count
+    // so far) and only for rows below row_limit_o; LINE requests arbitrary. Proved:
+    //  * the window never overflows: base <= sent <= min(height, base + WINDOW);
+    //  * no row is dropped before it is acknowledged: base only moves forward, never past the
+    //    largest ack received, and every row in [base, sent) is held complete (its slot's
+    //    count is the width), as is the row being sent;
+    //  * a tracked pixel (f_x, f_y) keeps its value in the RAM while its row is in the window,
+    //    and a LINE frame of its row carries exactly that value;
+    //  * the output stream: valid and data held while not taken, a body's length is 4 + LEN,
+    //    a LINE frame's pixels are its row's [x0, x0 + n) with n <= PER and x0 + n <= width.
+    // ---------------------------------------------------------------------------------------
+    reg f_past = 1'b0;
+    always @(posedge clk) f_past <= 1'b1;
+    always @* if (!f_past) assume(rst);
+    always @* begin
+        if (start_i || abort_i) assume(state_q == S_IDLE);
+        if (start_i) begin
+            assume(start_width_i >= 16'd1 && start_width_i <= MAX_WIDTH);
+            assume(start_height_i >= 16'd1 && start_height_i <= 16'd6);
+        end
+        if (wr_valid_i) begin
+            assume(wr_x_i == {{(16-CNTW){1'b0}}, cnt_q[wr_y_i[SW-1:0]]});
+            assume(wr_x_i < width_q);
+        end
+    end
+
+    (* anyconst *) reg [15:0] f_x;
+    (* anyconst *) reg [15:0] f_y;
+    reg  [23:0] f_val;
+    reg         f_have;                 // the tracked pixel was written in this frame
+    reg  [15:0] f_ackmax;               // the largest ack taken in this frame
+    reg  [15:0] f_bytes;                // bytes of the current body taken so far
+    reg  [15:0] f_len;                  // its LEN
+    wire [AW-1:0] f_addr = {f_y[SW-1:0], f_x[XW-1:0]};
+    wire [23:0] f_mem = mem[f_addr];
+    wire [23:0] f_cur = mem[{row_q[SW-1:0], x0_q[XW-1:0] + xi_q[XW-1:0]}];   // being sent
+    wire [15:0] f_bpp = o565_q ? 16'd2 : 16'd3;
+    always @(posedge clk) begin
+        if (rst) begin
+            f_have <= 1'b0; f_ackmax <= 16'd0; f_bytes <= 16'd0; f_len <= 16'd0;
+        end else begin
+            if (wr_keep && wr_x_i == f_x && wr_y_i == f_y) begin
+                f_have <= 1'b1;
+                f_val  <= wr_rgb_i;
+            end
+            if (req_valid_i && req_ready_o && req_ack_i > f_ackmax)
+                f_ackmax <= req_ack_i;
+            if (start_i) begin                 // (no request is taken in this cycle)
+                f_have <= 1'b0;
+                f_ackmax <= 16'd0;
+            end
+            if (out_fire) begin
+                f_bytes <= out_last_o ? 16'd0 : f_bytes + 16'd1;
+                if (f_bytes == 16'd2) f_len[7:0] <= out_data_o;
+                if (f_bytes == 16'd3) f_len[15:8] <= out_data_o;
+            end
+        end
+    end
+
+    integer fs;
+    always @* begin
+        if (f_past && !rst) begin
+            // the window
+            assert(base_q <= sent_q);
+            assert(sent_q <= limit);
+            if (active_q) assert(base_q < height_q);
+            assert(height_q <= 16'd6 && width_q <= MAX_WIDTH);
+            if (active_q) assert(width_q >= 16'd1);
+            // nothing released unacknowledged; held rows complete
+            assert(base_q <= f_ackmax);
+            if (req_pend_q) assert(rack_q <= f_ackmax);
+            for (fs = 0; fs < WINDOW; fs = fs + 1) begin
+                assert(cnt_q[fs] <= width_q);
+                if (active_q && ((fs - base_q[SW-1:0]) & (WINDOW - 1)) < sent_q - base_q)
+                    assert(cnt_q[fs] == width_q);
+                if (!active_q) assert(cnt_q[fs] == 0 || width_q != 0);
+            end
+            // the tracked pixel
+            if (active_q && f_have)
+                assert(f_x < width_q && f_y < limit);
+            if (active_q && f_have && f_y >= base_q) begin
+                assert(f_mem == f_val);
+                assert({{(16-CNTW){1'b0}}, cnt_q[f_y[SW-1:0]]} > f_x);
+            end
+            if (state_q == S_PIX && active_q) assert(pix_q == f_cur);
+            if (active_q && !f_have && f_y >= base_q && f_y < limit && f_x < width_q)
+                assert({{(16-CNTW){1'b0}}, cnt_q[f_y[SW-1:0]]} <= f_x);
+            // the body being sent
+            assert(req_ready_o == (!req_pend_q && !start_i && !abort_i));
+            case (state_q)
+                S_IDLE:  assert(f_bytes == 16'd0);
+                S_SHORT: begin
+                    assert(f_bytes == {12'd0, hidx_q} && hidx_q <= 4'd4);
+                    if (hidx_q >= 4'd3) assert(f_len[7:0] == 8'd1);
+                    if (hidx_q >= 4'd4) assert(f_len == 16'd1);
+                end
+                S_HDR: begin
+                    assert(f_bytes == {12'd0, hidx_q} && hidx_q <= 4'd11);
+                    assert(x0_q < owidth_q);
+                    if (hidx_q >= 4'd1) assert(n_q == seg_n && len_q == seg_len);
+                    if (hidx_q >= 4'd3) assert(f_len[7:0] == len_q[7:0]);
+                    if (hidx_q >= 4'd4) assert(f_len == len_q);
+                end
+                S_RD, S_PIX: begin
+                    assert(n_q == seg_n && len_q == seg_len && f_len == len_q);
+                    assert(xi_q < n_q && x0_q + n_q <= owidth_q);
+                    assert(f_bytes == 16'd12 + (o565_q ? {xi_q[14:0], 1'b0}
+                                                       : {xi_q[14:0], 1'b0} + xi_q) +
+                                      ((state_q == S_PIX) ? {14'd0, bidx_q} : 16'd0));
+                    if (state_q == S_PIX) assert(bidx_q < f_bpp[1:0]);
+                end
+                default: assert(1'b0);
+            endcase
+            if (state_q == S_HDR || state_q == S_RD || state_q == S_PIX) begin
+                assert(owidth_q == width_q && o565_q == rgb565_q && oframe_q == frame_q);
+                if (state_q != S_HDR || hidx_q >= 4'd1) assert(n_q >= 16'd1 && n_q <= per);
+                if (active_q) begin
+                    assert(row_q >= base_q && row_q < sent_q);
+                    assert({{(16-CNTW){1'b0}}, cnt_q[row_q[SW-1:0]]} == width_q);
+                end
+            end
+            if (state_q == S_PIX && active_q && f_have && row_q == f_y && x0_q + xi_q == f_x)
+                assert(pix_q == f_val);
+            if (out_valid_o && out_last_o)
+                assert(f_bytes + 16'd1 == 16'd4 + ((f_bytes >= 16'd4) ? f_len : 16'd1));
+        end
+    end
+    always @(posedge clk) begin
+        if (f_past && !rst && !$past(rst)) begin
+            if ($past(out_valid_o && !out_ready_i)) begin
+                assert(out_valid_o);
+                assert(out_data_o == $past(out_data_o) && out_last_o == $past(out_last_o));
+            end
+            if (!$past(start_i)) assert(base_q >= $past(base_q));
+        end
+    end
+`endif
 endmodule
 `default_nettype wire

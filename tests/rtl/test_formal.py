@@ -17,6 +17,10 @@ live inline in the RTL under `ifdef FORMAL:
 * formal/rt_tri_gather.sby: the indexed-triangle gather - one index request at a time, the
   three vertex requests only after it and once each, and the record answered (and held) only
   when complete, with p0 p1 p2 from the answers to tags 0 1 2, n = 0, prim = the index.
+* formal/rt_linebuf.sby: the frame unit's line buffer - the window never overflows, no row is
+  released before it is acknowledged (and every sent row of the window is held complete), a
+  tracked pixel keeps its value and is what its LINE frame carries, output held until taken,
+  every body 4 + LEN bytes.
 
 Skipped (saying why) when the tools are missing. Work directories go to build/formal/.
 """

@@ -109,12 +109,14 @@ class LineBuffer:
         self._count: dict[int, int] = {}
 
     def start(self, frame: int, width: int, height: int, flags: int) -> None:
-        """A FRAME (seq ``frame``): forget any frame in progress and start this one."""
+        """A FRAME (seq ``frame``): forget any frame in progress, and any LINE request not
+        yet answered (the host asks again: LINE is idempotent), and start this one."""
         if not (1 <= width <= self.max_width and height >= 1):
             raise ValueError(f"{width}x{height} does not fit a line buffer of {self.max_width}")
         self.active = True
         self.frame, self.width, self.height, self.flags = frame & 0xFF, width, height, flags
         self.base = self.sent = 0
+        self.requests.clear()
         self._rows.clear()
         self._count.clear()
 
