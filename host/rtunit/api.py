@@ -604,8 +604,10 @@ class Session:
         stats : dict
             ``width``, ``height``, ``spp``, ``n_tris``, ``n_records``, ``build_s``,
             ``wall_s``, ``fstats`` (the FSTATS counters this frame moved: ``primary_rays``,
-            ``shadow_rays``, ``pixels_out``, ``lines_resent``, ``frames``) and ``link`` (the
-            host's figures: LINE frames, duplicates, rows asked for again, ...).
+            ``shadow_rays``, ``pixels_out``, ``lines_resent``, ``frames``), ``link_bytes``
+            (both ways, FRAME to the last LINE_ACK), ``board_s`` (the device's STATS cycles
+            over the frame at its clock; None on the golden model) and ``link`` (the host's
+            figures: LINE frames, duplicates, rows asked for again, ...).
 
         Raises
         ------
@@ -631,7 +633,7 @@ class Session:
         inp = frame_inputs(effect, self.precision, w, h, spp=spp, seed=seed, jitter=jitter,
                            rgb565=rgb565, stack_depth=self.info.stack_depth)
         dev = self.device
-        if not dev.has_frame_unit():
+        if not self.golden and not dev.has_frame_unit():   # the golden model renders frames
             raise DeviceError(f"{dev.url} has no frame unit: render {effect.name} on the host "
                               f"(Session.render)")
         p = inp.packed
@@ -639,13 +641,18 @@ class Session:
         dev.upload(p.node_words, p.tri_words, p.n_records, p.n_tris)
         self.mesh, self.scene, self._frame = effect.mesh, p, inp.frame
         dev.upload_tables(inp.lights, inp.materials, inp.tri_mat)
-        before = dev.frame_stats()
+        before, cyc0 = dev.frame_stats(), dev.stats()["cycles"]
+        bytes0 = getattr(dev, "tx_bytes", 0) + getattr(dev, "rx_bytes", 0)
         with _bar(progress, w * h, "frame pixels") as bar:
             img = dev.frame(inp.req, inp.camera, progress=bar)
+        link_bytes = getattr(dev, "tx_bytes", 0) + getattr(dev, "rx_bytes", 0) - bytes0
+        cycles = (dev.stats()["cycles"] - cyc0) % (1 << 32)
         after = dev.frame_stats()
         fst = {k: (after[k] - before[k]) % (1 << 32) for k in after}
         return img, {"width": w, "height": h, "spp": spp, **self.scene_figures(),
                      "wall_s": time.perf_counter() - t0, "fstats": fst,
+                     "link_bytes": link_bytes,
+                     "board_s": None if self.golden else cycles / self.info.clock_hz,
                      "link": dict(getattr(dev, "last_frame", None) or {})}
 
     def scene_figures(self) -> dict:

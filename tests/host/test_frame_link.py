@@ -207,3 +207,78 @@ def test_session_frame_on_the_fake_and_the_golden_device(scene):
         with pytest.raises(DeviceError, match="no frame unit") as e:
             s.frame(scene, (w, h))
         assert "\n" not in str(e.value)
+
+
+SCENE_TOML = """
+[options]
+size = [16, 8]
+background = [0.1, 0.2, 0.4]
+[camera]
+eye = [0.5, 2.2, 4.0]
+target = [0, 0.4, 0]
+fov = 50
+[materials.red]
+base_color = [0.7, 0.1, 0.1]
+[[mesh]]
+source = "cube"
+material = "red"
+scale = 0.5
+translate = [0, 0.5, 0]
+[[mesh]]
+source = "grid:2"
+scale = 2
+[[light]]
+type = "point"
+position = [1.5, 3.0, 1.5]
+intensity = 6.0
+"""
+
+
+def test_render_json_says_where_each_pass_runs(tmp_path, capsys):
+    """``rtunit render --json``: on a device with the frame unit the scene's primary and
+    shadow passes run on the chip (FSTATS counts, pixels on the link); without the unit (the
+    golden model's boards, a device without it), for passes the unit has no program for, and
+    in ``--plan``, on the host; the PNG is the golden frame in the first case."""
+    import json
+
+    from PIL import Image
+
+    from rtunit.cli import main
+    from rtunit.scenes import load_scene
+
+    p = tmp_path / "s.toml"
+    p.write_text(SCENE_TOML)
+    out = tmp_path / "chip.png"
+    with FakeDevice() as fake:
+        assert main(["render", str(p), "--port", fake.url, "--out", str(out), "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert [(q["name"], q["where"]) for q in res["passes"]] == [("primary", "chip"),
+                                                                 ("shadow", "chip")]
+    assert res["passes"][0]["rays"] == 16 * 8 and res["passes"][1]["rays"] > 0
+    assert res["passes"][0]["link_bytes"] > 16 * 8 * 3 and res["out"] == str(out)
+    assert res["board_s"] == pytest.approx(sum(q["board_s"] for q in res["passes"]))
+    gold_img = onchip.golden_frame(onchip.frame_inputs(load_scene(str(p)), "fp32", 16, 8)).codes
+    np.testing.assert_array_equal(np.asarray(Image.open(out).convert("RGB")), gold_img)
+
+    import rtunit
+    from rtunit.cli.render import chip_blocker
+
+    scene = load_scene(str(p))
+    with FakeDevice(frame_unit=False) as fake, rtunit.open(port=fake.url, timeout=5) as s:
+        assert "no frame unit" in chip_blocker(scene, s, 16, 8)
+    with FakeDevice() as fake, rtunit.open(port=fake.url, timeout=5) as s:
+        assert chip_blocker(scene, s, 16, 8) is None
+        assert "exceeds" in chip_blocker(scene, s, P.FRAME_CAPS["max_width"] + 1, 8)
+        assert "reflection" in chip_blocker(onchip.cornell_frame_scene(), s, 16, 8)
+    assert main(["render", str(p), "--golden", "--out", str(tmp_path / "h.png"),
+                 "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert {q["where"] for q in res["passes"]} == {"host"}
+    prim = next(q for q in res["passes"] if q["name"] == "primary")
+    assert prim["rays"] == 16 * 8
+    assert prim["link_bytes"] >= 16 * 8 * (P.RAY_DTYPE.itemsize + P.HIT_DTYPE.itemsize)
+
+    assert main(["render", str(p), "--plan", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["out"] is None and {q["where"] for q in res["passes"]} == {"host"}
+    assert res["board_s"] > 0

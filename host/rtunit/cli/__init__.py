@@ -245,6 +245,9 @@ def cmd_render(args) -> int:
         from .render import render_command
 
         return render_command(args, open_session)
+    if args.json:
+        raise CliError("--json is for scenes with lights and materials (and --plan); "
+                       f"{args.scene} is a mesh, rendered normal-shaded")
     size = parse_size(args.size or "100x100")
     if not args.out:
         raise CliError("--out FILE.png is needed (the image to write), unless --plan")
@@ -348,6 +351,9 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", help="output PNG (required unless --plan)")
     sp.add_argument("--plan", action="store_true", help="print the passes with estimated rays "
                     "and board time for --board and --size; trace nothing on a device")
+    sp.add_argument("--json", action="store_true", help="print the passes (name, where: chip "
+                    "or host, rays, link_bytes, board_s), the total board_s and out as one "
+                    "JSON object (the table goes to stderr)")
     device_opts(sp)
     sp.set_defaults(func=cmd_render)
 

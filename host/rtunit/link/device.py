@@ -199,6 +199,8 @@ class Device:
         Results that arrived for a ray that already had one (dropped).
     tx_bytes : int
         Bytes of every frame sent (sync byte to CRC).
+    rx_bytes : int
+        Bytes received from the device (everything read, damaged or not).
     corrupt_blocks : int
         Scene memory blocks whose device CRC (MEMCRC) differed after upload (rewritten).
     prim_map : (n_tris,) int64 or None
@@ -235,6 +237,7 @@ class Device:
         self.strays: deque = deque(maxlen=256)
         self.retried = 0
         self.tx_bytes = 0                    # bytes of every frame sent
+        self.rx_bytes = 0                    # bytes read from the device
         self.max_outstanding = 0
         self.duplicates = 0
         self.corrupt_blocks = 0
@@ -292,6 +295,7 @@ class Device:
                 self._decoded(self._dec.flush())
             return False
         self._last_rx = now
+        self.rx_bytes += len(data)
         self._decoded(self._dec.feed(data))
         return True
 

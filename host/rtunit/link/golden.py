@@ -158,8 +158,9 @@ class GoldenDevice:
 
     # ------------------------------------------------------------------ the frame unit
     def has_frame_unit(self) -> bool:
-        """The golden model renders frames (:func:`rtunit.model.frame.render_frame`)."""
-        return True
+        """False: the boards it models have no frame unit yet, so ``rtunit render`` plans
+        host passes on it; :meth:`frame` renders a frame all the same (the golden frame)."""
+        return False
 
     def upload_tables(self, lights=None, materials=None, tri_mat=None, progress=None) -> None:
         """Hold the frame unit's tables (Device.upload_tables' parameters)."""
