@@ -36,6 +36,7 @@ from collections import deque
 import numpy as np
 
 from .. import protocol as P
+from ..model.frame import rgb565
 
 __all__ = ["LineBuffer", "pixels_per_line", "pixel_bytes", "line_body", "NO_WANT"]
 
@@ -57,9 +58,7 @@ def encode_pixels(rgb: np.ndarray, flags: int) -> bytes:
     """(n, 3) uint8 codes as LINE pixel bytes (r g b, or u16 LE RGB565)."""
     rgb = np.asarray(rgb, dtype=np.uint8).reshape(-1, 3)
     if flags & P.FRAME_FLAGS["RGB565"]:
-        c = rgb.astype(np.uint16)
-        v = ((c[:, 0] >> 3) << 11) | ((c[:, 1] >> 2) << 5) | (c[:, 2] >> 3)
-        return v.astype("<u2").tobytes()
+        return rgb565(rgb).astype("<u2").tobytes()
     return rgb.tobytes()
 
 
