@@ -282,3 +282,14 @@ def test_render_json_says_where_each_pass_runs(tmp_path, capsys):
     res = json.loads(capsys.readouterr().out)
     assert res["out"] is None and {q["where"] for q in res["passes"]} == {"host"}
     assert res["board_s"] > 0
+
+
+def test_a_device_that_sends_no_rows_is_a_one_line_timeout(scene):
+    """Every LINE frame lost (the device answers the probes, but no row comes): after
+    --timeout without a LINE frame the host gives up, in one line naming the rows it has."""
+    inp, _ = gold(scene, 8, 4)
+    with FakeDevice() as fake:
+        fake.inject("drop", "LINE", direction="tx", count=10**6)     # LINE_ACKs pass
+        with pytest.raises(DeviceError, match="went quiet") as e:
+            run_frame(fake, inp, timeout=1.5)
+    assert "\n" not in str(e.value) and "0/4 rows" in str(e.value)
