@@ -8,7 +8,8 @@ log is replayed through the model in cycle order: before every frame body the RT
 (one cycle after it decided), the model is given the pixels and requests the RTL had taken by
 then and must send exactly the same bytes, and at the end it must have nothing left to send;
 every pixel written must have been inside the model's window when the RTL took it, and the
-FSTATS counters must agree.
+FSTATS counters must agree. One run renders several frames one after another (a new start
+after the last frame's final acknowledgement, another pixel format).
 """
 
 from __future__ import annotations
@@ -35,9 +36,11 @@ def write_order(rng, width: int, height: int, window: int) -> np.ndarray:
 
 
 def run_linebuf(tmp_path: Path, *, width, height, flags=0, max_width=64, window=4,
-                max_payload=P.MAX_PAYLOAD, seed=1, idle=20, bp=30, rq=10):
+                max_payload=P.MAX_PAYLOAD, seed=1, idle=20, bp=30, rq=10, frames=1,
+                flags2=None):
+    """Run the testbench; returns the log and, per frame, the pixel order and values."""
     rng = np.random.default_rng(seed)
-    order = write_order(rng, width, height, window)
+    order = np.concatenate([write_order(rng, width, height, window) for _ in range(frames)])
     rgb = rng.integers(0, 1 << 24, len(order), dtype=np.int64)
     words = [(int(y) << 40) | (int(x) << 24) | int(c) for (x, y), c in zip(order, rgb)]
     binary = vsim.build("rt_linebuf", "tb_rt_linebuf", SOURCES,
@@ -47,18 +50,22 @@ def run_linebuf(tmp_path: Path, *, width, height, flags=0, max_width=64, window=
     out = tmp_path / f"log-{seed}.txt"
     vsim.run(binary, {"wr": tmp_path / "wr.hex", "out": out, "n": len(words), "width": width,
                       "height": height, "flags": flags, "seed": seed, "idle": idle, "bp": bp,
-                      "rq": rq})
+                      "rq": rq, "frames": frames,
+                      "flags2": flags if flags2 is None else flags2})
     text = out.read_text()
     assert "timeout" not in text, "testbench timed out: the line buffer stopped"
     return text, order, rgb
 
 
-def replay(text: str, order, rgb, *, width, height, flags, window, max_width, max_payload):
-    """Check the log against the model; returns (model, end counters, requests seen)."""
-    writes, reqs, starts, bodies, cur, end = [], [], [], [], [], None
+def replay(text: str, order, rgb, *, width, height, flags, window, max_width, max_payload,
+           flags2=None):
+    """Check the log against the model; returns (model, requests seen)."""
+    writes, reqs, starts, bodies, cur, end, frames = [], [], [], [], [], None, []
     for line in text.splitlines():
         f = line.split()
-        if f[0] == "W":
+        if f[0] == "S":
+            frames.append(int(f[1]))
+        elif f[0] == "W":
             writes.append((int(f[1]), int(f[2]), int(f[3])))
         elif f[0] == "R":
             reqs.append(tuple(int(v) for v in f[1:]))
@@ -77,22 +84,35 @@ def replay(text: str, order, rgb, *, width, height, flags, window, max_width, ma
     # the k-th pixel taken is the k-th of the file (held until taken)
     for (c, x, y), (ox, oy) in zip(writes, order):
         assert (x, y) == (ox, oy)
-    colour = {(int(x), int(y)): int(v) for (x, y), v in zip(order, rgb)}
+    n = width * height
     lb = LineBuffer(window, max_width, max_payload)
-    lb.start(7, width, height, flags)
-    wi = ri = 0
+    wi = ri = si = 0
     expect: list = []
 
     def feed(upto: int) -> None:
-        nonlocal wi, ri
-        while wi < len(writes) and writes[wi][0] <= upto:
-            _, x, y = writes[wi]
-            v = colour[(x, y)]
-            lb.write(x, y, (v & 0xFF, (v >> 8) & 0xFF, v >> 16))   # raises outside the window
-            wi += 1
-        while ri < len(reqs) and reqs[ri][0] <= upto:
-            lb.request(*reqs[ri][1:])
-            ri += 1
+        """Give the model, in cycle order, what the RTL took at cycles <= ``upto``."""
+        nonlocal wi, ri, si
+        while True:
+            nxt = [(frames[si], 0) if si < len(frames) else (1 << 63, 0),
+                   (writes[wi][0], 1) if wi < len(writes) else (1 << 63, 1),
+                   (reqs[ri][0], 2) if ri < len(reqs) else (1 << 63, 2)]
+            c, kind = min(nxt)
+            if c > upto:
+                return
+            if kind == 0:                   # a frame starts (nothing else happens then)
+                assert not expect
+                lb.start(7 + si, width, height,
+                         flags if si == 0 or flags2 is None else flags2)
+                si += 1
+            elif kind == 1:
+                _, x, y = writes[wi]
+                v = int(rgb[wi])
+                assert si == wi // n + 1, "a pixel was taken outside its frame"
+                lb.write(x, y, (v & 0xFF, (v >> 8) & 0xFF, v >> 16))   # raises outside the window
+                wi += 1
+            else:
+                lb.request(*reqs[ri][1:])
+                ri += 1
 
     for c, body in zip(starts, bodies):
         if not expect:
@@ -105,7 +125,7 @@ def replay(text: str, order, rgb, *, width, height, flags, window, max_width, ma
     assert not expect, "the RTL stopped inside a row"
     feed(1 << 62)
     assert lb.next_frame() == [] and not lb.requests, "the RTL left something unsent"
-    assert not lb.active and lb.frames == 1
+    assert not lb.active and lb.frames == len(frames) == len(order) // n
     assert end == (lb.pixels_out, lb.lines_resent, lb.frames, 0)
     return lb, reqs
 
@@ -155,3 +175,13 @@ def test_linebuf_without_backpressure_or_gaps(tmp_path):
     lb, _ = replay(text, order, rgb, width=16, height=10, flags=0, window=4, max_width=64,
                    max_payload=P.MAX_PAYLOAD)
     assert lb.lines_resent == 0 and lb.pixels_out == 160
+
+
+def test_linebuf_frames_one_after_another(tmp_path):
+    """Three frames in a row (RGB888, RGB565, RGB565), each started once the last is over:
+    every frame's rows from its own pixels, counters adding up, the frame number in line_hdr."""
+    kw = dict(width=13, height=5, flags=0, max_width=16, window=2, max_payload=32)
+    text, order, rgb = run_linebuf(tmp_path, frames=3, flags2=P.FRAME_FLAGS["RGB565"],
+                                   rq=15, **kw)
+    lb, _ = replay(text, order, rgb, flags2=P.FRAME_FLAGS["RGB565"], **kw)
+    assert lb.frames == 3 and lb.frame == 9

@@ -1,4 +1,5 @@
-// Testbench for rt_linebuf: one frame of +width x +height pixels (+flags) from a hex file of
+// Testbench for rt_linebuf: +frames frames (default 1; the first with +flags, the others with
+// +flags2) of +width x +height pixels each, one after another, from a hex file of
 // pixel writes (+wr: one {y u16, x u16, rgb u24} word a line, in the order given, held until
 // taken, with random idle cycles +idle percent), a host that acknowledges the rows it has seen
 // complete but the last (soon after they arrive; all of them when nothing moves) and asks for random rows (extra requests with probability
@@ -6,12 +7,13 @@
 // the window or 0xFFFF), and random
 // backpressure on the output (+bp percent). When every row has been seen it acknowledges the
 // whole frame and stops a few cycles after the answer. Logs to +out, one event a line:
+//   S cycle                a frame starts (start_i sampled)
 //   W cycle x y            a pixel taken
 //   R cycle seq ack want   a request taken
 //   B cycle                a frame body's first byte became valid
 //   O byte last            a body byte taken
-//   E pixels_out lines_resent frames active   at the end, once the frame is over and the
-//                          buffer has been quiet for 20 cycles ("timeout" if it stalls)
+//   E pixels_out lines_resent frames active   at the end, once the last frame is over and
+//                          the buffer has been quiet for 20 cycles ("timeout" if it stalls)
 // tests/rtl/test_linebuf.py checks the log against rtunit.link.linebuf.LineBuffer.
 `timescale 1ns/1ps
 module tb_rt_linebuf;
@@ -23,7 +25,9 @@ module tb_rt_linebuf;
     always #5 clk = ~clk;
 
     reg [55:0] wrs [0:(1<<16)-1];
-    integer n_wr, seed, idle_pct, bp_pct, rq_pm, fout, cyc, nw, width, height, flags;
+    integer n_wr, seed, idle_pct, bp_pct, rq_pm, fout, cyc, nw, width, height, flags, flags2;
+    integer n_frames, frame_no, cur_flags;
+    reg [7:0] sframe;
     integer seen, acked, stuck, lag, quiet, in_body, bidx, b_y, b_x0, b_n, b_cmd, final_sent, r;
     reg [8*256-1:0] wr_file, out_file;
 
@@ -45,8 +49,8 @@ module tb_rt_linebuf;
 
     rt_linebuf #(.MAX_WIDTH(MAX_WIDTH), .WINDOW(WINDOW), .MAX_PAYLOAD(MAX_PAYLOAD)) dut (
         .clk(clk), .rst(rst),
-        .start_i(start), .start_frame_i(8'd7), .start_width_i(width[15:0]),
-        .start_height_i(height[15:0]), .start_flags_i(flags[7:0]), .abort_i(1'b0),
+        .start_i(start), .start_frame_i(sframe), .start_width_i(width[15:0]),
+        .start_height_i(height[15:0]), .start_flags_i(cur_flags[7:0]), .abort_i(1'b0),
         .active_o(active), .row_limit_o(row_limit),
         .wr_valid_i(wr_valid), .wr_ready_o(wr_ready), .wr_x_i(wr_x), .wr_y_i(wr_y),
         .wr_rgb_i(wr_rgb),
@@ -65,6 +69,8 @@ module tb_rt_linebuf;
         if (!$value$plusargs("width=%d", width)) $fatal(1, "need +width");
         if (!$value$plusargs("height=%d", height)) $fatal(1, "need +height");
         if (!$value$plusargs("flags=%d", flags)) flags = 0;
+        if (!$value$plusargs("flags2=%d", flags2)) flags2 = flags;
+        if (!$value$plusargs("frames=%d", n_frames)) n_frames = 1;
         if (!$value$plusargs("seed=%d", seed)) seed = 1;
         if (!$value$plusargs("idle=%d", idle_pct)) idle_pct = 0;
         if (!$value$plusargs("bp=%d", bp_pct)) bp_pct = 0;
@@ -73,15 +79,12 @@ module tb_rt_linebuf;
         fout = $fopen(out_file, "w");
         start = 0; wr_valid = 0; wr_x = 0; wr_y = 0; wr_rgb = 0;
         req_valid = 0; req_seq = 0; req_ack = 0; req_want = 0; out_ready = 0;
+        frame_no = 0; cur_flags = flags; sframe = 8'd7;
         cyc = 0; nw = 0; seen = 0; acked = 0; stuck = 0; quiet = 0; in_body = 0; bidx = 0; final_sent = 0;
         b_y = 0; b_x0 = 0; b_n = 0; b_cmd = 0;
         void'($urandom(seed));
         repeat (3) @(posedge clk);
         rst <= 0;
-        @(posedge clk);
-        start <= 1'b1;
-        @(posedge clk);
-        start <= 1'b0;
     end
 
     // Everything the DUT reads is assigned with <= on the rising edge: what is logged at an
@@ -90,6 +93,7 @@ module tb_rt_linebuf;
         if (!rst) begin
             cyc = cyc + 1;
             // events of this cycle
+            if (start) $fwrite(fout, "S %0d\n", cyc);
             if (wr_valid && wr_ready) begin
                 $fwrite(fout, "W %0d %0d %0d\n", cyc, wr_x, wr_y);
                 nw = nw + 1;
@@ -121,7 +125,7 @@ module tb_rt_linebuf;
             end
             // the pixel source
             if (!wr_valid || wr_ready) begin
-                if (nw < n_wr && ($urandom % 100) >= idle_pct) begin
+                if (nw < frame_no * width * height && ($urandom % 100) >= idle_pct) begin
                     wr_valid <= 1'b1;
                     wr_y   <= wrs[nw][55:40];
                     wr_x   <= wrs[nw][39:24];
@@ -169,6 +173,15 @@ module tb_rt_linebuf;
                 quiet = quiet + 1;
             else
                 quiet = 0;
+            // the frames: the first at cycle 2, each next one once the last is over
+            start <= 1'b0;
+            if (cyc == 2 || (quiet > 20 && frame_no < n_frames)) begin
+                start <= 1'b1;
+                sframe <= 8'd7 + frame_no[7:0];
+                cur_flags = (frame_no == 0) ? flags : flags2;
+                frame_no = frame_no + 1;
+                seen = 0; acked = 0; stuck = 0; final_sent = 0; quiet = 0;
+            end
             if (quiet > 20) begin
                 $fwrite(fout, "E %0d %0d %0d %0d\n", pixels_out, lines_resent, frames, active);
                 $fclose(fout);
