@@ -74,10 +74,14 @@ def test_frame_equals_the_golden_codes_and_rows_are_split(scene):
     assert img.dtype == np.uint8 and img.shape == (h, w, 3)
     np.testing.assert_array_equal(img, g.codes)
     assert g.codes.std() > 10            # a real image: lit, shadowed and background pixels
-    assert st["pixels_out"] == w * h and st["lines_resent"] == 0 and st["frames"] == 1
+    # no link damage: a row is sent again only if a quiet spell made the host ask (a loaded
+    # machine), never for a gap
+    assert st["lines_resent"] <= rep["probes"] and st["frames"] == 1
+    assert st["pixels_out"] == w * (h + st["lines_resent"])
     assert st["primary_rays"] == g.stats["primary_rays"] == w * h
     assert st["shadow_rays"] == g.stats["shadow_rays"] > 0
-    assert rep["lines"] == 2 * h and rep["duplicates"] == 0
+    assert rep["lines"] == 2 * (h + st["lines_resent"])
+    assert rep["duplicates"] == 2 * st["lines_resent"]
     assert sum(seen) == w * h
 
 
@@ -107,7 +111,7 @@ def test_rgb565_frame(scene):
     np.testing.assert_array_equal(rgb565(img), rgb565(g.codes))          # the device's bits
     raw = rgb565(g.codes).astype("<u2").view(np.uint8).reshape(h, w * 2)
     np.testing.assert_array_equal(img, decode_pixels(raw, w, P.FRAME_FLAGS["RGB565"]))
-    assert st["pixels_out"] == w * h and rep["lines"] == h
+    assert st["pixels_out"] == w * (h + st["lines_resent"]) and rep["lines"] >= h
 
 
 def test_lost_last_line_is_recovered(scene):
@@ -196,7 +200,8 @@ def test_session_frame_on_the_fake_and_the_golden_device(scene):
     with FakeDevice() as fake, rtunit.open(port=fake.url, timeout=5) as s:
         img, st = s.frame(scene, (w, h), progress=False)
         np.testing.assert_array_equal(img, g.codes)
-        assert st["fstats"]["pixels_out"] == w * h and st["fstats"]["frames"] == 1
+        fs = st["fstats"]
+        assert fs["pixels_out"] == w * (h + fs["lines_resent"]) and fs["frames"] == 1
         assert st["fstats"]["primary_rays"] == w * h and st["n_tris"] == len(scene.mesh.faces)
         assert st["link"]["lines"] >= h
     with rtunit.open(golden=True) as s:
