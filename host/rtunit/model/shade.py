@@ -1,0 +1,255 @@
+"""The shading programs compiled for rt_shade, the frame unit's micro-sequencer.
+
+:data:`rtunit.model.frame.PROGRAMS` is both the golden model (its interpreter, ``frame.run``)
+and, through this module, the program ROM of rtl/core/rt_shade.v: the ROM is generated from
+the same lists, so the hardware runs exactly the operations the model runs, in the same order
+(docs/frame.md "The shading program").
+
+Register classes (each operand of a row is one of them):
+
+* *persistent registers* (numbers ``0 .. 2^P_W - 1``), one set per path context: every name
+  a program reads before writing it (ray, hit record, material, the hit point and normal a
+  light program reads, ``L``, ``acc``, ...) and the results the frame unit takes out
+  (:data:`OUTPUTS`: the direction, the shadow ray, the pixel value). A name has the same
+  number in every program.
+* *scratch registers* (``2^P_W .. 2^(P_W+1) - 1``): the other names, a program's
+  temporaries, allocated per program by liveness (a register is reused once its last reader
+  has issued: issue is in order, so the reuse is safe). One program runs at a time, so all
+  contexts share one scratch bank.
+* *sources* (:data:`SOURCES`): frame-wide and per-light values the unit's surroundings
+  supply on rt_shade's source read port (the FRAME registers, the light table); at most
+  one per row.
+* *constants* (:data:`CONSTANTS`), built into rt_shade for the format.
+* *flags*: the booleans ``lt`` writes and ``sel`` reads, one bit each per context.
+
+Row encoding (ROW_W = 29 bits, rt_shade.v): ``{op[3:0], dst[6:0], a[7:0], b[7:0], f[1:0]}``;
+an operand ``a``/``b`` is ``0rrrrrrr`` a register, ``10ssssss`` a source, ``11cccccc`` a
+constant; ``dst`` is a register (a flag number for ``lt``), ``f`` the flag ``sel`` reads.
+Programs follow one another in the ROM, each ended by an END row; ``ENTRY`` holds the first
+row of each, in :data:`PROGRAM_IDS` order.
+
+Functions
+---------
+compile_programs() -> Compiled
+vh_text() -> str
+    The generated Verilog header (localparams for rt_shade's parameters and the numbers of
+    every persistent register, source, flag and program).
+main(argv)
+    ``python -m rtunit.model.shade --vh PATH`` writes the header.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+
+from .frame import FP_OPS, PROGRAMS
+
+#: operation codes of rt_shade (4 bits)
+OPCODES = {"add": 0, "sub": 1, "mul": 2, "div": 3, "sqrt": 4, "mov": 5, "neg": 6, "abs": 7,
+           "lt": 8, "sel": 9, "max": 10, "min": 11, "ulp": 12, "end": 15}
+#: the built-in constants, by index (rt_shade.v builds them for its EXP_W / MAN_W)
+CONSTANTS = ("#0", "#1", "#half", "#3", "#inv_pi")
+#: values the surroundings supply on the source port (FRAME registers, the light table)
+SOURCES = ("ambr", "ambg", "ambb", "bgr", "bgg", "bgb", "offlo", "offhi", "invspp",
+           "lposx", "lposy", "lposz", "ldirx", "ldiry", "ldirz", "lcolr", "lcolg", "lcolb",
+           "lint", "lcoso", "linvc",
+           "c00x", "c00y", "c00z", "dux", "duy", "duz", "dvx", "dvy", "dvz")
+#: results the frame unit reads out of a context (besides the names programs pass on)
+OUTPUTS = ("dx", "dy", "dz", "qx", "qy", "qz", "lx", "ly", "lz", "yr", "yg", "yb")
+#: program ids, the order of PROGRAMS
+PROGRAM_IDS = tuple(PROGRAMS)
+
+P_W = 6                 # persistent register bits (the scratch bit above them)
+REG_W = P_W + 1
+OPND_W = 8
+FLAG_W = 2
+ROW_W = 4 + REG_W + 2 * OPND_W + FLAG_W
+PC_W = 9                # ROM rows (512 at most)
+_UNARY = ("sqrt", "mov", "neg", "abs", "ulp")
+
+
+@dataclass
+class Compiled:
+    """The ROM and the name maps.
+
+    Attributes
+    ----------
+    rows : list of int
+        Encoded rows, row 0 first.
+    entry : dict
+        Program name -> its first row.
+    regs : dict
+        Persistent name -> register number.
+    flags : dict
+        Flag name -> flag number.
+    scratch : dict
+        Program name -> {temporary name -> register number} (informative).
+    """
+
+    rows: list
+    entry: dict
+    regs: dict
+    flags: dict
+    scratch: dict
+
+
+def _inputs(prog) -> list[str]:
+    """Names program ``prog`` reads before it writes them (registers, not #constants)."""
+    written, out = set(), []
+    for dst, _op, *args in prog:
+        for a in args:
+            if a[0] != "#" and a not in written and a not in out:
+                out.append(a)
+        written.add(dst)
+    return out
+
+
+def compile_programs() -> Compiled:
+    """Allocate registers for every program of PROGRAMS and encode the ROM.
+
+    Raises
+    ------
+    ValueError
+        If the registers, flags, sources or rows do not fit the encoding, or a row reads two
+        sources.
+    """
+    flags = {}
+    for prog in PROGRAMS.values():
+        for dst, op, *args in prog:
+            if op == "lt":
+                flags.setdefault(dst, len(flags))
+    persistent = []
+    for prog in PROGRAMS.values():
+        for n in _inputs(prog):
+            if n not in SOURCES and n not in flags and n not in persistent:
+                persistent.append(n)
+    persistent += [n for n in OUTPUTS if n not in persistent]
+    regs = {n: i for i, n in enumerate(persistent)}
+    if len(regs) > 1 << P_W or len(flags) > 1 << FLAG_W or len(SOURCES) > 64:
+        raise ValueError(f"{len(regs)} persistent registers, {len(flags)} flags, "
+                         f"{len(SOURCES)} sources exceed rt_shade's encoding")
+
+    rows, entry, scratch = [], {}, {}
+    for name, prog in PROGRAMS.items():
+        entry[name] = len(rows)
+        local = _allocate(prog, regs, flags)
+        scratch[name] = local
+
+        def opnd(x, local=local):
+            if x[0] == "#":
+                return 0xC0 | CONSTANTS.index(x)
+            if x in SOURCES:
+                return 0x80 | SOURCES.index(x)
+            return regs[x] if x in regs else local[x]
+
+        for dst, op, *args in prog:
+            fsel = 0
+            if op == "sel":
+                cond, a, b = args
+                fsel = flags[cond]
+            elif op in _UNARY:
+                a, b = args[0], "#0"
+            else:
+                a, b = args
+            if sum(x in SOURCES for x in (a, b)) > 1:
+                raise ValueError(f"{name}: {dst} {op} {a} {b} reads two sources")
+            d = flags[dst] if op == "lt" else (regs[dst] if dst in regs else local[dst])
+            rows.append(_row(op, d, opnd(a), opnd(b), fsel))
+        rows.append(_row("end", 0, 0xC0, 0xC0, 0))
+    if len(rows) > 1 << PC_W:
+        raise ValueError(f"{len(rows)} rows exceed the ROM")
+    return Compiled(rows, entry, regs, flags, scratch)
+
+
+def _row(op: str, dst: int, a: int, b: int, f: int) -> int:
+    return (OPCODES[op] << (ROW_W - 4)) | (dst << (2 * OPND_W + FLAG_W)) | (a << (OPND_W + FLAG_W)) \
+        | (b << FLAG_W) | f
+
+
+def _allocate(prog, regs: dict, flags: dict) -> dict:
+    """Scratch registers for the temporaries of ``prog`` by liveness: a register is free
+    again after the row that reads its name for the last time (that row may write it)."""
+    last = {}
+    for i, (_dst, _op, *args) in enumerate(prog):
+        for a in args:
+            last[a] = i
+    base = 1 << P_W
+    free, local = list(range(base, 2 * base)), {}
+    for i, (dst, _op, *args) in enumerate(prog):
+        for a in args:
+            if a in local and last[a] == i and local[a] not in free:
+                free.insert(0, local[a])
+        if dst in regs or dst in flags or dst in local:
+            continue
+        if not free:
+            raise ValueError("out of scratch registers")
+        local[dst] = free.pop(0)
+        if dst not in last or last[dst] < i:          # never read: free at once
+            free.insert(0, local[dst])
+    return local
+
+
+def vh_text() -> str:
+    """The generated header rt_shade's instantiator includes (build/gen/rt_shade_prog.vh)."""
+    c = compile_programs()
+    n = len(c.rows)
+    lines = [
+        "// rt_shade_prog.vh: GENERATED by `python -m rtunit.model.shade --vh` from",
+        "// rtunit.model.frame.PROGRAMS - do not edit. Included in the body of the module that",
+        "// instantiates rt_shade: its PROG / ENTRY parameters and the numbers of the registers,",
+        "// sources, flags and programs (docs/frame.md \"The shading program\").",
+        "// verilator lint_off UNUSEDPARAM",
+        f"localparam integer SHADE_ROW_W = {ROW_W};",
+        f"localparam integer SHADE_NROWS = {n};",
+        f"localparam integer SHADE_NPROG = {len(PROGRAM_IDS)};",
+        f"localparam integer SHADE_PC_W = {PC_W};",
+        f"localparam integer SHADE_REG_W = {REG_W};",
+        f"localparam integer SHADE_NFLAG = {len(c.flags)};",
+        f"localparam integer SHADE_NSRC = {len(SOURCES)};",
+    ]
+    lines.append(f"localparam [{ROW_W * n - 1}:0] SHADE_PROG = {_hex(c.rows, ROW_W)};"
+                 "  // row 0 in the low bits")
+    ent = [c.entry[p] for p in PROGRAM_IDS]
+    lines.append(f"localparam [{PC_W * len(ent) - 1}:0] SHADE_ENTRY = {_hex(ent, PC_W)};"
+                 "  // program 0 in the low bits")
+    for i, p in enumerate(PROGRAM_IDS):
+        lines.append(f"localparam [3:0] SH_PROG_{p} = 4'd{i};  // rows {c.entry[p]}.."
+                     f"{c.entry[p] + len(PROGRAMS[p])}")
+    for name, r in c.regs.items():
+        lines.append(f"localparam [{REG_W - 1}:0] SH_REG_{name.upper()} = {REG_W}'d{r};")
+    for i, name in enumerate(SOURCES):
+        lines.append(f"localparam [5:0] SH_SRC_{name.upper()} = 6'd{i};")
+    for name, f in c.flags.items():
+        lines.append(f"localparam [{FLAG_W - 1}:0] SH_FLAG_{name.upper()} = {FLAG_W}'d{f};")
+    lines.append("// verilator lint_on UNUSEDPARAM")
+    return "\n".join(lines) + "\n"
+
+
+def _hex(words, width: int) -> str:
+    """A Verilog literal of ``words`` packed ``width`` bits each, the first in the low bits."""
+    v = sum(int(w) << (width * i) for i, w in enumerate(words))
+    bits = width * len(words)
+    return f"{bits}'h{v:0{(bits + 3) // 4}x}"
+
+
+def fp_unit_ops(name: str) -> int:
+    """How many rows of program ``name`` go to an FP unit."""
+    return sum(op[1] in FP_OPS for op in PROGRAMS[name])
+
+
+def main(argv=None) -> int:
+    """``python -m rtunit.model.shade --vh PATH``: write the generated header."""
+    ap = argparse.ArgumentParser(prog="python -m rtunit.model.shade", description=__doc__.split("\n")[0])
+    ap.add_argument("--vh", type=Path, required=True, help="output header path")
+    args = ap.parse_args(argv)
+    text = vh_text()
+    args.vh.parent.mkdir(parents=True, exist_ok=True)
+    if not args.vh.exists() or args.vh.read_text() != text:
+        args.vh.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,404 @@
+`default_nettype none
+// rt_shade: the frame unit's shading micro-sequencer (docs/frame.md "The shading program").
+//
+// Runs one program of a program ROM at a time over the registers of one path context:
+// start (program id, context) -> the program's rows issue in order -> done. The ROM and its
+// register numbering are GENERATED from the golden model's programs
+// (rtunit.model.frame.PROGRAMS, by `python -m rtunit.model.shade --vh`, rtunit.model.shade
+// for the encoding), so the instantiator includes build/gen/rt_shade_prog.vh and passes
+// SHADE_PROG / SHADE_ENTRY / SHADE_NROWS / SHADE_NPROG / SHADE_NFLAG / SHADE_ROW_W.
+//
+// A row is {op[3:0], dst[6:0], a[7:0], b[7:0], f[1:0]}. Operands: 0rrrrrrr a register,
+// 10ssssss a source (read from the surroundings on the source port), 11cccccc a constant
+// (0, 1, 1/2, 3, 1/pi rounded from float64 to the format, as the model's constants). Register
+// numbers 0..63 are the context's own (the persistent names), 64..127 a scratch bank all
+// contexts share (a program's temporaries; one program runs at a time). FP operations go to
+// the adder (add, sub), multiplier (mul), divider (div) and square root (sqrt) ports with the
+// destination register as the tag; the sequencer's own logic does mov, neg, abs, lt (into a
+// per-context flag, dst = flag number), sel (dst = flag f ? a : b), max, min (NaN-safe, the
+// running value in a: (b > a) ? b : a, (b < a) ? b : a; fp_cmp) and ulp (2^(exponent(a) +
+// ulp_shift_i - MAN_W), 0 for a zero exponent, clipped to [0, inf]). rtunit.model.frame.run
+// is the reference, bit for bit.
+//
+// Pipeline: the ROM is read synchronously (the row under the program counter is a register);
+// a row moves to the issue stage when its register operands and its destination have no
+// result outstanding (a pending bit per register number, set when the row moves, cleared
+// when its result is written), reading its operands from the register file (two copies of
+// a synchronous RAM, one per operand, (N_CTX+1) x 64 words: block RAM) and its source; in the
+// issue stage it goes to its FP unit, or computes and writes its result (logic). One result
+// is written per cycle: adder, multiplier, divider, square root, logic, then a write of the
+// register port, in that priority (the lower ones wait: their result ready is low). The END
+// row waits until nothing is outstanding, then done_o pulses.
+//
+// Drive:
+// - start_valid_i / start_ready_o (ready while no program runs) with start_prog_i (the
+//   SH_PROG_* number) and start_ctx_i; done_o pulses in the cycle the program ends.
+// - Source port: src_en_o with src_addr_o (SH_SRC_* number) and src_ctx_o (the running
+//   context) asks for a value; src_data_i must carry it in the next cycle (a synchronous
+//   read of the FRAME registers / the context's light record).
+// - Register port: x_valid_i / x_ready_o with x_we_i, x_ctx_i, x_reg_i (a persistent
+//   register, SH_REG_*), x_wdata_i. A write is taken when no result is written that cycle; a
+//   read when the sequencer reads no operand that cycle, and returns x_rdata_o with the
+//   context's flags x_rflags_o in the next cycle, with x_rvalid_o (no backpressure). Writes
+//   to the running context's registers while its program runs are not ordered with it.
+// - FP ports (rt_fpu's port groups, any latency, any stalls, results in order per unit;
+//   fp_sqrt for the root): tag = destination register.
+// ulp_shift_i must be stable while a program runs.
+module rt_shade #(
+    parameter integer EXP_W  = 8,    // float exponent bits
+    parameter integer MAN_W  = 23,   // float fraction bits
+    parameter integer N_CTX  = 4,    // path contexts (1..255)
+    parameter integer ROW_W  = 29,   // SHADE_ROW_W of the generated header (checked)
+    parameter integer NROWS  = 1,    // SHADE_NROWS: ROM rows (1..512)
+    parameter integer NPROG  = 1,    // SHADE_NPROG: programs (1..16)
+    parameter integer NFLAG  = 1,    // SHADE_NFLAG: flags per context (1..4)
+    parameter [ROW_W*NROWS-1:0] PROG  = {ROW_W*NROWS{1'b1}},  // SHADE_PROG, row 0 low
+    parameter [9*NPROG-1:0]     ENTRY = {9*NPROG{1'b0}},      // SHADE_ENTRY, program 0 low
+    parameter integer CTX_W  = (N_CTX > 1) ? $clog2(N_CTX) : 1   // context id bits
+) (
+    input  wire                   clk,
+    input  wire                   rst,
+    // program control
+    input  wire                   start_valid_i,
+    output wire                   start_ready_o,
+    input  wire [3:0]             start_prog_i,
+    input  wire [CTX_W-1:0]       start_ctx_i,
+    output wire                   done_o,
+    input  wire [7:0]             ulp_shift_i,
+    // source read port
+    output wire                   src_en_o,
+    output wire [5:0]             src_addr_o,
+    output wire [CTX_W-1:0]       src_ctx_o,
+    input  wire [EXP_W+MAN_W:0]   src_data_i,
+    // register port
+    input  wire                   x_valid_i,
+    output wire                   x_ready_o,
+    input  wire                   x_we_i,
+    input  wire [CTX_W-1:0]       x_ctx_i,
+    input  wire [5:0]             x_reg_i,
+    input  wire [EXP_W+MAN_W:0]   x_wdata_i,
+    output wire                   x_rvalid_o,
+    output wire [EXP_W+MAN_W:0]   x_rdata_o,
+    output wire [NFLAG-1:0]       x_rflags_o,
+    // adder: y = a + b, or a - b when add_sub_o
+    output wire                   add_valid_o,
+    input  wire                   add_ready_i,
+    output wire [EXP_W+MAN_W:0]   add_a_o,
+    output wire [EXP_W+MAN_W:0]   add_b_o,
+    output wire                   add_sub_o,
+    output wire [6:0]             add_tag_o,
+    input  wire                   add_res_valid_i,
+    output wire                   add_res_ready_o,
+    input  wire [EXP_W+MAN_W:0]   add_res_i,
+    input  wire [6:0]             add_res_tag_i,
+    // multiplier: y = a * b
+    output wire                   mul_valid_o,
+    input  wire                   mul_ready_i,
+    output wire [EXP_W+MAN_W:0]   mul_a_o,
+    output wire [EXP_W+MAN_W:0]   mul_b_o,
+    output wire [6:0]             mul_tag_o,
+    input  wire                   mul_res_valid_i,
+    output wire                   mul_res_ready_o,
+    input  wire [EXP_W+MAN_W:0]   mul_res_i,
+    input  wire [6:0]             mul_res_tag_i,
+    // divider: y = a / b
+    output wire                   div_valid_o,
+    input  wire                   div_ready_i,
+    output wire [EXP_W+MAN_W:0]   div_a_o,
+    output wire [EXP_W+MAN_W:0]   div_b_o,
+    output wire [6:0]             div_tag_o,
+    input  wire                   div_res_valid_i,
+    output wire                   div_res_ready_o,
+    input  wire [EXP_W+MAN_W:0]   div_res_i,
+    input  wire [6:0]             div_res_tag_i,
+    // square root: y = sqrt(a)
+    output wire                   sqrt_valid_o,
+    input  wire                   sqrt_ready_i,
+    output wire [EXP_W+MAN_W:0]   sqrt_a_o,
+    output wire [6:0]             sqrt_tag_o,
+    input  wire                   sqrt_res_valid_i,
+    output wire                   sqrt_res_ready_o,
+    input  wire [EXP_W+MAN_W:0]   sqrt_res_i,
+    input  wire [6:0]             sqrt_res_tag_i
+);
+    localparam integer W     = 1 + EXP_W + MAN_W;
+    localparam integer BIAS  = (1 << (EXP_W - 1)) - 1;
+    localparam integer BANKS = N_CTX + 1;                 // contexts + the scratch bank
+    localparam integer BK_W  = $clog2(BANKS);
+    localparam integer AW    = BK_W + 6;                  // register file address
+    localparam [EXP_W-1:0] EMAX = {EXP_W{1'b1}};
+
+    // operation codes (rtunit.model.shade.OPCODES)
+    localparam [3:0] OP_ADD = 4'd0, OP_SUB = 4'd1, OP_MUL = 4'd2, OP_DIV = 4'd3,
+                     OP_SQRT = 4'd4, OP_MOV = 4'd5, OP_NEG = 4'd6, OP_ABS = 4'd7,
+                     OP_LT = 4'd8, OP_SEL = 4'd9, OP_MAX = 4'd10, OP_MIN = 4'd11,
+                     OP_ULP = 4'd12, OP_END = 4'd15;
+    // where an issuing operand's value comes from
+    localparam [1:0] FROM_HOLD = 2'd0, FROM_RAM = 2'd1, FROM_SRC = 2'd2;
+
+    generate
+        if (ROW_W != 29 || NROWS < 1 || NROWS > 512 || NPROG < 1 || NPROG > 16
+            || NFLAG < 1 || NFLAG > 4) begin : g_bad_prog
+            rtunit_param_error_rt_shade_program u_err();
+        end
+        if (N_CTX < 1 || N_CTX > 255 || (1 << CTX_W) < N_CTX) begin : g_bad_ctx
+            rtunit_param_error_rt_shade_n_ctx u_err();
+        end
+        if (EXP_W < 3 || EXP_W > 11 || MAN_W < 2 || MAN_W > 52) begin : g_bad_fmt
+            rtunit_param_error_rt_shade_format u_err();
+        end
+    endgenerate
+
+    // ---------------------------------------------------------------- constants
+    // 1/pi: float64's value (the model's np.pi), rounded to nearest even to MAN_W+1 bits
+    localparam integer     E_INVPI_I = BIAS - 2;
+    localparam [EXP_W-1:0] E_INVPI = E_INVPI_I[EXP_W-1:0];
+    function [W-1:0] inv_pi;
+        input integer m;                              // MAN_W
+        reg [52:0] sig;
+        reg [52:0] kept;
+        reg        rb, st;
+        integer    sh;
+        begin
+            sig  = 53'h145F306DC9C883;                // 1/pi = sig * 2^-54
+            sh   = 52 - m;
+            kept = sig >> sh;
+            rb   = (sh > 0) ? sig[sh-1] : 1'b0;
+            st   = (sh > 1) ? |(sig & ((53'd1 << (sh - 1)) - 53'd1)) : 1'b0;
+            kept = kept + {52'd0, rb & (st | kept[0])};
+            inv_pi = {1'b0, E_INVPI, kept[MAN_W-1:0]};
+        end
+    endfunction
+    localparam [W-1:0] K_ONE   = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
+    localparam [W-1:0] K_HALF  = {1'b0, 1'b0, {(EXP_W-2){1'b1}}, 1'b0, {MAN_W{1'b0}}};
+    localparam [W-1:0] K_THREE = {1'b0, 1'b1, {(EXP_W-1){1'b0}}, 1'b1, {(MAN_W-1){1'b0}}};
+    localparam [W-1:0] K_INVPI = inv_pi(MAN_W);
+    function [W-1:0] konst(input [5:0] k);
+        case (k)
+            6'd1:    konst = K_ONE;
+            6'd2:    konst = K_HALF;
+            6'd3:    konst = K_THREE;
+            6'd4:    konst = K_INVPI;
+            default: konst = {W{1'b0}};
+        endcase
+    endfunction
+
+    // ---------------------------------------------------------------- program ROM
+    reg [ROW_W-1:0] rom [0:NROWS-1];
+    integer ri;
+    initial begin
+        for (ri = 0; ri < NROWS; ri = ri + 1) rom[ri] = PROG[ROW_W*ri +: ROW_W];
+    end
+
+    reg             run_q;
+    reg [CTX_W-1:0] ctx_q;
+    reg [8:0]       pc_q;            // the row in row_q
+    reg [ROW_W-1:0] row_q;
+    reg [127:0]     pend_q;
+
+    wire [3:0] r_op  = row_q[28:25];
+    wire [6:0] r_dst = row_q[24:18];
+    wire [7:0] r_a   = row_q[17:10];
+    wire [7:0] r_b   = row_q[9:2];
+    wire [1:0] r_f   = row_q[1:0];
+    wire r_a_reg = !r_a[7];
+    wire r_b_reg = !r_b[7];
+    wire r_a_src = r_a[7:6] == 2'b10;
+    wire r_b_src = r_b[7:6] == 2'b10;
+    wire r_wr    = (r_op != OP_LT) && (r_op != OP_END);
+    wire r_haz   = (r_a_reg && pend_q[r_a[6:0]]) || (r_b_reg && pend_q[r_b[6:0]])
+                 || (r_wr && pend_q[r_dst]);
+
+    // ---------------------------------------------------------------- issue stage
+    reg         i_v_q;
+    reg [3:0]   i_op_q;
+    reg [6:0]   i_dst_q;
+    reg [1:0]   i_f_q;
+    reg [1:0]   i_afrom_q, i_bfrom_q;
+    reg [W-1:0] hold_a_q, hold_b_q;
+    reg [W-1:0] ram_a_q, ram_b_q;
+    wire [W-1:0] opa = (i_afrom_q == FROM_RAM) ? ram_a_q :
+                       (i_afrom_q == FROM_SRC) ? src_data_i : hold_a_q;
+    wire [W-1:0] opb = (i_bfrom_q == FROM_RAM) ? ram_b_q :
+                       (i_bfrom_q == FROM_SRC) ? src_data_i : hold_b_q;
+
+    wire i_add   = i_v_q && (i_op_q == OP_ADD || i_op_q == OP_SUB);
+    wire i_mul   = i_v_q && (i_op_q == OP_MUL);
+    wire i_div   = i_v_q && (i_op_q == OP_DIV);
+    wire i_sqrt  = i_v_q && (i_op_q == OP_SQRT);
+    wire i_lt    = i_v_q && (i_op_q == OP_LT);
+    wire i_logic = i_v_q && (i_op_q >= OP_MOV) && (i_op_q != OP_LT) && (i_op_q != OP_END);
+
+    // write port: adder, multiplier, divider, square root, logic, register port
+    wire g_mul   = !add_res_valid_i;
+    wire g_div   = g_mul && !mul_res_valid_i;
+    wire g_sqrt  = g_div && !div_res_valid_i;
+    wire g_logic = g_sqrt && !sqrt_res_valid_i;
+    wire g_x     = g_logic && !i_logic;
+
+    wire i_fire = (i_add && add_ready_i) || (i_mul && mul_ready_i) || (i_div && div_ready_i)
+                || (i_sqrt && sqrt_ready_i) || i_lt || (i_logic && g_logic);
+
+    wire r_go    = run_q && (r_op != OP_END) && !r_haz && (!i_v_q || i_fire);
+    wire done    = run_q && (r_op == OP_END) && !i_v_q && (pend_q == 128'd0);
+    wire start   = start_valid_i && !run_q;
+
+    // ---------------------------------------------------------------- logic operations
+    wire        cmp_lt;
+    wire        cmp_eq_unused, cmp_un_unused;
+    wire        swap = (i_op_q == OP_MIN);
+    fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp (
+        .a_i(swap ? opb : opa), .b_i(swap ? opa : opb),
+        .lt_o(cmp_lt), .eq_o(cmp_eq_unused), .unord_o(cmp_un_unused)
+    );
+    reg  [N_CTX*NFLAG-1:0] flags_q;              // NFLAG bits per context
+    wire [NFLAG-1:0] cur_flags = flags_q[ctx_q*NFLAG +: NFLAG];
+    wire             sel_flag  = cur_flags[i_f_q];
+    // ulp: 2^(e + ulp_shift - MAN_W) as a float, clipped to [0, EMAX] (EMAX: inf)
+    wire [EXP_W-1:0] ue  = opa[W-2:MAN_W];
+    localparam integer       U_MAN_I = MAN_W;
+    localparam signed [13:0] U_MAN  = U_MAN_I[13:0];
+    localparam signed [13:0] U_EMAX = (1 << EXP_W) - 1;
+    wire signed [13:0] ut = $signed({{(14-EXP_W){1'b0}}, ue}) + $signed({6'd0, ulp_shift_i})
+                          - U_MAN;
+    wire [EXP_W-1:0] uf = (ut <= 14'sd0) ? {EXP_W{1'b0}} :
+                          (ut >= U_EMAX) ? EMAX : ut[EXP_W-1:0];
+    wire [W-1:0] ulp = (ue == {EXP_W{1'b0}}) ? {W{1'b0}} : {1'b0, uf, {MAN_W{1'b0}}};
+    reg  [W-1:0] lres;
+    always @* begin
+        case (i_op_q)
+            OP_NEG:  lres = {~opa[W-1], opa[W-2:0]};
+            OP_ABS:  lres = {1'b0, opa[W-2:0]};
+            OP_SEL:  lres = sel_flag ? opa : opb;
+            OP_MAX:  lres = cmp_lt ? opb : opa;
+            OP_MIN:  lres = cmp_lt ? opb : opa;
+            OP_ULP:  lres = ulp;
+            default: lres = opa;                    // OP_MOV
+        endcase
+    end
+
+    // ---------------------------------------------------------------- write back
+    reg          wb_en;
+    reg  [6:0]   wb_reg;
+    reg  [W-1:0] wb_data;
+    always @* begin
+        wb_en = 1'b1;
+        if (add_res_valid_i)       begin wb_reg = add_res_tag_i;  wb_data = add_res_i;  end
+        else if (mul_res_valid_i)  begin wb_reg = mul_res_tag_i;  wb_data = mul_res_i;  end
+        else if (div_res_valid_i)  begin wb_reg = div_res_tag_i;  wb_data = div_res_i;  end
+        else if (sqrt_res_valid_i) begin wb_reg = sqrt_res_tag_i; wb_data = sqrt_res_i; end
+        else if (i_logic)          begin wb_reg = i_dst_q;        wb_data = lres;       end
+        else begin
+            wb_en = 1'b0; wb_reg = {1'b0, x_reg_i}; wb_data = x_wdata_i;
+        end
+    end
+    wire          x_wr   = x_valid_i && x_we_i && g_x;
+    wire          x_rd   = x_valid_i && !x_we_i && !r_go;
+    wire [BK_W-1:0] run_bank = {{(BK_W-CTX_W){1'b0}}, ctx_q};
+    wire [BK_W-1:0] x_bank   = {{(BK_W-CTX_W){1'b0}}, x_ctx_i};
+    localparam [BK_W-1:0] SCRATCH = N_CTX[BK_W-1:0];
+    function [AW-1:0] raddr(input [6:0] r, input [BK_W-1:0] bank);
+        raddr = {r[6] ? SCRATCH : bank, r[5:0]};
+    endfunction
+    wire          ram_we = wb_en || x_wr;
+    wire [AW-1:0] ram_wa = wb_en ? raddr(wb_reg, run_bank) : {x_bank, x_reg_i};
+
+    // the register file: two copies (one per operand), one write port
+    reg [W-1:0] rf_a [0:(1 << AW)-1];
+    reg [W-1:0] rf_b [0:(1 << AW)-1];
+    wire          rd_a_en = r_go || x_rd;
+    wire [AW-1:0] rd_a    = r_go ? raddr(r_a[6:0], run_bank) : {x_bank, x_reg_i};
+    wire [AW-1:0] rd_b    = raddr(r_b[6:0], run_bank);
+    always @(posedge clk) begin
+        if (ram_we) rf_a[ram_wa] <= wb_data;
+        if (rd_a_en) ram_a_q <= rf_a[rd_a];
+    end
+    always @(posedge clk) begin
+        if (ram_we) rf_b[ram_wa] <= wb_data;
+        if (r_go) ram_b_q <= rf_b[rd_b];
+    end
+
+    // ---------------------------------------------------------------- outputs
+    assign start_ready_o = !run_q;
+    assign done_o        = done;
+    assign src_en_o      = r_go && (r_a_src || r_b_src);
+    assign src_addr_o    = r_a_src ? r_a[5:0] : r_b[5:0];
+    assign src_ctx_o     = ctx_q;
+    assign x_ready_o     = x_we_i ? g_x : !r_go;
+
+    reg              x_rv_q;
+    reg [NFLAG-1:0]  x_rf_q;
+    assign x_rvalid_o = x_rv_q;
+    assign x_rdata_o  = ram_a_q;
+    assign x_rflags_o = x_rf_q;
+
+    assign add_valid_o  = i_add;
+    assign add_a_o      = opa;
+    assign add_b_o      = opb;
+    assign add_sub_o    = (i_op_q == OP_SUB);
+    assign add_tag_o    = i_dst_q;
+    assign mul_valid_o  = i_mul;
+    assign mul_a_o      = opa;
+    assign mul_b_o      = opb;
+    assign mul_tag_o    = i_dst_q;
+    assign div_valid_o  = i_div;
+    assign div_a_o      = opa;
+    assign div_b_o      = opb;
+    assign div_tag_o    = i_dst_q;
+    assign sqrt_valid_o = i_sqrt;
+    assign sqrt_a_o     = opa;
+    assign sqrt_tag_o   = i_dst_q;
+    assign add_res_ready_o  = 1'b1;
+    assign mul_res_ready_o  = g_mul;
+    assign div_res_ready_o  = g_div;
+    assign sqrt_res_ready_o = g_sqrt;
+
+    // ---------------------------------------------------------------- sequencing
+    wire [8:0] entry   = ENTRY[9*start_prog_i +: 9];
+    wire [8:0] rom_adr = start ? entry : (r_go ? pc_q + 9'd1 : pc_q);
+    always @(posedge clk) begin
+        row_q <= rom[rom_adr];
+        pc_q  <= rom_adr;
+    end
+
+    // pending bits: set when a writing row moves to issue, cleared when its result is written
+    wire [127:0] pend_set = (r_go && r_wr) ? (128'd1 << r_dst) : 128'd0;
+    wire [127:0] pend_clr = wb_en ? (128'd1 << wb_reg) : 128'd0;
+
+    always @(posedge clk) begin
+        if (rst) begin
+            run_q  <= 1'b0;
+            i_v_q  <= 1'b0;
+            pend_q <= 128'd0;
+            x_rv_q <= 1'b0;
+        end else begin
+            if (start) begin
+                run_q <= 1'b1;
+                ctx_q <= start_ctx_i;
+            end
+            if (done) run_q <= 1'b0;
+            if (r_go)        i_v_q <= 1'b1;
+            else if (i_fire) i_v_q <= 1'b0;
+            pend_q <= (pend_q & ~pend_clr) | pend_set;
+            x_rv_q <= x_rd;
+        end
+        if (x_rd) x_rf_q <= flags_q[x_ctx_i*NFLAG +: NFLAG];
+        if (i_lt) flags_q[ctx_q*NFLAG + i_dst_q[1:0]] <= cmp_lt;
+        // issue stage: take the row, or keep the operands while it waits for its unit
+        if (r_go) begin
+            i_op_q    <= r_op;
+            i_dst_q   <= r_dst;
+            i_f_q     <= r_f;
+            i_afrom_q <= r_a_reg ? FROM_RAM : r_a_src ? FROM_SRC : FROM_HOLD;
+            i_bfrom_q <= r_b_reg ? FROM_RAM : r_b_src ? FROM_SRC : FROM_HOLD;
+            hold_a_q  <= konst(r_a[5:0]);
+            hold_b_q  <= konst(r_b[5:0]);
+        end else if (i_v_q && !i_fire) begin
+            i_afrom_q <= FROM_HOLD;
+            i_bfrom_q <= FROM_HOLD;
+            hold_a_q  <= opa;
+            hold_b_q  <= opb;
+        end
+    end
+endmodule
+`default_nettype wire

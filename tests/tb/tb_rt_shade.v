@@ -1,0 +1,175 @@
+// Testbench for rt_shade with its own fp_add, fp_mul, fp_div and fp_sqrt.
+//
+// The program ROM is the generated build/gen/rt_shade_prog.vh (rtunit.model.shade). +in holds
+// one 64-bit hex command per line, {type[3:0], ctx[7:0], n[7:0], 12'd0, data[31:0]}:
+//   1 write register n of context ctx (register port), 2 set source n of context ctx (the
+//   testbench's source table, read through rt_shade's source port), 3 start program n on
+//   context ctx, 4 wait until the last started program is done (writes "d CYCLES", its
+//   start-to-done cycles), 5 read register n of context ctx (writes "r FLAGS_DATA", hex
+//   {flags[3:0], data[31:0]}), 6 set ulp_shift to data.
+// After the last command: "end CYCLES". Commands are taken with random idle cycles (+idle
+// percent); the FP units' issue ports are stalled at random (+fpstall percent, each unit on
+// its own), seeded by +seed. A read's data must come exactly once, for a read command.
+`timescale 1ns/1ps
+module tb_rt_shade;
+    parameter integer EXP_W = 8;
+    parameter integer MAN_W = 23;
+    parameter integer ADD_STAGES = 2;
+    parameter integer MUL_STAGES = 2;
+    parameter integer DIV_BITS = 1;
+    parameter integer N_CTX = 4;
+    localparam integer W = 1 + EXP_W + MAN_W;
+    localparam integer CTX_W = (N_CTX > 1) ? $clog2(N_CTX) : 1;
+    `include "rt_shade_prog.vh"
+
+    reg clk = 0, rst = 1;
+    always #5 clk = ~clk;
+
+    reg  [63:0] cmd [0:(1<<16)-1];
+    reg  [W-1:0] src_tab [0:N_CTX*64-1];
+    integer n_cmd, seed, idle_pct, fp_pct, fout, pc;
+    reg [8*256-1:0] in_file, out_file;
+    longint cycles = 0, t_start = 0, t_done = 0;
+
+    // command being executed
+    reg          busy = 0;          // a command is in progress
+    reg  [63:0]  cw;
+    wire [3:0]   c_type = cw[63:60];
+    wire [7:0]   c_ctx  = cw[59:52];
+    wire [7:0]   c_n    = cw[51:44];
+    wire [31:0]  c_data = cw[31:0];
+    reg          pending_done = 0;  // a started program has not finished
+    reg          rd_wait = 0;
+    reg  [7:0]   ulp_shift = 8;
+    reg  [3:0]   go = 4'hF;         // per FP unit: its issue port may move this cycle
+
+    wire start_ready, done, src_en, x_ready, x_rvalid;
+    wire [5:0] src_addr;
+    wire [CTX_W-1:0] src_ctx;
+    reg  [W-1:0] src_data;
+    wire [W-1:0] x_rdata;
+    wire [SHADE_NFLAG-1:0] x_rflags;
+    wire x_valid = busy && (c_type == 4'd1 || (c_type == 4'd5 && !rd_wait));
+    wire start_valid = busy && c_type == 4'd3;
+
+    wire             add_v, add_r, add_sub, add_rv, add_rr, a_rdy;
+    wire             mul_v, mul_r, mul_rv, mul_rr, m_rdy;
+    wire             div_v, div_r, div_rv, div_rr, d_rdy;
+    wire             sq_v, sq_r, sq_rv, sq_rr, s_rdy;
+    wire [W-1:0]     add_a, add_b, add_y, mul_a, mul_b, mul_y, div_a, div_b, div_y, sq_a, sq_y;
+    wire [6:0]       add_t, add_rt, mul_t, mul_rt, div_t, div_rt, sq_t, sq_rt;
+
+    rt_shade #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX), .ROW_W(SHADE_ROW_W),
+               .NROWS(SHADE_NROWS), .NPROG(SHADE_NPROG), .NFLAG(SHADE_NFLAG),
+               .PROG(SHADE_PROG), .ENTRY(SHADE_ENTRY)) dut (
+        .clk(clk), .rst(rst),
+        .start_valid_i(start_valid), .start_ready_o(start_ready), .start_prog_i(c_n[3:0]),
+        .start_ctx_i(c_ctx[CTX_W-1:0]), .done_o(done), .ulp_shift_i(ulp_shift),
+        .src_en_o(src_en), .src_addr_o(src_addr), .src_ctx_o(src_ctx), .src_data_i(src_data),
+        .x_valid_i(x_valid), .x_ready_o(x_ready), .x_we_i(c_type == 4'd1),
+        .x_ctx_i(c_ctx[CTX_W-1:0]), .x_reg_i(c_n[5:0]), .x_wdata_i(c_data[W-1:0]),
+        .x_rvalid_o(x_rvalid), .x_rdata_o(x_rdata), .x_rflags_o(x_rflags),
+        .add_valid_o(add_v), .add_ready_i(add_r), .add_a_o(add_a), .add_b_o(add_b),
+        .add_sub_o(add_sub), .add_tag_o(add_t), .add_res_valid_i(add_rv),
+        .add_res_ready_o(add_rr), .add_res_i(add_y), .add_res_tag_i(add_rt),
+        .mul_valid_o(mul_v), .mul_ready_i(mul_r), .mul_a_o(mul_a), .mul_b_o(mul_b),
+        .mul_tag_o(mul_t), .mul_res_valid_i(mul_rv), .mul_res_ready_o(mul_rr),
+        .mul_res_i(mul_y), .mul_res_tag_i(mul_rt),
+        .div_valid_o(div_v), .div_ready_i(div_r), .div_a_o(div_a), .div_b_o(div_b),
+        .div_tag_o(div_t), .div_res_valid_i(div_rv), .div_res_ready_o(div_rr),
+        .div_res_i(div_y), .div_res_tag_i(div_rt),
+        .sqrt_valid_o(sq_v), .sqrt_ready_i(sq_r), .sqrt_a_o(sq_a), .sqrt_tag_o(sq_t),
+        .sqrt_res_valid_i(sq_rv), .sqrt_res_ready_o(sq_rr), .sqrt_res_i(sq_y),
+        .sqrt_res_tag_i(sq_rt));
+
+    // the issue ports stall at random: valid and ready gated by the same bit
+    assign add_r = a_rdy && go[0];
+    assign mul_r = m_rdy && go[1];
+    assign div_r = d_rdy && go[2];
+    assign sq_r  = s_rdy && go[3];
+    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(7)) u_add (
+        .clk(clk), .rst(rst), .in_valid_i(add_v && go[0]), .in_ready_o(a_rdy),
+        .a_i(add_a), .b_i(add_b), .sub_i(add_sub), .tag_i(add_t),
+        .out_valid_o(add_rv), .out_ready_i(add_rr), .y_o(add_y), .tag_o(add_rt));
+    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(7)) u_mul (
+        .clk(clk), .rst(rst), .in_valid_i(mul_v && go[1]), .in_ready_o(m_rdy),
+        .a_i(mul_a), .b_i(mul_b), .tag_i(mul_t),
+        .out_valid_o(mul_rv), .out_ready_i(mul_rr), .y_o(mul_y), .tag_o(mul_rt));
+    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(7), .BITS(DIV_BITS)) u_div (
+        .clk(clk), .rst(rst), .in_valid_i(div_v && go[2]), .in_ready_o(d_rdy),
+        .a_i(div_a), .b_i(div_b), .tag_i(div_t),
+        .out_valid_o(div_rv), .out_ready_i(div_rr), .y_o(div_y), .tag_o(div_rt));
+    fp_sqrt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(7)) u_sqrt (
+        .clk(clk), .rst(rst), .in_valid_i(sq_v && go[3]), .in_ready_o(s_rdy),
+        .a_i(sq_a), .tag_i(sq_t),
+        .out_valid_o(sq_rv), .out_ready_i(sq_rr), .y_o(sq_y), .tag_o(sq_rt));
+
+    initial begin
+        if (!$value$plusargs("in=%s", in_file)) $fatal(1, "need +in");
+        if (!$value$plusargs("out=%s", out_file)) $fatal(1, "need +out");
+        if (!$value$plusargs("n=%d", n_cmd)) $fatal(1, "need +n");
+        if (!$value$plusargs("seed=%d", seed)) seed = 1;
+        if (!$value$plusargs("idle=%d", idle_pct)) idle_pct = 0;
+        if (!$value$plusargs("fpstall=%d", fp_pct)) fp_pct = 0;
+        $readmemh(in_file, cmd, 0, n_cmd - 1);
+        fout = $fopen(out_file, "w");
+        pc = 0;
+        void'($urandom(seed));
+        repeat (4) @(posedge clk);
+        rst = 0;
+    end
+
+    // source port: a synchronous read of the running context's table
+    always @(posedge clk) if (src_en) src_data <= src_tab[src_ctx * 64 + src_addr];
+
+    always @(posedge clk) begin
+        cycles <= cycles + 1;
+        if (!rst) begin
+            go <= {($urandom % 100) >= fp_pct, ($urandom % 100) >= fp_pct,
+                   ($urandom % 100) >= fp_pct, ($urandom % 100) >= fp_pct};
+            if (done) begin
+                if (!pending_done) $fatal(1, "done without a program");
+                pending_done <= 0;
+                t_done = cycles;
+            end
+            if (x_rvalid) begin
+                if (!(busy && c_type == 4'd5 && rd_wait)) $fatal(1, "unexpected read data");
+                $fwrite(fout, "r %09x\n", {{(4-SHADE_NFLAG){1'b0}}, x_rflags,
+                                           {(32-W){1'b0}}, x_rdata});
+                rd_wait <= 0;
+                busy <= 0;
+            end
+            if (!busy) begin
+                if (pc == n_cmd) begin
+                    if (!pending_done) begin
+                        $fwrite(fout, "end %0d\n", cycles);
+                        $fclose(fout);
+                        $finish;
+                    end
+                end else if (($urandom % 100) >= idle_pct) begin
+                    cw <= cmd[pc];
+                    pc <= pc + 1;
+                    busy <= 1;
+                end
+            end else begin
+                case (c_type)
+                    4'd1: if (x_ready) busy <= 0;
+                    4'd2: begin src_tab[c_ctx * 64 + c_n] <= c_data[W-1:0]; busy <= 0; end
+                    4'd3: if (start_ready && !pending_done) begin
+                        pending_done <= 1;
+                        t_start = cycles;
+                        busy <= 0;
+                    end
+                    4'd4: if (!pending_done && !done) begin
+                        $fwrite(fout, "d %0d\n", t_done - t_start);
+                        busy <= 0;
+                    end
+                    4'd5: if (!rd_wait && x_ready) rd_wait <= 1;
+                    4'd6: begin ulp_shift <= c_data[7:0]; busy <= 0; end
+                    default: $fatal(1, "bad command %x", cw);
+                endcase
+            end
+            if (cycles > 50_000_000) $fatal(1, "timeout");
+        end
+    end
+endmodule
