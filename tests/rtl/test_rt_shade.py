@@ -164,3 +164,153 @@ def test_programs_random(tmp_path, name, ew, mw, stages, ulp):
         sc.check(ctx, persistent_written(comp, prog) + inputs)
         ctx = nxt
     sc.run(tmp_path, build(fmt, stages), f"{name}-{stages}", seed=ew + stages[1])
+
+
+# ------------------------------------------------------------------ whole paths, real inputs
+LIGHT_PROG = {0: "LIGHT_POINT", 1: "LIGHT_SPOT", 2: "LIGHT_DIR"}
+
+
+def _lane(x) -> U64:
+    return U64(int(np.asarray(x).reshape(-1)[0]))
+
+
+def path_steps(sc: Script, inp, ctx: int, pix: int, stats: dict):
+    """The programs of one pixel as the frame unit runs them on context ``ctx``: yields the
+    program to start after loading its registers and sources; the shadow-ray and hit
+    decisions come from golden.trace on the model's own values (render_frame's traversal)."""
+    from rtunit import protocol as P
+    from rtunit.model import golden
+
+    fmt, req = sc.fmt, inp.req[0]
+    p = inp.packed
+    W, spp = int(req["width"]), int(req["spp"])
+    tw = p.tri_words.reshape(-1, P.TRI_WORDS)
+    isect = inp.precision.intersector
+    trace = lambda rays: golden.trace(p.node_words, p.tri_words, rays, fmt,  # noqa: E731
+                                      stack_depth=inp.stack_depth, intersector=isect,
+                                      quantized=inp.precision.quantized)
+    eye = np.array([_lane(inp.camera[f"eye_{k}"]) for k in "xyz"], dtype=U64)
+    frame_src = {f"amb{c}": req[f"ambient_{c}"] for c in "rgb"}
+    frame_src.update({f"bg{c}": req[f"bg_{c}"] for c in "rgb"})
+    frame_src.update(offlo=req["off_lo"], offhi=req["off_hi"],
+                     invspp=fmt.div(fmt.one, F.int_to_float(spp, fmt)))
+    for v in ("c00", "du", "dv"):
+        for k in "xyz":
+            frame_src[v + k] = inp.camera[f"{v}_{k}"]
+    regs = sc.regs[ctx]
+    for c in "rgb":
+        sc.write(ctx, f"acc{c}", 0)
+    for s in range(spp):
+        for n, v in frame_src.items():
+            sc.source(ctx, n, int(_lane(v)))
+        if int(req["flags"]) & P.FRAME_FLAGS["JITTER"]:
+            jx, jy = F.jitter(F.sample_hash(np.array([pix]), np.array([s]), int(req["seed"])), fmt)
+        else:
+            jx = jy = fmt.from_float([0.5])
+        for n, v in (("jx", jx), ("jy", jy), ("fx", F.int_to_float([pix % W], fmt)),
+                     ("fy", F.int_to_float([pix // W], fmt))):
+            sc.write(ctx, n, int(_lane(v)))
+        yield "RAYGEN"
+        d = np.array([[_lane(regs["d" + k]) for k in "xyz"]], dtype=U64)
+        hit = trace(F._rays(eye, d, U64(0), U64(fmt.pos_inf), False, [0]))
+        if not (hit["flags"][0] & P.HIT_FLAG):
+            stats["miss"] += 1
+            yield "MISS"
+        else:
+            rec = int(F.record_index(tw, hit["prim"])[0])
+            words = tw[rec]
+            names = ("p0", "e1", "e2") if isect == "mt" else ("p0", "p1", "p2")
+            for j, k in enumerate("xyz"):
+                for i, nm in enumerate(names + ("n",)):
+                    sc.write(ctx, nm + k, int(words[3 * i + j]))
+            sc.write(ctx, "u", int(hit["u"][0]))
+            sc.write(ctx, "v", int(hit["v"][0]))
+            m = int(inp.tri_mat[rec])
+            m = m if m < len(inp.materials) else 0
+            for c in "rgb":
+                sc.write(ctx, "base" + c, int(inp.materials[f"base_{c}"][m]))
+                sc.write(ctx, "emis" + c, int(inp.materials[f"emis_{c}"][m]))
+            yield "HIT_MT" if isect == "mt" else "HIT_WT"
+            for li in inp.lights:
+                kind = int(li["kind"])
+                for k in "xyz":
+                    sc.source(ctx, "lpos" + k, int(li[f"pos_{k}"]))
+                    sc.source(ctx, "ldir" + k, int(li[f"dir_{k}"]))
+                for c in "rgb":
+                    sc.source(ctx, "lcol" + c, int(li[f"col_{c}"]))
+                sc.source(ctx, "lint", int(li["intensity"]))
+                sc.source(ctx, "lcoso", int(li["cos_outer"]))
+                sc.source(ctx, "linvc", int(li["inv_cone"]))
+                yield LIGHT_PROG[kind]
+                if not bool(regs["cast"][0]):
+                    continue
+                q = np.array([[_lane(regs["q" + k]) for k in "xyz"]], dtype=U64)
+                lv = np.array([[_lane(regs["l" + k]) for k in "xyz"]], dtype=U64)
+                tmax = U64(fmt.pos_inf) if kind == 2 else U64(fmt.one)
+                sh = trace(F._rays(q, lv, U64(0), tmax, True, [0]))
+                if sh["flags"][0] & P.HIT_FLAG:
+                    stats["shadowed"] += 1
+                else:
+                    stats["lit"] += 1
+                    yield "SHADOW_LIT"
+        yield "ACCUM"
+    yield "FINISH"
+
+
+@pytest.mark.parametrize("prec,isect,stages,jit", [
+    ("fp32", "mt", (2, 2), True),
+    ("fp32", "watertight", (1, 3), False),
+    ("fp16", "mt", (3, 1), True),
+])
+def test_paths_on_a_real_scene(tmp_path, prec, isect, stages, jit):
+    """Pixels of the Cornell box under a point, a spot and a directional light, 2 samples,
+    four contexts interleaved program by program: every program's registers bit for bit, and
+    each pixel's FINISH value equal to render_frame's own (FrameResult.linear)."""
+    from rtunit import config as cfg
+    from rtunit.renderer import onchip
+
+    precision = cfg.precision(prec).with_intersector(isect)
+    fmt = precision.fmt
+    W, H = 12, 9
+    inp = onchip.frame_inputs(onchip.cornell_frame_scene(), precision, W, H, spp=2, jitter=jit)
+    gold = onchip.golden_frame(inp)
+    sc = Script(fmt, int(inp.req[0]["ulp_shift"]))
+    comp = sc.comp
+    rng = np.random.default_rng(W + stages[0])
+    pixels = [0, W * H - 1] + list(rng.choice(W * H, 10, replace=False))
+    stats = {"miss": 0, "lit": 0, "shadowed": 0}
+    todo = {}                                   # ctx -> (pixel, generator)
+    queue = list(pixels)
+    running = None                              # (ctx, program) started, not waited for
+    finished = []
+
+    def settle():
+        nonlocal running
+        if running is not None:
+            c, prog = running
+            sc.wait()
+            sc.check(c, persistent_written(comp, prog))
+            running = None
+
+    while queue or todo:
+        for ctx in range(N_CTX):
+            if ctx not in todo and queue:
+                todo[ctx] = (queue[0], path_steps(sc, inp, ctx, queue.pop(0), stats))
+            if ctx not in todo:
+                continue
+            if running is not None and running[0] == ctx:
+                settle()                        # its registers are loaded after its program
+            pix, gen = todo[ctx]
+            prog = next(gen, None)              # loads for ctx while another program runs
+            if prog is None:
+                finished.append((ctx, pix, [int(sc.regs[ctx]["y" + c][0]) for c in "rgb"]))
+                del todo[ctx]
+                continue
+            settle()
+            sc.start(prog, ctx)
+            running = (ctx, prog)
+    settle()
+    for ctx, pix, y in finished:
+        assert y == [int(v) for v in gold.linear.reshape(-1, 3)[pix]], (pix, y)
+    assert stats["lit"] > 5 and stats["shadowed"] > 0, stats
+    sc.run(tmp_path, build(fmt, stages), f"path-{prec}-{isect}", seed=stages[1])
