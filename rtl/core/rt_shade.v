@@ -195,6 +195,9 @@ module rt_shade #(
     reg [8:0]       pc_q;            // the row in row_q
     reg [ROW_W-1:0] row_q;
     reg [127:0]     pend_q;
+    reg             wb_en;           // the write port: a result is written this cycle
+    reg [6:0]       wb_reg;
+    reg [W-1:0]     wb_data;
 
     wire [3:0] r_op  = row_q[28:25];
     wire [6:0] r_dst = row_q[24:18];
@@ -206,8 +209,13 @@ module rt_shade #(
     wire r_a_src = r_a[7:6] == 2'b10;
     wire r_b_src = r_b[7:6] == 2'b10;
     wire r_wr    = (r_op != OP_LT) && (r_op != OP_END);
-    wire r_haz   = (r_a_reg && pend_q[r_a[6:0]]) || (r_b_reg && pend_q[r_b[6:0]])
-                 || (r_wr && pend_q[r_dst]);
+    // a pending operand being written this cycle is forwarded from the write port
+    wire fw_a    = r_a_reg && wb_en && (wb_reg == r_a[6:0]);
+    wire fw_b    = r_b_reg && wb_en && (wb_reg == r_b[6:0]);
+    wire fw_d    = wb_en && (wb_reg == r_dst);
+    wire r_haz   = (r_a_reg && pend_q[r_a[6:0]] && !fw_a)
+                 || (r_b_reg && pend_q[r_b[6:0]] && !fw_b)
+                 || (r_wr && pend_q[r_dst] && !fw_d);
 
     // ---------------------------------------------------------------- issue stage
     reg         i_v_q;
@@ -278,9 +286,6 @@ module rt_shade #(
     end
 
     // ---------------------------------------------------------------- write back
-    reg          wb_en;
-    reg  [6:0]   wb_reg;
-    reg  [W-1:0] wb_data;
     always @* begin
         wb_en = 1'b1;
         if (add_res_valid_i)       begin wb_reg = add_res_tag_i;  wb_data = add_res_i;  end
@@ -389,10 +394,10 @@ module rt_shade #(
             i_op_q    <= r_op;
             i_dst_q   <= r_dst;
             i_f_q     <= r_f;
-            i_afrom_q <= r_a_reg ? FROM_RAM : r_a_src ? FROM_SRC : FROM_HOLD;
-            i_bfrom_q <= r_b_reg ? FROM_RAM : r_b_src ? FROM_SRC : FROM_HOLD;
-            hold_a_q  <= konst(r_a[5:0]);
-            hold_b_q  <= konst(r_b[5:0]);
+            i_afrom_q <= fw_a ? FROM_HOLD : r_a_reg ? FROM_RAM : r_a_src ? FROM_SRC : FROM_HOLD;
+            i_bfrom_q <= fw_b ? FROM_HOLD : r_b_reg ? FROM_RAM : r_b_src ? FROM_SRC : FROM_HOLD;
+            hold_a_q  <= fw_a ? wb_data : konst(r_a[5:0]);
+            hold_b_q  <= fw_b ? wb_data : konst(r_b[5:0]);
         end else if (i_v_q && !i_fire) begin
             i_afrom_q <= FROM_HOLD;
             i_bfrom_q <= FROM_HOLD;
