@@ -261,7 +261,8 @@ module rt_shade #(
     );
     reg  [N_CTX*NFLAG-1:0] flags_q;              // NFLAG bits per context
     wire [NFLAG-1:0] cur_flags = flags_q[ctx_q*NFLAG +: NFLAG];
-    wire             sel_flag  = cur_flags[i_f_q];
+    wire [3:0]       flags4    = {{(4-NFLAG){1'b0}}, cur_flags};
+    wire             sel_flag  = flags4[i_f_q];
     // ulp: 2^(e + ulp_shift - MAN_W) as a float, clipped to [0, EMAX] (EMAX: inf)
     wire [EXP_W-1:0] ue  = opa[W-2:MAN_W];
     localparam integer       U_MAN_I = MAN_W;
@@ -388,7 +389,7 @@ module rt_shade #(
             x_rv_q <= x_rd;
         end
         if (x_rd) x_rf_q <= flags_q[x_ctx_i*NFLAG +: NFLAG];
-        if (i_lt) flags_q[ctx_q*NFLAG + i_dst_q[1:0]] <= cmp_lt;
+        if (i_lt) flags_q[ctx_q*NFLAG + {30'd0, i_dst_q[1:0]}] <= cmp_lt;
         // issue stage: take the row, or keep the operands while it waits for its unit
         if (r_go) begin
             i_op_q    <= r_op;

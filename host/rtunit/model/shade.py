@@ -134,6 +134,7 @@ def compile_programs() -> Compiled:
     rows, entry, scratch = [], {}, {}
     for name, prog in PROGRAMS.items():
         entry[name] = len(rows)
+        prog = schedule(prog)
         local = _allocate(prog, regs, flags)
         scratch[name] = local
 
@@ -161,6 +162,65 @@ def compile_programs() -> Compiled:
     if len(rows) > 1 << PC_W:
         raise ValueError(f"{len(rows)} rows exceed the ROM")
     return Compiled(rows, entry, regs, flags, scratch)
+
+
+#: issue-to-result cycles the scheduler assumes (fp32 on rt_fpu's default depths, with
+#: rt_shade's write-back and forwarding)
+LATENCY = {"add": 3, "sub": 3, "mul": 3, "div": 28, "sqrt": 27}
+_ITERATIVE = ("div", "sqrt")            # one operation at a time
+
+
+def schedule(prog) -> list[tuple]:
+    """``prog``'s rows in the order rt_shade issues them: a list schedule for its in-order
+    issue (the row that can issue soonest, ties to the longest latency path to the end, then
+    program order), keeping every dependency on a name (read after write, write after read,
+    write after write). Each row is the same rounded operation on the same operands, so the
+    results are the program's, bit for bit; only the idle cycles behind a divide or a
+    square root change."""
+    n = len(prog)
+    preds = [set() for _ in range(n)]
+    raw = [set() for _ in range(n)]
+    last_w, readers = {}, {}
+    for j, (dst, _op, *args) in enumerate(prog):
+        for a in args:
+            if a in last_w:
+                preds[j].add(last_w[a])
+                raw[j].add(last_w[a])
+            readers.setdefault(a, []).append(j)
+        if dst in last_w:
+            preds[j].add(last_w[dst])
+        preds[j].update(r for r in readers.get(dst, []) if r != j)
+        readers[dst] = []
+        last_w[dst] = j
+    lat = [LATENCY.get(op[1], 2) for op in prog]
+    succs = [[] for _ in range(n)]
+    for j in range(n):
+        for i in preds[j]:
+            succs[i].append(j)
+    prio = [0] * n
+    for i in reversed(range(n)):
+        prio[i] = lat[i] + max((prio[j] for j in succs[i]), default=0)
+    done_at, order, t = {}, [], 0
+    unit_free = dict.fromkeys(_ITERATIVE, 0)
+    left = set(range(n))
+    while left:
+        best = None
+        for j in sorted(left):
+            if not preds[j] <= done_at.keys():
+                continue
+            start = max([t] + [done_at[i] for i in raw[j]]
+                        + [unit_free.get(prog[j][1], 0)])
+            key = (start, -prio[j], j)
+            if best is None or key < best[0]:
+                best = (key, j)
+        (start, _p, _j), j = best
+        order.append(j)
+        left.discard(j)
+        done_at[j] = start + lat[j]
+        if prog[j][1] in unit_free:
+            unit_free[prog[j][1]] = start + lat[j]
+        t = start + 1
+    return [prog[j] for j in order]
 
 
 def _row(op: str, dst: int, a: int, b: int, f: int) -> int:
