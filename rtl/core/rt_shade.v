@@ -6,7 +6,9 @@
 // register numbering are GENERATED from the golden model's programs
 // (rtunit.model.frame.PROGRAMS, by `python -m rtunit.model.shade --vh`, rtunit.model.shade
 // for the encoding), so the instantiator includes build/gen/rt_shade_prog.vh and passes
-// SHADE_PROG / SHADE_ENTRY / SHADE_NROWS / SHADE_NPROG / SHADE_NFLAG / SHADE_ROW_W.
+// SHADE_PROG / SHADE_ENTRY / SHADE_WRITTEN / SHADE_NROWS / SHADE_NPROG / SHADE_NFLAG /
+// SHADE_ROW_W (SHADE_WRITTEN: the registers some program writes, the only ones with a
+// pending bit).
 //
 // A row is {op[3:0], dst[6:0], a[7:0], b[7:0], f[1:0]}. Operands: 0rrrrrrr a register,
 // 10ssssss a source (read from the surroundings on the source port), 11cccccc a constant
@@ -54,6 +56,7 @@ module rt_shade #(
     parameter integer NFLAG  = 1,    // SHADE_NFLAG: flags per context (1..4)
     parameter [ROW_W*NROWS-1:0] PROG  = {ROW_W*NROWS{1'b1}},  // SHADE_PROG, row 0 low
     parameter [9*NPROG-1:0]     ENTRY = {9*NPROG{1'b0}},      // SHADE_ENTRY, program 0 low
+    parameter [127:0]           WRITTEN = {128{1'b1}},        // SHADE_WRITTEN: pending bits
     parameter integer CTX_W  = (N_CTX > 1) ? $clog2(N_CTX) : 1   // context id bits
 ) (
     input  wire                   clk,
@@ -385,7 +388,7 @@ module rt_shade #(
             if (done) run_q <= 1'b0;
             if (r_go)        i_v_q <= 1'b1;
             else if (i_fire) i_v_q <= 1'b0;
-            pend_q <= (pend_q & ~pend_clr) | pend_set;
+            pend_q <= ((pend_q & ~pend_clr) | pend_set) & WRITTEN;
             x_rv_q <= x_rd;
         end
         if (x_rd) x_rf_q <= flags_q[x_ctx_i*NFLAG +: NFLAG];

@@ -61,7 +61,7 @@ module tb_rt_shade;
 
     rt_shade #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX), .ROW_W(SHADE_ROW_W),
                .NROWS(SHADE_NROWS), .NPROG(SHADE_NPROG), .NFLAG(SHADE_NFLAG),
-               .PROG(SHADE_PROG), .ENTRY(SHADE_ENTRY)) dut (
+               .PROG(SHADE_PROG), .ENTRY(SHADE_ENTRY), .WRITTEN(SHADE_WRITTEN)) dut (
         .clk(clk), .rst(rst),
         .start_valid_i(start_valid), .start_ready_o(start_ready), .start_prog_i(c_n[3:0]),
         .start_ctx_i(c_ctx[CTX_W-1:0]), .done_o(done), .ulp_shift_i(ulp_shift),

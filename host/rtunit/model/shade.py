@@ -269,6 +269,10 @@ def vh_text() -> str:
         f"localparam integer SHADE_NFLAG = {len(c.flags)};",
         f"localparam integer SHADE_NSRC = {len(SOURCES)};",
     ]
+    written = {r for prog in c.scratch.values() for r in prog.values()}
+    written |= {c.regs[d] for prog in PROGRAMS.values() for d, *_ in prog if d in c.regs}
+    lines.append(f"localparam [127:0] SHADE_WRITTEN = 128'h{sum(1 << r for r in written):032x};"
+                 "  // registers programs write")
     lines.append(f"localparam [{ROW_W * n - 1}:0] SHADE_PROG = {_hex(c.rows, ROW_W)};"
                  "  // row 0 in the low bits")
     ent = [c.entry[p] for p in PROGRAM_IDS]
