@@ -314,3 +314,44 @@ def test_paths_on_a_real_scene(tmp_path, prec, isect, stages, jit):
         assert y == [int(v) for v in gold.linear.reshape(-1, 3)[pix]], (pix, y)
     assert stats["lit"] > 5 and stats["shadowed"] > 0, stats
     sc.run(tmp_path, build(fmt, stages), f"path-{prec}-{isect}", seed=stages[1])
+
+
+def test_cycles_per_program_match_the_docs(tmp_path):
+    """fp32, adder and multiplier depth 2, no stalls: every program's start-to-done cycles on
+    Cornell box pixels (and MISS) are docs/frame.md's table ("rt_shade and fp_sqrt as
+    built"), and the same for every instance of a program."""
+    import re
+    from pathlib import Path
+
+    from rtunit import config as cfg
+    from rtunit.renderer import onchip
+
+    precision = cfg.precision("fp32")
+    fmt = precision.fmt
+    inp = onchip.frame_inputs(onchip.cornell_frame_scene(), precision, 12, 9, spp=1)
+    sc = Script(fmt, int(inp.req[0]["ulp_shift"]))
+    stats = {"miss": 0, "lit": 0, "shadowed": 0}
+    for pix in range(0, 12 * 9, 11):
+        for prog in path_steps(sc, inp, 0, pix, stats):
+            sc.start(prog, 0)
+            sc.wait()
+    for prog in ("MISS", "HIT_WT"):                     # HIT_WT reads p1, p2: load them
+        for n in S._inputs(F.PROGRAMS[prog]):
+            if n in S.SOURCES:
+                sc.source(0, n, rand_value(fmt, np.random.default_rng(1), False))
+            else:
+                sc.write(0, n, rand_value(fmt, np.random.default_rng(2), False))
+        sc.start(prog, 0)
+        sc.wait()
+    cycles = sc.run(tmp_path, build(fmt, (2, 2)), "cycles", idle=0, fpstall=0)
+    got = {}
+    for prog, c in zip(sc.runs, cycles):
+        got.setdefault(prog, set()).add(c)
+    text = (Path(vsim.ROOT) / "docs" / "frame.md").read_text()
+    table = text[text.index("Cycles per program, fp32"):]
+    doc = {m[0]: (int(m[1]), int(m[2]))
+           for m in re.findall(r"^\| `(\w+)` \| (\d+) \| (\d+) \|$", table, re.M)}
+    assert set(doc) == set(got) == set(S.PROGRAM_IDS), (sorted(doc), sorted(got))
+    for prog, vals in got.items():
+        assert len(vals) == 1, (prog, vals)
+        assert doc[prog] == (len(F.PROGRAMS[prog]), vals.pop()), prog
