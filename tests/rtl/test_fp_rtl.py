@@ -26,8 +26,9 @@ import vsim
 from rtunit.model.softfloat import FloatFormat
 from fpvectors import gen_pairs, specials
 
-SOURCES = ["tests/tb/tb_fp.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v", "rtl/lib/pipe_ctrl.v"]
-UNITS = {"add": 0, "mul": 1, "div": 2, "cmp": 3}
+SOURCES = ["tests/tb/tb_fp.v", "rtl/fp/fp_add.v", "rtl/fp/fp_mul.v", "rtl/fp/fp_div.v", "rtl/fp/fp_cmp.v",
+           "rtl/fp/fp_sqrt.v", "rtl/lib/pipe_ctrl.v"]
+UNITS = {"add": 0, "mul": 1, "div": 2, "cmp": 3, "sqrt": 4}     # sqrt: tests/rtl/test_fp_sqrt.py
 TAG_BITS = 16
 
 # (exp_w, man_w, ADD_STAGES, MUL_STAGES): every pipeline depth 1..4 of both pipelined units
@@ -54,7 +55,7 @@ def run_unit(tmp_path: Path, cfg, unit: str, a, b, sub=None, seed=1, idle=0, bp=
     cfg : tuple
         (exp_w, man_w, add_stages, mul_stages), one entry of CONFIGS.
     unit : str
-        "add", "mul", "div" or "cmp".
+        "add", "mul", "div", "cmp" or "sqrt" (b ignored).
     a, b : int64 arrays, shape (n,)
         Operand bit patterns.
     sub : int array, shape (n,), optional

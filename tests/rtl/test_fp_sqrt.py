@@ -1,7 +1,7 @@
 """rtl/fp/fp_sqrt.v (the frame unit's square root) against FloatFormat.sqrt, bit for bit.
 
-tests/tb/tb_fp_sqrt.v streams operands through one fp_sqrt with random idle cycles on the
-input and random backpressure on the output; every result must equal softfloat's and come
+tests/tb/tb_fp.v (unit 4, test_fp_rtl.run_unit) streams operands through one fp_sqrt with
+random idle cycles on the input and random backpressure on the output; every result must equal softfloat's and come
 back in order with its tag. Vectors per device format (fp32, fp24, fp20, fp16; every pattern
 of fp16 and of the 8-bit (4, 3)): the directed specials (zeros, subnormals, negatives, inf,
 NaNs, extremes), exact squares, operands whose root lies within a few 2^-60 of a rounding
@@ -16,34 +16,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import vsim
 from fpvectors import specials
 from rtunit.model.softfloat import FloatFormat
+from test_fp_rtl import run_unit
 
-SOURCES = ["tests/tb/tb_fp_sqrt.v", vsim.rtl("fp_sqrt")]
 FORMATS = {"fp32": (8, 23), "fp24": (8, 15), "fp20": (6, 13), "fp16": (5, 10), "e4m3": (4, 3)}
 
 
 def run_sqrt(tmp_path: Path, fmt: FloatFormat, a, seed=1, idle=0, bp=0):
-    """Stream ``a`` through fp_sqrt; return (results uint64, cycles)."""
-    binary = vsim.build("tb_fp_sqrt", "tb_fp_sqrt", SOURCES,
-                        params={"EXP_W": fmt.exp_w, "MAN_W": fmt.man_w})
-    n = len(a)
-    assert n <= 1 << 18
-    vin, vout = tmp_path / f"in-{seed}.hex", tmp_path / f"out-{seed}.hex"
-    vsim.write_hex(vin, a, 32)
-    vsim.run(binary, {"in": vin, "out": vout, "n": n, "seed": seed, "idle": idle, "bp": bp},
-             timeout=300)
-    lines = vout.read_text().split("\n")
-    cyc = [ln for ln in lines if ln.startswith("cycles")]
-    assert len(cyc) == 1, "testbench did not finish"
-    got = np.array([int(ln, 16) for ln in lines if ln and not ln.startswith("cycles")],
-                   dtype=np.uint64)
-    assert got.size == n
-    tags = got >> np.uint64(32)
-    assert np.array_equal(tags, np.arange(n, dtype=np.uint64) & np.uint64(0xFFFF)), \
-        "results out of order / tag lost"
-    return got & np.uint64(0xFFFFFFFF), int(cyc[0].split()[1])
+    """Stream ``a`` through tb_fp's fp_sqrt; return (results uint64, cycles)."""
+    a = np.asarray(a, dtype=np.int64)
+    return run_unit(tmp_path, (fmt.exp_w, fmt.man_w, 2, 2), "sqrt", a, np.zeros_like(a),
+                    seed=seed, idle=idle, bp=bp)
 
 
 def vectors(fmt: FloatFormat, n: int, rng: np.random.Generator) -> np.ndarray:

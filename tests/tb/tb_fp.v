@@ -1,6 +1,7 @@
-// Testbench for the floating-point units (fp_add, fp_mul, fp_div, fp_cmp) at one format.
+// Testbench for the floating-point units (fp_add, fp_mul, fp_div, fp_cmp, fp_sqrt) at one format.
 //
-// All four units are instantiated; +unit=0..3 (add, mul, div, cmp) picks the one that gets the
+// All five units are instantiated; +unit=0..4 (add, mul, div, cmp, sqrt; fp_sqrt takes a
+// only) picks the one that gets the
 // stream. Operations come from +in (one 80-bit hex word per line: bit 64 = subtract (fp_add
 // only), bits 63..32 = a, bits 31..0 = b, floats in the low W bits of their field) and the
 // results go to +out (one 48-bit hex word per line: bits 47..32 = tag, bits 31..0 = y, or for
@@ -38,9 +39,9 @@ module tb_fp;
     wire [W-1:0]  op_b = src_word[0 +: W];
     wire          op_sub = src_word[64];
 
-    wire [3:0]    u_in_ready, u_out_valid;
-    wire [W-1:0]  y_add, y_mul, y_div;
-    wire [TW-1:0] t_add, t_mul, t_div;
+    wire [4:0]    u_in_ready, u_out_valid;
+    wire [W-1:0]  y_add, y_mul, y_div, y_sqrt;
+    wire [TW-1:0] t_add, t_mul, t_div, t_sqrt;
     wire          c_lt, c_eq, c_un;
 
     fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(TW)) u_add (
@@ -57,6 +58,10 @@ module tb_fp;
         .out_valid_o(u_out_valid[2]), .out_ready_i(snk_ready), .y_o(y_div), .tag_o(t_div));
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_cmp (
         .a_i(op_a), .b_i(op_b), .lt_o(c_lt), .eq_o(c_eq), .unord_o(c_un));
+    fp_sqrt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TW)) u_sqrt (
+        .clk(clk), .rst(rst), .in_valid_i(src_valid && unit == 4), .in_ready_o(u_in_ready[4]),
+        .a_i(op_a), .tag_i(src_tag),
+        .out_valid_o(u_out_valid[4]), .out_ready_i(snk_ready), .y_o(y_sqrt), .tag_o(t_sqrt));
     assign u_in_ready[3]  = snk_ready;
     assign u_out_valid[3] = src_valid && unit == 3;
 
@@ -65,9 +70,10 @@ module tb_fp;
     wire [31:0]   out_y     = (unit == 0) ? {{(32-W){1'b0}}, y_add} :
                               (unit == 1) ? {{(32-W){1'b0}}, y_mul} :
                               (unit == 2) ? {{(32-W){1'b0}}, y_div} :
+                              (unit == 4) ? {{(32-W){1'b0}}, y_sqrt} :
                                             {29'd0, c_un, c_eq, c_lt};
     wire [TW-1:0] out_tag   = (unit == 0) ? t_add : (unit == 1) ? t_mul :
-                              (unit == 2) ? t_div : src_tag;
+                              (unit == 2) ? t_div : (unit == 4) ? t_sqrt : src_tag;
 
     initial begin
         if (!$value$plusargs("in=%s", in_file)) $fatal(1, "need +in");
@@ -77,7 +83,7 @@ module tb_fp;
         if (!$value$plusargs("seed=%d", seed)) seed = 1;
         if (!$value$plusargs("idle=%d", idle_pct)) idle_pct = 0;
         if (!$value$plusargs("bp=%d", bp_pct)) bp_pct = 0;
-        if (unit < 0 || unit > 3) $fatal(1, "unit must be 0..3");
+        if (unit < 0 || unit > 4) $fatal(1, "unit must be 0..4");
         $readmemh(in_file, vec, 0, n_ops - 1);
         fout = $fopen(out_file, "w");
         src_valid = 0; src_word = 0; src_tag = 0; snk_ready = 0;
