@@ -1,8 +1,11 @@
 `default_nettype none
 // rt_shade: the frame unit's shading micro-sequencer (docs/frame.md "The shading program").
 //
-// Runs one program of a program ROM at a time over the registers of one path context:
-// start (program id, context) -> the program's rows issue in order -> done. The ROM and its
+// Runs programs of a program ROM over the registers of path contexts: start (program id,
+// context) -> the program's rows issue in order -> done (context). N_THR programs (slots, on
+// different contexts) are in flight at once, their rows interleaved into the one issue stage
+// (the other slot's row when both can move), so one program's rows fill the cycles another
+// waits for its square root or divide. The ROM and its
 // register numbering are GENERATED from the golden model's programs
 // (rtunit.model.frame.PROGRAMS, by `python -m rtunit.model.shade --vh`, rtunit.model.shade
 // for the encoding), so the instantiator includes build/gen/rt_shade_prog.vh and passes
@@ -13,30 +16,33 @@
 // A row is {op[3:0], dst[6:0], a[7:0], b[7:0], f[1:0]}. Operands: 0rrrrrrr a register,
 // 10ssssss a source (read from the surroundings on the source port), 11cccccc a constant
 // (0, 1, 1/2, 3, 1/pi rounded from float64 to the format, as the model's constants). Register
-// numbers 0..63 are the context's own (the persistent names), 64..127 a scratch bank all
-// contexts share (a program's temporaries; one program runs at a time). FP operations go to
-// the adder (add, sub), multiplier (mul), divider (div) and square root (sqrt) ports with the
-// destination register as the tag; the sequencer's own logic does mov, neg, abs, lt (into a
+// numbers 0..63 are the context's own (the persistent names), 64..127 a scratch bank of the
+// slot (a program's temporaries). FP operations go to the adder (add, sub), multiplier (mul),
+// divider (div) and square root (sqrt) ports with {slot, destination register} as the tag;
+// the sequencer's own logic does mov, neg, abs, lt (into a
 // per-context flag, dst = flag number), sel (dst = flag f ? a : b), max, min (NaN-safe, the
 // running value in a: (b > a) ? b : a, (b < a) ? b : a; fp_cmp) and ulp (2^(exponent(a) +
 // ulp_shift_i - MAN_W), 0 for a zero exponent, clipped to [0, inf]). rtunit.model.frame.run
 // is the reference, bit for bit.
 //
-// Pipeline: the ROM is read synchronously (the row under the program counter is a register);
-// a row moves to the issue stage when its register operands and its destination have no
-// result outstanding (a pending bit per register number, set when the row moves, cleared
-// when its result is written), reading its operands from the register file (two copies of
-// a synchronous RAM, one per operand, (N_CTX+1) x 64 words: block RAM) and its source; in the
-// issue stage it goes to its FP unit, or computes and writes its result (logic). One result
-// is written per cycle: adder, multiplier, divider, square root, logic, then a write of the
-// register port, in that priority (the lower ones wait: their result ready is low). The END
-// row waits until nothing is outstanding, then done_o pulses.
+// Pipeline: the ROM is read synchronously (per slot, the row under its program counter is a
+// register); a row moves to the issue stage when its register operands and its destination
+// have no result outstanding (a pending bit per slot and register number, set when the row
+// moves, cleared when its result is written; a result written in that cycle is forwarded),
+// reading its operands from the register file (two copies of a synchronous RAM, one per
+// operand, (N_CTX+N_THR) x 64 words: block RAM) and its source; in the issue stage it goes
+// to its FP unit, or computes and writes its result (logic). One result is written per
+// cycle: adder, multiplier, divider, square root, logic, then a write of the register port,
+// in that priority (the lower ones wait: their result ready is low). A slot's END row waits
+// until nothing of its program is outstanding, then done_o pulses with done_ctx_o (one per
+// cycle, the lower slot first).
 //
 // Drive:
-// - start_valid_i / start_ready_o (ready while no program runs) with start_prog_i (the
-//   SH_PROG_* number) and start_ctx_i; done_o pulses in the cycle the program ends.
-// - Source port: src_en_o with src_addr_o (SH_SRC_* number) and src_ctx_o (the running
-//   context) asks for a value; src_data_i must carry it in the next cycle (a synchronous
+// - start_valid_i / start_ready_o (ready while a slot is free) with start_prog_i (the
+//   SH_PROG_* number) and start_ctx_i, a context that runs no program; done_o pulses with
+//   done_ctx_o in the cycle a program ends.
+// - Source port: src_en_o with src_addr_o (SH_SRC_* number) and src_ctx_o (the context of
+//   the row that reads it) asks for a value; src_data_i must carry it in the next cycle (a synchronous
 //   read of the FRAME registers / the context's light record).
 // - Register port: x_valid_i / x_ready_o with x_we_i, x_ctx_i, x_reg_i (a persistent
 //   register, SH_REG_*), x_wdata_i. A write is taken when no result is written that cycle; a
@@ -44,7 +50,7 @@
 //   context's flags x_rflags_o in the next cycle, with x_rvalid_o (no backpressure). Writes
 //   to the running context's registers while its program runs are not ordered with it.
 // - FP ports (rt_fpu's port groups, any latency, any stalls, results in order per unit;
-//   fp_sqrt for the root): tag = destination register.
+//   fp_sqrt for the root): tag = {slot, destination register}, 8 bits.
 // ulp_shift_i must be stable while a program runs.
 module rt_shade #(
     parameter integer EXP_W  = 8,    // float exponent bits
@@ -57,6 +63,7 @@ module rt_shade #(
     parameter [ROW_W*NROWS-1:0] PROG  = {ROW_W*NROWS{1'b1}},  // SHADE_PROG, row 0 low
     parameter [9*NPROG-1:0]     ENTRY = {9*NPROG{1'b0}},      // SHADE_ENTRY, program 0 low
     parameter [127:0]           WRITTEN = {128{1'b1}},        // SHADE_WRITTEN: pending bits
+    parameter integer N_THR  = 2,    // programs in flight (1, 2), on different contexts
     parameter integer CTX_W  = (N_CTX > 1) ? $clog2(N_CTX) : 1   // context id bits
 ) (
     input  wire                   clk,
@@ -67,6 +74,7 @@ module rt_shade #(
     input  wire [3:0]             start_prog_i,
     input  wire [CTX_W-1:0]       start_ctx_i,
     output wire                   done_o,
+    output wire [CTX_W-1:0]       done_ctx_o,
     input  wire [7:0]             ulp_shift_i,
     // source read port
     output wire                   src_en_o,
@@ -89,44 +97,44 @@ module rt_shade #(
     output wire [EXP_W+MAN_W:0]   add_a_o,
     output wire [EXP_W+MAN_W:0]   add_b_o,
     output wire                   add_sub_o,
-    output wire [6:0]             add_tag_o,
+    output wire [7:0]             add_tag_o,
     input  wire                   add_res_valid_i,
     output wire                   add_res_ready_o,
     input  wire [EXP_W+MAN_W:0]   add_res_i,
-    input  wire [6:0]             add_res_tag_i,
+    input  wire [7:0]             add_res_tag_i,
     // multiplier: y = a * b
     output wire                   mul_valid_o,
     input  wire                   mul_ready_i,
     output wire [EXP_W+MAN_W:0]   mul_a_o,
     output wire [EXP_W+MAN_W:0]   mul_b_o,
-    output wire [6:0]             mul_tag_o,
+    output wire [7:0]             mul_tag_o,
     input  wire                   mul_res_valid_i,
     output wire                   mul_res_ready_o,
     input  wire [EXP_W+MAN_W:0]   mul_res_i,
-    input  wire [6:0]             mul_res_tag_i,
+    input  wire [7:0]             mul_res_tag_i,
     // divider: y = a / b
     output wire                   div_valid_o,
     input  wire                   div_ready_i,
     output wire [EXP_W+MAN_W:0]   div_a_o,
     output wire [EXP_W+MAN_W:0]   div_b_o,
-    output wire [6:0]             div_tag_o,
+    output wire [7:0]             div_tag_o,
     input  wire                   div_res_valid_i,
     output wire                   div_res_ready_o,
     input  wire [EXP_W+MAN_W:0]   div_res_i,
-    input  wire [6:0]             div_res_tag_i,
+    input  wire [7:0]             div_res_tag_i,
     // square root: y = sqrt(a)
     output wire                   sqrt_valid_o,
     input  wire                   sqrt_ready_i,
     output wire [EXP_W+MAN_W:0]   sqrt_a_o,
-    output wire [6:0]             sqrt_tag_o,
+    output wire [7:0]             sqrt_tag_o,
     input  wire                   sqrt_res_valid_i,
     output wire                   sqrt_res_ready_o,
     input  wire [EXP_W+MAN_W:0]   sqrt_res_i,
-    input  wire [6:0]             sqrt_res_tag_i
+    input  wire [7:0]             sqrt_res_tag_i
 );
     localparam integer W     = 1 + EXP_W + MAN_W;
     localparam integer BIAS  = (1 << (EXP_W - 1)) - 1;
-    localparam integer BANKS = N_CTX + 1;                 // contexts + the scratch bank
+    localparam integer BANKS = N_CTX + N_THR;             // contexts + a scratch bank per slot
     localparam integer BK_W  = $clog2(BANKS);
     localparam integer AW    = BK_W + 6;                  // register file address
     localparam [EXP_W-1:0] EMAX = {EXP_W{1'b1}};
@@ -144,7 +152,8 @@ module rt_shade #(
             || NFLAG < 1 || NFLAG > 4) begin : g_bad_prog
             rtunit_param_error_rt_shade_program u_err();
         end
-        if (N_CTX < 1 || N_CTX > 255 || (1 << CTX_W) < N_CTX) begin : g_bad_ctx
+        if (N_CTX < 1 || N_CTX > 255 || (1 << CTX_W) < N_CTX || N_THR < 1 || N_THR > 2
+            || N_THR > N_CTX) begin : g_bad_ctx
             rtunit_param_error_rt_shade_n_ctx u_err();
         end
         if (EXP_W < 3 || EXP_W > 11 || MAN_W < 2 || MAN_W > 52) begin : g_bad_fmt
@@ -193,35 +202,69 @@ module rt_shade #(
         for (ri = 0; ri < NROWS; ri = ri + 1) rom[ri] = PROG[ROW_W*ri +: ROW_W];
     end
 
-    reg             run_q;
-    reg [CTX_W-1:0] ctx_q;
-    reg [8:0]       pc_q;            // the row in row_q
-    reg [ROW_W-1:0] row_q;
-    reg [127:0]     pend_q;
+    // ---------------------------------------------------------------- program slots
+    reg [N_THR-1:0] run_q;           // slot t runs a program
+    reg [CTX_W-1:0] ctx_q [0:N_THR-1];
+    reg [8:0]       pc_q  [0:N_THR-1];   // the row in row_q
+    reg [ROW_W-1:0] row_q [0:N_THR-1];
+    reg [127:0]     pend_q [0:N_THR-1];  // a result is outstanding, per register
+    reg             rr_q;            // the slot whose row moved last
     reg             wb_en;           // the write port: a result is written this cycle
+    reg             wb_thr;          // ...of slot wb_thr's program
     reg [6:0]       wb_reg;
     reg [W-1:0]     wb_data;
+    reg             i_v_q;           // the issue stage holds a row
+    reg             i_thr_q;         // ...of slot i_thr_q's program
 
-    wire [3:0] r_op  = row_q[28:25];
-    wire [6:0] r_dst = row_q[24:18];
-    wire [7:0] r_a   = row_q[17:10];
-    wire [7:0] r_b   = row_q[9:2];
-    wire [1:0] r_f   = row_q[1:0];
+    // per slot: the row under its program counter can move to issue / the program is done
+    reg [N_THR-1:0] t_ready, t_done, t_fwa, t_fwb;
+    reg [3:0]       t_op;
+    reg [6:0]       t_dst;
+    reg [7:0]       t_a, t_b;
+    reg             t_wr;
+    integer t;
+    always @* begin
+        for (t = 0; t < N_THR; t = t + 1) begin
+            t_op  = row_q[t][28:25];
+            t_dst = row_q[t][24:18];
+            t_a   = row_q[t][17:10];
+            t_b   = row_q[t][9:2];
+            t_wr  = (t_op != OP_LT) && (t_op != OP_END);
+            // a pending operand being written this cycle is forwarded from the write port
+            t_fwa[t] = !t_a[7] && wb_en && (wb_thr == t[0]) && (wb_reg == t_a[6:0]);
+            t_fwb[t] = !t_b[7] && wb_en && (wb_thr == t[0]) && (wb_reg == t_b[6:0]);
+            t_ready[t] = run_q[t] && (t_op != OP_END)
+                       && !(!t_a[7] && pend_q[t][t_a[6:0]] && !t_fwa[t])
+                       && !(!t_b[7] && pend_q[t][t_b[6:0]] && !t_fwb[t])
+                       && !(t_wr && pend_q[t][t_dst]
+                            && !(wb_en && (wb_thr == t[0]) && (wb_reg == t_dst)));
+            t_done[t] = run_q[t] && (t_op == OP_END) && !(i_v_q && (i_thr_q == t[0]))
+                      && (pend_q[t] == 128'd0);
+        end
+    end
+    // the slot that moves: the other one than last time when both can
+    wire            m_thr = (N_THR == 2 && t_ready[N_THR-1] && (!t_ready[0] || !rr_q));
+    wire [ROW_W-1:0] m_row = row_q[m_thr];
+    wire [CTX_W-1:0] m_ctx = ctx_q[m_thr];
+    wire [3:0] r_op  = m_row[28:25];
+    wire [6:0] r_dst = m_row[24:18];
+    wire [7:0] r_a   = m_row[17:10];
+    wire [7:0] r_b   = m_row[9:2];
+    wire [1:0] r_f   = m_row[1:0];
     wire r_a_reg = !r_a[7];
     wire r_b_reg = !r_b[7];
     wire r_a_src = r_a[7:6] == 2'b10;
     wire r_b_src = r_b[7:6] == 2'b10;
     wire r_wr    = (r_op != OP_LT) && (r_op != OP_END);
-    // a pending operand being written this cycle is forwarded from the write port
-    wire fw_a    = r_a_reg && wb_en && (wb_reg == r_a[6:0]);
-    wire fw_b    = r_b_reg && wb_en && (wb_reg == r_b[6:0]);
-    wire fw_d    = wb_en && (wb_reg == r_dst);
-    wire r_haz   = (r_a_reg && pend_q[r_a[6:0]] && !fw_a)
-                 || (r_b_reg && pend_q[r_b[6:0]] && !fw_b)
-                 || (r_wr && pend_q[r_dst] && !fw_d);
+    wire fw_a    = t_fwa[m_thr];
+    wire fw_b    = t_fwb[m_thr];
+    // one done per cycle (the lower slot first), a start into the lowest free slot
+    wire            d_thr = (N_THR == 2) && !t_done[0];
+    wire            done  = |t_done;
+    wire            s_thr = (N_THR == 2) && run_q[0];
 
     // ---------------------------------------------------------------- issue stage
-    reg         i_v_q;
+    reg [CTX_W-1:0] i_ctx_q;
     reg [3:0]   i_op_q;
     reg [6:0]   i_dst_q;
     reg [1:0]   i_f_q;
@@ -239,6 +282,7 @@ module rt_shade #(
     wire i_sqrt  = i_v_q && (i_op_q == OP_SQRT);
     wire i_lt    = i_v_q && (i_op_q == OP_LT);
     wire i_logic = i_v_q && (i_op_q >= OP_MOV) && (i_op_q != OP_LT) && (i_op_q != OP_END);
+    wire [7:0] i_tag = {i_thr_q, i_dst_q};
 
     // write port: adder, multiplier, divider, square root, logic, register port
     wire g_mul   = !add_res_valid_i;
@@ -250,9 +294,8 @@ module rt_shade #(
     wire i_fire = (i_add && add_ready_i) || (i_mul && mul_ready_i) || (i_div && div_ready_i)
                 || (i_sqrt && sqrt_ready_i) || i_lt || (i_logic && g_logic);
 
-    wire r_go    = run_q && (r_op != OP_END) && !r_haz && (!i_v_q || i_fire);
-    wire done    = run_q && (r_op == OP_END) && !i_v_q && (pend_q == 128'd0);
-    wire start   = start_valid_i && !run_q;
+    wire r_go    = (|t_ready) && (!i_v_q || i_fire);
+    wire start   = start_valid_i && !(&run_q);
 
     // ---------------------------------------------------------------- logic operations
     wire        cmp_lt;
@@ -263,7 +306,7 @@ module rt_shade #(
         .lt_o(cmp_lt), .eq_o(cmp_eq_unused), .unord_o(cmp_un_unused)
     );
     reg  [N_CTX*NFLAG-1:0] flags_q;              // NFLAG bits per context
-    wire [NFLAG-1:0] cur_flags = flags_q[ctx_q*NFLAG +: NFLAG];
+    wire [NFLAG-1:0] cur_flags = flags_q[i_ctx_q*NFLAG +: NFLAG];
     wire [3:0]       flags4    = {{(4-NFLAG){1'b0}}, cur_flags};
     wire             sel_flag  = flags4[i_f_q];
     // ulp: 2^(e + ulp_shift - MAN_W) as a float, clipped to [0, EMAX] (EMAX: inf)
@@ -292,32 +335,37 @@ module rt_shade #(
     // ---------------------------------------------------------------- write back
     always @* begin
         wb_en = 1'b1;
-        if (add_res_valid_i)       begin wb_reg = add_res_tag_i;  wb_data = add_res_i;  end
-        else if (mul_res_valid_i)  begin wb_reg = mul_res_tag_i;  wb_data = mul_res_i;  end
-        else if (div_res_valid_i)  begin wb_reg = div_res_tag_i;  wb_data = div_res_i;  end
-        else if (sqrt_res_valid_i) begin wb_reg = sqrt_res_tag_i; wb_data = sqrt_res_i; end
-        else if (i_logic)          begin wb_reg = i_dst_q;        wb_data = lres;       end
-        else begin
-            wb_en = 1'b0; wb_reg = {1'b0, x_reg_i}; wb_data = x_wdata_i;
+        if (add_res_valid_i) begin
+            {wb_thr, wb_reg} = add_res_tag_i;  wb_data = add_res_i;
+        end else if (mul_res_valid_i) begin
+            {wb_thr, wb_reg} = mul_res_tag_i;  wb_data = mul_res_i;
+        end else if (div_res_valid_i) begin
+            {wb_thr, wb_reg} = div_res_tag_i;  wb_data = div_res_i;
+        end else if (sqrt_res_valid_i) begin
+            {wb_thr, wb_reg} = sqrt_res_tag_i; wb_data = sqrt_res_i;
+        end else if (i_logic) begin
+            {wb_thr, wb_reg} = i_tag;          wb_data = lres;
+        end else begin
+            wb_en = 1'b0; {wb_thr, wb_reg} = {2'b00, x_reg_i}; wb_data = x_wdata_i;
         end
     end
     wire          x_wr   = x_valid_i && x_we_i && g_x;
     wire          x_rd   = x_valid_i && !x_we_i && !r_go;
-    wire [BK_W-1:0] run_bank = {{(BK_W-CTX_W){1'b0}}, ctx_q};
-    wire [BK_W-1:0] x_bank   = {{(BK_W-CTX_W){1'b0}}, x_ctx_i};
-    localparam [BK_W-1:0] SCRATCH = N_CTX[BK_W-1:0];
-    function [AW-1:0] raddr(input [6:0] r, input [BK_W-1:0] bank);
-        raddr = {r[6] ? SCRATCH : bank, r[5:0]};
+    wire [BK_W-1:0] x_bank = {{(BK_W-CTX_W){1'b0}}, x_ctx_i};
+    // register r of the program in slot th: its context's, or the slot's scratch bank
+    function [AW-1:0] raddr(input [6:0] r, input th, input [CTX_W-1:0] ctx);
+        raddr = {r[6] ? N_CTX[BK_W-1:0] + {{(BK_W-1){1'b0}}, th}
+                      : {{(BK_W-CTX_W){1'b0}}, ctx}, r[5:0]};
     endfunction
     wire          ram_we = wb_en || x_wr;
-    wire [AW-1:0] ram_wa = wb_en ? raddr(wb_reg, run_bank) : {x_bank, x_reg_i};
+    wire [AW-1:0] ram_wa = wb_en ? raddr(wb_reg, wb_thr, ctx_q[wb_thr]) : {x_bank, x_reg_i};
 
     // the register file: two copies (one per operand), one write port
     reg [W-1:0] rf_a [0:(1 << AW)-1];
     reg [W-1:0] rf_b [0:(1 << AW)-1];
     wire          rd_a_en = r_go || x_rd;
-    wire [AW-1:0] rd_a    = r_go ? raddr(r_a[6:0], run_bank) : {x_bank, x_reg_i};
-    wire [AW-1:0] rd_b    = raddr(r_b[6:0], run_bank);
+    wire [AW-1:0] rd_a    = r_go ? raddr(r_a[6:0], m_thr, m_ctx) : {x_bank, x_reg_i};
+    wire [AW-1:0] rd_b    = raddr(r_b[6:0], m_thr, m_ctx);
     always @(posedge clk) begin
         if (ram_we) rf_a[ram_wa] <= wb_data;
         if (rd_a_en) ram_a_q <= rf_a[rd_a];
@@ -328,11 +376,12 @@ module rt_shade #(
     end
 
     // ---------------------------------------------------------------- outputs
-    assign start_ready_o = !run_q;
+    assign start_ready_o = !(&run_q);
     assign done_o        = done;
+    assign done_ctx_o    = ctx_q[d_thr];
     assign src_en_o      = r_go && (r_a_src || r_b_src);
     assign src_addr_o    = r_a_src ? r_a[5:0] : r_b[5:0];
-    assign src_ctx_o     = ctx_q;
+    assign src_ctx_o     = m_ctx;
     assign x_ready_o     = x_we_i ? g_x : !r_go;
 
     reg              x_rv_q;
@@ -345,29 +394,35 @@ module rt_shade #(
     assign add_a_o      = opa;
     assign add_b_o      = opb;
     assign add_sub_o    = (i_op_q == OP_SUB);
-    assign add_tag_o    = i_dst_q;
+    assign add_tag_o    = i_tag;
     assign mul_valid_o  = i_mul;
     assign mul_a_o      = opa;
     assign mul_b_o      = opb;
-    assign mul_tag_o    = i_dst_q;
+    assign mul_tag_o    = i_tag;
     assign div_valid_o  = i_div;
     assign div_a_o      = opa;
     assign div_b_o      = opb;
-    assign div_tag_o    = i_dst_q;
+    assign div_tag_o    = i_tag;
     assign sqrt_valid_o = i_sqrt;
     assign sqrt_a_o     = opa;
-    assign sqrt_tag_o   = i_dst_q;
+    assign sqrt_tag_o   = i_tag;
     assign add_res_ready_o  = 1'b1;
     assign mul_res_ready_o  = g_mul;
     assign div_res_ready_o  = g_div;
     assign sqrt_res_ready_o = g_sqrt;
 
     // ---------------------------------------------------------------- sequencing
-    wire [8:0] entry   = ENTRY[9*start_prog_i +: 9];
-    wire [8:0] rom_adr = start ? entry : (r_go ? pc_q + 9'd1 : pc_q);
+    wire [8:0] entry = ENTRY[9*start_prog_i +: 9];
     always @(posedge clk) begin
-        row_q <= rom[rom_adr];
-        pc_q  <= rom_adr;
+        for (t = 0; t < N_THR; t = t + 1) begin
+            if (start && (s_thr == t[0])) begin
+                row_q[t] <= rom[entry];
+                pc_q[t]  <= entry;
+            end else if (r_go && (m_thr == t[0])) begin
+                row_q[t] <= rom[pc_q[t] + 9'd1];
+                pc_q[t]  <= pc_q[t] + 9'd1;
+            end
+        end
     end
 
     // pending bits: set when a writing row moves to issue, cleared when its result is written
@@ -376,25 +431,31 @@ module rt_shade #(
 
     always @(posedge clk) begin
         if (rst) begin
-            run_q  <= 1'b0;
+            run_q  <= {N_THR{1'b0}};
             i_v_q  <= 1'b0;
-            pend_q <= 128'd0;
             x_rv_q <= 1'b0;
+            rr_q   <= 1'b0;
+            for (t = 0; t < N_THR; t = t + 1) pend_q[t] <= 128'd0;
         end else begin
             if (start) begin
-                run_q <= 1'b1;
-                ctx_q <= start_ctx_i;
+                run_q[s_thr] <= 1'b1;
+                ctx_q[s_thr] <= start_ctx_i;
             end
-            if (done) run_q <= 1'b0;
+            if (done) run_q[d_thr] <= 1'b0;
             if (r_go)        i_v_q <= 1'b1;
             else if (i_fire) i_v_q <= 1'b0;
-            pend_q <= ((pend_q & ~pend_clr) | pend_set) & WRITTEN;
+            if (r_go) rr_q <= m_thr;
+            for (t = 0; t < N_THR; t = t + 1)
+                pend_q[t] <= ((pend_q[t] & ~((wb_thr == t[0]) ? pend_clr : 128'd0))
+                              | ((m_thr == t[0]) ? pend_set : 128'd0)) & WRITTEN;
             x_rv_q <= x_rd;
         end
         if (x_rd) x_rf_q <= flags_q[x_ctx_i*NFLAG +: NFLAG];
-        if (i_lt) flags_q[ctx_q*NFLAG + {30'd0, i_dst_q[1:0]}] <= cmp_lt;
+        if (i_lt) flags_q[i_ctx_q*NFLAG + {30'd0, i_dst_q[1:0]}] <= cmp_lt;
         // issue stage: take the row, or keep the operands while it waits for its unit
         if (r_go) begin
+            i_thr_q   <= m_thr;
+            i_ctx_q   <= m_ctx;
             i_op_q    <= r_op;
             i_dst_q   <= r_dst;
             i_f_q     <= r_f;

@@ -32,14 +32,14 @@ N_CTX = 4
 U64 = np.uint64
 
 
-def build(fmt: FloatFormat, stages):
+def build(fmt: FloatFormat, stages, n_thr: int = 2):
     """The testbench binary, with the ROM header generated from the programs."""
     vsim.GEN.mkdir(parents=True, exist_ok=True)
     S.main(["--vh", str(vsim.GEN / "rt_shade_prog.vh")])
     rom = hashlib.sha1(S.vh_text().encode()).hexdigest()[:12]
     return vsim.build("tb_rt_shade", "tb_rt_shade", SOURCES,
                       params={"EXP_W": fmt.exp_w, "MAN_W": fmt.man_w, "ADD_STAGES": stages[0],
-                              "MUL_STAGES": stages[1], "N_CTX": N_CTX},
+                              "MUL_STAGES": stages[1], "N_CTX": N_CTX, "N_THR": n_thr},
                       defines={"SHADE_ROM_HASH": rom})
 
 
@@ -48,7 +48,8 @@ class Script:
 
     def __init__(self, fmt: FloatFormat, ulp_shift: int):
         self.fmt, self.ulp_shift = fmt, ulp_shift
-        self.cmds, self.expect, self.runs = [], [], []
+        self.cmds, self.expect, self.runs, self.waited = [], [], [], []
+        self.last = {}                                  # ctx -> the program started last
         self.comp = S.compile_programs()
         self.regs = [dict() for _ in range(N_CTX)]      # model registers (and flags)
         self.srcs = [dict() for _ in range(N_CTX)]
@@ -75,9 +76,12 @@ class Script:
                 regs[dst] = merged[dst]
         self.cmd(3, ctx, S.PROGRAM_IDS.index(prog))
         self.runs.append(prog)
+        self.last[ctx] = prog
 
-    def wait(self):
-        self.cmd(4, 0, 0)
+    def wait(self, ctx):
+        """Wait until the program of ``ctx`` is done (its cycles are reported)."""
+        self.cmd(4, ctx, 0)
+        self.waited.append(self.last[ctx])
 
     def check(self, ctx, names):
         """Read ``names`` (persistent registers) of ``ctx``; compare with the model."""
@@ -86,7 +90,7 @@ class Script:
             flags = {f: bool(self.regs[ctx][f][0]) for f in self.comp.flags
                      if f in self.regs[ctx]}
             self.expect.append((ctx, name, int(self.regs[ctx][name][0]), flags,
-                                self.runs[-1] if self.runs else None))
+                                self.last.get(ctx)))
 
     def run(self, tmp_path, binary, tag, idle=20, fpstall=30, seed=1):
         vin, vout = tmp_path / f"in-{tag}.hex", tmp_path / f"out-{tag}.hex"
@@ -97,7 +101,7 @@ class Script:
         assert any(ln.startswith("end") for ln in lines), "testbench did not finish"
         reads = [int(ln.split()[1], 16) for ln in lines if ln.startswith("r ")]
         cycles = [int(ln.split()[1]) for ln in lines if ln.startswith("d ")]
-        assert len(reads) == len(self.expect) and len(cycles) == len(self.runs)
+        assert len(reads) == len(self.expect) and len(cycles) == len(self.waited)
         w = (self.fmt.width + 3) // 4
         bad = []
         for got, (ctx, name, want, flags, prog) in zip(reads, self.expect):
@@ -152,14 +156,16 @@ def test_programs_random(tmp_path, name, ew, mw, stages, ulp):
             else:                                   # a flag read by sel: none today
                 raise AssertionError(n)
 
+    # two programs in flight: job k + 1 is loaded and started while job k runs
     ctx = int(rng.integers(0, N_CTX))
     load(progs[0], ctx)
+    sc.start(progs[0], ctx)
     for k, prog in enumerate(progs):
-        sc.start(prog, ctx)
         nxt = (ctx + 1 + int(rng.integers(0, N_CTX - 1))) % N_CTX
         if k + 1 < len(progs):
-            load(progs[k + 1], nxt)               # while `prog` runs on `ctx`
-        sc.wait()
+            load(progs[k + 1], nxt)
+            sc.start(progs[k + 1], nxt)
+        sc.wait(ctx)
         inputs = [n for n in S._inputs(F.PROGRAMS[prog]) if n in comp.regs]
         sc.check(ctx, persistent_written(comp, prog) + inputs)
         ctx = nxt
@@ -257,14 +263,15 @@ def path_steps(sc: Script, inp, ctx: int, pix: int, stats: dict):
     yield "FINISH"
 
 
-@pytest.mark.parametrize("prec,isect,stages,jit", [
-    ("fp32", "mt", (2, 2), True),
-    ("fp32", "watertight", (1, 3), False),
-    ("fp16", "mt", (3, 1), True),
+@pytest.mark.parametrize("prec,isect,stages,jit,n_thr", [
+    ("fp32", "mt", (2, 2), True, 2),
+    ("fp32", "watertight", (1, 3), False, 2),
+    ("fp16", "mt", (3, 1), True, 2),
+    ("fp32", "mt", (2, 1), True, 1),
 ])
-def test_paths_on_a_real_scene(tmp_path, prec, isect, stages, jit):
+def test_paths_on_a_real_scene(tmp_path, prec, isect, stages, jit, n_thr):
     """Pixels of the Cornell box under a point, a spot and a directional light, 2 samples,
-    four contexts interleaved program by program: every program's registers bit for bit, and
+    four contexts interleaved program by program (N_THR programs in flight, 1 or 2): every program's registers bit for bit, and
     each pixel's FINISH value equal to render_frame's own (FrameResult.linear)."""
     from rtunit import config as cfg
     from rtunit.renderer import onchip
@@ -281,16 +288,13 @@ def test_paths_on_a_real_scene(tmp_path, prec, isect, stages, jit):
     stats = {"miss": 0, "lit": 0, "shadowed": 0}
     todo = {}                                   # ctx -> (pixel, generator)
     queue = list(pixels)
-    running = None                              # (ctx, program) started, not waited for
+    running = {}                                # ctx -> program started, not waited for
     finished = []
 
-    def settle():
-        nonlocal running
-        if running is not None:
-            c, prog = running
-            sc.wait()
-            sc.check(c, persistent_written(comp, prog))
-            running = None
+    def settle(c):
+        if c in running:
+            sc.wait(c)
+            sc.check(c, persistent_written(comp, running.pop(c)))
 
     while queue or todo:
         for ctx in range(N_CTX):
@@ -298,22 +302,21 @@ def test_paths_on_a_real_scene(tmp_path, prec, isect, stages, jit):
                 todo[ctx] = (queue[0], path_steps(sc, inp, ctx, queue.pop(0), stats))
             if ctx not in todo:
                 continue
-            if running is not None and running[0] == ctx:
-                settle()                        # its registers are loaded after its program
+            settle(ctx)                         # its registers are loaded after its program
             pix, gen = todo[ctx]
-            prog = next(gen, None)              # loads for ctx while another program runs
+            prog = next(gen, None)              # loads for ctx while the others run
             if prog is None:
                 finished.append((ctx, pix, [int(sc.regs[ctx]["y" + c][0]) for c in "rgb"]))
                 del todo[ctx]
                 continue
-            settle()
-            sc.start(prog, ctx)
-            running = (ctx, prog)
-    settle()
+            sc.start(prog, ctx)                 # waits in the testbench while both slots run
+            running[ctx] = prog
+    for c in list(running):
+        settle(c)
     for ctx, pix, y in finished:
         assert y == [int(v) for v in gold.linear.reshape(-1, 3)[pix]], (pix, y)
     assert stats["lit"] > 5 and stats["shadowed"] > 0, stats
-    sc.run(tmp_path, build(fmt, stages), f"path-{prec}-{isect}", seed=stages[1])
+    sc.run(tmp_path, build(fmt, stages, n_thr), f"path-{prec}-{isect}", seed=stages[1])
 
 
 def test_cycles_per_program_match_the_docs(tmp_path):
@@ -334,7 +337,7 @@ def test_cycles_per_program_match_the_docs(tmp_path):
     for pix in range(0, 12 * 9, 11):
         for prog in path_steps(sc, inp, 0, pix, stats):
             sc.start(prog, 0)
-            sc.wait()
+            sc.wait(0)
     for prog in ("MISS", "HIT_WT"):                     # HIT_WT reads p1, p2: load them
         for n in S._inputs(F.PROGRAMS[prog]):
             if n in S.SOURCES:
@@ -342,10 +345,10 @@ def test_cycles_per_program_match_the_docs(tmp_path):
             else:
                 sc.write(0, n, rand_value(fmt, np.random.default_rng(2), False))
         sc.start(prog, 0)
-        sc.wait()
+        sc.wait(0)
     cycles = sc.run(tmp_path, build(fmt, (2, 2)), "cycles", idle=0, fpstall=0)
     got = {}
-    for prog, c in zip(sc.runs, cycles):
+    for prog, c in zip(sc.waited, cycles):
         got.setdefault(prog, set()).add(c)
     text = (Path(vsim.ROOT) / "docs" / "frame.md").read_text()
     table = text[text.index("Cycles per program, fp32"):]

@@ -4,8 +4,9 @@
 // one 64-bit hex command per line, {type[3:0], ctx[7:0], n[7:0], 12'd0, data[31:0]}:
 //   1 write register n of context ctx (register port), 2 set source n of context ctx (the
 //   testbench's source table, read through rt_shade's source port), 3 start program n on
-//   context ctx, 4 wait until the last started program is done (writes "d CYCLES", its
-//   start-to-done cycles), 5 read register n of context ctx (writes "r FLAGS_DATA", hex
+//   context ctx (once rt_shade takes it; another context's may still run), 4 wait until the
+//   program of context ctx is done (writes "d CYCLES", its start-to-done cycles), 5 read
+//   register n of context ctx (writes "r FLAGS_DATA", hex
 //   {flags[3:0], data[31:0]}), 6 set ulp_shift to data.
 // After the last command: "end CYCLES". Commands are taken with random idle cycles (+idle
 // percent); the FP units' issue ports are stalled at random (+fpstall percent, each unit on
@@ -18,6 +19,7 @@ module tb_rt_shade;
     parameter integer MUL_STAGES = 2;
     parameter integer DIV_BITS = 1;
     parameter integer N_CTX = 4;
+    parameter integer N_THR = 2;
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam integer CTX_W = (N_CTX > 1) ? $clog2(N_CTX) : 1;
     `include "rt_shade_prog.vh"
@@ -29,7 +31,9 @@ module tb_rt_shade;
     reg  [W-1:0] src_tab [0:N_CTX*64-1];
     integer n_cmd, seed, idle_pct, fp_pct, fout, pc;
     reg [8*256-1:0] in_file, out_file;
-    longint cycles = 0, t_start = 0, t_done = 0;
+    longint cycles = 0;
+    longint t_start [0:N_CTX-1];
+    longint t_done [0:N_CTX-1];
 
     // command being executed
     reg          busy = 0;          // a command is in progress
@@ -38,12 +42,13 @@ module tb_rt_shade;
     wire [7:0]   c_ctx  = cw[59:52];
     wire [7:0]   c_n    = cw[51:44];
     wire [31:0]  c_data = cw[31:0];
-    reg          pending_done = 0;  // a started program has not finished
+    reg  [N_CTX-1:0] running = 0;   // a started program has not finished, per context
     reg          rd_wait = 0;
     reg  [7:0]   ulp_shift = 8;
     reg  [3:0]   go = 4'hF;         // per FP unit: its issue port may move this cycle
 
     wire start_ready, done, src_en, x_ready, x_rvalid;
+    wire [CTX_W-1:0] done_ctx;
     wire [5:0] src_addr;
     wire [CTX_W-1:0] src_ctx;
     reg  [W-1:0] src_data;
@@ -57,14 +62,14 @@ module tb_rt_shade;
     wire             div_v, div_r, div_rv, div_rr, d_rdy;
     wire             sq_v, sq_r, sq_rv, sq_rr, s_rdy;
     wire [W-1:0]     add_a, add_b, add_y, mul_a, mul_b, mul_y, div_a, div_b, div_y, sq_a, sq_y;
-    wire [6:0]       add_t, add_rt, mul_t, mul_rt, div_t, div_rt, sq_t, sq_rt;
+    wire [7:0]       add_t, add_rt, mul_t, mul_rt, div_t, div_rt, sq_t, sq_rt;
 
-    rt_shade #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX), .ROW_W(SHADE_ROW_W),
+    rt_shade #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX), .N_THR(N_THR), .ROW_W(SHADE_ROW_W),
                .NROWS(SHADE_NROWS), .NPROG(SHADE_NPROG), .NFLAG(SHADE_NFLAG),
                .PROG(SHADE_PROG), .ENTRY(SHADE_ENTRY), .WRITTEN(SHADE_WRITTEN)) dut (
         .clk(clk), .rst(rst),
         .start_valid_i(start_valid), .start_ready_o(start_ready), .start_prog_i(c_n[3:0]),
-        .start_ctx_i(c_ctx[CTX_W-1:0]), .done_o(done), .ulp_shift_i(ulp_shift),
+        .start_ctx_i(c_ctx[CTX_W-1:0]), .done_o(done), .done_ctx_o(done_ctx), .ulp_shift_i(ulp_shift),
         .src_en_o(src_en), .src_addr_o(src_addr), .src_ctx_o(src_ctx), .src_data_i(src_data),
         .x_valid_i(x_valid), .x_ready_o(x_ready), .x_we_i(c_type == 4'd1),
         .x_ctx_i(c_ctx[CTX_W-1:0]), .x_reg_i(c_n[5:0]), .x_wdata_i(c_data[W-1:0]),
@@ -87,19 +92,19 @@ module tb_rt_shade;
     assign mul_r = m_rdy && go[1];
     assign div_r = d_rdy && go[2];
     assign sq_r  = s_rdy && go[3];
-    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(7)) u_add (
+    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(8)) u_add (
         .clk(clk), .rst(rst), .in_valid_i(add_v && go[0]), .in_ready_o(a_rdy),
         .a_i(add_a), .b_i(add_b), .sub_i(add_sub), .tag_i(add_t),
         .out_valid_o(add_rv), .out_ready_i(add_rr), .y_o(add_y), .tag_o(add_rt));
-    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(7)) u_mul (
+    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(8)) u_mul (
         .clk(clk), .rst(rst), .in_valid_i(mul_v && go[1]), .in_ready_o(m_rdy),
         .a_i(mul_a), .b_i(mul_b), .tag_i(mul_t),
         .out_valid_o(mul_rv), .out_ready_i(mul_rr), .y_o(mul_y), .tag_o(mul_rt));
-    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(7), .BITS(DIV_BITS)) u_div (
+    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(8), .BITS(DIV_BITS)) u_div (
         .clk(clk), .rst(rst), .in_valid_i(div_v && go[2]), .in_ready_o(d_rdy),
         .a_i(div_a), .b_i(div_b), .tag_i(div_t),
         .out_valid_o(div_rv), .out_ready_i(div_rr), .y_o(div_y), .tag_o(div_rt));
-    fp_sqrt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(7)) u_sqrt (
+    fp_sqrt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(8)) u_sqrt (
         .clk(clk), .rst(rst), .in_valid_i(sq_v && go[3]), .in_ready_o(s_rdy),
         .a_i(sq_a), .tag_i(sq_t),
         .out_valid_o(sq_rv), .out_ready_i(sq_rr), .y_o(sq_y), .tag_o(sq_rt));
@@ -128,9 +133,9 @@ module tb_rt_shade;
             go <= {($urandom % 100) >= fp_pct, ($urandom % 100) >= fp_pct,
                    ($urandom % 100) >= fp_pct, ($urandom % 100) >= fp_pct};
             if (done) begin
-                if (!pending_done) $fatal(1, "done without a program");
-                pending_done <= 0;
-                t_done = cycles;
+                if (!running[done_ctx]) $fatal(1, "done without a program");
+                running[done_ctx] <= 0;
+                t_done[done_ctx] = cycles;
             end
             if (x_rvalid) begin
                 if (!(busy && c_type == 4'd5 && rd_wait)) $fatal(1, "unexpected read data");
@@ -141,7 +146,7 @@ module tb_rt_shade;
             end
             if (!busy) begin
                 if (pc == n_cmd) begin
-                    if (!pending_done) begin
+                    if (running == 0) begin
                         $fwrite(fout, "end %0d\n", cycles);
                         $fclose(fout);
                         $finish;
@@ -155,13 +160,14 @@ module tb_rt_shade;
                 case (c_type)
                     4'd1: if (x_ready) busy <= 0;
                     4'd2: begin src_tab[c_ctx * 64 + c_n] <= c_data[W-1:0]; busy <= 0; end
-                    4'd3: if (start_ready && !pending_done) begin
-                        pending_done <= 1;
-                        t_start = cycles;
+                    4'd3: if (start_ready) begin
+                        if (running[c_ctx]) $fatal(1, "context %0d started twice", c_ctx);
+                        running[c_ctx] <= 1;
+                        t_start[c_ctx] = cycles;
                         busy <= 0;
                     end
-                    4'd4: if (!pending_done && !done) begin
-                        $fwrite(fout, "d %0d\n", t_done - t_start);
+                    4'd4: if (!running[c_ctx] && !(done && done_ctx == c_ctx[CTX_W-1:0])) begin
+                        $fwrite(fout, "d %0d\n", t_done[c_ctx] - t_start[c_ctx]);
                         busy <= 0;
                     end
                     4'd5: if (!rd_wait && x_ready) rd_wait <= 1;
