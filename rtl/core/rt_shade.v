@@ -222,7 +222,7 @@ module rt_shade #(
     reg [6:0]       t_dst;
     reg [7:0]       t_a, t_b;
     reg             t_wr;
-    integer t;
+    integer t, ts, tp;                       // loop variables, one per always block
     always @* begin
         for (t = 0; t < N_THR; t = t + 1) begin
             t_op  = row_q[t][28:25];
@@ -233,7 +233,10 @@ module rt_shade #(
             // a pending operand being written this cycle is forwarded from the write port
             t_fwa[t] = !t_a[7] && wb_en && (wb_thr == t[0]) && (wb_reg == t_a[6:0]);
             t_fwb[t] = !t_b[7] && wb_en && (wb_thr == t[0]) && (wb_reg == t_b[6:0]);
+            // a divide / square root moves only while its unit is free, so that it does not
+            // hold the issue stage (and the other slot) while the unit works
             t_ready[t] = run_q[t] && (t_op != OP_END)
+                       && !(t_op == OP_DIV && !div_ready_i) && !(t_op == OP_SQRT && !sqrt_ready_i)
                        && !(!t_a[7] && pend_q[t][t_a[6:0]] && !t_fwa[t])
                        && !(!t_b[7] && pend_q[t][t_b[6:0]] && !t_fwb[t])
                        && !(t_wr && pend_q[t][t_dst]
@@ -414,13 +417,13 @@ module rt_shade #(
     // ---------------------------------------------------------------- sequencing
     wire [8:0] entry = ENTRY[9*start_prog_i +: 9];
     always @(posedge clk) begin
-        for (t = 0; t < N_THR; t = t + 1) begin
-            if (start && (s_thr == t[0])) begin
-                row_q[t] <= rom[entry];
-                pc_q[t]  <= entry;
-            end else if (r_go && (m_thr == t[0])) begin
-                row_q[t] <= rom[pc_q[t] + 9'd1];
-                pc_q[t]  <= pc_q[t] + 9'd1;
+        for (ts = 0; ts < N_THR; ts = ts + 1) begin
+            if (start && (s_thr == ts[0])) begin
+                row_q[ts] <= rom[entry];
+                pc_q[ts]  <= entry;
+            end else if (r_go && (m_thr == ts[0])) begin
+                row_q[ts] <= rom[pc_q[ts] + 9'd1];
+                pc_q[ts]  <= pc_q[ts] + 9'd1;
             end
         end
     end
@@ -435,7 +438,7 @@ module rt_shade #(
             i_v_q  <= 1'b0;
             x_rv_q <= 1'b0;
             rr_q   <= 1'b0;
-            for (t = 0; t < N_THR; t = t + 1) pend_q[t] <= 128'd0;
+            for (tp = 0; tp < N_THR; tp = tp + 1) pend_q[tp] <= 128'd0;
         end else begin
             if (start) begin
                 run_q[s_thr] <= 1'b1;
@@ -445,9 +448,9 @@ module rt_shade #(
             if (r_go)        i_v_q <= 1'b1;
             else if (i_fire) i_v_q <= 1'b0;
             if (r_go) rr_q <= m_thr;
-            for (t = 0; t < N_THR; t = t + 1)
-                pend_q[t] <= ((pend_q[t] & ~((wb_thr == t[0]) ? pend_clr : 128'd0))
-                              | ((m_thr == t[0]) ? pend_set : 128'd0)) & WRITTEN;
+            for (tp = 0; tp < N_THR; tp = tp + 1)
+                pend_q[tp] <= ((pend_q[tp] & ~((wb_thr == tp[0]) ? pend_clr : 128'd0))
+                              | ((m_thr == tp[0]) ? pend_set : 128'd0)) & WRITTEN;
             x_rv_q <= x_rd;
         end
         if (x_rd) x_rf_q <= flags_q[x_ctx_i*NFLAG +: NFLAG];
