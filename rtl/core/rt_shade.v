@@ -195,18 +195,10 @@ module rt_shade #(
         endcase
     endfunction
 
-    // ---------------------------------------------------------------- program ROM
-    reg [ROW_W-1:0] rom [0:NROWS-1];
-    integer ri;
-    initial begin
-        for (ri = 0; ri < NROWS; ri = ri + 1) rom[ri] = PROG[ROW_W*ri +: ROW_W];
-    end
-
     // ---------------------------------------------------------------- program slots
     reg [N_THR-1:0] run_q;           // slot t runs a program
     reg [CTX_W-1:0] ctx_q [0:N_THR-1];
-    reg [8:0]       pc_q  [0:N_THR-1];   // the row in row_q
-    reg [ROW_W-1:0] row_q [0:N_THR-1];
+    wire [ROW_W*N_THR-1:0] rows;     // per slot: the ROM row under its program counter (g_rom)
     reg [127:0]     pend_q [0:N_THR-1];  // a result is outstanding, per register
     reg             rr_q;            // the slot whose row moved last
     reg             wb_en;           // the write port: a result is written this cycle
@@ -222,13 +214,13 @@ module rt_shade #(
     reg [6:0]       t_dst;
     reg [7:0]       t_a, t_b;
     reg             t_wr;
-    integer t, ts, tp;                       // loop variables, one per always block
+    integer t, tp;                           // loop variables, one per always block
     always @* begin
         for (t = 0; t < N_THR; t = t + 1) begin
-            t_op  = row_q[t][28:25];
-            t_dst = row_q[t][24:18];
-            t_a   = row_q[t][17:10];
-            t_b   = row_q[t][9:2];
+            t_op  = rows[ROW_W*t+25 +: 4];
+            t_dst = rows[ROW_W*t+18 +: 7];
+            t_a   = rows[ROW_W*t+10 +: 8];
+            t_b   = rows[ROW_W*t+2 +: 8];
             t_wr  = (t_op != OP_LT) && (t_op != OP_END);
             // a pending operand being written this cycle is forwarded from the write port
             t_fwa[t] = !t_a[7] && wb_en && (wb_thr == t[0]) && (wb_reg == t_a[6:0]);
@@ -247,7 +239,7 @@ module rt_shade #(
     end
     // the slot that moves: the other one than last time when both can
     wire            m_thr = (N_THR == 2 && t_ready[N_THR-1] && (!t_ready[0] || !rr_q));
-    wire [ROW_W-1:0] m_row = row_q[m_thr];
+    wire [ROW_W-1:0] m_row = rows[ROW_W*m_thr +: ROW_W];
     wire [CTX_W-1:0] m_ctx = ctx_q[m_thr];
     wire [3:0] r_op  = m_row[28:25];
     wire [6:0] r_dst = m_row[24:18];
@@ -415,18 +407,27 @@ module rt_shade #(
     assign sqrt_res_ready_o = g_sqrt;
 
     // ---------------------------------------------------------------- sequencing
+    // the program ROM, one copy per slot (a block RAM read every cycle at the slot's next row)
     wire [8:0] entry = ENTRY[9*start_prog_i +: 9];
-    always @(posedge clk) begin
-        for (ts = 0; ts < N_THR; ts = ts + 1) begin
-            if (start && (s_thr == ts[0])) begin
-                row_q[ts] <= rom[entry];
-                pc_q[ts]  <= entry;
-            end else if (r_go && (m_thr == ts[0])) begin
-                row_q[ts] <= rom[pc_q[ts] + 9'd1];
-                pc_q[ts]  <= pc_q[ts] + 9'd1;
+    genvar gs;
+    generate
+        for (gs = 0; gs < N_THR; gs = gs + 1) begin : g_rom
+            reg [ROW_W-1:0] rom [0:NROWS-1];
+            integer ri;
+            initial begin
+                for (ri = 0; ri < NROWS; ri = ri + 1) rom[ri] = PROG[ROW_W*ri +: ROW_W];
             end
+            reg [ROW_W-1:0] row_q;
+            reg [8:0]       pc_q;
+            wire [8:0] adr = (start && (s_thr == gs)) ? entry :
+                             (r_go && (m_thr == gs)) ? pc_q + 9'd1 : pc_q;
+            always @(posedge clk) begin
+                row_q <= rom[adr];
+                pc_q  <= adr;
+            end
+            assign rows[ROW_W*gs +: ROW_W] = row_q;
         end
-    end
+    endgenerate
 
     // pending bits: set when a writing row moves to issue, cleared when its result is written
     wire [127:0] pend_set = (r_go && r_wr) ? (128'd1 << r_dst) : 128'd0;
