@@ -353,7 +353,7 @@ def test_cycles_per_program_match_the_docs(tmp_path):
     text = (Path(vsim.ROOT) / "docs" / "frame.md").read_text()
     table = text[text.index("Cycles per program, fp32"):]
     doc = {m[0]: (int(m[1]), int(m[2]))
-           for m in re.findall(r"^\| `(\w+)` \| (\d+) \| (\d+) \|$", table, re.M)}
+           for m in re.findall(r"^\| `(\w+)` \| (\d+) \| (\d+) \|", table, re.M)}
     assert set(doc) == set(got) == set(S.PROGRAM_IDS), (sorted(doc), sorted(got))
     for prog, vals in got.items():
         assert len(vals) == 1, (prog, vals)
