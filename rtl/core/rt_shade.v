@@ -412,10 +412,13 @@ module rt_shade #(
     genvar gs;
     generate
         for (gs = 0; gs < N_THR; gs = gs + 1) begin : g_rom
-            reg [ROW_W-1:0] rom [0:NROWS-1];
+            reg [ROW_W-1:0] rom [0:511];       // rows past the program: END
             integer ri;
             initial begin
-                for (ri = 0; ri < NROWS; ri = ri + 1) rom[ri] = PROG[ROW_W*ri +: ROW_W];
+                for (ri = 0; ri < 512; ri = ri + 1) begin
+                    rom[ri] = {ROW_W{1'b1}};
+                    if (ri < NROWS) rom[ri] = PROG[ROW_W*ri +: ROW_W];
+                end
             end
             reg [ROW_W-1:0] row_q;
             reg [8:0]       pc_q;
