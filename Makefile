@@ -32,6 +32,7 @@ PROG_ARGS  ?=
 
 STAMP_VENV := $(VENV)/.installed
 GEN_VH     := $(BUILD)/gen/rt_protocol.vh
+GEN_SHADE  := $(BUILD)/gen/rt_shade_prog.vh
 RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
 RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
 RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
@@ -74,6 +75,11 @@ lock: ## recompile requirements.txt (pins + hashes, from PyPI) from requirements
 
 $(GEN_VH): fw/protocol.toml host/rtunit/protocol.py $(STAMP_VENV)
 	$(PY) -m rtunit.protocol verilog $@
+
+# rt_shade's program ROM and register numbers, compiled from rtunit.model.frame.PROGRAMS; the
+# module that instantiates rt_shade includes it (docs/frame.md "rt_shade and fp_sqrt as built")
+$(GEN_SHADE): host/rtunit/model/frame.py host/rtunit/model/shade.py $(STAMP_VENV)
+	$(PY) -m rtunit.model.shade --vh $@
 
 lint: $(GEN_VH) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top $(RTL_SRC)
