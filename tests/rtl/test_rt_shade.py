@@ -8,10 +8,13 @@ through the register port and compared bit for bit with ``frame.run`` on the sam
 
 * Random jobs: each program on a random context with random inputs (plausible floats of many
   magnitudes, and random bit patterns with zeros, infinities and NaNs), the next job's
-  registers and sources loaded into another context while a program runs.
+  registers and sources loaded into another context and started while a program runs (both
+  of rt_shade's program slots busy).
 * Paths: per context RAYGEN -> HIT_MT / HIT_WT (or MISS) -> each light kind -> SHADOW_LIT ->
   ACCUM (several samples) -> FINISH, the state left in the registers between programs as the
-  frame unit leaves it; the inputs are the ones render_frame itself uses on a small scene.
+  frame unit leaves it; the inputs are the ones render_frame itself uses on a small scene;
+  four contexts started in turn (a start waits while both slots run), and with N_THR = 1.
+* The cycle table of docs/frame.md, without stalls.
 """
 
 from __future__ import annotations
