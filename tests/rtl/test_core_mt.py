@@ -134,13 +134,13 @@ def directed_rays(m, n: int, seed: int) -> np.ndarray:
     return np.vstack([r, np.array(extra)[rng.permutation(len(extra))]])
 
 
-# (intersector, QBOX, ADD_STAGES, BOX_FOLD, TRI_FOLD); `make test` runs the first and the
-# 85F's triangle unit, `make test-full` (marker full) the four, `make test-core-mt` seven
+# (intersector, QBOX, ADD_STAGES, BOX_FOLD, TRI_FOLD); `make test` runs the 85F's triangle
+# unit, `make test-full` (marker full) the four, `make test-core-mt` seven
 CORE_MT_CONFIGS = ([("watertight", 0, 2, 1, 1), ("mt", 0, 2, 1, 1), ("watertight", 0, 3, 1, 1),
                     ("watertight", 0, 2, 1, 3)]                 # the 85F's triangle unit
                    + ([("watertight", 1, 2, 1, 1), ("mt", 1, 2, 1, 1), ("mt", 0, 2, 2, 3)]
                       if FULL else []))
-CORE_MT_FULL_ONLY = [("mt", 0, 2, 1, 1), ("watertight", 0, 3, 1, 1)]
+CORE_MT_FULL_ONLY = [("watertight", 0, 2, 1, 1), ("mt", 0, 2, 1, 1), ("watertight", 0, 3, 1, 1)]
 
 
 @pytest.mark.slow

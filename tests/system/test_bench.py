@@ -25,7 +25,7 @@ from rtunit.link.simulator import ROOT
 
 @pytest.mark.slow
 @pytest.mark.parametrize("core,prec", [("seq", "fp32-watertight"), ("mt", "fp32-watertight"),
-                                       ("mt", "fp32-mt")])
+                                       pytest.param("mt", "fp32-mt", marks=pytest.mark.full)])
 def test_bench_cli_json(tmp_path, capsys, core, prec):
     out = tmp_path / "bench.json"
     extra = [] if prec == "fp32-watertight" else ["--precision", prec]   # the 85F's own

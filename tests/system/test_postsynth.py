@@ -34,10 +34,12 @@ not in test_system means synthesis and simulation disagree (inferred memories, D
 initial values, reset). This check caught Yosys's ice40_dsp pass turning rt_tri's multiplier
 into a constant (the iCE40 script's ``splitcells`` step works around it).
 
-``make test`` runs the builds in ``DEFAULT_BUILDS``: the iCEBreaker and the ULX3S-12F (block
-RAM, the sequential core: the ECP5 mapping of DP16KD, MULT18X18D and the PLL), each in its own
-configuration; ``make test-full`` (marker ``full``) also the ULX3S-85F (SDRAM behind record
-caches, the pinned records in x36 DP16KD, and the SDRAM pins). The 85F had replaced the 12F in
+``make test`` runs the builds in ``DEFAULT_BUILDS``: the iCEBreaker (the iCE40 flow: SPRAM, EBR,
+DSPs, the PLL); ``make test-full`` (marker ``full``) also the ULX3S-12F (block RAM, the
+sequential core: the ECP5 mapping of DP16KD, MULT18X18D and the PLL) and the ULX3S-85F (SDRAM
+behind record caches, the pinned records in x36 DP16KD, and the SDRAM pins). The 12F moved to
+``make test-full`` when CI measured ``make test`` at 32 minutes (the 12F's bitstream, which
+``make test`` still builds, keeps the ECP5 flow's synthesis and routing in it). The 85F had replaced the 12F in
 ``make test`` (an earlier issue's preference) and went back to ``make test-full`` when
 ``make test`` had to stay under 30 minutes (issue 23; measured here from cold on the shared
 2 cores): the 85F takes 6.4 min (Verilator + C++ 302 s, the run 82 s: ~300k cycles at 4k
@@ -101,8 +103,8 @@ from rtunit.toolchain import verilator
 # Yosys synthesis of the board tops, then a gate-level simulation: the pnr tier
 pytestmark = [pytest.mark.pnr, pytest.mark.slow]
 
-DEFAULT_BUILDS = ["icebreaker", "ulx3s-12f"]
-FULL_BUILDS = ["ulx3s-85f"]               # `make test-full` (marker full): 6.4 min from cold
+DEFAULT_BUILDS = ["icebreaker"]          # `make test`: the iCE40 flow's netlist
+FULL_BUILDS = ["ulx3s-12f", "ulx3s-85f"]  # `make test-full` (marker full): the ECP5 flow's
 _ASKED = os.environ.get("RTUNIT_POSTSYNTH_BUILDS", "").split()
 BUILDS = _ASKED or DEFAULT_BUILDS + [pytest.param(b, marks=pytest.mark.full, id=b)
                                      for b in FULL_BUILDS]
