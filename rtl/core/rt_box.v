@@ -66,10 +66,8 @@ module rt_box #(
     localparam [3:0]   W_LAST0 = LAST0[3:0];
     localparam [3:0]   W_LAST1 = LAST1[3:0];
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MAN_MIN(3)) u_check ();
     generate
-        if (MAN_W < 3) begin : g_bad_man
-            rtunit_param_error_rt_box_man_w_below_3 u_err();
-        end
         if (NBOUND != 12) begin : g_bad_layout         // two children x three slabs x lo, hi
             rtunit_param_error_rt_box_node_words u_err();
         end

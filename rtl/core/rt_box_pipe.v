@@ -61,20 +61,8 @@ module rt_box_pipe #(
     localparam integer AT_W = 5 * W + TAG_W;        // side data through the adders
     localparam integer MT_W = 3 + 2 * W + TAG_W;    // side data through the multipliers
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
-            rtunit_param_error_rt_box_pipe_exp_w u_err();
-        end
-        if (MAN_W < 3 || MAN_W > 52) begin : g_bad_man
-            rtunit_param_error_rt_box_pipe_man_w u_err();
-        end
-        if (ADD_STAGES < 1 || MUL_STAGES < 1) begin : g_bad_stages
-            rtunit_param_error_rt_box_pipe_stages u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_rt_box_pipe_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MAN_MIN(3), .TAG_W(TAG_W),
+               .COUNTS_OK(ADD_STAGES >= 1 && MUL_STAGES >= 1 && FOLD >= 1)) u_check ();
 
     // axis of record word k: (k mod 6) / 2
     function integer axis_of;

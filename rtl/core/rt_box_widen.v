@@ -34,14 +34,8 @@ module rt_box_widen #(
 );
     localparam integer W = 1 + EXP_W + MAN_W;
 
-    generate
-        if (MAN_W < 3) begin : g_bad_man
-            rtunit_param_error_rt_box_widen_man_w_below_3 u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_rt_box_widen_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MAN_MIN(3), .TAG_W(TAG_W),
+               .COUNTS_OK(MUL_STAGES >= 1)) u_check ();
 
     // K = 1 + 4 ulp(1): 2*gamma(3) = 6u/(1-3u), u = 2^-(MAN_W+1), is strictly between 3 and 4
     // ulps of 1 for MAN_W >= 3, so rounding 1 + 2*gamma(3) up gives the fraction field 4.

@@ -102,10 +102,9 @@ module rt_core #(
     localparam [W-1:0] ONE     = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
     localparam [W-1:0] POS_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EXP_MIN(4), .EXP_MAX(8), .MAN_MIN(4), .MAN_MAX(23))
+        u_check ();
     generate
-        if (EXP_W < 4 || EXP_W > 8 || MAN_W < 4 || MAN_W > 23) begin : g_bad_fmt
-            rtunit_param_error_rt_core_float_format_out_of_range u_err();
-        end
         if (STACK_DEPTH < 2) begin : g_bad_stack
             rtunit_param_error_rt_core_stack_depth_below_2 u_err();
         end

@@ -133,21 +133,15 @@ module rt_core_mt #(
     localparam integer NREC_WORDS = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;
     localparam integer META_W0    = NREC_WORDS - 2;            // word of meta0 (meta1 next)
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EXP_MAX(8), .MAN_MAX(23),
+               .COUNTS_OK(BOX_FOLD >= 1 && TRI_FOLD >= 1 && ADD_STAGES >= 1 && MUL_STAGES >= 1
+                          && DIV_ROWS >= 1)) u_check ();
     generate
-        if (EXP_W < 3 || EXP_W > 8 || MAN_W < 2 || MAN_W > 23) begin : g_bad_fmt
-            rtunit_param_error_rt_core_mt_float_format u_err();
-        end
         if (N_CTX < 4 || N_CTX > 256 || (1 << CW) != N_CTX) begin : g_bad_ctx
             rtunit_param_error_rt_core_mt_n_ctx_power_of_two_4_to_256 u_err();
         end
         if (STACK_DEPTH < 2 || (1 << SA) != STACK_DEPTH) begin : g_bad_stack
             rtunit_param_error_rt_core_mt_stack_depth_power_of_two u_err();
-        end
-        if (BOX_FOLD < 1 || TRI_FOLD < 1) begin : g_bad_fold
-            rtunit_param_error_rt_core_mt_fold u_err();
-        end
-        if (ADD_STAGES < 1 || MUL_STAGES < 1 || DIV_ROWS < 1) begin : g_bad_stages
-            rtunit_param_error_rt_core_mt_stages u_err();
         end
         if (INTERSECTOR != IS_MT && INTERSECTOR != IS_WT) begin : g_bad_isect
             rtunit_param_error_rt_core_mt_intersector u_err();

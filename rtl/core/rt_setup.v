@@ -62,14 +62,13 @@ module rt_setup #(
     localparam integer TW    = CW + 1 + 6 + 3;           // ctx, invalid, k's, step
     localparam [W-1:0] ONE   = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EXP_MAX(8), .MAN_MAX(23),
+               .COUNTS_OK(DIV_ROWS >= 1)) u_check ();
     generate
-        if (EXP_W < 3 || EXP_W > 8 || MAN_W < 2 || MAN_W > 23) begin : g_bad_fmt
-            rtunit_param_error_rt_setup_float_format u_err();
-        end
         if (INTERSECTOR != IS_MT && INTERSECTOR != IS_WT) begin : g_bad_isect
             rtunit_param_error_rt_setup_unknown_intersector u_err();
         end
-        if (CW < 1 || DIV_ROWS < 1 || RAY_W != RAY_BYTES * 8) begin : g_bad_w
+        if (CW < 1 || RAY_W != RAY_BYTES * 8) begin : g_bad_w
             rtunit_param_error_rt_setup_widths u_err();
         end
     endgenerate

@@ -39,11 +39,8 @@ module rt_tri_scale #(
     localparam [W-1:0] ONE  = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
     localparam integer DT   = 3 * W + 1 + SIDE_W;    // the divider's tag: num ok side
 
-    generate
-        if (SIDE_W < 1) begin : g_bad_side
-            rtunit_param_error_rt_tri_scale_side_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(SIDE_W),
+               .COUNTS_OK(MUL_STAGES >= 1 && DIV_ROWS >= 1 && FOLD >= 1)) u_check ();
 
     // det == 0 or NaN
     wire det_zero, det_nan, unused_det_lt;

@@ -70,17 +70,9 @@ module rt_tri_wt_pipe #(
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ZERO = {W{1'b0}};
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15 || MAN_W < 2 || MAN_W > 52) begin : g_bad_fmt
-            rtunit_param_error_rt_tri_wt_pipe_format u_err();
-        end
-        if (ADD_STAGES < 1 || MUL_STAGES < 1 || DIV_ROWS < 1) begin : g_bad_stages
-            rtunit_param_error_rt_tri_wt_pipe_stages u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_rt_tri_wt_pipe_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W),
+               .COUNTS_OK(ADD_STAGES >= 1 && MUL_STAGES >= 1 && DIV_ROWS >= 1 && FOLD >= 1))
+        u_check ();
 
     // component k (0, 1, 2) of a 3-vector
     function [W-1:0] sel3;

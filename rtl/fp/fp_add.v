@@ -55,20 +55,7 @@ module fp_add #(
     localparam integer SLOT_Y = (STAGES >= 3) ? 2 : STAGES - 1;  // stage of the result reg
     localparam integer NOUT   = STAGES - SLOT_Y;                 // result reg + extra delays
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
-            rtunit_param_error_fp_add_exp_w u_err();
-        end
-        if (MAN_W < 2 || MAN_W > 52) begin : g_bad_man
-            rtunit_param_error_fp_add_man_w u_err();
-        end
-        if (STAGES < 1) begin : g_bad_stages
-            rtunit_param_error_fp_add_stages u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_fp_add_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W), .COUNTS_OK(STAGES >= 1)) u_check ();
 
     // ------------------------------------------------------------ pipeline control
     // en[k]: stage k loads (it is empty, or every stage after it can move); see pipe_ctrl.

@@ -21,14 +21,7 @@ module fp_cmp #(
     localparam integer W  = 1 + EXP_W + MAN_W;
     localparam integer MW = EXP_W + MAN_W;          // magnitude width
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
-            rtunit_param_error_fp_cmp_exp_w u_err();
-        end
-        if (MAN_W < 2 || MAN_W > 52) begin : g_bad_man
-            rtunit_param_error_fp_cmp_man_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_check ();
 
     wire            sa = a_i[W-1];
     wire            sb = b_i[W-1];

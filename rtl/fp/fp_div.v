@@ -67,16 +67,8 @@ module fp_div #(
     localparam [1:0] S_ROUND = 2'd2;                    // rounding, result register loads
     localparam [1:0] S_DONE  = 2'd3;                    // result valid, waiting for ready
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W)) u_check ();
     generate
-        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
-            rtunit_param_error_fp_div_exp_w u_err();
-        end
-        if (MAN_W < 2 || MAN_W > 52) begin : g_bad_man
-            rtunit_param_error_fp_div_man_w u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_fp_div_tag_w u_err();
-        end
         if (BITS != 1 && BITS != 2) begin : g_bad_bits
             rtunit_param_error_fp_div_bits u_err();
         end

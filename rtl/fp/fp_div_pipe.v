@@ -56,20 +56,7 @@ module fp_div_pipe #(
     // stage bundle: remainder, divisor, quotient bits, exponent, sign, class, tag
     localparam integer BW = RW + P + (QW - 1) + XW + 1 + 2 + TAG_W;
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
-            rtunit_param_error_fp_div_pipe_exp_w u_err();
-        end
-        if (MAN_W < 2 || MAN_W > 52) begin : g_bad_man
-            rtunit_param_error_fp_div_pipe_man_w u_err();
-        end
-        if (ROWS < 1) begin : g_bad_rows
-            rtunit_param_error_fp_div_pipe_rows u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_fp_div_pipe_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W), .COUNTS_OK(ROWS >= 1)) u_check ();
 
     // ------------------------------------------------------------ pipeline control
     // en[k]: stage k loads (it is empty, or every stage after it can move); see pipe_ctrl.

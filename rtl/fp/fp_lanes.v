@@ -49,18 +49,11 @@ module fp_lanes #(
     localparam integer PH_N = P - 1;
     localparam [PH_W-1:0] PH_LAST = PH_N[PH_W-1:0];       // the last phase
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(SIDE_W),
+               .COUNTS_OK(LANES >= 1 && FOLD >= 1 && STAGES >= 1)) u_check ();
     generate
         if (OP != 0 && OP != 1) begin : g_bad_op
             rtunit_param_error_fp_lanes_op u_err();
-        end
-        if (LANES < 1) begin : g_bad_lanes
-            rtunit_param_error_fp_lanes_lanes u_err();
-        end
-        if (SIDE_W < 1) begin : g_bad_side
-            rtunit_param_error_fp_lanes_side_w u_err();
-        end
-        if (FOLD < 1) begin : g_bad_fold
-            rtunit_param_error_fp_lanes_fold u_err();
         end
     endgenerate
 
