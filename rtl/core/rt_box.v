@@ -30,14 +30,8 @@ module rt_box #(
     input  wire                   clk,
     input  wire                   rst,
     // ray, stable while a node is in flight
-    input  wire [EXP_W+MAN_W:0]   o_x_i,
-    input  wire [EXP_W+MAN_W:0]   o_y_i,
-    input  wire [EXP_W+MAN_W:0]   o_z_i,
-    input  wire [EXP_W+MAN_W:0]   inv_x_i,
-    input  wire [EXP_W+MAN_W:0]   inv_y_i,
-    input  wire [EXP_W+MAN_W:0]   inv_z_i,
-    input  wire [EXP_W+MAN_W:0]   tmin_i,
-    input  wire [EXP_W+MAN_W:0]   tbest_i,
+    // word k at [k*W +: W]: o.x o.y o.z 1/d.x 1/d.y 1/d.z tmin tbest
+    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
     // bound word stream, 12 words per node
     input  wire                   word_valid_i,
     output wire                   word_ready_o,
@@ -106,8 +100,8 @@ module rt_box #(
     endfunction
 
     // component k (0 x, 1 y, 2 z) of the origin or of 1/d
-    wire [3*W-1:0] org_v = {o_z_i, o_y_i, o_x_i};
-    wire [3*W-1:0] inv_v = {inv_z_i, inv_y_i, inv_x_i};
+    wire [3*W-1:0] org_v = ray_i[0 +: 3*W];
+    wire [3*W-1:0] inv_v = ray_i[3*W +: 3*W];
     function [W-1:0] axis;
         input [3*W-1:0] v;
         input [1:0]     k;
@@ -167,8 +161,8 @@ module rt_box #(
 
     // first axis of a child starts from [tmin, tbest]
     wire         first_axis = (t_tag == 4'd1) || (t_tag == 4'd7);
-    wire [W-1:0] run_tn = first_axis ? tmin_i  : tn_q;
-    wire [W-1:0] run_tf = first_axis ? tbest_i : tf_q;
+    wire [W-1:0] run_tn = first_axis ? ray_i[6*W +: W] : tn_q;
+    wire [W-1:0] run_tf = first_axis ? ray_i[7*W +: W] : tf_q;
     wire [W-1:0] t0 = inv_neg ? t_y   : tlo_q;
     wire [W-1:0] t1 = inv_neg ? tlo_q : t_y;
 

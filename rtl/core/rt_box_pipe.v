@@ -37,14 +37,8 @@ module rt_box_pipe #(
     // node + ray in
     input  wire                      in_valid_i,
     output wire                      in_ready_o,
-    input  wire [EXP_W+MAN_W:0]      o_x_i,
-    input  wire [EXP_W+MAN_W:0]      o_y_i,
-    input  wire [EXP_W+MAN_W:0]      o_z_i,
-    input  wire [EXP_W+MAN_W:0]      inv_x_i,
-    input  wire [EXP_W+MAN_W:0]      inv_y_i,
-    input  wire [EXP_W+MAN_W:0]      inv_z_i,
-    input  wire [EXP_W+MAN_W:0]      tmin_i,
-    input  wire [EXP_W+MAN_W:0]      tbest_i,
+    // word k at [k*W +: W]: o.x o.y o.z 1/d.x 1/d.y 1/d.z tmin tbest (as rt_box)
+    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
     input  wire [12*(EXP_W+MAN_W+1)-1:0] bounds_i,
     input  wire [TAG_W-1:0]          tag_i,
     // result out
@@ -70,7 +64,7 @@ module rt_box_pipe #(
         axis_of = (kk % 6) / 2;
     endfunction
 
-    wire [3*W-1:0] org = {o_z_i, o_y_i, o_x_i};
+    wire [3*W-1:0] org = ray_i[0 +: 3*W];
 
     // ---------------------------------------------------------------- bound - origin
     wire [NB*W-1:0] org_k, inv_k;            // origin / 1/d component of each bound's axis
@@ -87,7 +81,7 @@ module rt_box_pipe #(
                .FOLD(FOLD), .SIDE_W(AT_W)) u_sub (
         .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
         .a_i(bounds_i), .b_i(org_k), .sub_i({NB{1'b1}}),
-        .side_i({inv_z_i, inv_y_i, inv_x_i, tbest_i, tmin_i, tag_i}),
+        .side_i({ray_i[3*W +: 3*W], ray_i[7*W +: W], ray_i[6*W +: W], tag_i}),
         .out_valid_o(add_vld), .out_ready_i(mul_rdy), .y_o(add_y), .side_o(add_side)
     );
 

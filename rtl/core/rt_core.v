@@ -321,9 +321,7 @@ module rt_core #(
     wire [W-1:0] box_tn0, box_tn1;
     rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_box (
         .clk(clk), .rst(rst),
-        .o_x_i(ray_o[0]), .o_y_i(ray_o[1]), .o_z_i(ray_o[2]),
-        .inv_x_i(inv_q[0]), .inv_y_i(inv_q[1]), .inv_z_i(inv_q[2]),
-        .tmin_i(ray_tmin), .tbest_i(tbest_q),
+        .ray_i({tbest_q, ray_tmin, inv_q[2], inv_q[1], inv_q[0], ray_o[2], ray_o[1], ray_o[0]}),
         .word_valid_i(box_word_valid), .word_ready_o(box_word_ready), .word_i(box_word),
         .res_valid_o(box_res_valid), .res_ready_i(state_q == S_BOXWAIT),
         .hit0_o(box_hit0), .hit1_o(box_hit1), .tn0_o(box_tn0), .tn1_o(box_tn1),
@@ -338,14 +336,14 @@ module rt_core #(
     wire         tri_word_ready;
     wire         tri_res_valid, tri_res_hit;
     wire [W-1:0] tri_t, tri_u, tri_v;
+    wire [8*W-1:0] tri_ray = {tbest_q, ray_tmin, ray_d[2], ray_d[1], ray_d[0],
+                              ray_o[2], ray_o[1], ray_o[0]};
     generate
         if (INTERSECTOR == IS_WT) begin : g_wt
             rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tri (
                 .clk(clk), .rst(rst),
                 .ray_start_i(ray_start_q),
-                .o_x_i(ray_o[0]), .o_y_i(ray_o[1]), .o_z_i(ray_o[2]),
-                .d_x_i(ray_d[0]), .d_y_i(ray_d[1]), .d_z_i(ray_d[2]),
-                .tmin_i(ray_tmin), .tbest_i(tbest_q),
+                .ray_i(tri_ray),
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
@@ -355,9 +353,7 @@ module rt_core #(
         end else begin : g_mt
             rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(TRI_RF)) u_tri (
                 .clk(clk), .rst(rst),
-                .o_x_i(ray_o[0]), .o_y_i(ray_o[1]), .o_z_i(ray_o[2]),
-                .d_x_i(ray_d[0]), .d_y_i(ray_d[1]), .d_z_i(ray_d[2]),
-                .tmin_i(ray_tmin), .tbest_i(tbest_q),
+                .ray_i(tri_ray),
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),

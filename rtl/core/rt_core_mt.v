@@ -366,9 +366,7 @@ module rt_core_mt #(
                   .MUL_STAGES(MUL_STAGES), .FOLD(BOX_FOLD), .TAG_W(CW + 64)) u_box (
         .clk(clk), .rst(rst),
         .in_valid_i(bi_valid), .in_ready_o(bx_in_ready),
-        .o_x_i(bi_ray[0 +: W]), .o_y_i(bi_ray[W +: W]), .o_z_i(bi_ray[2*W +: W]),
-        .inv_x_i(bi_inv[0 +: W]), .inv_y_i(bi_inv[W +: W]), .inv_z_i(bi_inv[2*W +: W]),
-        .tmin_i(bi_ray[3*W +: W]), .tbest_i(bi_tbest), .bounds_i(bi_bounds),
+        .ray_i({bi_tbest, bi_ray[3*W +: W], bi_inv, bi_ray[0 +: 3*W]}), .bounds_i(bi_bounds),
         .tag_i(bi_tag),
         .out_valid_o(bu_valid), .out_ready_i(1'b1),
         .hit0_o(bu_hit0), .hit1_o(bu_hit1), .tn0_o(bu_tn0), .tn1_o(bu_tn1), .tag_o(bu_tag));
@@ -430,6 +428,8 @@ module rt_core_mt #(
     wire [CW+32:0]    tv_tag  = tv[TREC_W +: CW+33];
     wire [4*W-1:0]    tv_ray  = tv[TREC_W+CW+33 +: 4*W];
     wire [3*W+5:0]    tv_side = tv[TREC_W+CW+33+4*W +: 3*W+6];
+    // the triangle unit's ray operand: o, d (Moller-Trumbore) or the shear constants, tmin
+    wire [7*W-1:0]    tv_ray7 = {tv_ray[3*W +: W], tv_side[0 +: 3*W], tv_ray[0 +: 3*W]};
     generate
         if (INTERSECTOR == IS_WT) begin : g_wt
             // watertight: the shear constants of rt_setup {k = {kz, ky, kx}, Sz = 1/d_kz,
@@ -455,11 +455,7 @@ module rt_core_mt #(
                              .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
-                .o_x_i(tv_ray[0 +: W]), .o_y_i(tv_ray[W +: W]), .o_z_i(tv_ray[2*W +: W]),
-                .kx_i(tv_side[3*W +: 2]), .ky_i(tv_side[3*W+2 +: 2]),
-                .kz_i(tv_side[3*W+4 +: 2]),
-                .sx_i(tv_side[0 +: W]), .sy_i(tv_side[W +: W]), .sz_i(tv_side[2*W +: W]),
-                .tmin_i(tv_ray[3*W +: W]),
+                .ray_i(tv_ray7), .k_i(tv_side[3*W +: 6]),
                 .verts_i(verts), .tag_i(tv_tag),
                 .out_valid_o(tu_valid), .out_ready_i(1'b1),
                 .hit_o(tu_hit), .t_o(tu_t), .u_o(tu_u), .v_o(tu_v), .tag_o(tu_tag));
@@ -481,9 +477,7 @@ module rt_core_mt #(
                           .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
-                .o_x_i(tv_ray[0 +: W]), .o_y_i(tv_ray[W +: W]), .o_z_i(tv_ray[2*W +: W]),
-                .d_x_i(tv_side[0 +: W]), .d_y_i(tv_side[W +: W]),
-                .d_z_i(tv_side[2*W +: W]), .tmin_i(tv_ray[3*W +: W]),
+                .ray_i(tv_ray7),
                 .rec_i(rec), .tag_i(tv_tag),
                 .out_valid_o(tu_valid), .out_ready_i(1'b1),
                 .hit_o(tu_hit), .t_o(tu_t), .u_o(tu_u), .v_o(tu_v), .tag_o(tu_tag));

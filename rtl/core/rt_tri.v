@@ -45,14 +45,8 @@ module rt_tri #(
     input  wire                   clk,
     input  wire                   rst,
     // ray, stable during a test
-    input  wire [EXP_W+MAN_W:0]   o_x_i,
-    input  wire [EXP_W+MAN_W:0]   o_y_i,
-    input  wire [EXP_W+MAN_W:0]   o_z_i,
-    input  wire [EXP_W+MAN_W:0]   d_x_i,
-    input  wire [EXP_W+MAN_W:0]   d_y_i,
-    input  wire [EXP_W+MAN_W:0]   d_z_i,
-    input  wire [EXP_W+MAN_W:0]   tmin_i,
-    input  wire [EXP_W+MAN_W:0]   tbest_i,
+    // word k at [k*W +: W]: o.x o.y o.z d.x d.y d.z tmin tbest
+    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
     // triangle word stream, 12 words per triangle
     input  wire                   word_valid_i,
     output wire                   word_ready_o,
@@ -191,12 +185,12 @@ module rt_tri #(
         begin
             case (idx)
                 S_INV:   rd = inv_q;
-                S_OX:    rd = o_x_i;
-                S_OY:    rd = o_y_i;
-                S_OZ:    rd = o_z_i;
-                S_DX:    rd = d_x_i;
-                S_DY:    rd = d_y_i;
-                S_DZ:    rd = d_z_i;
+                S_OX:    rd = ray_i[0*W +: W];
+                S_OY:    rd = ray_i[1*W +: W];
+                S_OZ:    rd = ray_i[2*W +: W];
+                S_DX:    rd = ray_i[3*W +: W];
+                S_DY:    rd = ray_i[4*W +: W];
+                S_DZ:    rd = ray_i[5*W +: W];
                 S_ONE:   rd = ONE;
                 default: rd = {W{1'b0}};
             endcase
@@ -322,7 +316,7 @@ module rt_tri #(
         .u_i(rf_un), .v_i(rf_vn), .s_i(rf_s), .inside_o(edges_ok)
     );
     rt_t_range #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t_range (
-        .t_i(rf_tn), .tmin_i(tmin_i), .tbest_i(tbest_i), .inv_i(inv_q), .ok_o(t_ok)
+        .t_i(rf_tn), .tmin_i(ray_i[6*W +: W]), .tbest_i(ray_i[7*W +: W]), .inv_i(inv_q), .ok_o(t_ok)
     );
     wire hit_now = det_ok_q && edges_ok && t_ok;
 

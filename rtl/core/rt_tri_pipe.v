@@ -48,13 +48,8 @@ module rt_tri_pipe #(
     // triangle + ray in
     input  wire                     in_valid_i,
     output wire                     in_ready_o,
-    input  wire [EXP_W+MAN_W:0]     o_x_i,
-    input  wire [EXP_W+MAN_W:0]     o_y_i,
-    input  wire [EXP_W+MAN_W:0]     o_z_i,
-    input  wire [EXP_W+MAN_W:0]     d_x_i,
-    input  wire [EXP_W+MAN_W:0]     d_y_i,
-    input  wire [EXP_W+MAN_W:0]     d_z_i,
-    input  wire [EXP_W+MAN_W:0]     tmin_i,
+    // word k at [k*W +: W]: o.x o.y o.z d.x d.y d.z tmin
+    input  wire [7*(EXP_W+MAN_W+1)-1:0] ray_i,
     input  wire [12*(EXP_W+MAN_W+1)-1:0] rec_i,
     input  wire [TAG_W-1:0]         tag_i,
     // result out
@@ -78,7 +73,7 @@ module rt_tri_pipe #(
     wire [3*W-1:0] e1 = rec_i[3*W +: 3*W];
     wire [3*W-1:0] e2 = rec_i[6*W +: 3*W];
     wire [3*W-1:0] nn = rec_i[9*W +: 3*W];
-    wire [3*W-1:0] dd = {d_z_i, d_y_i, d_x_i};
+    wire [3*W-1:0] dd = ray_i[3*W +: 3*W];
 
     // ---------------------------------------------------------------- L1: c = p0 - o
     localparam integer S1 = 12 * W + TT;      // n e2 e1 d | tmin tag
@@ -88,8 +83,8 @@ module rt_tri_pipe #(
     fp_lanes #(.OP(0), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
                .FOLD(FOLD), .SIDE_W(S1)) u_l1 (
         .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
-        .a_i(p0), .b_i({o_z_i, o_y_i, o_x_i}), .sub_i(3'b111),
-        .side_i({nn, e2, e1, dd, tmin_i, tag_i}),
+        .a_i(p0), .b_i(ray_i[0 +: 3*W]), .sub_i(3'b111),
+        .side_i({nn, e2, e1, dd, ray_i[6*W +: W], tag_i}),
         .out_valid_o(v1), .out_ready_i(r2), .y_o(c), .side_o(s1)
     );
     wire [W-1:0] c0 = c[0 +: W], c1 = c[W +: W], c2 = c[2*W +: W];

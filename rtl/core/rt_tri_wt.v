@@ -28,7 +28,7 @@
 // operations overlap in the pipelines. A check step after det
 // ends a miss early (most tests), before the division.
 //
-// Drive: pulse ray_start_i for one cycle with the new ray already on o_*/d_* and hold the ray
+// Drive: pulse ray_start_i for one cycle with the new ray already on ray_i and hold the ray
 // inputs stable until the next pulse; pulse only while no triangle test is running (after a
 // result was taken, before the next record's first word). A pulse while the shear setup is
 // still running restarts it. Send the 12 float words of a triangle record (p0.xyz p1.xyz
@@ -44,14 +44,8 @@ module rt_tri_wt #(
     input  wire                   rst,
     // ray: a pulse starts the per-ray setup; inputs stable until the next pulse
     input  wire                   ray_start_i,
-    input  wire [EXP_W+MAN_W:0]   o_x_i,
-    input  wire [EXP_W+MAN_W:0]   o_y_i,
-    input  wire [EXP_W+MAN_W:0]   o_z_i,
-    input  wire [EXP_W+MAN_W:0]   d_x_i,
-    input  wire [EXP_W+MAN_W:0]   d_y_i,
-    input  wire [EXP_W+MAN_W:0]   d_z_i,
-    input  wire [EXP_W+MAN_W:0]   tmin_i,
-    input  wire [EXP_W+MAN_W:0]   tbest_i,
+    // word k at [k*W +: W]: o.x o.y o.z d.x d.y d.z tmin tbest
+    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
     // triangle word stream, 12 words per triangle
     input  wire                   word_valid_i,
     output wire                   word_ready_o,
@@ -181,8 +175,8 @@ module rt_tri_wt #(
 
     // ---------------------------------------------------------------- operand read
     // component k (0 x, 1 y, 2 z) of the origin or the direction
-    wire [3*W-1:0] o_v = {o_z_i, o_y_i, o_x_i};
-    wire [3*W-1:0] d_v = {d_z_i, d_y_i, d_x_i};
+    wire [3*W-1:0] o_v = ray_i[0 +: 3*W];
+    wire [3*W-1:0] d_v = ray_i[3*W +: 3*W];
     function [W-1:0] axis;
         input [3*W-1:0] v;
         input [1:0]     k;
@@ -214,7 +208,7 @@ module rt_tri_wt #(
     // ---------------------------------------------------------------- per-ray setup
     wire [1:0] kx_new, ky_new, kz_new;
     rt_shear_axes #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_axes (
-        .d_x_i(d_x_i), .d_y_i(d_y_i), .d_z_i(d_z_i), .kx_o(kx_new), .ky_o(ky_new), .kz_o(kz_new)
+        .d_x_i(d_v[0 +: W]), .d_y_i(d_v[W +: W]), .d_z_i(d_v[2*W +: W]), .kx_o(kx_new), .ky_o(ky_new), .kz_o(kz_new)
     );
 
     // ---------------------------------------------------------------- checks and compare
@@ -241,7 +235,7 @@ module rt_tri_wt #(
     // tmin <= t < tbest and 1/det not flushed to zero
     wire t_ok;
     rt_t_range #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t_range (
-        .t_i(rf_q[R_T3]), .tmin_i(tmin_i), .tbest_i(tbest_i), .inv_i(inv_q), .ok_o(t_ok)
+        .t_i(rf_q[R_T3]), .tmin_i(ray_i[6*W +: W]), .tbest_i(ray_i[7*W +: W]), .inv_i(inv_q), .ok_o(t_ok)
     );
 
     // ---------------------------------------------------------------- sequencer

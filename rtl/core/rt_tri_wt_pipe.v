@@ -46,16 +46,9 @@ module rt_tri_wt_pipe #(
     // triangle + ray in
     input  wire                     in_valid_i,
     output wire                     in_ready_o,
-    input  wire [EXP_W+MAN_W:0]     o_x_i,
-    input  wire [EXP_W+MAN_W:0]     o_y_i,
-    input  wire [EXP_W+MAN_W:0]     o_z_i,
-    input  wire [1:0]               kx_i,
-    input  wire [1:0]               ky_i,
-    input  wire [1:0]               kz_i,
-    input  wire [EXP_W+MAN_W:0]     sx_i,
-    input  wire [EXP_W+MAN_W:0]     sy_i,
-    input  wire [EXP_W+MAN_W:0]     sz_i,
-    input  wire [EXP_W+MAN_W:0]     tmin_i,
+    // word k at [k*W +: W]: o.x o.y o.z Sx Sy Sz tmin (rt_tri_pipe's, the shear for d)
+    input  wire [7*(EXP_W+MAN_W+1)-1:0] ray_i,
+    input  wire [5:0]               k_i,          // {kz, ky, kx}, two bits each
     input  wire [9*(EXP_W+MAN_W+1)-1:0] verts_i,
     input  wire [TAG_W-1:0]         tag_i,
     // result out
@@ -86,7 +79,8 @@ module rt_tri_wt_pipe #(
     endfunction
 
     // ---------------------------------------------------------------- L1: p - o
-    wire [3*W-1:0] org = {o_z_i, o_y_i, o_x_i};
+    wire [3*W-1:0] org = ray_i[0 +: 3*W];
+    wire [1:0]     kx_i = k_i[1:0], ky_i = k_i[3:2], kz_i = k_i[5:4];
     wire [9*W-1:0] l1_a, l1_b;
     genvar j;
     generate
@@ -107,7 +101,7 @@ module rt_tri_wt_pipe #(
     fp_lanes #(.OP(0), .LANES(9), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
                .FOLD(FOLD), .SIDE_W(S1)) u_l1 (
         .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
-        .a_i(l1_a), .b_i(l1_b), .sub_i({9{1'b1}}), .side_i({sx_i, sy_i, sz_i, tmin_i, tag_i}),
+        .a_i(l1_a), .b_i(l1_b), .sub_i({9{1'b1}}), .side_i({ray_i[3*W +: W], ray_i[4*W +: W], ray_i[5*W +: W], ray_i[6*W +: W], tag_i}),
         .out_valid_o(v1), .out_ready_i(r2), .y_o(y1), .side_o(s1)
     );
     wire [W-1:0] sx = s1[S1-1 -: W], sy = s1[S1-1-W -: W], sz = s1[S1-1-2*W -: W];

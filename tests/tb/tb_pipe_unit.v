@@ -63,15 +63,15 @@ module tb_pipe_unit;
             wire [W-1:0]   tn0, tn1;
             wire [TW-1:0]  tag;
             reg  [12*W-1:0] bounds;
+            reg  [8*W-1:0]  ray;
             always @* begin
                 for (k = 0; k < 12; k = k + 1) bounds[W*k +: W] = src[32*(8+k) +: W];
+                for (k = 0; k < 8; k = k + 1) ray[W*k +: W] = src[32*k +: W];
             end
             rt_box_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                           .MUL_STAGES(MUL_STAGES), .FOLD(FOLD), .TAG_W(TW)) dut (
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
-                .o_x_i(src[0 +: W]), .o_y_i(src[32 +: W]), .o_z_i(src[64 +: W]),
-                .inv_x_i(src[96 +: W]), .inv_y_i(src[128 +: W]), .inv_z_i(src[160 +: W]),
-                .tmin_i(src[192 +: W]), .tbest_i(src[224 +: W]), .bounds_i(bounds),
+                .ray_i(ray), .bounds_i(bounds),
                 .tag_i(src_tag), .out_valid_o(out_valid), .out_ready_i(snk_ready),
                 .hit0_o(hit0), .hit1_o(hit1), .tn0_o(tn0), .tn1_o(tn1), .tag_o(tag));
             assign res = {tag, {(PW-66){1'b0}}, hit1, hit0, {(32-W){1'b0}}, tn1,
@@ -81,16 +81,16 @@ module tb_pipe_unit;
             wire [W-1:0]    t, u, v;
             wire [TW-1:0]   tag;
             reg  [12*W-1:0] rec;
+            reg  [7*W-1:0]  ray;
             always @* begin
                 for (k = 0; k < 12; k = k + 1) rec[W*k +: W] = src[32*(7+k) +: W];
+                for (k = 0; k < 7; k = k + 1) ray[W*k +: W] = src[32*k +: W];
             end
             rt_tri_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                           .MUL_STAGES(MUL_STAGES), .DIV_ROWS(ROWS), .FOLD(FOLD),
                           .TAG_W(TW)) dut (
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
-                .o_x_i(src[0 +: W]), .o_y_i(src[32 +: W]), .o_z_i(src[64 +: W]),
-                .d_x_i(src[96 +: W]), .d_y_i(src[128 +: W]), .d_z_i(src[160 +: W]),
-                .tmin_i(src[192 +: W]), .rec_i(rec), .tag_i(src_tag),
+                .ray_i(ray), .rec_i(rec), .tag_i(src_tag),
                 .out_valid_o(out_valid), .out_ready_i(snk_ready),
                 .hit_o(hit), .t_o(t), .u_o(u), .v_o(v), .tag_o(tag));
             assign res = {tag, {(PW-97){1'b0}}, hit, {(32-W){1'b0}}, v, {(32-W){1'b0}}, u,
@@ -100,17 +100,17 @@ module tb_pipe_unit;
             wire [W-1:0]   t, u, v;
             wire [TW-1:0]  tag;
             reg  [9*W-1:0] verts;
+            reg  [7*W-1:0] ray;
             always @* begin
                 for (k = 0; k < 9; k = k + 1) verts[W*k +: W] = src[32*(8+k) +: W];
+                // o at words 0..2, the shear constants at 4..6, tmin at 7
+                for (k = 0; k < 7; k = k + 1) ray[W*k +: W] = src[32*(k < 3 ? k : k + 1) +: W];
             end
             rt_tri_wt_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                              .MUL_STAGES(MUL_STAGES), .DIV_ROWS(ROWS), .FOLD(FOLD),
                              .TAG_W(TW)) dut (
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
-                .o_x_i(src[0 +: W]), .o_y_i(src[32 +: W]), .o_z_i(src[64 +: W]),
-                .kx_i(src[96 +: 2]), .ky_i(src[98 +: 2]), .kz_i(src[100 +: 2]),
-                .sx_i(src[128 +: W]), .sy_i(src[160 +: W]), .sz_i(src[192 +: W]),
-                .tmin_i(src[224 +: W]), .verts_i(verts), .tag_i(src_tag),
+                .ray_i(ray), .k_i(src[96 +: 6]), .verts_i(verts), .tag_i(src_tag),
                 .out_valid_o(out_valid), .out_ready_i(snk_ready),
                 .hit_o(hit), .t_o(t), .u_o(u), .v_o(v), .tag_o(tag));
             assign res = {tag, {(PW-97){1'b0}}, hit, {(32-W){1'b0}}, v, {(32-W){1'b0}}, u,

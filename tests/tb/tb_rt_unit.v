@@ -92,6 +92,8 @@ module tb_rt_unit;
             f_add_a, f_add_valid} = fq;
 
     // ------------------------------------------------------------ the unit under test
+    // the ray operand: o, d (rt_box: 1/d), tmin, tbest, word k at [k*W +: W]
+    wire [8*W-1:0] ray = {tbest, tmin, rz, ry, rx, oz, oy, ox};
     generate
         if (UNIT == 0) begin : g_box
             wire         hit0, hit1;
@@ -100,8 +102,7 @@ module tb_rt_unit;
             wire [31:0]  tn1_32 = tn1;
             rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W)) dut (
                 .clk(clk), .rst(rst),
-                .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .inv_x_i(rx), .inv_y_i(ry), .inv_z_i(rz),
-                .tmin_i(tmin), .tbest_i(tbest),
+                .ray_i(ray),
                 .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                 .res_valid_o(res_valid), .res_ready_i(res_ready),
                 .hit0_o(hit0), .hit1_o(hit1), .tn0_o(tn0), .tn1_o(tn1),
@@ -118,8 +119,7 @@ module tb_rt_unit;
             if (UNIT == 2) begin : g_wt
                 rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W)) dut (
                     .clk(clk), .rst(rst), .ray_start_i(start),
-                    .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .d_x_i(rx), .d_y_i(ry), .d_z_i(rz),
-                    .tmin_i(tmin), .tbest_i(tbest),
+                    .ray_i(ray),
                     .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                     .res_valid_o(res_valid), .res_ready_i(res_ready),
                     .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
@@ -128,8 +128,7 @@ module tb_rt_unit;
             end else begin : g_mt
                 rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(RF_STYLE)) dut (
                     .clk(clk), .rst(rst),
-                    .o_x_i(ox), .o_y_i(oy), .o_z_i(oz), .d_x_i(rx), .d_y_i(ry), .d_z_i(rz),
-                    .tmin_i(tmin), .tbest_i(tbest),
+                    .ray_i(ray),
                     .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                     .res_valid_o(res_valid), .res_ready_i(res_ready),
                     .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
