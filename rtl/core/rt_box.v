@@ -39,10 +39,7 @@ module rt_box #(
     // result stream, one per node
     output wire                   res_valid_o,
     input  wire                   res_ready_i,
-    output wire                   hit0_o,
-    output wire                   hit1_o,
-    output wire [EXP_W+MAN_W:0]   tn0_o,
-    output wire [EXP_W+MAN_W:0]   tn1_o,
+    output wire [2*(EXP_W+MAN_W+1)+1:0] res_o,   // {tn1, tn0, hit1, hit0}
     // rt_fpu client port (rt_fpu_bus.vh): adder (always a - b) and multiplier; 5-bit tags,
     // the top bit always 0; no divisions
     output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
@@ -222,10 +219,7 @@ module rt_box #(
     );
 
     assign res_valid_o = res_valid_q;
-    assign hit0_o = !miss0;
-    assign hit1_o = !miss1;
-    assign tn0_o = tn0_q;
-    assign tn1_o = tn1_q;
+    assign res_o       = {tn1_q, tn0_q, !miss1, !miss0};
     // the tags' top bits are 0 by construction (unused on the way back); no divisions
     // verilator lint_off UNUSEDSIGNAL
     wire unused_r = &{1'b0, fpu_r_i[FR_ADD_TAG+4], fpu_r_i[FR_MUL_TAG+4], fpu_r_i[FR_W-1:FR_DIV_RDY]};

@@ -44,10 +44,7 @@ module rt_box_pipe #(
     // result out
     output wire                      out_valid_o,
     input  wire                      out_ready_i,
-    output wire                      hit0_o,
-    output wire                      hit1_o,
-    output wire [EXP_W+MAN_W:0]      tn0_o,
-    output wire [EXP_W+MAN_W:0]      tn1_o,
+    output wire [2*(EXP_W+MAN_W+1)+1:0] res_o,   // {tn1, tn0, hit1, hit0} (as rt_box)
     output wire [TAG_W-1:0]          tag_o
 );
     localparam integer W = 1 + EXP_W + MAN_W;
@@ -164,21 +161,25 @@ module rt_box_pipe #(
 
     // ---------------------------------------------------------------- widening, hit
     wire wid_rdy1, wid_vld1;
+    wire hit0, hit1;
+    wire [W-1:0] tn0, tn1;
     wire unused_tag1;
     rt_box_widen #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MUL_STAGES(MUL_STAGES), .TAG_W(TAG_W)) u_wid0 (
         .clk(clk), .rst(rst),
         .in_valid_i(slab_vld_q), .in_ready_o(wid_rdy0),
         .tn_i(tn0_q), .tf_i(tf0_q), .tag_i(slab_tag_q),
         .out_valid_o(out_valid_o), .out_ready_i(out_ready_i),
-        .tn_o(tn0_o), .hit_o(hit0_o), .tag_o(tag_o)
+        .tn_o(tn0), .hit_o(hit0), .tag_o(tag_o)
     );
     rt_box_widen #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MUL_STAGES(MUL_STAGES), .TAG_W(1)) u_wid1 (
         .clk(clk), .rst(rst),
         .in_valid_i(slab_vld_q), .in_ready_o(wid_rdy1),
         .tn_i(tn1_q), .tf_i(tf1_q), .tag_i(1'b0),
         .out_valid_o(wid_vld1), .out_ready_i(out_ready_i),
-        .tn_o(tn1_o), .hit_o(hit1_o), .tag_o(unused_tag1)
+        .tn_o(tn1), .hit_o(hit1), .tag_o(unused_tag1)
     );
+
+    assign res_o = {tn1, tn0, hit1, hit0};
 
     // The two widening units move in lockstep (same valid, same ready): u_wid0 speaks for both.
     // verilator lint_off UNUSEDSIGNAL

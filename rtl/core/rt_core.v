@@ -324,7 +324,7 @@ module rt_core #(
         .ray_i({tbest_q, ray_tmin, inv_q[2], inv_q[1], inv_q[0], ray_o[2], ray_o[1], ray_o[0]}),
         .word_valid_i(box_word_valid), .word_ready_o(box_word_ready), .word_i(box_word),
         .res_valid_o(box_res_valid), .res_ready_i(state_q == S_BOXWAIT),
-        .hit0_o(box_hit0), .hit1_o(box_hit1), .tn0_o(box_tn0), .tn1_o(box_tn1),
+        .res_o({box_tn1, box_tn0, box_hit1, box_hit0}),
         .fpu_q_o(bx_q), .fpu_r_i(bx_r)
     );
 
@@ -347,7 +347,7 @@ module rt_core #(
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
-                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v),
+                .res_o({tri_v, tri_u, tri_t, tri_res_hit}),
                 .fpu_q_o(tr_q), .fpu_r_i(tr_r)
             );
         end else begin : g_mt
@@ -357,7 +357,7 @@ module rt_core #(
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
-                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v),
+                .res_o({tri_v, tri_u, tri_t, tri_res_hit}),
                 .fpu_q_o(tr_q), .fpu_r_i(tr_r)
             );
         end

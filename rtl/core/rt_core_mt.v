@@ -369,7 +369,7 @@ module rt_core_mt #(
         .ray_i({bi_tbest, bi_ray[3*W +: W], bi_inv, bi_ray[0 +: 3*W]}), .bounds_i(bi_bounds),
         .tag_i(bi_tag),
         .out_valid_o(bu_valid), .out_ready_i(1'b1),
-        .hit0_o(bu_hit0), .hit1_o(bu_hit1), .tn0_o(bu_tn0), .tn1_o(bu_tn1), .tag_o(bu_tag));
+        .res_o({bu_tn1, bu_tn0, bu_hit1, bu_hit0}), .tag_o(bu_tag));
     // its results registered before the event logic
     wire             unused_bx_ready;
     pipe_reg #(.WIDTH(2 + 2*W + CW + 64)) u_box_out (
@@ -458,7 +458,7 @@ module rt_core_mt #(
                 .ray_i(tv_ray7), .k_i(tv_side[3*W +: 6]),
                 .verts_i(verts), .tag_i(tv_tag),
                 .out_valid_o(tu_valid), .out_ready_i(1'b1),
-                .hit_o(tu_hit), .t_o(tu_t), .u_o(tu_u), .v_o(tu_v), .tag_o(tu_tag));
+                .res_o({tu_v, tu_u, tu_t, tu_hit}), .tag_o(tu_tag));
         end else begin : g_mt
             // Moller-Trumbore: the direction, copied at accept (rt_setup computes only 1/d);
             // record words p0 e1 e2 n
@@ -480,7 +480,7 @@ module rt_core_mt #(
                 .ray_i(tv_ray7),
                 .rec_i(rec), .tag_i(tv_tag),
                 .out_valid_o(tu_valid), .out_ready_i(1'b1),
-                .hit_o(tu_hit), .t_o(tu_t), .u_o(tu_u), .v_o(tu_v), .tag_o(tu_tag));
+                .res_o({tu_v, tu_u, tu_t, tu_hit}), .tag_o(tu_tag));
         end
     endgenerate
     assign tri_busy_o = tv_valid && tr_in_ready;

@@ -54,10 +54,7 @@ module rt_tri #(
     // result stream
     output wire                   res_valid_o,
     input  wire                   res_ready_i,
-    output wire                   res_hit_o,
-    output wire [EXP_W+MAN_W:0]   res_t_o,
-    output wire [EXP_W+MAN_W:0]   res_u_o,
-    output wire [EXP_W+MAN_W:0]   res_v_o,
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,     // {v, u, t, hit}
     // rt_fpu client port (rt_fpu_bus.vh): adder and multiplier (tag = destination register),
     // divider (one at a time)
     output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
@@ -350,10 +347,7 @@ module rt_tri #(
     end
 
     assign word_ready_o = loading;
-    assign res_hit_o    = res_hit_q;
-    assign res_t_o      = rf_tn;
-    assign res_u_o      = rf_un;
-    assign res_v_o      = rf_vn;
+    assign res_o        = {rf_vn, rf_un, rf_tn, res_hit_q};
 endmodule
 // verilator lint_on PINCONNECTEMPTY
 `default_nettype wire

@@ -55,10 +55,8 @@ module rt_tri_pipe #(
     // result out
     output wire                     out_valid_o,
     input  wire                     out_ready_i,
-    output wire                     hit_o,        // ok && tmin <= t (t < tbest not tested)
-    output wire [EXP_W+MAN_W:0]     t_o,
-    output wire [EXP_W+MAN_W:0]     u_o,
-    output wire [EXP_W+MAN_W:0]     v_o,
+    // {v, u, t, hit}: hit = ok && tmin <= t (t < tbest not tested)
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,
     output wire [TAG_W-1:0]         tag_o
 );
     localparam integer W = 1 + EXP_W + MAN_W;
@@ -194,18 +192,18 @@ module rt_tri_pipe #(
         .a_i(y8[0 +: W]), .b_i(y8[W +: W]), .sub_i(1'b0), .side_i({y8, s8}),
         .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(s_uv), .side_o(s9)
     );
-    assign u_o   = s9[TT+1 +: W];
-    assign v_o   = s9[TT+1+W +: W];
-    assign t_o   = s9[TT+1+2*W +: W];
+    wire [W-1:0] res_u = s9[TT+1 +: W];
+    wire [W-1:0] res_v = s9[TT+1+W +: W];
+    wire [W-1:0] res_t = s9[TT+1+2*W +: W];
     assign tag_o = s9[TAG_W-1:0];
-    wire [W-1:0] tmin_o = s9[TAG_W +: W];
+    wire [W-1:0] tmin_s = s9[TAG_W +: W];
     wire edges_ok, t_lt, t_eq, unused_t_un;
     rt_mt_edge #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EDGE_TOL(EDGE_TOL)) u_edge (
-        .u_i(u_o), .v_i(v_o), .s_i(s_uv), .inside_o(edges_ok)
+        .u_i(res_u), .v_i(res_v), .s_i(s_uv), .inside_o(edges_ok)
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tmin (
-        .a_i(tmin_o), .b_i(t_o), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
+        .a_i(tmin_s), .b_i(res_t), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
     );
-    assign hit_o = s9[TT] && edges_ok && (t_lt || t_eq);
+    assign res_o = {res_v, res_u, res_t, s9[TT] && edges_ok && (t_lt || t_eq)};
 endmodule
 `default_nettype wire

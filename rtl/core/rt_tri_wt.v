@@ -53,10 +53,7 @@ module rt_tri_wt #(
     // result stream
     output wire                   res_valid_o,
     input  wire                   res_ready_i,
-    output wire                   res_hit_o,
-    output wire [EXP_W+MAN_W:0]   res_t_o,
-    output wire [EXP_W+MAN_W:0]   res_u_o,
-    output wire [EXP_W+MAN_W:0]   res_v_o,
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,     // {v, u, t, hit}
     // rt_fpu client port (rt_fpu_bus.vh): adder and multiplier (tag = destination register),
     // divider (tag 1: shear setup, 0: 1/det)
     output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
@@ -340,10 +337,7 @@ module rt_tri_wt #(
     end
 
     assign word_ready_o = loading;
-    assign res_hit_o    = res_hit_q;
-    assign res_t_o      = rf_q[R_T3];
-    assign res_u_o      = rf_q[R_V];
-    assign res_v_o      = rf_q[R_W];
+    assign res_o        = {rf_q[R_W], rf_q[R_V], rf_q[R_T3], res_hit_q};
     // verilator lint_off UNUSEDSIGNAL
     wire unused_seq = &{1'b0, seq_q[FQ_W-1:FQ_DIV_V+1]};   // its divider operands, tag
     // verilator lint_on UNUSEDSIGNAL

@@ -54,10 +54,8 @@ module rt_tri_wt_pipe #(
     // result out
     output wire                     out_valid_o,
     input  wire                     out_ready_i,
-    output wire                     hit_o,        // ok && tmin <= t (t < tbest not tested)
-    output wire [EXP_W+MAN_W:0]     t_o,
-    output wire [EXP_W+MAN_W:0]     u_o,
-    output wire [EXP_W+MAN_W:0]     v_o,
+    // {v, u, t, hit}: hit = ok && tmin <= t (t < tbest not tested)
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,
     output wire [TAG_W-1:0]         tag_o
 );
     localparam integer W = 1 + EXP_W + MAN_W;
@@ -239,15 +237,15 @@ module rt_tri_wt_pipe #(
         .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(y10), .ok_o(ok10),
         .side_o(s10)
     );
-    assign t_o   = y10[2*W +: W];
-    assign v_o   = y10[W +: W];
-    assign u_o   = y10[0 +: W];
+    wire [W-1:0] res_t = y10[2*W +: W];
+    wire [W-1:0] res_v = y10[W +: W];
+    wire [W-1:0] res_u = y10[0 +: W];
     assign tag_o = s10[TAG_W-1:0];
-    wire [W-1:0] tmin_o = s10[TAG_W +: W];
+    wire [W-1:0] tmin_s = s10[TAG_W +: W];
     wire t_lt, t_eq, unused_t_un;
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tmin (
-        .a_i(tmin_o), .b_i(t_o), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
+        .a_i(tmin_s), .b_i(res_t), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
     );
-    assign hit_o = ok10 && (t_lt || t_eq);
+    assign res_o = {res_v, res_u, res_t, ok10 && (t_lt || t_eq)};
 endmodule
 `default_nettype wire

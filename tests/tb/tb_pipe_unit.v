@@ -73,7 +73,7 @@ module tb_pipe_unit;
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
                 .ray_i(ray), .bounds_i(bounds),
                 .tag_i(src_tag), .out_valid_o(out_valid), .out_ready_i(snk_ready),
-                .hit0_o(hit0), .hit1_o(hit1), .tn0_o(tn0), .tn1_o(tn1), .tag_o(tag));
+                .res_o({tn1, tn0, hit1, hit0}), .tag_o(tag));
             assign res = {tag, {(PW-66){1'b0}}, hit1, hit0, {(32-W){1'b0}}, tn1,
                           {(32-W){1'b0}}, tn0};
         end else if (UNIT == 3) begin : g_tri_mt
@@ -92,7 +92,7 @@ module tb_pipe_unit;
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
                 .ray_i(ray), .rec_i(rec), .tag_i(src_tag),
                 .out_valid_o(out_valid), .out_ready_i(snk_ready),
-                .hit_o(hit), .t_o(t), .u_o(u), .v_o(v), .tag_o(tag));
+                .res_o({v, u, t, hit}), .tag_o(tag));
             assign res = {tag, {(PW-97){1'b0}}, hit, {(32-W){1'b0}}, v, {(32-W){1'b0}}, u,
                           {(32-W){1'b0}}, t};
         end else begin : g_tri
@@ -112,7 +112,7 @@ module tb_pipe_unit;
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
                 .ray_i(ray), .k_i(src[96 +: 6]), .verts_i(verts), .tag_i(src_tag),
                 .out_valid_o(out_valid), .out_ready_i(snk_ready),
-                .hit_o(hit), .t_o(t), .u_o(u), .v_o(v), .tag_o(tag));
+                .res_o({v, u, t, hit}), .tag_o(tag));
             assign res = {tag, {(PW-97){1'b0}}, hit, {(32-W){1'b0}}, v, {(32-W){1'b0}}, u,
                           {(32-W){1'b0}}, t};
         end

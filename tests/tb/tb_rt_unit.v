@@ -105,7 +105,7 @@ module tb_rt_unit;
                 .ray_i(ray),
                 .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                 .res_valid_o(res_valid), .res_ready_i(res_ready),
-                .hit0_o(hit0), .hit1_o(hit1), .tn0_o(tn0), .tn1_o(tn1),
+                .res_o({tn1, tn0, hit1, hit0}),
                 .fpu_q_o(fq), .fpu_r_i(fr)
             );
             assign result  = {62'd0, hit1, hit0, tn1_32, tn0_32};
@@ -122,7 +122,7 @@ module tb_rt_unit;
                     .ray_i(ray),
                     .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                     .res_valid_o(res_valid), .res_ready_i(res_ready),
-                    .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
+                    .res_o({v, u, t, hit}),
                     .fpu_q_o(fq), .fpu_r_i(fr)
                 );
             end else begin : g_mt
@@ -131,7 +131,7 @@ module tb_rt_unit;
                     .ray_i(ray),
                     .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                     .res_valid_o(res_valid), .res_ready_i(res_ready),
-                    .res_hit_o(hit), .res_t_o(t), .res_u_o(u), .res_v_o(v),
+                    .res_o({v, u, t, hit}),
                     .fpu_q_o(fq), .fpu_r_i(fr)
                 );
             end
