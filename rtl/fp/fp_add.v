@@ -109,18 +109,10 @@ module fp_add #(
     localparam integer B1W = 6 + EXP_W + MAN_W + AW + TAG_W;
     wire [B1W-1:0] b1_d = {swap ? sb : sa, sa & sb, eff_sub, p1_nan, big_top, ~(|e_big),
                            e_big, big[MAN_W-1:0], al, tag_i};
-    wire [B1W-1:0] b1;
-    generate
-        if (STAGES >= 2) begin : g_b1
-            reg [B1W-1:0] b1_q;
-            always @(posedge clk) begin
-                if (en[0]) b1_q <= b1_d;
-            end
-            assign b1 = b1_q;
-        end else begin : g_b1_comb
-            assign b1 = b1_d;
-        end
-    endgenerate
+    wire [B1W-1:0] b1;                                      // registered with STAGES >= 2
+    stage_regs #(.WIDTH(B1W), .N((STAGES >= 2) ? 1 : 0)) u_b1 (
+        .clk(clk), .en_i(en[0]), .d_i(b1_d), .q_o(b1)
+    );
 
     // ------------------------------------------- phase 2: add and normalize
     wire             q1_s, q1_sz, q1_sub, q1_nan, q1_inf, q1_zin;
@@ -154,18 +146,10 @@ module fp_add #(
     localparam integer B2W = 5 + XW + MAN_W + 2 + TAG_W;
     wire [B2W-1:0] b2_d = {q1_s, q1_sz, q1_zin | ~nrm[SW-1], q1_nan, q1_inf, e_res,
                            nrm[SW-2 -: MAN_W], nrm[SW-1-P], |nrm[SW-2-P:0], q1_tag};
-    wire [B2W-1:0] b2;
-    generate
-        if (STAGES >= 3) begin : g_b2
-            reg [B2W-1:0] b2_q;
-            always @(posedge clk) begin
-                if (en[1]) b2_q <= b2_d;
-            end
-            assign b2 = b2_q;
-        end else begin : g_b2_comb
-            assign b2 = b2_d;
-        end
-    endgenerate
+    wire [B2W-1:0] b2;                                      // registered with STAGES >= 3
+    stage_regs #(.WIDTH(B2W), .N((STAGES >= 3) ? 1 : 0)) u_b2 (
+        .clk(clk), .en_i(en[(STAGES >= 3) ? 1 : 0]), .d_i(b2_d), .q_o(b2)
+    );
 
     // ------------------------------------------------------ phase 3: round, pack
     wire             q2_s, q2_sz, q2_zero, q2_nan, q2_inf, q2_g, q2_st;
@@ -198,15 +182,8 @@ module fp_add #(
     end
 
     // ------------------------------------------ result register (+ extra delays)
-    localparam integer OW = W + TAG_W;
-    reg  [NOUT*OW-1:0]     out_q;
-    wire [(NOUT+1)*OW-1:0] out_chain = {out_q, y_d, q2_tag};
-    integer j;
-    always @(posedge clk) begin
-        for (j = 0; j < NOUT; j = j + 1) begin
-            if (en[SLOT_Y + j]) out_q[j*OW +: OW] <= out_chain[j*OW +: OW];
-        end
-    end
-    assign {y_o, tag_o} = out_q[(NOUT-1)*OW +: OW];
+    stage_regs #(.WIDTH(W + TAG_W), .N(NOUT)) u_out (
+        .clk(clk), .en_i(en[SLOT_Y +: NOUT]), .d_i({y_d, q2_tag}), .q_o({y_o, tag_o})
+    );
 endmodule
 `default_nettype wire

@@ -81,11 +81,9 @@ module fp_div_pipe #(
 
     // stage k's register is st_all[k*BW +: BW] (k = 0 decode, 1..NST rows)
     wire [BW*(NST+1)-1:0] st_all;
-    reg  [BW-1:0]         dec_q;
-    always @(posedge clk) begin
-        if (en[0]) dec_q <= dec_d;
-    end
-    assign st_all[0 +: BW] = dec_q;
+    stage_regs #(.WIDTH(BW), .N(1)) u_dec_reg (
+        .clk(clk), .en_i(en[0]), .d_i(dec_d), .q_o(st_all[0 +: BW])
+    );
 
     // ------------------------------------------------------- stages 1..NST: restoring rows
     generate
@@ -131,16 +129,9 @@ module fp_div_pipe #(
                            (z_cls == C_INF)  ? {z_s, EMAX, {MAN_W{1'b0}}} :
                            (z_cls == C_ZERO) ? {z_s, {(W-1){1'b0}}} : rnd_y;
 
-    reg [W-1:0]     y_q;
-    reg [TAG_W-1:0] tag_q;
-    always @(posedge clk) begin
-        if (en[STAGES-1]) begin
-            y_q   <= y_d;
-            tag_q <= z_tag;
-        end
-    end
-    assign y_o   = y_q;
-    assign tag_o = tag_q;
+    stage_regs #(.WIDTH(W + TAG_W), .N(1)) u_out (
+        .clk(clk), .en_i(en[STAGES-1]), .d_i({y_d, z_tag}), .q_o({y_o, tag_o})
+    );
 
     // verilator lint_off UNUSEDSIGNAL
     wire unused_ok = &{1'b0, unused_spec};

@@ -77,18 +77,10 @@ module fp_mul #(
 
     localparam integer B1W = 4 + XW + 2 * P + TAG_W;
     wire [B1W-1:0] b1_d = {p1_s, p1_nan, p1_inf, p1_zero, e_sum, prod, tag_i};
-    wire [B1W-1:0] b1;
-    generate
-        if (STAGES >= 2) begin : g_b1
-            reg [B1W-1:0] b1_q;
-            always @(posedge clk) begin
-                if (en[0]) b1_q <= b1_d;
-            end
-            assign b1 = b1_q;
-        end else begin : g_b1_comb
-            assign b1 = b1_d;
-        end
-    endgenerate
+    wire [B1W-1:0] b1;                                      // registered with STAGES >= 2
+    stage_regs #(.WIDTH(B1W), .N((STAGES >= 2) ? 1 : 0)) u_b1 (
+        .clk(clk), .en_i(en[0]), .d_i(b1_d), .q_o(b1)
+    );
 
     // ---------------------------------------- phase 2: normalize, round, pack
     wire             q1_s, q1_nan, q1_inf, q1_zero;
@@ -123,15 +115,8 @@ module fp_mul #(
     end
 
     // ------------------------------------------ result register (+ extra delays)
-    localparam integer OW = W + TAG_W;
-    reg  [NOUT*OW-1:0]     out_q;
-    wire [(NOUT+1)*OW-1:0] out_chain = {out_q, y_d, q1_tag};
-    integer j;
-    always @(posedge clk) begin
-        for (j = 0; j < NOUT; j = j + 1) begin
-            if (en[SLOT_Y + j]) out_q[j*OW +: OW] <= out_chain[j*OW +: OW];
-        end
-    end
-    assign {y_o, tag_o} = out_q[(NOUT-1)*OW +: OW];
+    stage_regs #(.WIDTH(W + TAG_W), .N(NOUT)) u_out (
+        .clk(clk), .en_i(en[SLOT_Y +: NOUT]), .d_i({y_d, q1_tag}), .q_o({y_o, tag_o})
+    );
 endmodule
 `default_nettype wire
