@@ -353,6 +353,7 @@ module rt_core #(
         end else begin : g_mt
             rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(TRI_RF)) u_tri (
                 .clk(clk), .rst(rst),
+                .ray_start_i(ray_start_q),
                 .ray_i(tri_ray),
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),

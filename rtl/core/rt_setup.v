@@ -90,7 +90,7 @@ module rt_setup #(
     // shear axes (golden.shear_setup)
     wire [1:0] kx, ky, kz;
     rt_shear_axes #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_axes (
-        .d_x_i(d0), .d_y_i(d1), .d_z_i(d2), .kx_o(kx), .ky_o(ky), .kz_o(kz)
+        .d_i({d2, d1, d0}), .k_o({kz, ky, kx})
     );
     function [W-1:0] d_axis;
         input [1:0] k;

@@ -11,19 +11,18 @@ module rt_shear_axes #(
     parameter integer EXP_W = 8,   // float exponent bits
     parameter integer MAN_W = 23   // float fraction bits
 ) (
-    input  wire [EXP_W+MAN_W:0] d_x_i,
-    input  wire [EXP_W+MAN_W:0] d_y_i,
-    input  wire [EXP_W+MAN_W:0] d_z_i,
-    output wire [1:0]           kx_o,
-    output wire [1:0]           ky_o,
-    output wire [1:0]           kz_o
+    input  wire [3*(EXP_W+MAN_W+1)-1:0] d_i,   // d.x d.y d.z, word k at [k*W +: W]
+    output wire [5:0]                   k_o    // {kz, ky, kx}, two bits each
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ZERO = {W{1'b0}};
 
-    wire [W-1:0] mag_x = {1'b0, d_x_i[W-2:0]};
-    wire [W-1:0] mag_y = {1'b0, d_y_i[W-2:0]};
-    wire [W-1:0] mag_z = {1'b0, d_z_i[W-2:0]};
+    wire [W-1:0] d_x   = d_i[0 +: W];
+    wire [W-1:0] d_y   = d_i[W +: W];
+    wire [W-1:0] d_z   = d_i[2*W +: W];
+    wire [W-1:0] mag_x = {1'b0, d_x[W-2:0]};
+    wire [W-1:0] mag_y = {1'b0, d_y[W-2:0]};
+    wire [W-1:0] mag_z = {1'b0, d_z[W-2:0]};
     wire         lt_xy, lt_m_z, dkz_neg;
     wire [5:0]   unused_cmp;                            // eq and unordered: not needed
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_xy (
@@ -34,15 +33,13 @@ module rt_shear_axes #(
         .a_i(mag_m), .b_i(mag_z), .lt_o(lt_m_z), .eq_o(unused_cmp[2]), .unord_o(unused_cmp[3])
     );
     wire [1:0]   kz  = lt_m_z ? 2'd2 : (lt_xy ? 2'd1 : 2'd0);
-    wire [W-1:0] dkz = (kz == 2'd0) ? d_x_i : (kz == 2'd1) ? d_y_i : d_z_i;
+    wire [W-1:0] dkz = (kz == 2'd0) ? d_x : (kz == 2'd1) ? d_y : d_z;
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_c_neg (
         .a_i(dkz), .b_i(ZERO), .lt_o(dkz_neg), .eq_o(unused_cmp[4]), .unord_o(unused_cmp[5])
     );
     wire [1:0]   kx_rot = (kz == 2'd2) ? 2'd0 : kz + 2'd1;
     wire [1:0]   ky_rot = (kx_rot == 2'd2) ? 2'd0 : kx_rot + 2'd1;
-    assign kz_o = kz;
-    assign kx_o = dkz_neg ? ky_rot : kx_rot;
-    assign ky_o = dkz_neg ? kx_rot : ky_rot;
+    assign k_o = {kz, dkz_neg ? kx_rot : ky_rot, dkz_neg ? ky_rot : kx_rot};
 
     // verilator lint_off UNUSEDSIGNAL
     wire unused_ok = &{1'b0, unused_cmp};

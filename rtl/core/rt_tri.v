@@ -42,23 +42,7 @@ module rt_tri #(
     parameter integer RF_STYLE   = 0,   // register file: 0 flip-flops, 1 block RAM
     parameter integer EDGE_TOL   = 16   // edge tolerance in ulps of 1 (a power of two)
 ) (
-    input  wire                   clk,
-    input  wire                   rst,
-    // ray, stable during a test
-    // word k at [k*W +: W]: o.x o.y o.z d.x d.y d.z tmin tbest
-    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
-    // triangle word stream, 12 words per triangle
-    input  wire                   word_valid_i,
-    output wire                   word_ready_o,
-    input  wire [EXP_W+MAN_W:0]   word_i,
-    // result stream
-    output wire                   res_valid_o,
-    input  wire                   res_ready_i,
-    output wire [3*(EXP_W+MAN_W+1):0] res_o,     // {v, u, t, hit}
-    // rt_fpu client port (rt_fpu_bus.vh): adder and multiplier (tag = destination register),
-    // divider (one at a time)
-    output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
-    input  wire [3*(EXP_W+MAN_W+1)+16:0] fpu_r_i
+`include "rt_isect_ports.vh"
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ONE = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
@@ -96,6 +80,7 @@ module rt_tri #(
     wire [W-1:0] div_r    = fpu_r_i[FR_DIV_Y +: W];
     // verilator lint_off UNUSEDSIGNAL
     wire unused_r = &{1'b0, fpu_r_i};    // the handshakes are rt_seq's
+    wire unused_start = ray_start_i;     // no per-ray setup
     // verilator lint_on UNUSEDSIGNAL
 
     // ---------------------------------------------------------------- the program

@@ -127,7 +127,7 @@ module tb_rt_unit;
                 );
             end else begin : g_mt
                 rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(RF_STYLE)) dut (
-                    .clk(clk), .rst(rst),
+                    .clk(clk), .rst(rst), .ray_start_i(start),
                     .ray_i(ray),
                     .word_valid_i(word_valid), .word_ready_o(word_ready), .word_i(word),
                     .res_valid_o(res_valid), .res_ready_i(res_ready),
