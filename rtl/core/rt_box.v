@@ -99,12 +99,8 @@ module rt_box #(
     // component k (0 x, 1 y, 2 z) of the origin or of 1/d
     wire [3*W-1:0] org_v = ray_i[0 +: 3*W];
     wire [3*W-1:0] inv_v = ray_i[3*W +: 3*W];
-    function [W-1:0] axis;
-        input [3*W-1:0] v;
-        input [1:0]     k;
-        axis = (k == 2'd0) ? v[0 +: W] : (k == 2'd1) ? v[W +: W] : v[2*W +: W];
-    endfunction
-    wire [W-1:0] org_sel = axis(org_v, axis_of(widx_q));
+    `include "rt_vec3.vh"
+    wire [W-1:0] org_sel = vec3_axis(org_v, axis_of(widx_q));
 
     // ---------------------------------------------------------------- bound - origin
     wire         sub_valid, sub_ready;
@@ -124,7 +120,7 @@ module rt_box #(
     reg  [W-1:0] tn0_q, tf0_q;       // finished child 0 (tf0 widened once tag 12 is back)
     reg  [W-1:0] tn1_q, tf1_q;       // finished child 1 (tf1 widened once tag 13 is back)
     wire         widen_issue = !sub_valid && (wpend0_q || wpend1_q);
-    wire [W-1:0] inv_sel = axis(inv_v, axis_of(sub_tag));
+    wire [W-1:0] inv_sel = vec3_axis(inv_v, axis_of(sub_tag));
 
     wire         t_valid;
     wire         t_ready;
@@ -153,7 +149,7 @@ module rt_box #(
     assign t_ready = !res_valid_q || res_ready_i;
     wire t_fire = t_valid && t_ready;
 
-    wire [W-1:0] inv_t   = axis(inv_v, axis_of(t_tag));
+    wire [W-1:0] inv_t   = vec3_axis(inv_v, axis_of(t_tag));
     wire         inv_neg = inv_t[W-1];
 
     // first axis of a child starts from [tmin, tbest]

@@ -92,16 +92,8 @@ module rt_setup #(
     rt_shear_axes #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_axes (
         .d_i({d2, d1, d0}), .k_o({kz, ky, kx})
     );
-    function [W-1:0] d_axis;
-        input [1:0] k;
-        input [W-1:0] a, b, c;
-        case (k)
-            2'd0:    d_axis = a;
-            2'd1:    d_axis = b;
-            default: d_axis = c;
-        endcase
-    endfunction
-    wire [W-1:0] dkz = d_axis(kz, d0, d1, d2);
+    `include "rt_vec3.vh"
+    wire [W-1:0] dkz = vec3_axis({d2, d1, d0}, kz);
 
     // ---------------------------------------------------------------- issue
     reg  [2:0]   step_q;                       // division of the offered ray being issued
@@ -112,8 +104,8 @@ module rt_setup #(
             3'd0:    begin div_a = ONE; div_b = d0; end
             3'd1:    begin div_a = ONE; div_b = d1; end
             3'd2:    begin div_a = ONE; div_b = d2; end
-            3'd3:    begin div_a = d_axis(kx, d0, d1, d2); div_b = dkz; end
-            default: begin div_a = d_axis(ky, d0, d1, d2); div_b = dkz; end
+            3'd3:    begin div_a = vec3_axis({d2, d1, d0}, kx); div_b = dkz; end
+            default: begin div_a = vec3_axis({d2, d1, d0}, ky); div_b = dkz; end
         endcase
     end
     wire div_ready;

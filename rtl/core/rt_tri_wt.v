@@ -157,11 +157,7 @@ module rt_tri_wt #(
     // component k (0 x, 1 y, 2 z) of the origin or the direction
     wire [3*W-1:0] o_v = ray_i[0 +: 3*W];
     wire [3*W-1:0] d_v = ray_i[3*W +: 3*W];
-    function [W-1:0] axis;
-        input [3*W-1:0] v;
-        input [1:0]     k;
-        axis = (k == 2'd0) ? v[0 +: W] : (k == 2'd1) ? v[W +: W] : v[2*W +: W];
-    endfunction
+    `include "rt_vec3.vh"
     function [W-1:0] rd;
         input [4:0] idx;
         begin
@@ -170,9 +166,9 @@ module rt_tri_wt #(
                 S_SY:    rd = sy_q;
                 S_SZ:    rd = sz_q;
                 S_INV:   rd = inv_q;
-                S_OX:    rd = axis(o_v, kx_q);
-                S_OY:    rd = axis(o_v, ky_q);
-                S_OZ:    rd = axis(o_v, kz_q);
+                S_OX:    rd = vec3_axis(o_v, kx_q);
+                S_OY:    rd = vec3_axis(o_v, ky_q);
+                S_OZ:    rd = vec3_axis(o_v, kz_q);
                 S_ONE:   rd = ONE;
                 default: rd = ({27'd0, idx} < NREGS) ? rf_q[idx] : ZERO;
             endcase
@@ -234,9 +230,9 @@ module rt_tri_wt #(
 
     // fp_div: the shear quotients (tag 1) and 1/det (tag 0); never both (det needs the shear)
     wire sh_issue  = !sh_done_q && !sh_busy_q && !ray_start_i && (sh_step_q != 2'd3);
-    wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? axis(d_v, kx_q)
-                        : (sh_step_q == 2'd1) ? axis(d_v, ky_q) : ONE;
-    assign fpu_q_o = {1'b1, sh_issue, sh_issue ? axis(d_v, kz_q) : seq_q[FQ_DIV_B +: W],
+    wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? vec3_axis(d_v, kx_q)
+                        : (sh_step_q == 2'd1) ? vec3_axis(d_v, ky_q) : ONE;
+    assign fpu_q_o = {1'b1, sh_issue, sh_issue ? vec3_axis(d_v, kz_q) : seq_q[FQ_DIV_B +: W],
                       sh_issue ? sh_num : ONE, seq_q[FQ_DIV_V] || sh_issue, seq_q[FQ_DIV_V-1:0]};
 
     wire sh_fire  = sh_issue && div_rdy;

@@ -65,16 +65,7 @@ module rt_tri_wt_pipe #(
                .COUNTS_OK(ADD_STAGES >= 1 && MUL_STAGES >= 1 && DIV_ROWS >= 1 && FOLD >= 1))
         u_check ();
 
-    // component k (0, 1, 2) of a 3-vector
-    function [W-1:0] sel3;
-        input [3*W-1:0] v;
-        input [1:0]     k;
-        case (k)
-            2'd0:    sel3 = v[0 +: W];
-            2'd1:    sel3 = v[W +: W];
-            default: sel3 = v[2*W +: W];
-        endcase
-    endfunction
+    `include "rt_vec3.vh"
 
     // ---------------------------------------------------------------- L1: p - o
     wire [3*W-1:0] org = ray_i[0 +: 3*W];
@@ -84,12 +75,12 @@ module rt_tri_wt_pipe #(
     generate
         for (j = 0; j < 3; j = j + 1) begin : g_l1
             wire [3*W-1:0] p = verts_i[3*W*j +: 3*W];
-            assign l1_a[W*(3*j)   +: W] = sel3(p, kx_i);
-            assign l1_a[W*(3*j+1) +: W] = sel3(p, ky_i);
-            assign l1_a[W*(3*j+2) +: W] = sel3(p, kz_i);
-            assign l1_b[W*(3*j)   +: W] = sel3(org, kx_i);
-            assign l1_b[W*(3*j+1) +: W] = sel3(org, ky_i);
-            assign l1_b[W*(3*j+2) +: W] = sel3(org, kz_i);
+            assign l1_a[W*(3*j)   +: W] = vec3_axis(p, kx_i);
+            assign l1_a[W*(3*j+1) +: W] = vec3_axis(p, ky_i);
+            assign l1_a[W*(3*j+2) +: W] = vec3_axis(p, kz_i);
+            assign l1_b[W*(3*j)   +: W] = vec3_axis(org, kx_i);
+            assign l1_b[W*(3*j+1) +: W] = vec3_axis(org, ky_i);
+            assign l1_b[W*(3*j+2) +: W] = vec3_axis(org, kz_i);
         end
     endgenerate
     localparam integer S1 = 4 * W + TAG_W;
