@@ -430,6 +430,13 @@ module rt_core_mt #(
     wire [3*W+5:0]    tv_side = tv[TREC_W+CW+33+4*W +: 3*W+6];
     // the triangle unit's ray operand: o, d (Moller-Trumbore) or the shear constants, tmin
     wire [7*W-1:0]    tv_ray7 = {tv_ray[3*W +: W], tv_side[0 +: 3*W], tv_ray[0 +: 3*W]};
+    // the record's 12 float words (the low W bits of its 32-bit words)
+    wire [12*W-1:0]   tv_flt;
+    generate
+        for (gk = 0; gk < 12; gk = gk + 1) begin : g_tv_flt
+            assign tv_flt[W*gk +: W] = tv_rec[32*gk +: W];
+        end
+    endgenerate
     generate
         if (INTERSECTOR == IS_WT) begin : g_wt
             // watertight: the shear constants of rt_setup {k = {kz, ky, kx}, Sz = 1/d_kz,
@@ -446,17 +453,12 @@ module rt_core_mt #(
                 .clk(clk), .we_i(su_valid), .waddr_i(su_c),
                 .wdata_i({su_kz, su_ky, su_kx, su_sz, su_sy, su_sx}),
                 .raddr_i(tc), .rdata_o(t_side));
-            wire [9*W-1:0] verts;
-            for (gk = 0; gk < 9; gk = gk + 1) begin : g_verts
-                assign verts[W*gk +: W] = tv_rec[32*gk +: W];
-            end
             rt_tri_wt_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                              .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
                              .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
-                .ray_i(tv_ray7), .k_i(tv_side[3*W +: 6]),
-                .verts_i(verts), .tag_i(tv_tag),
+                .ray_i(tv_ray7), .k_i(tv_side[3*W +: 6]), .rec_i(tv_flt), .tag_i(tv_tag),
                 .out_valid_o(tu_valid), .out_ready_i(1'b1),
                 .res_o({tu_v, tu_u, tu_t, tu_hit}), .tag_o(tu_tag));
         end else begin : g_mt
@@ -468,17 +470,12 @@ module rt_core_mt #(
                           ray_data_i[8*RAY_OFF_DX +: W]}),
                 .raddr_i(tc), .rdata_o(t_side[3*W-1:0]));
             assign t_side[3*W +: 6] = 6'd0;
-            wire [12*W-1:0] rec;
-            for (gk = 0; gk < 12; gk = gk + 1) begin : g_rec
-                assign rec[W*gk +: W] = tv_rec[32*gk +: W];
-            end
             rt_tri_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                           .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
                           .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
-                .ray_i(tv_ray7),
-                .rec_i(rec), .tag_i(tv_tag),
+                .ray_i(tv_ray7), .k_i(tv_side[3*W +: 6]), .rec_i(tv_flt), .tag_i(tv_tag),
                 .out_valid_o(tu_valid), .out_ready_i(1'b1),
                 .res_o({tu_v, tu_u, tu_t, tu_hit}), .tag_o(tu_tag));
         end

@@ -29,7 +29,7 @@
 // arithmetic - for a core whose triangle unit is busy a fraction of the time; in_ready_o
 // then depends on the first layer's registers only.
 //
-// Drive: present the vertices (verts_i[W*k +: W] = record word k: p0.x p0.y p0.z p1.x ...
+// Drive: present the record (rec_i[W*k +: W] = record word k: p0.x p0.y p0.z p1.x ...
 // p2.z), the ray and the tag with in_valid_i, stable until in_ready_o; take results with
 // out_ready_i. t, u, v are defined where the test's ok holds (hit or t out of range).
 module rt_tri_wt_pipe #(
@@ -41,22 +41,7 @@ module rt_tri_wt_pipe #(
     parameter integer TAG_W      = 8,   // width of the tag carried along
     parameter integer FOLD       = 1    // fp_lanes FOLD: a triangle per FOLD cycles, fewer ops
 ) (
-    input  wire                     clk,
-    input  wire                     rst,
-    // triangle + ray in
-    input  wire                     in_valid_i,
-    output wire                     in_ready_o,
-    // word k at [k*W +: W]: o.x o.y o.z Sx Sy Sz tmin (rt_tri_pipe's, the shear for d)
-    input  wire [7*(EXP_W+MAN_W+1)-1:0] ray_i,
-    input  wire [5:0]               k_i,          // {kz, ky, kx}, two bits each
-    input  wire [9*(EXP_W+MAN_W+1)-1:0] verts_i,
-    input  wire [TAG_W-1:0]         tag_i,
-    // result out
-    output wire                     out_valid_o,
-    input  wire                     out_ready_i,
-    // {v, u, t, hit}: hit = ok && tmin <= t (t < tbest not tested)
-    output wire [3*(EXP_W+MAN_W+1):0] res_o,
-    output wire [TAG_W-1:0]         tag_o
+`include "rt_tri_pipe_ports.vh"
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ZERO = {W{1'b0}};
@@ -66,6 +51,7 @@ module rt_tri_wt_pipe #(
         u_check ();
 
     `include "rt_vec3.vh"
+    wire unused_n = &{1'b0, rec_i[9*W +: 3*W]};     // the record's normal: not needed
 
     // ---------------------------------------------------------------- L1: p - o
     wire [3*W-1:0] org = ray_i[0 +: 3*W];
@@ -74,7 +60,7 @@ module rt_tri_wt_pipe #(
     genvar j;
     generate
         for (j = 0; j < 3; j = j + 1) begin : g_l1
-            wire [3*W-1:0] p = verts_i[3*W*j +: 3*W];
+            wire [3*W-1:0] p = rec_i[3*W*j +: 3*W];
             assign l1_a[W*(3*j)   +: W] = vec3_axis(p, kx_i);
             assign l1_a[W*(3*j+1) +: W] = vec3_axis(p, ky_i);
             assign l1_a[W*(3*j+2) +: W] = vec3_axis(p, kz_i);

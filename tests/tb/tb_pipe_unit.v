@@ -90,7 +90,7 @@ module tb_pipe_unit;
                           .MUL_STAGES(MUL_STAGES), .DIV_ROWS(ROWS), .FOLD(FOLD),
                           .TAG_W(TW)) dut (
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
-                .ray_i(ray), .rec_i(rec), .tag_i(src_tag),
+                .ray_i(ray), .k_i(6'd0), .rec_i(rec), .tag_i(src_tag),
                 .out_valid_o(out_valid), .out_ready_i(snk_ready),
                 .res_o({v, u, t, hit}), .tag_o(tag));
             assign res = {tag, {(PW-97){1'b0}}, hit, {(32-W){1'b0}}, v, {(32-W){1'b0}}, u,
@@ -99,10 +99,10 @@ module tb_pipe_unit;
             wire           hit;
             wire [W-1:0]   t, u, v;
             wire [TW-1:0]  tag;
-            reg  [9*W-1:0] verts;
+            reg  [12*W-1:0] rec;
             reg  [7*W-1:0] ray;
             always @* begin
-                for (k = 0; k < 9; k = k + 1) verts[W*k +: W] = src[32*(8+k) +: W];
+                for (k = 0; k < 12; k = k + 1) rec[W*k +: W] = src[32*(8+k) +: W];  // n unused
                 // o at words 0..2, the shear constants at 4..6, tmin at 7
                 for (k = 0; k < 7; k = k + 1) ray[W*k +: W] = src[32*(k < 3 ? k : k + 1) +: W];
             end
@@ -110,7 +110,7 @@ module tb_pipe_unit;
                              .MUL_STAGES(MUL_STAGES), .DIV_ROWS(ROWS), .FOLD(FOLD),
                              .TAG_W(TW)) dut (
                 .clk(clk), .rst(rst), .in_valid_i(src_valid), .in_ready_o(in_ready),
-                .ray_i(ray), .k_i(src[96 +: 6]), .verts_i(verts), .tag_i(src_tag),
+                .ray_i(ray), .k_i(src[96 +: 6]), .rec_i(rec), .tag_i(src_tag),
                 .out_valid_o(out_valid), .out_ready_i(snk_ready),
                 .res_o({v, u, t, hit}), .tag_o(tag));
             assign res = {tag, {(PW-97){1'b0}}, hit, {(32-W){1'b0}}, v, {(32-W){1'b0}}, u,
