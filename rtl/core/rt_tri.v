@@ -42,7 +42,23 @@ module rt_tri #(
     parameter integer RF_STYLE   = 0,   // register file: 0 flip-flops, 1 block RAM
     parameter integer EDGE_TOL   = 16   // edge tolerance in ulps of 1 (a power of two)
 ) (
-`include "rt_isect_ports.vh"
+    input  wire                   clk,
+    input  wire                   rst,
+    input  wire                   ray_start_i,  // a new ray (rt_tri_wt's; no per-ray setup here)
+    // ray, stable during a test; word k at [k*W +: W]: o.x o.y o.z d.x d.y d.z tmin tbest
+    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
+    // triangle word stream, 12 words per triangle
+    input  wire                   word_valid_i,
+    output wire                   word_ready_o,
+    input  wire [EXP_W+MAN_W:0]   word_i,
+    // result stream
+    output wire                   res_valid_o,
+    input  wire                   res_ready_i,
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,     // {v, u, t, hit}; t, u, v valid on a hit
+    // rt_fpu client port (rt_fpu_bus.vh): adder and multiplier (tag = destination register),
+    // divider (one at a time)
+    output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
+    input  wire [3*(EXP_W+MAN_W+1)+16:0] fpu_r_i
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ONE = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};

@@ -43,7 +43,23 @@ module rt_tri_pipe #(
     parameter integer FOLD       = 1,   // fp_lanes FOLD: a triangle per FOLD cycles, fewer ops
     parameter integer EDGE_TOL   = 16   // edge tolerance in ulps of 1 (rt_mt_edge)
 ) (
-`include "rt_tri_pipe_ports.vh"
+    input  wire                     clk,
+    input  wire                     rst,
+    // triangle + ray in
+    input  wire                     in_valid_i,
+    output wire                     in_ready_o,
+    // word k at [k*W +: W]: o.x o.y o.z d.x d.y d.z tmin
+    input  wire [7*(EXP_W+MAN_W+1)-1:0] ray_i,
+    input  wire [5:0]               k_i,          // rt_tri_wt_pipe's shear axes: unused here
+    // the record, word k at [k*W +: W]: p0 e1 e2 n
+    input  wire [12*(EXP_W+MAN_W+1)-1:0] rec_i,
+    input  wire [TAG_W-1:0]         tag_i,
+    // result out
+    output wire                     out_valid_o,
+    input  wire                     out_ready_i,
+    // {v, u, t, hit}: hit = ok && tmin <= t (t < tbest not tested)
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,
+    output wire [TAG_W-1:0]         tag_o
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam integer TT   = W + TAG_W;      // tmin and tag, at the bottom of every side

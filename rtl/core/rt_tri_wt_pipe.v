@@ -41,7 +41,23 @@ module rt_tri_wt_pipe #(
     parameter integer TAG_W      = 8,   // width of the tag carried along
     parameter integer FOLD       = 1    // fp_lanes FOLD: a triangle per FOLD cycles, fewer ops
 ) (
-`include "rt_tri_pipe_ports.vh"
+    input  wire                     clk,
+    input  wire                     rst,
+    // triangle + ray in
+    input  wire                     in_valid_i,
+    output wire                     in_ready_o,
+    // word k at [k*W +: W]: o.x o.y o.z Sx Sy Sz tmin (rt_tri_pipe's, the shear for d)
+    input  wire [7*(EXP_W+MAN_W+1)-1:0] ray_i,
+    input  wire [5:0]               k_i,          // {kz, ky, kx}, two bits each
+    // the record, word k at [k*W +: W]: p0 p1 p2 n (n unused; rt_tri_pipe's 12 words)
+    input  wire [12*(EXP_W+MAN_W+1)-1:0] rec_i,
+    input  wire [TAG_W-1:0]         tag_i,
+    // result out
+    output wire                     out_valid_o,
+    input  wire                     out_ready_i,
+    // {v, u, t, hit}: hit = ok && tmin <= t (t < tbest not tested)
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,
+    output wire [TAG_W-1:0]         tag_o
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ZERO = {W{1'b0}};

@@ -28,7 +28,19 @@ module fp_div_pipe #(
     parameter integer ROWS  = 1,    // restoring rows (quotient bits) per pipeline stage, >= 1
     parameter integer TAG_W = 1     // width of the tag carried along with each operation
 ) (
-`include "fp_unit_ports.vh"
+    input  wire                 clk,
+    input  wire                 rst,          // synchronous, active high: empties the pipe
+    // operation stream in
+    input  wire                 in_valid_i,
+    output wire                 in_ready_o,
+    input  wire [EXP_W+MAN_W:0] a_i,          // dividend: sign | exponent | fraction
+    input  wire [EXP_W+MAN_W:0] b_i,          // divisor
+    input  wire [TAG_W-1:0]     tag_i,        // returned unchanged with the result
+    // result stream out
+    output wire                 out_valid_o,
+    input  wire                 out_ready_i,
+    output wire [EXP_W+MAN_W:0] y_o,
+    output wire [TAG_W-1:0]     tag_o
 );
     localparam integer W      = 1 + EXP_W + MAN_W;
     localparam integer P      = MAN_W + 1;                  // significand bits

@@ -15,8 +15,16 @@ module rewind_fifo #(
     parameter integer WIDTH = 8,   // data bits per word (>= 1)
     parameter integer DEPTH = 16   // capacity in words; a power of two >= 2
 ) (
-`include "fifo_ports.vh"
-    ,
+    input  wire             clk,
+    input  wire             rst,          // synchronous, active high: empties the FIFO
+    // sink side
+    input  wire             in_valid_i,
+    output wire             in_ready_o,
+    input  wire [WIDTH-1:0] in_data_i,
+    // source side
+    output wire             out_valid_o,
+    input  wire             out_ready_i,
+    output wire [WIDTH-1:0] out_data_o,
     input  wire             commit_i,     // the words taken so far are done
     input  wire             rewind_i,     // go back to the oldest uncommitted word
     // status

@@ -9,7 +9,20 @@ module scene_ram #(
     parameter integer WORDS = 1024,   // capacity in 32-bit words
     parameter integer AW    = 10      // address bits, >= clog2(WORDS)
 ) (
-`include "scene_ram_ports.vh"
+    input  wire          clk,
+    input  wire          rst,
+    input  wire          rd_waddr_i,   // read at waddr_i instead of req_addr_i (MEMCRC)
+    // write port (scene upload)
+    input  wire          we_i,
+    input  wire [AW-1:0] waddr_i,
+    input  wire [31:0]   wdata_i,
+    // read port: request
+    input  wire          req_valid_i,
+    output wire          req_ready_o,
+    input  wire [AW-1:0] req_addr_i,
+    // read port: response, one cycle after the request
+    output wire          resp_valid_o,
+    output wire [31:0]   resp_data_o
 );
 
     // registered outputs

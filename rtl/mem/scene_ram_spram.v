@@ -16,7 +16,20 @@ module scene_ram_spram #(
     parameter integer WORDS = 16384,  // capacity in 32-bit words (1..16384)
     parameter integer AW    = 14      // address bits, clog2(WORDS) .. 14
 ) (
-`include "scene_ram_ports.vh"
+    input  wire          clk,
+    input  wire          rst,
+    input  wire          rd_waddr_i,   // read at waddr_i instead of req_addr_i (MEMCRC)
+    // write port (scene upload); wins over a read in the same cycle
+    input  wire          we_i,
+    input  wire [AW-1:0] waddr_i,
+    input  wire [31:0]   wdata_i,
+    // read port: request
+    input  wire          req_valid_i,
+    output wire          req_ready_o,
+    input  wire [AW-1:0] req_addr_i,
+    // read port: response, one cycle after the accepted request
+    output wire          resp_valid_o,
+    output wire [31:0]   resp_data_o
 );
 
     reg    resp_valid_q;       // registered output
