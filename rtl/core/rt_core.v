@@ -430,29 +430,6 @@ module rt_core #(
         else     ray_start_q <= (state_q == S_CHECK) && !ray_bad;
     end
 
-    // the two steps both leaf states end in (the control block below is their only caller):
-    // fetch_tri starts the record fetch of the triangle at tri_idx_q and counts the test;
-    // next_child goes on to the node's second child (S_LEAF) or, after it, to the inner
-    // children (S_INNER)
-    task fetch_tri;
-        begin
-            req_cnt_q  <= 4'd0;
-            resp_cnt_q <= 4'd0;
-            state_q    <= S_TRI_FETCH;
-            if (cnt_tris_q != 16'hFFFF) cnt_tris_q <= cnt_tris_q + 16'd1;
-        end
-    endtask
-    task next_child;
-        begin
-            if (leaf_k_q) begin
-                state_q <= S_INNER;
-            end else begin
-                leaf_k_q <= 1'b1;
-                state_q  <= S_LEAF;
-            end
-        end
-    endtask
-
     always @(posedge clk) begin
         if (rst) begin
             state_q    <= S_IDLE;
@@ -534,9 +511,14 @@ module rt_core #(
                     if (h_leaf && is_leaf(m_leaf)) begin
                         tri_idx_q  <= m_leaf[IDX_W-1:0];
                         tri_left_q <= leaf_count(m_leaf);
-                        fetch_tri;
+                        req_cnt_q  <= 4'd0;
+                        resp_cnt_q <= 4'd0;
+                        state_q    <= S_TRI_FETCH;
+                        if (cnt_tris_q != 16'hFFFF) cnt_tris_q <= cnt_tris_q + 16'd1;
+                    end else if (leaf_k_q) begin
+                        state_q <= S_INNER;
                     end else begin
-                        next_child;
+                        leaf_k_q <= 1'b1;
                     end
                 end
                 S_TRI_FETCH: begin
@@ -564,9 +546,15 @@ module rt_core #(
                         end else if (tri_left_q > 7'd1) begin
                             tri_left_q <= tri_left_q - 7'd1;
                             tri_idx_q  <= tri_idx_q + {{(IDX_W-1){1'b0}}, 1'b1};
-                            fetch_tri;
+                            req_cnt_q  <= 4'd0;
+                            resp_cnt_q <= 4'd0;
+                            state_q    <= S_TRI_FETCH;
+                            if (cnt_tris_q != 16'hFFFF) cnt_tris_q <= cnt_tris_q + 16'd1;
+                        end else if (leaf_k_q) begin
+                            state_q <= S_INNER;
                         end else begin
-                            next_child;
+                            leaf_k_q <= 1'b1;
+                            state_q  <= S_LEAF;
                         end
                     end
                 end
