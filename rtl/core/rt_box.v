@@ -30,14 +30,8 @@ module rt_box #(
     input  wire                   clk,
     input  wire                   rst,
     // ray, stable while a node is in flight
-    input  wire [EXP_W+MAN_W:0]   o_x_i,
-    input  wire [EXP_W+MAN_W:0]   o_y_i,
-    input  wire [EXP_W+MAN_W:0]   o_z_i,
-    input  wire [EXP_W+MAN_W:0]   inv_x_i,
-    input  wire [EXP_W+MAN_W:0]   inv_y_i,
-    input  wire [EXP_W+MAN_W:0]   inv_z_i,
-    input  wire [EXP_W+MAN_W:0]   tmin_i,
-    input  wire [EXP_W+MAN_W:0]   tbest_i,
+    // word k at [k*W +: W]: o.x o.y o.z 1/d.x 1/d.y 1/d.z tmin tbest
+    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
     // bound word stream, 12 words per node
     input  wire                   word_valid_i,
     output wire                   word_ready_o,
@@ -45,10 +39,7 @@ module rt_box #(
     // result stream, one per node
     output wire                   res_valid_o,
     input  wire                   res_ready_i,
-    output wire                   hit0_o,
-    output wire                   hit1_o,
-    output wire [EXP_W+MAN_W:0]   tn0_o,
-    output wire [EXP_W+MAN_W:0]   tn1_o,
+    output wire [2*(EXP_W+MAN_W+1)+1:0] res_o,   // {tn1, tn0, hit1, hit0}
     // rt_fpu client port (rt_fpu_bus.vh): adder (always a - b) and multiplier; 5-bit tags,
     // the top bit always 0; no divisions
     output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
@@ -66,10 +57,8 @@ module rt_box #(
     localparam [3:0]   W_LAST0 = LAST0[3:0];
     localparam [3:0]   W_LAST1 = LAST1[3:0];
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MAN_MIN(3)) u_check ();
     generate
-        if (MAN_W < 3) begin : g_bad_man
-            rtunit_param_error_rt_box_man_w_below_3 u_err();
-        end
         if (NBOUND != 12) begin : g_bad_layout         // two children x three slabs x lo, hi
             rtunit_param_error_rt_box_node_words u_err();
         end
@@ -108,14 +97,10 @@ module rt_box #(
     endfunction
 
     // component k (0 x, 1 y, 2 z) of the origin or of 1/d
-    wire [3*W-1:0] org_v = {o_z_i, o_y_i, o_x_i};
-    wire [3*W-1:0] inv_v = {inv_z_i, inv_y_i, inv_x_i};
-    function [W-1:0] axis;
-        input [3*W-1:0] v;
-        input [1:0]     k;
-        axis = (k == 2'd0) ? v[0 +: W] : (k == 2'd1) ? v[W +: W] : v[2*W +: W];
-    endfunction
-    wire [W-1:0] org_sel = axis(org_v, axis_of(widx_q));
+    wire [3*W-1:0] org_v = ray_i[0 +: 3*W];
+    wire [3*W-1:0] inv_v = ray_i[3*W +: 3*W];
+    `include "rt_vec3.vh"
+    wire [W-1:0] org_sel = vec3_axis(org_v, axis_of(widx_q));
 
     // ---------------------------------------------------------------- bound - origin
     wire         sub_valid, sub_ready;
@@ -135,7 +120,7 @@ module rt_box #(
     reg  [W-1:0] tn0_q, tf0_q;       // finished child 0 (tf0 widened once tag 12 is back)
     reg  [W-1:0] tn1_q, tf1_q;       // finished child 1 (tf1 widened once tag 13 is back)
     wire         widen_issue = !sub_valid && (wpend0_q || wpend1_q);
-    wire [W-1:0] inv_sel = axis(inv_v, axis_of(sub_tag));
+    wire [W-1:0] inv_sel = vec3_axis(inv_v, axis_of(sub_tag));
 
     wire         t_valid;
     wire         t_ready;
@@ -164,13 +149,13 @@ module rt_box #(
     assign t_ready = !res_valid_q || res_ready_i;
     wire t_fire = t_valid && t_ready;
 
-    wire [W-1:0] inv_t   = axis(inv_v, axis_of(t_tag));
+    wire [W-1:0] inv_t   = vec3_axis(inv_v, axis_of(t_tag));
     wire         inv_neg = inv_t[W-1];
 
     // first axis of a child starts from [tmin, tbest]
     wire         first_axis = (t_tag == 4'd1) || (t_tag == 4'd7);
-    wire [W-1:0] run_tn = first_axis ? tmin_i  : tn_q;
-    wire [W-1:0] run_tf = first_axis ? tbest_i : tf_q;
+    wire [W-1:0] run_tn = first_axis ? ray_i[6*W +: W] : tn_q;
+    wire [W-1:0] run_tf = first_axis ? ray_i[7*W +: W] : tf_q;
     wire [W-1:0] t0 = inv_neg ? t_y   : tlo_q;
     wire [W-1:0] t1 = inv_neg ? tlo_q : t_y;
 
@@ -230,10 +215,7 @@ module rt_box #(
     );
 
     assign res_valid_o = res_valid_q;
-    assign hit0_o = !miss0;
-    assign hit1_o = !miss1;
-    assign tn0_o = tn0_q;
-    assign tn1_o = tn1_q;
+    assign res_o       = {tn1_q, tn0_q, !miss1, !miss0};
     // the tags' top bits are 0 by construction (unused on the way back); no divisions
     // verilator lint_off UNUSEDSIGNAL
     wire unused_r = &{1'b0, fpu_r_i[FR_ADD_TAG+4], fpu_r_i[FR_MUL_TAG+4], fpu_r_i[FR_W-1:FR_DIV_RDY]};

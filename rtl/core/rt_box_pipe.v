@@ -37,23 +37,14 @@ module rt_box_pipe #(
     // node + ray in
     input  wire                      in_valid_i,
     output wire                      in_ready_o,
-    input  wire [EXP_W+MAN_W:0]      o_x_i,
-    input  wire [EXP_W+MAN_W:0]      o_y_i,
-    input  wire [EXP_W+MAN_W:0]      o_z_i,
-    input  wire [EXP_W+MAN_W:0]      inv_x_i,
-    input  wire [EXP_W+MAN_W:0]      inv_y_i,
-    input  wire [EXP_W+MAN_W:0]      inv_z_i,
-    input  wire [EXP_W+MAN_W:0]      tmin_i,
-    input  wire [EXP_W+MAN_W:0]      tbest_i,
+    // word k at [k*W +: W]: o.x o.y o.z 1/d.x 1/d.y 1/d.z tmin tbest (as rt_box)
+    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
     input  wire [12*(EXP_W+MAN_W+1)-1:0] bounds_i,
     input  wire [TAG_W-1:0]          tag_i,
     // result out
     output wire                      out_valid_o,
     input  wire                      out_ready_i,
-    output wire                      hit0_o,
-    output wire                      hit1_o,
-    output wire [EXP_W+MAN_W:0]      tn0_o,
-    output wire [EXP_W+MAN_W:0]      tn1_o,
+    output wire [2*(EXP_W+MAN_W+1)+1:0] res_o,   // {tn1, tn0, hit1, hit0} (as rt_box)
     output wire [TAG_W-1:0]          tag_o
 );
     localparam integer W = 1 + EXP_W + MAN_W;
@@ -61,20 +52,8 @@ module rt_box_pipe #(
     localparam integer AT_W = 5 * W + TAG_W;        // side data through the adders
     localparam integer MT_W = 3 + 2 * W + TAG_W;    // side data through the multipliers
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
-            rtunit_param_error_rt_box_pipe_exp_w u_err();
-        end
-        if (MAN_W < 3 || MAN_W > 52) begin : g_bad_man
-            rtunit_param_error_rt_box_pipe_man_w u_err();
-        end
-        if (ADD_STAGES < 1 || MUL_STAGES < 1) begin : g_bad_stages
-            rtunit_param_error_rt_box_pipe_stages u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_rt_box_pipe_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MAN_MIN(3), .TAG_W(TAG_W),
+               .COUNTS_OK(ADD_STAGES >= 1 && MUL_STAGES >= 1 && FOLD >= 1)) u_check ();
 
     // axis of record word k: (k mod 6) / 2
     function integer axis_of;
@@ -82,7 +61,7 @@ module rt_box_pipe #(
         axis_of = (kk % 6) / 2;
     endfunction
 
-    wire [3*W-1:0] org = {o_z_i, o_y_i, o_x_i};
+    wire [3*W-1:0] org = ray_i[0 +: 3*W];
 
     // ---------------------------------------------------------------- bound - origin
     wire [NB*W-1:0] org_k, inv_k;            // origin / 1/d component of each bound's axis
@@ -99,7 +78,7 @@ module rt_box_pipe #(
                .FOLD(FOLD), .SIDE_W(AT_W)) u_sub (
         .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
         .a_i(bounds_i), .b_i(org_k), .sub_i({NB{1'b1}}),
-        .side_i({inv_z_i, inv_y_i, inv_x_i, tbest_i, tmin_i, tag_i}),
+        .side_i({ray_i[3*W +: 3*W], ray_i[7*W +: W], ray_i[6*W +: W], tag_i}),
         .out_valid_o(add_vld), .out_ready_i(mul_rdy), .y_o(add_y), .side_o(add_side)
     );
 
@@ -182,21 +161,25 @@ module rt_box_pipe #(
 
     // ---------------------------------------------------------------- widening, hit
     wire wid_rdy1, wid_vld1;
+    wire hit0, hit1;
+    wire [W-1:0] tn0, tn1;
     wire unused_tag1;
     rt_box_widen #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MUL_STAGES(MUL_STAGES), .TAG_W(TAG_W)) u_wid0 (
         .clk(clk), .rst(rst),
         .in_valid_i(slab_vld_q), .in_ready_o(wid_rdy0),
         .tn_i(tn0_q), .tf_i(tf0_q), .tag_i(slab_tag_q),
         .out_valid_o(out_valid_o), .out_ready_i(out_ready_i),
-        .tn_o(tn0_o), .hit_o(hit0_o), .tag_o(tag_o)
+        .tn_o(tn0), .hit_o(hit0), .tag_o(tag_o)
     );
     rt_box_widen #(.EXP_W(EXP_W), .MAN_W(MAN_W), .MUL_STAGES(MUL_STAGES), .TAG_W(1)) u_wid1 (
         .clk(clk), .rst(rst),
         .in_valid_i(slab_vld_q), .in_ready_o(wid_rdy1),
         .tn_i(tn1_q), .tf_i(tf1_q), .tag_i(1'b0),
         .out_valid_o(wid_vld1), .out_ready_i(out_ready_i),
-        .tn_o(tn1_o), .hit_o(hit1_o), .tag_o(unused_tag1)
+        .tn_o(tn1), .hit_o(hit1), .tag_o(unused_tag1)
     );
+
+    assign res_o = {tn1, tn0, hit1, hit0};
 
     // The two widening units move in lockstep (same valid, same ready): u_wid0 speaks for both.
     // verilator lint_off UNUSEDSIGNAL

@@ -102,10 +102,9 @@ module rt_core #(
     localparam [W-1:0] ONE     = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
     localparam [W-1:0] POS_INF = {1'b0, {EXP_W{1'b1}}, {MAN_W{1'b0}}};
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EXP_MIN(4), .EXP_MAX(8), .MAN_MIN(4), .MAN_MAX(23))
+        u_check ();
     generate
-        if (EXP_W < 4 || EXP_W > 8 || MAN_W < 4 || MAN_W > 23) begin : g_bad_fmt
-            rtunit_param_error_rt_core_float_format_out_of_range u_err();
-        end
         if (STACK_DEPTH < 2) begin : g_bad_stack
             rtunit_param_error_rt_core_stack_depth_below_2 u_err();
         end
@@ -322,12 +321,10 @@ module rt_core #(
     wire [W-1:0] box_tn0, box_tn1;
     rt_box #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_box (
         .clk(clk), .rst(rst),
-        .o_x_i(ray_o[0]), .o_y_i(ray_o[1]), .o_z_i(ray_o[2]),
-        .inv_x_i(inv_q[0]), .inv_y_i(inv_q[1]), .inv_z_i(inv_q[2]),
-        .tmin_i(ray_tmin), .tbest_i(tbest_q),
+        .ray_i({tbest_q, ray_tmin, inv_q[2], inv_q[1], inv_q[0], ray_o[2], ray_o[1], ray_o[0]}),
         .word_valid_i(box_word_valid), .word_ready_o(box_word_ready), .word_i(box_word),
         .res_valid_o(box_res_valid), .res_ready_i(state_q == S_BOXWAIT),
-        .hit0_o(box_hit0), .hit1_o(box_hit1), .tn0_o(box_tn0), .tn1_o(box_tn1),
+        .res_o({box_tn1, box_tn0, box_hit1, box_hit0}),
         .fpu_q_o(bx_q), .fpu_r_i(bx_r)
     );
 
@@ -339,30 +336,29 @@ module rt_core #(
     wire         tri_word_ready;
     wire         tri_res_valid, tri_res_hit;
     wire [W-1:0] tri_t, tri_u, tri_v;
+    wire [8*W-1:0] tri_ray = {tbest_q, ray_tmin, ray_d[2], ray_d[1], ray_d[0],
+                              ray_o[2], ray_o[1], ray_o[0]};
     generate
         if (INTERSECTOR == IS_WT) begin : g_wt
             rt_tri_wt #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tri (
                 .clk(clk), .rst(rst),
                 .ray_start_i(ray_start_q),
-                .o_x_i(ray_o[0]), .o_y_i(ray_o[1]), .o_z_i(ray_o[2]),
-                .d_x_i(ray_d[0]), .d_y_i(ray_d[1]), .d_z_i(ray_d[2]),
-                .tmin_i(ray_tmin), .tbest_i(tbest_q),
+                .ray_i(tri_ray),
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
-                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v),
+                .res_o({tri_v, tri_u, tri_t, tri_res_hit}),
                 .fpu_q_o(tr_q), .fpu_r_i(tr_r)
             );
         end else begin : g_mt
             rt_tri #(.EXP_W(EXP_W), .MAN_W(MAN_W), .RF_STYLE(TRI_RF)) u_tri (
                 .clk(clk), .rst(rst),
-                .o_x_i(ray_o[0]), .o_y_i(ray_o[1]), .o_z_i(ray_o[2]),
-                .d_x_i(ray_d[0]), .d_y_i(ray_d[1]), .d_z_i(ray_d[2]),
-                .tmin_i(ray_tmin), .tbest_i(tbest_q),
+                .ray_start_i(ray_start_q),
+                .ray_i(tri_ray),
                 .word_valid_i(tri_word_valid), .word_ready_o(tri_word_ready),
                 .word_i(tri_resp_data_i[W-1:0]),
                 .res_valid_o(tri_res_valid), .res_ready_i(state_q == S_TRI_WAIT),
-                .res_hit_o(tri_res_hit), .res_t_o(tri_t), .res_u_o(tri_u), .res_v_o(tri_v),
+                .res_o({tri_v, tri_u, tri_t, tri_res_hit}),
                 .fpu_q_o(tr_q), .fpu_r_i(tr_r)
             );
         end

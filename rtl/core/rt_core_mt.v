@@ -133,21 +133,15 @@ module rt_core_mt #(
     localparam integer NREC_WORDS = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;
     localparam integer META_W0    = NREC_WORDS - 2;            // word of meta0 (meta1 next)
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EXP_MAX(8), .MAN_MAX(23),
+               .COUNTS_OK(BOX_FOLD >= 1 && TRI_FOLD >= 1 && ADD_STAGES >= 1 && MUL_STAGES >= 1
+                          && DIV_ROWS >= 1)) u_check ();
     generate
-        if (EXP_W < 3 || EXP_W > 8 || MAN_W < 2 || MAN_W > 23) begin : g_bad_fmt
-            rtunit_param_error_rt_core_mt_float_format u_err();
-        end
         if (N_CTX < 4 || N_CTX > 256 || (1 << CW) != N_CTX) begin : g_bad_ctx
             rtunit_param_error_rt_core_mt_n_ctx_power_of_two_4_to_256 u_err();
         end
         if (STACK_DEPTH < 2 || (1 << SA) != STACK_DEPTH) begin : g_bad_stack
             rtunit_param_error_rt_core_mt_stack_depth_power_of_two u_err();
-        end
-        if (BOX_FOLD < 1 || TRI_FOLD < 1) begin : g_bad_fold
-            rtunit_param_error_rt_core_mt_fold u_err();
-        end
-        if (ADD_STAGES < 1 || MUL_STAGES < 1 || DIV_ROWS < 1) begin : g_bad_stages
-            rtunit_param_error_rt_core_mt_stages u_err();
         end
         if (INTERSECTOR != IS_MT && INTERSECTOR != IS_WT) begin : g_bad_isect
             rtunit_param_error_rt_core_mt_intersector u_err();
@@ -372,12 +366,10 @@ module rt_core_mt #(
                   .MUL_STAGES(MUL_STAGES), .FOLD(BOX_FOLD), .TAG_W(CW + 64)) u_box (
         .clk(clk), .rst(rst),
         .in_valid_i(bi_valid), .in_ready_o(bx_in_ready),
-        .o_x_i(bi_ray[0 +: W]), .o_y_i(bi_ray[W +: W]), .o_z_i(bi_ray[2*W +: W]),
-        .inv_x_i(bi_inv[0 +: W]), .inv_y_i(bi_inv[W +: W]), .inv_z_i(bi_inv[2*W +: W]),
-        .tmin_i(bi_ray[3*W +: W]), .tbest_i(bi_tbest), .bounds_i(bi_bounds),
+        .ray_i({bi_tbest, bi_ray[3*W +: W], bi_inv, bi_ray[0 +: 3*W]}), .bounds_i(bi_bounds),
         .tag_i(bi_tag),
         .out_valid_o(bu_valid), .out_ready_i(1'b1),
-        .hit0_o(bu_hit0), .hit1_o(bu_hit1), .tn0_o(bu_tn0), .tn1_o(bu_tn1), .tag_o(bu_tag));
+        .res_o({bu_tn1, bu_tn0, bu_hit1, bu_hit0}), .tag_o(bu_tag));
     // its results registered before the event logic
     wire             unused_bx_ready;
     pipe_reg #(.WIDTH(2 + 2*W + CW + 64)) u_box_out (
@@ -436,6 +428,15 @@ module rt_core_mt #(
     wire [CW+32:0]    tv_tag  = tv[TREC_W +: CW+33];
     wire [4*W-1:0]    tv_ray  = tv[TREC_W+CW+33 +: 4*W];
     wire [3*W+5:0]    tv_side = tv[TREC_W+CW+33+4*W +: 3*W+6];
+    // the triangle unit's ray operand: o, d (Moller-Trumbore) or the shear constants, tmin
+    wire [7*W-1:0]    tv_ray7 = {tv_ray[3*W +: W], tv_side[0 +: 3*W], tv_ray[0 +: 3*W]};
+    // the record's 12 float words (the low W bits of its 32-bit words)
+    wire [12*W-1:0]   tv_flt;
+    generate
+        for (gk = 0; gk < 12; gk = gk + 1) begin : g_tv_flt
+            assign tv_flt[W*gk +: W] = tv_rec[32*gk +: W];
+        end
+    endgenerate
     generate
         if (INTERSECTOR == IS_WT) begin : g_wt
             // watertight: the shear constants of rt_setup {k = {kz, ky, kx}, Sz = 1/d_kz,
@@ -452,23 +453,14 @@ module rt_core_mt #(
                 .clk(clk), .we_i(su_valid), .waddr_i(su_c),
                 .wdata_i({su_kz, su_ky, su_kx, su_sz, su_sy, su_sx}),
                 .raddr_i(tc), .rdata_o(t_side));
-            wire [9*W-1:0] verts;
-            for (gk = 0; gk < 9; gk = gk + 1) begin : g_verts
-                assign verts[W*gk +: W] = tv_rec[32*gk +: W];
-            end
             rt_tri_wt_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                              .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
                              .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
-                .o_x_i(tv_ray[0 +: W]), .o_y_i(tv_ray[W +: W]), .o_z_i(tv_ray[2*W +: W]),
-                .kx_i(tv_side[3*W +: 2]), .ky_i(tv_side[3*W+2 +: 2]),
-                .kz_i(tv_side[3*W+4 +: 2]),
-                .sx_i(tv_side[0 +: W]), .sy_i(tv_side[W +: W]), .sz_i(tv_side[2*W +: W]),
-                .tmin_i(tv_ray[3*W +: W]),
-                .verts_i(verts), .tag_i(tv_tag),
+                .ray_i(tv_ray7), .k_i(tv_side[3*W +: 6]), .rec_i(tv_flt), .tag_i(tv_tag),
                 .out_valid_o(tu_valid), .out_ready_i(1'b1),
-                .hit_o(tu_hit), .t_o(tu_t), .u_o(tu_u), .v_o(tu_v), .tag_o(tu_tag));
+                .res_o({tu_v, tu_u, tu_t, tu_hit}), .tag_o(tu_tag));
         end else begin : g_mt
             // Moller-Trumbore: the direction, copied at accept (rt_setup computes only 1/d);
             // record words p0 e1 e2 n
@@ -478,21 +470,14 @@ module rt_core_mt #(
                           ray_data_i[8*RAY_OFF_DX +: W]}),
                 .raddr_i(tc), .rdata_o(t_side[3*W-1:0]));
             assign t_side[3*W +: 6] = 6'd0;
-            wire [12*W-1:0] rec;
-            for (gk = 0; gk < 12; gk = gk + 1) begin : g_rec
-                assign rec[W*gk +: W] = tv_rec[32*gk +: W];
-            end
             rt_tri_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                           .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
                           .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
-                .o_x_i(tv_ray[0 +: W]), .o_y_i(tv_ray[W +: W]), .o_z_i(tv_ray[2*W +: W]),
-                .d_x_i(tv_side[0 +: W]), .d_y_i(tv_side[W +: W]),
-                .d_z_i(tv_side[2*W +: W]), .tmin_i(tv_ray[3*W +: W]),
-                .rec_i(rec), .tag_i(tv_tag),
+                .ray_i(tv_ray7), .k_i(tv_side[3*W +: 6]), .rec_i(tv_flt), .tag_i(tv_tag),
                 .out_valid_o(tu_valid), .out_ready_i(1'b1),
-                .hit_o(tu_hit), .t_o(tu_t), .u_o(tu_u), .v_o(tu_v), .tag_o(tu_tag));
+                .res_o({tu_v, tu_u, tu_t, tu_hit}), .tag_o(tu_tag));
         end
     endgenerate
     assign tri_busy_o = tv_valid && tr_in_ready;

@@ -62,14 +62,13 @@ module rt_setup #(
     localparam integer TW    = CW + 1 + 6 + 3;           // ctx, invalid, k's, step
     localparam [W-1:0] ONE   = {1'b0, 1'b0, {(EXP_W-1){1'b1}}, {MAN_W{1'b0}}};
 
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EXP_MAX(8), .MAN_MAX(23),
+               .COUNTS_OK(DIV_ROWS >= 1)) u_check ();
     generate
-        if (EXP_W < 3 || EXP_W > 8 || MAN_W < 2 || MAN_W > 23) begin : g_bad_fmt
-            rtunit_param_error_rt_setup_float_format u_err();
-        end
         if (INTERSECTOR != IS_MT && INTERSECTOR != IS_WT) begin : g_bad_isect
             rtunit_param_error_rt_setup_unknown_intersector u_err();
         end
-        if (CW < 1 || DIV_ROWS < 1 || RAY_W != RAY_BYTES * 8) begin : g_bad_w
+        if (CW < 1 || RAY_W != RAY_BYTES * 8) begin : g_bad_w
             rtunit_param_error_rt_setup_widths u_err();
         end
     endgenerate
@@ -91,18 +90,10 @@ module rt_setup #(
     // shear axes (golden.shear_setup)
     wire [1:0] kx, ky, kz;
     rt_shear_axes #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_axes (
-        .d_x_i(d0), .d_y_i(d1), .d_z_i(d2), .kx_o(kx), .ky_o(ky), .kz_o(kz)
+        .d_i({d2, d1, d0}), .k_o({kz, ky, kx})
     );
-    function [W-1:0] d_axis;
-        input [1:0] k;
-        input [W-1:0] a, b, c;
-        case (k)
-            2'd0:    d_axis = a;
-            2'd1:    d_axis = b;
-            default: d_axis = c;
-        endcase
-    endfunction
-    wire [W-1:0] dkz = d_axis(kz, d0, d1, d2);
+    `include "rt_vec3.vh"
+    wire [W-1:0] dkz = vec3_axis({d2, d1, d0}, kz);
 
     // ---------------------------------------------------------------- issue
     reg  [2:0]   step_q;                       // division of the offered ray being issued
@@ -113,8 +104,8 @@ module rt_setup #(
             3'd0:    begin div_a = ONE; div_b = d0; end
             3'd1:    begin div_a = ONE; div_b = d1; end
             3'd2:    begin div_a = ONE; div_b = d2; end
-            3'd3:    begin div_a = d_axis(kx, d0, d1, d2); div_b = dkz; end
-            default: begin div_a = d_axis(ky, d0, d1, d2); div_b = dkz; end
+            3'd3:    begin div_a = vec3_axis({d2, d1, d0}, kx); div_b = dkz; end
+            default: begin div_a = vec3_axis({d2, d1, d0}, ky); div_b = dkz; end
         endcase
     end
     wire div_ready;

@@ -44,15 +44,9 @@ module rt_tri #(
 ) (
     input  wire                   clk,
     input  wire                   rst,
-    // ray, stable during a test
-    input  wire [EXP_W+MAN_W:0]   o_x_i,
-    input  wire [EXP_W+MAN_W:0]   o_y_i,
-    input  wire [EXP_W+MAN_W:0]   o_z_i,
-    input  wire [EXP_W+MAN_W:0]   d_x_i,
-    input  wire [EXP_W+MAN_W:0]   d_y_i,
-    input  wire [EXP_W+MAN_W:0]   d_z_i,
-    input  wire [EXP_W+MAN_W:0]   tmin_i,
-    input  wire [EXP_W+MAN_W:0]   tbest_i,
+    input  wire                   ray_start_i,  // a new ray (rt_tri_wt's; no per-ray setup here)
+    // ray, stable during a test; word k at [k*W +: W]: o.x o.y o.z d.x d.y d.z tmin tbest
+    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
     // triangle word stream, 12 words per triangle
     input  wire                   word_valid_i,
     output wire                   word_ready_o,
@@ -60,10 +54,7 @@ module rt_tri #(
     // result stream
     output wire                   res_valid_o,
     input  wire                   res_ready_i,
-    output wire                   res_hit_o,
-    output wire [EXP_W+MAN_W:0]   res_t_o,
-    output wire [EXP_W+MAN_W:0]   res_u_o,
-    output wire [EXP_W+MAN_W:0]   res_v_o,
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,     // {v, u, t, hit}; t, u, v valid on a hit
     // rt_fpu client port (rt_fpu_bus.vh): adder and multiplier (tag = destination register),
     // divider (one at a time)
     output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
@@ -105,6 +96,7 @@ module rt_tri #(
     wire [W-1:0] div_r    = fpu_r_i[FR_DIV_Y +: W];
     // verilator lint_off UNUSEDSIGNAL
     wire unused_r = &{1'b0, fpu_r_i};    // the handshakes are rt_seq's
+    wire unused_start = ray_start_i;     // no per-ray setup
     // verilator lint_on UNUSEDSIGNAL
 
     // ---------------------------------------------------------------- the program
@@ -191,12 +183,12 @@ module rt_tri #(
         begin
             case (idx)
                 S_INV:   rd = inv_q;
-                S_OX:    rd = o_x_i;
-                S_OY:    rd = o_y_i;
-                S_OZ:    rd = o_z_i;
-                S_DX:    rd = d_x_i;
-                S_DY:    rd = d_y_i;
-                S_DZ:    rd = d_z_i;
+                S_OX:    rd = ray_i[0*W +: W];
+                S_OY:    rd = ray_i[1*W +: W];
+                S_OZ:    rd = ray_i[2*W +: W];
+                S_DX:    rd = ray_i[3*W +: W];
+                S_DY:    rd = ray_i[4*W +: W];
+                S_DZ:    rd = ray_i[5*W +: W];
                 S_ONE:   rd = ONE;
                 default: rd = {W{1'b0}};
             endcase
@@ -322,7 +314,7 @@ module rt_tri #(
         .u_i(rf_un), .v_i(rf_vn), .s_i(rf_s), .inside_o(edges_ok)
     );
     rt_t_range #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t_range (
-        .t_i(rf_tn), .tmin_i(tmin_i), .tbest_i(tbest_i), .inv_i(inv_q), .ok_o(t_ok)
+        .t_i(rf_tn), .tmin_i(ray_i[6*W +: W]), .tbest_i(ray_i[7*W +: W]), .inv_i(inv_q), .ok_o(t_ok)
     );
     wire hit_now = det_ok_q && edges_ok && t_ok;
 
@@ -356,10 +348,7 @@ module rt_tri #(
     end
 
     assign word_ready_o = loading;
-    assign res_hit_o    = res_hit_q;
-    assign res_t_o      = rf_tn;
-    assign res_u_o      = rf_un;
-    assign res_v_o      = rf_vn;
+    assign res_o        = {rf_vn, rf_un, rf_tn, res_hit_q};
 endmodule
 // verilator lint_on PINCONNECTEMPTY
 `default_nettype wire

@@ -48,45 +48,33 @@ module rt_tri_pipe #(
     // triangle + ray in
     input  wire                     in_valid_i,
     output wire                     in_ready_o,
-    input  wire [EXP_W+MAN_W:0]     o_x_i,
-    input  wire [EXP_W+MAN_W:0]     o_y_i,
-    input  wire [EXP_W+MAN_W:0]     o_z_i,
-    input  wire [EXP_W+MAN_W:0]     d_x_i,
-    input  wire [EXP_W+MAN_W:0]     d_y_i,
-    input  wire [EXP_W+MAN_W:0]     d_z_i,
-    input  wire [EXP_W+MAN_W:0]     tmin_i,
+    // word k at [k*W +: W]: o.x o.y o.z d.x d.y d.z tmin
+    input  wire [7*(EXP_W+MAN_W+1)-1:0] ray_i,
+    input  wire [5:0]               k_i,          // rt_tri_wt_pipe's shear axes: unused here
+    // the record, word k at [k*W +: W]: p0 e1 e2 n
     input  wire [12*(EXP_W+MAN_W+1)-1:0] rec_i,
     input  wire [TAG_W-1:0]         tag_i,
     // result out
     output wire                     out_valid_o,
     input  wire                     out_ready_i,
-    output wire                     hit_o,        // ok && tmin <= t (t < tbest not tested)
-    output wire [EXP_W+MAN_W:0]     t_o,
-    output wire [EXP_W+MAN_W:0]     u_o,
-    output wire [EXP_W+MAN_W:0]     v_o,
+    // {v, u, t, hit}: hit = ok && tmin <= t (t < tbest not tested)
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,
     output wire [TAG_W-1:0]         tag_o
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam integer TT   = W + TAG_W;      // tmin and tag, at the bottom of every side
+    wire unused_k = &{1'b0, k_i};                  // the shear axes: watertight only
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15 || MAN_W < 2 || MAN_W > 52) begin : g_bad_fmt
-            rtunit_param_error_rt_tri_pipe_format u_err();
-        end
-        if (ADD_STAGES < 1 || MUL_STAGES < 1 || DIV_ROWS < 1) begin : g_bad_stages
-            rtunit_param_error_rt_tri_pipe_stages u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_rt_tri_pipe_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W),
+               .COUNTS_OK(ADD_STAGES >= 1 && MUL_STAGES >= 1 && DIV_ROWS >= 1 && FOLD >= 1))
+        u_check ();
 
     // record words
     wire [3*W-1:0] p0 = rec_i[0 +: 3*W];
     wire [3*W-1:0] e1 = rec_i[3*W +: 3*W];
     wire [3*W-1:0] e2 = rec_i[6*W +: 3*W];
     wire [3*W-1:0] nn = rec_i[9*W +: 3*W];
-    wire [3*W-1:0] dd = {d_z_i, d_y_i, d_x_i};
+    wire [3*W-1:0] dd = ray_i[3*W +: 3*W];
 
     // ---------------------------------------------------------------- L1: c = p0 - o
     localparam integer S1 = 12 * W + TT;      // n e2 e1 d | tmin tag
@@ -96,8 +84,8 @@ module rt_tri_pipe #(
     fp_lanes #(.OP(0), .LANES(3), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
                .FOLD(FOLD), .SIDE_W(S1)) u_l1 (
         .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
-        .a_i(p0), .b_i({o_z_i, o_y_i, o_x_i}), .sub_i(3'b111),
-        .side_i({nn, e2, e1, dd, tmin_i, tag_i}),
+        .a_i(p0), .b_i(ray_i[0 +: 3*W]), .sub_i(3'b111),
+        .side_i({nn, e2, e1, dd, ray_i[6*W +: W], tag_i}),
         .out_valid_o(v1), .out_ready_i(r2), .y_o(c), .side_o(s1)
     );
     wire [W-1:0] c0 = c[0 +: W], c1 = c[W +: W], c2 = c[2*W +: W];
@@ -207,18 +195,18 @@ module rt_tri_pipe #(
         .a_i(y8[0 +: W]), .b_i(y8[W +: W]), .sub_i(1'b0), .side_i({y8, s8}),
         .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(s_uv), .side_o(s9)
     );
-    assign u_o   = s9[TT+1 +: W];
-    assign v_o   = s9[TT+1+W +: W];
-    assign t_o   = s9[TT+1+2*W +: W];
+    wire [W-1:0] res_u = s9[TT+1 +: W];
+    wire [W-1:0] res_v = s9[TT+1+W +: W];
+    wire [W-1:0] res_t = s9[TT+1+2*W +: W];
     assign tag_o = s9[TAG_W-1:0];
-    wire [W-1:0] tmin_o = s9[TAG_W +: W];
+    wire [W-1:0] tmin_s = s9[TAG_W +: W];
     wire edges_ok, t_lt, t_eq, unused_t_un;
     rt_mt_edge #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EDGE_TOL(EDGE_TOL)) u_edge (
-        .u_i(u_o), .v_i(v_o), .s_i(s_uv), .inside_o(edges_ok)
+        .u_i(res_u), .v_i(res_v), .s_i(s_uv), .inside_o(edges_ok)
     );
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tmin (
-        .a_i(tmin_o), .b_i(t_o), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
+        .a_i(tmin_s), .b_i(res_t), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
     );
-    assign hit_o = s9[TT] && edges_ok && (t_lt || t_eq);
+    assign res_o = {res_v, res_u, res_t, s9[TT] && edges_ok && (t_lt || t_eq)};
 endmodule
 `default_nettype wire

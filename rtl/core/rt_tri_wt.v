@@ -28,7 +28,7 @@
 // operations overlap in the pipelines. A check step after det
 // ends a miss early (most tests), before the division.
 //
-// Drive: pulse ray_start_i for one cycle with the new ray already on o_*/d_* and hold the ray
+// Drive: pulse ray_start_i for one cycle with the new ray already on ray_i and hold the ray
 // inputs stable until the next pulse; pulse only while no triangle test is running (after a
 // result was taken, before the next record's first word). A pulse while the shear setup is
 // still running restarts it. Send the 12 float words of a triangle record (p0.xyz p1.xyz
@@ -44,14 +44,8 @@ module rt_tri_wt #(
     input  wire                   rst,
     // ray: a pulse starts the per-ray setup; inputs stable until the next pulse
     input  wire                   ray_start_i,
-    input  wire [EXP_W+MAN_W:0]   o_x_i,
-    input  wire [EXP_W+MAN_W:0]   o_y_i,
-    input  wire [EXP_W+MAN_W:0]   o_z_i,
-    input  wire [EXP_W+MAN_W:0]   d_x_i,
-    input  wire [EXP_W+MAN_W:0]   d_y_i,
-    input  wire [EXP_W+MAN_W:0]   d_z_i,
-    input  wire [EXP_W+MAN_W:0]   tmin_i,
-    input  wire [EXP_W+MAN_W:0]   tbest_i,
+    // word k at [k*W +: W]: o.x o.y o.z d.x d.y d.z tmin tbest
+    input  wire [8*(EXP_W+MAN_W+1)-1:0] ray_i,
     // triangle word stream, 12 words per triangle
     input  wire                   word_valid_i,
     output wire                   word_ready_o,
@@ -59,10 +53,7 @@ module rt_tri_wt #(
     // result stream
     output wire                   res_valid_o,
     input  wire                   res_ready_i,
-    output wire                   res_hit_o,
-    output wire [EXP_W+MAN_W:0]   res_t_o,
-    output wire [EXP_W+MAN_W:0]   res_u_o,
-    output wire [EXP_W+MAN_W:0]   res_v_o,
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,     // {v, u, t, hit}; t, u, v valid on a hit
     // rt_fpu client port (rt_fpu_bus.vh): adder and multiplier (tag = destination register),
     // divider (tag 1: shear setup, 0: 1/det)
     output wire [6*(EXP_W+MAN_W+1)+17:0] fpu_q_o,
@@ -181,13 +172,9 @@ module rt_tri_wt #(
 
     // ---------------------------------------------------------------- operand read
     // component k (0 x, 1 y, 2 z) of the origin or the direction
-    wire [3*W-1:0] o_v = {o_z_i, o_y_i, o_x_i};
-    wire [3*W-1:0] d_v = {d_z_i, d_y_i, d_x_i};
-    function [W-1:0] axis;
-        input [3*W-1:0] v;
-        input [1:0]     k;
-        axis = (k == 2'd0) ? v[0 +: W] : (k == 2'd1) ? v[W +: W] : v[2*W +: W];
-    endfunction
+    wire [3*W-1:0] o_v = ray_i[0 +: 3*W];
+    wire [3*W-1:0] d_v = ray_i[3*W +: 3*W];
+    `include "rt_vec3.vh"
     function [W-1:0] rd;
         input [4:0] idx;
         begin
@@ -196,9 +183,9 @@ module rt_tri_wt #(
                 S_SY:    rd = sy_q;
                 S_SZ:    rd = sz_q;
                 S_INV:   rd = inv_q;
-                S_OX:    rd = axis(o_v, kx_q);
-                S_OY:    rd = axis(o_v, ky_q);
-                S_OZ:    rd = axis(o_v, kz_q);
+                S_OX:    rd = vec3_axis(o_v, kx_q);
+                S_OY:    rd = vec3_axis(o_v, ky_q);
+                S_OZ:    rd = vec3_axis(o_v, kz_q);
                 S_ONE:   rd = ONE;
                 default: rd = ({27'd0, idx} < NREGS) ? rf_q[idx] : ZERO;
             endcase
@@ -214,7 +201,7 @@ module rt_tri_wt #(
     // ---------------------------------------------------------------- per-ray setup
     wire [1:0] kx_new, ky_new, kz_new;
     rt_shear_axes #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_axes (
-        .d_x_i(d_x_i), .d_y_i(d_y_i), .d_z_i(d_z_i), .kx_o(kx_new), .ky_o(ky_new), .kz_o(kz_new)
+        .d_i(d_v), .k_o({kz_new, ky_new, kx_new})
     );
 
     // ---------------------------------------------------------------- checks and compare
@@ -241,7 +228,7 @@ module rt_tri_wt #(
     // tmin <= t < tbest and 1/det not flushed to zero
     wire t_ok;
     rt_t_range #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_t_range (
-        .t_i(rf_q[R_T3]), .tmin_i(tmin_i), .tbest_i(tbest_i), .inv_i(inv_q), .ok_o(t_ok)
+        .t_i(rf_q[R_T3]), .tmin_i(ray_i[6*W +: W]), .tbest_i(ray_i[7*W +: W]), .inv_i(inv_q), .ok_o(t_ok)
     );
 
     // ---------------------------------------------------------------- sequencer
@@ -260,9 +247,9 @@ module rt_tri_wt #(
 
     // fp_div: the shear quotients (tag 1) and 1/det (tag 0); never both (det needs the shear)
     wire sh_issue  = !sh_done_q && !sh_busy_q && !ray_start_i && (sh_step_q != 2'd3);
-    wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? axis(d_v, kx_q)
-                        : (sh_step_q == 2'd1) ? axis(d_v, ky_q) : ONE;
-    assign fpu_q_o = {1'b1, sh_issue, sh_issue ? axis(d_v, kz_q) : seq_q[FQ_DIV_B +: W],
+    wire [W-1:0] sh_num = (sh_step_q == 2'd0) ? vec3_axis(d_v, kx_q)
+                        : (sh_step_q == 2'd1) ? vec3_axis(d_v, ky_q) : ONE;
+    assign fpu_q_o = {1'b1, sh_issue, sh_issue ? vec3_axis(d_v, kz_q) : seq_q[FQ_DIV_B +: W],
                       sh_issue ? sh_num : ONE, seq_q[FQ_DIV_V] || sh_issue, seq_q[FQ_DIV_V-1:0]};
 
     wire sh_fire  = sh_issue && div_rdy;
@@ -346,10 +333,7 @@ module rt_tri_wt #(
     end
 
     assign word_ready_o = loading;
-    assign res_hit_o    = res_hit_q;
-    assign res_t_o      = rf_q[R_T3];
-    assign res_u_o      = rf_q[R_V];
-    assign res_v_o      = rf_q[R_W];
+    assign res_o        = {rf_q[R_W], rf_q[R_V], rf_q[R_T3], res_hit_q};
     // verilator lint_off UNUSEDSIGNAL
     wire unused_seq = &{1'b0, seq_q[FQ_W-1:FQ_DIV_V+1]};   // its divider operands, tag
     // verilator lint_on UNUSEDSIGNAL

@@ -29,7 +29,7 @@
 // arithmetic - for a core whose triangle unit is busy a fraction of the time; in_ready_o
 // then depends on the first layer's registers only.
 //
-// Drive: present the vertices (verts_i[W*k +: W] = record word k: p0.x p0.y p0.z p1.x ...
+// Drive: present the record (rec_i[W*k +: W] = record word k: p0.x p0.y p0.z p1.x ...
 // p2.z), the ray and the tag with in_valid_i, stable until in_ready_o; take results with
 // out_ready_i. t, u, v are defined where the test's ok holds (hit or t out of range).
 module rt_tri_wt_pipe #(
@@ -46,66 +46,43 @@ module rt_tri_wt_pipe #(
     // triangle + ray in
     input  wire                     in_valid_i,
     output wire                     in_ready_o,
-    input  wire [EXP_W+MAN_W:0]     o_x_i,
-    input  wire [EXP_W+MAN_W:0]     o_y_i,
-    input  wire [EXP_W+MAN_W:0]     o_z_i,
-    input  wire [1:0]               kx_i,
-    input  wire [1:0]               ky_i,
-    input  wire [1:0]               kz_i,
-    input  wire [EXP_W+MAN_W:0]     sx_i,
-    input  wire [EXP_W+MAN_W:0]     sy_i,
-    input  wire [EXP_W+MAN_W:0]     sz_i,
-    input  wire [EXP_W+MAN_W:0]     tmin_i,
-    input  wire [9*(EXP_W+MAN_W+1)-1:0] verts_i,
+    // word k at [k*W +: W]: o.x o.y o.z Sx Sy Sz tmin (rt_tri_pipe's, the shear for d)
+    input  wire [7*(EXP_W+MAN_W+1)-1:0] ray_i,
+    input  wire [5:0]               k_i,          // {kz, ky, kx}, two bits each
+    // the record, word k at [k*W +: W]: p0 p1 p2 n (n unused; rt_tri_pipe's 12 words)
+    input  wire [12*(EXP_W+MAN_W+1)-1:0] rec_i,
     input  wire [TAG_W-1:0]         tag_i,
     // result out
     output wire                     out_valid_o,
     input  wire                     out_ready_i,
-    output wire                     hit_o,        // ok && tmin <= t (t < tbest not tested)
-    output wire [EXP_W+MAN_W:0]     t_o,
-    output wire [EXP_W+MAN_W:0]     u_o,
-    output wire [EXP_W+MAN_W:0]     v_o,
+    // {v, u, t, hit}: hit = ok && tmin <= t (t < tbest not tested)
+    output wire [3*(EXP_W+MAN_W+1):0] res_o,
     output wire [TAG_W-1:0]         tag_o
 );
     localparam integer W = 1 + EXP_W + MAN_W;
     localparam [W-1:0] ZERO = {W{1'b0}};
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15 || MAN_W < 2 || MAN_W > 52) begin : g_bad_fmt
-            rtunit_param_error_rt_tri_wt_pipe_format u_err();
-        end
-        if (ADD_STAGES < 1 || MUL_STAGES < 1 || DIV_ROWS < 1) begin : g_bad_stages
-            rtunit_param_error_rt_tri_wt_pipe_stages u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_rt_tri_wt_pipe_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W),
+               .COUNTS_OK(ADD_STAGES >= 1 && MUL_STAGES >= 1 && DIV_ROWS >= 1 && FOLD >= 1))
+        u_check ();
 
-    // component k (0, 1, 2) of a 3-vector
-    function [W-1:0] sel3;
-        input [3*W-1:0] v;
-        input [1:0]     k;
-        case (k)
-            2'd0:    sel3 = v[0 +: W];
-            2'd1:    sel3 = v[W +: W];
-            default: sel3 = v[2*W +: W];
-        endcase
-    endfunction
+    `include "rt_vec3.vh"
+    wire unused_n = &{1'b0, rec_i[9*W +: 3*W]};     // the record's normal: not needed
 
     // ---------------------------------------------------------------- L1: p - o
-    wire [3*W-1:0] org = {o_z_i, o_y_i, o_x_i};
+    wire [3*W-1:0] org = ray_i[0 +: 3*W];
+    wire [1:0]     kx_i = k_i[1:0], ky_i = k_i[3:2], kz_i = k_i[5:4];
     wire [9*W-1:0] l1_a, l1_b;
     genvar j;
     generate
         for (j = 0; j < 3; j = j + 1) begin : g_l1
-            wire [3*W-1:0] p = verts_i[3*W*j +: 3*W];
-            assign l1_a[W*(3*j)   +: W] = sel3(p, kx_i);
-            assign l1_a[W*(3*j+1) +: W] = sel3(p, ky_i);
-            assign l1_a[W*(3*j+2) +: W] = sel3(p, kz_i);
-            assign l1_b[W*(3*j)   +: W] = sel3(org, kx_i);
-            assign l1_b[W*(3*j+1) +: W] = sel3(org, ky_i);
-            assign l1_b[W*(3*j+2) +: W] = sel3(org, kz_i);
+            wire [3*W-1:0] p = rec_i[3*W*j +: 3*W];
+            assign l1_a[W*(3*j)   +: W] = vec3_axis(p, kx_i);
+            assign l1_a[W*(3*j+1) +: W] = vec3_axis(p, ky_i);
+            assign l1_a[W*(3*j+2) +: W] = vec3_axis(p, kz_i);
+            assign l1_b[W*(3*j)   +: W] = vec3_axis(org, kx_i);
+            assign l1_b[W*(3*j+1) +: W] = vec3_axis(org, ky_i);
+            assign l1_b[W*(3*j+2) +: W] = vec3_axis(org, kz_i);
         end
     endgenerate
     localparam integer S1 = 4 * W + TAG_W;
@@ -115,7 +92,7 @@ module rt_tri_wt_pipe #(
     fp_lanes #(.OP(0), .LANES(9), .EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES),
                .FOLD(FOLD), .SIDE_W(S1)) u_l1 (
         .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .in_ready_o(in_ready_o),
-        .a_i(l1_a), .b_i(l1_b), .sub_i({9{1'b1}}), .side_i({sx_i, sy_i, sz_i, tmin_i, tag_i}),
+        .a_i(l1_a), .b_i(l1_b), .sub_i({9{1'b1}}), .side_i({ray_i[3*W +: W], ray_i[4*W +: W], ray_i[5*W +: W], ray_i[6*W +: W], tag_i}),
         .out_valid_o(v1), .out_ready_i(r2), .y_o(y1), .side_o(s1)
     );
     wire [W-1:0] sx = s1[S1-1 -: W], sy = s1[S1-1-W -: W], sz = s1[S1-1-2*W -: W];
@@ -253,15 +230,15 @@ module rt_tri_wt_pipe #(
         .out_valid_o(out_valid_o), .out_ready_i(out_ready_i), .y_o(y10), .ok_o(ok10),
         .side_o(s10)
     );
-    assign t_o   = y10[2*W +: W];
-    assign v_o   = y10[W +: W];
-    assign u_o   = y10[0 +: W];
+    wire [W-1:0] res_t = y10[2*W +: W];
+    wire [W-1:0] res_v = y10[W +: W];
+    wire [W-1:0] res_u = y10[0 +: W];
     assign tag_o = s10[TAG_W-1:0];
-    wire [W-1:0] tmin_o = s10[TAG_W +: W];
+    wire [W-1:0] tmin_s = s10[TAG_W +: W];
     wire t_lt, t_eq, unused_t_un;
     fp_cmp #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_tmin (
-        .a_i(tmin_o), .b_i(t_o), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
+        .a_i(tmin_s), .b_i(res_t), .lt_o(t_lt), .eq_o(t_eq), .unord_o(unused_t_un)
     );
-    assign hit_o = ok10 && (t_lt || t_eq);
+    assign res_o = {res_v, res_u, res_t, ok10 && (t_lt || t_eq)};
 endmodule
 `default_nettype wire

@@ -56,20 +56,7 @@ module fp_div_pipe #(
     // stage bundle: remainder, divisor, quotient bits, exponent, sign, class, tag
     localparam integer BW = RW + P + (QW - 1) + XW + 1 + 2 + TAG_W;
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
-            rtunit_param_error_fp_div_pipe_exp_w u_err();
-        end
-        if (MAN_W < 2 || MAN_W > 52) begin : g_bad_man
-            rtunit_param_error_fp_div_pipe_man_w u_err();
-        end
-        if (ROWS < 1) begin : g_bad_rows
-            rtunit_param_error_fp_div_pipe_rows u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_fp_div_pipe_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W), .COUNTS_OK(ROWS >= 1)) u_check ();
 
     // ------------------------------------------------------------ pipeline control
     // en[k]: stage k loads (it is empty, or every stage after it can move); see pipe_ctrl.
@@ -94,11 +81,9 @@ module fp_div_pipe #(
 
     // stage k's register is st_all[k*BW +: BW] (k = 0 decode, 1..NST rows)
     wire [BW*(NST+1)-1:0] st_all;
-    reg  [BW-1:0]         dec_q;
-    always @(posedge clk) begin
-        if (en[0]) dec_q <= dec_d;
-    end
-    assign st_all[0 +: BW] = dec_q;
+    stage_regs #(.WIDTH(BW), .N(1)) u_dec_reg (
+        .clk(clk), .en_i(en[0]), .d_i(dec_d), .q_o(st_all[0 +: BW])
+    );
 
     // ------------------------------------------------------- stages 1..NST: restoring rows
     generate
@@ -144,16 +129,9 @@ module fp_div_pipe #(
                            (z_cls == C_INF)  ? {z_s, EMAX, {MAN_W{1'b0}}} :
                            (z_cls == C_ZERO) ? {z_s, {(W-1){1'b0}}} : rnd_y;
 
-    reg [W-1:0]     y_q;
-    reg [TAG_W-1:0] tag_q;
-    always @(posedge clk) begin
-        if (en[STAGES-1]) begin
-            y_q   <= y_d;
-            tag_q <= z_tag;
-        end
-    end
-    assign y_o   = y_q;
-    assign tag_o = tag_q;
+    stage_regs #(.WIDTH(W + TAG_W), .N(1)) u_out (
+        .clk(clk), .en_i(en[STAGES-1]), .d_i({y_d, z_tag}), .q_o({y_o, tag_o})
+    );
 
     // verilator lint_off UNUSEDSIGNAL
     wire unused_ok = &{1'b0, unused_spec};

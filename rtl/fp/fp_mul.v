@@ -46,20 +46,7 @@ module fp_mul #(
     localparam integer SLOT_Y = (STAGES >= 2) ? 1 : 0;    // stage of the result register
     localparam integer NOUT   = STAGES - SLOT_Y;           // result reg + extra delays
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
-            rtunit_param_error_fp_mul_exp_w u_err();
-        end
-        if (MAN_W < 2 || MAN_W > 52) begin : g_bad_man
-            rtunit_param_error_fp_mul_man_w u_err();
-        end
-        if (STAGES < 1) begin : g_bad_stages
-            rtunit_param_error_fp_mul_stages u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_fp_mul_tag_w u_err();
-        end
-    endgenerate
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W), .COUNTS_OK(STAGES >= 1)) u_check ();
 
     // ------------------------------------------------------------ pipeline control
     // en[k]: stage k loads (it is empty, or every stage after it can move); see pipe_ctrl.
@@ -90,18 +77,10 @@ module fp_mul #(
 
     localparam integer B1W = 4 + XW + 2 * P + TAG_W;
     wire [B1W-1:0] b1_d = {p1_s, p1_nan, p1_inf, p1_zero, e_sum, prod, tag_i};
-    wire [B1W-1:0] b1;
-    generate
-        if (STAGES >= 2) begin : g_b1
-            reg [B1W-1:0] b1_q;
-            always @(posedge clk) begin
-                if (en[0]) b1_q <= b1_d;
-            end
-            assign b1 = b1_q;
-        end else begin : g_b1_comb
-            assign b1 = b1_d;
-        end
-    endgenerate
+    wire [B1W-1:0] b1;                                      // registered with STAGES >= 2
+    stage_regs #(.WIDTH(B1W), .N((STAGES >= 2) ? 1 : 0)) u_b1 (
+        .clk(clk), .en_i(en[0]), .d_i(b1_d), .q_o(b1)
+    );
 
     // ---------------------------------------- phase 2: normalize, round, pack
     wire             q1_s, q1_nan, q1_inf, q1_zero;
@@ -136,15 +115,8 @@ module fp_mul #(
     end
 
     // ------------------------------------------ result register (+ extra delays)
-    localparam integer OW = W + TAG_W;
-    reg  [NOUT*OW-1:0]     out_q;
-    wire [(NOUT+1)*OW-1:0] out_chain = {out_q, y_d, q1_tag};
-    integer j;
-    always @(posedge clk) begin
-        for (j = 0; j < NOUT; j = j + 1) begin
-            if (en[SLOT_Y + j]) out_q[j*OW +: OW] <= out_chain[j*OW +: OW];
-        end
-    end
-    assign {y_o, tag_o} = out_q[(NOUT-1)*OW +: OW];
+    stage_regs #(.WIDTH(W + TAG_W), .N(NOUT)) u_out (
+        .clk(clk), .en_i(en[SLOT_Y +: NOUT]), .d_i({y_d, q1_tag}), .q_o({y_o, tag_o})
+    );
 endmodule
 `default_nettype wire
