@@ -18,6 +18,7 @@ import pytest
 
 from fpvectors import specials
 from rtunit.model.softfloat import FloatFormat
+from conftest import full
 from test_fp_rtl import run_unit
 
 FORMATS = {"fp32": (8, 23), "fp24": (8, 15), "fp20": (6, 13), "fp16": (5, 10), "e4m3": (4, 3)}
@@ -99,7 +100,8 @@ def coverage(fmt: FloatFormat, a, want) -> dict:
             "odd": int((ok & ((ea & 1) == 0)).sum()), "even": int((ok & ((ea & 1) == 1)).sum())}
 
 
-@pytest.mark.parametrize("name", list(FORMATS))
+# `make test`: fp32, fp20 and the exhaustive fp16 and e4m3; fp24 in `make test-full`
+@pytest.mark.parametrize("name", [n if n != "fp24" else full(n, id=n) for n in FORMATS])
 def test_fp_sqrt_matches_softfloat(tmp_path, name):
     """Every root bit for bit, in order, under random input gaps and output stalls."""
     fmt = FloatFormat(*FORMATS[name])

@@ -102,7 +102,9 @@ def div_vectors(f: FloatFormat, rng: np.random.Generator, n: int):
     return a.astype(np.int64), b.astype(np.int64)
 
 
-@pytest.mark.parametrize("fmt_name,rows", DIV_CONFIGS, ids=[f"{f}-rows{r}" for f, r in DIV_CONFIGS])
+@pytest.mark.parametrize("fmt_name,rows", [c if c[0] in ("fp32", "fp16") else full(*c, id=f"{c[0]}-rows{c[1]}")
+                                           for c in DIV_CONFIGS],
+                         ids=[f"{f}-rows{r}" for f, r in DIV_CONFIGS])
 def test_fp_div_pipe_matches_golden(tmp_path, fmt_name, rows):
     f = FloatFormat(*FORMATS[fmt_name])
     rng = np.random.default_rng(100 + rows)
@@ -173,7 +175,9 @@ def negative_interval_vectors(f: FloatFormat, rng: np.random.Generator, n: int =
     return rec, o, inv, tmin, tbest
 
 
-@pytest.mark.parametrize("fmt_name,add,mul", BOX_CONFIGS,
+@pytest.mark.parametrize("fmt_name,add,mul",
+                         [c if c[0] != "fp20" else full(*c, id=f"{c[0]}-add{c[1]}-mul{c[2]}")
+                          for c in BOX_CONFIGS],
                          ids=[f"{f}-add{a}-mul{m}" for f, a, m in BOX_CONFIGS])
 def test_rt_box_pipe_matches_golden(tmp_path, fmt_name, add, mul):
     f = FloatFormat(*FORMATS[fmt_name])

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import BUNNY
+from conftest import BUNNY, full
 
 import vsim
 from rtunit.scenes import camera
@@ -141,7 +141,8 @@ def with_subnormals(recs: np.ndarray, fmt) -> np.ndarray:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("scene", ["sphere", "random", "cube"])
+# `make test` runs the random scene (the most varied); sphere and cube are in `make test-full`
+@pytest.mark.parametrize("scene", [full("sphere"), "random", full("cube")])
 def test_core_matches_golden_builtin(tmp_path, scene):
     m = meshmod.builtin(scene)
     packed = scene_words(m, FP32)

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import vsim
+from conftest import full
 from rtunit.model.softfloat import FloatFormat
 
 OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_CHK = 0, 1, 2, 3, 4
@@ -111,8 +112,14 @@ def run_program(tmp_path, rows, read_stage: int, wb_ports: int, stages: int, see
 STYLES = [(0, 2), (1, 1)]      # rt_tri_wt's issue style, rt_tri's
 
 
-@pytest.mark.parametrize("read_stage,wb_ports", STYLES)
-@pytest.mark.parametrize("name", sorted(DIRECTED))
+# `make test`: each directed program in one issue style, the two styles each once; `make
+# test-full` every program in both
+DIRECTED_RUNS = [(name, *style) if (i + j) % 2 == 0 else full(name, *style, id=f"{name}-{style[0]}-{style[1]}")
+                 for i, name in enumerate(sorted(DIRECTED)) for j, style in enumerate(STYLES)]
+
+
+@pytest.mark.parametrize("name,read_stage,wb_ports", DIRECTED_RUNS,
+                         ids=[f"{n}-{s[0]}-{s[1]}" for n in sorted(DIRECTED) for s in STYLES])
 def test_rt_seq_directed(tmp_path, name, read_stage, wb_ports):
     run_program(tmp_path, DIRECTED[name], read_stage, wb_ports, stages=2, seed=len(name))
 
