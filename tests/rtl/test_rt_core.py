@@ -246,23 +246,23 @@ def test_core_watertight_matches_golden(tmp_path, scene):
 
 
 @pytest.mark.slow
-def test_core_quantized_boxes_match_golden(tmp_path):
+@pytest.mark.parametrize("name", ["random", full("sphere")])      # sphere: `make test-full`
+def test_core_quantized_boxes_match_golden(tmp_path, name):
     """q16 (QBOX=1): quantized node records through rt_q2f, paced fetches and the scene header,
     bit for bit against the golden model on the dequantized boxes, with memory stalls; every
     ray that hits in the fp32 scene still hits (outward rounding loses nothing)."""
-    for name in ("sphere", "random"):
-        m = meshmod.builtin(name)
-        packed = scene_words(m, FP32)
-        rays = np.concatenate([camera.random_rays(m, 600, seed=13), directed_rays(m)])
-        recs = golden.rays_to_words(rays, FP32)
-        recs["flags"][::7] = P.RAY_ANY_HIT
-        qpacked = scene_words(m, FP32, quantized=True)
-        assert len(qpacked.node_words) == P.QHEADER_WORDS + P.QNODE_WORDS * packed.n_records
-        want = golden.trace(qpacked.node_words, qpacked.tri_words, recs, FP32, quantized=True)
-        got, counters = run_core(tmp_path, qpacked, recs, seed=9, idle=20, bp=30, mem=40,
-                                 params={"QBOX": 1})
-        assert_same(got, want)
-        assert counters["visits"] == int(want["nodes"].sum())
-        exact = golden.trace(packed.node_words, packed.tri_words, recs, FP32)
-        hit = exact["flags"] & P.HIT_FLAG
-        assert (want["flags"][hit > 0] & P.HIT_FLAG).all()       # outward rounding loses no hit
+    m = meshmod.builtin(name)
+    packed = scene_words(m, FP32)
+    rays = np.concatenate([camera.random_rays(m, 600, seed=13), directed_rays(m)])
+    recs = golden.rays_to_words(rays, FP32)
+    recs["flags"][::7] = P.RAY_ANY_HIT
+    qpacked = scene_words(m, FP32, quantized=True)
+    assert len(qpacked.node_words) == P.QHEADER_WORDS + P.QNODE_WORDS * packed.n_records
+    want = golden.trace(qpacked.node_words, qpacked.tri_words, recs, FP32, quantized=True)
+    got, counters = run_core(tmp_path, qpacked, recs, seed=9, idle=20, bp=30, mem=40,
+                             params={"QBOX": 1})
+    assert_same(got, want)
+    assert counters["visits"] == int(want["nodes"].sum())
+    exact = golden.trace(packed.node_words, packed.tri_words, recs, FP32)
+    hit = exact["flags"] & P.HIT_FLAG
+    assert (want["flags"][hit > 0] & P.HIT_FLAG).all()       # outward rounding loses no hit
