@@ -222,7 +222,9 @@ def fake_answers(conf: dict, stream: bytes) -> tuple[list, fakedev.FakeDevice]:
                 stack_depth=conf["STACK_DEPTH"], node_capacity=conf["NODE_CAP"],
                 tri_capacity=conf["TRI_CAP"], clock_hz=conf["CLOCK_HZ"], baud=conf["BAUD"],
                 ray_queue=conf["RAY_QUEUE"], hit_queue=conf["HIT_QUEUE"], name=conf["NAME"])
-    fake = fakedev.FakeDevice(info=info)
+    # the RTL front end here has no frame unit (FRAME_UNIT comes with rt_frame): neither has
+    # the fake device, so MEM MAT/LIGHT/TMAT are out of range on both
+    fake = fakedev.FakeDevice(info=info, frame_unit=False)
     sent = []
     fake._send = lambda code, seq, payload=b"": sent.append((code, seq, bytes(payload)))
     fake._rx += stream
