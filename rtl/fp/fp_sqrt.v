@@ -62,17 +62,8 @@ module fp_sqrt #(
     localparam [1:0] S_ROUND = 2'd2;                     // rounding, result register loads
     localparam [1:0] S_DONE  = 2'd3;                     // result valid, waiting for ready
 
-    generate
-        if (EXP_W < 3 || EXP_W > 15) begin : g_bad_exp
-            rtunit_param_error_fp_sqrt_exp_w u_err();
-        end
-        if (MAN_W < 2 || MAN_W > 52) begin : g_bad_man
-            rtunit_param_error_fp_sqrt_man_w u_err();
-        end
-        if (TAG_W < 1) begin : g_bad_tag
-            rtunit_param_error_fp_sqrt_tag_w u_err();
-        end
-    endgenerate
+    // the float units' shared parameter checks (3..15 exponent, 2..52 fraction bits, TAG_W >= 1)
+    fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W)) u_check ();
 
     reg  [1:0]       state_q;
     reg  [RW-1:0]    r_q;            // partial remainder
