@@ -39,6 +39,25 @@
 //                       answers MEMCRC|0x80 [OK, crc u32] with the frame CRC (CRC-32) of their bytes (LE),
 //                       or [OUT_OF_RANGE, x] for a bad mem or a word past the memory's end
 //   other cmd        -> ERROR [UNKNOWN_CMD]
+// With FRAME_UNIT = 1 (the frame unit, docs/frame.md; with 0 all of this is absent and the
+// three commands are UNKNOWN_CMD, the tables OUT_OF_RANGE, exactly as before):
+//   WRITE / MEMCRC also take the tables MEM_MAT (FRAME_MAX_MATERIALS*MAT_WORDS words),
+//                       MEM_LIGHT (FRAME_MAX_LIGHTS*LIGHT_WORDS) and MEM_TMAT ((TRI_CAP+3)/4):
+//                       written with tbl_we_o pulses (mem_tbl_o names the table, mem_we_o
+//                       stays low), read for MEMCRC from tbl_rdata_i (a cycle after
+//                       mem_addr_o, like the scene memories)
+//   FRAME  frame_req, camera (LEN FRAME_REQ_BYTES+CAMERA_BYTES, else ERROR [BAD_LENGTH]):
+//                       a first pass over the payload checks width (1..FRAME_MAX_WIDTH),
+//                       height (1..FRAME_MAX_HEIGHT), spp (1..FRAME_MAX_SPP), n_lights
+//                       (<= FRAME_MAX_LIGHTS), n_materials (1..FRAME_MAX_MATERIALS): else
+//                       ERROR [OUT_OF_RANGE] and nothing changes; then the payload is copied
+//                       into frame_cfg_o (byte i = bits 8i+7..8i) and frame_go_o pulses (with
+//                       frame_seq_o = the FRAME's seq); no answer of its own (the frame's
+//                       LINE frames answer it). frame_cfg_o changes only during that copy.
+//   LINE   ack u16, want u16 (LEN LINE_REQ_BYTES, else ERROR [BAD_LENGTH]): handed to the line
+//                       buffer on lreq_* (valid/ready, seq on frame_seq_o), which answers it
+//   FSTATS clear u8 (LEN 1, else ERROR [BAD_LENGTH]) -> FSTATS|0x80 with a snapshot of
+//                       fstats_i; fstats_clear_o pulses in that cycle if clear
 // Every response echoes the request's seq_q. INFO and STATS errors use ERROR frames because
 // their normal response carries a record, not a status.
 module cmd_exec #(
@@ -62,7 +81,8 @@ module cmd_exec #(
     parameter integer        RAY_QUEUE   = 32,        // ray credits (1..65535)
     parameter integer        HIT_QUEUE   = 32,        // hit queue entries (1..65535)
     parameter [127:0]        NAME        = "fp32-mt", // configuration name, <= 16 ASCII chars
-    parameter integer        MEMCRC      = 1          // 1: MEMCRC command; 0: UNKNOWN_CMD
+    parameter integer        MEMCRC      = 1,         // 1: MEMCRC command; 0: UNKNOWN_CMD
+    parameter integer        FRAME_UNIT  = 0          // 1: FRAME, LINE, FSTATS and the tables
 ) (
     input  wire                           clk,
     input  wire                           rst,            // synchronous, active high
@@ -104,6 +124,21 @@ module cmd_exec #(
     input  wire                           core_idle_i,    // no ray in the core
     input  wire [31:0]                    node_rdata_i,   // word at mem_addr_o, a cycle later
     input  wire [31:0]                    tri_rdata_i,    // (the vertex memory's with mem_vtx_o)
+    // frame unit (FRAME_UNIT = 1; otherwise outputs constant 0 and inputs unused)
+    output wire                           frame_go_o,     // pulse: FRAME accepted, cfg valid
+    output wire [8*(FRAME_REQ_BYTES+CAMERA_BYTES)-1:0] frame_cfg_o,  // frame_req, camera
+    output wire [7:0]                     frame_seq_o,    // seq of the FRAME / LINE request
+    output wire                           lreq_valid_o,   // LINE request to the line buffer
+    input  wire                           lreq_ready_i,
+    output wire [15:0]                    lreq_ack_o,
+    output wire [15:0]                    lreq_want_o,
+    input  wire [8*FRAME_STATS_BYTES-1:0] fstats_i,       // FSTATS record as on the wire
+    output wire                           fstats_clear_o,
+    output wire                           tbl_we_o,       // table word write at mem_addr_o
+    output wire [1:0]                     mem_tbl_o,      // 0 scene memories, 1 MAT, 2 LIGHT,
+                                                          // 3 TMAT (with tbl_we_o and mrd_o)
+    input  wire [31:0]                    tbl_rdata_i,    // table word at mem_addr_o, a cycle
+                                                          // later (MEMCRC)
     // status
     output wire                           busy_o          // a frame or response in progress
 );
@@ -125,6 +160,16 @@ module cmd_exec #(
     assign mem_vtx_o     = mem_vtx_q;
     assign mem_addr_o    = mem_addr_q;
     assign stats_clear_o = stats_clear_q;
+    reg        tbl_we_q;
+    reg [1:0]  mem_tbl_q;
+    reg        fstats_clear_q;
+    reg        frame_go_q;
+    reg [8*(FRAME_REQ_BYTES+CAMERA_BYTES)-1:0] fcfg_q;
+    assign tbl_we_o       = tbl_we_q;
+    assign mem_tbl_o      = mem_tbl_q;
+    assign fstats_clear_o = fstats_clear_q;
+    assign frame_go_o     = frame_go_q;
+    localparam integer FU = (FRAME_UNIT != 0) ? 1 : 0;
 
     localparam integer AW = $clog2(MAX_PAYLOAD);
     // LEN, payload index and the RAYS remainder need only AW+1 bits: the payload is read
@@ -155,6 +200,12 @@ module cmd_exec #(
         end
         if (CLOCK_HZ < 1 || BAUD < 1) begin : g_bad_clk
             rtunit_param_error_cmd_exec_clock u_err ();
+        end
+        if (FRAME_UNIT < 0 || FRAME_UNIT > 1 ||
+            (FU != 0 && (FRAME_STATS_BYTES > STATS_BYTES || LINE_REQ_OFF_ACK != 0 ||
+                         LINE_REQ_OFF_WANT != 2 || LINE_REQ_BYTES != 4 ||
+                         FRAME_REQ_BYTES + CAMERA_BYTES > 127))) begin : g_bad_frame
+            rtunit_param_error_cmd_exec_frame_unit u_err ();
         end
     endgenerate
 
@@ -229,8 +280,40 @@ module cmd_exec #(
     localparam [32:0] VTX_WORDS_CAP  = (VTX_CAP > 0) ? VTX_CAP * VTX_WORDS : 1;
     localparam integer NT_WORDS      = (NODE_CAP * NODE_REC_W + NODE_HDR_W > TRI_CAP * TRI_REC_W)
                                        ? NODE_CAP * NODE_REC_W + NODE_HDR_W : TRI_CAP * TRI_REC_W;
-    localparam integer MAX_WORDS     = (VTX_CAP * VTX_WORDS > NT_WORDS) ? VTX_CAP * VTX_WORDS
+    localparam integer NTV_WORDS     = (VTX_CAP * VTX_WORDS > NT_WORDS) ? VTX_CAP * VTX_WORDS
                                                                         : NT_WORDS;
+    // the frame unit's tables (only with FU: else no word of them exists)
+    localparam integer MAT_WCAP      = FRAME_MAX_MATERIALS * MAT_WORDS;
+    localparam integer LIGHT_WCAP    = FRAME_MAX_LIGHTS * LIGHT_WORDS;
+    localparam integer TMAT_WCAP     = (TRI_CAP + 3) / 4;
+    localparam integer TBL_WORDS0    = (MAT_WCAP > LIGHT_WCAP) ? MAT_WCAP : LIGHT_WCAP;
+    localparam integer TBL_WORDS     = (FU == 0) ? 0 :
+                                       (TBL_WORDS0 > TMAT_WCAP) ? TBL_WORDS0 : TMAT_WCAP;
+    localparam integer MAX_WORDS     = (TBL_WORDS > NTV_WORDS) ? TBL_WORDS : NTV_WORDS;
+    localparam [32:0] MAT_WORDS_CAP  = MAT_WCAP;
+    localparam [32:0] LIGHT_WORDS_CAP = LIGHT_WCAP;
+    localparam [32:0] TMAT_WORDS_CAP = TMAT_WCAP;
+    localparam [31:0] FCFG_LEN32     = FRAME_REQ_BYTES + CAMERA_BYTES;
+    localparam [15:0] FCFG_LEN       = FCFG_LEN32[15:0];
+    localparam [31:0] LREQ_LEN32     = LINE_REQ_BYTES;
+    localparam [15:0] LREQ_LEN       = LREQ_LEN32[15:0];
+    localparam [31:0] FSTATS_LEN32   = FRAME_STATS_BYTES;
+    localparam [15:0] FSTATS_LEN     = FSTATS_LEN32[15:0];
+    // FRAME check pass: the last byte of each checked field
+    localparam integer FC_W   = FRAME_REQ_OFF_WIDTH + 1;
+    localparam integer FC_H   = FRAME_REQ_OFF_HEIGHT + 1;
+    localparam integer FC_SPP = FRAME_REQ_OFF_SPP + 1;
+    localparam integer FC_NL  = FRAME_REQ_OFF_N_LIGHTS;
+    localparam integer FC_NM  = FRAME_REQ_OFF_N_MATERIALS + 1;
+    localparam integer FC_L0  = (FC_W > FC_H) ? FC_W : FC_H;
+    localparam integer FC_L1  = (FC_L0 > FC_SPP) ? FC_L0 : FC_SPP;
+    localparam integer FC_L2  = (FC_L1 > FC_NL) ? FC_L1 : FC_NL;
+    localparam integer FC_LAST = (FC_L2 > FC_NM) ? FC_L2 : FC_NM;
+    localparam [31:0] FMAX_W32   = FRAME_MAX_WIDTH;
+    localparam [31:0] FMAX_H32   = FRAME_MAX_HEIGHT;
+    localparam [31:0] FMAX_SPP32 = FRAME_MAX_SPP;
+    localparam [31:0] FMAX_NL32  = FRAME_MAX_LIGHTS;
+    localparam [31:0] FMAX_NM32  = FRAME_MAX_MATERIALS;
     localparam integer CAPB          = $clog2(MAX_WORDS + 1);   // bits of the larger capacity
     localparam integer EW            = ((CAPB > LW) ? CAPB : LW) + 1;
     localparam [31:0] RAYB32         = RAY_BYTES;
@@ -258,28 +341,32 @@ module cmd_exec #(
     localparam [LW-1:0] SC_LAST      = SCENE_LEN32[LW-1:0] - 1'b1;
 
     // ---- state_q ----
-    localparam [3:0] X_IDLE   = 4'd0,   // waiting for a frame
-                     X_WHDR   = 4'd1,   // WRITE: reading mem and addr
-                     X_WCHK   = 4'd2,   // WRITE: range check
-                     X_WDATA  = 4'd3,   // WRITE: reading and writing words
-                     X_SCENE  = 4'd4,   // SCENE: reading and checking counts
-                     X_STATS  = 4'd5,   // STATS: reading the clear flag
-                     X_RCHK   = 4'd6,   // RAYS: LEN divisible by 37?
-                     X_RLOAD  = 4'd7,   // RAYS: reading one 37-byte record
-                     X_RPUSH  = 4'd8,   // RAYS: pushing the ray word
-                     X_REL    = 4'd9,   // acknowledging the frame
-                     X_EMIT   = 4'd10,  // sending the response body
-                     X_ABORT  = 4'd11,  // ABORT: waiting for frame_tx to be between frames
-                     X_MEND   = 4'd12,  // MEMCRC: reading the end address
-                     X_MWAIT  = 4'd13,  // MEMCRC: waiting for the core to be idle
-                     X_MREAD  = 4'd14;  // MEMCRC: reading words, CRC over their bytes
+    localparam [4:0] X_IDLE   = 5'd0,   // waiting for a frame
+                     X_WHDR   = 5'd1,   // WRITE: reading mem and addr
+                     X_WCHK   = 5'd2,   // WRITE: range check
+                     X_WDATA  = 5'd3,   // WRITE: reading and writing words
+                     X_SCENE  = 5'd4,   // SCENE: reading and checking counts
+                     X_STATS  = 5'd5,   // STATS: reading the clear flag
+                     X_RCHK   = 5'd6,   // RAYS: LEN divisible by 37?
+                     X_RLOAD  = 5'd7,   // RAYS: reading one 37-byte record
+                     X_RPUSH  = 5'd8,   // RAYS: pushing the ray word
+                     X_REL    = 5'd9,   // acknowledging the frame
+                     X_EMIT   = 5'd10,  // sending the response body
+                     X_ABORT  = 5'd11,  // ABORT: waiting for frame_tx to be between frames
+                     X_MEND   = 5'd12,  // MEMCRC: reading the end address
+                     X_MWAIT  = 5'd13,  // MEMCRC: waiting for the core to be idle
+                     X_MREAD  = 5'd14,  // MEMCRC: reading words, CRC over their bytes
+                     X_FCHK   = 5'd15,  // FRAME: checking the sizes and counts (FRAME_UNIT)
+                     X_FLOAD  = 5'd16,  // FRAME: copying the payload into frame_cfg_o
+                     X_LINE   = 5'd17,  // LINE: reading ack and want
+                     X_LPUSH  = 5'd18;  // LINE: handing the request to the line buffer
 
     localparam [1:0] K_STATUS = 2'd0,   // payload [status u8]
                      K_INFO   = 2'd1,   // payload INFO record
                      K_STATS  = 2'd2,   // payload STATS snapshot
                      K_CRC    = 2'd3;   // payload memcrc_ans [status u8, crc u32]
 
-    reg [3:0]   state_q;
+    reg [4:0]   state_q;
     reg [7:0]   seq_q;          // request seq (echoed)
     reg [LW-1:0] len_q;         // request LEN (good-CRC frames: <= MAX_PAYLOAD)
     reg [LW-1:0] rd_idx_q;      // next payload byte to read
@@ -299,6 +386,7 @@ module cmd_exec #(
     reg [5:0]   rsp_idx_q;      // byte of the response body being offered
     reg         is_crc_q;       // the WRITE header states serve a MEMCRC
     reg [MCW-1:0] mcrc_q;       // MEMCRC running CRC register
+    reg         is_fst_q;       // the STATS states serve an FSTATS
 
     wire        byte_ok = rd_ph_q;                  // payload byte rd_idx_q on buf_rd_data_i
     wire [7:0]  b       = buf_rd_data_i;
@@ -314,12 +402,18 @@ module cmd_exec #(
     assign rsp_valid_o   = (state_q == X_EMIT);
     assign busy_o        = (state_q != X_IDLE);
     assign abort_o       = (state_q == X_ABORT) && tx_idle_i;
+    assign frame_cfg_o   = fcfg_q;
+    assign frame_seq_o   = seq_q;
+    assign lreq_valid_o  = (FU != 0) && (state_q == X_LPUSH);
+    assign lreq_ack_o    = word_sr_q[8*LINE_REQ_OFF_ACK +: 16];
+    assign lreq_want_o   = word_sr_q[8*LINE_REQ_OFF_WANT +: 16];
     assign mrd_o         = (MEMCRC != 0) && ((state_q == X_MWAIT) || (state_q == X_MREAD));
 
     // MEMCRC: byte rbyte_q-1 (1..4) of the word read at mem_addr_o, CRC step over it
     wire [63:0] mwords   = {tri_rdata_i, node_rdata_i};
     wire [1:0]  mbyte    = rbyte_q[1:0] - 2'd1;
-    wire [7:0]  mdata    = mwords[{mem_sel_o, mbyte, 3'b000} +: 8];
+    wire [7:0]  mdata    = (mem_tbl_q != 2'd0) ? tbl_rdata_i[{mbyte, 3'b000} +: 8]
+                                               : mwords[{mem_sel_o, mbyte, 3'b000} +: 8];
     wire [MCW-1:0] mcrc_next;
     // the answer record: status, then the CRC (final xor applied), as memcrc_ans lays it out
     wire [8*MEMCRC_ANS_BYTES-1:0] mcrc_rec = {mcrc_q ^ PROTO_CRC_XOROUT, rsp_status_q};
@@ -329,10 +423,14 @@ module cmd_exec #(
             rtunit_param_error_cmd_exec_memcrc_ans u_err ();
         end
     endgenerate
+    // words in the table mem_tbl_q names (MEMCRC)
+    wire [32:0] tbl_wcap = (mem_tbl_q == 2'd1) ? MAT_WORDS_CAP :
+                           (mem_tbl_q == 2'd2) ? LIGHT_WORDS_CAP : TMAT_WORDS_CAP;
     wire        mcrc_step = (MEMCRC != 0) && (state_q == X_MREAD) && (rbyte_q != 6'd0);
     wire        mdone     = (mem_addr_o == word_sr_q);
     wire        maddr_bad = |mem_addr_o[31:CAPB] ||
-                            (mem_vtx_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= VTX_WORDS_CAP[CAPB:0]) :
+                            ((mem_tbl_q != 2'd0) ? ({1'b0, mem_addr_o[CAPB-1:0]} >= tbl_wcap[CAPB:0]) :
+                             mem_vtx_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= VTX_WORDS_CAP[CAPB:0]) :
                              mem_sel_o ? ({1'b0, mem_addr_o[CAPB-1:0]} >= TRI_WORDS_CAP[CAPB:0])
                                        : ({1'b0, mem_addr_o[CAPB-1:0]} >= NODE_WORDS_CAP[CAPB:0]));
     frame_crc u_mcrc (
@@ -348,8 +446,16 @@ module cmd_exec #(
     wire          addr_hi = |word_sr_q[31:CAPB];
     wire [EW-1:0] wend    = {{(EW-CAPB){1'b0}}, word_sr_q[CAPB-1:0]} + {{(EW-LW){1'b0}}, wcount};
     wire        wmem_vtx = (VTX_CAP > 0) && (wmem_q == MEM_VTX);
-    wire        wmem_ok  = (wmem_q == MEM_NODE) || (wmem_q == MEM_TRI) || wmem_vtx;
+    // the table a WRITE / MEMCRC names (0: none, a scene memory or a bad code)
+    wire [1:0]  wtbl     = (FU == 0) ? 2'd0 : (wmem_q == MEM_MAT) ? 2'd1 :
+                           (wmem_q == MEM_LIGHT) ? 2'd2 : (wmem_q == MEM_TMAT) ? 2'd3 : 2'd0;
+    wire        wmem_ok  = (wmem_q == MEM_NODE) || (wmem_q == MEM_TRI) || wmem_vtx ||
+                           (wtbl != 2'd0);
+    // words in the table wtbl names (WRITE)
+    wire [32:0] wtbl_cap = (wtbl == 2'd1) ? MAT_WORDS_CAP :
+                           (wtbl == 2'd2) ? LIGHT_WORDS_CAP : TMAT_WORDS_CAP;
     wire        wrange_ok = !addr_hi && ((wmem_q == MEM_NODE) ? (wend <= NODE_WORDS_CAP[EW-1:0]) :
+                                         (wtbl != 2'd0) ? (wend <= wtbl_cap[EW-1:0]) :
                                          wmem_vtx ? (wend <= VTX_WORDS_CAP[EW-1:0])
                                                   : (wend <= TRI_WORDS_CAP[EW-1:0]));
 
@@ -358,7 +464,7 @@ module cmd_exec #(
     always @* begin
         case (rsp_kind_q)
             K_INFO:  rsp_plen = INFO_LEN;
-            K_STATS: rsp_plen = STATS_LEN;
+            K_STATS: rsp_plen = (FU != 0 && rsp_cmd_q == RESP_FSTATS) ? FSTATS_LEN : STATS_LEN;
             K_CRC:   rsp_plen = MCANS_LEN;
             default: rsp_plen = 16'd1;
         endcase
@@ -394,6 +500,31 @@ module cmd_exec #(
         end
     endgenerate
 
+    // FRAME: payload byte rd_idx_q goes straight to its place in frame_cfg_o (second pass)
+    genvar gf;
+    generate
+        if (FU != 0) begin : g_fcfg
+            for (gf = 0; gf < FRAME_REQ_BYTES + CAMERA_BYTES; gf = gf + 1) begin : g_byte
+                always @(posedge clk) begin
+                    if (rst)
+                        fcfg_q[8*gf +: 8] <= 8'h00;
+                    else if (state_q == X_FLOAD && byte_ok && rd_idx_q == gf)
+                        fcfg_q[8*gf +: 8] <= b;
+                end
+            end
+        end else begin : g_no_fcfg
+            always @(posedge clk) fcfg_q <= {8*(FRAME_REQ_BYTES+CAMERA_BYTES){1'b0}};
+        end
+    endgenerate
+
+    // FRAME check pass: the field ending at payload byte rd_idx_q is outside [frame_caps]
+    wire [15:0] fword = word_in[31:16];
+    wire        fbad  = ((rd_idx_q == FC_W) && (fword == 16'd0 || {16'd0, fword} > FMAX_W32)) ||
+                        ((rd_idx_q == FC_H) && (fword == 16'd0 || {16'd0, fword} > FMAX_H32)) ||
+                        ((rd_idx_q == FC_SPP) && (fword == 16'd0 || {16'd0, fword} > FMAX_SPP32)) ||
+                        ((rd_idx_q == FC_NL) && ({24'd0, b} > FMAX_NL32)) ||
+                        ((rd_idx_q == FC_NM) && (fword == 16'd0 || {16'd0, fword} > FMAX_NM32));
+
     // ---- control ----
     always @(posedge clk) begin
         if (rst) begin
@@ -419,14 +550,23 @@ module cmd_exec #(
             mem_vtx_q     <= 1'b0;
             mem_addr_q    <= 32'd0;
             stats_clear_q <= 1'b0;
+            tbl_we_q       <= 1'b0;
+            mem_tbl_q      <= 2'd0;
+            fstats_clear_q <= 1'b0;
+            frame_go_q     <= 1'b0;
+            is_fst_q       <= 1'b0;
         end else begin
             mem_we_q      <= 1'b0;
             stats_clear_q <= 1'b0;
-            if (mem_we_o || (mcrc_step && rbyte_q == 6'd4))
+            tbl_we_q       <= 1'b0;
+            fstats_clear_q <= 1'b0;
+            frame_go_q     <= 1'b0;
+            if (mem_we_o || tbl_we_o || (mcrc_step && rbyte_q == 6'd4))
                 mem_addr_q <= mem_addr_o + 1'b1;
             // payload reader: every byte-consuming state_q alternates address / data cycles
             if (state_q == X_WHDR || state_q == X_WDATA || state_q == X_SCENE ||
-                state_q == X_STATS || state_q == X_RLOAD || state_q == X_MEND) begin
+                state_q == X_STATS || state_q == X_RLOAD || state_q == X_MEND ||
+                state_q == X_FCHK || state_q == X_FLOAD || state_q == X_LINE) begin
                 rd_ph_q <= !rd_ph_q;
                 if (rd_ph_q) begin
                     rd_idx_q  <= rd_idx_q + 1'b1;
@@ -443,6 +583,7 @@ module cmd_exec #(
                     too_big_q  <= 1'b0;
                     rbyte_q    <= 6'd0;
                     is_crc_q   <= 1'b0;
+                    is_fst_q   <= 1'b0;
                     mcrc_q     <= PROTO_CRC_INIT;
                     if (frame_valid_i) begin
                         seq_q   <= frame_seq_i;
@@ -509,6 +650,34 @@ module cmd_exec #(
                                         rsp_status_q <= ST_BAD_LENGTH;
                                     end
                                 end
+                                CMD_FRAME: begin
+                                    if (FU == 0) begin
+                                        rsp_status_q <= ST_UNKNOWN_CMD;
+                                    end else if (frame_len_i == FCFG_LEN) begin
+                                        state_q <= X_FCHK;
+                                    end else begin
+                                        rsp_status_q <= ST_BAD_LENGTH;
+                                    end
+                                end
+                                CMD_LINE: begin
+                                    if (FU == 0) begin
+                                        rsp_status_q <= ST_UNKNOWN_CMD;
+                                    end else if (frame_len_i == LREQ_LEN) begin
+                                        state_q <= X_LINE;
+                                    end else begin
+                                        rsp_status_q <= ST_BAD_LENGTH;
+                                    end
+                                end
+                                CMD_FSTATS: begin
+                                    if (FU == 0) begin
+                                        rsp_status_q <= ST_UNKNOWN_CMD;
+                                    end else if (frame_len_i == 16'd1) begin
+                                        is_fst_q <= 1'b1;
+                                        state_q  <= X_STATS;
+                                    end else begin
+                                        rsp_status_q <= ST_BAD_LENGTH;
+                                    end
+                                end
                                 default: begin
                                     rsp_status_q <= ST_UNKNOWN_CMD;
                                 end
@@ -525,6 +694,7 @@ module cmd_exec #(
                     end
                 end
                 X_WCHK: begin
+                    mem_tbl_q <= wtbl;
                     if (is_crc_q) begin
                         mem_sel_q  <= (wmem_q == MEM_TRI) || wmem_vtx;
                         mem_vtx_q  <= wmem_vtx;
@@ -548,7 +718,8 @@ module cmd_exec #(
                 X_WDATA: begin
                     if (byte_ok) begin
                         if (rd_idx_q[1:0] == 2'b00) begin   // bytes 5+4j..8+4j: word j ends at 8+4j
-                            mem_we_q    <= 1'b1;
+                            mem_we_q    <= (mem_tbl_q == 2'd0);
+                            tbl_we_q    <= (mem_tbl_q != 2'd0);
                         end
                         if (last_byte) begin
                             rsp_status_q <= ST_OK;
@@ -601,11 +772,18 @@ module cmd_exec #(
                 end
                 X_STATS: begin
                     if (byte_ok) begin
-                        snap_q          <= stats_i;
-                        stats_clear_q <= (b != 8'h00);
-                        rsp_cmd_q       <= RESP_STATS;
                         rsp_kind_q      <= K_STATS;
                         state_q         <= X_REL;
+                        if (FU != 0 && is_fst_q) begin
+                            snap_q         <= {{(8*(STATS_BYTES-FRAME_STATS_BYTES)){1'b0}},
+                                               fstats_i};
+                            fstats_clear_q <= (b != 8'h00);
+                            rsp_cmd_q      <= RESP_FSTATS;
+                        end else begin
+                            snap_q          <= stats_i;
+                            stats_clear_q <= (b != 8'h00);
+                            rsp_cmd_q       <= RESP_STATS;
+                        end
                     end
                 end
                 X_RCHK: begin
@@ -630,6 +808,38 @@ module cmd_exec #(
                     rbyte_q <= 6'd0;
                     if (ray_ready_i)
                         state_q <= (rd_idx_q == len_q) ? X_REL : X_RLOAD;
+                end
+                X_FCHK: begin
+                    if (byte_ok) begin
+                        if (fbad)
+                            too_big_q <= 1'b1;
+                        if (rd_idx_q == FC_LAST) begin
+                            if (too_big_q || fbad) begin
+                                rsp_status_q <= ST_OUT_OF_RANGE;
+                                state_q      <= X_REL;
+                            end else begin
+                                rd_idx_q <= {LW{1'b0}};     // again from byte 0: the copy
+                                state_q  <= X_FLOAD;
+                            end
+                        end
+                    end
+                end
+                X_FLOAD: begin
+                    if (byte_ok && last_byte) begin
+                        rsp_pend_q <= 1'b0;
+                        frame_go_q <= 1'b1;
+                        state_q    <= X_REL;
+                    end
+                end
+                X_LINE: begin
+                    if (byte_ok && last_byte)
+                        state_q <= X_LPUSH;
+                end
+                X_LPUSH: begin
+                    if (lreq_ready_i) begin
+                        rsp_pend_q <= 1'b0;
+                        state_q    <= X_REL;
+                    end
                 end
                 X_REL: begin
                     state_q <= rsp_pend_q ? X_EMIT : X_IDLE;

@@ -21,6 +21,16 @@
 // stream transfers), hits_out (hit stream transfers). A clear loses no event: the counters
 // restart from the events of the clearing cycle, which the reported snapshot excludes.
 //
+// The frame unit's link side (FRAME_UNIT = 1, docs/frame.md; with 0 none of it exists and the
+// ports below are unused / constant 0): cmd_exec takes FRAME (frame_go_o, frame_cfg_o: the
+// frame_req and camera bytes), LINE (to the line buffer), FSTATS and the table WRITEs
+// (tbl_we_o at mem_addr_o, mem_tbl_o the table; MEMCRC reads tbl_rdata_i). The line buffer
+// (rt_linebuf) takes the frame unit's pixels (pix_*, in rows below row_limit_o) and sends rows
+// as LINE frames; a two-way arbiter in front of frame_tx's response port passes cmd_exec's
+// answers and the line buffer's LINE / LINE_ACK frames whole, switching only between frames
+// (cmd_exec first). FSTATS: primary_rays / shadow_rays count fray_primary_i / fray_shadow_i
+// pulses, the rest are the line buffer's counters.
+//
 // idle_o is high when no character is being received or sent, the RX and TX FIFOs are empty,
 // no frame is presented or executed, no response or HITS frame is being built and the hit
 // source is empty (hit_valid_i low, hits_avail_i zero). A partially received frame waiting
@@ -49,7 +59,8 @@ module rt_frontend #(
     // a received frame that gets no byte for this many byte times is given up (rescanned)
     parameter integer RX_TIMEOUT_BYTES = 1024,
     parameter [127:0] NAME          = "fp32-mt", // configuration name for INFO
-    parameter integer MEMCRC        = 1          // 1: the MEMCRC command (scene memory CRC)
+    parameter integer MEMCRC        = 1,         // 1: the MEMCRC command (scene memory CRC)
+    parameter integer FRAME_UNIT    = 0          // 1: FRAME, LINE, FSTATS, tables, line buffer
 ) (
     input  wire         clk,
     input  wire         rst,           // synchronous, active high
@@ -84,6 +95,21 @@ module rt_frontend #(
     input  wire         tri_test_i,    // pulse: one ray/triangle test
     input  wire [3:0]   cache_i,       // pulses {tri miss, tri hit, node miss, node hit}
                                        // of a cached scene memory (STATS; 0 without one)
+    // frame unit (FRAME_UNIT = 1)
+    output wire         frame_go_o,    // pulse: a FRAME was accepted (frame_cfg_o holds it)
+    output wire [8*(FRAME_REQ_BYTES+CAMERA_BYTES)-1:0] frame_cfg_o,  // frame_req then camera
+    output wire         frame_active_o,  // the line buffer has a frame in progress
+    output wire [15:0]  row_limit_o,   // pixels of rows below this may be written
+    input  wire         pix_valid_i,   // pixel stream into the line buffer
+    output wire         pix_ready_o,
+    input  wire [15:0]  pix_x_i,
+    input  wire [15:0]  pix_y_i,
+    input  wire [23:0]  pix_rgb_i,     // {b, g, r} codes
+    input  wire         fray_primary_i,  // pulse: the unit made a camera ray (FSTATS)
+    input  wire         fray_shadow_i,   // pulse: the unit made a shadow ray (FSTATS)
+    output wire         tbl_we_o,      // table write at mem_addr_o, mem_wdata_o
+    output wire [1:0]   mem_tbl_o,     // 1 MAT, 2 LIGHT, 3 TMAT (0: scene memories)
+    input  wire [31:0]  tbl_rdata_i,   // table word at mem_addr_o, a cycle later (MEMCRC)
     // status
     output wire         idle_o,
     output wire         rx_overflow_o  // sticky: a received byte found the RX FIFO full
@@ -238,6 +264,12 @@ module rt_frontend #(
     // ---------------- command execution ----------------
     wire       rsp_valid, rsp_ready, rsp_last, cx_busy;
     wire [7:0] rsp_data;
+    wire       cx_valid, cx_ready, cx_last;      // cmd_exec's answers, before the arbiter
+    wire [7:0] cx_data;
+    wire [7:0] fr_seq_x;
+    wire       lreq_valid, lreq_ready, fstats_clear;
+    wire [15:0] lreq_ack, lreq_want;
+    wire [8*FRAME_STATS_BYTES-1:0] fstats_vec;
 
     cmd_exec #(
         .MAX_PAYLOAD (PROTO_MAX_PAYLOAD),
@@ -256,7 +288,8 @@ module rt_frontend #(
         .RAY_QUEUE   (RAY_QUEUE),
         .HIT_QUEUE   (HIT_QUEUE),
         .NAME        (NAME),
-        .MEMCRC      (MEMCRC)
+        .MEMCRC      (MEMCRC),
+        .FRAME_UNIT  (FRAME_UNIT)
     ) u_cmd_exec (
         .clk              (clk),
         .rst              (rst),
@@ -269,10 +302,10 @@ module rt_frontend #(
         .frame_too_long_i (fr_too_long),
         .buf_rd_addr_o    (buf_addr),
         .buf_rd_data_i    (buf_data),
-        .rsp_valid_o      (rsp_valid),
-        .rsp_ready_i      (rsp_ready),
-        .rsp_data_o       (rsp_data),
-        .rsp_last_o       (rsp_last),
+        .rsp_valid_o      (cx_valid),
+        .rsp_ready_i      (cx_ready),
+        .rsp_data_o       (cx_data),
+        .rsp_last_o       (cx_last),
         .ray_valid_o      (ray_valid_o),
         .ray_ready_i      (ray_ready_i),
         .ray_data_o       (ray_data_o),
@@ -289,8 +322,116 @@ module rt_frontend #(
         .core_idle_i      (core_idle_i),
         .node_rdata_i     (node_rdata_i),
         .tri_rdata_i      (tri_rdata_i),
+        .frame_go_o       (frame_go_o),
+        .frame_cfg_o      (frame_cfg_o),
+        .frame_seq_o      (fr_seq_x),
+        .lreq_valid_o     (lreq_valid),
+        .lreq_ready_i     (lreq_ready),
+        .lreq_ack_o       (lreq_ack),
+        .lreq_want_o      (lreq_want),
+        .fstats_i         (fstats_vec),
+        .fstats_clear_o   (fstats_clear),
+        .tbl_we_o         (tbl_we_o),
+        .mem_tbl_o        (mem_tbl_o),
+        .tbl_rdata_i      (tbl_rdata_i),
         .busy_o           (cx_busy)
     );
+
+    // ---------------- frame unit: line buffer, FSTATS, answer arbiter ----------------
+    wire lb_valid, lb_idle;
+    generate
+        if (FRAME_UNIT != 0) begin : g_frame
+            wire        lb_ready, lb_last;
+            wire [7:0]  lb_data;
+            wire [31:0] lb_pixels, lb_resent, lb_frames;
+            reg  [31:0] c_prim_q, c_shadow_q;
+            reg         arb_busy_q;     // a frame body is passing
+            reg         arb_lb_q;       // ... and it is the line buffer's
+            // between frames cmd_exec goes first; a body passes whole
+            wire        arb_lb = arb_busy_q ? arb_lb_q : !cx_valid;
+            wire [15:0] f_w = frame_cfg_o[8*FRAME_REQ_OFF_WIDTH +: 16];
+            wire [15:0] f_h = frame_cfg_o[8*FRAME_REQ_OFF_HEIGHT +: 16];
+            wire [7:0]  f_flags = frame_cfg_o[8*FRAME_REQ_OFF_FLAGS +: 8];
+
+            rt_linebuf #(
+                .MAX_WIDTH   (FRAME_MAX_WIDTH),
+                .WINDOW      (FRAME_LINE_WINDOW),
+                .MAX_PAYLOAD (PROTO_MAX_PAYLOAD)
+            ) u_linebuf (
+                .clk            (clk),
+                .rst            (rst),
+                .start_i        (frame_go_o),
+                .start_frame_i  (fr_seq_x),
+                .start_width_i  (f_w),
+                .start_height_i (f_h),
+                .start_flags_i  (f_flags),
+                .abort_i        (abort_o),
+                .active_o       (frame_active_o),
+                .row_limit_o    (row_limit_o),
+                .wr_valid_i     (pix_valid_i),
+                .wr_ready_o     (pix_ready_o),
+                .wr_x_i         (pix_x_i),
+                .wr_y_i         (pix_y_i),
+                .wr_rgb_i       (pix_rgb_i),
+                .req_valid_i    (lreq_valid),
+                .req_ready_o    (lreq_ready),
+                .req_seq_i      (fr_seq_x),
+                .req_ack_i      (lreq_ack),
+                .req_want_i     (lreq_want),
+                .out_valid_o    (lb_valid),
+                .out_ready_i    (lb_ready),
+                .out_data_o     (lb_data),
+                .out_last_o     (lb_last),
+                .stats_clear_i  (fstats_clear),
+                .pixels_out_o   (lb_pixels),
+                .lines_resent_o (lb_resent),
+                .frames_o       (lb_frames)
+            );
+
+            always @(posedge clk) begin
+                if (rst || abort_o) begin
+                    arb_busy_q <= 1'b0;
+                    arb_lb_q   <= 1'b0;
+                end else if (rsp_valid && rsp_ready) begin
+                    arb_busy_q <= !rsp_last;
+                    arb_lb_q   <= arb_lb;
+                end
+            end
+            assign rsp_valid = arb_lb ? lb_valid : cx_valid;
+            assign rsp_data  = arb_lb ? lb_data : cx_data;
+            assign rsp_last  = arb_lb ? lb_last : cx_last;
+            assign cx_ready  = rsp_ready && !arb_lb;
+            assign lb_ready  = rsp_ready && arb_lb;
+            assign lb_idle   = !lb_valid;
+
+            always @(posedge clk) begin
+                if (rst || fstats_clear) begin
+                    c_prim_q   <= 32'd0;
+                    c_shadow_q <= 32'd0;
+                end else begin
+                    c_prim_q   <= c_prim_q + {31'd0, fray_primary_i};
+                    c_shadow_q <= c_shadow_q + {31'd0, fray_shadow_i};
+                end
+            end
+            assign fstats_vec[8*FRAME_STATS_OFF_PRIMARY_RAYS +: 32] = c_prim_q;
+            assign fstats_vec[8*FRAME_STATS_OFF_SHADOW_RAYS  +: 32] = c_shadow_q;
+            assign fstats_vec[8*FRAME_STATS_OFF_PIXELS_OUT   +: 32] = lb_pixels;
+            assign fstats_vec[8*FRAME_STATS_OFF_LINES_RESENT +: 32] = lb_resent;
+            assign fstats_vec[8*FRAME_STATS_OFF_FRAMES       +: 32] = lb_frames;
+        end else begin : g_no_frame
+            assign rsp_valid      = cx_valid;
+            assign rsp_data       = cx_data;
+            assign rsp_last       = cx_last;
+            assign cx_ready       = rsp_ready;
+            assign lb_valid       = 1'b0;
+            assign lb_idle        = 1'b1;
+            assign lreq_ready     = 1'b0;
+            assign frame_active_o = 1'b0;
+            assign row_limit_o    = 16'd0;
+            assign pix_ready_o    = 1'b0;
+            assign fstats_vec     = {8*FRAME_STATS_BYTES{1'b0}};
+        end
+    endgenerate
 
     // ---------------- transmit path ----------------
     wire       txb_valid, txb_ready, ftx_busy;
@@ -344,6 +485,6 @@ module rt_frontend #(
 
     assign idle_o = !rx_busy && !tx_busy && !rxf_avail &&
                     (txf_count == {TXC{1'b0}}) && !frx_busy && !cx_busy && !ftx_busy &&
-                    !hit_valid_i && (hits_avail_i == 16'd0);
+                    !hit_valid_i && (hits_avail_i == 16'd0) && lb_idle;
 endmodule
 `default_nettype wire

@@ -222,7 +222,7 @@ def fake_answers(conf: dict, stream: bytes) -> tuple[list, fakedev.FakeDevice]:
                 stack_depth=conf["STACK_DEPTH"], node_capacity=conf["NODE_CAP"],
                 tri_capacity=conf["TRI_CAP"], clock_hz=conf["CLOCK_HZ"], baud=conf["BAUD"],
                 ray_queue=conf["RAY_QUEUE"], hit_queue=conf["HIT_QUEUE"], name=conf["NAME"])
-    fake = fakedev.FakeDevice(info=info)
+    fake = fakedev.FakeDevice(info=info, frame_unit=bool(conf.get("FRAME_UNIT", 0)))
     sent = []
     fake._send = lambda code, seq, payload=b"": sent.append((code, seq, bytes(payload)))
     fake._rx += stream

@@ -7,6 +7,11 @@
 //   2NNN_NNNN  wait N cycles
 //   3000_0000  wait until everything is quiet (idle_o, queues empty, core idle)
 //   4000_000S  stall the core (S = 1: it stops taking rays) or let it run (S = 0)
+//   5NNN_NNNN  wait until the line buffer has sent N frames (FRAME_UNIT = 1)
+// With FRAME_UNIT = 1 a toy frame unit writes the pixels of each accepted FRAME (frame_go_o)
+// in row order into the line buffer, a pixel a cycle at random (only rows below
+// row_limit_o), rgb = toy_rgb(x, y, seed of the FRAME), pulsing fray_primary_i per pixel and
+// fray_shadow_i per pixel with x ^ y odd; the tables are memories read for MEMCRC.
 // Core side: rays go into a sync_fifo of RAY_QUEUE entries; the toy core takes one ray at a
 // time (random acceptance, +corebp percent refusal), waits 1..+lat cycles, and pushes a result
 // computed from the ray (below) into a sync_fifo of HIT_QUEUE entries whose count_o drives
@@ -17,6 +22,8 @@
 // +out events (decimal cycles, hex data):
 //   tx C L        uart_tx_o changed to L (first line: level at cycle 0)
 //   mem C S A D   scene memory write: sel, word address, data
+//   tbl C T A D   table write: mem_tbl_o, word address, data
+//   go C CFG      frame_go_o with frame_cfg_o (hex)
 //   ray C W       ray word W (296 bits) left the front end
 //   ovf C         rx_overflow_o rose
 //   end C R H N T I   last cycle: rays, results, node pulses, tri pulses, idle_o
@@ -35,6 +42,9 @@ module tb_rt_frontend;
     parameter integer RAY_QUEUE    = 32;
     parameter integer HIT_QUEUE    = 8;
     parameter [127:0] NAME         = "tb-frontend";
+    parameter integer FRAME_UNIT   = 0;
+    localparam integer CFG_W = 8 * (47 + 48);   // frame_req + camera bytes
+    localparam integer TMAT_N = (TRI_CAP + 3) / 4;
     localparam integer RQC = $clog2(RAY_QUEUE) + 1;
     localparam integer HQC = $clog2(HIT_QUEUE) + 1;
 
@@ -75,11 +85,27 @@ module tb_rt_frontend;
         tri_rd  <= (mem_addr < TRI_CAP*13) ? tri_m[mem_addr] : 32'hDEADBEEF;
     end
 
+    function [23:0] toy_rgb;
+        input [15:0] x, y;
+        input [31:0] sd;
+        begin
+            toy_rgb = {x[7:0] ^ y[7:0] ^ sd[23:16], y[7:0] + sd[15:8], x[7:0] + sd[7:0] + y[15:8]};
+        end
+    endfunction
+    wire             frame_go, frame_active, pix_ready, tbl_we;
+    wire [CFG_W-1:0] frame_cfg;
+    wire [15:0]      row_limit;
+    wire [1:0]       mem_tbl;
+    reg              pix_valid, fray_p, fray_s, f_on, f_gate;
+    reg  [15:0]      pix_x, pix_y, f_w, f_h;
+    reg  [31:0]      f_seed, tbl_rd;
+    integer          n_lbf;
+
     rt_frontend #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD), .EXP_W(EXP_W),
         .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .STACK_DEPTH(STACK_DEPTH),
         .NODE_CAP(NODE_CAP), .TRI_CAP(TRI_CAP), .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
-        .NAME(NAME)
+        .NAME(NAME), .FRAME_UNIT(FRAME_UNIT)
     ) dut (
         .clk(clk), .rst(rst), .uart_rx_i(rx_line), .uart_tx_o(tx_line),
         .ray_valid_o(ray_valid), .ray_ready_i(ray_ready), .ray_data_o(ray_data),
@@ -90,8 +116,72 @@ module tb_rt_frontend;
         .node_rdata_i(node_rd), .tri_rdata_i(tri_rd),
         .core_busy_i(core_busy), .node_visit_i(node_visit), .tri_test_i(tri_test),
         .cache_i(4'd0),
+        .frame_go_o(frame_go), .frame_cfg_o(frame_cfg), .frame_active_o(frame_active),
+        .row_limit_o(row_limit), .pix_valid_i(pix_valid), .pix_ready_o(pix_ready),
+        .pix_x_i(pix_x), .pix_y_i(pix_y), .pix_rgb_i(toy_rgb(pix_x, pix_y, f_seed)),
+        .fray_primary_i(fray_p), .fray_shadow_i(fray_s),
+        .tbl_we_o(tbl_we), .mem_tbl_o(mem_tbl), .tbl_rdata_i(tbl_rd),
         .idle_o(idle), .rx_overflow_o(rx_overflow)
     );
+
+    // ---------------- toy frame unit and tables ----------------
+    reg  [31:0]      mat_m [0:256*8-1];
+    reg  [31:0]      light_m [0:8*16-1];
+    reg  [31:0]      tmat_m [0:TMAT_N-1];
+    initial begin
+        for (mi = 0; mi < 256*8; mi = mi + 1) mat_m[mi] = 32'd0;
+        for (mi = 0; mi < 8*16; mi = mi + 1) light_m[mi] = 32'd0;
+        for (mi = 0; mi < TMAT_N; mi = mi + 1) tmat_m[mi] = 32'd0;
+        pix_valid = 0; fray_p = 0; fray_s = 0; f_on = 0; f_gate = 0; pix_x = 0; pix_y = 0;
+        f_w = 0; f_h = 0; f_seed = 0; n_lbf = 0;
+    end
+    always @(posedge clk) begin
+        if (tbl_we && mem_tbl == 2'd1) mat_m[mem_addr] <= mem_wdata;
+        if (tbl_we && mem_tbl == 2'd2) light_m[mem_addr] <= mem_wdata;
+        if (tbl_we && mem_tbl == 2'd3) tmat_m[mem_addr] <= mem_wdata;
+        tbl_rd <= (mem_tbl == 2'd1) ? ((mem_addr < 256*8) ? mat_m[mem_addr] : 32'hDEADBEEF) :
+                  (mem_tbl == 2'd2) ? ((mem_addr < 8*16) ? light_m[mem_addr] : 32'hDEADBEEF) :
+                  ((mem_addr < TMAT_N) ? tmat_m[mem_addr] : 32'hDEADBEEF);
+    end
+    generate
+        if (FRAME_UNIT != 0) begin : g_lbf
+            always @(posedge clk)
+                if (dut.rsp_valid && dut.rsp_ready && dut.rsp_last && dut.g_frame.arb_lb)
+                    n_lbf = n_lbf + 1;
+        end
+    endgenerate
+    // the toy frame unit: pixels in row order, valid held until taken
+    always @(posedge clk) begin
+        fray_p <= 1'b0;
+        fray_s <= 1'b0;
+        if (frame_go) begin
+            f_on  <= 1'b1;
+            f_w   <= frame_cfg[0 +: 16];
+            f_h   <= frame_cfg[16 +: 16];
+            f_seed <= frame_cfg[64 +: 32];
+            pix_x <= 16'd0;
+            pix_y <= 16'd0;
+            pix_valid <= 1'b0;
+        end else if (abort) begin
+            f_on <= 1'b0;
+            pix_valid <= 1'b0;
+        end else if (pix_valid) begin
+            if (pix_ready) begin
+                pix_valid <= 1'b0;
+                fray_p <= 1'b1;
+                fray_s <= pix_x[0] ^ pix_y[0];
+                if (pix_x + 16'd1 == f_w) begin
+                    pix_x <= 16'd0;
+                    pix_y <= pix_y + 16'd1;
+                    if (pix_y + 16'd1 == f_h) f_on <= 1'b0;
+                end else begin
+                    pix_x <= pix_x + 16'd1;
+                end
+            end
+        end else if (f_on && pix_y < row_limit && ($urandom % 4) != 0) begin
+            pix_valid <= 1'b1;
+        end
+    end
 
     // ---------------- core side ----------------
     wire           rq_valid;
@@ -174,6 +264,8 @@ module tb_rt_frontend;
                 last_tx = tx_line;
             end
             if (mem_we) $fwrite(fout, "mem %0d %0d %0x %08x\n", cyc, mem_sel, mem_addr, mem_wdata);
+            if (tbl_we) $fwrite(fout, "tbl %0d %0d %0x %08x\n", cyc, mem_tbl, mem_addr, mem_wdata);
+            if (frame_go) $fwrite(fout, "go %0d %0x\n", cyc, frame_cfg);
             if (ray_valid && ray_ready) begin
                 $fwrite(fout, "ray %0d %074x\n", cyc, ray_data);
                 n_rays = n_rays + 1;
@@ -248,6 +340,7 @@ module tb_rt_frontend;
                         stall <= items[pos][0];
                         pos = pos + 1;
                     end
+                    4'h5: if (n_lbf >= items[pos][27:0]) pos = pos + 1;
                     default: $fatal(1, "bad script word %08x", items[pos]);
                 endcase
             end
