@@ -28,6 +28,7 @@ import pytest
 import vsim
 import fakedev
 from rtunit import protocol as P
+from rtunit.link import linebuf as linebuf_mod
 from test_uart import line_levels
 
 SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/link/rt_frontend.v", "rtl/link/uart_rx.v", "rtl/link/uart_tx.v",
@@ -506,3 +507,209 @@ def test_frontend_abort_clears_the_ray_path(tmp_path):
                          P.HIT_DTYPE)
     np.testing.assert_array_equal(hits, toy_results(new))
     assert ev["end"][-1] == 1
+
+
+# ------------------------------------------------------------------ the frame unit's link side
+CONF_F = dict(CONF_A, FRAME_UNIT=1, NAME="tb-frame")
+
+
+def toy_codes(w: int, h: int, seed: int) -> np.ndarray:
+    """The (h, w, 3) codes the testbench's toy frame unit writes for a FRAME with ``seed``."""
+    y, x = np.mgrid[0:h, 0:w]
+    s0, s1, s2 = seed & 0xFF, (seed >> 8) & 0xFF, (seed >> 16) & 0xFF
+    r = (x + s0 + (y >> 8)) & 0xFF
+    g = (y + s1) & 0xFF
+    b = ((x ^ y) & 0xFF) ^ s2
+    return np.stack([r, g, b], -1).astype(np.uint8)
+
+
+def frame_payload(w: int, h: int, *, spp: int = 1, flags: int = 0, seed: int = 0,
+                  nl: int = 1, nm: int = 1, rng=None) -> bytes:
+    """frame_req + camera with random floats and the given sizes and counts."""
+    req = np.zeros(1, P.FRAME_REQ_DTYPE)
+    cam = np.zeros(1, P.CAMERA_DTYPE)
+    if rng is not None:
+        for rec in (req, cam):
+            for n in rec.dtype.names:
+                if rec.dtype[n].kind == "f":
+                    rec[n] = rng.standard_normal()
+    req["width"], req["height"], req["spp"], req["flags"] = w, h, spp, flags
+    req["seed"], req["n_lights"], req["n_materials"], req["ulp_shift"] = seed, nl, nm, 8
+    return req.tobytes() + cam.tobytes()
+
+
+def line_req(ack: int, want: int = 0xFFFF) -> bytes:
+    rec = np.zeros(1, P.LINE_REQ_DTYPE)
+    rec["ack"], rec["want"] = ack, want
+    return rec.tobytes()
+
+
+def test_frontend_frame_unit(tmp_path):
+    """FRAME_UNIT = 1: the tables (WRITE, MEMCRC, ranges), FRAME (the caps, lengths, the
+    registers out), LINE (acknowledgements, a resend, LINE_ACK, out of range before a frame and
+    after ABORT), FSTATS (counts, clear) through the UART, the toy frame unit's pixels arriving
+    as LINE frames (RGB888 one frame per row; RGB565 split at x0) next to the other answers."""
+    conf = CONF_F
+    rng = np.random.default_rng(24)
+    s = Script(conf)
+    FM, FC, FR = P.FRAME_MEM, P.FRAME_CMD, P.FRAME_RESP
+    caps = P.FRAME_CAPS
+    ok = bytes([ST["OK"]])
+    w = lambda n: rng.integers(0, 1 << 32, n, dtype=np.uint64).astype(np.uint32)  # noqa: E731
+    tmat_n = -(-conf["TRI_CAP"] // 4)
+    tables = {FM["MAT"]: np.zeros(caps["max_materials"] * P.MAT_WORDS, np.uint32),
+              FM["LIGHT"]: np.zeros(caps["max_lights"] * P.LIGHT_WORDS, np.uint32),
+              FM["TMAT"]: np.zeros(tmat_n, np.uint32)}
+    twrites = []
+
+    def twrite(mem, addr, words, status=ST["OK"]):
+        hdr = np.zeros(1, P.WRITE_HDR_DTYPE)
+        hdr["mem"], hdr["addr"] = mem, addr
+        s.frame(P.CMD["WRITE"], hdr.tobytes() + words.astype("<u4").tobytes(), P.RESP["WRITE"],
+                status)
+        if status == ST["OK"]:
+            tables[mem][addr:addr + len(words)] = words
+            twrites.extend((mem, addr + i, int(x)) for i, x in enumerate(words))
+
+    def memcrc(mem, a, e):
+        rec = np.zeros(1, P.MEMCRC_DTYPE)
+        rec["mem"], rec["addr"], rec["end"] = mem, a, e
+        t = tables[mem]
+        if e > len(t) or a > e:
+            pay = bytes([ST["OUT_OF_RANGE"]]) + P.crc32(t[a:].astype("<u4").tobytes()).to_bytes(4, "little")
+        else:
+            pay = ok + P.crc32(t[a:e].astype("<u4").tobytes()).to_bytes(4, "little")
+        sq = s.frame(P.CMD["MEMCRC"], rec.tobytes())
+        s.expect.append((P.RESP["MEMCRC"], sq, pay))
+
+    # tables: in range, to the last word, beyond
+    twrite(FM["MAT"], 0, w(3 * P.MAT_WORDS))
+    twrite(FM["MAT"], len(tables[FM["MAT"]]) - 2, w(2))
+    twrite(FM["MAT"], len(tables[FM["MAT"]]) - 2, w(3), ST["OUT_OF_RANGE"])
+    twrite(FM["LIGHT"], 0, w(2 * P.LIGHT_WORDS))
+    twrite(FM["LIGHT"], 5, w(len(tables[FM["LIGHT"]]) - 5))
+    twrite(FM["LIGHT"], 120, w(9), ST["OUT_OF_RANGE"])
+    twrite(FM["TMAT"], 0, w(tmat_n))
+    twrite(FM["TMAT"], 1, w(tmat_n), ST["OUT_OF_RANGE"])
+    twrite(6, 0, w(1), ST["OUT_OF_RANGE"])                       # no such memory
+    for mem, a, e in ((FM["MAT"], 0, 24), (FM["MAT"], 2040, 2048), (FM["LIGHT"], 0, 128),
+                      (FM["LIGHT"], 100, 129), (FM["TMAT"], 0, tmat_n), (FM["TMAT"], 3, 3)):
+        memcrc(mem, a, e)
+    # FRAME refused: every cap, and lengths
+    bad = [dict(w=0, h=4), dict(w=caps["max_width"] + 1, h=4), dict(w=4, h=0),
+           dict(w=4, h=caps["max_height"] + 1), dict(w=4, h=4, spp=0),
+           dict(w=4, h=4, spp=caps["max_spp"] + 1), dict(w=4, h=4, nl=caps["max_lights"] + 1),
+           dict(w=4, h=4, nm=0), dict(w=4, h=4, nm=caps["max_materials"] + 1)]
+    for b in bad:
+        s.frame(FC["FRAME"], frame_payload(b.pop("w"), b.pop("h"), **b), ERR, ST["OUT_OF_RANGE"])
+    good0 = frame_payload(4, 4, rng=rng)
+    s.frame(FC["FRAME"], good0[:-1], ERR, ST["BAD_LENGTH"])
+    s.frame(FC["FRAME"], good0 + b"\0", ERR, ST["BAD_LENGTH"])
+    s.frame(FC["LINE"], line_req(0)[:3], ERR, ST["BAD_LENGTH"])
+    s.frame(FC["FSTATS"], b"", ERR, ST["BAD_LENGTH"])
+    s.frame(FC["LINE"], line_req(0, 0), ERR, ST["OUT_OF_RANGE"])  # no frame yet
+    s.frame(FC["FSTATS"], b"\x00")                                 # zeros: checked below
+    s.expect.append((FR["FSTATS"], s.seq - 1, bytes(P.FRAME_STATS_DTYPE.itemsize)))
+    s.quiet()
+    # frame 1: 20x10 RGB888 at the caps' edges (spp, lights, materials); one resend
+    W1, H1, seed1 = 20, 10, 0x00A1B2C3
+    pay1 = frame_payload(W1, H1, spp=caps["max_spp"], seed=seed1, nl=caps["max_lights"],
+                         nm=caps["max_materials"], rng=rng)
+    f1 = s.frame(FC["FRAME"], pay1)
+    s.items.append(0x5000_0000 | 4)                  # the window's four rows
+    s.frame(FC["LINE"], line_req(2), FR["LINE_ACK"], ST["OK"])
+    # (the count is of every frame the line buffer sent: LINE_ACKs too)
+    s.items.append(0x5000_0000 | 7)                  # the LINE_ACK, rows 4, 5
+    s.frame(FC["LINE"], line_req(2, 3))              # row 3 again
+    s.items.append(0x5000_0000 | 8)
+    s.frame(FC["LINE"], line_req(H1, 9), FR["LINE_ACK"], ST["OK"])   # ack clamps to 6 sent
+    s.items.append(0x5000_0000 | 13)
+    s.frame(FC["LINE"], line_req(1, 0), ERR, ST["OUT_OF_RANGE"])     # below the window
+    s.frame(FC["LINE"], line_req(H1), FR["LINE_ACK"], ST["OK"])      # the frame ends
+    s.quiet()
+    s.frame(FC["FSTATS"], b"\x01")
+    fst1 = s.seq - 1
+    s.frame(FC["FSTATS"], b"\x00")
+    fst2 = s.seq - 1
+    # frame 2: RGB565, 600 pixels a row (two LINE frames each)
+    W2, H2, seed2 = 600, 2, 0x5EED
+    f2 = s.frame(FC["FRAME"], frame_payload(W2, H2, flags=P.FRAME_FLAGS["RGB565"], seed=seed2))
+    s.items.append(0x5000_0000 | (15 + 4))
+    s.frame(FC["LINE"], line_req(H2), FR["LINE_ACK"], ST["OK"])
+    s.quiet()
+    # frame 3 aborted in the middle: LINE is out of range afterwards
+    s.frame(FC["FRAME"], frame_payload(8, 8, seed=7))
+    s.items.append(0x5000_0000 | (20 + 4))
+    s.frame(P.CMD["ABORT"], b"", P.RESP["ABORT"], ST["OK"])
+    s.frame(FC["LINE"], line_req(0, 0), ERR, ST["OUT_OF_RANGE"])
+    s.quiet()
+    s.info()
+
+    ev = run_frontend(tmp_path, conf, s, seed=3, tag="frame")
+    assert not ev["ovf"] and ev["skipped"] == 0 and ev["leftover"] == b""
+    assert all(ok_ for *_, ok_ in ev["frames"])
+    lines = [f[:3] for f in ev["frames"] if f[0] == FR["LINE"]]
+    other = [f[:3] for f in ev["frames"] if f[0] != FR["LINE"]]
+    # every answer, matched by seq (the line buffer's LINE_ACKs may pass cmd_exec's answers)
+    got = {(c, q): p for c, q, p in other}
+    assert len(got) == len(other) == len(s.expect) + 2, (other, s.expect)
+    for c, q, p in s.expect:
+        assert (c, q) in got, (c, q, p)
+        if p is not None:
+            assert got[(c, q)] == p, (c, q, got[(c, q)], p)
+        if c == P.RESP["INFO"]:
+            assert got[(c, q)] == expected_info(conf)
+    # the FRAME registers: each accepted FRAME's bytes
+    gos = [ln.split() for ln in (tmp_path / "eventsframe.txt").read_text().split("\n")
+           if ln.startswith("go ")]
+    cfg_bytes = P.FRAME_REQ_DTYPE.itemsize + P.CAMERA_DTYPE.itemsize
+    cfgs = [int(g[2], 16).to_bytes(cfg_bytes, "little") for g in gos]
+    assert cfgs[0] == pay1 and len(cfgs) == 3
+    # tables written, nothing in the scene memories
+    tbl = [ln.split() for ln in (tmp_path / "eventsframe.txt").read_text().split("\n")
+           if ln.startswith("tbl ")]
+    code = {1: FM["MAT"], 2: FM["LIGHT"], 3: FM["TMAT"]}
+    assert [(code[int(t[2])], int(t[3], 16), int(t[4], 16)) for t in tbl] == twrites
+    assert ev["mem"] == []
+    # LINE frames: headers, pixels, every row of frames 1 and 2, the one resend
+    seen: dict = {}
+    for k, (c, q, p) in enumerate(lines):
+        assert q == k & 0xFF
+        hdr = np.frombuffer(p[:P.LINE_HDR_DTYPE.itemsize], P.LINE_HDR_DTYPE)[0]
+        fr, y, x0, n, fl = (int(hdr[f]) for f in ("frame", "y", "x0", "n", "flags"))
+        seen.setdefault((fr, y, x0), []).append((n, fl, p[P.LINE_HDR_DTYPE.itemsize:]))
+    for fr, W, H, seed, flags in ((f1, W1, H1, seed1, 0), (f2, W2, H2, seed2,
+                                                            P.FRAME_FLAGS["RGB565"])):
+        codes = toy_codes(W, H, seed)
+        per = (P.MAX_PAYLOAD - P.LINE_HDR_DTYPE.itemsize) // (2 if flags else 3)
+        for y in range(H):
+            for x0 in range(0, W, per):
+                copies = seen.pop((fr, y, x0))
+                n = min(per, W - x0)
+                want = linebuf_mod.encode_pixels(codes[y, x0:x0 + n], flags)
+                for cn, cfl, cpix in copies:
+                    assert (cn, cfl, cpix) == (n, flags, want), (fr, y, x0)
+                assert len(copies) == (2 if (fr, y) == (f1, 3) else 1), (fr, y, len(copies))
+    assert all(k[0] not in (f1, f2) for k in seen)       # the aborted frame's rows only
+    # FSTATS: frame 1's counts, then cleared
+    fs = {q: np.frombuffer(p, P.FRAME_STATS_DTYPE)[0] for c, q, p in other if c == FR["FSTATS"]}
+    a = fs[fst1]
+    assert int(a["primary_rays"]) == W1 * H1
+    assert int(a["shadow_rays"]) == int(((np.add.outer(np.arange(H1), np.arange(W1))) & 1).sum())
+    assert int(a["pixels_out"]) == W1 * H1 + W1 and int(a["lines_resent"]) == 1
+    assert int(a["frames"]) == 1
+    assert all(int(fs[fst2][n]) == 0 for n in P.FRAME_STATS_DTYPE.names)
+
+
+def test_frontend_without_frame_unit_refuses_frames(tmp_path):
+    """FRAME_UNIT = 0: FRAME, LINE, FSTATS are unknown commands, the tables do not exist."""
+    conf = CONF_A
+    s = Script(conf)
+    for cmd, pay in ((P.FRAME_CMD["FRAME"], frame_payload(4, 4)),
+                     (P.FRAME_CMD["LINE"], line_req(0)), (P.FRAME_CMD["FSTATS"], b"\x00")):
+        s.frame(cmd, pay, ERR, ST["UNKNOWN_CMD"])
+    for mem in P.FRAME_MEM.values():
+        s.write(mem, 0, np.arange(1, dtype=np.uint32), ST["OUT_OF_RANGE"])
+    s.info()
+    ev = run_frontend(tmp_path, conf, s, tag="nofu")
+    check_common(ev, s, conf)

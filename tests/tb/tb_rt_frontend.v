@@ -7,7 +7,7 @@
 //   2NNN_NNNN  wait N cycles
 //   3000_0000  wait until everything is quiet (idle_o, queues empty, core idle)
 //   4000_000S  stall the core (S = 1: it stops taking rays) or let it run (S = 0)
-//   5NNN_NNNN  wait until the line buffer has sent N frames (FRAME_UNIT = 1)
+//   5NNN_NNNN  wait until the line buffer has sent N frames (LINE, LINE_ACK, ERROR; FRAME_UNIT = 1)
 // With FRAME_UNIT = 1 a toy frame unit writes the pixels of each accepted FRAME (frame_go_o)
 // in row order into the line buffer, a pixel a cycle at random (only rows below
 // row_limit_o), rgb = toy_rgb(x, y, seed of the FRAME), pulsing fray_primary_i per pixel and
@@ -96,7 +96,7 @@ module tb_rt_frontend;
     wire [CFG_W-1:0] frame_cfg;
     wire [15:0]      row_limit;
     wire [1:0]       mem_tbl;
-    reg              pix_valid, fray_p, fray_s, f_on, f_gate;
+    reg              pix_valid, fray_p, fray_s, f_on;
     reg  [15:0]      pix_x, pix_y, f_w, f_h;
     reg  [31:0]      f_seed, tbl_rd;
     integer          n_lbf;
@@ -132,7 +132,7 @@ module tb_rt_frontend;
         for (mi = 0; mi < 256*8; mi = mi + 1) mat_m[mi] = 32'd0;
         for (mi = 0; mi < 8*16; mi = mi + 1) light_m[mi] = 32'd0;
         for (mi = 0; mi < TMAT_N; mi = mi + 1) tmat_m[mi] = 32'd0;
-        pix_valid = 0; fray_p = 0; fray_s = 0; f_on = 0; f_gate = 0; pix_x = 0; pix_y = 0;
+        pix_valid = 0; fray_p = 0; fray_s = 0; f_on = 0; pix_x = 0; pix_y = 0;
         f_w = 0; f_h = 0; f_seed = 0; n_lbf = 0;
     end
     always @(posedge clk) begin
