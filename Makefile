@@ -72,8 +72,10 @@ lock: ## recompile requirements.txt (pins + hashes, from PyPI) from requirements
 	$(BUILD)/piptools/bin/pip-compile -q --generate-hashes --allow-unsafe --strip-extras \
 	  --no-emit-index-url --no-emit-find-links -o requirements.txt requirements.in
 
-$(GEN_VH): fw/protocol.toml host/rtunit/protocol.py $(STAMP_VENV)
+$(GEN_VH): fw/protocol.toml host/rtunit/protocol.py host/rtunit/model/frame.py host/rtunit/model/shade.py host/rtunit/model/srgb.py $(STAMP_VENV)
 	$(PY) -m rtunit.protocol verilog $@
+	$(PY) -m rtunit.model.shade --vh $(BUILD)/gen/rt_shade_prog.vh
+	$(PY) -m rtunit.model.srgb --vh $(BUILD)/gen/rt_srgb_rom.vh
 
 lint: $(GEN_VH) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top $(RTL_SRC)

@@ -12,6 +12,13 @@
 // CORE = 1 puts rt_core_mt (many rays in flight) on two rt_rec_bram record memories in place
 // of rt_core and scene_ram; the streams, the upload and MEMCRC ports stay the same.
 //
+// FRAME_UNIT = 1 adds the frame unit (rt_frame, docs/frame.md; CORE 0 on MEM_STYLE 0 so far):
+// a second ray source in front of the core (an arbiter that holds its choice while the core
+// traces: rt_core reads the ray in place), the core's results with id bit FRAME_ID_BIT go to
+// rt_frame with the hit's record index, the others to the hit queue; rt_frame reads triangle
+// records on the triangle memory's port between the core's requests. With FRAME_UNIT = 0
+// nothing of it exists and the device is as before.
+//
 // Driving it: hold rst high for at least one clock after power-up, then talk the protocol of
 // docs/protocol.md on the UART pins (8N1, CLKS_PER_BIT clocks per bit). idle_o is high when a
 // further clock can change nothing until a new character arrives (the simulator uses it to
@@ -75,8 +82,11 @@ module rtunit_top #(
     parameter integer ADD_STAGES   = 2,          // fp_add latency
     parameter integer MUL_STAGES   = 2,          // fp_mul latency
     // link reliability
-    parameter integer MEMCRC       = 1           // 1: MEMCRC command (device CRC of scene
+    parameter integer MEMCRC       = 1,          // 1: MEMCRC command (device CRC of scene
                                                  //    memory, checked after upload); 0: none
+    // frames on the chip
+    parameter integer FRAME_UNIT   = 0,          // 1: the frame unit (FRAME, LINE, FSTATS)
+    parameter integer FRAME_PATHS  = 4           // its path contexts (a power of two)
 ) (
     input  wire       clk,
     input  wire       rst,          // synchronous, active high
@@ -147,6 +157,9 @@ module rtunit_top #(
         if (HQ_CW > 16) begin : g_bad_hq
             rtunit_param_error_rtunit_top_hit_queue_too_deep u_err();
         end
+        if (FRAME_UNIT != 0 && (FRAME_UNIT != 1 || CORE != 0 || MEM_STYLE != 0)) begin : g_bad_frame
+            rtunit_param_error_rtunit_top_frame_unit_needs_core_0_on_mem_style_0 u_err();
+        end
     endgenerate
 
     // ------------------------------------------------------------------ front end
@@ -177,6 +190,15 @@ module rtunit_top #(
     // for room in the hit queue (the link is the bottleneck) is not work.
     wire         core_hit_valid, core_hit_ready;
     wire         core_working = core_busy && !(core_hit_valid && !core_hit_ready);
+    // the frame unit (FRAME_UNIT = 1; constant 0 otherwise)
+    wire         fr_go, fr_active, fr_pix_valid, fr_pix_ready, fr_prim, fr_shadow, fr_busy;
+    wire [8*(FRAME_REQ_BYTES+CAMERA_BYTES)-1:0] fr_cfg;
+    wire [15:0]  fr_row_limit, fr_pix_x, fr_pix_y;
+    wire [23:0]  fr_pix_rgb;
+    wire         fr_tbl_we;
+    wire [1:0]   fr_mem_tbl;
+    wire [31:0]  fr_tbl_rdata;
+    wire [META_INDEX_BITS-1:0] core_hit_rec;
 
     rt_frontend #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD),
@@ -184,7 +206,7 @@ module rtunit_top #(
         .NODE_CAP(NODE_REC_CAP), .NODE_REC_W(NODE_REC_W), .NODE_HDR_W(NODE_HDR_W),
         .TRI_CAP(TRI_CAP), .TRI_REC_W(TRI_MEM_W), .VTX_CAP(VTX_CAP),
         .RAY_QUEUE(RAY_QUEUE), .HIT_QUEUE(HIT_QUEUE),
-        .NAME(NAME), .MEMCRC(MEMCRC)
+        .NAME(NAME), .MEMCRC(MEMCRC), .FRAME_UNIT(FRAME_UNIT)
     ) u_frontend (
         .clk(clk), .rst(rst),
         .uart_rx_i(uart_rx_i), .uart_tx_o(uart_tx_o),
@@ -192,10 +214,15 @@ module rtunit_top #(
         .hit_valid_i(fe_hit_valid), .hit_ready_o(fe_hit_ready), .hit_data_i(fe_hit_data),
         .hits_avail_i(hits_avail),
         .mem_we_o(mem_we), .mem_sel_o(mem_sel), .mem_vtx_o(mem_vtx), .mem_addr_o(mem_addr),
-        .mem_wdata_o(mem_wdata), .abort_o(fe_abort), .mrd_o(fe_mrd), .core_idle_i(!core_busy && mem_rd_ok),
+        .mem_wdata_o(mem_wdata), .abort_o(fe_abort), .mrd_o(fe_mrd), .core_idle_i(!core_busy && mem_rd_ok && !fr_busy),
         .node_rdata_i(node_crc_data), .tri_rdata_i(tri_crc_data),
         .core_busy_i(core_working), .node_visit_i(node_visit), .tri_test_i(tri_test),
         .cache_i(mem_cache),
+        .frame_go_o(fr_go), .frame_cfg_o(fr_cfg), .frame_active_o(fr_active),
+        .row_limit_o(fr_row_limit), .pix_valid_i(fr_pix_valid), .pix_ready_o(fr_pix_ready),
+        .pix_x_i(fr_pix_x), .pix_y_i(fr_pix_y), .pix_rgb_i(fr_pix_rgb),
+        .fray_primary_i(fr_prim), .fray_shadow_i(fr_shadow),
+        .tbl_we_o(fr_tbl_we), .mem_tbl_o(fr_mem_tbl), .tbl_rdata_i(fr_tbl_rdata),
         .idle_o(fe_idle), .rx_overflow_o(rx_overflow)
     );
 
@@ -277,9 +304,13 @@ module rtunit_top #(
 
     wire         rq_valid, rq_ready;
     wire         rq_empty;
-    wire         core_ray_valid = rq_valid && !fe_mrd;
+    wire         core_ray_valid;
     wire         core_ray_ready;
-    assign       rq_ready = core_ray_ready && !fe_mrd;
+    wire [`RT_RAY_W-1:0] core_ray_data;     // rq_data, or the frame unit's ray
+    // the frame unit's side of the core (FRAME_UNIT = 1)
+    wire         fr_ray_valid, fr_ray_ready, fr_hit_valid, fr_hit_ready;
+    wire [`RT_RAY_W-1:0] fr_ray_data;
+    wire         hq_in_valid, hq_in_ready;
     generate
         if (RAY_FIFO == 1) begin : g_ray_queue
             wire [RQ_CW-1:0] rq_count;
@@ -302,7 +333,7 @@ module rtunit_top #(
 
     sync_fifo #(.WIDTH(HQ_W), .DEPTH(HIT_QUEUE)) u_hit_queue (
         .clk(clk), .rst(core_rst),
-        .in_valid_i(core_hit_valid), .in_ready_o(core_hit_ready), .in_data_i(hq_in),
+        .in_valid_i(hq_in_valid), .in_ready_o(hq_in_ready), .in_data_i(hq_in),
         .out_valid_o(fe_hit_valid), .out_ready_i(fe_hit_ready), .out_data_o(hq_out),
         .count_o(hq_count)
     );
@@ -328,7 +359,7 @@ module rtunit_top #(
                 .STEP_BUDGET(NODE_REC_CAP < 65535 ? NODE_REC_CAP : 65535)
             ) u_core (
                 .clk(clk), .rst(core_rst),
-                .ray_valid_i(core_ray_valid), .ray_ready_o(core_ray_ready), .ray_data_i(rq_data),
+                .ray_valid_i(core_ray_valid), .ray_ready_o(core_ray_ready), .ray_data_i(core_ray_data),
                 .hit_valid_o(core_hit_valid), .hit_ready_i(core_hit_ready), .hit_data_o(core_hit_data),
                 .node_req_valid_o(node_req_valid), .node_req_ready_i(node_req_ready),
                 .node_req_addr_o(node_req_addr),
@@ -336,8 +367,11 @@ module rtunit_top #(
                 .tri_req_valid_o(tri_req_valid), .tri_req_ready_i(tri_req_ready),
                 .tri_req_addr_o(tri_req_addr),
                 .tri_resp_valid_i(tri_resp_valid), .tri_resp_data_i(tri_resp_data),
-                .busy_o(core_busy), .node_visit_o(node_visit), .tri_test_o(tri_test)
+                .busy_o(core_busy), .node_visit_o(node_visit), .tri_test_o(tri_test),
+                .hit_rec_o(core_hit_rec)
             );
+        end else begin : g_no_seq_core
+            assign core_hit_rec = {META_INDEX_BITS{1'b0}};
         end
     endgenerate
 
@@ -524,9 +558,110 @@ module rtunit_top #(
             scene_ram #(.WORDS(TRI_WORDS_ALL), .AW(TRI_AW)) u_tri_ram (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
-                .req_valid_i(tri_req_valid), .req_ready_o(tri_req_ready), .req_addr_i(tri_req_addr),
-                .resp_valid_o(tri_resp_valid), .resp_data_o(tri_resp_data)
+                .req_valid_i(tm_req_valid), .req_ready_o(tm_req_ready), .req_addr_i(tm_req_addr),
+                .resp_valid_o(tm_resp_valid), .resp_data_o(tri_resp_data)
             );
+        end
+    endgenerate
+
+    // ------------------------------------------------------------------ frame unit
+    // the triangle memory's read port (MEM_STYLE 0): the core's requests, and the frame
+    // unit's when the core has none; a response goes to whoever asked (a cycle later)
+    wire              tm_req_valid, tm_req_ready, tm_resp_valid;
+    wire [TRI_AW-1:0] tm_req_addr;
+    wire              fr_trq_valid, fr_trq_ready, fr_trs_valid;
+    wire [TRI_AW-1:0] fr_trq_addr;
+    generate
+        if (FRAME_UNIT != 0) begin : g_frame
+            localparam integer TIW = (TRI_CAP > 8) ? $clog2(TRI_CAP) : 3;
+            reg  own_q;                 // the response in flight is the frame unit's
+            reg  sel_q, last_fr_q;      // the core's ray source (1: frame unit), held while
+                                        // it traces; the last ray's source
+            wire fr_grant = fr_trq_valid && !tri_req_valid;
+            assign tm_req_valid  = tri_req_valid || fr_trq_valid;
+            assign tm_req_addr   = tri_req_valid ? tri_req_addr : fr_trq_addr;
+            assign tri_req_ready = tm_req_ready;
+            assign fr_trq_ready  = tm_req_ready && !tri_req_valid;
+            assign tri_resp_valid = tm_resp_valid && !own_q;
+            assign fr_trs_valid   = tm_resp_valid && own_q;
+            // rays: between rays the host's and the unit's alternate
+            wire host_v   = rq_valid && !fe_mrd;
+            wire fr_v     = fr_ray_valid && !fe_mrd;
+            wire pick_fr  = fr_v && (!host_v || !last_fr_q);
+            wire sel      = core_busy ? sel_q : pick_fr;
+            assign core_ray_valid = sel ? fr_v : host_v;
+            assign core_ray_data  = sel ? fr_ray_data : rq_data;
+            assign rq_ready       = core_ray_ready && !fe_mrd && !sel;
+            assign fr_ray_ready   = core_ray_ready && !fe_mrd && sel;
+            // results: id bit FRAME_ID_BIT set -> the frame unit
+            wire to_fr = core_hit_data[8*HIT_OFF_ID + FRAME_ID_BIT];
+            assign fr_hit_valid   = core_hit_valid && to_fr;
+            assign hq_in_valid    = core_hit_valid && !to_fr;
+            assign core_hit_ready = to_fr ? fr_hit_ready : hq_in_ready;
+            always @(posedge clk) begin
+                if (core_rst) begin
+                    own_q     <= 1'b0;
+                    sel_q     <= 1'b0;
+                    last_fr_q <= 1'b0;
+                end else begin
+                    if (tm_req_valid && tm_req_ready)
+                        own_q <= fr_grant;
+                    sel_q <= sel;
+                    if (core_ray_valid && core_ray_ready)
+                        last_fr_q <= sel;
+                end
+            end
+            rt_frame #(
+                .EXP_W(EXP_W), .MAN_W(MAN_W), .INTERSECTOR(INTERSECTOR), .N_PATH(FRAME_PATHS),
+                .TRI_CAP(TRI_CAP), .TRI_AW(TRI_AW), .TIW(TIW),
+                .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES)
+            ) u_frame (
+                .clk(clk), .rst(core_rst),
+                .go_i(fr_go), .cfg_i(fr_cfg), .row_limit_i(fr_row_limit),
+                .tbl_we_i(fr_tbl_we), .tbl_i(fr_mem_tbl), .tbl_addr_i(mem_addr),
+                .tbl_wdata_i(mem_wdata), .mrd_i(fe_mrd), .tbl_rdata_o(fr_tbl_rdata),
+                .ray_valid_o(fr_ray_valid), .ray_ready_i(fr_ray_ready), .ray_data_o(fr_ray_data),
+                .hit_valid_i(fr_hit_valid), .hit_ready_o(fr_hit_ready),
+                .hit_data_i(core_hit_data), .hit_rec_i(core_hit_rec[TIW-1:0]),
+                .trq_valid_o(fr_trq_valid), .trq_ready_i(fr_trq_ready), .trq_addr_o(fr_trq_addr),
+                .trs_valid_i(fr_trs_valid), .trs_data_i(tri_resp_data),
+                .pix_valid_o(fr_pix_valid), .pix_ready_i(fr_pix_ready), .pix_x_o(fr_pix_x),
+                .pix_y_o(fr_pix_y), .pix_rgb_o(fr_pix_rgb),
+                .fray_primary_o(fr_prim), .fray_shadow_o(fr_shadow), .busy_o(fr_busy)
+            );
+            // verilator lint_off UNUSEDSIGNAL
+            wire unused_fr = &{1'b0, fr_active, core_hit_rec};
+            // verilator lint_on UNUSEDSIGNAL
+        end else begin : g_no_frame
+            if (CORE == 0 && MEM_STYLE == 0) begin : g_tm    // (g_infer's port)
+                assign tm_req_valid   = tri_req_valid;
+                assign tm_req_addr    = tri_req_addr;
+                assign tri_req_ready  = tm_req_ready;
+                assign tri_resp_valid = tm_resp_valid;
+            end
+            assign core_ray_valid = rq_valid && !fe_mrd;
+            assign core_ray_data  = rq_data;
+            assign rq_ready       = core_ray_ready && !fe_mrd;
+            assign hq_in_valid    = core_hit_valid;
+            assign core_hit_ready = hq_in_ready;
+            assign fr_ray_valid   = 1'b0;
+            assign fr_ray_data    = {`RT_RAY_W{1'b0}};
+            assign fr_hit_ready   = 1'b0;
+            assign fr_trq_valid   = 1'b0;
+            assign fr_trq_addr    = {TRI_AW{1'b0}};
+            assign fr_pix_valid   = 1'b0;
+            assign fr_pix_x       = 16'd0;
+            assign fr_pix_y       = 16'd0;
+            assign fr_pix_rgb     = 24'd0;
+            assign fr_prim        = 1'b0;
+            assign fr_shadow      = 1'b0;
+            assign fr_busy        = 1'b0;
+            assign fr_tbl_rdata   = 32'd0;
+            // verilator lint_off UNUSEDSIGNAL
+            wire unused_nofr = &{1'b0, fr_go, fr_cfg, fr_active, fr_row_limit, fr_pix_ready,
+                                 fr_tbl_we, fr_mem_tbl, fr_ray_ready, fr_hit_valid,
+                                 fr_trq_ready, fr_trs_valid, core_hit_rec};
+            // verilator lint_on UNUSEDSIGNAL
         end
     endgenerate
 
@@ -535,7 +670,7 @@ module rtunit_top #(
     wire unused_addr_bits = &{1'b0, mem_addr[31:NODE_AW], mem_addr[31:TRI_AW], mem_vtx};
     // verilator lint_on UNUSEDSIGNAL
     assign idle_o = fe_idle && rq_empty && (hq_count == {HQ_CW{1'b0}})
-                    && !core_busy && !mem_busy;
+                    && !core_busy && !mem_busy && !fr_busy;
 
     reg [23:0] beat_q;
     always @(posedge clk) begin

@@ -17,7 +17,7 @@ import subprocess
 from pathlib import Path
 
 from rtunit.files import built_once
-from rtunit.toolchain import rtl_closure, rtl_dirs, rtl_files, rtl_source
+from rtunit.toolchain import frame_headers, rtl_closure, rtl_dirs, rtl_files, rtl_source
 
 ROOT = Path(__file__).resolve().parent.parent
 BUILD = ROOT / "build"
@@ -37,6 +37,7 @@ def ensure_protocol_header() -> Path:
     out = GEN / "rt_protocol.vh"
     if not out.exists() or out.stat().st_mtime < (ROOT / "fw" / "protocol.toml").stat().st_mtime:
         protocol.main(["verilog", str(out)])
+    frame_headers(GEN)                      # rt_frame.v's generated includes
     return out
 
 
@@ -55,7 +56,8 @@ def build(name: str, top: str, sources: list[str], params: dict | None = None,
     h = hashlib.sha1()
     for s in srcs:
         h.update(s.read_bytes())
-    h.update((GEN / "rt_protocol.vh").read_bytes())
+    for gen in ("rt_protocol.vh", "rt_shade_prog.vh", "rt_srgb_rom.vh"):
+        h.update((GEN / gen).read_bytes())
     for inc in sorted((ROOT / "tests" / "tb").glob("*.vh")) + rtl_files(".vh", ROOT):
         h.update(inc.read_bytes())
     h.update(repr((top, sorted(params.items()), sorted(defines.items()), extra)).encode())

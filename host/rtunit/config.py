@@ -105,6 +105,10 @@ class Board:
     sd_node_words: int = 0
     vtx_cap: int = 0
     vtx_lines: int = 512
+    # the frame unit (rtl/core/rt_frame.v, docs/frame.md; RTL FRAME_UNIT / FRAME_PATHS):
+    # FRAME, LINE, FSTATS; rt_core on block RAM only so far
+    frame_unit: int = 0
+    frame_paths: int = 4
 
     @property
     def sim_top(self) -> str:
@@ -196,6 +200,7 @@ class Board:
             **({"SD_NODE_WORDS": self.sd_node_words} if self.sd_node_words else {}),
             **({"VTX_CAP": self.vtx_cap, "SD_VTX_LINES": self.vtx_lines}
                if self.vtx_records(p.device_name) else {}),
+            **({"FRAME_UNIT": 1, "FRAME_PATHS": self.frame_paths} if self.frame_unit else {}),
         }
 
 
@@ -254,6 +259,7 @@ _EBR_DIES = ((12, 32, False), (25, 56, True), (45, 108, True))
 
 BOARDS: dict[str, Board] = {
     "sim": Board("sim", clock_hz=12_000_000, baud=3_000_000, node_cap=131072, tri_cap=131072,
+                 frame_unit=1,
                  doc="default simulated board: iCEBreaker clocking, 128 Ki node and triangle "
                      "records of scene memory"),
     # iCE40 UP5K: one SPRAM pair (16384 x 32 bits) per scene memory; fp16, the widest format

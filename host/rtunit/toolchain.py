@@ -65,10 +65,25 @@ def verilator() -> str:
 
 
 def protocol_header() -> Path:
-    """Generate ``<cache>/gen/rt_protocol.vh`` from fw/protocol.toml (always; it is cheap)."""
+    """Generate ``<cache>/gen/rt_protocol.vh`` from fw/protocol.toml (always; it is cheap),
+    and beside it the frame unit's generated headers (:func:`frame_headers`)."""
     out = GEN / "rt_protocol.vh"
     protocol.main(["verilog", str(out)])
+    frame_headers(GEN)
     return out
+
+
+def frame_headers(gen: Path) -> list[Path]:
+    """Write the frame unit's generated headers into ``gen`` (only where they changed):
+    ``rt_shade_prog.vh`` (rtunit.model.shade: rt_shade's ROM) and ``rt_srgb_rom.vh``
+    (rtunit.model.srgb: the sRGB table), which rtl/core/rt_frame.v includes, so every flow
+    that reads all of rtl/ needs them next to rt_protocol.vh."""
+    from .model import shade, srgb
+
+    outs = [gen / "rt_shade_prog.vh", gen / "rt_srgb_rom.vh"]
+    shade.main(["--vh", str(outs[0])])
+    srgb.main(["--vh", str(outs[1])])
+    return outs
 
 
 def rtl_dirs(root: Path | None = None) -> list[Path]:

@@ -89,7 +89,9 @@ module rt_core #(
     // status
     output wire                 busy_o,         // a ray is in flight
     output wire                 node_visit_o,   // one-cycle pulse per node record fetched
-    output wire                 tri_test_o      // one-cycle pulse per triangle test
+    output wire                 tri_test_o,     // one-cycle pulse per triangle test
+    // the record index of the closest hit (with hit_data_o; for the frame unit, docs/frame.md)
+    output wire [META_INDEX_BITS-1:0] hit_rec_o
 );
     `include "rt_protocol.vh"
 
@@ -160,6 +162,7 @@ module rt_core #(
     reg         hit_q, overflow_q, invalid_q, budget_q;
     reg [W-1:0] res_t_q, res_u_q, res_v_q;
     reg [31:0]  res_prim_q;
+    reg [IDX_W-1:0] res_rec_q;      // record of the closest hit (hit_rec_o)
     reg [15:0]  cnt_nodes_q, cnt_tris_q;
     // traversal
     reg [IDX_W-1:0] node_q;
@@ -544,6 +547,7 @@ module rt_core #(
                             res_u_q    <= tri_u;
                             res_v_q    <= tri_v;
                             res_prim_q <= prim_q;
+                            res_rec_q  <= tri_idx_q;
                         end
                         if (tri_res_hit && ray_any_hit) begin
                             state_q <= S_DONE;
@@ -631,6 +635,7 @@ module rt_core #(
         .tris_i(cnt_tris_q), .hit_o(hit_data_o)
     );
     assign busy_o       = (state_q != S_IDLE);
+    assign hit_rec_o    = res_rec_q;
     assign node_visit_o = node_req_fire && (req_cnt_q == 4'd0) && (state_q == S_FETCH);
     assign tri_test_o   = tri_req_fire && (req_cnt_q == 4'd0);
 endmodule

@@ -149,6 +149,8 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
     for p in paths:
         h.update(p.name.encode() + b"\0" + p.read_bytes())
     h.update(header.read_bytes())
+    for gen in ("rt_shade_prog.vh", "rt_srgb_rom.vh"):            # generated beside it
+        h.update((header.parent / gen).read_bytes())
     for inc in rtl_files(".vh"):                                   # included headers
         h.update(inc.name.encode() + b"\0" + inc.read_bytes())
     h.update(repr((top, vflags, srcs)).encode())
