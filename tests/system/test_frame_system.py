@@ -1,8 +1,8 @@
 """The frame unit on the simulated board: rtl/rtunit_top.v with FRAME_UNIT = 1 (the 'sim'
 board) Verilated, driven through the link by Session.frame, against the golden model.
 
-A small built-in lit scene (a floor and a box under a point light, a spot and a directional
-light, two materials with emission, a background): the device's image equals
+A small lit scene (a floor and a box under a point light, a spot and a directional light,
+two materials, one emissive, a background): the device's image equals
 rtunit.renderer.onchip.golden_frame bit for bit at 1 and 2 samples per pixel, jittered and at
 the pixel centres, and under link faults (drop and flip 1e-3: every row arrives once, the
 same bits); FSTATS's primary and shadow rays equal the model's counters and pixels_out the
@@ -11,36 +11,31 @@ pixels sent.
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import rtunit
 from rtunit import config
 from rtunit.renderer import onchip
-from rtunit.scenes.builtin import _quad
-from rtunit.scenes.model import CameraSpec, Light, Material, Options, SceneBuilder
+from rtunit.scenes.model import Light
 
 BOARD = config.BOARDS["sim"]
 pytestmark = pytest.mark.skipif(not BOARD.frame_unit, reason="the sim board has no frame unit")
 
 
 def lit_scene():
-    """A floor and a box under a point light, a spot and a directional light."""
-    b = SceneBuilder("frame-system")
-    floor = b.material(Material("floor", np.array([0.7, 0.7, 0.7])))
-    red = b.material(Material("red", np.array([0.7, 0.1, 0.1]),
-                              emissive=np.array([0.02, 0.0, 0.0])))
-    b.add(*_quad((-2, 0, -2), (0, 0, 4), (4, 0, 0), n=2), floor)
-    for p, eu, ev in (((-.5, 0, .5), (1, 0, 0), (0, 1, 0)), ((.5, 0, -.5), (-1, 0, 0), (0, 1, 0)),
-                      ((-.5, 0, -.5), (0, 0, 1), (0, 1, 0)), ((.5, 0, .5), (0, 0, -1), (0, 1, 0)),
-                      ((-.5, 1, .5), (1, 0, 0), (0, 0, -1))):
-        b.add(*_quad(p, eu, ev, n=1), red)
-    b.lights = [Light("point", intensity=6.0, position=np.array([1.5, 3.0, 1.5])),
-                Light("spot", intensity=4.0, position=np.array([-2.0, 2.5, 2.0]),
-                      direction=np.array([0.6, -0.7, -0.5]), inner_deg=20, outer_deg=35),
-                Light("directional", intensity=0.8, direction=np.array([-0.3, -1.0, -0.2]))]
-    cam = CameraSpec(np.array([0.5, 2.2, 4.0]), np.array([0.0, 0.4, 0.0]), yfov_deg=50)
-    return b.build(cam, Options(background=np.array([0.1, 0.2, 0.4]), ambient=0.05))
+    """tests/host/test_frame_link.py's small scene (a floor and a box under a point light and
+    a spot, two materials, one emissive, a background) plus a directional light."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
+    from test_frame_link import small_scene
+
+    sc = small_scene()
+    sc.lights = list(sc.lights) + [Light("directional", intensity=0.8,
+                                         direction=np.array([-0.3, -1.0, -0.2]))]
+    return sc
 
 
 @pytest.fixture(scope="module")
