@@ -72,3 +72,60 @@ def test_frame_under_link_faults_is_identical(scene):
     np.testing.assert_array_equal(img, ref.codes)
     assert st["fstats"]["primary_rays"] == ref.stats["primary_rays"]
     assert st["fstats"]["shadow_rays"] == ref.stats["shadow_rays"]
+
+
+@pytest.mark.parametrize("precision", ["fp32", "fp16"])
+def test_frame_other_precisions(scene, precision):
+    """The board built for another arithmetic (its own simulator build): Moller-Trumbore
+    records (HIT_MT) in fp32, and fp16 (raygen's narrower pixel coordinates)."""
+    w, h = 12, 9
+    with rtunit.open(board="sim", precision=precision) as sess:
+        img, st = sess.frame(scene, (w, h), spp=2, jitter=True, seed=11)
+        ref = golden(sess, scene, w, h, spp=2, jitter=True, seed=11)
+    np.testing.assert_array_equal(img, ref.codes)
+    assert st["fstats"]["shadow_rays"] == ref.stats["shadow_rays"]
+
+
+def test_host_rays_during_a_frame_then_abort(scene):
+    """A FRAME left running (its rows unacknowledged: the window fills and rendering waits)
+    while the host traces its own rays on the same core: the host's results are the golden
+    model's; ABORT ends the frame (a LINE then finds none); the next frame is bit for bit."""
+    from rtunit import protocol as P
+    from rtunit.model import golden as G
+
+    w, h = 16, 12
+    with rtunit.open(board="sim") as sess:
+        sess.frame(scene, (w, h), spp=1, seed=7)          # the scene and the tables
+        dev = sess.device
+        inp = onchip.frame_inputs(scene, sess.precision, w, h, spp=2, jitter=True, seed=5,
+                                  stack_depth=sess.info.stack_depth)
+        fmt = inp.precision.fmt
+        dev._send(P.FRAME_CMD["FRAME"], inp.req.tobytes() + inp.camera.tobytes())
+        # camera rays of the same frame from the host, through the pixel centres
+        cam = inp.camera[0]
+        vec = lambda n: np.asarray(fmt.to_float(np.array(  # noqa: E731
+            [int(cam[f"{n}_{k}"]) for k in "xyz"], dtype=np.uint64)), np.float64).reshape(3)
+        ys, xs = np.mgrid[0:h, 0:w]
+        d = (vec("c00")[None] + xs.reshape(-1, 1) * vec("du")[None]
+             + ys.reshape(-1, 1) * vec("dv")[None])
+        rays = np.zeros(len(d), P.RAY_DTYPE)
+        for i, k in enumerate("xyz"):
+            rays["o" + k] = int(cam[f"eye_{k}"])
+            rays["d" + k] = fmt.from_float(d[:, i])
+        rays["tmin"], rays["tmax"] = 0, fmt.pos_inf
+        rays["id"] = np.arange(len(d))
+        p = inp.packed
+        want = G.trace(p.node_words, p.tri_words, rays, fmt, stack_depth=sess.info.stack_depth,
+                       intersector=inp.precision.intersector)
+        hits = dev.trace(rays)
+        for k in P.HIT_DTYPE.names:
+            np.testing.assert_array_equal(hits[k], want[k], err_msg=k)
+        lines = [s for s in dev.strays if s[0] == P.FRAME_RESP["LINE"]]
+        assert lines                                   # the frame was rendering meanwhile
+        dev.abort()
+        with pytest.raises(Exception, match="OUT_OF_RANGE"):
+            dev._transact(P.FRAME_CMD["LINE"], np.array([(0, 0)], P.LINE_REQ_DTYPE).tobytes(),
+                          answer=P.FRAME_RESP["LINE_ACK"])
+        img, st = sess.frame(scene, (w, h), spp=2, jitter=True, seed=5)
+        ref = onchip.golden_frame(inp)
+    np.testing.assert_array_equal(img, ref.codes)
