@@ -443,7 +443,8 @@ module rtunit_top #(
                 .TREC_W(TRI_WORDS * 32), .IDX_W(IW)
             ) u_core (
                 .clk(clk), .rst(core_rst),
-                .ray_valid_i(core_ray_valid), .ray_ready_o(core_ray_ready), .ray_data_i(rq_data),
+                .ray_valid_i(core_ray_valid), .ray_ready_o(core_ray_ready),
+                .ray_data_i(core_ray_data),
                 .hit_valid_o(core_hit_valid), .hit_ready_i(core_hit_ready),
                 .hit_data_o(core_hit_data),
                 .node_req_valid_o(n_req_valid), .node_req_ready_i(n_req_ready),
@@ -638,6 +639,14 @@ module rtunit_top #(
                 assign tm_req_addr    = tri_req_addr;
                 assign tri_req_ready  = tm_req_ready;
                 assign tri_resp_valid = tm_resp_valid;
+            end else begin : g_no_tm                          // (the memories' own ports)
+                assign tm_req_valid   = 1'b0;
+                assign tm_req_addr    = {TRI_AW{1'b0}};
+                assign tm_req_ready   = 1'b0;
+                assign tm_resp_valid  = 1'b0;
+                // verilator lint_off UNUSEDSIGNAL
+                wire unused_tm = &{1'b0, tm_req_valid, tm_req_addr, tm_req_ready, tm_resp_valid};
+                // verilator lint_on UNUSEDSIGNAL
             end
             assign core_ray_valid = rq_valid && !fe_mrd;
             assign core_ray_data  = rq_data;
@@ -646,8 +655,12 @@ module rtunit_top #(
             assign core_hit_ready = hq_in_ready;
             assign fr_ray_valid   = 1'b0;
             assign fr_ray_data    = {`RT_RAY_W{1'b0}};
+            assign fr_ray_ready   = 1'b0;
+            assign fr_hit_valid   = 1'b0;
             assign fr_hit_ready   = 1'b0;
             assign fr_trq_valid   = 1'b0;
+            assign fr_trq_ready   = 1'b0;
+            assign fr_trs_valid   = 1'b0;
             assign fr_trq_addr    = {TRI_AW{1'b0}};
             assign fr_pix_valid   = 1'b0;
             assign fr_pix_x       = 16'd0;
@@ -659,7 +672,8 @@ module rtunit_top #(
             assign fr_tbl_rdata   = 32'd0;
             // verilator lint_off UNUSEDSIGNAL
             wire unused_nofr = &{1'b0, fr_go, fr_cfg, fr_active, fr_row_limit, fr_pix_ready,
-                                 fr_tbl_we, fr_mem_tbl, fr_ray_ready, fr_hit_valid,
+                                 fr_tbl_we, fr_mem_tbl, fr_ray_valid, fr_ray_data, fr_ray_ready,
+                                 fr_hit_valid, fr_hit_ready, fr_trq_valid, fr_trq_addr,
                                  fr_trq_ready, fr_trs_valid, core_hit_rec};
             // verilator lint_on UNUSEDSIGNAL
         end

@@ -103,6 +103,18 @@ module rt_frame #(
         end
     endgenerate
 
+    // the word of a record holding byte offset o (o / 4, the low bits)
+    // verilator lint_off UNUSEDSIGNAL
+    function [3:0] wordof;
+        input integer o;
+        reg [31:0] t;
+        begin
+            t = o / 4;
+            wordof = t[3:0];
+        end
+    endfunction
+    // verilator lint_on UNUSEDSIGNAL
+
     // ------------------------------------------------------------------ FRAME fields
     function [W-1:0] cf;           // a float field of cfg_i at byte offset o
         input integer o;
@@ -234,12 +246,14 @@ module rt_frame #(
 
     // spp as a float (exact: spp <= 256)
     integer sk, sp;
+    reg [31:0] spp_e;
     always @* begin
         sp = 0;
         for (sk = 0; sk < 9; sk = sk + 1)
             if (f_spp[sk]) sp = sk;
         spp_f = {W{1'b0}};
-        spp_f[W-2:MAN_W] = BIAS + sp;
+        spp_e = BIAS + sp;
+        spp_f[W-2:MAN_W] = spp_e[EXP_W-1:0];
         for (sk = 0; sk < 8; sk = sk + 1)
             if (sk < sp && MAN_W - sp + sk >= 0)
                 spp_f[MAN_W - sp + sk] = f_spp[sk];
@@ -274,18 +288,18 @@ module rt_frame #(
             SH_SRC_DVX:    begin src_is_light = 1'b0; src_frame = cf(CB + CAMERA_OFF_DV_X); end
             SH_SRC_DVY:    begin src_is_light = 1'b0; src_frame = cf(CB + CAMERA_OFF_DV_Y); end
             SH_SRC_DVZ:    begin src_is_light = 1'b0; src_frame = cf(CB + CAMERA_OFF_DV_Z); end
-            SH_SRC_LPOSX:  src_lword = LIGHT_OFF_POS_X / 4;
-            SH_SRC_LPOSY:  src_lword = LIGHT_OFF_POS_Y / 4;
-            SH_SRC_LPOSZ:  src_lword = LIGHT_OFF_POS_Z / 4;
-            SH_SRC_LDIRX:  src_lword = LIGHT_OFF_DIR_X / 4;
-            SH_SRC_LDIRY:  src_lword = LIGHT_OFF_DIR_Y / 4;
-            SH_SRC_LDIRZ:  src_lword = LIGHT_OFF_DIR_Z / 4;
-            SH_SRC_LCOLR:  src_lword = LIGHT_OFF_COL_R / 4;
-            SH_SRC_LCOLG:  src_lword = LIGHT_OFF_COL_G / 4;
-            SH_SRC_LCOLB:  src_lword = LIGHT_OFF_COL_B / 4;
-            SH_SRC_LINT:   src_lword = LIGHT_OFF_INTENSITY / 4;
-            SH_SRC_LCOSO:  src_lword = LIGHT_OFF_COS_OUTER / 4;
-            SH_SRC_LINVC:  src_lword = LIGHT_OFF_INV_CONE / 4;
+            SH_SRC_LPOSX:  src_lword = wordof(LIGHT_OFF_POS_X);
+            SH_SRC_LPOSY:  src_lword = wordof(LIGHT_OFF_POS_Y);
+            SH_SRC_LPOSZ:  src_lword = wordof(LIGHT_OFF_POS_Z);
+            SH_SRC_LDIRX:  src_lword = wordof(LIGHT_OFF_DIR_X);
+            SH_SRC_LDIRY:  src_lword = wordof(LIGHT_OFF_DIR_Y);
+            SH_SRC_LDIRZ:  src_lword = wordof(LIGHT_OFF_DIR_Z);
+            SH_SRC_LCOLR:  src_lword = wordof(LIGHT_OFF_COL_R);
+            SH_SRC_LCOLG:  src_lword = wordof(LIGHT_OFF_COL_G);
+            SH_SRC_LCOLB:  src_lword = wordof(LIGHT_OFF_COL_B);
+            SH_SRC_LINT:   src_lword = wordof(LIGHT_OFF_INTENSITY);
+            SH_SRC_LCOSO:  src_lword = wordof(LIGHT_OFF_COS_OUTER);
+            SH_SRC_LINVC:  src_lword = wordof(LIGHT_OFF_INV_CONE);
             default:       begin src_is_light = 1'b0; src_frame = {W{1'b0}}; end
         endcase
         lt_en    = sh_src_en && src_is_light;
@@ -410,15 +424,25 @@ module rt_frame #(
             default: mat_reg = SH_REG_EMISB[5:0];
         endcase
     endfunction
+    // verilator lint_off UNUSEDSIGNAL
+    function [2:0] wordof3;
+        input integer o;
+        reg [3:0] t;
+        begin
+            t = wordof(o);
+            wordof3 = t[2:0];
+        end
+    endfunction
+    // verilator lint_on UNUSEDSIGNAL
     function [2:0] mat_word;
         input [2:0] k;
         case (k)
-            3'd0: mat_word = MATERIAL_OFF_BASE_R / 4;
-            3'd1: mat_word = MATERIAL_OFF_BASE_G / 4;
-            3'd2: mat_word = MATERIAL_OFF_BASE_B / 4;
-            3'd3: mat_word = MATERIAL_OFF_EMIS_R / 4;
-            3'd4: mat_word = MATERIAL_OFF_EMIS_G / 4;
-            default: mat_word = MATERIAL_OFF_EMIS_B / 4;
+            3'd0: mat_word = wordof3(MATERIAL_OFF_BASE_R);
+            3'd1: mat_word = wordof3(MATERIAL_OFF_BASE_G);
+            3'd2: mat_word = wordof3(MATERIAL_OFF_BASE_B);
+            3'd3: mat_word = wordof3(MATERIAL_OFF_EMIS_R);
+            3'd4: mat_word = wordof3(MATERIAL_OFF_EMIS_G);
+            default: mat_word = wordof3(MATERIAL_OFF_EMIS_B);
         endcase
     endfunction
     // shadow ray words k (0..5: q x y z, l x y z)
@@ -472,7 +496,7 @@ module rt_frame #(
     reg [W-1:0]   hu_q, hv_q;
     reg [TIW-1:0] hrec_q;
     reg [7:0]     hmat_q;
-    reg           cast_q, shadow_q;     // the ray to send is a shadow ray
+    reg           shadow_q;             // the ray to send is a shadow ray / a light is done
     reg [23:0]    rgb_q;
     reg [2:0]     ncodes_q;
     reg [EPW-1:0] epoch_q;
@@ -496,7 +520,9 @@ module rt_frame #(
     assign pix_y_o        = pix_y_q;
     assign pix_rgb_o      = rgb_q;
     assign trq_valid_o    = (d_q == D_TREQ);
-    assign trq_addr_o     = hrec_q * TRI_WORDS + {{(TRI_AW-4){1'b0}}, k_q};
+    localparam [31:0] TW_32 = TRI_WORDS;
+    localparam [TRI_AW-1:0] TW_A = TW_32[TRI_AW-1:0];
+    assign trq_addr_o     = {{(TRI_AW-TIW){1'b0}}, hrec_q} * TW_A + {{(TRI_AW-4){1'b0}}, k_q};
 
     // which context to serve
     reg [CW-1:0] pick_done, pick_gen, pick_free;
@@ -512,6 +538,7 @@ module rt_frame #(
         end
     end
     wire stale_hit = hf_valid && (h_ep != epoch_q);
+    wire [3:0] rflags4 = {{(4-SHADE_NFLAG){1'b0}}, sh_x_rflags};   // (SHADE_NFLAG <= 4)
     // the dispatcher takes a hit / a generated direction in D_IDLE (the branches below)
     assign hf_ready     = (d_q == D_IDLE) && !any_done && hf_valid;
     assign rg_ray_ready = (d_q == D_IDLE) && !any_done && !hf_valid && rg_ray_valid &&
@@ -722,7 +749,7 @@ module rt_frame #(
                             x_ctx   <= dc_q;
                             x_reg   <= (k_q == 4'd0) ? SH_REG_DX[5:0] :
                                        (k_q == 4'd1) ? SH_REG_DY[5:0] : SH_REG_DZ[5:0];
-                            x_wdata <= wv_q[k_q[1:0]];
+                            x_wdata <= wv_q[k_q[2:0]];
                             k_q     <= k_q + 4'd1;
                         end
                     end
@@ -857,7 +884,7 @@ module rt_frame #(
                 D_QWAIT: begin
                     if (sh_x_rvalid) begin
                         wv_q[k_q[2:0]] <= sh_x_rdata;
-                        if (k_q == 4'd0 && !sh_x_rflags[SH_FLAG_CAST]) begin
+                        if (k_q == 4'd0 && !rflags4[SH_FLAG_CAST]) begin
                             shadow_q <= 1'b1;       // no shadow ray: the next light
                             d_q <= D_NEXTL;
                         end else if (k_q == 4'd5) begin
@@ -918,7 +945,8 @@ module rt_frame #(
                     (active_q && !init_q && ny_q < row_limit_i);
 
     // verilator lint_off UNUSEDSIGNAL
-    wire unused = &{1'b0, hf_count, hit_data_i, trs_data_i, lt_data, mt_data, cast_q};
+    wire unused = &{1'b0, hf_count, hit_data_i, trs_data_i, lt_data, mt_data, sr_in_ready,
+                    spp_e, rg_x, rg_y};
     // verilator lint_on UNUSEDSIGNAL
 endmodule
 `default_nettype wire

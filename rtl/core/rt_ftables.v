@@ -128,6 +128,9 @@ module rt_ftables #(
         end
     end
 
+    // verilator lint_off UNUSEDSIGNAL
+    wire unused_addr = &{1'b0, addr_i};   // (range-checked by cmd_exec; low bits used)
+    // verilator lint_on UNUSEDSIGNAL
     assign lt_data_o   = lt_q;
     assign mt_data_o   = mt_q;
     assign tm_mat_o    = tm_q[8*tm_byte_q +: 8];

@@ -41,8 +41,10 @@ module rt_srgb #(
     localparam integer BW    = $clog2(BINADES);
     localparam integer SW    = EXP_W + 2;                 // signed exponent arithmetic
     localparam integer LOW   = BIAS - BINADES;            // exponent of table entry 0
-    localparam [SW-1:0] LOW_S  = LOW;
-    localparam [SW-1:0] BIN_S  = BINADES;
+    localparam [31:0]   LOW32  = LOW;                     // two's complement
+    localparam [31:0]   BIN32  = BINADES;
+    localparam [SW-1:0] LOW_S  = LOW32[SW-1:0];
+    localparam [SW-1:0] BIN_S  = BIN32[SW-1:0];
 
     generate
         if (EXP_W < 5 || EXP_W > 11 || MAN_W < FRAC || FRAC < 1 || BINADES < 2 ||

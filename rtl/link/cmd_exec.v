@@ -290,9 +290,12 @@ module cmd_exec #(
     localparam integer TBL_WORDS     = (FU == 0) ? 0 :
                                        (TBL_WORDS0 > TMAT_WCAP) ? TBL_WORDS0 : TMAT_WCAP;
     localparam integer MAX_WORDS     = (TBL_WORDS > NTV_WORDS) ? TBL_WORDS : NTV_WORDS;
-    localparam [32:0] MAT_WORDS_CAP  = MAT_WCAP;
-    localparam [32:0] LIGHT_WORDS_CAP = LIGHT_WCAP;
-    localparam [32:0] TMAT_WORDS_CAP = TMAT_WCAP;
+    localparam [31:0] MAT_WCAP32     = MAT_WCAP;
+    localparam [31:0] LIGHT_WCAP32   = LIGHT_WCAP;
+    localparam [31:0] TMAT_WCAP32    = TMAT_WCAP;
+    localparam [32:0] MAT_WORDS_CAP  = {1'b0, MAT_WCAP32};
+    localparam [32:0] LIGHT_WORDS_CAP = {1'b0, LIGHT_WCAP32};
+    localparam [32:0] TMAT_WORDS_CAP = {1'b0, TMAT_WCAP32};
     localparam [31:0] FCFG_LEN32     = FRAME_REQ_BYTES + CAMERA_BYTES;
     localparam [15:0] FCFG_LEN       = FCFG_LEN32[15:0];
     localparam [31:0] LREQ_LEN32     = LINE_REQ_BYTES;
@@ -309,6 +312,8 @@ module cmd_exec #(
     localparam integer FC_L1  = (FC_L0 > FC_SPP) ? FC_L0 : FC_SPP;
     localparam integer FC_L2  = (FC_L1 > FC_NL) ? FC_L1 : FC_NL;
     localparam integer FC_LAST = (FC_L2 > FC_NM) ? FC_L2 : FC_NM;
+    localparam [31:0] FC_W32 = FC_W, FC_H32 = FC_H, FC_SPP32 = FC_SPP, FC_NL32 = FC_NL,
+                      FC_NM32 = FC_NM, FC_LAST32 = FC_LAST;
     localparam [31:0] FMAX_W32   = FRAME_MAX_WIDTH;
     localparam [31:0] FMAX_H32   = FRAME_MAX_HEIGHT;
     localparam [31:0] FMAX_SPP32 = FRAME_MAX_SPP;
@@ -459,6 +464,10 @@ module cmd_exec #(
                                          wmem_vtx ? (wend <= VTX_WORDS_CAP[EW-1:0])
                                                   : (wend <= TRI_WORDS_CAP[EW-1:0]));
 
+    // verilator lint_off UNUSEDSIGNAL
+    wire        unused_tcap = &{1'b0, tbl_wcap, wtbl_cap};   // (compared in their low bits)
+    // verilator lint_on UNUSEDSIGNAL
+
     // ---- response body ----
     reg  [15:0] rsp_plen;
     always @* begin
@@ -519,11 +528,15 @@ module cmd_exec #(
 
     // FRAME check pass: the field ending at payload byte rd_idx_q is outside [frame_caps]
     wire [15:0] fword = word_in[31:16];
-    wire        fbad  = ((rd_idx_q == FC_W) && (fword == 16'd0 || {16'd0, fword} > FMAX_W32)) ||
-                        ((rd_idx_q == FC_H) && (fword == 16'd0 || {16'd0, fword} > FMAX_H32)) ||
-                        ((rd_idx_q == FC_SPP) && (fword == 16'd0 || {16'd0, fword} > FMAX_SPP32)) ||
-                        ((rd_idx_q == FC_NL) && ({24'd0, b} > FMAX_NL32)) ||
-                        ((rd_idx_q == FC_NM) && (fword == 16'd0 || {16'd0, fword} > FMAX_NM32));
+    wire        fbad  = ((rd_idx_q == FC_W32[LW-1:0]) &&
+                         (fword == 16'd0 || {16'd0, fword} > FMAX_W32)) ||
+                        ((rd_idx_q == FC_H32[LW-1:0]) &&
+                         (fword == 16'd0 || {16'd0, fword} > FMAX_H32)) ||
+                        ((rd_idx_q == FC_SPP32[LW-1:0]) &&
+                         (fword == 16'd0 || {16'd0, fword} > FMAX_SPP32)) ||
+                        ((rd_idx_q == FC_NL32[LW-1:0]) && ({24'd0, b} > FMAX_NL32)) ||
+                        ((rd_idx_q == FC_NM32[LW-1:0]) &&
+                         (fword == 16'd0 || {16'd0, fword} > FMAX_NM32));
 
     // ---- control ----
     always @(posedge clk) begin
@@ -813,7 +826,7 @@ module cmd_exec #(
                     if (byte_ok) begin
                         if (fbad)
                             too_big_q <= 1'b1;
-                        if (rd_idx_q == FC_LAST) begin
+                        if (rd_idx_q == FC_LAST32[LW-1:0]) begin
                             if (too_big_q || fbad) begin
                                 rsp_status_q <= ST_OUT_OF_RANGE;
                                 state_q      <= X_REL;

@@ -430,6 +430,11 @@ module rt_frontend #(
             assign row_limit_o    = 16'd0;
             assign pix_ready_o    = 1'b0;
             assign fstats_vec     = {8*FRAME_STATS_BYTES{1'b0}};
+            // verilator lint_off UNUSEDSIGNAL
+            wire unused_nofr = &{1'b0, pix_valid_i, pix_x_i, pix_y_i, pix_rgb_i, fray_primary_i,
+                                 fray_shadow_i, fr_seq_x, lreq_valid, fstats_clear, lreq_ack,
+                                 lreq_want, lb_valid};
+            // verilator lint_on UNUSEDSIGNAL
         end
     endgenerate
 
