@@ -25,8 +25,11 @@
 // some cycles later, no backpressure).
 //
 // Driving it: go_i (one cycle) starts the frame held in cfg_i (frame_req then camera bytes;
-// stable until the next go_i) and forgets any frame in progress; rst (the core's reset, with
-// ABORT) ends it. busy_o is high while a context works or a ray or hit of the unit is in
+// stable until the next go_i) and forgets any frame in progress (its contexts, programs and
+// FP operations; its rays still in the core come back with an old epoch and are dropped);
+// rst (the core's reset, with ABORT) ends it. The tables' MEMCRC read side (mrd_i) takes
+// over their ports only while the unit is idle (busy_o low): the front end's MEMCRC waits
+// for that before it reads. busy_o is high while a context works or a ray or hit of the unit is in
 // flight. The table ports are cmd_exec's (rt_ftables).
 module rt_frame #(
     parameter integer EXP_W       = 8,
@@ -143,7 +146,7 @@ module rt_frame #(
     rt_ftables #(.TRI_CAP(TRI_CAP), .MAX_LIGHTS(FRAME_MAX_LIGHTS),
                  .MAX_MATERIALS(FRAME_MAX_MATERIALS), .TIW(TIW)) u_tables (
         .clk(clk), .rst(rst), .we_i(tbl_we_i), .tbl_i(tbl_i), .addr_i(tbl_addr_i),
-        .wdata_i(tbl_wdata_i), .mrd_i(mrd_i), .crc_rdata_o(tbl_rdata_o),
+        .wdata_i(tbl_wdata_i), .mrd_i(mrd_i && !busy_o), .crc_rdata_o(tbl_rdata_o),
         .lt_en_i(lt_en), .lt_light_i(lt_light), .lt_word_i(lt_word), .lt_data_o(lt_data),
         .kind_o(kinds), .mt_en_i(mt_en_q), .mt_index_i(mt_index_q), .mt_word_i(mt_word_q),
         .n_mat_i(f_nm), .mt_data_o(mt_data), .tm_en_i(tm_en_q), .tm_rec_i(tm_rec_q),
@@ -228,19 +231,19 @@ module rt_frame #(
     assign div_rr = init_q ? 1'b1 : sdiv_rr;
 
     fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(8)) u_add (
-        .clk(clk), .rst(rst), .in_valid_i(add_v), .in_ready_o(add_r),
+        .clk(clk), .rst(rst || go_i), .in_valid_i(add_v), .in_ready_o(add_r),
         .a_i(add_a), .b_i(add_b), .sub_i(add_sub), .tag_i(add_t),
         .out_valid_o(add_rv), .out_ready_i(add_rr), .y_o(add_y), .tag_o(add_rt));
     fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(8)) u_mul (
-        .clk(clk), .rst(rst), .in_valid_i(mul_v), .in_ready_o(mul_r),
+        .clk(clk), .rst(rst || go_i), .in_valid_i(mul_v), .in_ready_o(mul_r),
         .a_i(mul_a), .b_i(mul_b), .tag_i(mul_t),
         .out_valid_o(mul_rv), .out_ready_i(mul_rr), .y_o(mul_y), .tag_o(mul_rt));
     fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(8), .BITS(1)) u_div (
-        .clk(clk), .rst(rst), .in_valid_i(div_v), .in_ready_o(div_r),
+        .clk(clk), .rst(rst || go_i), .in_valid_i(div_v), .in_ready_o(div_r),
         .a_i(div_a), .b_i(div_b), .tag_i(div_t),
         .out_valid_o(div_rv), .out_ready_i(div_rr), .y_o(div_y), .tag_o(div_rt));
     fp_sqrt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(8)) u_sqrt (
-        .clk(clk), .rst(rst), .in_valid_i(sq_v), .in_ready_o(sq_r),
+        .clk(clk), .rst(rst || go_i), .in_valid_i(sq_v), .in_ready_o(sq_r),
         .a_i(sq_a), .tag_i(sq_t),
         .out_valid_o(sq_rv), .out_ready_i(sq_rr), .y_o(sq_y), .tag_o(sq_rt));
 
@@ -578,7 +581,9 @@ module rt_frame #(
             ny_q           <= 16'd0;
             npix_q         <= 32'd0;
             done_pend_q    <= {N_PATH{1'b0}};
-            ray_valid_q    <= 1'b0;
+            // a ray the core may be tracing (it reads it in place) stays until taken; its
+            // result is an earlier epoch's and dropped
+            if (rst) ray_valid_q <= 1'b0;
             rg_req_valid   <= 1'b0;
             sh_start_valid <= 1'b0;
             x_valid        <= 1'b0;

@@ -129,3 +129,21 @@ def test_host_rays_during_a_frame_then_abort(scene):
         img, st = sess.frame(scene, (w, h), spp=2, jitter=True, seed=5)
         ref = onchip.golden_frame(inp)
     np.testing.assert_array_equal(img, ref.codes)
+
+
+def test_a_frame_replaces_a_running_one(scene):
+    """A FRAME sent while another renders (its window full, rays in the core, the scene and
+    tables uploaded again with MEMCRC meanwhile) starts over: the new frame is bit for bit."""
+    from rtunit import protocol as P
+    import time
+
+    w, h = 16, 12
+    with rtunit.open(board="sim") as sess:
+        sess.frame(scene, (w, h), spp=1, seed=7)          # the scene and the tables
+        old = onchip.frame_inputs(scene, sess.precision, w, h, spp=3, jitter=True, seed=9,
+                                  stack_depth=sess.info.stack_depth)
+        sess.device._send(P.FRAME_CMD["FRAME"], old.req.tobytes() + old.camera.tobytes())
+        time.sleep(0.3)
+        img, st = sess.frame(scene, (w, h), spp=2, jitter=True, seed=5)
+        ref = golden(sess, scene, w, h, spp=2, jitter=True, seed=5)
+    np.testing.assert_array_equal(img, ref.codes)
