@@ -195,18 +195,10 @@ module rt_shade #(
         endcase
     endfunction
 
-    // ---------------------------------------------------------------- program ROM
-    reg [ROW_W-1:0] rom [0:NROWS-1];
-    integer ri;
-    initial begin
-        for (ri = 0; ri < NROWS; ri = ri + 1) rom[ri] = PROG[ROW_W*ri +: ROW_W];
-    end
-
     // ---------------------------------------------------------------- program slots
     reg [N_THR-1:0] run_q;           // slot t runs a program
     reg [CTX_W-1:0] ctx_q [0:N_THR-1];
-    reg [8:0]       pc_q  [0:N_THR-1];   // the row in row_q
-    reg [ROW_W-1:0] row_q [0:N_THR-1];
+    wire [ROW_W*N_THR-1:0] rows;     // per slot: the ROM row under its program counter (g_rom)
     reg [127:0]     pend_q [0:N_THR-1];  // a result is outstanding, per register
     reg             rr_q;            // the slot whose row moved last
     reg             wb_en;           // the write port: a result is written this cycle
@@ -222,18 +214,21 @@ module rt_shade #(
     reg [6:0]       t_dst;
     reg [7:0]       t_a, t_b;
     reg             t_wr;
-    integer t;
+    integer t, tp;                           // loop variables, one per always block
     always @* begin
         for (t = 0; t < N_THR; t = t + 1) begin
-            t_op  = row_q[t][28:25];
-            t_dst = row_q[t][24:18];
-            t_a   = row_q[t][17:10];
-            t_b   = row_q[t][9:2];
+            t_op  = rows[ROW_W*t+25 +: 4];
+            t_dst = rows[ROW_W*t+18 +: 7];
+            t_a   = rows[ROW_W*t+10 +: 8];
+            t_b   = rows[ROW_W*t+2 +: 8];
             t_wr  = (t_op != OP_LT) && (t_op != OP_END);
             // a pending operand being written this cycle is forwarded from the write port
             t_fwa[t] = !t_a[7] && wb_en && (wb_thr == t[0]) && (wb_reg == t_a[6:0]);
             t_fwb[t] = !t_b[7] && wb_en && (wb_thr == t[0]) && (wb_reg == t_b[6:0]);
+            // a divide / square root moves only while its unit is free, so that it does not
+            // hold the issue stage (and the other slot) while the unit works
             t_ready[t] = run_q[t] && (t_op != OP_END)
+                       && !(t_op == OP_DIV && !div_ready_i) && !(t_op == OP_SQRT && !sqrt_ready_i)
                        && !(!t_a[7] && pend_q[t][t_a[6:0]] && !t_fwa[t])
                        && !(!t_b[7] && pend_q[t][t_b[6:0]] && !t_fwb[t])
                        && !(t_wr && pend_q[t][t_dst]
@@ -244,7 +239,7 @@ module rt_shade #(
     end
     // the slot that moves: the other one than last time when both can
     wire            m_thr = (N_THR == 2 && t_ready[N_THR-1] && (!t_ready[0] || !rr_q));
-    wire [ROW_W-1:0] m_row = row_q[m_thr];
+    wire [ROW_W-1:0] m_row = rows[ROW_W*m_thr +: ROW_W];
     wire [CTX_W-1:0] m_ctx = ctx_q[m_thr];
     wire [3:0] r_op  = m_row[28:25];
     wire [6:0] r_dst = m_row[24:18];
@@ -412,18 +407,30 @@ module rt_shade #(
     assign sqrt_res_ready_o = g_sqrt;
 
     // ---------------------------------------------------------------- sequencing
+    // the program ROM, one copy per slot (a block RAM read every cycle at the slot's next row)
     wire [8:0] entry = ENTRY[9*start_prog_i +: 9];
-    always @(posedge clk) begin
-        for (t = 0; t < N_THR; t = t + 1) begin
-            if (start && (s_thr == t[0])) begin
-                row_q[t] <= rom[entry];
-                pc_q[t]  <= entry;
-            end else if (r_go && (m_thr == t[0])) begin
-                row_q[t] <= rom[pc_q[t] + 9'd1];
-                pc_q[t]  <= pc_q[t] + 9'd1;
+    genvar gs;
+    generate
+        for (gs = 0; gs < N_THR; gs = gs + 1) begin : g_rom
+            reg [ROW_W-1:0] rom [0:511];       // rows past the program: END
+            integer ri;
+            initial begin
+                for (ri = 0; ri < 512; ri = ri + 1) begin
+                    rom[ri] = {ROW_W{1'b1}};
+                    if (ri < NROWS) rom[ri] = PROG[ROW_W*ri +: ROW_W];
+                end
             end
+            reg [ROW_W-1:0] row_q;
+            reg [8:0]       pc_q;
+            wire [8:0] adr = (start && (s_thr == gs)) ? entry :
+                             (r_go && (m_thr == gs)) ? pc_q + 9'd1 : pc_q;
+            always @(posedge clk) begin
+                row_q <= rom[adr];
+                pc_q  <= adr;
+            end
+            assign rows[ROW_W*gs +: ROW_W] = row_q;
         end
-    end
+    endgenerate
 
     // pending bits: set when a writing row moves to issue, cleared when its result is written
     wire [127:0] pend_set = (r_go && r_wr) ? (128'd1 << r_dst) : 128'd0;
@@ -435,7 +442,7 @@ module rt_shade #(
             i_v_q  <= 1'b0;
             x_rv_q <= 1'b0;
             rr_q   <= 1'b0;
-            for (t = 0; t < N_THR; t = t + 1) pend_q[t] <= 128'd0;
+            for (tp = 0; tp < N_THR; tp = tp + 1) pend_q[tp] <= 128'd0;
         end else begin
             if (start) begin
                 run_q[s_thr] <= 1'b1;
@@ -445,9 +452,9 @@ module rt_shade #(
             if (r_go)        i_v_q <= 1'b1;
             else if (i_fire) i_v_q <= 1'b0;
             if (r_go) rr_q <= m_thr;
-            for (t = 0; t < N_THR; t = t + 1)
-                pend_q[t] <= ((pend_q[t] & ~((wb_thr == t[0]) ? pend_clr : 128'd0))
-                              | ((m_thr == t[0]) ? pend_set : 128'd0)) & WRITTEN;
+            for (tp = 0; tp < N_THR; tp = tp + 1)
+                pend_q[tp] <= ((pend_q[tp] & ~((wb_thr == tp[0]) ? pend_clr : 128'd0))
+                              | ((m_thr == tp[0]) ? pend_set : 128'd0)) & WRITTEN;
             x_rv_q <= x_rd;
         end
         if (x_rd) x_rf_q <= flags_q[x_ctx_i*NFLAG +: NFLAG];
