@@ -36,6 +36,7 @@ from collections import deque
 import numpy as np
 
 from .. import protocol as P
+from ..model.frame import rgb565
 
 __all__ = ["LineBuffer", "pixels_per_line", "pixel_bytes", "line_body", "NO_WANT"]
 
@@ -57,9 +58,7 @@ def encode_pixels(rgb: np.ndarray, flags: int) -> bytes:
     """(n, 3) uint8 codes as LINE pixel bytes (r g b, or u16 LE RGB565)."""
     rgb = np.asarray(rgb, dtype=np.uint8).reshape(-1, 3)
     if flags & P.FRAME_FLAGS["RGB565"]:
-        c = rgb.astype(np.uint16)
-        v = ((c[:, 0] >> 3) << 11) | ((c[:, 1] >> 2) << 5) | (c[:, 2] >> 3)
-        return v.astype("<u2").tobytes()
+        return rgb565(rgb).astype("<u2").tobytes()
     return rgb.tobytes()
 
 
@@ -109,12 +108,14 @@ class LineBuffer:
         self._count: dict[int, int] = {}
 
     def start(self, frame: int, width: int, height: int, flags: int) -> None:
-        """A FRAME (seq ``frame``): forget any frame in progress and start this one."""
+        """A FRAME (seq ``frame``): forget any frame in progress, and any LINE request not
+        yet answered (the host asks again: LINE is idempotent), and start this one."""
         if not (1 <= width <= self.max_width and height >= 1):
             raise ValueError(f"{width}x{height} does not fit a line buffer of {self.max_width}")
         self.active = True
         self.frame, self.width, self.height, self.flags = frame & 0xFF, width, height, flags
         self.base = self.sent = 0
+        self.requests.clear()
         self._rows.clear()
         self._count.clear()
 
