@@ -7,7 +7,8 @@ a reader never sees half a file, and gives it the permissions a plain ``open()``
 (0666 & ~umask; ``tempfile.mkstemp`` alone would leave 0600). ``built_once(binary, build)``
 builds a cached binary once across concurrent processes and never hands out a half-linked
 one. ``npy_error(path, exc)`` turns numpy's loading errors into one line without numpy's
-advice to unpickle.
+advice to unpickle. ``header_main(argv, prog, what, text)`` is the command line of a generated
+Verilog header (``--vh PATH``, written atomically and only when it changed).
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["OutputError", "check_output", "atomic_write", "built_once", "npy_error"]
+__all__ = ["OutputError", "check_output", "atomic_write", "built_once", "npy_error",
+           "header_main"]
 
 
 class OutputError(ValueError):
@@ -59,6 +61,27 @@ def check_output(path, suffix: str | None = None) -> Path:
     if p.exists() and not os.access(p, os.W_OK):
         raise OutputError(f"{path}: file is not writable")
     return p
+
+
+def header_main(argv, prog: str, what: str, text) -> int:
+    """``prog --vh PATH``: write ``text()`` to PATH (atomically, only if it differs, so a build
+    that depends on the header is not redone for nothing). Returns the exit status, 0.
+
+    Parameters
+    ----------
+    argv : list of str or None (sys.argv[1:])
+    prog, what : the program name and its one-line description for ``--help``
+    text : callable returning the header's text
+    """
+    import argparse
+
+    ap = argparse.ArgumentParser(prog=prog, description=what)
+    ap.add_argument("--vh", type=Path, required=True, help="output header path")
+    args = ap.parse_args(argv)
+    body = text()
+    if not args.vh.exists() or args.vh.read_text() != body:
+        atomic_write(args.vh, lambda fh: fh.write(body.encode()))
+    return 0
 
 
 def atomic_write(path, write) -> None:

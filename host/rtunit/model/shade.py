@@ -40,10 +40,9 @@ main(argv)
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
-from pathlib import Path
 
+from ..files import header_main
 from .frame import FP_OPS, PROGRAMS
 
 #: operation codes of rt_shade (4 bits)
@@ -305,14 +304,7 @@ def fp_unit_ops(name: str) -> int:
 
 def main(argv=None) -> int:
     """``python -m rtunit.model.shade --vh PATH``: write the generated header."""
-    ap = argparse.ArgumentParser(prog="python -m rtunit.model.shade", description=__doc__.split("\n")[0])
-    ap.add_argument("--vh", type=Path, required=True, help="output header path")
-    args = ap.parse_args(argv)
-    text = vh_text()
-    args.vh.parent.mkdir(parents=True, exist_ok=True)
-    if not args.vh.exists() or args.vh.read_text() != text:
-        args.vh.write_text(text)
-    return 0
+    return header_main(argv, "python -m rtunit.model.shade", __doc__.split("\n")[0], vh_text)
 
 
 if __name__ == "__main__":  # pragma: no cover

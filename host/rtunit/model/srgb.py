@@ -22,10 +22,9 @@ vh_text() -> str
 
 from __future__ import annotations
 
-import argparse
-from pathlib import Path
-
 import numpy as np
+
+from ..files import header_main
 
 from .softfloat import FloatFormat
 
@@ -122,15 +121,8 @@ def vh_text(frac_bits: int = SRGB_FRAC, binades: int = SRGB_BINADES) -> str:
 
 def main(argv=None) -> int:
     """``python -m rtunit.model.srgb --vh PATH``: write the generated header (if it changed)."""
-    ap = argparse.ArgumentParser(prog="python -m rtunit.model.srgb",
-                                 description="write the frame unit's sRGB ROM header")
-    ap.add_argument("--vh", type=Path, required=True, help="output header path")
-    args = ap.parse_args(argv)
-    text = vh_text()
-    args.vh.parent.mkdir(parents=True, exist_ok=True)
-    if not args.vh.exists() or args.vh.read_text() != text:
-        args.vh.write_text(text)
-    return 0
+    return header_main(argv, "python -m rtunit.model.srgb",
+                       "write the frame unit's sRGB ROM header", vh_text)
 
 
 if __name__ == "__main__":  # pragma: no cover
