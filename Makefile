@@ -33,6 +33,7 @@ PROG_ARGS  ?=
 STAMP_VENV := $(VENV)/.installed
 GEN_VH     := $(BUILD)/gen/rt_protocol.vh
 GEN_SHADE  := $(BUILD)/gen/rt_shade_prog.vh
+GEN_SRGB   := $(BUILD)/gen/rt_srgb_rom.vh
 RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
 RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
 RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
@@ -73,13 +74,19 @@ lock: ## recompile requirements.txt (pins + hashes, from PyPI) from requirements
 	$(BUILD)/piptools/bin/pip-compile -q --generate-hashes --allow-unsafe --strip-extras \
 	  --no-emit-index-url --no-emit-find-links -o requirements.txt requirements.in
 
-$(GEN_VH): fw/protocol.toml host/rtunit/protocol.py $(STAMP_VENV)
+# (rtl/core/rt_frame.v includes the two generated frame-unit headers, so every target that
+# reads all of rtl/ and needs the protocol header gets them too: order-only prerequisites)
+$(GEN_VH): fw/protocol.toml host/rtunit/protocol.py $(STAMP_VENV) | $(GEN_SHADE) $(GEN_SRGB)
 	$(PY) -m rtunit.protocol verilog $@
 
 # rt_shade's program ROM and register numbers, compiled from rtunit.model.frame.PROGRAMS; the
 # module that instantiates rt_shade includes it (docs/frame.md "rt_shade and fp_sqrt as built")
 $(GEN_SHADE): host/rtunit/model/frame.py host/rtunit/model/shade.py $(STAMP_VENV)
 	$(PY) -m rtunit.model.shade --vh $@
+
+# the frame unit's sRGB table (rtunit.model.srgb.table), included by rtl/core/rt_frame.v
+$(GEN_SRGB): host/rtunit/model/srgb.py $(STAMP_VENV)
+	$(PY) -m rtunit.model.srgb --vh $@
 
 lint: $(GEN_VH) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top $(RTL_SRC)
