@@ -34,6 +34,9 @@ STAMP_VENV := $(VENV)/.installed
 GEN_VH     := $(BUILD)/gen/rt_protocol.vh
 GEN_SHADE  := $(BUILD)/gen/rt_shade_prog.vh
 GEN_SRGB   := $(BUILD)/gen/rt_srgb_rom.vh
+# every generated header: what a rule that reads rtl/ needs (the order-only prerequisites of
+# $(GEN_VH) are not remade when it is up to date and one of them was deleted)
+GEN_HDRS   := $(GEN_VH) $(GEN_SHADE) $(GEN_SRGB)
 RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
 RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
 RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
@@ -88,7 +91,7 @@ $(GEN_SHADE): host/rtunit/model/frame.py host/rtunit/model/shade.py $(STAMP_VENV
 $(GEN_SRGB): host/rtunit/model/srgb.py $(STAMP_VENV)
 	$(PY) -m rtunit.model.srgb --vh $@
 
-lint: $(GEN_VH) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
+lint: $(GEN_HDRS) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top $(RTL_SRC)
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top -GINTERSECTOR=1 $(RTL_SRC)
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top -GCORE=1 $(RTL_SRC)
@@ -97,7 +100,7 @@ synth: $(SYNTH_STATS) ## Yosys synth_ice40/synth_ecp5 of rt_core and rtunit_top;
 	@for f in $^; do echo "== $$f"; grep -E '^ +[0-9]+ +(SB_LUT4|SB_MAC16|SB_RAM40_4K|SB_SPRAM256KA|LUT4|MULT18X18D|DP16KD|TRELLIS_DPR16X4)$$' $$f || true; done
 
 define synth_rule
-$(BUILD)/synth/$(1)/%.stat: $(RTL_SRC) $(RTL_INC) $(GEN_VH) $(STAMP_VENV)
+$(BUILD)/synth/$(1)/%.stat: $(RTL_SRC) $(RTL_INC) $(GEN_HDRS) $(STAMP_VENV)
 	@mkdir -p $$(@D)
 	$(YOSYS) -q -l $$(basename $$@).log -p "read_verilog -I$(BUILD)/gen $(RTL_I) $(RTL_SRC); \
 	  hierarchy -top $$* $$(SYNTH_PARAMS_$$*); $$(SYNTH_PRE_$(1)) synth_$(1) $$(SYNTH_FLAGS_$(1)) -top $$*; tee -q -o $$@.tmp stat"
@@ -109,7 +112,7 @@ $(foreach f,$(SYNTH_FAMS),$(eval $(call synth_rule,$(f))))
 # tests/host, tests/system, tests/packaging; markers in pyproject.toml); a tier alone:
 # `make check PYTEST_ARGS=tests/host`
 CHECK_MARKERS ?= not slow and not pnr and not full
-check: $(STAMP_VENV) $(GEN_VH) ## the fast tier: lint + pytest -m "not slow and not pnr and not full" (a few minutes)
+check: $(STAMP_VENV) $(GEN_HDRS) ## the fast tier: lint + pytest -m "not slow and not pnr and not full" (a few minutes)
 	$(MAKE) lint
 	$(PYTEST) -n $(PYTEST_WORKERS) -m "$(CHECK_MARKERS)" $(PYTEST_ARGS)
 
@@ -118,12 +121,12 @@ check: $(STAMP_VENV) $(GEN_VH) ## the fast tier: lint + pytest -m "not slow and 
 # seeds and sizes of a test whose reduced form `make test` runs). `make test-full` adds those,
 # `make synth` (the core alone in both families) and the FULL_CI_BOARDS bitstreams.
 TEST_MARKERS ?= not full
-test: $(STAMP_VENV) $(GEN_VH) ## what CI runs: lint, CI_BOARDS bitstreams, pytest -m "not full" (< 30 min)
+test: $(STAMP_VENV) $(GEN_HDRS) ## what CI runs: lint, CI_BOARDS bitstreams, pytest -m "not full" (< 30 min)
 	$(MAKE) lint
 	$(MAKE) ci-bitstreams
 	$(PYTEST) -n $(PYTEST_WORKERS) -m "$(TEST_MARKERS)" $(PYTEST_ARGS)
 
-test-full: $(STAMP_VENV) $(GEN_VH) ## make test + make synth + FULL_CI_BOARDS bitstreams + the full forms (-m full)
+test-full: $(STAMP_VENV) $(GEN_HDRS) ## make test + make synth + FULL_CI_BOARDS bitstreams + the full forms (-m full)
 	$(MAKE) lint
 	$(MAKE) synth
 	$(MAKE) full-bitstreams
@@ -188,7 +191,7 @@ $(BOARD_DIR)/%/hier.ys: FORCE $(STAMP_VENV)
 	@mkdir -p $(@D)
 	$(BOARDREPORT) yosys --hier $* $@
 
-$(BOARD_DIR)/%/hier.stat: $(BOARD_DIR)/%/hier.ys $(BOARD_SRC) $(GEN_VH)
+$(BOARD_DIR)/%/hier.stat: $(BOARD_DIR)/%/hier.ys $(BOARD_SRC) $(GEN_HDRS)
 	$(YOSYS) -q -l $(@D)/hier.log -s $<
 
 FORCE:
@@ -201,7 +204,7 @@ $(BOARD_DIR)/%/synth.ys: FORCE $(STAMP_VENV)
 	@mkdir -p $(@D)
 	$(BOARDREPORT) yosys $* $@ $(if $(BAUD),--baud $(BAUD))
 
-$(BOARD_DIR)/%/synth.json: $(BOARD_DIR)/%/synth.ys $(BOARD_SRC) $(GEN_VH)
+$(BOARD_DIR)/%/synth.json: $(BOARD_DIR)/%/synth.ys $(BOARD_SRC) $(GEN_HDRS)
 	$(YOSYS) -q -l $(@D)/synth.log -s $<
 
 # .asc is what iCE40 builds place and route into, the Trellis text config ECP5 builds
@@ -228,7 +231,7 @@ $(BOARD_DIR)/%/rtunit.bit: $(BOARD_DIR)/%/pnr.config
 # 184 s, 26 s); only the run once netlist and binary are cached.
 POSTSYNTH_BOARDS ?= ulx3s-85f
 POSTSYNTH_BUILDS  = $(shell $(PY) -m rtunit.measure.boardreport builds $(POSTSYNTH_BOARDS))
-test-postsynth: $(STAMP_VENV) $(GEN_VH) ## post-synthesis simulation of every configuration build of POSTSYNTH_BOARDS (long)
+test-postsynth: $(STAMP_VENV) $(GEN_HDRS) ## post-synthesis simulation of every configuration build of POSTSYNTH_BOARDS (long)
 	RTUNIT_POSTSYNTH_BUILDS="$(POSTSYNTH_BUILDS)" $(PYTEST) -q -s tests/system/test_postsynth.py $(PYTEST_ARGS)
 
 # ------------------------------------------------------------------ accuracy report
@@ -236,24 +239,24 @@ REPORT_ARGS   ?=
 REPORT_BOARDS ?= icebreaker ulx3s-85f
 # every configuration build of REPORT_BOARDS (a board's own configuration is its plain build)
 REPORT_BUILDS  = $(shell $(PY) -m rtunit.measure.boardreport builds $(REPORT_BOARDS))
-report-bitstreams: $(STAMP_VENV) $(GEN_VH) ## every configuration for REPORT_BOARDS (those that do not fit fail; -k goes on)
+report-bitstreams: $(STAMP_VENV) $(GEN_HDRS) ## every configuration for REPORT_BOARDS (those that do not fit fail; -k goes on)
 	-$(MAKE) -k -j2 $(foreach n,$(REPORT_BUILDS),$(call bitfile,$(n)))
 
-test-numerics: $(STAMP_VENV) $(GEN_VH) ## hard numerical cases, every configuration x intersector, real path (~30 min) -> docs/numerics.md
+test-numerics: $(STAMP_VENV) $(GEN_HDRS) ## hard numerical cases, every configuration x intersector, real path (~30 min) -> docs/numerics.md
 	rm -rf $(BUILD)/numerics
 	RTUNIT_NUMERICS=full $(PYTEST) -q -s tests/system/test_numerics.py
 
-report: $(STAMP_VENV) $(GEN_VH) ## accuracy against time for every configuration -> docs/accuracy.md + .png (QUICK=1: small)
+report: $(STAMP_VENV) $(GEN_HDRS) ## accuracy against time for every configuration -> docs/accuracy.md + .png (QUICK=1: small)
 	$(if $(QUICK),,$(MAKE) report-bitstreams)
 	$(PY) -m rtunit.measure.accuracy $(if $(QUICK),--quick --out $(BUILD)/report-quick/accuracy.md,) $(REPORT_ARGS)
 
 # ------------------------------------------------------------------ throughput (rtunit.measure.bench)
 BENCH_SCENE ?= ../shared/scenes/bunny.ply
 .PHONY: bench synth-pipe test-core-mt
-bench: $(STAMP_VENV) $(GEN_VH) ## every board's core saturated, checked against golden -> docs/performance.md
+bench: $(STAMP_VENV) $(GEN_HDRS) ## every board's core saturated, checked against golden -> docs/performance.md
 	$(PY) -m rtunit.measure.bench report docs/performance.md --scene $(BENCH_SCENE)
 
-test-core-mt: $(STAMP_VENV) $(GEN_VH) ## rt_core_mt's units, every shape and format (the long set)
+test-core-mt: $(STAMP_VENV) $(GEN_HDRS) ## rt_core_mt's units, every shape and format (the long set)
 	RTUNIT_CORE_MT=full $(PYTEST) -q tests/rtl/test_core_mt.py $(PYTEST_ARGS)
 
 # the pipelined units of the coming many-rays-in-flight core, alone (fp32, default stages)
@@ -266,16 +269,16 @@ synth-pipe: $(foreach f,$(SYNTH_FAMS),$(foreach t,$(PIPE_TOPS),$(BUILD)/synth/$(
 	@for f in $^; do echo "== $$f"; grep -E '^ +[0-9]+ +(SB_LUT4|SB_MAC16|SB_CARRY|SB_DFF[A-Z]*|LUT4|CCU2C|MULT18X18D|TRELLIS_FF)$$' $$f || true; done
 
 # link reliability (docs/reliability.md): fault trials through the simulated link, fuzzing
-soak: $(STAMP_VENV) $(GEN_VH) ## 1e6 rays at 1e-4 per byte through the damaged simulated link (long)
+soak: $(STAMP_VENV) $(GEN_HDRS) ## 1e6 rays at 1e-4 per byte through the damaged simulated link (long)
 	$(PY) -m rtunit.measure.reliability --soak 1000000 --fuzz 0
 
 # the worst promised link (drop = flip = 1e-3, dup = garbage = 1e-4 per byte), 50 runs of a full
 # upload and a 2,000-ray trace each, two at a time; fails unless all 50 are bit-exact
 RELIABILITY_SCENE ?= $(firstword $(wildcard ../shared/scenes/bunny.ply) sphere:4)
-reliability-soak: $(STAMP_VENV) $(GEN_VH) ## 50 runs (upload + trace) at the worst promised link rate, 0 failures required (~1 h)
+reliability-soak: $(STAMP_VENV) $(GEN_HDRS) ## 50 runs (upload + trace) at the worst promised link rate, 0 failures required (~1 h)
 	nice -n 10 $(PY) -m rtunit.measure.reliability --campaign 50 --jobs 2 --scene $(RELIABILITY_SCENE) --json $(BUILD)/reliability-soak.json
 
-reliability-report: $(STAMP_VENV) $(GEN_VH) ## regenerate docs/reliability.md (fault table x 3 seeds, scaled soak, fuzz)
+reliability-report: $(STAMP_VENV) $(GEN_HDRS) ## regenerate docs/reliability.md (fault table x 3 seeds, scaled soak, fuzz)
 	$(PY) -m rtunit.measure.reliability --rays 2000 --repeats 3 --jobs 2 --soak 20000 --fuzz 20 --out docs/reliability.md
 
 render: $(STAMP_VENV) ## render the cornell effect scene (area light, mirror, glass) in the simulator
