@@ -41,7 +41,7 @@ RTL_SRC    := $(sort $(wildcard rtl/*.v rtl/*/*.v))
 RTL_INC    := $(wildcard rtl/*.vh rtl/*/*.vh)
 RTL_I      := -Irtl $(patsubst %/,-I%,$(sort $(wildcard rtl/*/)))
 
-.PHONY: board-areas help venv lock check test test-full full-bitstreams test-numerics lint synth render clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-soak reliability-report FORCE
+.PHONY: board-areas help venv lock check test test-full full-bitstreams test-numerics lint synth render render-effects clean bitstream bitstreams ci-bitstreams prog boards-report report report-bitstreams test-postsynth soak reliability-soak reliability-report FORCE
 
 # Yosys runs of the core for both families; synthesis-only (no place and route), small scene
 # memories so the numbers describe logic, DSPs and the fixed BRAMs.
@@ -123,13 +123,13 @@ check: $(STAMP_VENV) $(GEN_HDRS) ## the fast tier: lint + pytest -m "not slow an
 TEST_MARKERS ?= not full
 test: $(STAMP_VENV) $(GEN_HDRS) ## what CI runs: lint, CI_BOARDS bitstreams, pytest -m "not full" (< 30 min)
 	$(MAKE) lint
-	$(MAKE) ci-bitstreams
+	$(MAKE) -j$(PYTEST_WORKERS) ci-bitstreams
 	$(PYTEST) -n $(PYTEST_WORKERS) -m "$(TEST_MARKERS)" $(PYTEST_ARGS)
 
 test-full: $(STAMP_VENV) $(GEN_HDRS) ## make test + make synth + FULL_CI_BOARDS bitstreams + the full forms (-m full)
 	$(MAKE) lint
 	$(MAKE) synth
-	$(MAKE) full-bitstreams
+	$(MAKE) -j$(PYTEST_WORKERS) full-bitstreams
 	$(PYTEST) -n $(PYTEST_WORKERS) $(PYTEST_ARGS)
 
 # ------------------------------------------------------------------ boards
@@ -281,8 +281,16 @@ reliability-soak: $(STAMP_VENV) $(GEN_HDRS) ## 50 runs (upload + trace) at the w
 reliability-report: $(STAMP_VENV) $(GEN_HDRS) ## regenerate docs/reliability.md (fault table x 3 seeds, scaled soak, fuzz)
 	$(PY) -m rtunit.measure.reliability --rays 2000 --repeats 3 --jobs 2 --soak 20000 --fuzz 20 --out docs/reliability.md
 
-render: $(STAMP_VENV) ## render the cornell effect scene (area light, mirror, glass) in the simulator
-	$(RTUNIT) render cornell --size 80x60 --out $(BUILD)/demo.png
+# `make render`: a lit scene with shadows made on the simulated board's frame unit (camera rays,
+# shading, shadow rays and sRGB on the chip; only the scene and the pixels cross the link);
+# `make render-effects`: the cornell box's area light, mirror and glass, passes on the host
+RENDER_SCENE ?= room
+RENDER_SIZE  ?= 320x240
+render: $(STAMP_VENV) ## render RENDER_SCENE (room: point + spot light, shadows) on the simulated board's frame unit -> build/demo.png
+	$(RTUNIT) render $(RENDER_SCENE) --size $(RENDER_SIZE) --out $(BUILD)/demo.png
+
+render-effects: $(STAMP_VENV) ## render the cornell effect scene (area light, mirror, glass: host passes) -> build/effects.png
+	$(RTUNIT) render cornell --size 80x60 --out $(BUILD)/effects.png
 
 clean: ## remove build outputs (keeps .venv)
 	rm -rf $(BUILD)

@@ -451,13 +451,16 @@ class Session:
                 raise ValueError(describe_invalid(bad))
             rep["invalid_rays"] = describe_invalid(bad)
         t0 = time.perf_counter()
-        before = self.device.stats()
+        before, sent0 = self.device.stats(), getattr(self.device, "rays_sent", 0)
         with _bar(progress, len(recs), desc) as bar:
             hits = self.device.trace(recs, progress=bar)
         after = self.device.stats()
         if not self.golden:                     # the golden model counts no cycles
             rep["stats"] = {k: (after[k] - before[k]) % (1 << 8 * P.STATS_DTYPE[k].itemsize)
                             for k in after}     # the counters wrap
+            # rays the host put on the link, resends included (a damaged or overdue RAYS
+            # frame is sent again: the device may trace a ray twice, STATS counting both)
+            rep["stats"]["rays_sent"] = getattr(self.device, "rays_sent", 0) - sent0
             rep["clock_hz"] = self.info.clock_hz
         rep["wall_s"] = time.perf_counter() - t0
         res = golden.hits_from_words(hits, prec.fmt)
@@ -605,7 +608,10 @@ class Session:
             ``width``, ``height``, ``spp``, ``n_tris``, ``n_records``, ``build_s``,
             ``wall_s``, ``fstats`` (the FSTATS counters this frame moved: ``primary_rays``,
             ``shadow_rays``, ``pixels_out``, ``lines_resent``, ``frames``), ``link_bytes``
-            (both ways, FRAME to the last LINE_ACK), ``board_s`` (the device's STATS cycles
+            (both ways, FRAME to the last LINE_ACK; ``link_rx_bytes`` of them from the
+            device), ``link_rays`` (the device's STATS
+            ``rays_in`` over the frame: rays that came over the link, 0 when every ray was
+            made on the chip), ``board_s`` (the device's STATS cycles
             over the frame at its clock; None on the golden model) and ``link`` (the host's
             figures: LINE frames, duplicates, rows asked for again, ...).
 
@@ -641,17 +647,19 @@ class Session:
         dev.upload(p.node_words, p.tri_words, p.n_records, p.n_tris)
         self.mesh, self.scene, self._frame = effect.mesh, p, inp.frame
         dev.upload_tables(inp.lights, inp.materials, inp.tri_mat)
-        before, cyc0 = dev.frame_stats(), dev.stats()["cycles"]
-        bytes0 = getattr(dev, "tx_bytes", 0) + getattr(dev, "rx_bytes", 0)
+        before, st0 = dev.frame_stats(), dev.stats()
+        tx0, rx0 = getattr(dev, "tx_bytes", 0), getattr(dev, "rx_bytes", 0)
         with _bar(progress, w * h, "frame pixels") as bar:
             img = dev.frame(inp.req, inp.camera, progress=bar)
-        link_bytes = getattr(dev, "tx_bytes", 0) + getattr(dev, "rx_bytes", 0) - bytes0
-        cycles = (dev.stats()["cycles"] - cyc0) % (1 << 32)
+        tx, rx = getattr(dev, "tx_bytes", 0) - tx0, getattr(dev, "rx_bytes", 0) - rx0
+        st1 = dev.stats()
+        cycles = (st1["cycles"] - st0["cycles"]) % (1 << 32)
         after = dev.frame_stats()
         fst = {k: (after[k] - before[k]) % (1 << 32) for k in after}
         return img, {"width": w, "height": h, "spp": spp, **self.scene_figures(),
                      "wall_s": time.perf_counter() - t0, "fstats": fst,
-                     "link_bytes": link_bytes,
+                     "link_bytes": tx + rx, "link_rx_bytes": rx,
+                     "link_rays": (st1["rays_in"] - st0["rays_in"]) % (1 << 32),
                      "board_s": None if self.golden else cycles / self.info.clock_hz,
                      "link": dict(getattr(dev, "last_frame", None) or {})}
 

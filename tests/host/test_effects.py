@@ -489,15 +489,23 @@ def device_render(session, scene, w=W, h=H):
     return img, r
 
 
+def counted(rec, n=None) -> bool:
+    """A pass's rays all reached the device, none more often than the host sent it: ``n``
+    (default the pass's rays) <= STATS rays_in <= rays sent (resends of damaged or overdue
+    RAYS frames included: a loaded machine delays answers past the host's estimate)."""
+    n = rec.rays if n is None else n
+    return n <= rec.stats["rays_in"] <= max(n, rec.stats.get("rays_sent", n))
+
+
 def test_device_no_lights_means_no_shadow_rays(session, tmp_path):
     s = load_scene(toml_scene(tmp_path, NO_LIGHT))
     session.stats(clear=True)
     _, r = device_render(session, s)
     assert list(r.records) == ["primary"]
-    assert r.records["primary"].stats["rays_in"] == W * H
+    assert r.records["primary"].rays == W * H and counted(r.records["primary"])
     # the device's own total since the clear is the primary batch's count: no shadow (or
     # any other) batch reached the device
-    assert session.stats()["rays_in"] == W * H
+    assert session.stats()["rays_in"] == r.records["primary"].stats["rays_in"]
 
 
 def test_device_no_mirror_or_glass_means_no_secondary_rays(session, tmp_path):
@@ -509,8 +517,8 @@ def test_device_no_mirror_or_glass_means_no_secondary_rays(session, tmp_path):
     """))
     img, r = device_render(session, s, 24, 18)
     assert set(r.records) == {"primary", "shadow"}
-    assert r.records["primary"].stats["rays_in"] == 24 * 18
-    assert r.records["shadow"].stats["rays_in"] == r.records["shadow"].rays > 0
+    assert r.records["primary"].rays == 24 * 18 and counted(r.records["primary"])
+    assert r.records["shadow"].rays > 0 and counted(r.records["shadow"])
 
 
 def test_device_cornell_matches_the_reference(session):
@@ -522,7 +530,7 @@ def test_device_cornell_matches_the_reference(session):
     assert db >= 40.0
     assert set(r.records) == {"primary", "shadow", "reflection", "refraction"}
     for name, rec in r.records.items():
-        assert rec.stats["rays_in"] == rec.rays
+        assert counted(rec)
         assert rec.stats["busy_cycles"] > 0 and rec.stats["cycles"] >= rec.stats["busy_cycles"]
     table = cost.format_table(cost.rows(r.records.values(), config.BOARDS["sim"],
                                         clock_hz=12e6), W, H, "cornell")
@@ -588,7 +596,8 @@ def test_cli_renders_cornell_on_a_simulated_board(tmp_path, capsys, monkeypatch)
             if ln.split() and ln.split()[0] in ("primary", "shadow", "reflection", "refraction")}
     assert set(rows) == {"primary", "shadow", "reflection", "refraction"}
     for r in rows.values():
-        assert r[1] == r[3]                     # host rays == device STATS rays_in
+        # device STATS rays_in counts every host ray (resends: more; render checks <= sent)
+        assert int(r[3].replace(",", "")) >= int(r[1].replace(",", ""))
     assert rows["primary"][1] == f"{16 * 12}"
     assert "measured" in text
 
@@ -601,7 +610,7 @@ def test_device_counts_every_pass_kind(session):
     assert list(sorted(r.records)) == sorted(["primary", "shadow", "reflection", "refraction",
                                               "ao", "indirect"])
     for rec in r.records.values():
-        assert rec.stats["rays_in"] == rec.rays > 0
+        assert rec.rays > 0 and counted(rec)
     gold, _ = render(s, GoldenTracer(s.mesh, "fp32"), 16, 12)
     assert np.array_equal(to_srgb8(img), to_srgb8(gold))
 

@@ -169,10 +169,16 @@ def test_trace_bit_exact_with_golden(dev, sim, scene):
     assert_bit_exact(hits, want)
     hit = (hits["flags"] & P.HIT_FLAG) != 0
     assert 0.1 * len(recs) < hit.sum() < len(recs)           # the rays test something
-    # the device's counters agree with the per-ray step counts it reported
-    assert st["rays_in"] == st["hits_out"] == len(recs)
-    assert st["node_visits"] == int(hits["nodes"].astype(np.int64).sum())
-    assert st["tri_tests"] == int(hits["tris"].astype(np.int64).sum())
+    # the device's counters agree with the per-ray step counts it reported (exactly when no
+    # RAYS frame was sent again: a loaded machine can delay answers past the host's estimate,
+    # and a re-traced ray counts twice)
+    if dev.rays_sent == len(recs):
+        assert st["rays_in"] == st["hits_out"] == len(recs)
+        assert st["node_visits"] == int(hits["nodes"].astype(np.int64).sum())
+        assert st["tri_tests"] == int(hits["tris"].astype(np.int64).sum())
+    else:
+        assert len(recs) <= st["rays_in"] <= dev.rays_sent
+        assert st["node_visits"] >= int(hits["nodes"].astype(np.int64).sum())
     assert 0 < st["busy_cycles"] <= st["cycles"]
 
 

@@ -66,6 +66,22 @@ def chip_blocker(scene, session, width: int, height: int) -> str | None:
     return None
 
 
+def check_chip_counts(st: dict) -> None:
+    """Raise RuntimeError unless a chip frame's counters agree with what was asked: FSTATS
+    made one primary ray per pixel and sample and sent every pixel, and STATS counted no ray
+    from the link (``Session.frame``'s ``link_rays``)."""
+    f, want = st["fstats"], st["width"] * st["height"] * st["spp"]
+    if f["primary_rays"] != want:
+        raise RuntimeError(f"the frame unit counted {f['primary_rays']} primary rays, "
+                           f"expected {want} ({st['width']}x{st['height']}, {st['spp']} spp)")
+    if f["pixels_out"] < st["width"] * st["height"]:
+        raise RuntimeError(f"the frame unit sent {f['pixels_out']} pixels of "
+                           f"{st['width'] * st['height']}")
+    if st.get("link_rays"):
+        raise RuntimeError(f"device STATS counted {st['link_rays']} rays from the link "
+                           f"during a frame made on the chip")
+
+
 def host_link_bytes(rays: int) -> int:
     """Bytes a host pass of ``rays`` rays moves over the link both ways: the RAYS and HITS
     records and their frames' header and CRC (full frames)."""
@@ -153,7 +169,8 @@ def render_command(args, open_session) -> int:
         prec, info = session.precision, session.info
         why = chip_blocker(scene, session, w, h)
         if why is None:
-            img8, st = session.frame(scene, (w, h), progress=False)
+            img8, st = session.frame(scene, (w, h))
+            check_chip_counts(st)
         else:
             tracer = SessionTracer(session, scene.mesh)
             r = Renderer(scene, tracer, prec.device_name, w, h)

@@ -239,6 +239,7 @@ class Device:
         self.tx_bytes = 0                    # bytes of every frame sent
         self.rx_bytes = 0                    # bytes read from the device
         self.max_outstanding = 0
+        self.rays_sent = 0                   # rays of every RAYS frame sent, resends included
         self.duplicates = 0
         self.corrupt_blocks = 0
         self.verified = None
@@ -1081,6 +1082,7 @@ class _TraceRun:
                 self.write_off(seq, failed=False)
             self.credited.discard(seq)
             self.dev._send(P.CMD["RAYS"], self.wire[ids].tobytes())
+            self.dev.rays_sent += int(ids.size)
             now = time.monotonic()
             self.frames[seq] = (ids, now)
             self.copies[ids] += 1

@@ -379,11 +379,17 @@ def summary(r: dict) -> str:
 # ------------------------------------------------------------------------------ report
 
 
+FRAME_RUNS = (("sim", 1), ("ulx3s-85f-ebr", 1), ("ulx3s-85f-ebr", 4))
+"""(board, samples per pixel) of the frames ``report`` renders on the boards' frame units."""
+FRAME_SCENE, FRAME_SIZE = "room", (320, 240)
+
+
 def report(out: Path, scene: str, boards: list[str] | None = None,
            ray_sets: tuple = RAY_KINDS) -> str:
     """Bench every board (and core) on ``scene`` and write docs/performance.md."""
     from .boardreport import board_names
 
+    every = boards is None
     boards = [bd for bd in (boards or board_names()) if config.board(bd).mem_style != 2]
     runs = [(bd, None) for bd in boards] + [x for x in REPORT_EXTRA if x[0] in boards]
     rows = []
@@ -395,14 +401,27 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
                 r = bench(scene, bd, rays, core=core, precision=prec)
                 print(summary(r), file=sys.stderr, flush=True)
                 rows.append(r)
+    from .frame import board_time
+
+    frames = []
+    for bd, spp in FRAME_RUNS:
+        if (bd in boards or (every and bd == "sim")) and config.board(bd).frame_unit:
+            r = board_time(bd, FRAME_SCENE, FRAME_SIZE, spp)
+            print(f"frame {bd} {spp} spp: {r['board_s']:.3f} s board time", file=sys.stderr,
+                  flush=True)
+            frames.append(r)
     BENCH_DIR.mkdir(parents=True, exist_ok=True)
-    (BENCH_DIR / "performance.json").write_text(json.dumps(rows, indent=1) + "\n")
-    return render(rows, out)
+    (BENCH_DIR / "performance.json").write_text(
+        json.dumps({"cores": rows, "frames": frames}, indent=1) + "\n")
+    return render(rows, out, frames)
 
 
-def render(rows: list[dict], out: Path) -> str:
-    """Write docs/performance.md from :func:`bench` results (``report``'s table; also
-    ``python -m rtunit.measure.bench render OUT`` from the last run's build/bench/performance.json)."""
+def render(rows: list[dict], out: Path, frames: list[dict] = ()) -> str:
+    """Write docs/performance.md from :func:`bench` results and
+    :func:`rtunit.measure.frame.board_time` results (``report``'s tables; also ``python -m
+    rtunit.measure.bench render OUT`` from the last run's build/bench/performance.json)."""
+    from .frame import BOARD_TIME_HEAD, board_time_row
+
     head = ["board", "arithmetic", "core", "rays", "scene", "cycles/ray",
             "nodes + tris per ray", "busy: setup / box / tri", "rays/s at clock",
             "rays/s at Fmax", "bit-exact"]
@@ -468,6 +487,37 @@ def render(rows: list[dict], out: Path) -> str:
             (f"{r['rays_per_s_fmax']:,.0f} ({r['fmax_mhz']:g} MHz)" if r["fmax_mhz"] else "-"),
             "yes" if r["bit_exact"] else "**NO**",
         ]) + " |")
+    if frames:
+        lines += [
+            "",
+            "## Frames on the chip",
+            "",
+            f"The frame unit (docs/frame.md) renders `{FRAME_SCENE}` (a point and a spot "
+            "light, hard shadows) on",
+            "each simulated board that has it, through `rtunit.open` and `Session.frame` "
+            "as a user's frame",
+            "goes (`python -m rtunit.measure.frame --board B --spp N`): the chip makes the "
+            "camera and shadow",
+            "rays, shades and sends pixels; only the FRAME request and the LINE frames cross "
+            "the link. *board",
+            "time* is STATS cycles from FRAME to the last LINE_ACK at the board clock (the "
+            "scene's upload",
+            "before it not counted); *link* is that frame's bytes, the larger direction at "
+            "the board's baud",
+            "(10 bits a byte), and its share of the board time (the link and the core "
+            "overlap: a share under",
+            "100 % means the chip, not the link, sets the frame time); *rays over the link* "
+            "is STATS",
+            "rays_in (0: none crossed it); *bit-exact*: the image and FSTATS ray counts "
+            "equal the golden",
+            "model's.",
+            "",
+            BOARD_TIME_HEAD,
+        ]
+        lines += [board_time_row(r) for r in frames]
+        if not all(r["bit_exact"] for r in frames):
+            lines.append("")
+            lines.append("**NO**: a frame differs from the golden model.")
     lines.append("")
     text = "\n".join(lines)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
@@ -488,7 +538,10 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     try:
         if a.cmd == "render":
-            rep = render(json.loads((BENCH_DIR / "performance.json").read_text()), Path(a.out))
+            saved = json.loads((BENCH_DIR / "performance.json").read_text())
+            if isinstance(saved, list):                  # before the frames were measured
+                saved = {"cores": saved, "frames": []}
+            rep = render(saved["cores"], Path(a.out), saved["frames"])
         else:
             rep = report(Path(a.out), a.scene, a.boards)
     except (BenchError, ValueError, OSError, RuntimeError) as e:

@@ -80,9 +80,16 @@ def plan_table(scene, board: cfg.Board, width: int, height: int,
 
 
 def check_counts(records) -> None:
-    """Raise RuntimeError unless the device's STATS rays_in equals the rays sent, per pass."""
+    """Raise RuntimeError unless the device's STATS rays_in counts every ray of each pass
+    at least once and at most as often as the host sent it: ``rays`` <= rays_in <=
+    ``rays_sent`` (resends of damaged or overdue RAYS frames included; without a
+    ``rays_sent`` figure, rays_in == rays)."""
     for r in records:
         got = r.stats.get("rays_in")
-        if got is not None and got != r.rays:
-            raise RuntimeError(f"pass {r.name}: device STATS counted {got} rays, "
-                               f"host sent {r.rays}")
+        if got is None:
+            continue
+        sent = r.stats.get("rays_sent", r.rays)
+        if not r.rays <= got <= max(sent, r.rays):
+            resent = f" ({sent - r.rays:,} of them sent again)" if sent > r.rays else ""
+            raise RuntimeError(f"pass {r.name}: device STATS counted {got:,} rays, host "
+                               f"sent {r.rays:,}{resent}")

@@ -4,7 +4,7 @@ One :class:`Scene` model behind every source (docs/effects.md):
 
 - a TOML scene file (``.toml``, :func:`load_toml_scene`),
 - a glTF 2.0 scene (``.gltf`` / ``.glb``, :func:`load_gltf_scene`),
-- a built-in effect scene (``cornell``, ``ground``; rtunit.scenes.builtin),
+- a built-in effect scene (``cornell``, ``ground``, ``room``; rtunit.scenes.builtin),
 - a plain mesh file or a classic built-in (``demo``, ``sphere``, ...): a Scene with
   ``plain = True``, rendered normal-shaded as ``rtunit render`` always did.
 

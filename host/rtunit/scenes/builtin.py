@@ -8,6 +8,9 @@ cornell    Cornell box (red left, green right wall), a square area light under t
 ground     a mesh on a ground plane under a point light: the Stanford bunny from
            ../shared/scenes/bunny.ply when it exists, else a generated sphere on a torus;
            ``ground:mirror`` adds a mirror ball beside the mesh
+room       the Cornell box's walls lit by a point light under the ceiling and a spot light
+           from the front, a diffuse sphere and block, a small emissive cube: only what the
+           frame unit renders (primary and shadow rays; docs/frame.md), 1,464 triangles
 ========== ================================================================================
 """
 
@@ -41,6 +44,16 @@ def _quad(p, eu, ev, n: int = 4) -> tuple[np.ndarray, np.ndarray]:
     return v, f.astype(np.int64)
 
 
+def _walls(b: SceneBuilder, white: int, red: int, green: int) -> None:
+    """The Cornell box's five walls in the unit cube, open towards +z (the camera's side):
+    white floor, ceiling and back wall, a red left and a green right wall."""
+    b.add(*_quad((0, 0, 0), (0, 0, 1), (1, 0, 0)), white)          # floor, normal +y
+    b.add(*_quad((0, 1, 0), (1, 0, 0), (0, 0, 1)), white)          # ceiling, normal -y
+    b.add(*_quad((0, 0, 0), (1, 0, 0), (0, 1, 0)), white)          # back wall, normal +z
+    b.add(*_quad((0, 0, 0), (0, 1, 0), (0, 0, 1)), red)            # left wall, normal +x
+    b.add(*_quad((1, 0, 0), (0, 0, 1), (0, 1, 0)), green)          # right wall, normal -x
+
+
 def cornell(samples: int | None = None) -> Scene:
     """The Cornell box in the unit cube (open towards +z, where the camera is)."""
     n = 4 if samples is None else int(samples)
@@ -53,11 +66,7 @@ def cornell(samples: int | None = None) -> Scene:
     mirror = b.material(Material("mirror", np.array([0.95, 0.95, 0.95]), metallic=1.0,
                                  roughness=0.0))
     glass = b.material(Material("glass", np.ones(3), transmission=1.0, ior=1.5, roughness=0.0))
-    b.add(*_quad((0, 0, 0), (0, 0, 1), (1, 0, 0)), white)          # floor, normal +y
-    b.add(*_quad((0, 1, 0), (1, 0, 0), (0, 0, 1)), white)          # ceiling, normal -y
-    b.add(*_quad((0, 0, 0), (1, 0, 0), (0, 1, 0)), white)          # back wall, normal +z
-    b.add(*_quad((0, 0, 0), (0, 1, 0), (0, 0, 1)), red)            # left wall, normal +x
-    b.add(*_quad((1, 0, 0), (0, 0, 1), (0, 1, 0)), green)          # right wall, normal -x
+    _walls(b, white, red, green)
     b.add(*M.icosphere(2, radius=0.2, center=(0.3, 0.2, 0.35)), mirror, smooth=True)
     b.add(*M.icosphere(2, radius=0.17, center=(0.72, 0.17, 0.6)), glass, smooth=True)
     b.lights.append(Light("area", color=np.array([1.0, 0.85, 0.7]), intensity=12.0,
@@ -101,11 +110,38 @@ def ground(variant: str | None = None) -> Scene:
     return b.build(cam, Options(width=64, height=48, max_depth=3))
 
 
-EFFECT_SCENES = {"cornell": cornell, "ground": ground}
+def room() -> Scene:
+    """The Cornell box's walls under a point light and a spot light, a diffuse sphere and
+    block and a small emissive cube: every material diffuse, so every pass
+    (primary, shadow) runs on a board's frame unit (``make render``)."""
+    b = SceneBuilder("room")
+    white = b.material(Material("white", WHITE))
+    red = b.material(Material("red", RED))
+    green = b.material(Material("green", GREEN))
+    blue = b.material(Material("blue", np.array([0.2, 0.3, 0.7])))
+    clay = b.material(Material("clay", np.array([0.8, 0.55, 0.35])))
+    _walls(b, white, red, green)
+    b.add(*M.icosphere(3, radius=0.18, center=(0.32, 0.18, 0.55)), blue, smooth=True)
+    b.add(*M.box((0.55, 0.0, 0.2), (0.8, 0.45, 0.45)), clay)
+    glow = b.material(Material("glow", np.full(3, 0.3), emissive=np.array([1.2, 0.9, 0.3])))
+    b.add(*M.box((0.12, 0.0, 0.75), (0.2, 0.08, 0.83)), glow)     # an emissive cube
+    b.lights.append(Light("point", color=np.array([1.0, 0.9, 0.8]), intensity=0.25,
+                          position=np.array([0.5, 0.8, 0.45])))
+    b.lights.append(Light("spot", color=np.array([0.9, 0.95, 1.0]), intensity=1.6,
+                          position=np.array([0.9, 0.9, 1.5]),
+                          direction=np.array([-0.58, -0.72, -0.95]), inner_deg=8.0,
+                          outer_deg=16.0))
+    cam = CameraSpec(eye=np.array([0.5, 0.52, 2.05]), target=np.array([0.5, 0.48, 0.0]),
+                     yfov_deg=38.0)
+    return b.build(cam, Options(width=64, height=48, ambient=0.05,
+                                background=np.full(3, 0.1)))
+
+
+EFFECT_SCENES = {"cornell": cornell, "ground": ground, "room": room}
 
 
 def effect_builtin(name: str) -> Scene:
-    """``cornell``, ``cornell:N``, ``ground``, ``ground:mirror``."""
+    """``cornell``, ``cornell:N``, ``ground``, ``ground:mirror``, ``room``."""
     base, _, arg = name.partition(":")
     if base == "cornell":
         if arg:
@@ -117,6 +153,10 @@ def effect_builtin(name: str) -> Scene:
         return cornell()
     if base == "ground":
         return ground(arg or None)
+    if base == "room":
+        if arg:
+            raise SceneError(f"{name}: room takes no parameter")
+        return room()
     raise SceneError(f"unknown built-in effect scene {base!r} ({', '.join(EFFECT_SCENES)})")
 
 
