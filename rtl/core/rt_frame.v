@@ -395,70 +395,28 @@ module rt_frame #(
     );
 
     // ------------------------------------------------------------------ registers of a record
+    // The registers the dispatcher loads a record, a material and reads a shadow ray through:
+    // the generated header's packed tables (rtunit.model.frame RECORD_REGS, MATERIAL_REGS,
+    // SHADOW_REGS, the golden model's own maps), 6 bits a word, word 0 in the low bits.
+    localparam [71:0] REC_REGS = (INTERSECTOR == 1) ? SH_REC_REGS_WT : SH_REC_REGS_MT;
     // word k (0..11) of a triangle record -> the register HIT reads it into
     function [5:0] rec_reg;
         input [3:0] k;
-        begin
-            case (k)
-                4'd0: rec_reg = SH_REG_P0X[5:0];
-                4'd1: rec_reg = SH_REG_P0Y[5:0];
-                4'd2: rec_reg = SH_REG_P0Z[5:0];
-                4'd3: rec_reg = (INTERSECTOR == 1) ? SH_REG_P1X[5:0] : SH_REG_E1X[5:0];
-                4'd4: rec_reg = (INTERSECTOR == 1) ? SH_REG_P1Y[5:0] : SH_REG_E1Y[5:0];
-                4'd5: rec_reg = (INTERSECTOR == 1) ? SH_REG_P1Z[5:0] : SH_REG_E1Z[5:0];
-                4'd6: rec_reg = (INTERSECTOR == 1) ? SH_REG_P2X[5:0] : SH_REG_E2X[5:0];
-                4'd7: rec_reg = (INTERSECTOR == 1) ? SH_REG_P2Y[5:0] : SH_REG_E2Y[5:0];
-                4'd8: rec_reg = (INTERSECTOR == 1) ? SH_REG_P2Z[5:0] : SH_REG_E2Z[5:0];
-                4'd9: rec_reg = SH_REG_NX[5:0];
-                4'd10: rec_reg = SH_REG_NY[5:0];
-                default: rec_reg = SH_REG_NZ[5:0];
-            endcase
-        end
+        rec_reg = REC_REGS[6 * ((k > 4'd11) ? 4'd11 : k) +: 6];
     endfunction
-    // material word k (0..5: base r g b, emis r g b) -> its word and register
+    // material word k (0..5: base r g b, emis r g b) -> its register, and its word in the record
     function [5:0] mat_reg;
         input [2:0] k;
-        case (k)
-            3'd0: mat_reg = SH_REG_BASER[5:0];
-            3'd1: mat_reg = SH_REG_BASEG[5:0];
-            3'd2: mat_reg = SH_REG_BASEB[5:0];
-            3'd3: mat_reg = SH_REG_EMISR[5:0];
-            3'd4: mat_reg = SH_REG_EMISG[5:0];
-            default: mat_reg = SH_REG_EMISB[5:0];
-        endcase
+        mat_reg = SH_MAT_REGS[6 * ((k > 3'd5) ? 3'd5 : k) +: 6];
     endfunction
-    // verilator lint_off UNUSEDSIGNAL
-    function [2:0] wordof3;
-        input integer o;
-        reg [3:0] t;
-        begin
-            t = wordof(o);
-            wordof3 = t[2:0];
-        end
-    endfunction
-    // verilator lint_on UNUSEDSIGNAL
     function [2:0] mat_word;
         input [2:0] k;
-        case (k)
-            3'd0: mat_word = wordof3(MATERIAL_OFF_BASE_R);
-            3'd1: mat_word = wordof3(MATERIAL_OFF_BASE_G);
-            3'd2: mat_word = wordof3(MATERIAL_OFF_BASE_B);
-            3'd3: mat_word = wordof3(MATERIAL_OFF_EMIS_R);
-            3'd4: mat_word = wordof3(MATERIAL_OFF_EMIS_G);
-            default: mat_word = wordof3(MATERIAL_OFF_EMIS_B);
-        endcase
+        mat_word = SH_MAT_WORDS[3 * ((k > 3'd5) ? 3'd5 : k) +: 3];
     endfunction
-    // shadow ray words k (0..5: q x y z, l x y z)
+    // shadow ray word k (0..5: q x y z, l x y z) -> its register
     function [5:0] sray_reg;
         input [2:0] k;
-        case (k)
-            3'd0: sray_reg = SH_REG_QX[5:0];
-            3'd1: sray_reg = SH_REG_QY[5:0];
-            3'd2: sray_reg = SH_REG_QZ[5:0];
-            3'd3: sray_reg = SH_REG_LX[5:0];
-            3'd4: sray_reg = SH_REG_LY[5:0];
-            default: sray_reg = SH_REG_LZ[5:0];
-        endcase
+        sray_reg = SH_SRAY_REGS[6 * ((k > 3'd5) ? 3'd5 : k) +: 6];
     endfunction
     function [3:0] light_prog;
         input [1:0] code;

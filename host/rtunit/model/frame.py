@@ -240,6 +240,18 @@ def _expand(text: str) -> list[tuple]:
 #: program name -> list of (dst, op, *operands), in issue order (docs/frame.md "Arithmetic")
 PROGRAMS: dict[str, list[tuple]] = {name: _expand(text) for name, text in _PROGRAM_TEXT.items()}
 
+#: the registers a HIT program reads a triangle record's words 0..11 into, per intersector
+#: (Moller-Trumbore p0 e1 e2 n, watertight p0 p1 p2 n); rt_frame takes them from the
+#: generated header (rtunit.model.shade: SH_REC_REGS_MT / _WT)
+RECORD_REGS: dict[str, tuple] = {
+    isect: tuple(v + k for v in ("p0", second, third, "n") for k in "xyz")
+    for isect, second, third in (("mt", "e1", "e2"), ("watertight", "p1", "p2"))}
+#: (register, material field) of the material words a HIT program reads, in the order the
+#: frame unit loads them (SH_MAT_REGS / SH_MAT_WORDS)
+MATERIAL_REGS: tuple = tuple((f"{f}{c}", f"{f}_{c}") for f in ("base", "emis") for c in "rgb")
+#: the registers the frame unit reads a shadow ray from, q x y z then l x y z (SH_SRAY_REGS)
+SHADOW_REGS: tuple = ("qx", "qy", "qz", "lx", "ly", "lz")
+
 
 def op_counts(name: str) -> dict[str, int]:
     """How many operations of each kind program ``name`` issues."""
@@ -501,16 +513,12 @@ def _hit_regs(tw, tri_mat, materials, hits, idx, d, intersector, frame_regs) -> 
     regs["u"], regs["v"] = hits["u"][idx].astype(U64), hits["v"][idx].astype(U64)
     for j, k in enumerate("xyz"):
         regs["d" + k] = d[idx, j]
-        regs["p0" + k] = words[:, j]
-        second, third = ("e1", "e2") if intersector == "mt" else ("p1", "p2")
-        regs[second + k] = words[:, 3 + j]
-        regs[third + k] = words[:, 6 + j]
-        regs["n" + k] = words[:, 9 + j]
+    for j, name in enumerate(RECORD_REGS[intersector]):
+        regs[name] = words[:, j]
     m = tri_mat[rec]
     m = np.where(m < len(materials), m, 0)
-    for c in "rgb":
-        regs["base" + c] = materials[f"base_{c}"][m].astype(U64)
-        regs["emis" + c] = materials[f"emis_{c}"][m].astype(U64)
+    for name, fld in MATERIAL_REGS:
+        regs[name] = materials[fld][m].astype(U64)
     return regs
 
 

@@ -33,7 +33,8 @@ Functions
 compile_programs() -> Compiled
 vh_text() -> str
     The generated Verilog header (localparams for rt_shade's parameters and the numbers of
-    every persistent register, source, flag and program).
+    every persistent register, source, flag and program; the packed tables of the registers
+    the frame unit loads a triangle record, a material and reads a shadow ray through).
 main(argv)
     ``python -m rtunit.model.shade --vh PATH`` writes the header.
 """
@@ -42,8 +43,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .. import protocol as P
 from ..files import header_main
-from .frame import FP_OPS, PROGRAMS
+from .frame import FP_OPS, MATERIAL_REGS, PROGRAMS, RECORD_REGS, SHADOW_REGS
 
 #: operation codes of rt_shade (4 bits)
 OPCODES = {"add": 0, "sub": 1, "mul": 2, "div": 3, "sqrt": 4, "mov": 5, "neg": 6, "abs": 7,
@@ -66,6 +68,7 @@ OPND_W = 8
 FLAG_W = 2
 ROW_W = 4 + REG_W + 2 * OPND_W + FLAG_W
 PC_W = 9                # ROM rows (512 at most)
+MAT_WORD_W = 3          # a word index within a material record (SH_MAT_WORDS)
 _UNARY = ("sqrt", "mov", "neg", "abs", "ulp")
 
 
@@ -286,6 +289,17 @@ def vh_text() -> str:
         lines.append(f"localparam [5:0] SH_SRC_{name.upper()} = 6'd{i};")
     for name, f in c.flags.items():
         lines.append(f"localparam [{FLAG_W - 1}:0] SH_FLAG_{name.upper()} = {FLAG_W}'d{f};")
+    # the frame unit's loads: which register each word goes to (P_W bits each, word 0 low)
+    maps = (("SH_REC_REGS_MT", RECORD_REGS["mt"], "Moller-Trumbore triangle record word k"),
+            ("SH_REC_REGS_WT", RECORD_REGS["watertight"], "watertight triangle record word k"),
+            ("SH_MAT_REGS", [r for r, _ in MATERIAL_REGS], "material word k (base r g b, emis r g b)"),
+            ("SH_SRAY_REGS", SHADOW_REGS, "shadow-ray word k (q x y z, l x y z)"))
+    for name, regs, what in maps:
+        lines.append(f"localparam [{P_W * len(regs) - 1}:0] {name} = "
+                     f"{_hex([c.regs[r] for r in regs], P_W)};  // {what} -> register")
+    words = [P.MATERIAL_DTYPE.fields[f][1] // 4 for _, f in MATERIAL_REGS]
+    lines.append(f"localparam [{MAT_WORD_W * len(words) - 1}:0] SH_MAT_WORDS = "
+                 f"{_hex(words, MAT_WORD_W)};  // material word k -> its word in the record")
     lines.append("// verilator lint_on UNUSEDPARAM")
     return "\n".join(lines) + "\n"
 
