@@ -89,6 +89,7 @@ module rt_frame #(
     // verilator lint_on UNUSEDPARAM
 
     localparam integer W    = 1 + EXP_W + MAN_W;
+    `include "rt_fset_bus.vh"
     localparam integer CW   = $clog2(N_PATH);
     localparam integer EPW  = 4;                          // epoch bits in the ray id
     localparam integer CB   = FRAME_REQ_BYTES;            // camera bytes start here
@@ -184,20 +185,40 @@ module rt_frame #(
     reg  [5:0]        x_reg;
     reg  [W-1:0]      x_wdata;
 
-    wire         add_v, add_r, add_sub, add_rv, add_rr;
-    wire         mul_v, mul_r, mul_rv, mul_rr;
-    wire         div_v, div_r, div_rv, div_rr;
-    wire         sq_v, sq_r, sq_rv, sq_rr;
-    wire [W-1:0] add_a, add_b, add_y, mul_a, mul_b, mul_y, div_a, div_b, div_y, sq_a, sq_y;
-    wire [7:0]   add_t, add_rt, mul_t, mul_rt, div_t, div_rt, sq_t, sq_rt;
-    // the divider also computes inv_spp = 1 / spp at the start of a frame (no program runs)
-    wire         sdiv_v, sdiv_rr;
-    wire [W-1:0] sdiv_a, sdiv_b;
-    wire [7:0]   sdiv_t;
-    reg          init_q;                  // inv_spp being computed
-    reg          init_sent_q;
-    reg  [W-1:0] invspp_q;
-    reg  [W-1:0] spp_f;
+    // rt_shade's FP units (an rt_fset, fields as rt_fset_bus.vh lays them out); the divider
+    // also computes inv_spp = 1 / spp at the start of a frame (no program runs then): it takes
+    // the frame unit's request, and rt_shade sees it neither ready nor returning a result
+    wire [4*(2*W+3+8)-1:0] sh_fq;
+    wire [4*(W+2+8)-1:0]   fu_fr;
+    wire [3:0]     q_v, q_sub, q_rr, r_rdy, r_rv;
+    wire [4*W-1:0] q_a, q_b, r_y;
+    wire [31:0]    q_tag, r_tag;
+    reg            init_q;                // inv_spp being computed
+    reg            init_sent_q;
+    reg  [W-1:0]   invspp_q;
+    reg  [W-1:0]   spp_f;
+    reg  [3:0]     fq_v, fq_rr;
+    reg  [4*W-1:0] fq_a, fq_b;
+    reg  [31:0]    fq_tag;
+    assign {q_tag, q_rr, q_sub, q_b, q_a, q_v} = sh_fq;
+    assign {r_tag, r_y, r_rv, r_rdy} = fu_fr;
+    always @* begin
+        {fq_tag, fq_rr, fq_b, fq_a, fq_v} = {q_tag, q_rr, q_b, q_a, q_v};
+        if (init_q) begin
+            fq_v[FS_DIV]          = !init_sent_q;
+            fq_a[FS_DIV*W +: W]   = ONE;
+            fq_b[FS_DIV*W +: W]   = spp_f;
+            fq_tag[FS_DIV*8 +: 8] = 8'd0;
+            fq_rr[FS_DIV]         = 1'b1;
+        end
+    end
+    wire [3:0]   div_init = {3'b000, init_q} << FS_DIV;
+    wire [4*(2*W+3+8)-1:0] fu_fq = {fq_tag, fq_rr, q_sub, fq_b, fq_a, fq_v};
+    wire [4*(W+2+8)-1:0]   sh_fr = {r_tag, r_y, r_rv & ~div_init, r_rdy & ~div_init};
+    wire         div_v  = fq_v[FS_DIV];
+    wire         div_r  = r_rdy[FS_DIV];
+    wire         div_rv = r_rv[FS_DIV];
+    wire [W-1:0] div_y  = r_y[FS_DIV*W +: W];
 
     rt_shade #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_PATH), .N_THR(2), .ROW_W(SHADE_ROW_W),
                .NROWS(SHADE_NROWS), .NPROG(SHADE_NPROG), .NFLAG(SHADE_NFLAG),
@@ -211,41 +232,10 @@ module rt_frame #(
         .x_valid_i(x_valid), .x_ready_o(sh_x_ready), .x_we_i(x_we), .x_ctx_i(x_ctx),
         .x_reg_i(x_reg), .x_wdata_i(x_wdata), .x_rvalid_o(sh_x_rvalid),
         .x_rdata_o(sh_x_rdata), .x_rflags_o(sh_x_rflags),
-        .add_valid_o(add_v), .add_ready_i(add_r), .add_a_o(add_a), .add_b_o(add_b),
-        .add_sub_o(add_sub), .add_tag_o(add_t), .add_res_valid_i(add_rv),
-        .add_res_ready_o(add_rr), .add_res_i(add_y), .add_res_tag_i(add_rt),
-        .mul_valid_o(mul_v), .mul_ready_i(mul_r), .mul_a_o(mul_a), .mul_b_o(mul_b),
-        .mul_tag_o(mul_t), .mul_res_valid_i(mul_rv), .mul_res_ready_o(mul_rr),
-        .mul_res_i(mul_y), .mul_res_tag_i(mul_rt),
-        .div_valid_o(sdiv_v), .div_ready_i(div_r && !init_q), .div_a_o(sdiv_a),
-        .div_b_o(sdiv_b), .div_tag_o(sdiv_t), .div_res_valid_i(div_rv && !init_q),
-        .div_res_ready_o(sdiv_rr), .div_res_i(div_y), .div_res_tag_i(div_rt),
-        .sqrt_valid_o(sq_v), .sqrt_ready_i(sq_r), .sqrt_a_o(sq_a), .sqrt_tag_o(sq_t),
-        .sqrt_res_valid_i(sq_rv), .sqrt_res_ready_o(sq_rr), .sqrt_res_i(sq_y),
-        .sqrt_res_tag_i(sq_rt));
-
-    assign div_v  = init_q ? !init_sent_q : sdiv_v;
-    assign div_a  = init_q ? ONE : sdiv_a;
-    assign div_b  = init_q ? spp_f : sdiv_b;
-    assign div_t  = init_q ? 8'd0 : sdiv_t;
-    assign div_rr = init_q ? 1'b1 : sdiv_rr;
-
-    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(8)) u_add (
-        .clk(clk), .rst(rst || go_i), .in_valid_i(add_v), .in_ready_o(add_r),
-        .a_i(add_a), .b_i(add_b), .sub_i(add_sub), .tag_i(add_t),
-        .out_valid_o(add_rv), .out_ready_i(add_rr), .y_o(add_y), .tag_o(add_rt));
-    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(8)) u_mul (
-        .clk(clk), .rst(rst || go_i), .in_valid_i(mul_v), .in_ready_o(mul_r),
-        .a_i(mul_a), .b_i(mul_b), .tag_i(mul_t),
-        .out_valid_o(mul_rv), .out_ready_i(mul_rr), .y_o(mul_y), .tag_o(mul_rt));
-    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(8), .BITS(1)) u_div (
-        .clk(clk), .rst(rst || go_i), .in_valid_i(div_v), .in_ready_o(div_r),
-        .a_i(div_a), .b_i(div_b), .tag_i(div_t),
-        .out_valid_o(div_rv), .out_ready_i(div_rr), .y_o(div_y), .tag_o(div_rt));
-    fp_sqrt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(8)) u_sqrt (
-        .clk(clk), .rst(rst || go_i), .in_valid_i(sq_v), .in_ready_o(sq_r),
-        .a_i(sq_a), .tag_i(sq_t),
-        .out_valid_o(sq_rv), .out_ready_i(sq_rr), .y_o(sq_y), .tag_o(sq_rt));
+        .fq_o(sh_fq), .fr_i(sh_fr));
+    rt_fset #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+              .DIV_BITS(1), .TAG_W(8), .UNITS(4)) u_fpu (
+        .clk(clk), .rst(rst || go_i), .fq_i(fu_fq), .fr_o(fu_fr));
 
     // spp as a float (exact: spp <= 256)
     integer sk, sp;
@@ -327,9 +317,8 @@ module rt_frame #(
     reg  [15:0]       rg_x, rg_y;
     reg  [8:0]        rg_smp;
     reg  [CW-1:0]     rg_ctx;
-    wire              ra_v, ra_r, ra_sub, ra_rv, ra_rr, rm_v, rm_r, rm_rv, rm_rr;
-    wire [W-1:0]      ra_a, ra_b, ra_y, rm_a, rm_b, rm_y;
-    wire [3:0]        ra_t, ra_rt, rm_t, rm_rt;
+    wire [2*(2*W+3+4)-1:0] rg_fq;         // its own adder and multiplier (4-bit tags)
+    wire [2*(W+2+4)-1:0]   rg_fr;
     rt_raygen #(.EXP_W(EXP_W), .MAN_W(MAN_W), .X_W(XW), .Y_W(YW), .TAG_W(CW)) u_raygen (
         .clk(clk), .rst(rst || go_i),
         .seed_i(f_seed), .jitter_i((f_flags & FRAME_FLAG_JITTER) != 8'h00),
@@ -343,21 +332,11 @@ module rt_frame #(
         .req_tag_i(rg_ctx),
         .ray_valid_o(rg_ray_valid), .ray_ready_i(rg_ray_ready), .ray_d_x_o(rg_dx),
         .ray_d_y_o(rg_dy), .ray_d_z_o(rg_dz), .ray_tag_o(rg_tag),
-        .add_valid_o(ra_v), .add_ready_i(ra_r), .add_a_o(ra_a), .add_b_o(ra_b),
-        .add_sub_o(ra_sub), .add_tag_o(ra_t), .add_res_valid_i(ra_rv),
-        .add_res_ready_o(ra_rr), .add_res_i(ra_y), .add_res_tag_i(ra_rt),
-        .mul_valid_o(rm_v), .mul_ready_i(rm_r), .mul_a_o(rm_a), .mul_b_o(rm_b),
-        .mul_tag_o(rm_t), .mul_res_valid_i(rm_rv), .mul_res_ready_o(rm_rr),
-        .mul_res_i(rm_y), .mul_res_tag_i(rm_rt)
+        .fq_o(rg_fq), .fr_i(rg_fr)
     );
-    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(4)) u_rg_add (
-        .clk(clk), .rst(rst || go_i), .in_valid_i(ra_v), .in_ready_o(ra_r),
-        .a_i(ra_a), .b_i(ra_b), .sub_i(ra_sub), .tag_i(ra_t),
-        .out_valid_o(ra_rv), .out_ready_i(ra_rr), .y_o(ra_y), .tag_o(ra_rt));
-    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(4)) u_rg_mul (
-        .clk(clk), .rst(rst || go_i), .in_valid_i(rm_v), .in_ready_o(rm_r),
-        .a_i(rm_a), .b_i(rm_b), .tag_i(rm_t),
-        .out_valid_o(rm_rv), .out_ready_i(rm_rr), .y_o(rm_y), .tag_o(rm_rt));
+    rt_fset #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+              .TAG_W(4), .UNITS(2)) u_rg_fpu (
+        .clk(clk), .rst(rst || go_i), .fq_i(rg_fq), .fr_o(rg_fr));
 
     // ------------------------------------------------------------------ hit FIFO
     // at most one ray per context is out: N_PATH entries never fill, so the core never waits

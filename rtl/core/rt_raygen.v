@@ -9,8 +9,8 @@
 //   jy  = (2 * ((h & 0xFFFF) >> (16-J)) + 1) * 2^-(J+1)     (0.5 each without jitter_i)
 //   sx  = fx + (jx - 0.5);  sy = fy + (jy - 0.5)             fx, fy = x, y as floats, exact
 //   d_k = (c00_k + sx * du_k) + sy * dv_k
-// with the rounded adds and multiplies of the fp_add / fp_mul connected to the add_* / mul_*
-// ports (rt_fpu's port groups: any latency, any stalls). The golden model is
+// with the rounded adds and multiplies of the fp_add / fp_mul of an rt_fset (UNITS = 2) on the
+// fq_o / fr_i client port (rt_fset_bus.vh: any latency, any stalls). The golden model is
 // rtunit.model.frame (the RAYGEN program; raygen()), bit for bit.
 //
 // The float operations are a 16-entry program issued in order by a small sequencer with a
@@ -57,32 +57,17 @@ module rt_raygen #(
     output wire [EXP_W+MAN_W:0]   ray_d_y_o,
     output wire [EXP_W+MAN_W:0]   ray_d_z_o,
     output wire [TAG_W-1:0]       ray_tag_o,
-    // adder and multiplier (tag = destination register)
-    output wire                   add_valid_o,
-    input  wire                   add_ready_i,
-    output wire [EXP_W+MAN_W:0]   add_a_o,
-    output wire [EXP_W+MAN_W:0]   add_b_o,
-    output wire                   add_sub_o,
-    output wire [3:0]             add_tag_o,
-    input  wire                   add_res_valid_i,
-    output wire                   add_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   add_res_i,
-    input  wire [3:0]             add_res_tag_i,
-    output wire                   mul_valid_o,
-    input  wire                   mul_ready_i,
-    output wire [EXP_W+MAN_W:0]   mul_a_o,
-    output wire [EXP_W+MAN_W:0]   mul_b_o,
-    output wire [3:0]             mul_tag_o,
-    input  wire                   mul_res_valid_i,
-    output wire                   mul_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   mul_res_i,
-    input  wire [3:0]             mul_res_tag_i
+    // adder and multiplier: an rt_fset client port (rt_fset_bus.vh, UNITS = 2; tag =
+    // destination register, 4 bits)
+    output wire [2*(2*(EXP_W+MAN_W+1)+3+4)-1:0] fq_o,
+    input  wire [2*(EXP_W+MAN_W+1+2+4)-1:0]     fr_i
 );
     `include "rt_protocol.vh"
 
     localparam integer XW = X_W;
     localparam integer YW = Y_W;
     localparam integer W  = 1 + EXP_W + MAN_W;
+    `include "rt_fset_bus.vh"
     localparam integer BIAS = (1 << (EXP_W - 1)) - 1;
     localparam integer J  = (MAN_W < 16) ? MAN_W : 16;
     localparam [W-1:0] HALF = {1'b0, 1'b0, {(EXP_W-2){1'b1}}, 1'b0, {MAN_W{1'b0}}};
@@ -202,23 +187,23 @@ module rt_raygen #(
         busy = !s[4] && pend[s[3:0]];
     endfunction
 
+    // the FP units' responses (rt_fset_bus.vh: unit u at position u of every field)
+    wire [1:0]     f_rdy, f_rv;
+    wire [2*W-1:0] f_y;
+    wire [7:0]     f_tag;
+    assign {f_tag, f_y, f_rv, f_rdy} = fr_i;
+
     wire run     = st_q == ST_RUN && u_op != OP_END;
     wire ready_op = !busy(u_a, pend_q) && !busy(u_b, pend_q) && !pend_q[u_dst];
     wire is_add  = u_op == OP_ADD || u_op == OP_SUB;
-    wire issue_add = run && ready_op && is_add && add_ready_i;
-    wire issue_mul = run && ready_op && u_op == OP_MUL && mul_ready_i;
+    wire want_add  = run && ready_op && is_add;
+    wire want_mul  = run && ready_op && u_op == OP_MUL;
+    wire issue_add = want_add && f_rdy[FS_ADD];
+    wire issue_mul = want_mul && f_rdy[FS_MUL];
 
-    assign add_valid_o = run && ready_op && is_add;
-    assign mul_valid_o = run && ready_op && u_op == OP_MUL;
-    assign add_a_o = src(u_a);
-    assign add_b_o = src(u_b);
-    assign add_sub_o = u_op == OP_SUB;
-    assign add_tag_o = u_dst;
-    assign mul_a_o = src(u_a);
-    assign mul_b_o = src(u_b);
-    assign mul_tag_o = u_dst;
-    assign add_res_ready_o = 1'b1;
-    assign mul_res_ready_o = 1'b1;
+    // both results are written in the cycle they arrive: result readies always high
+    assign fq_o = {{2{u_dst}}, 2'b11, 1'b0, u_op == OP_SUB, {2{src(u_b)}}, {2{src(u_a)}},
+                   want_mul, want_add};
 
     assign req_ready_o = st_q == ST_IDLE;
     assign ray_valid_o = st_q == ST_OUT;
@@ -232,8 +217,8 @@ module rt_raygen #(
     reg [15:0] pend_d;
     always @* begin
         pend_d = pend_q;
-        if (add_res_valid_i) pend_d[add_res_tag_i] = 1'b0;
-        if (mul_res_valid_i) pend_d[mul_res_tag_i] = 1'b0;
+        if (f_rv[FS_ADD]) pend_d[f_tag[FS_ADD*4 +: 4]] = 1'b0;
+        if (f_rv[FS_MUL]) pend_d[f_tag[FS_MUL*4 +: 4]] = 1'b0;
         if (issue_add || issue_mul) pend_d[u_dst] = 1'b1;
     end
 
@@ -249,8 +234,8 @@ module rt_raygen #(
             hstep_q <= 2'd0;
         end else begin
             pend_q <= pend_d;
-            if (add_res_valid_i) rf_q[add_res_tag_i] <= add_res_i;
-            if (mul_res_valid_i) rf_q[mul_res_tag_i] <= mul_res_i;
+            if (f_rv[FS_ADD]) rf_q[f_tag[FS_ADD*4 +: 4]] <= f_y[FS_ADD*W +: W];
+            if (f_rv[FS_MUL]) rf_q[f_tag[FS_MUL*4 +: 4]] <= f_y[FS_MUL*W +: W];
             case (st_q)
                 ST_IDLE: if (req_valid_i) begin
                     pix_q <= req_pix_i;

@@ -49,8 +49,8 @@
 //   read when the sequencer reads no operand that cycle, and returns x_rdata_o with the
 //   context's flags x_rflags_o in the next cycle, with x_rvalid_o (no backpressure). Writes
 //   to the running context's registers while its program runs are not ordered with it.
-// - FP ports (rt_fpu's port groups, any latency, any stalls, results in order per unit;
-//   fp_sqrt for the root): tag = {slot, destination register}, 8 bits.
+// - FP port: fq_o / fr_i, the client port of an rt_fset with UNITS = 4 (rt_fset_bus.vh; any
+//   latency, any stalls, results in order per unit): tag = {slot, destination register}.
 // ulp_shift_i must be stable while a program runs.
 module rt_shade #(
     parameter integer EXP_W  = 8,    // float exponent bits
@@ -91,48 +91,13 @@ module rt_shade #(
     output wire                   x_rvalid_o,
     output wire [EXP_W+MAN_W:0]   x_rdata_o,
     output wire [NFLAG-1:0]       x_rflags_o,
-    // adder: y = a + b, or a - b when add_sub_o
-    output wire                   add_valid_o,
-    input  wire                   add_ready_i,
-    output wire [EXP_W+MAN_W:0]   add_a_o,
-    output wire [EXP_W+MAN_W:0]   add_b_o,
-    output wire                   add_sub_o,
-    output wire [7:0]             add_tag_o,
-    input  wire                   add_res_valid_i,
-    output wire                   add_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   add_res_i,
-    input  wire [7:0]             add_res_tag_i,
-    // multiplier: y = a * b
-    output wire                   mul_valid_o,
-    input  wire                   mul_ready_i,
-    output wire [EXP_W+MAN_W:0]   mul_a_o,
-    output wire [EXP_W+MAN_W:0]   mul_b_o,
-    output wire [7:0]             mul_tag_o,
-    input  wire                   mul_res_valid_i,
-    output wire                   mul_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   mul_res_i,
-    input  wire [7:0]             mul_res_tag_i,
-    // divider: y = a / b
-    output wire                   div_valid_o,
-    input  wire                   div_ready_i,
-    output wire [EXP_W+MAN_W:0]   div_a_o,
-    output wire [EXP_W+MAN_W:0]   div_b_o,
-    output wire [7:0]             div_tag_o,
-    input  wire                   div_res_valid_i,
-    output wire                   div_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   div_res_i,
-    input  wire [7:0]             div_res_tag_i,
-    // square root: y = sqrt(a)
-    output wire                   sqrt_valid_o,
-    input  wire                   sqrt_ready_i,
-    output wire [EXP_W+MAN_W:0]   sqrt_a_o,
-    output wire [7:0]             sqrt_tag_o,
-    input  wire                   sqrt_res_valid_i,
-    output wire                   sqrt_res_ready_o,
-    input  wire [EXP_W+MAN_W:0]   sqrt_res_i,
-    input  wire [7:0]             sqrt_res_tag_i
+    // adder, multiplier, divider, square root: an rt_fset client port (rt_fset_bus.vh,
+    // UNITS = 4; tag = {slot, destination register}, 8 bits)
+    output wire [4*(2*(EXP_W+MAN_W+1)+3+8)-1:0] fq_o,
+    input  wire [4*(EXP_W+MAN_W+1+2+8)-1:0]     fr_i
 );
     localparam integer W     = 1 + EXP_W + MAN_W;
+    `include "rt_fset_bus.vh"
     localparam integer BIAS  = (1 << (EXP_W - 1)) - 1;
     localparam integer BANKS = N_CTX + N_THR;             // contexts + a scratch bank per slot
     localparam integer BK_W  = $clog2(BANKS);
@@ -208,6 +173,12 @@ module rt_shade #(
     reg             i_v_q;           // the issue stage holds a row
     reg             i_thr_q;         // ...of slot i_thr_q's program
 
+    // the FP units' responses (rt_fset_bus.vh: unit u at position u of every field)
+    wire [3:0]     f_rdy, f_rv;
+    wire [4*W-1:0] f_y;
+    wire [31:0]    f_tag;
+    assign {f_tag, f_y, f_rv, f_rdy} = fr_i;
+
     // per slot: the row under its program counter can move to issue / the program is done
     reg [N_THR-1:0] t_ready, t_done, t_fwa, t_fwb;
     reg [3:0]       t_op;
@@ -228,7 +199,8 @@ module rt_shade #(
             // a divide / square root moves only while its unit is free, so that it does not
             // hold the issue stage (and the other slot) while the unit works
             t_ready[t] = run_q[t] && (t_op != OP_END)
-                       && !(t_op == OP_DIV && !div_ready_i) && !(t_op == OP_SQRT && !sqrt_ready_i)
+                       && !(t_op == OP_DIV && !f_rdy[FS_DIV])
+                       && !(t_op == OP_SQRT && !f_rdy[FS_SQRT])
                        && !(!t_a[7] && pend_q[t][t_a[6:0]] && !t_fwa[t])
                        && !(!t_b[7] && pend_q[t][t_b[6:0]] && !t_fwb[t])
                        && !(t_wr && pend_q[t][t_dst]
@@ -280,14 +252,15 @@ module rt_shade #(
     wire [7:0] i_tag = {i_thr_q, i_dst_q};
 
     // write port: adder, multiplier, divider, square root, logic, register port
-    wire g_mul   = !add_res_valid_i;
-    wire g_div   = g_mul && !mul_res_valid_i;
-    wire g_sqrt  = g_div && !div_res_valid_i;
-    wire g_logic = g_sqrt && !sqrt_res_valid_i;
+    wire g_mul   = !f_rv[FS_ADD];
+    wire g_div   = g_mul && !f_rv[FS_MUL];
+    wire g_sqrt  = g_div && !f_rv[FS_DIV];
+    wire g_logic = g_sqrt && !f_rv[FS_SQRT];
     wire g_x     = g_logic && !i_logic;
 
-    wire i_fire = (i_add && add_ready_i) || (i_mul && mul_ready_i) || (i_div && div_ready_i)
-                || (i_sqrt && sqrt_ready_i) || i_lt || (i_logic && g_logic);
+    wire i_fire = (i_add && f_rdy[FS_ADD]) || (i_mul && f_rdy[FS_MUL])
+                || (i_div && f_rdy[FS_DIV]) || (i_sqrt && f_rdy[FS_SQRT])
+                || i_lt || (i_logic && g_logic);
 
     wire r_go    = (|t_ready) && (!i_v_q || i_fire);
     wire start   = start_valid_i && !(&run_q);
@@ -330,14 +303,14 @@ module rt_shade #(
     // ---------------------------------------------------------------- write back
     always @* begin
         wb_en = 1'b1;
-        if (add_res_valid_i) begin
-            {wb_thr, wb_reg} = add_res_tag_i;  wb_data = add_res_i;
-        end else if (mul_res_valid_i) begin
-            {wb_thr, wb_reg} = mul_res_tag_i;  wb_data = mul_res_i;
-        end else if (div_res_valid_i) begin
-            {wb_thr, wb_reg} = div_res_tag_i;  wb_data = div_res_i;
-        end else if (sqrt_res_valid_i) begin
-            {wb_thr, wb_reg} = sqrt_res_tag_i; wb_data = sqrt_res_i;
+        if (f_rv[FS_ADD]) begin
+            {wb_thr, wb_reg} = f_tag[FS_ADD*8 +: 8];  wb_data = f_y[FS_ADD*W +: W];
+        end else if (f_rv[FS_MUL]) begin
+            {wb_thr, wb_reg} = f_tag[FS_MUL*8 +: 8];  wb_data = f_y[FS_MUL*W +: W];
+        end else if (f_rv[FS_DIV]) begin
+            {wb_thr, wb_reg} = f_tag[FS_DIV*8 +: 8];  wb_data = f_y[FS_DIV*W +: W];
+        end else if (f_rv[FS_SQRT]) begin
+            {wb_thr, wb_reg} = f_tag[FS_SQRT*8 +: 8]; wb_data = f_y[FS_SQRT*W +: W];
         end else if (i_logic) begin
             {wb_thr, wb_reg} = i_tag;          wb_data = lres;
         end else begin
@@ -385,26 +358,9 @@ module rt_shade #(
     assign x_rdata_o  = ram_a_q;
     assign x_rflags_o = x_rf_q;
 
-    assign add_valid_o  = i_add;
-    assign add_a_o      = opa;
-    assign add_b_o      = opb;
-    assign add_sub_o    = (i_op_q == OP_SUB);
-    assign add_tag_o    = i_tag;
-    assign mul_valid_o  = i_mul;
-    assign mul_a_o      = opa;
-    assign mul_b_o      = opb;
-    assign mul_tag_o    = i_tag;
-    assign div_valid_o  = i_div;
-    assign div_a_o      = opa;
-    assign div_b_o      = opb;
-    assign div_tag_o    = i_tag;
-    assign sqrt_valid_o = i_sqrt;
-    assign sqrt_a_o     = opa;
-    assign sqrt_tag_o   = i_tag;
-    assign add_res_ready_o  = 1'b1;
-    assign mul_res_ready_o  = g_mul;
-    assign div_res_ready_o  = g_div;
-    assign sqrt_res_ready_o = g_sqrt;
+    // every unit gets the issue stage's operands and tag; the adder's result is always taken
+    assign fq_o = {{4{i_tag}}, g_sqrt, g_div, g_mul, 1'b1, 3'b000, i_op_q == OP_SUB,
+                   {4{opb}}, {4{opa}}, i_sqrt, i_div, i_mul, i_add};
 
     // ---------------------------------------------------------------- sequencing
     // the program ROM, one copy per slot (a block RAM read every cycle at the slot's next row)

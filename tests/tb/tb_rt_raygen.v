@@ -1,4 +1,4 @@
-// Testbench for rt_raygen with its own fp_add and fp_mul.
+// Testbench for rt_raygen with its own rt_fset (fp_add and fp_mul).
 //
 // +cfg: 11 hex words (seed, jitter, c00 x y z, du x y z, dv x y z; floats in the low W bits);
 // +in: one 96-bit hex word per request {pix[31:0], x[15:0], y[15:0], sample[15:0], 16'd0};
@@ -35,11 +35,12 @@ module tb_rt_raygen;
     wire             req_ready, ray_valid;
     wire [W-1:0]     dx, dy, dz;
     wire [TAG_W-1:0] ray_tag;
-    wire             add_valid, add_ready, add_sub, add_res_valid, add_res_ready;
-    wire             mul_valid, mul_ready, mul_res_valid, mul_res_ready;
-    wire [W-1:0]     add_a, add_b, add_res, mul_a, mul_b, mul_res;
-    wire [3:0]       add_tag, add_res_tag, mul_tag, mul_res_tag;
-    wire             a_in_ready, m_in_ready;
+    // the issue ports stall at random: unit u's request valid and ready gated by fp_go
+    // (rt_fset_bus.vh: the valid bits are the request's low field, the readies the response's)
+    wire [2*(2*W+3+4)-1:0] dut_fq;
+    wire [2*(W+2+4)-1:0]   fpu_fr;
+    wire [2*(2*W+3+4)-1:0] fpu_fq = {dut_fq[2*(2*W+3+4)-1:2], dut_fq[1:0] & {2{fp_go}}};
+    wire [2*(W+2+4)-1:0]   dut_fr = {fpu_fr[2*(W+2+4)-1:2], fpu_fr[1:0] & {2{fp_go}}};
 
     rt_raygen #(.EXP_W(EXP_W), .MAN_W(MAN_W), .X_W(X_W), .Y_W(Y_W), .TAG_W(TAG_W)) dut (
         .clk(clk), .rst(rst), .seed_i(cfg[0]), .jitter_i(cfg[1][0]),
@@ -51,26 +52,10 @@ module tb_rt_raygen;
         .req_sample_i(src_word[31:16]), .req_tag_i(src_tag),
         .ray_valid_o(ray_valid), .ray_ready_i(snk_ready), .ray_d_x_o(dx), .ray_d_y_o(dy),
         .ray_d_z_o(dz), .ray_tag_o(ray_tag),
-        .add_valid_o(add_valid), .add_ready_i(add_ready), .add_a_o(add_a), .add_b_o(add_b),
-        .add_sub_o(add_sub), .add_tag_o(add_tag), .add_res_valid_i(add_res_valid),
-        .add_res_ready_o(add_res_ready), .add_res_i(add_res), .add_res_tag_i(add_res_tag),
-        .mul_valid_o(mul_valid), .mul_ready_i(mul_ready), .mul_a_o(mul_a), .mul_b_o(mul_b),
-        .mul_tag_o(mul_tag), .mul_res_valid_i(mul_res_valid), .mul_res_ready_o(mul_res_ready),
-        .mul_res_i(mul_res), .mul_res_tag_i(mul_res_tag));
-
-    // the issue ports stall at random: valid and ready gated by the same bit
-    assign add_ready = a_in_ready && fp_go;
-    assign mul_ready = m_in_ready && fp_go;
-    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(4)) u_add (
-        .clk(clk), .rst(rst), .in_valid_i(add_valid && fp_go), .in_ready_o(a_in_ready),
-        .a_i(add_a), .b_i(add_b), .sub_i(add_sub), .tag_i(add_tag),
-        .out_valid_o(add_res_valid), .out_ready_i(add_res_ready), .y_o(add_res),
-        .tag_o(add_res_tag));
-    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(4)) u_mul (
-        .clk(clk), .rst(rst), .in_valid_i(mul_valid && fp_go), .in_ready_o(m_in_ready),
-        .a_i(mul_a), .b_i(mul_b), .tag_i(mul_tag),
-        .out_valid_o(mul_res_valid), .out_ready_i(mul_res_ready), .y_o(mul_res),
-        .tag_o(mul_res_tag));
+        .fq_o(dut_fq), .fr_i(dut_fr));
+    rt_fset #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+              .TAG_W(4), .UNITS(2)) u_fpu (
+        .clk(clk), .rst(rst), .fq_i(fpu_fq), .fr_o(fpu_fr));
 
     initial begin
         if (!$value$plusargs("cfg=%s", cfg_file)) $fatal(1, "need +cfg");

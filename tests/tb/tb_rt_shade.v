@@ -1,4 +1,4 @@
-// Testbench for rt_shade with its own fp_add, fp_mul, fp_div and fp_sqrt.
+// Testbench for rt_shade with its own rt_fset (fp_add, fp_mul, fp_div and fp_sqrt).
 //
 // The program ROM is the generated build/gen/rt_shade_prog.vh (rtunit.model.shade). +in holds
 // one 64-bit hex command per line, {type[3:0], ctx[7:0], n[7:0], 12'd0, data[31:0]}:
@@ -57,12 +57,12 @@ module tb_rt_shade;
     wire x_valid = busy && (c_type == 4'd1 || (c_type == 4'd5 && !rd_wait));
     wire start_valid = busy && c_type == 4'd3;
 
-    wire             add_v, add_r, add_sub, add_rv, add_rr, a_rdy;
-    wire             mul_v, mul_r, mul_rv, mul_rr, m_rdy;
-    wire             div_v, div_r, div_rv, div_rr, d_rdy;
-    wire             sq_v, sq_r, sq_rv, sq_rr, s_rdy;
-    wire [W-1:0]     add_a, add_b, add_y, mul_a, mul_b, mul_y, div_a, div_b, div_y, sq_a, sq_y;
-    wire [7:0]       add_t, add_rt, mul_t, mul_rt, div_t, div_rt, sq_t, sq_rt;
+    // the issue ports stall at random: unit u's request valid and ready gated by go[u]
+    // (rt_fset_bus.vh: the valid bits are the request's low field, the readies the response's)
+    wire [4*(2*W+3+8)-1:0] dut_fq;
+    wire [4*(W+2+8)-1:0]   fpu_fr;
+    wire [4*(2*W+3+8)-1:0] fpu_fq = {dut_fq[4*(2*W+3+8)-1:4], dut_fq[3:0] & go};
+    wire [4*(W+2+8)-1:0]   dut_fr = {fpu_fr[4*(W+2+8)-1:4], fpu_fr[3:0] & go};
 
     rt_shade #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX), .N_THR(N_THR), .ROW_W(SHADE_ROW_W),
                .NROWS(SHADE_NROWS), .NPROG(SHADE_NPROG), .NFLAG(SHADE_NFLAG),
@@ -74,40 +74,10 @@ module tb_rt_shade;
         .x_valid_i(x_valid), .x_ready_o(x_ready), .x_we_i(c_type == 4'd1),
         .x_ctx_i(c_ctx[CTX_W-1:0]), .x_reg_i(c_n[5:0]), .x_wdata_i(c_data[W-1:0]),
         .x_rvalid_o(x_rvalid), .x_rdata_o(x_rdata), .x_rflags_o(x_rflags),
-        .add_valid_o(add_v), .add_ready_i(add_r), .add_a_o(add_a), .add_b_o(add_b),
-        .add_sub_o(add_sub), .add_tag_o(add_t), .add_res_valid_i(add_rv),
-        .add_res_ready_o(add_rr), .add_res_i(add_y), .add_res_tag_i(add_rt),
-        .mul_valid_o(mul_v), .mul_ready_i(mul_r), .mul_a_o(mul_a), .mul_b_o(mul_b),
-        .mul_tag_o(mul_t), .mul_res_valid_i(mul_rv), .mul_res_ready_o(mul_rr),
-        .mul_res_i(mul_y), .mul_res_tag_i(mul_rt),
-        .div_valid_o(div_v), .div_ready_i(div_r), .div_a_o(div_a), .div_b_o(div_b),
-        .div_tag_o(div_t), .div_res_valid_i(div_rv), .div_res_ready_o(div_rr),
-        .div_res_i(div_y), .div_res_tag_i(div_rt),
-        .sqrt_valid_o(sq_v), .sqrt_ready_i(sq_r), .sqrt_a_o(sq_a), .sqrt_tag_o(sq_t),
-        .sqrt_res_valid_i(sq_rv), .sqrt_res_ready_o(sq_rr), .sqrt_res_i(sq_y),
-        .sqrt_res_tag_i(sq_rt));
-
-    // the issue ports stall at random: valid and ready gated by the same bit
-    assign add_r = a_rdy && go[0];
-    assign mul_r = m_rdy && go[1];
-    assign div_r = d_rdy && go[2];
-    assign sq_r  = s_rdy && go[3];
-    fp_add #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(ADD_STAGES), .TAG_W(8)) u_add (
-        .clk(clk), .rst(rst), .in_valid_i(add_v && go[0]), .in_ready_o(a_rdy),
-        .a_i(add_a), .b_i(add_b), .sub_i(add_sub), .tag_i(add_t),
-        .out_valid_o(add_rv), .out_ready_i(add_rr), .y_o(add_y), .tag_o(add_rt));
-    fp_mul #(.EXP_W(EXP_W), .MAN_W(MAN_W), .STAGES(MUL_STAGES), .TAG_W(8)) u_mul (
-        .clk(clk), .rst(rst), .in_valid_i(mul_v && go[1]), .in_ready_o(m_rdy),
-        .a_i(mul_a), .b_i(mul_b), .tag_i(mul_t),
-        .out_valid_o(mul_rv), .out_ready_i(mul_rr), .y_o(mul_y), .tag_o(mul_rt));
-    fp_div #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(8), .BITS(DIV_BITS)) u_div (
-        .clk(clk), .rst(rst), .in_valid_i(div_v && go[2]), .in_ready_o(d_rdy),
-        .a_i(div_a), .b_i(div_b), .tag_i(div_t),
-        .out_valid_o(div_rv), .out_ready_i(div_rr), .y_o(div_y), .tag_o(div_rt));
-    fp_sqrt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(8)) u_sqrt (
-        .clk(clk), .rst(rst), .in_valid_i(sq_v && go[3]), .in_ready_o(s_rdy),
-        .a_i(sq_a), .tag_i(sq_t),
-        .out_valid_o(sq_rv), .out_ready_i(sq_rr), .y_o(sq_y), .tag_o(sq_rt));
+        .fq_o(dut_fq), .fr_i(dut_fr));
+    rt_fset #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+              .DIV_BITS(DIV_BITS), .TAG_W(8), .UNITS(4)) u_fpu (
+        .clk(clk), .rst(rst), .fq_i(fpu_fq), .fr_o(fpu_fr));
 
     initial begin
         if (!$value$plusargs("in=%s", in_file)) $fatal(1, "need +in");
