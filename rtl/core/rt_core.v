@@ -208,29 +208,24 @@ module rt_core #(
         endcase
     end
 
-    // the adder's and multiplier's client: the box unit while it owns them
+    // the adder's and multiplier's client: the box unit while it owns them; the divider's the
+    // ray setup (tag 2'b10) or the intersector. rt_fpu's port field by field (rt_fpu_port.vh:
+    // add, mul, div at positions 0, 1, 2 of every field)
     wire [FQ_W-1:0] am_q = box_owns ? bx_q : tr_q;
+    wire [3*(2*W+3)+12-1:0] fu_req = {
+        div_issue ? 2'b10 : {1'b0, tr_q[FQ_DIV_TAG]},
+        am_q[FQ_MUL_TAG +: 5], am_q[FQ_ADD_TAG +: 5],
+        div_rtag[1] || tr_q[FQ_DIV_RR], am_q[FQ_MUL_RR], am_q[FQ_ADD_RR],
+        2'b00, am_q[FQ_ADD_SUB],
+        div_issue ? d_sel : tr_q[FQ_DIV_B +: W], am_q[FQ_MUL_B +: W], am_q[FQ_ADD_B +: W],
+        div_issue ? ONE : tr_q[FQ_DIV_A +: W], am_q[FQ_MUL_A +: W], am_q[FQ_ADD_A +: W],
+        div_issue || tr_q[FQ_DIV_V], am_q[FQ_MUL_V], am_q[FQ_ADD_V]};
+    wire [3*(W+2)+12-1:0]   fu_rsp;
+    assign {div_rtag, u_mul_rtag, u_add_rtag, div_y, u_mul_y, u_add_y, div_out_valid,
+            u_mul_rvalid, u_add_rvalid, div_in_ready, u_mul_ready, u_add_ready} = fu_rsp;
     rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-             .TAG_W(5), .DTAG_W(2), .DIV_BITS(DIV_BITS)) u_fpu (
-        .clk(clk), .rst(rst),
-        .add_valid_i(am_q[FQ_ADD_V]), .add_ready_o(u_add_ready),
-        .add_a_i(am_q[FQ_ADD_A +: W]), .add_b_i(am_q[FQ_ADD_B +: W]),
-        .add_sub_i(am_q[FQ_ADD_SUB]), .add_tag_i(am_q[FQ_ADD_TAG +: 5]),
-        .add_res_valid_o(u_add_rvalid), .add_res_ready_i(am_q[FQ_ADD_RR]),
-        .add_res_o(u_add_y), .add_res_tag_o(u_add_rtag),
-        .mul_valid_i(am_q[FQ_MUL_V]), .mul_ready_o(u_mul_ready),
-        .mul_a_i(am_q[FQ_MUL_A +: W]), .mul_b_i(am_q[FQ_MUL_B +: W]),
-        .mul_tag_i(am_q[FQ_MUL_TAG +: 5]),
-        .mul_res_valid_o(u_mul_rvalid), .mul_res_ready_i(am_q[FQ_MUL_RR]),
-        .mul_res_o(u_mul_y), .mul_res_tag_o(u_mul_rtag),
-        .div_valid_i(div_issue || tr_q[FQ_DIV_V]), .div_ready_o(div_in_ready),
-        .div_a_i(div_issue ? ONE : tr_q[FQ_DIV_A +: W]),
-        .div_b_i(div_issue ? d_sel : tr_q[FQ_DIV_B +: W]),
-        .div_tag_i(div_issue ? 2'b10 : {1'b0, tr_q[FQ_DIV_TAG]}),
-        .div_res_valid_o(div_out_valid),
-        .div_res_ready_i(div_rtag[1] || tr_q[FQ_DIV_RR]),
-        .div_res_o(div_y), .div_res_tag_o(div_rtag)
-    );
+             .DIV_BITS(DIV_BITS), .UNITS(3), .TAG_W(5), .DTAG_W(2)) u_fpu (
+        .clk(clk), .rst(rst), .fq_i(fu_req), .fr_o(fu_rsp));
     wire tr_div_ready  = div_in_ready && !div_issue;
     wire tr_div_rvalid = div_out_valid && !div_rtag[1];
     assign bx_r = fr_pack(u_add_ready && box_owns, u_add_rvalid && box_owns, u_add_y, u_add_rtag,

@@ -89,7 +89,7 @@ module rt_frame #(
     // verilator lint_on UNUSEDPARAM
 
     localparam integer W    = 1 + EXP_W + MAN_W;
-    `include "rt_fset_bus.vh"
+    `include "rt_fpu_port.vh"
     localparam integer CW   = $clog2(N_PATH);
     localparam integer EPW  = 4;                          // epoch bits in the ray id
     localparam integer CB   = FRAME_REQ_BYTES;            // camera bytes start here
@@ -185,7 +185,7 @@ module rt_frame #(
     reg  [5:0]        x_reg;
     reg  [W-1:0]      x_wdata;
 
-    // rt_shade's FP units (an rt_fset, fields as rt_fset_bus.vh lays them out); the divider
+    // rt_shade's FP units (an rt_fpu, fields as rt_fpu_port.vh lays them out); the divider
     // also computes inv_spp = 1 / spp at the start of a frame (no program runs then): it takes
     // the frame unit's request, and rt_shade sees it neither ready nor returning a result
     wire [4*(2*W+3+8)-1:0] sh_fq;
@@ -205,20 +205,20 @@ module rt_frame #(
     always @* begin
         {fq_tag, fq_rr, fq_b, fq_a, fq_v} = {q_tag, q_rr, q_b, q_a, q_v};
         if (init_q) begin
-            fq_v[FS_DIV]          = !init_sent_q;
-            fq_a[FS_DIV*W +: W]   = ONE;
-            fq_b[FS_DIV*W +: W]   = spp_f;
-            fq_tag[FS_DIV*8 +: 8] = 8'd0;
-            fq_rr[FS_DIV]         = 1'b1;
+            fq_v[FP_DIV]          = !init_sent_q;
+            fq_a[FP_DIV*W +: W]   = ONE;
+            fq_b[FP_DIV*W +: W]   = spp_f;
+            fq_tag[FP_DIV*8 +: 8] = 8'd0;
+            fq_rr[FP_DIV]         = 1'b1;
         end
     end
-    wire [3:0]   div_init = {3'b000, init_q} << FS_DIV;
+    wire [3:0]   div_init = {3'b000, init_q} << FP_DIV;
     wire [4*(2*W+3+8)-1:0] fu_fq = {fq_tag, fq_rr, q_sub, fq_b, fq_a, fq_v};
     wire [4*(W+2+8)-1:0]   sh_fr = {r_tag, r_y, r_rv & ~div_init, r_rdy & ~div_init};
-    wire         div_v  = fq_v[FS_DIV];
-    wire         div_r  = r_rdy[FS_DIV];
-    wire         div_rv = r_rv[FS_DIV];
-    wire [W-1:0] div_y  = r_y[FS_DIV*W +: W];
+    wire         div_v  = fq_v[FP_DIV];
+    wire         div_r  = r_rdy[FP_DIV];
+    wire         div_rv = r_rv[FP_DIV];
+    wire [W-1:0] div_y  = r_y[FP_DIV*W +: W];
 
     rt_shade #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_PATH), .N_THR(2), .ROW_W(SHADE_ROW_W),
                .NROWS(SHADE_NROWS), .NPROG(SHADE_NPROG), .NFLAG(SHADE_NFLAG),
@@ -233,8 +233,8 @@ module rt_frame #(
         .x_reg_i(x_reg), .x_wdata_i(x_wdata), .x_rvalid_o(sh_x_rvalid),
         .x_rdata_o(sh_x_rdata), .x_rflags_o(sh_x_rflags),
         .fq_o(sh_fq), .fr_i(sh_fr));
-    rt_fset #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-              .DIV_BITS(1), .TAG_W(8), .UNITS(4)) u_fpu (
+    rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+              .DIV_BITS(1), .UNITS(4), .TAG_W(8), .DTAG_W(8)) u_fpu (
         .clk(clk), .rst(rst || go_i), .fq_i(fu_fq), .fr_o(fu_fr));
 
     // spp as a float (exact: spp <= 256)
@@ -334,8 +334,8 @@ module rt_frame #(
         .ray_d_y_o(rg_dy), .ray_d_z_o(rg_dz), .ray_tag_o(rg_tag),
         .fq_o(rg_fq), .fr_i(rg_fr)
     );
-    rt_fset #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-              .TAG_W(4), .UNITS(2)) u_rg_fpu (
+    rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+              .UNITS(2), .TAG_W(4)) u_rg_fpu (
         .clk(clk), .rst(rst || go_i), .fq_i(rg_fq), .fr_o(rg_fr));
 
     // ------------------------------------------------------------------ hit FIFO

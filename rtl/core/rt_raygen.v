@@ -9,8 +9,8 @@
 //   jy  = (2 * ((h & 0xFFFF) >> (16-J)) + 1) * 2^-(J+1)     (0.5 each without jitter_i)
 //   sx  = fx + (jx - 0.5);  sy = fy + (jy - 0.5)             fx, fy = x, y as floats, exact
 //   d_k = (c00_k + sx * du_k) + sy * dv_k
-// with the rounded adds and multiplies of the fp_add / fp_mul of an rt_fset (UNITS = 2) on the
-// fq_o / fr_i client port (rt_fset_bus.vh: any latency, any stalls). The golden model is
+// with the rounded adds and multiplies of the fp_add / fp_mul of an rt_fpu (UNITS = 2) on the
+// fq_o / fr_i client port (rt_fpu_port.vh: any latency, any stalls). The golden model is
 // rtunit.model.frame (the RAYGEN program; raygen()), bit for bit.
 //
 // The float operations are a 16-entry program issued in order by a small sequencer with a
@@ -57,7 +57,7 @@ module rt_raygen #(
     output wire [EXP_W+MAN_W:0]   ray_d_y_o,
     output wire [EXP_W+MAN_W:0]   ray_d_z_o,
     output wire [TAG_W-1:0]       ray_tag_o,
-    // adder and multiplier: an rt_fset client port (rt_fset_bus.vh, UNITS = 2; tag =
+    // adder and multiplier: an rt_fpu client port (rt_fpu_port.vh, UNITS = 2; tag =
     // destination register, 4 bits)
     output wire [2*(2*(EXP_W+MAN_W+1)+3+4)-1:0] fq_o,
     input  wire [2*(EXP_W+MAN_W+1+2+4)-1:0]     fr_i
@@ -67,7 +67,7 @@ module rt_raygen #(
     localparam integer XW = X_W;
     localparam integer YW = Y_W;
     localparam integer W  = 1 + EXP_W + MAN_W;
-    `include "rt_fset_bus.vh"
+    `include "rt_fpu_port.vh"
     localparam integer BIAS = (1 << (EXP_W - 1)) - 1;
     localparam integer J  = (MAN_W < 16) ? MAN_W : 16;
     localparam [W-1:0] HALF = {1'b0, 1'b0, {(EXP_W-2){1'b1}}, 1'b0, {MAN_W{1'b0}}};
@@ -187,7 +187,7 @@ module rt_raygen #(
         busy = !s[4] && pend[s[3:0]];
     endfunction
 
-    // the FP units' responses (rt_fset_bus.vh: unit u at position u of every field)
+    // the FP units' responses (rt_fpu_port.vh: unit u at position u of every field)
     wire [1:0]     f_rdy, f_rv;
     wire [2*W-1:0] f_y;
     wire [7:0]     f_tag;
@@ -198,8 +198,8 @@ module rt_raygen #(
     wire is_add  = u_op == OP_ADD || u_op == OP_SUB;
     wire want_add  = run && ready_op && is_add;
     wire want_mul  = run && ready_op && u_op == OP_MUL;
-    wire issue_add = want_add && f_rdy[FS_ADD];
-    wire issue_mul = want_mul && f_rdy[FS_MUL];
+    wire issue_add = want_add && f_rdy[FP_ADD];
+    wire issue_mul = want_mul && f_rdy[FP_MUL];
 
     // both results are written in the cycle they arrive: result readies always high
     assign fq_o = {{2{u_dst}}, 2'b11, 1'b0, u_op == OP_SUB, {2{src(u_b)}}, {2{src(u_a)}},
@@ -217,8 +217,8 @@ module rt_raygen #(
     reg [15:0] pend_d;
     always @* begin
         pend_d = pend_q;
-        if (f_rv[FS_ADD]) pend_d[f_tag[FS_ADD*4 +: 4]] = 1'b0;
-        if (f_rv[FS_MUL]) pend_d[f_tag[FS_MUL*4 +: 4]] = 1'b0;
+        if (f_rv[FP_ADD]) pend_d[f_tag[FP_ADD*4 +: 4]] = 1'b0;
+        if (f_rv[FP_MUL]) pend_d[f_tag[FP_MUL*4 +: 4]] = 1'b0;
         if (issue_add || issue_mul) pend_d[u_dst] = 1'b1;
     end
 
@@ -234,8 +234,8 @@ module rt_raygen #(
             hstep_q <= 2'd0;
         end else begin
             pend_q <= pend_d;
-            if (f_rv[FS_ADD]) rf_q[f_tag[FS_ADD*4 +: 4]] <= f_y[FS_ADD*W +: W];
-            if (f_rv[FS_MUL]) rf_q[f_tag[FS_MUL*4 +: 4]] <= f_y[FS_MUL*W +: W];
+            if (f_rv[FP_ADD]) rf_q[f_tag[FP_ADD*4 +: 4]] <= f_y[FP_ADD*W +: W];
+            if (f_rv[FP_MUL]) rf_q[f_tag[FP_MUL*4 +: 4]] <= f_y[FP_MUL*W +: W];
             case (st_q)
                 ST_IDLE: if (req_valid_i) begin
                     pix_q <= req_pix_i;

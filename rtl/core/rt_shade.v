@@ -49,7 +49,7 @@
 //   read when the sequencer reads no operand that cycle, and returns x_rdata_o with the
 //   context's flags x_rflags_o in the next cycle, with x_rvalid_o (no backpressure). Writes
 //   to the running context's registers while its program runs are not ordered with it.
-// - FP port: fq_o / fr_i, the client port of an rt_fset with UNITS = 4 (rt_fset_bus.vh; any
+// - FP port: fq_o / fr_i, the client port of an rt_fpu with UNITS = 4 (rt_fpu_port.vh; any
 //   latency, any stalls, results in order per unit): tag = {slot, destination register}.
 // ulp_shift_i must be stable while a program runs.
 module rt_shade #(
@@ -91,13 +91,13 @@ module rt_shade #(
     output wire                   x_rvalid_o,
     output wire [EXP_W+MAN_W:0]   x_rdata_o,
     output wire [NFLAG-1:0]       x_rflags_o,
-    // adder, multiplier, divider, square root: an rt_fset client port (rt_fset_bus.vh,
+    // adder, multiplier, divider, square root: an rt_fpu client port (rt_fpu_port.vh,
     // UNITS = 4; tag = {slot, destination register}, 8 bits)
     output wire [4*(2*(EXP_W+MAN_W+1)+3+8)-1:0] fq_o,
     input  wire [4*(EXP_W+MAN_W+1+2+8)-1:0]     fr_i
 );
     localparam integer W     = 1 + EXP_W + MAN_W;
-    `include "rt_fset_bus.vh"
+    `include "rt_fpu_port.vh"
     localparam integer BIAS  = (1 << (EXP_W - 1)) - 1;
     localparam integer BANKS = N_CTX + N_THR;             // contexts + a scratch bank per slot
     localparam integer BK_W  = $clog2(BANKS);
@@ -173,7 +173,7 @@ module rt_shade #(
     reg             i_v_q;           // the issue stage holds a row
     reg             i_thr_q;         // ...of slot i_thr_q's program
 
-    // the FP units' responses (rt_fset_bus.vh: unit u at position u of every field)
+    // the FP units' responses (rt_fpu_port.vh: unit u at position u of every field)
     wire [3:0]     f_rdy, f_rv;
     wire [4*W-1:0] f_y;
     wire [31:0]    f_tag;
@@ -199,8 +199,8 @@ module rt_shade #(
             // a divide / square root moves only while its unit is free, so that it does not
             // hold the issue stage (and the other slot) while the unit works
             t_ready[t] = run_q[t] && (t_op != OP_END)
-                       && !(t_op == OP_DIV && !f_rdy[FS_DIV])
-                       && !(t_op == OP_SQRT && !f_rdy[FS_SQRT])
+                       && !(t_op == OP_DIV && !f_rdy[FP_DIV])
+                       && !(t_op == OP_SQRT && !f_rdy[FP_SQRT])
                        && !(!t_a[7] && pend_q[t][t_a[6:0]] && !t_fwa[t])
                        && !(!t_b[7] && pend_q[t][t_b[6:0]] && !t_fwb[t])
                        && !(t_wr && pend_q[t][t_dst]
@@ -252,14 +252,14 @@ module rt_shade #(
     wire [7:0] i_tag = {i_thr_q, i_dst_q};
 
     // write port: adder, multiplier, divider, square root, logic, register port
-    wire g_mul   = !f_rv[FS_ADD];
-    wire g_div   = g_mul && !f_rv[FS_MUL];
-    wire g_sqrt  = g_div && !f_rv[FS_DIV];
-    wire g_logic = g_sqrt && !f_rv[FS_SQRT];
+    wire g_mul   = !f_rv[FP_ADD];
+    wire g_div   = g_mul && !f_rv[FP_MUL];
+    wire g_sqrt  = g_div && !f_rv[FP_DIV];
+    wire g_logic = g_sqrt && !f_rv[FP_SQRT];
     wire g_x     = g_logic && !i_logic;
 
-    wire i_fire = (i_add && f_rdy[FS_ADD]) || (i_mul && f_rdy[FS_MUL])
-                || (i_div && f_rdy[FS_DIV]) || (i_sqrt && f_rdy[FS_SQRT])
+    wire i_fire = (i_add && f_rdy[FP_ADD]) || (i_mul && f_rdy[FP_MUL])
+                || (i_div && f_rdy[FP_DIV]) || (i_sqrt && f_rdy[FP_SQRT])
                 || i_lt || (i_logic && g_logic);
 
     wire r_go    = (|t_ready) && (!i_v_q || i_fire);
@@ -303,14 +303,14 @@ module rt_shade #(
     // ---------------------------------------------------------------- write back
     always @* begin
         wb_en = 1'b1;
-        if (f_rv[FS_ADD]) begin
-            {wb_thr, wb_reg} = f_tag[FS_ADD*8 +: 8];  wb_data = f_y[FS_ADD*W +: W];
-        end else if (f_rv[FS_MUL]) begin
-            {wb_thr, wb_reg} = f_tag[FS_MUL*8 +: 8];  wb_data = f_y[FS_MUL*W +: W];
-        end else if (f_rv[FS_DIV]) begin
-            {wb_thr, wb_reg} = f_tag[FS_DIV*8 +: 8];  wb_data = f_y[FS_DIV*W +: W];
-        end else if (f_rv[FS_SQRT]) begin
-            {wb_thr, wb_reg} = f_tag[FS_SQRT*8 +: 8]; wb_data = f_y[FS_SQRT*W +: W];
+        if (f_rv[FP_ADD]) begin
+            {wb_thr, wb_reg} = f_tag[FP_ADD*8 +: 8];  wb_data = f_y[FP_ADD*W +: W];
+        end else if (f_rv[FP_MUL]) begin
+            {wb_thr, wb_reg} = f_tag[FP_MUL*8 +: 8];  wb_data = f_y[FP_MUL*W +: W];
+        end else if (f_rv[FP_DIV]) begin
+            {wb_thr, wb_reg} = f_tag[FP_DIV*8 +: 8];  wb_data = f_y[FP_DIV*W +: W];
+        end else if (f_rv[FP_SQRT]) begin
+            {wb_thr, wb_reg} = f_tag[FP_SQRT*8 +: 8]; wb_data = f_y[FP_SQRT*W +: W];
         end else if (i_logic) begin
             {wb_thr, wb_reg} = i_tag;          wb_data = lres;
         end else begin

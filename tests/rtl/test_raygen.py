@@ -21,7 +21,7 @@ from rtunit.model.softfloat import FloatFormat
 from rtunit.renderer.onchip import camera_vectors
 from rtunit.scenes.model import CameraSpec
 
-SOURCES = ["tests/tb/tb_rt_raygen.v", vsim.rtl("rt_raygen"), vsim.rtl("rt_fset"),
+SOURCES = ["tests/tb/tb_rt_raygen.v", vsim.rtl("rt_raygen"), vsim.rtl("rt_fpu"),
            vsim.rtl("fp_add"), vsim.rtl("fp_mul")]
 VEC = ("c00", "du", "dv")
 

@@ -30,7 +30,7 @@ from rtunit.model import frame as F
 from rtunit.model import shade as S
 from rtunit.model.softfloat import FloatFormat
 
-SOURCES = ["tests/tb/tb_rt_shade.v", vsim.rtl("rt_shade"), vsim.rtl("rt_fset"), vsim.rtl("fp_add"),
+SOURCES = ["tests/tb/tb_rt_shade.v", vsim.rtl("rt_shade"), vsim.rtl("rt_fpu"), vsim.rtl("fp_add"),
            vsim.rtl("fp_mul"), vsim.rtl("fp_div"), vsim.rtl("fp_sqrt"), vsim.rtl("fp_cmp")]
 N_CTX = 4
 U64 = np.uint64

@@ -1,4 +1,4 @@
-// Testbench for rt_raygen with its own rt_fset (fp_add and fp_mul).
+// Testbench for rt_raygen with its own rt_fpu (fp_add and fp_mul).
 //
 // +cfg: 11 hex words (seed, jitter, c00 x y z, du x y z, dv x y z; floats in the low W bits);
 // +in: one 96-bit hex word per request {pix[31:0], x[15:0], y[15:0], sample[15:0], 16'd0};
@@ -36,7 +36,7 @@ module tb_rt_raygen;
     wire [W-1:0]     dx, dy, dz;
     wire [TAG_W-1:0] ray_tag;
     // the issue ports stall at random: unit u's request valid and ready gated by fp_go
-    // (rt_fset_bus.vh: the valid bits are the request's low field, the readies the response's)
+    // (rt_fpu_port.vh: the valid bits are the request's low field, the readies the response's)
     wire [2*(2*W+3+4)-1:0] dut_fq;
     wire [2*(W+2+4)-1:0]   fpu_fr;
     wire [2*(2*W+3+4)-1:0] fpu_fq = {dut_fq[2*(2*W+3+4)-1:2], dut_fq[1:0] & {2{fp_go}}};
@@ -53,8 +53,8 @@ module tb_rt_raygen;
         .ray_valid_o(ray_valid), .ray_ready_i(snk_ready), .ray_d_x_o(dx), .ray_d_y_o(dy),
         .ray_d_z_o(dz), .ray_tag_o(ray_tag),
         .fq_o(dut_fq), .fr_i(dut_fr));
-    rt_fset #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-              .TAG_W(4), .UNITS(2)) u_fpu (
+    rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+              .UNITS(2), .TAG_W(4)) u_fpu (
         .clk(clk), .rst(rst), .fq_i(fpu_fq), .fr_o(fpu_fr));
 
     initial begin

@@ -44,24 +44,20 @@ module tb_rt_seq;
     always @(posedge clk) begin
         for (int s = 0; s < 6; s++) stl_q[s] <= (($urandom % 100) < fstall_pct);
     end
+    // rt_fpu's port field by field (rt_fpu_port.vh: add, mul, div at positions 0, 1, 2)
+    wire [3*(2*W+3)+12-1:0] fu_req = {{1'b0, fq[FQ_DIV_TAG]}, fq[FQ_MUL_TAG +: 5],
+        fq[FQ_ADD_TAG +: 5],
+        fq[FQ_DIV_RR] && !stl_q[5], fq[FQ_MUL_RR] && !stl_q[3], fq[FQ_ADD_RR] && !stl_q[1],
+        2'b00, fq[FQ_ADD_SUB],
+        fq[FQ_DIV_B +: W], fq[FQ_MUL_B +: W], fq[FQ_ADD_B +: W],
+        fq[FQ_DIV_A +: W], fq[FQ_MUL_A +: W], fq[FQ_ADD_A +: W],
+        fq[FQ_DIV_V] && !stl_q[4], fq[FQ_MUL_V] && !stl_q[2], fq[FQ_ADD_V] && !stl_q[0]};
+    wire [3*(W+2)+12-1:0]   fu_rsp;
+    assign {div_rtag, mul_rtag, add_rtag, div_y, mul_y, add_y, div_rvalid, mul_rvalid, add_rvalid,
+            div_ready, mul_ready, add_ready} = fu_rsp;
     rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-             .TAG_W(5), .DTAG_W(2), .DIV_BITS(1)) u_fpu (
-        .clk(clk), .rst(rst),
-        .add_valid_i(fq[FQ_ADD_V] && !stl_q[0]), .add_ready_o(add_ready),
-        .add_a_i(fq[FQ_ADD_A +: W]), .add_b_i(fq[FQ_ADD_B +: W]), .add_sub_i(fq[FQ_ADD_SUB]),
-        .add_tag_i(fq[FQ_ADD_TAG +: 5]),
-        .add_res_valid_o(add_rvalid), .add_res_ready_i(fq[FQ_ADD_RR] && !stl_q[1]),
-        .add_res_o(add_y), .add_res_tag_o(add_rtag),
-        .mul_valid_i(fq[FQ_MUL_V] && !stl_q[2]), .mul_ready_o(mul_ready),
-        .mul_a_i(fq[FQ_MUL_A +: W]), .mul_b_i(fq[FQ_MUL_B +: W]), .mul_tag_i(fq[FQ_MUL_TAG +: 5]),
-        .mul_res_valid_o(mul_rvalid), .mul_res_ready_i(fq[FQ_MUL_RR] && !stl_q[3]),
-        .mul_res_o(mul_y), .mul_res_tag_o(mul_rtag),
-        .div_valid_i(fq[FQ_DIV_V] && !stl_q[4]), .div_ready_o(div_ready),
-        .div_a_i(fq[FQ_DIV_A +: W]), .div_b_i(fq[FQ_DIV_B +: W]),
-        .div_tag_i({1'b0, fq[FQ_DIV_TAG]}),
-        .div_res_valid_o(div_rvalid), .div_res_ready_i(fq[FQ_DIV_RR] && !stl_q[5]),
-        .div_res_o(div_y), .div_res_tag_o(div_rtag)
-    );
+             .DIV_BITS(1), .UNITS(3), .TAG_W(5), .DTAG_W(2)) u_fpu (
+        .clk(clk), .rst(rst), .fq_i(fu_req), .fr_o(fu_rsp));
     assign fr = fr_pack(add_ready && !stl_q[0], add_rvalid && !stl_q[1], add_y, add_rtag,
                         mul_ready && !stl_q[2], mul_rvalid && !stl_q[3], mul_y, mul_rtag,
                         div_ready && !stl_q[4], div_rvalid && !stl_q[5], div_y, div_rtag[0]);

@@ -1,4 +1,4 @@
-// Testbench for rt_shade with its own rt_fset (fp_add, fp_mul, fp_div and fp_sqrt).
+// Testbench for rt_shade with its own rt_fpu (fp_add, fp_mul, fp_div and fp_sqrt).
 //
 // The program ROM is the generated build/gen/rt_shade_prog.vh (rtunit.model.shade). +in holds
 // one 64-bit hex command per line, {type[3:0], ctx[7:0], n[7:0], 12'd0, data[31:0]}:
@@ -58,7 +58,7 @@ module tb_rt_shade;
     wire start_valid = busy && c_type == 4'd3;
 
     // the issue ports stall at random: unit u's request valid and ready gated by go[u]
-    // (rt_fset_bus.vh: the valid bits are the request's low field, the readies the response's)
+    // (rt_fpu_port.vh: the valid bits are the request's low field, the readies the response's)
     wire [4*(2*W+3+8)-1:0] dut_fq;
     wire [4*(W+2+8)-1:0]   fpu_fr;
     wire [4*(2*W+3+8)-1:0] fpu_fq = {dut_fq[4*(2*W+3+8)-1:4], dut_fq[3:0] & go};
@@ -75,8 +75,8 @@ module tb_rt_shade;
         .x_ctx_i(c_ctx[CTX_W-1:0]), .x_reg_i(c_n[5:0]), .x_wdata_i(c_data[W-1:0]),
         .x_rvalid_o(x_rvalid), .x_rdata_o(x_rdata), .x_rflags_o(x_rflags),
         .fq_o(dut_fq), .fr_i(dut_fr));
-    rt_fset #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-              .DIV_BITS(DIV_BITS), .TAG_W(8), .UNITS(4)) u_fpu (
+    rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
+              .DIV_BITS(DIV_BITS), .UNITS(4), .TAG_W(8), .DTAG_W(8)) u_fpu (
         .clk(clk), .rst(rst), .fq_i(fpu_fq), .fr_o(fpu_fr));
 
     initial begin

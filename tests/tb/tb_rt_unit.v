@@ -64,22 +64,18 @@ module tb_rt_unit;
     always @(posedge clk) begin
         for (int s = 0; s < 6; s++) stl_q[s] <= (($urandom % 100) < fstall_pct);
     end
+    // rt_fpu's port field by field (rt_fpu_port.vh: add, mul, div at positions 0, 1, 2)
+    wire [3*(2*W+3)+12-1:0] fu_req = {{1'b0, f_div_tag}, f_mul_tag, f_add_tag,
+        f_div_rready && !stl_q[5], f_mul_rready && !stl_q[3], f_add_rready && !stl_q[1],
+        2'b00, f_add_sub, f_div_b, f_mul_b, f_add_b, f_div_a, f_mul_a, f_add_a,
+        f_div_valid && !stl_q[4], f_mul_valid && !stl_q[2], f_add_valid && !stl_q[0]};
+    wire [3*(W+2)+12-1:0]   fu_rsp;
+    assign {f_div_rtag, f_mul_rtag, f_add_rtag, f_div_y, f_mul_y, f_add_y,
+            f_div_rvalid_u, f_mul_rvalid_u, f_add_rvalid_u,
+            f_div_ready_u, f_mul_ready_u, f_add_ready_u} = fu_rsp;
     rt_fpu #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES), .MUL_STAGES(MUL_STAGES),
-             .TAG_W(5), .DTAG_W(2), .DIV_BITS(DIV_BITS)) u_fpu (
-        .clk(clk), .rst(rst),
-        .add_valid_i(f_add_valid && !stl_q[0]), .add_ready_o(f_add_ready_u), .add_a_i(f_add_a),
-        .add_b_i(f_add_b), .add_sub_i(f_add_sub), .add_tag_i(f_add_tag),
-        .add_res_valid_o(f_add_rvalid_u), .add_res_ready_i(f_add_rready && !stl_q[1]),
-        .add_res_o(f_add_y), .add_res_tag_o(f_add_rtag),
-        .mul_valid_i(f_mul_valid && !stl_q[2]), .mul_ready_o(f_mul_ready_u), .mul_a_i(f_mul_a),
-        .mul_b_i(f_mul_b), .mul_tag_i(f_mul_tag),
-        .mul_res_valid_o(f_mul_rvalid_u), .mul_res_ready_i(f_mul_rready && !stl_q[3]),
-        .mul_res_o(f_mul_y), .mul_res_tag_o(f_mul_rtag),
-        .div_valid_i(f_div_valid && !stl_q[4]), .div_ready_o(f_div_ready_u), .div_a_i(f_div_a),
-        .div_b_i(f_div_b), .div_tag_i({1'b0, f_div_tag}),
-        .div_res_valid_o(f_div_rvalid_u), .div_res_ready_i(f_div_rready && !stl_q[5]),
-        .div_res_o(f_div_y), .div_res_tag_o(f_div_rtag)
-    );
+             .DIV_BITS(DIV_BITS), .UNITS(3), .TAG_W(5), .DTAG_W(2)) u_fpu (
+        .clk(clk), .rst(rst), .fq_i(fu_req), .fr_o(fu_rsp));
 
     // the unit's client port (rt_fpu_bus.vh; rt_box's divider fields are idle)
     `include "rt_fpu_bus.vh"
