@@ -9,8 +9,7 @@
 // inf/inf give the canonical NaN (sign 0, exponent all ones, fraction MSB set).
 //
 // Datapath (restoring division on the significands ma, mb in [2^MAN_W, 2^(MAN_W+1));
-// decode in fp_div_dec, rounding in fp_div_round, the idle / iterate / round / done control
-// in fp_iter_ctrl, shared with fp_sqrt):
+// decode in fp_div_dec, rounding in fp_div_round):
 // on acceptance the first quotient bit is known to be 1 once the dividend is normalized
 // (r0 = ma if ma >= mb, else 2*ma, so that r0/mb lies in [1, 2)), so the load cycle stores
 // r = 2*(r0 - mb) and q = 1. Each step compares r with mb, appends the quotient bit,
@@ -59,8 +58,14 @@ module fp_div #(
     localparam integer NB  = QW - 1;                    // bits the iteration produces
     localparam integer STEPS = (NB + BITS - 1) / BITS;  // iteration cycles
     localparam integer XB  = STEPS * BITS - NB;         // bits beyond them (0 or 1)
+    localparam integer CW  = $clog2(STEPS + 1);         // iteration counter width
+    localparam integer LAST = STEPS - 1;                // counter value of the final cycle
     localparam [1:0]   CLS_NUM = 2'd0;                  // fp_div_dec: finite non-zero quotient
 
+    localparam [1:0] S_IDLE  = 2'd0;                    // waiting for an operation
+    localparam [1:0] S_ITER  = 2'd1;                    // producing quotient bits
+    localparam [1:0] S_ROUND = 2'd2;                    // rounding, result register loads
+    localparam [1:0] S_DONE  = 2'd3;                    // result valid, waiting for ready
 
     fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W)) u_check ();
     generate
@@ -69,14 +74,22 @@ module fp_div #(
         end
     endgenerate
 
+    reg  [1:0]       state_q;
     reg  [RW-1:0]    r_q;            // partial remainder, always < 2*mb
     reg  [P-1:0]     d_q;            // divisor significand mb
     reg  [NB+XB-1:0] q_q;            // quotient bits after the leading 1 (shifted in at the LSB)
+    reg  [CW-1:0]    cnt_q;          // quotient bits produced after the first, minus one
     reg  [XW-1:0]    e_q;            // biased exponent of the quotient's leading bit
     reg              s_q;            // result sign
     reg  [W-1:0]     y_q;
     reg  [TAG_W-1:0] tag_q;
 
+    wire take  = (state_q == S_DONE) && out_ready_i;
+    wire ready = (state_q == S_IDLE) || take;
+    wire start = in_valid_i && ready;
+
+    assign in_ready_o  = ready;
+    assign out_valid_o = (state_q == S_DONE);
     assign y_o         = y_q;
     assign tag_o       = tag_q;
 
@@ -119,27 +132,36 @@ module fp_div #(
     );
 
     // ------------------------------------------------------- control
-    wire start, iter, round;
-    fp_iter_ctrl #(.STEPS(STEPS)) u_ctrl (
-        .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .spec_i(in_spec),
-        .in_ready_o(in_ready_o), .out_valid_o(out_valid_o), .out_ready_i(out_ready_i),
-        .start_o(start), .iter_o(iter), .round_o(round)
-    );
+    always @(posedge clk) begin
+        if (rst) begin
+            state_q <= S_IDLE;
+        end else begin
+            case (state_q)
+                S_IDLE:  if (start) state_q <= in_spec ? S_DONE : S_ITER;
+                S_ITER:  if (cnt_q == LAST[CW-1:0]) state_q <= S_ROUND;
+                S_ROUND: state_q <= S_DONE;
+                S_DONE:  if (take) state_q <= start ? (in_spec ? S_DONE : S_ITER) : S_IDLE;
+                default: state_q <= S_IDLE;
+            endcase
+        end
+    end
 
-    // datapath registers (no reset needed: qualified by the control)
+    // datapath registers (no reset needed: qualified by state_q)
     always @(posedge clk) begin
         if (start) begin
             r_q   <= {1'b0, r1, 1'b0};
             d_q   <= mb;
             q_q   <= {(NB+XB){1'b0}};
+            cnt_q <= {CW{1'b0}};
             e_q   <= e_in;
             s_q   <= in_s;
             tag_q <= tag_i;
             if (in_spec) y_q <= spec_y;
-        end else if (iter) begin
+        end else if (state_q == S_ITER) begin
             r_q   <= r_nx;
             q_q   <= q_nx;
-        end else if (round) begin
+            cnt_q <= cnt_q + {{(CW-1){1'b0}}, 1'b1};
+        end else if (state_q == S_ROUND) begin
             y_q   <= rnd_y;
         end
     end

@@ -9,7 +9,7 @@
 // (-inf included) or a NaN gives the canonical NaN (sign 0, exponent all ones, fraction MSB
 // set), as the other fp_* units.
 //
-// Datapath (restoring digit recurrence, the shape of fp_div, on its control fp_iter_ctrl): a = m * 2^E with the
+// Datapath (restoring digit recurrence, the shape of fp_div): a = m * 2^E with the
 // significand m in [1, 2); if E is odd the radicand is 2m (and E - 1), so it lies in [1, 4)
 // and the root in [1, 2) with biased exponent (e + bias) >> 1 of the exponent field e. As an
 // integer the radicand X has MAN_W+2 bits; the root of N = X * 2^(MAN_W+2) has MAN_W+2 bits
@@ -52,20 +52,34 @@ module fp_sqrt #(
     localparam integer RW   = MAN_W + 3;                 // remainder (<= 2Q)
     localparam integer TW   = MAN_W + 5;                 // 4R + pair, 4Q + 1 and a borrow
     localparam integer STEPS = MAN_W + 1;                // iteration cycles
+    localparam integer CW   = $clog2(STEPS + 1);         // iteration counter width
+    localparam integer LAST = STEPS - 1;                 // counter value of the final cycle
     localparam [EXP_W-1:0] EMAX = {EXP_W{1'b1}};
     localparam [EXP_W-1:0] BIAS_H = {2'b00, {(EXP_W-2){1'b1}}};   // bias >> 1 (bias is odd)
 
+    localparam [1:0] S_IDLE  = 2'd0;                     // waiting for an operation
+    localparam [1:0] S_ITER  = 2'd1;                     // producing root bits
+    localparam [1:0] S_ROUND = 2'd2;                     // rounding, result register loads
+    localparam [1:0] S_DONE  = 2'd3;                     // result valid, waiting for ready
 
     // the float units' shared parameter checks (3..15 exponent, 2..52 fraction bits, TAG_W >= 1)
     fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .TAG_W(TAG_W)) u_check ();
 
+    reg  [1:0]       state_q;
     reg  [RW-1:0]    r_q;            // partial remainder
     reg  [QW-1:0]    q_q;            // root bits so far (shifted in at the LSB)
     reg  [MAN_W-1:0] n_q;            // radicand bits still to come (then zeros)
+    reg  [CW-1:0]    cnt_q;          // root bits produced after the first, minus one
     reg  [EXP_W-1:0] e_q;            // biased exponent of the root
     reg  [W-1:0]     y_q;
     reg  [TAG_W-1:0] tag_q;
 
+    wire take  = (state_q == S_DONE) && out_ready_i;
+    wire ready = (state_q == S_IDLE) || take;
+    wire start = in_valid_i && ready;
+
+    assign in_ready_o  = ready;
+    assign out_valid_o = (state_q == S_DONE);
     assign y_o         = y_q;
     assign tag_o       = tag_q;
 
@@ -100,27 +114,36 @@ module fp_sqrt #(
     wire [W-2:0]     rnd  = {e_q, q_q[MAN_W:1]} + {{(W-2){1'b0}}, up};
 
     // ------------------------------------------------------- control
-    wire start, iter, round;
-    fp_iter_ctrl #(.STEPS(STEPS)) u_ctrl (
-        .clk(clk), .rst(rst), .in_valid_i(in_valid_i), .spec_i(in_spec),
-        .in_ready_o(in_ready_o), .out_valid_o(out_valid_o), .out_ready_i(out_ready_i),
-        .start_o(start), .iter_o(iter), .round_o(round)
-    );
+    always @(posedge clk) begin
+        if (rst) begin
+            state_q <= S_IDLE;
+        end else begin
+            case (state_q)
+                S_IDLE:  if (start) state_q <= in_spec ? S_DONE : S_ITER;
+                S_ITER:  if (cnt_q == LAST[CW-1:0]) state_q <= S_ROUND;
+                S_ROUND: state_q <= S_DONE;
+                S_DONE:  if (take) state_q <= start ? (in_spec ? S_DONE : S_ITER) : S_IDLE;
+                default: state_q <= S_IDLE;
+            endcase
+        end
+    end
 
-    // datapath registers (no reset needed: qualified by the control)
+    // datapath registers (no reset needed: qualified by state_q)
     always @(posedge clk) begin
         if (start) begin
             r_q   <= {{(RW-2){1'b0}}, pair0 - 2'd1};
             q_q   <= {{(QW-1){1'b0}}, 1'b1};
             n_q   <= x_in[MAN_W-1:0];
+            cnt_q <= {CW{1'b0}};
             e_q   <= e_rt;
             tag_q <= tag_i;
             if (in_spec) y_q <= spec_y;
-        end else if (iter) begin
+        end else if (state_q == S_ITER) begin
             r_q   <= r_nx;
             q_q   <= {q_q[QW-2:0], qbit};
             n_q   <= n_q << 2;
-        end else if (round) begin
+            cnt_q <= cnt_q + {{(CW-1){1'b0}}, 1'b1};
+        end else if (state_q == S_ROUND) begin
             y_q   <= {1'b0, rnd};
         end
     end
