@@ -12,11 +12,15 @@
 // CORE = 1 puts rt_core_mt (many rays in flight) on two rt_rec_bram record memories in place
 // of rt_core and scene_ram; the streams, the upload and MEMCRC ports stay the same.
 //
-// FRAME_UNIT = 1 adds the frame unit (rt_frame, docs/frame.md; CORE 0 on MEM_STYLE 0 so far):
-// a second ray source in front of the core (an arbiter that holds its choice while the core
-// traces: rt_core reads the ray in place), the core's results with id bit FRAME_ID_BIT go to
-// rt_frame with the hit's record index, the others to the hit queue; rt_frame reads triangle
-// records on the triangle memory's port between the core's requests. With FRAME_UNIT = 0
+// FRAME_UNIT = 1 adds the frame unit (rt_frame, docs/frame.md; MEM_STYLE 0, either core):
+// a second ray source in front of the core (an arbiter alternating between the host's rays
+// and the unit's; on rt_core it holds its choice while the core traces, since rt_core reads
+// the ray in place, rt_core_mt copies a ray when it takes it), the core's results with id bit
+// FRAME_ID_BIT go to rt_frame with the hit's record index (rt_core_mt's results come in any
+// order: the routing is by id), the others to the hit queue. rt_frame reads triangle record
+// words on the triangle memory's word port between the core's requests: scene_ram's port
+// when the core has no request (CORE 0), rt_rec_bram's word read port (CORE 1: a free cycle
+// of the record port, or the second cycle a word request waits). With FRAME_UNIT = 0
 // nothing of it exists and the device is as before.
 //
 // Driving it: hold rst high for at least one clock after power-up, then talk the protocol of
@@ -131,6 +135,9 @@ module rtunit_top #(
     localparam integer ISECT_WT  = {24'd0, ISECT_WATERTIGHT};
     localparam integer RQ_CW   = $clog2(RAY_QUEUE) + 1;
     localparam integer HQ_CW   = $clog2(HIT_QUEUE) + 1;
+    // the frame unit's record index bits (rt_frame TIW; rt_core_mt REC_IW: 0 without it)
+    localparam integer FR_TIW  = (TRI_CAP > 8) ? $clog2(TRI_CAP) : 3;
+    localparam integer REC_IW  = (FRAME_UNIT != 0) ? FR_TIW : 0;
 
     generate
         if (NODE_CAP < 1 || TRI_CAP < 1) begin : g_bad_cap
@@ -157,8 +164,8 @@ module rtunit_top #(
         if (HQ_CW > 16) begin : g_bad_hq
             rtunit_param_error_rtunit_top_hit_queue_too_deep u_err();
         end
-        if (FRAME_UNIT != 0 && (FRAME_UNIT != 1 || CORE != 0 || MEM_STYLE != 0)) begin : g_bad_frame
-            rtunit_param_error_rtunit_top_frame_unit_needs_core_0_on_mem_style_0 u_err();
+        if (FRAME_UNIT != 0 && (FRAME_UNIT != 1 || MEM_STYLE != 0)) begin : g_bad_frame
+            rtunit_param_error_rtunit_top_frame_unit_needs_mem_style_0 u_err();
         end
     endgenerate
 
@@ -199,6 +206,9 @@ module rtunit_top #(
     wire [1:0]   fr_mem_tbl;
     wire [31:0]  fr_tbl_rdata;
     wire [META_INDEX_BITS-1:0] core_hit_rec;
+    // rt_rec_bram's triangle word read port (CORE 1 with the frame unit; constant otherwise)
+    wire         tw_ready, tw_valid;
+    wire [31:0]  tw_data;
 
     rt_frontend #(
         .CLKS_PER_BIT(CLKS_PER_BIT), .CLOCK_HZ(CLOCK_HZ), .BAUD(BAUD),
@@ -370,14 +380,17 @@ module rtunit_top #(
                 .busy_o(core_busy), .node_visit_o(node_visit), .tri_test_o(tri_test),
                 .hit_rec_o(core_hit_rec)
             );
-        end else begin : g_no_seq_core
-            assign core_hit_rec = {META_INDEX_BITS{1'b0}};
         end
     endgenerate
 
     // ------------------------------------------------------------------ scene memories
     // The front end range-checks addresses against NODE_CAP/TRI_CAP before writing.
     generate
+        if (CORE != 1) begin : g_no_word       // (rt_rec_bram's word port: g_mt)
+            assign tw_ready = 1'b0;
+            assign tw_valid = 1'b0;
+            assign tw_data  = 32'd0;
+        end
         if (MEM_STYLE != 2) begin : g_sdram_off
             assign node_crc_data = node_resp_data;
             assign tri_crc_data  = tri_resp_data;
@@ -405,12 +418,14 @@ module rtunit_top #(
             wire [NODE_REC_W*32-1:0] n_resp_data;
             wire               t_req_valid, t_req_ready, t_resp_valid, t_resp_ready;
             wire [IW-1:0]      t_req_index;
-            wire [CW:0]        t_req_tag, t_resp_tag;
+            wire [CW+REC_IW:0] t_req_tag, t_resp_tag;  // {record bits, last, context}
             wire [TRI_WORDS*32-1:0] t_resp_data;
             wire [((NODE_HDR_W > 0) ? NODE_HDR_W : 1)*32-1:0] n_hdr;  // q16 scene header
             wire [QHEADER_WORDS*32-1:0] core_hdr;
             wire [31:0]        t_hdr;                 // triangles have no header
             wire               p_setup, p_box, p_tri;  // unit probes (rtunit bench)
+            wire               n_wrd_ready, n_wrd_valid;   // (the node memory has no
+            wire [31:0]        n_wrd_data;                 // word read port)
             rt_rec_bram #(.REC_WORDS(NODE_REC_W), .HDR_WORDS(NODE_HDR_W), .CAP(NODE_REC_CAP),
                           .AW(NODE_AW), .IDX_W(IW), .TAG_W(CW)) u_node_ram (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
@@ -418,7 +433,9 @@ module rtunit_top #(
                 .rdata_o(node_resp_data),
                 .req_valid_i(n_req_valid), .req_ready_o(n_req_ready), .req_index_i(n_req_index),
                 .req_tag_i(n_req_tag), .resp_valid_o(n_resp_valid), .resp_ready_i(n_resp_ready),
-                .resp_data_o(n_resp_data), .resp_tag_o(n_resp_tag), .hdr_o(n_hdr)
+                .resp_data_o(n_resp_data), .resp_tag_o(n_resp_tag),
+                .wrd_valid_i(1'b0), .wrd_ready_o(n_wrd_ready), .wrd_addr_i({NODE_AW{1'b0}}),
+                .wrd_valid_o(n_wrd_valid), .wrd_data_o(n_wrd_data), .hdr_o(n_hdr)
             );
             if (QBOX == 1) begin : g_hdr
                 assign core_hdr = n_hdr;
@@ -426,13 +443,16 @@ module rtunit_top #(
                 assign core_hdr = {(QHEADER_WORDS*32){1'b0}};
             end
             rt_rec_bram #(.REC_WORDS(TRI_WORDS), .HDR_WORDS(0), .CAP(TRI_CAP),
-                          .AW(TRI_AW), .IDX_W(IW), .TAG_W(CW + 1)) u_tri_ram (
+                          .AW(TRI_AW), .IDX_W(IW), .TAG_W(CW + 1 + REC_IW),
+                          .WORD_PORT(FRAME_UNIT)) u_tri_ram (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
                 .rdata_o(tri_resp_data),
                 .req_valid_i(t_req_valid), .req_ready_o(t_req_ready), .req_index_i(t_req_index),
                 .req_tag_i(t_req_tag), .resp_valid_o(t_resp_valid), .resp_ready_i(t_resp_ready),
-                .resp_data_o(t_resp_data), .resp_tag_o(t_resp_tag), .hdr_o(t_hdr)
+                .resp_data_o(t_resp_data), .resp_tag_o(t_resp_tag),
+                .wrd_valid_i(fr_trq_valid), .wrd_ready_o(tw_ready), .wrd_addr_i(fr_trq_addr),
+                .wrd_valid_o(tw_valid), .wrd_data_o(tw_data), .hdr_o(t_hdr)
             );
             rt_core_mt #(
                 .EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX), .STACK_DEPTH(STACK_DEPTH),
@@ -440,13 +460,13 @@ module rtunit_top #(
                 .BOX_FOLD(BOX_FOLD), .TRI_FOLD(TRI_FOLD),
                 .QBOX(QBOX), .STEP_BUDGET(NODE_REC_CAP < 65535 ? NODE_REC_CAP : 65535),
                 .RAY_W(RAY_BYTES * 8), .HIT_W(HIT_BYTES * 8), .NREC_W(NODE_REC_W * 32),
-                .TREC_W(TRI_WORDS * 32), .IDX_W(IW)
+                .TREC_W(TRI_WORDS * 32), .IDX_W(IW), .REC_IW(REC_IW)
             ) u_core (
                 .clk(clk), .rst(core_rst),
                 .ray_valid_i(core_ray_valid), .ray_ready_o(core_ray_ready),
                 .ray_data_i(core_ray_data),
                 .hit_valid_o(core_hit_valid), .hit_ready_i(core_hit_ready),
-                .hit_data_o(core_hit_data),
+                .hit_data_o(core_hit_data), .hit_rec_o(core_hit_rec),
                 .node_req_valid_o(n_req_valid), .node_req_ready_i(n_req_ready),
                 .node_req_index_o(n_req_index), .node_req_tag_o(n_req_tag),
                 .node_resp_valid_i(n_resp_valid), .node_resp_ready_o(n_resp_ready),
@@ -459,7 +479,8 @@ module rtunit_top #(
                 .busy_o(core_busy), .node_visit_o(node_visit), .tri_test_o(tri_test),
                 .setup_busy_o(p_setup), .box_busy_o(p_box), .tri_busy_o(p_tri)
             );
-            wire unused_mt = &{1'b0, n_hdr, t_hdr, p_setup, p_box, p_tri};
+            wire unused_mt = &{1'b0, n_hdr, t_hdr, p_setup, p_box, p_tri, n_wrd_ready,
+                               n_wrd_valid, n_wrd_data};
         end else if (MEM_STYLE == 2) begin : g_sdram
             // rt_core's word ports onto the caches' record ports
             localparam integer NIW = (NODE_REC_CAP > 1) ? $clog2(NODE_REC_CAP) : 1;
@@ -566,30 +587,58 @@ module rtunit_top #(
     endgenerate
 
     // ------------------------------------------------------------------ frame unit
-    // the triangle memory's read port (MEM_STYLE 0): the core's requests, and the frame
-    // unit's when the core has none; a response goes to whoever asked (a cycle later)
+    // the triangle memory's read port (CORE 0, MEM_STYLE 0): the core's requests, and the
+    // frame unit's when the core has none; a response goes to whoever asked (a cycle later).
+    // CORE 1: the frame unit's word requests go to rt_rec_bram's word read port (tw_*).
     wire              tm_req_valid, tm_req_ready, tm_resp_valid;
     wire [TRI_AW-1:0] tm_req_addr;
     wire              fr_trq_valid, fr_trq_ready, fr_trs_valid;
     wire [TRI_AW-1:0] fr_trq_addr;
+    wire [31:0]       fr_trs_data;
     generate
         if (FRAME_UNIT != 0) begin : g_frame
-            localparam integer TIW = (TRI_CAP > 8) ? $clog2(TRI_CAP) : 3;
-            reg  own_q;                 // the response in flight is the frame unit's
+            localparam integer TIW = FR_TIW;
             reg  sel_q, last_fr_q;      // the core's ray source (1: frame unit), held while
-                                        // it traces; the last ray's source
-            wire fr_grant = fr_trq_valid && !tri_req_valid;
-            assign tm_req_valid  = tri_req_valid || fr_trq_valid;
-            assign tm_req_addr   = tri_req_valid ? tri_req_addr : fr_trq_addr;
-            assign tri_req_ready = tm_req_ready;
-            assign fr_trq_ready  = tm_req_ready && !tri_req_valid;
-            assign tri_resp_valid = tm_resp_valid && !own_q;
-            assign fr_trs_valid   = tm_resp_valid && own_q;
-            // rays: between rays the host's and the unit's alternate
+                                        // rt_core traces; the last ray's source
+            if (CORE == 0) begin : g_tm_share
+                reg  own_q;             // the response in flight is the frame unit's
+                wire fr_grant = fr_trq_valid && !tri_req_valid;
+                assign tm_req_valid   = tri_req_valid || fr_trq_valid;
+                assign tm_req_addr    = tri_req_valid ? tri_req_addr : fr_trq_addr;
+                assign tri_req_ready  = tm_req_ready;
+                assign fr_trq_ready   = tm_req_ready && !tri_req_valid;
+                assign tri_resp_valid = tm_resp_valid && !own_q;
+                assign fr_trs_valid   = tm_resp_valid && own_q;
+                assign fr_trs_data    = tri_resp_data;
+                always @(posedge clk) begin
+                    if (core_rst)
+                        own_q <= 1'b0;
+                    else if (tm_req_valid && tm_req_ready)
+                        own_q <= fr_grant;
+                end
+                // verilator lint_off UNUSEDSIGNAL
+                wire unused_tw = &{1'b0, tw_ready, tw_valid, tw_data};
+                // verilator lint_on UNUSEDSIGNAL
+            end else begin : g_tm_word
+                assign tm_req_valid   = 1'b0;
+                assign tm_req_addr    = {TRI_AW{1'b0}};
+                assign tm_req_ready   = 1'b0;
+                assign tm_resp_valid  = 1'b0;
+                assign fr_trq_ready   = tw_ready;
+                assign fr_trs_valid   = tw_valid;
+                assign fr_trs_data    = tw_data;
+                // verilator lint_off UNUSEDSIGNAL
+                wire unused_tm = &{1'b0, tm_req_valid, tm_req_addr, tm_req_ready,
+                                   tm_resp_valid};
+                // verilator lint_on UNUSEDSIGNAL
+            end
+            // rays: between rays the host's and the unit's alternate; rt_core reads the ray
+            // in place while busy (the choice is held), rt_core_mt copies it when it takes it
             wire host_v   = rq_valid && !fe_mrd;
             wire fr_v     = fr_ray_valid && !fe_mrd;
             wire pick_fr  = fr_v && (!host_v || !last_fr_q);
-            wire sel      = core_busy ? sel_q : pick_fr;
+            wire hold     = (CORE == 0) && core_busy;
+            wire sel      = hold ? sel_q : pick_fr;
             assign core_ray_valid = sel ? fr_v : host_v;
             assign core_ray_data  = sel ? fr_ray_data : rq_data;
             assign rq_ready       = core_ray_ready && !fe_mrd && !sel;
@@ -601,12 +650,9 @@ module rtunit_top #(
             assign core_hit_ready = to_fr ? fr_hit_ready : hq_in_ready;
             always @(posedge clk) begin
                 if (core_rst) begin
-                    own_q     <= 1'b0;
                     sel_q     <= 1'b0;
                     last_fr_q <= 1'b0;
                 end else begin
-                    if (tm_req_valid && tm_req_ready)
-                        own_q <= fr_grant;
                     sel_q <= sel;
                     if (core_ray_valid && core_ray_ready)
                         last_fr_q <= sel;
@@ -625,7 +671,7 @@ module rtunit_top #(
                 .hit_valid_i(fr_hit_valid), .hit_ready_o(fr_hit_ready),
                 .hit_data_i(core_hit_data), .hit_rec_i(core_hit_rec[TIW-1:0]),
                 .trq_valid_o(fr_trq_valid), .trq_ready_i(fr_trq_ready), .trq_addr_o(fr_trq_addr),
-                .trs_valid_i(fr_trs_valid), .trs_data_i(tri_resp_data),
+                .trs_valid_i(fr_trs_valid), .trs_data_i(fr_trs_data),
                 .pix_valid_o(fr_pix_valid), .pix_ready_i(fr_pix_ready), .pix_x_o(fr_pix_x),
                 .pix_y_o(fr_pix_y), .pix_rgb_o(fr_pix_rgb),
                 .fray_primary_o(fr_prim), .fray_shadow_o(fr_shadow), .busy_o(fr_busy)
@@ -661,6 +707,7 @@ module rtunit_top #(
             assign fr_trq_valid   = 1'b0;
             assign fr_trq_ready   = 1'b0;
             assign fr_trs_valid   = 1'b0;
+            assign fr_trs_data    = 32'd0;
             assign fr_trq_addr    = {TRI_AW{1'b0}};
             assign fr_pix_valid   = 1'b0;
             assign fr_pix_x       = 16'd0;
@@ -674,7 +721,8 @@ module rtunit_top #(
             wire unused_nofr = &{1'b0, fr_go, fr_cfg, fr_active, fr_row_limit, fr_pix_ready,
                                  fr_tbl_we, fr_mem_tbl, fr_ray_valid, fr_ray_data, fr_ray_ready,
                                  fr_hit_valid, fr_hit_ready, fr_trq_valid, fr_trq_addr,
-                                 fr_trq_ready, fr_trs_valid, core_hit_rec};
+                                 fr_trq_ready, fr_trs_valid, fr_trs_data, core_hit_rec,
+                                 tw_ready, tw_valid, tw_data};
             // verilator lint_on UNUSEDSIGNAL
         end
     endgenerate

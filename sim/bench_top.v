@@ -185,7 +185,9 @@ module bench_top #(
                 .req_valid_i(nreq_valid && !mem_stall), .req_ready_o(nreq_ready),
                 .req_index_i(nreq_index),
                 .req_tag_i(nreq_tag), .resp_valid_o(nresp_valid), .resp_ready_i(nresp_ready),
-                .resp_data_o(nresp_data), .resp_tag_o(nresp_tag), .hdr_o(nhdr)
+                .resp_data_o(nresp_data), .resp_tag_o(nresp_tag),
+                .wrd_valid_i(1'b0), .wrd_ready_o(), .wrd_addr_i({NAW{1'b0}}), .wrd_valid_o(),
+                .wrd_data_o(), .hdr_o(nhdr)
             );
             rt_rec_bram #(.REC_WORDS(TRI_WORDS), .HDR_WORDS(0),
                           .CAP(TRI_WORDS_CAP / TRI_WORDS), .AW(TAW), .IDX_W(IW),
@@ -196,7 +198,9 @@ module bench_top #(
                 .req_valid_i(treq_valid && !mem_stall), .req_ready_o(treq_ready),
                 .req_index_i(treq_index),
                 .req_tag_i(treq_tag), .resp_valid_o(tresp_valid), .resp_ready_i(tresp_ready),
-                .resp_data_o(tresp_data), .resp_tag_o(tresp_tag), .hdr_o()
+                .resp_data_o(tresp_data), .resp_tag_o(tresp_tag),
+                .wrd_valid_i(1'b0), .wrd_ready_o(), .wrd_addr_i({TAW{1'b0}}), .wrd_valid_o(),
+                .wrd_data_o(), .hdr_o()
             );
             rt_core_mt #(.EXP_W(EXP_W), .MAN_W(MAN_W), .N_CTX(N_CTX),
                          .STACK_DEPTH(STACK_DEPTH), .ADD_STAGES(ADD_STAGES),
@@ -208,6 +212,7 @@ module bench_top #(
                 .clk(clk), .rst(core_rst),
                 .ray_valid_i(ray_valid), .ray_ready_o(ray_ready), .ray_data_i(ray_data),
                 .hit_valid_o(hit_valid), .hit_ready_i(hit_ready), .hit_data_o(hit_data),
+                .hit_rec_o(),
                 .node_req_valid_o(nreq_valid), .node_req_ready_i(nreq_ready && !mem_stall),
                 .node_req_index_o(nreq_index), .node_req_tag_o(nreq_tag),
                 .node_resp_valid_i(nresp_valid), .node_resp_ready_o(nresp_ready),

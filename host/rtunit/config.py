@@ -106,7 +106,7 @@ class Board:
     vtx_cap: int = 0
     vtx_lines: int = 512
     # the frame unit (rtl/core/rt_frame.v, docs/frame.md; RTL FRAME_UNIT / FRAME_PATHS):
-    # FRAME, LINE, FSTATS; rt_core on block RAM only so far
+    # FRAME, LINE, FSTATS; either core, scene in block RAM (mem_style 0) only so far
     frame_unit: int = 0
     frame_paths: int = 4
 
@@ -289,11 +289,15 @@ BOARDS: dict[str, Board] = {
     # per 3 cycles on 8 adders and 7 multipliers, not 22 and 21): unfolded it is busy a
     # fifth (primary) to a third (random) of the cycles on bunny-class scenes, and the
     # unfolded build did not route; folded by 2 it routed at 30.8 MHz (commit c3aaa33), by 3
-    # at 36.2 MHz (docs/boards.md; what was tried toward 40 MHz: docs/architecture.md)
+    # at 36.2 MHz (docs/boards.md; what was tried toward 40 MHz: docs/architecture.md).
+    # The frame unit (issue 24) takes ~25 DP16KD with 16 path contexts (line buffer 6,
+    # material table 4, triangle material indices 3, sRGB 1, lights 1, rt_shade's program 2
+    # and register file 8): the triangle banks keep 9 blocks (4,608 triangles, 117 DP16KD)
     "ulx3s-85f-ebr": Board("ulx3s-85f-ebr", clock_hz=30_000_000, baud=3_000_000,
-                           node_cap=2048, tri_cap=5120, core="mt", tri_fold=3,
+                           node_cap=2048, tri_cap=4608, core="mt", tri_fold=3,
+                           frame_unit=1, frame_paths=16,
                            doc="ULX3S with LFE5U-85F: scene in 208 EBR, many-rays core "
-                               "(rt_core_mt)"),
+                               "(rt_core_mt), frame unit"),
 }
 
 

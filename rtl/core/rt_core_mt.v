@@ -63,6 +63,10 @@
 // record requested, tri_test_o per triangle test counted in a result; setup_busy_o,
 // box_busy_o, tri_busy_o are high in cycles the divider, the box unit and the triangle unit
 // take an operation (utilization).
+// REC_IW > 0 (the frame unit, docs/frame.md): the triangle requests' tags carry the record
+// index's low REC_IW bits (the memory echoes them), they ride through the triangle unit, and
+// hit_rec_o, beside hit_data_o, is the closest hit's record index (rt_core's hit_rec_o).
+// REC_IW = 0 builds the core as without it.
 module rt_core_mt #(
     parameter integer EXP_W       = 8,     // float exponent bits
     parameter integer MAN_W       = 23,    // float fraction bits
@@ -80,7 +84,9 @@ module rt_core_mt #(
     parameter integer HIT_W       = `RT_HIT_W,   // HIT_BYTES * 8
     parameter integer NREC_W      = 448,   // NODE_WORDS * 32 (QBOX: QNODE_WORDS * 32)
     parameter integer TREC_W      = 416,   // TRI_WORDS * 32
-    parameter integer IDX_W       = 24     // record index bits (META_INDEX_BITS)
+    parameter integer IDX_W       = 24,    // record index bits (META_INDEX_BITS)
+    parameter integer REC_IW      = 0      // low bits of the hit triangle's record index
+                                           // reported on hit_rec_o (0: none; the frame unit)
 ) (
     input  wire                 clk,
     input  wire                 rst,
@@ -92,6 +98,8 @@ module rt_core_mt #(
     output wire                 hit_valid_o,
     input  wire                 hit_ready_i,
     output wire [HIT_W-1:0]     hit_data_o,
+    output wire [IDX_W-1:0]     hit_rec_o,      // record index of the closest hit (REC_IW
+                                                // low bits; 0 without a hit or REC_IW = 0)
     // node record port
     output wire                 node_req_valid_o,
     input  wire                 node_req_ready_i,
@@ -106,11 +114,11 @@ module rt_core_mt #(
     output wire                 tri_req_valid_o,
     input  wire                 tri_req_ready_i,
     output wire [IDX_W-1:0]     tri_req_index_o,
-    output wire [CW:0]          tri_req_tag_o,
+    output wire [TTW-1:0]       tri_req_tag_o,
     input  wire                 tri_resp_valid_i,
     output wire                 tri_resp_ready_o,
     input  wire [TREC_W-1:0]    tri_resp_data_i,
-    input  wire [CW:0]          tri_resp_tag_i,
+    input  wire [TTW-1:0]       tri_resp_tag_i,
     // status
     output wire                 busy_o,
     output wire                 node_visit_o,
@@ -132,6 +140,10 @@ module rt_core_mt #(
     localparam integer CNT_W = META_COUNT_BITS;
     localparam integer NREC_WORDS = (QBOX == 1) ? QNODE_WORDS : NODE_WORDS;
     localparam integer META_W0    = NREC_WORDS - 2;            // word of meta0 (meta1 next)
+    // triangle tags: to the memory {record bits, last, context}; through the triangle unit
+    // {record bits, prim, last, context}
+    localparam integer TTW   = CW + 1 + REC_IW;
+    localparam integer TUW   = CW + 33 + REC_IW;
 
     fp_check #(.EXP_W(EXP_W), .MAN_W(MAN_W), .EXP_MAX(8), .MAN_MAX(23),
                .COUNTS_OK(BOX_FOLD >= 1 && TRI_FOLD >= 1 && ADD_STAGES >= 1 && MUL_STAGES >= 1
@@ -151,6 +163,9 @@ module rt_core_mt #(
         end
         if (STEP_BUDGET < 1 || STEP_BUDGET > 65535) begin : g_bad_budget
             rtunit_param_error_rt_core_mt_step_budget_out_of_range u_err();
+        end
+        if (REC_IW < 0 || REC_IW > IDX_W) begin : g_bad_rec_iw
+            rtunit_param_error_rt_core_mt_rec_iw u_err();
         end
         if (RAY_W != RAY_BYTES * 8 || HIT_W != HIT_BYTES * 8 || NREC_W != NREC_WORDS * 32
             || TREC_W != TRI_WORDS * 32 || IDX_W != META_INDEX_BITS) begin : g_bad_w
@@ -392,7 +407,13 @@ module rt_core_mt #(
     wire             ti_fire = ti_valid_q && tri_req_ready_i;
     assign tri_req_valid_o = ti_valid_q;
     assign tri_req_index_o = ti_idx_q;
-    assign tri_req_tag_o   = {ti_last, ti_c_q};
+    generate
+        if (REC_IW > 0) begin : g_tq_rec
+            assign tri_req_tag_o = {ti_idx_q[REC_IW-1:0], ti_last, ti_c_q};
+        end else begin : g_tq_norec
+            assign tri_req_tag_o = {ti_last, ti_c_q};
+        end
+    endgenerate
     assign lq_pop = lq_valid && (!ti_valid_q || (ti_fire && ti_last));
     always @(posedge clk) begin
         if (rst) begin
@@ -412,22 +433,31 @@ module rt_core_mt #(
     // triangle response -> input register (record, tag, the ray's fields) -> the unit
     wire             tr_in_ready, tr_valid, tr_hit, tu_valid, tu_hit;
     wire [W-1:0]     tu_t, tu_u, tu_v;
-    wire [CW+32:0]   tr_tag, tu_tag;
+    wire [TUW-1:0]   tr_tag, tu_tag;
     assign tc = tri_resp_tag_i[CW-1:0];
     wire [3*W+5:0]   t_side;                    // the intersector's per-ray words at tc
-    // {side, tmin o, prim + tag, record}
-    localparam integer TV_W = TREC_W + CW + 33 + 4*W + 3*W + 6;
+    // the unit's tag {record bits, prim, last, context}
+    wire [TUW-1:0]   tv_tag_in;
+    generate
+        if (REC_IW > 0) begin : g_tv_rec
+            assign tv_tag_in = {tri_resp_tag_i[CW+1 +: REC_IW],
+                                tri_resp_data_i[32*(TRI_WORDS-1) +: 32], tri_resp_tag_i[CW:0]};
+        end else begin : g_tv_norec
+            assign tv_tag_in = {tri_resp_data_i[32*(TRI_WORDS-1) +: 32], tri_resp_tag_i[CW:0]};
+        end
+    endgenerate
+    // {side, tmin o, tag, record}
+    localparam integer TV_W = TREC_W + TUW + 4*W + 3*W + 6;
     wire             tv_valid;
     wire [TV_W-1:0]  tv;
     pipe_reg #(.WIDTH(TV_W)) u_tri_in (
         .clk(clk), .rst(rst), .in_valid_i(tri_resp_valid_i), .in_ready_o(tri_resp_ready_o),
-        .in_data_i({t_side, ray_t, tri_resp_data_i[32*(TRI_WORDS-1) +: 32], tri_resp_tag_i,
-                    tri_resp_data_i}),
+        .in_data_i({t_side, ray_t, tv_tag_in, tri_resp_data_i}),
         .out_valid_o(tv_valid), .out_ready_i(tr_in_ready), .out_data_o(tv));
     wire [TREC_W-1:0] tv_rec  = tv[0 +: TREC_W];
-    wire [CW+32:0]    tv_tag  = tv[TREC_W +: CW+33];
-    wire [4*W-1:0]    tv_ray  = tv[TREC_W+CW+33 +: 4*W];
-    wire [3*W+5:0]    tv_side = tv[TREC_W+CW+33+4*W +: 3*W+6];
+    wire [TUW-1:0]    tv_tag  = tv[TREC_W +: TUW];
+    wire [4*W-1:0]    tv_ray  = tv[TREC_W+TUW +: 4*W];
+    wire [3*W+5:0]    tv_side = tv[TREC_W+TUW+4*W +: 3*W+6];
     // the triangle unit's ray operand: o, d (Moller-Trumbore) or the shear constants, tmin
     wire [7*W-1:0]    tv_ray7 = {tv_ray[3*W +: W], tv_side[0 +: 3*W], tv_ray[0 +: 3*W]};
     // the record's 12 float words (the low W bits of its 32-bit words)
@@ -455,7 +485,7 @@ module rt_core_mt #(
                 .raddr_i(tc), .rdata_o(t_side));
             rt_tri_wt_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                              .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
-                             .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
+                             .FOLD(TRI_FOLD), .TAG_W(TUW)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
                 .ray_i(tv_ray7), .k_i(tv_side[3*W +: 6]), .rec_i(tv_flt), .tag_i(tv_tag),
@@ -472,7 +502,7 @@ module rt_core_mt #(
             assign t_side[3*W +: 6] = 6'd0;
             rt_tri_pipe #(.EXP_W(EXP_W), .MAN_W(MAN_W), .ADD_STAGES(ADD_STAGES),
                           .MUL_STAGES(MUL_STAGES), .DIV_ROWS(DIV_ROWS),
-                          .FOLD(TRI_FOLD), .TAG_W(CW + 33)) u_tri (
+                          .FOLD(TRI_FOLD), .TAG_W(TUW)) u_tri (
                 .clk(clk), .rst(rst),
                 .in_valid_i(tv_valid), .in_ready_o(tr_in_ready),
                 .ray_i(tv_ray7), .k_i(tv_side[3*W +: 6]), .rec_i(tv_flt), .tag_i(tv_tag),
@@ -483,7 +513,7 @@ module rt_core_mt #(
     assign tri_busy_o = tv_valid && tr_in_ready;
     // its results registered before the event logic
     wire             unused_tr_ready;
-    pipe_reg #(.WIDTH(1 + 3*W + CW + 33)) u_tri_out (
+    pipe_reg #(.WIDTH(1 + 3*W + TUW)) u_tri_out (
         .clk(clk), .rst(rst), .in_valid_i(tu_valid), .in_ready_o(unused_tr_ready),
         .in_data_i({tu_hit, tu_v, tu_u, tu_t, tu_tag}),
         .out_valid_o(tr_valid), .out_ready_i(1'b1),
@@ -671,6 +701,22 @@ module rt_core_mt #(
     wire [31:0]  res_p = hit_f ? uvp_f[2*W +: 32] : 32'hFFFF_FFFF;
     wire [15:0]  res_n = nfresh_q[fq_head] ? 16'd0 : nodes_f;
     wire [15:0]  res_m = tfresh_q[fq_head] ? 16'd0 : tris_f;
+    // the closest hit's record index (REC_IW > 0), written with the hit
+    generate
+        if (REC_IW > 0) begin : g_hit_rec
+            wire [REC_IW-1:0] rec_f;
+            ctx_ram #(.WIDTH(REC_IW), .AW(CW), .NRD(1)) u_hit_rec (
+                .clk(clk), .we_i(tr_acc), .waddr_i(trc), .wdata_i(tr_tag[CW+33 +: REC_IW]),
+                .raddr_i(fq_head), .rdata_o(rec_f));
+            if (REC_IW < IDX_W) begin : g_pad
+                assign hit_rec_o = hit_f ? {{(IDX_W-REC_IW){1'b0}}, rec_f} : {IDX_W{1'b0}};
+            end else begin : g_full
+                assign hit_rec_o = hit_f ? rec_f : {IDX_W{1'b0}};
+            end
+        end else begin : g_no_hit_rec
+            assign hit_rec_o = {IDX_W{1'b0}};
+        end
+    endgenerate
     rt_hit_pack #(.EXP_W(EXP_W), .MAN_W(MAN_W)) u_hit_pack (
         .id_i(id_f), .flags_i(flags_q[fq_head]), .tuv_i({res_v, res_u, res_t}), .prim_i(res_p),
         .nodes_i(res_n), .tris_i(res_m), .hit_o(hit_data_o)

@@ -23,13 +23,22 @@
 // high the banks read the record of waddr_i, and rdata_o is the word at waddr_i one cycle
 // after the address, as scene_ram's resp_data_o (requests are refused meanwhile; no request
 // may be in flight). Contents must not change while rays are in flight.
+//
+// Word read port (WORD_PORT = 1; the frame unit's triangle-record reads, docs/frame.md):
+// wrd_valid_i / wrd_ready_o take a word address of the packed layout (no header words) into
+// a request register; the banks read its record in a cycle the record port leaves free (no
+// request, or one that has already waited a cycle: the record port's request then waits one
+// cycle), and wrd_valid_o pulses the cycle after with the word on wrd_data_o (no
+// backpressure: the reader takes it). One word request at a time. With WORD_PORT = 0 the
+// port is absent (its inputs unused, outputs 0) and the memory is as without it.
 module rt_rec_bram #(
     parameter integer REC_WORDS = 14,      // words per record (NODE_WORDS, QNODE_WORDS, TRI_WORDS)
     parameter integer HDR_WORDS = 0,       // scene header words before record 0 (QHEADER_WORDS)
     parameter integer CAP       = 1024,    // records
     parameter integer AW        = 14,      // word-address bits of the write/read-back port
     parameter integer IDX_W     = 24,      // record index bits of the request
-    parameter integer TAG_W     = 8        // request tag bits
+    parameter integer TAG_W     = 8,       // request tag bits
+    parameter integer WORD_PORT = 0        // 1: the word read port (HDR_WORDS = 0)
 ) (
     input  wire                          clk,
     input  wire                          rst,
@@ -49,6 +58,12 @@ module rt_rec_bram #(
     input  wire                          resp_ready_i,
     output wire [REC_WORDS*32-1:0]       resp_data_o,
     output wire [TAG_W-1:0]              resp_tag_o,
+    // word read port (WORD_PORT = 1)
+    input  wire                          wrd_valid_i,
+    output wire                          wrd_ready_o,
+    input  wire [AW-1:0]                 wrd_addr_i,
+    output wire                          wrd_valid_o,
+    output wire [31:0]                   wrd_data_o,
     // scene header words (HDR_WORDS > 0), word k at bits 32k+31..32k
     output wire [HW*32-1:0]              hdr_o
 );
@@ -66,6 +81,9 @@ module rt_rec_bram #(
         end
         if (IDX_W < RA || TAG_W < 1) begin : g_bad_w
             rtunit_param_error_rt_rec_bram_index_or_tag_width u_err();
+        end
+        if (WORD_PORT != 0 && (WORD_PORT != 1 || HDR_WORDS != 0)) begin : g_bad_word_port
+            rtunit_param_error_rt_rec_bram_word_port_needs_no_header u_err();
         end
     endgenerate
 
@@ -104,8 +122,12 @@ module rt_rec_bram #(
     reg  [TAG_W-1:0] tag1_q, tag2_q;
     wire          s1_free  = !v1_q || s2_load;
     wire          req_fire = req_valid_i && req_ready_o;
-    wire          rd_en    = req_fire || rd_waddr_i;
-    wire [RA-1:0] raddr    = rd_waddr_i ? w_rec[RA-1:0] : req_index_i[RA-1:0];
+    wire          wp_take;                       // the word port reads the banks
+    wire          wp_pri;                        // ... and the record port waits for it
+    wire [RA-1:0] wp_rec;
+    wire          rd_en    = req_fire || rd_waddr_i || wp_take;
+    wire [RA-1:0] raddr    = rd_waddr_i ? w_rec[RA-1:0] :
+                             wp_take ? wp_rec : req_index_i[RA-1:0];
     wire [REC_W-1:0] rd1;                        // bank read registers
     reg  [REC_W-1:0] out_q;
 
@@ -123,7 +145,7 @@ module rt_rec_bram #(
     endgenerate
 
     assign s2_load     = v1_q && (!v2_q || resp_ready_i);
-    assign req_ready_o = s1_free && !rd_waddr_i;
+    assign req_ready_o = s1_free && !rd_waddr_i && !wp_pri;
 
     always @(posedge clk) begin
         if (rst) begin
@@ -146,6 +168,57 @@ module rt_rec_bram #(
     assign resp_valid_o = v2_q;
     assign resp_data_o  = out_q;
     assign resp_tag_o   = tag2_q;
+
+    // ---------------------------------------------------------------- word read port
+    // the request register, split into (record, word); the banks' read register is free
+    // when stage 1 holds nothing it still needs (s1_free), and its word is picked the cycle
+    // after the read
+    generate
+        if (WORD_PORT == 1) begin : g_word
+            reg          wp_q, wp_old_q, wv_q;
+            reg [AW-1:0] wa_q;
+            reg [WK-1:0] wword_q;
+            wire [AW-1:0] wp_rec_a;
+            wire [4:0]    wp_word5;
+            rt_rec_div #(.D(REC_WORDS), .AW(AW)) u_rdiv (
+                .addr_i(wa_q), .rec_o(wp_rec_a), .word_o(wp_word5));
+            assign wp_rec      = wp_rec_a[RA-1:0];
+            assign wp_pri      = wp_q && wp_old_q;
+            assign wp_take     = wp_q && s1_free && !rd_waddr_i && (wp_pri || !req_valid_i);
+            assign wrd_ready_o = !wp_q;
+            assign wrd_valid_o = wv_q;
+            assign wrd_data_o  = rd1[32*wword_q +: 32];
+            always @(posedge clk) begin
+                if (rst) begin
+                    wp_q     <= 1'b0;
+                    wp_old_q <= 1'b0;
+                    wv_q     <= 1'b0;
+                end else begin
+                    if (wrd_valid_i && !wp_q) wp_q <= 1'b1;
+                    else if (wp_take)         wp_q <= 1'b0;
+                    wp_old_q <= wp_q && !wp_take;
+                    wv_q     <= wp_take;
+                end
+            end
+            always @(posedge clk) begin
+                if (wrd_valid_i && !wp_q) wa_q <= wrd_addr_i;
+                if (wp_take)              wword_q <= wp_word5[WK-1:0];
+            end
+            // verilator lint_off UNUSEDSIGNAL
+            wire unused_wp = &{1'b0, wp_rec_a, wp_word5};
+            // verilator lint_on UNUSEDSIGNAL
+        end else begin : g_no_word
+            assign wp_rec      = {RA{1'b0}};
+            assign wp_pri      = 1'b0;
+            assign wp_take     = 1'b0;
+            assign wrd_ready_o = 1'b0;
+            assign wrd_valid_o = 1'b0;
+            assign wrd_data_o  = 32'd0;
+            // verilator lint_off UNUSEDSIGNAL
+            wire unused_wp = &{1'b0, wrd_valid_i, wrd_addr_i};
+            // verilator lint_on UNUSEDSIGNAL
+        end
+    endgenerate
 
     // ---------------------------------------------------------------- MEMCRC read-back
     reg          rb_hdr_q;

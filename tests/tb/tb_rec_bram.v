@@ -50,7 +50,9 @@ module tb_rec_bram;
         .clk(clk), .rst(rst), .rd_waddr_i(rdw), .we_i(we), .waddr_i(waddr), .wdata_i(wdata),
         .rdata_o(rdata), .req_valid_i(req_valid), .req_ready_o(req_ready),
         .req_index_i(req_index[23:0]), .req_tag_i(req_tag), .resp_valid_o(resp_valid),
-        .resp_ready_i(resp_ready), .resp_data_o(resp_data), .resp_tag_o(resp_tag), .hdr_o(hdr));
+        .resp_ready_i(resp_ready), .resp_data_o(resp_data), .resp_tag_o(resp_tag),
+        .wrd_valid_i(1'b0), .wrd_ready_o(), .wrd_addr_i({AW{1'b0}}), .wrd_valid_o(),
+        .wrd_data_o(), .hdr_o(hdr));
 
     initial begin
         if (!$value$plusargs("wr=%s", wr_file)) $fatal(1, "need +wr");
