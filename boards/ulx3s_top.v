@@ -56,8 +56,11 @@ module ulx3s_top #(
     parameter integer SD_NODE_WORDS = 0,         // rtunit_top SD_NODE_WORDS, VTX_CAP,
     parameter integer VTX_CAP       = 0,         //   SD_VTX_LINES (indexed triangles)
     parameter integer SD_VTX_LINES  = 512,
-    parameter integer SDRAM_PHASE   = 180        // SDRAM clock lag, degrees (multiple of
+    parameter integer SDRAM_PHASE   = 180,       // SDRAM clock lag, degrees (multiple of
                                                  // 360 / PLL_OUT_DIV)
+    // the frame unit (rtunit_top FRAME_UNIT, FRAME_PATHS)
+    parameter integer FRAME_UNIT    = 0,
+    parameter integer FRAME_PATHS   = 4
 ) (
     input  wire       clk_25mhz,   // 25 MHz oscillator, G2
     input  wire       ftdi_txd,    // UART from the host (FT231X TXD), M1
@@ -139,7 +142,8 @@ module ulx3s_top #(
         .BOX_FOLD(BOX_FOLD), .TRI_FOLD(TRI_FOLD),
         .SD_NODE_LINES(SD_NODE_LINES), .SD_TRI_LINES(SD_TRI_LINES),
         .SD_NODE_PIN(SD_NODE_PIN), .SD_TRI_PIN(SD_TRI_PIN),
-        .SD_NODE_WORDS(SD_NODE_WORDS), .VTX_CAP(VTX_CAP), .SD_VTX_LINES(SD_VTX_LINES)
+        .SD_NODE_WORDS(SD_NODE_WORDS), .VTX_CAP(VTX_CAP), .SD_VTX_LINES(SD_VTX_LINES),
+        .FRAME_UNIT(FRAME_UNIT), .FRAME_PATHS(FRAME_PATHS)
     ) u_rtunit (
         .clk(clk), .rst(rst),
         .uart_rx_i(ftdi_txd), .uart_tx_o(ftdi_rxd),

@@ -1,12 +1,15 @@
-"""The frame unit on the simulated board: rtl/rtunit_top.v with FRAME_UNIT = 1 (the 'sim'
-board) Verilated, driven through the link by Session.frame, against the golden model.
+"""The frame unit on the simulated boards: rtl/rtunit_top.v with FRAME_UNIT = 1 Verilated,
+driven through the link by Session.frame, against the golden model - the 'sim' board (rt_core,
+one ray at a time) and the ULX3S-85F's many-rays build 'ulx3s-85f-ebr' (rt_core_mt, 32 rays
+in flight, results out of order, the record words on rt_rec_bram's word port; 16 paths).
 
 A small lit scene (a floor and a box under a point light, a spot and a directional light,
 two materials, one emissive, a background): the device's image equals
 rtunit.renderer.onchip.golden_frame bit for bit at 1 and 2 samples per pixel, jittered and at
 the pixel centres, and under link faults (drop and flip 1e-3: every row arrives once, the
 same bits); FSTATS's primary and shadow rays equal the model's counters and pixels_out the
-pixels sent.
+pixels sent. On the many-rays board the reduced forms run (one image, the faults, host rays
+beside a frame); the rest are its `full` forms.
 """
 
 from __future__ import annotations
@@ -23,7 +26,22 @@ from rtunit.renderer import onchip
 from rtunit.scenes.model import Light
 
 BOARD = config.BOARDS["sim"]
+MT_BOARD = "ulx3s-85f-ebr"
 pytestmark = pytest.mark.skipif(not BOARD.frame_unit, reason="the sim board has no frame unit")
+
+
+def mt_marks(full: bool = False) -> list:
+    """The marks of a test on the many-rays board (`full`: a long form)."""
+    mt = config.BOARDS[MT_BOARD]
+    return [pytest.mark.skipif(not mt.frame_unit or mt.core != "mt",
+                               reason=f"{MT_BOARD} has no frame unit on rt_core_mt"),
+            pytest.mark.slow] + ([pytest.mark.full] if full else [])
+
+
+def boards(full_on_mt: bool = False):
+    """The boards a test runs on: 'sim', and the many-rays board (`full`: a long form)."""
+    return pytest.mark.parametrize("board", ["sim", pytest.param(MT_BOARD,
+                                                                 marks=mt_marks(full_on_mt))])
 
 
 def lit_scene():
@@ -49,10 +67,14 @@ def golden(sess, scene, w, h, **kw):
     return onchip.golden_frame(inp)
 
 
-@pytest.mark.parametrize("w,h,spp,jitter", [(16, 12, 1, False), (12, 9, 2, True),
-                                            (10, 8, 2, False)])
-def test_frame_equals_the_golden_frame(scene, w, h, spp, jitter):
-    with rtunit.open(board="sim") as sess:
+FRAMES = [(16, 12, 1, False), (12, 9, 2, True), (10, 8, 2, False)]
+
+
+@pytest.mark.parametrize("board,w,h,spp,jitter", [
+    *[("sim", *f) for f in FRAMES],
+    *[pytest.param(MT_BOARD, *f, marks=mt_marks(full=i > 0)) for i, f in enumerate(FRAMES)]])
+def test_frame_equals_the_golden_frame(scene, board, w, h, spp, jitter):
+    with rtunit.open(board=board) as sess:
         img, st = sess.frame(scene, (w, h), spp=spp, jitter=jitter, seed=7)
         ref = golden(sess, scene, w, h, spp=spp, jitter=jitter, seed=7)
     np.testing.assert_array_equal(img, ref.codes)
@@ -64,9 +86,10 @@ def test_frame_equals_the_golden_frame(scene, w, h, spp, jitter):
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 10      # lit, shadowed, background
 
 
-def test_frame_under_link_faults_is_identical(scene):
+@boards()
+def test_frame_under_link_faults_is_identical(scene, board):
     w, h = 16, 12
-    with rtunit.open(board="sim", link_faults="drop=1e-3,flip=1e-3,seed=3") as sess:
+    with rtunit.open(board=board, link_faults="drop=1e-3,flip=1e-3,seed=3") as sess:
         img, st = sess.frame(scene, (w, h), spp=1, seed=7)
         ref = golden(sess, scene, w, h, spp=1, seed=7)
     np.testing.assert_array_equal(img, ref.codes)
@@ -74,27 +97,32 @@ def test_frame_under_link_faults_is_identical(scene):
     assert st["fstats"]["shadow_rays"] == ref.stats["shadow_rays"]
 
 
-@pytest.mark.parametrize("precision", ["fp32", "fp16"])
-def test_frame_other_precisions(scene, precision):
+@pytest.mark.parametrize("board,precision", [
+    ("sim", "fp32"), ("sim", "fp16"),
+    pytest.param(MT_BOARD, "fp32", marks=mt_marks(full=True))])
+def test_frame_other_precisions(scene, board, precision):
     """The board built for another arithmetic (its own simulator build): Moller-Trumbore
-    records (HIT_MT) in fp32, and fp16 (raygen's narrower pixel coordinates)."""
+    records (HIT_MT) in fp32, and fp16 (raygen's narrower pixel coordinates); on the
+    many-rays board Moller-Trumbore (rt_core_mt's rt_tri_pipe)."""
     w, h = 12, 9
-    with rtunit.open(board="sim", precision=precision) as sess:
+    with rtunit.open(board=board, precision=precision) as sess:
         img, st = sess.frame(scene, (w, h), spp=2, jitter=True, seed=11)
         ref = golden(sess, scene, w, h, spp=2, jitter=True, seed=11)
     np.testing.assert_array_equal(img, ref.codes)
     assert st["fstats"]["shadow_rays"] == ref.stats["shadow_rays"]
 
 
-def test_host_rays_during_a_frame_then_abort(scene):
+@boards()
+def test_host_rays_during_a_frame_then_abort(scene, board):
     """A FRAME left running (its rows unacknowledged: the window fills and rendering waits)
     while the host traces its own rays on the same core: the host's results are the golden
-    model's; ABORT ends the frame (a LINE then finds none); the next frame is bit for bit."""
+    model's; ABORT ends the frame (a LINE then finds none); the next frame is bit for bit.
+    (On the many-rays core the host's rays and the frame's are in flight together.)"""
     from rtunit import protocol as P
     from rtunit.model import golden as G
 
     w, h = 16, 12
-    with rtunit.open(board="sim") as sess:
+    with rtunit.open(board=board) as sess:
         sess.frame(scene, (w, h), spp=1, seed=7)          # the scene and the tables
         dev = sess.device
         inp = onchip.frame_inputs(scene, sess.precision, w, h, spp=2, jitter=True, seed=5,
@@ -131,14 +159,15 @@ def test_host_rays_during_a_frame_then_abort(scene):
     np.testing.assert_array_equal(img, ref.codes)
 
 
-def test_a_frame_replaces_a_running_one(scene):
+@boards(full_on_mt=True)
+def test_a_frame_replaces_a_running_one(scene, board):
     """A FRAME sent while another renders (its window full, rays in the core, the scene and
     tables uploaded again with MEMCRC meanwhile) starts over: the new frame is bit for bit."""
     from rtunit import protocol as P
     import time
 
     w, h = 16, 12
-    with rtunit.open(board="sim") as sess:
+    with rtunit.open(board=board) as sess:
         sess.frame(scene, (w, h), spp=1, seed=7)          # the scene and the tables
         old = onchip.frame_inputs(scene, sess.precision, w, h, spp=3, jitter=True, seed=9,
                                   stack_depth=sess.info.stack_depth)
