@@ -5,7 +5,11 @@
   every word by address (header words from their registers), and record requests with
   random idle cycles and backpressure return whole records, in order, with their tags; the
   exact word address -> (record, word) split is exercised on every address of node (14),
-  q16 node (8 + 3 header words) and triangle (13) memories, including the last one.
+  q16 node (8 + 3 header words) and triangle (13) memories, including the last one. The
+  word read port (WORD_PORT = 1, the frame unit's record-word reads) beside the record
+  stream: every word read returns its word once, in order, with record requests idle or
+  back to back (the word port waits at most a cycle, then the record port does) and under
+  backpressure, and each word read costs the record stream at most one cycle.
 - ``rt_core_mt`` (with rt_setup, rt_queue, rt_box_pipe and the triangle unit of each
   intersector: rt_tri_wt_pipe for watertight, rt_tri_pipe for Moller-Trumbore, on
   rt_rec_bram) in sim/bench_top.v: every result field of every ray equals ``golden.trace``'s, matched by id,
@@ -53,8 +57,10 @@ REC_SOURCES = ["tests/tb/tb_rec_bram.v", "rtl/mem/rt_rec_bram.v"]
 
 
 def run_rec_bram(tmp_path: Path, rec_words: int, hdr_words: int, cap: int, n_rq: int,
-                 seed: int, idle: int, bp: int):
-    """Upload random words, read them back, request random records; return everything."""
+                 seed: int, idle: int, bp: int, n_wq: int = 0, word_port: int = 0):
+    """Upload random words, read them back, request random records (and ``n_wq`` random
+    words on the word read port); return everything (the word reads as ``rec_bram_words``
+    gives them, after the others)."""
     rng = np.random.default_rng(seed)
     n_words = hdr_words + cap * rec_words
     aw = max(int(n_words - 1).bit_length(), 1)
@@ -64,20 +70,31 @@ def run_rec_bram(tmp_path: Path, rec_words: int, hdr_words: int, cap: int, n_rq:
     rq[:3] = [0, cap - 1, cap - 1]                    # first and last record, twice in a row
     vsim.write_hex(tmp_path / "wr.hex", [(int(a) << 32) | int(words[a]) for a in order], 64)
     vsim.write_hex(tmp_path / "rq.hex", rq, 32)
+    wq = rng.integers(0, n_words, max(n_wq, 2))
+    wq[:2] = [0, n_words - 1]
+    vsim.write_hex(tmp_path / "wq.hex", wq, 32)
     binary = vsim.build("tb_rec_bram", "tb_rec_bram", REC_SOURCES,
                         params={"REC_WORDS": rec_words, "HDR_WORDS": hdr_words, "CAP": cap,
-                                "AW": aw})
+                                "AW": aw, **({"WORD_PORT": 1} if word_port else {})})
     out = tmp_path / "out.txt"
     vsim.run(binary, {"wr": tmp_path / "wr.hex", "rq": tmp_path / "rq.hex", "out": out,
                       "nwr": n_words, "nw": n_words, "nrq": n_rq, "seed": seed, "idle": idle,
-                      "bp": bp})
+                      "bp": bp, "wq": tmp_path / "wq.hex", "nwq": n_wq})
     lines = out.read_text().split("\n")
     back = [int(ln.split()[1], 16) for ln in lines if ln.startswith("m ")]
     resp = [(int(ln.split()[1], 16), int(ln.split()[2], 16)) for ln in lines
             if ln.startswith("r ")]
     hdr = next(int(ln.split()[1], 16) for ln in lines if ln.startswith("h "))
     cycles = next(int(ln.split()[1]) for ln in lines if ln.startswith("cycles"))
+    wresp = [(int(ln.split()[1], 16), int(ln.split()[2], 16), int(ln.split()[3]))
+             for ln in lines if ln.startswith("w ")]
+    rec_bram_words.last = (wq[:n_wq], wresp)
     return words, rq, back, resp, hdr, cycles
+
+
+def rec_bram_words():
+    """The last run's word reads: (addresses requested, [(address, word, cycle)] answered)."""
+    return rec_bram_words.last
 
 
 def record_int(words: np.ndarray, hdr_words: int, rec_words: int, i: int) -> int:
@@ -105,6 +122,24 @@ def test_rec_bram_one_record_per_cycle(tmp_path):
                                              idle=0, bp=0)
     assert len(resp) == len(rq)
     assert cycles <= len(rq) + 3                                 # two-cycle latency, no gaps
+
+
+@pytest.mark.parametrize("idle,bp", [(30, 40), (0, 0)])
+def test_rec_bram_word_port(tmp_path, idle, bp):
+    n_rq, n_wq = 300, 60
+    words, rq, _, resp, _, cycles = run_rec_bram(tmp_path, P.TRI_WORDS, 0, 40, n_rq=n_rq,
+                                                 seed=11 + idle, idle=idle, bp=bp, n_wq=n_wq,
+                                                 word_port=1)
+    assert [t for t, _ in resp] == list(range(n_rq))             # the record stream intact
+    assert [d for _, d in resp] == [record_int(words, 0, P.TRI_WORDS, i) for i in rq]
+    wq, wresp = rec_bram_words()
+    assert [a for a, _, _ in wresp] == [int(a) for a in wq]       # every word read, once
+    assert [d for _, d, _ in wresp] == [int(words[a]) for a in wq]
+    if idle == 0:
+        # back to back: each word read takes the record stream's slot at most once, and
+        # the stream does not starve the word port (every word read while it runs)
+        assert n_rq < cycles <= n_rq + n_wq + 3
+        assert wresp[-1][2] < cycles
 
 
 # ------------------------------------------------------------------------------ rt_core_mt

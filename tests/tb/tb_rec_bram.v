@@ -8,13 +8,19 @@
 //    number (random idle cycles, +idle percent) while the sink applies random backpressure
 //    (+bp percent); each response is a line "r TAG DATA" (DATA the whole record, hex), and
 //    the stream protocol is checked (a stalled response stays valid and unchanged).
-//    Then "h HDR" (hdr_o) and "cycles C" of phase 3.
+//    With WORD_PORT = 1 the word read port runs beside them: +wq lines are word addresses,
+//    requested in order (random idle cycles) one at a time as the port takes them; each
+//    response is a line "w ADDR DATA CYCLE" (the address of the oldest request not yet
+//    answered; the phase-3 cycle),
+//    and a response without a request outstanding is an error.
+//    Then "h HDR" (hdr_o) and "cycles C" of phase 3 until the last record response.
 `timescale 1ns/1ps
 module tb_rec_bram;
     parameter integer REC_WORDS = 14;
     parameter integer HDR_WORDS = 0;
     parameter integer CAP = 100;
     parameter integer AW = 11;
+    parameter integer WORD_PORT = 0;
     localparam integer TW = 16;
     localparam integer RW = REC_WORDS * 32;
     localparam integer HW = (HDR_WORDS > 0) ? HDR_WORDS : 1;
@@ -24,9 +30,11 @@ module tb_rec_bram;
 
     reg [63:0] wr [0:(1<<16)-1];
     reg [31:0] rq [0:(1<<16)-1];
-    integer n_wr, n_words, n_rq, seed, idle_pct, bp_pct, fout, i, sent, got;
-    reg fire;
-    reg [8*256-1:0] wr_file, rq_file, out_file;
+    reg [31:0] wq [0:(1<<16)-1];
+    integer n_wr, n_words, n_rq, n_wq, seed, idle_pct, bp_pct, fout, i, sent, got;
+    integer wsent, wgot;
+    reg fire, wfire, rec_live;
+    reg [8*256-1:0] wr_file, rq_file, out_file, wq_file;
     longint cycles;
 
     reg           we, rdw;
@@ -44,15 +52,19 @@ module tb_rec_bram;
     wire [HW*32-1:0] hdr;
     reg           held_q;
     reg [RW+TW-1:0] held;
+    reg           wrd_valid;
+    reg [AW-1:0]  wrd_addr;
+    wire          wrd_ready, wrd_rvalid;
+    wire [31:0]   wrd_data;
 
     rt_rec_bram #(.REC_WORDS(REC_WORDS), .HDR_WORDS(HDR_WORDS), .CAP(CAP), .AW(AW),
-                  .IDX_W(24), .TAG_W(TW)) dut (
+                  .IDX_W(24), .TAG_W(TW), .WORD_PORT(WORD_PORT)) dut (
         .clk(clk), .rst(rst), .rd_waddr_i(rdw), .we_i(we), .waddr_i(waddr), .wdata_i(wdata),
         .rdata_o(rdata), .req_valid_i(req_valid), .req_ready_o(req_ready),
         .req_index_i(req_index[23:0]), .req_tag_i(req_tag), .resp_valid_o(resp_valid),
         .resp_ready_i(resp_ready), .resp_data_o(resp_data), .resp_tag_o(resp_tag),
-        .wrd_valid_i(1'b0), .wrd_ready_o(), .wrd_addr_i({AW{1'b0}}), .wrd_valid_o(),
-        .wrd_data_o(), .hdr_o(hdr));
+        .wrd_valid_i(wrd_valid), .wrd_ready_o(wrd_ready), .wrd_addr_i(wrd_addr),
+        .wrd_valid_o(wrd_rvalid), .wrd_data_o(wrd_data), .hdr_o(hdr));
 
     initial begin
         if (!$value$plusargs("wr=%s", wr_file)) $fatal(1, "need +wr");
@@ -64,12 +76,17 @@ module tb_rec_bram;
         if (!$value$plusargs("seed=%d", seed)) seed = 1;
         if (!$value$plusargs("idle=%d", idle_pct)) idle_pct = 0;
         if (!$value$plusargs("bp=%d", bp_pct)) bp_pct = 0;
+        if (!$value$plusargs("nwq=%d", n_wq)) n_wq = 0;
+        if (n_wq > 0) begin
+            if (!$value$plusargs("wq=%s", wq_file)) $fatal(1, "need +wq");
+            $readmemh(wq_file, wq, 0, n_wq - 1);
+        end
         $readmemh(wr_file, wr, 0, n_wr - 1);
         $readmemh(rq_file, rq, 0, n_rq - 1);
         fout = $fopen(out_file, "w");
         void'($urandom(seed));
         we = 0; rdw = 0; waddr = 0; wdata = 0; req_valid = 0; resp_ready = 0; req_index = 0;
-        req_tag = 0; held_q = 0;
+        req_tag = 0; held_q = 0; wrd_valid = 0; wrd_addr = 0;
         repeat (3) @(posedge clk);
         rst = 0;
         // 1. upload
@@ -95,10 +112,19 @@ module tb_rec_bram;
         @(negedge clk);
         rdw = 0;
         // 3. records
-        sent = 0; got = 0; cycles = 0; fire = 0;
-        while (got < n_rq) begin
+        sent = 0; got = 0; cycles = 0; fire = 0; wsent = 0; wgot = 0; wfire = 0;
+        while (got < n_rq || wgot < n_wq) begin
             @(negedge clk);
+            rec_live = got < n_rq;
             if (fire) sent = sent + 1;
+            if (wfire) wsent = wsent + 1;
+            if (!wrd_valid || wfire) begin
+                if (wsent < n_wq && ($urandom % 100) >= idle_pct) begin
+                    wrd_valid = 1; wrd_addr = wq[wsent][AW-1:0];
+                end else begin
+                    wrd_valid = 0;
+                end
+            end
             if (!req_valid || fire) begin
                 if (sent < n_rq && ($urandom % 100) >= idle_pct) begin
                     req_valid = 1; req_index = rq[sent]; req_tag = sent[TW-1:0];
@@ -109,6 +135,12 @@ module tb_rec_bram;
             resp_ready = ($urandom % 100) >= bp_pct;
             #1;
             fire = req_valid && req_ready;
+            wfire = wrd_valid && wrd_ready;
+            if (wrd_rvalid) begin
+                if (wgot >= wsent) $fatal(1, "word response without a request");
+                $fwrite(fout, "w %0x %08x %0d\n", wq[wgot][AW-1:0], wrd_data, cycles);
+                wgot = wgot + 1;
+            end
             if (held_q && (!resp_valid || {resp_tag, resp_data} != held))
                 $fatal(1, "response changed while stalled");
             held_q = resp_valid && !resp_ready;
@@ -118,7 +150,7 @@ module tb_rec_bram;
                 got = got + 1;
             end
             @(posedge clk);
-            cycles = cycles + 1;
+            if (rec_live) cycles = cycles + 1;
         end
         $fwrite(fout, "h %0x\ncycles %0d\n", hdr, cycles);
         $fclose(fout);
