@@ -95,6 +95,8 @@ lint: $(GEN_HDRS) $(RTL_INC) ## verilator --lint-only -Wall on all RTL
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top $(RTL_SRC)
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top -GINTERSECTOR=1 $(RTL_SRC)
 	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top -GCORE=1 $(RTL_SRC)
+	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top -GFRAME_UNIT=1 $(RTL_SRC)
+	$(VERILATOR) --lint-only -Wall -I$(BUILD)/gen $(RTL_I) --top-module rtunit_top -GCORE=1 -GFRAME_UNIT=1 -GFRAME_PATHS=16 $(RTL_SRC)
 
 synth: $(SYNTH_STATS) ## Yosys synth_ice40/synth_ecp5 of rt_core and rtunit_top; prints cell counts
 	@for f in $^; do echo "== $$f"; grep -E '^ +[0-9]+ +(SB_LUT4|SB_MAC16|SB_RAM40_4K|SB_SPRAM256KA|LUT4|MULT18X18D|DP16KD|TRELLIS_DPR16X4)$$' $$f || true; done

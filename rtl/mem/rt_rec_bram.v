@@ -208,12 +208,10 @@ module rt_rec_bram #(
             wire unused_wp = &{1'b0, wp_rec_a, wp_word5};
             // verilator lint_on UNUSEDSIGNAL
         end else begin : g_no_word
-            assign wp_rec      = {RA{1'b0}};
-            assign wp_pri      = 1'b0;
-            assign wp_take     = 1'b0;
-            assign wrd_ready_o = 1'b0;
-            assign wrd_valid_o = 1'b0;
-            assign wrd_data_o  = 32'd0;
+            // no word port: nothing takes the banks, nothing answers
+            assign {wp_pri, wp_take, wrd_ready_o, wrd_valid_o} = 4'd0;
+            assign wp_rec     = {RA{1'b0}};
+            assign wrd_data_o = 32'd0;
             // verilator lint_off UNUSEDSIGNAL
             wire unused_wp = &{1'b0, wrd_valid_i, wrd_addr_i};
             // verilator lint_on UNUSEDSIGNAL
