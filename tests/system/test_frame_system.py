@@ -176,3 +176,32 @@ def test_a_frame_replaces_a_running_one(scene, board):
         img, st = sess.frame(scene, (w, h), spp=2, jitter=True, seed=5)
         ref = golden(sess, scene, w, h, spp=2, jitter=True, seed=5)
     np.testing.assert_array_equal(img, ref.codes)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("board", [pytest.param(MT_BOARD, marks=mt_marks())])
+def test_render_plans_chip_passes_on_the_board(tmp_path, capsys, board):
+    """``rtunit render --board B --json`` on the simulated many-rays board: the planner puts
+    the primary and shadow passes on the chip and the PNG is the golden frame."""
+    import json
+
+    from PIL import Image
+
+    from rtunit.cli import main
+    from rtunit.scenes import load_scene
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
+    from test_frame_link import SCENE_TOML
+
+    p = tmp_path / "s.toml"
+    p.write_text(SCENE_TOML)
+    out = tmp_path / "chip.png"
+    assert main(["render", str(p), "--board", board, "--size", "16x8", "--out", str(out),
+                 "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert [(q["name"], q["where"]) for q in res["passes"]] == [("primary", "chip"),
+                                                                 ("shadow", "chip")]
+    assert res["passes"][0]["rays"] == 16 * 8 and res["passes"][1]["rays"] > 0
+    gold = onchip.golden_frame(onchip.frame_inputs(load_scene(str(p)), "fp32-watertight",
+                                                   16, 8)).codes
+    np.testing.assert_array_equal(np.asarray(Image.open(out).convert("RGB")), gold)

@@ -49,8 +49,8 @@ def chip_blocker(scene, session, width: int, height: int) -> str | None:
     from ..renderer.passes import plan
 
     if session.golden:
-        return ("the golden model plans host passes (the frame unit is on the simulated "
-                "board: --board sim)")
+        on = ", ".join(b.name for b in cfg.BOARDS.values() if b.frame_unit)
+        return f"the golden model plans host passes (boards with the frame unit: {on})"
     if not session.device.has_frame_unit():
         return f"device {session.info.name} has no frame unit"
     host = [p for p in plan(scene) if p not in CHIP_PASSES]
