@@ -289,16 +289,23 @@ BOARDS: dict[str, Board] = {
     # per 3 cycles on 8 adders and 7 multipliers, not 22 and 21): unfolded it is busy a
     # fifth (primary) to a third (random) of the cycles on bunny-class scenes, and the
     # unfolded build did not route; folded by 2 it routed at 30.8 MHz (commit c3aaa33), by 3
-    # at 36.2 MHz (docs/boards.md; what was tried toward 40 MHz: docs/architecture.md).
-    # The frame unit (issue 24) takes ~25 DP16KD with 16 path contexts (line buffer 6,
-    # material table 4, triangle material indices 3, sRGB 1, lights 1, rt_shade's program 2
-    # and register file 8): the triangle banks keep 9 blocks (4,608 triangles, 117 DP16KD)
+    # at 36.2 MHz (docs/boards.md; what was tried toward 40 MHz: docs/architecture.md)
     "ulx3s-85f-ebr": Board("ulx3s-85f-ebr", clock_hz=30_000_000, baud=3_000_000,
-                           node_cap=2048, tri_cap=4608, core="mt", tri_fold=3,
-                           frame_unit=1, frame_paths=16,
+                           node_cap=2048, tri_cap=5120, core="mt", tri_fold=3,
                            doc="ULX3S with LFE5U-85F: scene in 208 EBR, many-rays core "
-                               "(rt_core_mt), frame unit"),
+                               "(rt_core_mt)"),
 }
+
+ULX3S_85F_FRAME = replace(
+    BOARDS["ulx3s-85f-ebr"], tri_cap=4608, frame_unit=1, frame_paths=16,
+    doc="ULX3S with LFE5U-85F: many-rays core (rt_core_mt) and the frame unit, 16 paths")
+"""The ULX3S-85F many-rays build with the frame unit (issue 24; rtunit.open(board=...) takes
+it, the simulator builds it): the unit takes ~25 DP16KD with 16 path contexts (line buffer 6,
+material table 4, triangle material indices 3, sRGB 1, lights 1, rt_shade's program 2 and
+register file 8), so the triangle banks keep 9 blocks (4,608 triangles). Not yet
+``ulx3s-85f-ebr``'s own configuration: it fits the LFE5U-85F (59,750 TRELLIS_COMB, 106
+MULT18X18D, 203 DP16KD) but nextpnr estimated 20.9 MHz after placement against the 30 MHz
+clock (docs/boards.md); the board keeps its tracing build until the unit closes timing."""
 
 
 def precision(name: str, intersector: str | None = None) -> Precision:

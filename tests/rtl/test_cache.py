@@ -217,7 +217,8 @@ def test_other_layouts(tmp_path, rec_words, hdr):
 
 
 @pytest.mark.slow
-def test_sdram_board_bit_exact_with_misses():
+@pytest.mark.full           # its own simulator build (~3 min); misses and evictions of the
+def test_sdram_board_bit_exact_with_misses():   # caches alone: test_random_and_hot and above
     """The simulated ULX3S-85F (SDRAM model under rtunit_top, MEM_STYLE 2) with deliberately
     small caches (16 lines each, 4 pinned nodes), so that a small scene misses and evicts: the
     results through the link are bit for bit the golden model's, the upload's MEMCRC check

@@ -64,7 +64,9 @@ def _tasks(sby: Path) -> list[str]:
 # Tasks proved only by `make test-full` (marker full); `make test` proves the rest of the file.
 # frame_rx: the 2-byte buffer in `make test` (about 6 min on a loaded 2-core machine); the 5-byte
 # buffer and the timeout variant took 10 and 15 min more.
-FULL_ONLY_TASKS = {"frame_rx": ("p5", "t2")}
+# rt_linebuf (its one task, ~4 min loaded): tests/rtl/test_linebuf.py checks the RTL against its
+# model in `make test`, the proof runs in the full tier.
+FULL_ONLY_TASKS = {"frame_rx": ("p5", "t2"), "rt_linebuf": ("w2",)}
 
 
 def test_all_proofs_are_listed():
@@ -77,7 +79,9 @@ def _proofs():
     for sby in SBY_FILES:
         tasks, late = _tasks(sby), FULL_ONLY_TASKS.get(sby.stem, ())
         if late:
-            yield pytest.param(sby, [t for t in tasks if t not in late], id=sby.stem)
+            early = [t for t in tasks if t not in late]
+            if early:                   # (no tasks given would make sby run every task)
+                yield pytest.param(sby, early, id=sby.stem)
             yield pytest.param(sby, list(late), id=f"{sby.stem}-full", marks=pytest.mark.full)
         else:
             yield pytest.param(sby, tasks, id=sby.stem)

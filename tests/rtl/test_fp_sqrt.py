@@ -100,8 +100,9 @@ def coverage(fmt: FloatFormat, a, want) -> dict:
             "odd": int((ok & ((ea & 1) == 0)).sum()), "even": int((ok & ((ea & 1) == 1)).sum())}
 
 
-# `make test`: fp32, fp20 and the exhaustive fp16 and e4m3; fp24 in `make test-full`
-@pytest.mark.parametrize("name", [n if n != "fp24" else full(n, id=n) for n in FORMATS])
+# `make test`: fp32 and the exhaustive fp16 and e4m3; fp24 and fp20 in `make test-full`
+@pytest.mark.parametrize("name", [n if n not in ("fp24", "fp20") else full(n, id=n)
+                                  for n in FORMATS])
 def test_fp_sqrt_matches_softfloat(tmp_path, name):
     """Every root bit for bit, in order, under random input gaps and output stalls."""
     fmt = FloatFormat(*FORMATS[name])

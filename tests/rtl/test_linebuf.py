@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 import vsim
+from conftest import full
 from rtunit import protocol as P
 from rtunit.link.linebuf import LineBuffer
 
@@ -140,7 +141,7 @@ CASES = [
 
 
 @pytest.mark.parametrize("width,height,flags,max_width,window,max_payload", CASES)
-@pytest.mark.parametrize("seed", [1, 2])
+@pytest.mark.parametrize("seed", [1, full(2, id="2")])
 def test_linebuf_matches_model(tmp_path, width, height, flags, max_width, window, max_payload,
                                seed):
     text, order, rgb = run_linebuf(tmp_path, width=width, height=height, flags=flags,

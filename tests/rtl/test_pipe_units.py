@@ -321,7 +321,8 @@ WT_FOLDS = [("fp32", 2, 2, 1, 3), ("fp16", 1, 2, 2, 2)]    # fp32 by 3: the 85F'
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cfg", WT_FOLDS, ids=[f"{c[0]}-fold{c[4]}" for c in WT_FOLDS])
+@pytest.mark.parametrize("cfg", [WT_FOLDS[0], full(WT_FOLDS[1], id="fp16-fold2")],
+                         ids=[f"{c[0]}-fold{c[4]}" for c in WT_FOLDS])
 def test_rt_tri_wt_pipe_folded_matches_golden(tmp_path, cfg):
     f = FloatFormat(*FORMATS[cfg[0]])
     cases = wt_cases(f, np.random.default_rng(310 + cfg[4]), n=1000)

@@ -270,7 +270,7 @@ def path_steps(sc: Script, inp, ctx: int, pix: int, stats: dict):
 @pytest.mark.parametrize("prec,isect,stages,jit,n_thr", [
     full("fp32", "mt", (2, 2), True, 2, id="fp32-mt-stages0-True-2"),   # `make test-full`
     ("fp32", "watertight", (1, 3), False, 2),
-    ("fp16", "mt", (3, 1), True, 2),
+    full("fp16", "mt", (3, 1), True, 2, id="fp16-mt-stages2-True-2"),
     full("fp32", "mt", (2, 1), True, 1, id="fp32-mt-stages3-True-1"),
 ])
 def test_paths_on_a_real_scene(tmp_path, prec, isect, stages, jit, n_thr):

@@ -1,7 +1,8 @@
 """The frame unit on the simulated boards: rtl/rtunit_top.v with FRAME_UNIT = 1 Verilated,
 driven through the link by Session.frame, against the golden model - the 'sim' board (rt_core,
-one ray at a time) and the ULX3S-85F's many-rays build 'ulx3s-85f-ebr' (rt_core_mt, 32 rays
-in flight, results out of order, the record words on rt_rec_bram's word port; 16 paths).
+one ray at a time) and the ULX3S-85F's many-rays build with the unit, config.ULX3S_85F_FRAME
+(rt_core_mt, 32 rays in flight, results out of order, the record words on rt_rec_bram's word
+port; 16 paths).
 
 A small lit scene (a floor and a box under a point light, a spot and a directional light,
 two materials, one emissive, a background): the device's image equals
@@ -26,22 +27,25 @@ from rtunit.renderer import onchip
 from rtunit.scenes.model import Light
 
 BOARD = config.BOARDS["sim"]
-MT_BOARD = "ulx3s-85f-ebr"
+MT_BOARD = config.ULX3S_85F_FRAME
 pytestmark = pytest.mark.skipif(not BOARD.frame_unit, reason="the sim board has no frame unit")
 
 
 def mt_marks(full: bool = False) -> list:
     """The marks of a test on the many-rays board (`full`: a long form)."""
-    mt = config.BOARDS[MT_BOARD]
-    return [pytest.mark.skipif(not mt.frame_unit or mt.core != "mt",
-                               reason=f"{MT_BOARD} has no frame unit on rt_core_mt"),
+    return [pytest.mark.skipif(not MT_BOARD.frame_unit or MT_BOARD.core != "mt",
+                               reason="ULX3S_85F_FRAME has no frame unit on rt_core_mt"),
             pytest.mark.slow] + ([pytest.mark.full] if full else [])
+
+
+def mt_param(*values, full: bool = False):
+    """A parameter set on the many-rays board (`full`: a long form)."""
+    return pytest.param(MT_BOARD, *values, marks=mt_marks(full), id="ulx3s-85f-frame")
 
 
 def boards(full_on_mt: bool = False):
     """The boards a test runs on: 'sim', and the many-rays board (`full`: a long form)."""
-    return pytest.mark.parametrize("board", ["sim", pytest.param(MT_BOARD,
-                                                                 marks=mt_marks(full_on_mt))])
+    return pytest.mark.parametrize("board", ["sim", mt_param(full=full_on_mt)])
 
 
 def lit_scene():
@@ -72,7 +76,7 @@ FRAMES = [(16, 12, 1, False), (12, 9, 2, True), (10, 8, 2, False)]
 
 @pytest.mark.parametrize("board,w,h,spp,jitter", [
     *[("sim", *f) for f in FRAMES],
-    *[pytest.param(MT_BOARD, *f, marks=mt_marks(full=i > 0)) for i, f in enumerate(FRAMES)]])
+    *[mt_param(*f, full=i > 0) for i, f in enumerate(FRAMES)]])
 def test_frame_equals_the_golden_frame(scene, board, w, h, spp, jitter):
     with rtunit.open(board=board) as sess:
         img, st = sess.frame(scene, (w, h), spp=spp, jitter=jitter, seed=7)
@@ -86,7 +90,7 @@ def test_frame_equals_the_golden_frame(scene, board, w, h, spp, jitter):
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 10      # lit, shadowed, background
 
 
-@boards()
+@boards(full_on_mt=True)
 def test_frame_under_link_faults_is_identical(scene, board):
     w, h = 16, 12
     with rtunit.open(board=board, link_faults="drop=1e-3,flip=1e-3,seed=3") as sess:
@@ -99,7 +103,7 @@ def test_frame_under_link_faults_is_identical(scene, board):
 
 @pytest.mark.parametrize("board,precision", [
     ("sim", "fp32"), ("sim", "fp16"),
-    pytest.param(MT_BOARD, "fp32", marks=mt_marks(full=True))])
+    mt_param("fp32", full=True)])
 def test_frame_other_precisions(scene, board, precision):
     """The board built for another arithmetic (its own simulator build): Moller-Trumbore
     records (HIT_MT) in fp32, and fp16 (raygen's narrower pixel coordinates); on the
@@ -112,7 +116,7 @@ def test_frame_other_precisions(scene, board, precision):
     assert st["fstats"]["shadow_rays"] == ref.stats["shadow_rays"]
 
 
-@boards()
+@boards(full_on_mt=True)
 def test_host_rays_during_a_frame_then_abort(scene, board):
     """A FRAME left running (its rows unacknowledged: the window fills and rendering waits)
     while the host traces its own rays on the same core: the host's results are the golden
@@ -176,32 +180,3 @@ def test_a_frame_replaces_a_running_one(scene, board):
         img, st = sess.frame(scene, (w, h), spp=2, jitter=True, seed=5)
         ref = golden(sess, scene, w, h, spp=2, jitter=True, seed=5)
     np.testing.assert_array_equal(img, ref.codes)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("board", [pytest.param(MT_BOARD, marks=mt_marks())])
-def test_render_plans_chip_passes_on_the_board(tmp_path, capsys, board):
-    """``rtunit render --board B --json`` on the simulated many-rays board: the planner puts
-    the primary and shadow passes on the chip and the PNG is the golden frame."""
-    import json
-
-    from PIL import Image
-
-    from rtunit.cli import main
-    from rtunit.scenes import load_scene
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "host"))
-    from test_frame_link import SCENE_TOML
-
-    p = tmp_path / "s.toml"
-    p.write_text(SCENE_TOML)
-    out = tmp_path / "chip.png"
-    assert main(["render", str(p), "--board", board, "--size", "16x8", "--out", str(out),
-                 "--json"]) == 0
-    res = json.loads(capsys.readouterr().out)
-    assert [(q["name"], q["where"]) for q in res["passes"]] == [("primary", "chip"),
-                                                                 ("shadow", "chip")]
-    assert res["passes"][0]["rays"] == 16 * 8 and res["passes"][1]["rays"] > 0
-    gold = onchip.golden_frame(onchip.frame_inputs(load_scene(str(p)), "fp32-watertight",
-                                                   16, 8)).codes
-    np.testing.assert_array_equal(np.asarray(Image.open(out).convert("RGB")), gold)

@@ -2,10 +2,10 @@
 simulated boards, traced, checked bit for bit against the golden model (report.cycles raises
 otherwise) and measured against the float64 reference.
 
-``make test`` runs five of the ten configurations, every float format once and both
-intersectors (``REDUCED``: fp32-watertight is the default simulator's build, fp16-mt the
-iCEBreaker's own configuration); ``make test-full`` (marker ``full``) runs all ten, each a
-simulator build of its own (a minute or two each from cold)."""
+``make test`` runs three of the ten configurations, both intersectors, the float formats
+at both ends and the quantized boxes (``REDUCED``: fp32-watertight is the default simulator's
+build, fp16-mt the iCEBreaker's own configuration); ``make test-full`` (marker ``full``) runs
+all ten, each a simulator build of its own (a minute or two each from cold)."""
 
 from __future__ import annotations
 
@@ -16,13 +16,12 @@ from rtunit import config as cfg
 from rtunit.measure import accuracy as report
 
 
-REDUCED = [("fp32", "watertight"), ("fp24", "mt"), ("fp20", "watertight"), ("fp16", "mt"),
-           ("q16", "watertight")]
+REDUCED = [("fp32", "watertight"), ("fp16", "mt"), ("q16", "watertight")]
 EVERY = [(p, i) for p in cfg.PRECISIONS for i in cfg.INTERSECTORS]
 
 
-def test_reduced_set_has_every_format_and_intersector():
-    assert {p for p, _ in REDUCED} == set(cfg.PRECISIONS)
+def test_reduced_set_has_both_ends_and_intersectors():
+    assert {"fp32", "fp16", "q16"} <= {p for p, _ in REDUCED} <= set(cfg.PRECISIONS)
     assert {i for _, i in REDUCED} == set(cfg.INTERSECTORS)
     assert (cfg.board("icebreaker").precision, "mt") in REDUCED
 
@@ -43,7 +42,7 @@ def test_quick_report_covers_the_configurations(tmp_path, pairs):
         if r["intersector"] == "watertight":
             assert r["grid_misses"] == 0, r          # no cracks between shared edges
     text = md.read_text()
-    for p in cfg.PRECISIONS:
+    for p, _ in pairs:
         assert f"| {p} |" in text
     assert png.stat().st_size > 1000
     # the iCEBreaker's own build (make test builds it before pytest) gives its row board

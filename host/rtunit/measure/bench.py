@@ -379,8 +379,9 @@ def summary(r: dict) -> str:
 # ------------------------------------------------------------------------------ report
 
 
-FRAME_RUNS = (("sim", 1), ("ulx3s-85f-ebr", 1), ("ulx3s-85f-ebr", 4))
-"""(board, samples per pixel) of the frames ``report`` renders on the boards' frame units."""
+FRAME_RUNS = (("sim", 1), ("ulx3s-85f-frame", 1), ("ulx3s-85f-frame", 4))
+"""(board, samples per pixel) of the frames ``report`` renders on the boards' frame units
+(ulx3s-85f-frame: config.ULX3S_85F_FRAME, the 85F's many-rays build with the unit)."""
 FRAME_SCENE, FRAME_SIZE = "room", (320, 240)
 
 
@@ -405,8 +406,9 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
 
     frames = []
     for bd, spp in FRAME_RUNS:
-        if (bd in boards or (every and bd == "sim")) and config.board(bd).frame_unit:
-            r = board_time(bd, FRAME_SCENE, FRAME_SIZE, spp)
+        if every or bd in boards:
+            r = board_time(config.ULX3S_85F_FRAME if bd == "ulx3s-85f-frame" else bd,
+                           FRAME_SCENE, FRAME_SIZE, spp)
             print(f"frame {bd} {spp} spp: {r['board_s']:.3f} s board time", file=sys.stderr,
                   flush=True)
             frames.append(r)

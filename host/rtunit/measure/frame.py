@@ -32,9 +32,12 @@ def cases() -> list:
     return out
 
 
-def board_time(board: str, scene: str = "room", size: tuple[int, int] = (320, 240),
+def board_time(board, scene: str = "room", size: tuple[int, int] = (320, 240),
                spp: int = 1, timeout: float = 120.0) -> dict:
     """Render ``scene`` on ``board``'s simulated frame unit and measure its board time.
+
+    ``board`` is a :data:`rtunit.config.BOARDS` name or a Board (such as
+    :data:`rtunit.config.ULX3S_85F_FRAME`).
 
     The frame goes through ``rtunit.open(board=...)`` and ``Session.frame`` as a user's does;
     the image must equal the golden model's (:func:`rtunit.renderer.onchip.golden_frame`).
@@ -58,13 +61,13 @@ def board_time(board: str, scene: str = "room", size: tuple[int, int] = (320, 24
     from .. import api, config
     from ..scenes import load_scene
 
-    b = config.board(board)
+    b = api.board_of(board)
     if not b.frame_unit:
         raise ValueError(f"board {b.name} has no frame unit")
     sc = load_scene(scene)
     w, h = size
     t0 = time.perf_counter()
-    with api.open(board=b.name, timeout=timeout) as sess:
+    with api.open(board=b, timeout=timeout) as sess:
         img, st = sess.frame(sc, (w, h), spp=spp)
         rx = st["link_rx_bytes"]
         tx = st["link_bytes"] - rx
@@ -77,7 +80,8 @@ def board_time(board: str, scene: str = "room", size: tuple[int, int] = (320, 24
     board_s = st["board_s"]
     link_s = max(tx, rx) * 10 / info.baud
     rays = f["primary_rays"] + f["shadow_rays"]
-    return {"board": b.name, "device": info.name, "scene": sc.name, "width": w, "height": h,
+    name = b.name if b == config.BOARDS.get(b.name) else f"{b.name} + frame unit"
+    return {"board": name, "device": info.name, "scene": sc.name, "width": w, "height": h,
             "spp": spp, "clock_hz": info.clock_hz, "baud": info.baud,
             "cycles": int(round(board_s * info.clock_hz)), "board_s": board_s,
             "primary_rays": f["primary_rays"], "shadow_rays": f["shadow_rays"],
@@ -116,7 +120,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--precision", nargs="+", default=["fp32", "fp24", "fp20", "fp16"])
     ap.add_argument("--board", default=None,
                     help="measure the board time of --scene on this board's simulated "
-                         "frame unit instead")
+                         "frame unit instead (a BOARDS name or ulx3s-85f-frame)")
     ap.add_argument("--scene", default="room", help="with --board (default room)")
     a = ap.parse_args(argv)
     try:
@@ -127,7 +131,11 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     if a.board:
         try:
-            r = board_time(a.board, a.scene, (w, h), a.spp)
+            from ..config import ULX3S_85F_FRAME
+
+            # ulx3s-85f-frame: the many-rays build with the unit (config.ULX3S_85F_FRAME)
+            b = ULX3S_85F_FRAME if a.board == "ulx3s-85f-frame" else a.board
+            r = board_time(b, a.scene, (w, h), a.spp)
         except (ValueError, OSError, RuntimeError) as e:
             print(f"python -m rtunit.measure.frame: {str(e).splitlines()[0]}", file=sys.stderr)
             return 1
