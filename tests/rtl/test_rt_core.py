@@ -209,6 +209,7 @@ def test_core_stack_depth_and_pipeline_params(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.full           # the shared bunny (not part of the project): the full tier
 def test_core_matches_golden_bunny(tmp_path):
     """10,000 random rays over the bunny, bit for bit."""
     if not BUNNY.exists():

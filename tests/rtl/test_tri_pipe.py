@@ -94,7 +94,7 @@ def run_mt(tmp_path, f: FloatFormat, fmt_name: str, cfg: tuple, cases, seed=1, i
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("cfg", [c if c[0] != "fp20" else full(c) for c in TRI_CONFIGS], ids=[f"{c[0]}-add{c[1]}-mul{c[2]}-rows{c[3]}"
+@pytest.mark.parametrize("cfg", [c if c[0] == "fp32" else full(c) for c in TRI_CONFIGS], ids=[f"{c[0]}-add{c[1]}-mul{c[2]}-rows{c[3]}"
                                                   for c in TRI_CONFIGS])
 def test_rt_tri_pipe_matches_golden(tmp_path, cfg):
     fmt_name = cfg[0]

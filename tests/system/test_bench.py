@@ -24,7 +24,9 @@ from rtunit.link.simulator import ROOT
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("core,prec", [("seq", "fp32-watertight"), ("mt", "fp32-watertight"),
+@pytest.mark.parametrize("core,prec", [pytest.param("seq", "fp32-watertight",
+                                                    marks=pytest.mark.full),
+                                       ("mt", "fp32-watertight"),
                                        pytest.param("mt", "fp32-mt", marks=pytest.mark.full)])
 def test_bench_cli_json(tmp_path, capsys, core, prec):
     out = tmp_path / "bench.json"

@@ -102,7 +102,7 @@ def test_frame_under_link_faults_is_identical(scene, board):
 
 
 @pytest.mark.parametrize("board,precision", [
-    ("sim", "fp32"), ("sim", "fp16"),
+    ("sim", "fp32"), pytest.param("sim", "fp16", marks=pytest.mark.full),
     mt_param("fp32", full=True)])
 def test_frame_other_precisions(scene, board, precision):
     """The board built for another arithmetic (its own simulator build): Moller-Trumbore

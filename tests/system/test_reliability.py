@@ -44,6 +44,7 @@ def test_worst_promised_link_gives_exact_results(workload, binary, seed):
     assert t.frame_sizes["rays"]["mean"] < 27 / 3 and t.frame_sizes["write"]["mean"] < 254 / 3
 
 
+@pytest.mark.full           # beyond the promised fault rates (~1 min): the full tier
 def test_past_the_promise_the_trace_finishes_only_slower(workload, binary):
     # 3e-3 per byte of each kind, three times the promise: every result still exact; the
     # cost is simulated time (clock cycles, not wall time) and resent frames

@@ -275,6 +275,7 @@ def test_cli_against_simulated_board(binary, tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.full           # the shared bunny (not part of the project; ~2 min)
 def test_bunny_render_matches_embree(dev, sim, bunny_path, tmp_path):
     mesh = load_mesh(bunny_path)
     t0 = time.monotonic()
