@@ -307,6 +307,11 @@ register file 8), so the triangle banks keep 9 blocks (4,608 triangles). Not yet
 MULT18X18D, 203 DP16KD) but nextpnr estimated 20.9 MHz after placement against the 30 MHz
 clock (docs/boards.md); the board keeps its tracing build until the unit closes timing."""
 
+FRAME_BUILDS: dict[str, Board] = {"ulx3s-85f-frame": ULX3S_85F_FRAME}
+"""Builds with the frame unit that are not yet a board's own configuration, by the names
+``python -m rtunit.measure.frame --board`` and ``make bench`` know them by."""
+
+
 
 def precision(name: str, intersector: str | None = None) -> Precision:
     """Look up a precision by name (one-line ValueError listing the names).

@@ -381,7 +381,8 @@ def summary(r: dict) -> str:
 
 FRAME_RUNS = (("sim", 1), ("ulx3s-85f-frame", 1), ("ulx3s-85f-frame", 4))
 """(board, samples per pixel) of the frames ``report`` renders on the boards' frame units
-(ulx3s-85f-frame: config.ULX3S_85F_FRAME, the 85F's many-rays build with the unit)."""
+(a BOARDS or config.FRAME_BUILDS name: ulx3s-85f-frame is the 85F's many-rays build with the
+unit)."""
 FRAME_SCENE, FRAME_SIZE = "room", (320, 240)
 
 
@@ -407,8 +408,7 @@ def report(out: Path, scene: str, boards: list[str] | None = None,
     frames = []
     for bd, spp in FRAME_RUNS:
         if every or bd in boards:
-            r = board_time(config.ULX3S_85F_FRAME if bd == "ulx3s-85f-frame" else bd,
-                           FRAME_SCENE, FRAME_SIZE, spp)
+            r = board_time(bd, FRAME_SCENE, FRAME_SIZE, spp)
             print(f"frame {bd} {spp} spp: {r['board_s']:.3f} s board time", file=sys.stderr,
                   flush=True)
             frames.append(r)

@@ -37,7 +37,7 @@ def board_time(board, scene: str = "room", size: tuple[int, int] = (320, 240),
     """Render ``scene`` on ``board``'s simulated frame unit and measure its board time.
 
     ``board`` is a :data:`rtunit.config.BOARDS` name or a Board (such as
-    :data:`rtunit.config.ULX3S_85F_FRAME`).
+    :data:`rtunit.config.ULX3S_85F_FRAME`), or a :data:`rtunit.config.FRAME_BUILDS` name.
 
     The frame goes through ``rtunit.open(board=...)`` and ``Session.frame`` as a user's does;
     the image must equal the golden model's (:func:`rtunit.renderer.onchip.golden_frame`).
@@ -61,7 +61,8 @@ def board_time(board, scene: str = "room", size: tuple[int, int] = (320, 240),
     from .. import api, config
     from ..scenes import load_scene
 
-    b = api.board_of(board)
+    b = config.FRAME_BUILDS.get(board) if isinstance(board, str) else None
+    b = b or api.board_of(board)
     if not b.frame_unit:
         raise ValueError(f"board {b.name} has no frame unit")
     sc = load_scene(scene)
@@ -80,7 +81,7 @@ def board_time(board, scene: str = "room", size: tuple[int, int] = (320, 240),
     board_s = st["board_s"]
     link_s = max(tx, rx) * 10 / info.baud
     rays = f["primary_rays"] + f["shadow_rays"]
-    name = b.name if b == config.BOARDS.get(b.name) else f"{b.name} + frame unit"
+    name = board if isinstance(board, str) else b.name
     return {"board": name, "device": info.name, "scene": sc.name, "width": w, "height": h,
             "spp": spp, "clock_hz": info.clock_hz, "baud": info.baud,
             "cycles": int(round(board_s * info.clock_hz)), "board_s": board_s,
@@ -120,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--precision", nargs="+", default=["fp32", "fp24", "fp20", "fp16"])
     ap.add_argument("--board", default=None,
                     help="measure the board time of --scene on this board's simulated "
-                         "frame unit instead (a BOARDS name or ulx3s-85f-frame)")
+                         "frame unit instead (a BOARDS or FRAME_BUILDS name)")
     ap.add_argument("--scene", default="room", help="with --board (default room)")
     a = ap.parse_args(argv)
     try:
@@ -131,11 +132,7 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     if a.board:
         try:
-            from ..config import ULX3S_85F_FRAME
-
-            # ulx3s-85f-frame: the many-rays build with the unit (config.ULX3S_85F_FRAME)
-            b = ULX3S_85F_FRAME if a.board == "ulx3s-85f-frame" else a.board
-            r = board_time(b, a.scene, (w, h), a.spp)
+            r = board_time(a.board, a.scene, (w, h), a.spp)
         except (ValueError, OSError, RuntimeError) as e:
             print(f"python -m rtunit.measure.frame: {str(e).splitlines()[0]}", file=sys.stderr)
             return 1
