@@ -17,7 +17,8 @@ import subprocess
 from pathlib import Path
 
 from rtunit.files import built_once
-from rtunit.toolchain import frame_headers, rtl_closure, rtl_dirs, rtl_files, rtl_source
+from rtunit.toolchain import (frame_headers, objcache_flags, rtl_closure, rtl_dirs, rtl_files,
+                               rtl_source)
 
 ROOT = Path(__file__).resolve().parent.parent
 BUILD = ROOT / "build"
@@ -75,6 +76,7 @@ def _verilate(name, top, srcs, out, params, defines, extra) -> None:
     cmd += [f"-G{k}={v}" for k, v in params.items()]
     cmd += [f"+define+{k}={v}" for k, v in defines.items()]
     cmd += extra or []
+    cmd += objcache_flags()              # Verilator's runtime compiled once (rtunit.objcache)
     cmd += [str(s) for s in srcs]
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0 or not binary.exists():

@@ -12,7 +12,8 @@ import pytest
 PKG = Path(__file__).resolve().parents[2] / "host" / "rtunit"
 
 LAYERS = [
-    ("base", ["rtunit", "rtunit.protocol", "rtunit.files", "rtunit.progress", "rtunit.lazy"]),
+    ("base", ["rtunit", "rtunit.protocol", "rtunit.files", "rtunit.progress", "rtunit.lazy",
+              "rtunit.objcache"]),
     ("model", ["rtunit.model"]),
     ("config", ["rtunit.config"]),
     ("link", ["rtunit.link", "rtunit.toolchain"]),

@@ -98,7 +98,7 @@ from rtunit.scenes.camera import random_rays
 from rtunit.link.device import Device
 from rtunit.scenes.mesh import builtin
 from rtunit.link.simulator import HARNESS, ROOT, SIM_DIR, Simulator
-from rtunit.toolchain import verilator
+from rtunit.toolchain import objcache_launcher, verilator
 
 # Yosys synthesis of the board tops, then a gate-level simulation: the pnr tier
 pytestmark = [pytest.mark.pnr, pytest.mark.slow]
@@ -252,7 +252,9 @@ def _build_netlist_sim(build: Build, sources: list[Path]) -> Path:
                 for kind in ("fast", "slow"):
                     if pch.exists():
                         shutil.copyfile(pch, out / f"Vtop__pch.h.{kind}")
-                r = subprocess.run(["make", "-f", "Vtop.mk", "-j", "2"] + make_args, cwd=out,
+                launcher = objcache_launcher()      # Verilator's runtime compiled once
+                cache = [f"OBJCACHE={launcher}"] if launcher else []
+                r = subprocess.run(["make", "-f", "Vtop.mk", "-j", "2"] + make_args + cache, cwd=out,
                                    stdout=log, stderr=subprocess.STDOUT)
         text = (out / "build.log").read_text(errors="replace")
         assert r.returncode == 0 and binary.exists(), (f"netlist simulator build failed "

@@ -46,6 +46,7 @@ from ..toolchain import (  # noqa: F401  (the toolchain's names stay importable 
     ROOT,
     cache_dir,
     check_build_tools,
+    objcache_flags,
     protocol_header,
     rtl_closure,
     rtl_dirs,
@@ -165,7 +166,8 @@ def build_sim(name: str = "default", params: dict | None = None, top: str = "rtu
         if not quiet:
             print(f"building simulator {out.name} with Verilator (cached afterwards; "
                   f"~{est:.0f} s)...", file=sys.stderr, flush=True)
-        cmd = [verilator()] + vflags + ["--Mdir", str(out)] + [str(p) for p in paths]
+        cmd = ([verilator()] + vflags + objcache_flags() + ["--Mdir", str(out)]
+               + [str(p) for p in paths])
         t0 = time.monotonic()
         log_path = out / "build.log"
         with open(log_path, "w") as log:

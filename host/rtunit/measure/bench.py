@@ -135,8 +135,8 @@ def build(params: dict, quiet: bool = False) -> Path:
     The cache key covers the sources, the generated protocol header, the included port
     lists and the parameters, so any change rebuilds.
     """
-    from ..toolchain import (check_build_tools, protocol_header, rtl_closure, rtl_dirs,
-                             rtl_files, verilator)
+    from ..toolchain import (check_build_tools, objcache_flags, protocol_header, rtl_closure,
+                             rtl_dirs, rtl_files, verilator)
 
     header = protocol_header()
     srcs = rtl_closure([ROOT / TOP], ROOT)            # bench_top and what it instantiates
@@ -154,7 +154,7 @@ def build(params: dict, quiet: bool = False) -> Path:
                f"-I{header.parent}", *(f"-I{d}" for d in rtl_dirs(ROOT)),
                # the wheel's verilated.mk lacks the precompiled-header flag a multi-file model
                # (rt_core_mt) needs (as tests/rtl/test_pipe_units.py)
-               "-MAKEFLAGS", "CFG_CXXFLAGS_PCH_I=-include"]
+               "-MAKEFLAGS", "CFG_CXXFLAGS_PCH_I=-include", *objcache_flags()]
         cmd += [f"-G{k}={int(v)}" for k, v in sorted(params.items())]
         cmd += [str(s) for s in srcs]
         if not quiet:
