@@ -34,6 +34,7 @@ def test_simulator_is_stopped_on_exception():
     assert not sim.running
 
 
+@pytest.mark.slow
 def test_link_faults_are_survived_and_counted_by_the_session():
     """``open(link_faults=...)`` damages the simulated board's link both ways (seeded): the
     results still equal the golden model's, and ``link_stats`` counts the faults the simulator

@@ -239,7 +239,8 @@ def test_indirect_light_reaches_the_ceiling():
     assert r.records["indirect"].rays > 0
 
 
-@pytest.mark.parametrize("name", ["cornell", "ground:mirror"])
+@pytest.mark.parametrize("name", [pytest.param("cornell", marks=pytest.mark.slow),
+                                  "ground:mirror"])
 def test_golden_fp32_image_against_the_reference(name):
     s = load_scene(name)
     ref, _ = render(s)

@@ -19,6 +19,7 @@ def blocks(path):
             if not m.group(1)]
 
 
+@pytest.mark.slow
 def test_api_md_examples_run(tmp_path, monkeypatch, capsys):
     doc = ROOT / "docs" / "api.md"
     todo = blocks(doc)
@@ -118,6 +119,7 @@ def test_docs_dotted_names_exist():
     assert not missing, missing
 
 
+@pytest.mark.slow
 def test_readme_commands_run(tmp_path, monkeypatch, capsys):
     """The README's first command block, as a new user types it, on built-in scenes: the
     render, trace and fit commands run (at tiny sizes, on the golden model, so no simulator

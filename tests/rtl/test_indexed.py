@@ -228,6 +228,7 @@ def test_bunny_upload_within_two_seconds():
     assert t_new <= 2.0 and t_new < t_old / 2.5
 
 
+@pytest.mark.slow
 def test_sdram_board_holds_its_last_records():
     """The simulated SDRAM ULX3S-85F (q16 nodes, indexed triangles) stores and reads back the
     last node record, the last index record (of 1,048,576) and the last vertex its INFO

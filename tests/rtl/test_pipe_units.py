@@ -303,6 +303,7 @@ def test_rt_tri_wt_pipe_matches_golden(tmp_path, cfg):
                     want)
 
 
+@pytest.mark.slow
 def test_rt_tri_wt_pipe_one_per_cycle(tmp_path):
     """Without stalls: n triangle tests in n + latency cycles (fp32, 2/2 stages, ROWS 1)."""
     f = FloatFormat(*FORMATS["fp32"])
@@ -331,6 +332,7 @@ def test_rt_tri_wt_pipe_folded_matches_golden(tmp_path, cfg):
                     want)
 
 
+@pytest.mark.slow
 def test_rt_tri_wt_pipe_folded_rate(tmp_path):
     """Folded by 3 without stalls: one test per 3 cycles (the most phases of any layer: L7
     and L8 have 2 lanes, so 2 phases), each folded layer P cycles longer (P - 1 phases and

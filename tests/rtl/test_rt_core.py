@@ -229,7 +229,8 @@ WT_PARAMS = {"INTERSECTOR": 1, "NODE_WORDS_CAP": 1 << 15, "TRI_WORDS_CAP": 1 << 
 """One watertight fp32 build for every scene below (and tests/rtl/test_watertight.py)."""
 
 
-@pytest.mark.parametrize("scene", ["sphere", "random", "cube", "grid"])
+@pytest.mark.parametrize("scene", ["sphere", "random", "cube",
+                                   pytest.param("grid", marks=pytest.mark.slow)])
 def test_core_watertight_matches_golden(tmp_path, scene):
     """The watertight core, bit for bit, on watertight-packed scenes (one build for all)."""
     m = meshmod.builtin(scene)

@@ -267,6 +267,7 @@ def path_steps(sc: Script, inp, ctx: int, pix: int, stats: dict):
     yield "FINISH"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("prec,isect,stages,jit,n_thr", [
     full("fp32", "mt", (2, 2), True, 2, id="fp32-mt-stages0-True-2"),   # `make test-full`
     ("fp32", "watertight", (1, 3), False, 2),

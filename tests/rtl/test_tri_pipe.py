@@ -116,6 +116,7 @@ def test_tolerance_cases_straddle_the_bound():
     assert hit[k == 3].mean() < 0.1
 
 
+@pytest.mark.slow
 def test_rt_tri_pipe_one_per_cycle(tmp_path):
     """Without stalls: n triangle tests in n + latency cycles (fp32, 2/2 stages, ROWS 1)."""
     f = FloatFormat(*FORMATS["fp32"])

@@ -174,7 +174,7 @@ def interior_rays(m, rng, n):
     return np.concatenate([o, dirs, np.zeros((n, 1)), np.full((n, 1), np.inf)], axis=1)
 
 
-@pytest.mark.parametrize("scene", ["grid:8", "cube"])
+@pytest.mark.parametrize("scene", [pytest.param("grid:8", marks=pytest.mark.slow), "cube"])
 def test_box_test_loses_no_interior_hit(scene):
     m = meshmod.builtin(scene)
     rays = interior_rays(m, np.random.default_rng(8), 1500)

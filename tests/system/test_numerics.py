@@ -64,6 +64,7 @@ def check(name: str, res: dict) -> None:
     assert not bad, f"{name}: " + "; ".join(bad)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", CONFIGS)
 def test_hard_cases(name):
     cases = numerics.all_cases(N_FULL if FULL else 60)

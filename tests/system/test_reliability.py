@@ -28,6 +28,7 @@ def binary():
     return R._binary()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [5, pytest.param(6, marks=pytest.mark.full),
                                   pytest.param(7, marks=pytest.mark.full)])
 def test_worst_promised_link_gives_exact_results(workload, binary, seed):
