@@ -9,7 +9,6 @@ Images are small (32x24 .. 64x48) to keep the suite short.
 
 from __future__ import annotations
 
-import base64
 import json
 import textwrap
 
@@ -27,6 +26,8 @@ from rtunit.scenes import SceneError, load_scene
 from rtunit.scenes.model import face_normals
 from rtunit.renderer.shade import psnr
 from rtunit.link.simulator import ROOT
+
+from gltfdoc import quad, write_gltf
 
 W, H = 32, 24
 
@@ -327,17 +328,14 @@ def test_toml_scene_renders_through_the_cli(tmp_path, capsys):
 def _gltf(tmp_path, light_index=0, extra_nodes=()):
     """A hand-written glTF 2.0 file: a ground quad and a glass triangle pair, a camera node
     and a point light under a translated parent node."""
-    pos = np.array([[-2, 0, -2], [2, 0, -2], [2, 0, 2], [-2, 0, 2]], dtype=np.float32)
-    idx = np.array([0, 2, 1, 0, 3, 2], dtype=np.uint16)
-    blob = pos.tobytes() + idx.tobytes()
-    doc = {
-        "asset": {"version": "2.0"},
-        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_transmission"],
-        "extensions": {"KHR_lights_punctual": {"lights": [
-            {"type": "point", "color": [1, 0.9, 0.8], "intensity": 3.0}]}},
-        "scene": 0,
-        "scenes": [{"nodes": [0, 1, 3, 4] + list(extra_nodes)}],
-        "nodes": [
+    pos, idx = quad()
+    return write_gltf(
+        tmp_path / "scene.gltf",
+        meshes=[("quad", pos, idx, 0), ("quad2", pos, idx, 1)],
+        lights=[{"type": "point", "color": [1, 0.9, 0.8], "intensity": 3.0}],
+        extensions_used=("KHR_lights_punctual", "KHR_materials_transmission"),
+        scene_nodes=[0, 1, 3, 4, *extra_nodes],
+        nodes=[
             {"name": "ground", "mesh": 0},
             {"name": "lift", "translation": [0, 1, 0], "children": [2]},
             {"name": "lamp", "translation": [0.5, 1, 0],
@@ -346,29 +344,14 @@ def _gltf(tmp_path, light_index=0, extra_nodes=()):
             {"name": "pane", "mesh": 1, "translation": [0, 0.5, 0], "scale": [0.2, 1, 0.2],
              "rotation": [0.7071068, 0, 0, 0.7071068]},
         ],
-        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}],
-        "meshes": [{"name": "quad", "primitives": [
-                        {"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]},
-                   {"name": "quad2", "primitives": [
-                        {"attributes": {"POSITION": 0}, "indices": 1, "material": 1}]}],
-        "materials": [
+        cameras=[{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}],
+        materials=[
             {"name": "floor", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.6, 0.2, 1],
                                                        "metallicFactor": 0.0}},
             {"name": "glass", "pbrMetallicRoughness": {"metallicFactor": 0.0,
                                                        "roughnessFactor": 0.0},
              "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0},
-                            "KHR_materials_ior": {"ior": 1.45}}}],
-        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64,"
-                     + base64.b64encode(blob).decode()}],
-        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
-                        {"buffer": 0, "byteOffset": 48, "byteLength": 12}],
-        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
-                       "min": [-2, 0, -2], "max": [2, 0, 2]},
-                      {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"}],
-    }
-    p = tmp_path / "scene.gltf"
-    p.write_text(json.dumps(doc))
-    return p
+                            "KHR_materials_ior": {"ior": 1.45}}}])
 
 
 def test_gltf_scene_with_a_point_light(tmp_path, capsys):

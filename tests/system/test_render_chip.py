@@ -9,7 +9,6 @@ and a board behind a damaged link (drop and flip 1e-3 per byte) writes the same 
 
 from __future__ import annotations
 
-import base64
 import json
 import textwrap
 
@@ -23,6 +22,8 @@ from rtunit.api import simulate
 from rtunit.cli import main
 from rtunit.renderer import onchip
 from rtunit.scenes import load_scene
+
+from gltfdoc import block, quad, write_gltf
 
 BOARD = config.BOARDS["sim"]
 pytestmark = pytest.mark.skipif(not BOARD.frame_unit, reason="the sim board has no frame unit")
@@ -76,28 +77,14 @@ def _gltf(path):
     """A glTF 2.0 file: a floor quad and a raised block under a KHR_lights_punctual point
     light and spot light (the spot shines down its node's -Z, turned to point down), a
     perspective camera node."""
-    quad = np.array([[-2, 0, -2], [2, 0, -2], [2, 0, 2], [-2, 0, 2]], dtype=np.float32)
-    qidx = np.array([0, 2, 1, 0, 3, 2], dtype=np.uint16)
-    lo, hi = (-0.4, 0.0, -0.4), (0.4, 0.6, 0.4)
-    box = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                    for z in (lo[2], hi[2])], dtype=np.float32)
-    bidx = np.array([0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1,
-                     2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3], dtype=np.uint16)
-    blob = quad.tobytes() + qidx.tobytes() + box.tobytes() + bidx.tobytes()
-    o1 = quad.nbytes
-    o2 = o1 + qidx.nbytes
-    o3 = o2 + box.nbytes
     down = [-0.7071068, 0, 0, 0.7071068]          # -Z turned to -Y (x-axis rotation, -90 deg)
-    doc = {
-        "asset": {"version": "2.0"},
-        "extensionsUsed": ["KHR_lights_punctual"],
-        "extensions": {"KHR_lights_punctual": {"lights": [
-            {"type": "point", "color": [1, 0.9, 0.8], "intensity": 3.0},
-            {"type": "spot", "color": [0.8, 0.9, 1.0], "intensity": 6.0,
-             "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.5}}]}},
-        "scene": 0,
-        "scenes": [{"nodes": [0, 1, 2, 3, 4]}],
-        "nodes": [
+    return write_gltf(
+        path,
+        meshes=[("floor", *quad(), 0), ("block", *block((-0.4, 0.0, -0.4), (0.4, 0.6, 0.4)), 1)],
+        lights=[{"type": "point", "color": [1, 0.9, 0.8], "intensity": 3.0},
+                {"type": "spot", "color": [0.8, 0.9, 1.0], "intensity": 6.0,
+                 "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.5}}],
+        nodes=[
             {"name": "floor", "mesh": 0},
             {"name": "block", "mesh": 1, "translation": [0.3, 0, 0]},
             {"name": "lamp", "translation": [-0.8, 1.5, 0.8],
@@ -106,32 +93,12 @@ def _gltf(path):
              "extensions": {"KHR_lights_punctual": {"light": 1}}},
             {"name": "cam", "camera": 0, "translation": [0, 1.0, 3.5]},
         ],
-        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}],
-        "meshes": [{"name": "floor", "primitives": [
-                        {"attributes": {"POSITION": 0}, "indices": 1, "material": 0}]},
-                   {"name": "block", "primitives": [
-                        {"attributes": {"POSITION": 2}, "indices": 3, "material": 1}]}],
-        "materials": [
+        cameras=[{"type": "perspective", "perspective": {"yfov": 0.7, "znear": 0.1}}],
+        materials=[
             {"name": "floor", "pbrMetallicRoughness": {"baseColorFactor": [0.6, 0.6, 0.6, 1],
                                                        "metallicFactor": 0.0}},
             {"name": "block", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.5, 0.8, 1],
-                                                       "metallicFactor": 0.0}}],
-        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64,"
-                     + base64.b64encode(blob).decode()}],
-        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": quad.nbytes},
-                        {"buffer": 0, "byteOffset": o1, "byteLength": qidx.nbytes},
-                        {"buffer": 0, "byteOffset": o2, "byteLength": box.nbytes},
-                        {"buffer": 0, "byteOffset": o3, "byteLength": bidx.nbytes}],
-        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
-                       "min": [-2, 0, -2], "max": [2, 0, 2]},
-                      {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"},
-                      {"bufferView": 2, "componentType": 5126, "count": 8, "type": "VEC3",
-                       "min": list(lo), "max": list(hi)},
-                      {"bufferView": 3, "componentType": 5123, "count": 36,
-                       "type": "SCALAR"}],
-    }
-    path.write_text(json.dumps(doc))
-    return path
+                                                       "metallicFactor": 0.0}}])
 
 
 @pytest.fixture(params=["toml", "gltf"])
