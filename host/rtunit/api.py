@@ -60,9 +60,10 @@ def _reported_precision(info) -> cfg.Precision | None:
 
 
 def board_of(board) -> cfg.Board:
-    """``board`` as a :class:`rtunit.config.Board`: a :data:`rtunit.config.BOARDS` name, or a
-    Board itself (e.g. ``dataclasses.replace(config.BOARDS["ulx3s-85f"], core="seq")``, a
-    board with another core or option, which a measurement compares against the board's own)."""
+    """``board`` as a :class:`rtunit.config.Board`: a :data:`rtunit.config.BOARDS` or
+    :data:`rtunit.config.FRAME_BUILDS` name, or a Board itself (e.g.
+    ``dataclasses.replace(config.BOARDS["ulx3s-85f"], core="seq")``, a board with another core
+    or option, which a measurement compares against the board's own)."""
     if isinstance(board, cfg.Board):
         return board
     return cfg.board(board)
@@ -704,8 +705,9 @@ def open(port: str | None = None, board="sim", precision: str | None = None,
         Default: start a simulated ``board`` (its Verilator build is cached; the first one
         takes a minute or two) and stop it when the session closes.
     board : str or rtunit.config.Board
-        :data:`rtunit.config.BOARDS` name the simulator or golden model models, or a Board
-        (:func:`board_of`: a board with another core or option).
+        :data:`rtunit.config.BOARDS` (or :data:`rtunit.config.FRAME_BUILDS`) name the
+        simulator or golden model models, or a Board (:func:`board_of`: a board with another
+        core or option).
     precision, intersector : str, optional
         Arithmetic configuration (:func:`resolve_precision`). Default: the device's own, or
         ``board``'s. With a port, a device running another configuration is refused.

@@ -335,11 +335,19 @@ _lookup_precision = precision
 
 
 def board(name: str) -> Board:
-    """Look up a board by name (one-line ValueError listing the names)."""
-    try:
-        return BOARDS[name]
-    except KeyError:
-        raise ValueError(f"unknown board {name!r}; choose from {', '.join(BOARDS)}") from None
+    """Look up a board by name: a :data:`BOARDS` name, or a :data:`FRAME_BUILDS` name (a
+    board's build with the frame unit that is not yet its own configuration); one-line
+    ValueError listing the names."""
+    found = BOARDS.get(name) or FRAME_BUILDS.get(name)
+    if found is None:
+        raise ValueError(f"unknown board {name!r}; choose from "
+                         f"{', '.join(board_names())}") from None
+    return found
+
+
+def board_names() -> list[str]:
+    """Every name :func:`board` takes: :data:`BOARDS`, then :data:`FRAME_BUILDS`."""
+    return [*BOARDS, *FRAME_BUILDS]
 
 
 def link_rays_per_second(board: Board) -> float:

@@ -85,8 +85,11 @@ def test_open_takes_a_board_and_refuses_misplaced_link_faults():
     for kw in ({"golden": True}, {"port": "socket://127.0.0.1:1"}):
         with pytest.raises(ValueError, match="link_faults"):
             rtunit.open(link_faults="drop=1e-3", **kw)
-    with pytest.raises(ValueError, match="unknown board"):
+    with pytest.raises(ValueError, match="unknown board 'nope'; choose from .*ulx3s-85f-frame"):
         api.board_of("nope")
+    # a build with the frame unit that is not yet its board's own configuration, by name
+    assert api.board_of("ulx3s-85f-frame") is config.ULX3S_85F_FRAME
+    assert config.board_names()[:len(config.BOARDS)] == list(config.BOARDS)
 
 
 def test_mismatched_device_is_refused_and_closed():

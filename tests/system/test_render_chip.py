@@ -110,10 +110,10 @@ def scene_file(request, tmp_path):
     return _gltf(tmp_path / "lit.gltf")
 
 
-def _golden_codes(path) -> np.ndarray:
+def _golden_codes(path, board=BOARD) -> np.ndarray:
     s = load_scene(str(path))
-    return onchip.golden_frame(onchip.frame_inputs(s, BOARD.precision.split("-")[0], W, H,
-                                                   stack_depth=BOARD.stack_depth)).codes
+    return onchip.golden_frame(onchip.frame_inputs(s, board.precision.split("-")[0], W, H,
+                                                   stack_depth=board.stack_depth)).codes
 
 
 def _render(capsys, path, out, *extra, timeout=60) -> dict:
@@ -140,6 +140,19 @@ def test_render_of_a_lit_scene_runs_on_the_chip(scene_file, tmp_path, capsys):
     gold = _golden_codes(scene_file)
     np.testing.assert_array_equal(img, gold)
     assert len(np.unique(img.reshape(-1, 3), axis=0)) > 10      # lit, shadowed, background
+
+
+@pytest.mark.slow
+def test_render_on_the_85f_frame_build_by_name(tmp_path, capsys):
+    """``--board ulx3s-85f-frame``: the 85F's many-rays build with the frame unit
+    (config.FRAME_BUILDS), simulated, renders the same PNG as its golden model."""
+    p = tmp_path / "lit.toml"
+    p.write_text(SCENE_TOML)
+    res = _render(capsys, p, tmp_path / "mt.png", "--board", "ulx3s-85f-frame")
+    assert [(q["name"], q["where"]) for q in res["passes"]] == [("primary", "chip"),
+                                                                ("shadow", "chip")]
+    img = np.asarray(Image.open(tmp_path / "mt.png").convert("RGB"))
+    np.testing.assert_array_equal(img, _golden_codes(p, config.ULX3S_85F_FRAME))
 
 
 def test_chip_frame_counters_say_no_ray_crossed_the_link(tmp_path):

@@ -298,8 +298,9 @@ def _parser() -> argparse.ArgumentParser:
         sp.add_argument("--port", help="device URL: /dev/ttyUSB1, socket://127.0.0.1:PORT; "
                                        "default: start a simulated board")
         sp.add_argument("--baud", type=int, default=3_000_000, help="baud rate for a serial port")
-        sp.add_argument("--board", default="sim", choices=sorted(cfg.BOARDS),
-                        help="board the automatic simulator models (default sim)")
+        sp.add_argument("--board", default="sim", choices=cfg.board_names(),
+                        help="board the automatic simulator models (default sim; "
+                             "ulx3s-85f-frame: the 85F's many-rays build with the frame unit)")
         sp.add_argument("--precision", default=None, choices=sorted(cfg.PRECISIONS),
                         help="arithmetic configuration (default: the device's own, or for "
                              "an automatic simulator the board's)")
@@ -313,7 +314,7 @@ def _parser() -> argparse.ArgumentParser:
                             help="run the bit-exact golden model instead of a device")
 
     sp = sub.add_parser("sim", help="start a simulated board; prints its URL first")
-    sp.add_argument("--board", default="sim", choices=sorted(cfg.BOARDS))
+    sp.add_argument("--board", default="sim", choices=cfg.board_names())
     sp.add_argument("--precision", default=None, choices=sorted(cfg.PRECISIONS),
                     help="arithmetic configuration (default: the board's)")
     sp.add_argument("--intersector", default=None, choices=list(cfg.INTERSECTORS),
@@ -359,7 +360,7 @@ def _parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("fit", help="decimate a mesh to what a board holds (quadric decimation)")
     sp.add_argument("mesh", help="mesh file (OBJ, PLY, STL, GLB) or built-in scene name")
-    sp.add_argument("--board", required=True, choices=sorted(cfg.BOARDS))
+    sp.add_argument("--board", required=True, choices=cfg.board_names())
     sp.add_argument("--out", required=True, help="output .ply")
     sp.add_argument("--precision", default=None, choices=sorted(cfg.PRECISIONS),
                     help="configuration whose capacity counts (default: the board's)")

@@ -49,7 +49,7 @@ def chip_blocker(scene, session, width: int, height: int) -> str | None:
     from ..renderer.passes import plan
 
     if session.golden:
-        on = ", ".join(b.name for b in cfg.BOARDS.values() if b.frame_unit)
+        on = ", ".join(n for n in cfg.board_names() if cfg.board(n).frame_unit)
         return f"the golden model plans host passes (boards with the frame unit: {on})"
     if not session.device.has_frame_unit():
         return f"device {session.info.name} has no frame unit"

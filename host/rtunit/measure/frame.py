@@ -58,11 +58,10 @@ def board_time(board, scene: str = "room", size: tuple[int, int] = (320, 240),
 
     import numpy as np
 
-    from .. import api, config
+    from .. import api
     from ..scenes import load_scene
 
-    b = config.FRAME_BUILDS.get(board) if isinstance(board, str) else None
-    b = b or api.board_of(board)
+    b = api.board_of(board)                 # a BOARDS or FRAME_BUILDS name, or a Board
     if not b.frame_unit:
         raise ValueError(f"board {b.name} has no frame unit")
     sc = load_scene(scene)
