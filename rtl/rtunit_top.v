@@ -54,7 +54,7 @@ module rtunit_top #(
                                                  // RAM (one cycle more per operation, fewer LUTs)
     parameter integer MEM_STYLE    = 0,          // 0: inferred RAM (scene_ram; EBR/DP16KD)
                                                  // 1: an iCE40 UP SPRAM pair per memory
-                                                 //    (scene_ram_spram, <= 16384 words each)
+                                                 //    (scene_ram SPRAM = 1, <= 16384 words each)
                                                  // 2: SDRAM behind record caches
                                                  //    (rt_scene_sdram; ULX3S), rt_core through
                                                  //    rt_rec_words; the sdram_* ports
@@ -556,14 +556,14 @@ module rtunit_top #(
             wire unused_sd = &{1'b0, sd_ovf};
             // verilator lint_on UNUSEDSIGNAL
         end else if (MEM_STYLE == 1) begin : g_spram
-            scene_ram_spram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW)) u_node_ram (
+            scene_ram #(.WORDS(NODE_WORDS_ALL), .AW(NODE_AW), .SPRAM(1)) u_node_ram (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && !mem_sel), .waddr_i(mem_addr[NODE_AW-1:0]), .wdata_i(mem_wdata),
                 .req_valid_i(node_req_valid), .req_ready_o(node_req_ready),
                 .req_addr_i(node_req_addr),
                 .resp_valid_o(node_resp_valid), .resp_data_o(node_resp_data)
             );
-            scene_ram_spram #(.WORDS(TRI_WORDS_ALL), .AW(TRI_AW)) u_tri_ram (
+            scene_ram #(.WORDS(TRI_WORDS_ALL), .AW(TRI_AW), .SPRAM(1)) u_tri_ram (
                 .clk(clk), .rst(core_rst), .rd_waddr_i(fe_mrd),
                 .we_i(mem_we && mem_sel), .waddr_i(mem_addr[TRI_AW-1:0]), .wdata_i(mem_wdata),
                 .req_valid_i(tri_req_valid), .req_ready_o(tri_req_ready),
