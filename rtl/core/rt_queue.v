@@ -166,9 +166,7 @@ module rt_queue #(
     // queue neither loses, duplicates nor reorders ids.
     // ---------------------------------------------------------------------------------------
     localparam integer FW = AW + 2;
-    reg f_past_valid = 1'b0;
-    always @(posedge clk) f_past_valid <= 1'b1;
-    always @* if (!f_past_valid) assume(rst);
+    `include "formal_past.vh"
     always @* if (!in_ready_o) assume(in_valid_i == {NIN{1'b0}});
 
     reg  [FW-1:0]    f_in, f_out;

@@ -107,9 +107,7 @@ module sync_fifo #(
     // its turn. Together with the structural invariants this closes by k-induction.
     // ---------------------------------------------------------------------------------------
     localparam integer FW = AW + 2;
-    reg f_past_valid = 1'b0;
-    always @(posedge clk) f_past_valid <= 1'b1;
-    always @* if (!f_past_valid) assume(rst);
+    `include "formal_past.vh"
 
     reg  [FW-1:0]    f_in, f_out;
     (* anyconst *) reg [FW-1:0] f_n;

@@ -288,9 +288,7 @@ module frame_rx #(
     //    byte (f_wait, an independent count), and one that does is rewound, not presented.
     // The per-state_q asserts are the inductive invariants.
     // ---------------------------------------------------------------------------------------
-    reg f_past_valid = 1'b0;
-    always @(posedge clk) f_past_valid <= 1'b1;
-    always @* if (!f_past_valid) assume(rst);
+    `include "formal_past.vh"
 
 
     (* anyconst *) reg [AW-1:0] f_i;      // tracked payload position

@@ -392,9 +392,7 @@ module rt_linebuf #(
     //  * the output stream: valid and data held while not taken, a body's length is 4 + LEN,
     //    a LINE frame's pixels are its row's [x0, x0 + n) with n <= PER and x0 + n <= width.
     // ---------------------------------------------------------------------------------------
-    reg f_past = 1'b0;
-    always @(posedge clk) f_past <= 1'b1;
-    always @* if (!f_past) assume(rst);
+    `include "formal_past.vh"
     always @* begin
         if (start_i || abort_i) assume(state_q == S_IDLE);
         if (start_i) begin
@@ -442,7 +440,7 @@ module rt_linebuf #(
 
     integer fs;
     always @* begin
-        if (f_past && !rst) begin
+        if (f_past_valid && !rst) begin
             // the window
             assert(base_q <= sent_q);
             assert(sent_q <= limit);
@@ -509,7 +507,7 @@ module rt_linebuf #(
         end
     end
     always @(posedge clk) begin
-        if (f_past && !rst && !$past(rst)) begin
+        if (f_past_valid && !rst && !$past(rst)) begin
             if ($past(out_valid_o && !out_ready_i)) begin
                 assert(out_valid_o);
                 assert(out_data_o == $past(out_data_o) && out_last_o == $past(out_last_o));

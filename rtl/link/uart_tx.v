@@ -68,9 +68,7 @@ module uart_tx #(
     // ---------------------------------------------------------------------------------------
     localparam integer FT = 10 * CLKS_PER_BIT;
     localparam integer TW = $clog2(FT + 1);
-    reg f_past_valid = 1'b0;
-    always @(posedge clk) f_past_valid <= 1'b1;
-    always @* if (!f_past_valid) assume(rst);
+    `include "formal_past.vh"
 
     reg          f_act;
     reg [7:0]    f_byte;

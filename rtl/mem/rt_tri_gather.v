@@ -167,9 +167,7 @@ module rt_tri_gather #(
     // three vertices are in, holding still until taken, carrying p0 p1 p2 from the answers
     // to tags 0 1 2, n = 0, prim = the accepted index and the accepted tag.
     // ---------------------------------------------------------------------------------------
-    reg f_past = 1'b0;
-    always @(posedge clk) f_past <= 1'b1;
-    always @* if (!f_past) assume(rst);
+    `include "formal_past.vh"
 
     reg                f_iowed;                               // index response owed
     reg  [2:0]         f_vowed, f_vgot;                       // vertex tags owed / answered
@@ -204,7 +202,7 @@ module rt_tri_gather #(
     end
 
     always @* begin
-        if (f_past && !rst) begin
+        if (f_past_valid && !rst) begin
             // bookkeeping the induction needs: the state and the shadow agree
             assert(state_q <= G_RESP);
             assert(f_iowed == (state_q == G_IWAIT));
@@ -240,7 +238,7 @@ module rt_tri_gather #(
         end
     end
     always @(posedge clk) begin
-        if (f_past && !rst && !$past(rst) && $past(resp_valid_o && !resp_ready_i)) begin
+        if (f_past_valid && !rst && !$past(rst) && $past(resp_valid_o && !resp_ready_i)) begin
             assert(resp_valid_o && $stable(resp_data_o) && $stable(resp_tag_o));
         end
     end
