@@ -27,19 +27,10 @@ module uart_rx #(
     // status
     output wire       busy_o          // a character is being received (or just delivered)
 );
-    generate
-        if (CLKS_PER_BIT < 4) begin : g_bad_cpb
-            rtunit_param_error_uart_rx_clks_per_bit u_err ();
-        end
-    endgenerate
-
-    localparam integer CW = $clog2(CLKS_PER_BIT);
-    // sample offset inside a bit, counted from the first cycle the synchronized line is low
-    localparam integer OFF = (CLKS_PER_BIT - 1) / 2;
-    localparam [31:0]   CNT_LAST32  = CLKS_PER_BIT - 1;
-    localparam [31:0]   CNT_START32 = CLKS_PER_BIT - OFF;
-    localparam [CW-1:0] CNT_LAST    = CNT_LAST32[CW-1:0];
-    localparam [CW-1:0] CNT_START   = CNT_START32[CW-1:0];
+    // sample offset inside a bit, counted from the first cycle the synchronized line is low:
+    // the start bit's count starts at CNT_START and reaches its last cycle OFF cycles later
+    localparam integer OFF       = (CLKS_PER_BIT - 1) / 2;
+    localparam integer CNT_START = CLKS_PER_BIT - OFF;
 
     localparam [2:0] S_IDLE  = 3'd0,  // waiting for a start bit
                      S_START = 3'd1,  // timing to the middle of the start bit
@@ -49,7 +40,6 @@ module uart_rx #(
 
     reg          rx_meta_q, rx_s_q; // synchronizer
     reg [2:0]    state_q;
-    reg [CW-1:0] cnt_q;             // cycles within the current bit
     reg [2:0]    bit_idx_q;
     reg [7:0]    sr_q;              // data shift register, LSB first
     reg          data_valid_q, frame_err_q;
@@ -59,12 +49,20 @@ module uart_rx #(
     assign frame_err_o  = frame_err_q;
     assign busy_o       = (state_q != S_IDLE) || data_valid_q;
 
+    // cycles within the current bit (uart_bit_timer): from CNT_START at a start bit; tick is
+    // the sample point (the bit's last count)
+    wire tick;
+    // verilator lint_off PINCONNECTEMPTY
+    uart_bit_timer #(.CLKS_PER_BIT(CLKS_PER_BIT), .LOAD(CNT_START)) u_timer (
+        .clk(clk), .rst(rst), .load_i(state_q == S_IDLE && !rx_s_q), .tick_o(tick), .cnt_o()
+    );
+    // verilator lint_on PINCONNECTEMPTY
+
     always @(posedge clk) begin
         if (rst) begin
             rx_meta_q    <= 1'b1;
             rx_s_q       <= 1'b1;
             state_q      <= S_IDLE;
-            cnt_q        <= {CW{1'b0}};
             bit_idx_q    <= 3'd0;
             sr_q         <= 8'h00;
             data_valid_q <= 1'b0;
@@ -76,38 +74,29 @@ module uart_rx #(
             frame_err_q  <= 1'b0;
             case (state_q)
                 S_IDLE: begin
-                    if (!rx_s_q) begin
-                        state_q <= S_START;
-                        cnt_q   <= CNT_START;   // reaches CNT_LAST after OFF cycles
-                    end
+                    if (!rx_s_q)
+                        state_q <= S_START;     // the timer loads CNT_START
                 end
                 S_START: begin
-                    if (cnt_q == CNT_LAST) begin
-                        cnt_q <= {CW{1'b0}};
+                    if (tick) begin
                         if (rx_s_q) begin
                             state_q <= S_IDLE;  // false start (glitch)
                         end else begin
                             state_q   <= S_DATA;
                             bit_idx_q <= 3'd0;
                         end
-                    end else begin
-                        cnt_q <= cnt_q + 1'b1;
                     end
                 end
                 S_DATA: begin
-                    if (cnt_q == CNT_LAST) begin
-                        cnt_q     <= {CW{1'b0}};
+                    if (tick) begin
                         sr_q      <= {rx_s_q, sr_q[7:1]};
                         bit_idx_q <= bit_idx_q + 1'b1;
                         if (bit_idx_q == 3'd7)
                             state_q <= S_STOP;
-                    end else begin
-                        cnt_q <= cnt_q + 1'b1;
                     end
                 end
                 S_STOP: begin
-                    if (cnt_q == CNT_LAST) begin
-                        cnt_q <= {CW{1'b0}};
+                    if (tick) begin
                         if (rx_s_q) begin
                             data_valid_q <= 1'b1;
                             state_q      <= S_IDLE;
@@ -115,8 +104,6 @@ module uart_rx #(
                             frame_err_q <= 1'b1;
                             state_q     <= S_WAIT;
                         end
-                    end else begin
-                        cnt_q <= cnt_q + 1'b1;
                     end
                 end
                 S_WAIT: begin

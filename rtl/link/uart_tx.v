@@ -20,49 +20,42 @@ module uart_tx #(
     // status
     output wire       busy_o        // a character is on the line
 );
-    generate
-        if (CLKS_PER_BIT < 4) begin : g_bad_cpb
-            rtunit_param_error_uart_tx_clks_per_bit u_err ();
-        end
-    endgenerate
-
     localparam integer CW = $clog2(CLKS_PER_BIT);
-    localparam [31:0]   CNT_LAST32 = CLKS_PER_BIT - 1;
-    localparam [CW-1:0] CNT_LAST   = CNT_LAST32[CW-1:0];
 
     reg [9:0]    sr_q;        // {stop, data[7:0], start}; sr_q[0] is the line; shifts in ones
     reg          busy_q;
     reg [3:0]    bit_idx_q;   // 0 = start, 1..8 = data, 9 = stop
-    reg [CW-1:0] cnt_q;       // cycles within the current bit
+    wire          tick;       // the last cycle of a bit
+    // verilator lint_off UNUSEDSIGNAL
+    wire [CW-1:0] cnt;        // cycles within the current bit (the formal properties read it)
+    // verilator lint_on UNUSEDSIGNAL
 
-    wire last = busy_q && (bit_idx_q == 4'd9) && (cnt_q == CNT_LAST);
+    wire last = busy_q && (bit_idx_q == 4'd9) && tick;
     assign in_ready_o = !busy_q || last;
     wire fire = in_valid_i && in_ready_o;
     assign tx_o   = sr_q[0];
     assign busy_o = busy_q;
+
+    // the bit period (uart_bit_timer): from 0 at the start bit
+    uart_bit_timer #(.CLKS_PER_BIT(CLKS_PER_BIT), .LOAD(0)) u_timer (
+        .clk(clk), .rst(rst), .load_i(fire), .tick_o(tick), .cnt_o(cnt)
+    );
 
     always @(posedge clk) begin
         if (rst) begin
             sr_q      <= 10'h3FF;
             busy_q    <= 1'b0;
             bit_idx_q <= 4'd0;
-            cnt_q     <= {CW{1'b0}};
         end else if (fire) begin
             sr_q      <= {1'b1, in_data_i, 1'b0};
             busy_q    <= 1'b1;
             bit_idx_q <= 4'd0;
-            cnt_q     <= {CW{1'b0}};
-        end else if (busy_q) begin
-            if (cnt_q == CNT_LAST) begin
-                cnt_q <= {CW{1'b0}};
-                sr_q  <= {1'b1, sr_q[9:1]};
-                if (bit_idx_q == 4'd9)
-                    busy_q <= 1'b0;
-                else
-                    bit_idx_q <= bit_idx_q + 1'b1;
-            end else begin
-                cnt_q <= cnt_q + 1'b1;
-            end
+        end else if (busy_q && tick) begin
+            sr_q <= {1'b1, sr_q[9:1]};
+            if (bit_idx_q == 4'd9)
+                busy_q <= 1'b0;
+            else
+                bit_idx_q <= bit_idx_q + 1'b1;
         end
     end
 
@@ -119,7 +112,7 @@ module uart_tx #(
                 assert(in_ready_o == (f_t == FT - 1));
                 // internal state matches the shadow (induction strengthening)
                 assert(bit_idx_q == f_bit);
-                assert(cnt_q == f_t % CLKS_PER_BIT);
+                assert(cnt == f_t % CLKS_PER_BIT);
                 assert(sr_q == f_sr_full[9:0]);
             end
         end

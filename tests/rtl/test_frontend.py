@@ -31,7 +31,7 @@ from rtunit import protocol as P
 from rtunit.link import linebuf as linebuf_mod
 from test_uart import line_levels
 
-SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/link/rt_frontend.v", "rtl/link/uart_rx.v", "rtl/link/uart_tx.v",
+SOURCES = ["tests/tb/tb_rt_frontend.v", "rtl/link/rt_frontend.v", "rtl/link/uart_rx.v", "rtl/link/uart_tx.v", "rtl/link/uart_bit_timer.v",
            "rtl/lib/sync_fifo.v", "rtl/link/rewind_fifo.v", "rtl/link/frame_crc.v", "rtl/link/frame_rx.v", "rtl/link/frame_tx.v",
            "rtl/link/cmd_exec.v"]
 

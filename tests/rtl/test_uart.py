@@ -19,7 +19,7 @@ import pytest
 
 import vsim
 
-SOURCES = ["tests/tb/tb_uart.v", "rtl/link/uart_tx.v", "rtl/link/uart_rx.v"]
+SOURCES = ["tests/tb/tb_uart.v", "rtl/link/uart_tx.v", "rtl/link/uart_rx.v", "rtl/link/uart_bit_timer.v"]
 
 
 def uart_line(data: bytes, cpb: int, rng: np.random.Generator | None = None, *,
