@@ -1,4 +1,5 @@
 `default_nettype none
+`include "sdram_timing.vh"
 // ulx3s_top: rtunit on the ULX3S (ECP5 LFE5U-12F/25F/45F/85F, CABGA381): clock, reset, pins.
 //
 // The 25 MHz oscillator (G2) feeds an EHXPLLL: clock = 25 MHz * PLL_FB_DIV / PLL_IN_DIV (VCO =
@@ -128,6 +129,7 @@ module ulx3s_top #(
     // ------------------------------------------------------------------ the device
     wire [3:0] status;
     wire [15:0] sd_dq_o;
+    wire [`SDRAM_CMD_W-1:0] sd_cmd;  // {dqm, a, ba, csn, rasn, casn, wen, cke}
     wire        sd_dq_oe;
     // verilator lint_off UNUSEDSIGNAL
     wire       idle;
@@ -148,11 +150,12 @@ module ulx3s_top #(
         .clk(clk), .rst(rst),
         .uart_rx_i(ftdi_txd), .uart_tx_o(ftdi_rxd),
         .idle_o(idle), .led_o(status),
-        .sdram_cke_o(sdram_cke), .sdram_csn_o(sdram_csn), .sdram_rasn_o(sdram_rasn),
-        .sdram_casn_o(sdram_casn), .sdram_wen_o(sdram_wen), .sdram_ba_o(sdram_ba),
-        .sdram_a_o(sdram_a), .sdram_dqm_o(sdram_dqm), .sdram_dq_o(sd_dq_o),
+        .sdram_cmd_o(sd_cmd), .sdram_dq_o(sd_dq_o),
         .sdram_dq_oe_o(sd_dq_oe), .sdram_dq_i(sdram_d)
     );
+    // the command bus (rtl/mem/sdram_timing.vh) onto the pins
+    assign {sdram_dqm, sdram_a, sdram_ba, sdram_csn, sdram_rasn, sdram_casn, sdram_wen,
+            sdram_cke} = sd_cmd;
     assign sdram_d   = sd_dq_oe ? sd_dq_o : 16'bz;
     assign sdram_clk = clk_sdram;
 

@@ -1,6 +1,7 @@
 `default_nettype none
 `define RT_PROTOCOL_WIDTHS_ONLY
 `include "rt_protocol.vh"
+`include "sdram_timing.vh"
 // rtunit_top: the whole device behind one UART - front end, ray and hit queues, the traversal
 // core and the two scene memories. Board tops (boards/*.v) add only clocking, reset
 // synchronization and pins; the simulator (sim/) Verilates this module as the board.
@@ -100,15 +101,8 @@ module rtunit_top #(
     // status
     output wire       idle_o,       // nothing to do until the next received character
     output wire [3:0] led_o,        // {heartbeat, rx overflow, link active, core busy}
-    // SDRAM pins (MEM_STYLE 2; constant otherwise)
-    output wire        sdram_cke_o,
-    output wire        sdram_csn_o,
-    output wire        sdram_rasn_o,
-    output wire        sdram_casn_o,
-    output wire        sdram_wen_o,
-    output wire [1:0]  sdram_ba_o,
-    output wire [12:0] sdram_a_o,
-    output wire [1:0]  sdram_dqm_o,
+    // SDRAM pins (MEM_STYLE 2; constant otherwise): the command bus (sdram_timing.vh), DQ split
+    output wire [`SDRAM_CMD_W-1:0] sdram_cmd_o,
     output wire [15:0] sdram_dq_o,
     output wire        sdram_dq_oe_o,
     input  wire [15:0] sdram_dq_i
@@ -397,10 +391,8 @@ module rtunit_top #(
             assign mem_rd_ok     = 1'b1;
             assign mem_busy      = 1'b0;
             assign mem_cache     = 4'd0;
-            assign {sdram_cke_o, sdram_csn_o, sdram_rasn_o, sdram_casn_o, sdram_wen_o} = 5'b01111;
-            assign sdram_ba_o    = 2'd0;
-            assign sdram_a_o     = 13'd0;
-            assign sdram_dqm_o   = 2'b11;
+            // dqm high, a and ba 0, deselected, cke low
+            assign sdram_cmd_o   = {2'b11, {(`SDRAM_CMD_W-7){1'b0}}, 4'b1111, 1'b0};
             assign sdram_dq_o    = 16'd0;
             assign sdram_dq_oe_o = 1'b0;
             // verilator lint_off UNUSEDSIGNAL
@@ -542,10 +534,7 @@ module rtunit_top #(
                 .tri_resp_valid_o(tr_rvalid), .tri_resp_ready_i(tr_rready),
                 .tri_resp_data_o(tr_data), .tri_resp_tag_o(tr_rtag),
                 .hit_o(sd_hit), .miss_o(sd_miss), .busy_o(mem_busy),
-                .sdram_cke_o(sdram_cke_o), .sdram_csn_o(sdram_csn_o),
-                .sdram_rasn_o(sdram_rasn_o), .sdram_casn_o(sdram_casn_o),
-                .sdram_wen_o(sdram_wen_o), .sdram_ba_o(sdram_ba_o), .sdram_a_o(sdram_a_o),
-                .sdram_dqm_o(sdram_dqm_o), .sdram_dq_o(sdram_dq_o),
+                .sdram_cmd_o(sdram_cmd_o), .sdram_dq_o(sdram_dq_o),
                 .sdram_dq_oe_o(sdram_dq_oe_o), .sdram_dq_i(sdram_dq_i)
             );
             assign node_crc_data = sd_rdata;

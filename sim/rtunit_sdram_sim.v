@@ -1,4 +1,5 @@
 `default_nettype none
+`include "sdram_timing.vh"
 // rtunit_sdram_sim: the simulated SDRAM board - rtunit_top in MEM_STYLE 2 with the
 // cycle-level, timing-checking SDRAM model (sim/sdram_model.v, 32 MB: 4 banks x 8192 rows x
 // 512 columns x 16 bits) on its SDRAM pins, behind the rtunit_top ports the Verilator harness
@@ -48,6 +49,7 @@ module rtunit_sdram_sim #(
     wire        cke, csn, rasn, casn, wen, ctl_oe, mdl_oe, mdl_init;
     wire [1:0]  ba, dqm;
     wire [12:0] a;
+    wire [`SDRAM_CMD_W-1:0] cmd;  // the command bus: {dqm, a, ba, csn, rasn, casn, wen, cke}
     wire [15:0] ctl_dq, mdl_dq;
     wire [31:0] errors, refreshes;
 
@@ -63,10 +65,9 @@ module rtunit_sdram_sim #(
     ) u_top (
         .clk(clk), .rst(rst), .uart_rx_i(uart_rx_i), .uart_tx_o(uart_tx_o),
         .idle_o(idle_o), .led_o(led_o),
-        .sdram_cke_o(cke), .sdram_csn_o(csn), .sdram_rasn_o(rasn), .sdram_casn_o(casn),
-        .sdram_wen_o(wen), .sdram_ba_o(ba), .sdram_a_o(a), .sdram_dqm_o(dqm),
-        .sdram_dq_o(ctl_dq), .sdram_dq_oe_o(ctl_oe), .sdram_dq_i(mdl_dq)
+        .sdram_cmd_o(cmd), .sdram_dq_o(ctl_dq), .sdram_dq_oe_o(ctl_oe), .sdram_dq_i(mdl_dq)
     );
+    assign {dqm, a, ba, csn, rasn, casn, wen, cke} = cmd;     // rtl/mem/sdram_timing.vh
 
     sdram_model #(.CLOCK_HZ(CLOCK_HZ), .ROW_W(13), .COL_W(9), .BANK_W(2), .MEM_AW(24)) u_sdram (
         .clk(clk), .cke(cke), .csn(csn), .rasn(rasn), .casn(casn), .wen(wen), .ba(ba), .a(a),

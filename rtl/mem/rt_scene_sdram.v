@@ -1,4 +1,5 @@
 `default_nettype none
+`include "sdram_timing.vh"
 // rt_scene_sdram: the two scene memories (node and triangle records) in the ULX3S's SDRAM,
 // each behind its own rt_rec_cache, sharing one sdram_ctrl.
 //
@@ -87,15 +88,8 @@ module rt_scene_sdram #(
     output wire [1:0]                  hit_o,        // (indexed: the vertex lookups count
     output wire [1:0]                  miss_o,       //  as triangle-memory ones)
     output wire                        busy_o,
-    // SDRAM pins
-    output wire                        sdram_cke_o,
-    output wire                        sdram_csn_o,
-    output wire                        sdram_rasn_o,
-    output wire                        sdram_casn_o,
-    output wire                        sdram_wen_o,
-    output wire [1:0]                  sdram_ba_o,
-    output wire [12:0]                 sdram_a_o,
-    output wire [1:0]                  sdram_dqm_o,
+    // SDRAM pins: the command bus (sdram_timing.vh), DQ split
+    output wire [`SDRAM_CMD_W-1:0]     sdram_cmd_o,
     output wire [15:0]                 sdram_dq_o,
     output wire                        sdram_dq_oe_o,
     input  wire [15:0]                 sdram_dq_i
@@ -308,9 +302,7 @@ module rt_scene_sdram #(
         .req_wdata_i(g_wdata), .req_mask_i(4'hF),
         .rsp_valid_o(sd_rvalid), .rsp_ready_i(head_ready),
         .rsp_rdata_o(sd_rdata),
-        .sdram_cke_o(sdram_cke_o), .sdram_csn_o(sdram_csn_o), .sdram_rasn_o(sdram_rasn_o),
-        .sdram_casn_o(sdram_casn_o), .sdram_wen_o(sdram_wen_o), .sdram_ba_o(sdram_ba_o),
-        .sdram_a_o(sdram_a_o), .sdram_dqm_o(sdram_dqm_o), .sdram_dq_o(sdram_dq_o),
+        .sdram_cmd_o(sdram_cmd_o), .sdram_dq_o(sdram_dq_o),
         .sdram_dq_oe_o(sdram_dq_oe_o), .sdram_dq_i(sdram_dq_i)
     );
 

@@ -72,14 +72,7 @@ module sdram_ctrl #(
     input  wire              rsp_ready_i,
     output wire [31:0]       rsp_rdata_o,
     // SDRAM pins
-    output wire              sdram_cke_o,
-    output wire              sdram_csn_o,
-    output wire              sdram_rasn_o,
-    output wire              sdram_casn_o,
-    output wire              sdram_wen_o,
-    output wire [BANK_W-1:0] sdram_ba_o,
-    output wire [ROW_W-1:0]  sdram_a_o,
-    output wire [1:0]        sdram_dqm_o,
+    output wire [ROW_W+BANK_W+6:0] sdram_cmd_o,  // {dqm, a, ba, csn, rasn, casn, wen, cke}
     output wire [15:0]       sdram_dq_o,
     output wire              sdram_dq_oe_o,
     input  wire [15:0]       sdram_dq_i
@@ -500,14 +493,8 @@ module sdram_ctrl #(
     );
 
     assign init_done_o   = done_q;
-    assign sdram_cke_o   = cke_q;
-    assign sdram_csn_o   = 1'b0;
-    assign sdram_rasn_o  = cmd_q[2];
-    assign sdram_casn_o  = cmd_q[1];
-    assign sdram_wen_o   = cmd_q[0];
-    assign sdram_ba_o    = ba_q;
-    assign sdram_a_o     = a_q;
-    assign sdram_dqm_o   = dqm_q;
+    // the command pins (sdram_timing.vh): chip always selected, cmd_q = {rasn, casn, wen}
+    assign sdram_cmd_o   = {dqm_q, a_q, ba_q, 1'b0, cmd_q, cke_q};
     assign sdram_dq_o    = dq_q;
     assign sdram_dq_oe_o = oe_q;
 

@@ -14,4 +14,10 @@
 `define SDRAM_T_MRD_NS   14       // mode register set -> any command
 `define SDRAM_T_REFI_NS  7800     // refresh interval (8192 refreshes per 64 ms)
 `define SDRAM_T_INIT_NS  200000   // power-up: NOPs before the first command
+// The command pins as one bus, sdram_cmd_o of sdram_ctrl, rt_scene_sdram and rtunit_top (the
+// board top and the SDRAM models of the tests take it apart), LSB first:
+//   cke, wen, casn, rasn, csn, ba[BANK_W], a[ROW_W], dqm[2]   (ROW_W + BANK_W + 7 bits)
+// i.e. {dqm, a, ba, csn, rasn, casn, wen, cke}; SDRAM_CMD_W is its width for the ULX3S's chip
+// (ROW_W 13, BANK_W 2), the geometry rt_scene_sdram and rtunit_top use.
+`define SDRAM_CMD_W      22
 `endif

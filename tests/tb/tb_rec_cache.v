@@ -76,6 +76,8 @@ module tb_rec_cache;
     wire [BANK_W-1:0] ba;
     wire [ROW_W-1:0] a;
     wire [1:0] dqm;
+    wire [ROW_W+BANK_W+6:0] cmd;     // the command bus (rtl/mem/sdram_timing.vh)
+    assign {dqm, a, ba, csn, rasn, casn, wen, cke} = cmd;
     wire [15:0] ctl_dq, mdl_dq;
     wire [31:0] errors, refreshes;
 
@@ -85,8 +87,7 @@ module tb_rec_cache;
         .req_valid_i(sd_req_valid), .req_ready_o(sd_req_ready), .req_addr_i(sd_req_addr),
         .req_write_i(sd_req_write), .req_wdata_i(sd_req_wdata), .req_mask_i(4'hF),
         .rsp_valid_o(sd_rsp_valid), .rsp_ready_i(sd_rsp_ready), .rsp_rdata_o(sd_rsp_data),
-        .sdram_cke_o(cke), .sdram_csn_o(csn), .sdram_rasn_o(rasn), .sdram_casn_o(casn),
-        .sdram_wen_o(wen), .sdram_ba_o(ba), .sdram_a_o(a), .sdram_dqm_o(dqm),
+        .sdram_cmd_o(cmd),
         .sdram_dq_o(ctl_dq), .sdram_dq_oe_o(ctl_oe), .sdram_dq_i(mdl_dq));
 
     sdram_model #(.CLOCK_HZ(CLOCK_HZ), .ROW_W(ROW_W), .COL_W(COL_W), .BANK_W(BANK_W),
