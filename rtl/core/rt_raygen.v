@@ -4,7 +4,7 @@
 // Takes a request (pixel index y*W+x, its x and y, the sample number and a tag naming the
 // path context that asked) and returns, with the tag, the direction of the camera ray of that
 // sample:
-//   h   = pcg(pixel + pcg(sample + pcg(seed)))              (integer hash, one pcg per cycle)
+//   h   = pcg(pixel + pcg(sample + pcg(seed)))              (integer hash, 3 cycles a pcg)
 //   jx  = (2 * (h >> (32-J)) + 1) * 2^-(J+1)                 J = min(16, MAN_W), exact
 //   jy  = (2 * ((h & 0xFFFF) >> (16-J)) + 1) * 2^-(J+1)     (0.5 each without jitter_i)
 //   sx  = fx + (jx - 0.5);  sy = fy + (jy - 0.5)             fx, fy = x, y as floats, exact
@@ -83,16 +83,16 @@ module rt_raygen #(
     endgenerate
 
     // ---------------------------------------------------------------- the hash
-    function [31:0] pcg(input [31:0] v);
-        reg [31:0] s, w;
-        begin
-            s = v * 32'd747796405 + 32'd2891336453;
-            w = ((s >> (s[31:28] + 5'd4)) ^ s) * 32'd277803737;
-            pcg = (w >> 22) ^ w;
-        end
+    // pcg in three registered steps (its two 32x32 constant multiplies in different cycles):
+    // v -> s = v * 747796405 + 2891336453 -> w = ((s >> (s[31:28] + 4)) ^ s) * 277803737
+    // -> pcg = (w >> 22) ^ w (the xor-shift on the way out, into the next input's add)
+    function [31:0] pcg_lcg(input [31:0] v);
+        pcg_lcg = v * 32'd747796405 + 32'd2891336453;
+    endfunction
+    function [31:0] pcg_rxs_m(input [31:0] s);
+        pcg_rxs_m = ((s >> (s[31:28] + 5'd4)) ^ s) * 32'd277803737;
     endfunction
 
-    // An exact float of a non-zero integer v (below 2^(MAN_W+1)) times 2^-scale.
     function [W-1:0] itof(input [16:0] v, input integer scale);
         integer p, k;
         // verilator lint_off UNUSEDSIGNAL
@@ -108,8 +108,10 @@ module rt_raygen #(
         end
     endfunction
 
-    wire [15:0] mx  = h_q[31:16] >> (16 - J);       // top J bits of each half
-    wire [15:0] my  = h_q[15:0] >> (16 - J);
+    // the last pcg's output (valid from the cycle after its third step)
+    wire [31:0] h   = (hw_q >> 22) ^ hw_q;
+    wire [15:0] mx  = h[31:16] >> (16 - J);         // top J bits of each half
+    wire [15:0] my  = h[15:0] >> (16 - J);
     wire [16:0] jxq = {mx, 1'b1};                    // 2m + 1
     wire [16:0] jyq = {my, 1'b1};
 
@@ -128,8 +130,9 @@ module rt_raygen #(
     reg [15:0]      pend_q;
     reg [4:0]       upc_q;
     reg [1:0]       st_q;            // 0 idle, 1 hash, 2 run, 3 ray out
-    reg [1:0]       hstep_q;
-    reg [31:0]      h_q;
+    reg [1:0]       hstep_q;         // pcg number (3: the hash is done)
+    reg [1:0]       hsub_q;          // its step: 0 input, 1 LCG, 2 permutation
+    reg [31:0]      hin_q, hs_q, hw_q;
     reg [31:0]      pix_q;
     reg [15:0]      smp_q;
     reg [XW-1:0]    x_q;
@@ -223,8 +226,8 @@ module rt_raygen #(
     end
 
     wire [31:0] hash_in = (hstep_q == 2'd0) ? seed_i
-                        : (hstep_q == 2'd1) ? {16'd0, smp_q} + h_q
-                        : pix_q + h_q;
+                        : (hstep_q == 2'd1) ? {16'd0, smp_q} + h
+                        : pix_q + h;
 
     always @(posedge clk) begin
         if (rst) begin
@@ -232,6 +235,7 @@ module rt_raygen #(
             pend_q <= 16'd0;
             upc_q <= 5'd0;
             hstep_q <= 2'd0;
+            hsub_q <= 2'd0;
         end else begin
             pend_q <= pend_d;
             if (f_rv[FP_ADD]) rf_q[f_tag[FP_ADD*4 +: 4]] <= f_y[FP_ADD*W +: W];
@@ -244,12 +248,19 @@ module rt_raygen #(
                     y_q <= req_y_i;
                     tag_q <= req_tag_i;
                     hstep_q <= 2'd0;
+                    hsub_q <= 2'd0;
                     st_q <= ST_HASH;
                 end
                 ST_HASH: begin
-                    if (hstep_q != 2'd3) h_q <= pcg(hash_in);
-                    hstep_q <= hstep_q + 2'd1;
-                    if (hstep_q == 2'd3) begin      // h_q holds the hash: load the inputs
+                    if (hstep_q != 2'd3) begin
+                        case (hsub_q)
+                            2'd0:    hin_q <= hash_in;
+                            2'd1:    hs_q  <= pcg_lcg(hin_q);
+                            default: hw_q  <= pcg_rxs_m(hs_q);
+                        endcase
+                        hsub_q <= (hsub_q == 2'd2) ? 2'd0 : hsub_q + 2'd1;
+                        if (hsub_q == 2'd2) hstep_q <= hstep_q + 2'd1;
+                    end else begin                  // h holds the hash: load the inputs
                         rf_q[R_JX] <= jitter_i ? itof(jxq, J + 1) : HALF;
                         rf_q[R_JY] <= jitter_i ? itof(jyq, J + 1) : HALF;
                         rf_q[R_FX] <= itof({{(17-XW){1'b0}}, x_q}, 0);

@@ -110,7 +110,12 @@ FPGAS = {k: f for n, f in FPGAS.items() for k in (n, f"{n}-ebr")
 # default router (router1) left most of its arcs unrouted after an hour there, router2 routes it.
 PNR_OPTIONS: dict[str, tuple] = {
     "ulx3s-85f-ebr": ("--router", "router2"),
+    "ulx3s-85f-frame": ("--router", "router2"),
 }
+
+# the builds of config.FRAME_BUILDS (a board with the frame unit, not yet its own
+# configuration) by their names, on their board's FPGA: `make bitstream BOARD=ulx3s-85f-frame`
+FRAME_FPGAS: dict[str, Fpga] = {k: FPGAS[b.name] for k, b in config.FRAME_BUILDS.items()}
 
 
 def pnr_options(name: str) -> list[str]:
@@ -139,8 +144,9 @@ def split_build(name: str) -> tuple[str, str | None]:
     Raises ValueError (one line) for an unknown board or configuration.
     """
     board, _, prec = name.partition("@")
-    if board not in FPGAS:
-        raise ValueError(f"unknown board {board!r}; choose from {', '.join(FPGAS)}")
+    if board not in FPGAS and board not in FRAME_FPGAS:
+        raise ValueError(f"unknown board {board!r}; choose from "
+                         f"{', '.join(list(FPGAS) + list(FRAME_FPGAS))}")
     if prec:
         config.precision(prec)          # validates
     return board, (prec or None)
@@ -148,7 +154,8 @@ def split_build(name: str) -> tuple[str, str | None]:
 
 def fpga_of(name: str) -> "Fpga":
     """The FPGA of build ``name``."""
-    return FPGAS[split_build(name)[0]]
+    board = split_build(name)[0]
+    return FPGAS.get(board) or FRAME_FPGAS[board]
 
 
 def build_name(board: str, config_name: str) -> str:
@@ -172,7 +179,8 @@ def board_for(name: str, baud: int | None = None) -> config.Board:
     Raises ValueError (one line) when the clock is not a usable multiple of the baud rate:
     CLKS_PER_BIT = clock // baud must be >= 4 and clock / CLKS_PER_BIT within 2 % of baud.
     """
-    b = config.board(split_build(name)[0])
+    board = split_build(name)[0]
+    b = config.FRAME_BUILDS.get(board) or config.board(board)
     if baud:
         b = dataclasses.replace(b, baud=int(baud))
     cpb = b.clks_per_bit
