@@ -168,8 +168,10 @@ PROG_BOARD_ulx3s-85f  := ulx3s
 PROG_BOARD_ulx3s-25f-ebr := ulx3s
 PROG_BOARD_ulx3s-45f-ebr := ulx3s
 PROG_BOARD_ulx3s-85f-ebr := ulx3s
+# config.FRAME_BUILDS (a board with the frame unit, not yet its own configuration) build by name
+PROG_BOARD_ulx3s-85f-frame := ulx3s
 
-bitstream: $(call bitfile,$(BUILD_NAME)) ## build BOARD's bitstream (BOARD=icebreaker|ulx3s-12f|-25f|-45f|-85f, PRECISION=..., BAUD=...)
+bitstream: $(call bitfile,$(BUILD_NAME)) ## build BOARD's bitstream (BOARD=icebreaker|ulx3s-12f|-25f|-45f|-85f|-85f-frame, PRECISION=..., BAUD=...)
 
 bitstreams: $(foreach b,$(BOARDS_ALL),$(call bitfile,$(b))) ## build every board bitstream (BOARDS_ALL)
 

@@ -239,3 +239,20 @@ def test_report_refreshes_one_board_and_keeps_the_rest(tmp_path):
         br.report(out, build=tmp_path, measure=False, only=[name])
     with pytest.raises(ValueError, match="unknown board"):
         br.report(out, build=tmp_path, measure=False, only=["nope"])
+
+
+def test_frame_builds_build_by_name():
+    """`make bitstream BOARD=ulx3s-85f-frame`: a config.FRAME_BUILDS name is a build on its
+    board's FPGA, in the build's own configuration (the frame unit's parameters reach the
+    top), with its board's nextpnr options, in build/boards/NAME/."""
+    for name, b in config.FRAME_BUILDS.items():
+        assert br.fpga_of(name) is br.FPGAS[b.name.removesuffix("-ebr")]
+        assert br.board_for(name) == b
+        p = br.top_params(name)
+        assert p["FRAME_UNIT"] == 1 and p["FRAME_PATHS"] == b.frame_paths
+        assert p["TRI_CAP"] == b.tri_cap
+        assert br.pnr_options(name) == br.pnr_options(b.name)
+        assert f"build/boards/{name}/synth.json" in br.yosys_script(name)
+        assert name not in br.board_names()          # not a board of docs/boards.md's list
+    with pytest.raises(ValueError, match="unknown board"):
+        br.split_build("ulx3s-85f-framex")
