@@ -305,7 +305,9 @@ material table 4, triangle material indices 3, sRGB 1, lights 1, rt_shade's prog
 register file 8), so the triangle banks keep 9 blocks (4,608 triangles). Not yet
 ``ulx3s-85f-ebr``'s own configuration: it fits the LFE5U-85F (59,750 TRELLIS_COMB, 106
 MULT18X18D, 203 DP16KD) but nextpnr estimated 20.9 MHz after placement against the 30 MHz
-clock (docs/boards.md); the board keeps its tracing build until the unit closes timing."""
+clock, 27.8 MHz with rt_raygen's hash in three steps (docs/frame.md "Timing on the
+ULX3S-85F"; ``make bitstream BOARD=ulx3s-85f-frame`` builds it); the board keeps its tracing
+build until the unit closes timing."""
 
 FRAME_BUILDS: dict[str, Board] = {"ulx3s-85f-frame": ULX3S_85F_FRAME}
 """Builds with the frame unit that are not yet a board's own configuration, by the names
