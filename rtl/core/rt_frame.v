@@ -201,8 +201,7 @@ module rt_frame #(
     reg  [4*W-1:0] fq_a, fq_b;
     reg  [31:0]    fq_tag;
     assign {q_tag, q_rr, q_sub, q_b, q_a, q_v} = sh_fq;
-    wire [3:0]     u_rdy;                 // the units' own request readies
-    assign {r_tag, r_y, r_rv, u_rdy} = fu_fr;
+    assign {r_tag, r_y, r_rv, r_rdy} = fu_fr;
     always @* begin
         {fq_tag, fq_rr, fq_b, fq_a, fq_v} = {q_tag, q_rr, q_b, q_a, q_v};
         if (init_q) begin
@@ -214,26 +213,7 @@ module rt_frame #(
         end
     end
     wire [3:0]   div_init = {3'b000, init_q} << FP_DIV;
-    // a register (pipe_reg) on each unit's request stream: rt_shade's operands come from its
-    // register file's and the light table's block RAM outputs through the operand muxes, and
-    // with fp_add's alignment stage behind them that was the unit's longest path on the
-    // ULX3S-85F (issue 24). The FP port takes any latency: every result is the same, each
-    // operation a cycle later. r_rdy is the registers' ready.
-    wire [3:0]     p_v, p_sub;
-    wire [4*W-1:0] p_a, p_b;
-    wire [31:0]    p_tag;
-    genvar gu;
-    generate
-        for (gu = 0; gu < 4; gu = gu + 1) begin : g_fq_reg
-            pipe_reg #(.WIDTH(2 * W + 9)) u_reg (
-                .clk(clk), .rst(rst || go_i),
-                .in_valid_i(fq_v[gu]), .in_ready_o(r_rdy[gu]),
-                .in_data_i({fq_tag[8*gu +: 8], q_sub[gu], fq_b[W*gu +: W], fq_a[W*gu +: W]}),
-                .out_valid_o(p_v[gu]), .out_ready_i(u_rdy[gu]),
-                .out_data_o({p_tag[8*gu +: 8], p_sub[gu], p_b[W*gu +: W], p_a[W*gu +: W]}));
-        end
-    endgenerate
-    wire [4*(2*W+3+8)-1:0] fu_fq = {p_tag, fq_rr, p_sub, p_b, p_a, p_v};
+    wire [4*(2*W+3+8)-1:0] fu_fq = {fq_tag, fq_rr, q_sub, fq_b, fq_a, fq_v};
     wire [4*(W+2+8)-1:0]   sh_fr = {r_tag, r_y, r_rv & ~div_init, r_rdy & ~div_init};
     wire         div_v  = fq_v[FP_DIV];
     wire         div_r  = r_rdy[FP_DIV];
