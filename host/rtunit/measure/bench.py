@@ -447,8 +447,8 @@ def render(rows: list[dict], out: Path, frames: list[dict] = ()) -> str:
         "ray fed",
         "  over the UART: for the sequential core nearly the same, for the many-rays core a "
         "ray's",
-        "  latency (the link brings about one ray at a time: 73 cycles on the 85f-ebr against "
-        "8.8 here).",
+        "  latency (the link brings about one ray at a time: docs/boards.md's 85f-ebr row "
+        "against its mt rows here).",
         "- *busy*: fraction of those cycles the core spends in ray setup (1/d), in node fetch "
         "plus box",
         "  test, and in triangle fetch plus test (the sequential core does one at a time, so "
